@@ -1,0 +1,51 @@
+/* lighthill: command-line front end. Thin: parse, call the library, write files, exit codes. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const struct {
+  const char* name;
+  int (*fn)(int, char**);
+  const char* help;
+} commands[] = {
+    {"swim", cmd_swim, "simulate one gait and report speed, pose, thrust split, torques"},
+    {"accel", cmd_accel, "forward dynamics at one state (JSON on stdin -> JSON on stdout)"},
+    {"bench", cmd_bench, "evaluations per second and real-time factor (a benchmark)"},
+    {"model", cmd_model, "show the built-in model as a model file, or check a model file"},
+    {"sweep", cmd_sweep, "run a grid of gaits on all cores (section 5.3.1-5.3.2) into a CSV"},
+    {"midlines", cmd_midlines, "midline snapshots over one cycle 3T-4T (Figs. 8, 12) as CSV"},
+    {"lateral", cmd_lateral, "maximal lateral displacement of each segment (Fig. 9) as CSV"},
+    {"thrust", cmd_thrust, "the four thrust components over one cycle (Fig. 10) as CSV"},
+    {"transient", cmd_transient, "start from rest with the CPG, one snapshot a period (Fig. 13)"},
+};
+
+static void usage(FILE* f) {
+  fprintf(f,
+          "lighthill %s - swimming-robot simulator (Porez, Boyer & Ijspeert model, AmphiBot "
+          "III built in)\n\nusage: lighthill COMMAND [OPTIONS]   (lighthill COMMAND --help "
+          "for its options)\n\ncommands:\n",
+          LH_VERSION);
+  for (size_t i = 0; i < sizeof(commands) / sizeof(commands[0]); i++)
+    fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].help);
+  fprintf(f, "\nexit status: 0 ok, 1 a run failed (diverged, I/O), 2 bad usage or input\n");
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return CLI_EXIT_USAGE;
+  }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+    usage(stdout);
+    return 0;
+  }
+  if (!strcmp(argv[1], "--version")) {
+    printf("lighthill %s\n", LH_VERSION);
+    return 0;
+  }
+  for (size_t i = 0; i < sizeof(commands) / sizeof(commands[0]); i++)
+    if (!strcmp(argv[1], commands[i].name)) return commands[i].fn(argc - 1, argv + 1);
+  fprintf(stderr, "lighthill: unknown command '%s' (try 'lighthill --help')\n", argv[1]);
+  return CLI_EXIT_USAGE;
+}

@@ -1,0 +1,25 @@
+/* lighthill model files (JSON, docs/model-format.md). */
+#ifndef LIGHTHILL_IO_H
+#define LIGHTHILL_IO_H
+
+#include "lighthill/lighthill.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Parse a model from JSON text of len bytes; filename is only used in messages (may be NULL).
+ * On failure m is unspecified, and err names the file, the key (line where possible) and the
+ * rule broken. Returns LH_OK, LH_ERR_PARSE or LH_ERR_MODEL. Never exits, never crashes. */
+int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
+                       size_t errlen);
+/* Read and parse a model file (LH_ERR_IO if it cannot be read). */
+int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
+/* The model as a JSON model file (every value written so that loading it back is bitwise
+ * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
+char* lh_model_to_json(const lhModel* m);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,275 @@
+/* Floating-base recursive Newton-Euler forward dynamics (paper section 4), with the corrections
+ * of model-notes 3 (start of the backward recursion), 4 (H_j^{-1}) and 5 (planar head solve).
+ * The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
+#include "internal.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <string.h>
+
+static void kinematics(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                       const double eta0[6], const int* act, int na) {
+  const int n = m->njnt;
+  memcpy(d->eta[0], eta0, 6 * sizeof(double));
+  memset(d->zeta[0], 0, 6 * sizeof(double));
+  d->cs[0][0] = 1;
+  d->cs[0][1] = 0;
+  lhu_kirchhoff_act(d->beta[0], m->body_Mtot[0], d->eta[0], act, na);
+  for (int j = 1; j <= n; j++) {
+    double c = cos(r[j - 1]), s = sin(r[j - 1]), rd = rdot[j - 1];
+    d->cs[j][0] = c;
+    d->cs[j][1] = s;
+    /* eq. (2): eta_j = Ad_{j g_{j-1}} eta_{j-1} + rdot_j A_j */
+    double* eta = d->eta[j];
+    lhu_ad_apply(eta, c, s, m->jnt_offset[j], d->eta[j - 1]);
+    /* eq. (5): zeta_j = ((Ad eta_{j-1}).V x rdot_j a_j, (Ad eta_{j-1}).Omega x rdot_j a_j) */
+    double* z = d->zeta[j];
+    z[0] = eta[1] * rd;
+    z[1] = -eta[0] * rd;
+    z[2] = 0;
+    z[3] = eta[4] * rd;
+    z[4] = -eta[3] * rd;
+    z[5] = 0;
+    eta[5] += rd;
+    /* eqs. (7) and (12) in Kirchhoff form (note 2), body and added fluid together */
+    lhu_kirchhoff_act(d->beta[j], m->body_Mtot[j], eta, act, na);
+  }
+}
+
+static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
+  const int n = m->njnt;
+  double K[36], alpha[6];
+  /* note 3: M*_n = M_n + M_react,n, beta*_n = beta_n + beta_ext,n; beta_ext = -(fluid force not
+   * in the inertia) = -(F_caudal + F_res) (eqs. (16)-(17), notes 8-9) */
+  for (int j = n; j >= 0; j--) {
+    double* bs = d->beta_star[j];
+    for (int k = 0; k < 6; k++) bs[k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k];
+    if (j == n)
+      for (int k = 0; k < 6; k++) bs[k] -= d->F_caudal[k];
+  }
+  memcpy(d->Mstar[n], m->body_Mtot[n], sizeof(d->Mstar[n]));
+  /* section 4.2, for j = n .. 1 (the 6x6 algebra on the active coordinates, see lh_model_finalize)
+   */
+  for (int j = n; j >= 1; j--) {
+    const double* Ms = d->Mstar[j];
+    const double* bs = d->beta_star[j];
+    double H = Ms[35]; /* H_j = A^T M*_j A */
+    if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
+    d->H[j] = H;
+    /* K_j = M* - M* A H^{-1} A^T M* */
+    for (int a = 0; a < na; a++)
+      for (int b = 0; b < na; b++) {
+        int ia = act[a], ib = act[b];
+        K[6 * ia + ib] = Ms[6 * ia + ib] - Ms[6 * ia + 5] * Ms[30 + ib] / H;
+      }
+    /* alpha_j = K_j zeta_j + M* A H^{-1} (Gamma_j - A^T beta*_j) + beta*_j */
+    double u = (d->tau[j] - bs[5]) / H;
+    for (int k = 0; k < 6; k++) alpha[k] = 0;
+    for (int a = 0; a < na; a++) {
+      int ia = act[a];
+      double v = 0;
+      for (int b = 0; b < na; b++) v += K[6 * ia + act[b]] * d->zeta[j][act[b]];
+      alpha[ia] = v + Ms[6 * ia + 5] * u + bs[ia];
+    }
+    /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
+    double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
+    double* Mp = d->Mstar[j - 1];
+    memcpy(Mp, m->body_Mtot[j - 1], sizeof(d->Mstar[j - 1]));
+    double T[36];
+    lhu_adT_K_ad_act(T, K, c, s, dj, act, na);
+    for (int a = 0; a < na; a++)
+      for (int b = 0; b < na; b++) Mp[6 * act[a] + act[b]] += T[6 * act[a] + act[b]];
+    double t[6];
+    lhu_adT_apply(t, c, s, dj, alpha);
+    for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
+  }
+  /* eq. (20) on the in-plane head coordinates (V_x, V_y, Omega_z) (note 5):
+   * eta0_dot = -(M*_0)^{-1} beta*_0 */
+  {
+    static const int idx[3] = {0, 1, 5};
+    double A[9], b[3], x[3];
+    for (int a = 0; a < 3; a++) {
+      for (int c = 0; c < 3; c++) A[3 * a + c] = d->Mstar[0][6 * idx[a] + idx[c]];
+      b[a] = -d->beta_star[0][idx[a]];
+    }
+    if (lhu_solve3(x, A, b)) return LH_ERR_SINGULAR;
+    memset(d->eta_dot[0], 0, 6 * sizeof(double));
+    for (int a = 0; a < 3; a++) d->eta_dot[0][idx[a]] = x[a];
+  }
+  /* section 4.3 with note 4: rddot_j = H_j^{-1} (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1}
+   * + zeta_j)); eta_dot_j = Ad eta_dot_{j-1} + zeta_j + rddot_j A_j (4) */
+  for (int j = 1; j <= n; j++) {
+    double a[6];
+    lhu_ad_apply(a, d->cs[j][0], d->cs[j][1], m->jnt_offset[j], d->eta_dot[j - 1]);
+    for (int k = 0; k < 6; k++) a[k] += d->zeta[j][k];
+    const double* Ms = d->Mstar[j];
+    double MAa = 0;
+    for (int k = 0; k < na; k++) MAa += Ms[30 + act[k]] * a[act[k]];
+    double rdd = (d->tau[j] - d->beta_star[j][5] - MAa) / d->H[j];
+    d->rddot[j] = rdd;
+    a[5] += rdd;
+    memcpy(d->eta_dot[j], a, sizeof(a));
+  }
+  return LH_OK;
+}
+
+/* ---- the planar kernel ----------------------------------------------------------------
+ * The same three recursions written out on the in-plane coordinates (V_x, V_y, Omega_z) = 6-D
+ * indices (0, 1, 5) (note 5). With A = e_3 in these coordinates, K_j A = 0, so K_j has only its
+ * (V_x, V_y) block, and Ad^T K Ad reduces to a rotation of that 2x2 block and a shift by d_j.
+ * tests/test_dynamics.c checks this kernel against the general 6x6 path at random states. */
+#define P00 0
+#define P01 1
+#define P05 5
+#define P10 6
+#define P11 7
+#define P15 11
+#define P50 30
+#define P51 31
+#define P55 35
+
+/* Kirchhoff bias (note 2) on the plane: p = M eta, beta = (-W p_y, W p_x, 0, 0, 0, V x p). */
+static inline void kirchhoff_planar(double b[6], const double* M, const double* e) {
+  double px = M[P00] * e[0] + M[P01] * e[1] + M[P05] * e[5];
+  double py = M[P10] * e[0] + M[P11] * e[1] + M[P15] * e[5];
+  b[0] = -e[5] * py;
+  b[1] = e[5] * px;
+  b[2] = b[3] = b[4] = 0;
+  b[5] = e[0] * py - e[1] * px;
+}
+
+static void kinematics_planar(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                              const double eta0[6]) {
+  const int n = m->njnt;
+  memcpy(d->eta[0], eta0, 6 * sizeof(double));
+  memset(d->zeta[0], 0, 6 * sizeof(double));
+  d->cs[0][0] = 1;
+  d->cs[0][1] = 0;
+  kirchhoff_planar(d->beta[0], m->body_Mtot[0], d->eta[0]);
+  for (int j = 1; j <= n; j++) {
+    double c = cos(r[j - 1]), s = sin(r[j - 1]), rd = rdot[j - 1], dj = m->jnt_offset[j];
+    d->cs[j][0] = c;
+    d->cs[j][1] = s;
+    const double* ep = d->eta[j - 1];
+    double* eta = d->eta[j];
+    /* eq. (2) */
+    double vy = ep[1] + ep[5] * dj;
+    eta[0] = c * ep[0] + s * vy;
+    eta[1] = -s * ep[0] + c * vy;
+    eta[2] = eta[3] = eta[4] = 0;
+    eta[5] = ep[5] + rd;
+    /* eq. (5) */
+    double* z = d->zeta[j];
+    z[0] = eta[1] * rd;
+    z[1] = -eta[0] * rd;
+    z[2] = z[3] = z[4] = z[5] = 0;
+    kirchhoff_planar(d->beta[j], m->body_Mtot[j], eta);
+  }
+}
+
+static int recursion_planar(const lhModel* m, lhData* d) {
+  const int n = m->njnt;
+  for (int j = n; j >= 0; j--) {
+    double* bs = d->beta_star[j];
+    for (int k = 0; k < 6; k++) bs[k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k];
+    if (j == n)
+      for (int k = 0; k < 6; k++) bs[k] -= d->F_caudal[k];
+  }
+  memcpy(d->Mstar[n], m->body_Mtot[n], sizeof(d->Mstar[n]));
+  for (int j = n; j >= 1; j--) {
+    const double* P = d->Mstar[j];
+    const double* bs = d->beta_star[j];
+    const double H = P[P55];
+    if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
+    d->H[j] = H;
+    /* K = M* - M* A H^-1 A^T M*: its (V_x, V_y) block */
+    double k00 = P[P00] - P[P05] * P[P50] / H;
+    double k01 = P[P01] - P[P05] * P[P51] / H;
+    double k11 = P[P11] - P[P15] * P[P51] / H;
+    /* alpha = K zeta + M* A H^-1 (Gamma - A^T beta*) + beta* */
+    double u = (d->tau[j] - bs[5]) / H;
+    const double* z = d->zeta[j];
+    double ax = k00 * z[0] + k01 * z[1] + P[P05] * u + bs[0];
+    double ay = k01 * z[0] + k11 * z[1] + P[P15] * u + bs[1];
+    double aw = P[P55] * u + bs[5];
+    /* Ad^T K Ad: k' = E^T k E (E = [c s; -s c]), then the shift by d along s_{j-1} */
+    const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
+    double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11; /* E^T k, row 0 */
+    double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11; /* E^T k, row 1 */
+    double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
+    double* Mp = d->Mstar[j - 1];
+    memcpy(Mp, m->body_Mtot[j - 1], sizeof(d->Mstar[j - 1]));
+    Mp[P00] += r00;
+    Mp[P01] += r01;
+    Mp[P10] += r01;
+    Mp[P11] += r11;
+    Mp[P05] += dj * r01;
+    Mp[P50] += dj * r01;
+    Mp[P15] += dj * r11;
+    Mp[P51] += dj * r11;
+    Mp[P55] += dj * dj * r11;
+    /* beta*_{j-1} += Ad^T alpha: f' = R f, c'_z = c_z + d f'_y */
+    double* bp = d->beta_star[j - 1];
+    double fx = c * ax - s * ay, fy = s * ax + c * ay;
+    bp[0] += fx;
+    bp[1] += fy;
+    bp[5] += aw + dj * fy;
+  }
+  /* eq. (20) on (V_x, V_y, Omega_z) */
+  {
+    const double* P = d->Mstar[0];
+    const double A[9] = {P[P00], P[P01], P[P05], P[P10], P[P11], P[P15], P[P50], P[P51], P[P55]};
+    const double b[3] = {-d->beta_star[0][0], -d->beta_star[0][1], -d->beta_star[0][5]};
+    double x[3];
+    if (lhu_solve3(x, A, b)) return LH_ERR_SINGULAR;
+    memset(d->eta_dot[0], 0, 6 * sizeof(double));
+    d->eta_dot[0][0] = x[0];
+    d->eta_dot[0][1] = x[1];
+    d->eta_dot[0][5] = x[2];
+  }
+  /* section 4.3 with note 4 */
+  for (int j = 1; j <= n; j++) {
+    const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
+    const double* ep = d->eta_dot[j - 1];
+    double vy = ep[1] + ep[5] * dj;
+    double a0 = c * ep[0] + s * vy + d->zeta[j][0];
+    double a1 = -s * ep[0] + c * vy + d->zeta[j][1];
+    double a5 = ep[5];
+    const double* P = d->Mstar[j];
+    double rdd =
+        (d->tau[j] - d->beta_star[j][5] - (P[P50] * a0 + P[P51] * a1 + P[P55] * a5)) / d->H[j];
+    d->rddot[j] = rdd;
+    double* e = d->eta_dot[j];
+    e[0] = a0;
+    e[1] = a1;
+    e[2] = e[3] = e[4] = 0;
+    e[5] = a5 + rdd;
+  }
+  return LH_OK;
+}
+
+void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                   const double eta0[6]) {
+  if (m->nact == 3)
+    kinematics_planar(m, d, r, rdot, eta0);
+  else
+    kinematics(m, d, r, rdot, eta0, m->act, m->nact);
+}
+
+int lh_recursion(const lhModel* m, lhData* d) {
+  return m->nact == 3 ? recursion_planar(m, d) : recursion(m, d, m->act, m->nact);
+}
+
+int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
+             const double* tau, double eta0_dot[6], double* rddot) {
+  if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+    return LH_ERR_ARG;
+  for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
+  lh_kinematics(m, d, r, rdot, eta0);
+  lh_hydro(m, d);
+  int st = lh_recursion(m, d);
+  if (st) return st;
+  memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
+  for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
+  return LH_OK;
+}

@@ -1,0 +1,53 @@
+/* Hydrodynamic wrenches that are not folded into the inertias (paper section 3.3).
+ * The reactive body forces -M_react eta_dot - beta_react live in the recursion through
+ * body_Mtot and the Kirchhoff bias (note 2). Everything here is the force OF the fluid ON the
+ * body, in the body frame, at O_j. */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+void lh_hydro(const lhModel* m, lhData* d) {
+  const int n = m->njnt;
+  for (int j = 0; j <= n; j++) {
+    memset(d->F_res_ax[j], 0, 6 * sizeof(double));
+    memset(d->F_res_lat[j], 0, 6 * sizeof(double));
+  }
+  memset(d->F_caudal, 0, sizeof(d->F_caudal));
+
+  if (m->hydro & LH_HYDRO_RESISTIVE) {
+    /* eq. (16): F_res = 1/2 int_0^l Ad_X^T (C_1 |V_X| V_X s + C_2 |V_Y| V_Y n, 0) dX, and the
+     * fluid acts with -F_res (note 8). V(X) = V + Omega x X s, so V_X = V_x along the segment and
+     * V_Y(X) = V_y + Omega_z X; the moment of the lateral force about O_j is X s x f = X f_n a.
+     * C_3 = C_4 = 0 (section 5.2.2). */
+    for (int j = 0; j <= n; j++) {
+      if (!m->body_segment[j]) continue;
+      const double* eta = d->eta[j];
+      const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
+      d->F_res_ax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
+      double fn = 0, cz = 0;
+      for (int k = 0; k < m->ngauss; k++) {
+        double X = l * m->gauss_x[k], w = l * m->gauss_w[k];
+        double VY = eta[1] + eta[5] * X;
+        double f = -0.5 * C2 * fabs(VY) * VY * w;
+        fn += f;
+        cz += X * f;
+      }
+      d->F_res_lat[j][1] = fn;
+      d->F_res_lat[j][5] = cz;
+    }
+  }
+
+  if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
+    /* eq. (15) with the sign of note 9: F_caudal = +beta^+_react,n. At the trailing edge X = l_n,
+     * V_X = V.s and w = V(l_n).n; with M_bar = mu n n^T:
+     * f = mu V_X w n - 1/2 mu w^2 s, moment l_n s x f = l_n mu V_X w a. */
+    const double* eta = d->eta[n];
+    const double l = m->body_length[n], mu = m->seg_ma[n];
+    double VX = eta[0];
+    double w = eta[1] + eta[5] * l; /* (V + Omega x l s) . n */
+    d->F_caudal[0] = -0.5 * mu * w * w;
+    d->F_caudal[1] = mu * VX * w;
+    d->F_caudal[5] = l * mu * VX * w;
+  }
+}

@@ -1,0 +1,84 @@
+/* Observables: energies, impulse, powers and the thrust split of Fig. 10, at the current state. */
+#include "internal.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <string.h>
+
+static double dot6(const double* a, const double* b) {
+  double s = 0;
+  for (int k = 0; k < 6; k++) s += a[k] * b[k];
+  return s;
+}
+
+int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
+  const int n = m->njnt;
+  int st = lh_forward(m, d, d->time, d->q, d->k[0]);
+  if (st) return st;
+  /* lh_step reuses this evaluation as its first RK4 stage */
+  d->k0_valid = 1;
+  d->k0_t = d->time;
+  memcpy(d->k0_q, d->q, d->nq * sizeof(double));
+  memset(o, 0, sizeof(*o));
+  const double* r = d->q + LH_Q_R;
+  const double* rdot = d->q + lh_q_rdot(m);
+
+  /* earth poses of the frames (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1} */
+  d->pose[0][0] = d->q[0];
+  d->pose[0][1] = d->q[1];
+  d->pose[0][2] = d->q[2];
+  for (int j = 1; j <= n; j++) {
+    double a = d->pose[j - 1][2];
+    d->pose[j][0] = d->pose[j - 1][0] + m->jnt_offset[j] * cos(a);
+    d->pose[j][1] = d->pose[j - 1][1] + m->jnt_offset[j] * sin(a);
+    d->pose[j][2] = a + r[j - 1];
+  }
+
+  for (int j = 0; j <= n; j++) {
+    const double* eta = d->eta[j];
+    double p[6];
+    lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
+    o->kinetic += 0.5 * dot6(eta, p);
+    double c = cos(d->pose[j][2]), s = sin(d->pose[j][2]);
+    double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
+    o->impulse[0] += Px;
+    o->impulse[1] += Py;
+    o->impulse[2] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
+
+    double Fres[6];
+    for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
+    o->p_drag += dot6(Fres, eta);
+    if (m->body_segment[j]) {
+      /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
+      double Fr[6], b[6];
+      lhu_mat6_vec(Fr, m->body_Mreact[j], d->eta_dot[j]);
+      lhu_kirchhoff(b, m->body_Mreact[j], eta);
+      double fx = -(Fr[0] + b[0]), fy = -(Fr[1] + b[1]);
+      o->thrust[LH_THRUST_REACTIVE][0] += c * fx - s * fy;
+      o->thrust[LH_THRUST_REACTIVE][1] += s * fx + c * fy;
+      const double* fl = d->F_res_lat[j];
+      const double* fa = d->F_res_ax[j];
+      o->thrust[LH_THRUST_LATERAL][0] += c * fl[0] - s * fl[1];
+      o->thrust[LH_THRUST_LATERAL][1] += s * fl[0] + c * fl[1];
+      o->thrust[LH_THRUST_AXIAL][0] += c * fa[0] - s * fa[1];
+      o->thrust[LH_THRUST_AXIAL][1] += s * fa[0] + c * fa[1];
+    }
+  }
+  {
+    double c = cos(d->pose[n][2]), s = sin(d->pose[n][2]);
+    o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
+    o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];
+  }
+  for (int j = 1; j <= n; j++) {
+    double pw = d->tau[j] * rdot[j - 1];
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      o->p_motor += pw;
+      if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
+    } else {
+      o->p_spring += pw;
+      o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
+    }
+  }
+  return LH_OK;
+}

@@ -1,0 +1,196 @@
+/* Runs and per-run metrics: cruising speed (note 10), period-mean thrust split (Fig. 10), peak
+ * motor torque, turning radius by a least-squares circle fit (section 5.3.2). */
+#include "internal.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+lhRunOpts lh_run_opts_default(void) {
+  lhRunOpts o;
+  memset(&o, 0, sizeof(o));
+  o.duration = 10.0;
+  o.dt = 5e-4;
+  o.every = 1;
+  return o;
+}
+
+void lh_metrics_init(lhMetrics* mt, const lhData* d) {
+  memset(mt, 0, sizeof(*mt));
+  mt->period = 1.0 / d->gait.freq;
+  mt->t_start_fit = 3 * mt->period;
+  mt->p0[0] = mt->pk[0] = mt->pk_prev[0] = d->q[0];
+  mt->p0[1] = mt->pk[1] = mt->pk_prev[1] = d->q[1];
+  mt->tprev = d->time;
+  mt->xprev[0] = d->q[0];
+  mt->xprev[1] = d->q[1];
+  mt->fit_stride = 1;
+}
+
+static void fit_push(lhMetrics* mt, double x, double y) {
+  if (mt->fit_seen++ % mt->fit_stride) return;
+  if (mt->nfit == LH_FITMAX) { /* full: keep every other sample, halve the rate */
+    for (int i = 0; i < LH_FITMAX / 2; i++) {
+      mt->fit_x[i] = mt->fit_x[2 * i];
+      mt->fit_y[i] = mt->fit_y[2 * i];
+    }
+    mt->nfit = LH_FITMAX / 2;
+    mt->fit_stride *= 2;
+    mt->fit_seen = 1;
+  }
+  mt->fit_x[mt->nfit] = x;
+  mt->fit_y[mt->nfit] = y;
+  mt->nfit++;
+}
+
+/* Called after each step with the observables at the new time d->time; dt is the step. */
+void lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt) {
+  const double t = d->time, T = mt->period;
+  /* the sample at t stands for [t - dt, t] (rectangle rule, one sample per step) */
+  for (int c = 0; c < 4; c++)
+    for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
+  if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
+  double tb = (mt->kdone + 1) * T; /* next period boundary */
+  if (t >= tb - 1e-9 * T) {
+    /* head position at the boundary, linear between the two samples around it */
+    double w = (t - mt->tprev) > 0 ? (tb - mt->tprev) / (t - mt->tprev) : 1;
+    if (w > 1) w = 1;
+    mt->pk_prev[0] = mt->pk[0];
+    mt->pk_prev[1] = mt->pk[1];
+    mt->pk[0] = mt->xprev[0] + w * (d->q[0] - mt->xprev[0]);
+    mt->pk[1] = mt->xprev[1] + w * (d->q[1] - mt->xprev[1]);
+    for (int c = 0; c < 4; c++)
+      for (int k = 0; k < 2; k++) {
+        mt->thr_last[c][k] = mt->thr_sum[c][k] / T;
+        mt->thr_sum[c][k] = 0;
+      }
+    mt->tmax_last = mt->tmax_cur;
+    mt->tmax_cur = 0;
+    mt->kdone++;
+  }
+  if (t >= mt->t_start_fit - 1e-9 * T) fit_push(mt, d->q[0], d->q[1]);
+  mt->tprev = t;
+  mt->xprev[0] = d->q[0];
+  mt->xprev[1] = d->q[1];
+}
+
+void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
+  memset(res, 0, sizeof(*res));
+  res->t_end = d->time;
+  res->x = d->q[0];
+  res->y = d->q[1];
+  res->yaw = d->q[2];
+  res->periods = mt->kdone;
+  res->speed = NAN;
+  res->radius = NAN;
+  res->center[0] = res->center[1] = NAN;
+  res->dir[0] = res->dir[1] = NAN;
+  for (int c = 0; c < 4; c++) res->thrust[c] = NAN;
+  res->max_motor_torque = NAN;
+  if (mt->kdone >= 1) {
+    /* note 10: earth-frame head displacement over the last full period, divided by T */
+    double dx = mt->pk[0] - mt->pk_prev[0], dy = mt->pk[1] - mt->pk_prev[1];
+    double L = sqrt(dx * dx + dy * dy);
+    res->speed = L / mt->period;
+    if (L > 0) {
+      res->dir[0] = dx / L;
+      res->dir[1] = dy / L;
+      for (int c = 0; c < 4; c++)
+        res->thrust[c] = mt->thr_last[c][0] * res->dir[0] + mt->thr_last[c][1] * res->dir[1];
+    }
+    res->max_motor_torque = mt->tmax_last;
+  }
+  if (mt->nfit >= 3) {
+    double xc, yc, R;
+    if (lh_circle_fit(mt->fit_x, mt->fit_y, mt->nfit, &xc, &yc, &R) == LH_OK) {
+      res->radius = R;
+      res->center[0] = xc;
+      res->center[1] = yc;
+    } else {
+      res->radius = INFINITY;
+    }
+  }
+}
+
+int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res) {
+  if (!m || !d || !o || !res || !m->finalized) return LH_ERR_ARG;
+  if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
+    snprintf(d->msg, sizeof(d->msg), "run: need 0 < dt <= duration (dt = %g s, duration = %g s)",
+             o->dt, o->duration);
+    return LH_ERR_ARG;
+  }
+  int st = lh_data_reset(m, d, g);
+  if (st) return st;
+  lhMetrics mt;
+  lh_metrics_init(&mt, d);
+  lhObs ob;
+  const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
+  const int every = o->every > 0 ? o->every : 1;
+  st = lh_observe(m, d, &ob);
+  int stop = st == LH_OK && o->on_sample && o->on_sample(o->user, m, d, &ob);
+  for (long i = 0; st == LH_OK && !stop && i < nsteps; i++) {
+    st = lh_step(m, d, o->dt);
+    if (st) break;
+    d->time = (double)(i + 1) * o->dt; /* no drift of the clock */
+    st = lh_observe(m, d, &ob);
+    if (st) break;
+    lh_metrics_update(&mt, d, &ob, o->dt);
+    if (o->on_sample && ((i + 1) % every == 0 || i + 1 == nsteps) &&
+        o->on_sample(o->user, m, d, &ob))
+      break;
+    if (o->stop_distance > 0 && hypot(d->q[0] - mt.p0[0], d->q[1] - mt.p0[1]) >= o->stop_distance)
+      break;
+  }
+  lh_metrics_result(&mt, d, res);
+  res->status = st;
+  return st;
+}
+
+int lh_circle_fit(const double* x, const double* y, int n, double* xc, double* yc, double* R) {
+  if (n < 3) return LH_ERR_ARG;
+  /* Kasa fit on centred coordinates: minimise sum (u^2 + v^2 + D u + E v + F)^2 */
+  double mx = 0, my = 0;
+  for (int i = 0; i < n; i++) mx += x[i], my += y[i];
+  mx /= n;
+  my /= n;
+  double Suu = 0, Svv = 0, Suv = 0, Suz = 0, Svz = 0, Sz = 0;
+  for (int i = 0; i < n; i++) {
+    double u = x[i] - mx, v = y[i] - my, z = u * u + v * v;
+    Suu += u * u, Svv += v * v, Suv += u * v, Suz += u * z, Svz += v * z, Sz += z;
+  }
+  /* with centred data the normal equations reduce to a 2x2 system for the centre (a, b) */
+  double det = Suu * Svv - Suv * Suv;
+  double scale = (Suu + Svv) * (Suu + Svv);
+  if (!(fabs(det) > 1e-14 * scale)) {
+    *xc = *yc = NAN;
+    *R = INFINITY;
+    return LH_ERR_SINGULAR;
+  }
+  double a = 0.5 * (Suz * Svv - Svz * Suv) / det;
+  double b = 0.5 * (Svz * Suu - Suz * Suv) / det;
+  double r = sqrt(a * a + b * b + Sz / n);
+  /* Gauss-Newton on the geometric distances d_i = |p_i - c| - r */
+  for (int it = 0; it < 50; it++) {
+    double JtJ[9] = {0}, Jtd[3] = {0};
+    for (int i = 0; i < n; i++) {
+      double u = x[i] - mx - a, v = y[i] - my - b, di = sqrt(u * u + v * v);
+      if (di == 0) continue;
+      double J[3] = {-u / di, -v / di, -1}, res = di - r;
+      for (int p = 0; p < 3; p++) {
+        Jtd[p] += J[p] * res;
+        for (int q = 0; q < 3; q++) JtJ[3 * p + q] += J[p] * J[q];
+      }
+    }
+    double s[3], mJtd[3] = {-Jtd[0], -Jtd[1], -Jtd[2]};
+    if (lhu_solve3(s, JtJ, mJtd)) break;
+    a += s[0];
+    b += s[1];
+    r += s[2];
+    if (fabs(s[0]) + fabs(s[1]) + fabs(s[2]) < 1e-13 * (fabs(r) + 1)) break;
+  }
+  *xc = a + mx;
+  *yc = b + my;
+  *R = fabs(r);
+  return LH_OK;
+}

@@ -1,0 +1,138 @@
+/* Spatial algebra (paper section 3.2, eqs. (2)-(7)); see spatial.h. */
+#include "spatial.h"
+
+#include <math.h>
+#include <string.h>
+
+void lhu_hat(double out[9], const double v[3]) {
+  out[0] = 0;
+  out[1] = -v[2];
+  out[2] = v[1];
+  out[3] = v[2];
+  out[4] = 0;
+  out[5] = -v[0];
+  out[6] = -v[1];
+  out[7] = v[0];
+  out[8] = 0;
+}
+
+void lhu_mat6_mul(double out[36], const double A[36], const double B[36]) {
+  for (int i = 0; i < 6; i++)
+    for (int j = 0; j < 6; j++) {
+      double s = 0;
+      for (int k = 0; k < 6; k++) s += A[6 * i + k] * B[6 * k + j];
+      out[6 * i + j] = s;
+    }
+}
+
+void lhu_mat6_tmul(double out[36], const double A[36], const double B[36]) {
+  for (int i = 0; i < 6; i++)
+    for (int j = 0; j < 6; j++) {
+      double s = 0;
+      for (int k = 0; k < 6; k++) s += A[6 * k + i] * B[6 * k + j];
+      out[6 * i + j] = s;
+    }
+}
+
+void lhu_mat6_vec(double out[6], const double A[36], const double x[6]) {
+  for (int i = 0; i < 6; i++) {
+    double s = 0;
+    for (int k = 0; k < 6; k++) s += A[6 * i + k] * x[k];
+    out[i] = s;
+  }
+}
+
+void lhu_mat6_tvec(double out[6], const double A[36], const double x[6]) {
+  for (int i = 0; i < 6; i++) {
+    double s = 0;
+    for (int k = 0; k < 6; k++) s += A[6 * k + i] * x[k];
+    out[i] = s;
+  }
+}
+
+void lhu_inertia(double out[36], double mass, const double ms[3], const double I[9]) {
+  double h[9];
+  lhu_hat(h, ms);
+  memset(out, 0, 36 * sizeof(double));
+  for (int i = 0; i < 3; i++) {
+    out[6 * i + i] = mass;
+    for (int k = 0; k < 3; k++) {
+      out[6 * i + 3 + k] = -h[3 * i + k];
+      out[6 * (3 + i) + k] = h[3 * i + k];
+      out[6 * (3 + i) + 3 + k] = I[3 * i + k];
+    }
+  }
+}
+
+void lhu_ad_joint(double out[36], double c, double s, double d) {
+  /* [E, E hat(P)^T; 0, E] with E = R^T = [c s 0; -s c 0; 0 0 1] and P = (d, 0, 0) */
+  memset(out, 0, 36 * sizeof(double));
+  out[0] = c, out[1] = s, out[5] = s * d;
+  out[6] = -s, out[7] = c, out[11] = c * d;
+  out[14] = 1, out[16] = -d;
+  out[21] = c, out[22] = s;
+  out[27] = -s, out[28] = c;
+  out[35] = 1;
+}
+
+void lhu_ad_apply(double out[6], double c, double s, double d, const double eta[6]) {
+  /* V + Omega x P, with P = (d, 0, 0): (V_x, V_y + W_z d, V_z - W_y d) */
+  double vx = eta[0], vy = eta[1] + eta[5] * d, vz = eta[2] - eta[4] * d;
+  out[0] = c * vx + s * vy;
+  out[1] = -s * vx + c * vy;
+  out[2] = vz;
+  double wx = eta[3], wy = eta[4], wz = eta[5];
+  out[3] = c * wx + s * wy;
+  out[4] = -s * wx + c * wy;
+  out[5] = wz;
+}
+
+void lhu_adT_apply(double out[6], double c, double s, double d, const double F[6]) {
+  double fx = c * F[0] - s * F[1], fy = s * F[0] + c * F[1], fz = F[2];
+  double cx = c * F[3] - s * F[4], cy = s * F[3] + c * F[4], cz = F[5];
+  /* P x f with P = (d,0,0): (0, -d f_z, d f_y) */
+  out[0] = fx;
+  out[1] = fy;
+  out[2] = fz;
+  out[3] = cx;
+  out[4] = cy - d * fz;
+  out[5] = cz + d * fy;
+}
+
+void lhu_adT_K_ad(double out[36], const double K[36], double c, double s, double d) {
+  double Ad[36], KA[36];
+  lhu_ad_joint(Ad, c, s, d);
+  lhu_mat6_mul(KA, K, Ad);
+  lhu_mat6_tmul(out, Ad, KA);
+}
+
+void lhu_kirchhoff(double out[6], const double M[36], const double eta[6]) {
+  double ps[6];
+  lhu_mat6_vec(ps, M, eta);
+  double t[3];
+  lhu_cross(out, eta + 3, ps);         /* Omega x p */
+  lhu_cross(out + 3, eta + 3, ps + 3); /* Omega x sigma */
+  lhu_cross(t, eta, ps);               /* V x p */
+  out[3] += t[0];
+  out[4] += t[1];
+  out[5] += t[2];
+}
+
+int lhu_solve3(double x[3], const double A[9], const double b[3]) {
+  /* Cramer's rule on a 3x3 system: exact enough for the well-conditioned head block. */
+  double c00 = A[4] * A[8] - A[5] * A[7];
+  double c01 = A[5] * A[6] - A[3] * A[8];
+  double c02 = A[3] * A[7] - A[4] * A[6];
+  double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+  if (!(fabs(det) > 0) || !isfinite(det)) return -1;
+  double c10 = A[2] * A[7] - A[1] * A[8];
+  double c11 = A[0] * A[8] - A[2] * A[6];
+  double c12 = A[1] * A[6] - A[0] * A[7];
+  double c20 = A[1] * A[5] - A[2] * A[4];
+  double c21 = A[2] * A[3] - A[0] * A[5];
+  double c22 = A[0] * A[4] - A[1] * A[3];
+  x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det;
+  x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det;
+  x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det;
+  return 0;
+}

@@ -1,0 +1,96 @@
+#!/bin/sh
+# The command line: --help everywhere, clear errors with exit status 2 naming the option,
+# divergence with exit status 1 and no partial output, the JSON and CSV outputs.
+LH="$1"
+[ -x "$LH" ] || { echo "usage: test_cli.sh path/to/lighthill"; exit 2; }
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect STATUS PATTERN-IN-STDERR -- command...
+expect() {
+  want=$1; pat=$2; shift 2
+  "$@" >"$T/out" 2>"$T/err"
+  got=$?
+  if [ "$got" != "$want" ]; then bad "$* -> exit $got, want $want ($(cat "$T/err"))"; return; fi
+  if [ -n "$pat" ] && ! grep -q -- "$pat" "$T/err"; then bad "$*: stderr lacks '$pat': $(cat "$T/err")"; return; fi
+  ok
+}
+
+expect 0 "" "$LH" --help
+for c in swim accel bench model sweep midlines lateral thrust transient; do
+  expect 0 "" "$LH" $c --help
+  grep -q "usage" "$T/out" || bad "$c --help prints no usage"
+done
+expect 2 "unknown command" "$LH" swimm
+expect 2 "\-\-freq" "$LH" swim --freq abc
+expect 2 "\-\-freq" "$LH" swim --freq nan
+expect 2 "\-\-freq" "$LH" swim --freq 0
+expect 2 "\-\-amp" "$LH" swim --amp 1e999
+expect 2 "\-\-duration" "$LH" swim --duration -1
+expect 2 "\-\-duration" "$LH" swim --duration 0
+expect 2 "\-\-dt" "$LH" swim --dt 0
+expect 2 "\-\-dt" "$LH" swim --dt -1e-3
+expect 2 "longer than the run" "$LH" swim --dt 2 --duration 1
+expect 2 "\-\-ramp" "$LH" swim --ramp -1
+expect 2 "\-\-bogus" "$LH" swim --bogus
+expect 2 "needs a value" "$LH" swim --freq
+expect 2 "\-\-every" "$LH" swim --every 0
+
+# divergence: non-zero exit, when and where, and no partial output file
+expect 1 "diverged at t =" "$LH" swim --dt 0.05 --out "$T/div.csv"
+[ ! -e "$T/div.csv" ] && ok || bad "a diverged run left $T/div.csv"
+ls "$T" | grep -q tmp && bad "a diverged run left a temporary file" || ok
+
+# JSON summary
+expect 0 "" "$LH" swim --json --duration 3 --out "$T/ts.csv" --every 20
+python3 - "$T/out" "$T/ts.csv" <<'PY' && ok || bad "swim --json / --out content"
+import json, sys, csv
+o = json.load(open(sys.argv[1]))
+for k in ("speed", "x", "y", "yaw", "thrust", "max_motor_torque"):
+    assert k in o, k
+for k in ("reactive", "caudal", "lateral", "axial"):
+    assert isinstance(o["thrust"][k], float), k
+assert o["x"] < -0.5 and 0.1 < o["speed"] < 1.5, o
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == 3 / 0.0005 / 20 + 1, len(rows)
+for c in ("t", "x", "y", "yaw", "r_1", "r_14", "energy", "impulse_x", "p_motor", "p_drag",
+          "p_caudal", "thrust_caudal_x", "thrust_axial_y", "max_motor_torque"):
+    assert c in rows[0], c
+assert abs(float(rows[-1]["t"]) - 3.0) < 1e-9
+assert abs(float(rows[-1]["x"]) - o["x"]) < 1e-8
+PY
+# switches change the physics
+"$LH" swim --json --duration 3 --no-caudal >"$T/nc" 2>/dev/null
+python3 - "$T/out" "$T/nc" <<'PY' && ok || bad "--no-caudal"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert b["thrust"]["caudal"] == 0 and a["thrust"]["caudal"] > 0.1, (a, b)
+assert abs(b["speed"] - a["speed"]) > 0.1 * a["speed"], (a["speed"], b["speed"])
+PY
+
+# accel
+Z14='[0,0,0,0,0,0,0,0,0,0,0,0,0,0]'
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [-0.5, 0.05, 0, 0, 0, 0], \"tau\": $Z14}" >"$T/s.json"
+expect 0 "" sh -c "\"$LH\" accel < \"$T/s.json\""
+python3 - "$T/out" <<'PY' && ok || bad "accel output"
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert len(o["eta0_dot"]) == 6 and len(o["rddot"]) == 14
+# straight, translating, no torque: the Munk couple turns the head, no axial added mass
+assert o["eta0_dot"][5] != 0 and o["eta0_dot"][2] == 0
+PY
+echo "{\"r\": [0], \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14}" >"$T/b1.json"
+expect 2 '"r"' sh -c "\"$LH\" accel < \"$T/b1.json\""
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"x\": 1}" >"$T/b2.json"
+expect 2 '"x"' sh -c "\"$LH\" accel < \"$T/b2.json\""
+echo "{\"r\": $Z14," >"$T/b3.json"
+expect 2 "JSON" sh -c "\"$LH\" accel < \"$T/b3.json\""
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"hydro\": {\"caudal\": 1}}" >"$T/b4.json"
+expect 2 "caudal" sh -c "\"$LH\" accel < \"$T/b4.json\""
+
+echo "test_cli: $pass passed, $fail failed"
+[ "$fail" = 0 ]

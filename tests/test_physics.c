@@ -1,0 +1,275 @@
+/* Physics of the whole pipeline: conservation in an ideal fluid, the power balance, symmetry,
+ * invariance, the order of RK4, a closed-form glide, head-first swimming, another m, the planar
+ * kernel against the general 6x6 path, and the CPG converging to the gait law. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "internal.h"
+
+static lhModel m, m2;
+static lhData d, d2;
+
+static double rnd(double a) {
+  return a * (2.0 * rand() / RAND_MAX - 1.0);
+}
+
+/* Ideal fluid: drag and caudal off, motors passive (K_p = K_d = 0); springs stay (conservative).
+ * Over 5 s, E = T + U and the earth-frame impulse are conserved to 1e-9 relative. */
+static void test_conservation(int nmod) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot_like(&m, nmod, err, sizeof(err));
+  for (int j = 1; j <= m.njnt; j++) m.jnt_kp[j] = m.jnt_kd[j] = 0;
+  lh_model_set_hydro(&m, LH_HYDRO_REACTIVE, err, sizeof(err));
+  lhGait g = lh_gait_default();
+  lh_data_reset(&m, &d, &g);
+  srand(7);
+  d.q[3] = -0.3, d.q[4] = 0.05, d.q[5] = 0.4;
+  for (int j = 0; j < m.njnt; j++) d.q[6 + j] = rnd(0.3), d.q[6 + m.njnt + j] = rnd(2.0);
+  lhObs o0, o;
+  lh_observe(&m, &d, &o0);
+  const double dt = 1e-4;
+  double maxE = 0, maxP = 0, maxL = 0;
+  const double E0 = o0.kinetic + o0.spring;
+  const double P0 = hypot(o0.impulse[0], o0.impulse[1]);
+  for (int k = 0; k < 50000; k++) {
+    if (lh_step(&m, &d, dt)) break;
+    if (k % 100 == 99) {
+      lh_observe(&m, &d, &o);
+      maxE = fmax(maxE, fabs(o.kinetic + o.spring - E0) / E0);
+      maxP = fmax(maxP, hypot(o.impulse[0] - o0.impulse[0], o.impulse[1] - o0.impulse[1]) / P0);
+      maxL = fmax(maxL, fabs(o.impulse[2] - o0.impulse[2]) / fabs(o0.impulse[2]));
+    }
+  }
+  CHECK_NEAR(d.time, 5.0, 1e-9, 0, "ran 5 s");
+  CHECK_TRUE(maxE < 1e-9, "m=%d energy drift %.3g (< 1e-9 relative)", nmod, maxE);
+  CHECK_TRUE(maxP < 1e-9, "m=%d linear impulse drift %.3g (< 1e-9 relative)", nmod, maxP);
+  CHECK_TRUE(maxL < 1e-9, "m=%d angular impulse drift %.3g (< 1e-9 relative)", nmod, maxL);
+  /* something did move: the test is not vacuous */
+  CHECK_TRUE(hypot(d.q[0], d.q[1]) > 0.1, "the robot moved (%g m)", hypot(d.q[0], d.q[1]));
+  printf("  conservation m=%d: energy %.2e, impulse %.2e, angular %.2e\n", nmod, maxE, maxP, maxL);
+}
+
+/* dE/dt = motor + drag + caudal power (E = T + U, D_e = 0), all hydrodynamics and PD on. */
+static void test_power_balance(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  lh_data_reset(&m, &d, &g);
+  const double dt = 1e-4;
+  lhObs o;
+  lh_observe(&m, &d, &o);
+  double E0 = o.kinetic + o.spring, P_prev = o.p_motor + o.p_drag + o.p_caudal, W = 0, Wabs = 0;
+  double Pm[3], Ep[3];
+  /* Simpson over pairs of steps */
+  double maxerr = 0;
+  for (int k = 0; k < 20000; k += 2) {
+    Pm[0] = P_prev;
+    for (int s = 1; s <= 2; s++) {
+      lh_step(&m, &d, dt);
+      lh_observe(&m, &d, &o);
+      Pm[s] = o.p_motor + o.p_drag + o.p_caudal;
+      Ep[s] = o.kinetic + o.spring;
+    }
+    double dW = dt / 3 * (Pm[0] + 4 * Pm[1] + Pm[2]);
+    W += dW;
+    Wabs += dt / 3 * (fabs(Pm[0]) + 4 * fabs(Pm[1]) + fabs(Pm[2]));
+    P_prev = Pm[2];
+    maxerr = fmax(maxerr, fabs(Ep[2] - E0 - W));
+  }
+  CHECK_TRUE(Wabs > 0.1, "work exchanged %g J", Wabs);
+  CHECK_TRUE(maxerr < 1e-7 * Wabs, "power balance: max |E - E0 - int P| = %.3g J, int |P| = %.3g J",
+             maxerr, Wabs);
+  printf("  power balance: max error %.2e J of %.3g J exchanged\n", maxerr, Wabs);
+}
+
+static void run(const lhModel* mm, lhData* dd, const lhGait* g, double T, double dt) {
+  lh_data_reset(mm, dd, g);
+  long N = (long)floor(T / dt + 0.5);
+  for (long k = 0; k < N; k++)
+    if (lh_step(mm, dd, dt)) break;
+}
+
+/* A -> -A mirrors the path: (x, y, yaw) -> (x, -y, -yaw). */
+static void test_mirror(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default(), gm = g;
+  gm.amp = -g.amp;
+  run(&m, &d, &g, 3, 5e-4);
+  run(&m, &d2, &gm, 3, 5e-4);
+  CHECK_NEAR(d2.q[0], d.q[0], 1e-12, 0, "mirror x");
+  CHECK_NEAR(d2.q[1], -d.q[1], 1e-12, 0, "mirror y");
+  CHECK_NEAR(d2.q[2], -d.q[2], 1e-12, 0, "mirror yaw");
+  CHECK_TRUE(fabs(d.q[1]) > 1e-3, "the path is not trivially symmetric (y = %g)", d.q[1]);
+  for (int j = 0; j < m.njnt; j++) CHECK_NEAR(d2.q[6 + j], -d.q[6 + j], 1e-12, 0, "mirror r");
+}
+
+/* Moving the start pose by a rigid motion moves the whole path by it. */
+static void test_rigid_invariance(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  run(&m, &d, &g, 3, 5e-4);
+  const double x0 = 1.7, y0 = -0.4, th = 2.1;
+  lh_data_reset(&m, &d2, &g);
+  d2.q[0] = x0, d2.q[1] = y0, d2.q[2] = th;
+  for (int k = 0; k < 6000; k++) lh_step(&m, &d2, 5e-4);
+  double xe = x0 + cos(th) * d.q[0] - sin(th) * d.q[1];
+  double ye = y0 + sin(th) * d.q[0] + cos(th) * d.q[1];
+  CHECK_NEAR(d2.q[0], xe, 1e-10, 0, "rigid motion x");
+  CHECK_NEAR(d2.q[1], ye, 1e-10, 0, "rigid motion y");
+  CHECK_NEAR(d2.q[2], d.q[2] + th, 1e-10, 0, "rigid motion yaw");
+  for (int k = 3; k < d.nq; k++) CHECK_NEAR(d2.q[k], d.q[k], 1e-10, 1e-10, "body-frame state");
+}
+
+/* RK4 is fourth order: the error falls 16x when dt halves (smooth model: drag off). */
+static void test_rk4_order(void) {
+  lh_model_amphibot3(&m);
+  lh_model_set_hydro(&m, LH_HYDRO_REACTIVE | LH_HYDRO_CAUDAL, NULL, 0);
+  lhGait g = lh_gait_default();
+  g.ramp = 0.5;
+  const double T = 1.0;
+  run(&m, &d2, &g, T, 1.25e-4);
+  double ref[LH_MAXSTATE];
+  memcpy(ref, d2.q, sizeof(ref));
+  double err[3];
+  const double dts[3] = {4e-3, 2e-3, 1e-3};
+  for (int i = 0; i < 3; i++) {
+    run(&m, &d, &g, T, dts[i]);
+    err[i] = 0;
+    for (int k = 0; k < d.nq; k++) err[i] = fmax(err[i], fabs(d.q[k] - ref[k]));
+  }
+  double p1 = log2(err[0] / err[1]), p2 = log2(err[1] / err[2]);
+  printf("  RK4 errors %.3g %.3g %.3g, observed orders %.2f %.2f\n", err[0], err[1], err[2], p1,
+         p2);
+  CHECK_TRUE(p1 > 3.6 && p1 < 4.4, "observed order %.2f (dt 4e-3 -> 2e-3)", p1);
+  CHECK_TRUE(p2 > 3.6 && p2 < 4.4, "observed order %.2f (dt 2e-3 -> 1e-3)", p2);
+}
+
+/* Straight glide (model-notes): A = 0, V_x = -0.5 m/s: 1.774 u' = -1/2 C_1 (0.879) |u| u. */
+static void test_glide(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.amp = 0;
+  lh_data_reset(&m, &d, &g);
+  d.q[3] = -0.5;
+  for (int k = 0; k < 20000; k++) lh_step(&m, &d, 5e-4);
+  CHECK_NEAR(-d.q[0], 3.0958500, 1e-6, 0, "glide distance after 10 s (m)");
+  CHECK_NEAR(-d.q[3], 0.2047605, 1e-7, 0, "glide speed after 10 s (m/s)");
+  CHECK_NEAR(d.q[1], 0, 1e-15, 0, "no lateral drift");
+}
+
+/* Head-first swimming at the default gait, and for a robot with another m. */
+static void test_head_first(int nmod) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot_like(&m, nmod, err, sizeof(err));
+  lhRunOpts ro = lh_run_opts_default();
+  lhResult res;
+  int st = lh_run(&m, &d, NULL, &ro, &res);
+  CHECK_TRUE(st == LH_OK, "m=%d run ok: %s", nmod, d.msg);
+  CHECK_TRUE(res.x < -1.0, "m=%d head first along -s_0: x = %g m", nmod, res.x);
+  CHECK_TRUE(res.speed > 0.05 && res.speed < 1.5, "m=%d speed %g m/s", nmod, res.speed);
+  /* steady swimming: mean caudal thrust balances the mean drag; reactive body mean ~ 0 */
+  double drag = res.thrust[LH_THRUST_LATERAL] + res.thrust[LH_THRUST_AXIAL];
+  CHECK_TRUE(res.thrust[LH_THRUST_CAUDAL] > 0, "m=%d caudal term pushes (%g N)", nmod,
+             res.thrust[LH_THRUST_CAUDAL]);
+  CHECK_TRUE(fabs(res.thrust[LH_THRUST_CAUDAL] + drag + res.thrust[LH_THRUST_REACTIVE]) <
+                 0.1 * res.thrust[LH_THRUST_CAUDAL],
+             "m=%d period-mean force balance", nmod);
+  printf("  m=%d: speed %.4f m/s, x = %.3f m, thrust %.4f %.4f %.4f %.4f N\n", nmod, res.speed,
+         res.x, res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
+}
+
+/* The planar kernel against the general 6x6 path at random states, all hydrodynamics on. */
+static void test_planar_vs_general(void) {
+  for (int nmod = 2; nmod <= 7; nmod += 5) {
+    char err[LH_ERRLEN];
+    lh_model_amphibot_like(&m, nmod, err, sizeof(err));
+    CHECK_TRUE(m.nact == 3, "AmphiBot-like models are planar");
+    m2 = m;
+    m2.nact = 6;
+    for (int k = 0; k < 6; k++) m2.act[k] = k;
+    srand(3);
+    for (int t = 0; t < 50; t++) {
+      double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT],
+          e0[6] = {rnd(0.5), rnd(0.5), 0, 0, 0, rnd(1)};
+      for (int j = 0; j < m.njnt; j++) r[j] = rnd(0.6), rd[j] = rnd(3), tau[j] = rnd(0.5);
+      double a1[6], a2[6], q1[LH_MAXJNT], q2[LH_MAXJNT];
+      CHECK_TRUE(lh_accel(&m, &d, r, rd, e0, tau, a1, q1) == LH_OK, "planar accel");
+      CHECK_TRUE(lh_accel(&m2, &d2, r, rd, e0, tau, a2, q2) == LH_OK, "general accel");
+      for (int k = 0; k < 6; k++) CHECK_NEAR(a1[k], a2[k], 1e-11, 1e-11, "eta0_dot planar = 6x6");
+      for (int j = 0; j < m.njnt; j++) CHECK_NEAR(q1[j], q2[j], 1e-10, 1e-11, "rddot planar = 6x6");
+    }
+  }
+}
+
+/* The CPG (23) started as in note 7 converges to the law (21), with the same sign of alpha. */
+static void test_cpg(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.cpg = 1;
+  g.turn = 0.2;
+  lh_data_reset(&m, &d, &g);
+  for (int k = 0; k < 10000; k++) lh_step(&m, &d, 5e-4);
+  double qd[LH_MAXSTATE];
+  lh_forward(&m, &d, d.time, d.q, qd);
+  double cpg[LH_MAXMOD + 1];
+  memcpy(cpg, d.rd, sizeof(cpg));
+  g.cpg = 0;
+  d.gait = g;
+  lh_forward(&m, &d, d.time, d.q, qd);
+  double maxd = 0;
+  for (int i = 1; i <= m.nmotor; i++) maxd = fmax(maxd, fabs(cpg[i] - d.rd[i]));
+  CHECK_TRUE(maxd < 1e-6, "CPG set points converge to (21): max diff %.3g rad at 5 s", maxd);
+  /* and at the start the output is 0 (from rest) and not stuck at 0 a little later */
+  g.cpg = 1;
+  lh_data_reset(&m, &d, &g);
+  lh_forward(&m, &d, 0, d.q, qd);
+  CHECK_NEAR(d.rd[1], 0, 1e-15, 0, "CPG output starts at 0");
+  for (int k = 0; k < 400; k++) lh_step(&m, &d, 5e-4);
+  lh_forward(&m, &d, d.time, d.q, qd);
+  double amp = 0;
+  for (int i = 1; i <= m.nmotor; i++) amp = fmax(amp, fabs(d.rd[i]));
+  CHECK_TRUE(amp > 0.1, "CPG output grows from rest (%.3g rad at 0.2 s)", amp);
+}
+
+/* The smooth start ramp: set points 0 at t = 0, the law itself after the ramp. */
+static void test_ramp(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.ramp = 1.0;
+  lh_data_reset(&m, &d, &g);
+  double qd[LH_MAXSTATE];
+  lh_forward(&m, &d, 0, d.q, qd);
+  CHECK_NEAR(d.rd[1], 0, 1e-15, 0, "ramp: 0 at t = 0");
+  lh_forward(&m, &d, 1.5, d.q, qd);
+  CHECK_NEAR(d.rd[3], g.amp * cos(2 * M_PI * (1.5 - 3 * 0.5 / 7)), 1e-15, 0, "law (21) after ramp");
+}
+
+/* Divergence is a status with time and place, never a crash. */
+static void test_divergence(void) {
+  lh_model_amphibot3(&m);
+  lhRunOpts ro = lh_run_opts_default();
+  ro.dt = 0.05;
+  lhResult res;
+  int st = lh_run(&m, &d, NULL, &ro, &res);
+  CHECK_TRUE(st == LH_ERR_DIVERGED, "dt = 0.05 s diverges (status %d)", st);
+  CHECK_TRUE(strstr(d.msg, "diverged at t =") != NULL, "message says when: %s", d.msg);
+  CHECK_TRUE(strstr(d.msg, "joint") || strstr(d.msg, "head"), "message says where: %s", d.msg);
+}
+
+int main(void) {
+  test_conservation(7);
+  test_conservation(3);
+  test_power_balance();
+  test_mirror();
+  test_rigid_invariance();
+  test_rk4_order();
+  test_glide();
+  test_head_first(7);
+  test_head_first(4);
+  test_head_first(10);
+  test_planar_vs_general();
+  test_cpg();
+  test_ramp();
+  test_divergence();
+  return check_summary("test_physics");
+}
