@@ -30,7 +30,7 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
     /* note 7: D^l = A (1 + alpha)/2, D^r = A (1 - alpha)/2 so that r_d = x^l - x^r converges to
      * A (cos phi + alpha), the sign of (21) */
     const double Dl = g->amp * (1 + g->turn) / 2, Dr = g->amp * (1 - g->turn) / 2;
-    const double lag = 2 * M_PI * g->waves / M;
+    const double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
     for (int o = 0; o < 2 * M; o++) {
       int i = o / 2, side = o % 2;
       if (cpg_dot) {

@@ -23,15 +23,21 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
   const double* r = d->q + LH_Q_R;
   const double* rdot = d->q + lh_q_rdot(m);
 
-  /* earth poses of the frames (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1} */
+  /* earth poses of the frames (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1};
+   * (cos, sin) of yaw_j composed from those of yaw_{j-1} and r_j (no trigonometry per body) */
+  double rot[LH_MAXBODY][2];
   d->pose[0][0] = d->q[0];
   d->pose[0][1] = d->q[1];
   d->pose[0][2] = d->q[2];
+  rot[0][0] = cos(d->q[2]);
+  rot[0][1] = sin(d->q[2]);
   for (int j = 1; j <= n; j++) {
-    double a = d->pose[j - 1][2];
-    d->pose[j][0] = d->pose[j - 1][0] + m->jnt_offset[j] * cos(a);
-    d->pose[j][1] = d->pose[j - 1][1] + m->jnt_offset[j] * sin(a);
-    d->pose[j][2] = a + r[j - 1];
+    const double ca = rot[j - 1][0], sa = rot[j - 1][1];
+    d->pose[j][0] = d->pose[j - 1][0] + m->jnt_offset[j] * ca;
+    d->pose[j][1] = d->pose[j - 1][1] + m->jnt_offset[j] * sa;
+    d->pose[j][2] = d->pose[j - 1][2] + r[j - 1];
+    rot[j][0] = ca * d->cs[j][0] - sa * d->cs[j][1];
+    rot[j][1] = sa * d->cs[j][0] + ca * d->cs[j][1];
   }
 
   for (int j = 0; j <= n; j++) {
@@ -39,7 +45,7 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
     double p[6];
     lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
     o->kinetic += 0.5 * dot6(eta, p);
-    double c = cos(d->pose[j][2]), s = sin(d->pose[j][2]);
+    const double c = rot[j][0], s = rot[j][1];
     double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
     o->impulse[0] += Px;
     o->impulse[1] += Py;
@@ -65,7 +71,7 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
     }
   }
   {
-    double c = cos(d->pose[n][2]), s = sin(d->pose[n][2]);
+    const double c = rot[n][0], s = rot[n][1];
     o->p_caudal = dot6(d->F_caudal, d->eta[n]);
     o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
     o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];

@@ -1,0 +1,1187 @@
+/* Model files: JSON <-> lhModel (docs/model-format.md).
+ *
+ * Loading goes: size and NUL checks, cJSON parse (syntax errors get a line and column from the
+ * parse end), then a walk over a fixed schema that rejects unknown and duplicate keys, wrong
+ * types, non-finite numbers and arrays of the wrong length, then per-key physical rules, then
+ * lh_model_layout / fill / lh_model_finalize. Every message is "FILE:LINE: KEY: rule". cJSON keeps
+ * no positions, so the line of a key is found by walking the source text along the key path
+ * (locate() below; the text is known to be valid JSON by then).
+ *
+ * Writing prints every number with the shortest of %.15g, %.16g, %.17g that reads back to the
+ * same double (so never less exact than %.17g): loading the output gives a bitwise-identical
+ * model. The amplitude is written in degrees when some decimal in degrees converts back to the
+ * exact radian value, else as amplitude_rad. */
+#include "lighthill/io.h"
+
+#include <cjson/cJSON.h>
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define IO_MAXBYTES ((size_t)16 << 20) /* largest model file, bytes */
+#define IO_FORMAT "lighthill-model"
+#define IO_VERSION 1
+
+/* AmphiBot III's hydrodynamic coefficients (section 5.2.2): defaults of the file format */
+#define DEF_RHO 1000.0
+#define DEF_CM 0.5
+#define DEF_CF 0.006
+#define DEF_CD 1.75
+#define DEF_GAUSS 6
+
+/* ---- where a key path is in the source text ------------------------------------------------ */
+
+typedef struct Step {
+  const char* key; /* object member, or NULL: array element */
+  int index;       /* array index, or which occurrence of key (0: the first) */
+} Step;
+
+#define MAXDEPTH 6
+
+typedef struct Ctx {
+  const char* text; /* the source, NUL-free */
+  size_t len;
+  char file[160]; /* the file name as shown in messages */
+  char* err;
+  size_t errlen;
+  Step path[MAXDEPTH];
+  int depth;
+} Ctx;
+
+static int is_ws(char ch) {
+  return (unsigned char)ch <= 32;
+} /* as cJSON skips whitespace */
+
+static size_t skip_ws(const char* t, size_t n, size_t p) {
+  while (p < n && is_ws(t[p])) p++;
+  return p;
+}
+
+static size_t skip_string(const char* t, size_t n, size_t p) { /* t[p] == '"' */
+  p++;
+  while (p < n && t[p] != '"') p += t[p] == '\\' ? 2 : 1;
+  return p < n ? p + 1 : n;
+}
+
+static size_t skip_value(const char* t, size_t n, size_t p) {
+  if (p >= n) return n;
+  if (t[p] == '"') return skip_string(t, n, p);
+  if (t[p] == '{' || t[p] == '[') {
+    long depth = 0;
+    while (p < n) {
+      char ch = t[p];
+      if (ch == '"') {
+        p = skip_string(t, n, p);
+        continue;
+      }
+      if (ch == '{' || ch == '[') depth++;
+      if ((ch == '}' || ch == ']') && --depth == 0) return p + 1;
+      p++;
+    }
+    return n;
+  }
+  while (p < n && t[p] != ',' && t[p] != '}' && t[p] != ']' && !is_ws(t[p])) p++;
+  return p;
+}
+
+static size_t start_of(const char* t, size_t n) {
+  size_t p = 0;
+  if (n >= 3 && !memcmp(t, "\xEF\xBB\xBF", 3)) p = 3; /* UTF-8 byte order mark (cJSON skips it) */
+  return skip_ws(t, n, p);
+}
+
+/* Offset of the last step of path (a key: its opening quote; an element: its first byte), or
+ * (size_t)-1 when it cannot be found. */
+static size_t locate(const char* t, size_t n, const Step* path, int depth) {
+  size_t p = start_of(t, n);
+  for (int s = 0; s < depth; s++) {
+    const Step* st = &path[s];
+    if (p >= n) return (size_t)-1;
+    if (st->key) {
+      if (t[p] != '{') return (size_t)-1;
+      p++;
+      int seen = 0;
+      size_t klen = strlen(st->key);
+      for (;;) {
+        p = skip_ws(t, n, p);
+        if (p >= n || t[p] != '"') return (size_t)-1;
+        size_t ks = p, ke = skip_string(t, n, p);
+        int match = ke - ks == klen + 2 && !memcmp(t + ks + 1, st->key, klen);
+        p = skip_ws(t, n, ke);
+        if (p >= n || t[p] != ':') return (size_t)-1;
+        p = skip_ws(t, n, p + 1);
+        if (match && seen++ == st->index) {
+          if (s == depth - 1) return ks;
+          break;
+        }
+        p = skip_ws(t, n, skip_value(t, n, p));
+        if (p >= n || t[p] != ',') return (size_t)-1;
+        p++;
+      }
+    } else {
+      if (t[p] != '[') return (size_t)-1;
+      p++;
+      for (int i = 0;; i++) {
+        p = skip_ws(t, n, p);
+        if (p >= n || t[p] == ']') return (size_t)-1;
+        if (i == st->index) {
+          if (s == depth - 1) return p;
+          break;
+        }
+        p = skip_ws(t, n, skip_value(t, n, p));
+        if (p >= n || t[p] != ',') return (size_t)-1;
+        p++;
+      }
+    }
+  }
+  return p;
+}
+
+static long line_of(const char* t, size_t n, size_t off) {
+  long line = 1;
+  for (size_t i = 0; i < off && i < n; i++) line += t[i] == '\n';
+  return line;
+}
+
+/* printable rendering of a user-supplied key (at most 40 bytes) */
+static void show_key(char* out, size_t outlen, const char* key) {
+  size_t k = 0, i = 0;
+  for (; key[i] && k + 4 < outlen && i < 40; i++) {
+    unsigned char ch = (unsigned char)key[i];
+    out[k++] = ch >= 32 && ch < 127 ? (char)ch : '?';
+  }
+  if (key[i] && k + 4 < outlen) out[k++] = '.', out[k++] = '.', out[k++] = '.';
+  out[k] = 0;
+}
+
+static void path_str(char* out, size_t outlen, const Step* path, int depth) {
+  size_t k = 0;
+  out[0] = 0;
+  for (int s = 0; s < depth && k < outlen; s++) {
+    int w;
+    if (path[s].key) {
+      char shown[64];
+      show_key(shown, sizeof(shown), path[s].key);
+      w = snprintf(out + k, outlen - k, "%s%s", s ? "." : "", shown);
+    } else {
+      w = snprintf(out + k, outlen - k, "[%d]", path[s].index);
+    }
+    if (w < 0) break;
+    k += (size_t)w;
+  }
+}
+
+/* "FILE:LINE: PATH: message" for the current path (the line of its nearest locatable prefix) */
+static int vfail_at(Ctx* c, int code, const Step* path, int depth, const char* fmt, va_list ap) {
+  if (!c->err || !c->errlen) return code;
+  long line = 0;
+  for (int d = depth; d >= 0 && !line; d--) {
+    size_t off = locate(c->text, c->len, path, d);
+    if (off != (size_t)-1) line = line_of(c->text, c->len, off);
+  }
+  char ps[256], msg[LH_ERRLEN];
+  path_str(ps, sizeof(ps), path, depth);
+  vsnprintf(msg, sizeof(msg), fmt, ap);
+  snprintf(c->err, c->errlen, "%s:%ld: %s%s%s", c->file, line ? line : 1, ps, depth ? ": " : "",
+           msg);
+  return code;
+}
+
+static int fail(Ctx* c, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vfail_at(c, LH_ERR_MODEL, c->path, c->depth, fmt, ap);
+  va_end(ap);
+  return LH_ERR_MODEL;
+}
+
+/* the same with one more step below the current path */
+static int fail_key(Ctx* c, const char* key, int occ, const char* fmt, ...) {
+  Step p[MAXDEPTH + 1];
+  memcpy(p, c->path, sizeof(Step) * (size_t)c->depth);
+  p[c->depth].key = key;
+  p[c->depth].index = occ;
+  va_list ap;
+  va_start(ap, fmt);
+  vfail_at(c, LH_ERR_MODEL, p, c->depth + 1, fmt, ap);
+  va_end(ap);
+  return LH_ERR_MODEL;
+}
+
+static int fail_elem(Ctx* c, const char* key, int idx, const char* fmt, ...) {
+  Step p[MAXDEPTH + 2];
+  memcpy(p, c->path, sizeof(Step) * (size_t)c->depth);
+  p[c->depth].key = key;
+  p[c->depth].index = 0;
+  p[c->depth + 1].key = NULL;
+  p[c->depth + 1].index = idx;
+  va_list ap;
+  va_start(ap, fmt);
+  vfail_at(c, LH_ERR_MODEL, p, c->depth + 2, fmt, ap);
+  va_end(ap);
+  return LH_ERR_MODEL;
+}
+
+static void push(Ctx* c, const char* key) {
+  if (c->depth < MAXDEPTH) {
+    c->path[c->depth].key = key;
+    c->path[c->depth].index = 0;
+  }
+  c->depth++;
+}
+static void pop(Ctx* c) {
+  c->depth--;
+}
+
+static const char* type_name(const cJSON* v) {
+  if (cJSON_IsNumber(v)) return "a number";
+  if (cJSON_IsString(v)) return "a string";
+  if (cJSON_IsArray(v)) return "an array";
+  if (cJSON_IsObject(v)) return "an object";
+  if (cJSON_IsBool(v)) return "a boolean";
+  if (cJSON_IsNull(v)) return "null";
+  return "an invalid value";
+}
+
+/* ---- schema walking ------------------------------------------------------------------------ */
+
+static size_t edit_distance(const char* a, const char* b) {
+  size_t la = strlen(a), lb = strlen(b);
+  if (la > 63) la = 63;
+  if (lb > 63) lb = 63;
+  size_t row[64];
+  for (size_t j = 0; j <= lb; j++) row[j] = j;
+  for (size_t i = 1; i <= la; i++) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= lb; j++) {
+      size_t up = row[j];
+      size_t ca = (unsigned char)a[i - 1], cb = (unsigned char)b[j - 1];
+      if (ca >= 'A' && ca <= 'Z') ca += 32;
+      if (cb >= 'A' && cb <= 'Z') cb += 32;
+      size_t best = diag + (ca != cb);
+      if (up + 1 < best) best = up + 1;
+      if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+      row[j] = best;
+      diag = up;
+    }
+  }
+  return row[lb];
+}
+
+/* Reject members not in allowed (NULL-terminated), with a suggestion, and members given twice. */
+static int check_keys(Ctx* c, const cJSON* obj, const char* const* allowed) {
+  for (const cJSON* it = obj->child; it; it = it->next) {
+    const char* k = it->string ? it->string : "";
+    int known = 0;
+    for (const char* const* a = allowed; *a; a++) known |= !strcmp(*a, k);
+    if (!known) {
+      const char* best = NULL;
+      size_t bd = (size_t)-1;
+      for (const char* const* a = allowed; *a; a++) {
+        size_t d = edit_distance(k, *a);
+        if (d < bd) bd = d, best = *a;
+      }
+      size_t kl = strlen(k);
+      char list[300];
+      size_t w = 0;
+      list[0] = 0;
+      for (const char* const* a = allowed; *a && w < sizeof(list); a++) {
+        int r = snprintf(list + w, sizeof(list) - w, "%s%s", a == allowed ? "" : ", ", *a);
+        if (r < 0) break;
+        w += (size_t)r;
+      }
+      if (best && bd <= (kl > 6 ? kl / 3 : 2))
+        return fail_key(c, k, 0, "unknown key (did you mean '%s'?)", best);
+      return fail_key(c, k, 0, "unknown key (allowed here: %s)", list);
+    }
+    int occ = 0;
+    for (const cJSON* b = obj->child; b != it; b = b->next)
+      if (b->string && !strcmp(b->string, k)) occ++;
+    if (occ) return fail_key(c, k, occ, "key given twice");
+  }
+  return LH_OK;
+}
+
+static const cJSON* member(const cJSON* obj, const char* key) {
+  for (const cJSON* it = obj ? obj->child : NULL; it; it = it->next)
+    if (it->string && !strcmp(it->string, key)) return it;
+  return NULL;
+}
+
+/* One value per item of a group of n items: a number for all, or an array of exactly n. */
+enum { GIVEN_NONE = 0, GIVEN_SCALAR = 1, GIVEN_ARRAY = 2 };
+typedef struct PerItem {
+  double v[LH_MAXBODY];
+  int given;
+} PerItem;
+
+static int get_per(Ctx* c, const cJSON* obj, const char* key, int n, const char* items,
+                   int required, PerItem* out) {
+  const cJSON* v = member(obj, key);
+  out->given = GIVEN_NONE;
+  if (!v) {
+    if (required && n > 0) return fail_key(c, key, 0, "required key missing");
+    return LH_OK;
+  }
+  if (n == 0) return fail_key(c, key, 0, "this model has no %s", items);
+  if (cJSON_IsNumber(v)) {
+    if (!isfinite(v->valuedouble)) return fail_key(c, key, 0, "not a finite number");
+    for (int i = 0; i < n; i++) out->v[i] = v->valuedouble;
+    out->given = GIVEN_SCALAR;
+    return LH_OK;
+  }
+  if (!cJSON_IsArray(v))
+    return fail_key(c, key, 0, "expected a number or an array of %d numbers (one per %s), got %s",
+                    n, items, type_name(v));
+  int len = 0;
+  for (const cJSON* e = v->child; e; e = e->next) len++;
+  if (len != n)
+    return fail_key(c, key, 0, "array of %d numbers, expected %d (one per %s)", len, n, items);
+  int i = 0;
+  for (const cJSON* e = v->child; e; e = e->next, i++) {
+    if (!cJSON_IsNumber(e)) return fail_elem(c, key, i, "expected a number, got %s", type_name(e));
+    if (!isfinite(e->valuedouble)) return fail_elem(c, key, i, "not a finite number");
+    out->v[i] = e->valuedouble;
+  }
+  out->given = GIVEN_ARRAY;
+  return LH_OK;
+}
+
+static int get_num(Ctx* c, const cJSON* obj, const char* key, int required, double def, double* out,
+                   int* given) {
+  const cJSON* v = member(obj, key);
+  if (given) *given = v != NULL;
+  if (!v) {
+    if (required) return fail_key(c, key, 0, "required key missing");
+    *out = def;
+    return LH_OK;
+  }
+  if (!cJSON_IsNumber(v)) return fail_key(c, key, 0, "expected a number, got %s", type_name(v));
+  if (!isfinite(v->valuedouble)) return fail_key(c, key, 0, "not a finite number");
+  *out = v->valuedouble;
+  return LH_OK;
+}
+
+static int get_int(Ctx* c, const cJSON* obj, const char* key, int required, int def, int lo, int hi,
+                   int* out) {
+  double x;
+  int st = get_num(c, obj, key, required, def, &x, NULL);
+  if (st) return st;
+  if (x != floor(x)) return fail_key(c, key, 0, "%.17g is not an integer", x);
+  if (x < lo || x > hi) return fail_key(c, key, 0, "%.17g is out of range %d..%d", x, lo, hi);
+  *out = (int)x;
+  return LH_OK;
+}
+
+/* an object member (NULL when absent) */
+static int get_obj(Ctx* c, const cJSON* root, const char* key, int required, const cJSON** out) {
+  const cJSON* v = member(root, key);
+  *out = NULL;
+  if (!v) return required ? fail_key(c, key, 0, "required key missing") : LH_OK;
+  if (!cJSON_IsObject(v)) return fail_key(c, key, 0, "expected an object, got %s", type_name(v));
+  *out = v;
+  return LH_OK;
+}
+
+/* ---- the model ----------------------------------------------------------------------------- */
+
+/* Which body / joint each item of a group is. */
+typedef struct Layout {
+  int nseg, nshaft, nmotor, nspring, njnt;
+  int seg[LH_MAXBODY], shaft[LH_MAXBODY], motor[LH_MAXBODY], spring[LH_MAXBODY];
+  int item_of_body[LH_MAXBODY]; /* index within segment or shaft */
+  int item_of_jnt[LH_MAXBODY];  /* index within motor or spring */
+} Layout;
+
+static void make_layout(const lhModel* m, Layout* L) {
+  memset(L, 0, sizeof(*L));
+  for (int j = 0; j < m->nbody && j < LH_MAXBODY; j++) {
+    if (m->body_segment[j]) {
+      L->item_of_body[j] = L->nseg;
+      L->seg[L->nseg++] = j;
+    } else {
+      L->item_of_body[j] = L->nshaft;
+      L->shaft[L->nshaft++] = j;
+    }
+  }
+  for (int j = 1; j <= m->njnt && j < LH_MAXBODY; j++) {
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      L->item_of_jnt[j] = L->nmotor;
+      L->motor[L->nmotor++] = j;
+    } else {
+      L->item_of_jnt[j] = L->nspring;
+      L->spring[L->nspring++] = j;
+    }
+  }
+  L->njnt = m->njnt;
+}
+
+static const char* kind_names[3] = {"sea", "motor", "passive"};
+
+static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXMOD]) {
+  static const char* const keys[] = {"count", "kind", NULL};
+  const cJSON* mo;
+  int st = get_obj(c, root, "modules", 1, &mo);
+  if (st) return st;
+  push(c, "modules");
+  if ((st = check_keys(c, mo, keys))) return st;
+  const cJSON* kind = member(mo, "kind");
+  const cJSON* count = member(mo, "count");
+  int n = 0;
+  if (count) {
+    if (!cJSON_IsNumber(count))
+      return fail_key(c, "count", 0, "expected a number, got %s", type_name(count));
+    double x = count->valuedouble;
+    if (!isfinite(x)) return fail_key(c, "count", 0, "not a finite number");
+    if (x != floor(x)) return fail_key(c, "count", 0, "%.17g is not an integer", x);
+    if (x < 1) return fail_key(c, "count", 0, "%.17g: too few modules (at least 1)", x);
+    if (x > LH_MAXMOD)
+      return fail_key(c, "count", 0, "%.17g: too many modules (at most %d)", x, LH_MAXMOD);
+    n = (int)x;
+  }
+  if (kind && cJSON_IsArray(kind)) {
+    int len = 0;
+    for (const cJSON* e = kind->child; e; e = e->next) len++;
+    if (!count) {
+      if (len < 1) return fail_key(c, "kind", 0, "too few modules (empty array)");
+      if (len > LH_MAXMOD)
+        return fail_key(c, "kind", 0, "%d entries: too many modules (at most %d)", len, LH_MAXMOD);
+      n = len;
+    } else if (len != n) {
+      return fail_key(c, "kind", 0,
+                      "array of %d kinds, expected %d (one per module, as count says)", len, n);
+    }
+    int i = 0;
+    for (const cJSON* e = kind->child; e; e = e->next, i++) {
+      if (!cJSON_IsString(e))
+        return fail_elem(c, "kind", i, "expected \"sea\", \"motor\" or \"passive\", got %s",
+                         type_name(e));
+      int k = -1;
+      for (int q = 0; q < 3; q++)
+        if (!strcmp(e->valuestring, kind_names[q])) k = q;
+      if (k < 0) return fail_elem(c, "kind", i, "unknown kind (allowed: sea, motor, passive)");
+      kinds[i] = k;
+    }
+  } else {
+    if (!count) return fail_key(c, "count", 0, "required key missing (or give kind as an array)");
+    int k = LH_MODULE_SEA;
+    if (kind) {
+      if (!cJSON_IsString(kind))
+        return fail_key(c, "kind", 0, "expected a kind or an array of %d kinds, got %s", n,
+                        type_name(kind));
+      k = -1;
+      for (int q = 0; q < 3; q++)
+        if (!strcmp(kind->valuestring, kind_names[q])) k = q;
+      if (k < 0) return fail_key(c, "kind", 0, "unknown kind (allowed: sea, motor, passive)");
+    }
+    for (int i = 0; i < n; i++) kinds[i] = k;
+  }
+  pop(c);
+  *nmod = n;
+  return LH_OK;
+}
+
+/* a per-item rule: fails naming key (or key[i] when given as an array) */
+static int rule_fail(Ctx* c, const char* key, const PerItem* p, int i, const char* fmt, ...) {
+  char msg[LH_ERRLEN];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof(msg), fmt, ap);
+  va_end(ap);
+  if (p->given == GIVEN_SCALAR) return fail_key(c, key, 0, "%s", msg);
+  if (p->given == GIVEN_ARRAY) return fail_elem(c, key, i, "%s", msg);
+  return fail_elem(c, key, i, "%s (key not given: the default)", msg);
+}
+
+static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
+  static const char* const keys[] = {"length",    "mass", "first_moment", "inertia", "height",
+                                     "perimeter", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "segment", 1, &g);
+  if (st) return st;
+  push(c, "segment");
+  if ((st = check_keys(c, g, keys))) return st;
+  PerItem len, mass, ms, in, h, P;
+  const char* it = "segment, head to tail";
+  if ((st = get_per(c, g, "length", L->nseg, it, 1, &len))) return st;
+  if ((st = get_per(c, g, "mass", L->nseg, it, 1, &mass))) return st;
+  if ((st = get_per(c, g, "first_moment", L->nseg, it, 0, &ms))) return st;
+  if ((st = get_per(c, g, "inertia", L->nseg, it, 0, &in))) return st;
+  if ((st = get_per(c, g, "height", L->nseg, it, 1, &h))) return st;
+  if ((st = get_per(c, g, "perimeter", L->nseg, it, 1, &P))) return st;
+  for (int i = 0; i < L->nseg; i++) {
+    if (!ms.given) ms.v[i] = mass.v[i] * len.v[i] / 2; /* uniform segment */
+    if (!in.given) in.v[i] = mass.v[i] * len.v[i] * len.v[i] / 3;
+  }
+  for (int i = 0; i < L->nseg; i++) {
+    if (!(len.v[i] > 0)) return rule_fail(c, "length", &len, i, "%g m must be > 0", len.v[i]);
+    if (!(mass.v[i] > 0)) return rule_fail(c, "mass", &mass, i, "%g kg must be > 0", mass.v[i]);
+    if (!(h.v[i] > 0)) return rule_fail(c, "height", &h, i, "%g m must be > 0", h.v[i]);
+    if (!(P.v[i] > 0)) return rule_fail(c, "perimeter", &P, i, "%g m must be > 0", P.v[i]);
+    if (!isfinite(ms.v[i]))
+      return rule_fail(c, "first_moment", &ms, i, "not a finite number (m l / 2 overflows)");
+    if (!isfinite(in.v[i]))
+      return rule_fail(c, "inertia", &in, i, "not a finite number (m l^2 / 3 overflows)");
+    if (!(in.v[i] >= 0)) return rule_fail(c, "inertia", &in, i, "%g kg m^2 must be >= 0", in.v[i]);
+    double lim = ms.v[i] * ms.v[i] / mass.v[i];
+    if (!(in.v[i] - lim >= -1e-15))
+      return rule_fail(c, "inertia", &in, i,
+                       "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
+                       "centre of mass)",
+                       in.v[i], lim);
+  }
+  for (int i = 0; i < L->nseg; i++) {
+    int j = L->seg[i];
+    m->body_length[j] = len.v[i];
+    m->body_mass[j] = mass.v[i];
+    m->body_ms[j] = ms.v[i];
+    m->body_inertia[j] = in.v[i];
+    m->body_height[j] = h.v[i];
+    m->body_perimeter[j] = P.v[i];
+  }
+  pop(c);
+  return LH_OK;
+}
+
+static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
+  static const char* const keys[] = {"inertia", "mass", "first_moment", "length", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "shaft", L->nshaft > 0, &g);
+  if (st) return st;
+  if (!g) return LH_OK;
+  push(c, "shaft");
+  if (L->nshaft == 0) return fail(c, "this model has no shafts (no \"sea\" modules)");
+  if ((st = check_keys(c, g, keys))) return st;
+  PerItem in, mass, ms, len;
+  const char* it = "shaft, i.e. per \"sea\" module";
+  if ((st = get_per(c, g, "inertia", L->nshaft, it, 1, &in))) return st;
+  if ((st = get_per(c, g, "mass", L->nshaft, it, 0, &mass))) return st;
+  if ((st = get_per(c, g, "first_moment", L->nshaft, it, 0, &ms))) return st;
+  if ((st = get_per(c, g, "length", L->nshaft, it, 0, &len))) return st;
+  for (int i = 0; i < L->nshaft; i++) {
+    if (!mass.given) mass.v[i] = 0;
+    if (!ms.given) ms.v[i] = 0;
+    if (!len.given) len.v[i] = 0;
+    if (!(in.v[i] >= 0)) return rule_fail(c, "inertia", &in, i, "%g kg m^2 must be >= 0", in.v[i]);
+    if (!(mass.v[i] >= 0)) return rule_fail(c, "mass", &mass, i, "%g kg must be >= 0", mass.v[i]);
+    if (!(len.v[i] >= 0)) return rule_fail(c, "length", &len, i, "%g m must be >= 0", len.v[i]);
+    if (in.v[i] == 0 && mass.v[i] == 0)
+      return rule_fail(c, "inertia", &in, i,
+                       "the shaft has no inertia at all (mass and inertia are both 0)");
+    if (mass.v[i] == 0 && ms.v[i] != 0)
+      return rule_fail(c, "first_moment", &ms, i, "must be 0 when the mass is 0");
+    if (mass.v[i] > 0) {
+      double lim = ms.v[i] * ms.v[i] / mass.v[i];
+      if (!(in.v[i] - lim >= -1e-15))
+        return rule_fail(c, "inertia", &in, i,
+                         "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
+                         "centre of mass)",
+                         in.v[i], lim);
+    }
+  }
+  for (int i = 0; i < L->nshaft; i++) {
+    int j = L->shaft[i];
+    m->body_inertia[j] = in.v[i];
+    m->body_mass[j] = mass.v[i];
+    m->body_ms[j] = ms.v[i];
+    m->body_length[j] = len.v[i];
+  }
+  pop(c);
+  return LH_OK;
+}
+
+static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
+  static const char* const keys[] = {"offset", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "joint", 0, &g);
+  if (st) return st;
+  PerItem off;
+  off.given = GIVEN_NONE;
+  if (g) {
+    push(c, "joint");
+    if ((st = check_keys(c, g, keys))) return st;
+    if ((st = get_per(c, g, "offset", L->njnt, "joint, head to tail", 0, &off))) return st;
+    for (int i = 0; i < L->njnt && off.given; i++)
+      if (!(off.v[i] >= 0)) return rule_fail(c, "offset", &off, i, "%g m must be >= 0", off.v[i]);
+    pop(c);
+  }
+  for (int j = 1; j <= L->njnt; j++)
+    m->jnt_offset[j] = off.given ? off.v[j - 1] : m->body_length[j - 1];
+  return LH_OK;
+}
+
+static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
+  static const char* const keys[] = {"kp", "kd", "torque_limit", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "motor", L->nmotor > 0, &g);
+  if (st) return st;
+  m->torque_limit = 0;
+  if (!g) return LH_OK;
+  push(c, "motor");
+  if ((st = check_keys(c, g, keys))) return st;
+  PerItem kp, kd;
+  const char* it = "motor joint: \"sea\" and \"motor\" modules";
+  if ((st = get_per(c, g, "kp", L->nmotor, it, 1, &kp))) return st;
+  if ((st = get_per(c, g, "kd", L->nmotor, it, 1, &kd))) return st;
+  if ((st = get_num(c, g, "torque_limit", 0, 0.0, &m->torque_limit, NULL))) return st;
+  if (!(m->torque_limit >= 0))
+    return fail_key(c, "torque_limit", 0, "%g N m must be >= 0 (0: no limit)", m->torque_limit);
+  for (int i = 0; i < L->nmotor; i++) {
+    if (!(kp.v[i] >= 0)) return rule_fail(c, "kp", &kp, i, "%g N m/rad must be >= 0", kp.v[i]);
+    if (!(kd.v[i] >= 0)) return rule_fail(c, "kd", &kd, i, "%g N m s/rad must be >= 0", kd.v[i]);
+    m->jnt_kp[L->motor[i]] = kp.v[i];
+    m->jnt_kd[L->motor[i]] = kd.v[i];
+  }
+  pop(c);
+  return LH_OK;
+}
+
+static int parse_springs(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
+  static const char* const keys[] = {"ke", "de", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "spring", L->nspring > 0, &g);
+  if (st) return st;
+  if (!g) return LH_OK;
+  push(c, "spring");
+  if (L->nspring == 0)
+    return fail(c, "this model has no springs (no \"sea\" or \"passive\" modules)");
+  if ((st = check_keys(c, g, keys))) return st;
+  PerItem ke, de;
+  const char* it = "spring joint: \"sea\" and \"passive\" modules";
+  if ((st = get_per(c, g, "ke", L->nspring, it, 1, &ke))) return st;
+  if ((st = get_per(c, g, "de", L->nspring, it, 0, &de))) return st;
+  for (int i = 0; i < L->nspring; i++) {
+    if (!de.given) de.v[i] = 0;
+    if (!(ke.v[i] >= 0)) return rule_fail(c, "ke", &ke, i, "%g N m/rad must be >= 0", ke.v[i]);
+    if (!(de.v[i] >= 0)) return rule_fail(c, "de", &de, i, "%g N m s/rad must be >= 0", de.v[i]);
+    m->jnt_ke[L->spring[i]] = ke.v[i];
+    m->jnt_de[L->spring[i]] = de.v[i];
+  }
+  pop(c);
+  return LH_OK;
+}
+
+static const struct {
+  const char* name;
+  int flag;
+} term_names[3] = {{"reactive", LH_HYDRO_REACTIVE},
+                   {"caudal", LH_HYDRO_CAUDAL},
+                   {"resistive", LH_HYDRO_RESISTIVE}};
+
+static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
+  static const char* const keys[] = {"density", "cm", "cf", "cd", "terms", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "fluid", 0, &g);
+  if (st) return st;
+  m->rho_f = DEF_RHO;
+  m->cm = DEF_CM;
+  m->cf = DEF_CF;
+  m->cd = DEF_CD;
+  m->hydro = LH_HYDRO_ALL;
+  if (!g) return LH_OK;
+  push(c, "fluid");
+  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = get_num(c, g, "density", 0, DEF_RHO, &m->rho_f, NULL))) return st;
+  if (!(m->rho_f > 0)) return fail_key(c, "density", 0, "%g kg/m^3 must be > 0", m->rho_f);
+  const char* cn[3] = {"cm", "cf", "cd"};
+  double* cv[3] = {&m->cm, &m->cf, &m->cd};
+  const double cdef[3] = {DEF_CM, DEF_CF, DEF_CD};
+  for (int k = 0; k < 3; k++) {
+    if ((st = get_num(c, g, cn[k], 0, cdef[k], cv[k], NULL))) return st;
+    if (!(*cv[k] >= 0)) return fail_key(c, cn[k], 0, "%g must be >= 0", *cv[k]);
+  }
+  const cJSON* t = member(g, "terms");
+  if (t) {
+    if (!cJSON_IsArray(t))
+      return fail_key(c, "terms", 0,
+                      "expected an array of \"reactive\", \"caudal\", "
+                      "\"resistive\", got %s",
+                      type_name(t));
+    m->hydro = 0;
+    int i = 0;
+    for (const cJSON* e = t->child; e; e = e->next, i++) {
+      if (!cJSON_IsString(e))
+        return fail_elem(c, "terms", i,
+                         "expected \"reactive\", \"caudal\" or \"resistive\", got %s",
+                         type_name(e));
+      int f = 0;
+      for (int q = 0; q < 3; q++)
+        if (!strcmp(e->valuestring, term_names[q].name)) f = term_names[q].flag;
+      if (!f)
+        return fail_elem(c, "terms", i, "unknown term (allowed: reactive, caudal, resistive)");
+      if (m->hydro & f) return fail_elem(c, "terms", i, "term given twice");
+      m->hydro |= f;
+    }
+  }
+  pop(c);
+  return LH_OK;
+}
+
+static int parse_gait(Ctx* c, const cJSON* root, lhModel* m) {
+  static const char* const keys[] = {"freq", "amplitude_deg", "amplitude_rad", "waves", "turn",
+                                     "ramp", "controller",    "cpg_w",         "cpg_a", NULL};
+  const cJSON* g;
+  int st = get_obj(c, root, "gait", 0, &g);
+  if (st) return st;
+  lhGait d = lh_gait_default(), *o = &m->gait;
+  *o = d;
+  if (!g) return LH_OK;
+  push(c, "gait");
+  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = get_num(c, g, "freq", 0, d.freq, &o->freq, NULL))) return st;
+  if (!(o->freq > 0)) return fail_key(c, "freq", 0, "%g Hz must be > 0", o->freq);
+  double deg;
+  int gdeg, grad;
+  if ((st = get_num(c, g, "amplitude_deg", 0, 0, &deg, &gdeg))) return st;
+  if ((st = get_num(c, g, "amplitude_rad", 0, d.amp, &o->amp, &grad))) return st;
+  if (gdeg && grad)
+    return fail_key(c, "amplitude_rad", 0, "give amplitude_deg or amplitude_rad, not both");
+  if (gdeg) {
+    o->amp = deg * M_PI / 180.0;
+    if (!isfinite(o->amp)) return fail_key(c, "amplitude_deg", 0, "not a finite number");
+  }
+  if ((st = get_num(c, g, "waves", 0, d.waves, &o->waves, NULL))) return st;
+  if ((st = get_num(c, g, "turn", 0, d.turn, &o->turn, NULL))) return st;
+  if ((st = get_num(c, g, "ramp", 0, d.ramp, &o->ramp, NULL))) return st;
+  if (!(o->ramp >= 0)) return fail_key(c, "ramp", 0, "%g s must be >= 0 (0: off)", o->ramp);
+  const cJSON* ctl = member(g, "controller");
+  if (ctl) {
+    if (!cJSON_IsString(ctl))
+      return fail_key(c, "controller", 0, "expected \"law\" or \"cpg\", got %s", type_name(ctl));
+    if (!strcmp(ctl->valuestring, "law"))
+      o->cpg = 0;
+    else if (!strcmp(ctl->valuestring, "cpg"))
+      o->cpg = 1;
+    else
+      return fail_key(c, "controller", 0, "unknown controller (allowed: law, cpg)");
+  }
+  if ((st = get_num(c, g, "cpg_w", 0, d.cpg_w, &o->cpg_w, NULL))) return st;
+  if (!(o->cpg_w >= 0)) return fail_key(c, "cpg_w", 0, "%g 1/s must be >= 0", o->cpg_w);
+  if ((st = get_num(c, g, "cpg_a", 0, d.cpg_a, &o->cpg_a, NULL))) return st;
+  if (!(o->cpg_a > 0)) return fail_key(c, "cpg_a", 0, "%g 1/s must be > 0", o->cpg_a);
+  pop(c);
+  return LH_OK;
+}
+
+/* lh_model_finalize names bodies and joints by number; say which key they are. */
+static void finalize_fail(Ctx* c, const lhModel* m, const Layout* L, const char* msg) {
+  char where[128] = "";
+  int j;
+  if (sscanf(msg, "body %d", &j) == 1 && j >= 0 && j < m->nbody)
+    snprintf(where, sizeof(where), " [body %d is %s %d]", j,
+             m->body_segment[j] ? "segment" : "shaft", L->item_of_body[j]);
+  else if (sscanf(msg, "joint %d", &j) == 1 && j >= 1 && j <= m->njnt)
+    snprintf(where, sizeof(where), " [joint %d is joint.offset[%d], %s %d]", j, j - 1,
+             m->jnt_kind[j] == LH_JOINT_MOTOR ? "motor" : "spring", L->item_of_jnt[j]);
+  if (c->err && c->errlen) snprintf(c->err, c->errlen, "%s: %s%s", c->file, msg, where);
+}
+
+static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
+  static const char* const keys[] = {"format",  "version",      "name",  "comment", "modules",
+                                     "segment", "shaft",        "joint", "motor",   "spring",
+                                     "fluid",   "gauss_points", "gait",  NULL};
+  int st;
+  c->depth = 0;
+  if (!cJSON_IsObject(root))
+    return fail(c, "the top level must be an object {...}, got %s", type_name(root));
+  /* a wrong format or version first (a newer file may have keys this build does not know), then
+   * unknown keys (a misspelt "format" gets a suggestion), then the header's presence */
+  const cJSON* f = member(root, "format");
+  if (f && (!cJSON_IsString(f) || strcmp(f->valuestring, IO_FORMAT)))
+    return fail_key(c, "format", 0, "must be \"" IO_FORMAT "\"");
+  int version = IO_VERSION;
+  if ((st = get_int(c, root, "version", 0, IO_VERSION, -1000000, 1000000, &version))) return st;
+  if (version != IO_VERSION)
+    return fail_key(c, "version", 0, "version %d is not supported (this build reads %d)", version,
+                    IO_VERSION);
+  if ((st = check_keys(c, root, keys))) return st;
+  if (!f)
+    return fail_key(c, "format", 0,
+                    "required key missing (a model file starts with \"format\": \"" IO_FORMAT
+                    "\", \"version\": %d)",
+                    IO_VERSION);
+  if (!member(root, "version")) return fail_key(c, "version", 0, "required key missing");
+
+  int nmod = 0, kinds[LH_MAXMOD];
+  if ((st = parse_modules(c, root, &nmod, kinds))) return st;
+  char lerr[LH_ERRLEN];
+  if ((st = lh_model_layout(m, nmod, kinds, lerr, sizeof(lerr))))
+    return fail_key(c, "modules", 0, "%s", lerr);
+  Layout L;
+  make_layout(m, &L);
+
+  const cJSON* nm = member(root, "name");
+  snprintf(m->name, sizeof(m->name), "unnamed");
+  if (nm) {
+    if (!cJSON_IsString(nm))
+      return fail_key(c, "name", 0, "expected a string, got %s", type_name(nm));
+    size_t n = strlen(nm->valuestring);
+    if (n >= sizeof(m->name))
+      return fail_key(c, "name", 0, "%zu bytes is too long (at most %zu)", n, sizeof(m->name) - 1);
+    for (size_t i = 0; i < n; i++)
+      if ((unsigned char)nm->valuestring[i] < 32)
+        return fail_key(c, "name", 0, "control characters are not allowed");
+    memset(m->name, 0, sizeof(m->name));
+    memcpy(m->name, nm->valuestring, n);
+  }
+  const cJSON* cm = member(root, "comment");
+  if (cm && !cJSON_IsString(cm))
+    return fail_key(c, "comment", 0, "expected a string, got %s", type_name(cm));
+
+  if ((st = parse_segments(c, root, m, &L))) return st;
+  if ((st = parse_shafts(c, root, m, &L))) return st;
+  if ((st = parse_joints(c, root, m, &L))) return st;
+  if ((st = parse_motors(c, root, m, &L))) return st;
+  if ((st = parse_springs(c, root, m, &L))) return st;
+  if ((st = parse_fluid(c, root, m))) return st;
+  if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, 1, LH_MAXGAUSS, &m->ngauss))) return st;
+  if ((st = parse_gait(c, root, m))) return st;
+
+  char ferr[LH_ERRLEN];
+  if ((st = lh_model_finalize(m, ferr, sizeof(ferr)))) {
+    finalize_fail(c, m, &L, ferr);
+    return LH_ERR_MODEL;
+  }
+  return LH_OK;
+}
+
+static void set_file(Ctx* c, const char* filename) {
+  const char* f = filename ? filename : "<model>";
+  size_t n = strlen(f), cap = sizeof(c->file) - 1;
+  if (n <= cap) {
+    memcpy(c->file, f, n + 1);
+  } else {
+    memcpy(c->file, "...", 3);
+    memcpy(c->file + 3, f + n - (cap - 3), cap - 3 + 1);
+  }
+}
+
+static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...) {
+  if (c->err && c->errlen) {
+    char msg[LH_ERRLEN];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    if (line > 0)
+      snprintf(c->err, c->errlen, "%s:%ld: %s", c->file, line, msg);
+    else
+      snprintf(c->err, c->errlen, "%s: %s", c->file, msg);
+  }
+  return code;
+}
+
+int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
+                       size_t errlen) {
+  Ctx c;
+  memset(&c, 0, sizeof(c));
+  c.err = err;
+  c.errlen = errlen;
+  if (err && errlen) err[0] = 0;
+  set_file(&c, filename);
+  if (!m || (!text && len)) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no text");
+  m->finalized = 0; /* a failed load never leaves a usable-looking model */
+  if (len > IO_MAXBYTES)
+    return plain_fail(&c, LH_ERR_PARSE, 0,
+                      "%zu bytes is larger than the limit of %zu bytes (16 MiB)", len, IO_MAXBYTES);
+  c.text = text;
+  c.len = len;
+  const char* nul = len ? memchr(text, 0, len) : NULL;
+  if (nul)
+    return plain_fail(&c, LH_ERR_PARSE, line_of(text, len, (size_t)(nul - text)),
+                      "a NUL byte (this is not a text file)");
+  if (start_of(text, len) >= len) return plain_fail(&c, LH_ERR_PARSE, 0, "the file is empty");
+  /* a private NUL-terminated copy: cJSON never reads past it */
+  char* buf = malloc(len + 1);
+  if (!buf) return plain_fail(&c, LH_ERR_PARSE, 0, "out of memory");
+  memcpy(buf, text, len);
+  buf[len] = 0;
+  const char* end = NULL;
+  cJSON* root = cJSON_ParseWithLengthOpts(buf, len, &end, 0);
+  size_t off = end && end >= buf && end <= buf + len ? (size_t)(end - buf) : len;
+  if (!root) {
+    free(buf);
+    long line = line_of(text, len, off), col = 1;
+    for (size_t i = off; i > 0 && text[i - 1] != '\n'; i--) col++;
+    if (skip_ws(text, len, off + 1) >= len)
+      return plain_fail(&c, LH_ERR_PARSE, line,
+                        "column %ld: JSON syntax error at the end of the file (an object, array "
+                        "or string is not closed?)",
+                        col);
+    char near[24];
+    size_t k = 0;
+    for (size_t i = off; i < len && k < 16 && text[i] != '\n'; i++)
+      near[k++] = (unsigned char)text[i] >= 32 && (unsigned char)text[i] < 127 ? text[i] : '?';
+    near[k] = 0;
+    return plain_fail(&c, LH_ERR_PARSE, line, "column %ld: JSON syntax error near '%s'", col, near);
+  }
+  free(buf);
+  size_t rest = skip_ws(text, len, off);
+  if (rest < len) {
+    cJSON_Delete(root);
+    return plain_fail(&c, LH_ERR_PARSE, line_of(text, len, rest),
+                      "text after the end of the top-level value");
+  }
+  int st = parse_root(&c, root, m);
+  cJSON_Delete(root);
+  if (st) m->finalized = 0;
+  return st;
+}
+
+int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
+  Ctx c;
+  memset(&c, 0, sizeof(c));
+  c.err = err;
+  c.errlen = errlen;
+  set_file(&c, path);
+  if (!m || !path) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
+  m->finalized = 0;
+  FILE* f = fopen(path, "rb");
+  if (!f) return plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
+  size_t cap = 1 << 16, n = 0;
+  char* buf = malloc(cap);
+  int st = LH_OK;
+  if (!buf) {
+    fclose(f);
+    return plain_fail(&c, LH_ERR_IO, 0, "out of memory");
+  }
+  for (;;) {
+    if (n == cap) {
+      if (cap > IO_MAXBYTES) {
+        st = plain_fail(&c, LH_ERR_PARSE, 0, "the file is larger than the limit of 16 MiB");
+        break;
+      }
+      size_t nc = cap * 2 > IO_MAXBYTES + 1 ? IO_MAXBYTES + 1 : cap * 2;
+      char* nb = realloc(buf, nc);
+      if (!nb) {
+        st = plain_fail(&c, LH_ERR_IO, 0, "out of memory");
+        break;
+      }
+      buf = nb;
+      cap = nc;
+    }
+    size_t got = fread(buf + n, 1, cap - n, f);
+    n += got;
+    if (got == 0) {
+      if (ferror(f)) st = plain_fail(&c, LH_ERR_IO, 0, "cannot read: %s", strerror(errno));
+      break;
+    }
+  }
+  fclose(f);
+  if (st == LH_OK) st = lh_model_load_json(m, buf, n, path, err, errlen);
+  free(buf);
+  return st;
+}
+
+/* ---- writing ------------------------------------------------------------------------------- */
+
+typedef struct Buf {
+  char* p;
+  size_t n, cap;
+  int oom;
+} Buf;
+
+static void put(Buf* b, const char* fmt, ...) {
+  if (b->oom) return;
+  for (;;) {
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(b->p + b->n, b->cap - b->n, fmt, ap);
+    va_end(ap);
+    if (w < 0) {
+      b->oom = 1;
+      return;
+    }
+    if ((size_t)w < b->cap - b->n) {
+      b->n += (size_t)w;
+      return;
+    }
+    size_t nc = b->cap * 2 + (size_t)w;
+    char* np = realloc(b->p, nc);
+    if (!np) {
+      b->oom = 1;
+      return;
+    }
+    b->p = np;
+    b->cap = nc;
+  }
+}
+
+static int same(double a, double b) {
+  return !memcmp(&a, &b, sizeof(double));
+}
+
+/* the shortest of %.15g..%.17g that reads back as x ("null" when not finite) */
+static void fmt_num(char* out, size_t outlen, double x) {
+  if (!isfinite(x)) {
+    snprintf(out, outlen, "null");
+    return;
+  }
+  for (int p = 15; p <= 17; p++) {
+    snprintf(out, outlen, "%.*g", p, x);
+    if (same(strtod(out, NULL), x)) return;
+  }
+}
+
+static void put_num(Buf* b, double x) {
+  char s[40];
+  fmt_num(s, sizeof(s), x);
+  put(b, "%s", s);
+}
+
+/* a number when all n values are the same double, else an array */
+static void put_per(Buf* b, const char* key, const double* v, const int* idx, int n, int last) {
+  int all = 1;
+  for (int i = 1; i < n; i++) all &= same(v[idx[i]], v[idx[0]]);
+  put(b, "    \"%s\": ", key);
+  if (all) {
+    put_num(b, v[idx[0]]);
+  } else {
+    put(b, "[");
+    for (int i = 0; i < n; i++) {
+      if (i) put(b, ", ");
+      put_num(b, v[idx[i]]);
+    }
+    put(b, "]");
+  }
+  put(b, last ? "\n" : ",\n");
+}
+
+static void put_string(Buf* b, const char* s, size_t maxlen) {
+  put(b, "\"");
+  for (size_t i = 0; i < maxlen && s[i]; i++) {
+    unsigned char ch = (unsigned char)s[i];
+    if (ch == '"' || ch == '\\')
+      put(b, "\\%c", ch);
+    else if (ch < 32)
+      put(b, "\\u%04x", ch);
+    else
+      put(b, "%c", ch);
+  }
+  put(b, "\"");
+}
+
+/* amplitude in degrees when some decimal in degrees converts back to amp exactly */
+static int amp_in_degrees(double amp, char* out, size_t outlen) {
+  double d0 = amp * 180.0 / M_PI;
+  if (!isfinite(d0)) return 0;
+  for (int p = 15; p <= 17; p++) { /* round decimals first: 25 rather than 25.000000000000004 */
+    char s[40];
+    snprintf(s, sizeof(s), "%.*g", p, d0);
+    double d = strtod(s, NULL);
+    if (same(d * M_PI / 180.0, amp)) {
+      fmt_num(out, outlen, d);
+      return 1;
+    }
+  }
+  double up = d0, dn = d0;
+  for (int k = 0; k < 16; k++) {
+    up = nextafter(up, INFINITY);
+    dn = nextafter(dn, -INFINITY);
+    if (same(up * M_PI / 180.0, amp)) return fmt_num(out, outlen, up), 1;
+    if (same(dn * M_PI / 180.0, amp)) return fmt_num(out, outlen, dn), 1;
+  }
+  return 0;
+}
+
+char* lh_model_to_json(const lhModel* m) {
+  if (!m || m->nmod < 1 || m->nmod > LH_MAXMOD || m->njnt < 1 || m->njnt > LH_MAXJNT) return NULL;
+  Buf b = {malloc(4096), 0, 4096, 0};
+  if (!b.p) return NULL;
+  Layout L;
+  make_layout(m, &L);
+  put(&b, "{\n  \"format\": \"" IO_FORMAT "\",\n  \"version\": %d,\n  \"name\": ", IO_VERSION);
+  put_string(&b, m->name, sizeof(m->name));
+  put(&b, ",\n  \"modules\": {\"count\": %d, \"kind\": ", m->nmod);
+  int mixed = 0;
+  for (int i = 1; i < m->nmod; i++) mixed |= m->mod_kind[i] != m->mod_kind[0];
+  for (int i = 0; i < (mixed ? m->nmod : 1); i++) {
+    int k = m->mod_kind[i];
+    put(&b, "%s\"%s\"", i ? ", " : mixed ? "[" : "", k >= 0 && k < 3 ? kind_names[k] : "?");
+  }
+  put(&b, "%s},\n", mixed ? "]" : "");
+
+  put(&b, "  \"segment\": {\n");
+  put_per(&b, "length", m->body_length, L.seg, L.nseg, 0);
+  put_per(&b, "mass", m->body_mass, L.seg, L.nseg, 0);
+  put_per(&b, "first_moment", m->body_ms, L.seg, L.nseg, 0);
+  put_per(&b, "inertia", m->body_inertia, L.seg, L.nseg, 0);
+  put_per(&b, "height", m->body_height, L.seg, L.nseg, 0);
+  put_per(&b, "perimeter", m->body_perimeter, L.seg, L.nseg, 1);
+  put(&b, "  },\n");
+  if (L.nshaft) {
+    put(&b, "  \"shaft\": {\n");
+    put_per(&b, "inertia", m->body_inertia, L.shaft, L.nshaft, 0);
+    put_per(&b, "mass", m->body_mass, L.shaft, L.nshaft, 0);
+    put_per(&b, "first_moment", m->body_ms, L.shaft, L.nshaft, 0);
+    put_per(&b, "length", m->body_length, L.shaft, L.nshaft, 1);
+    put(&b, "  },\n");
+  }
+  {
+    int jidx[LH_MAXBODY];
+    for (int j = 1; j <= m->njnt; j++) jidx[j - 1] = j;
+    put(&b, "  \"joint\": {\n");
+    put_per(&b, "offset", m->jnt_offset, jidx, m->njnt, 1);
+    put(&b, "  },\n");
+  }
+  put(&b, "  \"motor\": {\n");
+  if (L.nmotor) {
+    put_per(&b, "kp", m->jnt_kp, L.motor, L.nmotor, 0);
+    put_per(&b, "kd", m->jnt_kd, L.motor, L.nmotor, 0);
+  }
+  put(&b, "    \"torque_limit\": ");
+  put_num(&b, m->torque_limit);
+  put(&b, "\n  },\n");
+  if (L.nspring) {
+    put(&b, "  \"spring\": {\n");
+    put_per(&b, "ke", m->jnt_ke, L.spring, L.nspring, 0);
+    put_per(&b, "de", m->jnt_de, L.spring, L.nspring, 1);
+    put(&b, "  },\n");
+  }
+  put(&b, "  \"fluid\": {\"density\": ");
+  put_num(&b, m->rho_f);
+  put(&b, ", \"cm\": ");
+  put_num(&b, m->cm);
+  put(&b, ", \"cf\": ");
+  put_num(&b, m->cf);
+  put(&b, ", \"cd\": ");
+  put_num(&b, m->cd);
+  put(&b, ",\n            \"terms\": [");
+  for (int q = 0, first = 1; q < 3; q++)
+    if (m->hydro & term_names[q].flag) {
+      put(&b, "%s\"%s\"", first ? "" : ", ", term_names[q].name);
+      first = 0;
+    }
+  put(&b, "]},\n  \"gauss_points\": %d,\n", m->ngauss);
+  const lhGait* g = &m->gait;
+  char amp[40];
+  put(&b, "  \"gait\": {\"freq\": ");
+  put_num(&b, g->freq);
+  if (amp_in_degrees(g->amp, amp, sizeof(amp))) {
+    put(&b, ", \"amplitude_deg\": %s", amp);
+  } else {
+    put(&b, ", \"amplitude_rad\": ");
+    put_num(&b, g->amp);
+  }
+  put(&b, ", \"waves\": ");
+  put_num(&b, g->waves);
+  put(&b, ", \"turn\": ");
+  put_num(&b, g->turn);
+  put(&b, ", \"ramp\": ");
+  put_num(&b, g->ramp);
+  put(&b, ",\n           \"controller\": \"%s\", \"cpg_w\": ", g->cpg ? "cpg" : "law");
+  put_num(&b, g->cpg_w);
+  put(&b, ", \"cpg_a\": ");
+  put_num(&b, g->cpg_a);
+  put(&b, "}\n}\n");
+  if (b.oom) {
+    free(b.p);
+    return NULL;
+  }
+  return b.p;
+}
