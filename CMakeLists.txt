@@ -11,7 +11,7 @@ set(CMAKE_C_FLAGS_RELEASE "-O2")
 
 option(LH_WERROR "Treat warnings as errors" ON)
 option(LH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(LH_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
@@ -29,7 +29,7 @@ find_library(CJSON_LIBRARY cjson REQUIRED)
 
 add_library(lighthill
   src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
-  src/integrate.c src/observe.c src/run.c src/io_model.c)
+  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c)
 target_include_directories(lighthill PUBLIC include ${CJSON_INCLUDE_DIR} PRIVATE src)
 target_link_libraries(lighthill PUBLIC ${CJSON_LIBRARY} m)
 

@@ -49,8 +49,6 @@ int cmd_lateral(int argc, char** argv);
 int cmd_thrust(int argc, char** argv);
 int cmd_transient(int argc, char** argv);
 
-#endif
-
 /* Options shared by the simulating commands. */
 typedef struct cliSim {
   const char* model_path;                  /* --model FILE, NULL = built-in AmphiBot III */
@@ -68,3 +66,5 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s);
 int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g);
 /* The help text of the shared options. */
 void cli_sim_help(FILE* f);
+
+#endif

@@ -1,12 +1,1367 @@
-/* Placeholder: the experiment commands of section 5 (issue 3) are written in this file. */
-#include "cli.h"
+/* The experiments of the paper's section 5 (docs/reproduction.md):
+ *   sweep      a grid of gaits on all cores into a resumable CSV (5.3.1 forward, 5.3.2 turning)
+ *   midlines   midline snapshots over one cycle (Figs. 8, 12)
+ *   lateral    maximal lateral displacement of each midline vertex over one cycle (Fig. 9)
+ *   thrust     the four thrust components over one cycle (Fig. 10)
+ *   transient  the start from rest with the CPG, one snapshot a period (Fig. 13)
+ * Every CSV is described in docs/reproduction.md. */
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
-static int todo(const char* cmd) {
-  cli_error(cmd, "not implemented yet");
-  return CLI_EXIT_USAGE;
+#ifdef _OPENMP
+#include <omp.h>
+#define OMP(x) _Pragma(#x)
+#else
+#define OMP(x)
+#endif
+
+#include "cli.h"
+#include "lighthill/experiments.h"
+
+/* ---- small helpers ---------------------------------------------------------------------- */
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
-int cmd_sweep(int argc, char** argv) { (void)argc; (void)argv; return todo("sweep"); }
-int cmd_midlines(int argc, char** argv) { (void)argc; (void)argv; return todo("midlines"); }
-int cmd_lateral(int argc, char** argv) { (void)argc; (void)argv; return todo("lateral"); }
-int cmd_thrust(int argc, char** argv) { (void)argc; (void)argv; return todo("thrust"); }
-int cmd_transient(int argc, char** argv) { (void)argc; (void)argv; return todo("transient"); }
+
+/* The shortest %.Ng (N = 15..17) that reads back as exactly v: exact and readable. */
+static void fmt_exact(char* b, size_t n, double v) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(b, n, "%.*g", p, v);
+    if (strtod(b, NULL) == v) return;
+  }
+}
+
+/* %.17g, or an empty field for NaN (inf prints as inf). */
+static void fmt17(char* b, size_t n, double v) {
+  if (isnan(v))
+    b[0] = 0;
+  else
+    snprintf(b, n, "%.17g", v);
+}
+
+/* v rounded to 15 significant digits (what a range step lands on: 0.4 + 3 * 0.2 -> 1). */
+static double canon15(double v) {
+  char b[40];
+  snprintf(b, sizeof(b), "%.15g", v);
+  return strtod(b, NULL);
+}
+
+static int write_all(int fd, const char* p, size_t n) {
+  while (n > 0) {
+    ssize_t w = write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return -1;
+    }
+    p += w;
+    n -= (size_t)w;
+  }
+  return 0;
+}
+
+/* Read a whole file: 0 ok, 1 it does not exist, -1 another error (errno). *buf is malloc'd and
+ * NUL-terminated. */
+static int slurp(const char* path, char** buf, size_t* len) {
+  FILE* f = fopen(path, "rb");
+  if (!f) return errno == ENOENT ? 1 : -1;
+  size_t cap = 1 << 16, n = 0;
+  char* b = malloc(cap);
+  while (b) {
+    size_t r = fread(b + n, 1, cap - n - 1, f);
+    n += r;
+    if (n + 1 < cap) break;
+    char* nb = realloc(b, cap *= 2);
+    if (!nb) free(b);
+    b = nb;
+  }
+  int bad = !b || ferror(f);
+  fclose(f);
+  if (bad) {
+    free(b);
+    errno = b ? EIO : ENOMEM;
+    return -1;
+  }
+  b[n] = 0;
+  *buf = b;
+  *len = n;
+  return 0;
+}
+
+/* ---- value lists: "0.4,0.6" or start:stop:step ----------------------------------------- */
+
+#define LIST_MAX 100000
+
+typedef struct {
+  double* v;
+  int n;
+} numList;
+
+static int list_push(const char* cmd, const char* opt, numList* L, double x) {
+  for (int i = 0; i < L->n; i++)
+    if (L->v[i] == x) {
+      cli_error(cmd, "%s: the value %g appears twice", opt, x);
+      return -1;
+    }
+  if (L->n >= LIST_MAX) {
+    cli_error(cmd, "%s: more than %d values", opt, LIST_MAX);
+    return -1;
+  }
+  double* nv = realloc(L->v, (size_t)(L->n + 1) * sizeof(double));
+  if (!nv) {
+    cli_error(cmd, "out of memory");
+    return -1;
+  }
+  L->v = nv;
+  L->v[L->n++] = x;
+  return 0;
+}
+
+/* Parse s into L (cleared first). Prints the error and returns -1 on bad input. */
+static int list_parse(const char* cmd, const char* opt, const char* s, numList* L) {
+  L->n = 0;
+  char buf[4096];
+  if (strlen(s) >= sizeof(buf)) {
+    cli_error(cmd, "%s: the list is too long", opt);
+    return -1;
+  }
+  strcpy(buf, s);
+  if (strchr(buf, ':')) {
+    char* p1 = strchr(buf, ':');
+    char* p2 = strchr(p1 + 1, ':');
+    if (!p2 || strchr(p2 + 1, ':') || strchr(buf, ',')) {
+      cli_error(cmd, "%s: '%s' is neither a list (a,b,c) nor a range start:stop:step", opt, s);
+      return -1;
+    }
+    *p1 = *p2 = 0;
+    double a, b, h;
+    if (!cli_double(cmd, opt, buf, &a) || !cli_double(cmd, opt, p1 + 1, &b) ||
+        !cli_double(cmd, opt, p2 + 1, &h))
+      return -1;
+    if (!(h > 0) || b < a) {
+      cli_error(cmd, "%s: range '%s' needs step > 0 and start <= stop", opt, s);
+      return -1;
+    }
+    double cnt = floor((b - a) / h + 1e-9) + 1; /* inclusive: 0.4:1.0:0.2 has 4 values */
+    if (cnt > LIST_MAX) {
+      cli_error(cmd, "%s: range '%s' has more than %d values", opt, s, LIST_MAX);
+      return -1;
+    }
+    for (long i = 0; i < (long)cnt; i++) {
+      double x = i == 0 ? a : canon15(a + (double)i * h);
+      if (fabs(x - b) <= 1e-9 * h) x = b; /* the stop itself, exactly as typed */
+      if (list_push(cmd, opt, L, x)) return -1;
+    }
+    return 0;
+  }
+  char* save = NULL;
+  if (buf[0] == ',' || buf[0] == 0 || buf[strlen(buf) - 1] == ',' || strstr(buf, ",,")) {
+    cli_error(cmd, "%s: '%s' has an empty item", opt, s);
+    return -1;
+  }
+  for (char* tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    double x;
+    if (!cli_double(cmd, opt, tok, &x) || list_push(cmd, opt, L, x)) return -1;
+  }
+  return 0;
+}
+
+/* ---- sweep ------------------------------------------------------------------------------ */
+
+static const char* SWEEP_HEADER =
+    "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
+    "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status\n";
+#define SWEEP_NCOL 13
+
+static const char* SPEED_EARTH =
+    "earth: |p((k+1)T) - p(kT)| / T over the last full period [kT, (k+1)T] of the run, p the "
+    "earth-frame head (nose) position, the period boundaries interpolated linearly between steps "
+    "(model-notes note 10)";
+static const char* SPEED_HEAD =
+    "head: |(1/T) int V_0 dt| over the last full period, V_0 the head's linear velocity in the "
+    "head frame (the formula printed in paper 5.3.1), rectangle rule with one sample per step";
+
+typedef struct {
+  numList ax[4]; /* freq_hz, amp_deg, waves, turn */
+  char** txt[4]; /* their exact texts */
+  long ncell;
+} sweepGrid;
+
+static void grid_cell(const sweepGrid* G, long c, int idx[4]) {
+  for (int a = 3; a >= 0; a--) {
+    idx[a] = (int)(c % G->ax[a].n);
+    c /= G->ax[a].n;
+  }
+}
+
+static int grid_texts(sweepGrid* G) {
+  for (int a = 0; a < 4; a++) {
+    G->txt[a] = calloc((size_t)G->ax[a].n, sizeof(char*));
+    if (!G->txt[a]) return -1;
+    for (int i = 0; i < G->ax[a].n; i++) {
+      char b[40];
+      fmt_exact(b, sizeof(b), G->ax[a].v[i]);
+      if (!(G->txt[a][i] = strdup(b))) return -1;
+    }
+  }
+  return 0;
+}
+
+static void grid_free(sweepGrid* G) {
+  for (int a = 0; a < 4; a++) {
+    if (G->txt[a])
+      for (int i = 0; i < G->ax[a].n; i++) free(G->txt[a][i]);
+    free(G->txt[a]);
+    free(G->ax[a].v);
+  }
+}
+
+static lhGait grid_gait(const sweepGrid* G, const lhGait* base, long c) {
+  int ix[4];
+  grid_cell(G, c, ix);
+  lhGait g = *base;
+  g.freq = G->ax[0].v[ix[0]];
+  g.amp = G->ax[1].v[ix[1]] * M_PI / 180.0; /* as cli_sim_finish converts --amp */
+  g.waves = G->ax[2].v[ix[2]];
+  g.turn = G->ax[3].v[ix[3]];
+  return g;
+}
+
+/* The cell index of a CSV row from its first four fields (exact text), or -1. */
+static long grid_find(const sweepGrid* G, const char* line) {
+  long c = 0;
+  const char* p = line;
+  for (int a = 0; a < 4; a++) {
+    const char* e = strchr(p, ',');
+    if (!e) return -1;
+    size_t len = (size_t)(e - p);
+    int found = -1;
+    for (int i = 0; i < G->ax[a].n && found < 0; i++)
+      if (strlen(G->txt[a][i]) == len && !memcmp(G->txt[a][i], p, len)) found = i;
+    if (found < 0) return -1;
+    c = c * G->ax[a].n + found;
+    p = e + 1;
+  }
+  return c;
+}
+
+/* A JSON number in its shortest exact text (null when not finite). */
+static void json_exact(FILE* f, double v) {
+  char b[40];
+  if (!isfinite(v)) {
+    fputs("null", f);
+    return;
+  }
+  fmt_exact(b, sizeof(b), v);
+  fputs(b, f);
+}
+
+static void json_list(FILE* f, const sweepGrid* G, int a) {
+  fputc('[', f);
+  for (int i = 0; i < G->ax[a].n; i++) fprintf(f, "%s%s", i ? ", " : "", G->txt[a][i]);
+  fputc(']', f);
+}
+
+/* The metadata of a sweep: everything its rows depend on, nothing else (no timing, no thread
+ * count), so that a resumed run can be checked against it. malloc'd text or NULL. */
+static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* s, double stop,
+                            int head, const sweepGrid* G) {
+  char* model_json = lh_model_to_json(m);
+  if (!model_json) return NULL;
+  char* text = NULL;
+  size_t len = 0;
+  FILE* f = open_memstream(&text, &len);
+  if (!f) {
+    free(model_json);
+    return NULL;
+  }
+  fprintf(f, "{\n  \"format\": \"lighthill-sweep\",\n  \"format_version\": 1,\n");
+  fprintf(f, "  \"lighthill_version\": \"%s\",\n  \"model\": \"%s\",\n", LH_VERSION, m->name);
+  fprintf(f, "  \"integrator\": \"RK4\",\n  \"dt_s\": ");
+  json_exact(f, s->dt);
+  fprintf(f, ",\n  \"duration_s\": ");
+  json_exact(f, s->duration);
+  fprintf(f, ",\n  \"stop_distance_m\": ");
+  json_exact(f, stop);
+  fprintf(f, ",\n  \"gauss_points\": %d,\n", m->ngauss);
+  fprintf(f, "  \"hydro\": {\"reactive\": %s, \"caudal\": %s, \"resistive\": %s},\n",
+          m->hydro & LH_HYDRO_REACTIVE ? "true" : "false",
+          m->hydro & LH_HYDRO_CAUDAL ? "true" : "false",
+          m->hydro & LH_HYDRO_RESISTIVE ? "true" : "false");
+  fprintf(f, "  \"controller\": \"%s\",\n", base->cpg ? "cpg" : "law");
+  if (base->cpg) {
+    fprintf(f, "  \"cpg_w\": ");
+    json_exact(f, base->cpg_w);
+    fprintf(f, ",\n  \"cpg_a\": ");
+    json_exact(f, base->cpg_a);
+    fprintf(f, ",\n");
+  }
+  fprintf(f, "  \"ramp_s\": ");
+  json_exact(f, base->ramp);
+  fprintf(f, ",\n  \"torque_limit_nm\": ");
+  json_exact(f, m->torque_limit);
+  fprintf(f, ",\n  \"grid\": {\"freq_hz\": ");
+  json_list(f, G, 0);
+  fprintf(f, ", \"amp_deg\": ");
+  json_list(f, G, 1);
+  fprintf(f, ", \"waves\": ");
+  json_list(f, G, 2);
+  fprintf(f, ", \"turn\": ");
+  json_list(f, G, 3);
+  fprintf(f, "},\n  \"cells\": %ld,\n", G->ncell);
+  fprintf(f, "  \"row_order\": \"freq_hz, then amp_deg, waves, turn (turn fastest), as listed in "
+             "grid\",\n");
+  fprintf(f, "  \"speed_metric\": \"%s\",\n  \"speed_definition\": \"%s\",\n",
+          head ? "head" : "earth", head ? SPEED_HEAD : SPEED_EARTH);
+  fprintf(f, "  \"thrust_definition\": \"period means, over the same last full period, of the "
+             "earth-frame force vectors lhObs.thrust projected on that period's mean swimming "
+             "direction (the unit head displacement over it); N\",\n");
+  fprintf(f, "  \"torque_limited_definition\": \"1 if the peak |Gamma| of the motors over the "
+             "last full period exceeds torque_limit_nm\",\n");
+  fprintf(f, "  \"radius_definition\": \"least-squares circle (lh_circle_fit) through the head "
+             "path from t = 3T to the end, for turn != 0; empty for turn = 0\",\n");
+  fprintf(f, "  \"model_definition\": %s\n}\n", model_json);
+  free(model_json);
+  if (fclose(f) != 0) {
+    free(text);
+    return NULL;
+  }
+  return text;
+}
+
+/* Compare two metadata texts: NULL if they match, else a malloc'd description of the first
+ * difference. */
+static char* metadata_diff(const char* old_text, const char* new_text) {
+  cJSON* a = cJSON_Parse(old_text);
+  cJSON* b = cJSON_Parse(new_text);
+  char msg[1024];
+  msg[0] = 0;
+  if (!a || !cJSON_IsObject(a)) {
+    snprintf(msg, sizeof(msg), "it is not a JSON object");
+  } else if (b) {
+    cJSON* it;
+    cJSON_ArrayForEach(it, b) {
+      cJSON* o = cJSON_GetObjectItemCaseSensitive(a, it->string);
+      if (o && cJSON_Compare(o, it, 1)) continue;
+      char* so = o ? cJSON_PrintUnformatted(o) : NULL;
+      char* sn = cJSON_PrintUnformatted(it);
+      snprintf(msg, sizeof(msg), "\"%s\" is %.200s there, %.200s for this run", it->string,
+               so ? so : "absent", sn ? sn : "?");
+      free(so);
+      free(sn);
+      break;
+    }
+    if (!msg[0]) cJSON_ArrayForEach(it, a) if (!cJSON_GetObjectItemCaseSensitive(b, it->string)) {
+        snprintf(msg, sizeof(msg), "it has \"%s\", which this run does not", it->string);
+        break;
+      }
+  }
+  cJSON_Delete(a);
+  cJSON_Delete(b);
+  return msg[0] ? strdup(msg) : NULL;
+}
+
+/* One CSV row (with its newline) into b. */
+static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, int st, int head,
+                      const lhExpResult* r) {
+  int ix[4];
+  grid_cell(G, c, ix);
+  const lhResult* res = &r->res;
+  double speed = head ? r->last.speed_head : res->speed;
+  const char* status = "ok";
+  if (st == LH_ERR_DIVERGED)
+    status = "diverged";
+  else if (st == LH_ERR_SINGULAR)
+    status = "singular";
+  else if (st)
+    status = "error";
+  else if (res->periods < 1 || !isfinite(speed))
+    status = "short"; /* not one full period: no speed */
+  char v[9][40];
+  for (int k = 0; k < 9; k++) v[k][0] = 0;
+  if (!st) {
+    fmt17(v[0], 40, speed);
+    for (int k = 0; k < 4; k++) fmt17(v[1 + k], 40, res->thrust[k]);
+    fmt17(v[5], 40, res->max_motor_torque);
+    if (!isnan(res->max_motor_torque)) snprintf(v[6], 40, "%d", r->torque_limited);
+    if (G->ax[3].v[ix[3]] != 0) fmt17(v[7], 40, res->radius);
+  }
+  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", G->txt[0][ix[0]], G->txt[1][ix[1]],
+           G->txt[2][ix[2]], G->txt[3][ix[3]], v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7],
+           status);
+}
+
+static void sweep_help(void) {
+  printf("usage: lighthill sweep --out FILE.csv [OPTIONS]\n\n"
+         "Run a grid of gaits (the cartesian product of the --freq, --amp, --waves and --turn\n"
+         "values), each from rest, on all cores, and write one CSV row per gait (columns:\n"
+         "docs/reproduction.md) plus FILE.csv.json, the metadata of the sweep. Rerunning with\n"
+         "the same --out resumes: rows already in the file are kept and not rerun; the metadata\n"
+         "must match. The finished file lists the rows in grid order (freq, amp, waves, turn,\n"
+         "the last fastest), identical whatever the thread count.\n\n"
+         "grid (each a comma list 0.4,0.6 or an inclusive range start:stop:step):\n"
+         "  --preset NAME     forward (default): paper 5.3.1, --freq 0.4:1.0:0.2 --amp 25:45:5\n"
+         "                    --waves 0.5:1.5:0.25 --turn 0, --stop-distance 5;\n"
+         "                    turning: paper 5.3.2 / Table 2, --freq 0.6 --amp 25,35\n"
+         "                    --waves 0.5,1.0 --turn 0.1:0.4:0.1, --stop-distance 0;\n"
+         "                    the options below override the preset's values\n"
+         "  --freq LIST       wave frequencies nu, Hz\n"
+         "  --amp LIST        wave amplitudes A, degrees\n"
+         "  --waves LIST      numbers of waves k\n"
+         "  --turn LIST       turning offsets alpha\n\n"
+         "run (shared with swim; --freq/--amp/--waves/--turn take lists here):\n");
+  cli_sim_help(stdout);
+  printf("  --stop-distance M stop a run once the head is M m from its start (0: never)\n"
+         "  --speed-metric W  earth (default): head displacement over the last full period / T\n"
+         "                    (model-notes note 10); head: |period mean of V_0| in the head\n"
+         "                    frame, the paper's printed formula (5.3.1)\n\n"
+         "output:\n"
+         "  --out FILE.csv    the CSV (required); FILE.csv.json gets the metadata\n"
+         "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS)\n"
+         "  --quiet           no progress on stderr and no summary on stdout\n"
+         "  --help            this text\n\n"
+         "Rows are appended as the gaits finish (one write each), so a run killed at any moment\n"
+         "keeps every finished row; a partial last line is dropped on resume. A gait that\n"
+         "diverges gets status 'diverged' (a warning on stderr) and the sweep goes on.\n"
+         "Exit status: 0 ok, 1 I/O error, 2 bad usage or a mismatched resume.\n");
+}
+
+int cmd_sweep(int argc, char** argv) {
+  const char* cmd = "sweep";
+  cliSim s;
+  cli_sim_init(&s);
+  static const char* lopt[4] = {"--freq", "--amp", "--waves", "--turn"};
+  const char* lists[4] = {NULL, NULL, NULL, NULL};
+  const char* out = NULL;
+  const char* preset = "forward";
+  double stop = NAN;
+  long threads = 0;
+  int quiet = 0, head = 0;
+  for (int i = 1; i < argc; i++) {
+    const char* a = argv[i];
+    int li = -1;
+    for (int k = 0; k < 4; k++)
+      if (!strcmp(a, lopt[k])) li = k;
+    if (li >= 0) {
+      if (!(lists[li] = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+      continue;
+    }
+    int r = cli_sim_option(cmd, argc, argv, &i, &s);
+    if (r < 0) return CLI_EXIT_USAGE;
+    if (r > 0) continue;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      sweep_help();
+      return 0;
+    } else if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+    } else if (!strcmp(a, "--out")) {
+      if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--preset")) {
+      if (!(preset = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+      if (strcmp(preset, "forward") && strcmp(preset, "turning")) {
+        cli_error(cmd, "--preset: '%s' is not a preset (forward, turning)", preset);
+        return CLI_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--speed-metric")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v) return CLI_EXIT_USAGE;
+      if (!strcmp(v, "earth"))
+        head = 0;
+      else if (!strcmp(v, "head"))
+        head = 1;
+      else {
+        cli_error(cmd, "--speed-metric: '%s' is not a metric (earth, head)", v);
+        return CLI_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--threads")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v || !cli_int(cmd, a, v, 1, 4096, &threads)) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--stop-distance")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v || !cli_double(cmd, a, v, &stop)) return CLI_EXIT_USAGE;
+      if (stop < 0) {
+        cli_error(cmd, "--stop-distance: %g m must be >= 0", stop);
+        return CLI_EXIT_USAGE;
+      }
+    } else {
+      cli_error(cmd, "unknown option '%s' (see 'lighthill sweep --help')", a);
+      return CLI_EXIT_USAGE;
+    }
+  }
+  if (!out) {
+    cli_error(cmd, "--out FILE.csv is required (see 'lighthill sweep --help')");
+    return CLI_EXIT_USAGE;
+  }
+  static const char* forward[4] = {"0.4:1.0:0.2", "25:45:5", "0.5:1.5:0.25", "0"};
+  static const char* turning[4] = {"0.6", "25,35", "0.5,1.0", "0.1:0.4:0.1"};
+  const int is_turning = !strcmp(preset, "turning");
+  if (isnan(stop)) stop = is_turning ? 0 : 5;
+
+  int rc = 0, fd = -1;
+  sweepGrid G;
+  memset(&G, 0, sizeof(G));
+  char** rows = NULL;
+  long* todo = NULL;
+  char *meta = NULL, *old_meta = NULL, *csv = NULL;
+  char meta_path[4200];
+  lhModel* m = malloc(sizeof(lhModel));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  for (int k = 0; k < 4; k++) {
+    const char* txt = lists[k] ? lists[k] : (is_turning ? turning : forward)[k];
+    if (list_parse(cmd, lopt[k], txt, &G.ax[k])) {
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+  }
+  G.ncell = 1;
+  for (int k = 0; k < 4; k++) G.ncell *= G.ax[k].n;
+  if (G.ncell > 10000000L) {
+    cli_error(cmd, "%ld gaits is too many (at most 1e7)", G.ncell);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  lhGait base;
+  if (cli_sim_finish(cmd, &s, m, &base)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  for (long c = 0; c < G.ncell; c++) {
+    lhGait g = grid_gait(&G, &base, c);
+    char err[LH_ERRLEN];
+    if (!(g.freq > 0)) {
+      cli_error(cmd, "--freq: %g Hz must be > 0", g.freq);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    if (lh_gait_check(&g, err, sizeof(err))) {
+      cli_error(cmd, "gait nu = %g Hz, A = %g deg, k = %g, alpha = %g: %s", g.freq,
+                g.amp * 180 / M_PI, g.waves, g.turn, err);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+  }
+  rows = calloc((size_t)G.ncell, sizeof(char*));
+  todo = malloc((size_t)G.ncell * sizeof(long));
+  if (!rows || !todo || grid_texts(&G) || !(meta = sweep_metadata(m, &base, &s, stop, head, &G))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  snprintf(meta_path, sizeof(meta_path), "%s.json", out);
+
+  /* ---- open: resume an existing CSV or start a new one ---- */
+  long nresumed = 0, ndup = 0;
+  struct stat sb;
+  if (stat(out, &sb) == 0) {
+    size_t mlen;
+    int r = slurp(meta_path, &old_meta, &mlen);
+    if (r) {
+      cli_error(cmd,
+                "'%s' exists but its metadata '%s' %s: cannot tell how its rows were made; "
+                "remove it or choose another --out",
+                out, meta_path, r > 0 ? "does not" : "cannot be read");
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    char* diff = metadata_diff(old_meta, meta);
+    if (diff) {
+      cli_error(cmd,
+                "cannot resume '%s': its metadata '%s' does not match this run: %s; "
+                "remove both files or choose another --out",
+                out, meta_path, diff);
+      free(diff);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    fd = open(out, O_RDWR | O_APPEND);
+    if (fd < 0) {
+      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      cli_error(cmd, "'%s' is locked: another lighthill sweep is writing it", out);
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    size_t clen;
+    if (slurp(out, &csv, &clen)) {
+      cli_error(cmd, "cannot read '%s': %s", out, strerror(errno));
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    size_t hl = strlen(SWEEP_HEADER);
+    if (clen < hl || memcmp(csv, SWEEP_HEADER, hl)) {
+      cli_error(cmd,
+                "'%s' is not a lighthill sweep CSV (its first line is not the header); "
+                "remove it or choose another --out",
+                out);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    /* an interrupted run may have left a partial last row: drop it */
+    size_t keep = clen;
+    while (keep > hl && csv[keep - 1] != '\n') keep--;
+    if (keep < clen) {
+      if (ftruncate(fd, (off_t)keep) != 0) {
+        cli_error(cmd, "cannot truncate the partial last row of '%s': %s", out, strerror(errno));
+        rc = CLI_EXIT_FAIL;
+        goto done;
+      }
+      fprintf(stderr, "lighthill %s: dropped a partial last row of '%s' (%zu bytes)\n", cmd, out,
+              clen - keep);
+    }
+    csv[keep] = 0;
+    long lineno = 1;
+    for (char* p = csv + hl; *p; lineno++) {
+      char* e = strchr(p, '\n'); /* every line here ends with one */
+      int nf = 1;
+      for (char* q = p; q < e; q++) nf += *q == ',';
+      long c = nf == SWEEP_NCOL ? grid_find(&G, p) : -1;
+      if (c < 0) {
+        *e = 0;
+        cli_error(cmd,
+                  "'%s' line %ld is not a row of this sweep: '%.120s'; remove the file or "
+                  "choose another --out",
+                  out, lineno + 1, p);
+        rc = CLI_EXIT_USAGE;
+        goto done;
+      }
+      if (rows[c]) {
+        ndup++;
+      } else {
+        size_t len = (size_t)(e - p) + 1;
+        if (!(rows[c] = malloc(len + 1))) {
+          cli_error(cmd, "out of memory");
+          rc = CLI_EXIT_FAIL;
+          goto done;
+        }
+        memcpy(rows[c], p, len);
+        rows[c][len] = 0;
+        nresumed++;
+      }
+      p = e + 1;
+    }
+    if (ndup)
+      fprintf(stderr, "lighthill %s: '%s' has %ld duplicate rows; the first of each is kept\n", cmd,
+              out, ndup);
+  } else {
+    cliOut mo, co;
+    if (cli_out_open(cmd, &mo, meta_path)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fputs(meta, mo.f);
+    if (cli_out_commit(cmd, &mo)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    if (cli_out_open(cmd, &co, out)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fputs(SWEEP_HEADER, co.f);
+    if (cli_out_commit(cmd, &co)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fd = open(out, O_RDWR | O_APPEND);
+    if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      cli_error(cmd, "cannot open or lock '%s': %s", out, strerror(errno));
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+  }
+
+  /* ---- run the gaits not yet in the file ---- */
+  long ntodo = 0;
+  for (long c = 0; c < G.ncell; c++)
+    if (!rows[c]) todo[ntodo++] = c;
+  int nth = 1;
+#ifdef _OPENMP
+  nth = threads > 0 ? (int)threads : omp_get_max_threads();
+#endif
+  if (ntodo < nth) nth = ntodo > 0 ? (int)ntodo : 1;
+  const int progress = !quiet && cli_progress_enabled();
+  const double t0 = now_s();
+  double last_sync = t0, last_prog = 0;
+  long ndone = nresumed, ndiv = 0;
+  int failed = 0, werr = 0;
+  OMP(omp parallel num_threads(nth)) {
+    lhData* d = malloc(sizeof(lhData)); /* ~100 KB: one per thread, never on its stack */
+    if (!d) {
+      OMP(omp atomic write)
+      failed = 1;
+    }
+    OMP(omp for schedule(dynamic, 1))
+    for (long t = 0; t < ntodo; t++) {
+      int f;
+      OMP(omp atomic read)
+      f = failed;
+      if (f || !d) continue;
+      const long c = todo[t];
+      lhGait g = grid_gait(&G, &base, c);
+      lhRunOpts ro = lh_run_opts_default();
+      ro.duration = s.duration;
+      ro.dt = s.dt;
+      ro.stop_distance = stop;
+      lhExpResult r;
+      int st = lh_run_experiment(m, d, &g, &ro, NULL, NULL, &r);
+      char line[1024];
+      sweep_row(line, sizeof(line), &G, c, st, head, &r);
+      char* copy = strdup(line);
+      OMP(omp critical(sweep_write)) {
+        if (!copy) {
+          OMP(omp atomic write)
+          failed = 1;
+        } else if (write_all(fd, line, strlen(line))) {
+          werr = errno;
+          OMP(omp atomic write)
+          failed = 2;
+          free(copy);
+        } else {
+          rows[c] = copy;
+          ndone++;
+          double tn = now_s();
+          if (tn - last_sync > 1.0) {
+            fdatasync(fd);
+            last_sync = tn;
+          }
+          if (st) {
+            ndiv++;
+            if (progress) fprintf(stderr, "\r%40s\r", "");
+            fprintf(stderr, "lighthill %s: gait nu = %g Hz, A = %g deg, k = %g, alpha = %g: %s\n",
+                    cmd, g.freq, g.amp * 180 / M_PI, g.waves, g.turn,
+                    d->msg[0] ? d->msg : lh_status_str(st));
+          }
+          if (progress && (tn - last_prog > 0.2 || ndone == G.ncell)) {
+            fprintf(stderr, "\r  %ld/%ld gaits, %.1f s", ndone, G.ncell, tn - t0);
+            last_prog = tn;
+          }
+        }
+      }
+    }
+    free(d);
+  }
+  if (progress) fprintf(stderr, "\r%40s\r", "");
+  const double wall = now_s() - t0;
+  if (failed) {
+    if (failed == 2)
+      cli_error(cmd,
+                "cannot write to '%s': %s (the rows written so far are kept; rerun to "
+                "resume)",
+                out, strerror(werr));
+    else
+      cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (fdatasync(fd) != 0 && errno != EINVAL) {
+    cli_error(cmd, "cannot sync '%s': %s", out, strerror(errno));
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+
+  /* ---- canonicalise: the rows in grid order, atomically over the appended file ---- */
+  cliOut fo;
+  if (cli_out_open(cmd, &fo, out)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  fputs(SWEEP_HEADER, fo.f);
+  for (long c = 0; c < G.ncell; c++)
+    if (rows[c]) fputs(rows[c], fo.f);
+  if (cli_out_commit(cmd, &fo)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (!quiet) {
+    printf("lighthill sweep: %ld gait%s (%ld run, %ld already in the file) in %.2f s on %d "
+           "thread%s -> %s",
+           G.ncell, G.ncell > 1 ? "s" : "", ntodo, nresumed, wall, nth, nth > 1 ? "s" : "", out);
+    if (ndiv) printf(" (%ld did not finish: see status)", ndiv);
+    printf("\n");
+  }
+done:
+  if (fd >= 0) close(fd);
+  if (rows)
+    for (long c = 0; c < G.ncell; c++) free(rows[c]);
+  free(rows);
+  free(todo);
+  free(meta);
+  free(old_meta);
+  free(csv);
+  grid_free(&G);
+  free(m);
+  return rc;
+}
+
+/* ---- the single-gait commands ----------------------------------------------------------- */
+
+enum { OPT_CYCLE = 1, OPT_SNAP = 2, OPT_EVERY = 4, OPT_PERIODS = 8 };
+
+typedef struct {
+  cliSim s;
+  const char* out;
+  const char* speeds; /* transient --speeds FILE */
+  long cycle, snapshots, every, periods, per_period;
+  int quiet;
+} expOpts;
+
+static void exp_help_common(int allowed) {
+  cli_sim_help(stdout);
+  if (allowed & OPT_CYCLE)
+    printf(
+        "  --cycle K         the cycle [K T, (K+1) T] (default 3: 3T-4T, after the transient)\n");
+  if (allowed & OPT_SNAP)
+    printf("  --snapshots N     snapshots evenly spread over the cycle (default 10)\n");
+  if (allowed & OPT_EVERY)
+    printf("  --every N         one row every N steps (default 1: every step)\n");
+  if (allowed & OPT_PERIODS)
+    printf("  --periods P       run P periods from rest (default 3)\n"
+           "  --per-period N    snapshots per period (default 1: t = 0, T, .., P T)\n"
+           "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md)\n");
+  printf("  --out FILE.csv    the CSV, written atomically (required%s)\n"
+         "  --help            this text\n\n"
+         "The run lasts exactly as long as needed (--duration is not used). Columns:\n"
+         "docs/reproduction.md. Exit status: 0 ok, 1 the run failed (diverged) or a file could\n"
+         "not be written, 2 bad usage or input.\n",
+         (allowed & OPT_PERIODS) ? " unless --speeds is given" : "");
+}
+
+/* Parse the options of a single-gait command: 0 go on, 1 help was printed, -1 bad usage. */
+static int exp_parse(const char* cmd, int argc, char** argv, int allowed, expOpts* e,
+                     void (*help)(void)) {
+  memset(e, 0, sizeof(*e));
+  cli_sim_init(&e->s);
+  e->cycle = 3;
+  e->snapshots = 10;
+  e->every = 1;
+  e->periods = 3;
+  e->per_period = 1;
+  for (int i = 1; i < argc; i++) {
+    const char* a = argv[i];
+    if (!strcmp(a, "--duration")) {
+      cli_error(cmd, "--duration is not used: the run lasts as long as the measurement needs");
+      return -1;
+    }
+    int r = cli_sim_option(cmd, argc, argv, &i, &e->s);
+    if (r < 0) return -1;
+    if (r > 0) continue;
+    const char* v;
+    long* target = NULL;
+    long lo = 0, hi = 0;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      help();
+      return 1;
+    } else if (!strcmp(a, "--quiet")) {
+      e->quiet = 1;
+      continue;
+    } else if (!strcmp(a, "--out")) {
+      if (!(e->out = cli_value(cmd, argc, argv, &i))) return -1;
+      continue;
+    } else if ((allowed & OPT_PERIODS) && !strcmp(a, "--speeds")) {
+      if (!(e->speeds = cli_value(cmd, argc, argv, &i))) return -1;
+      continue;
+    } else if ((allowed & OPT_CYCLE) && !strcmp(a, "--cycle")) {
+      target = &e->cycle, lo = 0, hi = 100000;
+    } else if ((allowed & OPT_SNAP) && !strcmp(a, "--snapshots")) {
+      target = &e->snapshots, lo = 1, hi = 100000;
+    } else if ((allowed & OPT_EVERY) && !strcmp(a, "--every")) {
+      target = &e->every, lo = 1, hi = 1000000000L;
+    } else if ((allowed & OPT_PERIODS) && !strcmp(a, "--periods")) {
+      target = &e->periods, lo = 1, hi = 100000;
+    } else if ((allowed & OPT_PERIODS) && !strcmp(a, "--per-period")) {
+      target = &e->per_period, lo = 1, hi = 100000;
+    } else {
+      cli_error(cmd, "unknown option '%s' (see 'lighthill %s --help')", a, cmd);
+      return -1;
+    }
+    if (!(v = cli_value(cmd, argc, argv, &i)) || !cli_int(cmd, a, v, lo, hi, target)) return -1;
+  }
+  if (!e->out && !e->speeds) {
+    cli_error(cmd, "--out FILE.csv is required (see 'lighthill %s --help')", cmd);
+    return -1;
+  }
+  return 0;
+}
+
+/* The gait columns of every row: freq_hz,amp_deg,waves,turn,controller */
+static void gait_cols(char* b, size_t n, const lhGait* g) {
+  snprintf(b, n, "%.15g,%.15g,%.15g,%.15g,%s", g->freq, canon15(g->amp * 180 / M_PI), g->waves,
+           g->turn, g->cpg ? "cpg" : "law");
+}
+
+static const char* MIDLINE_HEADER =
+    "freq_hz,amp_deg,waves,turn,controller,snapshot,t,point,arc_m,x,y\n";
+
+/* State shared by the callbacks of midlines, lateral, thrust and transient. */
+typedef struct {
+  const lhModel* m;
+  double T, dt;
+  long K;            /* the cycle measured (midlines, lateral, thrust) */
+  long call;         /* sample index = step number (0: t = 0) */
+  long done;         /* completed periods */
+  long prev_done;    /* completed periods before the current step */
+  int in_cycle;      /* the current step belongs to cycle K */
+  lhPeriodStat stat; /* the statistics of cycle K */
+  int have_stat;
+  long stop_after; /* stop once this many periods are done (-1: at the end of the run) */
+  /* snapshots (midlines, transient) */
+  long* snap_step; /* step numbers of the snapshots */
+  long nsnap, isnap;
+  FILE* f;
+  char gcols[200];
+  /* cycle buffers (lateral, thrust) */
+  long cap, ns;
+  int npt;
+  double* px; /* ns x npt midline x (lateral) */
+  double* py;
+  double* tt;  /* ns times (thrust) */
+  double* thr; /* ns x 8 earth-frame thrust vectors (thrust) */
+  /* per-period statistics (transient --speeds) */
+  lhPeriodStat* per;
+  long nper, capper;
+} expCtx;
+
+static void exp_on_period(void* user, const lhPeriodStat* s) {
+  expCtx* c = (expCtx*)user;
+  c->done = s->k + 1;
+  if (s->k == c->K) {
+    c->stat = *s;
+    c->have_stat = 1;
+  }
+  if (c->per && c->nper < c->capper) c->per[c->nper++] = *s;
+}
+
+static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  expCtx* c = (expCtx*)user;
+  const long call = c->call++;
+  c->in_cycle = call > 0 && c->prev_done == c->K;
+  c->prev_done = c->done;
+  while (c->isnap < c->nsnap && c->snap_step[c->isnap] == call) { /* a midline snapshot */
+    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+    int np = lh_midline(m, d, x, y, arc);
+    for (int p = 0; p < np; p++)
+      fprintf(c->f, "%s,%ld,%.17g,%d,%.17g,%.17g,%.17g\n", c->gcols, c->isnap, d->time, p, arc[p],
+              x[p], y[p]);
+    c->isnap++;
+  }
+  if (c->in_cycle && c->ns < c->cap) {
+    if (c->px) {
+      double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
+      int np = lh_midline(m, d, x, y, NULL);
+      memcpy(c->px + c->ns * c->npt, x, (size_t)np * sizeof(double));
+      memcpy(c->py + c->ns * c->npt, y, (size_t)np * sizeof(double));
+    }
+    if (c->thr) {
+      c->tt[c->ns] = d->time;
+      for (int k = 0; k < 4; k++) {
+        c->thr[8 * c->ns + 2 * k] = o->thrust[k][0];
+        c->thr[8 * c->ns + 2 * k + 1] = o->thrust[k][1];
+      }
+    }
+    c->ns++;
+  }
+  return c->stop_after >= 0 && c->done >= c->stop_after && c->isnap >= c->nsnap;
+}
+
+/* Load the model and gait, then run from rest until the context says stop. 0 ok; else the exit
+ * status (the error is printed). */
+static int exp_prepare(const char* cmd, expOpts* e, lhModel* m, lhGait* g, int force_cpg) {
+  if (force_cpg && e->s.cpg < 0) e->s.cpg = 1;
+  if (cli_sim_finish(cmd, &e->s, m, g)) return CLI_EXIT_USAGE;
+  return 0;
+}
+
+static int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cliSim* s,
+                   double duration, expCtx* c, lhExpResult* r) {
+  lhData* d = malloc(sizeof(lhData));
+  if (!d) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = duration;
+  ro.dt = s->dt;
+  ro.on_sample = exp_on_sample;
+  ro.user = c;
+  ro.every = 1;
+  int st = lh_run_experiment(m, d, g, &ro, exp_on_period, c, r);
+  int rc = 0;
+  if (st) {
+    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
+    rc = CLI_EXIT_FAIL;
+  }
+  free(d);
+  return rc;
+}
+
+static void ctx_init(expCtx* c, const lhModel* m, const lhGait* g, const cliSim* s, long K) {
+  memset(c, 0, sizeof(*c));
+  c->m = m;
+  c->T = 1.0 / g->freq;
+  c->dt = s->dt;
+  c->K = K;
+  c->stop_after = K + 1;
+  gait_cols(c->gcols, sizeof(c->gcols), g);
+}
+
+/* The run length that reaches the end of cycle K with a step to spare. */
+static double cycle_duration(const expCtx* c) {
+  return (double)(c->K + 1) * c->T + 2 * c->dt;
+}
+
+static int check_steps(const char* cmd, double duration, double dt) {
+  if (duration / dt > 1e9) {
+    cli_error(cmd, "the run would take %g steps (at most 1e9): use a larger --dt or --freq",
+              duration / dt);
+    return -1;
+  }
+  return 0;
+}
+
+/* midlines ------------------------------------------------------------------------------- */
+
+static void midlines_help(void) {
+  printf("usage: lighthill midlines --out FILE.csv [OPTIONS]\n\n"
+         "Swim from rest with one gait and write N midline snapshots evenly spread over the\n"
+         "cycle [K T, (K+1) T) (Figs. 8 and 12: N = 10, K = 3): at t = K T + i T / N, each taken\n"
+         "at the nearest step (column t is the step's time). A midline is the earth positions\n"
+         "of the segment frame origins O_j (O_0 the nose), then the tail tip O_n + l_n s_n.\n\n"
+         "options:\n");
+  exp_help_common(OPT_CYCLE | OPT_SNAP);
+}
+
+int cmd_midlines(int argc, char** argv) {
+  const char* cmd = "midlines";
+  expOpts e;
+  int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_SNAP, &e, midlines_help);
+  if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  lhModel* m = malloc(sizeof(lhModel));
+  long* steps = malloc((size_t)e.snapshots * sizeof(long));
+  int rc = 0;
+  cliOut o;
+  memset(&o, 0, sizeof(o));
+  lhGait g;
+  expCtx c;
+  if (!m || !steps) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
+  ctx_init(&c, m, &g, &e.s, e.cycle);
+  const double dur = cycle_duration(&c);
+  if (check_steps(cmd, dur, e.s.dt)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  for (long i = 0; i < e.snapshots; i++)
+    steps[i] = lround(((double)c.K * c.T + (double)i * c.T / (double)e.snapshots) / e.s.dt);
+  c.snap_step = steps;
+  c.nsnap = e.snapshots;
+  if (cli_out_open(cmd, &o, e.out)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  c.f = o.f;
+  fputs(MIDLINE_HEADER, o.f);
+  lhExpResult r;
+  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) {
+    cli_out_abort(&o);
+    goto done;
+  }
+  if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
+done:
+  free(m);
+  free(steps);
+  return rc;
+}
+
+/* lateral -------------------------------------------------------------------------------- */
+
+static void lateral_help(void) {
+  printf(
+      "usage: lighthill lateral --out FILE.csv [OPTIONS]\n\n"
+      "Swim from rest with one gait and, over the cycle [K T, (K+1) T] (Fig. 9: K = 3), measure\n"
+      "for each midline vertex (segment frame origins O_j, then the tail tip) the maximal\n"
+      "lateral displacement from the mean swimming line: the line along u, the unit head\n"
+      "displacement over the cycle, through the mean head position over the cycle. Every\n"
+      "step of the cycle is a sample. Written in m and as 100 |y| / L_r against the vertex's\n"
+      "position along the body 100 x / L_r (L_r: the straight robot's length).\n\n"
+      "options:\n");
+  exp_help_common(OPT_CYCLE);
+}
+
+int cmd_lateral(int argc, char** argv) {
+  const char* cmd = "lateral";
+  expOpts e;
+  int pr = exp_parse(cmd, argc, argv, OPT_CYCLE, &e, lateral_help);
+  if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  lhModel* m = malloc(sizeof(lhModel));
+  int rc = 0;
+  lhGait g;
+  expCtx c;
+  memset(&c, 0, sizeof(c));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
+  ctx_init(&c, m, &g, &e.s, e.cycle);
+  const double dur = cycle_duration(&c);
+  if (check_steps(cmd, dur, e.s.dt)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  c.cap = (long)(c.T / e.s.dt) + 4;
+  c.npt = LH_MIDLINE_MAX;
+  c.px = malloc((size_t)c.cap * LH_MIDLINE_MAX * sizeof(double));
+  c.py = malloc((size_t)c.cap * LH_MIDLINE_MAX * sizeof(double));
+  if (!c.px || !c.py) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  lhExpResult r;
+  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
+  if (!c.have_stat || c.ns < 2 || !isfinite(c.stat.dir[0])) {
+    cli_error(cmd, "cycle %ld was not completed or the head did not move", c.K);
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  {
+    double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+    lhData* d0 = calloc(1, sizeof(lhData)); /* a straight robot, only for the arc lengths */
+    if (!d0) {
+      cli_error(cmd, "out of memory");
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    const int np = lh_midline(m, d0, xs, ys, arc);
+    free(d0);
+    const double ux = c.stat.dir[0], uy = c.stat.dir[1], nx = -uy, ny = ux, L = m->total_length;
+    double hx = 0, hy = 0; /* mean head position over the cycle */
+    for (long k = 0; k < c.ns; k++) hx += c.px[k * c.npt], hy += c.py[k * c.npt];
+    hx /= (double)c.ns;
+    hy /= (double)c.ns;
+    cliOut o;
+    if (cli_out_open(cmd, &o, e.out)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
+                 "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
+    for (int p = 0; p < np; p++) {
+      double mx = 0, lo = INFINITY, hi = -INFINITY;
+      for (long k = 0; k < c.ns; k++) {
+        double yl = (c.px[k * c.npt + p] - hx) * nx + (c.py[k * c.npt + p] - hy) * ny;
+        if (fabs(yl) > mx) mx = fabs(yl);
+        if (yl < lo) lo = yl;
+        if (yl > hi) hi = yl;
+      }
+      fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, p, arc[p],
+              100 * arc[p] / L, mx, 100 * mx / L, 0.5 * (hi - lo), ux, uy);
+    }
+    if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
+  }
+done:
+  free(c.px);
+  free(c.py);
+  free(m);
+  return rc;
+}
+
+/* thrust --------------------------------------------------------------------------------- */
+
+static void thrust_help(void) {
+  printf("usage: lighthill thrust --out FILE.csv [OPTIONS]\n\n"
+         "Swim from rest with one gait and write the four thrust components over the cycle\n"
+         "[K T, (K+1) T] (Fig. 10: K = 3), one row per step with K T < t <= (K+1) T: the\n"
+         "earth-frame force vectors of the fluid on the body (reactive body forces, caudal term,\n"
+         "lateral drag, axial friction) projected on u, the unit head displacement over that\n"
+         "cycle (the cycle's mean swimming direction). The cycle means (sum of a column x dt /\n"
+         "T, as lighthill swim computes them) are printed on stdout.\n\n"
+         "options:\n");
+  exp_help_common(OPT_CYCLE | OPT_EVERY);
+  printf("  --quiet           do not print the cycle means\n");
+}
+
+int cmd_thrust(int argc, char** argv) {
+  const char* cmd = "thrust";
+  expOpts e;
+  int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY, &e, thrust_help);
+  if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  lhModel* m = malloc(sizeof(lhModel));
+  int rc = 0;
+  lhGait g;
+  expCtx c;
+  memset(&c, 0, sizeof(c));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
+  ctx_init(&c, m, &g, &e.s, e.cycle);
+  const double dur = cycle_duration(&c);
+  if (check_steps(cmd, dur, e.s.dt)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  c.cap = (long)(c.T / e.s.dt) + 4;
+  c.tt = malloc((size_t)c.cap * sizeof(double));
+  c.thr = malloc((size_t)c.cap * 8 * sizeof(double));
+  if (!c.tt || !c.thr) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  lhExpResult r;
+  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
+  if (!c.have_stat || c.ns < 1 || !isfinite(c.stat.dir[0])) {
+    cli_error(cmd, "cycle %ld was not completed or the head did not move", c.K);
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  {
+    const double ux = c.stat.dir[0], uy = c.stat.dir[1];
+    double sum[4] = {0, 0, 0, 0};
+    cliOut o;
+    if (cli_out_open(cmd, &o, e.out)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,t,phase,reactive_n,caudal_n,"
+                 "lateral_n,axial_n,total_n\n");
+    for (long k = 0; k < c.ns; k++) {
+      double v[4], tot = 0;
+      for (int q = 0; q < 4; q++) {
+        v[q] = c.thr[8 * k + 2 * q] * ux + c.thr[8 * k + 2 * q + 1] * uy;
+        sum[q] += v[q] * e.s.dt;
+        tot += v[q];
+      }
+      if ((k + 1) % e.every == 0 || k + 1 == c.ns)
+        fprintf(o.f, "%s,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, c.tt[k],
+                c.tt[k] / c.T - (double)c.K, v[0], v[1], v[2], v[3], tot);
+    }
+    if (cli_out_commit(cmd, &o)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    if (!e.quiet)
+      printf("lighthill thrust: cycle %ld (%.4f-%.4f s), mean thrust along u = (%.4f, %.4f), N:\n"
+             "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "
+             "sum %+.6f\n",
+             c.K, (double)c.K * c.T, (double)(c.K + 1) * c.T, ux, uy, sum[0] / c.T, sum[1] / c.T,
+             sum[2] / c.T, sum[3] / c.T, (sum[0] + sum[1] + sum[2] + sum[3]) / c.T);
+  }
+done:
+  free(c.tt);
+  free(c.thr);
+  free(m);
+  return rc;
+}
+
+/* transient ------------------------------------------------------------------------------ */
+
+static void transient_help(void) {
+  printf(
+      "usage: lighthill transient --out FILE.csv [OPTIONS]\n\n"
+      "Start from rest with the CPG (23) generating the set points (Fig. 13) and write a\n"
+      "midline snapshot at t = i T / N, i = 0 .. P N (default: t = 0, T, 2T, 3T), each taken at\n"
+      "the nearest step, in the columns of lighthill midlines. --law uses the gait law (21)\n"
+      "instead, for comparison. --speeds FILE writes each period's speed (earth and head\n"
+      "frame) to show how long the transient lasts.\n\n"
+      "options:\n");
+  exp_help_common(OPT_PERIODS);
+}
+
+int cmd_transient(int argc, char** argv) {
+  const char* cmd = "transient";
+  expOpts e;
+  int pr = exp_parse(cmd, argc, argv, OPT_PERIODS, &e, transient_help);
+  if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  lhModel* m = malloc(sizeof(lhModel));
+  const long nsnap = e.periods * e.per_period + 1;
+  long* steps = malloc((size_t)nsnap * sizeof(long));
+  int rc = 0;
+  cliOut o, so;
+  memset(&o, 0, sizeof(o));
+  memset(&so, 0, sizeof(so));
+  lhGait g;
+  expCtx c;
+  memset(&c, 0, sizeof(c));
+  if (!m || !steps) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if ((rc = exp_prepare(cmd, &e, m, &g, 1))) goto done;
+  ctx_init(&c, m, &g, &e.s, -1);
+  c.stop_after = e.periods;
+  const double dur = (double)e.periods * c.T + 2 * e.s.dt;
+  if (check_steps(cmd, dur, e.s.dt)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (e.out) {
+    for (long i = 0; i < nsnap; i++)
+      steps[i] = lround((double)i * c.T / (double)e.per_period / e.s.dt);
+    c.snap_step = steps;
+    c.nsnap = nsnap;
+    if (cli_out_open(cmd, &o, e.out)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    c.f = o.f;
+    fputs(MIDLINE_HEADER, o.f);
+  }
+  c.capper = e.periods + 1;
+  c.per = malloc((size_t)c.capper * sizeof(lhPeriodStat));
+  if (!c.per) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  lhExpResult r;
+  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
+  if (e.speeds) {
+    if (cli_out_open(cmd, &so, e.speeds)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+    fprintf(so.f, "freq_hz,amp_deg,waves,turn,controller,period,t_end,speed_mps,speed_head_mps,"
+                  "max_motor_torque_nm\n");
+    for (long k = 0; k < c.nper; k++)
+      fprintf(so.f, "%s,%d,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.per[k].k, c.per[k].t_end,
+              c.per[k].speed, c.per[k].speed_head, c.per[k].max_motor_torque);
+  }
+  if (o.f && cli_out_commit(cmd, &o)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (so.f && cli_out_commit(cmd, &so)) rc = CLI_EXIT_FAIL;
+done:
+  if (o.f) cli_out_abort(&o);
+  if (so.f) cli_out_abort(&so);
+  free(c.per);
+  free(m);
+  free(steps);
+  return rc;
+}

@@ -1,0 +1,256 @@
+/* Tests of the section-5 measurements: the circle fit of the turning radius (lh_circle_fit), the
+ * midline (lh_midline) and the per-period statistics of lh_run_experiment.
+ *
+ * Circle fit tolerance. Points p_i = c + R (cos t_i, sin t_i) + noise, noise N(0, sigma^2) in
+ * x and y with sigma = 1e-3 R. Near the truth the geometric residuals d_i = |p_i - c| - R are
+ * linear in the parameters (a, b, R) with Jacobian rows J_i = -(cos t_i, sin t_i, 1), so the
+ * least-squares estimate has covariance sigma^2 (J^T J)^-1 (the Gauss-Markov result). The test
+ * computes that standard deviation for R and for the centre from the sampled angles and asks
+ * for an error within 5 of them (a 5-sigma miss has probability ~6e-7; the noise is seeded, so
+ * the outcome is fixed anyway). This scales correctly with the arc: a short arc leaves R badly
+ * determined (sigma_R grows roughly like 1/arc^2), a full circle pins it to ~ sigma sqrt(2/n).
+ * Noise-free points must give R to 1e-9 relative. */
+#include "check.h"
+#include "lighthill/experiments.h"
+#include "lighthill/lighthill.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- a seeded normal generator (xorshift64* + Box-Muller) ------------------------------- */
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+static double urand(void) {
+  rng_state ^= rng_state >> 12;
+  rng_state ^= rng_state << 25;
+  rng_state ^= rng_state >> 27;
+  return ((rng_state * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+static double nrand(void) {
+  double u1 = urand(), u2 = urand();
+  if (u1 < 1e-300) u1 = 1e-300;
+  return sqrt(-2 * log(u1)) * cos(2 * M_PI * u2);
+}
+
+/* Standard deviations of (a, b, R) for unit noise: sqrt(diag((J^T J)^-1)). */
+static void fit_sigmas(const double* th, int n, double sd[3]) {
+  double A[3][3] = {{0}};
+  for (int i = 0; i < n; i++) {
+    double j[3] = {cos(th[i]), sin(th[i]), 1};
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) A[p][q] += j[p] * j[q];
+  }
+  /* inverse by cofactors */
+  double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+               A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+  sd[0] = sqrt((A[1][1] * A[2][2] - A[1][2] * A[2][1]) / det);
+  sd[1] = sqrt((A[0][0] * A[2][2] - A[0][2] * A[2][0]) / det);
+  sd[2] = sqrt((A[0][0] * A[1][1] - A[0][1] * A[1][0]) / det);
+}
+
+static void test_circle_fit(void) {
+  static const double radii[] = {0.25, 1.0, 3.7, 40.0};
+  static const double centres[][2] = {{0, 0}, {2.5, -1.5}, {-120.0, 35.0}};
+  static const double arcs[] = {2 * M_PI, M_PI, M_PI / 2, M_PI / 3};
+  enum { N = 240 };
+  double x[N], y[N], th[N];
+  int ncase = 0;
+  double worst = 0; /* largest |error| / sigma seen */
+  for (size_t ir = 0; ir < sizeof(radii) / sizeof(radii[0]); ir++)
+    for (size_t ic = 0; ic < sizeof(centres) / sizeof(centres[0]); ic++)
+      for (size_t ia = 0; ia < sizeof(arcs) / sizeof(arcs[0]); ia++) {
+        const double R = radii[ir], cx = centres[ic][0], cy = centres[ic][1], arc = arcs[ia];
+        const double t0 = 0.3 + 0.7 * (double)ia; /* start angles vary */
+        for (int noisy = 0; noisy <= 1; noisy++) {
+          const double sigma = noisy ? 1e-3 * R : 0;
+          for (int i = 0; i < N; i++) {
+            th[i] = t0 + arc * i / (N - 1);
+            x[i] = cx + R * cos(th[i]) + sigma * nrand();
+            y[i] = cy + R * sin(th[i]) + sigma * nrand();
+          }
+          double xc, yc, Rf;
+          int st = lh_circle_fit(x, y, N, &xc, &yc, &Rf);
+          CHECK_TRUE(st == LH_OK, "R %g arc %g: status %d", R, arc, st);
+          if (!noisy) {
+            CHECK_NEAR(Rf, R, 0, 1e-9, "noise-free radius");
+            CHECK_NEAR(xc, cx, 1e-9 * R, 0, "noise-free centre x");
+            CHECK_NEAR(yc, cy, 1e-9 * R, 0, "noise-free centre y");
+          } else {
+            double sd[3];
+            fit_sigmas(th, N, sd);
+            double eR = fabs(Rf - R) / (sigma * sd[2]);
+            double ex = fabs(xc - cx) / (sigma * sd[0]);
+            double ey = fabs(yc - cy) / (sigma * sd[1]);
+            CHECK_TRUE(eR < 5,
+                       "R = %g, centre (%g, %g), arc %.3f rad: R fit %.12g, error %.2f "
+                       "sigma (sigma_R = %.3g m)",
+                       R, cx, cy, arc, Rf, eR, sigma * sd[2]);
+            CHECK_TRUE(ex < 5 && ey < 5, "R = %g, arc %.3f: centre error (%.2f, %.2f) sigma", R,
+                       arc, ex, ey);
+            if (eR > worst) worst = eR;
+            ncase++;
+          }
+        }
+      }
+  printf("circle fit: %d noisy cases, worst radius error %.2f sigma\n", ncase, worst);
+
+  /* collinear points: no circle */
+  for (int i = 0; i < N; i++) x[i] = 1 + 0.5 * i, y[i] = -2 + 0.25 * i;
+  double xc = 0, yc = 0, Rf = 0;
+  int st = lh_circle_fit(x, y, N, &xc, &yc, &Rf);
+  CHECK_TRUE(st != LH_OK && isinf(Rf) && Rf > 0, "collinear: status %d, R %g", st, Rf);
+  /* too few points */
+  CHECK_TRUE(lh_circle_fit(x, y, 2, &xc, &yc, &Rf) == LH_ERR_ARG, "two points accepted");
+  /* three points on a known circle: exact */
+  double x3[3] = {1, 0, -1}, y3[3] = {0, 1, 0};
+  st = lh_circle_fit(x3, y3, 3, &xc, &yc, &Rf);
+  CHECK_TRUE(st == LH_OK, "three points: status %d", st);
+  CHECK_NEAR(Rf, 1, 1e-12, 0, "three points radius");
+}
+
+/* ---- the midline ----------------------------------------------------------------------- */
+
+static void test_midline(void) {
+  lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  lh_model_amphibot3(m);
+  lhGait g = lh_gait_default();
+  lh_data_reset(m, d, &g);
+  lhObs o;
+  lh_observe(m, d, &o);
+  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+  int np = lh_midline(m, d, x, y, arc);
+  CHECK_TRUE(np == m->nmod + 2, "AmphiBot III midline has %d vertices, want 8 segments + tip", np);
+  /* at rest: straight along +x from the nose at the origin */
+  for (int p = 0; p < np; p++) {
+    CHECK_NEAR(x[p], arc[p], 1e-15, 0, "straight midline x = arc");
+    CHECK_NEAR(y[p], 0, 1e-15, 0, "straight midline y");
+  }
+  CHECK_NEAR(arc[np - 1], m->total_length, 1e-15, 0, "tail tip at the body length");
+  CHECK_NEAR(arc[1], 0.097, 1e-15, 0, "first joint 9.7 cm from the nose");
+  CHECK_NEAR(m->total_length, 0.879, 1e-12, 0, "L_r (paper: 88.0 cm)");
+  /* swimming: the vertices stay a rigid chain (segment lengths kept) */
+  for (int i = 0; i < 1500; i++) lh_step(m, d, 5e-4);
+  lh_observe(m, d, &o);
+  np = lh_midline(m, d, x, y, arc);
+  double bend = 0;
+  for (int p = 1; p < np; p++) {
+    double len = hypot(x[p] - x[p - 1], y[p] - y[p - 1]);
+    CHECK_NEAR(len, arc[p] - arc[p - 1], 1e-12, 0, "vertex spacing = segment length");
+    if (p >= 2) {
+      double a1 = atan2(y[p - 1] - y[p - 2], x[p - 1] - x[p - 2]);
+      double a2 = atan2(y[p] - y[p - 1], x[p] - x[p - 1]);
+      bend += fabs(remainder(a2 - a1, 2 * M_PI));
+    }
+  }
+  CHECK_TRUE(bend > 0.1, "the midline is bent while swimming (total bend %g rad)", bend);
+  /* the tip is O_n + l_n s_n */
+  CHECK_NEAR(x[np - 1], d->pose[m->njnt][0] + 0.2 * cos(d->pose[m->njnt][2]), 1e-15, 0, "tip x");
+  CHECK_NEAR(y[np - 1], d->pose[m->njnt][1] + 0.2 * sin(d->pose[m->njnt][2]), 1e-15, 0, "tip y");
+  free(m);
+  free(d);
+}
+
+/* ---- lh_run_experiment ------------------------------------------------------------------ */
+
+typedef struct {
+  int nper;
+  lhPeriodStat s[64];
+} perLog;
+static void log_period(void* user, const lhPeriodStat* s) {
+  perLog* l = (perLog*)user;
+  if (l->nper < 64) l->s[l->nper] = *s;
+  l->nper++;
+}
+
+/* An independent head-frame mean: steps whose time lies in (t0, t1]. */
+typedef struct {
+  double t0, t1, sum[2], dt;
+  long calls, every_calls;
+  int every;
+} vLog;
+static int log_v(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)m, (void)o;
+  vLog* v = (vLog*)user;
+  if (v->calls++ > 0 && d->time > v->t0 + 1e-12 && d->time <= v->t1 + 1e-12) {
+    v->sum[0] += d->q[3] * v->dt;
+    v->sum[1] += d->q[4] * v->dt;
+  }
+  return 0;
+}
+static int count_calls(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)m, (void)d, (void)o;
+  ((vLog*)user)->every_calls++;
+  return 0;
+}
+
+static void test_run_experiment(void) {
+  lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  lh_model_amphibot3(m);
+  lhGait g = lh_gait_default(); /* 1 Hz: period boundaries fall on steps */
+  g.amp = 30 * M_PI / 180;
+  g.waves = 0.75;
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 6;
+  lhResult plain;
+  int st = lh_run(m, d, &g, &ro, &plain);
+  CHECK_TRUE(st == LH_OK, "plain run: %s", d->msg);
+  perLog pl;
+  memset(&pl, 0, sizeof(pl));
+  lhExpResult r;
+  st = lh_run_experiment(m, d, &g, &ro, log_period, &pl, &r);
+  CHECK_TRUE(st == LH_OK, "experiment run: %s", d->msg);
+  CHECK_TRUE(!memcmp(&plain, &r.res, sizeof(plain)), "lh_run_experiment changed lh_run's result");
+  CHECK_TRUE(pl.nper == plain.periods && r.last.k == plain.periods - 1,
+             "%d periods reported, %d run", pl.nper, plain.periods);
+  CHECK_TRUE(r.last.speed == plain.speed, "last period speed %.17g != lhResult.speed %.17g",
+             r.last.speed, plain.speed);
+  CHECK_TRUE(r.last.max_motor_torque == plain.max_motor_torque, "peak torque differs");
+  CHECK_TRUE(r.last.dir[0] == plain.dir[0] && r.last.dir[1] == plain.dir[1], "direction differs");
+  CHECK_TRUE(r.torque_limited == (plain.max_motor_torque > m->torque_limit), "torque_limited");
+  /* the head-frame mean over the last period, computed independently */
+  vLog v;
+  memset(&v, 0, sizeof(v));
+  v.t0 = 5, v.t1 = 6, v.dt = ro.dt;
+  lhRunOpts ro2 = ro;
+  ro2.on_sample = log_v;
+  ro2.user = &v;
+  lh_run(m, d, &g, &ro2, &plain);
+  double vh = hypot(v.sum[0], v.sum[1]) / 1.0;
+  CHECK_NEAR(r.last.speed_head, vh, 0, 1e-12, "head-frame mean speed");
+  /* both metrics measure the same swimming: within note 10's ~30% of each other */
+  CHECK_TRUE(fabs(r.last.speed_head / r.last.speed - 1) < 0.3, "head %.4f vs earth %.4f m/s",
+             r.last.speed_head, r.last.speed);
+  /* the periods' speeds settle: the last two differ by < 2% (steady swimming after ~3T) */
+  CHECK_TRUE(fabs(pl.s[5].speed - pl.s[4].speed) < 0.02 * pl.s[5].speed, "not steady: %g %g",
+             pl.s[4].speed, pl.s[5].speed);
+  /* the caller's own callback still gets lh_run's samples (t = 0, every 7th step, the last) */
+  vLog c;
+  memset(&c, 0, sizeof(c));
+  ro2.on_sample = count_calls;
+  ro2.user = &c;
+  ro2.every = 7;
+  ro2.duration = 0.1; /* 200 steps */
+  lh_run(m, d, &g, &ro2, &plain);
+  long want = c.every_calls;
+  c.every_calls = 0;
+  lh_run_experiment(m, d, &g, &ro2, NULL, NULL, &r);
+  CHECK_TRUE(c.every_calls == want && want == 1 + 200 / 7 + 1, "callback calls %ld, lh_run %ld",
+             c.every_calls, want);
+  /* a run shorter than a period: no statistics */
+  ro.duration = 0.5;
+  lh_run_experiment(m, d, &g, &ro, NULL, NULL, &r);
+  CHECK_TRUE(r.last.k == -1 && isnan(r.last.speed) && isnan(r.res.speed), "short run");
+  free(m);
+  free(d);
+}
+
+int main(void) {
+  test_circle_fit();
+  test_midline();
+  test_run_experiment();
+  return check_summary("test_experiments");
+}

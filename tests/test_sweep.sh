@@ -1,0 +1,202 @@
+#!/bin/sh
+# Tests of lighthill sweep, midlines, lateral, thrust and transient (paper section 5).
+# usage: test_sweep.sh PATH/TO/lighthill
+# Prints "N passed, N failed"; exits 1 on a failure.
+L=${1:?usage: test_sweep.sh PATH/TO/lighthill}
+T=$(mktemp -d "${TMPDIR:-/tmp}/lh_sweep.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+check() { # check DESCRIPTION COMMAND...: the command must succeed
+  d=$1
+  shift
+  if "$@"; then ok; else bad "$d"; fi
+}
+# a field of a swim --json object, as printed (%.17g)
+jfield() { sed -n "s/.*\"$1\": \([^,}]*\).*/\1/p"; }
+# column NAME of a CSV on stdin
+col() { awk -F, -v n="$1" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == n) c = i; next } { print $c }'; }
+
+HEADER='freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status'
+SMALL="--freq 0.6,1.0 --amp 25,35 --waves 0.5,1 --duration 5 --quiet"
+
+# ---- usage errors: exit 2 and a message naming the problem ----
+usage_err() { # usage_err PATTERN ARGS...: exit 2, PATTERN in stderr
+  p=$1
+  shift
+  "$L" sweep "$@" >"$T/o" 2>"$T/e"
+  rc=$?
+  if [ $rc -eq 2 ] && grep -q -- "$p" "$T/e"; then ok; else bad "sweep $*: rc $rc, stderr: $(cat "$T/e")"; fi
+}
+usage_err "--out FILE.csv is required"
+usage_err "start <= stop" --freq 1.0:0.4:0.2 --out "$T/x.csv"
+usage_err "not a finite number" --amp 25,abc --out "$T/x.csv"
+usage_err "empty item" --waves 0.5,,1 --out "$T/x.csv"
+usage_err "appears twice" --waves 0.5,0.5 --out "$T/x.csv"
+usage_err "out of range" --threads 0 --out "$T/x.csv"
+usage_err "not a preset" --preset sideways --out "$T/x.csv"
+usage_err "not a metric" --speed-metric body --out "$T/x.csv"
+usage_err "must be > 0" --freq 0,1 --out "$T/x.csv"
+usage_err "unknown option" --bogus --out "$T/x.csv"
+check "no file left by a refused sweep" test ! -e "$T/x.csv"
+check "sweep --help" sh -c "'$L' sweep --help | grep -q 'start:stop:step'"
+
+# ---- ranges: inclusive, robust to rounding; lists in the order given ----
+"$L" sweep --freq 0.4:1.0:0.2 --amp 25 --waves 0.5 --turn 0.1:0.4:0.1 --duration 1 --quiet --out "$T/r.csv"
+check "range values exact" test "$(cut -d, -f1,4 "$T/r.csv" | tail -n +2 | tr '\n' ' ')" = \
+  "0.4,0.1 0.4,0.2 0.4,0.3 0.4,0.4 0.6,0.1 0.6,0.2 0.6,0.3 0.6,0.4 0.8,0.1 0.8,0.2 0.8,0.3 0.8,0.4 1,0.1 1,0.2 1,0.3 1,0.4 "
+check "header exactly" test "$(head -1 "$T/r.csv")" = "$HEADER"
+check "metadata beside the CSV" grep -q '"integrator": "RK4"' "$T/r.csv.json"
+check "metadata grid" grep -q '"freq_hz": \[0.4, 0.6, 0.8, 1\]' "$T/r.csv.json"
+check "metadata version" grep -q "\"lighthill_version\": \"$("$L" --version | cut -d' ' -f2)\"" "$T/r.csv.json"
+check "a 1 s run at 0.4 Hz has no full period: status short" \
+  sh -c "grep '^0.4,' '$T/r.csv' | grep -q ',,,,,,,,,short$'"
+
+# ---- a sweep cell is exactly the single swim run with the same parameters ----
+"$L" sweep $SMALL --threads 2 --out "$T/a.csv"
+check "small sweep: 8 rows" test "$(wc -l <"$T/a.csv")" -eq 9
+row=$(grep '^1,35,1,0,' "$T/a.csv")
+"$L" swim --freq 1.0 --amp 35 --waves 1 --duration 5 --stop-distance 5 --json >"$T/s.json"
+want="$(jfield speed <"$T/s.json"),$(jfield reactive <"$T/s.json"),$(jfield caudal <"$T/s.json"),$(jfield lateral <"$T/s.json"),$(jfield axial <"$T/s.json"),$(jfield max_motor_torque <"$T/s.json")"
+got=$(echo "$row" | cut -d, -f5-10)
+check "sweep cell = swim --json ($got vs $want)" test "$got" = "$want"
+check "sweep cell status ok" test "$(echo "$row" | cut -d, -f13)" = ok
+lim=$(jfield torque_limited <"$T/s.json")
+tl=$(echo "$row" | cut -d, -f11)
+check "torque_limited = swim's ($tl, $lim)" test "$tl" = "$([ "$lim" = true ] && echo 1 || echo 0)"
+check "radius empty for turn = 0" test -z "$(echo "$row" | cut -d, -f12)"
+
+# ---- identical results whatever the thread count ----
+"$L" sweep $SMALL --threads 1 --out "$T/b.csv"
+check "--threads 1 and --threads 2 give identical files" cmp -s "$T/a.csv" "$T/b.csv"
+check "... and identical metadata" cmp -s "$T/a.csv.json" "$T/b.csv.json"
+
+# ---- resume: a truncated file with a partial last line ----
+cp "$T/a.csv.json" "$T/c.csv.json"
+{ head -4 "$T/a.csv"; sed -n 5p "$T/a.csv" | head -c 25; } >"$T/c.csv"
+# tamper with a kept row: resuming must keep it (not rerun it), rerunning only the rest
+sed -i '2s/,ok$/,kept/' "$T/c.csv"
+"$L" sweep $SMALL --threads 2 --out "$T/c.csv" 2>"$T/e" >/dev/null
+check "resume reports the dropped partial line" grep -q "dropped a partial last row" "$T/e"
+check "resume keeps the rows already there" test "$(sed -n 2p "$T/c.csv" | cut -d, -f13)" = kept
+sed -i '2s/,kept$/,ok/' "$T/c.csv"
+check "resumed file = uninterrupted file" cmp -s "$T/a.csv" "$T/c.csv"
+out=$("$L" sweep $SMALL --out "$T/c.csv" 2>&1 | tr '\n' ' ')
+check "a complete file: nothing rerun" cmp -s "$T/a.csv" "$T/c.csv"
+
+# ---- resume refuses a different setup, and leaves the files alone ----
+cp "$T/a.csv" "$T/keep.csv"
+"$L" sweep $SMALL --dt 0.001 --out "$T/c.csv" 2>"$T/e"
+rc=$?
+check "mismatched metadata: exit 2 ($rc)" test $rc -eq 2
+check "mismatched metadata: message names the key" grep -q '"dt_s" is 0.0005 there, 0.001' "$T/e"
+check "mismatched metadata: file untouched" cmp -s "$T/keep.csv" "$T/c.csv"
+"$L" sweep $SMALL --no-caudal --out "$T/c.csv" 2>"$T/e"
+check "hydro switch is part of the metadata" grep -q '"hydro"' "$T/e"
+rm "$T/c.csv.json"
+"$L" sweep $SMALL --out "$T/c.csv" 2>"$T/e"
+check "no metadata: refused" grep -q "metadata.*does not" "$T/e"
+printf 'speed,x\n1,2\n' >"$T/n.csv"
+cp "$T/a.csv.json" "$T/n.csv.json"
+"$L" sweep $SMALL --out "$T/n.csv" 2>"$T/e"
+check "not a sweep CSV: refused" grep -q "not a lighthill sweep CSV" "$T/e"
+
+# ---- kill -9 mid-run, then resume: the same file ----
+"$L" sweep --quiet --threads 2 --out "$T/full.csv" &
+pid=$!
+sleep 2
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+n=$(($(wc -l <"$T/full.csv") - 1))
+check "killed sweep kept finished rows ($n)" test "$n" -ge 1
+check "killed sweep: every line complete" sh -c "tail -n +2 '$T/full.csv' | awk -F, 'NF != 13 { exit 1 }'"
+"$L" sweep --threads 2 --out "$T/full.csv" >"$T/o" 2>&1
+check "resumed after kill -9 ($(cat "$T/o"))" grep -q "already in the file" "$T/o"
+
+# ---- the full forward grid of 5.3.1: what the model gives and the paper claims ----
+"$L" sweep --threads 1 --quiet --out "$T/full1.csv"
+check "killed+resumed full grid = uninterrupted (1 thread)" cmp -s "$T/full.csv" "$T/full1.csv"
+check "100 gaits" test "$(tail -n +2 "$T/full.csv" | grep -c ',ok$')" -eq 100
+# fastest cell of every frequency at A = 25 deg, k = 0.5 (paper 5.3.1)
+fastest=$(awk -F, 'NR > 1 { if (!($1 in best) || $5 > best[$1]) { best[$1] = $5; at[$1] = $2 "/" $3 } }
+  END { for (f in at) print f ":" at[f] }' "$T/full.csv" | sort | tr '\n' ' ')
+check "fastest at A = 25, k = 0.5 for every nu ($fastest)" test "$fastest" = "0.4:25/0.5 0.6:25/0.5 0.8:25/0.5 1:25/0.5 "
+# speed rises with nu for k = 0.5 and 0.75 at every amplitude (paper, after Tytell)
+rise=$(awk -F, 'NR > 1 && ($3 == 0.5 || $3 == 0.75) { k = $2 "/" $3; if ((k in last) && $5 <= last[k]) bad = bad " " k "@" $1; last[k] = $5 }
+  END { print bad }' "$T/full.csv")
+check "speed rises with nu for k <= 0.75 (falls at:$rise)" test -z "$rise"
+# speeds of the order of the paper's 0.07-0.55 m/s (lighthill: 0.11-0.67, docs/reproduction.md)
+range=$(col speed_mps <"$T/full.csv" | sort -g | sed -n '1p;$p' | tr '\n' ' ')
+check "speed range $range within 0.05..0.8 m/s" awk -v r="$range" 'BEGIN { split(r, a, " "); exit !(a[1] > 0.05 && a[2] < 0.8) }'
+# the period-mean thrusts: reactive body ~ 0 and caudal > 0 everywhere; where the swimming is
+# steady by the end (k = 0.5) the four sum to ~0 (thrust = drag); elsewhere the residual is the
+# robot still accelerating (docs/reproduction.md)
+thr=$(awk -F, 'NR > 1 { r = $6 / $7; if (r < 0) r = -r; if (r > mr) mr = r; if ($7 <= 0) neg++
+    if ($3 == 0.5) { s = ($6 + $7 + $8 + $9) / $9; if (s < 0) s = -s; if (s > ms) ms = s } }
+  END { printf "%.4f %.4f %d", mr, ms, neg }' "$T/full.csv")
+check "|reactive| < 5% of caudal, caudal > 0, k = 0.5: |sum| < 1% of axial drag ($thr)" \
+  awk -v t="$thr" 'BEGIN { split(t, a, " "); exit !(a[1] < 0.05 && a[2] < 0.01 && a[3] == 0) }'
+# torque-limited cells are large amplitude, long waves (paper: A > 40 deg, k < 0.75)
+tl=$(awk -F, 'NR > 1 && $11 == 1 { print $3 }' "$T/full.csv" | sort -u | tr '\n' ' ')
+check "torque-limited cells only at k <= 0.75 (k of limited cells: $tl)" \
+  awk -F, 'NR > 1 && $11 == 1 && $3 > 0.75 { exit 1 }' "$T/full.csv"
+
+# ---- turning preset (Table 2): the radius falls as alpha grows ----
+"$L" sweep --preset turning --quiet --out "$T/turn.csv"
+check "turning: 16 gaits" test "$(tail -n +2 "$T/turn.csv" | grep -c ',ok$')" -eq 16
+check "turning metadata: no stop distance" grep -q '"stop_distance_m": 0,' "$T/turn.csv.json"
+notfall=$(awk -F, 'NR > 1 { k = $2 "/" $3; if ((k in last) && !($12 < last[k])) bad = bad " " k "@" $4; last[k] = $12 }
+  END { print bad }' "$T/turn.csv")
+check "radius falls with alpha for each waveform (not at:$notfall)" test -z "$notfall"
+row=$(grep '^0.6,35,1,0.2,' "$T/turn.csv" | cut -d, -f5,12)
+"$L" swim --freq 0.6 --amp 35 --waves 1 --turn 0.2 --json >"$T/s.json"
+check "turning cell = swim --json (speed, radius)" test "$row" = "$(jfield speed <"$T/s.json"),$(jfield radius <"$T/s.json")"
+"$L" sweep --preset turning --speed-metric head --quiet --out "$T/turnh.csv"
+check "head-frame metric recorded" grep -q '"speed_metric": "head"' "$T/turnh.csv.json"
+check "head-frame metric changes only speed_mps" test "$(cut -d, -f1-4,6-13 "$T/turn.csv")" = "$(cut -d, -f1-4,6-13 "$T/turnh.csv")"
+
+# ---- midlines ----
+"$L" midlines --freq 0.6 --amp 30 --waves 1 --out "$T/m.csv"
+check "midlines header" test "$(head -1 "$T/m.csv")" = "freq_hz,amp_deg,waves,turn,controller,snapshot,t,point,arc_m,x,y"
+check "midlines: 10 snapshots x 9 vertices" test "$(wc -l <"$T/m.csv")" -eq 91
+check "midlines: snapshots in [3T, 4T)" awk -F, 'NR > 1 && ($7 < 5 - 1e-3 || $7 >= 6.6667) { exit 1 }' "$T/m.csv"
+check "midlines: rigid segments" awk -F, 'NR > 1 { if ($8 > 0) { d = sqrt(($10 - x) ^ 2 + ($11 - y) ^ 2) - ($9 - a); if (d > 1e-9 || d < -1e-9) exit 1 } x = $10; y = $11; a = $9 }' "$T/m.csv"
+"$L" midlines --duration 3 --out "$T/m2.csv" 2>/dev/null
+check "midlines --duration refused (exit 2)" test $? -eq 2
+"$L" midlines 2>/dev/null
+check "midlines without --out: exit 2" test $? -eq 2
+"$L" midlines --snapshots 0 --out "$T/m2.csv" 2>/dev/null
+check "midlines --snapshots 0: exit 2" test $? -eq 2
+check "midlines: no partial output" test ! -e "$T/m2.csv"
+
+# ---- lateral ----
+"$L" lateral --freq 0.6 --amp 30 --waves 1 --out "$T/l.csv"
+check "lateral: 9 vertices" test "$(wc -l <"$T/l.csv")" -eq 10
+check "lateral: tail tip moves most, at 100% of the body" awk -F, 'NR > 1 { if ($11 > m) { m = $11; at = $9 } } END { exit !(at == 100) }' "$T/l.csv"
+check "lateral: pct = 100 m / L_r" awk -F, 'NR > 1 { d = $11 - 100 * $10 / 0.879; if (d > 1e-9 || d < -1e-9) exit 1 }' "$T/l.csv"
+
+# ---- thrust: the cycle means are those of swim over the same last period ----
+"$L" thrust --freq 1 --amp 30 --waves 0.75 --out "$T/th.csv" --quiet
+check "thrust: one row per step of the cycle (2000)" test "$(wc -l <"$T/th.csv")" -eq 2001
+"$L" swim --freq 1 --amp 30 --waves 0.75 --duration 4 --json >"$T/s.json"
+for c in reactive caudal lateral axial; do
+  m=$(col "${c}_n" <"$T/th.csv" | awk '{ s += $1 * 0.0005 } END { printf "%.17g", s }')
+  w=$(jfield "$c" <"$T/s.json")
+  check "thrust $c cycle mean $m = swim's $w" awk -v a="$m" -v b="$w" 'BEGIN { d = a - b; if (d < 0) d = -d; s = b < 0 ? -b : b; exit !(d <= 1e-12 + 1e-9 * s) }'
+done
+"$L" thrust --freq 1 --cycle 2 --every 10 --out "$T/th2.csv" --quiet
+check "thrust --cycle 2 --every 10" awk -F, 'NR == 2 && $6 == 2 && $7 > 2.004 && $7 < 2.006 { ok = 1 } END { exit !ok }' "$T/th2.csv"
+
+# ---- transient: CPG forced, one snapshot a period ----
+"$L" transient --freq 0.6 --turn 0.2 --out "$T/tr.csv" --speeds "$T/trs.csv"
+check "transient: 4 snapshots (0, T, 2T, 3T)" test "$(col snapshot <"$T/tr.csv" | sort -u | wc -l)" -eq 4
+check "transient: CPG" test "$(col controller <"$T/tr.csv" | sort -u)" = cpg
+check "transient: starts straight at rest" awk -F, 'NR > 1 && $6 == 0 { d = $10 - $9; if (d > 1e-12 || d < -1e-12 || $11 != 0) exit 1 }' "$T/tr.csv"
+check "transient speeds: 3 periods" test "$(wc -l <"$T/trs.csv")" -eq 4
+"$L" transient --freq 0.6 --law --speeds "$T/trl.csv"
+check "transient --law" test "$(col controller <"$T/trl.csv" | sort -u)" = law
+
+echo "test_sweep: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
