@@ -979,14 +979,6 @@ static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lh
   return c->stop_after >= 0 && c->done >= c->stop_after && c->isnap >= c->nsnap;
 }
 
-/* Load the model and gait, then run from rest until the context says stop. 0 ok; else the exit
- * status (the error is printed). */
-static int exp_prepare(const char* cmd, expOpts* e, lhModel* m, lhGait* g, int force_cpg) {
-  if (force_cpg && e->s.cpg < 0) e->s.cpg = 1;
-  if (cli_sim_finish(cmd, &e->s, m, g)) return CLI_EXIT_USAGE;
-  return 0;
-}
-
 static int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cliSim* s,
                    double duration, expCtx* c, lhExpResult* r) {
   lhData* d = malloc(sizeof(lhData));
@@ -1020,16 +1012,21 @@ static void ctx_init(expCtx* c, const lhModel* m, const lhGait* g, const cliSim*
   gait_cols(c->gcols, sizeof(c->gcols), g);
 }
 
-/* The run length that reaches the end of cycle K with a step to spare. */
-static double cycle_duration(const expCtx* c) {
-  return (double)(c->K + 1) * c->T + 2 * c->dt;
-}
-
-static int check_steps(const char* cmd, double duration, double dt) {
-  if (duration / dt > 1e9) {
+/* Load the model and gait (the CPG forced on when force_cpg and no --law), set up the context
+ * for cycle K (K < 0: the first e->periods periods) and the run length *dur, which reaches the
+ * end of the last cycle with a step to spare. 0 ok; else the exit status (the error is printed).
+ */
+static int exp_setup(const char* cmd, expOpts* e, lhModel* m, lhGait* g, expCtx* c, int force_cpg,
+                     long K, double* dur) {
+  if (force_cpg && e->s.cpg < 0) e->s.cpg = 1;
+  if (cli_sim_finish(cmd, &e->s, m, g)) return CLI_EXIT_USAGE;
+  ctx_init(c, m, g, &e->s, K);
+  if (K < 0) c->stop_after = e->periods;
+  *dur = (double)(K < 0 ? e->periods : K + 1) * c->T + 2 * e->s.dt;
+  if (*dur / e->s.dt > 1e9) {
     cli_error(cmd, "the run would take %g steps (at most 1e9): use a larger --dt or --freq",
-              duration / dt);
-    return -1;
+              *dur / e->s.dt);
+    return CLI_EXIT_USAGE;
   }
   return 0;
 }
@@ -1063,13 +1060,8 @@ int cmd_midlines(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
-  ctx_init(&c, m, &g, &e.s, e.cycle);
-  const double dur = cycle_duration(&c);
-  if (check_steps(cmd, dur, e.s.dt)) {
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  double dur;
+  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
   for (long i = 0; i < e.snapshots; i++)
     steps[i] = lround(((double)c.K * c.T + (double)i * c.T / (double)e.snapshots) / e.s.dt);
   c.snap_step = steps;
@@ -1122,13 +1114,8 @@ int cmd_lateral(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
-  ctx_init(&c, m, &g, &e.s, e.cycle);
-  const double dur = cycle_duration(&c);
-  if (check_steps(cmd, dur, e.s.dt)) {
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  double dur;
+  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
   c.cap = (long)(c.T / e.s.dt) + 4;
   c.npt = LH_MIDLINE_MAX;
   c.px = malloc((size_t)c.cap * LH_MIDLINE_MAX * sizeof(double));
@@ -1217,13 +1204,8 @@ int cmd_thrust(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if ((rc = exp_prepare(cmd, &e, m, &g, 0))) goto done;
-  ctx_init(&c, m, &g, &e.s, e.cycle);
-  const double dur = cycle_duration(&c);
-  if (check_steps(cmd, dur, e.s.dt)) {
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  double dur;
+  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
   c.cap = (long)(c.T / e.s.dt) + 4;
   c.tt = malloc((size_t)c.cap * sizeof(double));
   c.thr = malloc((size_t)c.cap * 8 * sizeof(double));
@@ -1312,14 +1294,8 @@ int cmd_transient(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if ((rc = exp_prepare(cmd, &e, m, &g, 1))) goto done;
-  ctx_init(&c, m, &g, &e.s, -1);
-  c.stop_after = e.periods;
-  const double dur = (double)e.periods * c.T + 2 * e.s.dt;
-  if (check_steps(cmd, dur, e.s.dt)) {
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  double dur;
+  if ((rc = exp_setup(cmd, &e, m, &g, &c, 1, -1, &dur))) goto done;
   if (e.out) {
     for (long i = 0; i < nsnap; i++)
       steps[i] = lround((double)i * c.T / (double)e.per_period / e.s.dt);

@@ -36,11 +36,11 @@ static void kinematics(const lhModel* m, lhData* d, const double* r, const doubl
   }
 }
 
-static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
+/* note 3: M*_n = M_n + M_react,n, beta*_n = beta_n + beta_ext,n, and every beta*_j starts as
+ * beta_j + beta_ext,j with beta_ext = -(fluid force not in the inertia) = -(F_caudal + F_res)
+ * (eqs. (16)-(17), notes 8-9) */
+static void recursion_start(const lhModel* m, lhData* d) {
   const int n = m->njnt;
-  double K[36], alpha[6];
-  /* note 3: M*_n = M_n + M_react,n, beta*_n = beta_n + beta_ext,n; beta_ext = -(fluid force not
-   * in the inertia) = -(F_caudal + F_res) (eqs. (16)-(17), notes 8-9) */
   for (int j = n; j >= 0; j--) {
     double* bs = d->beta_star[j];
     for (int k = 0; k < 6; k++) bs[k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k];
@@ -48,6 +48,12 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
       for (int k = 0; k < 6; k++) bs[k] -= d->F_caudal[k];
   }
   memcpy(d->Mstar[n], m->body_Mtot[n], sizeof(d->Mstar[n]));
+}
+
+static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
+  const int n = m->njnt;
+  double K[36], alpha[6];
+  recursion_start(m, d);
   /* section 4.2, for j = n .. 1 (the 6x6 algebra on the active coordinates, see lh_model_finalize)
    */
   for (int j = n; j >= 1; j--) {
@@ -169,13 +175,7 @@ static void kinematics_planar(const lhModel* m, lhData* d, const double* r, cons
 
 static int recursion_planar(const lhModel* m, lhData* d) {
   const int n = m->njnt;
-  for (int j = n; j >= 0; j--) {
-    double* bs = d->beta_star[j];
-    for (int k = 0; k < 6; k++) bs[k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k];
-    if (j == n)
-      for (int k = 0; k < 6; k++) bs[k] -= d->F_caudal[k];
-  }
-  memcpy(d->Mstar[n], m->body_Mtot[n], sizeof(d->Mstar[n]));
+  recursion_start(m, d);
   for (int j = n; j >= 1; j--) {
     const double* P = d->Mstar[j];
     const double* bs = d->beta_star[j];

@@ -105,31 +105,28 @@ void lh_model_amphibot3(lhModel* m) {
   (void)lh_model_amphibot_like(m, 7, NULL, 0);
 }
 
-/* Gauss-Legendre nodes and weights on [0, 1] (Newton on P_N, Golub-free and deterministic). */
+/* P_N(z) and its derivative, by the three-term recurrence. */
+static double legendre(int N, double z, double* dp) {
+  double p0 = 1, p1 = z;
+  for (int k = 2; k <= N; k++) {
+    double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+    p0 = p1;
+    p1 = p2;
+  }
+  *dp = N * (z * p1 - p0) / (z * z - 1);
+  return p1;
+}
+
+/* Gauss-Legendre nodes and weights on [0, 1] (Newton on P_N, deterministic). */
 static void gauss_legendre(int N, double* x, double* w) {
   for (int i = 0; i < N; i++) {
-    double z = cos(M_PI * (i + 0.75) / (N + 0.5)), dp = 1;
+    double z = cos(M_PI * (i + 0.75) / (N + 0.5)), dp;
     for (int it = 0; it < 100; it++) {
-      double p0 = 1, p1 = z;
-      for (int k = 2; k <= N; k++) {
-        double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = N * (z * p1 - p0) / (z * z - 1);
-      double dz = p1 / dp;
+      double dz = legendre(N, z, &dp) / dp;
       z -= dz;
       if (fabs(dz) < 1e-16) break;
     }
-    {
-      double p0 = 1, p1 = z;
-      for (int k = 2; k <= N; k++) {
-        double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = N * (z * p1 - p0) / (z * z - 1);
-    }
+    legendre(N, z, &dp);
     /* node on [-1,1] is z (descending); map to [0,1] ascending */
     x[N - 1 - i] = 0.5 * (1 + z);
     w[N - 1 - i] = 1.0 / ((1 - z * z) * dp * dp); /* = 2/((1-z^2)P'^2) / 2 */

@@ -107,15 +107,8 @@ void lhu_adT_K_ad(double out[36], const double K[36], double c, double s, double
 }
 
 void lhu_kirchhoff(double out[6], const double M[36], const double eta[6]) {
-  double ps[6];
-  lhu_mat6_vec(ps, M, eta);
-  double t[3];
-  lhu_cross(out, eta + 3, ps);         /* Omega x p */
-  lhu_cross(out + 3, eta + 3, ps + 3); /* Omega x sigma */
-  lhu_cross(t, eta, ps);               /* V x p */
-  out[3] += t[0];
-  out[4] += t[1];
-  out[5] += t[2];
+  static const int all[6] = {0, 1, 2, 3, 4, 5};
+  lhu_kirchhoff_act(out, M, eta, all, 6);
 }
 
 int lhu_solve3(double x[3], const double A[9], const double b[3]) {
