@@ -5,7 +5,7 @@
 #   ./build.sh test             the test suite (ctest)
 #   ./build.sh asan             the test suite in an AddressSanitizer + UBSan build
 #   ./build.sh build            just build (build/lighthill)
-#   ./build.sh figures [DIR]    regenerate the figures of paper section 5 (docs/reproduction.md)
+#   ./build.sh figures [DIR]    rerun section 5 into DIR (default out/): CSVs and PNG figures
 set -eu
 cd "$(dirname "$0")"
 PKGS="build-essential cmake libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy"
@@ -38,6 +38,6 @@ case "$cmd" in
         ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
           ctest --test-dir build-asan --output-on-failure "$@" ;;
   build) deps; build build -DCMAKE_BUILD_TYPE=Release ;;
-  figures) deps; build build -DCMAKE_BUILD_TYPE=Release; sh scripts/reproduce.sh "${1:-docs/figures}" build/lighthill ;;
+  figures) deps; build build -DCMAKE_BUILD_TYPE=Release; sh scripts/reproduce.sh "${1:-out}" build/lighthill ;;
   *) echo "usage: ./build.sh swim|test|asan|build|figures" >&2; exit 2 ;;
 esac
