@@ -168,6 +168,8 @@ int cmd_swim(int argc, char** argv) {
     printf(", \"speed\": ");
     cli_json_num(stdout, res.speed);
     printf(", \"speed_metric\": \"earth-frame head displacement over the last full period / T\"");
+    printf(", \"speed_head\": ");
+    cli_json_num(stdout, res.speed_head);
     printf(", \"x\": ");
     cli_json_num(stdout, res.x);
     printf(", \"y\": ");

@@ -26,6 +26,9 @@ void lh_metrics_init(lhMetrics* mt, const lhData* d) {
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
   mt->fit_stride = 1;
+  mt->last.k = -1;
+  mt->last.t_end = mt->last.speed = mt->last.speed_head = mt->last.max_motor_torque = NAN;
+  mt->last.dir[0] = mt->last.dir[1] = NAN;
 }
 
 static void fit_push(lhMetrics* mt, double x, double y) {
@@ -45,11 +48,14 @@ static void fit_push(lhMetrics* mt, double x, double y) {
 }
 
 /* Called after each step with the observables at the new time d->time; dt is the step. */
-void lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt) {
+int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt) {
   const double t = d->time, T = mt->period;
+  int done = 0;
   /* the sample at t stands for [t - dt, t] (rectangle rule, one sample per step) */
   for (int c = 0; c < 4; c++)
     for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
+  mt->vsum[0] += d->q[3] * dt;
+  mt->vsum[1] += d->q[4] * dt;
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   double tb = (mt->kdone + 1) * T; /* next period boundary */
   if (t >= tb - 1e-9 * T) {
@@ -65,14 +71,28 @@ void lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt
         mt->thr_last[c][k] = mt->thr_sum[c][k] / T;
         mt->thr_sum[c][k] = 0;
       }
-    mt->tmax_last = mt->tmax_cur;
+    /* note 10: earth-frame head displacement over the period, divided by T */
+    lhPeriodStat* s = &mt->last;
+    double dx = mt->pk[0] - mt->pk_prev[0], dy = mt->pk[1] - mt->pk_prev[1];
+    double L = sqrt(dx * dx + dy * dy);
+    s->k = mt->kdone;
+    s->t_end = t;
+    s->speed = L / T;
+    s->dir[0] = L > 0 ? dx / L : NAN;
+    s->dir[1] = L > 0 ? dy / L : NAN;
+    double vx = mt->vsum[0] / T, vy = mt->vsum[1] / T;
+    s->speed_head = sqrt(vx * vx + vy * vy);
+    s->max_motor_torque = mt->tmax_cur;
+    mt->vsum[0] = mt->vsum[1] = 0;
     mt->tmax_cur = 0;
     mt->kdone++;
+    done = 1;
   }
   if (t >= mt->t_start_fit - 1e-9 * T) fit_push(mt, d->q[0], d->q[1]);
   mt->tprev = t;
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
+  return done;
 }
 
 void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
@@ -82,24 +102,22 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
   res->y = d->q[1];
   res->yaw = d->q[2];
   res->periods = mt->kdone;
-  res->speed = NAN;
+  res->speed = res->speed_head = NAN;
   res->radius = NAN;
   res->center[0] = res->center[1] = NAN;
   res->dir[0] = res->dir[1] = NAN;
   for (int c = 0; c < 4; c++) res->thrust[c] = NAN;
   res->max_motor_torque = NAN;
   if (mt->kdone >= 1) {
-    /* note 10: earth-frame head displacement over the last full period, divided by T */
-    double dx = mt->pk[0] - mt->pk_prev[0], dy = mt->pk[1] - mt->pk_prev[1];
-    double L = sqrt(dx * dx + dy * dy);
-    res->speed = L / mt->period;
-    if (L > 0) {
-      res->dir[0] = dx / L;
-      res->dir[1] = dy / L;
+    const lhPeriodStat* s = &mt->last;
+    res->speed = s->speed;
+    res->speed_head = s->speed_head;
+    res->dir[0] = s->dir[0];
+    res->dir[1] = s->dir[1];
+    if (isfinite(s->dir[0]))
       for (int c = 0; c < 4; c++)
-        res->thrust[c] = mt->thr_last[c][0] * res->dir[0] + mt->thr_last[c][1] * res->dir[1];
-    }
-    res->max_motor_torque = mt->tmax_last;
+        res->thrust[c] = mt->thr_last[c][0] * s->dir[0] + mt->thr_last[c][1] * s->dir[1];
+    res->max_motor_torque = s->max_motor_torque;
   }
   if (mt->nfit >= 3) {
     double xc, yc, R;
@@ -135,7 +153,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     d->time = (double)(i + 1) * o->dt; /* no drift of the clock */
     st = lh_observe(m, d, &ob);
     if (st) break;
-    lh_metrics_update(&mt, d, &ob, o->dt);
+    if (lh_metrics_update(&mt, d, &ob, o->dt) && o->on_period) o->on_period(o->user, &mt.last);
     if (o->on_sample && ((i + 1) % every == 0 || i + 1 == nsteps) &&
         o->on_sample(o->user, m, d, &ob))
       break;

@@ -1,9 +1,8 @@
 /* lighthill experiments: the measurements of the paper's section 5 on top of lh_run.
  *
  * - lh_midline: the robot's midline (the polyline of Figs. 8, 12, 13) at the current state;
- * - lh_run_experiment: lh_run plus per-period statistics, among them the head-frame mean velocity
- *   of the paper's printed formula (5.3.1), next to the earth-frame metric of note 10 that
- *   lhResult.speed uses.
+ * - lh_run_experiment: lh_run with a callback per completed period (lhPeriodStat, lighthill.h:
+ *   the earth-frame speed of note 10 and the head-frame mean of the paper's printed formula).
  *
  * Like the rest of the library: no printing, no exit, no allocation. */
 #ifndef LIGHTHILL_EXPERIMENTS_H
@@ -24,20 +23,6 @@ extern "C" {
  * the straight body, m (the tail tip's is m->total_length for a chain of segments). Needs d->pose
  * as lh_observe leaves it. Arrays hold LH_MIDLINE_MAX entries. Returns the number of vertices. */
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc);
-
-/* Statistics of one completed period [k T, (k+1) T], T = 1/nu. */
-typedef struct lhPeriodStat {
-  int k;                   /* period index, 0 = the first period after the start */
-  double t_end;            /* time of the step that completed it, s */
-  double speed;            /* note 10: |p((k+1)T) - p(kT)| / T, p the head position (earth) with
-                              the boundaries interpolated as lh_run does: equals lhResult.speed
-                              for the last full period, bit for bit; m/s */
-  double dir[2];           /* that displacement as a unit vector (NaN if zero) */
-  double speed_head;       /* the paper's printed formula: | (1/T) int V_0 dt |, V_0 the head's
-                              linear velocity in the head frame (rectangle rule, one sample per
-                              step, the sample at t standing for [t - dt, t]); m/s */
-  double max_motor_torque; /* peak |Gamma| of the motors over the period, N m */
-} lhPeriodStat;
 
 /* Called once per completed period. */
 typedef void (*lhPeriodFn)(void* user, const lhPeriodStat* s);

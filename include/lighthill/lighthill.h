@@ -210,18 +210,33 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o);
 
 /* ---- runs and metrics ----------------------------------------------------------------- */
 
+/* Statistics of one completed period [k T, (k+1) T], T = 1/nu. */
+typedef struct lhPeriodStat {
+  int k;                   /* period index, 0 = the first period after the start */
+  double t_end;            /* time of the step that completed it, s */
+  double speed;            /* note 10: |p((k+1)T) - p(kT)| / T, p the earth-frame head position,
+                              the boundaries interpolated linearly between steps; m/s */
+  double dir[2];           /* that displacement as a unit vector (NaN if zero) */
+  double speed_head;       /* the paper's printed formula: |(1/T) int V_0 dt|, V_0 the head's
+                              linear velocity in the head frame (one sample per step, the sample
+                              at t standing for [t - dt, t]); m/s */
+  double max_motor_torque; /* peak |Gamma| of the motors over the period, N m */
+} lhPeriodStat;
+
 /* Per-run metrics, accumulated step by step without allocation. */
 typedef struct lhMetrics {
-  double period;              /* T = 1/nu, s */
-  double t_start_fit;         /* circle fit from this time on (3T), s */
-  double p0[2];               /* head position at t = 0 */
-  double pk[2];               /* head position at the last period boundary */
-  double pk_prev[2];          /* at the one before */
-  int kdone;                  /* completed periods */
-  double thr_sum[4][2];       /* current period: sums of thrust * dt */
-  double thr_last[4][2];      /* last completed period: mean thrust vectors, N */
-  double tmax_cur, tmax_last; /* peak motor torque in the current / last period, N m */
-  double tprev, xprev[2];     /* previous sample (for interpolation) */
+  double period;          /* T = 1/nu, s */
+  double t_start_fit;     /* circle fit from this time on (3T), s */
+  double p0[2];           /* head position at t = 0 */
+  double pk[2];           /* head position at the last period boundary */
+  double pk_prev[2];      /* at the one before */
+  int kdone;              /* completed periods */
+  double thr_sum[4][2];   /* current period: sums of thrust * dt */
+  double thr_last[4][2];  /* last completed period: mean thrust vectors, N */
+  double tmax_cur;        /* peak motor torque in the current period, N m */
+  double vsum[2];         /* current period: sum of V_0 dt (head frame), m */
+  lhPeriodStat last;      /* the last completed period (last.k = -1 before the first) */
+  double tprev, xprev[2]; /* previous sample (for interpolation) */
   double fit_x[LH_FITMAX], fit_y[LH_FITMAX]; /* head path samples from 3T on, decimated */
   int nfit;                                  /* samples kept */
   long fit_seen;                             /* samples offered */
@@ -233,6 +248,7 @@ typedef struct lhResult {
   double t_end;            /* time reached, s */
   double x, y, yaw;        /* final head pose, m, rad */
   double speed;            /* cruising speed (note 10), m/s; NaN if no full period */
+  double speed_head;       /* the paper's head-frame formula over the same period, m/s */
   double dir[2];           /* unit mean swimming direction over the last full period */
   double thrust[4];        /* period-mean thrust components along dir, N */
   double max_motor_torque; /* peak |Gamma| of the motors in the last full period, N m */
@@ -250,13 +266,16 @@ typedef struct lhRunOpts {
   /* called after every `every`-th step (and at t = 0) with the observables; may be NULL.
    * A non-zero return stops the run. */
   int (*on_sample)(void* user, const lhModel* m, const lhData* d, const lhObs* o);
-  void* user;
+  /* called at the end of every completed period; may be NULL */
+  void (*on_period)(void* user, const lhPeriodStat* s);
+  void* user; /* passed to both callbacks */
   int every;
 } lhRunOpts;
 
 lhRunOpts lh_run_opts_default(void); /* 10 s, dt = 5e-4 s, no stop distance, no callback */
 void lh_metrics_init(lhMetrics* mt, const lhData* d);
-void lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
+/* Returns 1 when the sample completed a period (mt->last then describes it), else 0. */
+int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
 void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res);
 /* Reset d with gait g, integrate, observe and measure. d->msg explains a failure. */
 int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res);
