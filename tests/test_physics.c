@@ -256,7 +256,59 @@ static void test_divergence(void) {
   CHECK_TRUE(strstr(d.msg, "joint") || strstr(d.msg, "head"), "message says where: %s", d.msg);
 }
 
+/* Golden regression: the default swim and a turning CPG gait, 10 s. Regenerate only on purpose
+ * (a change of the physics), from `lighthill swim --json [--cpg --turn 0.2 --freq 0.6 --amp 35
+ * --waves 1]`, and say why in the commit. Tolerance 1e-9 relative: refactors that only reorder
+ * floating-point operations stay inside it. */
+static void test_golden(void) {
+  static const struct {
+    int cpg;
+    double freq, amp_deg, waves, turn;
+    double speed, x, y, yaw, thrust[4], tmax;
+  } gold[2] = {
+      {0,
+       1.0,
+       25,
+       0.5,
+       0,
+       0.6678447673091579,
+       -6.029299677850859,
+       0.809722977415606,
+       -0.4195878546009755,
+       {1.683142359211173e-05, 0.26081055914236106, 0.002455230192173413, -0.263250621165963},
+       0.6463523064594642},
+      {1,
+       0.6,
+       35,
+       1.0,
+       0.2,
+       0.32216472540943414,
+       1.0410154000595349,
+       1.2216232093957955,
+       -4.130698385522893,
+       {-0.03392607518865536, 0.08743987106012863, 0.09527991461605353, -0.06319916170280392},
+       0.1577000150936152},
+  };
+  lh_model_amphibot3(&m);
+  for (int c = 0; c < 2; c++) {
+    lhGait g = lh_gait_default();
+    g.cpg = gold[c].cpg, g.freq = gold[c].freq, g.amp = gold[c].amp_deg * M_PI / 180.0;
+    g.waves = gold[c].waves, g.turn = gold[c].turn;
+    lhRunOpts ro = lh_run_opts_default();
+    lhResult r;
+    CHECK_TRUE(lh_run(&m, &d, &g, &ro, &r) == LH_OK, "golden run %d", c);
+    CHECK_NEAR(r.speed, gold[c].speed, 0, 1e-9, "golden speed");
+    CHECK_NEAR(r.x, gold[c].x, 0, 1e-9, "golden x");
+    CHECK_NEAR(r.y, gold[c].y, 0, 1e-9, "golden y");
+    CHECK_NEAR(r.yaw, gold[c].yaw, 0, 1e-9, "golden yaw");
+    for (int k = 0; k < 4; k++)
+      CHECK_NEAR(r.thrust[k], gold[c].thrust[k], 1e-12, 1e-8, "golden thrust");
+    CHECK_NEAR(r.max_motor_torque, gold[c].tmax, 0, 1e-9, "golden peak torque");
+  }
+}
+
 int main(void) {
+  test_golden();
   test_conservation(7);
   test_conservation(3);
   test_power_balance();
