@@ -54,6 +54,18 @@ const char* cli_value(const char* cmd, int argc, char** argv, int* i) {
   return argv[++*i];
 }
 
+int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, const char* unit,
+                  double* out) {
+  const char* opt = argv[*i];
+  const char* v = cli_value(cmd, argc, argv, i);
+  if (!v || !cli_double(cmd, opt, v, out)) return 0;
+  if (*out < lo) {
+    cli_error(cmd, "%s: %g %s must be >= %g", opt, *out, unit, lo);
+    return 0;
+  }
+  return 1;
+}
+
 int cli_load_model(const char* cmd, const char* path, lhModel* m) {
   if (!path) {
     lh_model_amphibot3(m);

@@ -20,6 +20,10 @@ int cli_double(const char* cmd, const char* opt, const char* s, double* out);
 int cli_int(const char* cmd, const char* opt, const char* s, long lo, long hi, long* out);
 /* Take the value of option argv[*i] (advancing *i); prints an error and returns NULL if absent. */
 const char* cli_value(const char* cmd, int argc, char** argv, int* i);
+/* The value of option argv[*i] (advancing *i) as a finite number >= lo, in unit (for the
+ * message); prints the error and returns 0 otherwise. */
+int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, const char* unit,
+                  double* out);
 /* Load path (or the built-in AmphiBot III when path is NULL); prints the error. 0 on success. */
 int cli_load_model(const char* cmd, const char* path, lhModel* m);
 

@@ -94,12 +94,7 @@ int cmd_swim(int argc, char** argv) {
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v || !cli_int(cmd, a, v, 1, 1000000000L, &every)) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--stop-distance")) {
-      const char* v = cli_value(cmd, argc, argv, &i);
-      if (!v || !cli_double(cmd, a, v, &stop)) return CLI_EXIT_USAGE;
-      if (stop < 0) {
-        cli_error(cmd, "--stop-distance: %g m must be >= 0", stop);
-        return CLI_EXIT_USAGE;
-      }
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "m", &stop)) return CLI_EXIT_USAGE;
     } else {
       cli_error(cmd, "unknown option '%s' (see 'lighthill swim --help')", a);
       return CLI_EXIT_USAGE;

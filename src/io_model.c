@@ -498,6 +498,17 @@ static int rule_fail(Ctx* c, const char* key, const PerItem* p, int i, const cha
   return fail_elem(c, key, i, "%s (key not given: the default)", msg);
 }
 
+/* The angular inertia about the centre of mass, I_O - ms^2/m, cannot be negative (mass > 0). */
+static int com_inertia_rule(Ctx* c, const PerItem* in, const PerItem* ms, const PerItem* mass,
+                            int i) {
+  double lim = ms->v[i] * ms->v[i] / mass->v[i];
+  if (in->v[i] - lim >= -1e-15) return LH_OK;
+  return rule_fail(c, "inertia", in, i,
+                   "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
+                   "centre of mass)",
+                   in->v[i], lim);
+}
+
 static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
   static const char* const keys[] = {"length",    "mass", "first_moment", "inertia", "height",
                                      "perimeter", NULL};
@@ -528,12 +539,7 @@ static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L
     if (!isfinite(in.v[i]))
       return rule_fail(c, "inertia", &in, i, "not a finite number (m l^2 / 3 overflows)");
     if (!(in.v[i] >= 0)) return rule_fail(c, "inertia", &in, i, "%g kg m^2 must be >= 0", in.v[i]);
-    double lim = ms.v[i] * ms.v[i] / mass.v[i];
-    if (!(in.v[i] - lim >= -1e-15))
-      return rule_fail(c, "inertia", &in, i,
-                       "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
-                       "centre of mass)",
-                       in.v[i], lim);
+    if ((st = com_inertia_rule(c, &in, &ms, &mass, i))) return st;
   }
   for (int i = 0; i < L->nseg; i++) {
     int j = L->seg[i];
@@ -575,14 +581,7 @@ static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
                        "the shaft has no inertia at all (mass and inertia are both 0)");
     if (mass.v[i] == 0 && ms.v[i] != 0)
       return rule_fail(c, "first_moment", &ms, i, "must be 0 when the mass is 0");
-    if (mass.v[i] > 0) {
-      double lim = ms.v[i] * ms.v[i] / mass.v[i];
-      if (!(in.v[i] - lim >= -1e-15))
-        return rule_fail(c, "inertia", &in, i,
-                         "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
-                         "centre of mass)",
-                         in.v[i], lim);
-    }
+    if (mass.v[i] > 0 && (st = com_inertia_rule(c, &in, &ms, &mass, i))) return st;
   }
   for (int i = 0; i < L->nshaft; i++) {
     int j = L->shaft[i];
