@@ -140,7 +140,7 @@ typedef struct lhData {
   double F_caudal[6];              /* force of the fluid on the tail, tail frame (note 9) */
   double F_res_ax[LH_MAXBODY][6];  /* axial (C_1) resistive force of the fluid on body j */
   double F_res_lat[LH_MAXBODY][6]; /* lateral (C_2) resistive force of the fluid on body j */
-  double Mstar[LH_MAXBODY][36];    /* M*_j (section 4.2) */
+  double Mstar[LH_MAXBODY][36];    /* M*_j (4.2); planar models: only the (0,1,5) block */
   double beta_star[LH_MAXBODY][6]; /* beta*_j */
   double H[LH_MAXBODY];            /* H_j = A^T M*_j A */
   double eta_dot[LH_MAXBODY][6];   /* d eta_j / dt (4) */
@@ -182,7 +182,7 @@ int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen);
 int lh_model_finalize(lhModel* m, char* err, size_t errlen);
 /* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize. */
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
-/* Index of the first joint velocity... state offsets: r at 6, rdot at 6+n, CPG at 6+2n. */
+/* Length of the state q: 6 + 2n + 6 M (r at q[6], rdot at q[6+n], CPG at q[6+2n]). */
 int lh_state_size(const lhModel* m);
 
 /* ---- simulation ----------------------------------------------------------------------- */
