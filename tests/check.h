@@ -27,6 +27,30 @@ static int check_pass_, check_fail_;
                a_, b_);                                                                            \
   } while (0)
 
+/* xorshift64*: uniform in [lo, hi), reproducible on every platform (unlike rand()). */
+static inline double check_urand(unsigned long long* state, double lo, double hi) {
+  *state ^= *state >> 12;
+  *state ^= *state << 25;
+  *state ^= *state >> 27;
+  unsigned long long x = *state * 0x2545F4914F6CDD1Dull;
+  return lo + (hi - lo) * (double)(x >> 11) / 9007199254740992.0;
+}
+
+/* A random state and torque of an n-joint robot for the dynamics cross-checks: r in +-0.6 rad,
+ * rdot in +-3 rad/s, tau in +-0.5 N m, planar head twist V in +-0.5 m/s, Omega_z in +-1 rad/s. */
+static inline void check_random_state(unsigned long long* state, int n, double* r, double* rdot,
+                                      double* tau, double eta0[6]) {
+  for (int k = 0; k < n; k++) {
+    r[k] = check_urand(state, -0.6, 0.6);
+    rdot[k] = check_urand(state, -3, 3);
+    tau[k] = check_urand(state, -0.5, 0.5);
+  }
+  for (int k = 0; k < 6; k++) eta0[k] = 0;
+  eta0[0] = check_urand(state, -0.5, 0.5);
+  eta0[1] = check_urand(state, -0.5, 0.5);
+  eta0[5] = check_urand(state, -1, 1);
+}
+
 static inline int check_summary(const char* name) {
   printf("%s: %d passed, %d failed\n", name, check_pass_, check_fail_);
   return check_fail_ ? 1 : 0;

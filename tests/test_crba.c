@@ -317,13 +317,6 @@ static int crba_accel(const lhModel* m, const Inertias* in, const double* r, con
 /* ---- driver ------------------------------------------------------------------------------- */
 
 static unsigned long long rng_state = 0x9E3779B97F4A7C15ull;
-static double urand(double lo, double hi) { /* xorshift64*, uniform in [lo, hi) */
-  rng_state ^= rng_state >> 12;
-  rng_state ^= rng_state << 25;
-  rng_state ^= rng_state >> 27;
-  unsigned long long x = rng_state * 0x2545F4914F6CDD1Dull;
-  return lo + (hi - lo) * (double)(x >> 11) / 9007199254740992.0;
-}
 
 static lhData data; /* large: keep it off the stack */
 
@@ -366,15 +359,8 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
   const int n = m->njnt, N = 3 + n;
   double max_rel = 0, max_rel_head = 0, max_exact = 0;
   for (int s = 0; s < nstates; s++) {
-    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6] = {0, 0, 0, 0, 0, 0};
-    for (int k = 0; k < n; k++) {
-      r[k] = urand(-0.6, 0.6);
-      rdot[k] = urand(-3, 3);
-      tau[k] = urand(-0.5, 0.5);
-    }
-    eta0[0] = urand(-0.5, 0.5);
-    eta0[1] = urand(-0.5, 0.5);
-    eta0[5] = urand(-1, 1);
+    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+    check_random_state(&rng_state, n, r, rdot, tau, eta0);
     double e0d[6], rdd[LH_MAXJNT], x_lh[NQ_MAX], x[NQ_MAX], xe[NQ_MAX], diff[NQ_MAX];
     st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);

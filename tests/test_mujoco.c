@@ -33,12 +33,8 @@
 #define NQ_MAX (3 + LH_MAXJNT)
 
 static unsigned long long rng_state = 0xD1B54A32D192ED03ull;
-static double urand(double lo, double hi) { /* xorshift64*, uniform in [lo, hi) */
-  rng_state ^= rng_state >> 12;
-  rng_state ^= rng_state << 25;
-  rng_state ^= rng_state >> 27;
-  unsigned long long x = rng_state * 0x2545F4914F6CDD1Dull;
-  return lo + (hi - lo) * (double)(x >> 11) / 9007199254740992.0;
+static double urand(double lo, double hi) {
+  return check_urand(&rng_state, lo, hi);
 }
 
 /* Appends to buf (size cap) at *len; returns 0, or -1 when it would not fit. */
@@ -150,15 +146,8 @@ static void compare_model(lhModel* m, const char* name, int nstates, int general
   mjData* md = mj_makeData(mm);
   double max_rel = 0;
   for (int s = 0; s < nstates; s++) {
-    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6] = {0, 0, 0, 0, 0, 0};
-    for (int k = 0; k < n; k++) {
-      r[k] = urand(-0.6, 0.6);
-      rdot[k] = urand(-3, 3);
-      tau[k] = urand(-0.5, 0.5);
-    }
-    eta0[0] = urand(-0.5, 0.5);
-    eta0[1] = urand(-0.5, 0.5);
-    eta0[5] = urand(-1, 1);
+    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+    check_random_state(&rng_state, n, r, rdot, tau, eta0);
     double px = urand(-2, 2), py = urand(-2, 2), yaw = urand(-M_PI, M_PI);
     double e0d[6], rdd[LH_MAXJNT];
     st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
