@@ -178,7 +178,20 @@ int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t er
 void lh_model_amphibot3(lhModel* m);
 /* Fill m with an AmphiBot-III-like robot of nmod SEA modules (same module values), finalized. */
 int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen);
-/* Validate m (message names the field and the rule) and compute the derived fields. */
+/* Where a model breaks a rule: the item (each -1 when the rule is not about one) and the lhModel
+ * field, so that a caller (the file loader) can name its own key for it. */
+typedef struct lhModelFault {
+  int body;            /* body index 0..n, or -1 */
+  int joint;           /* joint index 1..n, or -1 */
+  int module;          /* module index 0..nmod-1, or -1 */
+  char field[32];      /* lhModel field name ("body_mass", "jnt_kp", "rho_f", "gait.freq", ...) */
+  char msg[LH_ERRLEN]; /* the whole message: the item, the field and the rule broken */
+} lhModelFault;
+
+/* Check every rule of a model (the only validator: lh_model_finalize and the file loader use it).
+ * Returns LH_OK, or LH_ERR_MODEL with f (may be NULL) saying where and why. */
+int lh_model_validate(const lhModel* m, lhModelFault* f);
+/* Validate m (as lh_model_validate; err gets its message) and compute the derived fields. */
 int lh_model_finalize(lhModel* m, char* err, size_t errlen);
 /* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize. */
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
