@@ -1,17 +1,23 @@
 cmake_minimum_required(VERSION 3.18)
-project(lighthill VERSION 0.1.0 LANGUAGES C)
+project(lighthill VERSION 1.0.0 LANGUAGES C
+  DESCRIPTION "Swimming-robot simulator after Porez, Boyer & Ijspeert (Lighthill's elongated-body theory)")
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_C_FLAGS_RELEASE "-O2")
 
-option(LH_WERROR "Treat warnings as errors" ON)
+# A user who only builds the library needs a C compiler, CMake and libcjson-dev; the tests,
+# MuJoCo (their independent check of the rigid-body dynamics) and -Werror are for development and
+# CI (./build.sh test turns them all on).
+option(LH_WERROR "Treat warnings as errors" OFF)
 option(LH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" ON)
+option(LH_BUILD_TESTS "Build the tests" ON)
+option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" OFF)
+option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
@@ -23,24 +29,90 @@ if(LH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 find_package(OpenMP COMPONENTS C)
 find_path(CJSON_INCLUDE_DIR cjson/cJSON.h REQUIRED)
 find_library(CJSON_LIBRARY cjson REQUIRED)
 
-add_library(lighthill
-  src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
-  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c)
-target_include_directories(lighthill PUBLIC include ${CJSON_INCLUDE_DIR} PRIVATE src)
-target_link_libraries(lighthill PUBLIC ${CJSON_LIBRARY} m)
+# the version header, generated from project(VERSION) so that the two never disagree
+configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighthill/version.h @ONLY)
+
+# The library's objects, compiled once (position independent, hidden symbols: the public headers
+# export what they declare), then linked as the shared library users get and as a static library
+# the tests use to reach internal functions.
+set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
+  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c)
+add_library(lighthill_objects OBJECT ${LH_SOURCES})
+set_target_properties(lighthill_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
+  C_VISIBILITY_PRESET hidden)
+target_include_directories(lighthill_objects
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+         ${CJSON_INCLUDE_DIR}
+  PRIVATE src)
+if(OpenMP_C_FOUND)
+  target_link_libraries(lighthill_objects PUBLIC OpenMP::OpenMP_C)
+endif()
+
+add_library(lighthill SHARED $<TARGET_OBJECTS:lighthill_objects>)
+add_library(lighthill::lighthill ALIAS lighthill)
+set_target_properties(lighthill PROPERTIES VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR} C_VISIBILITY_PRESET hidden)
+target_include_directories(lighthill PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lighthill PRIVATE ${CJSON_LIBRARY} m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(lighthill PRIVATE OpenMP::OpenMP_C)
+endif()
+
+add_library(lighthill_static STATIC $<TARGET_OBJECTS:lighthill_objects>)
+target_include_directories(lighthill_static PUBLIC include ${CMAKE_BINARY_DIR}/include
+  ${CJSON_INCLUDE_DIR} PRIVATE src)
+target_link_libraries(lighthill_static PUBLIC ${CJSON_LIBRARY} m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(lighthill_static PUBLIC OpenMP::OpenMP_C)
+endif()
 
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c)
-set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill)
-target_link_libraries(lighthill_cli PRIVATE lighthill)
-if(OpenMP_C_FOUND)
-  target_link_libraries(lighthill_cli PRIVATE OpenMP::OpenMP_C)
+set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})
+target_link_libraries(lighthill_cli PRIVATE lighthill ${CJSON_LIBRARY} m)
+
+# ---- install: library, headers, CLI, models, docs, pkg-config, CMake package, Python ----------
+include(CMakePackageConfigHelpers)
+install(TARGETS lighthill EXPORT lighthillTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS lighthill_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_BINARY_DIR}/include/lighthill/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lighthill)
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lighthill/models)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+install(EXPORT lighthillTargets NAMESPACE lighthill::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+configure_package_config_file(cmake/lighthillConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/lighthillConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/lighthillConfig.cmake ${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+configure_file(cmake/lighthill.pc.in ${CMAKE_BINARY_DIR}/lighthill.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/lighthill.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)
+  # the package for the system python3 (Debian's dist-packages), finding the library installed
+  # beside it through the path written into _install.py
+  set(LH_PYTHON_DIR "lib/python3/dist-packages" CACHE STRING "where the Python package is installed (relative to the prefix)")
+  install(DIRECTORY python/lighthill DESTINATION ${LH_PYTHON_DIR} PATTERN "__pycache__" EXCLUDE)
+  install(CODE "file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${LH_PYTHON_DIR}/lighthill/_install.py\"
+    \"LIBRARY = '\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/liblighthill.so.${PROJECT_VERSION_MAJOR}'\\n\")")
 endif()
 
-
-enable_testing()
-add_subdirectory(tests)
+if(LH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

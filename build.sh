@@ -33,8 +33,8 @@ cmd=${1:-swim}
 [ $# -gt 0 ] && shift
 case "$cmd" in
   swim) deps; build build -DCMAKE_BUILD_TYPE=Release; exec build/lighthill swim "$@" ;;
-  test) deps; build build -DCMAKE_BUILD_TYPE=Release; ctest --test-dir build --output-on-failure "$@" ;;
-  asan) deps; build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLH_SANITIZE=ON
+  test) deps; build build -DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON; ctest --test-dir build --output-on-failure "$@" ;;
+  asan) deps; build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLH_SANITIZE=ON -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON
         ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
           ctest --test-dir build-asan --output-on-failure "$@" ;;
   build) deps; build build -DCMAKE_BUILD_TYPE=Release ;;

@@ -1,26 +1,35 @@
 /* Experiments of section 5: the midline of the robot, and lh_run with per-period statistics
  * (earth-frame speed of note 10, the head-frame mean of the paper's formula, peak torque). */
 #include "lighthill/experiments.h"
+#include "internal.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc) {
+  double pose[LH_MAXBODY][3], rot[LH_MAXBODY][2];
+  lh_poses(m, d->q, pose, rot);
   int np = 0, last = -1;
   double s = 0; /* distance of O_j from the nose along the straight body */
   for (int j = 0; j <= m->njnt; j++) {
     if (j > 0) s += m->jnt_offset[j];
     if (!m->body_segment[j]) continue;
-    x[np] = d->pose[j][0];
-    y[np] = d->pose[j][1];
+    x[np] = pose[j][0];
+    y[np] = pose[j][1];
     if (arc) arc[np] = s;
     np++;
     last = j;
   }
   if (last >= 0) { /* the tail tip: O_n + l_n s_n of the last segment */
-    const double l = m->body_length[last], a = d->pose[last][2];
-    x[np] = d->pose[last][0] + l * cos(a);
-    y[np] = d->pose[last][1] + l * sin(a);
+    const double l = m->body_length[last], a = pose[last][2];
+    x[np] = pose[last][0] + l * cos(a);
+    y[np] = pose[last][1] + l * sin(a);
     if (arc) {
       double sl = 0;
       for (int j = 1; j <= last; j++) sl += m->jnt_offset[j];
@@ -66,4 +75,260 @@ int lh_run_experiment(const lhModel* m, lhData* d, const lhGait* g, const lhRunO
   r->last = w.last;
   r->torque_limited = m->torque_limit > 0 && r->res.max_motor_torque > m->torque_limit;
   return st;
+}
+
+const char* lh_sweep_status(const lhExpResult* r) {
+  switch (r->res.status) {
+  case LH_OK:
+    return r->res.periods < 1 || !isfinite(r->res.speed) ? "short" : "ok";
+  case LH_ERR_DIVERGED:
+    return "diverged";
+  case LH_ERR_SINGULAR:
+    return "singular";
+  case LH_ERR_ARG:
+    return "invalid";
+  default:
+    return "error";
+  }
+}
+
+int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, int threads,
+             lhExpResult* results, lhSweepFn on_done, void* user, char* err, size_t errlen) {
+  if (!m || !m->finalized || !o || n < 0 || (n > 0 && !gaits) || o->on_sample || o->on_period) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "sweep: need a finalized model, options without callbacks, and "
+               "n >= 0 gaits");
+    return LH_ERR_ARG;
+  }
+  int nth = 1;
+#ifdef _OPENMP
+  nth = threads > 0 ? threads : omp_get_max_threads();
+#endif
+  (void)threads;
+  if (nth > n) nth = n > 0 ? (int)n : 1;
+  lhData** work = calloc((size_t)nth, sizeof(lhData*));
+  int st = work ? LH_OK : LH_ERR_NOMEM;
+  for (int t = 0; st == LH_OK && t < nth; t++)
+    if (!(work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
+  int stop = 0;
+#ifdef _OPENMP
+  omp_lock_t lock; /* serialises on_done (a lock, not a named critical: no global symbol) */
+  omp_init_lock(&lock);
+#endif
+  if (st == LH_OK) {
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
+#endif
+    for (long i = 0; i < n; i++) {
+      int halt;
+#ifdef _OPENMP
+#pragma omp atomic read
+#endif
+      halt = stop;
+      if (halt) continue;
+#ifdef _OPENMP
+      lhData* d = work[omp_get_thread_num()];
+#else
+      lhData* d = work[0];
+#endif
+      lhExpResult r;
+      lh_run_experiment(m, d, &gaits[i], o, NULL, NULL, &r);
+      if (results) results[i] = r;
+      if (on_done) {
+#ifdef _OPENMP
+        omp_set_lock(&lock);
+#endif
+        if (on_done(user, i, &r, d)) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+          stop = 1;
+        }
+#ifdef _OPENMP
+        omp_unset_lock(&lock);
+#endif
+      }
+    }
+  }
+#ifdef _OPENMP
+  omp_destroy_lock(&lock);
+#endif
+  if (work)
+    for (int t = 0; t < nth; t++) free(work[t]);
+  free(work);
+  if (st == LH_ERR_NOMEM && err && errlen) snprintf(err, errlen, "sweep: out of memory");
+  if (st == LH_OK && stop) {
+    if (err && errlen) snprintf(err, errlen, "sweep: stopped by the callback");
+    st = LH_ERR_STOPPED;
+  }
+  return st;
+}
+
+/* ---- one cycle of a run, sampled at every step (lh_lateral, lh_thrust_cycle) ---------------- */
+
+/* A run from rest to the end of cycle K; sample() gets every step of the cycle: the steps after
+ * which exactly K periods were complete before them (K T < t <= (K+1) T, boundaries as the
+ * period statistics place them). */
+typedef struct cycleRun {
+  long K, call, done, prev_done;
+  int have;          /* the statistics of cycle K are in stat */
+  lhPeriodStat stat; /* of cycle K */
+  void (*sample)(struct cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o);
+  /* what the samplers keep */
+  long ns;
+  double hsum[2];    /* pass 1: sum of the head positions */
+  double h[2], u[2]; /* pass 2: mean head position, direction */
+  double lmax[LH_MIDLINE_MAX], lo[LH_MIDLINE_MAX], hi[LH_MIDLINE_MAX];
+  long cap;
+  double *t, *thrust;
+} cycleRun;
+
+static void cycle_period(void* user, const lhPeriodStat* s) {
+  cycleRun* c = (cycleRun*)user;
+  c->done = s->k + 1;
+  if (s->k == c->K) {
+    c->stat = *s;
+    c->have = 1;
+  }
+}
+
+static int cycle_sample(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  cycleRun* c = (cycleRun*)user;
+  const long call = c->call++;
+  if (call > 0 && c->prev_done == c->K) c->sample(c, m, d, o);
+  c->prev_done = c->done;
+  return c->done >= c->K + 1;
+}
+
+static int cycle_run(const lhModel* m, lhData* d, const lhGait* g, double dt, long K, cycleRun* c) {
+  if (!m || !d || !g || K < 0 || !(dt > 0)) return LH_ERR_ARG;
+  c->K = K;
+  c->call = c->done = c->prev_done = 0;
+  c->have = 0;
+  c->ns = 0;
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = (double)(K + 1) / g->freq + 2 * dt; /* the end of the cycle, a step to spare */
+  ro.dt = dt;
+  ro.on_sample = cycle_sample;
+  ro.on_period = cycle_period;
+  ro.user = c;
+  ro.every = 1;
+  lhResult res;
+  int st = lh_run(m, d, g, &ro, &res);
+  if (st) return st;
+  if (!c->have || c->ns < 1 || !isfinite(c->stat.dir[0])) {
+    snprintf(d->msg, sizeof(d->msg), "cycle %ld was not completed or the head did not move", K);
+    return LH_ERR_ARG;
+  }
+  return LH_OK;
+}
+
+static void sample_head(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)m, (void)o;
+  c->hsum[0] += d->q[0]; /* the midline's first vertex, O_0 */
+  c->hsum[1] += d->q[1];
+  c->ns++;
+}
+
+static void sample_lateral(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)o;
+  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
+  const int np = lh_midline(m, d, x, y, NULL);
+  const double nx = -c->u[1], ny = c->u[0];
+  for (int p = 0; p < np; p++) {
+    double yl = (x[p] - c->h[0]) * nx + (y[p] - c->h[1]) * ny;
+    if (fabs(yl) > c->lmax[p]) c->lmax[p] = fabs(yl);
+    if (yl < c->lo[p]) c->lo[p] = yl;
+    if (yl > c->hi[p]) c->hi[p] = yl;
+  }
+  c->ns++;
+}
+
+static void sample_thrust(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)m;
+  if (c->ns < c->cap) {
+    c->t[c->ns] = d->time;
+    for (int k = 0; k < 4; k++)
+      c->thrust[4 * c->ns + k] = o->thrust[k][0] * c->u[0] + o->thrust[k][1] * c->u[1];
+  }
+  c->ns++;
+}
+
+/* Pass 1: the direction u of cycle K and the mean head position over its steps. */
+static int cycle_direction(const lhModel* m, lhData* d, const lhGait* g, double dt, long K,
+                           cycleRun* c) {
+  memset(c, 0, sizeof(*c));
+  c->sample = sample_head;
+  int st = cycle_run(m, d, g, dt, K, c);
+  if (st) return st;
+  c->u[0] = c->stat.dir[0];
+  c->u[1] = c->stat.dir[1];
+  c->h[0] = c->hsum[0] / (double)c->ns;
+  c->h[1] = c->hsum[1] / (double)c->ns;
+  return LH_OK;
+}
+
+int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle,
+               lhLateral* out) {
+  if (!out) return LH_ERR_ARG;
+  cycleRun c;
+  int st = cycle_direction(m, d, g, dt, cycle, &c);
+  if (st) return st;
+  const long ns1 = c.ns;
+  for (int p = 0; p < LH_MIDLINE_MAX; p++) {
+    c.lmax[p] = 0;
+    c.lo[p] = INFINITY;
+    c.hi[p] = -INFINITY;
+  }
+  c.sample = sample_lateral;
+  if ((st = cycle_run(m, d, g, dt, cycle, &c))) return st;
+  if (c.ns != ns1) { /* the same run twice: cannot differ */
+    snprintf(d->msg, sizeof(d->msg), "lateral: the two passes over cycle %ld differ", cycle);
+    return LH_ERR_ARG;
+  }
+  memset(out, 0, sizeof(*out));
+  lhData d0; /* the straight robot at rest, for the arc lengths */
+  memset(&d0, 0, sizeof(d0));
+  double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX];
+  out->np = lh_midline(m, &d0, xs, ys, out->arc);
+  out->cycle = cycle;
+  out->samples = c.ns;
+  out->dir[0] = c.u[0];
+  out->dir[1] = c.u[1];
+  out->head_mean[0] = c.h[0];
+  out->head_mean[1] = c.h[1];
+  for (int p = 0; p < out->np; p++) {
+    out->lat_max[p] = c.lmax[p];
+    out->lat_half_range[p] = 0.5 * (c.hi[p] - c.lo[p]);
+  }
+  return LH_OK;
+}
+
+long lh_cycle_samples(const lhGait* g, double dt) {
+  return (long)(1.0 / g->freq / dt) + 4;
+}
+
+int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
+                    double* t, double* thrust, long* ns, double dir[2]) {
+  if (!t || !thrust || !ns || cap < 1) return LH_ERR_ARG;
+  cycleRun c;
+  int st = cycle_direction(m, d, g, dt, cycle, &c);
+  if (st) return st;
+  c.sample = sample_thrust;
+  c.cap = cap;
+  c.t = t;
+  c.thrust = thrust;
+  if ((st = cycle_run(m, d, g, dt, cycle, &c))) return st;
+  if (c.ns > cap) {
+    snprintf(d->msg, sizeof(d->msg), "thrust: cycle %ld has %ld samples, more than cap = %ld",
+             cycle, c.ns, cap);
+    return LH_ERR_ARG;
+  }
+  *ns = c.ns;
+  if (dir) {
+    dir[0] = c.u[0];
+    dir[1] = c.u[1];
+  }
+  return LH_OK;
 }

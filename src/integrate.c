@@ -16,7 +16,8 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   memset(d->q, 0, sizeof(d->q));
   d->gait = *gg;
   d->msg[0] = 0;
-  d->k0_valid = 0;
+  d->ctrl_mode = LH_CTRL_GAIT;
+  memset(d->ctrl, 0, sizeof(d->ctrl));
   /* note 7: start each left/right pair in anti-phase, on the travelling wave's phases
    * phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
   const int M = m->nmotor;
@@ -74,58 +75,71 @@ static void where(const lhModel* m, int k, char* buf, size_t len) {
     snprintf(buf, len, "CPG oscillator %d", (k - 6 - 2 * n) % (2 * m->nmotor));
 }
 
-/* A state is taken as blown up when it is not finite or leaves these bounds. */
-static int bad_entry(const lhModel* m, const double* q, int nq) {
+/* The bound of entry k of the state beyond which it is taken as blown up. */
+static double bound(const lhModel* m, int k) {
   const int n = m->njnt;
-  for (int k = 0; k < nq; k++) {
-    double v = q[k], lim;
-    if (!isfinite(v)) return k;
-    if (k < 3)
-      lim = 1e9; /* position, m; yaw, rad */
-    else if (k < 6)
-      lim = 1e3; /* head twist, m/s, rad/s */
-    else if (k < 6 + n)
-      lim = 1e3; /* joint angle, rad */
-    else if (k < 6 + 2 * n)
-      lim = 1e5; /* joint rate, rad/s */
-    else
-      lim = 1e9;
-    if (fabs(v) > lim) return k;
-  }
-  return -1;
+  if (k < 3) return 1e9;         /* position, m; yaw, rad */
+  if (k < 6) return 1e3;         /* head twist, m/s, rad/s */
+  if (k < 6 + n) return 1e3;     /* joint angle, rad */
+  if (k < 6 + 2 * n) return 1e5; /* joint rate, rad/s */
+  return 1e9;                    /* CPG */
 }
 
-int lh_step(const lhModel* m, lhData* d, double dt) {
+/* -1 when the state is finite and within bounds; else the entry that is furthest beyond its
+ * bound (non-finite counts as infinitely far), looking at the joints first (rates, then angles,
+ * then the head and the CPG), so that a joint that blows up and drags the head with it is the
+ * one named. */
+static int bad_entry(const lhModel* m, const double* q, int nq) {
+  const int n = m->njnt;
+  int worst = -1;
+  double wr = 1;
+  for (int pass = 0; pass < 4; pass++) {
+    int lo = pass == 0 ? 6 + n : pass == 1 ? 6 : pass == 2 ? 0 : 6 + 2 * n;
+    int hi = pass == 0 ? 6 + 2 * n : pass == 1 ? 6 + n : pass == 2 ? 6 : nq;
+    for (int k = lo; k < hi; k++) {
+      double ratio = isfinite(q[k]) ? fabs(q[k]) / bound(m, k) : INFINITY;
+      if (ratio > wr) wr = ratio, worst = k;
+    }
+  }
+  return worst;
+}
+
+int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
   const int nq = d->nq;
   const double t = d->time;
-  /* the first stage is the observation lh_observe may have made at this very (t, q) */
-  int s0 = d->k0_valid && d->k0_t == t && !memcmp(d->k0_q, d->q, nq * sizeof(double));
-  d->k0_valid = 0;
-  for (int s = s0; s < 4; s++) {
+  double k[4][LH_MAXSTATE], qtmp[LH_MAXSTATE]; /* on the stack: no allocation, no state */
+  if (k0) memcpy(k[0], k0, nq * sizeof(double));
+  for (int s = k0 ? 1 : 0; s < 4; s++) {
     const double* qs = d->q;
     if (s > 0) {
-      for (int k = 0; k < nq; k++) d->qtmp[k] = d->q[k] + rk4_c[s] * dt * d->k[s - 1][k];
-      qs = d->qtmp;
+      for (int i = 0; i < nq; i++) qtmp[i] = d->q[i] + rk4_c[s] * dt * k[s - 1][i];
+      qs = qtmp;
     }
-    int st = lh_forward(m, d, t + rk4_c[s] * dt, qs, d->k[s]);
+    int st = lh_forward(m, d, t + rk4_c[s] * dt, qs, k[s]);
     if (st) {
-      snprintf(d->msg, sizeof(d->msg), "singular articulated inertia at t = %.6g s", t);
+      snprintf(d->msg, sizeof(d->msg),
+               "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,
+               s + 1, dt);
       return st;
     }
   }
-  for (int k = 0; k < nq; k++)
-    d->qtmp[k] = d->q[k] + dt * (rk4_b[0] * d->k[0][k] + rk4_b[1] * d->k[1][k] +
-                                 rk4_b[2] * d->k[2][k] + rk4_b[3] * d->k[3][k]);
-  int bad = bad_entry(m, d->qtmp, nq);
+  for (int i = 0; i < nq; i++)
+    qtmp[i] = d->q[i] + dt * (rk4_b[0] * k[0][i] + rk4_b[1] * k[1][i] + rk4_b[2] * k[2][i] +
+                              rk4_b[3] * k[3][i]);
+  int bad = bad_entry(m, qtmp, nq);
   if (bad >= 0) {
     char w[128];
     where(m, bad, w, sizeof(w));
     snprintf(d->msg, sizeof(d->msg),
              "diverged at t = %.6g s in %s (value %g); try a smaller dt (%g s now)", t + dt, w,
-             d->qtmp[bad], dt);
+             qtmp[bad], dt);
     return LH_ERR_DIVERGED;
   }
-  memcpy(d->q, d->qtmp, nq * sizeof(double));
+  memcpy(d->q, qtmp, nq * sizeof(double));
   d->time = t + dt;
   return LH_OK;
+}
+
+int lh_step(const lhModel* m, lhData* d, double dt) {
+  return lh_step_k0(m, d, dt, NULL);
 }

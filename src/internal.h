@@ -23,4 +23,41 @@ int lh_recursion(const lhModel* m, lhData* d);
  * d->rd, and the CPG derivatives into cpg_dot (may be NULL). */
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot);
 
+/* Earth poses of the frames (1) at the state q: pose[j] = (x, y, angle) of O_j, and rot[j] the
+ * (cos, sin) of that angle, composed body to body (no trigonometry per body beyond cos/sin r_j). */
+void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][2]);
+
+/* lh_observe that also returns qdot at (d->time, d->q) (lh_run hands it to lh_step_k0). */
+int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot);
+/* One RK4 step whose first stage is k0 = qdot at (d->time, d->q), computed by the caller with
+ * the same gait and controls (NULL: computed here). */
+int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
+
+#define LH_FITMAX 4096 /* head samples kept for the circle fit */
+
+/* Per-run metrics, accumulated step by step without allocation. */
+typedef struct lhMetrics {
+  double period;          /* T = 1/nu, s */
+  double t_start_fit;     /* circle fit from this time on (3T), s */
+  double p0[2];           /* head position at t = 0 */
+  double pk[2];           /* head position at the last period boundary */
+  double pk_prev[2];      /* at the one before */
+  int kdone;              /* completed periods */
+  double thr_sum[4][2];   /* current period: sums of thrust * dt */
+  double thr_last[4][2];  /* last completed period: mean thrust vectors, N */
+  double tmax_cur;        /* peak motor torque in the current period, N m */
+  double vsum[2];         /* current period: sum of V_0 dt (head frame), m */
+  lhPeriodStat last;      /* the last completed period (last.k = -1 before the first) */
+  double tprev, xprev[2]; /* previous sample (for interpolation) */
+  double fit_x[LH_FITMAX], fit_y[LH_FITMAX]; /* head path samples from 3T on, decimated */
+  int nfit;                                  /* samples kept */
+  long fit_seen;                             /* samples offered */
+  int fit_stride;                            /* keep one sample in fit_stride */
+} lhMetrics;
+
+void lh_metrics_init(lhMetrics* mt, const lhData* d);
+/* Returns 1 when the sample completed a period (mt->last then describes it), else 0. */
+int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
+void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res);
+
 #endif

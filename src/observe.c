@@ -11,34 +11,40 @@ static double dot6(const double* a, const double* b) {
   return s;
 }
 
+void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][2]) {
+  const double* r = q + LH_Q_R;
+  /* (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1}; (cos, sin) of yaw_j composed from
+   * those of yaw_{j-1} and r_j */
+  pose[0][0] = q[0];
+  pose[0][1] = q[1];
+  pose[0][2] = q[2];
+  rot[0][0] = cos(q[2]);
+  rot[0][1] = sin(q[2]);
+  for (int j = 1; j <= m->njnt; j++) {
+    const double ca = rot[j - 1][0], sa = rot[j - 1][1];
+    const double cr = cos(r[j - 1]), sr = sin(r[j - 1]);
+    pose[j][0] = pose[j - 1][0] + m->jnt_offset[j] * ca;
+    pose[j][1] = pose[j - 1][1] + m->jnt_offset[j] * sa;
+    pose[j][2] = pose[j - 1][2] + r[j - 1];
+    rot[j][0] = ca * cr - sa * sr;
+    rot[j][1] = sa * cr + ca * sr;
+  }
+}
+
 int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
+  double qdot[LH_MAXSTATE];
+  return lh_observe_qdot(m, d, o, qdot);
+}
+
+int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot) {
   const int n = m->njnt;
-  int st = lh_forward(m, d, d->time, d->q, d->k[0]);
+  int st = lh_forward(m, d, d->time, d->q, qdot);
   if (st) return st;
-  /* lh_step reuses this evaluation as its first RK4 stage */
-  d->k0_valid = 1;
-  d->k0_t = d->time;
-  memcpy(d->k0_q, d->q, d->nq * sizeof(double));
   memset(o, 0, sizeof(*o));
   const double* r = d->q + LH_Q_R;
   const double* rdot = d->q + lh_q_rdot(m);
-
-  /* earth poses of the frames (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1};
-   * (cos, sin) of yaw_j composed from those of yaw_{j-1} and r_j (no trigonometry per body) */
   double rot[LH_MAXBODY][2];
-  d->pose[0][0] = d->q[0];
-  d->pose[0][1] = d->q[1];
-  d->pose[0][2] = d->q[2];
-  rot[0][0] = cos(d->q[2]);
-  rot[0][1] = sin(d->q[2]);
-  for (int j = 1; j <= n; j++) {
-    const double ca = rot[j - 1][0], sa = rot[j - 1][1];
-    d->pose[j][0] = d->pose[j - 1][0] + m->jnt_offset[j] * ca;
-    d->pose[j][1] = d->pose[j - 1][1] + m->jnt_offset[j] * sa;
-    d->pose[j][2] = d->pose[j - 1][2] + r[j - 1];
-    rot[j][0] = ca * d->cs[j][0] - sa * d->cs[j][1];
-    rot[j][1] = sa * d->cs[j][0] + ca * d->cs[j][1];
-  }
+  lh_poses(m, d->q, d->pose, rot);
 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];

@@ -131,6 +131,72 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
   }
 }
 
+/* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
+ * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
+static void rest_inertias(const lhModel* m, double H[LH_MAXBODY]) {
+  double Ms[36], K[36], P[36];
+  memcpy(Ms, m->body_Mtot[m->njnt], sizeof(Ms));
+  for (int j = m->njnt; j >= 1; j--) {
+    H[j] = Ms[35];
+    for (int a = 0; a < 6; a++)
+      for (int b = 0; b < 6; b++)
+        K[6 * a + b] = Ms[6 * a + b] - (H[j] > 0 ? Ms[6 * a + 5] * Ms[30 + b] / H[j] : 0);
+    lhu_adT_K_ad(P, K, 1, 0, m->jnt_offset[j]);
+    for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot[j - 1][k] + P[k];
+  }
+}
+
+double lh_stable_dt(const lhModel* m, int* joint) {
+  double H[LH_MAXBODY], best = INFINITY;
+  int jb = 0;
+  rest_inertias(m, H);
+  for (int j = 1; j <= m->njnt; j++) {
+    const int motor = m->jnt_kind[j] == LH_JOINT_MOTOR;
+    const double k = motor ? m->jnt_kp[j] : m->jnt_ke[j], c = motor ? m->jnt_kd[j] : m->jnt_de[j];
+    if (!(H[j] > 0) || (k <= 0 && c <= 0)) continue;
+    /* |lambda| of the fastest root of H s^2 + c s + k = 0 */
+    double disc = c * c - 4 * H[j] * k;
+    double lam = disc >= 0 ? (c + sqrt(disc)) / (2 * H[j]) : sqrt(k / H[j]);
+    double h = 1 / lam;
+    if (h < best) best = h, jb = j;
+  }
+  if (joint) *joint = jb;
+  return best;
+}
+
+int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t errlen) {
+  char buf[LH_ERRLEN];
+  int st = lh_gait_check(g, buf, sizeof(buf));
+  if (!st && !(dt > 0 && isfinite(dt))) {
+    snprintf(buf, sizeof(buf), "dt: %g s must be a finite number > 0", dt);
+    st = LH_ERR_ARG;
+  }
+  if (!st && 1.0 / g->freq < LH_MIN_STEPS_PER_PERIOD * dt) {
+    snprintf(buf, sizeof(buf),
+             "gait freq: the period 1/%g Hz = %g s is not resolved by steps of dt = %g s (at "
+             "least %d steps a period): use dt <= %g s or a lower freq",
+             g->freq, 1.0 / g->freq, dt, LH_MIN_STEPS_PER_PERIOD,
+             1.0 / g->freq / LH_MIN_STEPS_PER_PERIOD);
+    st = LH_ERR_ARG;
+  }
+  if (!st) {
+    int j;
+    double hs = lh_stable_dt(m, &j);
+    if (dt > hs) {
+      const int motor = m->jnt_kind[j] == LH_JOINT_MOTOR;
+      snprintf(buf, sizeof(buf),
+               "dt: %g s does not resolve the fastest mode of joint %d (%s, %s = %g, %s = %g, "
+               "|lambda| = %.4g 1/s at rest; RK4 needs dt |lambda| <= 1): use dt <= %.3g s",
+               dt, j, motor ? "motor" : "spring", motor ? "K_p" : "K_e",
+               motor ? m->jnt_kp[j] : m->jnt_ke[j], motor ? "K_d" : "D_e",
+               motor ? m->jnt_kd[j] : m->jnt_de[j], 1 / hs, hs);
+      st = LH_ERR_ARG;
+    }
+  }
+  if (st && err && errlen) snprintf(err, errlen, "%s", buf);
+  return st ? LH_ERR_ARG : LH_OK;
+}
+
 int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res) {
   if (!m || !d || !o || !res || !m->finalized) return LH_ERR_ARG;
   if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
@@ -138,20 +204,24 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
              o->dt, o->duration);
     return LH_ERR_ARG;
   }
-  int st = lh_data_reset(m, d, g);
+  const lhGait* gg = g ? g : &m->gait;
+  int st = lh_run_check(m, gg, o->dt, d->msg, sizeof(d->msg));
+  if (st) return st;
+  st = lh_data_reset(m, d, gg);
   if (st) return st;
   lhMetrics mt;
   lh_metrics_init(&mt, d);
   lhObs ob;
+  double qdot[LH_MAXSTATE]; /* the observation's qdot is the next step's first RK4 stage */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   const int every = o->every > 0 ? o->every : 1;
-  st = lh_observe(m, d, &ob);
+  st = lh_observe_qdot(m, d, &ob, qdot);
   int stop = st == LH_OK && o->on_sample && o->on_sample(o->user, m, d, &ob);
   for (long i = 0; st == LH_OK && !stop && i < nsteps; i++) {
-    st = lh_step(m, d, o->dt);
+    st = lh_step_k0(m, d, o->dt, qdot);
     if (st) break;
     d->time = (double)(i + 1) * o->dt; /* no drift of the clock */
-    st = lh_observe(m, d, &ob);
+    st = lh_observe_qdot(m, d, &ob, qdot);
     if (st) break;
     if (lh_metrics_update(&mt, d, &ob, o->dt) && o->on_period) o->on_period(o->user, &mt.last);
     if (o->on_sample && ((i + 1) % every == 0 || i + 1 == nsteps) &&

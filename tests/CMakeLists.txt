@@ -2,7 +2,7 @@
 foreach(t spatial hydro physics)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
-  target_link_libraries(test_${t} PRIVATE lighthill m)
+  target_link_libraries(test_${t} PRIVATE lighthill_static m)
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
@@ -13,14 +13,14 @@ add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FI
 # Cross-checks of lh_accel: a non-recursive (composite mass matrix) formulation, and MuJoCo for the
 # rigid part (only where MuJoCo's C library and header are installed, e.g. Debian libmujoco-dev).
 add_executable(test_crba test_crba.c)
-target_link_libraries(test_crba PRIVATE lighthill m)
+target_link_libraries(test_crba PRIVATE lighthill_static m)
 add_test(NAME crba COMMAND test_crba)
 find_path(LH_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
 find_library(LH_MUJOCO_LIBRARY mujoco)
 if(LH_MUJOCO_INCLUDE_DIR AND LH_MUJOCO_LIBRARY)
   add_executable(test_mujoco test_mujoco.c)
   target_include_directories(test_mujoco PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
-  target_link_libraries(test_mujoco PRIVATE lighthill ${LH_MUJOCO_LIBRARY} m)
+  target_link_libraries(test_mujoco PRIVATE lighthill_static ${LH_MUJOCO_LIBRARY} m)
   add_test(NAME mujoco COMMAND test_mujoco)
 elseif(LH_REQUIRE_MUJOCO)
   message(FATAL_ERROR "MuJoCo (Debian libmujoco-dev) not found: it is the independent check of the "
@@ -33,17 +33,17 @@ endif()
 add_executable(test_model_io test_model_io.c ${CMAKE_SOURCE_DIR}/app/cmd_model.c
   ${CMAKE_SOURCE_DIR}/app/cli.c)
 target_include_directories(test_model_io PRIVATE ${CMAKE_SOURCE_DIR}/app)
-target_link_libraries(test_model_io PRIVATE lighthill)
+target_link_libraries(test_model_io PRIVATE lighthill_static)
 add_test(NAME model_io COMMAND test_model_io ${CMAKE_SOURCE_DIR})
 # the fuzz target's entry point over its seed corpus, built with the normal compiler (no libFuzzer)
 add_executable(fuzz_model_corpus fuzz/fuzz_model.c fuzz/fuzz_main.c)
-target_link_libraries(fuzz_model_corpus PRIVATE lighthill)
+target_link_libraries(fuzz_model_corpus PRIVATE lighthill_static)
 add_test(NAME model_fuzz_corpus COMMAND fuzz_model_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/bad_models ${CMAKE_SOURCE_DIR}/models)
 
 # ---- issue 3: the experiments of paper section 5 (sweep, midlines, lateral, thrust, transient) --
 add_executable(test_experiments test_experiments.c)
-target_link_libraries(test_experiments PRIVATE lighthill m)
+target_link_libraries(test_experiments PRIVATE lighthill_static m)
 add_test(NAME experiments COMMAND test_experiments)
 add_test(NAME sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)

@@ -41,7 +41,8 @@ expect 2 "needs a value" "$LH" swim --freq
 expect 2 "\-\-every" "$LH" swim --every 0
 
 # divergence: non-zero exit, when and where, and no partial output file
-expect 1 "diverged at t =" "$LH" swim --dt 0.05 --out "$T/div.csv"
+"$LH" model show | sed 's/"cd": 1.75/"cd": 100/' >"$T/cd100.json" # stiff drag: 5 ms steps blow up
+expect 1 "diverged at t =" "$LH" swim --model "$T/cd100.json" --dt 0.005 --out "$T/div.csv"
 [ ! -e "$T/div.csv" ] && ok || bad "a diverged run left $T/div.csv"
 ls "$T" | grep -q tmp && bad "a diverged run left a temporary file" || ok
 

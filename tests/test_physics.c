@@ -244,16 +244,104 @@ static void test_ramp(void) {
   CHECK_NEAR(d.rd[3], g.amp * cos(2 * M_PI * (1.5 - 3 * 0.5 / 7)), 1e-15, 0, "law (21) after ramp");
 }
 
-/* Divergence is a status with time and place, never a crash. */
+/* Divergence is a status with time and place, never a crash: a drag 57 times AmphiBot III's makes
+ * the head's velocity stiff, which the step check (joints only) does not see, and 5 ms steps blow
+ * up. */
 static void test_divergence(void) {
   lh_model_amphibot3(&m);
+  m.cd = 100;
+  char err[LH_ERRLEN];
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
   lhRunOpts ro = lh_run_opts_default();
-  ro.dt = 0.05;
+  ro.dt = 5e-3;
+  ro.duration = 1;
   lhResult res;
   int st = lh_run(&m, &d, NULL, &ro, &res);
-  CHECK_TRUE(st == LH_ERR_DIVERGED, "dt = 0.05 s diverges (status %d)", st);
+  CHECK_TRUE(st == LH_ERR_DIVERGED, "Cd = 100, dt = 5 ms diverges (status %d)", st);
   CHECK_TRUE(strstr(d.msg, "diverged at t =") != NULL, "message says when: %s", d.msg);
   CHECK_TRUE(strstr(d.msg, "joint") || strstr(d.msg, "head"), "message says where: %s", d.msg);
+}
+
+/* The step check: RK4 steps that do not resolve the stiffest joint, or a gait period shorter
+ * than LH_MIN_STEPS_PER_PERIOD steps, are refused before the run; a step that resolves both
+ * runs. */
+static void test_run_check(void) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  int j = -1;
+  double h = lh_stable_dt(&m, &j);
+  CHECK_TRUE(h > 5e-4 && h < 1e-2 && m.jnt_kind[j] == LH_JOINT_MOTOR,
+             "AmphiBot III: stable dt %g s set by motor joint %d", h, j);
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-4, err, sizeof(err)) == LH_OK, "AmphiBot III at 5e-4: %s",
+             err);
+  CHECK_TRUE(lh_run_check(&m, &g, 0.05, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "dt") &&
+                 strstr(err, "joint 1"),
+             "AmphiBot III at 0.05 s refused: %s", err);
+  g.freq = 1000;
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-4, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "freq"),
+             "1 kHz at 5e-4 s refused: %s", err);
+  g.freq = 100; /* T = 0.01 s = 20 steps of 5e-4 s */
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-4, err, sizeof(err)) == LH_OK, "100 Hz at 5e-4 s: %s", err);
+  g = lh_gait_default();
+  for (int k = 1; k <= m.njnt; k++)
+    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e4;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-4, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "K_p"),
+             "K_p = 1e4 at 5e-4 s refused: %s", err);
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-5, err, sizeof(err)) == LH_OK, "K_p = 1e4 at 5e-5 s: %s", err);
+  lhRunOpts ro = lh_run_opts_default();
+  ro.dt = 5e-4;
+  ro.duration = 0.1;
+  lhResult res;
+  CHECK_TRUE(lh_run(&m, &d, &g, &ro, &res) == LH_ERR_ARG, "lh_run refuses K_p = 1e4 at 5e-4 s");
+  ro.dt = 5e-5;
+  CHECK_TRUE(lh_run(&m, &d, &g, &ro, &res) == LH_OK, "lh_run: K_p = 1e4 at 5e-5 s runs: %s", d.msg);
+}
+
+/* The observation before a step must not leak into it: lh_observe, then a change of the gait (or
+ * of the controls), then lh_step gives what the step alone gives. */
+static void test_observe_then_step(void) {
+  lh_model_amphibot3(&m);
+  lhObs o;
+  lh_data_reset(&m, &d, NULL);
+  for (int k = 0; k < 100; k++) lh_step(&m, &d, 5e-4);
+  memcpy(&d2, &d, sizeof(d));
+  lh_observe(&m, &d, &o);
+  d.gait.turn = d2.gait.turn = 0.4;
+  lh_step(&m, &d, 5e-4);
+  lh_step(&m, &d2, 5e-4);
+  CHECK_TRUE(!memcmp(d.q, d2.q, sizeof(d.q)), "observe, change turn, step == step");
+  lh_observe(&m, &d, &o);
+  d.ctrl_mode = d2.ctrl_mode = LH_CTRL_SETPOINT;
+  for (int i = 1; i <= m.nmotor; i++) d.ctrl[i] = d2.ctrl[i] = 0.1 * i;
+  lh_step(&m, &d, 5e-4);
+  lh_step(&m, &d2, 5e-4);
+  CHECK_TRUE(!memcmp(d.q, d2.q, sizeof(d.q)), "observe, set points, step == step");
+}
+
+/* Closed-loop control: set points held by the PD law, torques applied as given. */
+static void test_controls(void) {
+  lh_model_amphibot3(&m);
+  lh_data_reset(&m, &d, NULL);
+  d.ctrl_mode = LH_CTRL_SETPOINT;
+  for (int i = 1; i <= m.nmotor; i++) d.ctrl[i] = 0.2;
+  for (int k = 0; k < 4000; k++) lh_step(&m, &d, 5e-4);
+  double qd[LH_MAXSTATE];
+  lh_forward(&m, &d, d.time, d.q, qd);
+  for (int j = 1; j <= m.njnt; j++)
+    if (m.jnt_kind[j] == LH_JOINT_MOTOR)
+      CHECK_TRUE(fabs(d.q[6 + j - 1] - 0.2) < 2e-2, "set point 0.2 rad held at joint %d: %g", j,
+                 d.q[6 + j - 1]);
+  CHECK_NEAR(d.rd[3], 0.2, 0, 0, "rd follows ctrl");
+  d.ctrl_mode = LH_CTRL_TORQUE;
+  for (int i = 1; i <= m.nmotor; i++) d.ctrl[i] = 0.01 * i;
+  lh_forward(&m, &d, d.time, d.q, qd);
+  for (int j = 1; j <= m.njnt; j++)
+    if (m.jnt_kind[j] == LH_JOINT_MOTOR)
+      CHECK_TRUE(d.tau[j] == 0.01 * m.jnt_motor[j], "torque mode: Gamma_%d = ctrl", j);
+    else
+      CHECK_TRUE(d.tau[j] == -m.jnt_ke[j] * d.q[6 + j - 1], "spring %d stays passive", j);
 }
 
 /* Golden regression: the default swim and a turning CPG gait, 10 s. Regenerate only on purpose
@@ -323,5 +411,8 @@ int main(void) {
   test_cpg();
   test_ramp();
   test_divergence();
+  test_run_check();
+  test_observe_then_step();
+  test_controls();
   return check_summary("test_physics");
 }

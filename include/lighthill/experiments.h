@@ -2,9 +2,13 @@
  *
  * - lh_midline: the robot's midline (the polyline of Figs. 8, 12, 13) at the current state;
  * - lh_run_experiment: lh_run with a callback per completed period (lhPeriodStat, lighthill.h:
- *   the earth-frame speed of note 10 and the head-frame mean of the paper's printed formula).
+ *   the earth-frame speed and the head-frame mean of the paper's printed formula);
+ * - lh_sweep: a grid (any list) of gaits on every core, one result per gait (5.3.1, 5.3.2);
+ * - lh_lateral: the lateral envelope of the body over one cycle (Fig. 9);
+ * - lh_thrust_cycle: the four thrust components at every step of one cycle (Fig. 10).
  *
- * Like the rest of the library: no printing, no exit, no allocation. */
+ * Like the rest of the library: no printing, no exit; only lh_sweep allocates (one lhData per
+ * worker, before the first run). */
 #ifndef LIGHTHILL_EXPERIMENTS_H
 #define LIGHTHILL_EXPERIMENTS_H
 
@@ -13,15 +17,19 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility push(default)
+#endif
 
 /* Most midline vertices: one per body and the tail tip. */
 #define LH_MIDLINE_MAX (LH_MAXBODY + 1)
 
-/* The midline at the current state, head to tail: the earth positions (x, y) of the frame
- * origins O_j of the segments (bodies j with m->body_segment[j], in order; O_0 is the nose), then
- * the tail tip O_n + l_n s_n. arc (may be NULL) gets each vertex's distance from the nose along
- * the straight body, m (the tail tip's is m->total_length for a chain of segments). Needs d->pose
- * as lh_observe leaves it. Arrays hold LH_MIDLINE_MAX entries. Returns the number of vertices. */
+/* The midline at the state d->q (valid after lh_data_reset, lh_step or lh_observe), head to
+ * tail: the earth positions (x, y) of the frame origins O_j of the segments (bodies j with
+ * m->body_segment[j], in order; O_0 is the nose), then the tail tip O_n + l_n s_n. arc (may be
+ * NULL) gets each vertex's distance from the nose along the straight body, m (the tail tip's is
+ * m->total_length for a chain of segments). Arrays hold LH_MIDLINE_MAX entries. Returns the
+ * number of vertices. */
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc);
 
 /* Called once per completed period. */
@@ -40,6 +48,58 @@ typedef struct lhExpResult {
 int lh_run_experiment(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o,
                       lhPeriodFn on_period, void* user, lhExpResult* r);
 
+/* The status word of a sweep cell: "ok"; "short" (the run ended before one full period, so it
+ * has no speed); "diverged", "singular", "invalid" (lh_run_check refused the gait) or "error". */
+const char* lh_sweep_status(const lhExpResult* r);
+
+/* Called as each gait of a sweep finishes, never two at once (calls are serialised), in
+ * completion order: i is the gait's index, r its result, d the worker's data (d->msg explains a
+ * failure). A non-zero return stops the sweep: no further gait starts. */
+typedef int (*lhSweepFn)(void* user, long i, const lhExpResult* r, const lhData* d);
+
+/* Run gaits[0..n) from rest with the options o (o->on_sample and o->on_period must be NULL) on
+ * `threads` worker threads (OpenMP; <= 0: all cores; 1 without OpenMP), one lhData per worker.
+ * results (n entries, may be NULL) and on_done (may be NULL) get each gait's lh_run_experiment
+ * result; a gait that fails does not stop the others (its result says why). Every result is
+ * bitwise the same whatever the thread count. Returns LH_OK, LH_ERR_ARG (bad arguments, err
+ * says which), LH_ERR_NOMEM, or LH_ERR_STOPPED when on_done stopped it. */
+int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, int threads,
+             lhExpResult* results, lhSweepFn on_done, void* user, char* err, size_t errlen);
+
+/* The lateral envelope over the cycle [K T, (K+1) T] (Fig. 9). */
+typedef struct lhLateral {
+  long cycle;                            /* K */
+  int np;                                /* midline vertices (lh_midline) */
+  long samples;                          /* steps sampled in the cycle */
+  double dir[2];                         /* u: unit head displacement over the cycle */
+  double head_mean[2];                   /* mean head position over the cycle, m */
+  double arc[LH_MIDLINE_MAX];            /* each vertex's distance from the nose, straight, m */
+  double lat_max[LH_MIDLINE_MAX];        /* max |y| over the cycle, m */
+  double lat_half_range[LH_MIDLINE_MAX]; /* (max y - min y) / 2 over the cycle, m */
+} lhLateral;
+
+/* Swim from rest with gait g and step dt and measure, for each midline vertex, the lateral
+ * displacement y = (p - h) . n from the mean swimming line (through h, the mean head position
+ * over the cycle, along u, n = u rotated by +90 deg) at every step of cycle K. Runs the cycle
+ * twice (once for u and h) and keeps nothing per step. d is the work space. Returns LH_OK, an
+ * lh_run status (d->msg), or LH_ERR_ARG when the cycle was not completed or the head did not
+ * move. */
+int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, lhLateral* out);
+
+/* The number of samples lh_thrust_cycle gives for one cycle: an upper bound to size its arrays. */
+long lh_cycle_samples(const lhGait* g, double dt);
+
+/* Swim from rest and record, at every step with K T < t <= (K+1) T (the steps of cycle K), the
+ * time t[k] and the four thrust components (lhObs.thrust: reactive body, caudal, lateral drag,
+ * axial drag) projected on u, the unit head displacement over the cycle: thrust[4 k + c], N.
+ * cap is the arrays' capacity (lh_cycle_samples); *ns gets the number of samples and dir u.
+ * Runs the cycle twice (once for u). Returns as lh_lateral. */
+int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
+                    double* t, double* thrust, long* ns, double dir[2]);
+
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility pop
+#endif
 #ifdef __cplusplus
 }
 #endif

@@ -3,6 +3,9 @@
 #define LIGHTHILL_IO_H
 
 #include "lighthill/lighthill.h"
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility push(default)
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -21,5 +24,8 @@ char* lh_model_to_json(const lhModel* m);
 
 #ifdef __cplusplus
 }
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility pop
 #endif
 #endif

@@ -1,0 +1,64 @@
+/* Small services of the public API: version, state layout, model counts, struct sizes and the
+ * offsets that bindings use to view lhData without copying. */
+#include "internal.h"
+#include "lighthill/experiments.h"
+
+#include <stddef.h>
+
+const char* lh_version(void) {
+  return LH_VERSION;
+}
+
+lhStateLayout lh_state_layout(const lhModel* m) {
+  lhStateLayout L;
+  L.pose = 0;
+  L.twist = 3;
+  L.r = LH_Q_R;
+  L.rdot = lh_q_rdot(m);
+  L.cpg = lh_q_cpg(m);
+  L.ncpg = 6 * m->nmotor;
+  L.nq = lh_state_size(m);
+  return L;
+}
+
+lhModelInfo lh_model_info(const lhModel* m) {
+  lhModelInfo I;
+  I.nmod = m->nmod;
+  I.njnt = m->njnt;
+  I.nbody = m->nbody;
+  I.nmotor = m->nmotor;
+  I.nq = lh_state_size(m);
+  I.total_mass = m->total_mass;
+  I.total_length = m->total_length;
+  I.torque_limit = m->torque_limit;
+  I.hydro = m->hydro;
+  I.ngauss = m->ngauss;
+  return I;
+}
+
+lhDataOffsets lh_data_offsets(void) {
+  lhDataOffsets o;
+  o.time = offsetof(lhData, time);
+  o.nq = offsetof(lhData, nq);
+  o.q = offsetof(lhData, q);
+  o.gait = offsetof(lhData, gait);
+  o.ctrl_mode = offsetof(lhData, ctrl_mode);
+  o.ctrl = offsetof(lhData, ctrl);
+  o.rd = offsetof(lhData, rd);
+  o.tau = offsetof(lhData, tau);
+  o.pose = offsetof(lhData, pose);
+  o.eta = offsetof(lhData, eta);
+  o.H = offsetof(lhData, H);
+  o.rddot = offsetof(lhData, rddot);
+  o.msg = offsetof(lhData, msg);
+  return o;
+}
+
+size_t lh_sizeof(int which) {
+  static const size_t size[] = {sizeof(lhModel),       sizeof(lhData),      sizeof(lhGait),
+                                sizeof(lhObs),         sizeof(lhResult),    sizeof(lhRunOpts),
+                                sizeof(lhPeriodStat),  sizeof(lhModelInfo), sizeof(lhExpResult),
+                                sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
+                                sizeof(lhDataOffsets)};
+  return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
+}
