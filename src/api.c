@@ -4,6 +4,7 @@
 #include "lighthill/experiments.h"
 
 #include <stddef.h>
+#include <stdlib.h>
 
 const char* lh_version(void) {
   return LH_VERSION;
@@ -61,4 +62,8 @@ size_t lh_sizeof(int which) {
                                 sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
                                 sizeof(lhDataOffsets)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
+}
+
+void lh_free(void* p) {
+  free(p);
 }

@@ -341,6 +341,8 @@ int lh_circle_fit(const double* x, const double* y, int n, double* xc, double* y
 
 /* ---- small helpers for tools ---------------------------------------------------------- */
 const char* lh_status_str(int status);
+/* Free memory the library returned (lh_model_to_json): free() of the library's C runtime. */
+void lh_free(void* p);
 
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility pop
