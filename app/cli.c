@@ -210,6 +210,10 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "--duration/--dt: %g steps is too many (at most 1e9)", s->duration / s->dt);
     return -1;
   }
+  if (lh_run_check(m, g, s->dt, err, sizeof(err))) { /* the period and the stiffest joint */
+    cli_error(cmd, "--freq/--dt: %s", err);
+    return -1;
+  }
   return 0;
 }
 

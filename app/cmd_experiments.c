@@ -372,21 +372,14 @@ static char* metadata_diff(const char* old_text, const char* new_text) {
 }
 
 /* One CSV row (with its newline) into b. */
-static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, int st, int head,
-                      const lhExpResult* r) {
+static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult* r,
+                      int head) {
   int ix[4];
   grid_cell(G, c, ix);
   const lhResult* res = &r->res;
+  const int st = res->status;
   double speed = head ? r->last.speed_head : res->speed;
-  const char* status = "ok";
-  if (st == LH_ERR_DIVERGED)
-    status = "diverged";
-  else if (st == LH_ERR_SINGULAR)
-    status = "singular";
-  else if (st)
-    status = "error";
-  else if (res->periods < 1 || !isfinite(speed))
-    status = "short"; /* not one full period: no speed */
+  const char* status = lh_sweep_status(r);
   char v[9][40];
   for (int k = 0; k < 9; k++) v[k][0] = 0;
   if (!st) {
@@ -434,6 +427,59 @@ static void sweep_help(void) {
          "keeps every finished row; a partial last line is dropped on resume. A gait that\n"
          "diverges gets status 'diverged' (a warning on stderr) and the sweep goes on.\n"
          "Exit status: 0 ok, 1 I/O error, 2 bad usage or a mismatched resume.\n");
+}
+
+/* What the sweep's completion callback needs: the grid, the rows kept, the CSV's descriptor. */
+typedef struct {
+  const char* cmd;
+  const sweepGrid* G;
+  const long* todo; /* gait index -> grid cell */
+  char** rows;      /* grid cell -> its CSV row (malloc'd) */
+  int fd, head, progress;
+  double t0, last_sync, last_prog;
+  long ndone, ndiv;
+  int failed, werr; /* 1 out of memory, 2 write error (errno in werr) */
+} sweepCtx;
+
+/* A gait finished (lh_sweep serialises these calls): append its row with one write(). */
+static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d) {
+  sweepCtx* c = (sweepCtx*)user;
+  const long cell = c->todo[i];
+  char line[1024];
+  sweep_row(line, sizeof(line), c->G, cell, r, c->head);
+  char* copy = strdup(line);
+  if (!copy) {
+    c->failed = 1;
+    return 1;
+  }
+  if (write_all(c->fd, line, strlen(line))) {
+    c->werr = errno;
+    c->failed = 2;
+    free(copy);
+    return 1;
+  }
+  c->rows[cell] = copy;
+  c->ndone++;
+  double tn = now_s();
+  if (tn - c->last_sync > 1.0) {
+    fdatasync(c->fd);
+    c->last_sync = tn;
+  }
+  const int st = r->res.status;
+  if (st) {
+    int ix[4];
+    grid_cell(c->G, cell, ix);
+    c->ndiv++;
+    if (c->progress) fprintf(stderr, "\r%40s\r", "");
+    fprintf(stderr, "lighthill %s: gait nu = %s Hz, A = %s deg, k = %s, alpha = %s: %s\n", c->cmd,
+            c->G->txt[0][ix[0]], c->G->txt[1][ix[1]], c->G->txt[2][ix[2]], c->G->txt[3][ix[3]],
+            d->msg[0] ? d->msg : lh_status_str(st));
+  }
+  if (c->progress && (tn - c->last_prog > 0.2 || c->ndone == c->G->ncell)) {
+    fprintf(stderr, "\r  %ld/%ld gaits, %.1f s", c->ndone, c->G->ncell, tn - c->t0);
+    c->last_prog = tn;
+  }
+  return 0;
 }
 
 int cmd_sweep(int argc, char** argv) {
@@ -541,7 +587,7 @@ int cmd_sweep(int argc, char** argv) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
-    if (lh_gait_check(&g, err, sizeof(err))) {
+    if (lh_run_check(m, &g, s.dt, err, sizeof(err))) {
       cli_error(cmd, "gait nu = %g Hz, A = %g deg, k = %g, alpha = %g: %s", g.freq,
                 g.amp * 180 / M_PI, g.waves, g.turn, err);
       rc = CLI_EXIT_USAGE;
@@ -685,72 +731,33 @@ int cmd_sweep(int argc, char** argv) {
   long ntodo = 0;
   for (long c = 0; c < G.ncell; c++)
     if (!rows[c]) todo[ntodo++] = c;
-  int nth = 1;
+  const int progress = !quiet && cli_progress_enabled();
+  lhGait* gaits = malloc((size_t)(ntodo > 0 ? ntodo : 1) * sizeof(lhGait));
+  if (!gaits) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  for (long t = 0; t < ntodo; t++) gaits[t] = grid_gait(&G, &base, todo[t]);
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = s.duration;
+  ro.dt = s.dt;
+  ro.stop_distance = stop;
+  sweepCtx sc = {cmd, &G, todo, rows, fd, head, progress, now_s(), 0, 0, nresumed, 0, 0, 0};
+  sc.last_sync = sc.t0;
+  int nth = (int)threads;
 #ifdef _OPENMP
-  nth = threads > 0 ? (int)threads : omp_get_max_threads();
+  if (nth <= 0) nth = omp_get_max_threads();
+#else
+  nth = 1;
 #endif
   if (ntodo < nth) nth = ntodo > 0 ? (int)ntodo : 1;
-  const int progress = !quiet && cli_progress_enabled();
-  const double t0 = now_s();
-  double last_sync = t0, last_prog = 0;
-  long ndone = nresumed, ndiv = 0;
-  int failed = 0, werr = 0;
-  OMP(omp parallel num_threads(nth)) {
-    lhData* d = malloc(sizeof(lhData)); /* ~100 KB: one per thread, never on its stack */
-    if (!d) {
-      OMP(omp atomic write)
-      failed = 1;
-    }
-    OMP(omp for schedule(dynamic, 1))
-    for (long t = 0; t < ntodo; t++) {
-      int f;
-      OMP(omp atomic read)
-      f = failed;
-      if (f || !d) continue;
-      const long c = todo[t];
-      lhGait g = grid_gait(&G, &base, c);
-      lhRunOpts ro = lh_run_opts_default();
-      ro.duration = s.duration;
-      ro.dt = s.dt;
-      ro.stop_distance = stop;
-      lhExpResult r;
-      int st = lh_run_experiment(m, d, &g, &ro, NULL, NULL, &r);
-      char line[1024];
-      sweep_row(line, sizeof(line), &G, c, st, head, &r);
-      char* copy = strdup(line);
-      OMP(omp critical(sweep_write)) {
-        if (!copy) {
-          OMP(omp atomic write)
-          failed = 1;
-        } else if (write_all(fd, line, strlen(line))) {
-          werr = errno;
-          OMP(omp atomic write)
-          failed = 2;
-          free(copy);
-        } else {
-          rows[c] = copy;
-          ndone++;
-          double tn = now_s();
-          if (tn - last_sync > 1.0) {
-            fdatasync(fd);
-            last_sync = tn;
-          }
-          if (st) {
-            ndiv++;
-            if (progress) fprintf(stderr, "\r%40s\r", "");
-            fprintf(stderr, "lighthill %s: gait nu = %g Hz, A = %g deg, k = %g, alpha = %g: %s\n",
-                    cmd, g.freq, g.amp * 180 / M_PI, g.waves, g.turn,
-                    d->msg[0] ? d->msg : lh_status_str(st));
-          }
-          if (progress && (tn - last_prog > 0.2 || ndone == G.ncell)) {
-            fprintf(stderr, "\r  %ld/%ld gaits, %.1f s", ndone, G.ncell, tn - t0);
-            last_prog = tn;
-          }
-        }
-      }
-    }
-    free(d);
-  }
+  char serr[LH_ERRLEN];
+  int sst = lh_sweep(m, gaits, ntodo, &ro, nth, NULL, sweep_done, &sc, serr, sizeof(serr));
+  free(gaits);
+  const double t0 = sc.t0;
+  const long ndiv = sc.ndiv;
+  const int failed = sc.failed ? sc.failed : sst == LH_ERR_NOMEM ? 1 : 0, werr = sc.werr;
   if (progress) fprintf(stderr, "\r%40s\r", "");
   const double wall = now_s() - t0;
   if (failed) {
@@ -910,8 +917,6 @@ typedef struct {
   long K;            /* the cycle measured (midlines, lateral, thrust) */
   long call;         /* sample index = step number (0: t = 0) */
   long done;         /* completed periods */
-  long prev_done;    /* completed periods before the current step */
-  int in_cycle;      /* the current step belongs to cycle K */
   lhPeriodStat stat; /* the statistics of cycle K */
   int have_stat;
   long stop_after; /* stop once this many periods are done (-1: at the end of the run) */
@@ -920,13 +925,6 @@ typedef struct {
   long nsnap, isnap;
   FILE* f;
   char gcols[200];
-  /* cycle buffers (lateral, thrust) */
-  long cap, ns;
-  int npt;
-  double* px; /* ns x npt midline x (lateral) */
-  double* py;
-  double* tt;  /* ns times (thrust) */
-  double* thr; /* ns x 8 earth-frame thrust vectors (thrust) */
   /* per-period statistics (transient --speeds) */
   lhPeriodStat* per;
   long nper, capper;
@@ -943,10 +941,9 @@ static void exp_on_period(void* user, const lhPeriodStat* s) {
 }
 
 static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)o;
   expCtx* c = (expCtx*)user;
   const long call = c->call++;
-  c->in_cycle = call > 0 && c->prev_done == c->K;
-  c->prev_done = c->done;
   while (c->isnap < c->nsnap && c->snap_step[c->isnap] == call) { /* a midline snapshot */
     double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
     int np = lh_midline(m, d, x, y, arc);
@@ -954,22 +951,6 @@ static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lh
       fprintf(c->f, "%s,%ld,%.17g,%d,%.17g,%.17g,%.17g\n", c->gcols, c->isnap, d->time, p, arc[p],
               x[p], y[p]);
     c->isnap++;
-  }
-  if (c->in_cycle && c->ns < c->cap) {
-    if (c->px) {
-      double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
-      int np = lh_midline(m, d, x, y, NULL);
-      memcpy(c->px + c->ns * c->npt, x, (size_t)np * sizeof(double));
-      memcpy(c->py + c->ns * c->npt, y, (size_t)np * sizeof(double));
-    }
-    if (c->thr) {
-      c->tt[c->ns] = d->time;
-      for (int k = 0; k < 4; k++) {
-        c->thr[8 * c->ns + 2 * k] = o->thrust[k][0];
-        c->thr[8 * c->ns + 2 * k + 1] = o->thrust[k][1];
-      }
-    }
-    c->ns++;
   }
   return c->stop_after >= 0 && c->done >= c->stop_after && c->isnap >= c->nsnap;
 }
@@ -1100,72 +1081,41 @@ int cmd_lateral(int argc, char** argv) {
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE, &e, lateral_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
   int rc = 0;
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m) {
+  if (!m || !d) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
-  c.cap = (long)(c.T / e.s.dt) + 4;
-  c.npt = LH_MIDLINE_MAX;
-  c.px = malloc((size_t)c.cap * LH_MIDLINE_MAX * sizeof(double));
-  c.py = malloc((size_t)c.cap * LH_MIDLINE_MAX * sizeof(double));
-  if (!c.px || !c.py) {
-    cli_error(cmd, "out of memory");
+  lhLateral lat;
+  int st = lh_lateral(m, d, &g, e.s.dt, e.cycle, &lat);
+  if (st) {
+    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  lhExpResult r;
-  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
-  if (!c.have_stat || c.ns < 2 || !isfinite(c.stat.dir[0])) {
-    cli_error(cmd, "cycle %ld was not completed or the head did not move", c.K);
+  cliOut o;
+  if (cli_out_open(cmd, &o, e.out)) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  {
-    double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
-    lhData* d0 = calloc(1, sizeof(lhData)); /* a straight robot, only for the arc lengths */
-    if (!d0) {
-      cli_error(cmd, "out of memory");
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    const int np = lh_midline(m, d0, xs, ys, arc);
-    free(d0);
-    const double ux = c.stat.dir[0], uy = c.stat.dir[1], nx = -uy, ny = ux, L = m->total_length;
-    double hx = 0, hy = 0; /* mean head position over the cycle */
-    for (long k = 0; k < c.ns; k++) hx += c.px[k * c.npt], hy += c.py[k * c.npt];
-    hx /= (double)c.ns;
-    hy /= (double)c.ns;
-    cliOut o;
-    if (cli_out_open(cmd, &o, e.out)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
-                 "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
-    for (int p = 0; p < np; p++) {
-      double mx = 0, lo = INFINITY, hi = -INFINITY;
-      for (long k = 0; k < c.ns; k++) {
-        double yl = (c.px[k * c.npt + p] - hx) * nx + (c.py[k * c.npt + p] - hy) * ny;
-        if (fabs(yl) > mx) mx = fabs(yl);
-        if (yl < lo) lo = yl;
-        if (yl > hi) hi = yl;
-      }
-      fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, p, arc[p],
-              100 * arc[p] / L, mx, 100 * mx / L, 0.5 * (hi - lo), ux, uy);
-    }
-    if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
-  }
+  fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
+               "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
+  const double L = m->total_length;
+  for (int p = 0; p < lat.np; p++)
+    fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, lat.cycle, p,
+            lat.arc[p], 100 * lat.arc[p] / L, lat.lat_max[p], 100 * lat.lat_max[p] / L,
+            lat.lat_half_range[p], lat.dir[0], lat.dir[1]);
+  if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
 done:
-  free(c.px);
-  free(c.py);
   free(m);
+  free(d);
   return rc;
 }
 
@@ -1190,34 +1140,36 @@ int cmd_thrust(int argc, char** argv) {
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  double *tt = NULL, *thr = NULL;
   int rc = 0;
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m) {
+  if (!m || !d) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
-  c.cap = (long)(c.T / e.s.dt) + 4;
-  c.tt = malloc((size_t)c.cap * sizeof(double));
-  c.thr = malloc((size_t)c.cap * 8 * sizeof(double));
-  if (!c.tt || !c.thr) {
+  const long cap = lh_cycle_samples(&g, e.s.dt);
+  tt = malloc((size_t)cap * sizeof(double));
+  thr = malloc((size_t)cap * 4 * sizeof(double));
+  if (!tt || !thr) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  lhExpResult r;
-  if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
-  if (!c.have_stat || c.ns < 1 || !isfinite(c.stat.dir[0])) {
-    cli_error(cmd, "cycle %ld was not completed or the head did not move", c.K);
+  long ns;
+  double u[2];
+  int st = lh_thrust_cycle(m, d, &g, e.s.dt, e.cycle, cap, tt, thr, &ns, u);
+  if (st) {
+    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   {
-    const double ux = c.stat.dir[0], uy = c.stat.dir[1];
     double sum[4] = {0, 0, 0, 0};
     cliOut o;
     if (cli_out_open(cmd, &o, e.out)) {
@@ -1226,16 +1178,16 @@ int cmd_thrust(int argc, char** argv) {
     }
     fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,t,phase,reactive_n,caudal_n,"
                  "lateral_n,axial_n,total_n\n");
-    for (long k = 0; k < c.ns; k++) {
-      double v[4], tot = 0;
+    for (long k = 0; k < ns; k++) {
+      const double* v = thr + 4 * k;
+      double tot = 0;
       for (int q = 0; q < 4; q++) {
-        v[q] = c.thr[8 * k + 2 * q] * ux + c.thr[8 * k + 2 * q + 1] * uy;
         sum[q] += v[q] * e.s.dt;
         tot += v[q];
       }
-      if ((k + 1) % e.every == 0 || k + 1 == c.ns)
-        fprintf(o.f, "%s,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, c.tt[k],
-                c.tt[k] / c.T - (double)c.K, v[0], v[1], v[2], v[3], tot);
+      if ((k + 1) % e.every == 0 || k + 1 == ns)
+        fprintf(o.f, "%s,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, tt[k],
+                tt[k] / c.T - (double)c.K, v[0], v[1], v[2], v[3], tot);
     }
     if (cli_out_commit(cmd, &o)) {
       rc = CLI_EXIT_FAIL;
@@ -1245,13 +1197,14 @@ int cmd_thrust(int argc, char** argv) {
       printf("lighthill thrust: cycle %ld (%.4f-%.4f s), mean thrust along u = (%.4f, %.4f), N:\n"
              "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "
              "sum %+.6f\n",
-             c.K, (double)c.K * c.T, (double)(c.K + 1) * c.T, ux, uy, sum[0] / c.T, sum[1] / c.T,
-             sum[2] / c.T, sum[3] / c.T, (sum[0] + sum[1] + sum[2] + sum[3]) / c.T);
+             c.K, (double)c.K * c.T, (double)(c.K + 1) * c.T, u[0], u[1], sum[0] / c.T,
+             sum[1] / c.T, sum[2] / c.T, sum[3] / c.T, (sum[0] + sum[1] + sum[2] + sum[3]) / c.T);
   }
 done:
-  free(c.tt);
-  free(c.thr);
+  free(tt);
+  free(thr);
   free(m);
+  free(d);
   return rc;
 }
 
