@@ -101,6 +101,9 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmak
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/lighthillConfig.cmake ${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+# relocatable: the prefix is found from where the .pc file lies (${pcfiledir}), so that
+# `cmake --install --prefix DIR` works whatever prefix was configured
+string(REGEX REPLACE "[^/]+" ".." LH_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/lighthill.pc.in ${CMAKE_BINARY_DIR}/lighthill.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/lighthill.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)

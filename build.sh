@@ -8,7 +8,8 @@
 #   ./build.sh figures [DIR]    rerun section 5 into DIR (default out/): CSVs and PNG figures
 set -eu
 cd "$(dirname "$0")"
-PKGS="build-essential cmake libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy"
+PKGS="build-essential cmake pkg-config libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy
+  python3-pytest python3-scipy"
 
 deps() {
   missing=""

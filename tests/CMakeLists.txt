@@ -47,3 +47,10 @@ target_link_libraries(test_experiments PRIVATE lighthill_static m)
 add_test(NAME experiments COMMAND test_experiments)
 add_test(NAME sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+
+# ---- packaging: install, then build examples/c against the installed tree (pkg-config, CMake) ----
+# (not in the sanitizer build: its library needs the ASan runtime loaded first)
+if(NOT LH_SANITIZE)
+  add_test(NAME install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(install PROPERTIES TIMEOUT 300)
+endif()

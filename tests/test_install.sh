@@ -1,0 +1,59 @@
+#!/bin/sh
+# Install the build tree into a temporary prefix, then build examples/c/swim.c against the
+# installed tree twice (pkg-config; CMake find_package) and run both; check that only lh_*
+# symbols are exported and that the installed CLI and Python package work.
+#   test_install.sh SOURCE_DIR BUILD_DIR
+set -u
+src=$1
+bld=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+want="AmphiBot III swims at 0.6678 m/s"
+
+cmake --install "$bld" --prefix "$T/p" >"$T/install.log" 2>&1 && ok || { bad "cmake --install: $(tail -5 "$T/install.log")"; }
+lib=$(ls "$T"/p/lib*/liblighthill.so.1 2>/dev/null | head -1)
+[ -n "$lib" ] && ok || bad "no liblighthill.so.1 installed"
+for f in include/lighthill/lighthill.h include/lighthill/version.h include/lighthill/io.h \
+  include/lighthill/experiments.h bin/lighthill share/lighthill/models/amphibot3.json; do
+  [ -e "$T/p/$f" ] && ok || bad "not installed: $f"
+done
+ls "$T"/p/share/doc/lighthill/conventions.md >/dev/null 2>&1 && ok || bad "docs not installed"
+
+# only lh_* exported
+extra=$(nm -D --defined-only "$lib" | awk '{print $3}' | grep -v '^lh_' | grep -v '^_' )
+[ -z "$extra" ] && ok || bad "exported symbols without the lh_ prefix: $extra"
+nm -D --defined-only "$lib" | grep -q ' lhu_\| lh_recursion$\| lh_kinematics$' && bad "internal symbols exported" || ok
+readelf -d "$lib" | grep -q 'SONAME.*liblighthill.so.1' && ok || bad "SONAME is not liblighthill.so.1"
+
+# pkg-config
+pcdir=$(dirname "$(ls "$T"/p/lib*/pkgconfig/lighthill.pc)")
+if command -v pkg-config >/dev/null; then
+  flags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs lighthill) && ok || bad "pkg-config --cflags --libs lighthill"
+  cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/swim.c" $flags -o "$T/swim_pc" 2>"$T/cc.log" && ok || bad "cc with pkg-config: $(cat "$T/cc.log")"
+  out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$T/swim_pc") && ok || bad "swim_pc failed"
+  echo "$out" | grep -q "$want" && ok || bad "swim_pc prints '$out', want '$want'"
+else
+  bad "pkg-config is not installed"
+fi
+
+# CMake package
+cmake -S "$src/examples/c" -B "$T/ex" -DCMAKE_PREFIX_PATH="$T/p" >"$T/cm.log" 2>&1 && ok || bad "configure the example: $(tail -5 "$T/cm.log")"
+cmake --build "$T/ex" >"$T/cb.log" 2>&1 && ok || bad "build the example: $(tail -5 "$T/cb.log")"
+out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$T/ex/swim") && ok || bad "example (CMake) failed"
+echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
+
+# the installed CLI finds its library (RPATH), and runs the main job
+"$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
+"$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"
+
+# the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
+py=$(ls -d "$T"/p/lib/python3/dist-packages 2>/dev/null)
+if [ -n "$py" ] && [ -d "$py/lighthill" ]; then
+  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" python3 -c "import lighthill; print(lighthill.__version__)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
+fi
+echo "test_install: $pass passed, $fail failed"
+[ "$fail" = 0 ]
