@@ -262,6 +262,22 @@ static void test_divergence(void) {
   CHECK_TRUE(strstr(d.msg, "joint") || strstr(d.msg, "head"), "message says where: %s", d.msg);
 }
 
+/* A joint that blows up is the one named, even when it drags the head with it: stiff motors
+ * (K_p = 1e4 N m/rad) stepped by lh_step (which does not check) at 4 times their limit. */
+static void test_divergence_names_joint(void) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot3(&m);
+  for (int k = 1; k <= m.njnt; k++)
+    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e4;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  lh_data_reset(&m, &d, NULL);
+  int st = LH_OK;
+  for (int k = 0; k < 2000 && st == LH_OK; k++) st = lh_step(&m, &d, 4 * lh_stable_dt(&m, NULL));
+  CHECK_TRUE(st == LH_ERR_DIVERGED, "stiff motors at 4x the stable step diverge (status %d)", st);
+  CHECK_TRUE(strstr(d.msg, "joint") != NULL && strstr(d.msg, "head") == NULL,
+             "the message names a joint, not the head: %s", d.msg);
+}
+
 /* The step check: RK4 steps that do not resolve the stiffest joint, or a gait period shorter
  * than LH_MIN_STEPS_PER_PERIOD steps, are refused before the run; a step that resolves both
  * runs. */
@@ -412,6 +428,7 @@ int main(void) {
   test_ramp();
   test_divergence();
   test_run_check();
+  test_divergence_names_joint();
   test_observe_then_step();
   test_controls();
   return check_summary("test_physics");

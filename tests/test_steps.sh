@@ -1,0 +1,43 @@
+#!/bin/sh
+# The step check on the command line: a gait period not resolved by the step, or a step beyond
+# what RK4 resolves for the stiffest joint, is bad input (exit 2, naming --freq/--dt and the
+# joint, saying what dt would do), refused before any run; steps that resolve both run.
+LH="$1"
+[ -x "$LH" ] || { echo "usage: test_steps.sh path/to/lighthill"; exit 2; }
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# expect STATUS PATTERN-IN-STDERR -- command...
+expect() {
+  want=$1; pat=$2; shift 2
+  "$@" >"$T/out" 2>"$T/err"
+  got=$?
+  if [ "$got" != "$want" ]; then bad "$* -> exit $got, want $want ($(cat "$T/err"))"; return; fi
+  if [ -n "$pat" ] && ! grep -q -- "$pat" "$T/err"; then bad "$*: stderr lacks '$pat': $(cat "$T/err")"; return; fi
+  ok
+}
+
+# the gait period must span at least 20 steps
+expect 2 "\-\-freq" "$LH" swim --freq 1e9 --duration 2 --json
+expect 2 "not resolved" "$LH" swim --freq 1000 --duration 1
+expect 2 "\-\-freq" "$LH" midlines --freq 1000 --out "$T/m.csv"
+[ ! -e "$T/m.csv" ] && ok || bad "a refused run left $T/m.csv"
+expect 0 "" "$LH" swim --freq 100 --duration 0.1 --quiet
+# the step must resolve the stiffest joint: AmphiBot III at 5e-4 s runs, at 0.05 s is refused
+expect 0 "" "$LH" swim --duration 1 --quiet
+expect 2 "joint 1" "$LH" swim --dt 0.05
+expect 2 "use dt <=" "$LH" swim --dt 0.05
+expect 2 "\-\-dt" "$LH" swim --dt 1e299 --duration 1e308
+# K_p = 1e4 N m/rad on every motor: refused at 5e-4 s, runs at 5e-5 s
+"$LH" model show | sed 's/"kp": 50/"kp": 10000/' >"$T/kp.json"
+grep -q '"kp": 10000' "$T/kp.json" && ok || bad "could not write the stiff model"
+expect 2 "K_p = 10000" "$LH" swim --model "$T/kp.json" --dt 5e-4
+expect 0 "" "$LH" swim --model "$T/kp.json" --dt 5e-5 --duration 0.2 --quiet
+# a sweep refuses a grid with a bad cell before running any
+expect 2 "not resolved" "$LH" sweep --freq 1,1000 --amp 25 --waves 0.5 --turn 0 --out "$T/s.csv"
+[ ! -e "$T/s.csv" ] && ok || bad "a refused sweep left $T/s.csv"
+echo "test_steps: $pass passed, $fail failed"
+[ "$fail" = 0 ]
