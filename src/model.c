@@ -133,71 +133,323 @@ static void gauss_legendre(int N, double* x, double* w) {
   }
 }
 
-#define CHECK(cond, ...)                                                                           \
-  do {                                                                                             \
-    if (!(cond)) return fail(err, errlen, LH_ERR_MODEL, __VA_ARGS__);                              \
-  } while (0)
+/* ---- the rules: lh_model_validate, the only validator of a model ---------------------------- */
+
+/* Physical bounds, SI units (docs/model-format.md, "Bounds"; change both together). tiny: the
+ * least value allowed where the value must be > 0 (a segment's length, mass, height and
+ * perimeter, the density, the gait frequency; a mass that is not 0; the inertia of a body with no
+ * mass), 0 where there is none; max: the largest magnitude allowed. */
+typedef struct Bound {
+  const char* field; /* lhModel field */
+  const char* unit;  /* "" for a pure number */
+  double tiny, max;
+} Bound;
+
+enum {
+  B_LENGTH,
+  B_MASS,
+  B_MS,
+  B_INERTIA,
+  B_HEIGHT,
+  B_PERIMETER,
+  B_OFFSET,
+  B_KP,
+  B_KD,
+  B_KE,
+  B_DE,
+  B_RHO,
+  B_CM,
+  B_CF,
+  B_CD,
+  B_TORQUE,
+  B_FREQ,
+  B_AMP,
+  B_WAVES,
+  B_TURN,
+  B_RAMP,
+  B_CPGW,
+  B_CPGA,
+  NBOUND
+};
+
+static const Bound bounds[NBOUND] = {
+    [B_LENGTH] = {"body_length", "m", 1e-9, 100},
+    [B_MASS] = {"body_mass", "kg", 1e-9, 1e6},
+    [B_MS] = {"body_ms", "kg m", 0, 1e8}, /* |m c|: the mass bound times the length bound */
+    [B_INERTIA] = {"body_inertia", "kg m^2", 1e-15, 1e6},
+    [B_HEIGHT] = {"body_height", "m", 1e-9, 100},
+    [B_PERIMETER] = {"body_perimeter", "m", 1e-9, 100},
+    [B_OFFSET] = {"jnt_offset", "m", 0, 100},
+    [B_KP] = {"jnt_kp", "N m/rad", 0, 1e9},
+    [B_KD] = {"jnt_kd", "N m s/rad", 0, 1e9},
+    [B_KE] = {"jnt_ke", "N m/rad", 0, 1e9},
+    [B_DE] = {"jnt_de", "N m s/rad", 0, 1e9},
+    [B_RHO] = {"rho_f", "kg/m^3", 1e-3, 1e5},
+    [B_CM] = {"cm", "", 0, 1e3},
+    [B_CF] = {"cf", "", 0, 1e3},
+    [B_CD] = {"cd", "", 0, 1e3},
+    [B_TORQUE] = {"torque_limit", "N m", 0, 1e6},
+    [B_FREQ] = {"gait.freq", "Hz", 1e-6, 1e4},
+    [B_AMP] = {"gait.amp", "rad", 0, M_PI}, /* |A| < pi (strict): checked on its own below */
+    [B_WAVES] = {"gait.waves", "", 0, 100},
+    [B_TURN] = {"gait.turn", "", 0, 100},
+    [B_RAMP] = {"gait.ramp", "s", 0, 1e6},
+    [B_CPGW] = {"gait.cpg_w", "1/s", 0, 1e6},
+    [B_CPGA] = {"gait.cpg_a", "1/s", 0, 1e6},
+};
+
+/* what a value must be besides finite and within its bound */
+enum { V_ANY, V_NONNEG, V_POS, V_ZERO_OR_TINY };
+
+/* the item a rule is about, as the message names it */
+typedef struct Item {
+  int body, joint, module;
+  char name[48]; /* "[3] (segment)" or "" */
+} Item;
+
+static const Item no_item = {-1, -1, -1, ""};
+
+static Item body_item(const lhModel* m, int j) {
+  Item it = {j, -1, j >= 1 ? m->jnt_module[j] : -1, ""};
+  const char* what = !m->body_segment[j] ? "shaft"
+                     : j == 0            ? "head"
+                     : j == m->njnt      ? "tail"
+                                         : "segment";
+  snprintf(it.name, sizeof(it.name), "[%d] (%s)", j, what);
+  return it;
+}
+
+static Item joint_item(const lhModel* m, int j) {
+  Item it = {-1, j, m->jnt_module[j], ""};
+  snprintf(it.name, sizeof(it.name), "[%d] (%s joint)", j,
+           m->jnt_kind[j] == LH_JOINT_MOTOR ? "motor" : "spring");
+  return it;
+}
+
+/* Fill f (when not NULL): msg is "FIELD[ITEM] (WHAT): RULE". Returns LH_ERR_MODEL. */
+static int fault(lhModelFault* f, const Item* it, const char* field, const char* fmt, ...) {
+  if (!f) return LH_ERR_MODEL;
+  f->body = it->body;
+  f->joint = it->joint;
+  f->module = it->module;
+  snprintf(f->field, sizeof(f->field), "%s", field);
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(f->rule, sizeof(f->rule), fmt, ap);
+  va_end(ap);
+  /* the rule is cut to leave room for the item and the field */
+  snprintf(f->msg, sizeof(f->msg), "%.31s%.47s: %.400s", field, it->name, f->rule);
+  return LH_ERR_MODEL;
+}
+
+/* " kg" (or "" for a pure number) */
+static const char* sp_unit(const Bound* b, char* buf, size_t n) {
+  snprintf(buf, n, "%s%s", b->unit[0] ? " " : "", b->unit);
+  return buf;
+}
+
+/* The rules of one value: finite, its sign (what), its bound. */
+static int value_rule(lhModelFault* f, const Item* it, int bi, double v, int what) {
+  const Bound* b = &bounds[bi];
+  char u[24];
+  sp_unit(b, u, sizeof(u));
+  if (!isfinite(v)) return fault(f, it, b->field, "not a finite number");
+  if (what == V_POS && !(v > 0)) return fault(f, it, b->field, "%g%s must be > 0", v, u);
+  if ((what == V_NONNEG || what == V_ZERO_OR_TINY) && !(v >= 0))
+    return fault(f, it, b->field, "%g%s must be >= 0", v, u);
+  if ((what == V_POS || (what == V_ZERO_OR_TINY && v != 0)) && v < b->tiny)
+    return fault(f, it, b->field, "%g%s is below the bound of %g%s%s", v, u, b->tiny, u,
+                 what == V_ZERO_OR_TINY ? " (0, or at least that)" : "");
+  if (fabs(v) > b->max)
+    return fault(f, it, b->field, "%g%s exceeds the bound of %s%g%s", v, u,
+                 what == V_ANY ? "+-" : "", b->max, u);
+  return LH_OK;
+}
+
+static int gait_rules(const lhGait* g, lhModelFault* f) {
+  const Item* no = &no_item;
+  int st;
+  if ((st = value_rule(f, no, B_FREQ, g->freq, V_POS))) return st;
+  if (!isfinite(g->amp)) return fault(f, no, "gait.amp", "not a finite number");
+  if (!(fabs(g->amp) < M_PI))
+    return fault(f, no, "gait.amp",
+                 "%g rad (%g deg) must be below pi rad (180 deg) in magnitude (a set point "
+                 "beyond a half turn is meaningless)",
+                 g->amp, g->amp * 180 / M_PI);
+  if ((st = value_rule(f, no, B_WAVES, g->waves, V_ANY))) return st;
+  if ((st = value_rule(f, no, B_TURN, g->turn, V_ANY))) return st;
+  {
+    double peak = fabs(g->amp) * (1 + fabs(g->turn)); /* the largest set point, |A| (1 + |alpha|) */
+    if (!(peak < M_PI))
+      return fault(f, no, "gait.turn",
+                   "the set points reach |A| (1 + |alpha|) = %g rad (%g deg) with A = %g rad (%g "
+                   "deg) and alpha = %g: must be below pi rad (180 deg)",
+                   peak, peak * 180 / M_PI, g->amp, g->amp * 180 / M_PI, g->turn);
+  }
+  if ((st = value_rule(f, no, B_RAMP, g->ramp, V_NONNEG))) return st;
+  if (g->cpg != 0 && g->cpg != 1) return fault(f, no, "gait.cpg", "%d must be 0 or 1", g->cpg);
+  if ((st = value_rule(f, no, B_CPGW, g->cpg_w, V_NONNEG))) return st;
+  if ((st = value_rule(f, no, B_CPGA, g->cpg_a, V_POS))) return st;
+  return LH_OK;
+}
+
+/* The layout must be what lh_model_layout makes of mod_kind (the recursion and the controller
+ * index by it). */
+static int layout_rules(const lhModel* m, lhModelFault* f) {
+  const Item* no = &no_item;
+  if (m->nmod < 1 || m->nmod > LH_MAXMOD)
+    return fault(f, no, "nmod", "%d is out of range 1..%d (modules)", m->nmod, LH_MAXMOD);
+  int j = 0, motor = 0;
+  for (int i = 0; i < m->nmod; i++) {
+    Item it = {-1, -1, i, ""};
+    snprintf(it.name, sizeof(it.name), "[%d]", i);
+    int k = m->mod_kind[i];
+    if (k != LH_MODULE_SEA && k != LH_MODULE_MOTOR && k != LH_MODULE_PASSIVE)
+      return fault(f, &it, "mod_kind", "unknown kind %d", k);
+    j += k == LH_MODULE_SEA ? 2 : 1;
+    motor += k != LH_MODULE_PASSIVE;
+  }
+  if (m->njnt != j || m->nbody != j + 1 || m->nmotor != motor)
+    return fault(f, no,
+                 m->njnt != j        ? "njnt"
+                 : m->nbody != j + 1 ? "nbody"
+                                     : "nmotor",
+                 "layout: inconsistent (call lh_model_layout first)");
+  if (!m->body_segment[0] || !m->body_segment[m->njnt])
+    return fault(f, no, "body_segment", "layout: head and tail must be segments");
+  j = 0;
+  motor = 0;
+  for (int i = 0; i < m->nmod; i++) {
+    int sea = m->mod_kind[i] == LH_MODULE_SEA;
+    for (int q = 0; q < 1 + sea; q++) {
+      j++;
+      int kind = sea                                 ? (q ? LH_JOINT_SPRING : LH_JOINT_MOTOR)
+                 : m->mod_kind[i] == LH_MODULE_MOTOR ? LH_JOINT_MOTOR
+                                                     : LH_JOINT_SPRING;
+      int mot = kind == LH_JOINT_MOTOR ? ++motor : 0;
+      int seg = !(sea && q == 0);
+      const char* bad = m->jnt_kind[j] != kind      ? "jnt_kind"
+                        : m->jnt_motor[j] != mot    ? "jnt_motor"
+                        : m->jnt_module[j] != i     ? "jnt_module"
+                        : m->body_segment[j] != seg ? "body_segment"
+                                                    : NULL;
+      if (bad) {
+        Item it = {-1, j, i, ""};
+        snprintf(it.name, sizeof(it.name), "[%d]", j);
+        return fault(f, &it, bad,
+                     "layout: inconsistent with the modules (call lh_model_layout "
+                     "first)");
+      }
+    }
+  }
+  return LH_OK;
+}
+
+static int body_rules(const lhModel* m, int j, lhModelFault* f) {
+  const Item it = body_item(m, j);
+  const int seg = m->body_segment[j];
+  const char* what = seg ? (j == 0 ? "head" : j == m->njnt ? "tail" : "segment") : "shaft";
+  int st;
+  if ((st = value_rule(f, &it, B_LENGTH, m->body_length[j], seg ? V_POS : V_NONNEG))) return st;
+  if ((st = value_rule(f, &it, B_MASS, m->body_mass[j], seg ? V_POS : V_ZERO_OR_TINY))) return st;
+  if ((st = value_rule(f, &it, B_MS, m->body_ms[j], V_ANY))) return st;
+  if ((st = value_rule(f, &it, B_INERTIA, m->body_inertia[j], V_NONNEG))) return st;
+  if ((st = value_rule(f, &it, B_HEIGHT, m->body_height[j], seg ? V_POS : V_NONNEG))) return st;
+  if ((st = value_rule(f, &it, B_PERIMETER, m->body_perimeter[j], seg ? V_POS : V_NONNEG)))
+    return st;
+  const double mass = m->body_mass[j], ms = m->body_ms[j], I = m->body_inertia[j];
+  if (mass == 0) {
+    if (I == 0)
+      return fault(f, &it, "body_inertia",
+                   "the %s has no inertia at all (mass and inertia are both 0)", what);
+    if (I < bounds[B_INERTIA].tiny)
+      return fault(f, &it, "body_inertia",
+                   "%g kg m^2 is below the bound of %g kg m^2 (the %s has no mass: its inertia "
+                   "is all it has)",
+                   I, bounds[B_INERTIA].tiny, what);
+    if (ms != 0) return fault(f, &it, "body_ms", "must be 0 when the mass is 0");
+  } else {
+    /* the angular inertia about the centre of mass, I_O - ms^2/m, cannot be negative */
+    double lim = ms * ms / mass;
+    if (!(I - lim >= -1e-15))
+      return fault(f, &it, "body_inertia",
+                   "%g kg m^2 is below ms^2/m = %g kg m^2, first moment squared over mass "
+                   "(negative inertia about the centre of mass)",
+                   I, lim);
+  }
+  return LH_OK;
+}
+
+/* The derived constants lh_model_finalize computes from values within the bounds are finite;
+ * check it all the same (a bound changed carelessly must not let an infinity through). */
+static int derived_rules(const lhModel* m, lhModelFault* f) {
+  double total_mass = 0, total_length = m->body_length[m->njnt];
+  for (int j = 0; j <= m->njnt; j++) {
+    total_mass += m->body_mass[j];
+    if (j >= 1) total_length += m->jnt_offset[j];
+    if (!m->body_segment[j]) continue;
+    const double h = m->body_height[j], l = m->body_length[j];
+    const double ma = m->cm * m->rho_f * M_PI * h * h / 4;
+    const double v[5] = {ma, m->cf * m->rho_f * m->body_perimeter[j], m->cd * m->rho_f * h,
+                         l * l * l / 3 * ma, m->body_ms[j] * m->body_ms[j] / m->body_mass[j]};
+    const char* nm[5] = {"seg_ma", "seg_C1", "seg_C2", "body_Mreact", "body_M"};
+    for (int k = 0; k < 5; k++)
+      if (!isfinite(v[k])) {
+        Item it = body_item(m, j);
+        return fault(f, &it, nm[k], "the derived %s is not a finite number", nm[k]);
+      }
+  }
+  if (!isfinite(total_mass) || !isfinite(total_length))
+    return fault(f, &no_item, isfinite(total_mass) ? "total_length" : "total_mass",
+                 "the derived total is not a finite number");
+  return LH_OK;
+}
+
+int lh_model_validate(const lhModel* m, lhModelFault* f) {
+  const Item* no = &no_item;
+  int st;
+  if (f) {
+    memset(f, 0, sizeof(*f));
+    f->body = f->joint = f->module = -1;
+  }
+  if (!m) return fault(f, no, "model", "no model (NULL)");
+  if ((st = layout_rules(m, f))) return st;
+  for (int j = 0; j <= m->njnt; j++)
+    if ((st = body_rules(m, j, f))) return st;
+  for (int j = 1; j <= m->njnt; j++) {
+    const Item it = joint_item(m, j);
+    if ((st = value_rule(f, &it, B_OFFSET, m->jnt_offset[j], V_NONNEG))) return st;
+    if ((st = value_rule(f, &it, B_KP, m->jnt_kp[j], V_NONNEG))) return st;
+    if ((st = value_rule(f, &it, B_KD, m->jnt_kd[j], V_NONNEG))) return st;
+    if ((st = value_rule(f, &it, B_KE, m->jnt_ke[j], V_NONNEG))) return st;
+    if ((st = value_rule(f, &it, B_DE, m->jnt_de[j], V_NONNEG))) return st;
+  }
+  if ((st = value_rule(f, no, B_RHO, m->rho_f, V_POS))) return st;
+  if ((st = value_rule(f, no, B_CM, m->cm, V_NONNEG))) return st;
+  if ((st = value_rule(f, no, B_CF, m->cf, V_NONNEG))) return st;
+  if ((st = value_rule(f, no, B_CD, m->cd, V_NONNEG))) return st;
+  if (m->ngauss < 1 || m->ngauss > LH_MAXGAUSS)
+    return fault(f, no, "ngauss", "%d is out of range 1..%d", m->ngauss, LH_MAXGAUSS);
+  if ((st = value_rule(f, no, B_TORQUE, m->torque_limit, V_NONNEG))) return st;
+  if ((m->hydro & ~LH_HYDRO_ALL) != 0)
+    return fault(f, no, "hydro", "unknown flags %d (allowed: LH_HYDRO_* = 1, 2, 4)", m->hydro);
+  if ((st = gait_rules(&m->gait, f))) return st;
+  if (!memchr(m->name, 0, sizeof(m->name)))
+    return fault(f, no, "name", "not terminated within its %zu bytes", sizeof(m->name));
+  return derived_rules(m, f);
+}
+
+int lh_gait_check(const lhGait* g, char* err, size_t errlen) {
+  lhModelFault f;
+  int st = gait_rules(g, &f);
+  if (st) return fail(err, errlen, st, "%s", f.msg);
+  return LH_OK;
+}
 
 int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
+  lhModelFault f;
   m->finalized = 0;
-  CHECK(m->nmod >= 1 && m->nmod <= LH_MAXMOD, "modules: %d is out of range 1..%d", m->nmod,
-        LH_MAXMOD);
-  CHECK(m->njnt >= 1 && m->njnt <= LH_MAXJNT && m->nbody == m->njnt + 1,
-        "layout: inconsistent (call lh_model_layout first)");
-  CHECK(m->body_segment[0] && m->body_segment[m->njnt], "layout: head and tail must be segments");
-  for (int j = 0; j <= m->njnt; j++) {
-    const char* what = m->body_segment[j] ? (j == m->njnt ? "tail" : "segment") : "shaft";
-    double v[6] = {m->body_length[j],  m->body_mass[j],   m->body_ms[j],
-                   m->body_inertia[j], m->body_height[j], m->body_perimeter[j]};
-    const char* nm[6] = {"length", "mass", "first_moment", "inertia", "height", "perimeter"};
-    for (int k = 0; k < 6; k++)
-      CHECK(isfinite(v[k]), "body %d (%s) %s: not a finite number", j, what, nm[k]);
-    CHECK(m->body_mass[j] >= 0, "body %d (%s) mass: %g kg must be >= 0", j, what, m->body_mass[j]);
-    CHECK(m->body_inertia[j] >= 0, "body %d (%s) inertia: %g kg m^2 must be >= 0", j, what,
-          m->body_inertia[j]);
-    CHECK(m->body_length[j] >= 0, "body %d (%s) length: %g m must be >= 0", j, what,
-          m->body_length[j]);
-    if (m->body_segment[j]) {
-      CHECK(m->body_length[j] > 0, "body %d (%s) length: %g m must be > 0", j, what,
-            m->body_length[j]);
-      CHECK(m->body_mass[j] > 0, "body %d (%s) mass: %g kg must be > 0", j, what, m->body_mass[j]);
-      CHECK(m->body_height[j] > 0, "body %d (%s) height: %g m must be > 0", j, what,
-            m->body_height[j]);
-      CHECK(m->body_perimeter[j] > 0, "body %d (%s) perimeter: %g m must be > 0", j, what,
-            m->body_perimeter[j]);
-    }
-    CHECK(m->body_mass[j] > 0 || m->body_inertia[j] > 0,
-          "body %d (%s): no inertia at all (mass and inertia are both 0)", j, what);
-    /* the angular inertia about the centre of mass, I_O - ms^2/m, cannot be negative */
-    if (m->body_mass[j] > 0)
-      CHECK(m->body_inertia[j] - m->body_ms[j] * m->body_ms[j] / m->body_mass[j] >= -1e-15,
-            "body %d (%s) inertia: %g kg m^2 is below ms^2/m = %g (negative inertia about the "
-            "centre of mass)",
-            j, what, m->body_inertia[j], m->body_ms[j] * m->body_ms[j] / m->body_mass[j]);
-    else
-      CHECK(m->body_ms[j] == 0, "body %d (%s) first_moment: must be 0 when the mass is 0", j, what);
-  }
-  for (int j = 1; j <= m->njnt; j++) {
-    double v[5] = {m->jnt_offset[j], m->jnt_kp[j], m->jnt_kd[j], m->jnt_ke[j], m->jnt_de[j]};
-    const char* nm[5] = {"offset", "kp", "kd", "ke", "de"};
-    for (int k = 0; k < 5; k++) {
-      CHECK(isfinite(v[k]), "joint %d %s: not a finite number", j, nm[k]);
-      CHECK(v[k] >= 0, "joint %d %s: %g must be >= 0", j, nm[k], v[k]);
-    }
-  }
-  CHECK(isfinite(m->rho_f) && m->rho_f > 0, "fluid density: %g kg/m^3 must be > 0", m->rho_f);
-  CHECK(isfinite(m->cm) && m->cm >= 0, "Cm: %g must be >= 0", m->cm);
-  CHECK(isfinite(m->cf) && m->cf >= 0, "Cf: %g must be >= 0", m->cf);
-  CHECK(isfinite(m->cd) && m->cd >= 0, "Cd: %g must be >= 0", m->cd);
-  CHECK(m->ngauss >= 1 && m->ngauss <= LH_MAXGAUSS, "gauss_points: %d is out of range 1..%d",
-        m->ngauss, LH_MAXGAUSS);
-  CHECK(isfinite(m->torque_limit) && m->torque_limit >= 0, "torque_limit: %g N m must be >= 0",
-        m->torque_limit);
-  CHECK((m->hydro & ~LH_HYDRO_ALL) == 0, "hydro: unknown flags %d", m->hydro);
-  {
-    int st = lh_gait_check(&m->gait, err, errlen);
-    if (st) return st;
-  }
+  if (lh_model_validate(m, &f)) return fail(err, errlen, LH_ERR_MODEL, "%s", f.msg);
 
   gauss_legendre(m->ngauss, m->gauss_x, m->gauss_w);
   m->total_mass = 0;
@@ -282,18 +534,6 @@ lhGait lh_gait_default(void) {
   g.cpg_w = 10.0;
   g.cpg_a = 20.0;
   return g;
-}
-
-int lh_gait_check(const lhGait* g, char* err, size_t errlen) {
-  CHECK(isfinite(g->freq) && g->freq > 0, "gait freq: %g Hz must be > 0", g->freq);
-  CHECK(isfinite(g->amp), "gait amp: not a finite number");
-  CHECK(isfinite(g->waves), "gait waves: not a finite number");
-  CHECK(isfinite(g->turn), "gait turn: not a finite number");
-  CHECK(isfinite(g->ramp) && g->ramp >= 0, "gait ramp: %g s must be >= 0", g->ramp);
-  CHECK(g->cpg == 0 || g->cpg == 1, "gait cpg: must be 0 or 1");
-  CHECK(isfinite(g->cpg_w) && g->cpg_w >= 0, "gait cpg_w: %g 1/s must be >= 0", g->cpg_w);
-  CHECK(isfinite(g->cpg_a) && g->cpg_a > 0, "gait cpg_a: %g 1/s must be > 0", g->cpg_a);
-  return LH_OK;
 }
 
 const char* lh_status_str(int status) {

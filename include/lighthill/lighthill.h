@@ -183,9 +183,13 @@ int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen);
 typedef struct lhModelFault {
   int body;            /* body index 0..n, or -1 */
   int joint;           /* joint index 1..n, or -1 */
-  int module;          /* module index 0..nmod-1, or -1 */
+  int module;          /* module index 0..nmod-1 of the joint, or of the joint that carries the
+                          body (body j >= 1: jnt_module[j]); -1 for the head (body 0) and rules
+                          about no item */
   char field[32];      /* lhModel field name ("body_mass", "jnt_kp", "rho_f", "gait.freq", ...) */
   char msg[LH_ERRLEN]; /* the whole message: the item, the field and the rule broken */
+  char rule[LH_ERRLEN]; /* the rule broken alone, the end of msg ("-0.2 kg must be > 0"), for a
+                           caller that names the item its own way (the file loader) */
 } lhModelFault;
 
 /* Check every rule of a model (the only validator: lh_model_finalize and the file loader use it).
