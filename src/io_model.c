@@ -2,10 +2,12 @@
  *
  * Loading goes: size and NUL checks, cJSON parse (syntax errors get a line and column from the
  * parse end), then a walk over a fixed schema that rejects unknown and duplicate keys, wrong
- * types, non-finite numbers and arrays of the wrong length, then per-key physical rules, then
- * lh_model_layout / fill / lh_model_finalize. Every message is "FILE:LINE: KEY: rule". cJSON keeps
- * no positions, so the line of a key is found by walking the source text along the key path
- * (locate() below; the text is known to be valid JSON by then).
+ * types and arrays of the wrong length (the rules about the file itself), then lh_model_layout
+ * and the fill, then lh_model_validate: the library's one set of model rules (values, ranges,
+ * bounds). Its fault names an lhModel field and a body or joint; keymap[] below turns that back
+ * into the file's key and item (the inverse of the fill), so that every message is
+ * "FILE:LINE: KEY: rule". cJSON keeps no positions, so the line of a key is found by walking the
+ * source text along the key path (locate() below; the text is known to be valid JSON by then).
  *
  * Writing prints every number with the shortest of %.15g, %.16g, %.17g that reads back to the
  * same double (so never less exact than %.17g): loading the output gives a bitwise-identical
@@ -16,11 +18,14 @@
 #include <cjson/cJSON.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define IO_MAXBYTES ((size_t)16 << 20) /* largest model file, bytes */
 #define IO_FORMAT "lighthill-model"
@@ -50,7 +55,15 @@ typedef struct Ctx {
   size_t errlen;
   Step path[MAXDEPTH];
   int depth;
+  struct {
+    const char* group; /* NULL: top level */
+    const char* key;
+    int given; /* GIVEN_SCALAR or GIVEN_ARRAY */
+  } given[48]; /* the numeric keys the file gives, and how (for messages) */
+  int ngiven;
 } Ctx;
+
+enum { GIVEN_NONE = 0, GIVEN_SCALAR = 1, GIVEN_ARRAY = 2 };
 
 static int is_ws(char ch) {
   return (unsigned char)ch <= 32;
@@ -313,8 +326,25 @@ static const cJSON* member(const cJSON* obj, const char* key) {
   return NULL;
 }
 
+/* remember that the current group gives key, and how */
+static void note_given(Ctx* c, const char* key, int given) {
+  const int n = (int)(sizeof(c->given) / sizeof(c->given[0]));
+  if (c->ngiven >= n) return;
+  c->given[c->ngiven].group = c->depth > 0 && c->depth <= MAXDEPTH ? c->path[0].key : NULL;
+  c->given[c->ngiven].key = key;
+  c->given[c->ngiven].given = given;
+  c->ngiven++;
+}
+
+static int how_given(const Ctx* c, const char* group, const char* key) {
+  for (int i = 0; i < c->ngiven; i++)
+    if (!strcmp(c->given[i].key, key) &&
+        (group ? c->given[i].group && !strcmp(c->given[i].group, group) : !c->given[i].group))
+      return c->given[i].given;
+  return GIVEN_NONE;
+}
+
 /* One value per item of a group of n items: a number for all, or an array of exactly n. */
-enum { GIVEN_NONE = 0, GIVEN_SCALAR = 1, GIVEN_ARRAY = 2 };
 typedef struct PerItem {
   double v[LH_MAXBODY];
   int given;
@@ -330,9 +360,9 @@ static int get_per(Ctx* c, const cJSON* obj, const char* key, int n, const char*
   }
   if (n == 0) return fail_key(c, key, 0, "this model has no %s", items);
   if (cJSON_IsNumber(v)) {
-    if (!isfinite(v->valuedouble)) return fail_key(c, key, 0, "not a finite number");
     for (int i = 0; i < n; i++) out->v[i] = v->valuedouble;
     out->given = GIVEN_SCALAR;
+    note_given(c, key, out->given);
     return LH_OK;
   }
   if (!cJSON_IsArray(v))
@@ -345,10 +375,10 @@ static int get_per(Ctx* c, const cJSON* obj, const char* key, int n, const char*
   int i = 0;
   for (const cJSON* e = v->child; e; e = e->next, i++) {
     if (!cJSON_IsNumber(e)) return fail_elem(c, key, i, "expected a number, got %s", type_name(e));
-    if (!isfinite(e->valuedouble)) return fail_elem(c, key, i, "not a finite number");
     out->v[i] = e->valuedouble;
   }
   out->given = GIVEN_ARRAY;
+  note_given(c, key, out->given);
   return LH_OK;
 }
 
@@ -362,18 +392,19 @@ static int get_num(Ctx* c, const cJSON* obj, const char* key, int required, doub
     return LH_OK;
   }
   if (!cJSON_IsNumber(v)) return fail_key(c, key, 0, "expected a number, got %s", type_name(v));
-  if (!isfinite(v->valuedouble)) return fail_key(c, key, 0, "not a finite number");
   *out = v->valuedouble;
+  note_given(c, key, GIVEN_SCALAR);
   return LH_OK;
 }
 
-static int get_int(Ctx* c, const cJSON* obj, const char* key, int required, int def, int lo, int hi,
-                   int* out) {
+/* an integer of the file (its range is lh_model_validate's, or the header's) */
+static int get_int(Ctx* c, const cJSON* obj, const char* key, int required, int def, int* out) {
   double x;
   int st = get_num(c, obj, key, required, def, &x, NULL);
   if (st) return st;
+  if (!isfinite(x)) return fail_key(c, key, 0, "not a finite number");
   if (x != floor(x)) return fail_key(c, key, 0, "%.17g is not an integer", x);
-  if (x < lo || x > hi) return fail_key(c, key, 0, "%.17g is out of range %d..%d", x, lo, hi);
+  if (fabs(x) > 1e9) return fail_key(c, key, 0, "%.17g is too large for an integer here", x);
   *out = (int)x;
   return LH_OK;
 }
@@ -486,29 +517,6 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
   return LH_OK;
 }
 
-/* a per-item rule: fails naming key (or key[i] when given as an array) */
-static int rule_fail(Ctx* c, const char* key, const PerItem* p, int i, const char* fmt, ...) {
-  char msg[LH_ERRLEN];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg, sizeof(msg), fmt, ap);
-  va_end(ap);
-  if (p->given == GIVEN_SCALAR) return fail_key(c, key, 0, "%s", msg);
-  if (p->given == GIVEN_ARRAY) return fail_elem(c, key, i, "%s", msg);
-  return fail_elem(c, key, i, "%s (key not given: the default)", msg);
-}
-
-/* The angular inertia about the centre of mass, I_O - ms^2/m, cannot be negative (mass > 0). */
-static int com_inertia_rule(Ctx* c, const PerItem* in, const PerItem* ms, const PerItem* mass,
-                            int i) {
-  double lim = ms->v[i] * ms->v[i] / mass->v[i];
-  if (in->v[i] - lim >= -1e-15) return LH_OK;
-  return rule_fail(c, "inertia", in, i,
-                   "%g kg m^2 is below first_moment^2/mass = %g (negative inertia about the "
-                   "centre of mass)",
-                   in->v[i], lim);
-}
-
 static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
   static const char* const keys[] = {"length",    "mass", "first_moment", "inertia", "height",
                                      "perimeter", NULL};
@@ -526,27 +534,11 @@ static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L
   if ((st = get_per(c, g, "height", L->nseg, it, 1, &h))) return st;
   if ((st = get_per(c, g, "perimeter", L->nseg, it, 1, &P))) return st;
   for (int i = 0; i < L->nseg; i++) {
-    if (!ms.given) ms.v[i] = mass.v[i] * len.v[i] / 2; /* uniform segment */
-    if (!in.given) in.v[i] = mass.v[i] * len.v[i] * len.v[i] / 3;
-  }
-  for (int i = 0; i < L->nseg; i++) {
-    if (!(len.v[i] > 0)) return rule_fail(c, "length", &len, i, "%g m must be > 0", len.v[i]);
-    if (!(mass.v[i] > 0)) return rule_fail(c, "mass", &mass, i, "%g kg must be > 0", mass.v[i]);
-    if (!(h.v[i] > 0)) return rule_fail(c, "height", &h, i, "%g m must be > 0", h.v[i]);
-    if (!(P.v[i] > 0)) return rule_fail(c, "perimeter", &P, i, "%g m must be > 0", P.v[i]);
-    if (!isfinite(ms.v[i]))
-      return rule_fail(c, "first_moment", &ms, i, "not a finite number (m l / 2 overflows)");
-    if (!isfinite(in.v[i]))
-      return rule_fail(c, "inertia", &in, i, "not a finite number (m l^2 / 3 overflows)");
-    if (!(in.v[i] >= 0)) return rule_fail(c, "inertia", &in, i, "%g kg m^2 must be >= 0", in.v[i]);
-    if ((st = com_inertia_rule(c, &in, &ms, &mass, i))) return st;
-  }
-  for (int i = 0; i < L->nseg; i++) {
     int j = L->seg[i];
     m->body_length[j] = len.v[i];
     m->body_mass[j] = mass.v[i];
-    m->body_ms[j] = ms.v[i];
-    m->body_inertia[j] = in.v[i];
+    m->body_ms[j] = ms.given ? ms.v[i] : mass.v[i] * len.v[i] / 2; /* uniform segment */
+    m->body_inertia[j] = in.given ? in.v[i] : mass.v[i] * len.v[i] * len.v[i] / 3;
     m->body_height[j] = h.v[i];
     m->body_perimeter[j] = P.v[i];
   }
@@ -570,25 +562,11 @@ static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   if ((st = get_per(c, g, "first_moment", L->nshaft, it, 0, &ms))) return st;
   if ((st = get_per(c, g, "length", L->nshaft, it, 0, &len))) return st;
   for (int i = 0; i < L->nshaft; i++) {
-    if (!mass.given) mass.v[i] = 0;
-    if (!ms.given) ms.v[i] = 0;
-    if (!len.given) len.v[i] = 0;
-    if (!(in.v[i] >= 0)) return rule_fail(c, "inertia", &in, i, "%g kg m^2 must be >= 0", in.v[i]);
-    if (!(mass.v[i] >= 0)) return rule_fail(c, "mass", &mass, i, "%g kg must be >= 0", mass.v[i]);
-    if (!(len.v[i] >= 0)) return rule_fail(c, "length", &len, i, "%g m must be >= 0", len.v[i]);
-    if (in.v[i] == 0 && mass.v[i] == 0)
-      return rule_fail(c, "inertia", &in, i,
-                       "the shaft has no inertia at all (mass and inertia are both 0)");
-    if (mass.v[i] == 0 && ms.v[i] != 0)
-      return rule_fail(c, "first_moment", &ms, i, "must be 0 when the mass is 0");
-    if (mass.v[i] > 0 && (st = com_inertia_rule(c, &in, &ms, &mass, i))) return st;
-  }
-  for (int i = 0; i < L->nshaft; i++) {
     int j = L->shaft[i];
     m->body_inertia[j] = in.v[i];
-    m->body_mass[j] = mass.v[i];
-    m->body_ms[j] = ms.v[i];
-    m->body_length[j] = len.v[i];
+    m->body_mass[j] = mass.given ? mass.v[i] : 0;
+    m->body_ms[j] = ms.given ? ms.v[i] : 0;
+    m->body_length[j] = len.given ? len.v[i] : 0;
   }
   pop(c);
   return LH_OK;
@@ -605,8 +583,6 @@ static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
     push(c, "joint");
     if ((st = check_keys(c, g, keys))) return st;
     if ((st = get_per(c, g, "offset", L->njnt, "joint, head to tail", 0, &off))) return st;
-    for (int i = 0; i < L->njnt && off.given; i++)
-      if (!(off.v[i] >= 0)) return rule_fail(c, "offset", &off, i, "%g m must be >= 0", off.v[i]);
     pop(c);
   }
   for (int j = 1; j <= L->njnt; j++)
@@ -628,11 +604,7 @@ static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   if ((st = get_per(c, g, "kp", L->nmotor, it, 1, &kp))) return st;
   if ((st = get_per(c, g, "kd", L->nmotor, it, 1, &kd))) return st;
   if ((st = get_num(c, g, "torque_limit", 0, 0.0, &m->torque_limit, NULL))) return st;
-  if (!(m->torque_limit >= 0))
-    return fail_key(c, "torque_limit", 0, "%g N m must be >= 0 (0: no limit)", m->torque_limit);
   for (int i = 0; i < L->nmotor; i++) {
-    if (!(kp.v[i] >= 0)) return rule_fail(c, "kp", &kp, i, "%g N m/rad must be >= 0", kp.v[i]);
-    if (!(kd.v[i] >= 0)) return rule_fail(c, "kd", &kd, i, "%g N m s/rad must be >= 0", kd.v[i]);
     m->jnt_kp[L->motor[i]] = kp.v[i];
     m->jnt_kd[L->motor[i]] = kd.v[i];
   }
@@ -655,11 +627,8 @@ static int parse_springs(Ctx* c, const cJSON* root, lhModel* m, const Layout* L)
   if ((st = get_per(c, g, "ke", L->nspring, it, 1, &ke))) return st;
   if ((st = get_per(c, g, "de", L->nspring, it, 0, &de))) return st;
   for (int i = 0; i < L->nspring; i++) {
-    if (!de.given) de.v[i] = 0;
-    if (!(ke.v[i] >= 0)) return rule_fail(c, "ke", &ke, i, "%g N m/rad must be >= 0", ke.v[i]);
-    if (!(de.v[i] >= 0)) return rule_fail(c, "de", &de, i, "%g N m s/rad must be >= 0", de.v[i]);
     m->jnt_ke[L->spring[i]] = ke.v[i];
-    m->jnt_de[L->spring[i]] = de.v[i];
+    m->jnt_de[L->spring[i]] = de.given ? de.v[i] : 0;
   }
   pop(c);
   return LH_OK;
@@ -686,14 +655,9 @@ static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
   push(c, "fluid");
   if ((st = check_keys(c, g, keys))) return st;
   if ((st = get_num(c, g, "density", 0, DEF_RHO, &m->rho_f, NULL))) return st;
-  if (!(m->rho_f > 0)) return fail_key(c, "density", 0, "%g kg/m^3 must be > 0", m->rho_f);
-  const char* cn[3] = {"cm", "cf", "cd"};
-  double* cv[3] = {&m->cm, &m->cf, &m->cd};
-  const double cdef[3] = {DEF_CM, DEF_CF, DEF_CD};
-  for (int k = 0; k < 3; k++) {
-    if ((st = get_num(c, g, cn[k], 0, cdef[k], cv[k], NULL))) return st;
-    if (!(*cv[k] >= 0)) return fail_key(c, cn[k], 0, "%g must be >= 0", *cv[k]);
-  }
+  if ((st = get_num(c, g, "cm", 0, DEF_CM, &m->cm, NULL))) return st;
+  if ((st = get_num(c, g, "cf", 0, DEF_CF, &m->cf, NULL))) return st;
+  if ((st = get_num(c, g, "cd", 0, DEF_CD, &m->cd, NULL))) return st;
   const cJSON* t = member(g, "terms");
   if (t) {
     if (!cJSON_IsArray(t))
@@ -733,21 +697,16 @@ static int parse_gait(Ctx* c, const cJSON* root, lhModel* m) {
   push(c, "gait");
   if ((st = check_keys(c, g, keys))) return st;
   if ((st = get_num(c, g, "freq", 0, d.freq, &o->freq, NULL))) return st;
-  if (!(o->freq > 0)) return fail_key(c, "freq", 0, "%g Hz must be > 0", o->freq);
   double deg;
   int gdeg, grad;
   if ((st = get_num(c, g, "amplitude_deg", 0, 0, &deg, &gdeg))) return st;
   if ((st = get_num(c, g, "amplitude_rad", 0, d.amp, &o->amp, &grad))) return st;
   if (gdeg && grad)
     return fail_key(c, "amplitude_rad", 0, "give amplitude_deg or amplitude_rad, not both");
-  if (gdeg) {
-    o->amp = deg * M_PI / 180.0;
-    if (!isfinite(o->amp)) return fail_key(c, "amplitude_deg", 0, "not a finite number");
-  }
+  if (gdeg) o->amp = deg * M_PI / 180.0;
   if ((st = get_num(c, g, "waves", 0, d.waves, &o->waves, NULL))) return st;
   if ((st = get_num(c, g, "turn", 0, d.turn, &o->turn, NULL))) return st;
   if ((st = get_num(c, g, "ramp", 0, d.ramp, &o->ramp, NULL))) return st;
-  if (!(o->ramp >= 0)) return fail_key(c, "ramp", 0, "%g s must be >= 0 (0: off)", o->ramp);
   const cJSON* ctl = member(g, "controller");
   if (ctl) {
     if (!cJSON_IsString(ctl))
@@ -760,25 +719,128 @@ static int parse_gait(Ctx* c, const cJSON* root, lhModel* m) {
       return fail_key(c, "controller", 0, "unknown controller (allowed: law, cpg)");
   }
   if ((st = get_num(c, g, "cpg_w", 0, d.cpg_w, &o->cpg_w, NULL))) return st;
-  if (!(o->cpg_w >= 0)) return fail_key(c, "cpg_w", 0, "%g 1/s must be >= 0", o->cpg_w);
   if ((st = get_num(c, g, "cpg_a", 0, d.cpg_a, &o->cpg_a, NULL))) return st;
-  if (!(o->cpg_a > 0)) return fail_key(c, "cpg_a", 0, "%g 1/s must be > 0", o->cpg_a);
   pop(c);
   return LH_OK;
 }
 
-/* lh_model_finalize names bodies and joints by number; say which key they are. */
-static void finalize_fail(Ctx* c, const lhModel* m, const Layout* L, const char* msg) {
-  char where[128] = "";
-  int j;
-  if (sscanf(msg, "body %d", &j) == 1 && j >= 0 && j < m->nbody)
-    snprintf(where, sizeof(where), " [body %d is %s %d]", j,
-             m->body_segment[j] ? "segment" : "shaft", L->item_of_body[j]);
-  else if (sscanf(msg, "joint %d", &j) == 1 && j >= 1 && j <= m->njnt)
-    snprintf(where, sizeof(where), " [joint %d is joint.offset[%d], %s %d]", j, j - 1,
-             m->jnt_kind[j] == LH_JOINT_MOTOR ? "motor" : "spring", L->item_of_jnt[j]);
-  if (c->err && c->errlen) snprintf(c->err, c->errlen, "%s: %s%s", c->file, msg, where);
+/* ---- a fault of lh_model_validate, named as the file's key --------------------------------- */
+
+/* Which items a per-item key has one value for. */
+enum { ON_NONE, ON_SEGMENT, ON_SHAFT, ON_JOINT, ON_MOTOR, ON_SPRING };
+
+/* The file's key of each lhModel field that parse_* fill (the inverse of the fill: keep the two
+ * in step). The item of a per-item key: body j is item_of_body[j] of segment or shaft; joint j is
+ * joint.offset[j-1] and item_of_jnt[j] of motor or spring. */
+static const struct {
+  const char* field; /* lhModelFault.field */
+  int on;
+  const char* group; /* NULL: top level */
+  const char* key;
+} keymap[] = {
+    {"body_length", ON_SEGMENT, "segment", "length"},
+    {"body_mass", ON_SEGMENT, "segment", "mass"},
+    {"body_ms", ON_SEGMENT, "segment", "first_moment"},
+    {"body_inertia", ON_SEGMENT, "segment", "inertia"},
+    {"body_height", ON_SEGMENT, "segment", "height"},
+    {"body_perimeter", ON_SEGMENT, "segment", "perimeter"},
+    {"body_length", ON_SHAFT, "shaft", "length"},
+    {"body_mass", ON_SHAFT, "shaft", "mass"},
+    {"body_ms", ON_SHAFT, "shaft", "first_moment"},
+    {"body_inertia", ON_SHAFT, "shaft", "inertia"},
+    {"jnt_offset", ON_JOINT, "joint", "offset"},
+    {"jnt_kp", ON_MOTOR, "motor", "kp"},
+    {"jnt_kd", ON_MOTOR, "motor", "kd"},
+    {"jnt_ke", ON_SPRING, "spring", "ke"},
+    {"jnt_de", ON_SPRING, "spring", "de"},
+    {"torque_limit", ON_NONE, "motor", "torque_limit"},
+    {"rho_f", ON_NONE, "fluid", "density"},
+    {"cm", ON_NONE, "fluid", "cm"},
+    {"cf", ON_NONE, "fluid", "cf"},
+    {"cd", ON_NONE, "fluid", "cd"},
+    {"hydro", ON_NONE, "fluid", "terms"},
+    {"ngauss", ON_NONE, NULL, "gauss_points"},
+    {"gait.freq", ON_NONE, "gait", "freq"},
+    {"gait.amp", ON_NONE, "gait", "amplitude_deg"}, /* amplitude_rad when that is given */
+    {"gait.waves", ON_NONE, "gait", "waves"},
+    {"gait.turn", ON_NONE, "gait", "turn"},
+    {"gait.ramp", ON_NONE, "gait", "ramp"},
+    {"gait.cpg", ON_NONE, "gait", "controller"},
+    {"gait.cpg_w", ON_NONE, "gait", "cpg_w"},
+    {"gait.cpg_a", ON_NONE, "gait", "cpg_a"},
+    {"name", ON_NONE, NULL, "name"},
+};
+
+/* "FILE:LINE: KEY: rule" for the fault f of the model m that the file filled. */
+static int fault_fail(Ctx* c, const lhModel* m, const Layout* L, const lhModelFault* f) {
+  int body = f->body >= 0 && f->body < m->nbody ? f->body : -1;
+  int jnt = f->joint >= 1 && f->joint <= m->njnt ? f->joint : -1;
+  int on = ON_NONE, item = -1, jitem = -1;
+  if (body >= 0) {
+    on = m->body_segment[body] ? ON_SEGMENT : ON_SHAFT;
+    item = L->item_of_body[body];
+  } else if (jnt >= 0) {
+    on = m->jnt_kind[jnt] == LH_JOINT_MOTOR ? ON_MOTOR : ON_SPRING;
+    item = L->item_of_jnt[jnt];
+    jitem = jnt - 1;
+  }
+  c->depth = 0;
+  for (size_t r = 0; r < sizeof(keymap) / sizeof(keymap[0]); r++) {
+    if (strcmp(keymap[r].field, f->field)) continue;
+    int k = keymap[r].on, idx = item;
+    if (k == ON_JOINT && jnt >= 0)
+      idx = jitem;
+    else if (k != on)
+      continue;
+    const char *group = keymap[r].group, *key = keymap[r].key;
+    if (!strcmp(f->field, "gait.amp") && how_given(c, group, "amplitude_rad"))
+      key = "amplitude_rad";
+    int how = how_given(c, group, key);
+    const char* dflt = how == GIVEN_NONE ? " (key not given: the default)" : "";
+    if (group) push(c, group);
+    if (k != ON_NONE && how != GIVEN_SCALAR) return fail_elem(c, key, idx, "%s%s", f->rule, dflt);
+    return fail_key(c, key, 0, "%s%s", f->rule, dflt);
+  }
+  /* a rule about what the file cannot give (the layout, a derived constant): the whole message */
+  if (c->err && c->errlen) snprintf(c->err, c->errlen, "%s: %s", c->file, f->msg);
+  return LH_ERR_MODEL;
 }
+
+/* control characters (C0, DEL, C1) and invalid UTF-8 (overlong forms, surrogates, > U+10FFFF)
+ * are refused; returns the offset of the first bad byte or n, and says which rule */
+static size_t bad_text(const unsigned char* s, size_t n, int* is_control) {
+  for (size_t i = 0; i < n;) {
+    unsigned char b = s[i];
+    *is_control = 1;
+    if (b < 32 || b == 127) return i;
+    if (b < 128) {
+      i++;
+      continue;
+    }
+    *is_control = 0;
+    size_t len = b >= 0xC2 && b <= 0xDF   ? 2
+                 : b >= 0xE0 && b <= 0xEF ? 3
+                 : b >= 0xF0 && b <= 0xF4 ? 4
+                                          : 0;
+    if (!len || i + len > n) return i;
+    unsigned char lo = 0x80, hi = 0xBF; /* the allowed range of the second byte */
+    if (b == 0xE0) lo = 0xA0;
+    if (b == 0xED) hi = 0x9F;
+    if (b == 0xF0) lo = 0x90;
+    if (b == 0xF4) hi = 0x8F;
+    if (s[i + 1] < lo || s[i + 1] > hi) return i;
+    for (size_t k = 2; k < len; k++)
+      if (s[i + k] < 0x80 || s[i + k] > 0xBF) return i;
+    if (b == 0xC2 && s[i + 1] <= 0x9F) { /* U+0080..U+009F: C1 control characters */
+      *is_control = 1;
+      return i;
+    }
+    i += len;
+  }
+  return n;
+}
+
+static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...);
 
 static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   static const char* const keys[] = {"format",  "version",      "name",  "comment", "modules",
@@ -794,7 +856,7 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   if (f && (!cJSON_IsString(f) || strcmp(f->valuestring, IO_FORMAT)))
     return fail_key(c, "format", 0, "must be \"" IO_FORMAT "\"");
   int version = IO_VERSION;
-  if ((st = get_int(c, root, "version", 0, IO_VERSION, -1000000, 1000000, &version))) return st;
+  if ((st = get_int(c, root, "version", 0, IO_VERSION, &version))) return st;
   if (version != IO_VERSION)
     return fail_key(c, "version", 0, "version %d is not supported (this build reads %d)", version,
                     IO_VERSION);
@@ -822,9 +884,11 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
     size_t n = strlen(nm->valuestring);
     if (n >= sizeof(m->name))
       return fail_key(c, "name", 0, "%zu bytes is too long (at most %zu)", n, sizeof(m->name) - 1);
-    for (size_t i = 0; i < n; i++)
-      if ((unsigned char)nm->valuestring[i] < 32)
-        return fail_key(c, "name", 0, "control characters are not allowed");
+    int ctl = 0;
+    size_t bad = bad_text((const unsigned char*)nm->valuestring, n, &ctl);
+    if (bad < n && ctl)
+      return fail_key(c, "name", 0, "control characters are not allowed (byte %zu)", bad);
+    if (bad < n) return fail_key(c, "name", 0, "not valid UTF-8 (byte %zu)", bad);
     memset(m->name, 0, sizeof(m->name));
     memcpy(m->name, nm->valuestring, n);
   }
@@ -838,14 +902,15 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   if ((st = parse_motors(c, root, m, &L))) return st;
   if ((st = parse_springs(c, root, m, &L))) return st;
   if ((st = parse_fluid(c, root, m))) return st;
-  if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, 1, LH_MAXGAUSS, &m->ngauss))) return st;
+  if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, &m->ngauss))) return st;
   if ((st = parse_gait(c, root, m))) return st;
 
+  /* the values: the library's rules, named by the file's keys */
+  lhModelFault fault;
+  if (lh_model_validate(m, &fault)) return fault_fail(c, m, &L, &fault);
   char ferr[LH_ERRLEN];
-  if ((st = lh_model_finalize(m, ferr, sizeof(ferr)))) {
-    finalize_fail(c, m, &L, ferr);
-    return LH_ERR_MODEL;
-  }
+  if (lh_model_finalize(m, ferr, sizeof(ferr))) /* validated: cannot fail */
+    return plain_fail(c, LH_ERR_MODEL, 0, "%s", ferr);
   return LH_OK;
 }
 
@@ -932,6 +997,19 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
   return st;
 }
 
+static const char* file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+/* Only a regular file (symbolic links followed) of at most IO_MAXBYTES is read: a directory, FIFO,
+ * device or socket is refused before any read (the open never blocks: O_NONBLOCK, then fstat), a
+ * larger file before reading it (and a file that grows past the limit while read, after
+ * IO_MAXBYTES + 1 bytes). */
 int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
   Ctx c;
   memset(&c, 0, sizeof(c));
@@ -940,38 +1018,50 @@ int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
   set_file(&c, path);
   if (!m || !path) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
   m->finalized = 0;
-  FILE* f = fopen(path, "rb");
-  if (!f) return plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
-  size_t cap = 1 << 16, n = 0;
-  char* buf = malloc(cap);
+  struct stat sb;
+  if (stat(path, &sb) != 0) return plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
+  if (!S_ISREG(sb.st_mode))
+    return plain_fail(&c, LH_ERR_IO, 0, "is %s, not a regular file", file_kind(sb.st_mode));
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) return plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
   int st = LH_OK;
-  if (!buf) {
-    fclose(f);
-    return plain_fail(&c, LH_ERR_IO, 0, "out of memory");
-  }
-  for (;;) {
-    if (n == cap) {
-      if (cap > IO_MAXBYTES) {
-        st = plain_fail(&c, LH_ERR_PARSE, 0, "the file is larger than the limit of 16 MiB");
-        break;
+  char* buf = NULL;
+  size_t n = 0;
+  if (fstat(fd, &sb) != 0) { /* the file that was opened, not the one stat saw */
+    st = plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
+  } else if (!S_ISREG(sb.st_mode)) {
+    st = plain_fail(&c, LH_ERR_IO, 0, "is %s, not a regular file", file_kind(sb.st_mode));
+  } else if (sb.st_size < 0 || (unsigned long long)sb.st_size > IO_MAXBYTES) {
+    st =
+        plain_fail(&c, LH_ERR_PARSE, 0, "%lld bytes is larger than the limit of %zu bytes (16 MiB)",
+                   (long long)sb.st_size, IO_MAXBYTES);
+  } else {
+    size_t cap = (size_t)sb.st_size + 1; /* one more: a file that grew is seen to */
+    buf = malloc(cap);
+    if (!buf) st = plain_fail(&c, LH_ERR_IO, 0, "out of memory");
+    while (st == LH_OK) {
+      if (n == cap) {
+        if (cap > IO_MAXBYTES) {
+          st = plain_fail(&c, LH_ERR_PARSE, 0, "the file is larger than the limit of 16 MiB");
+          break;
+        }
+        size_t nc = cap * 2 > IO_MAXBYTES + 1 ? IO_MAXBYTES + 1 : cap * 2;
+        char* nb = realloc(buf, nc);
+        if (!nb) {
+          st = plain_fail(&c, LH_ERR_IO, 0, "out of memory");
+          break;
+        }
+        buf = nb;
+        cap = nc;
       }
-      size_t nc = cap * 2 > IO_MAXBYTES + 1 ? IO_MAXBYTES + 1 : cap * 2;
-      char* nb = realloc(buf, nc);
-      if (!nb) {
-        st = plain_fail(&c, LH_ERR_IO, 0, "out of memory");
-        break;
-      }
-      buf = nb;
-      cap = nc;
-    }
-    size_t got = fread(buf + n, 1, cap - n, f);
-    n += got;
-    if (got == 0) {
-      if (ferror(f)) st = plain_fail(&c, LH_ERR_IO, 0, "cannot read: %s", strerror(errno));
-      break;
+      ssize_t got = read(fd, buf + n, cap - n);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) st = plain_fail(&c, LH_ERR_IO, 0, "cannot read: %s", strerror(errno));
+      if (got <= 0) break;
+      n += (size_t)got;
     }
   }
-  fclose(f);
+  close(fd);
   if (st == LH_OK) st = lh_model_load_json(m, buf, n, path, err, errlen);
   free(buf);
   return st;
