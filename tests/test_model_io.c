@@ -12,6 +12,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 static char src[2048];
@@ -133,6 +136,18 @@ static const struct {
     {"gait_both_amplitudes", LH_ERR_MODEL, "gait.amplitude_rad", 17},
     {"gait_bad_controller", LH_ERR_MODEL, "gait.controller", 17},
     {"name_too_long", LH_ERR_MODEL, "name: 64 bytes is too long", 4},
+    {"name_control_char", LH_ERR_MODEL, "name: control characters are not allowed", 4},
+    {"name_bad_utf8", LH_ERR_MODEL, "name: not valid UTF-8", 4},
+    /* bounds (lh_model_validate) */
+    {"huge_mass", LH_ERR_MODEL, "segment.mass[2]: 1e+308 kg exceeds the bound of 1e+06 kg", 8},
+    {"tiny_mass", LH_ERR_MODEL, "segment.mass[2]: 1e-12 kg is below the bound of 1e-09 kg", 8},
+    {"huge_density", LH_ERR_MODEL, "fluid.density: 1e+06 kg/m^3 exceeds the bound", 17},
+    {"huge_kp", LH_ERR_MODEL, "motor.kp[1]: 1e+10 N m/rad exceeds the bound of 1e+09 N m/rad", 15},
+    {"gait_huge_freq", LH_ERR_MODEL, "gait.freq: 20000 Hz exceeds the bound of 10000 Hz", 17},
+    {"gait_amp_half_turn", LH_ERR_MODEL,
+     "gait.amplitude_deg: 3.14159 rad (180 deg) must be below pi", 17},
+    {"gait_turn_past_half_turn", LH_ERR_MODEL, "gait.turn: the set points reach |A| (1 + |alpha|)",
+     17},
     /* modules */
     {"too_many_modules", LH_ERR_MODEL, "modules.count: 33: too many modules", 5},
     {"too_few_modules", LH_ERR_MODEL, "modules.count: 0: too few modules", 5},
@@ -218,6 +233,81 @@ static void test_bad_files(void) {
   CHECK_TRUE(nfiles == NBAD, "%d files in tests/bad_models, %d rows", nfiles, NBAD);
 }
 
+/* Every numeric key, broken past its bound in the base model, is named in the message (with its
+ * item and line): the loader's map from lh_model_validate's fields back to keys is complete. */
+static void test_every_key(void) {
+  static lhModel m;
+  const struct {
+    const char* old; /* in base_model */
+    const char* repl;
+    const char* want; /* in the message */
+  } cases[] = {
+      {"\"length\": [0.097, 0.097,", "\"length\": [0.097, 1e300,",
+       ":7: segment.length[1]: 1e+300 m"},
+      {"\"mass\": [0.218, 0.218,", "\"mass\": [0.218, 1e300,", ":8: segment.mass[1]: 1e+300 kg"},
+      {"\"first_moment\": [0.006, 0.006,", "\"first_moment\": [0.006, 1e300,",
+       ":9: segment.first_moment[1]: 1e+300 kg m"},
+      {"\"inertia\": [0.000337, 0.000337,", "\"inertia\": [0.000337, 1e300,",
+       ":10: segment.inertia[1]: 1e+300 kg m^2"},
+      {"\"height\": 0.057", "\"height\": 1e300", ":11: segment.height: 1e+300 m"},
+      {"\"perimeter\": 0.194", "\"perimeter\": 1e300", ":12: segment.perimeter: 1e+300 m"},
+      {"{\"inertia\": 0.0022}", "{\"inertia\": 1e300}", ":14: shaft.inertia: 1e+300 kg m^2"},
+      {"{\"inertia\": 0.0022}", "{\"inertia\": 0.0022, \"mass\": [1, 1e300, 1]}",
+       ":14: shaft.mass[1]: 1e+300 kg"},
+      {"{\"inertia\": 0.0022}", "{\"inertia\": 0.0022, \"mass\": 1, \"first_moment\": 1e300}",
+       ":14: shaft.first_moment: 1e+300 kg m"},
+      {"{\"inertia\": 0.0022}", "{\"inertia\": 0.0022, \"length\": 1e300}",
+       ":14: shaft.length: 1e+300 m"},
+      {"\"kp\": 50", "\"kp\": 1e300", ":15: motor.kp: 1e+300 N m/rad"},
+      {"\"kd\": 0.25", "\"kd\": [0.25, 0.25, 1e300]", ":15: motor.kd[2]: 1e+300 N m s/rad"},
+      {"\"kd\": 0.25", "\"kd\": 0.25, \"torque_limit\": 1e300",
+       ":15: motor.torque_limit: 1e+300 N m"},
+      {"\"ke\": 1.5", "\"ke\": 1e300", ":16: spring.ke: 1e+300 N m/rad"},
+      {"\"ke\": 1.5", "\"ke\": 1.5, \"de\": [0, 1e300, 0]", ":16: spring.de[1]: 1e+300 N m s/rad"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"joint\": {\"offset\": [0, 0, 0, 0, 1e300, 0]}",
+       ":16: joint.offset[4]: 1e+300 m"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"density\": 1e300}",
+       ":16: fluid.density: 1e+300 kg/m^3"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"cm\": 1e300}", ":16: fluid.cm: 1e+300 exceeds"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"cf\": 1e300}", ":16: fluid.cf: 1e+300 exceeds"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"cd\": 1e300}", ":16: fluid.cd: 1e+300 exceeds"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gauss_points\": 0", ":16: gauss_points: 0 is out of range"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"freq\": 1e300}", ":16: gait.freq: 1e+300 Hz"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"amplitude_rad\": 4}",
+       ":16: gait.amplitude_rad: 4 rad (229.183 deg)"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"amplitude_deg\": -200}",
+       ":16: gait.amplitude_deg: -3.49066 rad (-200 deg)"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"waves\": 1e300}", ":16: gait.waves: 1e+300"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"turn\": 1e300}", ":16: gait.turn: 1e+300"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"turn\": 7}", ":16: gait.turn: the set points"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"ramp\": 1e300}", ":16: gait.ramp: 1e+300 s"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"cpg_w\": 1e300}", ":16: gait.cpg_w: 1e+300 1/s"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"cpg_a\": 0}",
+       ":16: gait.cpg_a: 0 1/s must be > 0"},
+      /* a default out of bounds: m l^2 / 3 of a 1e5 kg, 10 m head is 3.3e6 kg m^2 */
+      {"\"length\": [0.097, 0.097, 0.097, 0.2],\n    \"mass\": [0.218, 0.218, 0.218, 0.248],\n"
+       "    \"first_moment\": [0.006, 0.006, 0.006, 0.0097],\n    \"inertia\": [0.000337, "
+       "0.000337, "
+       "0.000337, 0.000835],\n",
+       "\"length\": [10, 0.097, 0.097, 0.2],\n    \"mass\": [1e5, 0.218, 0.218, 0.248],\n",
+       ":6: segment.inertia[0]: 3.33333e+06 kg m^2 exceeds the bound of 1e+06 kg m^2 (key not "
+       "given: "
+       "the default)"},
+  };
+  for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+    const char* at = strstr(base_model, cases[i].old);
+    CHECK_TRUE(at != NULL, "case %zu: '%s' is not in the base model", i, cases[i].old);
+    if (!at) continue;
+    char text[4096], err[LH_ERRLEN];
+    size_t pre = (size_t)(at - base_model);
+    snprintf(text, sizeof(text), "%.*s%s%s", (int)pre, base_model, cases[i].repl,
+             at + strlen(cases[i].old));
+    int st = lh_model_load_json(&m, text, strlen(text), "k.json", err, sizeof(err));
+    CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, cases[i].want), "case %zu: %d, want '%s': %s", i,
+               st, cases[i].want, err);
+  }
+}
+
 /* ---- other errors -------------------------------------------------------------------------- */
 
 static void test_other_errors(void) {
@@ -228,7 +318,8 @@ static void test_other_errors(void) {
   CHECK_TRUE(st == LH_ERR_IO && strstr(err, "/nonexistent/dir/robot.json"), "missing file: %s",
              err);
   st = lh_model_load_file(&m, in_src("tests"), err, sizeof(err));
-  CHECK_TRUE(st == LH_ERR_IO || st == LH_ERR_PARSE, "a directory: %d %s", st, err);
+  CHECK_TRUE(st == LH_ERR_IO && strstr(err, "is a directory, not a regular file"),
+             "a directory: %d %s", st, err);
   /* too large: text and file */
   size_t big = ((size_t)16 << 20) + 1;
   char* s = malloc(big);
@@ -291,6 +382,67 @@ static void test_other_errors(void) {
     CHECK_TRUE(st == LH_ERR_PARSE, "deep nesting: %d %s", st, err);
     free(s);
   }
+}
+
+/* ---- what is not a regular file ------------------------------------------------------------ */
+
+/* A directory, a FIFO (must not block: an alarm ends the test if it does), a device, a socket,
+ * symbolic links to each and a dangling one are refused with LH_ERR_IO and a message; a symbolic
+ * link to a good model loads. */
+static void test_special_files(void) {
+  static lhModel m;
+  char err[LH_ERRLEN], dir[] = "/tmp/lh_special_XXXXXX", good[4096];
+  CHECK_TRUE(mkdtemp(dir) != NULL, "mkdtemp");
+  char fifo[64], sock[64], l_fifo[64], l_dir[64], l_dev[64], l_sock[64], l_good[64], l_none[64];
+  snprintf(fifo, sizeof(fifo), "%s/fifo.json", dir);
+  snprintf(sock, sizeof(sock), "%s/sock.json", dir);
+  snprintf(l_fifo, sizeof(l_fifo), "%s/l_fifo.json", dir);
+  snprintf(l_dir, sizeof(l_dir), "%s/l_dir.json", dir);
+  snprintf(l_dev, sizeof(l_dev), "%s/l_dev.json", dir);
+  snprintf(l_sock, sizeof(l_sock), "%s/l_sock.json", dir);
+  snprintf(l_good, sizeof(l_good), "%s/l_good.json", dir);
+  snprintf(l_none, sizeof(l_none), "%s/l_none.json", dir);
+  CHECK_TRUE(mkfifo(fifo, 0600) == 0, "mkfifo");
+  int sfd = socket(AF_UNIX, SOCK_STREAM, 0);
+  struct sockaddr_un sa;
+  memset(&sa, 0, sizeof(sa));
+  sa.sun_family = AF_UNIX;
+  snprintf(sa.sun_path, sizeof(sa.sun_path), "%s", sock);
+  int have_sock = sfd >= 0 && bind(sfd, (struct sockaddr*)&sa, sizeof(sa)) == 0;
+  CHECK_TRUE(symlink(fifo, l_fifo) == 0 && symlink(dir, l_dir) == 0 &&
+                 symlink("/dev/zero", l_dev) == 0 && symlink(sock, l_sock) == 0 &&
+                 realpath(in_src("models/amphibot3.json"), good) && symlink(good, l_good) == 0 &&
+                 symlink("/nonexistent/robot.json", l_none) == 0,
+             "symlink");
+  const struct {
+    const char* path;
+    const char* what; /* in the message */
+  } cases[] = {
+      {dir, "is a directory, not a regular file"},
+      {l_dir, "is a directory, not a regular file"},
+      {fifo, "is a FIFO (named pipe), not a regular file"},
+      {l_fifo, "is a FIFO (named pipe), not a regular file"},
+      {"/dev/zero", "is a character device, not a regular file"},
+      {l_dev, "is a character device, not a regular file"},
+      {have_sock ? sock : dir, have_sock ? "is a socket, not a regular file" : "directory"},
+      {have_sock ? l_sock : dir, have_sock ? "is a socket, not a regular file" : "directory"},
+      {l_none, "cannot open"},
+  };
+  alarm(20); /* a blocking open or read would hang here */
+  for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+    err[0] = 0;
+    int st = lh_model_load_file(&m, cases[i].path, err, sizeof(err));
+    CHECK_TRUE(st == LH_ERR_IO && strstr(err, cases[i].path) == err && strstr(err, cases[i].what),
+               "%s: status %d, want LH_ERR_IO and '%s': %s", cases[i].path, st, cases[i].what, err);
+    CHECK_TRUE(!m.finalized, "%s: not finalized", cases[i].path);
+  }
+  alarm(0);
+  int st = lh_model_load_file(&m, l_good, err, sizeof(err));
+  CHECK_TRUE(st == LH_OK, "a symbolic link to models/amphibot3.json: %s", err);
+  if (sfd >= 0) close(sfd);
+  const char* all[] = {fifo, sock, l_fifo, l_dir, l_dev, l_sock, l_good, l_none};
+  for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) remove(all[i]);
+  rmdir(dir);
 }
 
 /* ---- defaults and kinds -------------------------------------------------------------------- */
@@ -569,7 +721,9 @@ static void test_cli(void) {
 int main(int argc, char** argv) {
   snprintf(src, sizeof(src), "%s", argc > 1 ? argv[1] : ".");
   test_bad_files();
+  test_every_key();
   test_other_errors();
+  test_special_files();
   test_defaults();
   test_round_trips();
   test_swim();
