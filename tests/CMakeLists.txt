@@ -47,3 +47,8 @@ target_link_libraries(test_experiments PRIVATE lighthill m)
 add_test(NAME experiments COMMAND test_experiments)
 add_test(NAME sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+
+# ---- the one set of model rules: lh_model_validate, its faults, bounds, and what ships passing --
+add_executable(test_validate test_validate.c)
+target_link_libraries(test_validate PRIVATE lighthill m)
+add_test(NAME validate COMMAND test_validate ${CMAKE_SOURCE_DIR})
