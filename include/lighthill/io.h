@@ -13,7 +13,9 @@ extern "C" {
  * rule broken. Returns LH_OK, LH_ERR_PARSE or LH_ERR_MODEL. Never exits, never crashes. */
 int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
                        size_t errlen);
-/* Read and parse a model file (LH_ERR_IO if it cannot be read). */
+/* Read and parse a model file: a regular file (symbolic links followed) of at most 16 MiB.
+ * LH_ERR_IO if it cannot be opened or read, or is a directory, FIFO, device or socket (refused
+ * before any read, without blocking); LH_ERR_PARSE if larger (refused without reading it). */
 int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
 /* The model as a JSON model file (every value written so that loading it back is bitwise
  * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
