@@ -190,8 +190,19 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "--ramp: %g s must be >= 0", g->ramp);
     return -1;
   }
-  if (lh_gait_check(g, err, sizeof(err))) {
-    cli_error(cmd, "%s", err);
+  lhModelFault f;
+  if (lh_gait_validate(g, &f)) { /* name the option that set the field */
+    static const char* opt[][2] = {{"gait.freq", "--freq"},
+                                   {"gait.amp", "--amp"},
+                                   {"gait.waves", "--waves"},
+                                   {"gait.turn", "--turn"},
+                                   {"gait.ramp", "--ramp"}};
+    for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
+      if (!strcmp(f.field, opt[k][0])) {
+        cli_error(cmd, "%s: %s", opt[k][1], f.rule);
+        return -1;
+      }
+    cli_error(cmd, "%s", f.msg);
     return -1;
   }
   if (!(s->duration > 0)) {

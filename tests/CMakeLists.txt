@@ -57,3 +57,8 @@ endif()
 
 # the step check (period resolved, stiffest joint resolved) on the command line
 add_test(NAME steps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_steps.sh $<TARGET_FILE:lighthill_cli>)
+
+# ---- the one set of model rules: lh_model_validate, its faults, bounds, and what ships passing --
+add_executable(test_validate test_validate.c)
+target_link_libraries(test_validate PRIVATE lighthill_static m)
+add_test(NAME validate COMMAND test_validate ${CMAKE_SOURCE_DIR})

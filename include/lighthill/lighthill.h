@@ -200,11 +200,15 @@ int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen);
 /* Where a model breaks a rule: the item (each -1 when the rule is not about one) and the lhModel
  * field, so that a caller (the file loader) can name its own key for it. */
 typedef struct lhModelFault {
-  int body;            /* body index 0..n, or -1 */
-  int joint;           /* joint index 1..n, or -1 */
-  int module;          /* module index 0..nmod-1, or -1 */
-  char field[32];      /* lhModel field name ("body_mass", "jnt_kp", "rho_f", "gait.freq", ...) */
-  char msg[LH_ERRLEN]; /* the whole message: the item, the field and the rule broken */
+  int body;             /* body index 0..n, or -1 */
+  int joint;            /* joint index 1..n, or -1 */
+  int module;           /* module index 0..nmod-1 of the joint, or of the joint that carries the
+                           body (body j >= 1: jnt_module[j]); -1 for the head (body 0) and rules
+                           about no item */
+  char field[32];       /* lhModel field name ("body_mass", "jnt_kp", "rho_f", "gait.freq", ...) */
+  char msg[LH_ERRLEN];  /* the whole message: the item, the field and the rule broken */
+  char rule[LH_ERRLEN]; /* the rule broken alone, the end of msg ("-0.2 kg must be > 0"), for a
+                           caller that names the item its own way (the file loader) */
 } lhModelFault;
 
 /* Check every rule of a model (the only validator: lh_model_finalize and the file loader use it).
@@ -257,6 +261,8 @@ size_t lh_sizeof(int which);
 lhGait lh_gait_default(void);
 /* Check a gait (message names the field). */
 int lh_gait_check(const lhGait* g, char* err, size_t errlen);
+/* The same with the field ("gait.freq", "gait.amp", ...) and the rule apart (f may be NULL). */
+int lh_gait_validate(const lhGait* g, lhModelFault* f);
 /* Reset d to rest: head at the origin with s_0 along +x, r = rdot = 0, CPG at its start (note 7).
  */
 int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g);
