@@ -137,7 +137,7 @@ def speed_trends(rows, rows_head, rows_noc, figdir):
     ax.axhline(1, color="k", lw=0.8)
     ax.set_xlabel("number of waves k")
     ax.set_ylabel("head-frame / earth-frame speed")
-    ax.set_title("the paper's metric |mean V_0| against note 10's")
+    ax.set_title("the paper's metric |mean V_0| against the earth-frame one")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     ax = axes[2]
@@ -431,7 +431,7 @@ def main():
         sweep_summary("forward, earth-frame speed", rows, summary)
         G = speed_maps(rows, figdir, "fig07_speed_maps.png",
                        "Fig. 7 analogue: simulated cruising speed, earth-frame head displacement "
-                       "over the last full period / T (note 10)")
+                       "over the last full period / T")
         vmax = float(np.nanmax(np.concatenate([g[2].ravel() for g in G.values()])))
         if os.path.exists(p("sweep_forward_head.csv")):
             rh = read(p("sweep_forward_head.csv"))

@@ -23,7 +23,7 @@ say() { echo "reproduce.sh: $*" >&2; }
 fresh() { rm -f "$1" "$1.json"; }
 
 # ---- Fig. 7: the forward grid of 5.3.1, both speed metrics ----
-say "forward grid (5.3.1), earth-frame speed (note 10)"
+say "forward grid (5.3.1), earth-frame speed (docs/conventions.md, Cruising speed)"
 fresh "$DIR/sweep_forward.csv"
 "$L" sweep $TH --out "$DIR/sweep_forward.csv"
 say "forward grid, head-frame speed (the paper's printed formula)"
