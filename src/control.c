@@ -1,10 +1,12 @@
-/* Controller (paper section 5.2): the gait law (21) as corrected in note 6, the CPG (23) as in
- * note 7, the PD law (22) on the motors and the springs Gamma_j = -K_e r_j (- D_e rdot_j). */
+/* Controller (paper section 5.2): the gait law (21) and the CPG (23) as corrected in
+ * docs/conventions.md, the PD law (22) on the motors and the springs Gamma_j = -K_e r_j (- D_e
+ * rdot_j). */
 #include "internal.h"
 
 #include <math.h>
 
-/* Smooth start (note 11): (1 - cos(pi t / T_r)) / 2 for t < T_r, else 1. */
+/* Smooth start (docs/conventions.md, Fluid density and the smooth start): (1 - cos(pi t / T_r)) / 2
+ * for t < T_r, else 1. */
 static double ramp(const lhGait* g, double t) {
   if (g->ramp <= 0 || t >= g->ramp) return 1.0;
   if (t <= 0) return 0.0;
@@ -18,7 +20,7 @@ static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, 
   const double* th = phi + 2 * M;
   const double* thd = th + 2 * M;
   /* D^l = A (1 + alpha)/2, D^r = A (1 - alpha)/2 so that r_d = x^l - x^r converges to
-   * A (cos phi + alpha), the sign of (21) (docs/conventions.md, CPG) */
+   * A (cos phi + alpha), the sign of (21) (docs/conventions.md, CPG (23)) */
   const double Dl = g->amp * (1 + g->turn) / 2, Dr = g->amp * (1 - g->turn) / 2;
   const double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
   for (int o = 0; o < 2 * M; o++) {
@@ -55,7 +57,8 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
     for (int i = 1; i <= M; i++) d->rd[i] = d->ctrl_mode == LH_CTRL_SETPOINT ? d->ctrl[i] : 0;
     if (g->cpg && cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
   } else if (!g->cpg) {
-    /* note 6: r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i = 1..M */
+    /* docs/conventions.md, Gait law (21): r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i
+     * = 1..M */
     for (int i = 1; i <= M; i++)
       d->rd[i] = s * g->amp * (cos(2 * M_PI * (g->freq * t - i * g->waves / M)) + g->turn);
   } else {

@@ -1,5 +1,6 @@
 /* Floating-base recursive Newton-Euler forward dynamics (paper section 4), with the corrections
- * of model-notes 3 (start of the backward recursion), 4 (H_j^{-1}) and 5 (planar head solve).
+ * of docs/conventions.md: the start of the backward recursion, H_j^{-1} in the forward recursion
+ * and the head acceleration (20) on the in-plane coordinates.
  * The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
 #include "internal.h"
 #include "spatial.h"
@@ -31,14 +32,15 @@ static void kinematics(const lhModel* m, lhData* d, const double* r, const doubl
     z[4] = -eta[3] * rd;
     z[5] = 0;
     eta[5] += rd;
-    /* eqs. (7) and (12) in Kirchhoff form (note 2), body and added fluid together */
+    /* eqs. (7) and (12) in Kirchhoff form (docs/conventions.md, Kirchhoff bias (12)), body and
+     * added fluid together */
     lhu_kirchhoff_act(d->beta[j], m->body_Mtot[j], eta, act, na);
   }
 }
 
-/* note 3: M*_n = M_n + M_react,n, beta*_n = beta_n + beta_ext,n, and every beta*_j starts as
- * beta_j + beta_ext,j with beta_ext = -(fluid force not in the inertia) = -(F_caudal + F_res)
- * (eqs. (16)-(17), notes 8-9) */
+/* docs/conventions.md, Start of the backward recursion: M*_n = M_n + M_react,n, beta*_n = beta_n +
+ * beta_ext,n, and every beta*_j starts as beta_j + beta_ext,j with beta_ext = -(fluid force not in
+ * the inertia) = -(F_caudal + F_res) (eqs. (16)-(17) and the signs of docs/conventions.md) */
 static void recursion_start(const lhModel* m, lhData* d) {
   const int n = m->njnt;
   for (int j = n; j >= 0; j--) {
@@ -89,8 +91,8 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
     lhu_adT_apply(t, c, s, dj, alpha);
     for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
   }
-  /* eq. (20) on the in-plane head coordinates (V_x, V_y, Omega_z) (note 5):
-   * eta0_dot = -(M*_0)^{-1} beta*_0 */
+  /* eq. (20) on the in-plane head coordinates (V_x, V_y, Omega_z) (docs/conventions.md, Head
+   * acceleration (20)): eta0_dot = -(M*_0)^{-1} beta*_0 */
   {
     static const int idx[3] = {0, 1, 5};
     double A[9], b[3], x[3];
@@ -102,7 +104,8 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
     memset(d->eta_dot[0], 0, 6 * sizeof(double));
     for (int a = 0; a < 3; a++) d->eta_dot[0][idx[a]] = x[a];
   }
-  /* section 4.3 with note 4: rddot_j = H_j^{-1} (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1}
+  /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion): rddot_j = H_j^{-1}
+   * (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1}
    * + zeta_j)); eta_dot_j = Ad eta_dot_{j-1} + zeta_j + rddot_j A_j (4) */
   for (int j = 1; j <= n; j++) {
     double a[6];
@@ -121,9 +124,10 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
 
 /* ---- the planar kernel ----------------------------------------------------------------
  * The same three recursions written out on the in-plane coordinates (V_x, V_y, Omega_z) = 6-D
- * indices (0, 1, 5) (note 5). With A = e_3 in these coordinates, K_j A = 0, so K_j has only its
- * (V_x, V_y) block, and Ad^T K Ad reduces to a rotation of that 2x2 block and a shift by d_j.
- * tests/test_dynamics.c checks this kernel against the general 6x6 path at random states. */
+ * indices (0, 1, 5) (docs/conventions.md, Head acceleration (20)). With A = e_3 in these
+ * coordinates, K_j A = 0, so K_j has only its (V_x, V_y) block, and Ad^T K Ad reduces to a rotation
+ * of that 2x2 block and a shift by d_j. tests/test_physics.c (test_planar_vs_general) checks this
+ * kernel against the general 6x6 path at random states. */
 #define P00 0
 #define P01 1
 #define P05 5
@@ -134,7 +138,8 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
 #define P51 31
 #define P55 35
 
-/* Kirchhoff bias (note 2) on the plane: p = M eta, beta = (-W p_y, W p_x, 0, 0, 0, V x p). */
+/* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)) on the plane: p = M eta, beta = (-W
+ * p_y, W p_x, 0, 0, 0, V x p). */
 static inline void kirchhoff_planar(double b[6], const double* M, const double* e) {
   double px = M[P00] * e[0] + M[P01] * e[1] + M[P05] * e[5];
   double py = M[P10] * e[0] + M[P11] * e[1] + M[P15] * e[5];
@@ -227,7 +232,7 @@ static int recursion_planar(const lhModel* m, lhData* d) {
     d->eta_dot[0][1] = x[1];
     d->eta_dot[0][5] = x[2];
   }
-  /* section 4.3 with note 4 */
+  /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion) */
   for (int j = 1; j <= n; j++) {
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     const double* ep = d->eta_dot[j - 1];

@@ -1,5 +1,6 @@
 /* Experiments of section 5: the midline of the robot, and lh_run with per-period statistics
- * (earth-frame speed of note 10, the head-frame mean of the paper's formula, peak torque). */
+ * (earth-frame speed, docs/conventions.md, Cruising speed; the head-frame mean of the paper's
+ * formula, peak torque). */
 #include "lighthill/experiments.h"
 #include "internal.h"
 

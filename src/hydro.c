@@ -1,7 +1,7 @@
 /* Hydrodynamic wrenches that are not folded into the inertias (paper section 3.3).
  * The reactive body forces -M_react eta_dot - beta_react live in the recursion through
- * body_Mtot and the Kirchhoff bias (note 2). Everything here is the force OF the fluid ON the
- * body, in the body frame, at O_j. */
+ * body_Mtot and the Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)). Everything here is
+ * the force OF the fluid ON the body, in the body frame, at O_j. */
 #include "internal.h"
 
 #include <math.h>
@@ -17,9 +17,9 @@ void lh_hydro(const lhModel* m, lhData* d) {
 
   if (m->hydro & LH_HYDRO_RESISTIVE) {
     /* eq. (16): F_res = 1/2 int_0^l Ad_X^T (C_1 |V_X| V_X s + C_2 |V_Y| V_Y n, 0) dX, and the
-     * fluid acts with -F_res (note 8). V(X) = V + Omega x X s, so V_X = V_x along the segment and
-     * V_Y(X) = V_y + Omega_z X; the moment of the lateral force about O_j is X s x f = X f_n a.
-     * C_3 = C_4 = 0 (section 5.2.2). */
+     * fluid acts with -F_res (docs/conventions.md, Sign of the resistive force). V(X) = V + Omega x
+     * X s, so V_X = V_x along the segment and V_Y(X) = V_y + Omega_z X; the moment of the lateral
+     * force about O_j is X s x f = X f_n a. C_3 = C_4 = 0 (section 5.2.2). */
     for (int j = 0; j <= n; j++) {
       if (!m->body_segment[j]) continue;
       const double* eta = d->eta[j];
@@ -39,9 +39,9 @@ void lh_hydro(const lhModel* m, lhData* d) {
   }
 
   if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
-    /* eq. (15) with the sign of note 9: F_caudal = +beta^+_react,n. At the trailing edge X = l_n,
-     * V_X = V.s and w = V(l_n).n; with M_bar = mu n n^T:
-     * f = mu V_X w n - 1/2 mu w^2 s, moment l_n s x f = l_n mu V_X w a. */
+    /* eq. (15) with the corrected sign (docs/conventions.md, Sign of the caudal term): F_caudal =
+     * +beta^+_react,n. At the trailing edge X = l_n, V_X = V.s and w = V(l_n).n; with M_bar = mu n
+     * n^T: f = mu V_X w n - 1/2 mu w^2 s, moment l_n s x f = l_n mu V_X w a. */
     const double* eta = d->eta[n];
     const double l = m->body_length[n], mu = m->seg_ma[n];
     double VX = eta[0];

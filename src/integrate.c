@@ -18,8 +18,8 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   d->msg[0] = 0;
   d->ctrl_mode = LH_CTRL_GAIT;
   memset(d->ctrl, 0, sizeof(d->ctrl));
-  /* note 7: start each left/right pair in anti-phase, on the travelling wave's phases
-   * phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
+  /* docs/conventions.md, CPG (23): start each left/right pair in anti-phase, on the travelling
+   * wave's phases phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
   const int M = m->nmotor;
   double* phi = d->q + lh_q_cpg(m);
   for (int i = 1; i <= M; i++) {

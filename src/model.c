@@ -1,5 +1,6 @@
 /* Model: layout, the built-in AmphiBot III (Table 1, section 5.2.2), validation and the derived
- * constants (added inertia (11) corrected as in note 1, C_1, C_2, Gauss-Legendre rule). */
+ * constants (added inertia (11) corrected as in docs/conventions.md, Added inertia (11), C_1, C_2,
+ * Gauss-Legendre rule). */
 #include "lighthill/lighthill.h"
 #include "spatial.h"
 
@@ -475,8 +476,8 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
       m->seg_C1[j] = m->cf * m->rho_f * m->body_perimeter[j];
       m->seg_C2[j] = m->cd * m->rho_f * h;
       if (m->hydro & LH_HYDRO_REACTIVE) {
-        /* eq. (11) with note 1: [l Mb, l^2/2 Mb hat(s)^T; l^2/2 hat(s) Mb, l^3/3 hat(s)^T Mb
-         * hat(s)]
+        /* eq. (11) (docs/conventions.md, Added inertia (11)): [l Mb, l^2/2 Mb hat(s)^T; l^2/2
+         * hat(s) Mb, l^3/3 hat(s)^T Mb hat(s)]
          */
         double Mb[9] = {0, 0, 0, 0, m->seg_ma[j], 0, 0, 0, 0};
         double sh[9];
@@ -500,9 +501,10 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
     for (int k = 0; k < 36; k++) m->body_Mtot[j][k] = m->body_M[j][k] + m->body_Mreact[j][k];
   }
   m->total_length += m->body_length[m->njnt];
-  /* note 5: the in-plane coordinates (V_x, V_y, Omega_z) span an invariant subspace when no
-   * inertia couples them to the out-of-plane ones (always so for the planar bodies above); the
-   * recursion then runs its 6x6 algebra on those three rows and columns, which is exact. */
+  /* docs/conventions.md, Head acceleration (20): the in-plane coordinates (V_x, V_y, Omega_z) span
+   * an invariant subspace when no inertia couples them to the out-of-plane ones (always so for the
+   * planar bodies above); the recursion then runs its 6x6 algebra on those three rows and columns,
+   * which is exact. */
   {
     static const int inplane[6] = {1, 1, 0, 0, 0, 1};
     int planar = 1;

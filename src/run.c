@@ -1,5 +1,6 @@
-/* Runs and per-run metrics: cruising speed (note 10), period-mean thrust split (Fig. 10), peak
- * motor torque, turning radius by a least-squares circle fit (section 5.3.2). */
+/* Runs and per-run metrics: cruising speed (docs/conventions.md, Cruising speed), period-mean
+ * thrust split (Fig. 10), peak motor torque, turning radius by a least-squares circle fit
+ * (section 5.3.2). */
 #include "internal.h"
 #include "spatial.h"
 
@@ -71,7 +72,8 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
         mt->thr_last[c][k] = mt->thr_sum[c][k] / T;
         mt->thr_sum[c][k] = 0;
       }
-    /* note 10: earth-frame head displacement over the period, divided by T */
+    /* docs/conventions.md, Cruising speed: earth-frame head displacement over the period, divided
+     * by T */
     lhPeriodStat* s = &mt->last;
     double dx = mt->pk[0] - mt->pk_prev[0], dy = mt->pk[1] - mt->pk_prev[1];
     double L = sqrt(dx * dx + dy * dy);

@@ -37,7 +37,8 @@ void lhu_adT_apply(double out[6], double c, double s, double d, const double F[6
 /* out = Ad^T K Ad, K symmetric 6x6 (the articulated-inertia transfer of section 4.2). */
 void lhu_adT_K_ad(double out[36], const double K[36], double c, double s, double d);
 
-/* Kirchhoff bias (note 2): with (p, sigma) = M eta, out = (Omega x p, Omega x sigma + V x p). */
+/* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)): with (p, sigma) = M eta, out = (Omega
+ * x p, Omega x sigma + V x p). */
 void lhu_kirchhoff(double out[6], const double M[36], const double eta[6]);
 
 /* The same products restricted to the active coordinates act[0..nact-1] (entries outside are

@@ -29,7 +29,7 @@ else()
   message(STATUS "MuJoCo not found: test_mujoco is not built (LH_REQUIRE_MUJOCO=OFF)")
 endif()
 
-# ---- model files (issue 4): loader, writer, shipped models, `lighthill model` ----
+# ---- model files: loader, writer, shipped models, `lighthill model` ----
 add_executable(test_model_io test_model_io.c ${CMAKE_SOURCE_DIR}/app/cmd_model.c
   ${CMAKE_SOURCE_DIR}/app/cli.c)
 target_include_directories(test_model_io PRIVATE ${CMAKE_SOURCE_DIR}/app)
@@ -41,7 +41,7 @@ target_link_libraries(fuzz_model_corpus PRIVATE lighthill_static)
 add_test(NAME model_fuzz_corpus COMMAND fuzz_model_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/bad_models ${CMAKE_SOURCE_DIR}/models)
 
-# ---- issue 3: the experiments of paper section 5 (sweep, midlines, lateral, thrust, transient) --
+# ---- the experiments of paper section 5 (sweep, midlines, lateral, thrust, transient) --
 add_executable(test_experiments test_experiments.c)
 target_link_libraries(test_experiments PRIVATE lighthill_static m)
 add_test(NAME experiments COMMAND test_experiments)

@@ -12,11 +12,12 @@
  * and the principle of virtual power applied to the Newton-Euler equations (6), (16)-(19) gives
  *   Mq udot = Q,  Mq = sum_j J_j^T Mtot_j J_j,
  *   Q = [0, 0, 0, tau] - sum_j J_j^T (Mtot_j a_j + beta_j - F_fluid_j),
- * with beta_j the Kirchhoff bias of Mtot_j (model-notes, note 2) and F_fluid_j the resistive
- * (eq. (16), note 8) and caudal (note 9) forces of the fluid on the body. Everything here uses its
- * own small dense helpers (no lhu_ function): only the model's raw parameters, its Gauss rule and
- * lh_accel come from the library. The inertias are also rebuilt from the raw parameters (note 1
- * for the added inertia) and compared with the model's derived fields.
+ * with beta_j the Kirchhoff bias of Mtot_j (docs/conventions.md, Kirchhoff bias (12)) and F_fluid_j
+ * the resistive (eq. (16)) and caudal (eq. (15)) forces, with the signs of docs/conventions.md, of
+ * the fluid on the body. Everything here uses its own small dense helpers (no lhu_ function): only
+ * the model's raw parameters, its Gauss rule and lh_accel come from the library. The inertias are
+ * also rebuilt from the raw parameters (docs/conventions.md, Added inertia (11) for the added
+ * inertia) and compared with the model's derived fields.
  *
  * The resistive lateral force uses the model's own Gauss-Legendre rule (the integrand |V_Y| V_Y
  * is not polynomial where V_Y changes sign, so a different rule would test the quadrature, not
@@ -90,7 +91,8 @@ static void adjoint(double Ad[36], const double R[9], const double P[3]) {
     }
 }
 
-/* Kirchhoff bias (note 2): (p, sigma) = M eta; beta = (Omega x p, Omega x sigma + V x p). */
+/* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)): (p, sigma) = M eta; beta = (Omega x p,
+ * Omega x sigma + V x p). */
 static void kirchhoff(double beta[6], const double M[36], const double eta[6]) {
   double ps[6], t[3];
   matmul(ps, M, eta, 6, 6, 1);
@@ -163,7 +165,8 @@ static void build_inertias(const lhModel* m, Inertias* in) {
     in->C1[j] = m->cf * m->rho_f * m->body_perimeter[j];
     in->C2[j] = m->cd * m->rho_f * hh;
     if (m->hydro & LH_HYDRO_REACTIVE) {
-      /* note 1: kinetic energy 1/2 int_0^l mu (V_y + Omega_z X)^2 dX */
+      /* docs/conventions.md, Added inertia (11): kinetic energy 1/2 int_0^l mu (V_y + Omega_z X)^2
+       * dX */
       double mu = in->mu[j];
       M[6 * 1 + 1] += mu * l;
       M[6 * 1 + 5] += mu * l * l / 2;
@@ -198,8 +201,9 @@ static void fluid_force(const lhModel* m, const Inertias* in, int j, const doubl
   const double l = m->body_length[j];
   const double Vx = eta[0], Vy = eta[1], Wz = eta[5];
   if (m->hydro & LH_HYDRO_RESISTIVE) {
-    /* eq. (16) with note 8: V(X) = V + Omega x X s, V_X = V_x, V_Y(X) = V_y + Omega_z X;
-     * the fluid acts with -1/2 C |v| v; the lateral force density has moment X f about a */
+    /* eq. (16) (docs/conventions.md, Sign of the resistive force): V(X) = V + Omega x X s, V_X =
+     * V_x, V_Y(X) = V_y + Omega_z X; the fluid acts with -1/2 C |v| v; the lateral force density
+     * has moment X f about a */
     F[0] += -0.5 * in->C1[j] * fabs(Vx) * Vx * l;
     double I0 = 0, I1 = 0;
     if (exact) {
@@ -216,7 +220,8 @@ static void fluid_force(const lhModel* m, const Inertias* in, int j, const doubl
     F[5] += -0.5 * in->C2[j] * I1;
   }
   if ((m->hydro & LH_HYDRO_CAUDAL) && j == m->njnt) {
-    /* note 9: w = V(l).n, F = (-1/2 mu w^2 s + mu V_X w n, moment l mu V_X w a) */
+    /* docs/conventions.md, Sign of the caudal term: w = V(l).n, F = (-1/2 mu w^2 s + mu V_X w n,
+     * moment l mu V_X w a) */
     double mu = in->mu[j], w = Vy + Wz * l;
     F[0] += -0.5 * mu * w * w;
     F[1] += mu * Vx * w;
@@ -405,7 +410,7 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
   max_exact_dev = fmax(max_exact_dev, max_exact);
 }
 
-/* The fluid formulas of this file against the closed forms in model-notes (AmphiBot III). */
+/* The fluid formulas of this file against closed forms (AmphiBot III values). */
 static void check_fluid_closed_forms(void) {
   static lhModel m;
   static Inertias in;

@@ -221,7 +221,8 @@ static void test_run_experiment(void) {
   lh_run(m, d, &g, &ro2, &plain);
   double vh = hypot(v.sum[0], v.sum[1]) / 1.0;
   CHECK_NEAR(r.last.speed_head, vh, 0, 1e-12, "head-frame mean speed");
-  /* both metrics measure the same swimming: within note 10's ~30% of each other */
+  /* both metrics measure the same swimming: within ~30% of each other (docs/conventions.md,
+   * Cruising speed) */
   CHECK_TRUE(fabs(r.last.speed_head / r.last.speed - 1) < 0.3, "head %.4f vs earth %.4f m/s",
              r.last.speed_head, r.last.speed);
   /* the periods' speeds settle: the last two differ by < 2% (steady swimming after ~3T) */

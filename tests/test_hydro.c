@@ -1,4 +1,4 @@
-/* Closed forms of model-notes ("Closed forms worth testing"), AmphiBot III values. */
+/* Closed forms of the fluid terms (docs/conventions.md), AmphiBot III values. */
 #include <string.h>
 
 #include "check.h"
@@ -22,8 +22,8 @@ int main(void) {
   CHECK_NEAR(m.body_inertia[0] - 6e-3 * 6e-3 / 0.218, 0.218 * 0.097 * 0.097 / 12, 1e-5, 0,
              "I_O - m c^2 ~ m l^2/12");
 
-  /* caudal wrench on the tail (note 9): (V_X, V_Y, Omega_Z) = (-0.3, 0.1, 0.5); tolerances are
-   * half a unit in the last digit the notes print */
+  /* caudal wrench on the tail (docs/conventions.md, Sign of the caudal term): (V_X, V_Y, Omega_Z) =
+   * (-0.3, 0.1, 0.5); tolerances are half a unit in the last digit the notes print */
   memset(&d, 0, sizeof(d));
   d.eta[n][0] = -0.3, d.eta[n][1] = 0.1, d.eta[n][5] = 0.5;
   lh_hydro(&m, &d);

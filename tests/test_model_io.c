@@ -1,4 +1,4 @@
-/* Model files (issue 4): every rule of the loader has a bad file in tests/bad_models/ whose
+/* Model files: every rule of the loader has a bad file in tests/bad_models/ whose
  * message must name the file, the key and the line; the writer's output loads back bitwise
  * identical; models/amphibot3.json is the built-in model; the shipped models swim head first;
  * and `lighthill model show/check` behave. Usage: test_model_io SOURCE_DIR */

@@ -144,7 +144,7 @@ static void test_rk4_order(void) {
   CHECK_TRUE(p2 > 3.6 && p2 < 4.4, "observed order %.2f (dt 2e-3 -> 1e-3)", p2);
 }
 
-/* Straight glide (model-notes): A = 0, V_x = -0.5 m/s: 1.774 u' = -1/2 C_1 (0.879) |u| u. */
+/* Straight glide (closed form): A = 0, V_x = -0.5 m/s: 1.774 u' = -1/2 C_1 (0.879) |u| u. */
 static void test_glide(void) {
   lh_model_amphibot3(&m);
   lhGait g = lh_gait_default();
@@ -201,7 +201,8 @@ static void test_planar_vs_general(void) {
   }
 }
 
-/* The CPG (23) started as in note 7 converges to the law (21), with the same sign of alpha. */
+/* The CPG (23) started as in docs/conventions.md, CPG (23) converges to the law (21), with the same
+ * sign of alpha. */
 static void test_cpg(void) {
   lh_model_amphibot3(&m);
   lhGait g = lh_gait_default();

@@ -1,4 +1,5 @@
-/* Spatial algebra against hand-built matrices (paper eqs. (2)-(7), (11) with note 1). */
+/* Spatial algebra against hand-built matrices (paper eqs. (2)-(7), (11) as in docs/conventions.md,
+ * Added inertia (11)). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -117,7 +118,8 @@ int main(void) {
     for (int k = 0; k < 6; k++) p += eta[k] * b[k];
     CHECK_NEAR(p, 0, 1e-14, 0, "eta . beta = 0");
   }
-  /* (11) with note 1: M_react = int_0^l Ad_X^T diag(Mbar, 0) Ad_X dX, symmetric */
+  /* (11) (docs/conventions.md, Added inertia (11)): M_react = int_0^l Ad_X^T diag(Mbar, 0) Ad_X dX,
+   * symmetric */
   {
     static lhModel m;
     lh_model_amphibot3(&m);
@@ -142,7 +144,7 @@ int main(void) {
       for (int a = 0; a < 6; a++)
         for (int b = 0; b < 6; b++)
           CHECK_NEAR(m.body_Mreact[j][6 * a + b], m.body_Mreact[j][6 * b + a], 0, 0,
-                     "M_react symmetric (note 1)");
+                     "M_react symmetric (added inertia (11))");
       CHECK_NEAR(m.body_Mreact[j][7], l * mu, 1e-15, 1e-14, "M_f = l mu");
       CHECK_NEAR(m.body_Mreact[j][6 * 1 + 5], l * l / 2 * mu, 1e-15, 1e-14, "l^2/2 Mbar hat(s)^T");
       CHECK_NEAR(m.body_Mreact[j][35], l * l * l / 3 * mu, 1e-15, 1e-14, "l^3/3 s^T Mbar s");

@@ -58,12 +58,14 @@ typedef enum { LH_MODULE_SEA = 0, LH_MODULE_MOTOR = 1, LH_MODULE_PASSIVE = 2 } l
 /* Hydrodynamic sources, as bit flags. */
 enum {
   LH_HYDRO_REACTIVE = 1,  /* added inertia (11) and fluid gyroscopic terms (12), Kirchhoff form */
-  LH_HYDRO_CAUDAL = 2,    /* trailing-edge term beta^+_react,n (15), corrected sign (note 9) */
+  LH_HYDRO_CAUDAL = 2,    /* trailing-edge term beta^+_react,n (15), corrected sign
+                             (docs/conventions.md, Sign of the caudal term) */
   LH_HYDRO_RESISTIVE = 4, /* Taylor drag (16), Gauss-Legendre quadrature */
   LH_HYDRO_ALL = 7
 };
 
-/* A gait: the travelling-wave law (21) as corrected in note 6, or the CPG (23). */
+/* A gait: the travelling-wave law (21) as corrected in docs/conventions.md, Gait law (21), or the
+ * CPG (23). */
 typedef struct lhGait {
   double freq;  /* nu, Hz, > 0 */
   double amp;   /* A, rad (the CLI takes degrees) */
@@ -118,7 +120,7 @@ typedef struct lhModel {
   /* derived by lh_model_finalize */
   int finalized;                      /* 1 once finalized */
   double body_M[LH_MAXBODY][36];      /* rigid spatial inertia about O_j, row-major 6x6 */
-  double body_Mreact[LH_MAXBODY][36]; /* added inertia M_react,j (11, note 1); 0 if off */
+  double body_Mreact[LH_MAXBODY][36]; /* added inertia M_react,j (11); 0 if off */
   double body_Mtot[LH_MAXBODY][36];   /* M_j + M_react,j */
   double seg_ma[LH_MAXBODY];          /* mu = C_m rho_f pi h^2/4, added mass per length, kg/m */
   double seg_C1[LH_MAXBODY];          /* C_1 = C_f rho_f P, kg/m^2 */
@@ -263,7 +265,8 @@ lhGait lh_gait_default(void);
 int lh_gait_check(const lhGait* g, char* err, size_t errlen);
 /* The same with the field ("gait.freq", "gait.amp", ...) and the rule apart (f may be NULL). */
 int lh_gait_validate(const lhGait* g, lhModelFault* f);
-/* Reset d to rest: head at the origin with s_0 along +x, r = rdot = 0, CPG at its start (note 7).
+/* Reset d to rest: head at the origin with s_0 along +x, r = rdot = 0, CPG at its start
+ * (docs/conventions.md, CPG (23)).
  */
 int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g);
 
@@ -284,11 +287,11 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o);
 
 /* Statistics of one completed period [k T, (k+1) T], T = 1/nu. */
 typedef struct lhPeriodStat {
-  int k;                   /* period index, 0 = the first period after the start */
-  double t_end;            /* time of the step that completed it, s */
-  double speed;            /* note 10: |p((k+1)T) - p(kT)| / T, p the earth-frame head position,
-                              the boundaries interpolated linearly between steps; m/s */
-  double dir[2];           /* that displacement as a unit vector (NaN if zero) */
+  int k;         /* period index, 0 = the first period after the start */
+  double t_end;  /* time of the step that completed it, s */
+  double speed;  /* docs/conventions.md, Cruising speed: |p((k+1)T) - p(kT)| / T, p the earth-frame
+                    head position,  the boundaries interpolated linearly between steps; m/s */
+  double dir[2]; /* that displacement as a unit vector (NaN if zero) */
   double speed_head;       /* the paper's printed formula: |(1/T) int V_0 dt|, V_0 the head's
                               linear velocity in the head frame (one sample per step, the sample
                               at t standing for [t - dt, t]); m/s */
@@ -297,9 +300,10 @@ typedef struct lhPeriodStat {
 
 /* What a run reports (all metrics say in docs/conventions.md how they are measured). */
 typedef struct lhResult {
-  double t_end;            /* time reached, s */
-  double x, y, yaw;        /* final head pose, m, rad */
-  double speed;            /* cruising speed (note 10), m/s; NaN if no full period */
+  double t_end;     /* time reached, s */
+  double x, y, yaw; /* final head pose, m, rad */
+  double
+      speed; /* cruising speed (docs/conventions.md, Cruising speed), m/s; NaN if no full period */
   double speed_head;       /* the paper's head-frame formula over the same period, m/s */
   double dir[2];           /* unit mean swimming direction over the last full period */
   double thrust[4];        /* period-mean thrust components along dir, N */
