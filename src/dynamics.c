@@ -178,59 +178,77 @@ static void kinematics_planar(const lhModel* m, lhData* d, const double* r, cons
   }
 }
 
+/* The in-plane part of a symmetric 6x6 inertia: (00, 01, 05, 11, 15, 55). */
+enum { S00, S01, S05, S11, S15, S55 };
+
 static int recursion_planar(const lhModel* m, lhData* d) {
   const int n = m->njnt;
-  recursion_start(m, d);
+  /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
+   * every update adds the same product to both of a pair) */
+  double Ps[LH_MAXBODY][6], bs[LH_MAXBODY][3];
+  /* the start of the backward recursion (docs/conventions.md): M*_n = M_n + M_react,n and
+   * beta*_j = beta_j + beta_ext,j, beta_ext = -(F_caudal + F_res) */
+  {
+    const double* M = m->body_Mtot[n];
+    double* P = Ps[n];
+    P[S00] = M[P00], P[S01] = M[P01], P[S05] = M[P05];
+    P[S11] = M[P11], P[S15] = M[P15], P[S55] = M[P55];
+  }
+  for (int j = n; j >= 0; j--) {
+    const double *b = d->beta[j], *fa = d->F_res_ax[j], *fl = d->F_res_lat[j];
+    bs[j][0] = b[0] - fa[0] - fl[0];
+    bs[j][1] = b[1] - fa[1] - fl[1];
+    bs[j][2] = b[5] - fa[5] - fl[5];
+  }
+  bs[n][0] -= d->F_caudal[0];
+  bs[n][1] -= d->F_caudal[1];
+  bs[n][2] -= d->F_caudal[5];
   for (int j = n; j >= 1; j--) {
-    const double* P = d->Mstar[j];
-    const double* bs = d->beta_star[j];
-    const double H = P[P55];
+    const double* P = Ps[j];
+    const double H = P[S55];
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
     d->H[j] = H;
     /* K = M* - M* A H^-1 A^T M*: its (V_x, V_y) block */
-    double k00 = P[P00] - P[P05] * P[P50] / H;
-    double k01 = P[P01] - P[P05] * P[P51] / H;
-    double k11 = P[P11] - P[P15] * P[P51] / H;
+    double k00 = P[S00] - P[S05] * P[S05] / H;
+    double k01 = P[S01] - P[S05] * P[S15] / H;
+    double k11 = P[S11] - P[S15] * P[S15] / H;
     /* alpha = K zeta + M* A H^-1 (Gamma - A^T beta*) + beta* */
-    double u = (d->tau[j] - bs[5]) / H;
+    double u = (d->tau[j] - bs[j][2]) / H;
     const double* z = d->zeta[j];
-    double ax = k00 * z[0] + k01 * z[1] + P[P05] * u + bs[0];
-    double ay = k01 * z[0] + k11 * z[1] + P[P15] * u + bs[1];
-    double aw = P[P55] * u + bs[5];
+    double ax = k00 * z[0] + k01 * z[1] + P[S05] * u + bs[j][0];
+    double ay = k01 * z[0] + k11 * z[1] + P[S15] * u + bs[j][1];
+    double aw = P[S55] * u + bs[j][2];
     /* Ad^T K Ad: k' = E^T k E (E = [c s; -s c]), then the shift by d along s_{j-1} */
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11; /* E^T k, row 0 */
     double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11; /* E^T k, row 1 */
     double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
-    double* Mp = d->Mstar[j - 1];
-    memcpy(Mp, m->body_Mtot[j - 1], sizeof(d->Mstar[j - 1]));
-    Mp[P00] += r00;
-    Mp[P01] += r01;
-    Mp[P10] += r01;
-    Mp[P11] += r11;
-    Mp[P05] += dj * r01;
-    Mp[P50] += dj * r01;
-    Mp[P15] += dj * r11;
-    Mp[P51] += dj * r11;
-    Mp[P55] += dj * dj * r11;
+    const double* M = m->body_Mtot[j - 1];
+    double* Pp = Ps[j - 1];
+    Pp[S00] = M[P00] + r00;
+    Pp[S01] = M[P01] + r01;
+    Pp[S11] = M[P11] + r11;
+    Pp[S05] = M[P05] + dj * r01;
+    Pp[S15] = M[P15] + dj * r11;
+    Pp[S55] = M[P55] + dj * dj * r11;
     /* beta*_{j-1} += Ad^T alpha: f' = R f, c'_z = c_z + d f'_y */
-    double* bp = d->beta_star[j - 1];
     double fx = c * ax - s * ay, fy = s * ax + c * ay;
-    bp[0] += fx;
-    bp[1] += fy;
-    bp[5] += aw + dj * fy;
+    bs[j - 1][0] += fx;
+    bs[j - 1][1] += fy;
+    bs[j - 1][2] += aw + dj * fy;
   }
   /* eq. (20) on (V_x, V_y, Omega_z) */
   {
-    const double* P = d->Mstar[0];
-    const double A[9] = {P[P00], P[P01], P[P05], P[P10], P[P11], P[P15], P[P50], P[P51], P[P55]};
-    const double b[3] = {-d->beta_star[0][0], -d->beta_star[0][1], -d->beta_star[0][5]};
+    const double* P = Ps[0];
+    const double A[9] = {P[S00], P[S01], P[S05], P[S01], P[S11], P[S15], P[S05], P[S15], P[S55]};
+    const double b[3] = {-bs[0][0], -bs[0][1], -bs[0][2]};
     double x[3];
     if (lhu_solve3(x, A, b)) return LH_ERR_SINGULAR;
-    memset(d->eta_dot[0], 0, 6 * sizeof(double));
-    d->eta_dot[0][0] = x[0];
-    d->eta_dot[0][1] = x[1];
-    d->eta_dot[0][5] = x[2];
+    double* e = d->eta_dot[0];
+    e[0] = x[0];
+    e[1] = x[1];
+    e[2] = e[3] = e[4] = 0;
+    e[5] = x[2];
   }
   /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion) */
   for (int j = 1; j <= n; j++) {
@@ -240,15 +258,24 @@ static int recursion_planar(const lhModel* m, lhData* d) {
     double a0 = c * ep[0] + s * vy + d->zeta[j][0];
     double a1 = -s * ep[0] + c * vy + d->zeta[j][1];
     double a5 = ep[5];
-    const double* P = d->Mstar[j];
-    double rdd =
-        (d->tau[j] - d->beta_star[j][5] - (P[P50] * a0 + P[P51] * a1 + P[P55] * a5)) / d->H[j];
+    const double* P = Ps[j];
+    double rdd = (d->tau[j] - bs[j][2] - (P[S05] * a0 + P[S15] * a1 + P[S55] * a5)) / d->H[j];
     d->rddot[j] = rdd;
     double* e = d->eta_dot[j];
     e[0] = a0;
     e[1] = a1;
     e[2] = e[3] = e[4] = 0;
     e[5] = a5 + rdd;
+  }
+  /* the public copies of M*_j and beta*_j (their in-plane entries) */
+  for (int j = 0; j <= n; j++) {
+    const double* P = Ps[j];
+    double* Mo = d->Mstar[j];
+    Mo[P00] = P[S00], Mo[P01] = Mo[P10] = P[S01], Mo[P05] = Mo[P50] = P[S05];
+    Mo[P11] = P[S11], Mo[P15] = Mo[P51] = P[S15], Mo[P55] = P[S55];
+    d->beta_star[j][0] = bs[j][0];
+    d->beta_star[j][1] = bs[j][1];
+    d->beta_star[j][5] = bs[j][2];
   }
   return LH_OK;
 }
