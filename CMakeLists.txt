@@ -29,7 +29,8 @@ find_library(CJSON_LIBRARY cjson REQUIRED)
 
 add_library(lighthill
   src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
-  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c)
+  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c
+  src/json_check.c)
 target_include_directories(lighthill PUBLIC include ${CJSON_INCLUDE_DIR} PRIVATE src)
 target_link_libraries(lighthill PUBLIC ${CJSON_LIBRARY} m)
 

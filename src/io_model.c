@@ -877,6 +877,14 @@ static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...) {
 
 int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
                        size_t errlen) {
+  { /* strict JSON first (lh_json_check): cJSON alone accepts 022, 5., raw control bytes */
+    char jerr[LH_ERRLEN];
+    if (text && len <= IO_MAXBYTES && lh_json_check(text, len, jerr, sizeof(jerr)) != LH_OK) {
+      if (m) m->finalized = 0;
+      if (err && errlen) snprintf(err, errlen, "%s:%s", filename ? filename : "<model>", jerr);
+      return LH_ERR_PARSE;
+    }
+  }
   Ctx c;
   memset(&c, 0, sizeof(c));
   c.err = err;

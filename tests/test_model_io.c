@@ -89,6 +89,11 @@ static const struct {
     {"trailing_text", LH_ERR_PARSE, "after the end", 18},
     {"empty", LH_ERR_PARSE, "empty", 0},
     {"nul_byte", LH_ERR_PARSE, "NUL", 4},
+    /* strict JSON (lh_json_check): what cJSON alone would accept */
+    {"number_leading_zero", LH_ERR_PARSE, "modules.count: invalid number (no leading zeros", 5},
+    {"number_trailing_dot", LH_ERR_PARSE, "motor.kp: invalid number (a digit must follow", 15},
+    {"string_raw_tab", LH_ERR_PARSE, "name: control character U+0009", 4},
+    {"string_raw_newline", LH_ERR_PARSE, "name: control character U+000A", 4},
     /* structure: header, required and unknown keys */
     {"top_level_array", LH_ERR_MODEL, "top level", 1},
     {"missing_format", LH_ERR_MODEL, "format: required key missing", 1},
@@ -103,7 +108,7 @@ static const struct {
     {"missing_spring", LH_ERR_MODEL, "spring: required key missing", 1},
     {"unknown_key", LH_ERR_MODEL, "segment.perimter: unknown key (did you mean 'perimeter'?)", 12},
     {"unknown_top_key", LH_ERR_MODEL, "colour: unknown key", 17},
-    {"duplicate_key", LH_ERR_MODEL, "motor.kp: key given twice", 15},
+    {"duplicate_key", LH_ERR_PARSE, "motor.kp: key given twice", 15},
     /* types and non-finite numbers */
     {"wrong_type_string", LH_ERR_MODEL, "segment.height: expected a number", 11},
     {"wrong_type_element", LH_ERR_MODEL, "segment.inertia[2]: expected a number, got null", 10},

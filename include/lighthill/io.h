@@ -19,6 +19,14 @@ int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
  * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
 char* lh_model_to_json(const lhModel* m);
 
+/* Strict JSON: LH_OK when text[0..len) is exactly one RFC 8259 JSON value with whitespace
+ * around it (a leading UTF-8 byte order mark is allowed): valid UTF-8, no NUL byte, no control
+ * character inside a string, numbers in the strict grammar (no 022, 5., +1, .5, inf), nesting at
+ * most 64 levels deep, no object with the same key twice. Otherwise LH_ERR_PARSE and err gets
+ * "LINE: column COL: [PATH: ]what is wrong" (so that "FILE:" + err reads like the loader's other
+ * messages; PATH as in segment.mass[2]). Bounded: no recursion, memory linear in the keys. */
+int lh_json_check(const char* text, size_t len, char* err, size_t errlen);
+
 #ifdef __cplusplus
 }
 #endif
