@@ -35,7 +35,7 @@ target_include_directories(lighthill PUBLIC include ${CJSON_INCLUDE_DIR} PRIVATE
 target_link_libraries(lighthill PUBLIC ${CJSON_LIBRARY} m)
 
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
-  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c)
+  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill)
 target_link_libraries(lighthill_cli PRIVATE lighthill)
 if(OpenMP_C_FOUND)

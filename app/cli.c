@@ -2,8 +2,13 @@
 #include "cli.h"
 
 #include <errno.h>
-#include <stddef.h>
+#include <fcntl.h>
+#include <float.h>
+#include <limits.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,8 +27,16 @@ int cli_double(const char* cmd, const char* opt, const char* s, double* out) {
   char* end = NULL;
   errno = 0;
   double v = s ? strtod(s, &end) : 0;
-  if (!s || end == s || *end != 0 || errno == ERANGE || !isfinite(v)) {
+  if (!s || end == s || *end != 0) {
     cli_error(cmd, "%s: '%s' is not a finite number", opt, s ? s : "");
+    return 0;
+  }
+  if (isfinite(v) && fabs(v) < DBL_MIN && (v != 0 || errno == ERANGE)) {
+    cli_error(cmd, "%s: '%s' is subnormal (too small)", opt, s);
+    return 0;
+  }
+  if (errno == ERANGE || !isfinite(v)) {
+    cli_error(cmd, "%s: '%s' is not a finite number", opt, s);
     return 0;
   }
   *out = v;
@@ -63,6 +76,11 @@ int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, con
     cli_error(cmd, "%s: %g %s must be >= %g", opt, *out, unit, lo);
     return 0;
   }
+  if (*out > CLI_MAX_DISTANCE) {
+    cli_error(cmd, "%s: %g %s is too large (at most %g %s)", opt, *out, unit, CLI_MAX_DISTANCE,
+              unit);
+    return 0;
+  }
   return 1;
 }
 
@@ -80,50 +98,358 @@ int cli_load_model(const char* cmd, const char* path, lhModel* m) {
   return 0;
 }
 
+/* ---- temporary files removed on a fatal signal --------------------------------------------- */
+
+#define CLI_MAXTMP 8
+static char tmp_paths[CLI_MAXTMP][CLI_PATHMAX + 64];
+static volatile sig_atomic_t tmp_used[CLI_MAXTMP];
+
+static void tmp_register(const char* path) {
+  for (int k = 0; k < CLI_MAXTMP; k++)
+    if (!tmp_used[k]) {
+      snprintf(tmp_paths[k], sizeof(tmp_paths[k]), "%s", path);
+      tmp_used[k] = 1;
+      return;
+    }
+}
+
+static void tmp_unregister(const char* path) {
+  for (int k = 0; k < CLI_MAXTMP; k++)
+    if (tmp_used[k] && !strcmp(tmp_paths[k], path)) tmp_used[k] = 0;
+}
+
+static void on_fatal_signal(int sig) {
+  for (int k = 0; k < CLI_MAXTMP; k++)
+    if (tmp_used[k]) unlink(tmp_paths[k]); /* async-signal-safe */
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+void cli_signals_install(void) {
+  static const int sigs[] = {SIGTERM, SIGINT, SIGHUP, SIGXFSZ, SIGPIPE};
+  for (size_t k = 0; k < sizeof(sigs) / sizeof(sigs[0]); k++) {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = on_fatal_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(sigs[k], &sa, NULL);
+  }
+}
+
+/* ---- outputs -------------------------------------------------------------------------------- */
+
+static const char* file_kind(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* res, size_t n) {
+  const char* o = opt ? opt : "output";
+  if (!path || !path[0]) {
+    cli_error(cmd, "%s: the file name is empty", o);
+    return CLI_EXIT_USAGE;
+  }
+  if (strlen(path) >= CLI_PATHMAX) {
+    cli_error(cmd, "%s: the file name is too long (%zu bytes, at most %d)", o, strlen(path),
+              CLI_PATHMAX - 1);
+    return CLI_EXIT_USAGE;
+  }
+  char buf[PATH_MAX + 1], dir[CLI_PATHMAX];
+  struct stat sb;
+  const char* base = NULL;
+  if (stat(path, &sb) == 0) { /* it exists: follow symlinks to the file itself */
+    if (!S_ISREG(sb.st_mode)) {
+      cli_error(cmd,
+                "%s: '%s' is %s: outputs are written to a temporary file and renamed over the "
+                "target, so only a regular file (or a new name) can be one",
+                o, path, file_kind(sb.st_mode));
+      return CLI_EXIT_USAGE;
+    }
+    if (!realpath(path, buf)) {
+      cli_error(cmd, "%s: cannot resolve '%s': %s", o, path, strerror(errno));
+      return CLI_EXIT_USAGE;
+    }
+  } else if (errno != ENOENT) {
+    cli_error(cmd, "%s: cannot write '%s': %s", o, path, strerror(errno));
+    return CLI_EXIT_USAGE;
+  } else {
+    if (lstat(path, &sb) == 0) {
+      cli_error(cmd, "%s: '%s' is a symbolic link to a file that does not exist", o, path);
+      return CLI_EXIT_USAGE;
+    }
+    const char* slash = strrchr(path, '/');
+    base = slash ? slash + 1 : path;
+    if (!base[0] || !strcmp(base, ".") || !strcmp(base, "..")) {
+      cli_error(cmd, "%s: '%s' names a directory, not a file", o, path);
+      return CLI_EXIT_USAGE;
+    }
+    if (!slash)
+      snprintf(dir, sizeof(dir), ".");
+    else if (slash == path)
+      snprintf(dir, sizeof(dir), "/");
+    else
+      snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
+    if (!realpath(dir, buf) || stat(buf, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+      cli_error(cmd, "%s: cannot write '%s': the directory '%s' %s", o, path, dir,
+                errno == ENOENT ? "does not exist" : strerror(errno ? errno : ENOTDIR));
+      return CLI_EXIT_USAGE;
+    }
+  }
+  /* the directory the temporary file goes to must be writable */
+  char full[PATH_MAX + CLI_PATHMAX + 2];
+  if (base)
+    snprintf(full, sizeof(full), "%s%s%s", buf, strcmp(buf, "/") ? "/" : "", base);
+  else
+    snprintf(full, sizeof(full), "%s", buf);
+  if (strlen(full) >= n || strlen(full) >= CLI_PATHMAX) {
+    cli_error(cmd, "%s: the file name '%s' is too long once resolved", o, path);
+    return CLI_EXIT_USAGE;
+  }
+  snprintf(dir, sizeof(dir), "%s", full);
+  char* ls = strrchr(dir, '/');
+  if (ls == dir)
+    dir[1] = 0;
+  else if (ls)
+    *ls = 0;
+  if (access(dir, W_OK | X_OK) != 0) {
+    cli_error(cmd, "%s: cannot write '%s': the directory '%s' is not writable: %s", o, path, dir,
+              strerror(errno));
+    return CLI_EXIT_USAGE;
+  }
+  snprintf(res, n, "%s", full);
+  return 0;
+}
+
+int cli_same_file(const char* a, const char* b) {
+  if (!strcmp(a, b)) return 1;
+  struct stat sa, sb;
+  return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const char* const* paths) {
+  char r[8][CLI_PATHMAX];
+  for (int i = 0; i < n && i < 8; i++) {
+    if (!paths[i]) {
+      r[i][0] = 0;
+      continue;
+    }
+    int rc = cli_out_resolve(cmd, opts[i], paths[i], r[i], sizeof(r[i]));
+    if (rc) return rc;
+    for (int j = 0; j < i; j++)
+      if (r[j][0] && cli_same_file(r[i], r[j])) {
+        cli_error(cmd, "%s and %s name the same file ('%s'): give two different files", opts[j],
+                  opts[i], r[i]);
+        return CLI_EXIT_USAGE;
+      }
+  }
+  return 0;
+}
+
 int cli_out_open(const char* cmd, cliOut* o, const char* path) {
   memset(o, 0, sizeof(*o));
-  if (strlen(path) >= sizeof(o->path)) {
-    cli_error(cmd, "output path too long");
-    return -1;
+  int rc = cli_out_resolve(cmd, NULL, path, o->path, sizeof(o->path));
+  if (rc) return rc;
+  snprintf(o->tmp, sizeof(o->tmp), "%s.tmp.%ld", o->path, (long)getpid());
+  tmp_register(o->tmp);
+  int fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0 && errno == EEXIST) { /* left by a killed run of the same pid: ours to replace */
+    struct stat sb;
+    if (lstat(o->tmp, &sb) == 0 && S_ISREG(sb.st_mode) && unlink(o->tmp) == 0)
+      fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
   }
-  strcpy(o->path, path);
-  snprintf(o->tmp, sizeof(o->tmp), "%s.tmp.%ld", path, (long)getpid());
-  o->f = fopen(o->tmp, "w");
-  if (!o->f) {
-    cli_error(cmd, "cannot write '%s': %s", o->tmp, strerror(errno));
-    return -1;
+  if (fd < 0 || !(o->f = fdopen(fd, "w"))) {
+    int e = errno;
+    if (fd >= 0) close(fd), unlink(o->tmp);
+    tmp_unregister(o->tmp);
+    cli_error(cmd, "cannot write '%s': %s", o->tmp, strerror(e));
+    o->tmp[0] = 0;
+    return CLI_EXIT_FAIL;
   }
   return 0;
 }
 
 int cli_out_commit(const char* cmd, cliOut* o) {
-  int bad = ferror(o->f);
-  if (fclose(o->f) != 0) bad = 1;
+  int bad = ferror(o->f), e = 0;
+  if (fflush(o->f) != 0) bad = 1, e = errno;
+  if (fclose(o->f) != 0) bad = 1, e = e ? e : errno;
   o->f = NULL;
   if (bad) {
-    cli_error(cmd, "error writing '%s'", o->path);
-    remove(o->tmp);
-    return -1;
+    cli_error(cmd, "error writing '%s'%s%s", o->path, e ? ": " : "", e ? strerror(e) : "");
+    cli_out_abort(o);
+    return CLI_EXIT_FAIL;
+  }
+  struct stat sb; /* never rename over anything but a regular file (it may have changed) */
+  if (lstat(o->path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+    cli_error(cmd, "'%s' became %s during the run: not replaced", o->path, file_kind(sb.st_mode));
+    cli_out_abort(o);
+    return CLI_EXIT_FAIL;
   }
   if (rename(o->tmp, o->path) != 0) {
     cli_error(cmd, "cannot rename '%s' to '%s': %s", o->tmp, o->path, strerror(errno));
-    remove(o->tmp);
-    return -1;
+    cli_out_abort(o);
+    return CLI_EXIT_FAIL;
   }
+  tmp_unregister(o->tmp);
+  o->tmp[0] = 0;
   return 0;
 }
 
 void cli_out_abort(cliOut* o) {
   if (o->f) fclose(o->f);
   o->f = NULL;
-  if (o->tmp[0]) remove(o->tmp);
+  if (o->tmp[0]) {
+    remove(o->tmp);
+    tmp_unregister(o->tmp);
+    o->tmp[0] = 0;
+  }
 }
 
-void cli_json_num(FILE* f, double v) {
-  if (isfinite(v))
-    fprintf(f, "%.17g", v);
-  else
+/* ---- inputs --------------------------------------------------------------------------------- */
+
+int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char* why, size_t wn) {
+  *buf = NULL;
+  *len = 0;
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC); /* never blocks on a FIFO */
+  if (fd < 0) {
+    snprintf(why, wn, "%s", strerror(errno));
+    return errno == ENOENT ? 1 : -1;
+  }
+  struct stat sb;
+  if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    snprintf(why, wn, "it is %s", fstat(fd, &sb) == 0 ? file_kind(sb.st_mode) : strerror(errno));
+    close(fd);
+    return -2;
+  }
+  if ((unsigned long long)sb.st_size > limit) {
+    snprintf(why, wn, "it is larger than the limit of %zu bytes (%zu MiB)", limit, limit >> 20);
+    close(fd);
+    return -2;
+  }
+  size_t cap = (size_t)sb.st_size + 1, n = 0;
+  char* b = malloc(cap + 1);
+  if (!b) {
+    snprintf(why, wn, "out of memory");
+    close(fd);
+    return -1;
+  }
+  for (;;) { /* read one byte more than the size: the file may have grown */
+    if (n == cap) {
+      snprintf(why, wn, "it grew while being read");
+      free(b);
+      close(fd);
+      return -1;
+    }
+    ssize_t r = read(fd, b + n, cap - n);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) {
+      snprintf(why, wn, "%s", strerror(errno));
+      free(b);
+      close(fd);
+      return -1;
+    }
+    if (r == 0) break;
+    n += (size_t)r;
+  }
+  close(fd);
+  b[n] = 0;
+  *buf = b;
+  *len = n;
+  return 0;
+}
+
+/* ---- JSON output ---------------------------------------------------------------------------- */
+
+cJSON* cli_jnum(double v) {
+  char b[40];
+  if (!isfinite(v)) return cJSON_CreateNull();
+  snprintf(b, sizeof(b), "%.17g", v);
+  return cJSON_CreateRaw(b);
+}
+
+cJSON* cli_jnumf(const char* fmt, double v) {
+  char b[64];
+  if (!isfinite(v)) return cJSON_CreateNull();
+  snprintf(b, sizeof(b), fmt, v);
+  return cJSON_CreateRaw(b);
+}
+
+static void json_string(FILE* f, const char* s) {
+  cJSON* t = cJSON_CreateString(s ? s : "");
+  char* p = t ? cJSON_PrintUnformatted(t) : NULL;
+  fputs(p ? p : "\"\"", f);
+  free(p);
+  cJSON_Delete(t);
+}
+
+static void json_item(FILE* f, const cJSON* it, int depth, int lines) {
+  if (cJSON_IsRaw(it)) {
+    fputs(it->valuestring, f);
+  } else if (cJSON_IsNumber(it)) {
+    if (isfinite(it->valuedouble))
+      fprintf(f, "%.17g", it->valuedouble);
+    else
+      fputs("null", f);
+  } else if (cJSON_IsString(it)) {
+    json_string(f, it->valuestring);
+  } else if (cJSON_IsTrue(it)) {
+    fputs("true", f);
+  } else if (cJSON_IsFalse(it)) {
+    fputs("false", f);
+  } else if (cJSON_IsArray(it) || cJSON_IsObject(it)) {
+    const int obj = cJSON_IsObject(it), nl = lines && depth == 0 && obj;
+    fputc(obj ? '{' : '[', f);
+    if (nl) fputs("\n  ", f);
+    int first = 1;
+    for (const cJSON* c = it->child; c; c = c->next) {
+      if (!first) fputs(nl ? ",\n  " : ", ", f);
+      first = 0;
+      if (obj) {
+        json_string(f, c->string);
+        fputs(": ", f);
+      }
+      json_item(f, c, depth + 1, lines);
+    }
+    if (nl) fputs("\n", f);
+    fputc(obj ? '}' : ']', f);
+  } else {
     fputs("null", f);
+  }
+}
+
+int cli_json_print(FILE* f, const cJSON* root, int lines) {
+  if (!root) return -1;
+  json_item(f, root, 0, lines);
+  fputc('\n', f);
+  return ferror(f) ? -1 : 0;
+}
+
+/* ---- stdout --------------------------------------------------------------------------------- */
+
+void cli_std_fds(void) {
+  for (int fd = 0; fd <= 2; fd++)
+    if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+      /* a closed descriptor: put /dev/null there read-only, so that writes to a closed stdout
+       * fail (and are reported) instead of landing in the next file opened */
+      int nfd = open("/dev/null", O_RDONLY);
+      if (nfd >= 0 && nfd != fd) close(nfd);
+    }
+}
+
+int cli_stdout_finish(const char* cmd) {
+  int bad = ferror(stdout);
+  errno = 0;
+  if (fflush(stdout) != 0) bad = 1;
+  int e = errno;
+  if (fclose(stdout) != 0) bad = 1, e = e ? e : errno;
+  if (bad) {
+    cli_error(cmd, "error writing the results to stdout%s%s", e ? ": " : "", e ? strerror(e) : "");
+    return CLI_EXIT_FAIL;
+  }
+  return 0;
 }
 
 int cli_progress_enabled(void) {
@@ -138,8 +464,53 @@ void cli_sim_init(cliSim* s) {
   s->dt = 5e-4;
 }
 
+int cli_once(const char* cmd, cliSeen* seen, const char* opt) {
+  if (!opt || opt[0] != '-') return 0;
+  for (int k = 0; k < seen->n; k++)
+    if (!strcmp(seen->opt[k], opt)) {
+      cli_error(cmd, "%s is given twice (give each option once)", opt);
+      return -1;
+    }
+  if (seen->n < (int)(sizeof(seen->opt) / sizeof(seen->opt[0]))) seen->opt[seen->n++] = opt;
+  return 0;
+}
+
+int cli_gait_limits(const char* cmd, const lhGait* g) {
+  if (!(g->freq > 0) || g->freq > CLI_MAX_FREQ) {
+    cli_error(cmd, "--freq: %g Hz must be > 0 and at most %g Hz", g->freq, CLI_MAX_FREQ);
+    return -1;
+  }
+  const double amp = g->amp * 180.0 / M_PI;
+  if (!(fabs(amp) <= CLI_MAX_AMP)) {
+    cli_error(cmd, "--amp: %g deg is out of range (|A| <= %g deg)", amp, CLI_MAX_AMP);
+    return -1;
+  }
+  if (!(fabs(g->waves) <= CLI_MAX_WAVES)) {
+    cli_error(cmd, "--waves: %g is out of range (|k| <= %g)", g->waves, CLI_MAX_WAVES);
+    return -1;
+  }
+  if (!(fabs(g->turn) <= CLI_MAX_TURN)) {
+    cli_error(cmd, "--turn: %g is out of range (|alpha| <= %g)", g->turn, CLI_MAX_TURN);
+    return -1;
+  }
+  if (!(g->ramp >= 0) || g->ramp > CLI_MAX_DURATION) {
+    cli_error(cmd, "--ramp: %g s must be >= 0 and at most %g s", g->ramp, CLI_MAX_DURATION);
+    return -1;
+  }
+  return 0;
+}
+
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
+  static const char* const shared[] = {"--freq",        "--amp",       "--waves",       "--turn",
+                                       "--ramp",        "--duration",  "--dt",          "--model",
+                                       "--no-reactive", "--no-caudal", "--no-resistive"};
+  if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
+    if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
+  } else {
+    for (size_t k = 0; k < sizeof(shared) / sizeof(shared[0]); k++)
+      if (!strcmp(a, shared[k]) && cli_once(cmd, &s->seen, a)) return -1;
+  }
   static const struct {
     const char* opt;
     size_t off;
@@ -190,6 +561,7 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "--ramp: %g s must be >= 0", g->ramp);
     return -1;
   }
+  if (cli_gait_limits(cmd, g)) return -1;
   if (lh_gait_check(g, err, sizeof(err))) {
     cli_error(cmd, "%s", err);
     return -1;
@@ -198,12 +570,26 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "--duration: %g s must be > 0", s->duration);
     return -1;
   }
+  if (s->duration > CLI_MAX_DURATION) {
+    cli_error(cmd, "--duration: %g s is too long (at most %g s)", s->duration, CLI_MAX_DURATION);
+    return -1;
+  }
   if (!(s->dt > 0)) {
     cli_error(cmd, "--dt: %g s must be > 0", s->dt);
     return -1;
   }
+
   if (s->dt > s->duration) {
     cli_error(cmd, "--dt: %g s is longer than the run (--duration %g s)", s->dt, s->duration);
+    return -1;
+  }
+  if (s->dt > CLI_MAX_DT) {
+    cli_error(cmd, "--dt: %g s is too large (at most %g s)", s->dt, CLI_MAX_DT);
+    return -1;
+  }
+  if (1.0 / g->freq < 2 * s->dt) {
+    cli_error(cmd, "--freq/--dt: the period 1/%g Hz = %g s is shorter than 2 steps of --dt %g s",
+              g->freq, 1.0 / g->freq, s->dt);
     return -1;
   }
   if (s->duration / s->dt > 1e9) {
@@ -214,6 +600,10 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
 }
 
 void cli_sim_help(FILE* f) {
+  fprintf(f,
+          "  (each option at most once; --freq <= %g Hz, |--amp| <= %g deg, |--waves| <= %g,\n"
+          "  |--turn| <= %g, --ramp and --duration <= %g s, --dt <= %g s and <= T/2)\n",
+          CLI_MAX_FREQ, CLI_MAX_AMP, CLI_MAX_WAVES, CLI_MAX_TURN, CLI_MAX_DURATION, CLI_MAX_DT);
   fprintf(f, "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
              "                    built-in AmphiBot III (Table 1)\n"
              "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"

@@ -4,6 +4,8 @@
 #ifndef LH_CLI_H
 #define LH_CLI_H
 
+#include <cjson/cJSON.h>
+#include <stddef.h>
 #include <stdio.h>
 
 #include "lighthill/io.h"
@@ -27,18 +29,61 @@ int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, con
 /* Load path (or the built-in AmphiBot III when path is NULL); prints the error. 0 on success. */
 int cli_load_model(const char* cmd, const char* path, lhModel* m);
 
-/* Atomic output: write into "<path>.tmp.<pid>", then rename over path on success. */
+/* Longest output path accepted (bytes, with the NUL). */
+#define CLI_PATHMAX 4096
+
+/* Resolve the output path given to option opt (NULL: "output") into res: symlinks are followed
+ * (an existing target is realpath'd; a new name is realpath(its directory) + "/" + name). Refused
+ * with the message printed and CLI_EXIT_USAGE: an empty or too long name, an existing target that
+ * is not a regular file (directory, device, FIFO, socket), a dangling symlink, a missing or
+ * unwritable directory. 0 ok. */
+int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* res, size_t n);
+/* 1 when the resolved paths a and b are the same file (same text, or same device and inode). */
+int cli_same_file(const char* a, const char* b);
+/* Check n output paths (NULL entries skipped) before a run: each resolves, no two are the same
+ * file. 0 ok, else CLI_EXIT_USAGE (printed). */
+int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const char* const* paths);
+
+/* Atomic output: write into "<resolved path>.tmp.<pid>" (created O_EXCL, removed on SIGTERM,
+ * SIGINT, SIGHUP, SIGXFSZ, SIGPIPE), then rename over the resolved path on success. */
 typedef struct cliOut {
   FILE* f;
-  char path[4096];
-  char tmp[4200];
+  char path[CLI_PATHMAX];
+  char tmp[CLI_PATHMAX + 64];
 } cliOut;
-int cli_out_open(const char* cmd, cliOut* o, const char* path); /* 0 ok */
-int cli_out_commit(const char* cmd, cliOut* o);                 /* fclose + rename; 0 ok */
-void cli_out_abort(cliOut* o);                                  /* fclose + remove the tmp */
+/* 0 ok; CLI_EXIT_USAGE for a bad path, CLI_EXIT_FAIL when the file cannot be created (printed) */
+int cli_out_open(const char* cmd, cliOut* o, const char* path);
+int cli_out_commit(const char* cmd, cliOut* o); /* fflush + fclose + rename; 0 or CLI_EXIT_FAIL */
+void cli_out_abort(cliOut* o);                  /* fclose + remove the tmp */
+/* Install the signal handlers that remove the temporary files, then re-raise. */
+void cli_signals_install(void);
 
-/* JSON number: %.17g, or null for NaN/Inf. */
-void cli_json_num(FILE* f, double v);
+/* Read a whole regular file (after following symlinks) of at most limit bytes, never blocking
+ * (O_NONBLOCK). 0 ok (*buf malloc'd, NUL-terminated); 1 it does not exist; -1 an I/O error; -2 it
+ * is not a regular file or is too large. why gets the reason. */
+int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char* why, size_t wn);
+
+/* JSON output: build a cJSON tree, print it with cli_json_print (strings escaped by cJSON).
+ * Numbers: cli_jnum (%.17g, exact) or cli_jnumf (a printf format), null when not finite. */
+cJSON* cli_jnum(double v);
+cJSON* cli_jnumf(const char* fmt, double v);
+/* Print root and a newline as `{"a": 1, "b": [1, 2]}`; lines: one top-level member a line. 0 ok. */
+int cli_json_print(FILE* f, const cJSON* root, int lines);
+
+/* Reopen closed descriptors 0-2 on /dev/null (read-only, so writes to a closed stdout fail). */
+void cli_std_fds(void);
+/* Flush and close stdout: CLI_EXIT_FAIL with a message when the results could not be written
+ * (full device, closed stdout). */
+int cli_stdout_finish(const char* cmd);
+
+/* Repeated options: each command keeps one cliSeen; cli_once returns 0, or prints an error
+ * naming the option and returns -1 when it was already given. */
+typedef struct {
+  const char* opt[64];
+  int n;
+} cliSeen;
+int cli_once(const char* cmd, cliSeen* seen, const char* opt);
+
 /* 1 when stderr is a terminal (show progress). */
 int cli_progress_enabled(void);
 
@@ -60,7 +105,19 @@ typedef struct cliSim {
   int cpg;                                 /* -1 = model default, 0 law, 1 CPG */
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
+  cliSeen seen;                            /* options given (repeats are refused) */
 } cliSim;
+
+/* Upper limits of the shared options (larger values are refused, exit 2). */
+#define CLI_MAX_FREQ 100.0   /* Hz */
+#define CLI_MAX_AMP 180.0    /* |A|, degrees */
+#define CLI_MAX_WAVES 100.0  /* |k| */
+#define CLI_MAX_TURN 100.0   /* |alpha| */
+#define CLI_MAX_DURATION 1e6 /* s, also --ramp */
+#define CLI_MAX_DT 1.0       /* s */
+#define CLI_MAX_DISTANCE 1e6 /* m, --stop-distance */
+/* Check one gait's values against those limits (opt names as in the message). 0 ok. */
+int cli_gait_limits(const char* cmd, const lhGait* g);
 
 /* Defaults: model gait, 10 s, dt = 5e-4 s, all hydrodynamics on. */
 void cli_sim_init(cliSim* s);

@@ -25,6 +25,7 @@
 
 #include "cli.h"
 #include "lighthill/experiments.h"
+#include "sweep_rows.h"
 
 /* ---- small helpers ---------------------------------------------------------------------- */
 
@@ -70,37 +71,9 @@ static int write_all(int fd, const char* p, size_t n) {
   return 0;
 }
 
-/* Read a whole file: 0 ok, 1 it does not exist, -1 another error (errno). *buf is malloc'd and
- * NUL-terminated. */
-static int slurp(const char* path, char** buf, size_t* len) {
-  FILE* f = fopen(path, "rb");
-  if (!f) return errno == ENOENT ? 1 : -1;
-  size_t cap = 1 << 16, n = 0;
-  char* b = malloc(cap);
-  while (b) {
-    size_t r = fread(b + n, 1, cap - n - 1, f);
-    n += r;
-    if (n + 1 < cap) break;
-    char* nb = realloc(b, cap *= 2);
-    if (!nb) free(b);
-    b = nb;
-  }
-  int bad = !b || ferror(f);
-  fclose(f);
-  if (bad) {
-    free(b);
-    errno = b ? EIO : ENOMEM;
-    return -1;
-  }
-  b[n] = 0;
-  *buf = b;
-  *len = n;
-  return 0;
-}
-
 /* ---- value lists: "0.4,0.6" or start:stop:step ----------------------------------------- */
 
-#define LIST_MAX 100000
+#define LIST_MAX 10000 /* values of one axis (the duplicate check is quadratic) */
 
 typedef struct {
   double* v;
@@ -181,7 +154,9 @@ static int list_parse(const char* cmd, const char* opt, const char* s, numList* 
 static const char* SWEEP_HEADER =
     "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
     "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status\n";
-#define SWEEP_NCOL 13
+#define SWEEP_MAXCELLS 10000000L         /* gaits of one sweep */
+#define SWEEP_MAXMETA ((size_t)64 << 20) /* bytes of FILE.csv.json read on resume */
+#define SWEEP_MAXCSV ((size_t)64 << 20)  /* bytes of FILE.csv read on resume (or 400 a gait) */
 
 static const char* SPEED_EARTH =
     "earth: |p((k+1)T) - p(kT)| / T over the last full period [kT, (k+1)T] of the run, p the "
@@ -237,39 +212,38 @@ static lhGait grid_gait(const sweepGrid* G, const lhGait* base, long c) {
   return g;
 }
 
-/* The cell index of a CSV row from its first four fields (exact text), or -1. */
-static long grid_find(const sweepGrid* G, const char* line) {
+/* The cell index of a parsed CSV row from its first four fields (exact text), or -1. */
+static long grid_find(const sweepGrid* G, const sweepRow* row) {
   long c = 0;
-  const char* p = line;
   for (int a = 0; a < 4; a++) {
-    const char* e = strchr(p, ',');
-    if (!e) return -1;
-    size_t len = (size_t)(e - p);
+    const size_t len = row->len[a];
     int found = -1;
     for (int i = 0; i < G->ax[a].n && found < 0; i++)
-      if (strlen(G->txt[a][i]) == len && !memcmp(G->txt[a][i], p, len)) found = i;
+      if (strlen(G->txt[a][i]) == len && !memcmp(G->txt[a][i], row->field[a], len)) found = i;
     if (found < 0) return -1;
     c = c * G->ax[a].n + found;
-    p = e + 1;
   }
   return c;
 }
 
 /* A JSON number in its shortest exact text (null when not finite). */
-static void json_exact(FILE* f, double v) {
+static cJSON* json_exact(double v) {
   char b[40];
-  if (!isfinite(v)) {
-    fputs("null", f);
-    return;
-  }
+  if (!isfinite(v)) return cJSON_CreateNull();
   fmt_exact(b, sizeof(b), v);
-  fputs(b, f);
+  return cJSON_CreateRaw(b);
 }
 
-static void json_list(FILE* f, const sweepGrid* G, int a) {
-  fputc('[', f);
-  for (int i = 0; i < G->ax[a].n; i++) fprintf(f, "%s%s", i ? ", " : "", G->txt[a][i]);
-  fputc(']', f);
+static cJSON* json_list(const sweepGrid* G, int a) {
+  cJSON* l = cJSON_CreateArray();
+  for (int i = 0; l && i < G->ax[a].n; i++) cJSON_AddItemToArray(l, cJSON_CreateRaw(G->txt[a][i]));
+  return l;
+}
+
+static cJSON* jint(long v) {
+  char b[32];
+  snprintf(b, sizeof(b), "%ld", v);
+  return cJSON_CreateRaw(b);
 }
 
 /* The metadata of a sweep: everything its rows depend on, nothing else (no timing, no thread
@@ -278,61 +252,67 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
                             int head, const sweepGrid* G) {
   char* model_json = lh_model_to_json(m);
   if (!model_json) return NULL;
-  char* text = NULL;
-  size_t len = 0;
-  FILE* f = open_memstream(&text, &len);
-  if (!f) {
+  cJSON* r = cJSON_CreateObject();
+  cJSON* hy = cJSON_CreateObject();
+  cJSON* grid = cJSON_CreateObject();
+  if (!r || !hy || !grid) {
+    cJSON_Delete(r);
+    cJSON_Delete(hy);
+    cJSON_Delete(grid);
     free(model_json);
     return NULL;
   }
-  fprintf(f, "{\n  \"format\": \"lighthill-sweep\",\n  \"format_version\": 1,\n");
-  fprintf(f, "  \"lighthill_version\": \"%s\",\n  \"model\": \"%s\",\n", LH_VERSION, m->name);
-  fprintf(f, "  \"integrator\": \"RK4\",\n  \"dt_s\": ");
-  json_exact(f, s->dt);
-  fprintf(f, ",\n  \"duration_s\": ");
-  json_exact(f, s->duration);
-  fprintf(f, ",\n  \"stop_distance_m\": ");
-  json_exact(f, stop);
-  fprintf(f, ",\n  \"gauss_points\": %d,\n", m->ngauss);
-  fprintf(f, "  \"hydro\": {\"reactive\": %s, \"caudal\": %s, \"resistive\": %s},\n",
-          m->hydro & LH_HYDRO_REACTIVE ? "true" : "false",
-          m->hydro & LH_HYDRO_CAUDAL ? "true" : "false",
-          m->hydro & LH_HYDRO_RESISTIVE ? "true" : "false");
-  fprintf(f, "  \"controller\": \"%s\",\n", base->cpg ? "cpg" : "law");
+  cJSON_AddItemToObject(r, "format", cJSON_CreateString("lighthill-sweep"));
+  cJSON_AddItemToObject(r, "format_version", jint(1));
+  cJSON_AddItemToObject(r, "lighthill_version", cJSON_CreateString(LH_VERSION));
+  cJSON_AddItemToObject(r, "model", cJSON_CreateString(m->name));
+  cJSON_AddItemToObject(r, "integrator", cJSON_CreateString("RK4"));
+  cJSON_AddItemToObject(r, "dt_s", json_exact(s->dt));
+  cJSON_AddItemToObject(r, "duration_s", json_exact(s->duration));
+  cJSON_AddItemToObject(r, "stop_distance_m", json_exact(stop));
+  cJSON_AddItemToObject(r, "gauss_points", jint(m->ngauss));
+  cJSON_AddItemToObject(hy, "reactive", cJSON_CreateBool(m->hydro & LH_HYDRO_REACTIVE));
+  cJSON_AddItemToObject(hy, "caudal", cJSON_CreateBool(m->hydro & LH_HYDRO_CAUDAL));
+  cJSON_AddItemToObject(hy, "resistive", cJSON_CreateBool(m->hydro & LH_HYDRO_RESISTIVE));
+  cJSON_AddItemToObject(r, "hydro", hy);
+  cJSON_AddItemToObject(r, "controller", cJSON_CreateString(base->cpg ? "cpg" : "law"));
   if (base->cpg) {
-    fprintf(f, "  \"cpg_w\": ");
-    json_exact(f, base->cpg_w);
-    fprintf(f, ",\n  \"cpg_a\": ");
-    json_exact(f, base->cpg_a);
-    fprintf(f, ",\n");
+    cJSON_AddItemToObject(r, "cpg_w", json_exact(base->cpg_w));
+    cJSON_AddItemToObject(r, "cpg_a", json_exact(base->cpg_a));
   }
-  fprintf(f, "  \"ramp_s\": ");
-  json_exact(f, base->ramp);
-  fprintf(f, ",\n  \"torque_limit_nm\": ");
-  json_exact(f, m->torque_limit);
-  fprintf(f, ",\n  \"grid\": {\"freq_hz\": ");
-  json_list(f, G, 0);
-  fprintf(f, ", \"amp_deg\": ");
-  json_list(f, G, 1);
-  fprintf(f, ", \"waves\": ");
-  json_list(f, G, 2);
-  fprintf(f, ", \"turn\": ");
-  json_list(f, G, 3);
-  fprintf(f, "},\n  \"cells\": %ld,\n", G->ncell);
-  fprintf(f, "  \"row_order\": \"freq_hz, then amp_deg, waves, turn (turn fastest), as listed in "
-             "grid\",\n");
-  fprintf(f, "  \"speed_metric\": \"%s\",\n  \"speed_definition\": \"%s\",\n",
-          head ? "head" : "earth", head ? SPEED_HEAD : SPEED_EARTH);
-  fprintf(f, "  \"thrust_definition\": \"period means, over the same last full period, of the "
-             "earth-frame force vectors lhObs.thrust projected on that period's mean swimming "
-             "direction (the unit head displacement over it); N\",\n");
-  fprintf(f, "  \"torque_limited_definition\": \"1 if the peak |Gamma| of the motors over the "
-             "last full period exceeds torque_limit_nm\",\n");
-  fprintf(f, "  \"radius_definition\": \"least-squares circle (lh_circle_fit) through the head "
-             "path from t = 3T to the end, for turn != 0; empty for turn = 0\",\n");
-  fprintf(f, "  \"model_definition\": %s\n}\n", model_json);
+  cJSON_AddItemToObject(r, "ramp_s", json_exact(base->ramp));
+  cJSON_AddItemToObject(r, "torque_limit_nm", json_exact(m->torque_limit));
+  static const char* const axis[4] = {"freq_hz", "amp_deg", "waves", "turn"};
+  for (int a = 0; a < 4; a++) cJSON_AddItemToObject(grid, axis[a], json_list(G, a));
+  cJSON_AddItemToObject(r, "grid", grid);
+  cJSON_AddItemToObject(r, "cells", jint(G->ncell));
+  cJSON_AddItemToObject(r, "row_order",
+                        cJSON_CreateString("freq_hz, then amp_deg, waves, turn (turn fastest), as "
+                                           "listed in grid"));
+  cJSON_AddItemToObject(r, "speed_metric", cJSON_CreateString(head ? "head" : "earth"));
+  cJSON_AddItemToObject(r, "speed_definition", cJSON_CreateString(head ? SPEED_HEAD : SPEED_EARTH));
+  cJSON_AddItemToObject(
+      r, "thrust_definition",
+      cJSON_CreateString("period means, over the same last full period, of the earth-frame force "
+                         "vectors lhObs.thrust projected on that period's mean swimming direction "
+                         "(the unit head displacement over it); N"));
+  cJSON_AddItemToObject(r, "torque_limited_definition",
+                        cJSON_CreateString("1 if the peak |Gamma| of the motors over the last full "
+                                           "period exceeds torque_limit_nm"));
+  cJSON_AddItemToObject(r, "radius_definition",
+                        cJSON_CreateString("least-squares circle (lh_circle_fit) through the head "
+                                           "path from t = 3T to the end, for turn != 0; empty for "
+                                           "turn = 0"));
+  /* the model file as lh_model_to_json writes it (its strings escaped there) */
+  cJSON_AddItemToObject(r, "model_definition", cJSON_CreateRaw(model_json));
   free(model_json);
-  if (fclose(f) != 0) {
+  char* text = NULL;
+  size_t len = 0;
+  FILE* f = open_memstream(&text, &len);
+  int bad = !f || cli_json_print(f, r, 1);
+  cJSON_Delete(r);
+  if (f && fclose(f) != 0) bad = 1;
+  if (bad) {
     free(text);
     return NULL;
   }
@@ -452,6 +432,7 @@ int cmd_sweep(int argc, char** argv) {
     int li = -1;
     for (int k = 0; k < 4; k++)
       if (!strcmp(a, lopt[k])) li = k;
+    if (li >= 0 && cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
     if (li >= 0) {
       if (!(lists[li] = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
       continue;
@@ -459,6 +440,7 @@ int cmd_sweep(int argc, char** argv) {
     int r = cli_sim_option(cmd, argc, argv, &i, &s);
     if (r < 0) return CLI_EXIT_USAGE;
     if (r > 0) continue;
+    if (cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       sweep_help();
       return 0;
@@ -497,18 +479,39 @@ int cmd_sweep(int argc, char** argv) {
     cli_error(cmd, "--out FILE.csv is required (see 'lighthill sweep --help')");
     return CLI_EXIT_USAGE;
   }
+  /* the CSV and its siblings, beside the resolved target (symlinks followed) */
+  char out_res[CLI_PATHMAX], meta_path[CLI_PATHMAX], lock_path[CLI_PATHMAX];
+  int orc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res));
+  if (orc) return orc;
+  if (strlen(out_res) + 6 >= sizeof(meta_path)) {
+    cli_error(cmd, "--out: '%s' is too long", out);
+    return CLI_EXIT_USAGE;
+  }
+  snprintf(meta_path, sizeof(meta_path), "%s.json", out_res);
+  snprintf(lock_path, sizeof(lock_path), "%s.lock", out_res);
+  {
+    char tmp[CLI_PATHMAX];
+    if ((orc = cli_out_resolve(cmd, "--out (its metadata FILE.csv.json)", meta_path, tmp,
+                               sizeof(tmp))))
+      return orc;
+    struct stat lb;
+    if (lstat(lock_path, &lb) == 0 && !S_ISREG(lb.st_mode)) {
+      cli_error(cmd, "--out: the lock file '%s' is %s, not a regular file", lock_path,
+                S_ISLNK(lb.st_mode) ? "a symbolic link" : "something else");
+      return CLI_EXIT_USAGE;
+    }
+  }
   static const char* forward[4] = {"0.4:1.0:0.2", "25:45:5", "0.5:1.5:0.25", "0"};
   static const char* turning[4] = {"0.6", "25,35", "0.5,1.0", "0.1:0.4:0.1"};
   const int is_turning = !strcmp(preset, "turning");
   if (isnan(stop)) stop = is_turning ? 0 : 5;
 
-  int rc = 0, fd = -1;
+  int rc = 0, fd = -1, lockfd = -1;
   sweepGrid G;
   memset(&G, 0, sizeof(G));
   char** rows = NULL;
   long* todo = NULL;
   char *meta = NULL, *old_meta = NULL, *csv = NULL;
-  char meta_path[4200];
   lhModel* m = malloc(sizeof(lhModel));
   if (!m) {
     cli_error(cmd, "out of memory");
@@ -521,13 +524,15 @@ int cmd_sweep(int argc, char** argv) {
       goto done;
     }
   }
-  G.ncell = 1;
-  for (int k = 0; k < 4; k++) G.ncell *= G.ax[k].n;
-  if (G.ncell > 10000000L) {
-    cli_error(cmd, "%ld gaits is too many (at most 1e7)", G.ncell);
+  double cells = 1; /* in double: 4 axes of up to LIST_MAX values overflow a 32-bit long */
+  for (int k = 0; k < 4; k++) cells *= (double)G.ax[k].n;
+  if (cells > (double)SWEEP_MAXCELLS) {
+    cli_error(cmd, "the grid has %.0f gaits (%d x %d x %d x %d): too many (at most %ld)", cells,
+              G.ax[0].n, G.ax[1].n, G.ax[2].n, G.ax[3].n, SWEEP_MAXCELLS);
     rc = CLI_EXIT_USAGE;
     goto done;
   }
+  G.ncell = (long)cells;
   lhGait base;
   if (cli_sim_finish(cmd, &s, m, &base)) {
     rc = CLI_EXIT_USAGE;
@@ -538,6 +543,16 @@ int cmd_sweep(int argc, char** argv) {
     char err[LH_ERRLEN];
     if (!(g.freq > 0)) {
       cli_error(cmd, "--freq: %g Hz must be > 0", g.freq);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    if (cli_gait_limits(cmd, &g)) {
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    if (1.0 / g.freq < 2 * s.dt) {
+      cli_error(cmd, "--freq/--dt: the period 1/%g Hz is shorter than 2 steps of --dt %g s", g.freq,
+                s.dt);
       rc = CLI_EXIT_USAGE;
       goto done;
     }
@@ -555,19 +570,47 @@ int cmd_sweep(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  snprintf(meta_path, sizeof(meta_path), "%s.json", out);
+
+  /* ---- the lock: FILE.csv.lock, never replaced, held for the whole run, taken before the
+   * metadata or the CSV is read or written; left in place at the end ---- */
+  lockfd = open(lock_path, O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
+  struct stat sb;
+  if (lockfd < 0 || fstat(lockfd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    cli_error(cmd, "cannot create the lock file '%s': %s", lock_path,
+              lockfd < 0 ? strerror(errno) : "not a regular file");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (flock(lockfd, LOCK_EX | LOCK_NB) != 0) {
+    if (errno == EWOULDBLOCK)
+      cli_error(cmd,
+                "'%s' is locked (its lock file '%s' is held): another lighthill sweep is "
+                "writing it; wait for it to finish or choose another --out",
+                out, lock_path);
+    else
+      cli_error(cmd, "cannot lock '%s': %s", lock_path, strerror(errno));
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
 
   /* ---- open: resume an existing CSV or start a new one ---- */
   long nresumed = 0, ndup = 0;
-  struct stat sb;
-  if (stat(out, &sb) == 0) {
+  if (stat(out_res, &sb) == 0) {
     size_t mlen;
-    int r = slurp(meta_path, &old_meta, &mlen);
+    char why[300];
+    int r = cli_read_file(meta_path, SWEEP_MAXMETA, &old_meta, &mlen, why, sizeof(why));
     if (r) {
       cli_error(cmd,
-                "'%s' exists but its metadata '%s' %s: cannot tell how its rows were made; "
+                "'%s' exists but its metadata '%s' %s%s: cannot tell how its rows were made; "
                 "remove it or choose another --out",
-                out, meta_path, r > 0 ? "does not" : "cannot be read");
+                out, meta_path, r > 0 ? "does not exist" : "cannot be read: ", r > 0 ? "" : why);
+      rc = r == -1 ? CLI_EXIT_FAIL : CLI_EXIT_USAGE;
+      goto done;
+    }
+    char jerr[LH_ERRLEN];
+    if (lh_json_check(old_meta, mlen, jerr, sizeof(jerr)) != LH_OK) {
+      cli_error(cmd, "cannot resume '%s': its metadata is not valid JSON: %s:%s", out, meta_path,
+                jerr);
       rc = CLI_EXIT_USAGE;
       goto done;
     }
@@ -581,21 +624,14 @@ int cmd_sweep(int argc, char** argv) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
-    fd = open(out, O_RDWR | O_APPEND);
-    if (fd < 0) {
-      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      cli_error(cmd, "'%s' is locked: another lighthill sweep is writing it", out);
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
     size_t clen;
-    if (slurp(out, &csv, &clen)) {
-      cli_error(cmd, "cannot read '%s': %s", out, strerror(errno));
-      rc = CLI_EXIT_FAIL;
+    /* no valid file of this grid is larger: ~310 bytes a row at most */
+    size_t csv_limit = SWEEP_MAXCSV;
+    if ((double)G.ncell * 400.0 > (double)csv_limit) csv_limit = (size_t)G.ncell * 400;
+    r = cli_read_file(out_res, csv_limit, &csv, &clen, why, sizeof(why));
+    if (r) {
+      cli_error(cmd, "cannot read '%s': %s", out, why);
+      rc = r == -2 ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
       goto done;
     }
     size_t hl = strlen(SWEEP_HEADER);
@@ -607,9 +643,57 @@ int cmd_sweep(int argc, char** argv) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
-    /* an interrupted run may have left a partial last row: drop it */
+    /* an interrupted run may have left a partial last row: dropped below */
     size_t keep = clen;
     while (keep > hl && csv[keep - 1] != '\n') keep--;
+    /* every complete row must be a row of this sweep (checked before anything is changed) */
+    long lineno = 1;
+    for (size_t p = hl; p < keep; lineno++) {
+      const char* line = csv + p;
+      const char* e = memchr(line, '\n', keep - p); /* every line before keep ends with one */
+      const size_t len = (size_t)(e - line);
+      sweepRow row;
+      char rwhy[200];
+      long c = -1;
+      if (sweep_row_parse(line, len, &row, rwhy, sizeof(rwhy)) == 0) {
+        c = grid_find(&G, &row);
+        if (c < 0) snprintf(rwhy, sizeof(rwhy), "its gait is not in this sweep's grid");
+      }
+      if (c < 0) {
+        char shown[124];
+        size_t k = 0;
+        for (; k < len && k < 120; k++) {
+          unsigned char ch = (unsigned char)line[k];
+          shown[k] = ch >= 32 && ch < 127 ? (char)ch : '?';
+        }
+        shown[k] = 0;
+        cli_error(cmd,
+                  "'%s' line %ld is not a row of this sweep (%s): '%s'; remove the file or "
+                  "choose another --out",
+                  out, lineno + 1, rwhy, shown);
+        rc = CLI_EXIT_USAGE;
+        goto done;
+      }
+      if (rows[c]) {
+        ndup++;
+      } else {
+        if (!(rows[c] = malloc(len + 2))) {
+          cli_error(cmd, "out of memory");
+          rc = CLI_EXIT_FAIL;
+          goto done;
+        }
+        memcpy(rows[c], line, len + 1);
+        rows[c][len + 1] = 0;
+        nresumed++;
+      }
+      p += len + 1;
+    }
+    fd = open(out_res, O_RDWR | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
     if (keep < clen) {
       if (ftruncate(fd, (off_t)keep) != 0) {
         cli_error(cmd, "cannot truncate the partial last row of '%s': %s", out, strerror(errno));
@@ -619,63 +703,26 @@ int cmd_sweep(int argc, char** argv) {
       fprintf(stderr, "lighthill %s: dropped a partial last row of '%s' (%zu bytes)\n", cmd, out,
               clen - keep);
     }
-    csv[keep] = 0;
-    long lineno = 1;
-    for (char* p = csv + hl; *p; lineno++) {
-      char* e = strchr(p, '\n'); /* every line here ends with one */
-      int nf = 1;
-      for (char* q = p; q < e; q++) nf += *q == ',';
-      long c = nf == SWEEP_NCOL ? grid_find(&G, p) : -1;
-      if (c < 0) {
-        *e = 0;
-        cli_error(cmd,
-                  "'%s' line %ld is not a row of this sweep: '%.120s'; remove the file or "
-                  "choose another --out",
-                  out, lineno + 1, p);
-        rc = CLI_EXIT_USAGE;
-        goto done;
-      }
-      if (rows[c]) {
-        ndup++;
-      } else {
-        size_t len = (size_t)(e - p) + 1;
-        if (!(rows[c] = malloc(len + 1))) {
-          cli_error(cmd, "out of memory");
-          rc = CLI_EXIT_FAIL;
-          goto done;
-        }
-        memcpy(rows[c], p, len);
-        rows[c][len] = 0;
-        nresumed++;
-      }
-      p = e + 1;
-    }
     if (ndup)
       fprintf(stderr, "lighthill %s: '%s' has %ld duplicate rows; the first of each is kept\n", cmd,
               out, ndup);
   } else {
     cliOut mo, co;
-    if (cli_out_open(cmd, &mo, meta_path)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &mo, meta_path))) goto done;
     fputs(meta, mo.f);
     if (cli_out_commit(cmd, &mo)) {
       rc = CLI_EXIT_FAIL;
       goto done;
     }
-    if (cli_out_open(cmd, &co, out)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &co, out_res))) goto done;
     fputs(SWEEP_HEADER, co.f);
     if (cli_out_commit(cmd, &co)) {
       rc = CLI_EXIT_FAIL;
       goto done;
     }
-    fd = open(out, O_RDWR | O_APPEND);
-    if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      cli_error(cmd, "cannot open or lock '%s': %s", out, strerror(errno));
+    fd = open(out_res, O_RDWR | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
       rc = CLI_EXIT_FAIL;
       goto done;
     }
@@ -772,10 +819,7 @@ int cmd_sweep(int argc, char** argv) {
 
   /* ---- canonicalise: the rows in grid order, atomically over the appended file ---- */
   cliOut fo;
-  if (cli_out_open(cmd, &fo, out)) {
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
+  if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
   fputs(SWEEP_HEADER, fo.f);
   for (long c = 0; c < G.ncell; c++)
     if (rows[c]) fputs(rows[c], fo.f);
@@ -792,6 +836,7 @@ int cmd_sweep(int argc, char** argv) {
   }
 done:
   if (fd >= 0) close(fd);
+  if (lockfd >= 0) close(lockfd); /* releases the lock; the file stays */
   if (rows)
     for (long c = 0; c < G.ncell; c++) free(rows[c]);
   free(rows);

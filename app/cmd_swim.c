@@ -18,7 +18,13 @@ static void help(void) {
          "  --json            print one JSON object on stdout instead of the summary\n"
          "  --quiet           no progress on stderr\n"
          "  --help            this text\n\n"
-         "The head starts at the origin with s_0 along +x; head-first swimming is along -x.\n");
+         "The head starts at the origin with s_0 along +x; head-first swimming is along -x.\n"
+         "A run without one full period says \"no full period\" (JSON: speed, thrust and torque\n"
+         "null, \"periods\": 0, \"status\": \"short\") and exits 0. --out must be a regular file\n"
+         "or a new name (symlinks are followed; a device, FIFO or directory is refused, exit 2):\n"
+         "it is written to FILE.tmp.PID and renamed over FILE at the end.\n"
+         "Exit status: 0 ok, 1 the run failed (diverged) or an output could not be written\n"
+         "(also stdout), 2 bad usage or input.\n");
 }
 
 typedef struct {
@@ -81,6 +87,7 @@ int cmd_swim(int argc, char** argv) {
     if (r < 0) return CLI_EXIT_USAGE;
     if (r > 0) continue;
     const char* a = argv[i];
+    if (cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       help();
       return 0;
@@ -114,10 +121,9 @@ int cmd_swim(int argc, char** argv) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
-  if (out && cli_out_open(cmd, &o, out)) {
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
+  char out_res[CLI_PATHMAX];
+  if (out && (rc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res)))) goto done;
+  if (out && (rc = cli_out_open(cmd, &o, out))) goto done;
   swimCtx ctx = {m, o.f, every, 0, !quiet && cli_progress_enabled(), s.duration, 0};
   if (o.f) csv_header(o.f, m);
   lhRunOpts ro = lh_run_opts_default();
@@ -143,51 +149,47 @@ int cmd_swim(int argc, char** argv) {
     goto done;
   }
   int limited = m->torque_limit > 0 && res.max_motor_torque > m->torque_limit;
+  const int full = res.periods >= 1 && isfinite(res.speed); /* a full period was swum */
   if (json) {
-    printf("{\"model\": \"%s\", \"gait\": {\"freq_hz\": ", m->name);
-    cli_json_num(stdout, g.freq);
-    printf(", \"amp_deg\": ");
-    cli_json_num(stdout, g.amp * 180.0 / M_PI);
-    printf(", \"waves\": ");
-    cli_json_num(stdout, g.waves);
-    printf(", \"turn\": ");
-    cli_json_num(stdout, g.turn);
-    printf(", \"ramp_s\": ");
-    cli_json_num(stdout, g.ramp);
-    printf(", \"controller\": \"%s\"}, \"dt\": ", g.cpg ? "cpg" : "law");
-    cli_json_num(stdout, s.dt);
-    printf(", \"duration\": ");
-    cli_json_num(stdout, s.duration);
-    printf(", \"t_end\": ");
-    cli_json_num(stdout, res.t_end);
-    printf(", \"speed\": ");
-    cli_json_num(stdout, res.speed);
-    printf(", \"speed_metric\": \"earth-frame head displacement over the last full period / T\"");
-    printf(", \"speed_head\": ");
-    cli_json_num(stdout, res.speed_head);
-    printf(", \"x\": ");
-    cli_json_num(stdout, res.x);
-    printf(", \"y\": ");
-    cli_json_num(stdout, res.y);
-    printf(", \"yaw\": ");
-    cli_json_num(stdout, res.yaw);
-    printf(", \"direction\": [");
-    cli_json_num(stdout, res.dir[0]);
-    printf(", ");
-    cli_json_num(stdout, res.dir[1]);
-    printf("], \"thrust\": {\"reactive\": ");
-    cli_json_num(stdout, res.thrust[LH_THRUST_REACTIVE]);
-    printf(", \"caudal\": ");
-    cli_json_num(stdout, res.thrust[LH_THRUST_CAUDAL]);
-    printf(", \"lateral\": ");
-    cli_json_num(stdout, res.thrust[LH_THRUST_LATERAL]);
-    printf(", \"axial\": ");
-    cli_json_num(stdout, res.thrust[LH_THRUST_AXIAL]);
-    printf("}, \"max_motor_torque\": ");
-    cli_json_num(stdout, res.max_motor_torque);
-    printf(", \"torque_limited\": %s, \"radius\": ", limited ? "true" : "false");
-    cli_json_num(stdout, res.radius);
-    printf(", \"periods\": %d, \"status\": \"ok\"}\n", res.periods);
+    cJSON* root = cJSON_CreateObject();
+    cJSON* gj = cJSON_CreateObject();
+    cJSON* dir = cJSON_CreateArray();
+    cJSON* th = cJSON_CreateObject();
+    cJSON_AddItemToObject(root, "model", cJSON_CreateString(m->name));
+    cJSON_AddItemToObject(gj, "freq_hz", cli_jnum(g.freq));
+    cJSON_AddItemToObject(gj, "amp_deg", cli_jnum(g.amp * 180.0 / M_PI));
+    cJSON_AddItemToObject(gj, "waves", cli_jnum(g.waves));
+    cJSON_AddItemToObject(gj, "turn", cli_jnum(g.turn));
+    cJSON_AddItemToObject(gj, "ramp_s", cli_jnum(g.ramp));
+    cJSON_AddItemToObject(gj, "controller", cJSON_CreateString(g.cpg ? "cpg" : "law"));
+    cJSON_AddItemToObject(root, "gait", gj);
+    cJSON_AddItemToObject(root, "dt", cli_jnum(s.dt));
+    cJSON_AddItemToObject(root, "duration", cli_jnum(s.duration));
+    cJSON_AddItemToObject(root, "t_end", cli_jnum(res.t_end));
+    cJSON_AddItemToObject(root, "speed", cli_jnum(full ? res.speed : NAN));
+    cJSON_AddItemToObject(
+        root, "speed_metric",
+        cJSON_CreateString("earth-frame head displacement over the last full period / T"));
+    cJSON_AddItemToObject(root, "speed_head", cli_jnum(full ? res.speed_head : NAN));
+    cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
+    cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
+    cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));
+    cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[0] : NAN));
+    cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[1] : NAN));
+    cJSON_AddItemToObject(root, "direction", dir);
+    cJSON_AddItemToObject(th, "reactive", cli_jnum(full ? res.thrust[LH_THRUST_REACTIVE] : NAN));
+    cJSON_AddItemToObject(th, "caudal", cli_jnum(full ? res.thrust[LH_THRUST_CAUDAL] : NAN));
+    cJSON_AddItemToObject(th, "lateral", cli_jnum(full ? res.thrust[LH_THRUST_LATERAL] : NAN));
+    cJSON_AddItemToObject(th, "axial", cli_jnum(full ? res.thrust[LH_THRUST_AXIAL] : NAN));
+    cJSON_AddItemToObject(root, "thrust", th);
+    cJSON_AddItemToObject(root, "max_motor_torque", cli_jnum(full ? res.max_motor_torque : NAN));
+    cJSON_AddItemToObject(root, "torque_limited",
+                          full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
+    cJSON_AddItemToObject(root, "radius", cli_jnum(res.radius));
+    cJSON_AddItemToObject(root, "periods", cli_jnumf("%.0f", (double)res.periods));
+    cJSON_AddItemToObject(root, "status", cJSON_CreateString(full ? "ok" : "short"));
+    if (cli_json_print(stdout, root, 0)) rc = CLI_EXIT_FAIL;
+    cJSON_Delete(root);
   } else {
     printf("lighthill swim: %s (%d modules, %d bodies, %d joints), %s gait\n", m->name, m->nmod,
            m->nbody, m->njnt, g.cpg ? "CPG (23)" : "law (21)");
@@ -195,16 +197,24 @@ int cmd_swim(int argc, char** argv) {
            g.turn, g.ramp > 0 ? ", smooth start" : "");
     printf("  simulated %g s, %.0f steps of %g s (RK4): %.3f s wall, %.0fx real time\n", res.t_end,
            res.t_end / s.dt, s.dt, wall, wall > 0 ? res.t_end / wall : INFINITY);
-    printf("  cruising speed      %.4f m/s  (head displacement over the last full period / T)\n",
-           res.speed);
+    if (full) {
+      printf("  cruising speed      %.4f m/s  (head displacement over the last full period / T)\n",
+             res.speed);
+    } else {
+      printf("  no full period      the run (%g s) is shorter than one period T = %g s plus\n"
+             "                      its start: no speed, thrust or peak torque\n",
+             res.t_end, 1.0 / g.freq);
+    }
     printf("  final head pose     x = %.4f m, y = %.4f m, yaw = %.4f rad\n", res.x, res.y, res.yaw);
-    printf("  mean thrust along the swimming direction, last period (N):\n"
-           "    reactive body %+.5f   caudal %+.5f   lateral drag %+.5f   axial drag %+.5f\n",
-           res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
-    printf("  peak motor torque   %.4f N m (last period)", res.max_motor_torque);
-    if (m->torque_limit > 0)
-      printf("%s servo limit %g N m", limited ? " > " : " <= ", m->torque_limit);
-    printf("\n");
+    if (full) {
+      printf("  mean thrust along the swimming direction, last period (N):\n"
+             "    reactive body %+.5f   caudal %+.5f   lateral drag %+.5f   axial drag %+.5f\n",
+             res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
+      printf("  peak motor torque   %.4f N m (last period)", res.max_motor_torque);
+      if (m->torque_limit > 0)
+        printf("%s servo limit %g N m", limited ? " > " : " <= ", m->torque_limit);
+      printf("\n");
+    }
     if (isfinite(res.radius) && g.turn != 0)
       printf("  turning radius      %.4f m (circle fit from 3T)\n", res.radius);
     if (out) printf("  time series         %s\n", out);

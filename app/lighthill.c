@@ -32,20 +32,27 @@ static void usage(FILE* f) {
 }
 
 int main(int argc, char** argv) {
+  cli_std_fds();
+  cli_signals_install();
   if (argc < 2) {
     usage(stderr);
     return CLI_EXIT_USAGE;
   }
   if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
     usage(stdout);
-    return 0;
+    return cli_stdout_finish("--help");
   }
   if (!strcmp(argv[1], "--version")) {
     printf("lighthill %s\n", LH_VERSION);
-    return 0;
+    return cli_stdout_finish("--version");
   }
   for (size_t i = 0; i < sizeof(commands) / sizeof(commands[0]); i++)
-    if (!strcmp(argv[1], commands[i].name)) return commands[i].fn(argc - 1, argv + 1);
+    if (!strcmp(argv[1], commands[i].name)) {
+      int rc = commands[i].fn(argc - 1, argv + 1);
+      /* every command's results on stdout must have been written (full device, closed stdout) */
+      int wr = cli_stdout_finish(commands[i].name);
+      return rc ? rc : wr;
+    }
   fprintf(stderr, "lighthill: unknown command '%s' (try 'lighthill --help')\n", argv[1]);
   return CLI_EXIT_USAGE;
 }

@@ -40,6 +40,18 @@ add_executable(fuzz_model_corpus fuzz/fuzz_model.c fuzz/fuzz_main.c)
 target_link_libraries(fuzz_model_corpus PRIVATE lighthill)
 add_test(NAME model_fuzz_corpus COMMAND fuzz_model_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/bad_models ${CMAKE_SOURCE_DIR}/models)
+# the same for the sweep CSV row parser and lighthill accel's stdin parser (app/)
+add_executable(fuzz_sweep_rows_corpus fuzz/fuzz_sweep_rows.c fuzz/fuzz_main.c
+  ${CMAKE_SOURCE_DIR}/app/sweep_rows.c)
+target_include_directories(fuzz_sweep_rows_corpus PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_link_libraries(fuzz_sweep_rows_corpus PRIVATE m)
+add_test(NAME sweep_rows_fuzz_corpus COMMAND fuzz_sweep_rows_corpus
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_sweep_rows)
+add_executable(fuzz_accel_corpus fuzz/fuzz_accel.c fuzz/fuzz_main.c
+  ${CMAKE_SOURCE_DIR}/app/accel_input.c)
+target_include_directories(fuzz_accel_corpus PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_link_libraries(fuzz_accel_corpus PRIVATE lighthill)
+add_test(NAME accel_fuzz_corpus COMMAND fuzz_accel_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_accel)
 
 # ---- issue 3: the experiments of paper section 5 (sweep, midlines, lateral, thrust, transient) --
 add_executable(test_experiments test_experiments.c)

@@ -76,12 +76,14 @@ check "... and identical metadata" cmp -s "$T/a.csv.json" "$T/b.csv.json"
 # ---- resume: a truncated file with a partial last line ----
 cp "$T/a.csv.json" "$T/c.csv.json"
 { head -4 "$T/a.csv"; sed -n 5p "$T/a.csv" | head -c 25; } >"$T/c.csv"
-# tamper with a kept row: resuming must keep it (not rerun it), rerunning only the rest
-sed -i '2s/,ok$/,kept/' "$T/c.csv"
+# tamper with a kept row (a valid row, another speed): resuming must keep it (not rerun it),
+# rerunning only the rest
+orig2=$(sed -n 2p "$T/c.csv")
+sed -i '2s/^\([^,]*,[^,]*,[^,]*,[^,]*\),[^,]*,/\1,0.125,/' "$T/c.csv"
 "$L" sweep $SMALL --threads 2 --out "$T/c.csv" 2>"$T/e" >/dev/null
 check "resume reports the dropped partial line" grep -q "dropped a partial last row" "$T/e"
-check "resume keeps the rows already there" test "$(sed -n 2p "$T/c.csv" | cut -d, -f13)" = kept
-sed -i '2s/,kept$/,ok/' "$T/c.csv"
+check "resume keeps the rows already there" test "$(sed -n 2p "$T/c.csv" | cut -d, -f5)" = 0.125
+sed -i "2s/.*/$orig2/" "$T/c.csv"
 check "resumed file = uninterrupted file" cmp -s "$T/a.csv" "$T/c.csv"
 out=$("$L" sweep $SMALL --out "$T/c.csv" 2>&1 | tr '\n' ' ')
 check "a complete file: nothing rerun" cmp -s "$T/a.csv" "$T/c.csv"

@@ -1,0 +1,25 @@
+/* The stdin of lighthill accel, parsed without the rest of the command (a fuzz target calls it:
+ * tests/fuzz/fuzz_accel.c). */
+#ifndef LH_ACCEL_INPUT_H
+#define LH_ACCEL_INPUT_H
+
+#include <stddef.h>
+
+#include "lighthill/lighthill.h"
+
+#define ACCEL_MAXBYTES ((size_t)64 << 20) /* the largest input: exactly 64 MiB */
+
+typedef struct {
+  double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+  int hydro_given; /* the "hydro" key was there */
+  int hydro;       /* LH_HYDRO_* flags: hydro_default with "hydro" applied */
+} accelInput;
+
+/* Parse text[0..len) (any bytes) for a model of njnt joints: one strict JSON object (lh_json_check:
+ * no duplicate key, no trailing text, no NUL byte) with the keys r, rdot, eta0, tau (arrays of
+ * finite numbers of the right lengths; eta0[2..4] = 0) and an optional hydro object of booleans.
+ * 0 ok; -1 bad input with err = "stdin: ..." naming the key. */
+int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
+                char* err, size_t errlen);
+
+#endif

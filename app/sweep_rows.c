@@ -1,0 +1,119 @@
+/* The row parser of a sweep CSV (see sweep_rows.h). */
+#include "sweep_rows.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char* const COLS[SWEEP_NCOL] = {"freq_hz",         "amp_deg",
+                                             "waves",           "turn",
+                                             "speed_mps",       "thrust_reactive_n",
+                                             "thrust_caudal_n", "thrust_lateral_n",
+                                             "thrust_axial_n",  "max_motor_torque_nm",
+                                             "torque_limited",  "radius_m",
+                                             "status"};
+
+/* A number in the grammar of %.17g: -?digits[.digits][e[+-]digits], or inf/-inf when allowed.
+ * Its value in *v. */
+static int number(const char* s, size_t n, int allow_inf, double* v) {
+  char b[64];
+  if (n == 0 || n >= sizeof(b)) return 0;
+  size_t i = 0;
+  if (s[i] == '-') i++;
+  if (allow_inf && n - i == 3 && !memcmp(s + i, "inf", 3)) {
+    *v = s[0] == '-' ? -INFINITY : INFINITY;
+    return 1;
+  }
+  size_t d0 = i;
+  while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+  if (i == d0) return 0;
+  if (i < n && s[i] == '.') {
+    size_t f0 = ++i;
+    while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+    if (i == f0) return 0;
+  }
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    i++;
+    if (i < n && (s[i] == '+' || s[i] == '-')) i++;
+    size_t e0 = i;
+    while (i < n && s[i] >= '0' && s[i] <= '9') i++;
+    if (i == e0) return 0;
+  }
+  if (i != n) return 0;
+  memcpy(b, s, n);
+  b[n] = 0;
+  *v = strtod(b, NULL);
+  return allow_inf || isfinite(*v);
+}
+
+static int is(const sweepRow* r, int k, const char* word) {
+  return r->len[k] == strlen(word) && !memcmp(r->field[k], word, r->len[k]);
+}
+
+int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size_t errlen) {
+  memset(row, 0, sizeof(*row));
+  for (size_t i = 0; i < len; i++) {
+    unsigned char c = (unsigned char)line[i];
+    if (c < 0x20 || c == 0x7f) {
+      snprintf(err, errlen, "byte %zu is a %s (0x%02X)", i + 1, c ? "control byte" : "NUL byte", c);
+      return -1;
+    }
+  }
+  int nf = 0;
+  size_t start = 0;
+  for (size_t i = 0; i <= len; i++)
+    if (i == len || line[i] == ',') {
+      if (nf == SWEEP_NCOL) {
+        snprintf(err, errlen, "more than %d fields", SWEEP_NCOL);
+        return -1;
+      }
+      row->field[nf] = line + start;
+      row->len[nf] = i - start;
+      nf++;
+      start = i + 1;
+    }
+  if (nf != SWEEP_NCOL) {
+    snprintf(err, errlen, "%d fields, not %d", nf, SWEEP_NCOL);
+    return -1;
+  }
+  for (int k = 0; k < 4; k++)
+    if (!number(row->field[k], row->len[k], 0, &row->gait[k])) {
+      snprintf(err, errlen, "%s is not a finite number", COLS[k]);
+      return -1;
+    }
+  double v;
+  for (int k = 4; k < 12; k++) {
+    if (k == 10 || row->len[k] == 0) continue;
+    if (!number(row->field[k], row->len[k], 1, &v)) {
+      snprintf(err, errlen, "%s is neither empty nor a number", COLS[k]);
+      return -1;
+    }
+  }
+  if (!(row->len[10] == 0 || is(row, 10, "0") || is(row, 10, "1"))) {
+    snprintf(err, errlen, "torque_limited is not 0, 1 or empty");
+    return -1;
+  }
+  const int ok = is(row, 12, "ok"), shrt = is(row, 12, "short");
+  const int failed = is(row, 12, "diverged") || is(row, 12, "singular") || is(row, 12, "error");
+  if (!ok && !shrt && !failed) {
+    snprintf(err, errlen, "status is not ok, short, diverged, singular or error");
+    return -1;
+  }
+  for (int k = 4; k < 12; k++) {
+    if (ok && k <= 10 && row->len[k] == 0) {
+      snprintf(err, errlen, "a row with status ok has no %s", COLS[k]);
+      return -1;
+    }
+    if (failed && row->len[k] != 0) {
+      snprintf(err, errlen, "a failed row (status %.*s) has a %s", (int)row->len[12],
+               row->field[12], COLS[k]);
+      return -1;
+    }
+  }
+  if (row->gait[3] == 0 && row->len[11] != 0) {
+    snprintf(err, errlen, "a row with turn = 0 has a radius");
+    return -1;
+  }
+  return 0;
+}

@@ -1,0 +1,47 @@
+/* libFuzzer target for lighthill accel's stdin parser (app/accel_input.c): any bytes must be
+ * accepted or refused with a "stdin..." message, never crash; accepted input has finite arrays
+ * and a planar eta0; a few accepted inputs go through lh_accel on the built-in model (its outputs
+ * may overflow: lighthill accel then exits 1, that is not a crash). Built by scripts/fuzz.sh with
+ * -fsanitize=fuzzer,address,undefined, and by the normal build with fuzz_main.c as a corpus
+ * replay test. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "accel_input.h"
+#include "lighthill/lighthill.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static lhModel m;
+  static lhData d;
+  static int init;
+  if (!init) {
+    lh_model_amphibot3(&m);
+    init = 1;
+  }
+  char* buf = malloc(size ? size : 1); /* exactly size bytes, not NUL-terminated */
+  if (!buf) return 0;
+  if (size) memcpy(buf, data, size);
+  accelInput in;
+  char err[LH_ERRLEN];
+  err[0] = 0;
+  if (accel_parse(buf, size, m.njnt, m.hydro, &in, err, sizeof(err)) == 0) {
+    for (int k = 0; k < m.njnt; k++)
+      if (!isfinite(in.r[k]) || !isfinite(in.rdot[k]) || !isfinite(in.tau[k])) abort();
+    for (int k = 0; k < 6; k++)
+      if (!isfinite(in.eta0[k])) abort();
+    if (in.eta0[2] != 0 || in.eta0[3] != 0 || in.eta0[4] != 0) abort();
+    if (in.hydro & ~(LH_HYDRO_REACTIVE | LH_HYDRO_CAUDAL | LH_HYDRO_RESISTIVE)) abort();
+    double e0[6], rdd[LH_MAXJNT];
+    (void)lh_accel(&m, &d, in.r, in.rdot, in.eta0, in.tau, e0, rdd);
+  } else if (strncmp(err, "stdin", 5)) {
+    fprintf(stderr, "fuzz_accel: message does not start with stdin: %s\n", err);
+    abort();
+  }
+  free(buf);
+  return 0;
+}
