@@ -23,6 +23,7 @@ int cmd_bench(int argc, char** argv) {
     int r = cli_sim_option(cmd, argc, argv, &i, &s);
     if (r < 0) return CLI_EXIT_USAGE;
     if (r > 0) continue;
+    if (cli_once(cmd, &s.seen, argv[i])) return CLI_EXIT_USAGE;
     if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
       printf("usage: lighthill bench [OPTIONS]\n\nTimes the pipeline at the paper's settings "
              "(RK4, dt = 5e-4 s, 6 Gauss points, default gait):\nevaluations of the right-hand "
@@ -86,12 +87,18 @@ int cmd_bench(int argc, char** argv) {
   }
   double evals_per_s = nevals / best_eval;
   double rtf_step = s.duration / best_step, rtf_run = s.duration / best_run;
-  if (json)
-    printf(
-        "{\"model\": \"%s\", \"dt\": %g, \"duration\": %g, \"evals_per_s\": %.6g, "
-        "\"us_per_eval\": %.6g, \"realtime_factor_step\": %.6g, \"realtime_factor_run\": %.6g}\n",
-        m->name, s.dt, s.duration, evals_per_s, 1e6 / evals_per_s, rtf_step, rtf_run);
-  else
+  if (json) {
+    cJSON* o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "model", cJSON_CreateString(m->name));
+    cJSON_AddItemToObject(o, "dt", cli_jnumf("%g", s.dt));
+    cJSON_AddItemToObject(o, "duration", cli_jnumf("%g", s.duration));
+    cJSON_AddItemToObject(o, "evals_per_s", cli_jnumf("%.6g", evals_per_s));
+    cJSON_AddItemToObject(o, "us_per_eval", cli_jnumf("%.6g", 1e6 / evals_per_s));
+    cJSON_AddItemToObject(o, "realtime_factor_step", cli_jnumf("%.6g", rtf_step));
+    cJSON_AddItemToObject(o, "realtime_factor_run", cli_jnumf("%.6g", rtf_run));
+    cli_json_print(stdout, o, 0);
+    cJSON_Delete(o);
+  } else
     printf("lighthill bench: %s, %d bodies, RK4 dt = %g s, %d Gauss points, %g s simulated\n"
            "  right-hand side        %.4g evaluations/s (%.3f us each)\n"
            "  stepping only          %.1fx real time (%.3f s wall)\n"

@@ -851,7 +851,8 @@ done:
 
 /* ---- the single-gait commands ----------------------------------------------------------- */
 
-enum { OPT_CYCLE = 1, OPT_SNAP = 2, OPT_EVERY = 4, OPT_PERIODS = 8 };
+enum { OPT_CYCLE = 1, OPT_SNAP = 2, OPT_EVERY = 4, OPT_PERIODS = 8, OPT_QUIET = 16 };
+#define EXP_MAXROWS 10000000.0 /* rows of a snapshot CSV (midlines, transient) */
 
 typedef struct {
   cliSim s;
@@ -874,11 +875,15 @@ static void exp_help_common(int allowed) {
     printf("  --periods P       run P periods from rest (default 3)\n"
            "  --per-period N    snapshots per period (default 1: t = 0, T, .., P T)\n"
            "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md)\n");
+  if (allowed & OPT_QUIET) printf("  --quiet           do not print the cycle means\n");
   printf("  --out FILE.csv    the CSV, written atomically (required%s)\n"
          "  --help            this text\n\n"
          "The run lasts exactly as long as needed (--duration is not used). Columns:\n"
-         "docs/reproduction.md. Exit status: 0 ok, 1 the run failed (diverged) or a file could\n"
-         "not be written, 2 bad usage or input.\n",
+         "docs/reproduction.md. Each option at most once. Outputs are written to FILE.tmp.PID\n"
+         "and renamed over FILE (symlinks followed); a directory, device or FIFO is refused\n"
+         "(exit 2), as are two outputs naming the same file. Snapshots closer than --dt and\n"
+         "CSVs of more than 1e7 rows are refused. Exit status: 0 ok, 1 the run failed\n"
+         "(diverged) or a file could not be written, 2 bad usage or input.\n",
          (allowed & OPT_PERIODS) ? " unless --speeds is given" : "");
 }
 
@@ -901,6 +906,7 @@ static int exp_parse(const char* cmd, int argc, char** argv, int allowed, expOpt
     int r = cli_sim_option(cmd, argc, argv, &i, &e->s);
     if (r < 0) return -1;
     if (r > 0) continue;
+    if (cli_once(cmd, &e->s.seen, a)) return -1;
     const char* v;
     long* target = NULL;
     long lo = 0, hi = 0;
@@ -936,7 +942,19 @@ static int exp_parse(const char* cmd, int argc, char** argv, int allowed, expOpt
     cli_error(cmd, "--out FILE.csv is required (see 'lighthill %s --help')", cmd);
     return -1;
   }
+  /* every output path is checked before the run: empty, directory, device, missing or
+   * unwritable directory, and --out and --speeds naming the same file */
+  static const char* const opts[2] = {"--out", "--speeds"};
+  const char* const paths[2] = {e->out, e->speeds};
+  if (cli_outs_distinct(cmd, 2, opts, paths)) return -1;
   return 0;
+}
+
+/* Midline vertices of m: the segment frame origins and the tail tip (lh_midline). */
+static int midline_points(const lhModel* m) {
+  int n = 1;
+  for (int j = 0; j < m->nbody; j++) n += m->body_segment[j] != 0;
+  return n;
 }
 
 /* The gait columns of every row: freq_hz,amp_deg,waves,turn,controller */
@@ -1102,14 +1120,19 @@ int cmd_midlines(int argc, char** argv) {
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
+  if (c.T / (double)e.snapshots < e.s.dt) {
+    cli_error(cmd,
+              "--snapshots: %ld snapshots over a period of %g s are closer than --dt %g s (two "
+              "would fall on the same step): at most %ld",
+              e.snapshots, c.T, e.s.dt, (long)floor(c.T / e.s.dt));
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
   for (long i = 0; i < e.snapshots; i++)
     steps[i] = lround(((double)c.K * c.T + (double)i * c.T / (double)e.snapshots) / e.s.dt);
   c.snap_step = steps;
   c.nsnap = e.snapshots;
-  if (cli_out_open(cmd, &o, e.out)) {
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
+  if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
   c.f = o.f;
   fputs(MIDLINE_HEADER, o.f);
   lhExpResult r;
@@ -1188,10 +1211,7 @@ int cmd_lateral(int argc, char** argv) {
     hx /= (double)c.ns;
     hy /= (double)c.ns;
     cliOut o;
-    if (cli_out_open(cmd, &o, e.out)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
     fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
                  "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
     for (int p = 0; p < np; p++) {
@@ -1225,14 +1245,13 @@ static void thrust_help(void) {
          "cycle (the cycle's mean swimming direction). The cycle means (sum of a column x dt /\n"
          "T, as lighthill swim computes them) are printed on stdout.\n\n"
          "options:\n");
-  exp_help_common(OPT_CYCLE | OPT_EVERY);
-  printf("  --quiet           do not print the cycle means\n");
+  exp_help_common(OPT_CYCLE | OPT_EVERY | OPT_QUIET);
 }
 
 int cmd_thrust(int argc, char** argv) {
   const char* cmd = "thrust";
   expOpts e;
-  int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY, &e, thrust_help);
+  int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY | OPT_QUIET, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
   int rc = 0;
@@ -1265,10 +1284,7 @@ int cmd_thrust(int argc, char** argv) {
     const double ux = c.stat.dir[0], uy = c.stat.dir[1];
     double sum[4] = {0, 0, 0, 0};
     cliOut o;
-    if (cli_out_open(cmd, &o, e.out)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
     fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,t,phase,reactive_n,caudal_n,"
                  "lateral_n,axial_n,total_n\n");
     for (long k = 0; k < c.ns; k++) {
@@ -1320,8 +1336,8 @@ int cmd_transient(int argc, char** argv) {
   int pr = exp_parse(cmd, argc, argv, OPT_PERIODS, &e, transient_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
-  const long nsnap = e.periods * e.per_period + 1;
-  long* steps = malloc((size_t)nsnap * sizeof(long));
+  const long nsnap = e.periods * e.per_period + 1; /* <= 1e10 + 1: fits a 64-bit long */
+  long* steps = NULL;
   int rc = 0;
   cliOut o, so;
   memset(&o, 0, sizeof(o));
@@ -1329,22 +1345,40 @@ int cmd_transient(int argc, char** argv) {
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m || !steps) {
+  if (!m) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 1, -1, &dur))) goto done;
+  if (c.T / (double)e.per_period < e.s.dt) {
+    cli_error(cmd,
+              "--per-period: %ld snapshots a period of %g s are closer than --dt %g s (two would "
+              "fall on the same step): at most %ld",
+              e.per_period, c.T, e.s.dt, (long)floor(c.T / e.s.dt));
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (e.out && (double)nsnap * midline_points(m) > EXP_MAXROWS) {
+    cli_error(cmd,
+              "--periods %ld x --per-period %ld: %.0f snapshots of %d points is more than %.0f "
+              "rows of CSV",
+              e.periods, e.per_period, (double)nsnap, midline_points(m), EXP_MAXROWS);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (!(steps = malloc((size_t)nsnap * sizeof(long)))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
   if (e.out) {
     for (long i = 0; i < nsnap; i++)
       steps[i] = lround((double)i * c.T / (double)e.per_period / e.s.dt);
     c.snap_step = steps;
     c.nsnap = nsnap;
-    if (cli_out_open(cmd, &o, e.out)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
     c.f = o.f;
     fputs(MIDLINE_HEADER, o.f);
   }
@@ -1358,10 +1392,7 @@ int cmd_transient(int argc, char** argv) {
   lhExpResult r;
   if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
   if (e.speeds) {
-    if (cli_out_open(cmd, &so, e.speeds)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+    if ((rc = cli_out_open(cmd, &so, e.speeds))) goto done;
     fprintf(so.f, "freq_hz,amp_deg,waves,turn,controller,period,t_end,speed_mps,speed_head_mps,"
                   "max_motor_torque_nm\n");
     for (long k = 0; k < c.nper; k++)

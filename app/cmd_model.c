@@ -39,7 +39,9 @@ static int is_help(const char* a) {
 
 static int show(int argc, char** argv) {
   const char* path = NULL;
+  cliSeen seen = {{0}, 0};
   for (int i = 1; i < argc; i++) {
+    if (cli_once("model show", &seen, argv[i])) return CLI_EXIT_USAGE;
     if (is_help(argv[i])) {
       usage_show(stdout);
       return 0;

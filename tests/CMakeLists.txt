@@ -59,3 +59,7 @@ target_link_libraries(test_experiments PRIVATE lighthill m)
 add_test(NAME experiments COMMAND test_experiments)
 add_test(NAME sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+
+# ---- hostile input to the command line: devices, races, bad rows, overflow, signals ----
+add_test(NAME hostile COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh $<TARGET_FILE:lighthill_cli>)
+set_tests_properties(hostile PROPERTIES TIMEOUT 600)
