@@ -413,7 +413,15 @@ static void sweep_help(void) {
          "Rows are appended as the gaits finish (one write each), so a run killed at any moment\n"
          "keeps every finished row; a partial last line is dropped on resume. A gait that\n"
          "diverges gets status 'diverged' (a warning on stderr) and the sweep goes on.\n"
-         "Exit status: 0 ok, 1 I/O error, 2 bad usage or a mismatched resume.\n");
+         "The output is locked while a sweep runs: FILE.csv.lock (left in place) is flock'd\n"
+         "before anything is read or written; a second sweep on it exits 1 (\"is locked\").\n"
+         "--out must be a regular file or a new name (symlinks are followed; a directory,\n"
+         "device or FIFO is refused, exit 2). On resume FILE.csv.json (at most 64 MiB, strict\n"
+         "JSON) and FILE.csv (at most 64 MiB, or 400 bytes a gait) must be regular files and\n"
+         "every row a row of this sweep, else exit 2 naming the file and line. At most 1e7\n"
+         "gaits, 10000 values an axis, each option once.\n"
+         "Exit status: 0 ok, 1 I/O error or a locked output, 2 bad usage, bad input or a\n"
+         "mismatched resume.\n");
 }
 
 int cmd_sweep(int argc, char** argv) {

@@ -1,25 +1,48 @@
 #!/bin/sh
-# Fuzz the model-file loader: scripts/fuzz.sh [SECONDS]   (default 60)
+# Fuzz the parsers of hostile input: scripts/fuzz.sh [SECONDS]   (default 60, split between the
+# targets so that the whole run takes about SECONDS):
+#   fuzz_model       the model-file loader (tests/fuzz/fuzz_model.c, seeds tests/fuzz/corpus/)
+#   fuzz_sweep_rows  the rows of a sweep CSV being resumed (app/sweep_rows.c,
+#                    seeds tests/fuzz/corpus_sweep_rows/)
+#   fuzz_accel       lighthill accel's stdin (app/accel_input.c, seeds tests/fuzz/corpus_accel/)
 #
-# Builds tests/fuzz/fuzz_model.c and the library sources straight from src/ with clang and
-# libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer (not via the CMake build), then runs
-# it for SECONDS on the seed corpus tests/fuzz/corpus/ (inputs up to 64 KiB). Exits non-zero on a
-# crash, a sanitizer report, a leak or a timeout; the reproducer is written to
-# $FUZZ_OUT/artifacts/ (FUZZ_OUT defaults to build-fuzz/). New inputs found go to
-# $FUZZ_OUT/corpus/, not into the source tree. To replay a reproducer:
-#   build-fuzz/fuzz_model build-fuzz/artifacts/crash-...
+# Builds each target and the library sources straight from src/ (and app/) with clang and
+# libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer (not via the CMake build; Debian:
+# apt-get install clang libclang-rt-14-dev), then runs it on its seed corpus (inputs up to 64 KiB).
+# Exits non-zero on a crash, a sanitizer report, a leak or a timeout; the reproducer is written
+# to $FUZZ_OUT/artifacts/TARGET/ (FUZZ_OUT defaults to build-fuzz/). New inputs found go to
+# $FUZZ_OUT/corpus/TARGET/, not into the source tree. To replay a reproducer:
+#   build-fuzz/fuzz_model build-fuzz/artifacts/fuzz_model/crash-...
 set -eu
 secs=${1:-60}
 case $secs in '' | *[!0-9]*) echo "usage: $0 [SECONDS]" >&2; exit 2 ;; esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${FUZZ_OUT:-$root/build-fuzz}
 cc=${CC_FUZZ:-clang}
-mkdir -p "$out/corpus" "$out/artifacts"
-$cc -std=c11 -g -O1 -fno-omit-frame-pointer -ffp-contract=off \
-  -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
-  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-  -I"$root/include" -I"$root/src" \
-  "$root"/src/*.c "$root/tests/fuzz/fuzz_model.c" -lcjson -lm -o "$out/fuzz_model"
-echo "fuzz.sh: running $out/fuzz_model for $secs s"
-"$out/fuzz_model" -max_len=65536 -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
-  -dict="$root/tests/fuzz/model.dict" -print_final_stats=1 -artifact_prefix="$out/artifacts/" "$out/corpus" "$root/tests/fuzz/corpus"
+flags="-std=c11 -g -O1 -fno-omit-frame-pointer -ffp-contract=off -D_POSIX_C_SOURCE=200809L
+  -D_DEFAULT_SOURCE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all"
+targets="fuzz_model fuzz_sweep_rows fuzz_accel"
+each=$((secs / 3))
+[ "$each" -ge 1 ] || each=1
+for t in $targets; do
+  mkdir -p "$out/corpus/$t" "$out/artifacts/$t"
+  case $t in
+  fuzz_model) srcs="$root/tests/fuzz/fuzz_model.c" ;;
+  fuzz_sweep_rows) srcs="$root/tests/fuzz/fuzz_sweep_rows.c $root/app/sweep_rows.c" ;;
+  fuzz_accel) srcs="$root/tests/fuzz/fuzz_accel.c $root/app/accel_input.c" ;;
+  esac
+  # shellcheck disable=SC2086
+  $cc $flags -I"$root/include" -I"$root/src" -I"$root/app" "$root"/src/*.c $srcs -lcjson -lm \
+    -o "$out/$t"
+done
+for t in $targets; do
+  case $t in
+  fuzz_model) seeds="$root/tests/fuzz/corpus" dict="-dict=$root/tests/fuzz/model.dict" ;;
+  fuzz_sweep_rows) seeds="$root/tests/fuzz/corpus_sweep_rows" dict="" ;;
+  fuzz_accel) seeds="$root/tests/fuzz/corpus_accel" dict="" ;;
+  esac
+  echo "fuzz.sh: running $out/$t for $each s"
+  # shellcheck disable=SC2086
+  "$out/$t" -max_len=65536 -max_total_time="$each" -timeout=10 -rss_limit_mb=2048 $dict \
+    -print_final_stats=1 -artifact_prefix="$out/artifacts/$t/" "$out/corpus/$t" "$seeds"
+done
