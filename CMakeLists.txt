@@ -41,7 +41,8 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # export what they declare), then linked as the shared library users get and as a static library
 # the tests use to reach internal functions.
 set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
-  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c)
+  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
+  src/json_check.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 set_target_properties(lighthill_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden)
@@ -74,11 +75,14 @@ if(OpenMP_C_FOUND)
 endif()
 
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
-  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c)
+  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})
 target_link_libraries(lighthill_cli PRIVATE lighthill ${CJSON_LIBRARY} m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(lighthill_cli PRIVATE OpenMP::OpenMP_C)
+endif()
 
 # ---- install: library, headers, CLI, models, docs, pkg-config, CMake package, Python ----------
 include(CMakePackageConfigHelpers)

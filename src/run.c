@@ -201,17 +201,25 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
 
 int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res) {
   if (!m || !d || !o || !res || !m->finalized) return LH_ERR_ARG;
+  lhMetrics mt;
+  const lhGait* gg = g ? g : &m->gait;
+  int st = LH_OK;
   if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
     snprintf(d->msg, sizeof(d->msg), "run: need 0 < dt <= duration (dt = %g s, duration = %g s)",
              o->dt, o->duration);
-    return LH_ERR_ARG;
+    st = LH_ERR_ARG;
   }
-  const lhGait* gg = g ? g : &m->gait;
-  int st = lh_run_check(m, gg, o->dt, d->msg, sizeof(d->msg));
-  if (st) return st;
-  st = lh_data_reset(m, d, gg);
-  if (st) return st;
-  lhMetrics mt;
+  if (!st) st = lh_run_check(m, gg, o->dt, d->msg, sizeof(d->msg));
+  if (!st) st = lh_data_reset(m, d, gg);
+  if (st) { /* refused before the start: no period, no pose, and the status */
+    memset(res, 0, sizeof(*res));
+    res->x = res->y = res->yaw = res->speed = res->speed_head = NAN;
+    res->dir[0] = res->dir[1] = res->center[0] = res->center[1] = NAN;
+    for (int c = 0; c < 4; c++) res->thrust[c] = NAN;
+    res->max_motor_torque = res->radius = NAN;
+    res->status = st;
+    return st;
+  }
   lh_metrics_init(&mt, d);
   lhObs ob;
   double qdot[LH_MAXSTATE]; /* the observation's qdot is the next step's first RK4 stage */

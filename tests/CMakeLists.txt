@@ -1,5 +1,5 @@
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
-foreach(t spatial hydro physics)
+foreach(t spatial hydro physics json_check)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_${t} PRIVATE lighthill_static m)
@@ -40,6 +40,18 @@ add_executable(fuzz_model_corpus fuzz/fuzz_model.c fuzz/fuzz_main.c)
 target_link_libraries(fuzz_model_corpus PRIVATE lighthill_static)
 add_test(NAME model_fuzz_corpus COMMAND fuzz_model_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/bad_models ${CMAKE_SOURCE_DIR}/models)
+# the same for the sweep CSV row parser and lighthill accel's stdin parser (app/)
+add_executable(fuzz_sweep_rows_corpus fuzz/fuzz_sweep_rows.c fuzz/fuzz_main.c
+  ${CMAKE_SOURCE_DIR}/app/sweep_rows.c)
+target_include_directories(fuzz_sweep_rows_corpus PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_link_libraries(fuzz_sweep_rows_corpus PRIVATE m)
+add_test(NAME sweep_rows_fuzz_corpus COMMAND fuzz_sweep_rows_corpus
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_sweep_rows)
+add_executable(fuzz_accel_corpus fuzz/fuzz_accel.c fuzz/fuzz_main.c
+  ${CMAKE_SOURCE_DIR}/app/accel_input.c)
+target_include_directories(fuzz_accel_corpus PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_link_libraries(fuzz_accel_corpus PRIVATE lighthill_static)
+add_test(NAME accel_fuzz_corpus COMMAND fuzz_accel_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_accel)
 
 # ---- the experiments of paper section 5 (sweep, midlines, lateral, thrust, transient) --
 add_executable(test_experiments test_experiments.c)
@@ -62,3 +74,7 @@ add_test(NAME steps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_steps.sh $<TARGE
 add_executable(test_validate test_validate.c)
 target_link_libraries(test_validate PRIVATE lighthill_static m)
 add_test(NAME validate COMMAND test_validate ${CMAKE_SOURCE_DIR})
+
+# ---- hostile input to the command line: devices, races, bad rows, overflow, signals ----
+add_test(NAME hostile COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh $<TARGET_FILE:lighthill_cli>)
+set_tests_properties(hostile PROPERTIES TIMEOUT 600)

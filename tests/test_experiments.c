@@ -249,9 +249,76 @@ static void test_run_experiment(void) {
   free(d);
 }
 
+/* lh_sweep: every cell is bitwise lh_run_experiment of its gait, for 1 and 2 threads; a gait the
+ * step check refuses is "invalid", a short run "short"; the callback sees every cell once and can
+ * stop the sweep. */
+typedef struct {
+  int seen[8], calls, stop_after;
+} sweepSeen;
+
+static int sweep_cb(void* user, long i, const lhExpResult* r, const lhData* d) {
+  sweepSeen* s = (sweepSeen*)user;
+  (void)r, (void)d;
+  s->seen[i]++;
+  s->calls++;
+  return s->stop_after > 0 && s->calls >= s->stop_after;
+}
+
+static void sweep_period_cb(void* user, const lhPeriodStat* st) {
+  (void)user, (void)st;
+}
+
+static void test_sweep(void) {
+  lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  lh_model_amphibot3(m);
+  lhGait g[6];
+  for (int i = 0; i < 6; i++) {
+    g[i] = lh_gait_default();
+    g[i].freq = 0.6 + 0.2 * (i % 3);
+    g[i].turn = i >= 3 ? 0.2 : 0;
+  }
+  g[5].freq = 1000; /* refused: 2 steps a period */
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 2;
+  lhExpResult r1[6], r2[6], ref;
+  char err[LH_ERRLEN];
+  sweepSeen seen;
+  memset(&seen, 0, sizeof(seen));
+  CHECK_TRUE(lh_sweep(m, g, 6, &ro, 1, r1, sweep_cb, &seen, err, sizeof(err)) == LH_OK, "%s", err);
+  CHECK_TRUE(lh_sweep(m, g, 6, &ro, 2, r2, NULL, NULL, err, sizeof(err)) == LH_OK, "%s", err);
+  for (int i = 0; i < 6; i++) {
+    memset(&ref, 0, sizeof(ref));
+    lh_run_experiment(m, d, &g[i], &ro, NULL, NULL, &ref);
+    CHECK_TRUE(!memcmp(&r1[i].res, &ref.res, sizeof(ref.res)) &&
+                   !memcmp(&r2[i].res, &ref.res, sizeof(ref.res)) &&
+                   r1[i].torque_limited == ref.torque_limited,
+               "sweep cell %d == lh_run_experiment (1 and 2 threads)", i);
+    CHECK_TRUE(seen.seen[i] == 1, "callback saw cell %d once (%d)", i, seen.seen[i]);
+  }
+  CHECK_TRUE(!strcmp(lh_sweep_status(&r1[0]), "ok"), "status ok: %s", lh_sweep_status(&r1[0]));
+  CHECK_TRUE(!strcmp(lh_sweep_status(&r1[5]), "invalid") && isnan(r1[5].res.speed),
+             "a refused gait is invalid: %s", lh_sweep_status(&r1[5]));
+  ro.duration = 0.5;
+  CHECK_TRUE(lh_sweep(m, g, 1, &ro, 1, r1, NULL, NULL, err, sizeof(err)) == LH_OK, "%s", err);
+  CHECK_TRUE(!strcmp(lh_sweep_status(&r1[0]), "short"), "half a period is short");
+  memset(&seen, 0, sizeof(seen));
+  seen.stop_after = 2;
+  CHECK_TRUE(lh_sweep(m, g, 5, &ro, 1, NULL, sweep_cb, &seen, err, sizeof(err)) == LH_ERR_STOPPED &&
+                 seen.calls == 2,
+             "the callback stops the sweep (%d calls)", seen.calls);
+  ro.on_sample = NULL;
+  ro.on_period = sweep_period_cb;
+  CHECK_TRUE(lh_sweep(m, g, 1, &ro, 1, r1, NULL, NULL, err, sizeof(err)) == LH_ERR_ARG,
+             "per-run callbacks refused");
+  free(m);
+  free(d);
+}
+
 int main(void) {
   test_circle_fit();
   test_midline();
   test_run_experiment();
+  test_sweep();
   return check_summary("test_experiments");
 }

@@ -92,6 +92,11 @@ static const struct {
     {"trailing_text", LH_ERR_PARSE, "after the end", 18},
     {"empty", LH_ERR_PARSE, "empty", 0},
     {"nul_byte", LH_ERR_PARSE, "NUL", 4},
+    /* strict JSON (lh_json_check): what cJSON alone would accept */
+    {"number_leading_zero", LH_ERR_PARSE, "modules.count: invalid number (no leading zeros", 5},
+    {"number_trailing_dot", LH_ERR_PARSE, "motor.kp: invalid number (a digit must follow", 15},
+    {"string_raw_tab", LH_ERR_PARSE, "name: control character U+0009", 4},
+    {"string_raw_newline", LH_ERR_PARSE, "name: control character U+000A", 4},
     /* structure: header, required and unknown keys */
     {"top_level_array", LH_ERR_MODEL, "top level", 1},
     {"missing_format", LH_ERR_MODEL, "format: required key missing", 1},
@@ -106,7 +111,7 @@ static const struct {
     {"missing_spring", LH_ERR_MODEL, "spring: required key missing", 1},
     {"unknown_key", LH_ERR_MODEL, "segment.perimter: unknown key (did you mean 'perimeter'?)", 12},
     {"unknown_top_key", LH_ERR_MODEL, "colour: unknown key", 17},
-    {"duplicate_key", LH_ERR_MODEL, "motor.kp: key given twice", 15},
+    {"duplicate_key", LH_ERR_PARSE, "motor.kp: key given twice", 15},
     /* types and non-finite numbers */
     {"wrong_type_string", LH_ERR_MODEL, "segment.height: expected a number", 11},
     {"wrong_type_element", LH_ERR_MODEL, "segment.inertia[2]: expected a number, got null", 10},
@@ -137,7 +142,8 @@ static const struct {
     {"gait_bad_controller", LH_ERR_MODEL, "gait.controller", 17},
     {"name_too_long", LH_ERR_MODEL, "name: 64 bytes is too long", 4},
     {"name_control_char", LH_ERR_MODEL, "name: control characters are not allowed", 4},
-    {"name_bad_utf8", LH_ERR_MODEL, "name: not valid UTF-8", 4},
+    {"name_bad_utf8", LH_ERR_PARSE, "name: invalid UTF-8 byte",
+     4}, /* strict JSON refuses it first */
     /* bounds (lh_model_validate) */
     {"huge_mass", LH_ERR_MODEL, "segment.mass[2]: 1e+308 kg exceeds the bound of 1e+06 kg", 8},
     {"tiny_mass", LH_ERR_MODEL, "segment.mass[2]: 1e-12 kg is below the bound of 1e-09 kg", 8},

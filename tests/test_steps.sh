@@ -30,7 +30,9 @@ expect 0 "" "$LH" swim --freq 100 --duration 0.1 --quiet
 expect 0 "" "$LH" swim --duration 1 --quiet
 expect 2 "joint 1" "$LH" swim --dt 0.05
 expect 2 "use dt <=" "$LH" swim --dt 0.05
-expect 2 "\-\-dt" "$LH" swim --dt 1e299 --duration 1e308
+expect 2 "\-\-duration" "$LH" swim --dt 1e299 --duration 1e308
+expect 2 "\-\-dt" "$LH" swim --dt 1e299 --duration 1e5
+expect 2 "\-\-freq/\-\-dt" "$LH" swim --dt 0.5 --duration 10
 # K_p = 1e4 N m/rad on every motor: refused at 5e-4 s, runs at 5e-5 s
 "$LH" model show | sed 's/"kp": 50/"kp": 10000/' >"$T/kp.json"
 grep -q '"kp": 10000' "$T/kp.json" && ok || bad "could not write the stiff model"
