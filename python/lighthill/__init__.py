@@ -1,0 +1,21 @@
+"""lighthill: Python bindings of the swimming-robot simulator (liblighthill, ctypes + numpy).
+
+    import lighthill as lh
+    m = lh.Model.amphibot3()
+    r = lh.swim(m, lh.Gait(freq=0.8, amp_deg=30), duration=5)
+    print(r.speed, r.thrust["caudal"])
+
+See docs/python.md. The library is found through $LIGHTHILL_LIBRARY, the source tree's
+build/liblighthill.so, the installed one (lighthill/_install.py), then ctypes.util.find_library.
+"""
+from ._errors import DivergedError, GaitError, LighthillError, ModelError
+from . import _lib
+from ._api import (SWEEP_COLUMNS, THRUST_COMPONENTS, Gait, Model, Result, Simulation,
+                   SweepResult, accel, lateral, swim, sweep, thrust_cycle)
+
+__version__ = _lib.VERSION
+LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
+
+__all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
+           "DivergedError", "Model", "Gait", "Simulation", "Result", "SweepResult", "swim",
+           "accel", "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS"]

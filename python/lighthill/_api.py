@@ -1,0 +1,779 @@
+"""The Python API of lighthill over liblighthill (ctypes). No physics here: arguments are checked
+and converted, the library computes, and its statuses become exceptions."""
+import ctypes
+import json
+import math
+import numbers
+import os
+from ctypes import byref, c_int, c_long, c_void_p, create_string_buffer
+
+import numpy as np
+
+from . import _lib as L
+from ._errors import DivergedError, GaitError, LighthillError, ModelError
+
+__all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "accel", "sweep",
+           "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS"]
+
+THRUST_COMPONENTS = ("reactive", "caudal", "lateral", "axial")
+SWEEP_COLUMNS = ("freq_hz", "amp_deg", "waves", "turn", "speed_mps", "thrust_reactive_n",
+                 "thrust_caudal_n", "thrust_lateral_n", "thrust_axial_n", "max_motor_torque_nm",
+                 "torque_limited", "radius_m", "status")
+
+
+# ---- small helpers --------------------------------------------------------------------------------
+def _errbuf():
+    return create_string_buffer(L.LH_ERRLEN)
+
+
+def _text(b):
+    v = b.value if hasattr(b, "value") else bytes(b).split(b"\0", 1)[0]
+    return v.decode("utf-8", "replace")
+
+
+def _status_text(st):
+    s = L.lh_status_str(st)
+    return s.decode() if s else "status %d" % st
+
+
+def _raise(st, msg, time=float("nan"), arg_error=GaitError):
+    """The exception for a library status (st != LH_OK)."""
+    msg = msg or _status_text(st)
+    if st in (L.LH_ERR_DIVERGED, L.LH_ERR_SINGULAR):
+        raise DivergedError(msg, time, st)
+    if st in (L.LH_ERR_MODEL, L.LH_ERR_PARSE, L.LH_ERR_IO):
+        raise ModelError(msg, st)
+    if st == L.LH_ERR_ARG:
+        raise arg_error(msg, st)
+    if st == L.LH_ERR_NOMEM:
+        raise MemoryError(msg)
+    raise LighthillError(msg, st)
+
+
+def _real(name, x):
+    """A Python float from a real number (not a bool, str or array); NaN/inf are let through to
+    the caller's check."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+        raise TypeError("%s: expected a real number, got %s" % (name, type(x).__name__))
+    return float(x)
+
+
+def _finite(name, x, err=ValueError):
+    v = _real(name, x)
+    if not math.isfinite(v):
+        raise err("%s: %r is not a finite number" % (name, v))
+    return v
+
+
+def _integer(name, x, lo=None):
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Integral):
+        raise TypeError("%s: expected an integer, got %s" % (name, type(x).__name__))
+    x = int(x)
+    if lo is not None and x < lo:
+        raise ValueError("%s: %d must be >= %d" % (name, x, lo))
+    return x
+
+
+def _array(name, x, n=None):
+    """A C-contiguous float64 copy/view of a 1-D array of finite reals (length n if given)."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError("%s: expected an array of numbers, got %s" % (name, type(x).__name__))
+    try:
+        a = np.asarray(x)
+    except Exception as e:  # ragged lists and the like
+        raise ValueError("%s: not an array of numbers (%s)" % (name, e)) from None
+    if a.dtype.kind not in "iuf" and not (a.dtype.kind == "O" and a.size == 0):
+        if a.dtype.kind == "O":
+            try:
+                a = a.astype(float)
+            except (TypeError, ValueError):
+                raise TypeError("%s: expected an array of real numbers" % name) from None
+        else:
+            raise TypeError("%s: expected an array of real numbers, got dtype %s"
+                            % (name, a.dtype))
+    a = np.ascontiguousarray(a, dtype=float)
+    if a.ndim != 1:
+        raise ValueError("%s: expected a 1-D array%s, got shape %s"
+                         % (name, "" if n is None else " of %d numbers" % n, a.shape))
+    if n is not None and a.shape[0] != n:
+        raise ValueError("%s: expected %d numbers, got %d" % (name, n, a.shape[0]))
+    if not np.all(np.isfinite(a)):
+        raise ValueError("%s: has a NaN or infinite entry" % name)
+    return a
+
+
+def _ptr(a):
+    return c_void_p(a.ctypes.data)
+
+
+def _aligned(nbytes):
+    """An 8-byte aligned, zeroed buffer of at least nbytes (numpy float64 storage)."""
+    return np.zeros((nbytes + 7) // 8, dtype=np.float64)
+
+
+def _nan_if_not_finite(v):
+    return v if math.isfinite(v) else float("nan")
+
+
+class Result(dict):
+    """A dict whose keys are also attributes (r.speed == r["speed"])."""
+
+    def __getattr__(self, k):
+        try:
+            return self[k]
+        except KeyError:
+            raise AttributeError(k) from None
+
+    def __dir__(self):
+        return list(self.keys()) + list(super().__dir__())
+
+
+# ---- gait -----------------------------------------------------------------------------------------
+class Gait:
+    """A gait: the travelling-wave law (21) or the CPG (23).
+
+    freq: nu, Hz (> 0); amp_deg: A, degrees (converted as the CLI does, amp = amp_deg pi / 180);
+    waves: k, waves along the body; turn: alpha, turning offset (fraction of A); cpg: the CPG
+    network generates the set points instead of the law; ramp: smooth start, s (0: off);
+    cpg_w: coupling weight, 1/s; cpg_a: amplitude convergence rate, 1/s. amp (rad), if given,
+    replaces amp_deg. Checked by lh_gait_check (GaitError); a Gait never changes once built:
+    g.replace(turn=0.2) gives another one.
+    """
+
+    __slots__ = ("_g", "_amp_deg")
+    _FIELDS = ("freq", "amp_deg", "waves", "turn", "cpg", "ramp", "cpg_w", "cpg_a")
+
+    def __init__(self, freq=1.0, amp_deg=25.0, waves=0.5, turn=0.0, cpg=False, ramp=0.0,
+                 cpg_w=10.0, cpg_a=20.0, *, amp=None):
+        g = L.lhGait()
+        g.freq = _real("freq", freq)
+        if amp is None:
+            self._amp_deg = _real("amp_deg", amp_deg)
+            g.amp = self._amp_deg * math.pi / 180.0  # as the CLI: s->amp_deg * M_PI / 180.0
+        else:
+            g.amp = _real("amp", amp)
+            self._amp_deg = None
+        g.waves = _real("waves", waves)
+        g.turn = _real("turn", turn)
+        g.ramp = _real("ramp", ramp)
+        if not isinstance(cpg, (bool, np.bool_, numbers.Integral)) or int(cpg) not in (0, 1):
+            raise TypeError("cpg: expected True or False, got %r" % (cpg,))
+        g.cpg = int(bool(cpg))
+        g.cpg_w = _real("cpg_w", cpg_w)
+        g.cpg_a = _real("cpg_a", cpg_a)
+        _check_gait(g)
+        self._g = g
+
+    @classmethod
+    def _from_c(cls, c):
+        self = cls.__new__(cls)
+        self._g = L.lhGait.from_buffer_copy(c)
+        self._amp_deg = None
+        return self
+
+    def _c(self):
+        return L.lhGait.from_buffer_copy(self._g)
+
+    freq = property(lambda s: s._g.freq, doc="nu, Hz")
+    amp = property(lambda s: s._g.amp, doc="A, rad")
+    amp_deg = property(lambda s: s._amp_deg if s._amp_deg is not None
+                       else s._g.amp * 180.0 / math.pi, doc="A, degrees")
+    waves = property(lambda s: s._g.waves, doc="k, waves along the body")
+    turn = property(lambda s: s._g.turn, doc="alpha, turning offset, fraction of A")
+    ramp = property(lambda s: s._g.ramp, doc="smooth start, s (0: off)")
+    cpg = property(lambda s: bool(s._g.cpg), doc="the CPG (23) generates the set points")
+    cpg_w = property(lambda s: s._g.cpg_w, doc="CPG coupling weight, 1/s")
+    cpg_a = property(lambda s: s._g.cpg_a, doc="CPG amplitude convergence rate, 1/s")
+    period = property(lambda s: 1.0 / s._g.freq, doc="T = 1/nu, s")
+
+    def replace(self, **kw):
+        """A copy with some fields changed (amp_deg or amp)."""
+        d = {k: getattr(self, k) for k in self._FIELDS if k != "amp_deg"}
+        if "amp_deg" not in kw:
+            d["amp"] = kw.pop("amp", self.amp)
+        d.update(kw)
+        return Gait(**d)
+
+    def as_dict(self):
+        return {k: getattr(self, k) for k in self._FIELDS}
+
+    def __eq__(self, other):
+        return isinstance(other, Gait) and bytes(self._g) == bytes(other._g)
+
+    def __hash__(self):
+        return hash(bytes(self._g))
+
+    def __repr__(self):
+        return "Gait(freq=%r, amp_deg=%r, waves=%r, turn=%r, cpg=%r, ramp=%r)" % (
+            self.freq, self.amp_deg, self.waves, self.turn, self.cpg, self.ramp)
+
+
+def _check_gait(g):
+    err = _errbuf()
+    st = L.lh_gait_check(byref(g), err, len(err))
+    if st:
+        raise GaitError(_text(err) or _status_text(st), st)
+
+
+def _gait_arg(model, gait):
+    if gait is None:
+        return model.default_gait()
+    if not isinstance(gait, Gait):
+        raise TypeError("gait: expected a lighthill.Gait, got %s" % type(gait).__name__)
+    return gait
+
+
+# ---- model ----------------------------------------------------------------------------------------
+class Model:
+    """A robot model (lhModel, an opaque buffer of lh_sizeof(0) bytes). Constant once built: build
+    one with Model.amphibot3(), Model.load(path), Model.from_json(text) or model.with_hydro()."""
+
+    __slots__ = ("_buf", "_p", "_info", "_layout", "_json", "__weakref__")
+
+    def __init__(self):
+        raise TypeError("use Model.amphibot3(), Model.load(path) or Model.from_json(text)")
+
+    @classmethod
+    def _new(cls):
+        self = object.__new__(cls)
+        self._buf = _aligned(L.SIZEOF_MODEL)
+        self._p = _ptr(self._buf)
+        self._json = None
+        return self
+
+    def _done(self):
+        self._info = L.lh_model_info(self._p)
+        self._layout = L.lh_state_layout(self._p)
+        return self
+
+    @classmethod
+    def amphibot3(cls):
+        """AmphiBot III exactly as Table 1 and section 5.2.2 of the paper."""
+        self = cls._new()
+        L.lh_model_amphibot3(self._p)
+        return self._done()
+
+    @classmethod
+    def amphibot_like(cls, nmod):
+        """An AmphiBot-III-like robot of nmod SEA modules."""
+        nmod = _integer("nmod", nmod, 1)
+        self = cls._new()
+        err = _errbuf()
+        st = L.lh_model_amphibot_like(self._p, nmod, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return self._done()
+
+    @classmethod
+    def load(cls, path):
+        """Read a model file (JSON, docs/model-format.md). ModelError with the loader's message."""
+        if not isinstance(path, (str, bytes, os.PathLike)):
+            raise TypeError("path: expected a str or os.PathLike, got %s" % type(path).__name__)
+        self = cls._new()
+        err = _errbuf()
+        st = L.lh_model_load_file(self._p, os.fsencode(path), err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return self._done()
+
+    @classmethod
+    def from_json(cls, text, filename=None):
+        """Parse a model from JSON text (str or bytes); filename only names it in messages."""
+        if isinstance(text, str):
+            text = text.encode("utf-8")
+        elif not isinstance(text, (bytes, bytearray)):
+            raise TypeError("text: expected str or bytes, got %s" % type(text).__name__)
+        text = bytes(text)
+        if b"\0" in text:
+            raise ModelError("%s: the text has a NUL byte" % (filename or "<json>"))
+        self = cls._new()
+        err = _errbuf()
+        fn = None if filename is None else os.fsencode(filename)
+        st = L.lh_model_load_json(self._p, text, len(text), fn, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return self._done()
+
+    def to_json(self):
+        """The model as a model file (loading it back gives a bitwise identical model)."""
+        if self._json is None:
+            p = L.lh_model_to_json(self._p)
+            if not p:
+                raise MemoryError("lh_model_to_json: out of memory")
+            try:
+                self._json = ctypes.string_at(p).decode("utf-8")
+            finally:
+                L.lh_free(p)
+        return self._json
+
+    def copy(self):
+        m = Model._new()
+        m._buf[:] = self._buf
+        return m._done()
+
+    def with_hydro(self, reactive=None, caudal=None, resistive=None):
+        """A new model with hydrodynamic sources switched on (True) or off (False); None keeps
+        this model's setting (with_hydro(reactive=False) is the CLI's --no-reactive)."""
+        flags = self._info.hydro
+        for on, bit, name in ((reactive, L.LH_HYDRO_REACTIVE, "reactive"),
+                              (caudal, L.LH_HYDRO_CAUDAL, "caudal"),
+                              (resistive, L.LH_HYDRO_RESISTIVE, "resistive")):
+            if on is None:
+                continue
+            if not isinstance(on, (bool, np.bool_)):
+                raise TypeError("%s: expected True, False or None" % name)
+            flags = (flags | bit) if on else (flags & ~bit)
+        m = self.copy()
+        err = _errbuf()
+        st = L.lh_model_set_hydro(m._p, flags, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
+    def default_gait(self):
+        """The model file's gait (AmphiBot III: 1 Hz, 25 deg, 0.5 waves, no turn, the law)."""
+        g = json.loads(self.to_json())["gait"]
+        kw = dict(freq=g["freq"], waves=g["waves"], turn=g["turn"], ramp=g["ramp"],
+                  cpg=g["controller"] == "cpg", cpg_w=g["cpg_w"], cpg_a=g["cpg_a"])
+        if "amplitude_deg" in g:  # the loader's conversion, deg * M_PI / 180.0: the same bits
+            return Gait(amp_deg=g["amplitude_deg"], **kw)
+        return Gait(amp=g["amplitude_rad"], **kw)
+
+    def stable_dt(self):
+        """(dt, joint): the longest RK4 step lh_run_check accepts for this model, s, and the
+        joint (1..n) that sets it (inf, 0 when no joint is stiff)."""
+        j = c_int(0)
+        return L.lh_stable_dt(self._p, byref(j)), j.value
+
+    name = property(lambda s: json.loads(s.to_json())["name"], doc="the model's name")
+    nmod = property(lambda s: s._info.nmod, doc="modules")
+    njnt = property(lambda s: s._info.njnt, doc="joints n")
+    nbody = property(lambda s: s._info.nbody, doc="bodies n + 1")
+    nmotor = property(lambda s: s._info.nmotor, doc="motor joints M")
+    nq = property(lambda s: s._info.nq, doc="length of the state q")
+    total_mass = property(lambda s: s._info.total_mass, doc="kg")
+    total_length = property(lambda s: s._info.total_length, doc="nose to tail tip, straight, m")
+    torque_limit = property(lambda s: s._info.torque_limit, doc="servo peak torque, N m (0: none)")
+    ngauss = property(lambda s: s._info.ngauss, doc="Gauss points per segment")
+    hydro = property(lambda s: {"reactive": bool(s._info.hydro & L.LH_HYDRO_REACTIVE),
+                                "caudal": bool(s._info.hydro & L.LH_HYDRO_CAUDAL),
+                                "resistive": bool(s._info.hydro & L.LH_HYDRO_RESISTIVE)},
+                     doc="hydrodynamic sources in force")
+
+    @property
+    def layout(self):
+        """Where each block of the state q starts: a dict of lhStateLayout."""
+        return {k: getattr(self._layout, k) for k, _ in L.lhStateLayout._fields_}
+
+    def __repr__(self):
+        return "<lighthill.Model %s: %d modules, %d joints, %d motors>" % (
+            self.name, self.nmod, self.njnt, self.nmotor)
+
+
+def _model_arg(model):
+    if not isinstance(model, Model):
+        raise TypeError("model: expected a lighthill.Model, got %s" % type(model).__name__)
+    return model
+
+
+def _run_check(model, g, dt):
+    err = _errbuf()
+    st = L.lh_run_check(model._p, byref(g), dt, err, len(err))
+    if st:
+        raise GaitError(_text(err) or _status_text(st), st)
+
+
+def _run_opts(duration, dt, stop_distance):
+    duration = _finite("duration", duration, GaitError)
+    dt = _finite("dt", dt, GaitError)
+    stop_distance = _finite("stop_distance", stop_distance, GaitError)
+    if not dt > 0:
+        raise GaitError("dt: %g s must be > 0" % dt)
+    if not duration > 0:
+        raise GaitError("duration: %g s must be > 0" % duration)
+    if dt > duration:
+        raise GaitError("dt: %g s is longer than the run (duration %g s)" % (dt, duration))
+    if duration / dt > 1e9:
+        raise GaitError("duration/dt: %g steps is too many (at most 1e9)" % (duration / dt))
+    if stop_distance < 0:
+        raise GaitError("stop_distance: %g m must be >= 0" % stop_distance)
+    o = L.lh_run_opts_default()
+    o.duration, o.dt, o.stop_distance = duration, dt, stop_distance
+    return o
+
+
+# ---- one run --------------------------------------------------------------------------------------
+def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0):
+    """Swim from rest with one gait (lh_run_experiment); the fields of `lighthill swim --json`.
+
+    Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
+    {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
+    torque_limited (bool), radius (m), periods, t_end (s), plus model, gait, dt, duration, status.
+    NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
+    the gait or dt; DivergedError when a step diverges.
+    """
+    model = _model_arg(model)
+    gait = _gait_arg(model, gait)
+    o = _run_opts(duration, dt, stop_distance)
+    g = gait._c()
+    _run_check(model, g, o.dt)
+    d = _aligned(L.SIZEOF_DATA)
+    r = L.lhExpResult()
+    st = L.lh_run_experiment(model._p, _ptr(d), byref(g), byref(o), None, None, byref(r))
+    if st:
+        _raise(st, _data_msg(d), _data_time(d))
+    res = r.res
+    f = _nan_if_not_finite
+    return Result(
+        model=model.name, gait=gait, dt=o.dt, duration=o.duration, t_end=f(res.t_end),
+        speed=f(res.speed), speed_head=f(res.speed_head), x=f(res.x), y=f(res.y),
+        yaw=f(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]),
+        thrust={k: f(res.thrust[i]) for i, k in enumerate(THRUST_COMPONENTS)},
+        max_motor_torque=f(res.max_motor_torque), torque_limited=bool(r.torque_limited),
+        radius=f(res.radius), periods=int(res.periods), status="ok")
+
+
+def _data_msg(d):
+    off = L.DATA_OFFSETS.msg
+    return _text(d.view(np.uint8)[off:off + L.LH_ERRLEN].tobytes())
+
+
+def _data_time(d):
+    return float(np.ndarray((), np.float64, d, L.DATA_OFFSETS.time))
+
+
+# ---- forward dynamics -----------------------------------------------------------------------------
+def accel(model, r, rdot, eta0, tau):
+    """Forward dynamics with given joint torques (lh_accel), as `lighthill accel`.
+
+    r (n,) rad, rdot (n,) rad/s, eta0 (6,) the head twist (V_x, V_y, V_z, W_x, W_y, W_z) in the
+    head frame (m/s, rad/s; the model is planar: V_z = W_x = W_y = 0), tau (n,) total torque on
+    each joint, N m, applied as given (no PD, no springs). Returns (eta0_dot (6,) m/s^2, rad/s^2,
+    rddot (n,) rad/s^2). Use model.with_hydro(...) to switch fluid terms off.
+    """
+    model = _model_arg(model)
+    n = model.njnt
+    r = _array("r", r, n)
+    rdot = _array("rdot", rdot, n)
+    eta0 = _array("eta0", eta0, 6)
+    tau = _array("tau", tau, n)
+    if eta0[2] != 0 or eta0[3] != 0 or eta0[4] != 0:
+        raise ValueError("eta0[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane")
+    d = _aligned(L.SIZEOF_DATA)
+    eta0_dot = np.zeros(6)
+    rddot = np.zeros(n)
+    st = L.lh_accel(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
+                    _ptr(eta0_dot), _ptr(rddot))
+    if st:
+        _raise(st, _status_text(st))
+    return eta0_dot, rddot
+
+
+# ---- a simulation stepped from Python -------------------------------------------------------------
+_CTRL = {"gait": L.LH_CTRL_GAIT, "setpoint": L.LH_CTRL_SETPOINT, "torque": L.LH_CTRL_TORQUE}
+_CTRL_NAME = {v: k for k, v in _CTRL.items()}
+
+
+class Simulation:
+    """A simulation (an lhData, an opaque buffer of lh_sizeof(1) bytes) stepped from Python.
+
+    The array attributes (q, r, rdot, pose, twist, cpg, ctrl, tau, rd) are numpy views of the C
+    state, not copies: they follow every step, writing q, r, ... changes the state, and they stay
+    valid as long as you hold them (they keep the buffer alive), across reset().
+    """
+
+    def __init__(self, model, gait=None):
+        self.model = _model_arg(model)
+        self._d = _aligned(L.SIZEOF_DATA)
+        self._dp = _ptr(self._d)
+        self._mp = model._p
+        off, lay = L.DATA_OFFSETS, model._layout
+        n, M, d = model.njnt, model.nmotor, self._d
+
+        def view(offset, count, writable=True):
+            a = np.ndarray((count,), np.float64, d, offset)
+            a.flags.writeable = writable
+            return a
+
+        self._q = view(off.q, lay.nq)
+        self._r = self._q[lay.r:lay.r + n]
+        self._rdot = self._q[lay.rdot:lay.rdot + n]
+        self._pose = self._q[lay.pose:lay.pose + 3]
+        self._twist = self._q[lay.twist:lay.twist + 3]
+        self._cpg = self._q[lay.cpg:lay.cpg + lay.ncpg]
+        self._ctrl = view(off.ctrl + 8, M)  # ctrl[1..M]
+        self._tau = view(off.tau + 8, n, False)  # tau[1..n]
+        self._rd = view(off.rd + 8, M, False)  # rd[1..M]
+        self._time = np.ndarray((), np.float64, d, off.time)
+        self._mode = np.ndarray((), np.int32, d, off.ctrl_mode)
+        self._checked = None  # (dt, gait bytes) that passed lh_run_check
+        self.reset(gait)
+
+    def reset(self, gait=None):
+        """Back to rest (lh_data_reset): head at the origin along +x, r = rdot = 0, t = 0, the
+        gait (default: the model's) in force, control "gait", ctrl = 0."""
+        g = _gait_arg(self.model, gait)._c()
+        st = L.lh_data_reset(self._mp, self._dp, byref(g))
+        if st:
+            _raise(st, self.message)
+        self._checked = None
+
+    def step(self, dt=5e-4, n=1):
+        """n RK4 steps of dt seconds (lh_step). The first step of a new dt or gait is checked by
+        lh_run_check (GaitError). DivergedError if a step diverges: the state is the last good
+        one, sim.time its time."""
+        dt = _finite("dt", dt, GaitError)
+        n = _integer("n", n, 0)
+        if self._checked != dt:  # reset and the gait setter forget it
+            _run_check(self.model, self._gait_c(), dt)
+            self._checked = dt
+        step, mp, dp = L.lh_step, self._mp, self._dp
+        for _ in range(n):
+            st = step(mp, dp, dt)
+            if st:
+                _raise(st, self.message, self.time)
+
+    def _gait_c(self):
+        return L.lhGait.from_buffer(self._d, L.DATA_OFFSETS.gait)
+
+    @property
+    def gait(self):
+        """The gait in force (lhData.gait). Setting it (a Gait) changes it from the next step on
+        (the state, CPG included, is kept): e.g. sim.gait = sim.gait.replace(turn=0.2)."""
+        return Gait._from_c(self._gait_c())
+
+    @gait.setter
+    def gait(self, g):
+        if not isinstance(g, Gait):
+            raise TypeError("gait: expected a lighthill.Gait, got %s" % type(g).__name__)
+        ctypes.memmove(self._d.ctypes.data + L.DATA_OFFSETS.gait, ctypes.addressof(g._g),
+                       ctypes.sizeof(L.lhGait))
+        self._checked = None
+
+    @property
+    def control(self):
+        """How the motors are driven: "gait" (set points of the gait law or CPG, then PD),
+        "setpoint" (set points sim.ctrl, rad, then PD) or "torque" (motor torques sim.ctrl, N m;
+        the springs stay passive)."""
+        return _CTRL_NAME.get(int(self._mode), "unknown (%d)" % int(self._mode))
+
+    @control.setter
+    def control(self, mode):
+        if not isinstance(mode, str):
+            raise TypeError("control: expected 'gait', 'setpoint' or 'torque'")
+        if mode not in _CTRL:
+            raise ValueError("control: %r is not 'gait', 'setpoint' or 'torque'" % mode)
+        self._mode[()] = _CTRL[mode]
+
+    @property
+    def ctrl(self):
+        """Set points (rad) or torques (N m) of motors 1..M (lhData.ctrl[1..M]), held over each
+        step: a writable view; assign with sim.ctrl[:] = values."""
+        return self._ctrl
+
+    @ctrl.setter
+    def ctrl(self, values):
+        self._ctrl[:] = _array("ctrl", np.broadcast_to(values, self._ctrl.shape)
+                               if np.ndim(values) == 0 else values, self.model.nmotor)
+
+    @property
+    def time(self):
+        """t, s."""
+        return float(self._time)
+
+    @time.setter
+    def time(self, t):
+        self._time[()] = _finite("time", t)
+
+    q = property(lambda s: s._q, doc="the whole state [pose | twist | r | rdot | CPG] (view)")
+    r = property(lambda s: s._r, doc="joint angles r_1..r_n, rad (view; joint j is r[j-1])")
+    rdot = property(lambda s: s._rdot, doc="joint rates, rad/s (view)")
+    pose = property(lambda s: s._pose, doc="head x, y (m), yaw (rad), earth frame (view)")
+    twist = property(lambda s: s._twist, doc="head V_x, V_y (m/s), Omega_z (rad/s), head frame")
+    cpg = property(lambda s: s._cpg, doc="CPG state [phi | theta | theta_dot] (view)")
+    tau = property(lambda s: s._tau, doc="torques of the last evaluation, joints 1..n, N m "
+                                         "(read-only view; after step: its last RK4 stage)")
+    rd = property(lambda s: s._rd, doc="motor set points of the last evaluation, rad (view)")
+    message = property(lambda s: _data_msg(s._d), doc="the library's last error message")
+
+    def forward(self):
+        """Run the pipeline once at the current state (lh_forward): refreshes tau and rd for the
+        state itself; returns qdot (nq,)."""
+        qdot = np.zeros(self.model.nq)
+        st = L.lh_forward(self._mp, self._dp, self.time, _ptr(self._q), _ptr(qdot))
+        if st:
+            _raise(st, self.message or _status_text(st), self.time)
+        return qdot
+
+    def observe(self):
+        """Observables at the current state (lh_observe; runs the pipeline once, refreshing tau):
+        kinetic, spring, energy (J), impulse (3,) (P_x, P_y N s, L_z N m s), p_motor, p_spring,
+        p_drag, p_caudal (W), thrust (4, 2) earth-frame force vectors (reactive body, caudal,
+        lateral drag, axial drag; N), max_motor_torque (N m)."""
+        o = L.lhObs()
+        st = L.lh_observe(self._mp, self._dp, byref(o))
+        if st:
+            _raise(st, self.message or _status_text(st), self.time)
+        return Result(kinetic=o.kinetic, spring=o.spring, energy=o.kinetic + o.spring,
+                      impulse=np.array(o.impulse[:]),
+                      p_motor=o.p_motor, p_spring=o.p_spring, p_drag=o.p_drag,
+                      p_caudal=o.p_caudal,
+                      thrust=np.array([o.thrust[k][:] for k in range(4)]),
+                      max_motor_torque=o.max_motor_torque)
+
+    def midline(self, arc=False):
+        """The midline at the current state (lh_midline): (x, y) earth positions (m) of the
+        segments' frame origins head to tail and the tail tip; with arc=True also each vertex's
+        distance from the nose along the straight body, m."""
+        x, y, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(3))
+        k = L.lh_midline(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(a))
+        return (x[:k], y[:k], a[:k]) if arc else (x[:k], y[:k])
+
+    def __repr__(self):
+        return "<lighthill.Simulation of %s at t = %g s, control %s>" % (
+            self.model.name, self.time, self.control)
+
+
+# ---- sweeps ---------------------------------------------------------------------------------------
+class SweepResult(Result):
+    """The columns of `lighthill sweep` as numpy arrays (status: str), rows in the CLI's order."""
+
+    def to_pandas(self):
+        import pandas  # optional
+        return pandas.DataFrame({k: self[k] for k in SWEEP_COLUMNS})
+
+    def rows(self):
+        """The rows as dicts (handy without pandas)."""
+        n = len(self["status"])
+        return [{k: self[k][i] for k in SWEEP_COLUMNS} for i in range(n)]
+
+
+_FORWARD = dict(freq=[0.4, 0.6, 0.8, 1.0], amp_deg=[25.0, 30.0, 35.0, 40.0, 45.0],
+                waves=[0.5, 0.75, 1.0, 1.25, 1.5], turn=[0.0])
+
+
+def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None, duration=10.0,
+          dt=5e-4, stop_distance=5.0, cpg=False, speed_metric="earth", as_frame=False):
+    """A grid of gaits, each from rest, on `threads` cores (lh_sweep; None: all), as
+    `lighthill sweep`: the cartesian product of freq (Hz), amp_deg (deg), waves and turn
+    (defaults: the CLI's forward preset, paper 5.3.1), rows freq outermost, turn fastest.
+
+    Returns a SweepResult (a dict of numpy arrays keyed by the CSV columns: freq_hz, amp_deg,
+    waves, turn, speed_mps, thrust_{reactive,caudal,lateral,axial}_n, max_motor_torque_nm,
+    torque_limited (1.0/0.0, NaN where the CSV is empty), radius_m (NaN for turn == 0), status
+    (str: ok, short, diverged, singular, invalid, error)); as_frame=True gives a
+    pandas.DataFrame. A diverging gait is a row with status 'diverged' and NaN values. The other
+    gait fields (ramp, CPG rates) are the model's gait; cpg=True uses the CPG. GaitError when a
+    gait or dt is refused (the CLI refuses those before running too).
+    """
+    model = _model_arg(model)
+    axes = []
+    for name, v in (("freq", freq), ("amp_deg", amp_deg), ("waves", waves), ("turn", turn)):
+        if v is None:
+            v = _FORWARD[name]
+        a = _array(name, np.atleast_1d(v) if np.ndim(v) == 0 else v)
+        if a.size == 0:
+            raise ValueError("%s: an empty list" % name)
+        axes.append(a)
+    if threads is None:
+        threads = 0
+    else:
+        threads = _integer("threads", threads, 1)
+    if speed_metric not in ("earth", "head"):
+        raise ValueError("speed_metric: %r is not 'earth' or 'head'" % (speed_metric,))
+    o = _run_opts(duration, dt, stop_distance)
+    base = model.default_gait().replace(cpg=bool(cpg))
+    grid = np.array(np.meshgrid(*axes, indexing="ij")).reshape(4, -1)  # turn fastest
+    n = grid.shape[1]
+    gaits = (L.lhGait * n)()
+    for i in range(n):
+        g = base._c()
+        g.freq = grid[0, i]
+        g.amp = grid[1, i] * math.pi / 180.0  # as the CLI converts --amp
+        g.waves = grid[2, i]
+        g.turn = grid[3, i]
+        err = _errbuf()
+        if L.lh_gait_check(byref(g), err, len(err)) or L.lh_run_check(
+                model._p, byref(g), o.dt, err, len(err)):
+            raise GaitError("gait freq = %g Hz, amp = %g deg, waves = %g, turn = %g: %s"
+                            % (grid[0, i], grid[1, i], grid[2, i], grid[3, i], _text(err)))
+        gaits[i] = g
+    results = (L.lhExpResult * n)()
+    err = _errbuf()
+    st = L.lh_sweep(model._p, gaits, n, byref(o), threads, results, None, None, err, len(err))
+    if st:
+        _raise(st, _text(err))
+    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:12]}
+    status = []
+    for i in range(n):
+        r = results[i]
+        res = r.res
+        status.append(L.lh_sweep_status(byref(r)).decode())
+        if res.status != L.LH_OK:
+            continue  # the CSV leaves every value empty
+        cols["speed_mps"][i] = r.last.speed_head if speed_metric == "head" else res.speed
+        for k, c in enumerate(THRUST_COMPONENTS):
+            cols["thrust_%s_n" % c][i] = res.thrust[k]
+        cols["max_motor_torque_nm"][i] = res.max_motor_torque
+        if not math.isnan(res.max_motor_torque):
+            cols["torque_limited"][i] = float(r.torque_limited)
+        if grid[3, i] != 0:
+            cols["radius_m"][i] = res.radius
+    out = SweepResult(freq_hz=grid[0].copy(), amp_deg=grid[1].copy(), waves=grid[2].copy(),
+                      turn=grid[3].copy())
+    out.update(cols)
+    out["status"] = np.array(status, dtype=str)
+    out = SweepResult((k, out[k]) for k in SWEEP_COLUMNS)
+    return out.to_pandas() if as_frame else out
+
+
+# ---- one-cycle experiments ------------------------------------------------------------------------
+def _cycle_args(model, gait, dt, cycle):
+    model = _model_arg(model)
+    gait = _gait_arg(model, gait)
+    dt = _finite("dt", dt, GaitError)
+    cycle = _integer("cycle", cycle, 0)
+    g = gait._c()
+    _run_check(model, g, dt)
+    return model, g, dt, cycle
+
+
+def lateral(model, gait=None, dt=5e-4, cycle=3):
+    """The lateral envelope over cycle K = cycle, [K T, (K+1) T] (lh_lateral, Fig. 9): for each
+    midline vertex, head to tail tip, arc (m, from the nose along the straight body), lat_max (max
+    |y|, m) and lat_half_range ((max y - min y)/2, m), y the displacement from the mean swimming
+    line; plus dir (2,) the unit head displacement over the cycle, head_mean (2,) m, samples,
+    cycle."""
+    model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
+    d = _aligned(L.SIZEOF_DATA)
+    out = L.lhLateral()
+    st = L.lh_lateral(model._p, _ptr(d), byref(g), dt, cycle, byref(out))
+    if st:
+        _raise(st, _data_msg(d), _data_time(d))
+    k = out.np
+    return Result(cycle=int(out.cycle), samples=int(out.samples),
+                  dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
+                  arc=np.array(out.arc[:k]), lat_max=np.array(out.lat_max[:k]),
+                  lat_half_range=np.array(out.lat_half_range[:k]))
+
+
+def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
+    """The four thrust components at every step of cycle K (lh_thrust_cycle, Fig. 10): t (ns,) s
+    and thrust (ns, 4) N, columns reactive body, caudal, lateral drag, axial drag (earth-frame
+    forces projected on dir, the unit head displacement over the cycle); mean (4,) the cycle means
+    (sum of thrust dt / T, as `lighthill thrust` prints them), dir (2,), cycle."""
+    model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
+    cap = L.lh_cycle_samples(byref(g), dt)
+    t = np.zeros(cap)
+    thr = np.zeros((cap, 4))
+    ns = c_long(0)
+    u = np.zeros(2)
+    d = _aligned(L.SIZEOF_DATA)
+    st = L.lh_thrust_cycle(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
+                           byref(ns), _ptr(u))
+    if st:
+        _raise(st, _data_msg(d), _data_time(d))
+    k = ns.value
+    thr = thr[:k].copy()
+    return Result(cycle=cycle, t=t[:k].copy(), thrust=thr, dir=u,
+                  mean=(thr * dt).sum(axis=0) / (1.0 / g.freq), columns=THRUST_COMPONENTS)

@@ -1,0 +1,223 @@
+"""ctypes binding of liblighthill: finding the library, the small structs, the prototypes.
+
+Nothing here is public API; lighthill/__init__.py re-exports what users need.
+"""
+import ctypes
+import ctypes.util
+import os
+from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_int, c_long, c_size_t,
+                    c_void_p)
+
+# Constants of include/lighthill/lighthill.h and experiments.h (checked below through the sizes
+# and offsets the library reports).
+LH_MAXMOD = 32
+LH_MAXJNT = 2 * LH_MAXMOD
+LH_MAXBODY = LH_MAXJNT + 1
+LH_MAXSTATE = 6 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
+LH_ERRLEN = 512
+LH_MIDLINE_MAX = LH_MAXBODY + 1
+
+LH_OK = 0
+LH_ERR_ARG = -1
+LH_ERR_MODEL = -2
+LH_ERR_DIVERGED = -3
+LH_ERR_SINGULAR = -4
+LH_ERR_PARSE = -5
+LH_ERR_IO = -6
+LH_ERR_NOMEM = -7
+LH_ERR_STOPPED = -8
+
+LH_HYDRO_REACTIVE = 1
+LH_HYDRO_CAUDAL = 2
+LH_HYDRO_RESISTIVE = 4
+
+LH_CTRL_GAIT = 0
+LH_CTRL_SETPOINT = 1
+LH_CTRL_TORQUE = 2
+
+
+# ---- the small structs (mirrors of the C declarations; sizes checked at import) ----------------
+class lhGait(Structure):
+    _fields_ = [("freq", c_double), ("amp", c_double), ("waves", c_double), ("turn", c_double),
+                ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double)]
+
+
+class lhObs(Structure):
+    _fields_ = [("kinetic", c_double), ("spring", c_double), ("impulse", c_double * 3),
+                ("p_motor", c_double), ("p_spring", c_double), ("p_drag", c_double),
+                ("p_caudal", c_double), ("thrust", (c_double * 2) * 4),
+                ("max_motor_torque", c_double)]
+
+
+class lhPeriodStat(Structure):
+    _fields_ = [("k", c_int), ("t_end", c_double), ("speed", c_double), ("dir", c_double * 2),
+                ("speed_head", c_double), ("max_motor_torque", c_double)]
+
+
+class lhResult(Structure):
+    _fields_ = [("t_end", c_double), ("x", c_double), ("y", c_double), ("yaw", c_double),
+                ("speed", c_double), ("speed_head", c_double), ("dir", c_double * 2),
+                ("thrust", c_double * 4), ("max_motor_torque", c_double), ("radius", c_double),
+                ("center", c_double * 2), ("periods", c_int), ("status", c_int)]
+
+
+class lhRunOpts(Structure):
+    _fields_ = [("duration", c_double), ("dt", c_double), ("stop_distance", c_double),
+                ("on_sample", c_void_p), ("on_period", c_void_p), ("user", c_void_p),
+                ("every", c_int)]
+
+
+class lhModelInfo(Structure):
+    _fields_ = [("nmod", c_int), ("njnt", c_int), ("nbody", c_int), ("nmotor", c_int),
+                ("nq", c_int), ("total_mass", c_double), ("total_length", c_double),
+                ("torque_limit", c_double), ("hydro", c_int), ("ngauss", c_int)]
+
+
+class lhExpResult(Structure):
+    _fields_ = [("res", lhResult), ("last", lhPeriodStat), ("torque_limited", c_int)]
+
+
+class lhStateLayout(Structure):
+    _fields_ = [(k, c_int) for k in ("pose", "twist", "r", "rdot", "cpg", "ncpg", "nq")]
+
+
+class lhLateral(Structure):
+    _fields_ = [("cycle", c_long), ("np", c_int), ("samples", c_long), ("dir", c_double * 2),
+                ("head_mean", c_double * 2), ("arc", c_double * LH_MIDLINE_MAX),
+                ("lat_max", c_double * LH_MIDLINE_MAX),
+                ("lat_half_range", c_double * LH_MIDLINE_MAX)]
+
+
+class lhModelFault(Structure):
+    _fields_ = [("body", c_int), ("joint", c_int), ("module", c_int), ("field", c_char * 32),
+                ("msg", c_char * LH_ERRLEN)]
+
+
+class lhDataOffsets(Structure):
+    _fields_ = [(k, c_size_t) for k in ("time", "nq", "q", "gait", "ctrl_mode", "ctrl", "rd",
+                                         "tau", "pose", "eta", "H", "rddot", "msg")]
+
+
+# lh_sizeof(which): 0 lhModel, 1 lhData, then these
+_SIZEOF = {2: lhGait, 3: lhObs, 4: lhResult, 5: lhRunOpts, 6: lhPeriodStat, 7: lhModelInfo,
+           8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets}
+
+
+# ---- finding the library ------------------------------------------------------------------------
+def _candidates():
+    """(how, path) in the order they are tried."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    yield "the source tree's build", os.path.normpath(
+        os.path.join(here, "..", "..", "build", "liblighthill.so"))
+    try:
+        from ._install import LIBRARY  # written by `cmake --install`
+        yield "the installed library (lighthill/_install.py)", LIBRARY
+    except ImportError:
+        pass
+    name = ctypes.util.find_library("lighthill")
+    if name:
+        yield "ctypes.util.find_library('lighthill')", name
+
+
+def _load():
+    env = os.environ.get("LIGHTHILL_LIBRARY")
+    if env:  # an explicit choice: it loads or the import fails, no silent fallback
+        try:
+            return ctypes.CDLL(env), env
+        except OSError as e:
+            raise ImportError("lighthill: cannot load the library named by LIGHTHILL_LIBRARY=%r: %s"
+                              % (env, e)) from None
+    tried = ["LIGHTHILL_LIBRARY (not set)"]
+    for how, path in _candidates():
+        if os.path.sep in path and not os.path.exists(path):
+            tried.append("%s: %s (no such file)" % (how, path))
+            continue
+        try:
+            return ctypes.CDLL(path), path
+        except OSError as e:
+            tried.append("%s: %s (%s)" % (how, path, e))
+    if not any("find_library" in t for t in tried):
+        tried.append("ctypes.util.find_library('lighthill') (found nothing)")
+    raise ImportError("lighthill: cannot find liblighthill (build it with cmake, or set "
+                      "LIGHTHILL_LIBRARY to its path); tried:\n  " + "\n  ".join(tried))
+
+
+lib, LIBRARY_PATH = _load()
+
+
+def _proto(name, restype, *argtypes):
+    try:
+        f = getattr(lib, name)
+    except AttributeError:
+        raise ImportError("lighthill: %s (%s) lacks the function %s: is it an older version?"
+                          % (LIBRARY_PATH, "liblighthill", name)) from None
+    f.restype = restype
+    f.argtypes = list(argtypes)
+    return f
+
+
+P = c_void_p  # lhModel*, lhData*, double*: opaque pointers from numpy buffers
+PD = POINTER(c_double)
+
+lh_version = _proto("lh_version", c_char_p)
+lh_sizeof = _proto("lh_sizeof", c_size_t, c_int)
+lh_status_str = _proto("lh_status_str", c_char_p, c_int)
+lh_free = _proto("lh_free", None, c_void_p)
+lh_model_amphibot3 = _proto("lh_model_amphibot3", None, P)
+lh_model_amphibot_like = _proto("lh_model_amphibot_like", c_int, P, c_int, c_char_p, c_size_t)
+lh_model_set_hydro = _proto("lh_model_set_hydro", c_int, P, c_int, c_char_p, c_size_t)
+lh_model_info = _proto("lh_model_info", lhModelInfo, P)
+lh_state_layout = _proto("lh_state_layout", lhStateLayout, P)
+lh_data_offsets = _proto("lh_data_offsets", lhDataOffsets)
+lh_model_load_json = _proto("lh_model_load_json", c_int, P, c_char_p, c_size_t, c_char_p,
+                            c_char_p, c_size_t)
+lh_model_load_file = _proto("lh_model_load_file", c_int, P, c_char_p, c_char_p, c_size_t)
+lh_model_to_json = _proto("lh_model_to_json", c_void_p, P)  # c_void_p: freed with lh_free
+lh_gait_default = _proto("lh_gait_default", lhGait)
+lh_gait_check = _proto("lh_gait_check", c_int, POINTER(lhGait), c_char_p, c_size_t)
+lh_data_reset = _proto("lh_data_reset", c_int, P, P, POINTER(lhGait))
+lh_accel = _proto("lh_accel", c_int, P, P, P, P, P, P, P, P)
+lh_step = _proto("lh_step", c_int, P, P, c_double)
+lh_forward = _proto("lh_forward", c_int, P, P, c_double, P, P)
+lh_observe = _proto("lh_observe", c_int, P, P, POINTER(lhObs))
+lh_run_check = _proto("lh_run_check", c_int, P, POINTER(lhGait), c_double, c_char_p, c_size_t)
+lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
+lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
+lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
+lh_run_experiment = _proto("lh_run_experiment", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
+                           c_void_p, c_void_p, POINTER(lhExpResult))
+lh_sweep_status = _proto("lh_sweep_status", c_char_p, POINTER(lhExpResult))
+lh_sweep = _proto("lh_sweep", c_int, P, POINTER(lhGait), c_long, POINTER(lhRunOpts), c_int,
+                  POINTER(lhExpResult), c_void_p, c_void_p, c_char_p, c_size_t)
+lh_lateral = _proto("lh_lateral", c_int, P, P, POINTER(lhGait), c_double, c_long,
+                    POINTER(lhLateral))
+lh_cycle_samples = _proto("lh_cycle_samples", c_long, POINTER(lhGait), c_double)
+lh_thrust_cycle = _proto("lh_thrust_cycle", c_int, P, P, POINTER(lhGait), c_double, c_long, c_long,
+                         P, P, POINTER(c_long), P)
+
+VERSION = lh_version().decode()
+
+
+def _check_layout():
+    if not VERSION.startswith("1."):
+        raise ImportError("lighthill: %s is version %s; this package needs the v1 API (1.x)"
+                          % (LIBRARY_PATH, VERSION))
+    for which, S in _SIZEOF.items():
+        want, have = lh_sizeof(which), ctypes.sizeof(S)
+        if want != have:
+            raise ImportError("lighthill: struct %s is %d bytes in %s but %d in the Python "
+                              "binding: the library and the package do not match (rebuild both "
+                              "from one source tree)" % (S.__name__, want, LIBRARY_PATH, have))
+    off = lh_data_offsets()
+    per_motor = (LH_MAXMOD + 1) * 8
+    if (off.rd - off.ctrl != per_motor or off.tau - off.rd != per_motor
+            or off.gait - off.q < LH_MAXSTATE * 8 or lh_sizeof(1) < off.msg + LH_ERRLEN
+            or any(getattr(off, k) % 8 for k in ("time", "q", "gait", "ctrl", "rd", "tau"))):
+        raise ImportError("lighthill: the lhData layout of %s is not the one this binding "
+                          "expects (LH_MAXMOD = %d)" % (LIBRARY_PATH, LH_MAXMOD))
+    return off
+
+
+DATA_OFFSETS = _check_layout()
+SIZEOF_MODEL = lh_sizeof(0)
+SIZEOF_DATA = lh_sizeof(1)
