@@ -47,3 +47,34 @@ target_link_libraries(test_experiments PRIVATE lighthill_static m)
 add_test(NAME experiments COMMAND test_experiments)
 add_test(NAME sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+
+# ---- the Python package (python/lighthill): pytest over tests/python, against this build's
+# library and CLI. Needs a python3 that imports numpy and pytest (Debian: python3-numpy,
+# python3-pytest); the first of the interpreter CMake finds and /usr/bin/python3 that does.
+find_package(Python3 COMPONENTS Interpreter)
+set(LH_PYTEST_PYTHON "")
+set(_lh_pythons)
+if(Python3_Interpreter_FOUND)
+  list(APPEND _lh_pythons ${Python3_EXECUTABLE})
+endif()
+if(EXISTS /usr/bin/python3)
+  list(APPEND _lh_pythons /usr/bin/python3)
+endif()
+foreach(_py IN LISTS _lh_pythons)
+  execute_process(COMMAND ${_py} -c "import numpy, pytest" RESULT_VARIABLE _rc
+    OUTPUT_QUIET ERROR_QUIET)
+  if(_rc EQUAL 0)
+    set(LH_PYTEST_PYTHON ${_py})
+    break()
+  endif()
+endforeach()
+if(LH_PYTEST_PYTHON)
+  message(STATUS "Python tests: ${LH_PYTEST_PYTHON} -m pytest tests/python")
+  add_test(NAME python COMMAND ${LH_PYTEST_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "LIGHTHILL_LIBRARY=$<TARGET_FILE:lighthill>;LIGHTHILL_CLI=$<TARGET_FILE:lighthill_cli>;PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
+else()
+  message(STATUS "Python tests skipped: no python3 with numpy and pytest "
+    "(apt-get install python3-numpy python3-pytest)")
+endif()

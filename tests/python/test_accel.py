@@ -1,0 +1,68 @@
+import json
+
+import numpy as np
+import pytest
+
+import lighthill as lh
+
+
+def state(n, seed):
+    rng = np.random.default_rng(seed)
+    return dict(r=rng.uniform(-0.5, 0.5, n).tolist(), rdot=rng.uniform(-3, 3, n).tolist(),
+                eta0=[rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2), 0, 0, 0,
+                      rng.uniform(-1, 1)],
+                tau=rng.uniform(-0.5, 0.5, n).tolist())
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_accel_equals_cli(model, cli, seed):
+    s = state(model.njnt, seed)
+    j = json.loads(cli("accel", input=json.dumps(s)))
+    e, rdd = lh.accel(model, s["r"], s["rdot"], s["eta0"], s["tau"])
+    assert e.shape == (6,) and rdd.shape == (model.njnt,)
+    assert e.tolist() == j["eta0_dot"]
+    assert rdd.tolist() == j["rddot"]
+
+
+def test_accel_hydro_off_equals_cli(model, cli):
+    s = state(model.njnt, 3)
+    s["hydro"] = {"reactive": False, "resistive": False}
+    j = json.loads(cli("accel", input=json.dumps(s)))
+    e, rdd = lh.accel(model.with_hydro(reactive=False, resistive=False), s["r"], s["rdot"],
+                      s["eta0"], s["tau"])
+    assert e.tolist() == j["eta0_dot"] and rdd.tolist() == j["rddot"]
+
+
+def test_accel_other_model(root, cli):
+    path = root + "/models/tapered.json"
+    m = lh.Model.load(path)
+    s = state(m.njnt, 4)
+    j = json.loads(cli("accel", "--model", path, input=json.dumps(s)))
+    e, rdd = lh.accel(m, np.array(s["r"]), s["rdot"], tuple(s["eta0"]), s["tau"])
+    assert e.tolist() == j["eta0_dot"] and rdd.tolist() == j["rddot"]
+
+
+def test_accel_bad_input(model):
+    n = model.njnt
+    z, e6 = np.zeros(n), np.zeros(6)
+    with pytest.raises(ValueError):
+        lh.accel(model, np.zeros(n - 1), z, e6, z)  # wrong length
+    with pytest.raises(ValueError):
+        lh.accel(model, np.zeros((2, n)), z, e6, z)  # 2-D
+    with pytest.raises(ValueError):
+        lh.accel(model, z, z, np.zeros(5), z)
+    with pytest.raises(ValueError):
+        lh.accel(model, z, z, e6, np.full(n, np.nan))
+    with pytest.raises(ValueError):
+        lh.accel(model, z, z, [0, 0, 1, 0, 0, 0], z)  # V_z != 0: planar
+    with pytest.raises(TypeError):
+        lh.accel(model, "r", z, e6, z)
+    with pytest.raises(TypeError):
+        lh.accel(model, ["a"] * n, z, e6, z)
+    with pytest.raises(TypeError):
+        lh.accel(model, z + 1j, z, e6, z)
+    with pytest.raises((TypeError, ValueError)):
+        lh.accel(model, [[1, 2], [3]], z, e6, z)
+    # an integer array is converted, not refused
+    e, rdd = lh.accel(model, np.zeros(n, dtype=int), z, e6, z)
+    assert np.all(np.isfinite(rdd))

@@ -1,0 +1,53 @@
+import csv
+
+import numpy as np
+import pytest
+
+import lighthill as lh
+
+
+def test_lateral(model, cli, tmp_path):
+    lat = lh.lateral(model, lh.Gait(), dt=5e-4, cycle=3)
+    n = model.nmod + 2  # 8 segment origins and the tail tip
+    assert lat.arc.shape == lat.lat_max.shape == lat.lat_half_range.shape == (n,)
+    assert lat.arc[0] == 0 and lat.arc[-1] == pytest.approx(model.total_length)
+    assert np.argmax(lat.lat_max) == n - 1  # largest at the tail
+    assert lat.lat_max[-1] > 3 * lat.lat_max[0]  # grows toward the tail
+    assert np.all(lat.lat_half_range <= lat.lat_max + 1e-15)
+    assert np.hypot(*lat.dir) == pytest.approx(1.0)
+    assert lat.samples == 2000 and lat.cycle == 3
+    out = tmp_path / "lat.csv"  # the CLI computes the same envelope its own way
+    cli("lateral", "--out", out, "--cycle", 3)
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["lat_max_m"]) for r in rows] == pytest.approx(lat.lat_max, rel=1e-9)
+
+
+def test_thrust_cycle(model, cli, tmp_path):
+    th = lh.thrust_cycle(model, lh.Gait(), dt=5e-4, cycle=5)  # cruising by then
+    ns = th.t.shape[0]
+    assert th.thrust.shape == (ns, 4) and ns == 2000
+    assert np.all(np.diff(th.t) > 0) and 5.0 < th.t[0] and th.t[-1] == pytest.approx(6.0)
+    mean = th.mean
+    caudal = mean[1]
+    assert caudal > 0 and mean[3] < 0  # caudal thrust, axial drag
+    assert abs(mean.sum()) < 0.05 * caudal  # cruising: the components balance
+    out = tmp_path / "thr.csv"
+    cli("thrust", "--out", out, "--cycle", 5, "--quiet")
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    cols = ("reactive_n", "caudal_n", "lateral_n", "axial_n")
+    ref = np.array([[float(r[c]) for c in cols] for r in rows])
+    assert ref.shape == th.thrust.shape
+    assert th.thrust == pytest.approx(ref, rel=1e-9, abs=1e-12)
+
+
+def test_cycle_errors(model):
+    with pytest.raises(lh.GaitError):
+        lh.lateral(model, lh.Gait(), dt=1e-2)
+    with pytest.raises(ValueError):
+        lh.thrust_cycle(model, lh.Gait(), cycle=-1)
+    with pytest.raises(TypeError):
+        lh.thrust_cycle(model, lh.Gait(), cycle=1.5)
+    with pytest.raises(TypeError):
+        lh.lateral(model, "gait")

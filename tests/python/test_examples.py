@@ -1,0 +1,38 @@
+"""Each example of examples/python runs with --quick and exits 0."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+EXAMPLES = os.path.normpath(os.path.join(HERE, "..", "..", "examples", "python"))
+
+
+def run(name, *args):
+    p = subprocess.run([sys.executable, os.path.join(EXAMPLES, name), "--quick"] + list(args),
+                       capture_output=True, text=True, timeout=120, env=dict(os.environ))
+    assert p.returncode == 0, p.stdout + p.stderr
+    return p.stdout
+
+
+def test_speed_map(tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "map.png"
+    out = run("speed_map.py", str(png))
+    assert png.exists() and png.stat().st_size > 1000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "fastest" in out
+
+
+def test_steer():
+    out = run("steer.py")
+    last = out.strip().splitlines()[-1]
+    assert last.startswith("final distance")
+    assert float(last.split(":")[-1].split()[0]) < 0.2  # reached the goal
+
+
+def test_gait_search():
+    pytest.importorskip("scipy")
+    out = run("gait_search.py")
+    assert "best within the servo limit" in out

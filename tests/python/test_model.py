@@ -1,0 +1,107 @@
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import lighthill as lh
+
+
+def test_version_and_library():
+    assert lh.__version__.startswith("1.")
+    assert os.path.exists(lh.LIBRARY)
+    assert issubclass(lh.ModelError, lh.LighthillError) and issubclass(lh.ModelError, ValueError)
+    assert issubclass(lh.GaitError, ValueError) and issubclass(lh.LighthillError, RuntimeError)
+    assert issubclass(lh.DivergedError, lh.LighthillError)
+
+
+def test_struct_sizes_checked():
+    from lighthill import _lib
+    import ctypes
+    for which, S in _lib._SIZEOF.items():
+        assert _lib.lh_sizeof(which) == ctypes.sizeof(S), S.__name__
+
+
+def test_import_error_names_what_was_tried(tmp_path):
+    env = dict(os.environ, LIGHTHILL_LIBRARY=str(tmp_path / "nope.so"))
+    p = subprocess.run([sys.executable, "-c", "import lighthill"], env=env, capture_output=True,
+                       text=True)
+    assert p.returncode != 0
+    assert "ImportError" in p.stderr and "LIGHTHILL_LIBRARY" in p.stderr
+
+
+def test_amphibot3(model, cli):
+    assert (model.nmod, model.njnt, model.nbody, model.nmotor) == (7, 14, 15, 7)
+    assert model.nq == 6 + 2 * 14 + 6 * 7
+    assert model.name == "amphibot3"
+    assert model.torque_limit == 0.57
+    assert model.total_mass == pytest.approx(7 * 0.218 + 0.248)
+    assert model.total_length == pytest.approx(0.879)
+    assert model.hydro == {"reactive": True, "caudal": True, "resistive": True}
+    assert model.to_json() == cli("model", "show")
+
+
+def test_default_gait_bitwise(model):
+    g = model.default_gait()
+    assert g == lh.Gait()  # 1 Hz, 25 deg, 0.5, 0: lh_gait_default's bits
+    assert g.amp == 25.0 * np.pi / 180.0
+
+
+def test_json_round_trip_and_load(model, root):
+    m2 = lh.Model.from_json(model.to_json())
+    assert m2.to_json() == model.to_json()
+    eel = lh.Model.load(os.path.join(root, "models", "eel12.json"))
+    assert eel.nmod == 12 and eel.name != "amphibot3"
+    assert lh.Model.load(os.path.join(root, "models", "amphibot3.json")).to_json() == \
+        model.to_json()
+
+
+def test_model_errors(tmp_path):
+    with pytest.raises(lh.ModelError, match="nope.json"):
+        lh.Model.load(tmp_path / "nope.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("this is not JSON {")
+    with pytest.raises(lh.ModelError, match="bad.json"):
+        lh.Model.load(bad)
+    with pytest.raises(lh.ModelError):
+        lh.Model.from_json("[1, 2")
+    j = json.loads(lh.Model.amphibot3().to_json())
+    j["fluid"]["density"] = -1
+    with pytest.raises(lh.ModelError, match="density"):
+        lh.Model.from_json(json.dumps(j))
+    with pytest.raises(TypeError):
+        lh.Model.from_json(42)
+    with pytest.raises(TypeError):
+        lh.Model.load(3.5)
+    with pytest.raises(TypeError):
+        lh.Model()
+
+
+def test_with_hydro(model, cli):
+    m = model.with_hydro(reactive=False)
+    assert m.hydro == {"reactive": False, "caudal": True, "resistive": True}
+    assert model.hydro["reactive"]  # the original is unchanged
+    assert m.with_hydro(reactive=True).to_json() == model.to_json()
+    r = lh.swim(m, duration=1.5)
+    j = json.loads(cli("swim", "--no-reactive", "--duration", 1.5, "--json", "--quiet"))
+    assert r.speed == j["speed"] and r.x == j["x"]
+    with pytest.raises(TypeError):
+        model.with_hydro(caudal="no")
+
+
+def test_gait_validation():
+    g = lh.Gait(freq=0.8, amp_deg=30, waves=1, turn=0.1, ramp=0.5)
+    assert g.amp == 30 * np.pi / 180 and g.amp_deg == 30 and g.period == 1 / 0.8
+    assert g.replace(turn=0.2).turn == 0.2 and g.replace(turn=0.2).amp == g.amp
+    for bad in (dict(freq=float("nan")), dict(freq=-1.0), dict(freq=0.0),
+                dict(amp_deg=float("inf")), dict(ramp=-1.0), dict(waves=float("nan"))):
+        with pytest.raises(lh.GaitError):
+            lh.Gait(**bad)
+        with pytest.raises(ValueError):
+            lh.Gait(**bad)
+    for bad in (dict(freq="1"), dict(amp_deg=[25]), dict(turn=None), dict(cpg="yes"),
+                dict(freq=True)):
+        with pytest.raises(TypeError):
+            lh.Gait(**bad)

@@ -1,0 +1,95 @@
+import json
+import math
+
+import numpy as np
+import pytest
+
+import lighthill as lh
+
+FIELDS = ("t_end", "speed", "speed_head", "x", "y", "yaw", "max_motor_torque", "radius")
+
+
+def same(a, b):
+    """Exact equality, JSON null standing for NaN."""
+    if b is None:
+        return math.isnan(a)
+    return a == b
+
+
+def check_equal(r, j):
+    for k in FIELDS:
+        assert same(r[k], j[k]), (k, r[k], j[k])
+    assert r.direction.shape == (2,)
+    assert all(same(a, b) for a, b in zip(r.direction, j["direction"]))
+    assert set(r.thrust) == set(j["thrust"])
+    for k in j["thrust"]:
+        assert same(r.thrust[k], j["thrust"][k]), k
+    assert r.torque_limited == j["torque_limited"]
+    assert r.periods == j["periods"]
+    assert r.model == j["model"] and r.status == j["status"] == "ok"
+
+
+@pytest.mark.parametrize("opts", [
+    dict(),
+    dict(freq=0.6, amp_deg=35, waves=1.0, turn=0.2, duration=7.0),
+    dict(freq=1.2, amp_deg=20, waves=0.75, cpg=True, ramp=0.5),
+])
+def test_swim_equals_cli_json(model, cli, opts):
+    opts = dict(opts)
+    duration = opts.pop("duration", 4.0)
+    args = ["swim", "--json", "--quiet", "--duration", duration]
+    names = dict(freq="--freq", amp_deg="--amp", waves="--waves", turn="--turn", ramp="--ramp")
+    for k, v in opts.items():
+        if k == "cpg":
+            args.append("--cpg")
+        else:
+            args += [names[k], repr(v)]
+    j = json.loads(cli(*args))
+    g = lh.Gait(**opts) if opts else None
+    r = lh.swim(model, g, duration=duration)
+    check_equal(r, j)
+    if opts.get("turn"):
+        assert math.isfinite(r.radius) and r.radius > 0
+
+
+def test_swim_stop_distance_and_dt(model, cli):
+    j = json.loads(cli("swim", "--json", "--quiet", "--duration", 10, "--dt", 1e-3,
+                       "--stop-distance", 1.0))
+    r = lh.swim(model, duration=10, dt=1e-3, stop_distance=1.0)
+    check_equal(r, j)
+    assert r.t_end < 10
+
+
+def test_swim_other_model(root, cli):
+    path = root + "/models/eel12.json"
+    j = json.loads(cli("swim", "--json", "--quiet", "--duration", 2, "--model", path))
+    check_equal(lh.swim(lh.Model.load(path), duration=2), j)
+
+
+def test_swim_refused_step(model):
+    with pytest.raises(lh.GaitError, match="dt"):
+        lh.swim(model, duration=1, dt=1e-2)  # beyond the stiffest joint's stable step
+    with pytest.raises(lh.GaitError, match="freq"):
+        lh.swim(model, lh.Gait(freq=30.0), duration=1, dt=5e-3)  # 6.7 steps a period
+    for kw in (dict(dt=float("nan")), dict(dt=-1e-3), dict(duration=0.0),
+               dict(duration=1.0, dt=2.0), dict(stop_distance=-1.0)):
+        with pytest.raises(ValueError):
+            lh.swim(model, **kw)
+
+
+def test_swim_diverges(stiff_fluid_model):
+    with pytest.raises(lh.DivergedError) as e:
+        lh.swim(stiff_fluid_model, duration=5, dt=5e-3)
+    assert "diverged" in e.value.message and str(e.value) == e.value.message
+    assert e.value.time >= 0 and math.isfinite(e.value.time)
+
+
+def test_swim_wrong_types(model):
+    with pytest.raises(TypeError):
+        lh.swim("amphibot3")
+    with pytest.raises(TypeError):
+        lh.swim(model, gait={"freq": 1})
+    with pytest.raises(TypeError):
+        lh.swim(model, duration="10")
+    with pytest.raises(TypeError):
+        lh.swim(model, dt=np.array([5e-4, 5e-4]))
