@@ -8,6 +8,12 @@
 See docs/python.md. The library is found through $LIGHTHILL_LIBRARY, the source tree's
 build/liblighthill.so, the installed one (lighthill/_install.py), then ctypes.util.find_library.
 """
+try:
+    import numpy  # noqa: F401
+except ImportError as _e:
+    raise ImportError("lighthill needs numpy (Debian: apt-get install python3-numpy): %s" % _e) \
+        from None
+
 from ._errors import DivergedError, GaitError, LighthillError, ModelError
 from . import _lib
 from ._api import (SWEEP_COLUMNS, THRUST_COMPONENTS, Gait, Model, Result, Simulation,

@@ -522,12 +522,19 @@ class Simulation:
         """n RK4 steps of dt seconds (lh_step). The first step of a new dt or gait is checked by
         lh_run_check (GaitError). DivergedError if a step diverges: the state is the last good
         one, sim.time its time."""
-        dt = _finite("dt", dt, GaitError)
-        n = _integer("n", n, 0)
-        if self._checked != dt:  # reset and the gait setter forget it
-            _run_check(self.model, self._gait_c(), dt)
-            self._checked = dt
+        if type(dt) is not float or dt != self._checked:  # (NaN != NaN: checked below)
+            dt = _finite("dt", dt, GaitError)
+            if self._checked != dt:  # reset and the gait setter forget it
+                _run_check(self.model, self._gait_c(), dt)
+                self._checked = dt
+        if type(n) is not int or n < 0:
+            n = _integer("n", n, 0)
         step, mp, dp = L.lh_step, self._mp, self._dp
+        if n == 1:  # the common case from a control loop
+            st = step(mp, dp, dt)
+            if st:
+                _raise(st, self.message, self.time)
+            return
         for _ in range(n):
             st = step(mp, dp, dt)
             if st:
