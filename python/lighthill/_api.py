@@ -197,11 +197,15 @@ class Gait:
     def as_dict(self):
         return {k: getattr(self, k) for k in self._FIELDS}
 
-    def __eq__(self, other):
-        return isinstance(other, Gait) and bytes(self._g) == bytes(other._g)
+    def _key(self):
+        g = self._g
+        return (g.freq, g.amp, g.waves, g.turn, g.ramp, g.cpg, g.cpg_w, g.cpg_a)
+
+    def __eq__(self, other):  # the C struct's values (amp in rad), not how they were given
+        return isinstance(other, Gait) and self._key() == other._key()
 
     def __hash__(self):
-        return hash(bytes(self._g))
+        return hash(self._key())
 
     def __repr__(self):
         return "Gait(freq=%r, amp_deg=%r, waves=%r, turn=%r, cpg=%r, ramp=%r)" % (
