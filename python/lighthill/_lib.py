@@ -113,7 +113,7 @@ def _candidates():
         from ._install import LIBRARY  # written by `cmake --install`
         yield "the installed library (lighthill/_install.py)", LIBRARY
     except ImportError:
-        pass
+        yield "lighthill/_install.py", None  # absent: not installed by cmake --install
     name = ctypes.util.find_library("lighthill")
     if name:
         yield "ctypes.util.find_library('lighthill')", name
@@ -129,6 +129,9 @@ def _load():
                               % (env, e)) from None
     tried = ["LIGHTHILL_LIBRARY (not set)"]
     for how, path in _candidates():
+        if path is None:
+            tried.append("%s (absent: not an installed package)" % how)
+            continue
         if os.path.sep in path and not os.path.exists(path):
             tried.append("%s: %s (no such file)" % (how, path))
             continue

@@ -105,3 +105,25 @@ def test_gait_validation():
                 dict(freq=True)):
         with pytest.raises(TypeError):
             lh.Gait(**bad)
+
+
+def test_library_lookup_order(tmp_path):
+    """A copy of the package outside the source tree: _install.py names the library; without
+    it (and nothing for find_library) the ImportError lists what was tried."""
+    import ctypes.util
+    import shutil
+    pkg = tmp_path / "site" / "lighthill"
+    shutil.copytree(os.path.dirname(lh.__file__), pkg,
+                    ignore=shutil.ignore_patterns("__pycache__", "_install.py"))
+    env = {k: v for k, v in os.environ.items() if k != "LIGHTHILL_LIBRARY"}
+    env["PYTHONPATH"] = str(tmp_path / "site")
+    code = "import lighthill; print(lighthill.LIBRARY)"
+    if ctypes.util.find_library("lighthill") is None:
+        p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                           cwd=str(tmp_path))
+        assert p.returncode != 0 and "tried" in p.stderr and "source tree" in p.stderr
+    (pkg / "_install.py").write_text("LIBRARY = %r\n" % lh.LIBRARY)
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       cwd=str(tmp_path))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == lh.LIBRARY
