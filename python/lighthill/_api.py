@@ -487,7 +487,7 @@ class Simulation:
     """
 
     def __init__(self, model, gait=None):
-        self.model = _model_arg(model)
+        self._model = _model_arg(model)
         self._d = _aligned(L.SIZEOF_DATA)
         self._dp = _ptr(self._d)
         self._mp = model._p
@@ -512,6 +512,8 @@ class Simulation:
         self._mode = np.ndarray((), np.int32, d, off.ctrl_mode)
         self._checked = None  # (dt, gait bytes) that passed lh_run_check
         self.reset(gait)
+
+    model = property(lambda s: s._model, doc="the Model (fixed for the simulation's life)")
 
     def reset(self, gait=None):
         """Back to rest (lh_data_reset): head at the origin along +x, r = rdot = 0, t = 0, the

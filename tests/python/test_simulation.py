@@ -20,8 +20,9 @@ def test_views_are_zero_copy(model):
     assert sim.q[lay["rdot"]] == -0.5
     q = sim.q
     sim.step(5e-4, 10)
-    assert q is sim.q and q[0] != 1.25 or q[0] == sim.pose[0]
-    assert sim.pose[0] == q[0]
+    assert q is sim.q and sim.pose[0] == q[0] and q[0] != 1.25  # the view follows the step
+    with pytest.raises(AttributeError):
+        sim.model = lh.Model.amphibot_like(3)  # the views are sized for this model
     sim.reset()
     assert q[0] == 0.0 and sim.time == 0.0  # the same view, reset in place
     assert not sim.tau.flags.writeable
