@@ -17,6 +17,7 @@ option(LH_WERROR "Treat warnings as errors" OFF)
 option(LH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LH_BUILD_TESTS "Build the tests" ON)
 option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" OFF)
+option(LH_REQUIRE_PYTHON_TESTS "Fail the configuration when the Python tests cannot run" OFF)
 option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)

@@ -51,9 +51,17 @@ echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 "$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"
 
 # the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
+# (with the first python3 on PATH, or Debian's, that has numpy)
 py=$(ls -d "$T"/p/lib/python3/dist-packages 2>/dev/null)
-if [ -n "$py" ] && [ -d "$py/lighthill" ]; then
-  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" python3 -c "import lighthill; print(lighthill.__version__)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
+interp=""
+for c in python3 /usr/bin/python3; do
+  if command -v "$c" >/dev/null && "$c" -c "import numpy" 2>/dev/null; then interp=$c; break; fi
+done
+if [ -n "$py" ] && [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
+  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" "$interp" -c "import lighthill; print(lighthill.__version__)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
+  grep -q "^1\." "$T/py.log" && ok || bad "installed python package reports version $(cat "$T/py.log")"
+elif [ -d "$src/python/lighthill" ]; then
+  echo "test_install: no python3 with numpy: the installed Python package is not checked"
 fi
 echo "test_install: $pass passed, $fail failed"
 [ "$fail" = 0 ]
