@@ -114,7 +114,20 @@ install(FILES ${CMAKE_BINARY_DIR}/lighthill.pc DESTINATION ${CMAKE_INSTALL_LIBDI
 if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)
   # the package for the system python3 (Debian's dist-packages), finding the library installed
   # beside it through the path written into _install.py
-  set(LH_PYTHON_DIR "lib/python3/dist-packages" CACHE STRING "where the Python package is installed (relative to the prefix)")
+  # (Debian: /usr/lib/python3/dist-packages for the prefix /usr, else
+  # <prefix>/lib/python3.N/dist-packages, both on the system python3's sys.path for /usr/local)
+  set(_lh_sys_python python3)
+  if(EXISTS /usr/bin/python3)
+    set(_lh_sys_python /usr/bin/python3)
+  endif()
+  execute_process(COMMAND ${_lh_sys_python} -c "import sys; print('%d.%d' % sys.version_info[:2])"
+    OUTPUT_VARIABLE _lh_pyver OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr" OR NOT _lh_pyver)
+    set(_lh_pydir "lib/python3/dist-packages")
+  else()
+    set(_lh_pydir "lib/python${_lh_pyver}/dist-packages")
+  endif()
+  set(LH_PYTHON_DIR "${_lh_pydir}" CACHE STRING "where the Python package is installed (relative to the prefix)")
   install(DIRECTORY python/lighthill DESTINATION ${LH_PYTHON_DIR} PATTERN "__pycache__" EXCLUDE)
   install(CODE "file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${LH_PYTHON_DIR}/lighthill/_install.py\"
     \"LIBRARY = '\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/liblighthill.so.${PROJECT_VERSION_MAJOR}'\\n\")")

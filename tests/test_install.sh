@@ -52,7 +52,7 @@ echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 
 # the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
 # (with the first python3 on PATH, or Debian's, that has numpy)
-py=$(ls -d "$T"/p/lib/python3/dist-packages 2>/dev/null)
+py=$(ls -d "$T"/p/lib/python3*/dist-packages 2>/dev/null | head -1)
 interp=""
 for c in python3 /usr/bin/python3; do
   if command -v "$c" >/dev/null && "$c" -c "import numpy" 2>/dev/null; then interp=$c; break; fi
