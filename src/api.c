@@ -34,6 +34,7 @@ lhModelInfo lh_model_info(const lhModel* m) {
   I.torque_limit = m->torque_limit;
   I.hydro = m->hydro;
   I.ngauss = m->ngauss;
+  I.quadrature = m->quadrature;
   return I;
 }
 

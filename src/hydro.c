@@ -7,6 +7,34 @@
 #include <math.h>
 #include <string.h>
 
+/* With c = b l and v = a + c, u = a + b X runs linearly from a to v; in t = X / l,
+ * I0 = l int_0^1 |u| u dt, I1 = l^2 int_0^1 t |u| u dt.
+ * - No sign change inside (a v >= 0, sign s): |u| u = s u^2, and the Bernstein form of u^2 on
+ *   [0, 1] gives I0 = s l (a^2 + a v + v^2)/3, I1 = s l^2 (a^2 + 2 a v + 3 v^2)/12: a sum of
+ *   terms of one sign, no division (b = 0: I0 = |a| a l, I1 = |a| a l^2/2).
+ * - A root t0 = |a|/|c| inside (a, v of opposite signs, |c| = |a| + |v|): on each side u is
+ *   linear from 0, so with alpha = |a|/|c|, beta = |v|/|c| (alpha + beta = 1) and s = sign(c),
+ *   I0 = s l c^2 (beta - alpha)(alpha^2 + alpha beta + beta^2)/3, beta - alpha = (|c| - 2|a|)/|c|,
+ *   I1 = s l^2 c^2 (beta^3 (4 alpha + 3 beta) - alpha^4)/12;
+ *   |c| > |a| here, so the division is by the largest scale, never by a small b. I0 is then
+ *   accurate relative to itself (its zero, the root at the middle, is the factor |c| - 2|a|);
+ *   I1 is accurate relative to int_0^l X |u|^2 dX, the cancellation of the integrand's two
+ *   signs being the problem's own. */
+void lh_absq_moments(double a, double b, double l, double* I0, double* I1) {
+  const double c = b * l, v = a + c;
+  const double A = fabs(a), B = fabs(v);
+  if ((a < 0 && v > 0) || (a > 0 && v < 0)) {
+    const double S = fabs(c), s = c > 0 ? 1.0 : -1.0;
+    const double al = A / S, be = B / S, S2 = S * S;
+    *I0 = s * l * S2 * ((S - 2 * A) / S) * (al * al + al * be + be * be) / 3;
+    *I1 = s * l * l * S2 * (be * be * be * (4 * al + 3 * be) - al * al * al * al) / 12;
+  } else {
+    const double s = (a > 0 || v > 0) ? 1.0 : (a < 0 || v < 0) ? -1.0 : 0.0;
+    *I0 = s * l * (A * A + A * B + B * B) / 3;
+    *I1 = s * l * l * (A * A + 2 * A * B + 3 * B * B) / 12;
+  }
+}
+
 void lh_hydro(const lhModel* m, lhData* d) {
   const int n = m->njnt;
   for (int j = 0; j <= n; j++) {
@@ -26,12 +54,19 @@ void lh_hydro(const lhModel* m, lhData* d) {
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
       d->F_res_ax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
       double fn = 0, cz = 0;
-      for (int k = 0; k < m->ngauss; k++) {
-        double X = l * m->gauss_x[k], w = l * m->gauss_w[k];
-        double VY = eta[1] + eta[5] * X;
-        double f = -0.5 * C2 * fabs(VY) * VY * w;
-        fn += f;
-        cz += X * f;
+      if (m->quadrature == LH_QUAD_EXACT) {
+        double I0, I1;
+        lh_absq_moments(eta[1], eta[5], l, &I0, &I1);
+        fn = -0.5 * C2 * I0;
+        cz = -0.5 * C2 * I1;
+      } else {
+        for (int k = 0; k < m->ngauss; k++) {
+          double X = l * m->gauss_x[k], w = l * m->gauss_w[k];
+          double VY = eta[1] + eta[5] * X;
+          double f = -0.5 * C2 * fabs(VY) * VY * w;
+          fn += f;
+          cz += X * f;
+        }
       }
       d->F_res_lat[j][1] = fn;
       d->F_res_lat[j][5] = cz;

@@ -18,6 +18,11 @@ void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* r
 /* Section 3.3: caudal (15; docs/conventions.md, Sign of the caudal term) and resistive (16) forces
  * of the fluid, per source. */
 void lh_hydro(const lhModel* m, lhData* d);
+/* The lateral resistive integrals of (16) in closed form (docs/conventions.md, Exact resistive
+ * integrals): I0 = int_0^l |a + b X| (a + b X) dX and I1 = int_0^l X |a + b X| (a + b X) dX, with
+ * no division by b and no cancellation beyond that of the integrand's own sign change (b = 0 and
+ * tiny b are exact to rounding). lh_hydro uses them when m->quadrature is LH_QUAD_EXACT. */
+void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
 /* Sections 4.2-4.3 (the corrections of docs/conventions.md): eta0_dot and rddot from tau (d->tau).
  */
 int lh_recursion(const lhModel* m, lhData* d);

@@ -760,6 +760,7 @@ static const struct {
     {"cd", ON_NONE, "fluid", "cd"},
     {"hydro", ON_NONE, "fluid", "terms"},
     {"ngauss", ON_NONE, NULL, "gauss_points"},
+    {"quadrature", ON_NONE, NULL, "quadrature"},
     {"gait.freq", ON_NONE, "gait", "freq"},
     {"gait.amp", ON_NONE, "gait", "amplitude_deg"}, /* amplitude_rad when that is given */
     {"gait.waves", ON_NONE, "gait", "waves"},
@@ -842,10 +843,26 @@ static size_t bad_text(const unsigned char* s, size_t n, int* is_control) {
 
 static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...);
 
+/* "quadrature": "gauss" (default) | "exact": how the lateral resistive integrals are computed. */
+static int parse_quadrature(Ctx* c, const cJSON* root, lhModel* m) {
+  const cJSON* q = member(root, "quadrature");
+  m->quadrature = LH_QUAD_GAUSS;
+  if (!q) return LH_OK;
+  if (!cJSON_IsString(q))
+    return fail_key(c, "quadrature", 0, "expected \"gauss\" or \"exact\", got %s", type_name(q));
+  if (!strcmp(q->valuestring, "gauss"))
+    m->quadrature = LH_QUAD_GAUSS;
+  else if (!strcmp(q->valuestring, "exact"))
+    m->quadrature = LH_QUAD_EXACT;
+  else
+    return fail_key(c, "quadrature", 0, "unknown quadrature (allowed: gauss, exact)");
+  return LH_OK;
+}
+
 static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
-  static const char* const keys[] = {"format",  "version",      "name",  "comment", "modules",
-                                     "segment", "shaft",        "joint", "motor",   "spring",
-                                     "fluid",   "gauss_points", "gait",  NULL};
+  static const char* const keys[] = {"format",  "version",      "name",       "comment", "modules",
+                                     "segment", "shaft",        "joint",      "motor",   "spring",
+                                     "fluid",   "gauss_points", "quadrature", "gait",    NULL};
   int st;
   c->depth = 0;
   if (!cJSON_IsObject(root))
@@ -903,6 +920,7 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   if ((st = parse_springs(c, root, m, &L))) return st;
   if ((st = parse_fluid(c, root, m))) return st;
   if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, &m->ngauss))) return st;
+  if ((st = parse_quadrature(c, root, m))) return st;
   if ((st = parse_gait(c, root, m))) return st;
 
   /* the values: the library's rules, named by the file's keys */
@@ -1246,7 +1264,8 @@ char* lh_model_to_json(const lhModel* m) {
       put(&b, "%s\"%s\"", first ? "" : ", ", term_names[q].name);
       first = 0;
     }
-  put(&b, "]},\n  \"gauss_points\": %d,\n", m->ngauss);
+  put(&b, "]},\n  \"gauss_points\": %d, \"quadrature\": \"%s\",\n", m->ngauss,
+      m->quadrature == LH_QUAD_EXACT ? "exact" : "gauss");
   const lhGait* g = &m->gait;
   char amp[40];
   put(&b, "  \"gait\": {\"freq\": ");

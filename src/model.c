@@ -431,6 +431,10 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
   if ((st = value_rule(f, no, B_CD, m->cd, V_NONNEG))) return st;
   if (m->ngauss < 1 || m->ngauss > LH_MAXGAUSS)
     return fault(f, no, "ngauss", "%d is out of range 1..%d", m->ngauss, LH_MAXGAUSS);
+  if (m->quadrature != LH_QUAD_GAUSS && m->quadrature != LH_QUAD_EXACT)
+    return fault(f, no, "quadrature",
+                 "unknown quadrature %d (allowed: LH_QUAD_GAUSS = 0, LH_QUAD_EXACT = 1)",
+                 m->quadrature);
   if ((st = value_rule(f, no, B_TORQUE, m->torque_limit, V_NONNEG))) return st;
   if ((m->hydro & ~LH_HYDRO_ALL) != 0)
     return fault(f, no, "hydro", "unknown flags %d (allowed: LH_HYDRO_* = 1, 2, 4)", m->hydro);

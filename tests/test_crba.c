@@ -19,10 +19,12 @@
  * also rebuilt from the raw parameters (docs/conventions.md, Added inertia (11) for the added
  * inertia) and compared with the model's derived fields.
  *
- * The resistive lateral force uses the model's own Gauss-Legendre rule (the integrand |V_Y| V_Y
- * is not polynomial where V_Y changes sign, so a different rule would test the quadrature, not
- * the recursion). The exact integral is computed too, and its effect on the accelerations is
- * printed for information. */
+ * The resistive lateral force is integrated as the model says (lhModel.quadrature): with the
+ * model's own Gauss-Legendre rule for LH_QUAD_GAUSS (the integrand |V_Y| V_Y is not polynomial
+ * where V_Y changes sign, so a different rule would test the quadrature, not the recursion), and
+ * for LH_QUAD_EXACT exactly, by this file's own method (split at the root, 2-point Gauss on each
+ * polynomial piece), independent of the library's closed form. The other one is computed too,
+ * and its effect on the accelerations is printed for information. */
 #include "check.h"
 #include "lighthill/lighthill.h"
 
@@ -178,20 +180,27 @@ static void build_inertias(const lhModel* m, Inertias* in) {
 
 /* ---- fluid forces on one body (force of the fluid on the body, body frame, at O_j) ------- */
 
-/* int_0^l |a + b X| (a + b X) dX and int_0^l X |a + b X| (a + b X) dX, exactly. */
+/* int_0^l |a + b X| (a + b X) dX and int_0^l X |a + b X| (a + b X) dX, exactly, independently of
+ * the library's closed form (lh_absq_moments): split at the root X0 = -a/b when it lies inside
+ * (0, l); on each piece the integrand is +-(a + b X)^2 (times X), a polynomial of degree <= 3,
+ * which the 2-point Gauss-Legendre rule integrates exactly. */
 static void absq_integrals(double a, double b, double l, double* I0, double* I1) {
-  if (fabs(b) * l <= 1e-6 * fabs(a) || (a == 0 && b == 0)) {
-    /* |v| v ~ |a| a + 2 |a| b X: the next term is O((b l / a)^2) relative */
-    *I0 = fabs(a) * a * l + fabs(a) * b * l * l;
-    *I1 = fabs(a) * a * l * l / 2 + 2 * fabs(a) * b * l * l * l / 3;
-    return;
+  const double g = 0.5 / sqrt(3.0), nodes[2] = {0.5 - g, 0.5 + g};
+  double cut[3] = {0, l, l};
+  int npiece = 1;
+  if (b != 0) {
+    double X0 = -a / b;
+    if (X0 > 0 && X0 < l) cut[1] = X0, npiece = 2;
   }
-  double v1 = a + b * l;
-  /* d/dv (|v| v^2 / 3) = |v| v; d/dv (|v| v^3 / 4) = |v| v^2; X = (v - a)/b */
-  double P2 = (fabs(v1) * v1 * v1 - fabs(a) * a * a) / 3;
-  double P3 = (fabs(v1) * v1 * v1 * v1 - fabs(a) * a * a * a) / 4;
-  *I0 = P2 / b;
-  *I1 = (P3 - a * P2) / (b * b);
+  *I0 = *I1 = 0;
+  for (int p = 0; p < npiece; p++) {
+    double x0 = cut[p], h = cut[p + 1] - cut[p];
+    for (int k = 0; k < 2; k++) {
+      double X = x0 + h * nodes[k], u = a + b * X, f = 0.5 * h * fabs(u) * u;
+      *I0 += f;
+      *I1 += X * f;
+    }
+  }
 }
 
 static void fluid_force(const lhModel* m, const Inertias* in, int j, const double eta[6], int exact,
@@ -369,7 +378,9 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
     double e0d[6], rdd[LH_MAXJNT], x_lh[NQ_MAX], x[NQ_MAX], xe[NQ_MAX], diff[NQ_MAX];
     st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);
-    int st2 = crba_accel(m, &in, r, rdot, eta0, tau, 0, x);
+    /* the reference integrates the resistive force as the model says */
+    const int exact = m->quadrature == LH_QUAD_EXACT;
+    int st2 = crba_accel(m, &in, r, rdot, eta0, tau, exact, x);
     CHECK_TRUE(st2 == 0, "%s: the composite mass matrix is not positive definite", name);
     if (st || st2) continue;
     CHECK_TRUE(e0d[2] == 0 && e0d[3] == 0 && e0d[4] == 0,
@@ -393,15 +404,16 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
       for (int i = 0; i < N; i++)
         fprintf(stderr, "  q%-2d lh %+.12e crba %+.12e\n", i, x_lh[i], x[i]);
     }
-    if (flags & LH_HYDRO_RESISTIVE) { /* information: exact integral instead of Gauss */
-      if (crba_accel(m, &in, r, rdot, eta0, tau, 1, xe) == 0) {
+    if (flags & LH_HYDRO_RESISTIVE) { /* information: the other quadrature */
+      if (crba_accel(m, &in, r, rdot, eta0, tau, !exact, xe) == 0) {
         for (int i = 0; i < N; i++) diff[i] = xe[i] - x[i];
         max_exact = fmax(max_exact, norm(diff, N) / norm(x, N));
       }
     }
   }
-  printf("%-16s %s hydro=%d: %d states, max relative error %.3g (head block %.3g)", name,
-         general ? "6x6   " : "planar", flags, nstates, max_rel, max_rel_head);
+  printf("%-16s %s %s hydro=%d: %d states, max relative error %.3g (head block %.3g)", name,
+         general ? "6x6   " : "planar", m->quadrature == LH_QUAD_EXACT ? "exact" : "gauss", flags,
+         nstates, max_rel, max_rel_head);
   if (flags & LH_HYDRO_RESISTIVE)
     printf("; exact resistive integral vs %d-point Gauss: %.3g", m->ngauss, max_exact);
   printf("\n");
@@ -473,6 +485,27 @@ int main(void) {
     if (!st) compare_model(&m, "amphibot_like-1", LH_HYDRO_ALL, nstates, 0);
     st = lh_model_amphibot_like(&m, 12, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(12): %s", err);
+    if (!st) compare_model(&m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
+  }
+  /* the exact closed form (LH_QUAD_EXACT): the recursion against the reference with the exact
+   * integrals of this file, every hydrodynamic source and the resistive force alone */
+  for (int general = 0; general <= 1; general++) {
+    const int fl[2] = {LH_HYDRO_ALL, LH_HYDRO_RESISTIVE};
+    for (int f = 0; f < 2; f++) {
+      lh_model_amphibot3(&m);
+      m.quadrature = LH_QUAD_EXACT;
+      compare_model(&m, "amphibot3", fl[f], nstates, general);
+      int st = lh_model_amphibot_like(&m, 3, err, sizeof(err));
+      CHECK_TRUE(st == LH_OK, "amphibot_like(3): %s", err);
+      if (st) break;
+      m.quadrature = LH_QUAD_EXACT;
+      compare_model(&m, "amphibot_like-3", fl[f], nstates, general);
+    }
+  }
+  {
+    int st = lh_model_amphibot_like(&m, 12, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK, "amphibot_like(12): %s", err);
+    m.quadrature = LH_QUAD_EXACT;
     if (!st) compare_model(&m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
   }
   printf("overall max relative error %.3g (head block %.3g); exact-vs-Gauss resistive effect "

@@ -35,15 +35,15 @@ static const struct {
   const char* name;
   size_t off, size;
 } fields[] = {
-    F(nmod),         F(mod_kind),     F(njnt),         F(nbody),       F(nmotor),
-    F(body_segment), F(jnt_kind),     F(jnt_motor),    F(jnt_module),  F(body_length),
-    F(body_mass),    F(body_ms),      F(body_inertia), F(body_height), F(body_perimeter),
-    F(jnt_offset),   F(jnt_kp),       F(jnt_kd),       F(jnt_ke),      F(jnt_de),
-    F(rho_f),        F(cm),           F(cf),           F(cd),          F(ngauss),
-    F(hydro),        F(torque_limit), F(gait),         F(name),        F(finalized),
-    F(body_M),       F(body_Mreact),  F(body_Mtot),    F(seg_ma),      F(seg_C1),
-    F(seg_C2),       F(gauss_x),      F(gauss_w),      F(total_mass),  F(total_length),
-    F(nact),         F(act),
+    F(nmod),         F(mod_kind), F(njnt),         F(nbody),       F(nmotor),
+    F(body_segment), F(jnt_kind), F(jnt_motor),    F(jnt_module),  F(body_length),
+    F(body_mass),    F(body_ms),  F(body_inertia), F(body_height), F(body_perimeter),
+    F(jnt_offset),   F(jnt_kp),   F(jnt_kd),       F(jnt_ke),      F(jnt_de),
+    F(rho_f),        F(cm),       F(cf),           F(cd),          F(ngauss),
+    F(quadrature),   F(hydro),    F(torque_limit), F(gait),        F(name),
+    F(finalized),    F(body_M),   F(body_Mreact),  F(body_Mtot),   F(seg_ma),
+    F(seg_C1),       F(seg_C2),   F(gauss_x),      F(gauss_w),     F(total_mass),
+    F(total_length), F(nact),     F(act),
 };
 #undef F
 
@@ -132,6 +132,11 @@ static const struct {
     {"negative_density", LH_ERR_MODEL, "fluid.density", 17},
     {"unknown_term", LH_ERR_MODEL, "fluid.terms[1]", 17},
     {"gauss_out_of_range", LH_ERR_MODEL, "gauss_points: 17 is out of range", 17},
+    {"quadrature_unknown", LH_ERR_MODEL, "quadrature: unknown quadrature (allowed: gauss, exact)",
+     18},
+    {"quadrature_case", LH_ERR_MODEL, "quadrature: unknown quadrature (allowed: gauss, exact)", 18},
+    {"quadrature_not_string", LH_ERR_MODEL,
+     "quadrature: expected \"gauss\" or \"exact\", got a number", 18},
     {"gait_zero_freq", LH_ERR_MODEL, "gait.freq", 17},
     {"gait_both_amplitudes", LH_ERR_MODEL, "gait.amplitude_rad", 17},
     {"gait_bad_controller", LH_ERR_MODEL, "gait.controller", 17},
@@ -272,6 +277,11 @@ static void test_every_key(void) {
       {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"cf\": 1e300}", ":16: fluid.cf: 1e+300 exceeds"},
       {"\"ke\": 1.5}", "\"ke\": 1.5}, \"fluid\": {\"cd\": 1e300}", ":16: fluid.cd: 1e+300 exceeds"},
       {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gauss_points\": 0", ":16: gauss_points: 0 is out of range"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"quadrature\": \"trapez\"",
+       ":16: quadrature: unknown quadrature (allowed: gauss, exact)"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"quadrature\": \"Exact\"", ":16: quadrature: unknown"},
+      {"\"ke\": 1.5}", "\"ke\": 1.5}, \"quadrature\": null",
+       ":16: quadrature: expected \"gauss\" or \"exact\", got null"},
       {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"freq\": 1e300}", ":16: gait.freq: 1e+300 Hz"},
       {"\"ke\": 1.5}", "\"ke\": 1.5}, \"gait\": {\"amplitude_rad\": 4}",
        ":16: gait.amplitude_rad: 4 rad (229.183 deg)"},
@@ -562,6 +572,7 @@ static void test_round_trips(void) {
     m.cf = wild(0.006);
     m.cd = wild(1.75);
     m.ngauss = 1 + (int)(urand() * LH_MAXGAUSS);
+    m.quadrature = urand() < 0.5 ? LH_QUAD_GAUSS : LH_QUAD_EXACT;
     m.hydro = (int)(urand() * 8);
     m.torque_limit = urand() < 0.3 ? 0 : wild(0.5);
     m.gait.freq = wild(1);
@@ -718,6 +729,45 @@ static void test_cli(void) {
              "model check (two files)");
 }
 
+/* ---- "quadrature": "gauss" | "exact" ------------------------------------------------------- */
+
+static void test_quadrature_key(void) {
+  static lhModel g, e, e12;
+  char err[LH_ERRLEN], text[4096];
+  const char* at = strrchr(base_model, '}');
+  size_t pre = (size_t)(at - base_model) - 1; /* before the last "\n}" */
+  int st = lh_model_load_json(&g, base_model, strlen(base_model), "base", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && g.quadrature == LH_QUAD_GAUSS, "no quadrature key: gauss (%s)", err);
+  snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"gauss\"\n}\n", (int)pre, base_model);
+  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && !model_diff(&g, &e), "\"gauss\" is the default: %s", err);
+  snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"exact\"\n}\n", (int)pre, base_model);
+  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && e.quadrature == LH_QUAD_EXACT, "\"exact\" loads: %s", err);
+  e.quadrature = LH_QUAD_GAUSS;
+  CHECK_TRUE(!model_diff(&g, &e), "\"exact\" changes nothing but the quadrature");
+  /* gauss_points is still allowed (and kept) with "exact" */
+  snprintf(text, sizeof(text), "%.*s,\n  \"gauss_points\": 12, \"quadrature\": \"exact\"\n}\n",
+           (int)pre, base_model);
+  st = lh_model_load_json(&e12, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && e12.quadrature == LH_QUAD_EXACT && e12.ngauss == 12,
+             "gauss_points with exact: %s", err);
+  if (st == LH_OK) round_trip(&e12, "exact with 12 Gauss points");
+  char* js = lh_model_to_json(&e12);
+  CHECK_TRUE(js && strstr(js, "\"gauss_points\": 12, \"quadrature\": \"exact\""),
+             "written as \"quadrature\": \"exact\"");
+  free(js);
+  lh_model_amphibot3(&g);
+  js = lh_model_to_json(&g);
+  CHECK_TRUE(js && strstr(js, "\"quadrature\": \"gauss\""), "the built-in writes \"gauss\"");
+  free(js);
+  /* keys are case-sensitive, values too */
+  snprintf(text, sizeof(text), "%.*s,\n  \"Quadrature\": \"exact\"\n}\n", (int)pre, base_model);
+  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "q.json:17: Quadrature: unknown key"),
+             "\"Quadrature\" is refused: %s", err);
+}
+
 int main(int argc, char** argv) {
   snprintf(src, sizeof(src), "%s", argc > 1 ? argv[1] : ".");
   test_bad_files();
@@ -726,6 +776,7 @@ int main(int argc, char** argv) {
   test_special_files();
   test_defaults();
   test_round_trips();
+  test_quadrature_key();
   test_swim();
   test_cli();
   return check_summary("test_model_io");

@@ -60,9 +60,16 @@ enum {
   LH_HYDRO_REACTIVE = 1,  /* added inertia (11) and fluid gyroscopic terms (12), Kirchhoff form */
   LH_HYDRO_CAUDAL = 2,    /* trailing-edge term beta^+_react,n (15), corrected sign
                              (docs/conventions.md, Sign of the caudal term) */
-  LH_HYDRO_RESISTIVE = 4, /* Taylor drag (16), Gauss-Legendre quadrature */
+  LH_HYDRO_RESISTIVE = 4, /* Taylor drag (16), by the rule lhModel.quadrature says */
   LH_HYDRO_ALL = 7
 };
+
+/* How the lateral resistive integrals of (16) over a segment are computed (lhModel.quadrature). */
+typedef enum {
+  LH_QUAD_GAUSS = 0, /* Gauss-Legendre with lhModel.ngauss points (the paper's; the default) */
+  LH_QUAD_EXACT = 1  /* the closed form, exact to rounding (docs/conventions.md, Exact resistive
+                        integrals) */
+} lhQuadrature;
 
 /* A gait: the travelling-wave law (21) as corrected in docs/conventions.md, Gait law (21), or the
  * CPG (23). */
@@ -112,6 +119,7 @@ typedef struct lhModel {
   double cf;           /* C_f, axial friction coefficient */
   double cd;           /* C_d, lateral drag coefficient */
   int ngauss;          /* Gauss-Legendre points per segment for (16), 1..LH_MAXGAUSS */
+  int quadrature;      /* lhQuadrature of the lateral resistive force (16); 0 = LH_QUAD_GAUSS */
   int hydro;           /* LH_HYDRO_* flags in force */
   double torque_limit; /* servo's peak torque, N m (AmphiBot III: 0.57); 0 = none */
   lhGait gait;         /* default gait of this robot */
@@ -243,6 +251,7 @@ typedef struct lhModelInfo {
   double torque_limit;               /* servo peak torque, N m (0 = none) */
   int hydro;                         /* LH_HYDRO_* flags in force */
   int ngauss;                        /* Gauss points per segment */
+  int quadrature;                    /* lhQuadrature of the lateral resistive force */
 } lhModelInfo;
 lhModelInfo lh_model_info(const lhModel* m);
 
