@@ -158,6 +158,27 @@ static void test_closed_form(void) {
   check_one(-0.125 * (1 + 1e-9), 2, 0.125, "root near the middle");
   check_one(1e3, -1e4, 100, "largest values in bounds");
 
+  /* the root near the middle: I0 is accurate relative to itself (its zero is the factor
+   * |c| - 2|a|). l a power of 2, so that c = b l is exact; the reference is the factored exact
+   * value l (|v| - |a|)(v^2 + |v||a| + a^2) / (3 |c|) in long double, where v = a + c and
+   * |v| - |a| are exact. */
+  double max_mid = 0;
+  for (int k = 0; k < 2000; k++) {
+    const double ll = 0.125, bb = spread(-2, 2), c = bb * ll;
+    const double delta = spread(-12, -2), aa = -0.5 * c * (1 + delta);
+    long double A = fabsl((long double)aa), V = (long double)aa + (long double)c;
+    long double R0 = (long double)ll * (fabsl(V) - A) * (V * V + fabsl(V) * A + A * A) /
+                     (3 * fabsl((long double)c));
+    if (c < 0) R0 = -R0; /* the sign of u beyond the root is that of c */
+    lh_absq_moments(aa, bb, ll, &I0, &I1);
+    double e = (double)fabsl(((long double)I0 - R0) / R0);
+    max_mid = fmax(max_mid, e);
+    CHECK_TRUE(e <= 1e-14, "root near the middle (delta %.3g): I0 = %.17g, want %.17Lg (%.3g)",
+               delta, I0, R0, e);
+  }
+  printf("root near the middle (1e-12 <= |t0 - 1/2| <= 1e-2): I0 relative to itself %.3g\n",
+         max_mid);
+
   /* random (a, b, l): a and b l over many decades, roots anywhere */
   int nroot = 0;
   const int nrand = 20000;
