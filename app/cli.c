@@ -460,6 +460,7 @@ void cli_sim_init(cliSim* s) {
   memset(s, 0, sizeof(*s));
   s->freq = s->amp_deg = s->waves = s->turn = s->ramp = NAN;
   s->cpg = -1;
+  s->quadrature = -1;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -494,9 +495,9 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
-  static const char* const shared[] = {"--freq",        "--amp",       "--waves",       "--turn",
-                                       "--ramp",        "--duration",  "--dt",          "--model",
-                                       "--no-reactive", "--no-caudal", "--no-resistive"};
+  static const char* const shared[] = {
+      "--freq", "--amp",   "--waves",       "--turn",      "--ramp",         "--duration",
+      "--dt",   "--model", "--no-reactive", "--no-caudal", "--no-resistive", "--quadrature"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -523,6 +524,16 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     s->model_path = cli_value(cmd, argc, argv, i);
     return s->model_path ? 1 : -1;
   }
+  if (!strcmp(a, "--quadrature")) {
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v) return -1;
+    if (strcmp(v, "gauss") && strcmp(v, "exact")) {
+      cli_error(cmd, "--quadrature: '%s' is not a quadrature (gauss, exact)", v);
+      return -1;
+    }
+    s->quadrature = !strcmp(v, "exact") ? LH_QUAD_EXACT : LH_QUAD_GAUSS;
+    return 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -537,6 +548,13 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
   if (s->hydro_off && lh_model_set_hydro(m, m->hydro & ~s->hydro_off, err, sizeof(err))) {
     cli_error(cmd, "%s", err);
     return -1;
+  }
+  if (s->quadrature >= 0 && s->quadrature != m->quadrature) {
+    m->quadrature = s->quadrature;
+    if (lh_model_finalize(m, err, sizeof(err))) {
+      cli_error(cmd, "--quadrature: %s", err);
+      return -1;
+    }
   }
   *g = m->gait;
   if (!isnan(s->freq)) g->freq = s->freq;
@@ -589,18 +607,22 @@ void cli_sim_help(FILE* f) {
           "  --ramp and --duration <= %g s; --dt must give at least %d steps a period and\n"
           "  resolve the stiffest joint, dt |lambda| <= 1: lighthill says what dt would do)\n",
           CLI_MAX_DURATION, LH_MIN_STEPS_PER_PERIOD);
-  fprintf(f, "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
-             "                    built-in AmphiBot III (Table 1)\n"
-             "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
-             "  --amp DEG         wave amplitude A, degrees (default 25)\n"
-             "  --waves K         number of waves along the body k (default 0.5)\n"
-             "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
-             "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
-             "  --law             set points from the travelling-wave law (21) (default)\n"
-             "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
-             "  --duration S      simulated time, s (default 10)\n"
-             "  --dt S            RK4 time step, s (default 0.0005)\n"
-             "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
-             "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
-             "  --no-resistive    switch off the resistive drag (16)\n");
+  fprintf(
+      f,
+      "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
+      "                    built-in AmphiBot III (Table 1)\n"
+      "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
+      "  --amp DEG         wave amplitude A, degrees (default 25)\n"
+      "  --waves K         number of waves along the body k (default 0.5)\n"
+      "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
+      "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
+      "  --law             set points from the travelling-wave law (21) (default)\n"
+      "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
+      "  --duration S      simulated time, s (default 10)\n"
+      "  --dt S            RK4 time step, s (default 0.0005)\n"
+      "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
+      "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
+      "  --no-resistive    switch off the resistive drag (16)\n"
+      "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
+      "                    model's gauss_points, the paper's; default) or exact (closed form)\n");
 }

@@ -103,6 +103,7 @@ typedef struct cliSim {
   const char* model_path;                  /* --model FILE, NULL = built-in AmphiBot III */
   double freq, amp_deg, waves, turn, ramp; /* NaN = the model's default gait */
   int cpg;                                 /* -1 = model default, 0 law, 1 CPG */
+  int quadrature;                          /* -1 = the model's, else lhQuadrature */
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
   cliSeen seen;                            /* options given (repeats are refused) */

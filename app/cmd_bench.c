@@ -98,13 +98,19 @@ int cmd_bench(int argc, char** argv) {
     cJSON_AddItemToObject(o, "realtime_factor_run", cli_jnumf("%.6g", rtf_run));
     cli_json_print(stdout, o, 0);
     cJSON_Delete(o);
-  } else
-    printf("lighthill bench: %s, %d bodies, RK4 dt = %g s, %d Gauss points, %g s simulated\n"
+  } else {
+    char quad[40];
+    if (m->quadrature == LH_QUAD_EXACT)
+      snprintf(quad, sizeof(quad), "exact drag integrals");
+    else
+      snprintf(quad, sizeof(quad), "%d Gauss points", m->ngauss);
+    printf("lighthill bench: %s, %d bodies, RK4 dt = %g s, %s, %g s simulated\n"
            "  right-hand side        %.4g evaluations/s (%.3f us each)\n"
            "  stepping only          %.1fx real time (%.3f s wall)\n"
            "  full run (observables) %.1fx real time (%.3f s wall)\n",
-           m->name, m->nbody, s.dt, m->ngauss, s.duration, evals_per_s, 1e6 / evals_per_s, rtf_step,
+           m->name, m->nbody, s.dt, quad, s.duration, evals_per_s, 1e6 / evals_per_s, rtf_step,
            best_step, rtf_run, best_run);
+  }
   free(m);
   free(d);
   return rc;

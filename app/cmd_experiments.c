@@ -271,6 +271,8 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
   cJSON_AddItemToObject(r, "duration_s", json_exact(s->duration));
   cJSON_AddItemToObject(r, "stop_distance_m", json_exact(stop));
   cJSON_AddItemToObject(r, "gauss_points", jint(m->ngauss));
+  cJSON_AddItemToObject(r, "quadrature",
+                        cJSON_CreateString(m->quadrature == LH_QUAD_EXACT ? "exact" : "gauss"));
   cJSON_AddItemToObject(hy, "reactive", cJSON_CreateBool(m->hydro & LH_HYDRO_REACTIVE));
   cJSON_AddItemToObject(hy, "caudal", cJSON_CreateBool(m->hydro & LH_HYDRO_CAUDAL));
   cJSON_AddItemToObject(hy, "resistive", cJSON_CreateBool(m->hydro & LH_HYDRO_RESISTIVE));

@@ -93,5 +93,19 @@ expect 2 "JSON" sh -c "\"$LH\" accel < \"$T/b3.json\""
 echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"hydro\": {\"caudal\": 1}}" >"$T/b4.json"
 expect 2 "caudal" sh -c "\"$LH\" accel < \"$T/b4.json\""
 
+# --quadrature: the exact lateral drag integrals agree with Gauss-6 to 1e-4 on the cruising speed
+expect 2 "\-\-quadrature" "$LH" swim --quadrature trapez
+expect 2 "\-\-quadrature" "$LH" swim --quadrature exact --quadrature gauss
+expect 0 "" "$LH" swim --quadrature exact --json --duration 4
+cp "$T/out" "$T/exact.json"
+expect 0 "" "$LH" swim --quadrature gauss --json --duration 4
+python3 - "$T/exact.json" "$T/out" <<'PY' && ok || bad "--quadrature exact vs gauss"
+import json, sys
+e, g = (json.load(open(p)) for p in sys.argv[1:])
+assert e["speed"] != g["speed"], "the option changed nothing"
+assert abs(e["speed"] - g["speed"]) < 1e-4 * g["speed"], (e["speed"], g["speed"])
+PY
+"$LH" bench --quadrature exact --duration 0.2 | grep -q "exact drag integrals" && ok || bad "bench --quadrature exact"
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

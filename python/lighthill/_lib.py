@@ -70,7 +70,8 @@ class lhRunOpts(Structure):
 class lhModelInfo(Structure):
     _fields_ = [("nmod", c_int), ("njnt", c_int), ("nbody", c_int), ("nmotor", c_int),
                 ("nq", c_int), ("total_mass", c_double), ("total_length", c_double),
-                ("torque_limit", c_double), ("hydro", c_int), ("ngauss", c_int)]
+                ("torque_limit", c_double), ("hydro", c_int), ("ngauss", c_int),
+                ("quadrature", c_int)]
 
 
 class lhExpResult(Structure):
