@@ -104,6 +104,17 @@ static int bad_entry(const lhModel* m, const double* q, int nq) {
   return worst;
 }
 
+int lh_state_check(const lhModel* m, const double* q, int nq, double t, double dt, char* msg,
+                   size_t len) {
+  int bad = bad_entry(m, q, nq);
+  if (bad < 0) return LH_OK;
+  char w[128];
+  where(m, bad, w, sizeof(w));
+  snprintf(msg, len, "diverged at t = %.6g s in %s (value %g); try a smaller dt (%g s now)", t, w,
+           q[bad], dt);
+  return LH_ERR_DIVERGED;
+}
+
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
   const int nq = d->nq;
   const double t = d->time;
@@ -126,15 +137,7 @@ int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
   for (int i = 0; i < nq; i++)
     qtmp[i] = d->q[i] + dt * (rk4_b[0] * k[0][i] + rk4_b[1] * k[1][i] + rk4_b[2] * k[2][i] +
                               rk4_b[3] * k[3][i]);
-  int bad = bad_entry(m, qtmp, nq);
-  if (bad >= 0) {
-    char w[128];
-    where(m, bad, w, sizeof(w));
-    snprintf(d->msg, sizeof(d->msg),
-             "diverged at t = %.6g s in %s (value %g); try a smaller dt (%g s now)", t + dt, w,
-             qtmp[bad], dt);
-    return LH_ERR_DIVERGED;
-  }
+  if (lh_state_check(m, qtmp, nq, t + dt, dt, d->msg, sizeof(d->msg))) return LH_ERR_DIVERGED;
   memcpy(d->q, qtmp, nq * sizeof(double));
   d->time = t + dt;
   return LH_OK;

@@ -42,6 +42,12 @@ int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 
+/* LH_OK when the state q (nq entries) at time t is finite and within bounds, else
+ * LH_ERR_DIVERGED with msg saying when, where (the entry furthest beyond its bound, joints first)
+ * and the step dt. */
+int lh_state_check(const lhModel* m, const double* q, int nq, double t, double dt, char* msg,
+                   size_t len);
+
 /* Per-run metrics, accumulated step by step without allocation. */
 typedef struct lhMetrics {
   double period;          /* T = 1/nu, s */
