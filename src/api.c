@@ -60,7 +60,7 @@ size_t lh_sizeof(int which) {
                                 sizeof(lhObs),         sizeof(lhResult),    sizeof(lhRunOpts),
                                 sizeof(lhPeriodStat),  sizeof(lhModelInfo), sizeof(lhExpResult),
                                 sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
-                                sizeof(lhDataOffsets)};
+                                sizeof(lhDataOffsets), sizeof(lhAdaptive)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

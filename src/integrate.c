@@ -1,5 +1,7 @@
-/* The pipeline and the integrator: controller -> kinematics -> hydrodynamics -> recursion,
- * then classical RK4 (a Butcher tableau as data) with a fixed step. */
+/* The pipeline and the integrators: controller -> kinematics -> hydrodynamics -> recursion,
+ * then classical RK4 (a Butcher tableau as data) with a fixed step, or the embedded
+ * Dormand-Prince 5(4) pair (its tableau as data) with a PI step-size controller and dense output
+ * (docs/integrators.md). */
 #include "internal.h"
 
 #include <math.h>
@@ -142,4 +144,241 @@ int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
 
 int lh_step(const lhModel* m, lhData* d, double dt) {
   return lh_step_k0(m, d, dt, NULL);
+}
+
+/* ---- Dormand-Prince 5(4) (docs/integrators.md) ------------------------------------------ */
+
+/* The DOPRI5 tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner, Solving ODEs I, II.5):
+ * nodes c, stages a (row s holds a_{s,0..s-1}), the 5th-order weights b (= row 6 of a: FSAL, the
+ * seventh stage is f at the new state), e = b - b_hat with b_hat the embedded 4th-order weights,
+ * and the coefficients d of the continuous extension of order 4 (Hairer's dense output). */
+static const double dp_c[7] = {0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1, 1};
+static const double dp_a[7][6] = {
+    {0},
+    {1.0 / 5},
+    {3.0 / 40, 9.0 / 40},
+    {44.0 / 45, -56.0 / 15, 32.0 / 9},
+    {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
+    {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
+    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
+static const double dp_e[7] = {71.0 / 57600,      0,          -71.0 / 16695, 71.0 / 1920,
+                               -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
+static const double dp_d[7] = {-12715105075.0 / 11282082432.0,  0,
+                               87487479700.0 / 32700410799.0,   -10690763975.0 / 1880347072.0,
+                               701980252875.0 / 199316789632.0, -1453857185.0 / 822651844.0,
+                               69997945.0 / 29380423.0};
+
+int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rtol, double atol) {
+  const int nq = w->nq;
+  double ys[LH_MAXSTATE];
+  const double h = t1 - w->t0;
+  w->h = h;
+  w->t1 = t1;
+  for (int s = 1; s < 7; s++) {
+    double* y = s == 6 ? w->y1 : ys;
+    for (int i = 0; i < nq; i++) {
+      double acc = 0;
+      for (int j = 0; j < s; j++) acc += dp_a[s][j] * w->k[j][i];
+      y[i] = w->y0[i] + h * acc;
+    }
+    /* the stages at c = 1 at t1 itself, so that k[6] is f at the sample time t1 exactly */
+    const double ts = dp_c[s] == 1 ? t1 : w->t0 + dp_c[s] * h;
+    if (lh_forward(m, d, ts, y, w->k[s])) {
+      snprintf(d->msg, sizeof(d->msg),
+               "singular articulated inertia at t = %.6g s (DP54 stage %d of a step of %g s)",
+               w->t0, s + 1, h);
+      w->evals += s;
+      return LH_ERR_SINGULAR;
+    }
+  }
+  w->evals += 6;
+  /* error norm: RMS over the state of err_i / (atol + rtol max(|y0_i|, |y1_i|)) */
+  double sum = 0, worst = -1;
+  w->worst = 0;
+  for (int i = 0; i < nq; i++) {
+    double e = 0;
+    for (int j = 0; j < 7; j++) e += dp_e[j] * w->k[j][i];
+    e *= h;
+    const double sc = atol + rtol * fmax(fabs(w->y0[i]), fabs(w->y1[i]));
+    const double r = e / sc, ar = isfinite(r) ? fabs(r) : INFINITY;
+    sum += r * r;
+    if (ar > worst) worst = ar, w->worst = i;
+  }
+  w->err = sqrt(sum / nq);
+  if (!isfinite(w->err)) w->err = INFINITY;
+  return LH_OK;
+}
+
+void lh_dp54_dense(const lhDp54* w, double theta, double* y) {
+  const double h = w->h, t1 = 1 - theta;
+  for (int i = 0; i < w->nq; i++) {
+    const double y0 = w->y0[i], dy = w->y1[i] - w->y0[i];
+    const double bspl = h * w->k[0][i] - dy;
+    const double r4 = dy - h * w->k[6][i] - bspl;
+    double r5 = 0;
+    for (int j = 0; j < 7; j++) r5 += dp_d[j] * w->k[j][i];
+    r5 *= h;
+    y[i] = y0 + theta * (dy + t1 * (bspl + theta * (r4 + t1 * r5)));
+  }
+}
+
+/* The PI controller (Gustafsson; Hairer-Wanner II.4): after an accepted step
+ * fac = 0.9 err^-alpha err_prev^beta, after a rejected one the I-part 0.9 err^-1/5 alone and no
+ * growth until a step is accepted; fac bounded to [LH_DP_FACMIN, LH_DP_FACMAX]. */
+#define LH_DP_SAFE 0.9
+#define LH_DP_ALPHA (0.7 / 5)
+#define LH_DP_BETA (0.4 / 5)
+#define LH_DP_FACMIN 0.2
+#define LH_DP_FACMAX 5.0
+
+double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, double atol,
+                         double hmax) {
+  const int nq = w->nq;
+  double d0 = 0, d1 = 0, ys[LH_MAXSTATE] = {0}, f1[LH_MAXSTATE];
+  for (int i = 0; i < nq; i++) {
+    const double sc = atol + rtol * fabs(w->y0[i]);
+    d0 += (w->y0[i] / sc) * (w->y0[i] / sc);
+    d1 += (w->k[0][i] / sc) * (w->k[0][i] / sc);
+  }
+  d0 = sqrt(d0 / nq), d1 = sqrt(d1 / nq);
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  if (hmax > 0 && h0 > hmax) h0 = hmax;
+  for (int i = 0; i < nq; i++) ys[i] = w->y0[i] + h0 * w->k[0][i];
+  w->evals++;
+  if (lh_forward(m, d, w->t0 + h0, ys, f1)) return h0;
+  double d2 = 0;
+  for (int i = 0; i < nq; i++) {
+    const double sc = atol + rtol * fabs(w->y0[i]), r = (f1[i] - w->k[0][i]) / sc;
+    d2 += r * r;
+  }
+  d2 = sqrt(d2 / nq) / h0;
+  const double dm = fmax(d1, d2);
+  double h1 = dm <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / dm, 1.0 / 5);
+  double h = fmin(100 * h0, h1);
+  if (!isfinite(h)) h = h0;
+  if (hmax > 0 && h > hmax) h = hmax;
+  return h;
+}
+
+int lh_dp54_advance(const lhModel* m, lhData* d, lhDp54* w, double* h, double* err_prev,
+                    double rtol, double atol, double t_stop, double grid) {
+  int rejected_now = 0;
+  for (;;) {
+    double hh = *h, t1;
+    if (t_stop - w->t0 <= hh) {
+      t1 = t_stop, hh = t_stop - w->t0;
+    } else if (grid > 0 && hh >= 8 * grid) {
+      /* a step of 8 sample intervals or more ends on the nearest sample time (changing it by
+       * 6 % at most), where its last stage is that sample's evaluation; after a rejection on the
+       * one below, so that the retry is shorter */
+      const double u = (w->t0 + hh) / grid;
+      t1 = (rejected_now ? floor(u) : floor(u + 0.5)) * grid;
+      if (t1 <= w->t0) t1 = w->t0 + hh;
+      hh = t1 - w->t0;
+    } else {
+      t1 = w->t0 + hh;
+    }
+    if (!(hh >= LH_DP_HMIN)) {
+      char wh[128];
+      where(m, w->worst, wh, sizeof(wh));
+      snprintf(d->msg, sizeof(d->msg),
+               "diverged at t = %.6g s: the DP54 step fell to %.3g s (< %g s) with the error "
+               "still %.3g times the tolerance, largest in %s; the problem is too stiff or "
+               "singular there (rtol = %g, atol = %g)",
+               w->t0, hh, LH_DP_HMIN, w->err, wh, rtol, atol);
+      return LH_ERR_DIVERGED;
+    }
+    int st = lh_dp54_attempt(m, d, w, t1, rtol, atol);
+    if (st) return st;
+    if (w->err <= 1) {
+      /* accepted: propose the next step */
+      const double err = fmax(w->err, 1e-10), ep = fmax(*err_prev, 1e-4);
+      double fac = LH_DP_SAFE * pow(err, -LH_DP_ALPHA) * pow(ep, LH_DP_BETA);
+      fac = fmin(LH_DP_FACMAX, fmax(LH_DP_FACMIN, fac));
+      if (rejected_now) fac = fmin(fac, 1.0);
+      const double hnext = hh * fac;
+      /* a step shortened to end on t_stop or a sample time, that could have grown, keeps the
+       * longer proposal it was shortened from (else the controller would be trapped on the
+       * sample grid) */
+      *h = hh < *h && fac >= 1 ? fmax(*h, hnext) : hnext;
+      *err_prev = w->err;
+      w->steps++;
+      int bad = bad_entry(m, w->y1, w->nq);
+      if (bad >= 0) {
+        char wh[128];
+        where(m, bad, wh, sizeof(wh));
+        snprintf(d->msg, sizeof(d->msg),
+                 "diverged at t = %.6g s in %s (value %g); try a smaller rtol (%g now)", w->t0 + hh,
+                 wh, w->y1[bad], rtol);
+        return LH_ERR_DIVERGED;
+      }
+      return LH_OK;
+    }
+    w->rejected++;
+    rejected_now = 1;
+    if (w->rejected > LH_DP_MAXREJECT) {
+      char wh[128];
+      where(m, w->worst, wh, sizeof(wh));
+      snprintf(d->msg, sizeof(d->msg),
+               "diverged at t = %.6g s: more than %d rejected DP54 steps (last h = %.3g s, "
+               "error %.3g times the tolerance, largest in %s)",
+               w->t0, LH_DP_MAXREJECT, hh, w->err, wh);
+      return LH_ERR_DIVERGED;
+    }
+    double fac = isfinite(w->err) ? LH_DP_SAFE * pow(w->err, -1.0 / 5) : LH_DP_FACMIN;
+    *h = hh * fmax(LH_DP_FACMIN, fmin(1.0, fac));
+  }
+}
+
+lhAdaptive lh_adaptive_default(void) {
+  lhAdaptive a;
+  memset(&a, 0, sizeof(a));
+  a.rtol = LH_DP54_RTOL;
+  a.atol = LH_DP54_ATOL;
+  return a;
+}
+
+int lh_tol_check(double rtol, double atol, char* err, size_t errlen) {
+  if (!(rtol >= 1e-12 && rtol <= 0.1)) {
+    if (err && errlen) snprintf(err, errlen, "rtol: %g must be in [1e-12, 0.1]", rtol);
+    return LH_ERR_ARG;
+  }
+  if (!(atol > 0 && atol <= 1)) {
+    if (err && errlen) snprintf(err, errlen, "atol: %g must be in (0, 1]", atol);
+    return LH_ERR_ARG;
+  }
+  return LH_OK;
+}
+
+int lh_step_adaptive(const lhModel* m, lhData* d, lhAdaptive* a) {
+  if (!m || !d || !a) return LH_ERR_ARG;
+  int st = lh_tol_check(a->rtol, a->atol, d->msg, sizeof(d->msg));
+  if (st) return st;
+  lhDp54 w; /* on the stack: no allocation */
+  w.nq = d->nq;
+  w.t0 = d->time;
+  w.evals = w.steps = 0;
+  w.rejected = a->rejected;
+  w.err = 0;
+  w.worst = 0;
+  memcpy(w.y0, d->q, (size_t)w.nq * sizeof(double));
+  /* the first stage fresh: the caller may have changed the gait or the controls */
+  st = lh_forward(m, d, w.t0, w.y0, w.k[0]);
+  w.evals = 1;
+  if (st) {
+    snprintf(d->msg, sizeof(d->msg), "singular articulated inertia at t = %.6g s", w.t0);
+    a->rhs_evals += w.evals;
+    return st;
+  }
+  if (!(a->h > 0)) a->h = lh_dp54_initial_h(m, d, &w, a->rtol, a->atol, a->h_max);
+  st = lh_dp54_advance(m, d, &w, &a->h, &a->err_prev, a->rtol, a->atol,
+                       a->h_max > 0 ? w.t0 + a->h_max : INFINITY, 0);
+  a->rhs_evals += w.evals;
+  a->rejected = w.rejected;
+  if (st) return st;
+  a->steps++;
+  a->h_last = w.h;
+  memcpy(d->q, w.y1, (size_t)w.nq * sizeof(double));
+  d->time = w.t1;
+  return LH_OK;
 }

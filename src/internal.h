@@ -29,11 +29,49 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
  * (cos, sin) of that angle, composed body to body (no trigonometry per body beyond cos/sin r_j). */
 void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][2]);
 
+/* The observables from the outputs of the evaluation of the pipeline just made at the state q
+ * (the second half of lh_observe; writes d->pose). */
+void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o);
 /* lh_observe that also returns qdot at (d->time, d->q) (lh_run hands it to lh_step_k0). */
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot);
 /* One RK4 step whose first stage is k0 = qdot at (d->time, d->q), computed by the caller with
  * the same gait and controls (NULL: computed here). */
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
+
+/* ---- Dormand-Prince 5(4) (src/integrate.c, docs/integrators.md) ---- */
+#define LH_DP_HMIN 1e-12        /* a step below this fails the run (LH_ERR_DIVERGED), s */
+#define LH_DP_MAXREJECT 1000000 /* more rejected steps than this fail the run */
+
+/* One DP54 step and what its dense output needs; lives on the caller's stack (~23 KB). */
+typedef struct lhDp54 {
+  int nq;
+  double t0, t1, h;            /* the step [t0, t1], h = t1 - t0 (the last attempt) */
+  double y0[LH_MAXSTATE];      /* state at t0 */
+  double y1[LH_MAXSTATE];      /* 5th-order state at t0 + h */
+  double k[7][LH_MAXSTATE];    /* stages; k[0] = f(t0, y0) on entry, k[6] = f(t0 + h, y1) */
+  double err;                  /* error norm of the last attempt (<= 1: accepted) */
+  int worst;                   /* state entry with the largest scaled error */
+  long evals, steps, rejected; /* right-hand-side evaluations, accepted and rejected steps */
+} lhDp54;
+
+/* One attempt of the step from (w->t0, w->y0) to t1 with w->k[0] set: the stages, w->y1 and
+ * w->err (6 evaluations; the last, k[6], at (t1, y1) exactly). LH_ERR_SINGULAR with d->msg. */
+int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rtol, double atol);
+/* Attempts from *h until one is accepted; *h gets the next step proposed by the PI controller
+ * and *err_prev the accepted error. A step never passes t_stop (it ends there exactly); with
+ * grid > 0 a step of at least 8 grid ends on the nearest multiple of grid. LH_ERR_DIVERGED (d->msg:
+ * when and why) on a step below LH_DP_HMIN, more than LH_DP_MAXREJECT rejections, or a blown-up
+ * state. */
+int lh_dp54_advance(const lhModel* m, lhData* d, lhDp54* w, double* h, double* err_prev,
+                    double rtol, double atol, double t_stop, double grid);
+/* The continuous extension of order 4 at t0 + theta h, theta in [0, 1], of the last accepted
+ * step. */
+void lh_dp54_dense(const lhDp54* w, double theta, double* y);
+/* Hairer's initial step (one evaluation), from w->y0 and w->k[0]. */
+double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, double atol,
+                         double hmax);
+/* rtol in [1e-12, 0.1], atol in (0, 1]; LH_ERR_ARG with a message naming the bad one. */
+int lh_tol_check(double rtol, double atol, char* err, size_t errlen);
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 

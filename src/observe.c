@@ -37,14 +37,19 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
 }
 
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot) {
-  const int n = m->njnt;
   int st = lh_forward(m, d, d->time, d->q, qdot);
   if (st) return st;
+  lh_observe_outputs(m, d, d->q, o);
+  return LH_OK;
+}
+
+void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o) {
+  const int n = m->njnt;
   memset(o, 0, sizeof(*o));
-  const double* r = d->q + LH_Q_R;
-  const double* rdot = d->q + lh_q_rdot(m);
+  const double* r = q + LH_Q_R;
+  const double* rdot = q + lh_q_rdot(m);
   double rot[LH_MAXBODY][2];
-  lh_poses(m, d->q, d->pose, rot);
+  lh_poses(m, q, d->pose, rot);
 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];
@@ -92,5 +97,4 @@ int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot) {
       o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
     }
   }
-  return LH_OK;
 }

@@ -14,6 +14,9 @@ lhRunOpts lh_run_opts_default(void) {
   o.duration = 10.0;
   o.dt = 5e-4;
   o.every = 1;
+  o.integrator = LH_INT_RK4;
+  o.rtol = LH_DP54_RTOL;
+  o.atol = LH_DP54_ATOL;
   return o;
 }
 
@@ -199,6 +202,110 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
   return st ? LH_ERR_ARG : LH_OK;
 }
 
+int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, char* err,
+                      size_t errlen) {
+  if (!m || !g || !o) return LH_ERR_ARG;
+  if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
+  char buf[LH_ERRLEN];
+  int st = LH_OK;
+  if (o->integrator != LH_INT_DP54) {
+    snprintf(buf, sizeof(buf), "integrator: %d is neither LH_INT_RK4 (0) nor LH_INT_DP54 (1)",
+             o->integrator);
+    st = LH_ERR_ARG;
+  }
+  if (!st) st = lh_gait_check(g, buf, sizeof(buf));
+  if (!st) st = lh_tol_check(o->rtol, o->atol, buf, sizeof(buf));
+  if (!st && !(o->dt > 0 && isfinite(o->dt))) {
+    snprintf(buf, sizeof(buf), "dt: %g s must be a finite number > 0", o->dt);
+    st = LH_ERR_ARG;
+  }
+  if (!st && 1.0 / g->freq < LH_MIN_STEPS_PER_PERIOD * o->dt) {
+    snprintf(buf, sizeof(buf),
+             "gait freq: the period 1/%g Hz = %g s is not resolved by samples every dt = %g s "
+             "(at least %d a period): use dt <= %g s or a lower freq",
+             g->freq, 1.0 / g->freq, o->dt, LH_MIN_STEPS_PER_PERIOD,
+             1.0 / g->freq / LH_MIN_STEPS_PER_PERIOD);
+    st = LH_ERR_ARG;
+  }
+  if (st && err && errlen) snprintf(err, errlen, "%s", buf);
+  return st ? LH_ERR_ARG : LH_OK;
+}
+
+/* lh_run with LH_INT_DP54: the state reaches each sample time t_k = k dt by dense output of the
+ * adaptive step that covers it; at each sample everything is as in the RK4 loop of lh_run (the
+ * observation, the metrics with the sample interval dt, the callbacks, the stop distance). Steps
+ * of at least dt end on a sample time, where the step's last stage (FSAL) is that sample's
+ * evaluation: its observables are taken from it, and the pipeline is evaluated again there only
+ * when a callback will see d (so that d's outputs belong to the sample, as with RK4) or the run
+ * ends. The integrator's own state (y0, stages) lives in a stack struct; d->q holds the sample. */
+static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* mt, long* evals,
+                    long* steps, long* rejected) {
+  lhDp54 w;
+  lhObs ob, ob_end;
+  double qdot[LH_MAXSTATE];
+  const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
+  const double t_end = (double)nsteps * o->dt;
+  const int every = o->every > 0 ? o->every : 1;
+  w.nq = d->nq;
+  w.t0 = w.t1 = 0;
+  w.evals = w.steps = w.rejected = 0;
+  w.err = 0;
+  w.worst = 0;
+  memcpy(w.y0, d->q, (size_t)w.nq * sizeof(double));
+  /* the observation at t = 0 is the first stage of the first step */
+  int st = lh_observe_qdot(m, d, &ob, w.k[0]);
+  w.evals++;
+  int stop = st == LH_OK && o->on_sample && o->on_sample(o->user, m, d, &ob);
+  double h = 0, err_prev = 0;
+  if (st == LH_OK && !stop && nsteps > 0) h = lh_dp54_initial_h(m, d, &w, o->rtol, o->atol, t_end);
+  long k = 1; /* next sample */
+  while (st == LH_OK && !stop && k <= nsteps) {
+    st = lh_dp54_advance(m, d, &w, &h, &err_prev, o->rtol, o->atol, t_end, o->dt);
+    if (st) break;
+    /* d's outputs are those of the last stage, at (t1, y1) */
+    lh_observe_outputs(m, d, w.y1, &ob_end);
+    for (; k <= nsteps; k++) {
+      const double tk = (double)k * o->dt;
+      if (tk > w.t1) break;
+      const int cb = o->on_sample && (k % every == 0 || k == nsteps);
+      if (tk == w.t1) {
+        memcpy(d->q, w.y1, (size_t)w.nq * sizeof(double));
+        d->time = tk;
+        if (cb || k == nsteps) {
+          st = lh_observe_qdot(m, d, &ob, qdot);
+          w.evals++;
+        } else {
+          ob = ob_end;
+        }
+      } else {
+        lh_dp54_dense(&w, (tk - w.t0) / w.h, d->q);
+        d->time = tk;
+        st = lh_observe_qdot(m, d, &ob, qdot);
+        w.evals++;
+      }
+      if (st) break;
+      if (lh_metrics_update(mt, d, &ob, o->dt) && o->on_period) o->on_period(o->user, &mt->last);
+      if (cb && o->on_sample(o->user, m, d, &ob)) {
+        stop = 1;
+        break;
+      }
+      if (o->stop_distance > 0 &&
+          hypot(d->q[0] - mt->p0[0], d->q[1] - mt->p0[1]) >= o->stop_distance) {
+        stop = 1;
+        break;
+      }
+    }
+    /* FSAL: the last stage is the first of the next step */
+    w.t0 = w.t1;
+    memcpy(w.y0, w.y1, (size_t)w.nq * sizeof(double));
+    memcpy(w.k[0], w.k[6], (size_t)w.nq * sizeof(double));
+  }
+  *evals = w.evals;
+  *steps = w.steps;
+  *rejected = w.rejected;
+  return st;
+}
+
 int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res) {
   if (!m || !d || !o || !res || !m->finalized) return LH_ERR_ARG;
   if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
@@ -207,12 +314,23 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     return LH_ERR_ARG;
   }
   const lhGait* gg = g ? g : &m->gait;
-  int st = lh_run_check(m, gg, o->dt, d->msg, sizeof(d->msg));
+  int st = lh_run_check_opts(m, gg, o, d->msg, sizeof(d->msg));
   if (st) return st;
   st = lh_data_reset(m, d, gg);
   if (st) return st;
   lhMetrics mt;
   lh_metrics_init(&mt, d);
+  if (o->integrator == LH_INT_DP54) {
+    long evals, steps, rejected;
+    st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);
+    lh_metrics_result(&mt, d, res);
+    res->status = st;
+    res->rhs_evals = evals;
+    res->steps = steps;
+    res->rejected = rejected;
+    return st;
+  }
+  long steps = 0;
   lhObs ob;
   double qdot[LH_MAXSTATE]; /* the observation's qdot is the next step's first RK4 stage */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
@@ -222,6 +340,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
   for (long i = 0; st == LH_OK && !stop && i < nsteps; i++) {
     st = lh_step_k0(m, d, o->dt, qdot);
     if (st) break;
+    steps++;
     d->time = (double)(i + 1) * o->dt; /* no drift of the clock */
     st = lh_observe_qdot(m, d, &ob, qdot);
     if (st) break;
@@ -234,6 +353,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
   }
   lh_metrics_result(&mt, d, res);
   res->status = st;
+  /* the observation at t = 0, then per step 3 new RK4 stages (the first is the observation's)
+   * and the observation at the new state */
+  res->rhs_evals = 1 + 4 * steps;
+  res->steps = steps;
+  res->rejected = 0;
   return st;
 }
 

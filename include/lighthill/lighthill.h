@@ -254,7 +254,8 @@ lhDataOffsets lh_data_offsets(void);
 
 /* sizeof of the public structs, for bindings to check their layouts: which = 0 lhModel, 1 lhData,
  * 2 lhGait, 3 lhObs, 4 lhResult, 5 lhRunOpts, 6 lhPeriodStat, 7 lhModelInfo, 8 lhExpResult,
- * 9 lhStateLayout, 10 lhLateral, 11 lhModelFault, 12 lhDataOffsets; 0 for an unknown one. */
+ * 9 lhStateLayout, 10 lhLateral, 11 lhModelFault, 12 lhDataOffsets, 13 lhAdaptive; 0 for an
+ * unknown one. */
 size_t lh_sizeof(int which);
 
 /* ---- simulation ----------------------------------------------------------------------- */
@@ -280,6 +281,37 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot);
 /* One RK4 step of dt seconds. LH_ERR_DIVERGED (d->msg says when and where) on NaN/Inf/blow-up. */
 int lh_step(const lhModel* m, lhData* d, double dt);
+/* Integrators of lh_run (lhRunOpts.integrator); docs/integrators.md. */
+enum {
+  LH_INT_RK4 = 0, /* classical RK4, fixed step dt */
+  LH_INT_DP54 = 1 /* Dormand-Prince 5(4), adaptive (PI controller), dense output every dt */
+};
+#define LH_DP54_RTOL 1e-4 /* default relative tolerance of LH_INT_DP54 */
+#define LH_DP54_ATOL 1e-6 /* default absolute tolerance (SI units of each state entry) */
+
+/* The state of the adaptive stepper between calls of lh_step_adaptive: a small plain struct of
+ * the caller's (no stage arrays: the first stage is evaluated afresh at every call, so changes
+ * of the gait or the controls between calls are honoured). */
+typedef struct lhAdaptive {
+  double rtol, atol; /* tolerances: error_i <= atol + rtol max(|y_i|, |y_new_i|) in RMS */
+  double h;          /* the step to try next, s; <= 0: chosen at the next call (Hairer's initial
+                        step heuristic, one evaluation); updated by every call */
+  double h_max;      /* the longest step, s; <= 0: none. Set it to t_end - d->time to land on
+                        t_end exactly */
+  double h_last;     /* the step just taken, s */
+  double err_prev;   /* PI-controller memory: error norm of the last accepted step (0: none) */
+  long steps;        /* accepted steps, accumulated */
+  long rejected;     /* rejected attempts, accumulated (more than 1e6: LH_ERR_DIVERGED) */
+  long rhs_evals;    /* evaluations of the pipeline (lh_forward), accumulated */
+} lhAdaptive;
+/* rtol = LH_DP54_RTOL, atol = LH_DP54_ATOL, everything else 0. */
+lhAdaptive lh_adaptive_default(void);
+/* One accepted Dormand-Prince 5(4) step from (d->time, d->q): tries a->h (rejecting and
+ * shrinking as the error estimate asks), advances d->time by a->h_last and proposes the next
+ * a->h. 7 evaluations for a step accepted at once, 6 more per rejection. LH_ERR_ARG for bad
+ * tolerances; LH_ERR_DIVERGED (d->msg says when and why) on a step below 1e-12 s, more than 1e6
+ * rejections, or a blown-up state; LH_ERR_SINGULAR. d->q is unchanged on failure. */
+int lh_step_adaptive(const lhModel* m, lhData* d, lhAdaptive* a);
 /* Observables at the current state (runs the pipeline once). */
 int lh_observe(const lhModel* m, lhData* d, lhObs* o);
 
@@ -312,6 +344,10 @@ typedef struct lhResult {
   double center[2];        /* its centre, m */
   int periods;             /* full periods completed */
   int status;              /* LH_OK or the error of the step that stopped it */
+  long rhs_evals; /* evaluations of the pipeline (lh_forward) in the run: integrator stages and
+                     the observation at every sample (t = 0 included); docs/integrators.md */
+  long steps;     /* integrator steps taken (DP54: accepted steps) */
+  long rejected;  /* DP54: rejected attempts; RK4: 0 */
 } lhResult;
 
 /* Run options. */
@@ -326,9 +362,13 @@ typedef struct lhRunOpts {
   void (*on_period)(void* user, const lhPeriodStat* s);
   void* user; /* passed to both callbacks */
   int every;
+  int integrator;    /* LH_INT_RK4 (dt is the step) or LH_INT_DP54 (dt is the output interval: the
+                        state is sampled, observed and measured at t = k dt by dense output) */
+  double rtol, atol; /* LH_INT_DP54 tolerances (LH_DP54_RTOL, LH_DP54_ATOL) */
 } lhRunOpts;
 
-lhRunOpts lh_run_opts_default(void); /* 10 s, dt = 5e-4 s, no stop distance, no callback */
+/* 10 s, RK4, dt = 5e-4 s, rtol/atol LH_DP54_RTOL/ATOL, no stop distance, no callback */
+lhRunOpts lh_run_opts_default(void);
 /* Can a fixed-step RK4 run of gait g with step dt give a meaningful answer? Refuses (LH_ERR_ARG,
  * the message names the gait field or dt and says what would do) a period shorter than
  * LH_MIN_STEPS_PER_PERIOD steps, and a step beyond lh_stable_dt. lh_run calls it. */
@@ -341,6 +381,11 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
  * 2.8. *joint (may be NULL) gets the joint that sets it. +Inf when no joint is stiff. */
 double lh_stable_dt(const lhModel* m, int* joint);
 #define LH_MIN_STEPS_PER_PERIOD 20
+/* lh_run_check for the integrator of o: RK4 as lh_run_check(m, g, o->dt); DP54 no step-size
+ * refusal (the controller follows stiffness) but rtol in [1e-12, 0.1], atol in (0, 1], and a period
+ * of at least LH_MIN_STEPS_PER_PERIOD output intervals o->dt. lh_run calls it. */
+int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, char* err,
+                      size_t errlen);
 /* Reset d with gait g, integrate, observe and measure (lh_run_check first). d->msg explains a
  * failure. */
 int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhResult* res);
