@@ -461,6 +461,8 @@ void cli_sim_init(cliSim* s) {
   s->freq = s->amp_deg = s->waves = s->turn = s->ramp = NAN;
   s->cpg = -1;
   s->quadrature = -1;
+  s->integrator = LH_INT_RK4;
+  s->rtol = s->atol = NAN;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -510,7 +512,8 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   } num[] = {{"--freq", offsetof(cliSim, freq)},   {"--amp", offsetof(cliSim, amp_deg)},
              {"--waves", offsetof(cliSim, waves)}, {"--turn", offsetof(cliSim, turn)},
              {"--ramp", offsetof(cliSim, ramp)},   {"--duration", offsetof(cliSim, duration)},
-             {"--dt", offsetof(cliSim, dt)}};
+             {"--dt", offsetof(cliSim, dt)},       {"--rtol", offsetof(cliSim, rtol)},
+             {"--atol", offsetof(cliSim, atol)}};
   for (size_t k = 0; k < sizeof(num) / sizeof(num[0]); k++)
     if (!strcmp(a, num[k].opt)) {
       const char* v = cli_value(cmd, argc, argv, i);
@@ -523,6 +526,16 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   if (!strcmp(a, "--model")) {
     s->model_path = cli_value(cmd, argc, argv, i);
     return s->model_path ? 1 : -1;
+  }
+  if (!strcmp(a, "--integrator")) {
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v) return -1;
+    if (strcmp(v, "rk4") && strcmp(v, "dp54")) {
+      cli_error(cmd, "--integrator: '%s' is not an integrator (rk4, dp54)", v);
+      return -1;
+    }
+    s->integrator = !strcmp(v, "dp54") ? LH_INT_DP54 : LH_INT_RK4;
+    return 1;
   }
   if (!strcmp(a, "--quadrature")) {
     const char* v = cli_value(cmd, argc, argv, i);
@@ -593,11 +606,29 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "--duration/--dt: %g steps is too many (at most 1e9)", s->duration / s->dt);
     return -1;
   }
-  if (lh_run_check(m, g, s->dt, err, sizeof(err))) { /* the period and the stiffest joint */
-    cli_error(cmd, "--freq/--dt: %s", err);
+  if (s->integrator == LH_INT_RK4 && (!isnan(s->rtol) || !isnan(s->atol))) {
+    cli_error(cmd, "--rtol/--atol: only with --integrator dp54 (RK4 has a fixed step, --dt)");
+    return -1;
+  }
+  lhRunOpts ro = cli_run_opts(s);
+  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) { /* period, stiffest joint, tolerances */
+    const char* opt = !strncmp(err, "rtol", 4)   ? "--rtol"
+                      : !strncmp(err, "atol", 4) ? "--atol"
+                                                 : "--freq/--dt";
+    cli_error(cmd, "%s: %s", opt, err);
     return -1;
   }
   return 0;
+}
+
+lhRunOpts cli_run_opts(const cliSim* s) {
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = s->duration;
+  ro.dt = s->dt;
+  ro.integrator = s->integrator;
+  if (!isnan(s->rtol)) ro.rtol = s->rtol;
+  if (!isnan(s->atol)) ro.atol = s->atol;
+  return ro;
 }
 
 void cli_sim_help(FILE* f) {

@@ -104,6 +104,8 @@ typedef struct cliSim {
   double freq, amp_deg, waves, turn, ramp; /* NaN = the model's default gait */
   int cpg;                                 /* -1 = model default, 0 law, 1 CPG */
   int quadrature;                          /* -1 = the model's, else lhQuadrature */
+  int integrator;                          /* LH_INT_RK4 (default) or LH_INT_DP54 */
+  double rtol, atol;                       /* DP54 tolerances; NaN = the library's defaults */
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
   cliSeen seen;                            /* options given (repeats are refused) */
@@ -122,6 +124,8 @@ void cli_sim_init(cliSim* s);
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s);
 /* Load the model, apply the hydro switches, build the gait, check dt/duration. 0 ok. */
 int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g);
+/* The run options of s: duration, dt, integrator and tolerances (no callbacks). */
+lhRunOpts cli_run_opts(const cliSim* s);
 /* The help text of the shared options. */
 void cli_sim_help(FILE* f);
 

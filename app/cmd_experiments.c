@@ -266,7 +266,13 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
   cJSON_AddItemToObject(r, "format_version", jint(1));
   cJSON_AddItemToObject(r, "lighthill_version", cJSON_CreateString(LH_VERSION));
   cJSON_AddItemToObject(r, "model", cJSON_CreateString(m->name));
-  cJSON_AddItemToObject(r, "integrator", cJSON_CreateString("RK4"));
+  cJSON_AddItemToObject(r, "integrator",
+                        cJSON_CreateString(s->integrator == LH_INT_DP54 ? "DP54" : "RK4"));
+  if (s->integrator == LH_INT_DP54) {
+    const lhRunOpts ro = cli_run_opts(s);
+    cJSON_AddItemToObject(r, "rtol", json_exact(ro.rtol));
+    cJSON_AddItemToObject(r, "atol", json_exact(ro.atol));
+  }
   cJSON_AddItemToObject(r, "dt_s", json_exact(s->dt));
   cJSON_AddItemToObject(r, "duration_s", json_exact(s->duration));
   cJSON_AddItemToObject(r, "stop_distance_m", json_exact(stop));
@@ -606,7 +612,8 @@ int cmd_sweep(int argc, char** argv) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
-    if (lh_run_check(m, &g, s.dt, err, sizeof(err))) {
+    const lhRunOpts rc_opts = cli_run_opts(&s);
+    if (lh_run_check_opts(m, &g, &rc_opts, err, sizeof(err))) {
       cli_error(cmd, "gait nu = %g Hz, A = %g deg, k = %g, alpha = %g: %s", g.freq,
                 g.amp * 180 / M_PI, g.waves, g.turn, err);
       rc = CLI_EXIT_USAGE;
@@ -790,9 +797,7 @@ int cmd_sweep(int argc, char** argv) {
     goto done;
   }
   for (long t = 0; t < ntodo; t++) gaits[t] = grid_gait(&G, &base, todo[t]);
-  lhRunOpts ro = lh_run_opts_default();
-  ro.duration = s.duration;
-  ro.dt = s.dt;
+  lhRunOpts ro = cli_run_opts(&s);
   ro.stop_distance = stop;
   sweepCtx sc = {cmd, &G, todo, rows, fd, head, progress, now_s(), 0, 0, nresumed, 0, 0, 0};
   sc.last_sync = sc.t0;
@@ -1029,9 +1034,8 @@ static int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cli
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
   }
-  lhRunOpts ro = lh_run_opts_default();
+  lhRunOpts ro = cli_run_opts(s);
   ro.duration = duration;
-  ro.dt = s->dt;
   ro.on_sample = exp_on_sample;
   ro.user = c;
   ro.every = 1;
@@ -1152,6 +1156,10 @@ int cmd_lateral(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE, &e, lateral_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  if (e.s.integrator != LH_INT_RK4) {
+    cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
+    return CLI_EXIT_USAGE;
+  }
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   int rc = 0;
@@ -1207,6 +1215,10 @@ int cmd_thrust(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY | OPT_QUIET, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
+  if (e.s.integrator != LH_INT_RK4) {
+    cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
+    return CLI_EXIT_USAGE;
+  }
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   double *tt = NULL, *thr = NULL;

@@ -126,9 +126,7 @@ int cmd_swim(int argc, char** argv) {
   if (out && (rc = cli_out_open(cmd, &o, out))) goto done;
   swimCtx ctx = {m, o.f, every, 0, !quiet && cli_progress_enabled(), s.duration, 0};
   if (o.f) csv_header(o.f, m);
-  lhRunOpts ro = lh_run_opts_default();
-  ro.duration = s.duration;
-  ro.dt = s.dt;
+  lhRunOpts ro = cli_run_opts(&s);
   ro.stop_distance = stop;
   ro.on_sample = (o.f || ctx.progress) ? on_sample : NULL;
   ro.user = &ctx;
@@ -187,6 +185,11 @@ int cmd_swim(int argc, char** argv) {
                           full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
     cJSON_AddItemToObject(root, "radius", cli_jnum(res.radius));
     cJSON_AddItemToObject(root, "periods", cli_jnumf("%.0f", (double)res.periods));
+    cJSON_AddItemToObject(root, "integrator",
+                          cJSON_CreateString(s.integrator == LH_INT_DP54 ? "dp54" : "rk4"));
+    cJSON_AddItemToObject(root, "rhs_evals", cli_jnumf("%.0f", (double)res.rhs_evals));
+    cJSON_AddItemToObject(root, "steps", cli_jnumf("%.0f", (double)res.steps));
+    cJSON_AddItemToObject(root, "rejected", cli_jnumf("%.0f", (double)res.rejected));
     cJSON_AddItemToObject(root, "status", cJSON_CreateString(full ? "ok" : "short"));
     if (cli_json_print(stdout, root, 0)) rc = CLI_EXIT_FAIL;
     cJSON_Delete(root);
@@ -195,8 +198,14 @@ int cmd_swim(int argc, char** argv) {
            m->nbody, m->njnt, g.cpg ? "CPG (23)" : "law (21)");
     printf("  nu = %g Hz, A = %g deg, k = %g, alpha = %g%s\n", g.freq, g.amp * 180 / M_PI, g.waves,
            g.turn, g.ramp > 0 ? ", smooth start" : "");
-    printf("  simulated %g s, %.0f steps of %g s (RK4): %.3f s wall, %.0fx real time\n", res.t_end,
-           res.t_end / s.dt, s.dt, wall, wall > 0 ? res.t_end / wall : INFINITY);
+    if (s.integrator == LH_INT_DP54)
+      printf("  simulated %g s, %ld adaptive steps (DP54, rtol %g, atol %g; %ld rejected), samples "
+             "every %g s,\n  %ld evaluations: %.3f s wall, %.0fx real time\n",
+             res.t_end, res.steps, ro.rtol, ro.atol, res.rejected, s.dt, res.rhs_evals, wall,
+             wall > 0 ? res.t_end / wall : INFINITY);
+    else
+      printf("  simulated %g s, %.0f steps of %g s (RK4): %.3f s wall, %.0fx real time\n",
+             res.t_end, res.t_end / s.dt, s.dt, wall, wall > 0 ? res.t_end / wall : INFINITY);
     if (full) {
       printf("  cruising speed      %.4f m/s  (head displacement over the last full period / T)\n",
              res.speed);

@@ -41,5 +41,26 @@ expect 0 "" "$LH" swim --model "$T/kp.json" --dt 5e-5 --duration 0.2 --quiet
 # a sweep refuses a grid with a bad cell before running any
 expect 2 "not resolved" "$LH" sweep --freq 1,1000 --amp 25 --waves 0.5 --turn 0 --out "$T/s.csv"
 [ ! -e "$T/s.csv" ] && ok || bad "a refused sweep left $T/s.csv"
+# the adaptive integrator: no fixed-step refusal (the controller handles the stiff motors), its
+# tolerances checked, its evaluations counted; the per-step cycle measurements stay RK4
+expect 0 "" "$LH" swim --model "$T/kp.json" --integrator dp54 --duration 0.5 --quiet
+expect 2 "\-\-rtol" "$LH" swim --integrator dp54 --rtol 5
+expect 2 "\-\-atol" "$LH" swim --integrator dp54 --atol -1
+expect 2 "\-\-rtol" "$LH" swim --rtol 1e-3
+expect 2 "\-\-integrator" "$LH" swim --integrator euler
+expect 2 "\-\-integrator" "$LH" lateral --integrator dp54 --out "$T/l.csv"
+expect 0 "" "$LH" swim --json --duration 2
+python3 - "$T/out" <<'PY' && ok || bad "swim --json rhs_evals (RK4: 1 + 4 a step)"
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert o["integrator"] == "rk4" and o["rhs_evals"] == 1 + 4 * 4000 and o["steps"] == 4000, o
+PY
+expect 0 "" "$LH" swim --json --duration 2 --integrator dp54
+python3 - "$T/out" <<'PY' && ok || bad "swim --json with dp54"
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert o["integrator"] == "dp54" and 0 < o["rhs_evals"] < 1 + 4 * 4000 and o["speed"] > 0.5, o
+PY
+
 echo "test_steps: $pass passed, $fail failed"
 [ "$fail" = 0 ]

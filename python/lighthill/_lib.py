@@ -58,13 +58,14 @@ class lhResult(Structure):
     _fields_ = [("t_end", c_double), ("x", c_double), ("y", c_double), ("yaw", c_double),
                 ("speed", c_double), ("speed_head", c_double), ("dir", c_double * 2),
                 ("thrust", c_double * 4), ("max_motor_torque", c_double), ("radius", c_double),
-                ("center", c_double * 2), ("periods", c_int), ("status", c_int)]
+                ("center", c_double * 2), ("periods", c_int), ("status", c_int),
+                ("rhs_evals", c_long), ("steps", c_long), ("rejected", c_long)]
 
 
 class lhRunOpts(Structure):
     _fields_ = [("duration", c_double), ("dt", c_double), ("stop_distance", c_double),
                 ("on_sample", c_void_p), ("on_period", c_void_p), ("user", c_void_p),
-                ("every", c_int)]
+                ("every", c_int), ("integrator", c_int), ("rtol", c_double), ("atol", c_double)]
 
 
 class lhModelInfo(Structure):
