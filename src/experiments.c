@@ -102,16 +102,23 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
                "n >= 0 gaits");
     return LH_ERR_ARG;
   }
+  /* the gaits go in chunks of LH_BATCH_WIDTH, run in lockstep by lh_run_batch when the model
+   * and options allow it (bitwise the scalar runs), else one by one */
+  const int batched = lh_batch_supported(m, o);
+  const long nchunk = (n + LH_BATCH_WIDTH - 1) / LH_BATCH_WIDTH;
   int nth = 1;
 #ifdef _OPENMP
   nth = threads > 0 ? threads : omp_get_max_threads();
 #endif
   (void)threads;
-  if (nth > n) nth = n > 0 ? (int)n : 1;
+  if (nth > nchunk) nth = nchunk > 0 ? (int)nchunk : 1;
   lhData** work = calloc((size_t)nth, sizeof(lhData*));
-  int st = work ? LH_OK : LH_ERR_NOMEM;
-  for (int t = 0; st == LH_OK && t < nth; t++)
+  lhBatch** bw = calloc((size_t)nth, sizeof(lhBatch*));
+  int st = work && bw ? LH_OK : LH_ERR_NOMEM;
+  for (int t = 0; st == LH_OK && t < nth; t++) {
     if (!(work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
+    if (batched && !(bw[t] = lh_batch_new())) st = LH_ERR_NOMEM;
+  }
   int stop = 0;
 #ifdef _OPENMP
   omp_lock_t lock; /* serialises on_done (a lock, not a named critical: no global symbol) */
@@ -121,7 +128,7 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
 #ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
 #endif
-    for (long i = 0; i < n; i++) {
+    for (long c = 0; c < nchunk; c++) {
       int halt;
 #ifdef _OPENMP
 #pragma omp atomic read
@@ -129,18 +136,32 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
       halt = stop;
       if (halt) continue;
 #ifdef _OPENMP
-      lhData* d = work[omp_get_thread_num()];
+      const int tid = omp_get_thread_num();
 #else
-      lhData* d = work[0];
+      const int tid = 0;
 #endif
-      lhExpResult r;
-      lh_run_experiment(m, d, &gaits[i], o, NULL, NULL, &r);
-      if (results) results[i] = r;
-      if (on_done) {
+      lhData* d = work[tid];
+      const long i0 = c * LH_BATCH_WIDTH;
+      const int nl = (int)(n - i0 < LH_BATCH_WIDTH ? n - i0 : LH_BATCH_WIDTH);
+      lhExpResult r[LH_BATCH_WIDTH];
+      int same_ctrl = 1;
+      for (int k = 1; k < nl; k++) same_ctrl &= gaits[i0 + k].cpg == gaits[i0].cpg;
+      const int lockstep = batched && same_ctrl;
+      if (lockstep) lh_run_batch(m, bw[tid], gaits + i0, nl, o, r);
+      for (int k = 0; k < nl; k++) {
+        if (!lockstep) lh_run_experiment(m, d, &gaits[i0 + k], o, NULL, NULL, &r[k]);
+        if (results) results[i0 + k] = r[k];
+        if (!on_done) continue;
+        const lhData* dk = lockstep ? lh_batch_lane(bw[tid], k) : d; /* its msg, time, pose */
 #ifdef _OPENMP
         omp_set_lock(&lock);
 #endif
-        if (on_done(user, i, &r, d)) {
+        int halted;
+#ifdef _OPENMP
+#pragma omp atomic read
+#endif
+        halted = stop;
+        if (!halted && on_done(user, i0 + k, &r[k], dk)) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
@@ -155,6 +176,9 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
 #ifdef _OPENMP
   omp_destroy_lock(&lock);
 #endif
+  if (bw)
+    for (int t = 0; t < nth; t++) lh_batch_free(bw[t]);
+  free(bw);
   if (work)
     for (int t = 0; t < nth; t++) free(work[t]);
   free(work);

@@ -114,3 +114,9 @@ else()
   message(STATUS "Python tests skipped: no python3 with numpy and pytest "
     "(apt-get install python3-numpy python3-pytest)")
 endif()
+
+# batched runs: every lane bitwise the scalar run (all shipped models, CPG, ramp, stops, refusals,
+# divergence, exact drag, a sweep on 1 and 2 threads)
+add_executable(test_batch test_batch.c)
+target_link_libraries(test_batch PRIVATE lighthill_static m)
+add_test(NAME batch COMMAND test_batch ${CMAKE_SOURCE_DIR})

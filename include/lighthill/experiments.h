@@ -66,6 +66,27 @@ typedef int (*lhSweepFn)(void* user, long i, const lhExpResult* r, const lhData*
 int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, int threads,
              lhExpResult* results, lhSweepFn on_done, void* user, char* err, size_t errlen);
 
+/* ---- batched runs: several gaits of one model in lockstep, vectorised across robots ---------- */
+
+#define LH_BATCH_WIDTH 4        /* robots advanced together (the lanes of one AVX2 register) */
+typedef struct lhBatch lhBatch; /* work space of lh_run_batch (about 1 MB), opaque */
+
+/* A batch's work space (calloc'd; NULL when out of memory) and its release. */
+lhBatch* lh_batch_new(void);
+void lh_batch_free(lhBatch* B);
+/* 1 when lh_run_batch can run this model with these options: a planar model (every shipped one),
+ * RK4, no per-run callbacks. */
+int lh_batch_supported(const lhModel* m, const lhRunOpts* o);
+/* Run gaits[0..n), 1 <= n <= LH_BATCH_WIDTH (all law, or all CPG), in lockstep: res[i] is bitwise
+ * what lh_run_experiment(m, d, &gaits[i], o, NULL, NULL, &res[i]) gives (the same operations in
+ * the same order per robot; the processor's vector width is chosen at run time). Each gait
+ * stops as lh_run would (end, stop distance, divergence); lh_batch_lane(B, i) is then its lhData
+ * with time, pose and msg (the rest of lhData is not kept). Returns LH_OK, or LH_ERR_ARG when
+ * lh_batch_supported says no or an argument is bad. */
+int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int n, const lhRunOpts* o,
+                 lhExpResult* res);
+const lhData* lh_batch_lane(const lhBatch* B, int i);
+
 /* The lateral envelope over the cycle [K T, (K+1) T] (Fig. 9). */
 typedef struct lhLateral {
   long cycle;                            /* K */

@@ -1,0 +1,569 @@
+/* Batched runs: LH_BATCH_WIDTH robots of one planar model, each with its own gait, advanced in
+ * lockstep in a structure-of-arrays layout (every quantity q[k][w], lane w innermost) so that the
+ * compiler vectorises the lanes. Each lane performs exactly the operations of the scalar pipeline
+ * (lh_forward: control, kinematics_planar, lh_hydro, recursion_planar; RK4; lh_observe's thrust
+ * and peak torque; the run metrics), in the same order and without contraction
+ * (-ffp-contract=off), and calls the same libm functions per lane, so every lane's result is
+ * bitwise the scalar run's (tests/test_batch.c checks whole sweeps). The ISA is chosen at run
+ * time (target_clones: AVX2 where the processor has it, else the baseline), never by
+ * -march=native.
+ *
+ * The equations and their numbers are those of src/control.c, src/dynamics.c, src/hydro.c and
+ * src/observe.c; this file only re-lays them out over lanes. */
+#include "internal.h"
+#include "lighthill/experiments.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define W LH_BATCH_WIDTH
+#define LANES for (int w = 0; w < W; w++)
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
+#define LH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define LH_CLONES
+#endif
+#define LH_INLINE static inline __attribute__((always_inline))
+
+/* Row-major 6x6 indices of the in-plane entries, and the compact symmetric 3x3 order. */
+enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
+enum { S00, S01, S05, S11, S15, S55 };
+
+typedef struct lhBatch {
+  int nq, cpg;
+  /* per-lane gait */
+  double freq[W], amp[W], waves[W], turn[W], ramp[W], cpg_w[W], cpg_a[W];
+  /* state and RK4 stages */
+  double q[LH_MAXSTATE][W], qs[LH_MAXSTATE][W], k[4][LH_MAXSTATE][W];
+  /* outputs of the last evaluation (the in-plane entries of lhData's) */
+  double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
+  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W], beta[LH_MAXBODY][3][W];
+  double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
+  double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], H[LH_MAXBODY][W];
+  double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
+  int singular[W]; /* the evaluation met a singular inertia in this lane */
+  /* observables the metrics read */
+  double thrust[4][2][W], tmax[W];
+  /* per lane: the run's bookkeeping, as lh_run keeps it */
+  lhData lane[W]; /* only time, q[0..5], gait and msg are used */
+  lhMetrics mt[W];
+  lhPeriodStat last[W];
+  int status[W], live[W];
+  long steps[W];
+} lhBatch;
+
+/* ---- the pipeline at (t, q) for every lane (lh_forward) -------------------------------------- */
+
+/* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
+LH_INLINE double ramp_factor(double ramp, double t) {
+  if (ramp <= 0 || t >= ramp) return 1.0;
+  if (t <= 0) return 0.0;
+  return 0.5 * (1 - cos(M_PI * t / ramp));
+}
+
+/* lh_control: set points (21) or the CPG (23), then PD (22) and the springs. */
+LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q)[W],
+                       double (*qdot)[W]) {
+  const int n = m->njnt, M = m->nmotor, qr = LH_Q_R, qrd = lh_q_rdot(m), qc = lh_q_cpg(m);
+  double s[W];
+  LANES s[w] = ramp_factor(B->ramp[w], t[w]);
+  if (!B->cpg) {
+    for (int i = 1; i <= M; i++)
+      LANES B->rd[i][w] = s[w] * B->amp[w] *
+                          (cos(2 * M_PI * (B->freq[w] * t[w] - i * B->waves[w] / M)) + B->turn[w]);
+    for (int k = 0; k < 6 * M; k++) LANES qdot[qc + k][w] = 0;
+  } else {
+    double(*phi)[W] = q + qc;
+    double(*th)[W] = phi + 2 * M;
+    double(*thd)[W] = th + 2 * M;
+    for (int o = 0; o < 2 * M; o++) {
+      const int i = o / 2, side = o % 2;
+      const int p = 2 * i + (1 - side);
+      LANES {
+        const double Dl = B->amp[w] * (1 + B->turn[w]) / 2, Dr = B->amp[w] * (1 - B->turn[w]) / 2;
+        const double lag = M > 0 ? 2 * M_PI * B->waves[w] / M : 0;
+        double dphi = 2 * M_PI * B->freq[w];
+        dphi += th[p][w] * B->cpg_w[w] * sin(phi[p][w] - phi[o][w] - M_PI);
+        if (i > 0) dphi += th[o - 2][w] * B->cpg_w[w] * sin(phi[o - 2][w] - phi[o][w] - lag);
+        if (i < M - 1) dphi += th[o + 2][w] * B->cpg_w[w] * sin(phi[o + 2][w] - phi[o][w] + lag);
+        double D = side ? Dr : Dl;
+        qdot[qc + o][w] = dphi;
+        qdot[qc + 2 * M + o][w] = thd[o][w];
+        qdot[qc + 4 * M + o][w] = B->cpg_a[w] * (B->cpg_a[w] / 4 * (D - th[o][w]) - thd[o][w]);
+      }
+    }
+    for (int i = 1; i <= M; i++) {
+      const int l = 2 * (i - 1), rr = l + 1;
+      LANES {
+        double xl = th[l][w] * (1 + cos(phi[l][w])), xr = th[rr][w] * (1 + cos(phi[rr][w]));
+        B->rd[i][w] = s[w] * (xl - xr);
+      }
+    }
+  }
+  for (int j = 1; j <= n; j++) {
+    const double* r = q[qr + j - 1];
+    const double* rdot = q[qrd + j - 1];
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
+      const double* rd = B->rd[m->jnt_motor[j]];
+      LANES B->tau[j][w] = kp * (rd[w] - r[w]) - kd * rdot[w];
+    } else {
+      const double ke = m->jnt_ke[j], de = m->jnt_de[j];
+      LANES B->tau[j][w] = -ke * r[w] - de * rdot[w];
+    }
+  }
+}
+
+/* Kirchhoff bias on the plane (kinematics_planar's kirchhoff_planar). */
+LH_INLINE void kirchhoff_planar(double (*b)[W], const double* M, double (*e)[W]) {
+  LANES {
+    double px = M[P00] * e[0][w] + M[P01] * e[1][w] + M[P05] * e[2][w];
+    double py = M[P10] * e[0][w] + M[P11] * e[1][w] + M[P15] * e[2][w];
+    b[0][w] = -e[2][w] * py;
+    b[1][w] = e[2][w] * px;
+    b[2][w] = e[0][w] * py - e[1][w] * px;
+  }
+}
+
+/* kinematics_planar: eta_j (2), zeta_j (5), beta_j (7, 12); eta as (V_x, V_y, Omega_z). */
+LH_INLINE void kinematics(const lhModel* m, lhBatch* B, double (*q)[W]) {
+  const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
+  LANES {
+    B->eta[0][0][w] = q[3][w];
+    B->eta[0][1][w] = q[4][w];
+    B->eta[0][2][w] = q[5][w];
+  }
+  kirchhoff_planar(B->beta[0], m->body_Mtot[0], B->eta[0]);
+  for (int j = 1; j <= n; j++) {
+    const double dj = m->jnt_offset[j];
+    double(*ep)[W] = B->eta[j - 1];
+    double(*eta)[W] = B->eta[j];
+    LANES {
+      const double c = cos(q[qr + j - 1][w]), s = sin(q[qr + j - 1][w]), rd = q[qrd + j - 1][w];
+      B->cs[j][0][w] = c;
+      B->cs[j][1][w] = s;
+      double vy = ep[1][w] + ep[2][w] * dj;
+      eta[0][w] = c * ep[0][w] + s * vy;
+      eta[1][w] = -s * ep[0][w] + c * vy;
+      eta[2][w] = ep[2][w] + rd;
+      B->zeta[j][0][w] = eta[1][w] * rd;
+      B->zeta[j][1][w] = -eta[0][w] * rd;
+    }
+    kirchhoff_planar(B->beta[j], m->body_Mtot[j], eta);
+  }
+}
+
+/* lh_hydro: the resistive (16) and caudal (15) forces, in-plane entries. */
+LH_INLINE void hydro(const lhModel* m, lhBatch* B) {
+  const int n = m->njnt;
+  for (int j = 0; j <= n; j++) LANES B->Fax[j][w] = B->Flat[j][0][w] = B->Flat[j][1][w] = 0;
+  LANES B->Fc[0][w] = B->Fc[1][w] = B->Fc[2][w] = 0;
+  if (m->hydro & LH_HYDRO_RESISTIVE) {
+    for (int j = 0; j <= n; j++) {
+      if (!m->body_segment[j]) continue;
+      double(*eta)[W] = B->eta[j];
+      const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
+      LANES B->Fax[j][w] = -0.5 * C1 * fabs(eta[0][w]) * eta[0][w] * l;
+      double fn[W], cz[W];
+      LANES fn[w] = cz[w] = 0;
+      if (m->quadrature == LH_QUAD_EXACT) {
+        LANES {
+          double I0, I1;
+          lh_absq_moments(eta[1][w], eta[2][w], l, &I0, &I1);
+          fn[w] = -0.5 * C2 * I0;
+          cz[w] = -0.5 * C2 * I1;
+        }
+      } else {
+        for (int k = 0; k < m->ngauss; k++) {
+          const double X = l * m->gauss_x[k], wk = l * m->gauss_w[k];
+          LANES {
+            double VY = eta[1][w] + eta[2][w] * X;
+            double f = -0.5 * C2 * fabs(VY) * VY * wk;
+            fn[w] += f;
+            cz[w] += X * f;
+          }
+        }
+      }
+      LANES {
+        B->Flat[j][0][w] = fn[w];
+        B->Flat[j][1][w] = cz[w];
+      }
+    }
+  }
+  if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
+    double(*eta)[W] = B->eta[n];
+    const double l = m->body_length[n], mu = m->seg_ma[n];
+    LANES {
+      double VX = eta[0][w];
+      double wv = eta[1][w] + eta[2][w] * l;
+      B->Fc[0][w] = -0.5 * mu * wv * wv;
+      B->Fc[1][w] = mu * VX * wv;
+      B->Fc[2][w] = l * mu * VX * wv;
+    }
+  }
+}
+
+/* recursion_planar: backward (4.2), head (20), forward (4.3). */
+LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
+  const int n = m->njnt;
+  {
+    const double* M = m->body_Mtot[n];
+    LANES {
+      B->Ps[n][S00][w] = M[P00], B->Ps[n][S01][w] = M[P01], B->Ps[n][S05][w] = M[P05];
+      B->Ps[n][S11][w] = M[P11], B->Ps[n][S15][w] = M[P15], B->Ps[n][S55][w] = M[P55];
+    }
+  }
+  /* beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y or z: the
+   * scalar code subtracts their zeros, which changes nothing) */
+  for (int j = n; j >= 0; j--) LANES {
+      B->bs[j][0][w] = B->beta[j][0][w] - B->Fax[j][w] - 0.0;
+      B->bs[j][1][w] = B->beta[j][1][w] - 0.0 - B->Flat[j][0][w];
+      B->bs[j][2][w] = B->beta[j][2][w] - 0.0 - B->Flat[j][1][w];
+    }
+  LANES {
+    B->bs[n][0][w] -= B->Fc[0][w];
+    B->bs[n][1][w] -= B->Fc[1][w];
+    B->bs[n][2][w] -= B->Fc[2][w];
+  }
+  for (int j = n; j >= 1; j--) {
+    const double dj = m->jnt_offset[j];
+    const double* M = m->body_Mtot[j - 1];
+    double(*P)[W] = B->Ps[j];
+    double(*Pp)[W] = B->Ps[j - 1];
+    LANES {
+      const double H = P[S55][w];
+      if (!(H > 0) || !isfinite(H)) B->singular[w] = 1;
+      B->H[j][w] = H;
+      double k00 = P[S00][w] - P[S05][w] * P[S05][w] / H;
+      double k01 = P[S01][w] - P[S05][w] * P[S15][w] / H;
+      double k11 = P[S11][w] - P[S15][w] * P[S15][w] / H;
+      double u = (B->tau[j][w] - B->bs[j][2][w]) / H;
+      double z0 = B->zeta[j][0][w], z1 = B->zeta[j][1][w];
+      double ax = k00 * z0 + k01 * z1 + P[S05][w] * u + B->bs[j][0][w];
+      double ay = k01 * z0 + k11 * z1 + P[S15][w] * u + B->bs[j][1][w];
+      double aw = P[S55][w] * u + B->bs[j][2][w];
+      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
+      double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
+      double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
+      double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
+      Pp[S00][w] = M[P00] + r00;
+      Pp[S01][w] = M[P01] + r01;
+      Pp[S11][w] = M[P11] + r11;
+      Pp[S05][w] = M[P05] + dj * r01;
+      Pp[S15][w] = M[P15] + dj * r11;
+      Pp[S55][w] = M[P55] + dj * dj * r11;
+      double fx = c * ax - s * ay, fy = s * ax + c * ay;
+      B->bs[j - 1][0][w] += fx;
+      B->bs[j - 1][1][w] += fy;
+      B->bs[j - 1][2][w] += aw + dj * fy;
+    }
+  }
+  /* eq. (20) by lhu_solve3 (Cramer) on (V_x, V_y, Omega_z) */
+  LANES {
+    double(*P)[W] = B->Ps[0];
+    const double A[9] = {P[S00][w], P[S01][w], P[S05][w], P[S01][w], P[S11][w],
+                         P[S15][w], P[S05][w], P[S15][w], P[S55][w]};
+    const double b[3] = {-B->bs[0][0][w], -B->bs[0][1][w], -B->bs[0][2][w]};
+    double c00 = A[4] * A[8] - A[5] * A[7];
+    double c01 = A[5] * A[6] - A[3] * A[8];
+    double c02 = A[3] * A[7] - A[4] * A[6];
+    double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+    if (!(fabs(det) > 0) || !isfinite(det)) B->singular[w] = 1;
+    double c10 = A[2] * A[7] - A[1] * A[8];
+    double c11 = A[0] * A[8] - A[2] * A[6];
+    double c12 = A[1] * A[6] - A[0] * A[7];
+    double c20 = A[1] * A[5] - A[2] * A[4];
+    double c21 = A[2] * A[3] - A[0] * A[5];
+    double c22 = A[0] * A[4] - A[1] * A[3];
+    B->ed[0][0][w] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det;
+    B->ed[0][1][w] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det;
+    B->ed[0][2][w] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det;
+  }
+  for (int j = 1; j <= n; j++) {
+    const double dj = m->jnt_offset[j];
+    double(*ep)[W] = B->ed[j - 1];
+    double(*P)[W] = B->Ps[j];
+    LANES {
+      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
+      double vy = ep[1][w] + ep[2][w] * dj;
+      double a0 = c * ep[0][w] + s * vy + B->zeta[j][0][w];
+      double a1 = -s * ep[0][w] + c * vy + B->zeta[j][1][w];
+      double a5 = ep[2][w];
+      double rdd =
+          (B->tau[j][w] - B->bs[j][2][w] - (P[S05][w] * a0 + P[S15][w] * a1 + P[S55][w] * a5)) /
+          B->H[j][w];
+      B->rdd[j][w] = rdd;
+      B->ed[j][0][w] = a0;
+      B->ed[j][1][w] = a1;
+      B->ed[j][2][w] = a5 + rdd;
+    }
+  }
+}
+
+/* lh_forward for every lane: qdot at (t, q). */
+LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q)[W],
+                       double (*qdot)[W]) {
+  const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
+  control(m, B, t, q, qdot);
+  kinematics(m, B, q);
+  hydro(m, B);
+  recursion(m, B);
+  LANES {
+    double c = cos(q[2][w]), s = sin(q[2][w]);
+    qdot[0][w] = c * q[3][w] - s * q[4][w];
+    qdot[1][w] = s * q[3][w] + c * q[4][w];
+    qdot[2][w] = q[5][w];
+    qdot[3][w] = B->ed[0][0][w];
+    qdot[4][w] = B->ed[0][1][w];
+    qdot[5][w] = B->ed[0][2][w];
+  }
+  for (int j = 1; j <= n; j++) LANES {
+      qdot[qr + j - 1][w] = q[qrd + j - 1][w];
+      qdot[qrd + j - 1][w] = B->rdd[j][w];
+    }
+}
+
+/* lh_observe's thrust split and peak motor torque at the state of the last forward(). */
+LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
+  const int n = m->njnt;
+  LANES {
+    for (int c = 0; c < 4; c++) B->thrust[c][0][w] = B->thrust[c][1][w] = 0;
+    B->tmax[w] = 0;
+  }
+  double rc[W], rs[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
+  LANES {
+    rc[w] = cos(q[2][w]);
+    rs[w] = sin(q[2][w]);
+  }
+  for (int j = 0; j <= n; j++) {
+    if (j > 0) LANES {
+        const double ca = rc[w], sa = rs[w];
+        const double cr = B->cs[j][0][w], sr = B->cs[j][1][w];
+        rc[w] = ca * cr - sa * sr;
+        rs[w] = sa * cr + ca * sr;
+      }
+    if (!m->body_segment[j]) continue;
+    const double* Mr = m->body_Mreact[j];
+    LANES {
+      /* -(M_react eta_dot + beta_react), with the 6-vectors of the scalar code (zeros included,
+       * so that even the signs of zero agree) */
+      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
+      const double ed[6] = {B->ed[j][0][w], B->ed[j][1][w], 0, 0, 0, B->ed[j][2][w]};
+      double Fr[6], ps[6], b0, b1;
+      for (int a = 0; a < 6; a++) {
+        double v = 0;
+        for (int k = 0; k < 6; k++) v += Mr[6 * a + k] * ed[k];
+        Fr[a] = v;
+        double u = 0;
+        for (int k = 0; k < 6; k++) u += Mr[6 * a + k] * e[k];
+        ps[a] = u;
+      }
+      /* lhu_kirchhoff: Omega x p + ... (x and y entries); V x p does not reach them */
+      b0 = e[4] * ps[2] - e[5] * ps[1];
+      b1 = e[5] * ps[0] - e[3] * ps[2];
+      double fx = -(Fr[0] + b0), fy = -(Fr[1] + b1);
+      const double c = rc[w], s = rs[w];
+      B->thrust[LH_THRUST_REACTIVE][0][w] += c * fx - s * fy;
+      B->thrust[LH_THRUST_REACTIVE][1][w] += s * fx + c * fy;
+      const double fl0 = 0, fl1 = B->Flat[j][0][w], fa0 = B->Fax[j][w], fa1 = 0;
+      B->thrust[LH_THRUST_LATERAL][0][w] += c * fl0 - s * fl1;
+      B->thrust[LH_THRUST_LATERAL][1][w] += s * fl0 + c * fl1;
+      B->thrust[LH_THRUST_AXIAL][0][w] += c * fa0 - s * fa1;
+      B->thrust[LH_THRUST_AXIAL][1][w] += s * fa0 + c * fa1;
+    }
+  }
+  LANES {
+    const double c = rc[w], s = rs[w];
+    B->thrust[LH_THRUST_CAUDAL][0][w] = c * B->Fc[0][w] - s * B->Fc[1][w];
+    B->thrust[LH_THRUST_CAUDAL][1][w] = s * B->Fc[0][w] + c * B->Fc[1][w];
+  }
+  for (int j = 1; j <= n; j++)
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) LANES {
+        if (fabs(B->tau[j][w]) > B->tmax[w]) B->tmax[w] = fabs(B->tau[j][w]);
+      }
+}
+
+static const double rk4_c[4] = {0, 0.5, 0.5, 1};
+static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+
+/* One RK4 step of every lane from (t, q) with k[0] already known (lh_step_k0). */
+LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
+  const int nq = B->nq;
+  for (int s = 1; s < 4; s++) {
+    double ts[W];
+    LANES ts[w] = t[w] + rk4_c[s] * dt;
+    for (int i = 0; i < nq; i++) LANES B->qs[i][w] = B->q[i][w] + rk4_c[s] * dt * B->k[s - 1][i][w];
+    forward(m, B, ts, B->qs, B->k[s]);
+    LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
+      snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
+               "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
+               t[w], s + 1, dt);
+      B->status[w] = LH_ERR_SINGULAR;
+    }
+  }
+  for (int i = 0; i < nq; i++)
+    LANES B->qs[i][w] = B->q[i][w] + dt * (rk4_b[0] * B->k[0][i][w] + rk4_b[1] * B->k[1][i][w] +
+                                           rk4_b[2] * B->k[2][i][w] + rk4_b[3] * B->k[3][i][w]);
+}
+
+/* forward() at the lanes' current states, into k[0], and the observables. */
+LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
+  forward(m, B, t, B->q, B->k[0]);
+  observe(m, B, B->q);
+}
+
+/* ---- runs ------------------------------------------------------------------------------------ */
+
+/* Take lane w out of the run with status st (its result is kept as it stands). */
+static void retire(lhBatch* B, int w, int st) {
+  if (!B->live[w]) return;
+  B->live[w] = 0;
+  if (st) B->status[w] = st;
+}
+
+/* The observables of lane w in an lhObs (only what lh_metrics_update reads). */
+static void lane_obs(const lhBatch* B, int w, lhObs* o) {
+  memset(o, 0, sizeof(*o));
+  for (int c = 0; c < 4; c++) {
+    o->thrust[c][0] = B->thrust[c][0][w];
+    o->thrust[c][1] = B->thrust[c][1][w];
+  }
+  o->max_motor_torque = B->tmax[w];
+}
+
+static void lane_sync(lhBatch* B, int w, double t) {
+  lhData* d = &B->lane[w];
+  d->time = t;
+  for (int i = 0; i < B->nq; i++) d->q[i] = B->q[i][w];
+}
+
+int lh_batch_supported(const lhModel* m, const lhRunOpts* o) {
+  return m && m->finalized && m->nact == 3 && o && o->integrator == LH_INT_RK4 && !o->on_sample &&
+         !o->on_period;
+}
+
+lhBatch* lh_batch_new(void) {
+  return (lhBatch*)calloc(1, sizeof(lhBatch));
+}
+
+void lh_batch_free(lhBatch* B) {
+  free(B);
+}
+
+int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, const lhRunOpts* o,
+                 lhExpResult* res) {
+  if (!lh_batch_supported(m, o) || !B || !gaits || nl < 1 || nl > W || !res) return LH_ERR_ARG;
+  for (int i = 1; i < nl; i++)
+    if (gaits[i].cpg != gaits[0].cpg) return LH_ERR_ARG;
+  const int nq = lh_state_size(m);
+  B->nq = nq;
+  B->cpg = gaits[0].cpg;
+  /* the lanes past nl run a copy of the first gait and are never read */
+  LANES {
+    const lhGait* g = &gaits[w < nl ? w : 0];
+    lhData* d = &B->lane[w];
+    B->freq[w] = g->freq, B->amp[w] = g->amp, B->waves[w] = g->waves, B->turn[w] = g->turn;
+    B->ramp[w] = g->ramp, B->cpg_w[w] = g->cpg_w, B->cpg_a[w] = g->cpg_a;
+    B->status[w] = LH_OK;
+    B->live[w] = w < nl;
+    B->steps[w] = 0;
+    B->singular[w] = 0;
+    memset(&res[w < nl ? w : 0], 0, w < nl ? sizeof(lhExpResult) : 0);
+    B->last[w].k = -1;
+    B->last[w].t_end = B->last[w].speed = B->last[w].speed_head = NAN;
+    B->last[w].max_motor_torque = B->last[w].dir[0] = B->last[w].dir[1] = NAN;
+    /* lh_run's checks and reset, per lane (the reset fills the CPG's start) */
+    int st = LH_OK;
+    if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
+      snprintf(d->msg, sizeof(d->msg), "run: need 0 < dt <= duration (dt = %g s, duration = %g s)",
+               o->dt, o->duration);
+      st = LH_ERR_ARG;
+    }
+    if (!st) st = lh_run_check(m, g, o->dt, d->msg, sizeof(d->msg));
+    if (!st) st = lh_data_reset(m, d, g);
+    if (st) {
+      B->status[w] = st;
+      B->live[w] = 0;
+      if (w < nl) lh_run(m, d, g, o, &res[w].res); /* lh_run's own refusal: the same result */
+      lh_data_reset(m, d, NULL);                   /* a valid state to carry along */
+    }
+    for (int i = 0; i < nq; i++) B->q[i][w] = d->q[i];
+    d->time = 0;
+    lh_metrics_init(&B->mt[w], d);
+  }
+  const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
+  double t[W];
+  LANES t[w] = 0;
+  evaluate(m, B, t);
+  LANES if (B->singular[w] && B->live[w]) retire(B, w, LH_ERR_SINGULAR); /* msg as lh_run's */
+  int nlive = 0;
+  LANES nlive += B->live[w];
+  for (long i = 0; nlive > 0 && i < nsteps; i++) {
+    LANES B->singular[w] = 0;
+    step(m, B, t, o->dt);
+    nlive = 0;
+    LANES {
+      if (!B->live[w]) continue;
+      if (B->status[w]) { /* singular in a stage */
+        retire(B, w, B->status[w]);
+        continue;
+      }
+      double qn[LH_MAXSTATE];
+      for (int k = 0; k < nq; k++) qn[k] = B->qs[k][w];
+      if (lh_state_check(m, qn, nq, t[w] + o->dt, o->dt, B->lane[w].msg, sizeof(B->lane[w].msg))) {
+        retire(B, w, LH_ERR_DIVERGED);
+        continue;
+      }
+      B->steps[w]++;
+      nlive++;
+    }
+    /* the new states: live lanes advance, the others keep a valid state to carry along */
+    for (int k = 0; k < nq; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    LANES t[w] = (double)(i + 1) * o->dt; /* no drift of the clock */
+    LANES B->singular[w] = 0;
+    evaluate(m, B, t);
+    nlive = 0;
+    LANES {
+      if (!B->live[w]) continue;
+      lhData* d = &B->lane[w];
+      d->time = t[w];
+      if (B->singular[w]) { /* the observation failed: lh_run stops there, msg untouched */
+        retire(B, w, LH_ERR_SINGULAR);
+        continue;
+      }
+      for (int k = 0; k < 6; k++) d->q[k] = B->q[k][w];
+      lhObs ob;
+      lane_obs(B, w, &ob);
+      if (lh_metrics_update(&B->mt[w], d, &ob, o->dt)) B->last[w] = B->mt[w].last;
+      if (o->stop_distance > 0 &&
+          hypot(d->q[0] - B->mt[w].p0[0], d->q[1] - B->mt[w].p0[1]) >= o->stop_distance) {
+        retire(B, w, LH_OK);
+        continue;
+      }
+      nlive++;
+    }
+  }
+  /* the results, as lh_run_experiment gives them */
+  for (int w = 0; w < nl; w++) {
+    if (B->status[w] != LH_ERR_ARG) { /* (refused before the start: lh_run filled it above) */
+      lhData* d = &B->lane[w];
+      lane_sync(B, w, d->time);
+      lh_metrics_result(&B->mt[w], d, &res[w].res);
+      res[w].res.status = B->status[w];
+      res[w].res.rhs_evals = 1 + 4 * B->steps[w];
+      res[w].res.steps = B->steps[w];
+      res[w].res.rejected = 0;
+    }
+    res[w].last = B->last[w];
+    res[w].torque_limited = m->torque_limit > 0 && res[w].res.max_motor_torque > m->torque_limit;
+  }
+  return LH_OK;
+}
+
+const lhData* lh_batch_lane(const lhBatch* B, int w) {
+  return B && w >= 0 && w < W ? &B->lane[w] : NULL;
+}
