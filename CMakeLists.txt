@@ -82,7 +82,10 @@ add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_ac
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})
-target_link_libraries(lighthill_cli PRIVATE lighthill ${CJSON_LIBRARY} m)
+target_link_libraries(lighthill_cli PRIVATE lighthill ${CJSON_LIBRARY} m ${CMAKE_DL_LIBS})
+# where lighthill bench looks for MuJoCo's matched model: the source tree, then the installed copy
+target_compile_definitions(lighthill_cli PRIVATE
+  LH_BENCH_DIRS="${CMAKE_SOURCE_DIR}/bench:${CMAKE_INSTALL_FULL_DATADIR}/lighthill/bench")
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_cli PRIVATE OpenMP::OpenMP_C)
 endif()
@@ -97,6 +100,7 @@ install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILE
 install(FILES ${CMAKE_BINARY_DIR}/include/lighthill/version.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lighthill)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lighthill/models)
+install(DIRECTORY bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lighthill/bench)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)

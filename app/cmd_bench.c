@@ -1,11 +1,32 @@
-/* lighthill bench: evaluations per second and real-time factor at the paper's settings.
- * A benchmark, not a test: it prints what it measures. */
+/* lighthill bench: what the simulator costs, measured in one run and given as ratios (a
+ * benchmark, not a test): right-hand sides per second, the real-time factor of plain stepping, of
+ * a full run with observables, of batched runs per robot, the default sweep's wall time on all
+ * cores, the adaptive integrator's evaluations against RK4's, and, where MuJoCo's library is
+ * installed, MuJoCo on the matched chain of bench/mujoco_amphibot_planar_rk4.xml (loaded at run
+ * time with dlopen: lighthill does not link MuJoCo). */
+#include <dlfcn.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "cli.h"
+#include "lighthill/experiments.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#if defined(__has_include)
+#if __has_include(<mujoco/mujoco.h>)
+#include <mujoco/mujoco.h>
+#define LH_HAVE_MUJOCO_H 1
+#endif
+#endif
+
+#ifndef LH_BENCH_DIRS
+#define LH_BENCH_DIRS "bench"
+#endif
 
 static double now(void) {
   struct timespec ts;
@@ -13,12 +34,112 @@ static double now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* MuJoCo's real-time factor on the matched chain: 0 and a reason in why when it cannot run. */
+static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long repeat, char* why,
+                         size_t whylen, char* used, size_t usedlen) {
+#ifdef LH_HAVE_MUJOCO_H
+  static const char* libs[] = {"libmujoco.so.2.2.2", "libmujoco.so", "libmujoco.so.2"};
+  void* h = NULL;
+  for (size_t k = 0; k < sizeof(libs) / sizeof(libs[0]) && !h; k++) h = dlopen(libs[k], RTLD_NOW);
+  if (!h) {
+    snprintf(why, whylen, "MuJoCo's library is not installed (Debian: libmujoco-dev)");
+    return 0;
+  }
+  /* function pointers from dlsym, as POSIX says to convert them */
+  mjModel* (*load)(const char*, const mjVFS*, char*, int);
+  mjData* (*make)(const mjModel*);
+  void (*step)(const mjModel*, mjData*);
+  void (*freed)(mjData*);
+  void (*freem)(mjModel*);
+  const char* (*ver)(void);
+  *(void**)(&load) = dlsym(h, "mj_loadXML");
+  *(void**)(&make) = dlsym(h, "mj_makeData");
+  *(void**)(&step) = dlsym(h, "mj_step");
+  *(void**)(&freed) = dlsym(h, "mj_deleteData");
+  *(void**)(&freem) = dlsym(h, "mj_deleteModel");
+  *(void**)(&ver) = dlsym(h, "mj_versionString");
+  if (!load || !make || !step || !freed || !freem) {
+    snprintf(why, whylen, "MuJoCo's library lacks mj_loadXML/mj_step");
+    dlclose(h);
+    return 0;
+  }
+  char err[1000] = "";
+  mjModel* mm = NULL;
+  char path[4096];
+  if (xml) {
+    snprintf(path, sizeof(path), "%s", xml);
+    mm = load(path, NULL, err, sizeof(err));
+  } else { /* the source tree's bench/, then the installed one */
+    char dirs[4096];
+    snprintf(dirs, sizeof(dirs), "%s", LH_BENCH_DIRS);
+    for (char* dir = strtok(dirs, ":"); dir && !mm; dir = strtok(NULL, ":")) {
+      snprintf(path, sizeof(path), "%s/mujoco_amphibot_planar_rk4.xml", dir);
+      FILE* f = fopen(path, "r");
+      if (!f) continue;
+      fclose(f);
+      mm = load(path, NULL, err, sizeof(err));
+    }
+  }
+  if (!mm) {
+    snprintf(why, whylen, "no MuJoCo model (%s): give --mujoco-model FILE",
+             err[0] ? err : "bench/mujoco_amphibot_planar_rk4.xml not found");
+    dlclose(h);
+    return 0;
+  }
+  snprintf(used, usedlen, "%s, MuJoCo %s", path, ver ? ver() : "?");
+  mjData* md = make(mm);
+  const double dt = mm->opt.timestep;
+  const long nsteps = (long)floor(duration / dt + 1e-9);
+  double best = INFINITY;
+  for (long rep = 0; rep < repeat; rep++) {
+    /* from rest, the actuators following the gait law (21) of the same gait */
+    for (int k = 0; k < mm->nq; k++) md->qpos[k] = 0;
+    for (int k = 0; k < mm->nv; k++) md->qvel[k] = 0;
+    md->time = 0;
+    double t0 = now();
+    for (long i = 0; i < nsteps; i++) {
+      const double t = md->time;
+      for (int a = 0; a < mm->nu; a++)
+        md->ctrl[a] =
+            g->amp * (cos(2 * M_PI * (g->freq * t - (a + 1) * g->waves / mm->nu)) + g->turn);
+      step(mm, md);
+    }
+    best = fmin(best, now() - t0);
+  }
+  freed(md);
+  freem(mm);
+  dlclose(h);
+  return duration / best;
+#else
+  (void)xml, (void)g, (void)duration, (void)repeat, (void)used, (void)usedlen;
+  snprintf(why, whylen, "built without MuJoCo's header (Debian: libmujoco-dev)");
+  return 0;
+#endif
+}
+
+/* The default forward grid of lighthill sweep (paper 5.3.1): 100 gaits. */
+static int forward_grid(const lhModel* m, lhGait* g) {
+  int n = 0;
+  for (int a = 0; a < 4; a++)
+    for (int b = 0; b < 5; b++)
+      for (int c = 0; c < 5; c++) {
+        g[n] = m->gait;
+        g[n].freq = 0.4 + 0.2 * a;
+        g[n].amp = (25 + 5 * b) * M_PI / 180.0;
+        g[n].waves = 0.5 + 0.25 * c;
+        g[n].turn = 0;
+        n++;
+      }
+  return n;
+}
+
 int cmd_bench(int argc, char** argv) {
   const char* cmd = "bench";
   cliSim s;
   cli_sim_init(&s);
-  int json = 0;
-  long repeat = 3;
+  int json = 0, do_sweep = 1, do_mujoco = 1;
+  long repeat = 3, threads = 0;
+  const char* mjxml = NULL;
   for (int i = 1; i < argc; i++) {
     int r = cli_sim_option(cmd, argc, argv, &i, &s);
     if (r < 0) return CLI_EXIT_USAGE;
@@ -32,10 +153,24 @@ int cmd_bench(int argc, char** argv) {
              "options:\n");
       cli_sim_help(stdout);
       printf("  --repeat N        repetitions, best time kept (default 3)\n"
+             "  --no-sweep        skip the 100-gait sweep on all cores (a few seconds)\n"
+             "  --no-mujoco       skip MuJoCo\n"
+             "  --mujoco-model F  MuJoCo's matched model (default: bench/"
+             "mujoco_amphibot_planar_rk4.xml)\n"
+             "  --threads N       threads of the sweep (default: all cores)\n"
              "  --json            one JSON object on stdout\n");
       return 0;
     } else if (!strcmp(argv[i], "--json")) {
       json = 1;
+    } else if (!strcmp(argv[i], "--no-sweep")) {
+      do_sweep = 0;
+    } else if (!strcmp(argv[i], "--no-mujoco")) {
+      do_mujoco = 0;
+    } else if (!strcmp(argv[i], "--mujoco-model")) {
+      if (!(mjxml = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!strcmp(argv[i], "--threads")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v || !cli_int(cmd, "--threads", v, 1, 4096, &threads)) return CLI_EXIT_USAGE;
     } else if (!strcmp(argv[i], "--repeat")) {
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v || !cli_int(cmd, "--repeat", v, 1, 1000, &repeat)) return CLI_EXIT_USAGE;
@@ -87,6 +222,68 @@ int cmd_bench(int argc, char** argv) {
   }
   double evals_per_s = nevals / best_eval;
   double rtf_step = s.duration / best_step, rtf_run = s.duration / best_run;
+
+  /* batched: LH_BATCH_WIDTH robots of nearby gaits in lockstep (observables and metrics too) */
+  double rtf_batch = NAN;
+  lhRunOpts ro = cli_run_opts(&s);
+  ro.integrator = LH_INT_RK4;
+  lhBatch* B = lh_batch_new();
+  if (rc == 0 && B && lh_batch_supported(m, &ro)) {
+    lhGait gb[LH_BATCH_WIDTH];
+    lhExpResult rb[LH_BATCH_WIDTH];
+    for (int k = 0; k < LH_BATCH_WIDTH; k++) gb[k] = g, gb[k].freq = g.freq * (1 + 0.01 * k);
+    double best = INFINITY;
+    for (long rep = 0; rep < repeat; rep++) {
+      double t0 = now();
+      lh_run_batch(m, B, gb, LH_BATCH_WIDTH, &ro, rb);
+      best = fmin(best, now() - t0);
+    }
+    rtf_batch = LH_BATCH_WIDTH * s.duration / best;
+  }
+  lh_batch_free(B);
+
+  /* the default sweep (100 gaits, 10 s, stop at 5 m) on all cores, once */
+  double sweep_wall = NAN;
+  int nth = 1;
+  if (rc == 0 && do_sweep) {
+    lhGait grid[100];
+    const int ng = forward_grid(m, grid);
+    lhRunOpts so = ro;
+    so.duration = 10;
+    so.stop_distance = 5;
+    lhExpResult* res = malloc(sizeof(lhExpResult) * (size_t)ng);
+#ifdef _OPENMP
+    nth = threads > 0 ? (int)threads : omp_get_max_threads();
+#endif
+    char err[LH_ERRLEN];
+    double t0 = now();
+    if (res && lh_sweep(m, grid, ng, &so, nth, res, NULL, NULL, err, sizeof(err)) == LH_OK)
+      sweep_wall = now() - t0;
+    free(res);
+  }
+
+  /* adaptive steps: DP54 at its default tolerances against RK4 at dt */
+  double dp_ratio = NAN, dp_err = NAN;
+  long evals_rk4 = 0, evals_dp = 0;
+  if (rc == 0) {
+    lhResult r4, r5;
+    lhRunOpts o4 = ro, o5 = ro;
+    o5.integrator = LH_INT_DP54;
+    if (lh_run(m, d, &g, &o4, &r4) == LH_OK && lh_run(m, d, &g, &o5, &r5) == LH_OK) {
+      evals_rk4 = r4.rhs_evals;
+      evals_dp = r5.rhs_evals;
+      dp_ratio = (double)r5.rhs_evals / (double)r4.rhs_evals;
+      dp_err = fabs(r5.speed - r4.speed) / r4.speed;
+    }
+  }
+
+  /* MuJoCo on the matched chain, same duration */
+  char mjwhy[600] = "skipped (--no-mujoco)", mjused[4200] = "";
+  double rtf_mj = do_mujoco ? mujoco_rtf(mjxml, &g, s.duration, repeat, mjwhy, sizeof(mjwhy),
+                                         mjused, sizeof(mjused))
+                            : 0;
+  if (rtf_mj > 0) mjwhy[0] = 0;
+
   if (json) {
     cJSON* o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "model", cJSON_CreateString(m->name));
@@ -96,7 +293,21 @@ int cmd_bench(int argc, char** argv) {
     cJSON_AddItemToObject(o, "us_per_eval", cli_jnumf("%.6g", 1e6 / evals_per_s));
     cJSON_AddItemToObject(o, "realtime_factor_step", cli_jnumf("%.6g", rtf_step));
     cJSON_AddItemToObject(o, "realtime_factor_run", cli_jnumf("%.6g", rtf_run));
-    cli_json_print(stdout, o, 0);
+    cJSON_AddItemToObject(o, "realtime_factor_batch_per_robot", cli_jnumf("%.6g", rtf_batch));
+    cJSON_AddItemToObject(o, "batch_width", cli_jnumf("%.0f", LH_BATCH_WIDTH));
+    cJSON_AddItemToObject(o, "batch_over_run", cli_jnumf("%.4g", rtf_batch / rtf_run));
+    cJSON_AddItemToObject(o, "sweep_wall_s", cli_jnumf("%.4g", sweep_wall));
+    cJSON_AddItemToObject(o, "sweep_threads", cli_jnumf("%.0f", nth));
+    cJSON_AddItemToObject(o, "rk4_rhs_evals", cli_jnumf("%.0f", (double)evals_rk4));
+    cJSON_AddItemToObject(o, "dp54_rhs_evals", cli_jnumf("%.0f", (double)evals_dp));
+    cJSON_AddItemToObject(o, "dp54_over_rk4_evals", cli_jnumf("%.4g", dp_ratio));
+    cJSON_AddItemToObject(o, "dp54_speed_rel_diff", cli_jnumf("%.3g", dp_err));
+    cJSON_AddItemToObject(o, "mujoco_realtime_factor",
+                          cli_jnumf("%.6g", rtf_mj > 0 ? rtf_mj : NAN));
+    cJSON_AddItemToObject(o, "step_over_mujoco",
+                          cli_jnumf("%.4g", rtf_mj > 0 ? rtf_step / rtf_mj : NAN));
+    cJSON_AddItemToObject(o, "mujoco", cJSON_CreateString(rtf_mj > 0 ? mjused : mjwhy));
+    if (cli_json_print(stdout, o, 0)) rc = CLI_EXIT_FAIL;
     cJSON_Delete(o);
   } else {
     char quad[40];
@@ -104,12 +315,27 @@ int cmd_bench(int argc, char** argv) {
       snprintf(quad, sizeof(quad), "exact drag integrals");
     else
       snprintf(quad, sizeof(quad), "%d Gauss points", m->ngauss);
-    printf("lighthill bench: %s, %d bodies, RK4 dt = %g s, %s, %g s simulated\n"
+    printf("lighthill bench: %s, %d bodies, RK4 dt = %g s, %s, %g s simulated, best of %ld\n"
            "  right-hand side        %.4g evaluations/s (%.3f us each)\n"
            "  stepping only          %.1fx real time (%.3f s wall)\n"
            "  full run (observables) %.1fx real time (%.3f s wall)\n",
-           m->name, m->nbody, s.dt, quad, s.duration, evals_per_s, 1e6 / evals_per_s, rtf_step,
-           best_step, rtf_run, best_run);
+           m->name, m->nbody, s.dt, quad, s.duration, repeat, evals_per_s, 1e6 / evals_per_s,
+           rtf_step, best_step, rtf_run, best_run);
+    if (isfinite(rtf_batch))
+      printf("  batched, %d robots      %.1fx real time per robot (%.2fx the full run)\n",
+             LH_BATCH_WIDTH, rtf_batch, rtf_batch / rtf_run);
+    if (isfinite(sweep_wall))
+      printf("  default sweep          100 gaits in %.2f s wall on %d thread%s\n", sweep_wall, nth,
+             nth > 1 ? "s" : "");
+    if (isfinite(dp_ratio))
+      printf("  adaptive (DP54)        %ld evaluations against RK4's %ld (%.3f), speed within "
+             "%.1e\n",
+             evals_dp, evals_rk4, dp_ratio, dp_err);
+    if (rtf_mj > 0)
+      printf("  MuJoCo, matched chain  %.1fx real time: lighthill steps %.1fx faster (%s)\n",
+             rtf_mj, rtf_step / rtf_mj, mjused);
+    else
+      printf("  MuJoCo                 not measured: %s\n", mjwhy);
   }
   free(m);
   free(d);

@@ -107,5 +107,18 @@ assert abs(e["speed"] - g["speed"]) < 1e-4 * g["speed"], (e["speed"], g["speed"]
 PY
 "$LH" bench --quadrature exact --duration 0.2 | grep -q "exact drag integrals" && ok || bad "bench --quadrature exact"
 
+# bench --json: every measurement present and positive (a benchmark, so no speed is asserted)
+expect 0 "" "$LH" bench --duration 0.5 --repeat 1 --no-sweep --json
+python3 - "$T/out" <<'PY' && ok || bad "bench --json keys"
+import json, sys
+o = json.load(open(sys.argv[1]))
+for k in ("evals_per_s", "realtime_factor_step", "realtime_factor_run",
+          "realtime_factor_batch_per_robot", "dp54_over_rk4_evals"):
+    assert o[k] > 0, (k, o[k])
+assert o["rk4_rhs_evals"] == 1 + 4 * 1000 and o["sweep_wall_s"] is None, o
+assert o["mujoco_realtime_factor"] is None or o["step_over_mujoco"] > 0, o
+PY
+expect 2 "\-\-threads" "$LH" bench --threads 0
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]
