@@ -15,7 +15,7 @@
 
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc) {
   double pose[LH_MAXBODY][3], rot[LH_MAXBODY][2];
-  lh_poses(m, d->q, pose, rot);
+  lh_poses(m, d->q, NULL, pose, rot);
   int np = 0, last = -1;
   double s = 0; /* distance of O_j from the nose along the straight body */
   for (int j = 0; j <= m->njnt; j++) {

@@ -31,8 +31,10 @@ int lh_recursion(const lhModel* m, lhData* d);
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot);
 
 /* Earth poses of the frames (1) at the state q: pose[j] = (x, y, angle) of O_j, and rot[j] the
- * (cos, sin) of that angle, composed body to body (no trigonometry per body beyond cos/sin r_j). */
-void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][2]);
+ * (cos, sin) of that angle, composed body to body. cs (may be NULL) holds (cos, sin) of r_j when
+ * the kinematics computed them at this q; else they are computed here. */
+void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double pose[][3],
+              double rot[][2]);
 
 /* The observables from the outputs of the evaluation of the pipeline just made at the state q
  * (the second half of lh_observe; writes d->pose). */

@@ -11,7 +11,8 @@ static double dot6(const double* a, const double* b) {
   return s;
 }
 
-void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][2]) {
+void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double pose[][3],
+              double rot[][2]) {
   const double* r = q + LH_Q_R;
   /* (1): yaw_j = yaw_{j-1} + r_j, O_j = O_{j-1} + d_j s_{j-1}; (cos, sin) of yaw_j composed from
    * those of yaw_{j-1} and r_j */
@@ -22,7 +23,8 @@ void lh_poses(const lhModel* m, const double* q, double pose[][3], double rot[][
   rot[0][1] = sin(q[2]);
   for (int j = 1; j <= m->njnt; j++) {
     const double ca = rot[j - 1][0], sa = rot[j - 1][1];
-    const double cr = cos(r[j - 1]), sr = sin(r[j - 1]);
+    /* (cos, sin) of r_j: those the kinematics computed at this q, or computed here */
+    const double cr = cs ? cs[j][0] : cos(r[j - 1]), sr = cs ? cs[j][1] : sin(r[j - 1]);
     pose[j][0] = pose[j - 1][0] + m->jnt_offset[j] * ca;
     pose[j][1] = pose[j - 1][1] + m->jnt_offset[j] * sa;
     pose[j][2] = pose[j - 1][2] + r[j - 1];
@@ -49,7 +51,7 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o) 
   const double* r = q + LH_Q_R;
   const double* rdot = q + lh_q_rdot(m);
   double rot[LH_MAXBODY][2];
-  lh_poses(m, q, d->pose, rot);
+  lh_poses(m, q, q == d->q ? (const double(*)[2])d->cs : NULL, d->pose, rot);
 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];
