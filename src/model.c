@@ -524,6 +524,11 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
   return LH_OK;
 }
 
+int lh_model_set_quadrature(lhModel* m, int quadrature, char* err, size_t errlen) {
+  m->quadrature = quadrature;
+  return lh_model_finalize(m, err, errlen);
+}
+
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen) {
   m->hydro = flags;
   return lh_model_finalize(m, err, errlen);

@@ -228,6 +228,8 @@ int lh_model_validate(const lhModel* m, lhModelFault* f);
 int lh_model_finalize(lhModel* m, char* err, size_t errlen);
 /* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize. */
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
+/* Choose the lateral drag integrals (lhQuadrature) and re-finalize. */
+int lh_model_set_quadrature(lhModel* m, int quadrature, char* err, size_t errlen);
 /* Length of the state q: 6 + 2n + 6 M (r at q[6], rdot at q[6+n], CPG at q[6+2n]). */
 int lh_state_size(const lhModel* m);
 

@@ -334,6 +334,24 @@ class Model:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
 
+    def with_quadrature(self, quadrature):
+        """A new model whose lateral drag integrals (16) are "gauss" (Gauss-Legendre with the
+        model's gauss_points, the paper's) or "exact" (closed form): the CLI's --quadrature."""
+        if quadrature not in ("gauss", "exact"):
+            raise ValueError("quadrature: %r is not 'gauss' or 'exact'" % (quadrature,))
+        m = self.copy()
+        err = _errbuf()
+        st = L.lh_model_set_quadrature(
+            m._p, L.LH_QUAD_EXACT if quadrature == "exact" else L.LH_QUAD_GAUSS, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
+    @property
+    def quadrature(self):
+        """"gauss" or "exact": how the lateral drag integrals (16) are computed."""
+        return "exact" if self._info.quadrature == L.LH_QUAD_EXACT else "gauss"
+
     def default_gait(self):
         """The model file's gait (AmphiBot III: 1 Hz, 25 deg, 0.5 waves, no turn, the law)."""
         g = json.loads(self.to_json())["gait"]
@@ -387,7 +405,21 @@ def _run_check(model, g, dt):
         raise GaitError(_text(err) or _status_text(st), st)
 
 
-def _run_opts(duration, dt, stop_distance):
+_INTEGRATORS = {"rk4": L.LH_INT_RK4, "dp54": L.LH_INT_DP54}
+
+
+def _run_check_opts(model, g, o):
+    err = _errbuf()
+    st = L.lh_run_check_opts(model._p, byref(g), byref(o), err, len(err))
+    if st:
+        raise GaitError(_text(err) or _status_text(st), st)
+
+
+def _run_opts(duration, dt, stop_distance, integrator="rk4", rtol=None, atol=None):
+    if not isinstance(integrator, str) or integrator not in _INTEGRATORS:
+        raise ValueError("integrator: %r is not 'rk4' or 'dp54'" % (integrator,))
+    if integrator == "rk4" and (rtol is not None or atol is not None):
+        raise GaitError("rtol/atol: only with integrator='dp54' (RK4 has a fixed step, dt)")
     duration = _finite("duration", duration, GaitError)
     dt = _finite("dt", dt, GaitError)
     stop_distance = _finite("stop_distance", stop_distance, GaitError)
@@ -403,12 +435,20 @@ def _run_opts(duration, dt, stop_distance):
         raise GaitError("stop_distance: %g m must be >= 0" % stop_distance)
     o = L.lh_run_opts_default()
     o.duration, o.dt, o.stop_distance = duration, dt, stop_distance
+    o.integrator = _INTEGRATORS[integrator]
+    if rtol is not None:
+        o.rtol = _finite("rtol", rtol, GaitError)
+    if atol is not None:
+        o.atol = _finite("atol", atol, GaitError)
     return o
 
 
 # ---- one run --------------------------------------------------------------------------------------
-def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0):
+def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator="rk4", rtol=None,
+         atol=None):
     """Swim from rest with one gait (lh_run_experiment); the fields of `lighthill swim --json`.
+    integrator: "rk4" (fixed step dt, the default) or "dp54" (adaptive Dormand-Prince 5(4) with
+    rtol, atol; dt is then the output interval), as `lighthill swim --integrator`.
 
     Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
     {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
@@ -418,9 +458,9 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0):
     """
     model = _model_arg(model)
     gait = _gait_arg(model, gait)
-    o = _run_opts(duration, dt, stop_distance)
+    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
     g = gait._c()
-    _run_check(model, g, o.dt)
+    _run_check_opts(model, g, o)
     d = _aligned(L.SIZEOF_DATA)
     r = L.lhExpResult()
     st = L.lh_run_experiment(model._p, _ptr(d), byref(g), byref(o), None, None, byref(r))
@@ -434,7 +474,8 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0):
         yaw=f(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]),
         thrust={k: f(res.thrust[i]) for i, k in enumerate(THRUST_COMPONENTS)},
         max_motor_torque=f(res.max_motor_torque), torque_limited=bool(r.torque_limited),
-        radius=f(res.radius), periods=int(res.periods), status="ok")
+        radius=f(res.radius), periods=int(res.periods), status="ok", integrator=integrator,
+        rhs_evals=int(res.rhs_evals), steps=int(res.steps), rejected=int(res.rejected))
 
 
 def _data_msg(d):
@@ -666,7 +707,8 @@ _FORWARD = dict(freq=[0.4, 0.6, 0.8, 1.0], amp_deg=[25.0, 30.0, 35.0, 40.0, 45.0
 
 
 def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None, duration=10.0,
-          dt=5e-4, stop_distance=5.0, cpg=False, speed_metric="earth", as_frame=False):
+          dt=5e-4, stop_distance=5.0, cpg=False, speed_metric="earth", as_frame=False,
+          integrator="rk4", rtol=None, atol=None):
     """A grid of gaits, each from rest, on `threads` cores (lh_sweep; None: all), as
     `lighthill sweep`: the cartesian product of freq (Hz), amp_deg (deg), waves and turn
     (defaults: the CLI's forward preset, paper 5.3.1), rows freq outermost, turn fastest.
@@ -694,7 +736,7 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
         threads = _integer("threads", threads, 1)
     if speed_metric not in ("earth", "head"):
         raise ValueError("speed_metric: %r is not 'earth' or 'head'" % (speed_metric,))
-    o = _run_opts(duration, dt, stop_distance)
+    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
     base = model.default_gait().replace(cpg=bool(cpg))
     grid = np.array(np.meshgrid(*axes, indexing="ij")).reshape(4, -1)  # turn fastest
     n = grid.shape[1]
@@ -706,8 +748,8 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
         g.waves = grid[2, i]
         g.turn = grid[3, i]
         err = _errbuf()
-        if L.lh_gait_check(byref(g), err, len(err)) or L.lh_run_check(
-                model._p, byref(g), o.dt, err, len(err)):
+        if L.lh_gait_check(byref(g), err, len(err)) or L.lh_run_check_opts(
+                model._p, byref(g), byref(o), err, len(err)):
             raise GaitError("gait freq = %g Hz, amp = %g deg, waves = %g, turn = %g: %s"
                             % (grid[0, i], grid[1, i], grid[2, i], grid[3, i], _text(err)))
         gaits[i] = g

@@ -185,7 +185,12 @@ lh_accel = _proto("lh_accel", c_int, P, P, P, P, P, P, P, P)
 lh_step = _proto("lh_step", c_int, P, P, c_double)
 lh_forward = _proto("lh_forward", c_int, P, P, c_double, P, P)
 lh_observe = _proto("lh_observe", c_int, P, P, POINTER(lhObs))
+LH_INT_RK4, LH_INT_DP54 = 0, 1
+LH_QUAD_GAUSS, LH_QUAD_EXACT = 0, 1
 lh_run_check = _proto("lh_run_check", c_int, P, POINTER(lhGait), c_double, c_char_p, c_size_t)
+lh_run_check_opts = _proto("lh_run_check_opts", c_int, P, POINTER(lhGait), POINTER(lhRunOpts),
+                           c_char_p, c_size_t)
+lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_char_p, c_size_t)
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
