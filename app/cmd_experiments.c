@@ -1078,6 +1078,16 @@ static int exp_setup(const char* cmd, expOpts* e, lhModel* m, lhGait* g, expCtx*
   return 0;
 }
 
+/* N snapshots a period T must fall on distinct steps of dt: 0, or the exit status (printed). */
+static int snap_check(const char* cmd, const char* opt, long N, double T, double dt) {
+  if (T / (double)N >= dt) return 0;
+  cli_error(cmd,
+            "%s: %ld snapshots over a period of %g s are closer than --dt %g s (two would fall "
+            "on the same step): at most %ld",
+            opt, N, T, dt, (long)floor(T / dt));
+  return CLI_EXIT_USAGE;
+}
+
 /* midlines ------------------------------------------------------------------------------- */
 
 static void midlines_help(void) {
@@ -1109,14 +1119,7 @@ int cmd_midlines(int argc, char** argv) {
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
-  if (c.T / (double)e.snapshots < e.s.dt) {
-    cli_error(cmd,
-              "--snapshots: %ld snapshots over a period of %g s are closer than --dt %g s (two "
-              "would fall on the same step): at most %ld",
-              e.snapshots, c.T, e.s.dt, (long)floor(c.T / e.s.dt));
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  if ((rc = snap_check(cmd, "--snapshots", e.snapshots, c.T, e.s.dt))) goto done;
   for (long i = 0; i < e.snapshots; i++)
     steps[i] = lround(((double)c.K * c.T + (double)i * c.T / (double)e.snapshots) / e.s.dt);
   c.snap_step = steps;
@@ -1321,14 +1324,7 @@ int cmd_transient(int argc, char** argv) {
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 1, -1, &dur))) goto done;
-  if (c.T / (double)e.per_period < e.s.dt) {
-    cli_error(cmd,
-              "--per-period: %ld snapshots a period of %g s are closer than --dt %g s (two would "
-              "fall on the same step): at most %ld",
-              e.per_period, c.T, e.s.dt, (long)floor(c.T / e.s.dt));
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  if ((rc = snap_check(cmd, "--per-period", e.per_period, c.T, e.s.dt))) goto done;
   if (e.out && (double)nsnap * midline_points(m) > EXP_MAXROWS) {
     cli_error(cmd,
               "--periods %ld x --per-period %ld: %.0f snapshots of %d points is more than %.0f "

@@ -3,22 +3,7 @@
 # divergence with exit status 1 and no partial output, the JSON and CSV outputs.
 LH="$1"
 [ -x "$LH" ] || { echo "usage: test_cli.sh path/to/lighthill"; exit 2; }
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect STATUS PATTERN-IN-STDERR -- command...
-expect() {
-  want=$1; pat=$2; shift 2
-  "$@" >"$T/out" 2>"$T/err"
-  got=$?
-  if [ "$got" != "$want" ]; then bad "$* -> exit $got, want $want ($(cat "$T/err"))"; return; fi
-  if [ -n "$pat" ] && ! grep -q -- "$pat" "$T/err"; then bad "$*: stderr lacks '$pat': $(cat "$T/err")"; return; fi
-  ok
-}
+. "$(dirname "$0")/harness.sh"
 
 expect 0 "" "$LH" --help
 for c in swim accel bench model sweep midlines lateral thrust transient; do
@@ -120,5 +105,4 @@ assert o["mujoco_realtime_factor"] is None or o["step_over_mujoco"] > 0, o
 PY
 expect 2 "\-\-threads" "$LH" bench --threads 0
 
-echo "test_cli: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish test_cli

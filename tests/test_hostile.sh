@@ -3,34 +3,7 @@
 # end with exit 0/1/2 as documented, a message naming the option, file or key, and no crash,
 # hang, partial or clobbered file.  usage: test_hostile.sh PATH/TO/lighthill
 L=${1:?usage: test_hostile.sh PATH/TO/lighthill}
-T=$(mktemp -d "${TMPDIR:-/tmp}/lh_hostile.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-check() { # check DESCRIPTION COMMAND...: the command must succeed
-  d=$1
-  shift
-  if "$@"; then ok; else bad "$d"; fi
-}
-# expect STATUS PATTERN -- command...: exit status and a pattern in stderr (10 s at most)
-expect() {
-  want=$1
-  pat=$2
-  shift 2
-  timeout 20 "$@" >"$T/out" 2>"$T/err"
-  got=$?
-  if [ "$got" != "$want" ]; then
-    bad "$* -> exit $got, want $want ($(head -c 300 "$T/err"))"
-    return
-  fi
-  if [ -n "$pat" ] && ! grep -q -- "$pat" "$T/err"; then
-    bad "$*: stderr lacks '$pat': $(head -c 300 "$T/err")"
-    return
-  fi
-  ok
-}
+. "$(dirname "$0")/harness.sh"
 notmp() { # no temporary file left in directory $1
   if ls -a "$1" | grep -q '\.tmp\.'; then bad "temporary file left in $1: $(ls -a "$1" | tr '\n' ' ')"; else ok; fi
 }
@@ -252,5 +225,4 @@ expect 2 "\-\-model is given twice" "$L" accel --model a --model b
 "$L" thrust --help >"$T/h"
 check "thrust --help: --quiet before the footer" awk '/--quiet/ { q = NR } /^The run lasts/ { f = NR } END { exit !(q && f && q < f) }' "$T/h"
 
-echo "test_hostile: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_hostile

@@ -6,12 +6,7 @@
 set -u
 src=$1
 bld=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/harness.sh"
 want="AmphiBot III swims at 0.6678 m/s"
 
 cmake --install "$bld" --prefix "$T/p" >"$T/install.log" 2>&1 && ok || { bad "cmake --install: $(tail -5 "$T/install.log")"; }
@@ -63,5 +58,4 @@ if [ -n "$py" ] && [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
 elif [ -d "$src/python/lighthill" ]; then
   echo "test_install: no python3 with numpy: the installed Python package is not checked"
 fi
-echo "test_install: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish test_install

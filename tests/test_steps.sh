@@ -4,21 +4,7 @@
 # joint, saying what dt would do), refused before any run; steps that resolve both run.
 LH="$1"
 [ -x "$LH" ] || { echo "usage: test_steps.sh path/to/lighthill"; exit 2; }
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-# expect STATUS PATTERN-IN-STDERR -- command...
-expect() {
-  want=$1; pat=$2; shift 2
-  "$@" >"$T/out" 2>"$T/err"
-  got=$?
-  if [ "$got" != "$want" ]; then bad "$* -> exit $got, want $want ($(cat "$T/err"))"; return; fi
-  if [ -n "$pat" ] && ! grep -q -- "$pat" "$T/err"; then bad "$*: stderr lacks '$pat': $(cat "$T/err")"; return; fi
-  ok
-}
+. "$(dirname "$0")/harness.sh"
 
 # the gait period must span at least 20 steps
 expect 2 "\-\-freq" "$LH" swim --freq 1e9 --duration 2 --json
@@ -62,5 +48,4 @@ o = json.load(open(sys.argv[1]))
 assert o["integrator"] == "dp54" and 0 < o["rhs_evals"] < 1 + 4 * 4000 and o["speed"] > 0.5, o
 PY
 
-echo "test_steps: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish test_steps

@@ -3,17 +3,7 @@
 # usage: test_sweep.sh PATH/TO/lighthill
 # Prints "N passed, N failed"; exits 1 on a failure.
 L=${1:?usage: test_sweep.sh PATH/TO/lighthill}
-T=$(mktemp -d "${TMPDIR:-/tmp}/lh_sweep.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-check() { # check DESCRIPTION COMMAND...: the command must succeed
-  d=$1
-  shift
-  if "$@"; then ok; else bad "$d"; fi
-}
+. "$(dirname "$0")/harness.sh"
 # a field of a swim --json object, as printed (%.17g)
 jfield() { sed -n "s/.*\"$1\": \([^,}]*\).*/\1/p"; }
 # column NAME of a CSV on stdin
@@ -200,5 +190,4 @@ check "transient speeds: 3 periods" test "$(wc -l <"$T/trs.csv")" -eq 4
 "$L" transient --freq 0.6 --law --speeds "$T/trl.csv"
 check "transient --law" test "$(col controller <"$T/trl.csv" | sort -u)" = law
 
-echo "test_sweep: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_sweep
