@@ -5,6 +5,7 @@
  * installed, MuJoCo on the matched chain of bench/mujoco_amphibot_planar_rk4.xml (loaded at run
  * time with dlopen: lighthill does not link MuJoCo). */
 #include <dlfcn.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,8 +69,8 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
   char path[4096];
   if (xml) {
     snprintf(path, sizeof(path), "%s", xml);
-    mm = load(path, NULL, err, sizeof(err));
-  } else { /* the source tree's bench/, then the installed one */
+    mm = load(path, NULL, err, sizeof(err)); /* (a regular file of bounded size: cmd_bench) */
+  } else {                                   /* the source tree's bench/, then the installed one */
     char dirs[4096];
     snprintf(dirs, sizeof(dirs), "%s", LH_BENCH_DIRS);
     for (char* dir = strtok(dirs, ":"); dir && !mm; dir = strtok(NULL, ":")) {
@@ -168,6 +169,11 @@ int cmd_bench(int argc, char** argv) {
       do_mujoco = 0;
     } else if (!strcmp(argv[i], "--mujoco-model")) {
       if (!(mjxml = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+      struct stat sb; /* MuJoCo reads what it is given to the end: a regular file, 16 MiB at most */
+      if (stat(mjxml, &sb) != 0 || !S_ISREG(sb.st_mode) || sb.st_size > (16 << 20)) {
+        cli_error(cmd, "--mujoco-model: '%s' is not a regular file of at most 16 MiB", mjxml);
+        return CLI_EXIT_USAGE;
+      }
     } else if (!strcmp(argv[i], "--threads")) {
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v || !cli_int(cmd, "--threads", v, 1, 4096, &threads)) return CLI_EXIT_USAGE;
@@ -283,6 +289,13 @@ int cmd_bench(int argc, char** argv) {
                                          mjused, sizeof(mjused))
                             : 0;
   if (rtf_mj > 0) mjwhy[0] = 0;
+  if (mjxml && do_mujoco && !(rtf_mj > 0) && strncmp(mjwhy, "built without", 13) &&
+      strncmp(mjwhy, "MuJoCo's library", 16)) { /* the file given could not be used: bad input */
+    cli_error(cmd, "--mujoco-model: %s", mjwhy);
+    free(m);
+    free(d);
+    return CLI_EXIT_USAGE;
+  }
 
   if (json) {
     cJSON* o = cJSON_CreateObject();

@@ -104,5 +104,12 @@ assert o["rk4_rhs_evals"] == 1 + 4 * 1000 and o["sweep_wall_s"] is None, o
 assert o["mujoco_realtime_factor"] is None or o["step_over_mujoco"] > 0, o
 PY
 expect 2 "\-\-threads" "$LH" bench --threads 0
+expect 2 "\-\-mujoco-model" "$LH" bench --mujoco-model /dev/zero --duration 0.1 --no-sweep
+echo '<mujoco><broken' >"$T/bad.xml"
+if "$LH" bench --duration 0.1 --repeat 1 --no-sweep --json | grep -q '"mujoco_realtime_factor": null'; then
+  ok # MuJoCo is not there: a bad model file cannot be told from a missing library
+else
+  expect 2 "\-\-mujoco-model" "$LH" bench --mujoco-model "$T/bad.xml" --duration 0.1 --repeat 1 --no-sweep
+fi
 
 finish test_cli
