@@ -66,10 +66,16 @@ wait $plong 2>/dev/null
 notmp "$T"
 
 # ---- 3. --out naming a device, FIFO, symlink or directory ----
-for c in "swim --duration 0.1" "sweep $SMALL" "midlines" "transient"; do
-  expect 2 "is a character device" "$L" $c --out /dev/null
-done
-check "/dev/null is still a character device" test -c /dev/null
+# (a device node of the test's own, never the machine's /dev/null: a regression that renamed
+# over the target would replace the device it was given)
+if mknod "$T/null" c 1 3 2>/dev/null; then
+  for c in "swim --duration 0.1" "sweep $SMALL" "midlines" "transient"; do
+    expect 2 "is a character device" "$L" $c --out "$T/null"
+  done
+  check "the device is still a character device" test -c "$T/null"
+else
+  echo "test_hostile: not root: the character-device case is left out"
+fi
 mkfifo "$T/fifo"
 expect 2 "is a FIFO" "$L" swim --duration 0.1 --out "$T/fifo"
 check "the FIFO is still a FIFO" test -p "$T/fifo"
@@ -84,7 +90,7 @@ check "... and its target gets the CSV" grep -q "^t,x,y" "$T/real/target.csv"
 notmp "$T/real"
 ln -s nowhere/x.csv "$T/dangling.csv"
 expect 2 "does not exist" "$L" swim --duration 0.1 --out "$T/dangling.csv"
-ln -s /dev/null "$T/devlink.csv"
+ln -s /dev/null "$T/devlink.csv" # (a regression could only replace the link in $T)
 expect 2 "character device" "$L" swim --duration 0.1 --out "$T/devlink.csv"
 
 # ---- 4. a model name with a quote and a backslash: every JSON output stays JSON ----
