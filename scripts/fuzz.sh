@@ -22,6 +22,13 @@ cc=${CC_FUZZ:-clang}
 flags="-std=c11 -g -O1 -fno-omit-frame-pointer -ffp-contract=off -D_POSIX_C_SOURCE=200809L
   -D_DEFAULT_SOURCE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all"
 targets="fuzz_model fuzz_sweep_rows fuzz_accel"
+# the version header CMake generates, made here from the same template and project() version
+ver=$(sed -n 's/^project(lighthill VERSION \([0-9.]*\).*/\1/p' "$root/CMakeLists.txt")
+mkdir -p "$out/include/lighthill"
+sed -e "s/@PROJECT_VERSION@/$ver/" -e "s/@PROJECT_VERSION_MAJOR@/${ver%%.*}/" \
+  -e "s/@PROJECT_VERSION_MINOR@/$(echo "$ver" | cut -d. -f2)/" \
+  -e "s/@PROJECT_VERSION_PATCH@/$(echo "$ver" | cut -d. -f3)/" \
+  "$root/include/lighthill/version.h.in" >"$out/include/lighthill/version.h"
 each=$((secs / 3))
 [ "$each" -ge 1 ] || each=1
 for t in $targets; do
@@ -32,7 +39,8 @@ for t in $targets; do
   fuzz_accel) srcs="$root/tests/fuzz/fuzz_accel.c $root/app/accel_input.c" ;;
   esac
   # shellcheck disable=SC2086
-  $cc $flags -I"$root/include" -I"$root/src" -I"$root/app" "$root"/src/*.c $srcs -lcjson -lm \
+  $cc $flags -I"$root/include" -I"$out/include" -I"$root/src" -I"$root/app" "$root"/src/*.c $srcs \
+    -lcjson -lm \
     -o "$out/$t"
 done
 for t in $targets; do
