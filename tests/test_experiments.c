@@ -133,8 +133,15 @@ static void test_midline(void) {
   CHECK_NEAR(m->total_length, 0.879, 1e-12, 0, "L_r (paper: 88.0 cm)");
   /* swimming: the vertices stay a rigid chain (segment lengths kept) */
   for (int i = 0; i < 1500; i++) lh_step(m, d, 5e-4);
+  /* the midline reads the state only: right after lh_step it is the one after lh_observe */
+  double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX];
+  lh_midline(m, d, xs, ys, NULL);
   lh_observe(m, d, &o);
   np = lh_midline(m, d, x, y, arc);
+  CHECK_TRUE(!memcmp(xs, x, (size_t)np * sizeof(double)) &&
+                 !memcmp(ys, y, (size_t)np * sizeof(double)),
+             "midline after lh_step == after lh_observe");
+  CHECK_TRUE(x[0] == d->q[0] && y[0] == d->q[1], "the first vertex is the head of the state");
   double bend = 0;
   for (int p = 1; p < np; p++) {
     double len = hypot(x[p] - x[p - 1], y[p] - y[p - 1]);
