@@ -72,8 +72,7 @@ int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accel
       get_array(root, "tau", njnt, in->tau, err, errlen))
     goto done;
   if (in->eta0[2] != 0 || in->eta0[3] != 0 || in->eta0[4] != 0) {
-    bad(err, errlen,
-        "\"eta0\"[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane (model-notes 5)");
+    bad(err, errlen, "\"eta0\"[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane");
     goto done;
   }
   const cJSON* hy = cJSON_GetObjectItemCaseSensitive(root, "hydro");

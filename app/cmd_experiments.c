@@ -161,7 +161,7 @@ static const char* SWEEP_HEADER =
 static const char* SPEED_EARTH =
     "earth: |p((k+1)T) - p(kT)| / T over the last full period [kT, (k+1)T] of the run, p the "
     "earth-frame head (nose) position, the period boundaries interpolated linearly between steps "
-    "(model-notes note 10)";
+    "(docs/conventions.md, Cruising speed)";
 static const char* SPEED_HEAD =
     "head: |(1/T) int V_0 dt| over the last full period, V_0 the head's linear velocity in the "
     "head frame (the formula printed in paper 5.3.1), rectangle rule with one sample per step";
@@ -404,8 +404,8 @@ static void sweep_help(void) {
   cli_sim_help(stdout);
   printf("  --stop-distance M stop a run once the head is M m from its start (0: never)\n"
          "  --speed-metric W  earth (default): head displacement over the last full period / T\n"
-         "                    (model-notes note 10); head: |period mean of V_0| in the head\n"
-         "                    frame, the paper's printed formula (5.3.1)\n\n"
+         "                    (docs/conventions.md, Cruising speed); head: |period mean of V_0|\n"
+         "                    in the head frame, the paper's printed formula (5.3.1)\n\n"
          "output:\n"
          "  --out FILE.csv    the CSV (required); FILE.csv.json gets the metadata\n"
          "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS)\n"
