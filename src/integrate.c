@@ -93,6 +93,13 @@ static double bound(const lhModel* m, int k) {
  * one named. */
 static int bad_entry(const lhModel* m, const double* q, int nq) {
   const int n = m->njnt;
+  /* the common case first: every entry finite and within its bound (NaN fails <=) */
+  static const double lim[5] = {1e9, 1e3, 1e3, 1e5, 1e9}; /* the blocks of bound() */
+  const int edge[6] = {0, 3, 6, 6 + n, 6 + 2 * n, nq};
+  int ok = 1;
+  for (int b = 0; b < 5; b++)
+    for (int k = edge[b]; k < edge[b + 1]; k++) ok &= fabs(q[k]) <= lim[b];
+  if (ok) return -1;
   int worst = -1;
   double wr = 1;
   for (int pass = 0; pass < 4; pass++) {
