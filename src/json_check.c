@@ -131,7 +131,7 @@ static int hex4(const unsigned char* s, unsigned* v) {
 }
 
 static void arena_put(jP* p, const char* b, size_t k) {
-  if (p->oom) return;
+  if (p->oom || k == 0) return; /* (nothing to keep: the arena may still be NULL) */
   if (p->narena + k > p->caparena) {
     size_t cap = p->caparena ? p->caparena : 256;
     while (cap < p->narena + k) cap *= 2;
@@ -255,7 +255,7 @@ static int key_cmp(const void* a, const void* b, void* arena) {
   const jKey *x = a, *y = b;
   const char* ar = arena;
   size_t n = x->len < y->len ? x->len : y->len;
-  int c = memcmp(ar + x->off, ar + y->off, n);
+  int c = n ? memcmp(ar + x->off, ar + y->off, n) : 0; /* (empty keys: the arena may be NULL) */
   if (c) return c;
   if (x->len != y->len) return x->len < y->len ? -1 : 1;
   return x->pos < y->pos ? -1 : x->pos > y->pos;
@@ -287,7 +287,7 @@ static int close_object(jP* p) {
     size_t worst = (size_t)-1;
     for (size_t a = 1; a < n; a++)
       if (k[a].len == k[a - 1].len &&
-          !memcmp(p->arena + k[a].off, p->arena + k[a - 1].off, k[a].len) &&
+          (k[a].len == 0 || !memcmp(p->arena + k[a].off, p->arena + k[a - 1].off, k[a].len)) &&
           (worst == (size_t)-1 || k[a].pos < k[worst].pos))
         worst = a;
     if (worst != (size_t)-1) {

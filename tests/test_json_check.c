@@ -29,6 +29,7 @@ int main(void) {
       "\"\\ud83d\\ude00\"",
       "\xEF\xBB\xBF{}",
       "{\"a\": 1, \"A\": 2}",
+      "{\"\": 1}", /* empty keys: once each is fine (a fuzzer found UB on two) */
       "{\"\\u0061\": 1, \"b\": 2}",
       "1e999",
   };
@@ -58,6 +59,7 @@ int main(void) {
       {"{\"a\" 1}", "expected ':'"},
       {"{\"a\": 1} x", "text after the end"},
       {"{} {}", "text after the end"},
+      {"{\"\": 1, \"\": 2}", "twice"},
       {"[1]]", "text after the end"},
       {"[", "end of the file"},
       {"{\"a\": [1, 2", "end of the file"},
