@@ -13,6 +13,7 @@
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "spatial.h"
+#include "trig.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -58,11 +59,18 @@ typedef struct lhBatch {
 
 /* ---- the pipeline at (t, q) for every lane (lh_forward) -------------------------------------- */
 
+/* lh_sincos in every lane: the kernel vectorised, then libm for the rare lanes beyond its range
+ * (exactly what lh_sincos does lane by lane). */
+LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
+  LANES lh_sincos_kernel(x[w], &s[w], &c[w]);
+  LANES if (!(fabs(x[w]) <= LH_TRIG_MAX)) lh_sincos(x[w], &s[w], &c[w]);
+}
+
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
 LH_INLINE double ramp_factor(double ramp, double t) {
   if (ramp <= 0 || t >= ramp) return 1.0;
   if (t <= 0) return 0.0;
-  return 0.5 * (1 - cos(M_PI * t / ramp));
+  return 0.5 * (1 - lh_cos(M_PI * t / ramp));
 }
 
 /* lh_control: set points (21) or the CPG (23), then PD (22) and the springs. */
@@ -72,9 +80,12 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   double s[W];
   LANES s[w] = ramp_factor(B->ramp[w], t[w]);
   if (!B->cpg) {
-    for (int i = 1; i <= M; i++)
-      LANES B->rd[i][w] = s[w] * B->amp[w] *
-                          (cos(2 * M_PI * (B->freq[w] * t[w] - i * B->waves[w] / M)) + B->turn[w]);
+    for (int i = 1; i <= M; i++) {
+      double arg[W], sn[W], cn[W];
+      LANES arg[w] = 2 * M_PI * (B->freq[w] * t[w] - i * B->waves[w] / M);
+      lanes_sincos(arg, sn, cn);
+      LANES B->rd[i][w] = s[w] * B->amp[w] * (cn[w] + B->turn[w]);
+    }
     for (int k = 0; k < 6 * M; k++) LANES qdot[qc + k][w] = 0;
   } else {
     double(*phi)[W] = q + qc;
@@ -83,13 +94,22 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     for (int o = 0; o < 2 * M; o++) {
       const int i = o / 2, side = o % 2;
       const int p = 2 * i + (1 - side);
+      double a0[W], a1[W], a2[W], s0[W], s1[W], s2[W], cdummy[W];
+      LANES {
+        const double lag = M > 0 ? 2 * M_PI * B->waves[w] / M : 0;
+        a0[w] = phi[p][w] - phi[o][w] - M_PI;
+        a1[w] = i > 0 ? phi[o - 2][w] - phi[o][w] - lag : 0;
+        a2[w] = i < M - 1 ? phi[o + 2][w] - phi[o][w] + lag : 0;
+      }
+      lanes_sincos(a0, s0, cdummy);
+      lanes_sincos(a1, s1, cdummy);
+      lanes_sincos(a2, s2, cdummy);
       LANES {
         const double Dl = B->amp[w] * (1 + B->turn[w]) / 2, Dr = B->amp[w] * (1 - B->turn[w]) / 2;
-        const double lag = M > 0 ? 2 * M_PI * B->waves[w] / M : 0;
         double dphi = 2 * M_PI * B->freq[w];
-        dphi += th[p][w] * B->cpg_w[w] * sin(phi[p][w] - phi[o][w] - M_PI);
-        if (i > 0) dphi += th[o - 2][w] * B->cpg_w[w] * sin(phi[o - 2][w] - phi[o][w] - lag);
-        if (i < M - 1) dphi += th[o + 2][w] * B->cpg_w[w] * sin(phi[o + 2][w] - phi[o][w] + lag);
+        dphi += th[p][w] * B->cpg_w[w] * s0[w];
+        if (i > 0) dphi += th[o - 2][w] * B->cpg_w[w] * s1[w];
+        if (i < M - 1) dphi += th[o + 2][w] * B->cpg_w[w] * s2[w];
         double D = side ? Dr : Dl;
         qdot[qc + o][w] = dphi;
         qdot[qc + 2 * M + o][w] = thd[o][w];
@@ -98,8 +118,11 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     }
     for (int i = 1; i <= M; i++) {
       const int l = 2 * (i - 1), rr = l + 1;
+      double sl[W], cl[W], sr[W], cr[W];
+      lanes_sincos(phi[l], sl, cl);
+      lanes_sincos(phi[rr], sr, cr);
       LANES {
-        double xl = th[l][w] * (1 + cos(phi[l][w])), xr = th[rr][w] * (1 + cos(phi[rr][w]));
+        double xl = th[l][w] * (1 + cl[w]), xr = th[rr][w] * (1 + cr[w]);
         B->rd[i][w] = s[w] * (xl - xr);
       }
     }
@@ -142,8 +165,10 @@ LH_INLINE void kinematics(const lhModel* m, lhBatch* B, double (*q)[W]) {
     const double dj = m->jnt_offset[j];
     double(*ep)[W] = B->eta[j - 1];
     double(*eta)[W] = B->eta[j];
+    double sn[W], cn[W];
+    lanes_sincos(q[qr + j - 1], sn, cn);
     LANES {
-      const double c = cos(q[qr + j - 1][w]), s = sin(q[qr + j - 1][w]), rd = q[qrd + j - 1][w];
+      const double c = cn[w], s = sn[w], rd = q[qrd + j - 1][w];
       B->cs[j][0][w] = c;
       B->cs[j][1][w] = s;
       double vy = ep[1][w] + ep[2][w] * dj;
@@ -312,8 +337,10 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
   kinematics(m, B, q);
   hydro(m, B);
   recursion(m, B);
+  double sy[W], cy[W];
+  lanes_sincos(q[2], sy, cy);
   LANES {
-    double c = cos(q[2][w]), s = sin(q[2][w]);
+    double c = cy[w], s = sy[w];
     qdot[0][w] = c * q[3][w] - s * q[4][w];
     qdot[1][w] = s * q[3][w] + c * q[4][w];
     qdot[2][w] = q[5][w];
@@ -335,10 +362,7 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
     B->tmax[w] = 0;
   }
   double rc[W], rs[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
-  LANES {
-    rc[w] = cos(q[2][w]);
-    rs[w] = sin(q[2][w]);
-  }
+  lanes_sincos(q[2], rs, rc);
   for (int j = 0; j <= n; j++) {
     if (j > 0) LANES {
         const double ca = rc[w], sa = rs[w];

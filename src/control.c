@@ -2,6 +2,7 @@
  * docs/conventions.md, the PD law (22) on the motors and the springs Gamma_j = -K_e r_j (- D_e
  * rdot_j). */
 #include "internal.h"
+#include "trig.h"
 
 #include <math.h>
 
@@ -10,7 +11,7 @@
 static double ramp(const lhGait* g, double t) {
   if (g->ramp <= 0 || t >= g->ramp) return 1.0;
   if (t <= 0) return 0.0;
-  return 0.5 * (1 - cos(M_PI * t / g->ramp));
+  return 0.5 * (1 - lh_cos(M_PI * t / g->ramp));
 }
 
 /* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries). */
@@ -28,14 +29,14 @@ static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, 
     /* eq. (23): phi_dot = 2 pi nu + sum_j theta_j w sin(phi_j - phi_i - psi_ij) */
     double dphi = 2 * M_PI * g->freq;
     int p = 2 * i + (1 - side); /* the pair's other oscillator, psi = pi */
-    dphi += th[p] * g->cpg_w * sin(phi[p] - phi[o] - M_PI);
+    dphi += th[p] * g->cpg_w * lh_sin(phi[p] - phi[o] - M_PI);
     if (i > 0) { /* towards the head: psi = +2 pi k / M */
       int u = o - 2;
-      dphi += th[u] * g->cpg_w * sin(phi[u] - phi[o] - lag);
+      dphi += th[u] * g->cpg_w * lh_sin(phi[u] - phi[o] - lag);
     }
     if (i < M - 1) { /* towards the tail: psi = -2 pi k / M */
       int v = o + 2;
-      dphi += th[v] * g->cpg_w * sin(phi[v] - phi[o] + lag);
+      dphi += th[v] * g->cpg_w * lh_sin(phi[v] - phi[o] + lag);
     }
     double D = side ? Dr : Dl;
     cpg_dot[o] = dphi;
@@ -60,14 +61,14 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
     /* docs/conventions.md, Gait law (21): r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i
      * = 1..M */
     for (int i = 1; i <= M; i++)
-      d->rd[i] = s * g->amp * (cos(2 * M_PI * (g->freq * t - i * g->waves / M)) + g->turn);
+      d->rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - i * g->waves / M)) + g->turn);
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;
     if (cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
     for (int i = 1; i <= M; i++) {
       int l = 2 * (i - 1), rr = l + 1;
-      double xl = th[l] * (1 + cos(phi[l])), xr = th[rr] * (1 + cos(phi[rr]));
+      double xl = th[l] * (1 + lh_cos(phi[l])), xr = th[rr] * (1 + lh_cos(phi[rr]));
       d->rd[i] = s * (xl - xr);
     }
   }

@@ -3,6 +3,7 @@
  * and the head acceleration (20) on the in-plane coordinates.
  * The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
 #include "internal.h"
+#include "trig.h"
 #include "spatial.h"
 
 #include <math.h>
@@ -17,7 +18,8 @@ static void kinematics(const lhModel* m, lhData* d, const double* r, const doubl
   d->cs[0][1] = 0;
   lhu_kirchhoff_act(d->beta[0], m->body_Mtot[0], d->eta[0], act, na);
   for (int j = 1; j <= n; j++) {
-    double c = cos(r[j - 1]), s = sin(r[j - 1]), rd = rdot[j - 1];
+    double c, s, rd = rdot[j - 1];
+    lh_sincos(r[j - 1], &s, &c);
     d->cs[j][0] = c;
     d->cs[j][1] = s;
     /* eq. (2): eta_j = Ad_{j g_{j-1}} eta_{j-1} + rdot_j A_j */
@@ -158,7 +160,8 @@ static void kinematics_planar(const lhModel* m, lhData* d, const double* r, cons
   d->cs[0][1] = 0;
   kirchhoff_planar(d->beta[0], m->body_Mtot[0], d->eta[0]);
   for (int j = 1; j <= n; j++) {
-    double c = cos(r[j - 1]), s = sin(r[j - 1]), rd = rdot[j - 1], dj = m->jnt_offset[j];
+    double c, s, rd = rdot[j - 1], dj = m->jnt_offset[j];
+    lh_sincos(r[j - 1], &s, &c);
     d->cs[j][0] = c;
     d->cs[j][1] = s;
     const double* ep = d->eta[j - 1];

@@ -3,6 +3,7 @@
  * formula, peak torque). */
 #include "lighthill/experiments.h"
 #include "internal.h"
+#include "trig.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -29,8 +30,10 @@ int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* 
   }
   if (last >= 0) { /* the tail tip: O_n + l_n s_n of the last segment */
     const double l = m->body_length[last], a = pose[last][2];
-    x[np] = pose[last][0] + l * cos(a);
-    y[np] = pose[last][1] + l * sin(a);
+    double sa, ca;
+    lh_sincos(a, &sa, &ca);
+    x[np] = pose[last][0] + l * ca;
+    y[np] = pose[last][1] + l * sa;
     if (arc) {
       double sl = 0;
       for (int j = 1; j <= last; j++) sl += m->jnt_offset[j];

@@ -3,6 +3,7 @@
  * Dormand-Prince 5(4) pair (its tableau as data) with a PI step-size controller and dense output
  * (docs/integrators.md). */
 #include "internal.h"
+#include "trig.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -43,7 +44,8 @@ int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* q
   int st = lh_recursion(m, d);
   if (st) return st;
   /* head pose: d/dt (x, y) = R(yaw) (V_x, V_y), d/dt yaw = Omega_z (exact planar rotation) */
-  double c = cos(q[2]), s = sin(q[2]);
+  double c, s;
+  lh_sincos(q[2], &s, &c);
   qdot[0] = c * eta0[0] - s * eta0[1];
   qdot[1] = s * eta0[0] + c * eta0[1];
   qdot[2] = eta0[5];

@@ -1,5 +1,6 @@
 /* Observables: energies, impulse, powers and the thrust split of Fig. 10, at the current state. */
 #include "internal.h"
+#include "trig.h"
 #include "spatial.h"
 
 #include <math.h>
@@ -19,12 +20,15 @@ void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double p
   pose[0][0] = q[0];
   pose[0][1] = q[1];
   pose[0][2] = q[2];
-  rot[0][0] = cos(q[2]);
-  rot[0][1] = sin(q[2]);
+  lh_sincos(q[2], &rot[0][1], &rot[0][0]);
   for (int j = 1; j <= m->njnt; j++) {
     const double ca = rot[j - 1][0], sa = rot[j - 1][1];
     /* (cos, sin) of r_j: those the kinematics computed at this q, or computed here */
-    const double cr = cs ? cs[j][0] : cos(r[j - 1]), sr = cs ? cs[j][1] : sin(r[j - 1]);
+    double cr, sr;
+    if (cs)
+      cr = cs[j][0], sr = cs[j][1];
+    else
+      lh_sincos(r[j - 1], &sr, &cr);
     pose[j][0] = pose[j - 1][0] + m->jnt_offset[j] * ca;
     pose[j][1] = pose[j - 1][1] + m->jnt_offset[j] * sa;
     pose[j][2] = pose[j - 1][2] + r[j - 1];
