@@ -37,10 +37,11 @@ void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double p
               double rot[][2]);
 
 /* The observables from the outputs of the evaluation of the pipeline just made at the state q
- * (the second half of lh_observe; writes d->pose). */
-void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o);
+ * (the second half of lh_observe; writes d->pose). full = 0 leaves out what the run metrics do
+ * not read (kinetic energy, impulse, drag and caudal powers stay 0); the rest is the same. */
+void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
 /* lh_observe that also returns qdot at (d->time, d->q) (lh_run hands it to lh_step_k0). */
-int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot);
+int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full);
 /* One RK4 step whose first stage is k0 = qdot at (d->time, d->q), computed by the caller with
  * the same gait and controls (NULL: computed here). */
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);

@@ -39,17 +39,17 @@ void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double p
 
 int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
   double qdot[LH_MAXSTATE];
-  return lh_observe_qdot(m, d, o, qdot);
+  return lh_observe_qdot(m, d, o, qdot, 1);
 }
 
-int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot) {
+int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full) {
   int st = lh_forward(m, d, d->time, d->q, qdot);
   if (st) return st;
-  lh_observe_outputs(m, d, d->q, o);
+  lh_observe_outputs(m, d, d->q, o, full);
   return LH_OK;
 }
 
-void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o) {
+void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full) {
   const int n = m->njnt;
   memset(o, 0, sizeof(*o));
   const double* r = q + LH_Q_R;
@@ -59,18 +59,19 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o) 
 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];
-    double p[6];
-    lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
-    o->kinetic += 0.5 * dot6(eta, p);
     const double c = rot[j][0], s = rot[j][1];
-    double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
-    o->impulse[0] += Px;
-    o->impulse[1] += Py;
-    o->impulse[2] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
-
-    double Fres[6];
-    for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
-    o->p_drag += dot6(Fres, eta);
+    if (full) { /* energy, impulse, drag power: not what the run metrics need */
+      double p[6];
+      lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
+      o->kinetic += 0.5 * dot6(eta, p);
+      double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
+      o->impulse[0] += Px;
+      o->impulse[1] += Py;
+      o->impulse[2] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
+      double Fres[6];
+      for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
+      o->p_drag += dot6(Fres, eta);
+    }
     if (m->body_segment[j]) {
       /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
       double Fr[6], b[6];
@@ -89,7 +90,7 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o) 
   }
   {
     const double c = rot[n][0], s = rot[n][1];
-    o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    if (full) o->p_caudal = dot6(d->F_caudal, d->eta[n]);
     o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
     o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];
   }

@@ -243,6 +243,7 @@ static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* 
   lhDp54 w;
   lhObs ob, ob_end;
   double qdot[LH_MAXSTATE];
+  const int full = o->on_sample != NULL; /* energies and impulse only for a callback */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   const double t_end = (double)nsteps * o->dt;
   const int every = o->every > 0 ? o->every : 1;
@@ -253,7 +254,7 @@ static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* 
   w.worst = 0;
   memcpy(w.y0, d->q, (size_t)w.nq * sizeof(double));
   /* the observation at t = 0 is the first stage of the first step */
-  int st = lh_observe_qdot(m, d, &ob, w.k[0]);
+  int st = lh_observe_qdot(m, d, &ob, w.k[0], full);
   w.evals++;
   int stop = st == LH_OK && o->on_sample && o->on_sample(o->user, m, d, &ob);
   double h = 0, err_prev = 0;
@@ -263,7 +264,7 @@ static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* 
     st = lh_dp54_advance(m, d, &w, &h, &err_prev, o->rtol, o->atol, t_end, o->dt);
     if (st) break;
     /* d's outputs are those of the last stage, at (t1, y1) */
-    lh_observe_outputs(m, d, w.y1, &ob_end);
+    lh_observe_outputs(m, d, w.y1, &ob_end, full);
     for (; k <= nsteps; k++) {
       const double tk = (double)k * o->dt;
       if (tk > w.t1) break;
@@ -272,7 +273,7 @@ static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* 
         memcpy(d->q, w.y1, (size_t)w.nq * sizeof(double));
         d->time = tk;
         if (cb || k == nsteps) {
-          st = lh_observe_qdot(m, d, &ob, qdot);
+          st = lh_observe_qdot(m, d, &ob, qdot, full);
           w.evals++;
         } else {
           ob = ob_end;
@@ -280,7 +281,7 @@ static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* 
       } else {
         lh_dp54_dense(&w, (tk - w.t0) / w.h, d->q);
         d->time = tk;
-        st = lh_observe_qdot(m, d, &ob, qdot);
+        st = lh_observe_qdot(m, d, &ob, qdot, full);
         w.evals++;
       }
       if (st) break;
@@ -340,17 +341,18 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
   }
   long steps = 0;
   lhObs ob;
+  const int full = o->on_sample != NULL; /* energies and impulse only for a callback */
   double qdot[LH_MAXSTATE]; /* the observation's qdot is the next step's first RK4 stage */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   const int every = o->every > 0 ? o->every : 1;
-  st = lh_observe_qdot(m, d, &ob, qdot);
+  st = lh_observe_qdot(m, d, &ob, qdot, full);
   int stop = st == LH_OK && o->on_sample && o->on_sample(o->user, m, d, &ob);
   for (long i = 0; st == LH_OK && !stop && i < nsteps; i++) {
     st = lh_step_k0(m, d, o->dt, qdot);
     if (st) break;
     steps++;
     d->time = (double)(i + 1) * o->dt; /* no drift of the clock */
-    st = lh_observe_qdot(m, d, &ob, qdot);
+    st = lh_observe_qdot(m, d, &ob, qdot, full);
     if (st) break;
     if (lh_metrics_update(&mt, d, &ob, o->dt) && o->on_period) o->on_period(o->user, &mt.last);
     if (o->on_sample && ((i + 1) % every == 0 || i + 1 == nsteps) &&
