@@ -440,6 +440,17 @@ LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
   observe(m, B, B->q);
 }
 
+/* The fast half of lh_state_check for every lane: 1 where every entry of the new state is finite
+ * and within the bound of its block (lh_state_bound, as lh_state_check). */
+LH_CLONES static void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
+  int edge[6];
+  lh_state_blocks(m, B->nq, edge);
+  LANES inside[w] = 1;
+  for (int b = 0; b < 5; b++)
+    for (int k = edge[b]; k < edge[b + 1]; k++)
+      LANES inside[w] &= fabs(B->qs[k][w]) <= lh_state_bound[b];
+}
+
 /* ---- runs ------------------------------------------------------------------------------------ */
 
 /* Take lane w out of the run with status st (its result is kept as it stands). */
@@ -529,6 +540,8 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   for (long i = 0; nlive > 0 && i < nsteps; i++) {
     LANES B->singular[w] = 0;
     step(m, B, t, o->dt);
+    int inside[W];
+    bounds_check(m, B, inside);
     nlive = 0;
     LANES {
       if (!B->live[w]) continue;
@@ -536,11 +549,14 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
         retire(B, w, B->status[w]);
         continue;
       }
-      double qn[LH_MAXSTATE];
-      for (int k = 0; k < nq; k++) qn[k] = B->qs[k][w];
-      if (lh_state_check(m, qn, nq, t[w] + o->dt, o->dt, B->lane[w].msg, sizeof(B->lane[w].msg))) {
-        retire(B, w, LH_ERR_DIVERGED);
-        continue;
+      if (!inside[w]) { /* lh_state_check names what blew up (and confirms it) */
+        double qn[LH_MAXSTATE];
+        for (int k = 0; k < nq; k++) qn[k] = B->qs[k][w];
+        if (lh_state_check(m, qn, nq, t[w] + o->dt, o->dt, B->lane[w].msg,
+                           sizeof(B->lane[w].msg))) {
+          retire(B, w, LH_ERR_DIVERGED);
+          continue;
+        }
       }
       B->steps[w]++;
       nlive++;

@@ -81,12 +81,11 @@ static void where(const lhModel* m, int k, char* buf, size_t len) {
 
 /* The bound of entry k of the state beyond which it is taken as blown up. */
 static double bound(const lhModel* m, int k) {
-  const int n = m->njnt;
-  if (k < 3) return 1e9;         /* position, m; yaw, rad */
-  if (k < 6) return 1e3;         /* head twist, m/s, rad/s */
-  if (k < 6 + n) return 1e3;     /* joint angle, rad */
-  if (k < 6 + 2 * n) return 1e5; /* joint rate, rad/s */
-  return 1e9;                    /* CPG */
+  int edge[6];
+  lh_state_blocks(m, LH_MAXSTATE, edge);
+  int b = 0;
+  while (b < 4 && k >= edge[b + 1]) b++;
+  return lh_state_bound[b];
 }
 
 /* -1 when the state is finite and within bounds; else the entry that is furthest beyond its
@@ -96,11 +95,10 @@ static double bound(const lhModel* m, int k) {
 static int bad_entry(const lhModel* m, const double* q, int nq) {
   const int n = m->njnt;
   /* the common case first: every entry finite and within its bound (NaN fails <=) */
-  static const double lim[5] = {1e9, 1e3, 1e3, 1e5, 1e9}; /* the blocks of bound() */
-  const int edge[6] = {0, 3, 6, 6 + n, 6 + 2 * n, nq};
-  int ok = 1;
+  int edge[6], ok = 1;
+  lh_state_blocks(m, nq, edge);
   for (int b = 0; b < 5; b++)
-    for (int k = edge[b]; k < edge[b + 1]; k++) ok &= fabs(q[k]) <= lim[b];
+    for (int k = edge[b]; k < edge[b + 1]; k++) ok &= fabs(q[k]) <= lh_state_bound[b];
   if (ok) return -1;
   int worst = -1;
   double wr = 1;

@@ -83,6 +83,15 @@ int lh_tol_check(double rtol, double atol, char* err, size_t errlen);
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 
+/* The divergence check's bounds by block of the state: head position (m) and yaw (rad), head
+ * twist (m/s, rad/s), joint angles (rad), joint rates (rad/s), CPG. Block b spans
+ * [edge[b], edge[b+1]) of the state (lh_state_blocks). */
+static const double lh_state_bound[5] = {1e9, 1e3, 1e3, 1e5, 1e9};
+static inline void lh_state_blocks(const lhModel* m, int nq, int edge[6]) {
+  edge[0] = 0, edge[1] = 3, edge[2] = 6, edge[3] = 6 + m->njnt, edge[4] = 6 + 2 * m->njnt;
+  edge[5] = nq;
+}
+
 /* LH_OK when the state q (nq entries) at time t is finite and within bounds, else
  * LH_ERR_DIVERGED with msg saying when, where (the entry furthest beyond its bound, joints first)
  * and the step dt. */

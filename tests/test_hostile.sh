@@ -34,12 +34,15 @@ resume_bad "gait not in the grid" "0.7,25,0.5,0,$(echo "$row" | cut -d, -f5-)"
 grep -q "status is not ok" "$T/err" || grep -q "grid" "$T/err" && ok || bad "the message says why"
 
 # ---- 2. two sweeps started at once on the same --out: exactly one runs, the files agree ----
+# (runs long enough, about half a second, that the two always overlap)
+RACE="--freq 0.6,1.0 --amp 25,35 --waves 0.5 --duration 40 --threads 1 --quiet"
+"$L" sweep $RACE --out "$T/raceref.csv" 2>/dev/null
 i=0
 while [ $i -lt 8 ]; do
   rm -f "$T/race.csv" "$T/race.csv.json"
-  "$L" sweep $SMALL --out "$T/race.csv" >/dev/null 2>"$T/e1" &
+  "$L" sweep $RACE --out "$T/race.csv" >/dev/null 2>"$T/e1" &
   p1=$!
-  "$L" sweep $SMALL --out "$T/race.csv" >/dev/null 2>"$T/e2" &
+  "$L" sweep $RACE --out "$T/race.csv" >/dev/null 2>"$T/e2" &
   p2=$!
   wait $p1
   r1=$?
@@ -47,7 +50,7 @@ while [ $i -lt 8 ]; do
   r2=$?
   if [ "$((r1 + r2))" -ne 1 ] || ! grep -q "locked" "$T/e1" "$T/e2"; then
     bad "race $i: exit statuses $r1 and $r2 ($(cat "$T/e1" "$T/e2"))"
-  elif ! cmp -s "$T/race.csv" "$T/ref.csv" || ! cmp -s "$T/race.csv.json" "$T/ref.csv.json"; then
+  elif ! cmp -s "$T/race.csv" "$T/raceref.csv" || ! cmp -s "$T/race.csv.json" "$T/raceref.csv.json"; then
     bad "race $i: the files differ from an undisturbed run"
   else
     ok
@@ -55,7 +58,7 @@ while [ $i -lt 8 ]; do
   i=$((i + 1))
 done
 check "the lock file is left beside the CSV" test -f "$T/race.csv.lock"
-check "a finished sweep can be rerun (lock released)" "$L" sweep $SMALL --out "$T/race.csv"
+check "a finished sweep can be rerun (lock released)" "$L" sweep $RACE --out "$T/race.csv"
 # a sweep holding the lock: a second is refused with exit 1 and a message
 "$L" sweep --freq 0.6 --amp 25 --waves 0.5 --duration 2000 --stop-distance 0 --threads 1 --quiet --out "$T/long.csv" &
 plong=$!

@@ -98,7 +98,7 @@ check "not a sweep CSV: refused" grep -q "not a lighthill sweep CSV" "$T/e"
 # ---- kill -9 mid-run, then resume: the same file ----
 "$L" sweep --quiet --threads 2 --out "$T/full.csv" &
 pid=$!
-sleep 2
+sleep 1 # (the whole grid takes about 2 s on 2 cores: kill it halfway)
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 n=$(($(wc -l <"$T/full.csv") - 1))
