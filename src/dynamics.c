@@ -300,6 +300,10 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
   if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
     return LH_ERR_ARG;
   for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
+  /* d may be any work space: clear what lh_hydro leaves untouched (the off-plane entries) */
+  memset(d->F_res_ax, 0, sizeof(d->F_res_ax));
+  memset(d->F_res_lat, 0, sizeof(d->F_res_lat));
+  memset(d->F_caudal, 0, sizeof(d->F_caudal));
   lh_kinematics(m, d, r, rdot, eta0);
   lh_hydro(m, d);
   int st = lh_recursion(m, d);

@@ -37,11 +37,11 @@ void lh_absq_moments(double a, double b, double l, double* I0, double* I1) {
 
 void lh_hydro(const lhModel* m, lhData* d) {
   const int n = m->njnt;
-  for (int j = 0; j <= n; j++) {
-    memset(d->F_res_ax[j], 0, 6 * sizeof(double));
-    memset(d->F_res_lat[j], 0, 6 * sizeof(double));
-  }
-  memset(d->F_caudal, 0, sizeof(d->F_caudal));
+  /* the fluid forces have only in-plane entries (axial: x; lateral: y and the moment z; caudal:
+   * x, y, z): those are written at every evaluation, the others are 0 since lh_data_reset (and
+   * lh_accel) cleared them */
+  for (int j = 0; j <= n; j++) d->F_res_ax[j][0] = d->F_res_lat[j][1] = d->F_res_lat[j][5] = 0;
+  d->F_caudal[0] = d->F_caudal[1] = d->F_caudal[5] = 0;
 
   if (m->hydro & LH_HYDRO_RESISTIVE) {
     /* eq. (16): F_res = 1/2 int_0^l Ad_X^T (C_1 |V_X| V_X s + C_2 |V_Y| V_Y n, 0) dX, and the

@@ -14,13 +14,10 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   const lhGait* gg = g ? g : &m->gait;
   int st = lh_gait_check(gg, d->msg, sizeof(d->msg));
   if (st) return st;
-  d->time = 0;
+  memset(d, 0, sizeof(*d)); /* every output too: entries a model never writes stay 0 */
   d->nq = lh_state_size(m);
-  memset(d->q, 0, sizeof(d->q));
   d->gait = *gg;
-  d->msg[0] = 0;
   d->ctrl_mode = LH_CTRL_GAIT;
-  memset(d->ctrl, 0, sizeof(d->ctrl));
   /* docs/conventions.md, CPG (23): start each left/right pair in anti-phase, on the travelling
    * wave's phases phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
   const int M = m->nmotor;
