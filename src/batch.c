@@ -373,23 +373,11 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
     if (!m->body_segment[j]) continue;
     const double* Mr = m->body_Mreact[j];
     LANES {
-      /* -(M_react eta_dot + beta_react), with the 6-vectors of the scalar code (zeros included,
-       * so that even the signs of zero agree) */
+      /* -(M_react eta_dot + beta_react), as lh_observe computes it (lh_reactive_planar) */
       const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
       const double ed[6] = {B->ed[j][0][w], B->ed[j][1][w], 0, 0, 0, B->ed[j][2][w]};
-      double Fr[6], ps[6], b0, b1;
-      for (int a = 0; a < 6; a++) {
-        double v = 0;
-        for (int k = 0; k < 6; k++) v += Mr[6 * a + k] * ed[k];
-        Fr[a] = v;
-        double u = 0;
-        for (int k = 0; k < 6; k++) u += Mr[6 * a + k] * e[k];
-        ps[a] = u;
-      }
-      /* lhu_kirchhoff: Omega x p + ... (x and y entries); V x p does not reach them */
-      b0 = e[4] * ps[2] - e[5] * ps[1];
-      b1 = e[5] * ps[0] - e[3] * ps[2];
-      double fx = -(Fr[0] + b0), fy = -(Fr[1] + b1);
+      double fx, fy;
+      lh_reactive_planar(Mr, e, ed, &fx, &fy);
       const double c = rc[w], s = rs[w];
       B->thrust[LH_THRUST_REACTIVE][0][w] += c * fx - s * fy;
       B->thrust[LH_THRUST_REACTIVE][1][w] += s * fx + c * fy;

@@ -74,10 +74,16 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
     }
     if (m->body_segment[j]) {
       /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
-      double Fr[6], b[6];
-      lhu_mat6_vec(Fr, m->body_Mreact[j], d->eta_dot[j]);
-      lhu_kirchhoff(b, m->body_Mreact[j], eta);
-      double fx = -(Fr[0] + b[0]), fy = -(Fr[1] + b[1]);
+      double fx, fy;
+      if (m->nact == 3) {
+        lh_reactive_planar(m->body_Mreact[j], eta, d->eta_dot[j], &fx, &fy);
+      } else {
+        double Fr[6], b[6];
+        lhu_mat6_vec(Fr, m->body_Mreact[j], d->eta_dot[j]);
+        lhu_kirchhoff(b, m->body_Mreact[j], eta);
+        fx = -(Fr[0] + b[0]);
+        fy = -(Fr[1] + b[1]);
+      }
       o->thrust[LH_THRUST_REACTIVE][0] += c * fx - s * fy;
       o->thrust[LH_THRUST_REACTIVE][1] += s * fx + c * fy;
       const double* fl = d->F_res_lat[j];
