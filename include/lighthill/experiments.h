@@ -69,7 +69,7 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
 /* ---- batched runs: several gaits of one model in lockstep, vectorised across robots ---------- */
 
 #define LH_BATCH_WIDTH 4        /* robots advanced together (the lanes of one AVX2 register) */
-typedef struct lhBatch lhBatch; /* work space of lh_run_batch (about 1 MB), opaque */
+typedef struct lhBatch lhBatch; /* work space of lh_run_batch (under 1 MB), opaque */
 
 /* A batch's work space (calloc'd; NULL when out of memory) and its release. */
 lhBatch* lh_batch_new(void);
