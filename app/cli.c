@@ -59,6 +59,20 @@ int cli_int(const char* cmd, const char* opt, const char* s, long lo, long hi, l
   return 1;
 }
 
+int cli_choice(const char* cmd, int argc, char** argv, int* i, const char* what,
+               const char* const* names, int n) {
+  const char* opt = argv[*i];
+  const char* v = cli_value(cmd, argc, argv, i);
+  if (!v) return -1;
+  for (int k = 0; k < n; k++)
+    if (!strcmp(v, names[k])) return k;
+  char list[256] = "";
+  for (int k = 0; k < n; k++)
+    snprintf(list + strlen(list), sizeof(list) - strlen(list), "%s%s", k ? ", " : "", names[k]);
+  cli_error(cmd, "%s: '%s' is not %s (%s)", opt, v, what, list);
+  return -1;
+}
+
 const char* cli_value(const char* cmd, int argc, char** argv, int* i) {
   if (*i + 1 >= argc) {
     cli_error(cmd, "%s needs a value (see 'lighthill %s --help')", argv[*i], cmd);
@@ -527,25 +541,13 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     s->model_path = cli_value(cmd, argc, argv, i);
     return s->model_path ? 1 : -1;
   }
-  if (!strcmp(a, "--integrator")) {
-    const char* v = cli_value(cmd, argc, argv, i);
-    if (!v) return -1;
-    if (strcmp(v, "rk4") && strcmp(v, "dp54")) {
-      cli_error(cmd, "--integrator: '%s' is not an integrator (rk4, dp54)", v);
-      return -1;
-    }
-    s->integrator = !strcmp(v, "dp54") ? LH_INT_DP54 : LH_INT_RK4;
-    return 1;
+  if (!strcmp(a, "--integrator")) { /* names in the order of LH_INT_RK4, LH_INT_DP54 */
+    static const char* const names[] = {"rk4", "dp54"};
+    return (s->integrator = cli_choice(cmd, argc, argv, i, "an integrator", names, 2)) < 0 ? -1 : 1;
   }
-  if (!strcmp(a, "--quadrature")) {
-    const char* v = cli_value(cmd, argc, argv, i);
-    if (!v) return -1;
-    if (strcmp(v, "gauss") && strcmp(v, "exact")) {
-      cli_error(cmd, "--quadrature: '%s' is not a quadrature (gauss, exact)", v);
-      return -1;
-    }
-    s->quadrature = !strcmp(v, "exact") ? LH_QUAD_EXACT : LH_QUAD_GAUSS;
-    return 1;
+  if (!strcmp(a, "--quadrature")) { /* LH_QUAD_GAUSS, LH_QUAD_EXACT */
+    static const char* const names[] = {"gauss", "exact"};
+    return (s->quadrature = cli_choice(cmd, argc, argv, i, "a quadrature", names, 2)) < 0 ? -1 : 1;
   }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
@@ -611,11 +613,18 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     return -1;
   }
   lhRunOpts ro = cli_run_opts(s);
-  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) { /* period, stiffest joint, tolerances */
-    const char* opt = !strncmp(err, "rtol", 4)   ? "--rtol"
-                      : !strncmp(err, "atol", 4) ? "--atol"
-                                                 : "--freq/--dt";
-    cli_error(cmd, "%s: %s", opt, err);
+  if (s->integrator == LH_INT_DP54) { /* each tolerance checked beside the other's default */
+    if (lh_tol_check(ro.rtol, LH_DP54_ATOL, err, sizeof(err))) {
+      cli_error(cmd, "--rtol: %s", err);
+      return -1;
+    }
+    if (lh_tol_check(LH_DP54_RTOL, ro.atol, err, sizeof(err))) {
+      cli_error(cmd, "--atol: %s", err);
+      return -1;
+    }
+  }
+  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) { /* the period and the stiffest joint */
+    cli_error(cmd, "--freq/--dt: %s", err);
     return -1;
   }
   return 0;

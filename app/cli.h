@@ -20,6 +20,10 @@ void cli_error(const char* cmd, const char* fmt, ...);
 int cli_double(const char* cmd, const char* opt, const char* s, double* out);
 /* Parse an integer in [lo, hi] for option opt. */
 int cli_int(const char* cmd, const char* opt, const char* s, long lo, long hi, long* out);
+/* The value of option argv[*i] (advancing *i) as one of names[0..n): its index, or -1 with
+ * "OPT: 'v' is not WHAT (a, b)" printed. */
+int cli_choice(const char* cmd, int argc, char** argv, int* i, const char* what,
+               const char* const* names, int n);
 /* Take the value of option argv[*i] (advancing *i); prints an error and returns NULL if absent. */
 const char* cli_value(const char* cmd, int argc, char** argv, int* i);
 /* The value of option argv[*i] (advancing *i) as a finite number >= lo, in unit (for the

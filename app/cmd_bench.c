@@ -35,9 +35,10 @@ static double now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* MuJoCo's real-time factor on the matched chain: 0 and a reason in why when it cannot run. */
-static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long repeat, char* why,
-                         size_t whylen, char* used, size_t usedlen) {
+/* MuJoCo's real-time factor on the matched chain; 0 and a reason in why when it cannot run, with
+ * *bad_model = 1 when the reason is the model file (bad input), 0 when MuJoCo is not there. */
+static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long repeat,
+                         int* bad_model, char* why, size_t whylen, char* used, size_t usedlen) {
 #ifdef LH_HAVE_MUJOCO_H
   static const char* libs[] = {"libmujoco.so.2.2.2", "libmujoco.so", "libmujoco.so.2"};
   void* h = NULL;
@@ -82,6 +83,7 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
     }
   }
   if (!mm) {
+    *bad_model = 1;
     snprintf(why, whylen, "no MuJoCo model (%s): give --mujoco-model FILE",
              err[0] ? err : "bench/mujoco_amphibot_planar_rk4.xml not found");
     dlclose(h);
@@ -112,7 +114,7 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
   dlclose(h);
   return duration / best;
 #else
-  (void)xml, (void)g, (void)duration, (void)repeat, (void)used, (void)usedlen;
+  (void)xml, (void)g, (void)duration, (void)repeat, (void)bad_model, (void)used, (void)usedlen;
   snprintf(why, whylen, "built without MuJoCo's header (Debian: libmujoco-dev)");
   return 0;
 #endif
@@ -285,12 +287,12 @@ int cmd_bench(int argc, char** argv) {
 
   /* MuJoCo on the matched chain, same duration */
   char mjwhy[600] = "skipped (--no-mujoco)", mjused[4200] = "";
-  double rtf_mj = do_mujoco ? mujoco_rtf(mjxml, &g, s.duration, repeat, mjwhy, sizeof(mjwhy),
-                                         mjused, sizeof(mjused))
+  int bad_model = 0;
+  double rtf_mj = do_mujoco ? mujoco_rtf(mjxml, &g, s.duration, repeat, &bad_model, mjwhy,
+                                         sizeof(mjwhy), mjused, sizeof(mjused))
                             : 0;
   if (rtf_mj > 0) mjwhy[0] = 0;
-  if (mjxml && do_mujoco && !(rtf_mj > 0) && strncmp(mjwhy, "built without", 13) &&
-      strncmp(mjwhy, "MuJoCo's library", 16)) { /* the file given could not be used: bad input */
+  if (mjxml && bad_model) { /* the file given could not be used: bad input */
     cli_error(cmd, "--mujoco-model: %s", mjwhy);
     free(m);
     free(d);

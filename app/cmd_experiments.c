@@ -511,22 +511,13 @@ int cmd_sweep(int argc, char** argv) {
     } else if (!strcmp(a, "--out")) {
       if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--preset")) {
-      if (!(preset = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
-      if (strcmp(preset, "forward") && strcmp(preset, "turning")) {
-        cli_error(cmd, "--preset: '%s' is not a preset (forward, turning)", preset);
-        return CLI_EXIT_USAGE;
-      }
+      static const char* const names[] = {"forward", "turning"};
+      int k = cli_choice(cmd, argc, argv, &i, "a preset", names, 2);
+      if (k < 0) return CLI_EXIT_USAGE;
+      preset = names[k];
     } else if (!strcmp(a, "--speed-metric")) {
-      const char* v = cli_value(cmd, argc, argv, &i);
-      if (!v) return CLI_EXIT_USAGE;
-      if (!strcmp(v, "earth"))
-        head = 0;
-      else if (!strcmp(v, "head"))
-        head = 1;
-      else {
-        cli_error(cmd, "--speed-metric: '%s' is not a metric (earth, head)", v);
-        return CLI_EXIT_USAGE;
-      }
+      static const char* const names[] = {"earth", "head"};
+      if ((head = cli_choice(cmd, argc, argv, &i, "a metric", names, 2)) < 0) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--threads")) {
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v || !cli_int(cmd, a, v, 1, 4096, &threads)) return CLI_EXIT_USAGE;

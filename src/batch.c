@@ -287,26 +287,18 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
       B->bs[j - 1][2][w] += aw + dj * fy;
     }
   }
-  /* eq. (20) by lhu_solve3 (Cramer) on (V_x, V_y, Omega_z) */
+  /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
   LANES {
     double(*P)[W] = B->Ps[0];
     const double A[9] = {P[S00][w], P[S01][w], P[S05][w], P[S01][w], P[S11][w],
                          P[S15][w], P[S05][w], P[S15][w], P[S55][w]};
     const double b[3] = {-B->bs[0][0][w], -B->bs[0][1][w], -B->bs[0][2][w]};
-    double c00 = A[4] * A[8] - A[5] * A[7];
-    double c01 = A[5] * A[6] - A[3] * A[8];
-    double c02 = A[3] * A[7] - A[4] * A[6];
-    double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+    double x[3];
+    const double det = lhu_cramer3(x, A, b); /* lhu_solve3's solve */
     if (!(fabs(det) > 0) || !isfinite(det)) B->singular[w] = 1;
-    double c10 = A[2] * A[7] - A[1] * A[8];
-    double c11 = A[0] * A[8] - A[2] * A[6];
-    double c12 = A[1] * A[6] - A[0] * A[7];
-    double c20 = A[1] * A[5] - A[2] * A[4];
-    double c21 = A[2] * A[3] - A[0] * A[5];
-    double c22 = A[0] * A[4] - A[1] * A[3];
-    B->ed[0][0][w] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det;
-    B->ed[0][1][w] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det;
-    B->ed[0][2][w] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det;
+    B->ed[0][0][w] = x[0];
+    B->ed[0][1][w] = x[1];
+    B->ed[0][2][w] = x[2];
   }
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
@@ -495,7 +487,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     B->live[w] = w < nl;
     B->steps[w] = 0;
     B->singular[w] = 0;
-    memset(&res[w < nl ? w : 0], 0, w < nl ? sizeof(lhExpResult) : 0);
+    if (w < nl) memset(&res[w], 0, sizeof(res[w]));
     B->last[w].k = -1;
     B->last[w].t_end = B->last[w].speed = B->last[w].speed_head = NAN;
     B->last[w].max_motor_torque = B->last[w].dir[0] = B->last[w].dir[1] = NAN;

@@ -78,8 +78,6 @@ void lh_dp54_dense(const lhDp54* w, double theta, double* y);
 /* Hairer's initial step (one evaluation), from w->y0 and w->k[0]. */
 double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, double atol,
                          double hmax);
-/* rtol in [1e-12, 0.1], atol in (0, 1]; LH_ERR_ARG with a message naming the bad one. */
-int lh_tol_check(double rtol, double atol, char* err, size_t errlen);
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 

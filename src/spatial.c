@@ -113,19 +113,9 @@ void lhu_kirchhoff(double out[6], const double M[36], const double eta[6]) {
 
 int lhu_solve3(double x[3], const double A[9], const double b[3]) {
   /* Cramer's rule on a 3x3 system: exact enough for the well-conditioned head block. */
-  double c00 = A[4] * A[8] - A[5] * A[7];
-  double c01 = A[5] * A[6] - A[3] * A[8];
-  double c02 = A[3] * A[7] - A[4] * A[6];
-  double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+  double y[3];
+  double det = lhu_cramer3(y, A, b);
   if (!(fabs(det) > 0) || !isfinite(det)) return -1;
-  double c10 = A[2] * A[7] - A[1] * A[8];
-  double c11 = A[0] * A[8] - A[2] * A[6];
-  double c12 = A[1] * A[6] - A[0] * A[7];
-  double c20 = A[1] * A[5] - A[2] * A[4];
-  double c21 = A[2] * A[3] - A[0] * A[5];
-  double c22 = A[0] * A[4] - A[1] * A[3];
-  x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det;
-  x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det;
-  x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det;
+  x[0] = y[0], x[1] = y[1], x[2] = y[2];
   return 0;
 }

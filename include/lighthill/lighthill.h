@@ -390,6 +390,9 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
  * one, and inside RK4's stability region (|z| <= 2.78 in the left half plane) with a margin of
  * 2.8. *joint (may be NULL) gets the joint that sets it. +Inf when no joint is stiff. */
 double lh_stable_dt(const lhModel* m, int* joint);
+/* DP54 tolerances: rtol in [1e-12, 0.1], atol in (0, 1]; LH_ERR_ARG with a message naming the bad
+ * one (lh_run_check_opts uses it). */
+int lh_tol_check(double rtol, double atol, char* err, size_t errlen);
 #define LH_MIN_STEPS_PER_PERIOD 20
 /* lh_run_check for the integrator of o: RK4 as lh_run_check(m, g, o->dt); DP54 no step-size
  * refusal (the controller follows stiffness) but rtol in [1e-12, 0.1], atol in (0, 1], and a period
