@@ -153,10 +153,16 @@ static int list_parse(const char* cmd, const char* opt, const char* s, numList* 
 
 static const char* SWEEP_HEADER =
     "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
+    "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,power_motor_w,power_motor_positive_"
+    "w,power_drag_w,power_caudal_w,power_spring_w,cost_of_transport,energy_per_m_j,efficiency,"
+    "saturated_fraction,status\n";
+/* the header of the files written before the energy columns (refused on resume, by name) */
+static const char* SWEEP_HEADER_V1 =
+    "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
     "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status\n";
 #define SWEEP_MAXCELLS 10000000L         /* gaits of one sweep */
 #define SWEEP_MAXMETA ((size_t)64 << 20) /* bytes of FILE.csv.json read on resume */
-#define SWEEP_MAXCSV ((size_t)64 << 20)  /* bytes of FILE.csv read on resume (or 400 a gait) */
+#define SWEEP_MAXCSV ((size_t)64 << 20)  /* bytes of FILE.csv read on resume (or 640 a gait) */
 
 static const char* SPEED_EARTH =
     "earth: |p((k+1)T) - p(kT)| / T over the last full period [kT, (k+1)T] of the run, p the "
@@ -368,18 +374,24 @@ static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExp
   const int st = res->status;
   double speed = head ? r->last.speed_head : res->speed;
   const char* status = lh_sweep_status(r);
-  char v[9][40];
-  for (int k = 0; k < 9; k++) v[k][0] = 0;
+  char v[18][40];
+  for (int k = 0; k < 18; k++) v[k][0] = 0;
   if (!st) {
     fmt17(v[0], 40, speed);
     for (int k = 0; k < 4; k++) fmt17(v[1 + k], 40, res->thrust[k]);
     fmt17(v[5], 40, res->max_motor_torque);
     if (!isnan(res->max_motor_torque)) snprintf(v[6], 40, "%d", r->torque_limited);
     if (G->ax[3].v[ix[3]] != 0) fmt17(v[7], 40, res->radius);
+    const lhPeriodStat* p = &r->last; /* the last full period, as the speed and thrusts */
+    const double e[9] = {p->power_motor,  p->power_motor_positive, p->power_drag,
+                         p->power_caudal, p->power_spring,         p->cost_of_transport,
+                         p->energy_per_m, p->efficiency,           p->saturated_fraction};
+    for (int k = 0; k < 9; k++) fmt17(v[8 + k], 40, e[k]);
   }
-  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", G->txt[0][ix[0]], G->txt[1][ix[1]],
-           G->txt[2][ix[2]], G->txt[3][ix[3]], v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7],
-           status);
+  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n",
+           G->txt[0][ix[0]], G->txt[1][ix[1]], G->txt[2][ix[2]], G->txt[3][ix[3]], v[0], v[1], v[2],
+           v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15],
+           v[16], status);
 }
 
 static void sweep_help(void) {
@@ -418,7 +430,7 @@ static void sweep_help(void) {
          "before anything is read or written; a second sweep on it exits 1 (\"is locked\").\n"
          "--out must be a regular file or a new name (symlinks are followed; a directory,\n"
          "device or FIFO is refused, exit 2). On resume FILE.csv.json (at most 64 MiB, strict\n"
-         "JSON) and FILE.csv (at most 64 MiB, or 400 bytes a gait) must be regular files and\n"
+         "JSON) and FILE.csv (at most 64 MiB, or 640 bytes a gait) must be regular files and\n"
          "every row a row of this sweep, else exit 2 naming the file and line. At most 1e7\n"
          "gaits, 10000 values an axis, each option once.\n"
          "Exit status: 0 ok, 1 I/O error or a locked output, 2 bad usage, bad input or a\n"
@@ -673,16 +685,25 @@ int cmd_sweep(int argc, char** argv) {
       goto done;
     }
     size_t clen;
-    /* no valid file of this grid is larger: ~310 bytes a row at most */
+    /* no valid file of this grid is larger: ~540 bytes a row at most */
     size_t csv_limit = SWEEP_MAXCSV;
-    if ((double)G.ncell * 400.0 > (double)csv_limit) csv_limit = (size_t)G.ncell * 400;
+    if ((double)G.ncell * 640.0 > (double)csv_limit) csv_limit = (size_t)G.ncell * 640;
     r = cli_read_file(out_res, csv_limit, &csv, &clen, why, sizeof(why));
     if (r) {
       cli_error(cmd, "cannot read '%s': %s", out, why);
       rc = r == -2 ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
       goto done;
     }
-    size_t hl = strlen(SWEEP_HEADER);
+    size_t hl = strlen(SWEEP_HEADER), hl1 = strlen(SWEEP_HEADER_V1);
+    if (clen >= hl1 && !memcmp(csv, SWEEP_HEADER_V1, hl1)) {
+      cli_error(cmd,
+                "cannot resume '%s': it was written by an older lighthill, without the energy "
+                "columns (power_motor_w ... saturated_fraction); remove it and its metadata or "
+                "choose another --out",
+                out);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
     if (clen < hl || memcmp(csv, SWEEP_HEADER, hl)) {
       cli_error(cmd,
                 "'%s' is not a lighthill sweep CSV (its first line is not the header); "

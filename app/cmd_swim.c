@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "lighthill/experiments.h"
 
 static void help(void) {
   printf("usage: lighthill swim [OPTIONS]\n\n"
@@ -131,9 +132,11 @@ int cmd_swim(int argc, char** argv) {
   ro.on_sample = (o.f || ctx.progress) ? on_sample : NULL;
   ro.user = &ctx;
   ro.every = 1;
-  lhResult res;
+  lhExpResult er; /* lh_run's result and the last full period's energy figures */
   clock_t c0 = clock();
-  int st = lh_run(m, d, &g, &ro, &res);
+  int st = lh_run_experiment(m, d, &g, &ro, NULL, NULL, &er);
+  const lhResult res = er.res;
+  const lhPeriodStat* ps = &er.last;
   double wall = (double)(clock() - c0) / CLOCKS_PER_SEC;
   if (ctx.progress) fprintf(stderr, "\r%40s\r", "");
   if (st) {
@@ -183,6 +186,18 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(root, "max_motor_torque", cli_jnum(full ? res.max_motor_torque : NAN));
     cJSON_AddItemToObject(root, "torque_limited",
                           full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
+    cJSON* pw = cJSON_CreateObject();
+    cJSON_AddItemToObject(pw, "motor", cli_jnum(full ? ps->power_motor : NAN));
+    cJSON_AddItemToObject(pw, "motor_positive", cli_jnum(full ? ps->power_motor_positive : NAN));
+    cJSON_AddItemToObject(pw, "drag", cli_jnum(full ? ps->power_drag : NAN));
+    cJSON_AddItemToObject(pw, "caudal", cli_jnum(full ? ps->power_caudal : NAN));
+    cJSON_AddItemToObject(pw, "spring", cli_jnum(full ? ps->power_spring : NAN));
+    cJSON_AddItemToObject(root, "power", pw);
+    cJSON_AddItemToObject(root, "cost_of_transport", cli_jnum(full ? ps->cost_of_transport : NAN));
+    cJSON_AddItemToObject(root, "energy_per_m_j", cli_jnum(full ? ps->energy_per_m : NAN));
+    cJSON_AddItemToObject(root, "efficiency", cli_jnum(full ? ps->efficiency : NAN));
+    cJSON_AddItemToObject(root, "saturated_fraction",
+                          cli_jnum(full ? ps->saturated_fraction : NAN));
     cJSON_AddItemToObject(root, "radius", cli_jnum(res.radius));
     cJSON_AddItemToObject(root, "periods", cli_jnumf("%.0f", (double)res.periods));
     cJSON_AddItemToObject(root, "integrator",
@@ -223,6 +238,14 @@ int cmd_swim(int argc, char** argv) {
       if (m->torque_limit > 0)
         printf("%s servo limit %g N m", limited ? " > " : " <= ", m->torque_limit);
       printf("\n");
+      printf("  mean power, last period (W):\n"
+             "    motors %+.4f (positive part %.4f)   drag %+.4f   caudal %+.4f   springs %+.4f\n",
+             ps->power_motor, ps->power_motor_positive, ps->power_drag, ps->power_caudal,
+             ps->power_spring);
+      printf("  cost of transport   %.4f (%.4f J/m); Froude efficiency %.4f\n",
+             ps->cost_of_transport, ps->energy_per_m, ps->efficiency);
+      if (m->saturate)
+        printf("  saturated           %.1f%% of the last period\n", 100 * ps->saturated_fraction);
     }
     if (isfinite(res.radius) && g.turn != 0)
       printf("  turning radius      %.4f m (circle fit from 3T)\n", res.radius);

@@ -6,13 +6,29 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char* const COLS[SWEEP_NCOL] = {"freq_hz",         "amp_deg",
-                                             "waves",           "turn",
-                                             "speed_mps",       "thrust_reactive_n",
-                                             "thrust_caudal_n", "thrust_lateral_n",
-                                             "thrust_axial_n",  "max_motor_torque_nm",
-                                             "torque_limited",  "radius_m",
+static const char* const COLS[SWEEP_NCOL] = {"freq_hz",
+                                             "amp_deg",
+                                             "waves",
+                                             "turn",
+                                             "speed_mps",
+                                             "thrust_reactive_n",
+                                             "thrust_caudal_n",
+                                             "thrust_lateral_n",
+                                             "thrust_axial_n",
+                                             "max_motor_torque_nm",
+                                             "torque_limited",
+                                             "radius_m",
+                                             "power_motor_w",
+                                             "power_motor_positive_w",
+                                             "power_drag_w",
+                                             "power_caudal_w",
+                                             "power_spring_w",
+                                             "cost_of_transport",
+                                             "energy_per_m_j",
+                                             "efficiency",
+                                             "saturated_fraction",
                                              "status"};
+enum { C_LIMITED = 10, C_RADIUS = 11, C_POWER = 12, C_SATURATED = 20, C_STATUS = 21 };
 
 /* A number in the grammar of %.17g: -?digits[.digits][e[+-]digits], or inf/-inf when allowed.
  * Its value in *v. */
@@ -83,35 +99,37 @@ int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size
       return -1;
     }
   double v;
-  for (int k = 4; k < 12; k++) {
-    if (k == 10 || row->len[k] == 0) continue;
+  for (int k = 4; k < C_STATUS; k++) {
+    if (k == C_LIMITED || row->len[k] == 0) continue;
     if (!number(row->field[k], row->len[k], 1, &v)) {
       snprintf(err, errlen, "%s is neither empty nor a number", COLS[k]);
       return -1;
     }
   }
-  if (!(row->len[10] == 0 || is(row, 10, "0") || is(row, 10, "1"))) {
+  if (!(row->len[C_LIMITED] == 0 || is(row, C_LIMITED, "0") || is(row, C_LIMITED, "1"))) {
     snprintf(err, errlen, "torque_limited is not 0, 1 or empty");
     return -1;
   }
-  const int ok = is(row, 12, "ok"), shrt = is(row, 12, "short");
-  const int failed = is(row, 12, "diverged") || is(row, 12, "singular") || is(row, 12, "error");
+  const int ok = is(row, C_STATUS, "ok"), shrt = is(row, C_STATUS, "short");
+  const int failed =
+      is(row, C_STATUS, "diverged") || is(row, C_STATUS, "singular") || is(row, C_STATUS, "error");
   if (!ok && !shrt && !failed) {
     snprintf(err, errlen, "status is not ok, short, diverged, singular or error");
     return -1;
   }
-  for (int k = 4; k < 12; k++) {
-    if (ok && k <= 10 && row->len[k] == 0) {
+  for (int k = 4; k < C_STATUS; k++) {
+    const int needed = k <= C_LIMITED || (k >= C_POWER && k < C_POWER + 5) || k == C_SATURATED;
+    if (ok && needed && row->len[k] == 0) {
       snprintf(err, errlen, "a row with status ok has no %s", COLS[k]);
       return -1;
     }
     if (failed && row->len[k] != 0) {
-      snprintf(err, errlen, "a failed row (status %.*s) has a %s", (int)row->len[12],
-               row->field[12], COLS[k]);
+      snprintf(err, errlen, "a failed row (status %.*s) has a %s", (int)row->len[C_STATUS],
+               row->field[C_STATUS], COLS[k]);
       return -1;
     }
   }
-  if (row->gait[3] == 0 && row->len[11] != 0) {
+  if (row->gait[3] == 0 && row->len[C_RADIUS] != 0) {
     snprintf(err, errlen, "a row with turn = 0 has a radius");
     return -1;
   }

@@ -47,8 +47,11 @@ typedef struct lhBatch {
   double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], H[LH_MAXBODY][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
+  int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
   /* observables the metrics read */
   double thrust[4][2][W], tmax[W];
+  double p_motor[W], p_motor_pos[W], p_spring[W], p_drag[W], p_caudal[W];
+  int saturated[W];
   /* per lane: the run's bookkeeping, as lh_run keeps it */
   lhData lane[W]; /* only time, q[0..5], gait and msg are used */
   lhMetrics mt[W];
@@ -79,6 +82,7 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   const int n = m->njnt, M = m->nmotor, qr = LH_Q_R, qrd = lh_q_rdot(m), qc = lh_q_cpg(m);
   double s[W];
   LANES s[w] = ramp_factor(B->ramp[w], t[w]);
+  LANES B->nsat[w] = 0;
   if (!B->cpg) {
     for (int i = 1; i <= M; i++) {
       double arg[W], sn[W], cn[W];
@@ -134,6 +138,7 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
       const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
       const double* rd = B->rd[m->jnt_motor[j]];
       LANES B->tau[j][w] = kp * (rd[w] - r[w]) - kd * rdot[w];
+      if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
     } else {
       const double ke = m->jnt_ke[j], de = m->jnt_de[j];
       LANES B->tau[j][w] = -ke * r[w] - de * rdot[w];
@@ -385,10 +390,34 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
     B->thrust[LH_THRUST_CAUDAL][0][w] = c * B->Fc[0][w] - s * B->Fc[1][w];
     B->thrust[LH_THRUST_CAUDAL][1][w] = s * B->Fc[0][w] + c * B->Fc[1][w];
   }
-  for (int j = 1; j <= n; j++)
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR) LANES {
+  /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
+   * the scalar path's zeros) */
+  LANES B->p_drag[w] = B->p_motor[w] = B->p_motor_pos[w] = B->p_spring[w] = 0;
+  for (int j = 0; j <= n; j++) LANES {
+      const double Fres[6] = {B->Fax[j][w] + 0.0, 0.0 + B->Flat[j][0][w], 0.0 + 0.0, 0.0 + 0.0,
+                              0.0 + 0.0,          0.0 + B->Flat[j][1][w]};
+      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
+      B->p_drag[w] += lh_dot6(Fres, e);
+    }
+  LANES {
+    const double Fc[6] = {B->Fc[0][w], B->Fc[1][w], 0, 0, 0, B->Fc[2][w]};
+    const double e[6] = {B->eta[n][0][w], B->eta[n][1][w], 0, 0, 0, B->eta[n][2][w]};
+    B->p_caudal[w] = lh_dot6(Fc, e);
+    B->saturated[w] = B->nsat[w];
+  }
+  const int qrd = lh_q_rdot(m);
+  for (int j = 1; j <= n; j++) {
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      LANES {
         if (fabs(B->tau[j][w]) > B->tmax[w]) B->tmax[w] = fabs(B->tau[j][w]);
+        const double pw = B->tau[j][w] * q[qrd + j - 1][w];
+        B->p_motor[w] += pw;
+        if (pw > 0) B->p_motor_pos[w] += pw;
       }
+    } else {
+      LANES B->p_spring[w] += B->tau[j][w] * q[qrd + j - 1][w];
+    }
+  }
 }
 
 static const double rk4_c[4] = {0, 0.5, 0.5, 1};
@@ -448,6 +477,12 @@ static void lane_obs(const lhBatch* B, int w, lhObs* o) {
     o->thrust[c][1] = B->thrust[c][1][w];
   }
   o->max_motor_torque = B->tmax[w];
+  o->p_motor = B->p_motor[w];
+  o->p_motor_positive = B->p_motor_pos[w];
+  o->p_spring = B->p_spring[w];
+  o->p_drag = B->p_drag[w];
+  o->p_caudal = B->p_caudal[w];
+  o->saturated = B->saturated[w];
 }
 
 static void lane_sync(lhBatch* B, int w, double t) {
@@ -488,9 +523,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     B->steps[w] = 0;
     B->singular[w] = 0;
     if (w < nl) memset(&res[w], 0, sizeof(res[w]));
-    B->last[w].k = -1;
-    B->last[w].t_end = B->last[w].speed = B->last[w].speed_head = NAN;
-    B->last[w].max_motor_torque = B->last[w].dir[0] = B->last[w].dir[1] = NAN;
+    lh_period_stat_none(&B->last[w]);
     /* lh_run's checks and reset, per lane (the reset fills the CPG's start) */
     int st = LH_OK;
     if (!(o->dt > 0) || !(o->duration > 0) || o->dt > o->duration || !isfinite(o->duration)) {
@@ -508,7 +541,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     }
     for (int i = 0; i < nq; i++) B->q[i][w] = d->q[i];
     d->time = 0;
-    lh_metrics_init(&B->mt[w], d);
+    lh_metrics_init(&B->mt[w], m, d);
   }
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   double t[W];

@@ -72,12 +72,16 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
       d->rd[i] = s * (xl - xr);
     }
   }
-  /* eq. (22) on the motors, the passive law on the springs */
+  /* eq. (22) on the motors (cut by the servo's limits with m->saturate), the passive law on the
+   * springs */
+  d->saturated = 0;
   for (int j = 1; j <= n; j++) {
     if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_TORQUE)
       d->tau[j] = d->ctrl[m->jnt_motor[j]];
     else if (m->jnt_kind[j] == LH_JOINT_MOTOR)
-      d->tau[j] = m->jnt_kp[j] * (d->rd[m->jnt_motor[j]] - r[j - 1]) - m->jnt_kd[j] * rdot[j - 1];
+      d->tau[j] = lh_servo_torque(
+          m, m->jnt_kp[j] * (d->rd[m->jnt_motor[j]] - r[j - 1]) - m->jnt_kd[j] * rdot[j - 1],
+          rdot[j - 1], &d->saturated);
     else
       d->tau[j] = -m->jnt_ke[j] * r[j - 1] - m->jnt_de[j] * rdot[j - 1];
   }

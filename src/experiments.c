@@ -68,9 +68,7 @@ int lh_run_experiment(const lhModel* m, lhData* d, const lhGait* g, const lhRunO
   if (!m || !d || !o || !r) return LH_ERR_ARG;
   memset(r, 0, sizeof(*r));
   expWrap w = {o, on_period, user, {0}};
-  w.last.k = -1;
-  w.last.t_end = w.last.speed = w.last.speed_head = w.last.max_motor_torque = NAN;
-  w.last.dir[0] = w.last.dir[1] = NAN;
+  lh_period_stat_none(&w.last);
   lhRunOpts ro = *o;
   ro.on_sample = o->on_sample ? exp_sample : NULL;
   ro.on_period = exp_period;

@@ -3,6 +3,8 @@
 #define LH_INTERNAL_H
 #include "lighthill/lighthill.h"
 
+#include <math.h>
+
 /* State offsets. */
 #define LH_Q_R 6
 static inline int lh_q_rdot(const lhModel* m) {
@@ -30,6 +32,34 @@ int lh_recursion(const lhModel* m, lhData* d);
  * d->rd, and the CPG derivatives into cpg_dot (may be NULL). */
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot);
 
+/* docs/conventions.md, Servo saturation: the torque a motor gives when the PD law (22) asks for
+ * tau at the joint rate rdot. Without m->saturate (or a torque limit) tau itself; else tau cut to
+ * [-L, L], L = m->torque_limit, and with a speed limit w > 0 the torque that drives the joint on in
+ * the direction it moves cut to L max(0, 1 - |rdot| / w) (a DC motor's linear torque-speed line;
+ * braking keeps L). *nsat counts the motors cut. The scalar and the batched control share it. */
+static inline double lh_servo_torque(const lhModel* m, double tau, double rdot, int* nsat) {
+  const double L = m->torque_limit;
+  if (!m->saturate || !(L > 0)) return tau;
+  double hi = L, lo = -L;
+  if (m->speed_limit > 0) {
+    double f = 1 - fabs(rdot) / m->speed_limit;
+    if (f < 0) f = 0;
+    if (rdot > 0)
+      hi = L * f;
+    else if (rdot < 0)
+      lo = -L * f;
+  }
+  if (tau > hi) {
+    ++*nsat;
+    return hi;
+  }
+  if (tau < lo) {
+    ++*nsat;
+    return lo;
+  }
+  return tau;
+}
+
 /* Earth poses of the frames (1) at the state q: pose[j] = (x, y, angle) of O_j, and rot[j] the
  * (cos, sin) of that angle, composed body to body. cs (may be NULL) holds (cos, sin) of r_j when
  * the kinematics computed them at this q; else they are computed here. */
@@ -38,7 +68,7 @@ void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double p
 
 /* The observables from the outputs of the evaluation of the pipeline just made at the state q
  * (the second half of lh_observe; writes d->pose). full = 0 leaves out what the run metrics do
- * not read (kinetic energy, impulse, drag and caudal powers stay 0); the rest is the same. */
+ * not read (kinetic energy and impulse stay 0); the rest is the same. */
 void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
 /* lh_observe that also returns qdot at (d->time, d->q) (lh_run hands it to lh_step_k0). */
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full);
@@ -114,27 +144,41 @@ static inline void lh_state_blocks(const lhModel* m, int nq, int edge[6]) {
 int lh_state_check(const lhModel* m, const double* q, int nq, double t, double dt, char* msg,
                    size_t len);
 
+/* a . b over 6 entries, summed in index order (lh_observe and the batched kernel share it, so
+ * that their powers are bitwise the same). */
+static inline double lh_dot6(const double* a, const double* b) {
+  double s = 0;
+  for (int k = 0; k < 6; k++) s += a[k] * b[k];
+  return s;
+}
+
 /* Per-run metrics, accumulated step by step without allocation. */
 typedef struct lhMetrics {
-  double period;          /* T = 1/nu, s */
-  double t_start_fit;     /* circle fit from this time on (3T), s */
-  double p0[2];           /* head position at t = 0 */
-  double pk[2];           /* head position at the last period boundary */
-  double pk_prev[2];      /* at the one before */
-  int kdone;              /* completed periods */
-  double thr_sum[4][2];   /* current period: sums of thrust * dt */
-  double thr_last[4][2];  /* last completed period: mean thrust vectors, N */
-  double tmax_cur;        /* peak motor torque in the current period, N m */
-  double vsum[2];         /* current period: sum of V_0 dt (head frame), m */
-  lhPeriodStat last;      /* the last completed period (last.k = -1 before the first) */
-  double tprev, xprev[2]; /* previous sample (for interpolation) */
+  double period;           /* T = 1/nu, s */
+  double t_start_fit;      /* circle fit from this time on (3T), s */
+  double p0[2];            /* head position at t = 0 */
+  double pk[2];            /* head position at the last period boundary */
+  double pk_prev[2];       /* at the one before */
+  int kdone;               /* completed periods */
+  double thr_sum[4][2];    /* current period: sums of thrust * dt */
+  double thr_last[4][2];   /* last completed period: mean thrust vectors, N */
+  double tmax_cur;         /* peak motor torque in the current period, N m */
+  double vsum[2];          /* current period: sum of V_0 dt (head frame), m */
+  double weight;           /* total_mass LH_GRAVITY, N (cost of transport) */
+  double esum[5];          /* current period: sums of p dt, motor, motor_positive, drag, caudal,
+                              spring, J */
+  double sat_sum, dur_sum; /* current period: sums of dt with a motor saturated, and of all dt, s */
+  lhPeriodStat last;       /* the last completed period (last.k = -1 before the first) */
+  double tprev, xprev[2];  /* previous sample (for interpolation) */
   double fit_x[LH_FITMAX], fit_y[LH_FITMAX]; /* head path samples from 3T on, decimated */
   int nfit;                                  /* samples kept */
   long fit_seen;                             /* samples offered */
   int fit_stride;                            /* keep one sample in fit_stride */
 } lhMetrics;
 
-void lh_metrics_init(lhMetrics* mt, const lhData* d);
+void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d);
+/* A period statistic with no period: k = -1, every value NaN. */
+void lh_period_stat_none(lhPeriodStat* s);
 /* Returns 1 when the sample completed a period (mt->last then describes it), else 0. */
 int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
 void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res);

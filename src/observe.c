@@ -6,12 +6,6 @@
 #include <math.h>
 #include <string.h>
 
-static double dot6(const double* a, const double* b) {
-  double s = 0;
-  for (int k = 0; k < 6; k++) s += a[k] * b[k];
-  return s;
-}
-
 void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double pose[][3],
               double rot[][2]) {
   const double* r = q + LH_Q_R;
@@ -60,17 +54,20 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];
     const double c = rot[j][0], s = rot[j][1];
-    if (full) { /* energy, impulse, drag power: not what the run metrics need */
+    {
+      /* power of the resistive forces on body j (the run metrics read it) */
+      double Fres[6];
+      for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
+      o->p_drag += lh_dot6(Fres, eta);
+    }
+    if (full) { /* energy and impulse: not what the run metrics need */
       double p[6];
       lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
-      o->kinetic += 0.5 * dot6(eta, p);
+      o->kinetic += 0.5 * lh_dot6(eta, p);
       double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
       o->impulse[0] += Px;
       o->impulse[1] += Py;
       o->impulse[2] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
-      double Fres[6];
-      for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
-      o->p_drag += dot6(Fres, eta);
     }
     if (m->body_segment[j]) {
       /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
@@ -96,7 +93,7 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
   }
   {
     const double c = rot[n][0], s = rot[n][1];
-    if (full) o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    o->p_caudal = lh_dot6(d->F_caudal, d->eta[n]);
     o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
     o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];
   }
@@ -104,10 +101,12 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
     double pw = d->tau[j] * rdot[j - 1];
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       o->p_motor += pw;
+      if (pw > 0) o->p_motor_positive += pw;
       if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
     } else {
       o->p_spring += pw;
       o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
     }
   }
+  o->saturated = d->saturated;
 }

@@ -20,7 +20,16 @@ lhRunOpts lh_run_opts_default(void) {
   return o;
 }
 
-void lh_metrics_init(lhMetrics* mt, const lhData* d) {
+void lh_period_stat_none(lhPeriodStat* s) {
+  s->k = -1;
+  s->t_end = s->speed = s->speed_head = s->max_motor_torque = NAN;
+  s->dir[0] = s->dir[1] = NAN;
+  s->power_motor = s->power_motor_positive = s->power_drag = s->power_caudal = NAN;
+  s->power_spring = s->cost_of_transport = s->energy_per_m = s->efficiency = NAN;
+  s->saturated_fraction = NAN;
+}
+
+void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
   memset(mt, 0, sizeof(*mt));
   mt->period = 1.0 / d->gait.freq;
   mt->t_start_fit = 3 * mt->period;
@@ -30,9 +39,8 @@ void lh_metrics_init(lhMetrics* mt, const lhData* d) {
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
   mt->fit_stride = 1;
-  mt->last.k = -1;
-  mt->last.t_end = mt->last.speed = mt->last.speed_head = mt->last.max_motor_torque = NAN;
-  mt->last.dir[0] = mt->last.dir[1] = NAN;
+  mt->weight = m->total_mass * LH_GRAVITY;
+  lh_period_stat_none(&mt->last);
 }
 
 static void fit_push(lhMetrics* mt, double x, double y) {
@@ -61,6 +69,13 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   mt->vsum[0] += d->q[3] * dt;
   mt->vsum[1] += d->q[4] * dt;
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
+  mt->esum[0] += o->p_motor * dt;
+  mt->esum[1] += o->p_motor_positive * dt;
+  mt->esum[2] += o->p_drag * dt;
+  mt->esum[3] += o->p_caudal * dt;
+  mt->esum[4] += o->p_spring * dt;
+  if (o->saturated) mt->sat_sum += dt;
+  mt->dur_sum += dt;
   double tb = (mt->kdone + 1) * T; /* next period boundary */
   if (t >= tb - 1e-9 * T) {
     /* head position at the boundary, linear between the two samples around it */
@@ -88,6 +103,26 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     double vx = mt->vsum[0] / T, vy = mt->vsum[1] / T;
     s->speed_head = sqrt(vx * vx + vy * vy);
     s->max_motor_torque = mt->tmax_cur;
+    /* docs/conventions.md, Power and energy */
+    s->power_motor = mt->esum[0] / T;
+    s->power_motor_positive = mt->esum[1] / T;
+    s->power_drag = mt->esum[2] / T;
+    s->power_caudal = mt->esum[3] / T;
+    s->power_spring = mt->esum[4] / T;
+    s->saturated_fraction = mt->dur_sum > 0 ? mt->sat_sum / mt->dur_sum : 0;
+    const double v = s->speed, P = s->power_motor_positive;
+    const int moving = v > 0 && isfinite(v);
+    s->cost_of_transport = moving && mt->weight > 0 ? P / (mt->weight * v) : NAN;
+    s->energy_per_m = moving ? P / v : NAN;
+    double F = NAN;
+    if (isfinite(s->dir[0]))
+      F = mt->thr_last[LH_THRUST_CAUDAL][0] * s->dir[0] +
+          mt->thr_last[LH_THRUST_CAUDAL][1] * s->dir[1] +
+          (mt->thr_last[LH_THRUST_LATERAL][0] * s->dir[0] +
+           mt->thr_last[LH_THRUST_LATERAL][1] * s->dir[1]);
+    s->efficiency = moving && P > 0 ? v * F / P : NAN;
+    for (int k = 0; k < 5; k++) mt->esum[k] = 0;
+    mt->sat_sum = mt->dur_sum = 0;
     mt->vsum[0] = mt->vsum[1] = 0;
     mt->tmax_cur = 0;
     mt->kdone++;
@@ -328,7 +363,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     res->status = st;
     return st;
   }
-  lh_metrics_init(&mt, d);
+  lh_metrics_init(&mt, m, d);
   if (o->integrator == LH_INT_DP54) {
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);

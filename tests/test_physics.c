@@ -6,6 +6,7 @@
 
 #include "check.h"
 #include "internal.h"
+#include "lighthill/experiments.h"
 
 static lhModel m, m2;
 static lhData d, d2;
@@ -80,6 +81,133 @@ static void test_power_balance(void) {
   CHECK_TRUE(maxerr < 1e-7 * Wabs, "power balance: max |E - E0 - int P| = %.3g J, int |P| = %.3g J",
              maxerr, Wabs);
   printf("  power balance: max error %.2e J of %.3g J exchanged\n", maxerr, Wabs);
+}
+
+/* dT/dt = motor + spring + drag + caudal power (T the kinetic energy of the bodies and the added
+ * fluid; docs/conventions.md, Power and energy), over the first two periods from rest with a
+ * spring that stores energy; Simpson over pairs of steps. Each term dropped in turn breaks it. */
+static void test_power_terms(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.amp = 35 * M_PI / 180;
+  lh_data_reset(&m, &d, &g);
+  const double dt = 1e-4;
+  lhObs o;
+  lh_observe(&m, &d, &o);
+  /* the four terms, at the three points of a Simpson panel */
+  double P[3][4], W[4] = {0, 0, 0, 0}, Wabs = 0, maxerr[5] = {0, 0, 0, 0, 0};
+  const double T0 = o.kinetic;
+  double prev[4] = {o.p_motor, o.p_spring, o.p_drag, o.p_caudal};
+  for (int k = 0; k < 20000; k += 2) {
+    for (int c = 0; c < 4; c++) P[0][c] = prev[c];
+    double Tk = 0;
+    for (int s = 1; s <= 2; s++) {
+      lh_step(&m, &d, dt);
+      lh_observe(&m, &d, &o);
+      P[s][0] = o.p_motor, P[s][1] = o.p_spring, P[s][2] = o.p_drag, P[s][3] = o.p_caudal;
+      Tk = o.kinetic;
+    }
+    for (int c = 0; c < 4; c++) {
+      W[c] += dt / 3 * (P[0][c] + 4 * P[1][c] + P[2][c]);
+      Wabs += dt / 3 * (fabs(P[0][c]) + 4 * fabs(P[1][c]) + fabs(P[2][c]));
+      prev[c] = P[2][c];
+    }
+    /* maxerr[0]: the full balance; maxerr[1 + c]: term c left out */
+    const double sum = W[0] + W[1] + W[2] + W[3];
+    maxerr[0] = fmax(maxerr[0], fabs(Tk - T0 - sum));
+    for (int c = 0; c < 4; c++) maxerr[1 + c] = fmax(maxerr[1 + c], fabs(Tk - T0 - (sum - W[c])));
+  }
+  CHECK_TRUE(Wabs > 0.1, "work exchanged %g J", Wabs);
+  CHECK_TRUE(maxerr[0] < 1e-7 * Wabs,
+             "dT/dt balance: max |T - T0 - int P| = %.3g J, int |P| = %.3g J", maxerr[0], Wabs);
+  static const char* name[4] = {"motor", "spring", "drag", "caudal"};
+  for (int c = 0; c < 4; c++)
+    CHECK_TRUE(maxerr[1 + c] > 1e4 * maxerr[0] && maxerr[1 + c] > 1e-3 * Wabs,
+               "without the %s term the balance fails: %.3g J vs %.3g J", name[c], maxerr[1 + c],
+               maxerr[0]);
+  printf("  dT/dt balance: max error %.2e J of %.3g J exchanged; without motor %.2e, spring %.2e, "
+         "drag %.2e, caudal %.2e J\n",
+         maxerr[0], Wabs, maxerr[1], maxerr[2], maxerr[3], maxerr[4]);
+}
+
+/* The period means of lh_run (lhPeriodStat): over each period the kinetic energy changes by T
+ * times the sum of the four mean powers (to the rectangle rule's error), and the derived figures
+ * follow their definitions. */
+typedef struct {
+  double kin[8];     /* kinetic energy at t = k T */
+  lhPeriodStat s[8]; /* period k */
+  int ns;
+  long steps_per_T;
+  long i;
+} periodRec;
+static int rec_sample(void* user, const lhModel* mm, const lhData* dd, const lhObs* oo) {
+  (void)mm, (void)dd;
+  periodRec* r = user;
+  if (r->i % r->steps_per_T == 0 && r->i / r->steps_per_T < 8)
+    r->kin[r->i / r->steps_per_T] = oo->kinetic;
+  r->i++;
+  return 0;
+}
+static void rec_period(void* user, const lhPeriodStat* s) {
+  periodRec* r = user;
+  if (r->ns < 8) r->s[r->ns++] = *s;
+}
+static void test_period_energy(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.amp = 35 * M_PI / 180;
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 4;
+  o.dt = 2.5e-4;
+  periodRec r;
+  memset(&r, 0, sizeof(r));
+  r.steps_per_T = (long)floor(1 / (g.freq * o.dt) + 0.5);
+  o.on_sample = rec_sample;
+  o.user = &r;
+  lhExpResult er;
+  int st = lh_run_experiment(&m, &d, &g, &o, rec_period, &r, &er);
+  CHECK_TRUE(st == LH_OK && r.ns == 4, "4 periods (status %d, %d periods)", st, r.ns);
+  const double T = 1 / g.freq;
+  for (int k = 0; k < r.ns; k++) {
+    const lhPeriodStat* s = &r.s[k];
+    const double dT = r.kin[k + 1] - r.kin[k];
+    const double sum = s->power_motor + s->power_spring + s->power_drag + s->power_caudal;
+    const double scale = (fabs(s->power_motor) + fabs(s->power_drag)) * T;
+    if (getenv("LH_TEST_VERBOSE"))
+      printf("  period %d: error %.3g J, scale %.3g J, spring %.3g J\n", k, sum * T - dT, scale,
+             s->power_spring * T);
+    /* period 0 holds the jump start (the set point is not 0 at t = 0): the rectangle rule's error
+     * there is that of its first steps */
+    const double tol = (k == 0 ? 2e-3 : 1e-4) * scale;
+    CHECK_TRUE(fabs(sum * T - dT) < tol,
+               "period %d: T (mean powers) = %.6g J, kinetic change %.6g J", k, sum * T, dT);
+    if (k == 1) /* the springs still store energy, the body still speeds up: every term counts */
+      for (int c = 0; c < 4; c++) {
+        const double term[4] = {s->power_motor, s->power_spring, s->power_drag, s->power_caudal};
+        CHECK_TRUE(fabs((sum - term[c]) * T - dT) > 10 * tol,
+                   "period 1 without term %d: %.6g J vs %.6g J", c, (sum - term[c]) * T, dT);
+      }
+    CHECK_TRUE(s->power_drag < 0, "period %d: drag power %g W <= 0", k, s->power_drag);
+    CHECK_TRUE(s->power_motor_positive >= s->power_motor && s->power_motor_positive > 0,
+               "period %d: positive motor power %g W >= net %g W", k, s->power_motor_positive,
+               s->power_motor);
+    CHECK_NEAR(s->cost_of_transport,
+               s->power_motor_positive / (m.total_mass * LH_GRAVITY * s->speed), 0, 1e-15,
+               "cost of transport");
+    CHECK_NEAR(s->energy_per_m, s->power_motor_positive / s->speed, 0, 1e-15, "energy per m");
+    CHECK_TRUE(s->saturated_fraction == 0, "no saturation: %g", s->saturated_fraction);
+  }
+  /* the last period's efficiency from the run's thrust split (the same period) */
+  const lhPeriodStat* s = &er.last;
+  CHECK_NEAR(s->efficiency,
+             s->speed * (er.res.thrust[LH_THRUST_CAUDAL] + er.res.thrust[LH_THRUST_LATERAL]) /
+                 s->power_motor_positive,
+             0, 1e-12, "efficiency");
+  CHECK_TRUE(s->efficiency > 0 && s->efficiency < 1, "efficiency %g in (0, 1)", s->efficiency);
+  printf("  period energy: P_motor %.4g W (positive %.4g), drag %.4g, caudal %.4g, spring %.3g W; "
+         "CoT %.4g, %.4g J/m, efficiency %.3g\n",
+         s->power_motor, s->power_motor_positive, s->power_drag, s->power_caudal, s->power_spring,
+         s->cost_of_transport, s->energy_per_m, s->efficiency);
 }
 
 static void run(const lhModel* mm, lhData* dd, const lhGait* g, double T, double dt) {
@@ -417,6 +545,8 @@ int main(void) {
   test_conservation(7);
   test_conservation(3);
   test_power_balance();
+  test_power_terms();
+  test_period_energy();
   test_mirror();
   test_rigid_invariance();
   test_rk4_order();

@@ -9,7 +9,9 @@ jfield() { sed -n "s/.*\"$1\": \([^,}]*\).*/\1/p"; }
 # column NAME of a CSV on stdin
 col() { awk -F, -v n="$1" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == n) c = i; next } { print $c }'; }
 
-HEADER='freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status'
+HEADER='freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,power_motor_w,power_motor_positive_w,power_drag_w,power_caudal_w,power_spring_w,cost_of_transport,energy_per_m_j,efficiency,saturated_fraction,status'
+# key NAME of swim --json's object OBJ (thrust, power) on stdin
+jsub() { sed -n "s/.*\"$1\": {\([^}]*\)}.*/\1/p" | jfield "$2"; }
 SMALL="--freq 0.6,1.0 --amp 25,35 --waves 0.5,1 --duration 5 --quiet"
 
 # ---- usage errors: exit 2 and a message naming the problem ----
@@ -49,10 +51,13 @@ check "a 1 s run at 0.4 Hz has no full period: status short" \
 check "small sweep: 8 rows" test "$(wc -l <"$T/a.csv")" -eq 9
 row=$(grep '^1,35,1,0,' "$T/a.csv")
 "$L" swim --freq 1.0 --amp 35 --waves 1 --duration 5 --stop-distance 5 --json >"$T/s.json"
-want="$(jfield speed <"$T/s.json"),$(jfield reactive <"$T/s.json"),$(jfield caudal <"$T/s.json"),$(jfield lateral <"$T/s.json"),$(jfield axial <"$T/s.json"),$(jfield max_motor_torque <"$T/s.json")"
+want="$(jfield speed <"$T/s.json"),$(jsub thrust reactive <"$T/s.json"),$(jsub thrust caudal <"$T/s.json"),$(jsub thrust lateral <"$T/s.json"),$(jsub thrust axial <"$T/s.json"),$(jfield max_motor_torque <"$T/s.json")"
 got=$(echo "$row" | cut -d, -f5-10)
 check "sweep cell = swim --json ($got vs $want)" test "$got" = "$want"
-check "sweep cell status ok" test "$(echo "$row" | cut -d, -f13)" = ok
+want="$(jsub power motor <"$T/s.json"),$(jsub power motor_positive <"$T/s.json"),$(jsub power drag <"$T/s.json"),$(jsub power caudal <"$T/s.json"),$(jsub power spring <"$T/s.json"),$(jfield cost_of_transport <"$T/s.json"),$(jfield energy_per_m_j <"$T/s.json"),$(jfield efficiency <"$T/s.json"),$(jfield saturated_fraction <"$T/s.json")"
+got=$(echo "$row" | cut -d, -f13-21)
+check "sweep cell energy columns = swim --json ($got vs $want)" test "$got" = "$want"
+check "sweep cell status ok" test "$(echo "$row" | cut -d, -f22)" = ok
 lim=$(jfield torque_limited <"$T/s.json")
 tl=$(echo "$row" | cut -d, -f11)
 check "torque_limited = swim's ($tl, $lim)" test "$tl" = "$([ "$lim" = true ] && echo 1 || echo 0)"
@@ -75,6 +80,15 @@ check "resume reports the dropped partial line" grep -q "dropped a partial last 
 check "resume keeps the rows already there" test "$(sed -n 2p "$T/c.csv" | cut -d, -f5)" = 0.125
 sed -i "2s/.*/$orig2/" "$T/c.csv"
 check "resumed file = uninterrupted file" cmp -s "$T/a.csv" "$T/c.csv"
+# a file of the 13-column format (before the energy columns) is refused by name, untouched
+cp "$T/a.csv.json" "$T/old.csv.json"
+{ echo 'freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status'
+  sed -n 2p "$T/a.csv" | cut -d, -f1-12,22; } >"$T/old.csv"
+cp "$T/old.csv" "$T/old.before"
+"$L" sweep $SMALL --out "$T/old.csv" 2>"$T/e" >/dev/null
+check "an old 13-column file: exit 2" test $? -eq 2
+check "... saying it lacks the energy columns" grep -q "older lighthill, without the energy columns" "$T/e"
+check "... and left untouched" cmp -s "$T/old.csv" "$T/old.before"
 out=$("$L" sweep $SMALL --out "$T/c.csv" 2>&1 | tr '\n' ' ')
 check "a complete file: nothing rerun" cmp -s "$T/a.csv" "$T/c.csv"
 
@@ -103,7 +117,7 @@ kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 n=$(($(wc -l <"$T/full.csv") - 1))
 check "killed sweep kept finished rows ($n)" test "$n" -ge 1
-check "killed sweep: every line complete" sh -c "tail -n +2 '$T/full.csv' | awk -F, 'NF != 13 { exit 1 }'"
+check "killed sweep: every line complete" sh -c "tail -n +2 '$T/full.csv' | awk -F, 'NF != 22 { exit 1 }'"
 "$L" sweep --threads 2 --out "$T/full.csv" >"$T/o" 2>&1
 check "resumed after kill -9 ($(cat "$T/o"))" grep -q "already in the file" "$T/o"
 
@@ -147,7 +161,7 @@ row=$(grep '^0.6,35,1,0.2,' "$T/turn.csv" | cut -d, -f5,12)
 check "turning cell = swim --json (speed, radius)" test "$row" = "$(jfield speed <"$T/s.json"),$(jfield radius <"$T/s.json")"
 "$L" sweep --preset turning --speed-metric head --quiet --out "$T/turnh.csv"
 check "head-frame metric recorded" grep -q '"speed_metric": "head"' "$T/turnh.csv.json"
-check "head-frame metric changes only speed_mps" test "$(cut -d, -f1-4,6-13 "$T/turn.csv")" = "$(cut -d, -f1-4,6-13 "$T/turnh.csv")"
+check "head-frame metric changes only speed_mps" test "$(cut -d, -f1-4,6-22 "$T/turn.csv")" = "$(cut -d, -f1-4,6-22 "$T/turnh.csv")"
 
 # ---- midlines ----
 "$L" midlines --freq 0.6 --amp 30 --waves 1 --out "$T/m.csv"
@@ -175,7 +189,7 @@ check "thrust: one row per step of the cycle (2000)" test "$(wc -l <"$T/th.csv")
 "$L" swim --freq 1 --amp 30 --waves 0.75 --duration 4 --json >"$T/s.json"
 for c in reactive caudal lateral axial; do
   m=$(col "${c}_n" <"$T/th.csv" | awk '{ s += $1 * 0.0005 } END { printf "%.17g", s }')
-  w=$(jfield "$c" <"$T/s.json")
+  w=$(jsub thrust "$c" <"$T/s.json")
   check "thrust $c cycle mean $m = swim's $w" awk -v a="$m" -v b="$w" 'BEGIN { d = a - b; if (d < 0) d = -d; s = b < 0 ? -b : b; exit !(d <= 1e-12 + 1e-9 * s) }'
 done
 "$L" thrust --freq 1 --cycle 2 --every 10 --out "$T/th2.csv" --quiet

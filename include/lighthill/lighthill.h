@@ -122,6 +122,10 @@ typedef struct lhModel {
   int quadrature;      /* lhQuadrature of the lateral resistive force (16); 0 = LH_QUAD_GAUSS */
   int hydro;           /* LH_HYDRO_* flags in force */
   double torque_limit; /* servo's peak torque, N m (AmphiBot III: 0.57); 0 = none */
+  int saturate;        /* 1: the servo's limits cut the PD torque (docs/conventions.md, Servo
+                          saturation); 0 (default): torque_limit is only reported against */
+  double speed_limit;  /* servo's no-load speed, rad/s (with saturate: the torque that drives a
+                          joint faster falls linearly to 0 at this speed); 0 = none */
   lhGait gait;         /* default gait of this robot */
   char name[64];       /* model name */
 
@@ -181,6 +185,7 @@ typedef struct lhData {
   double H[LH_MAXBODY];            /* H_j = A^T M*_j A */
   double eta_dot[LH_MAXBODY][6];   /* d eta_j / dt (4) */
   double rddot[LH_MAXBODY];        /* rddot_j */
+  int saturated;                   /* motors whose torque the servo's limits cut (lh_control) */
   char msg[LH_ERRLEN];             /* last error (divergence: time and body or joint) */
 } lhData;
 
@@ -195,6 +200,10 @@ typedef struct lhObs {
   double p_caudal;     /* power of the caudal force on the body, W */
   double thrust[4][2]; /* reactive body, caudal, lateral resistive, axial resistive force, N */
   double max_motor_torque; /* max over motors of |Gamma_j|, N m */
+  double p_motor_positive; /* sum over motors of max(Gamma_j rdot_j, 0): the power the motors
+                              give, none taken back (docs/conventions.md, Power and energy), W */
+  int saturated;           /* motors whose torque the servo's limits cut at this state (0 without
+                              lhModel.saturate) */
 } lhObs;
 
 enum { LH_THRUST_REACTIVE = 0, LH_THRUST_CAUDAL = 1, LH_THRUST_LATERAL = 2, LH_THRUST_AXIAL = 3 };
@@ -339,7 +348,24 @@ typedef struct lhPeriodStat {
                               linear velocity in the head frame (one sample per step, the sample
                               at t standing for [t - dt, t]); m/s */
   double max_motor_torque; /* peak |Gamma| of the motors over the period, N m */
+  /* period means (docs/conventions.md, Power and energy; rectangle rule, one sample per step, as
+   * the thrust), W: */
+  double power_motor;          /* sum over motors of Gamma_j rdot_j (net; negative: braking) */
+  double power_motor_positive; /* sum over motors of max(Gamma_j rdot_j, 0), joint by joint */
+  double power_drag;           /* power of the resistive forces (16) on the body, <= 0 */
+  double power_caudal;         /* power of the caudal force (15) on the body */
+  double power_spring;         /* sum over spring joints of Gamma_j rdot_j (= -dU/dt) */
+  double cost_of_transport;    /* power_motor_positive / (total_mass g speed), g = LH_GRAVITY;
+                                  dimensionless; NaN when speed is 0 or NaN */
+  double energy_per_m;         /* power_motor_positive / speed: motor work per metre, J/m; NaN
+                                  when speed is 0 or NaN */
+  double efficiency;           /* Froude-type: speed (thrust_caudal + thrust_lateral) /
+                                  power_motor_positive, the thrusts the period means along dir;
+                                  NaN when a factor is undefined or the power is 0 */
+  double saturated_fraction;   /* fraction of the period's samples with a motor saturated */
 } lhPeriodStat;
+
+#define LH_GRAVITY 9.80665 /* standard gravity for the cost of transport, m/s^2 */
 
 /* What a run reports (all metrics say in docs/conventions.md how they are measured). */
 typedef struct lhResult {

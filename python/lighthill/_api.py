@@ -18,7 +18,15 @@ __all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "acce
 THRUST_COMPONENTS = ("reactive", "caudal", "lateral", "axial")
 SWEEP_COLUMNS = ("freq_hz", "amp_deg", "waves", "turn", "speed_mps", "thrust_reactive_n",
                  "thrust_caudal_n", "thrust_lateral_n", "thrust_axial_n", "max_motor_torque_nm",
-                 "torque_limited", "radius_m", "status")
+                 "torque_limited", "radius_m", "power_motor_w", "power_motor_positive_w",
+                 "power_drag_w", "power_caudal_w", "power_spring_w", "cost_of_transport",
+                 "energy_per_m_j", "efficiency", "saturated_fraction", "status")
+# the energy columns and the lhPeriodStat fields they come from
+_ENERGY = (("power_motor_w", "power_motor"), ("power_motor_positive_w", "power_motor_positive"),
+           ("power_drag_w", "power_drag"), ("power_caudal_w", "power_caudal"),
+           ("power_spring_w", "power_spring"), ("cost_of_transport", "cost_of_transport"),
+           ("energy_per_m_j", "energy_per_m"), ("efficiency", "efficiency"),
+           ("saturated_fraction", "saturated_fraction"))
 
 
 # ---- small helpers --------------------------------------------------------------------------------
@@ -452,7 +460,9 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
 
     Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
     {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
-    torque_limited (bool), radius (m), periods, t_end (s), plus model, gait, dt, duration, status.
+    torque_limited (bool), radius (m), periods, t_end (s), power {motor, motor_positive, drag,
+    caudal, spring} (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
+    efficiency, saturated_fraction, plus model, gait, dt, duration, status.
     NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
     the gait or dt; DivergedError when a step diverges.
     """
@@ -475,6 +485,10 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
         thrust={k: f(res.thrust[i]) for i, k in enumerate(THRUST_COMPONENTS)},
         max_motor_torque=f(res.max_motor_torque), torque_limited=bool(r.torque_limited),
         radius=f(res.radius), periods=int(res.periods), status="ok", integrator=integrator,
+        power={k: f(getattr(r.last, "power_" + k))
+               for k in ("motor", "motor_positive", "drag", "caudal", "spring")},
+        cost_of_transport=f(r.last.cost_of_transport), energy_per_m_j=f(r.last.energy_per_m),
+        efficiency=f(r.last.efficiency), saturated_fraction=f(r.last.saturated_fraction),
         rhs_evals=int(res.rhs_evals), steps=int(res.steps), rejected=int(res.rejected))
 
 
@@ -715,7 +729,9 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
 
     Returns a SweepResult (a dict of numpy arrays keyed by the CSV columns: freq_hz, amp_deg,
     waves, turn, speed_mps, thrust_{reactive,caudal,lateral,axial}_n, max_motor_torque_nm,
-    torque_limited (1.0/0.0, NaN where the CSV is empty), radius_m (NaN for turn == 0), status
+    torque_limited (1.0/0.0, NaN where the CSV is empty), radius_m (NaN for turn == 0), the
+    energy columns power_{motor,motor_positive,drag,caudal,spring}_w, cost_of_transport,
+    energy_per_m_j, efficiency, saturated_fraction (the last full period), status
     (str: ok, short, diverged, singular, invalid, error)); as_frame=True gives a
     pandas.DataFrame. A diverging gait is a row with status 'diverged' and NaN values. The other
     gait fields (ramp, CPG rates) are the model's gait; cpg=True uses the CPG. GaitError when a
@@ -758,7 +774,7 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     st = L.lh_sweep(model._p, gaits, n, byref(o), threads, results, None, None, err, len(err))
     if st:
         _raise(st, _text(err))
-    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:12]}
+    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:-1]}
     status = []
     for i in range(n):
         r = results[i]
@@ -774,6 +790,8 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
             cols["torque_limited"][i] = float(r.torque_limited)
         if grid[3, i] != 0:
             cols["radius_m"][i] = res.radius
+        for col, field in _ENERGY:
+            cols[col][i] = getattr(r.last, field)
     out = SweepResult(freq_hz=grid[0].copy(), amp_deg=grid[1].copy(), waves=grid[2].copy(),
                       turn=grid[3].copy())
     out.update(cols)

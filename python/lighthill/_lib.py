@@ -46,12 +46,17 @@ class lhObs(Structure):
     _fields_ = [("kinetic", c_double), ("spring", c_double), ("impulse", c_double * 3),
                 ("p_motor", c_double), ("p_spring", c_double), ("p_drag", c_double),
                 ("p_caudal", c_double), ("thrust", (c_double * 2) * 4),
-                ("max_motor_torque", c_double)]
+                ("max_motor_torque", c_double), ("p_motor_positive", c_double),
+                ("saturated", c_int)]
 
 
 class lhPeriodStat(Structure):
     _fields_ = [("k", c_int), ("t_end", c_double), ("speed", c_double), ("dir", c_double * 2),
-                ("speed_head", c_double), ("max_motor_torque", c_double)]
+                ("speed_head", c_double), ("max_motor_torque", c_double),
+                ("power_motor", c_double), ("power_motor_positive", c_double),
+                ("power_drag", c_double), ("power_caudal", c_double), ("power_spring", c_double),
+                ("cost_of_transport", c_double), ("energy_per_m", c_double),
+                ("efficiency", c_double), ("saturated_fraction", c_double)]
 
 
 class lhResult(Structure):
