@@ -512,8 +512,9 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq", "--amp",   "--waves",       "--turn",      "--ramp",         "--duration",
-      "--dt",   "--model", "--no-reactive", "--no-caudal", "--no-resistive", "--quadrature"};
+      "--freq",         "--amp",        "--waves",   "--turn",        "--ramp",
+      "--duration",     "--dt",         "--model",   "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature", "--saturate"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -554,6 +555,7 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
   if (!strcmp(a, "--no-caudal")) return s->hydro_off |= LH_HYDRO_CAUDAL, 1;
   if (!strcmp(a, "--no-resistive")) return s->hydro_off |= LH_HYDRO_RESISTIVE, 1;
+  if (!strcmp(a, "--saturate")) return s->saturate = 1, 1;
   return 0;
 }
 
@@ -568,6 +570,13 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     m->quadrature = s->quadrature;
     if (lh_model_finalize(m, err, sizeof(err))) {
       cli_error(cmd, "--quadrature: %s", err);
+      return -1;
+    }
+  }
+  if (s->saturate && !m->saturate) {
+    m->saturate = 1;
+    if (lh_model_finalize(m, err, sizeof(err))) {
+      cli_error(cmd, "--saturate: %s", err);
       return -1;
     }
   }
@@ -648,21 +657,23 @@ void cli_sim_help(FILE* f) {
           "  resolve the stiffest joint, dt |lambda| <= 1: lighthill says what dt would do)\n",
           CLI_MAX_DURATION, LH_MIN_STEPS_PER_PERIOD);
   fprintf(
-      f,
-      "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
-      "                    built-in AmphiBot III (Table 1)\n"
-      "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
-      "  --amp DEG         wave amplitude A, degrees (default 25)\n"
-      "  --waves K         number of waves along the body k (default 0.5)\n"
-      "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
-      "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
-      "  --law             set points from the travelling-wave law (21) (default)\n"
-      "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
-      "  --duration S      simulated time, s (default 10)\n"
-      "  --dt S            RK4 time step, s (default 0.0005)\n"
-      "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
-      "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
-      "  --no-resistive    switch off the resistive drag (16)\n"
-      "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
-      "                    model's gauss_points, the paper's; default) or exact (closed form)\n");
+      f, "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
+         "                    built-in AmphiBot III (Table 1)\n"
+         "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
+         "  --amp DEG         wave amplitude A, degrees (default 25)\n"
+         "  --waves K         number of waves along the body k (default 0.5)\n"
+         "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
+         "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
+         "  --law             set points from the travelling-wave law (21) (default)\n"
+         "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
+         "  --duration S      simulated time, s (default 10)\n"
+         "  --dt S            RK4 time step, s (default 0.0005)\n"
+         "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
+         "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
+         "  --no-resistive    switch off the resistive drag (16)\n"
+         "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
+         "                    model's gauss_points, the paper's; default) or exact (closed form)\n"
+         "  --saturate        cut the PD torque to the model's torque_limit (N m; AmphiBot III\n"
+         "                    0.57) and, if it has one, its speed_limit (rad/s) torque-speed line\n"
+         "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n");
 }

@@ -112,6 +112,7 @@ typedef struct cliSim {
   double rtol, atol;                       /* DP54 tolerances; NaN = the library's defaults */
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
+  int saturate;                            /* --saturate: the servo's limits cut the torque */
   cliSeen seen;                            /* options given (repeats are refused) */
 } cliSim;
 

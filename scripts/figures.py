@@ -113,6 +113,68 @@ def speed_maps(rows, figdir, name, title, vmax=None):
     return G
 
 
+def saturated_maps(rows, rows_sat, figdir, summary, vmax):
+    """Fig. 7d: the forward grid with the servo's limits (--saturate) beside Fig. 7: the speed the
+    real servos allow, its loss against the unlimited PD servo and the time spent saturated."""
+    G = grid(rows)
+    S = grid(rows_sat)
+    F = grid(rows_sat, key="saturated_fraction")
+    ncol = 2 if len(S) > 2 else len(S)
+    nrow = (len(S) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol + 1.0, 4.4 * nrow + 0.9),
+                             squeeze=False)
+    for ax in axes.ravel()[len(S):]:
+        ax.set_visible(False)
+    losses = []
+    for ax, (nu, (amps, waves, Z, _)) in zip(axes.ravel(), S.items()):
+        Z0, lim0 = G[nu][2], G[nu][3]
+        Fr = F[nu][2]
+        im = ax.imshow(Z, origin="lower", cmap="viridis", vmin=0.0, vmax=vmax, aspect="auto",
+                       extent=(-0.5, len(waves) - 0.5, -0.5, len(amps) - 0.5))
+        best = np.unravel_index(np.nanargmax(Z), Z.shape)
+        for i in range(len(amps)):
+            for j in range(len(waves)):
+                if np.isnan(Z[i, j]):
+                    ax.text(j, i, "n/a", ha="center", va="center", fontsize=8, color="w")
+                    continue
+                c = "k" if Z[i, j] > 0.6 * vmax else "w"
+                loss = 100 * (1 - Z[i, j] / Z0[i, j])
+                losses.append((loss, nu, amps[i], waves[j], Fr[i, j], lim0[i, j]))
+                ax.text(j, i + 0.18, "%.2f" % Z[i, j], ha="center", va="center", fontsize=8,
+                        color=c, fontweight="bold" if (i, j) == best else "normal")
+                if Fr[i, j] > 0:
+                    ax.text(j, i - 0.2, "%+.0f%% %.0f%%s" % (-loss, 100 * Fr[i, j]),
+                            ha="center", va="center", fontsize=6.5, color=c)
+                if lim0[i, j]:
+                    ax.plot([j - 0.45, j + 0.45, j + 0.45, j - 0.45, j - 0.45],
+                            [i - 0.45, i - 0.45, i + 0.45, i + 0.45, i - 0.45], color=c,
+                            lw=0.9, ls=":")
+        ax.add_patch(plt.Rectangle((best[1] - 0.5, best[0] - 0.5), 1, 1, fill=False,
+                                   ec="r", lw=2))
+        ax.set_xticks(range(len(waves)))
+        ax.set_xticklabels(["%g" % w for w in waves])
+        ax.set_yticks(range(len(amps)))
+        ax.set_yticklabels(["%g" % a for a in amps])
+        ax.set_xlabel("number of waves k")
+        ax.set_ylabel("amplitude A (deg)")
+        ax.set_title("ν = %g Hz" % nu)
+    fig.subplots_adjust(left=0.08, right=0.86, bottom=0.07, top=0.88, wspace=0.28, hspace=0.3)
+    cax = fig.add_axes([0.89, 0.2, 0.02, 0.6])
+    cb = fig.colorbar(im, cax=cax)
+    cb.set_label("cruising speed with saturation (m/s)")
+    fig.suptitle("Fig. 7 beside it: the servo's torque limit 0.57 N m enforced (--saturate). "
+                 "Small text: speed change against Fig. 7\nand the share of the last period "
+                 "saturated (s); dotted: torque-limited in Fig. 7; red box: fastest", fontsize=10)
+    save(fig, figdir, "fig07d_speed_maps_saturated.png")
+    worst = max(losses)
+    nsat = sum(1 for x in losses if x[4] > 0)
+    summary.append("saturated forward grid: %d of %d gaits saturate in the last period; speed "
+                   "change %+.1f%%..%+.1f%%, worst nu = %g Hz A = %g deg k = %g (%.0f%% of the "
+                   "period saturated)" % (nsat, len(losses), -max(x[0] for x in losses),
+                                          -min(x[0] for x in losses), worst[1], worst[2],
+                                          worst[3], 100 * worst[4]))
+
+
 def speed_trends(rows, rows_head, rows_noc, figdir):
     G, H, N = grid(rows), grid(rows_head), grid(rows_noc)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.4))
@@ -448,6 +510,10 @@ def main():
                                % (min(ratio), max(ratio), float(np.median(ratio))))
             ratio = [num(b["speed_mps"]) / num(a["speed_mps"]) for a, b in zip(rows, rh)]
             summary.append("head-frame / earth-frame speed: %.3f..%.3f" % (min(ratio), max(ratio)))
+        if os.path.exists(p("sweep_forward_saturated.csv")):
+            rs = read(p("sweep_forward_saturated.csv"))
+            sweep_summary("forward, servo saturation", rs, summary)
+            saturated_maps(rows, rs, figdir, summary, vmax)
     if os.path.exists(p("sweep_turning.csv")):
         radius(read(p("sweep_turning.csv")), figdir, summary)
     midlines_forward(datadir, figdir)

@@ -32,6 +32,9 @@ fresh "$DIR/sweep_forward_head.csv"
 say "forward grid with the caudal term off (its share of the speed)"
 fresh "$DIR/sweep_forward_nocaudal.csv"
 "$L" sweep $TH --no-caudal --out "$DIR/sweep_forward_nocaudal.csv"
+say "forward grid with the servo's torque limit enforced (--saturate; Fig. 7d)"
+fresh "$DIR/sweep_forward_saturated.csv"
+"$L" sweep $TH --saturate --out "$DIR/sweep_forward_saturated.csv"
 
 # ---- Fig. 11: the turning gaits of Table 2 ----
 say "turning gaits (5.3.2, Table 2)"

@@ -591,11 +591,13 @@ static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
 }
 
 static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"kp", "kd", "torque_limit", NULL};
+  static const char* const keys[] = {"kp", "kd", "torque_limit", "saturate", "speed_limit", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "motor", L->nmotor > 0, &g);
   if (st) return st;
   m->torque_limit = 0;
+  m->saturate = 0;
+  m->speed_limit = 0;
   if (!g) return LH_OK;
   push(c, "motor");
   if ((st = check_keys(c, g, keys))) return st;
@@ -604,6 +606,14 @@ static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   if ((st = get_per(c, g, "kp", L->nmotor, it, 1, &kp))) return st;
   if ((st = get_per(c, g, "kd", L->nmotor, it, 1, &kd))) return st;
   if ((st = get_num(c, g, "torque_limit", 0, 0.0, &m->torque_limit, NULL))) return st;
+  const cJSON* sat = member(g, "saturate");
+  if (sat) {
+    if (!cJSON_IsBool(sat))
+      return fail_key(c, "saturate", 0, "expected true or false, got %s", type_name(sat));
+    m->saturate = cJSON_IsTrue(sat) ? 1 : 0;
+    note_given(c, "saturate", GIVEN_SCALAR);
+  }
+  if ((st = get_num(c, g, "speed_limit", 0, 0.0, &m->speed_limit, NULL))) return st;
   for (int i = 0; i < L->nmotor; i++) {
     m->jnt_kp[L->motor[i]] = kp.v[i];
     m->jnt_kd[L->motor[i]] = kd.v[i];
@@ -754,6 +764,8 @@ static const struct {
     {"jnt_ke", ON_SPRING, "spring", "ke"},
     {"jnt_de", ON_SPRING, "spring", "de"},
     {"torque_limit", ON_NONE, "motor", "torque_limit"},
+    {"saturate", ON_NONE, "motor", "saturate"},
+    {"speed_limit", ON_NONE, "motor", "speed_limit"},
     {"rho_f", ON_NONE, "fluid", "density"},
     {"cm", ON_NONE, "fluid", "cm"},
     {"cf", ON_NONE, "fluid", "cf"},
@@ -1251,6 +1263,12 @@ char* lh_model_to_json(const lhModel* m) {
   }
   put(&b, "    \"torque_limit\": ");
   put_num(&b, m->torque_limit);
+  /* the servo's saturation only when on (files without it read back the same) */
+  if (m->saturate) put(&b, ",\n    \"saturate\": true");
+  if (m->speed_limit != 0) {
+    put(&b, ",\n    \"speed_limit\": ");
+    put_num(&b, m->speed_limit);
+  }
   put(&b, "\n  },\n");
   if (L.nspring) {
     put(&b, "  \"spring\": {\n");

@@ -163,6 +163,7 @@ enum {
   B_CF,
   B_CD,
   B_TORQUE,
+  B_SPEEDLIM,
   B_FREQ,
   B_AMP,
   B_WAVES,
@@ -190,6 +191,7 @@ static const Bound bounds[NBOUND] = {
     [B_CF] = {"cf", "", 0, 1e3},
     [B_CD] = {"cd", "", 0, 1e3},
     [B_TORQUE] = {"torque_limit", "N m", 0, 1e6},
+    [B_SPEEDLIM] = {"speed_limit", "rad/s", 0, 1e6},
     [B_FREQ] = {"gait.freq", "Hz", 1e-6, 1e4},
     [B_AMP] = {"gait.amp", "rad", 0, M_PI}, /* |A| < pi (strict): checked on its own below */
     [B_WAVES] = {"gait.waves", "", 0, 100},
@@ -436,6 +438,13 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
                  "unknown quadrature %d (allowed: LH_QUAD_GAUSS = 0, LH_QUAD_EXACT = 1)",
                  m->quadrature);
   if ((st = value_rule(f, no, B_TORQUE, m->torque_limit, V_NONNEG))) return st;
+  if ((st = value_rule(f, no, B_SPEEDLIM, m->speed_limit, V_NONNEG))) return st;
+  if (m->saturate != 0 && m->saturate != 1)
+    return fault(f, no, "saturate", "%d is neither 0 nor 1", m->saturate);
+  if (m->saturate && !(m->torque_limit > 0))
+    return fault(f, no, "saturate",
+                 "saturation needs a torque_limit > 0 (it is %g N m): set the servo's limit",
+                 m->torque_limit);
   if ((m->hydro & ~LH_HYDRO_ALL) != 0)
     return fault(f, no, "hydro", "unknown flags %d (allowed: LH_HYDRO_* = 1, 2, 4)", m->hydro);
   if ((st = gait_rules(&m->gait, f))) return st;

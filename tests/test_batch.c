@@ -124,6 +124,13 @@ int main(int argc, char** argv) {
   test_gaits(m, "amphibot3");
   test_sweep(m);
   char err[LH_ERRLEN];
+  m->saturate = 1; /* the servo's limits: torque, then the torque-speed line */
+  CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
+  test_gaits(m, "amphibot3, saturated");
+  m->speed_limit = 3.0;
+  CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
+  test_gaits(m, "amphibot3, saturated with a speed limit");
+  lh_model_amphibot3(m);
   m->quadrature = LH_QUAD_EXACT;
   CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
   test_gaits(m, "amphibot3, exact drag");

@@ -172,6 +172,11 @@ static const struct {
     {"offset_wrong_length", LH_ERR_MODEL, "joint.offset: array of 3 numbers, expected 6", 17},
     {"mixed_shaft_array", LH_ERR_MODEL, "shaft.inertia: array of 3 numbers, expected 1", 14},
     {"shaft_without_sea", LH_ERR_MODEL, "shaft: this model has no shafts", 14},
+    /* the servo's saturation keys */
+    {"saturate_not_bool", LH_ERR_MODEL, "motor.saturate: expected true or false, got a string", 15},
+    {"saturate_no_limit", LH_ERR_MODEL, "motor.saturate: saturation needs a torque_limit > 0", 15},
+    {"speed_limit_negative", LH_ERR_MODEL, "motor.speed_limit: -1 rad/s must be >= 0", 15},
+    {"speed_limit_huge", LH_ERR_MODEL, "motor.speed_limit: 1e+308 rad/s exceeds the bound", 15},
 };
 #define NBAD ((int)(sizeof(bad) / sizeof(bad[0])))
 

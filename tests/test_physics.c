@@ -7,6 +7,7 @@
 #include "check.h"
 #include "internal.h"
 #include "lighthill/experiments.h"
+#include "lighthill/io.h"
 
 static lhModel m, m2;
 static lhData d, d2;
@@ -208,6 +209,86 @@ static void test_period_energy(void) {
          "CoT %.4g, %.4g J/m, efficiency %.3g\n",
          s->power_motor, s->power_motor_positive, s->power_drag, s->power_caudal, s->power_spring,
          s->cost_of_transport, s->energy_per_m, s->efficiency);
+}
+
+/* docs/conventions.md, Servo saturation: with saturate the motor torque never leaves [-L, L],
+ * and with a speed limit w the torque that drives a joint on stays under L max(0, 1 - |rdot|/w);
+ * the fraction of the period saturated is that of the samples cut. */
+typedef struct {
+  const lhModel* m;
+  double tmax, excess, rdmax;
+  long n, nsat;
+} satRec;
+static int sat_sample(void* user, const lhModel* mm, const lhData* dd, const lhObs* oo) {
+  satRec* r = user;
+  const double L = mm->torque_limit, w = mm->speed_limit;
+  const double* rdot = dd->q + 6 + mm->njnt;
+  for (int j = 1; j <= mm->njnt; j++) {
+    if (mm->jnt_kind[j] != LH_JOINT_MOTOR) continue;
+    const double tau = dd->tau[j], v = rdot[j - 1];
+    r->tmax = fmax(r->tmax, fabs(tau));
+    if (dd->time >= 1.0) r->rdmax = fmax(r->rdmax, fabs(v)); /* after the start */
+    if (w > 0 && tau * v > 0) /* driving: under the torque-speed line */
+      r->excess = fmax(r->excess, fabs(tau) - L * fmax(0, 1 - fabs(v) / w));
+  }
+  if (dd->time > 3.0 + 1e-9) { /* the samples of the last period (3, 4] s */
+    r->n++;
+    r->nsat += oo->saturated > 0;
+  }
+  return 0;
+}
+static void test_saturation(void) {
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  g.ramp = 0.5; /* no set-point step at t = 0; the steady peak is 0.65 N m > 0.57 */
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 4;
+  o.on_sample = sat_sample;
+  lhExpResult er;
+  satRec free_run = {&m, 0, 0, 0, 0, 0};
+  o.user = &free_run;
+  lh_run_experiment(&m, &d, &g, &o, NULL, NULL, &er);
+  CHECK_TRUE(er.last.max_motor_torque > 0.57, "unsaturated peak %g N m > 0.57",
+             er.last.max_motor_torque);
+  CHECK_TRUE(er.last.saturated_fraction == 0, "no saturation: fraction %g",
+             er.last.saturated_fraction);
+  char err[LH_ERRLEN];
+  m.saturate = 1;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "%s", err);
+  satRec cut = {&m, 0, 0, 0, 0, 0};
+  o.user = &cut;
+  lh_run_experiment(&m, &d, &g, &o, NULL, NULL, &er);
+  CHECK_TRUE(er.res.status == LH_OK, "saturated run ok");
+  CHECK_TRUE(cut.tmax <= 0.57, "saturated: |Gamma| <= 0.57 N m at every sample (%.17g)", cut.tmax);
+  CHECK_TRUE(cut.tmax == 0.57, "... and it reaches the limit (%.17g)", cut.tmax);
+  CHECK_TRUE(er.last.saturated_fraction > 0.05 && er.last.saturated_fraction < 1,
+             "saturated fraction %g in (0.05, 1)", er.last.saturated_fraction);
+  CHECK_NEAR(er.last.saturated_fraction, (double)cut.nsat / (double)cut.n, 0, 1e-12,
+             "saturated fraction = the samples cut in the last period");
+  /* the speed line: a slow servo */
+  m.speed_limit = 2.0;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "%s", err);
+  satRec slow = {&m, 0, 0, 0, 0, 0};
+  o.user = &slow;
+  lh_run_experiment(&m, &d, &g, &o, NULL, NULL, &er);
+  CHECK_TRUE(er.res.status == LH_OK, "speed-limited run ok");
+  CHECK_TRUE(slow.excess <= 0, "driving torque under L (1 - |rdot|/w): excess %.3g N m",
+             slow.excess);
+  /* (the springs and the fluid can still drive a joint past w against the braking limit L) */
+  CHECK_TRUE(slow.rdmax < 0.6 * cut.rdmax,
+             "the speed line slows the motor joints: max |rdot| %.3g rad/s (%.3g without it)",
+             slow.rdmax, cut.rdmax);
+  /* the model file keeps the keys */
+  char* js = lh_model_to_json(&m);
+  static lhModel back;
+  CHECK_TRUE(
+      js && lh_model_load_json(&back, js, strlen(js), "round trip", err, sizeof(err)) == LH_OK &&
+          back.saturate == 1 && back.speed_limit == 2.0,
+      "saturate and speed_limit read back: %s", err);
+  lh_free(js);
+  printf("  saturation: peak %.4g -> %.4g N m, %.0f%% of the last period cut; speed line: max "
+         "|rdot| %.3g -> %.3g rad/s\n",
+         free_run.tmax, cut.tmax, 100 * (double)cut.nsat / (double)cut.n, cut.rdmax, slow.rdmax);
 }
 
 static void run(const lhModel* mm, lhData* dd, const lhGait* g, double T, double dt) {
@@ -547,6 +628,7 @@ int main(void) {
   test_power_balance();
   test_power_terms();
   test_period_energy();
+  test_saturation();
   test_mirror();
   test_rigid_invariance();
   test_rk4_order();

@@ -63,6 +63,18 @@ tl=$(echo "$row" | cut -d, -f11)
 check "torque_limited = swim's ($tl, $lim)" test "$tl" = "$([ "$lim" = true ] && echo 1 || echo 0)"
 check "radius empty for turn = 0" test -z "$(echo "$row" | cut -d, -f12)"
 
+# ---- --saturate: the torque never passes the servo's limit, the file says how long it was cut ----
+"$L" sweep $SMALL --saturate --out "$T/sat.csv"
+check "saturated sweep: peak torque <= 0.57 N m in every ok row" awk -F, 'NR > 1 && $22 == "ok" && $10 > 0.57 { bad = 1 } END { exit bad }' "$T/sat.csv"
+check "saturated sweep: some gait saturated part of its last period" awk -F, 'NR > 1 && $21 > 0 && $21 <= 1 { ok = 1 } END { exit !ok }' "$T/sat.csv"
+check "saturated sweep: the metadata's model says so" grep -q '"saturate": true' "$T/sat.csv.json"
+check "unsaturated sweep: saturated_fraction 0" awk -F, 'NR > 1 && $22 == "ok" && $21 != 0 { bad = 1 } END { exit bad }' "$T/a.csv"
+"$L" sweep $SMALL --saturate --out "$T/a.csv" 2>"$T/e"
+check "resuming an unsaturated file with --saturate: exit 2" test $? -eq 2
+check "... the metadata differs" grep -q "does not match" "$T/e"
+"$L" swim --saturate --model "$(dirname "$0")/bad_models/saturate_no_limit.json" 2>"$T/e" >"$T/o"
+check "a model with saturate and no torque limit: exit 2" test $? -eq 2
+
 # ---- identical results whatever the thread count ----
 "$L" sweep $SMALL --threads 1 --out "$T/b.csv"
 check "--threads 1 and --threads 2 give identical files" cmp -s "$T/a.csv" "$T/b.csv"
