@@ -37,6 +37,30 @@ static int get_array(const cJSON* obj, const char* key, int len, double* out, ch
   return 0;
 }
 
+/* An array of len entries, each a finite number (given[i] = 1) or null (given[i] = 0); absent:
+ * all null. */
+static int get_array_or_null(const cJSON* obj, const char* key, int len, double* out, int* given,
+                             char* err, size_t n) {
+  for (int i = 0; i < len; i++) given[i] = 0, out[i] = 0;
+  const cJSON* a = cJSON_GetObjectItemCaseSensitive(obj, key);
+  if (!a) return 0;
+  if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != len)
+    return bad(err, n, "\"%s\" must be an array of %d entries (numbers, or null)", key, len);
+  int i = 0;
+  const cJSON* e;
+  cJSON_ArrayForEach(e, a) {
+    if (cJSON_IsNull(e)) {
+      i++;
+      continue;
+    }
+    if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble))
+      return bad(err, n, "\"%s\"[%d] is neither a finite number nor null", key, i);
+    given[i] = 1;
+    out[i++] = e->valuedouble;
+  }
+  return 0;
+}
+
 int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
                 char* err, size_t errlen) {
   memset(in, 0, sizeof(*in));
@@ -61,16 +85,40 @@ int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accel
   cJSON_ArrayForEach(it, root) {
     const char* k = it->string;
     if (strcmp(k, "r") && strcmp(k, "rdot") && strcmp(k, "eta0") && strcmp(k, "tau") &&
-        strcmp(k, "hydro")) {
-      bad(err, errlen, "unknown key \"%.100s\" (allowed: r, rdot, eta0, tau, hydro)", k);
+        strcmp(k, "rddot") && strcmp(k, "hydro")) {
+      bad(err, errlen, "unknown key \"%.100s\" (allowed: r, rdot, eta0, tau, rddot, hydro)", k);
       goto done;
     }
   }
   if (get_array(root, "r", njnt, in->r, err, errlen) ||
       get_array(root, "rdot", njnt, in->rdot, err, errlen) ||
-      get_array(root, "eta0", 6, in->eta0, err, errlen) ||
-      get_array(root, "tau", njnt, in->tau, err, errlen))
+      get_array(root, "eta0", 6, in->eta0, err, errlen))
     goto done;
+  const int has_tau = cJSON_GetObjectItemCaseSensitive(root, "tau") != NULL;
+  const int has_rddot = cJSON_GetObjectItemCaseSensitive(root, "rddot") != NULL;
+  if (!has_tau && !has_rddot) {
+    bad(err, errlen,
+        "missing key \"tau\" (an array of %d numbers; or \"rddot\", with null where the "
+        "torque is given)",
+        njnt);
+    goto done;
+  }
+  if (!has_rddot) { /* forward dynamics: every torque a number */
+    if (get_array(root, "tau", njnt, in->tau, err, errlen)) goto done;
+  } else {
+    int tg[LH_MAXJNT];
+    if (get_array_or_null(root, "tau", njnt, in->tau, tg, err, errlen) ||
+        get_array_or_null(root, "rddot", njnt, in->rddot, in->imposed, err, errlen))
+      goto done;
+    for (int j = 0; j < njnt; j++)
+      if (tg[j] == in->imposed[j]) {
+        bad(err, errlen,
+            "joint %d (\"tau\"[%d], \"rddot\"[%d]): give exactly one of its torque and its "
+            "acceleration (the other null)",
+            j + 1, j, j);
+        goto done;
+      }
+  }
   if (in->eta0[2] != 0 || in->eta0[3] != 0 || in->eta0[4] != 0) {
     bad(err, errlen, "\"eta0\"[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane");
     goto done;

@@ -11,14 +11,18 @@
 
 typedef struct {
   double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
-  int hydro_given; /* the "hydro" key was there */
-  int hydro;       /* LH_HYDRO_* flags: hydro_default with "hydro" applied */
+  double rddot[LH_MAXJNT]; /* the imposed accelerations (where imposed) */
+  int imposed[LH_MAXJNT];  /* 1: joint j's rddot given ("rddot"[j] a number, "tau"[j] null) */
+  int hydro_given;         /* the "hydro" key was there */
+  int hydro;               /* LH_HYDRO_* flags: hydro_default with "hydro" applied */
 } accelInput;
 
 /* Parse text[0..len) (any bytes) for a model of njnt joints: one strict JSON object (lh_json_check:
- * no duplicate key, no trailing text, no NUL byte) with the keys r, rdot, eta0, tau (arrays of
- * finite numbers of the right lengths; eta0[2..4] = 0) and an optional hydro object of booleans.
- * 0 ok; -1 bad input with err = "stdin: ..." naming the key. */
+ * no duplicate key, no trailing text, no NUL byte) with the keys r, rdot, eta0 (arrays of finite
+ * numbers of the right lengths; eta0[2..4] = 0), tau and/or rddot (arrays of njnt entries, each a
+ * finite number or null; for every joint exactly one of the two a number, a missing array all
+ * null) and an optional hydro object of booleans. 0 ok; -1 bad input with err = "stdin: ..."
+ * naming the key. */
 int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
                 char* err, size_t errlen);
 

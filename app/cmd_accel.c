@@ -12,12 +12,16 @@ static void help(void) {
   printf(
       "usage: lighthill accel [--model FILE] < state.json\n\n"
       "Reads one JSON object on stdin:\n"
-      "  {\"r\": [n], \"rdot\": [n], \"eta0\": [6], \"tau\": [n],\n"
+      "  {\"r\": [n], \"rdot\": [n], \"eta0\": [6], \"tau\": [n], \"rddot\": [n],\n"
       "   \"hydro\": {\"reactive\": true, \"caudal\": true, \"resistive\": true}}\n"
       "r: joint angles (rad); rdot: joint rates (rad/s); eta0: head twist (V_x, V_y, V_z, W_x,\n"
       "W_y, W_z) in the head frame (m/s, rad/s; planar: V_z = W_x = W_y = 0); tau: total torque\n"
-      "on each joint (N m), applied as given (no PD, no springs); hydro optional, all on.\n"
-      "Prints {\"eta0_dot\": [6], \"rddot\": [n]} (m/s^2, rad/s^2; head frame).\n\n"
+      "on each joint (N m), applied as given (no PD, no springs); rddot (optional): imposed joint\n"
+      "accelerations (rad/s^2). Per joint give exactly one of tau and rddot, the other null\n"
+      "(hybrid dynamics: the torque of an imposed motion is solved for); without rddot every tau\n"
+      "is a number, without tau every rddot; hydro optional, all on.\n"
+      "Prints {\"eta0_dot\": [6], \"rddot\": [n], \"tau\": [n]} (m/s^2, rad/s^2, N m; head\n"
+      "frame): every joint's acceleration and torque, given or solved for.\n\n"
       "The input must be strict JSON (RFC 8259: no duplicate key, nothing after the object,\n"
       "no NUL byte) of at most 64 MiB (67108864 bytes). Exit status: 0 ok, 1 an output is not\n"
       "finite (overflow) or stdout cannot be written, 2 bad usage or bad input.\n");
@@ -105,20 +109,24 @@ int cmd_accel(int argc, char** argv) {
     cli_error(cmd, "%s", err);
     goto done;
   }
-  double eta0_dot[6], rddot[LH_MAXJNT];
-  int st = lh_accel(m, d, in.r, in.rdot, in.eta0, in.tau, eta0_dot, rddot);
+  double eta0_dot[6], rddot[LH_MAXJNT], tau[LH_MAXJNT];
+  for (int k = 0; k < n; k++) tau[k] = in.tau[k], rddot[k] = in.rddot[k];
+  int st = lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
   if (st) {
     cli_error(cmd, "%s", lh_status_str(st));
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  for (int k = 0; k < 6 + n; k++) {
-    double v = k < 6 ? eta0_dot[k] : rddot[k - 6];
+  for (int k = 0; k < 6 + 2 * n; k++) {
+    double v = k < 6 ? eta0_dot[k] : k < 6 + n ? rddot[k - 6] : tau[k - 6 - n];
     if (!isfinite(v)) {
       if (k < 6)
         cli_error(cmd, "the output eta0_dot[%d] is not finite (the state or torques overflow)", k);
-      else
+      else if (k < 6 + n)
         cli_error(cmd, "the output rddot[%d] is not finite (the state or torques overflow)", k - 6);
+      else
+        cli_error(cmd, "the output tau[%d] is not finite (the state or accelerations overflow)",
+                  k - 6 - n);
       rc = CLI_EXIT_FAIL;
       goto done;
     }
@@ -130,6 +138,9 @@ int cmd_accel(int argc, char** argv) {
   for (int k = 0; k < n; k++) cJSON_AddItemToArray(a2, cli_jnum(rddot[k]));
   cJSON_AddItemToObject(out, "eta0_dot", a1);
   cJSON_AddItemToObject(out, "rddot", a2);
+  cJSON* a3 = cJSON_CreateArray();
+  for (int k = 0; k < n; k++) cJSON_AddItemToArray(a3, cli_jnum(tau[k]));
+  cJSON_AddItemToObject(out, "tau", a3);
   cli_json_print(stdout, out, 0);
   cJSON_Delete(out);
   rc = 0;

@@ -54,7 +54,7 @@ static void recursion_start(const lhModel* m, lhData* d) {
   memcpy(d->Mstar[n], m->body_Mtot[n], sizeof(d->Mstar[n]));
 }
 
-static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
+static int recursion(const lhModel* m, lhData* d, const int* act, int na, const int* imp) {
   const int n = m->njnt;
   double K[36], alpha[6];
   recursion_start(m, d);
@@ -63,23 +63,41 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
   for (int j = n; j >= 1; j--) {
     const double* Ms = d->Mstar[j];
     const double* bs = d->beta_star[j];
-    double H = Ms[35]; /* H_j = A^T M*_j A */
-    if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
-    d->H[j] = H;
-    /* K_j = M* - M* A H^{-1} A^T M* */
-    for (int a = 0; a < na; a++)
-      for (int b = 0; b < na; b++) {
-        int ia = act[a], ib = act[b];
-        K[6 * ia + ib] = Ms[6 * ia + ib] - Ms[6 * ia + 5] * Ms[30 + ib] / H;
+    if (imp && imp[j]) {
+      /* imposed motion (docs/conventions.md, Imposed motions): the joint is rigid for the
+       * articulated inertia, K_j = M*_j, and alpha_j = M*_j (zeta_j + rddot_j A_j) + beta*_j */
+      d->H[j] = Ms[35];
+      for (int a = 0; a < na; a++)
+        for (int b = 0; b < na; b++) K[6 * act[a] + act[b]] = Ms[6 * act[a] + act[b]];
+      for (int k = 0; k < 6; k++) alpha[k] = 0;
+      for (int a = 0; a < na; a++) {
+        int ia = act[a];
+        double v = 0;
+        for (int b = 0; b < na; b++) {
+          int ib = act[b];
+          v += Ms[6 * ia + ib] * (d->zeta[j][ib] + (ib == 5 ? d->rddot[j] : 0));
+        }
+        alpha[ia] = v + bs[ia];
       }
-    /* alpha_j = K_j zeta_j + M* A H^{-1} (Gamma_j - A^T beta*_j) + beta*_j */
-    double u = (d->tau[j] - bs[5]) / H;
-    for (int k = 0; k < 6; k++) alpha[k] = 0;
-    for (int a = 0; a < na; a++) {
-      int ia = act[a];
-      double v = 0;
-      for (int b = 0; b < na; b++) v += K[6 * ia + act[b]] * d->zeta[j][act[b]];
-      alpha[ia] = v + Ms[6 * ia + 5] * u + bs[ia];
+    } else {
+      double H = Ms[35]; /* H_j = A^T M*_j A */
+      if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
+      d->H[j] = H;
+      /* K_j = M* - M* A H^{-1} A^T M* */
+      for (int a = 0; a < na; a++)
+        for (int b = 0; b < na; b++) {
+          int ia = act[a], ib = act[b];
+          K[6 * ia + ib] = Ms[6 * ia + ib] - Ms[6 * ia + 5] * Ms[30 + ib] / H;
+        }
+      /* alpha_j = K_j zeta_j + M* A H^{-1} (Gamma_j - A^T beta*_j) + beta*_j */
+      double u = (d->tau[j] - bs[5]) / H;
+      for (int k = 0; k < 6; k++) alpha[k] = 0;
+      for (int a = 0; a < na; a++) {
+        int ia = act[a];
+        double v = 0;
+        for (int b = 0; b < na; b++) v += K[6 * ia + act[b]] * d->zeta[j][act[b]];
+        alpha[ia] = v + Ms[6 * ia + 5] * u + bs[ia];
+      }
     }
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
     double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
@@ -114,6 +132,14 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na) {
     lhu_ad_apply(a, d->cs[j][0], d->cs[j][1], m->jnt_offset[j], d->eta_dot[j - 1]);
     for (int k = 0; k < 6; k++) a[k] += d->zeta[j][k];
     const double* Ms = d->Mstar[j];
+    if (imp && imp[j]) { /* the torque the imposed motion takes: A^T (M*_j eta_dot_j + beta*_j) */
+      a[5] += d->rddot[j];
+      double MAa = 0;
+      for (int k = 0; k < na; k++) MAa += Ms[30 + act[k]] * a[act[k]];
+      d->tau[j] = MAa + d->beta_star[j][5];
+      memcpy(d->eta_dot[j], a, sizeof(a));
+      continue;
+    }
     double MAa = 0;
     for (int k = 0; k < na; k++) MAa += Ms[30 + act[k]] * a[act[k]];
     double rdd = (d->tau[j] - d->beta_star[j][5] - MAa) / d->H[j];
@@ -184,7 +210,29 @@ static void kinematics_planar(const lhModel* m, lhData* d, const double* r, cons
 /* The in-plane part of a symmetric 6x6 inertia: (00, 01, 05, 11, 15, 55). */
 enum { S00, S01, S05, S11, S15, S55 };
 
-static int recursion_planar(const lhModel* m, lhData* d) {
+/* Ad^T K Ad of a full symmetric in-plane K (an imposed joint: K_j = M*_j), added to Pp (compact
+ * order), with Ad the planar (V_x, V_y, Omega_z) map of frame j-1 to frame j:
+ * X = [c s s d; -s c c d; 0 0 1]. */
+static void add_adT_K_ad_full(double* Pp, const double* P, double c, double s, double dj) {
+  const double K[3][3] = {
+      {P[S00], P[S01], P[S05]}, {P[S01], P[S11], P[S15]}, {P[S05], P[S15], P[S55]}};
+  const double X[3][3] = {{c, s, s * dj}, {-s, c, c * dj}, {0, 0, 1}};
+  double KX[3][3], R[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++)
+      KX[a][b] = K[a][0] * X[0][b] + K[a][1] * X[1][b] + K[a][2] * X[2][b];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++)
+      R[a][b] = X[0][a] * KX[0][b] + X[1][a] * KX[1][b] + X[2][a] * KX[2][b];
+  Pp[S00] += R[0][0];
+  Pp[S01] += 0.5 * (R[0][1] + R[1][0]); /* symmetric to rounding: kept bitwise symmetric */
+  Pp[S05] += 0.5 * (R[0][2] + R[2][0]);
+  Pp[S11] += R[1][1];
+  Pp[S15] += 0.5 * (R[1][2] + R[2][1]);
+  Pp[S55] += R[2][2];
+}
+
+static int recursion_planar(const lhModel* m, lhData* d, const int* imp) {
   const int n = m->njnt;
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
@@ -209,6 +257,27 @@ static int recursion_planar(const lhModel* m, lhData* d) {
   for (int j = n; j >= 1; j--) {
     const double* P = Ps[j];
     const double H = P[S55];
+    if (imp && imp[j]) {
+      /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
+       * + rddot_j A) + beta*_j */
+      d->H[j] = H;
+      const double* z = d->zeta[j];
+      const double rdd = d->rddot[j];
+      double ax = P[S00] * z[0] + P[S01] * z[1] + P[S05] * rdd + bs[j][0];
+      double ay = P[S01] * z[0] + P[S11] * z[1] + P[S15] * rdd + bs[j][1];
+      double aw = P[S05] * z[0] + P[S15] * z[1] + P[S55] * rdd + bs[j][2];
+      const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
+      const double* M = m->body_Mtot[j - 1];
+      double* Pp = Ps[j - 1];
+      Pp[S00] = M[P00], Pp[S01] = M[P01], Pp[S05] = M[P05];
+      Pp[S11] = M[P11], Pp[S15] = M[P15], Pp[S55] = M[P55];
+      add_adT_K_ad_full(Pp, P, c, s, dj);
+      double fx = c * ax - s * ay, fy = s * ax + c * ay;
+      bs[j - 1][0] += fx;
+      bs[j - 1][1] += fy;
+      bs[j - 1][2] += aw + dj * fy;
+      continue;
+    }
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
     d->H[j] = H;
     /* K = M* - M* A H^-1 A^T M*: its (V_x, V_y) block */
@@ -262,8 +331,14 @@ static int recursion_planar(const lhModel* m, lhData* d) {
     double a1 = -s * ep[0] + c * vy + d->zeta[j][1];
     double a5 = ep[5];
     const double* P = Ps[j];
-    double rdd = (d->tau[j] - bs[j][2] - (P[S05] * a0 + P[S15] * a1 + P[S55] * a5)) / d->H[j];
-    d->rddot[j] = rdd;
+    double rdd;
+    if (imp && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
+      rdd = d->rddot[j];
+      d->tau[j] = P[S05] * a0 + P[S15] * a1 + P[S55] * (a5 + rdd) + bs[j][2];
+    } else {
+      rdd = (d->tau[j] - bs[j][2] - (P[S05] * a0 + P[S15] * a1 + P[S55] * a5)) / d->H[j];
+      d->rddot[j] = rdd;
+    }
     double* e = d->eta_dot[j];
     e[0] = a0;
     e[1] = a1;
@@ -292,23 +367,48 @@ void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* r
 }
 
 int lh_recursion(const lhModel* m, lhData* d) {
-  return m->nact == 3 ? recursion_planar(m, d) : recursion(m, d, m->act, m->nact);
+  return lh_recursion_hybrid(m, d, NULL);
+}
+
+int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed) {
+  return m->nact == 3 ? recursion_planar(m, d, imposed) : recursion(m, d, m->act, m->nact, imposed);
 }
 
 int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
              const double* tau, double eta0_dot[6], double* rddot) {
+  if (!tau || !rddot) return LH_ERR_ARG;
+  double t[LH_MAXJNT];
+  if (m && m->finalized && m->njnt >= 1 && m->njnt <= LH_MAXJNT)
+    memcpy(t, tau, (size_t)m->njnt * sizeof(double));
+  return lh_accel_hybrid(m, d, r, rdot, eta0, NULL, t, rddot, eta0_dot);
+}
+
+int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                    const double* eta0, const int* imposed, double* tau, double* rddot,
+                    double eta0_dot[6]) {
   if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
     return LH_ERR_ARG;
-  for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
+  int imp[LH_MAXBODY];
+  imp[0] = 0;
+  for (int j = 1; j <= m->njnt; j++) {
+    imp[j] = imposed && imposed[j - 1] ? 1 : 0;
+    if (imp[j])
+      d->rddot[j] = rddot[j - 1];
+    else
+      d->tau[j] = tau[j - 1];
+  }
   /* d may be any work space: clear what lh_hydro leaves untouched (the off-plane entries) */
   memset(d->F_res_ax, 0, sizeof(d->F_res_ax));
   memset(d->F_res_lat, 0, sizeof(d->F_res_lat));
   memset(d->F_caudal, 0, sizeof(d->F_caudal));
   lh_kinematics(m, d, r, rdot, eta0);
   lh_hydro(m, d);
-  int st = lh_recursion(m, d);
+  int st = lh_recursion_hybrid(m, d, imp);
   if (st) return st;
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
-  for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
+  for (int j = 1; j <= m->njnt; j++) {
+    rddot[j - 1] = d->rddot[j];
+    tau[j - 1] = d->tau[j];
+  }
   return LH_OK;
 }

@@ -28,6 +28,10 @@ void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
 /* Sections 4.2-4.3 (the corrections of docs/conventions.md): eta0_dot and rddot from tau (d->tau).
  */
 int lh_recursion(const lhModel* m, lhData* d);
+/* The same with imposed motions (docs/conventions.md, Imposed motions): joint j (1..n) with
+ * imposed[j] != 0 takes its acceleration from d->rddot[j] and gets its torque in d->tau[j]; the
+ * others as lh_recursion. imposed NULL: lh_recursion. */
+int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed);
 /* Section 5.2: set points (21) or CPG (23) (docs/conventions.md), PD (22), springs; fills d->tau,
  * d->rd, and the CPG derivatives into cpg_dot (may be NULL). */
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot);

@@ -78,6 +78,41 @@ expect 2 "JSON" sh -c "\"$LH\" accel < \"$T/b3.json\""
 echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"hydro\": {\"caudal\": 1}}" >"$T/b4.json"
 expect 2 "caudal" sh -c "\"$LH\" accel < \"$T/b4.json\""
 
+# accel, hybrid: motors' accelerations imposed (rddot, tau null there), springs' torques given;
+# the returned torques, given back as torques, return the imposed accelerations
+echo "{\"r\": [0.1,0.02,-0.2,0.01,0.3,0,-0.1,0.05,0.2,-0.03,0,0.01,-0.2,0], \"rdot\": [1,0,-2,0.5,0,0,1,0,-1,0,2,0,0,0.3], \"eta0\": [-0.4, 0.05, 0, 0, 0, 0.2], \"tau\": [null,0.01,null,-0.02,null,0,null,0.03,null,0,null,0.01,null,0], \"rddot\": [3,null,-5,null,1,null,0.5,null,-2,null,4,null,7,null]}" >"$T/h.json"
+expect 0 "" sh -c "\"$LH\" accel < \"$T/h.json\""
+cp "$T/out" "$T/h.out"
+/usr/bin/python3 - "$T/h.json" "$T/h.out" "$T/h2.json" <<'PY' && ok || bad "accel hybrid output"
+import json, sys
+i, o = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert len(o["tau"]) == 14 and len(o["rddot"]) == 14
+for j in range(14):
+    if i["rddot"][j] is not None:
+        assert o["rddot"][j] == i["rddot"][j]
+    else:
+        assert o["tau"][j] == i["tau"][j]
+json.dump({"r": i["r"], "rdot": i["rdot"], "eta0": i["eta0"], "tau": o["tau"]},
+          open(sys.argv[3], "w"))
+PY
+expect 0 "" sh -c "\"$LH\" accel < \"$T/h2.json\""
+/usr/bin/python3 - "$T/h.out" "$T/out" <<'PY' && ok || bad "accel: the hybrid torques give back the imposed accelerations"
+import json, sys
+h, f = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+S = 1 + sum(abs(x) for x in h["rddot"])
+assert all(abs(a - b) <= 1e-12 * S for a, b in zip(h["rddot"], f["rddot"])), (h, f)
+assert all(abs(a - b) <= 1e-12 * S for a, b in zip(h["eta0_dot"], f["eta0_dot"])), (h, f)
+PY
+N13='null,null,null,null,null,null,null,null,null,null,null,null,null'
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": [1,$N13], \"rddot\": [1,$N13]}" >"$T/b5.json"
+expect 2 "exactly one" sh -c "\"$LH\" accel < \"$T/b5.json\""
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"rddot\": [\"x\",0,0,0,0,0,0,0,0,0,0,0,0,0]}" >"$T/b6.json"
+expect 2 '"rddot"\[0\]' sh -c "\"$LH\" accel < \"$T/b6.json\""
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": [null,0,0,0,0,0,0,0,0,0,0,0,0,0]}" >"$T/b7.json"
+expect 2 '"tau"\[0\]' sh -c "\"$LH\" accel < \"$T/b7.json\""
+echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"rddot\": [1e308,0,0,0,0,0,0,0,0,0,0,0,0,0]}" >"$T/b8.json"
+expect 1 "not finite" sh -c "\"$LH\" accel < \"$T/b8.json\""
+
 # --quadrature: the exact lateral drag integrals agree with Gauss-6 to 1e-4 on the cruising speed
 expect 2 "\-\-quadrature" "$LH" swim --quadrature trapez
 expect 2 "\-\-quadrature" "$LH" swim --quadrature exact --quadrature gauss

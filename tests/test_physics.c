@@ -410,6 +410,79 @@ static void test_planar_vs_general(void) {
   }
 }
 
+/* Hybrid dynamics (docs/conventions.md, Imposed motions): with some joints' accelerations imposed
+ * and the others' torques given, lh_accel_hybrid returns every torque; forward dynamics with those
+ * torques gives back the imposed accelerations and the head's acceleration to 1e-12, in the planar
+ * and the general kernel, which agree with each other. */
+static void test_hybrid(void) {
+  double worst = 0, worst_pg = 0;
+  for (int nmod = 2; nmod <= 7; nmod += 5) {
+    char err[LH_ERRLEN];
+    lh_model_amphibot_like(&m, nmod, err, sizeof(err));
+    m2 = m;
+    m2.nact = 6;
+    for (int k = 0; k < 6; k++) m2.act[k] = k;
+    unsigned long long seed = 11 + (unsigned long long)nmod;
+    for (int t = 0; t < 50; t++) {
+      double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT], e0[6];
+      check_random_state(&seed, m.njnt, r, rd, tau, e0);
+      int imp[LH_MAXJNT];
+      double rdd_in[LH_MAXJNT];
+      for (int j = 0; j < m.njnt; j++) {
+        /* t = 0: all imposed (inverse dynamics); t = 1: none; else a random mix, the motors'
+         * pattern of the ideal servo among them */
+        imp[j] = t == 0   ? 1
+                 : t == 1 ? 0
+                 : t == 2 ? m.jnt_kind[j + 1] == LH_JOINT_MOTOR
+                          : check_urand(&seed, 0, 1) < 0.5;
+        rdd_in[j] = check_urand(&seed, -20, 20);
+      }
+      double tau_pl[LH_MAXJNT], rdd_pl[LH_MAXJNT];
+      for (int g = 0; g < 2; g++) {
+        const lhModel* mm = g ? &m2 : &m;
+        lhData* dd = g ? &d2 : &d;
+        double T[LH_MAXJNT], Q[LH_MAXJNT], a[6], a_fwd[6], q_fwd[LH_MAXJNT];
+        for (int j = 0; j < m.njnt; j++) {
+          T[j] = imp[j] ? NAN : tau[j]; /* what is not given must not be read */
+          Q[j] = imp[j] ? rdd_in[j] : NAN;
+        }
+        CHECK_TRUE(lh_accel_hybrid(mm, dd, r, rd, e0, imp, T, Q, a) == LH_OK, "hybrid accel");
+        CHECK_TRUE(lh_accel(mm, dd, r, rd, e0, T, a_fwd, q_fwd) == LH_OK, "forward accel");
+        /* the scale of the joint-space solve: the sum of |rddot| over the joints (the forward
+         * pass's roundoff grows with the chain: ~1e-11 absolute on 15 joints) */
+        double S = 1;
+        for (int j = 0; j < m.njnt; j++) S += fabs(Q[j]);
+        for (int j = 0; j < m.njnt; j++) {
+          if (imp[j]) {
+            CHECK_TRUE(Q[j] == rdd_in[j], "imposed rddot kept");
+            const double e = fabs(q_fwd[j] - rdd_in[j]) / S;
+            worst = fmax(worst, e);
+            CHECK_TRUE(e < 1e-12, "m=%d case %d joint %d (%s): forward rddot %.17g, imposed %.17g",
+                       nmod, t, j + 1, g ? "general" : "planar", q_fwd[j], rdd_in[j]);
+          } else {
+            CHECK_TRUE(T[j] == tau[j], "given torque kept");
+            CHECK_NEAR(q_fwd[j], Q[j], 1e-12 * S, 0, "the free joints' rddot");
+          }
+        }
+        for (int k = 0; k < 6; k++) CHECK_NEAR(a_fwd[k], a[k], 1e-12 * S, 0, "eta0_dot");
+        if (g == 0) {
+          memcpy(tau_pl, T, sizeof(T));
+          memcpy(rdd_pl, Q, sizeof(Q));
+        } else {
+          for (int j = 0; j < m.njnt; j++) {
+            worst_pg = fmax(worst_pg, fabs(T[j] - tau_pl[j]) / (1 + fabs(T[j])));
+            worst_pg = fmax(worst_pg, fabs(Q[j] - rdd_pl[j]) / (1 + fabs(Q[j])));
+          }
+        }
+      }
+    }
+  }
+  CHECK_TRUE(worst_pg < 1e-11, "planar and general hybrid kernels agree: %.3g", worst_pg);
+  printf("  hybrid dynamics: imposed rddot recovered to %.2e of sum |rddot|; planar vs general "
+         "%.2e\n",
+         worst, worst_pg);
+}
+
 /* The CPG (23) started as in docs/conventions.md, CPG (23) converges to the law (21), with the same
  * sign of alpha. */
 static void test_cpg(void) {
@@ -637,6 +710,7 @@ int main(void) {
   test_head_first(4);
   test_head_first(10);
   test_planar_vs_general();
+  test_hybrid();
   test_cpg();
   test_ramp();
   test_divergence();

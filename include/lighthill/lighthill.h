@@ -296,6 +296,14 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g);
  * matter (no gravity). Uses d as scratch. Returns LH_OK or LH_ERR_SINGULAR. */
 int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
              const double* tau, double eta0_dot[6], double* rddot);
+/* Hybrid dynamics (section 4 with imposed motions, docs/conventions.md, Imposed motions): for
+ * each joint j (entry j - 1), imposed[j-1] = 0: the torque tau[j-1] is given and rddot[j-1] is
+ * returned; imposed[j-1] != 0: the acceleration rddot[j-1] is given and tau[j-1], the total torque
+ * the motion takes, is returned. eta0_dot gets the head's acceleration. imposed NULL: every torque
+ * given (lh_accel). Uses d as scratch. Returns LH_OK, LH_ERR_ARG or LH_ERR_SINGULAR. */
+int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                    const double* eta0, const int* imposed, double* tau, double* rddot,
+                    double eta0_dot[6]);
 
 /* The whole pipeline at (t, q): controller, kinematics, hydrodynamics, recursion; qdot = dq/dt. */
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot);

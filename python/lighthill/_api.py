@@ -502,30 +502,58 @@ def _data_time(d):
 
 
 # ---- forward dynamics -----------------------------------------------------------------------------
-def accel(model, r, rdot, eta0, tau):
-    """Forward dynamics with given joint torques (lh_accel), as `lighthill accel`.
+def accel(model, r, rdot, eta0, tau=None, rddot=None):
+    """Forward or hybrid dynamics (lh_accel, lh_accel_hybrid), as `lighthill accel`.
 
     r (n,) rad, rdot (n,) rad/s, eta0 (6,) the head twist (V_x, V_y, V_z, W_x, W_y, W_z) in the
     head frame (m/s, rad/s; the model is planar: V_z = W_x = W_y = 0), tau (n,) total torque on
     each joint, N m, applied as given (no PD, no springs). Returns (eta0_dot (6,) m/s^2, rad/s^2,
     rddot (n,) rad/s^2). Use model.with_hydro(...) to switch fluid terms off.
+
+    With rddot (n,) (rad/s^2; None or NaN where the torque is given, tau None or NaN where the
+    acceleration is imposed; exactly one of the two per joint): hybrid dynamics, returning
+    (eta0_dot, rddot, tau) for all joints (docs/conventions.md, Imposed motions).
     """
     model = _model_arg(model)
     n = model.njnt
     r = _array("r", r, n)
     rdot = _array("rdot", rdot, n)
     eta0 = _array("eta0", eta0, 6)
-    tau = _array("tau", tau, n)
     if eta0[2] != 0 or eta0[3] != 0 or eta0[4] != 0:
         raise ValueError("eta0[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane")
     d = _aligned(L.SIZEOF_DATA)
     eta0_dot = np.zeros(6)
-    rddot = np.zeros(n)
-    st = L.lh_accel(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
-                    _ptr(eta0_dot), _ptr(rddot))
+    if rddot is None:
+        tau = _array("tau", tau, n)
+        out = np.zeros(n)
+        st = L.lh_accel(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
+                        _ptr(eta0_dot), _ptr(out))
+        if st:
+            _raise(st, _status_text(st))
+        return eta0_dot, out
+
+    def given(name, v):
+        a = np.full(n, np.nan) if v is None else np.array(
+            [np.nan if x is None else x for x in v], dtype=float)
+        if a.shape != (n,):
+            raise ValueError("%s: expected %d entries, got shape %s" % (name, n, a.shape))
+        if np.isinf(a).any():
+            raise ValueError("%s: entries must be finite numbers, or None/NaN" % name)
+        return np.ascontiguousarray(a)
+
+    t = given("tau", tau)
+    q = given("rddot", rddot)
+    imp = ~np.isnan(q)
+    bad = np.flatnonzero(imp == ~np.isnan(t))
+    if bad.size:
+        raise ValueError("joint %d: give exactly one of tau and rddot (the other None)"
+                         % (bad[0] + 1))
+    imposed = np.ascontiguousarray(imp.astype(np.intc))
+    st = L.lh_accel_hybrid(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
+                           _ptr(t), _ptr(q), _ptr(eta0_dot))
     if st:
         _raise(st, _status_text(st))
-    return eta0_dot, rddot
+    return eta0_dot, q, t
 
 
 # ---- a simulation stepped from Python -------------------------------------------------------------

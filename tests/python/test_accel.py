@@ -66,3 +66,21 @@ def test_accel_bad_input(model):
     # an integer array is converted, not refused
     e, rdd = lh.accel(model, np.zeros(n, dtype=int), z, e6, z)
     assert np.all(np.isfinite(rdd))
+
+
+def test_accel_hybrid_equals_cli_and_round_trips(model, cli):
+    """Motors' accelerations imposed, springs' torques given (the ideal servo's split)."""
+    s = state(model.njnt, 7)
+    n = model.njnt
+    rng = np.random.default_rng(7)
+    rdd = [float(rng.uniform(-5, 5)) if j % 2 == 0 else None for j in range(n)]
+    tau = [None if j % 2 == 0 else s["tau"][j] for j in range(n)]
+    s2 = dict(s, tau=tau, rddot=rdd)
+    j = json.loads(cli("accel", input=json.dumps(s2)))
+    e, q, t = lh.accel(model, s["r"], s["rdot"], s["eta0"], tau=tau, rddot=rdd)
+    assert e.tolist() == j["eta0_dot"] and q.tolist() == j["rddot"] and t.tolist() == j["tau"]
+    e2, q2 = lh.accel(model, s["r"], s["rdot"], s["eta0"], t)
+    S = 1 + np.abs(q).sum()
+    assert np.all(np.abs(q2 - q) <= 1e-12 * S) and np.all(np.abs(e2 - e) <= 1e-12 * S)
+    with pytest.raises(ValueError, match="exactly one"):
+        lh.accel(model, s["r"], s["rdot"], s["eta0"], tau=s["tau"], rddot=rdd)
