@@ -550,6 +550,10 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     static const char* const names[] = {"gauss", "exact"};
     return (s->quadrature = cli_choice(cmd, argc, argv, i, "a quadrature", names, 2)) < 0 ? -1 : 1;
   }
+  if (!strcmp(a, "--servo")) { /* LH_SERVO_PD, LH_SERVO_IDEAL */
+    static const char* const names[] = {"pd", "ideal"};
+    return (s->servo = cli_choice(cmd, argc, argv, i, "a servo", names, 2)) < 0 ? -1 : 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -579,6 +583,11 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
       cli_error(cmd, "--saturate: %s", err);
       return -1;
     }
+  }
+  if (s->servo == LH_SERVO_IDEAL && m->saturate) {
+    cli_error(cmd, "--servo ideal: the ideal servo follows its set points with no limit; drop "
+                   "--saturate (or the model's motor.saturate) or use --servo pd");
+    return -1;
   }
   *g = m->gait;
   if (!isnan(s->freq)) g->freq = s->freq;
@@ -646,6 +655,7 @@ lhRunOpts cli_run_opts(const cliSim* s) {
   ro.integrator = s->integrator;
   if (!isnan(s->rtol)) ro.rtol = s->rtol;
   if (!isnan(s->atol)) ro.atol = s->atol;
+  ro.servo = s->servo;
   return ro;
 }
 
@@ -657,23 +667,28 @@ void cli_sim_help(FILE* f) {
           "  resolve the stiffest joint, dt |lambda| <= 1: lighthill says what dt would do)\n",
           CLI_MAX_DURATION, LH_MIN_STEPS_PER_PERIOD);
   fprintf(
-      f, "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
-         "                    built-in AmphiBot III (Table 1)\n"
-         "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
-         "  --amp DEG         wave amplitude A, degrees (default 25)\n"
-         "  --waves K         number of waves along the body k (default 0.5)\n"
-         "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
-         "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
-         "  --law             set points from the travelling-wave law (21) (default)\n"
-         "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
-         "  --duration S      simulated time, s (default 10)\n"
-         "  --dt S            RK4 time step, s (default 0.0005)\n"
-         "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
-         "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
-         "  --no-resistive    switch off the resistive drag (16)\n"
-         "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
-         "                    model's gauss_points, the paper's; default) or exact (closed form)\n"
-         "  --saturate        cut the PD torque to the model's torque_limit (N m; AmphiBot III\n"
-         "                    0.57) and, if it has one, its speed_limit (rad/s) torque-speed line\n"
-         "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n");
+      f,
+      "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
+      "                    built-in AmphiBot III (Table 1)\n"
+      "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
+      "  --amp DEG         wave amplitude A, degrees (default 25)\n"
+      "  --waves K         number of waves along the body k (default 0.5)\n"
+      "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
+      "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
+      "  --law             set points from the travelling-wave law (21) (default)\n"
+      "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
+      "  --duration S      simulated time, s (default 10)\n"
+      "  --dt S            RK4 time step, s (default 0.0005)\n"
+      "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
+      "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
+      "  --no-resistive    switch off the resistive drag (16)\n"
+      "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
+      "                    model's gauss_points, the paper's; default) or exact (closed form)\n"
+      "  --servo S         pd (default): the PD law (22) on the set points; ideal: the\n"
+      "                    motors follow the set points exactly and report the torque they\n"
+      "                    take, N m (the start ramp is then a C^2 quintic; docs/conventions.md,\n"
+      "                    Ideal servo)\n"
+      "  --saturate        cut the PD torque to the model's torque_limit (N m; AmphiBot III\n"
+      "                    0.57) and, if it has one, its speed_limit (rad/s) torque-speed line\n"
+      "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n");
 }

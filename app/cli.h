@@ -113,6 +113,7 @@ typedef struct cliSim {
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
   int saturate;                            /* --saturate: the servo's limits cut the torque */
+  int servo;                               /* --servo: LH_SERVO_PD (default) or LH_SERVO_IDEAL */
   cliSeen seen;                            /* options given (repeats are refused) */
 } cliSim;
 

@@ -296,6 +296,8 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
   }
   cJSON_AddItemToObject(r, "ramp_s", json_exact(base->ramp));
   cJSON_AddItemToObject(r, "torque_limit_nm", json_exact(m->torque_limit));
+  if (s->servo == LH_SERVO_IDEAL) /* (absent for the PD servo: older files read the same) */
+    cJSON_AddItemToObject(r, "servo", cJSON_CreateString("ideal"));
   static const char* const axis[4] = {"freq_hz", "amp_deg", "waves", "turn"};
   for (int a = 0; a < 4; a++) cJSON_AddItemToObject(grid, axis[a], json_list(G, a));
   cJSON_AddItemToObject(r, "grid", grid);
@@ -1175,6 +1177,11 @@ int cmd_lateral(int argc, char** argv) {
     cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
     return CLI_EXIT_USAGE;
   }
+  if (e.s.servo != LH_SERVO_PD) {
+    cli_error(cmd, "--servo ideal: the cycle measurements run the PD servo only (swim, sweep, "
+                   "midlines and transient take --servo ideal)");
+    return CLI_EXIT_USAGE;
+  }
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   int rc = 0;
@@ -1232,6 +1239,11 @@ int cmd_thrust(int argc, char** argv) {
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   if (e.s.integrator != LH_INT_RK4) {
     cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
+    return CLI_EXIT_USAGE;
+  }
+  if (e.s.servo != LH_SERVO_PD) {
+    cli_error(cmd, "--servo ideal: the cycle measurements run the PD servo only (swim, sweep, "
+                   "midlines and transient take --servo ideal)");
     return CLI_EXIT_USAGE;
   }
   lhModel* m = malloc(sizeof(lhModel));

@@ -164,6 +164,9 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(gj, "ramp_s", cli_jnum(g.ramp));
     cJSON_AddItemToObject(gj, "controller", cJSON_CreateString(g.cpg ? "cpg" : "law"));
     cJSON_AddItemToObject(root, "gait", gj);
+    cJSON_AddItemToObject(root, "servo",
+                          cJSON_CreateString(s.servo == LH_SERVO_IDEAL ? "ideal" : "pd"));
+    cJSON_AddItemToObject(root, "saturate", cJSON_CreateBool(m->saturate));
     cJSON_AddItemToObject(root, "dt", cli_jnum(s.dt));
     cJSON_AddItemToObject(root, "duration", cli_jnum(s.duration));
     cJSON_AddItemToObject(root, "t_end", cli_jnum(res.t_end));
@@ -211,8 +214,10 @@ int cmd_swim(int argc, char** argv) {
   } else {
     printf("lighthill swim: %s (%d modules, %d bodies, %d joints), %s gait\n", m->name, m->nmod,
            m->nbody, m->njnt, g.cpg ? "CPG (23)" : "law (21)");
-    printf("  nu = %g Hz, A = %g deg, k = %g, alpha = %g%s\n", g.freq, g.amp * 180 / M_PI, g.waves,
-           g.turn, g.ramp > 0 ? ", smooth start" : "");
+    printf("  nu = %g Hz, A = %g deg, k = %g, alpha = %g%s%s%s\n", g.freq, g.amp * 180 / M_PI,
+           g.waves, g.turn, g.ramp > 0 ? ", smooth start" : "",
+           s.servo == LH_SERVO_IDEAL ? ", ideal servo (the torques it takes)" : "",
+           m->saturate ? ", servo saturation" : "");
     if (s.integrator == LH_INT_DP54)
       printf("  simulated %g s, %ld adaptive steps (DP54, rtol %g, atol %g; %ld rejected), samples "
              "every %g s,\n  %ld evaluations: %.3f s wall, %.0fx real time\n",

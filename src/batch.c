@@ -493,7 +493,7 @@ static void lane_sync(lhBatch* B, int w, double t) {
 
 int lh_batch_supported(const lhModel* m, const lhRunOpts* o) {
   return m && m->finalized && m->nact == 3 && o && o->integrator == LH_INT_RK4 && !o->on_sample &&
-         !o->on_period;
+         !o->on_period && o->servo == LH_SERVO_PD;
 }
 
 lhBatch* lh_batch_new(void) {

@@ -14,6 +14,24 @@ static double ramp(const lhGait* g, double t) {
   return 0.5 * (1 - lh_cos(M_PI * t / g->ramp));
 }
 
+/* The ideal servo's smooth start (docs/conventions.md, Ideal servo): the quintic smoothstep
+ * s(x) = x^3 (10 - 15 x + 6 x^2), x = t / T_r, whose first and second derivatives vanish at both
+ * ends, so that the set points are twice differentiable; s[0..2] = s, ds/dt, d2s/dt2. */
+static void ramp_c2(const lhGait* g, double t, double s[3]) {
+  if (g->ramp <= 0 || t >= g->ramp) {
+    s[0] = 1, s[1] = s[2] = 0;
+    return;
+  }
+  if (t <= 0) {
+    s[0] = s[1] = s[2] = 0;
+    return;
+  }
+  const double T = g->ramp, x = t / T;
+  s[0] = x * x * x * (10 - 15 * x + 6 * x * x);
+  s[1] = 30 * x * x * (1 - x) * (1 - x) / T;
+  s[2] = 60 * x * (1 - x) * (1 - 2 * x) / (T * T);
+}
+
 /* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries). */
 static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, double* cpg_dot) {
   const int M = m->nmotor;
@@ -45,6 +63,65 @@ static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, 
   }
 }
 
+/* The ideal servo's set points and their first two derivatives (docs/conventions.md, Ideal
+ * servo): the law (21) differentiated in closed form, or the CPG's output x^l - x^r,
+ * x = theta (1 + cos phi), differentiated along the CPG's own equations (23); both times the C^2
+ * start s(t). */
+static void ideal_setpoints(const lhModel* m, lhData* d, const lhGait* g, double t, const double* q,
+                            double* cpg_dot) {
+  const int M = m->nmotor;
+  double s[3];
+  ramp_c2(g, t, s);
+  if (!g->cpg) {
+    const double w = 2 * M_PI * g->freq;
+    for (int i = 1; i <= M; i++) {
+      double sn, cn;
+      lh_sincos(2 * M_PI * (g->freq * t - i * g->waves / M), &sn, &cn);
+      const double X = g->amp * (cn + g->turn), Xd = -g->amp * w * sn, Xdd = -g->amp * w * w * cn;
+      d->rd[i] = s[0] * X;
+      d->rd_dot[i] = s[1] * X + s[0] * Xd;
+      d->rd_ddot[i] = s[2] * X + 2 * s[1] * Xd + s[0] * Xdd;
+    }
+    return;
+  }
+  double buf[6 * LH_MAXMOD];
+  double* qd = cpg_dot ? cpg_dot : buf;
+  cpg_derivatives(m, g, q, qd);
+  const double* phi = q + lh_q_cpg(m);
+  const double* th = phi + 2 * M;
+  const double* thd = th + 2 * M;
+  const double* phid = qd;         /* phi_dot */
+  const double* thdd = qd + 4 * M; /* theta_ddot */
+  const double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
+  double X[2], Xd[2], Xdd[2];
+  for (int i = 1; i <= M; i++) {
+    for (int side = 0; side < 2; side++) {
+      const int o = 2 * (i - 1) + side;
+      /* phi_ddot: d/dt of (23)'s couplings theta_p w sin(phi_p - phi_o - psi) */
+      double phidd = 0;
+      const int nb[3] = {2 * (i - 1) + (1 - side), i > 1 ? o - 2 : -1, i < M ? o + 2 : -1};
+      const double psi[3] = {M_PI, lag, -lag};
+      for (int k = 0; k < 3; k++) {
+        const int p = nb[k];
+        if (p < 0) continue;
+        double sn, cn;
+        lh_sincos(phi[p] - phi[o] - psi[k], &sn, &cn);
+        phidd += g->cpg_w * (thd[p] * sn + th[p] * cn * (phid[p] - phid[o]));
+      }
+      double sp, cp;
+      lh_sincos(phi[o], &sp, &cp);
+      X[side] = th[o] * (1 + cp);
+      Xd[side] = thd[o] * (1 + cp) - th[o] * sp * phid[o];
+      Xdd[side] = thdd[o] * (1 + cp) - 2 * thd[o] * sp * phid[o] -
+                  th[o] * (cp * phid[o] * phid[o] + sp * phidd);
+    }
+    const double x = X[0] - X[1], xd = Xd[0] - Xd[1], xdd = Xdd[0] - Xdd[1];
+    d->rd[i] = s[0] * x;
+    d->rd_dot[i] = s[1] * x + s[0] * xd;
+    d->rd_ddot[i] = s[2] * x + 2 * s[1] * xd + s[0] * xdd;
+  }
+}
+
 /* CPG layout per motor i (0-based): oscillators 2i (left) and 2i+1 (right);
  * state [phi (2M) | theta (2M) | theta_dot (2M)] with M motors. */
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot) {
@@ -53,7 +130,9 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
   const double* r = q + LH_Q_R;
   const double* rdot = q + lh_q_rdot(m);
   const double s = ramp(g, t);
-  if (d->ctrl_mode != LH_CTRL_GAIT) {
+  if (d->ctrl_mode == LH_CTRL_IDEAL) {
+    ideal_setpoints(m, d, g, t, q, cpg_dot);
+  } else if (d->ctrl_mode != LH_CTRL_GAIT) {
     /* set points (or torques) from the caller, held over the step; CPG states still advance */
     for (int i = 1; i <= M; i++) d->rd[i] = d->ctrl_mode == LH_CTRL_SETPOINT ? d->ctrl[i] : 0;
     if (g->cpg && cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
@@ -76,7 +155,9 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
    * springs */
   d->saturated = 0;
   for (int j = 1; j <= n; j++) {
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_TORQUE)
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_IDEAL)
+      d->tau[j] = 0; /* solved for by the recursion (lh_forward) */
+    else if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_TORQUE)
       d->tau[j] = d->ctrl[m->jnt_motor[j]];
     else if (m->jnt_kind[j] == LH_JOINT_MOTOR)
       d->tau[j] = lh_servo_torque(

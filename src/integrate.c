@@ -38,7 +38,18 @@ int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* q
     for (int k = 0; k < 6 * M; k++) qdot[lh_q_cpg(m) + k] = 0;
   lh_kinematics(m, d, q + LH_Q_R, q + lh_q_rdot(m), eta0);
   lh_hydro(m, d);
-  int st = lh_recursion(m, d);
+  int st;
+  if (d->ctrl_mode == LH_CTRL_IDEAL) { /* the motors' accelerations imposed (hybrid dynamics) */
+    int imp[LH_MAXBODY];
+    imp[0] = 0;
+    for (int j = 1; j <= n; j++) {
+      imp[j] = m->jnt_kind[j] == LH_JOINT_MOTOR;
+      if (imp[j]) d->rddot[j] = d->rd_ddot[m->jnt_motor[j]];
+    }
+    st = lh_recursion_hybrid(m, d, imp);
+  } else {
+    st = lh_recursion(m, d);
+  }
   if (st) return st;
   /* head pose: d/dt (x, y) = R(yaw) (V_x, V_y), d/dt yaw = Omega_z (exact planar rotation) */
   double c, s;

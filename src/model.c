@@ -581,3 +581,19 @@ const char* lh_status_str(int status) {
     return "unknown error";
   }
 }
+
+int lh_model_set_saturation(lhModel* m, int saturate, double speed_limit, char* err,
+                            size_t errlen) {
+  if (!m) return LH_ERR_ARG;
+  const int s0 = m->saturate;
+  const double w0 = m->speed_limit;
+  m->saturate = saturate;
+  if (!isnan(speed_limit)) m->speed_limit = speed_limit;
+  int st = lh_model_finalize(m, err, errlen);
+  if (st) { /* refused: the model as it was */
+    m->saturate = s0;
+    m->speed_limit = w0;
+    lh_model_finalize(m, NULL, 0);
+  }
+  return st;
+}

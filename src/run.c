@@ -240,6 +240,12 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
 int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, char* err,
                       size_t errlen) {
   if (!m || !g || !o) return LH_ERR_ARG;
+  if (o->servo != LH_SERVO_PD && o->servo != LH_SERVO_IDEAL) {
+    if (err && errlen)
+      snprintf(err, errlen, "servo: %d is neither LH_SERVO_PD (0) nor LH_SERVO_IDEAL (1)",
+               o->servo);
+    return LH_ERR_ARG;
+  }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
   char buf[LH_ERRLEN];
   int st = LH_OK;
@@ -354,6 +360,17 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
   }
   if (!st) st = lh_run_check_opts(m, gg, o, d->msg, sizeof(d->msg));
   if (!st) st = lh_data_reset(m, d, gg);
+  if (!st && o->servo == LH_SERVO_IDEAL) {
+    /* docs/conventions.md, Ideal servo: the motors start on their set points (at rest when the
+     * gait has a ramp) */
+    d->ctrl_mode = LH_CTRL_IDEAL;
+    lh_control(m, d, 0, d->q, NULL);
+    for (int j = 1; j <= m->njnt; j++)
+      if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+        d->q[LH_Q_R + j - 1] = d->rd[m->jnt_motor[j]];
+        d->q[lh_q_rdot(m) + j - 1] = d->rd_dot[m->jnt_motor[j]];
+      }
+  }
   if (st) { /* refused before the start: no period, no pose, and the status */
     memset(res, 0, sizeof(*res));
     res->x = res->y = res->yaw = res->speed = res->speed_head = NAN;

@@ -291,6 +291,85 @@ static void test_saturation(void) {
          free_run.tmax, cut.tmax, 100 * (double)cut.nsat / (double)cut.n, cut.rdmax, slow.rdmax);
 }
 
+/* docs/conventions.md, Ideal servo: the motors follow the set points exactly (the state, which
+ * integrates the imposed rddot_d, stays on r_d and rdot_d: so rdot_d and rddot_d are the set
+ * point's true derivatives, law and CPG); the torques they report close the power balance
+ * dT/dt = motor + spring + drag + caudal; the C^2 ramp has a continuous rddot_d at its end. */
+static void test_ideal_servo(void) {
+  lh_model_amphibot3(&m);
+  const lhStateLayout Ly = lh_state_layout(&m);
+  for (int variant = 0; variant < 3; variant++) {
+    lhGait g = lh_gait_default();
+    g.amp = 30 * M_PI / 180;
+    g.waves = 0.75;
+    if (variant >= 1) g.ramp = 0.7;
+    if (variant == 2) g.cpg = 1;
+    lh_data_reset(&m, &d, &g);
+    d.ctrl_mode = LH_CTRL_IDEAL;
+    if (g.cpg) /* phases off the locked wave, so that every coupling of (23) acts */
+      for (int k = 0; k < 2 * m.nmotor; k++) d.q[Ly.cpg + k] += 0.4 * sin(1.7 * k + 0.3);
+    lhObs o;
+    lh_observe(&m, &d, &o); /* set points at t = 0 */
+    for (int j = 1; j <= m.njnt; j++)
+      if (m.jnt_kind[j] == LH_JOINT_MOTOR) {
+        d.q[Ly.r + j - 1] = d.rd[m.jnt_motor[j]];
+        d.q[Ly.rdot + j - 1] = d.rd_dot[m.jnt_motor[j]];
+      }
+    const double dt = 2e-4;
+    lh_observe(&m, &d, &o);
+    double err_r = 0, err_v = 0, scale_v = 0, Wabs = 0, W = 0, bal = 0;
+    const double T0 = o.kinetic;
+    double Pp = o.p_motor + o.p_spring + o.p_drag + o.p_caudal, Pm[3];
+    for (int k = 0; k < 10000; k += 2) { /* 2 s, Simpson over pairs of steps */
+      Pm[0] = Pp;
+      for (int st = 1; st <= 2; st++) {
+        CHECK_TRUE(lh_step(&m, &d, dt) == LH_OK, "ideal step");
+        lh_observe(&m, &d, &o);
+        Pm[st] = o.p_motor + o.p_spring + o.p_drag + o.p_caudal;
+        for (int j = 1; j <= m.njnt; j++) {
+          if (m.jnt_kind[j] != LH_JOINT_MOTOR) continue;
+          const int i = m.jnt_motor[j];
+          err_r = fmax(err_r, fabs(d.q[Ly.r + j - 1] - d.rd[i]));
+          err_v = fmax(err_v, fabs(d.q[Ly.rdot + j - 1] - d.rd_dot[i]));
+          scale_v = fmax(scale_v, fabs(d.rd_dot[i]));
+        }
+      }
+      W += dt / 3 * (Pm[0] + 4 * Pm[1] + Pm[2]);
+      Wabs += dt / 3 * (fabs(Pm[0]) + 4 * fabs(Pm[1]) + fabs(Pm[2]));
+      Pp = Pm[2];
+      bal = fmax(bal, fabs(o.kinetic - T0 - W));
+    }
+    CHECK_TRUE(scale_v > 1, "variant %d: the set points move (%g rad/s)", variant, scale_v);
+    CHECK_TRUE(err_r < 1e-9 && err_v < 1e-8,
+               "variant %d: the motors on the set points: |r - r_d| %.3g rad, |rdot - rdot_d| %.3g "
+               "rad/s",
+               variant, err_r, err_v);
+    CHECK_TRUE(bal < 1e-6 * Wabs, "variant %d: power balance with the ideal torques %.3g of %.3g J",
+               variant, bal, Wabs);
+    printf("  ideal servo %s%s: |r - r_d| %.2e, |rdot - rdot_d| %.2e, balance %.2e of %.3g J\n",
+           g.cpg ? "CPG" : "law", g.ramp > 0 ? ", ramp" : "", err_r, err_v, bal, Wabs);
+  }
+  /* the ramp's end: rddot_d continuous (C^2) */
+  lhGait g = lh_gait_default();
+  g.ramp = 0.7;
+  lh_data_reset(&m, &d, &g);
+  d.ctrl_mode = LH_CTRL_IDEAL;
+  double a[2], e = 1e-7;
+  for (int k = 0; k < 2; k++) {
+    lh_control(&m, &d, g.ramp + (k ? e : -e), d.q, NULL);
+    a[k] = d.rd_ddot[1];
+  }
+  CHECK_TRUE(fabs(a[1] - a[0]) < 1e-4, "rddot_d continuous at the ramp's end: %.6g vs %.6g", a[0],
+             a[1]);
+  lhRunOpts ro = lh_run_opts_default();
+  ro.servo = LH_SERVO_IDEAL;
+  CHECK_TRUE(!lh_batch_supported(&m, &ro), "the batched kernel leaves the ideal servo to lh_run");
+  ro.servo = 7;
+  lhResult res;
+  CHECK_TRUE(lh_run(&m, &d, &g, &ro, &res) == LH_ERR_ARG && strstr(d.msg, "servo"),
+             "a bad servo is refused: %s", d.msg);
+}
+
 static void run(const lhModel* mm, lhData* dd, const lhGait* g, double T, double dt) {
   lh_data_reset(mm, dd, g);
   long N = (long)floor(T / dt + 0.5);
@@ -702,6 +781,7 @@ int main(void) {
   test_power_terms();
   test_period_energy();
   test_saturation();
+  test_ideal_servo();
   test_mirror();
   test_rigid_invariance();
   test_rk4_order();

@@ -75,6 +75,22 @@ check "... the metadata differs" grep -q "does not match" "$T/e"
 "$L" swim --saturate --model "$(dirname "$0")/bad_models/saturate_no_limit.json" 2>"$T/e" >"$T/o"
 check "a model with saturate and no torque limit: exit 2" test $? -eq 2
 
+# ---- --servo ideal: the scalar path, a cell = swim --servo ideal; recorded in the metadata ----
+"$L" sweep --freq 1 --amp 25,35 --waves 0.5 --duration 3 --quiet --servo ideal --out "$T/ideal.csv"
+"$L" swim --freq 1 --amp 35 --waves 0.5 --duration 3 --stop-distance 5 --servo ideal --json >"$T/si.json"
+got=$(grep '^1,35,0.5,0,' "$T/ideal.csv" | cut -d, -f5,10,13)
+want="$(jfield speed <"$T/si.json"),$(jfield max_motor_torque <"$T/si.json"),$(jsub power motor <"$T/si.json")"
+check "ideal-servo sweep cell = swim --servo ideal ($got vs $want)" test "$got" = "$want"
+check "ideal servo: the metadata says so" grep -q '"servo": "ideal"' "$T/ideal.csv.json"
+check "PD servo: no servo key in the metadata" sh -c "! grep -q '\"servo\"' '$T/a.csv.json'"
+"$L" lateral --servo ideal --out "$T/lat_ideal.csv" 2>"$T/e"
+check "lateral --servo ideal: exit 2" test $? -eq 2
+check "... saying which commands take it" grep -q "swim, sweep" "$T/e"
+"$L" swim --servo ideal --saturate 2>"$T/e" >"$T/o"
+check "--servo ideal --saturate: exit 2" sh -c "test $? -eq 2 && grep -q 'no limit' '$T/e'"
+"$L" swim --servo pid 2>"$T/e" >"$T/o"
+check "--servo pid: exit 2 naming the choices" sh -c "test $? -eq 2 && grep -q 'pd, ideal' '$T/e'"
+
 # ---- identical results whatever the thread count ----
 "$L" sweep $SMALL --threads 1 --out "$T/b.csv"
 check "--threads 1 and --threads 2 give identical files" cmp -s "$T/a.csv" "$T/b.csv"

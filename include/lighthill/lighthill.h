@@ -149,8 +149,17 @@ typedef struct lhModel {
 typedef enum {
   LH_CTRL_GAIT = 0,     /* set points from the gait: law (21) or CPG (23), then PD (22) */
   LH_CTRL_SETPOINT = 1, /* set points r_d,i = ctrl[i] (rad, motor i = 1..M), then PD (22) */
-  LH_CTRL_TORQUE = 2    /* motor torques Gamma = ctrl[i] (N m); springs stay passive */
+  LH_CTRL_TORQUE = 2,   /* motor torques Gamma = ctrl[i] (N m); springs stay passive */
+  LH_CTRL_IDEAL = 3     /* ideal servo: the motors follow the gait's set points exactly (r_d,
+                           rdot_d, rddot_d imposed, docs/conventions.md, Ideal servo); d->tau gets
+                           the torques they take; springs stay passive */
 } lhCtrlMode;
+
+/* How lh_run drives the motors (lhRunOpts.servo). */
+enum {
+  LH_SERVO_PD = 0,   /* the PD law (22) on the gait's set points (the paper's; the default) */
+  LH_SERVO_IDEAL = 1 /* the motors on the set points exactly (LH_CTRL_IDEAL) */
+};
 
 /* Everything a simulation writes: the state and the outputs of the last evaluation of the
  * pipeline. A plain struct with no pointers: one per thread, a snapshot is a copy (memcpy).
@@ -186,6 +195,8 @@ typedef struct lhData {
   double eta_dot[LH_MAXBODY][6];   /* d eta_j / dt (4) */
   double rddot[LH_MAXBODY];        /* rddot_j */
   int saturated;                   /* motors whose torque the servo's limits cut (lh_control) */
+  double rd_dot[LH_MAXMOD + 1];    /* rdot_d,i: set point rates (LH_CTRL_IDEAL), rad/s */
+  double rd_ddot[LH_MAXMOD + 1];   /* rddot_d,i: set point accelerations (LH_CTRL_IDEAL), rad/s^2 */
   char msg[LH_ERRLEN];             /* last error (divergence: time and body or joint) */
 } lhData;
 
@@ -235,6 +246,9 @@ typedef struct lhModelFault {
 int lh_model_validate(const lhModel* m, lhModelFault* f);
 /* Validate m (as lh_model_validate; err gets its message) and compute the derived fields. */
 int lh_model_finalize(lhModel* m, char* err, size_t errlen);
+/* Set the servo's saturation (lhModel.saturate, 0 or 1; speed_limit rad/s, 0 = none, NaN keeps
+ * the model's) and re-finalize (saturation needs torque_limit > 0); refused: m unchanged. */
+int lh_model_set_saturation(lhModel* m, int saturate, double speed_limit, char* err, size_t errlen);
 /* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize. */
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
 /* Choose the lateral drag integrals (lhQuadrature) and re-finalize. */
@@ -409,6 +423,8 @@ typedef struct lhRunOpts {
   int integrator;    /* LH_INT_RK4 (dt is the step) or LH_INT_DP54 (dt is the output interval: the
                         state is sampled, observed and measured at t = k dt by dense output) */
   double rtol, atol; /* LH_INT_DP54 tolerances (LH_DP54_RTOL, LH_DP54_ATOL) */
+  int servo;         /* LH_SERVO_PD (default) or LH_SERVO_IDEAL: the run sets d->ctrl_mode to
+                        LH_CTRL_IDEAL and starts the motors on their set points */
 } lhRunOpts;
 
 /* 10 s, RK4, dt = 5e-4 s, rtol/atol LH_DP54_RTOL/ATOL, no stop distance, no callback */

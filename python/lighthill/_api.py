@@ -342,6 +342,21 @@ class Model:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
 
+    def with_saturation(self, saturate=True, speed_limit=None):
+        """A new model whose servos cut the PD torque to torque_limit (N m) and, with
+        speed_limit (rad/s, the servo's no-load speed; None keeps the model's), to the
+        torque-speed line: the CLI's --saturate, model keys motor.saturate and motor.speed_limit
+        (docs/conventions.md, Servo saturation). ModelError without a torque limit."""
+        if not isinstance(saturate, (bool, np.bool_)):
+            raise TypeError("saturate: expected True or False")
+        m = self.copy()
+        w = math.nan if speed_limit is None else _finite("speed_limit", speed_limit)
+        err = _errbuf()
+        st = L.lh_model_set_saturation(m._p, int(bool(saturate)), w, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
     def with_quadrature(self, quadrature):
         """A new model whose lateral drag integrals (16) are "gauss" (Gauss-Legendre with the
         model's gauss_points, the paper's) or "exact" (closed form): the CLI's --quadrature."""
@@ -423,7 +438,12 @@ def _run_check_opts(model, g, o):
         raise GaitError(_text(err) or _status_text(st), st)
 
 
-def _run_opts(duration, dt, stop_distance, integrator="rk4", rtol=None, atol=None):
+_SERVOS = {"pd": 0, "ideal": 1}  # LH_SERVO_PD, LH_SERVO_IDEAL
+
+
+def _run_opts(duration, dt, stop_distance, integrator="rk4", rtol=None, atol=None, servo="pd"):
+    if not isinstance(servo, str) or servo not in _SERVOS:
+        raise ValueError("servo: %r is not 'pd' or 'ideal'" % (servo,))
     if not isinstance(integrator, str) or integrator not in _INTEGRATORS:
         raise ValueError("integrator: %r is not 'rk4' or 'dp54'" % (integrator,))
     if integrator == "rk4" and (rtol is not None or atol is not None):
@@ -448,15 +468,32 @@ def _run_opts(duration, dt, stop_distance, integrator="rk4", rtol=None, atol=Non
         o.rtol = _finite("rtol", rtol, GaitError)
     if atol is not None:
         o.atol = _finite("atol", atol, GaitError)
+    o.servo = _SERVOS[servo]
     return o
+
+
+def _servo_check(servo, saturate):
+    if servo == "ideal" and saturate is True:
+        raise ValueError("servo='ideal' follows its set points with no limit: saturate=True does "
+                         "not apply (use servo='pd')")
+
+
+def _saturated(model, saturate):
+    if saturate is None or saturate is False:
+        return model
+    if saturate is not True:
+        raise TypeError("saturate: expected True, False or None")
+    return model.with_saturation(True)
 
 
 # ---- one run --------------------------------------------------------------------------------------
 def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator="rk4", rtol=None,
-         atol=None):
+         atol=None, servo="pd", saturate=False):
     """Swim from rest with one gait (lh_run_experiment); the fields of `lighthill swim --json`.
     integrator: "rk4" (fixed step dt, the default) or "dp54" (adaptive Dormand-Prince 5(4) with
-    rtol, atol; dt is then the output interval), as `lighthill swim --integrator`.
+    rtol, atol; dt is then the output interval), as `lighthill swim --integrator`. servo: "pd"
+    (the PD law, default) or "ideal" (the motors on the set points, the torques they take
+    reported), as `--servo`; saturate=True cuts the PD torque to the model's limits (`--saturate`).
 
     Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
     {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
@@ -466,9 +503,10 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
     the gait or dt; DivergedError when a step diverges.
     """
-    model = _model_arg(model)
+    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol, servo)
+    _servo_check(servo, saturate)
+    model = _saturated(_model_arg(model), saturate)
     gait = _gait_arg(model, gait)
-    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
     g = gait._c()
     _run_check_opts(model, g, o)
     d = _aligned(L.SIZEOF_DATA)
@@ -750,7 +788,7 @@ _FORWARD = dict(freq=[0.4, 0.6, 0.8, 1.0], amp_deg=[25.0, 30.0, 35.0, 40.0, 45.0
 
 def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None, duration=10.0,
           dt=5e-4, stop_distance=5.0, cpg=False, speed_metric="earth", as_frame=False,
-          integrator="rk4", rtol=None, atol=None):
+          integrator="rk4", rtol=None, atol=None, servo="pd", saturate=False):
     """A grid of gaits, each from rest, on `threads` cores (lh_sweep; None: all), as
     `lighthill sweep`: the cartesian product of freq (Hz), amp_deg (deg), waves and turn
     (defaults: the CLI's forward preset, paper 5.3.1), rows freq outermost, turn fastest.
@@ -780,7 +818,9 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
         threads = _integer("threads", threads, 1)
     if speed_metric not in ("earth", "head"):
         raise ValueError("speed_metric: %r is not 'earth' or 'head'" % (speed_metric,))
-    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
+    o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol, servo)
+    _servo_check(servo, saturate)
+    model = _saturated(model, saturate)
     base = model.default_gait().replace(cpg=bool(cpg))
     grid = np.array(np.meshgrid(*axes, indexing="ij")).reshape(4, -1)  # turn fastest
     n = grid.shape[1]

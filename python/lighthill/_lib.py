@@ -70,7 +70,8 @@ class lhResult(Structure):
 class lhRunOpts(Structure):
     _fields_ = [("duration", c_double), ("dt", c_double), ("stop_distance", c_double),
                 ("on_sample", c_void_p), ("on_period", c_void_p), ("user", c_void_p),
-                ("every", c_int), ("integrator", c_int), ("rtol", c_double), ("atol", c_double)]
+                ("every", c_int), ("integrator", c_int), ("rtol", c_double), ("atol", c_double),
+                ("servo", c_int)]
 
 
 class lhModelInfo(Structure):
@@ -176,6 +177,8 @@ lh_free = _proto("lh_free", None, c_void_p)
 lh_model_amphibot3 = _proto("lh_model_amphibot3", None, P)
 lh_model_amphibot_like = _proto("lh_model_amphibot_like", c_int, P, c_int, c_char_p, c_size_t)
 lh_model_set_hydro = _proto("lh_model_set_hydro", c_int, P, c_int, c_char_p, c_size_t)
+lh_model_set_saturation = _proto("lh_model_set_saturation", c_int, P, c_int, c_double, c_char_p,
+                                 c_size_t)
 lh_model_info = _proto("lh_model_info", lhModelInfo, P)
 lh_state_layout = _proto("lh_state_layout", lhStateLayout, P)
 lh_data_offsets = _proto("lh_data_offsets", lhDataOffsets)

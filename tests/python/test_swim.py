@@ -27,6 +27,10 @@ def check_equal(r, j):
     assert r.torque_limited == j["torque_limited"]
     assert r.periods == j["periods"]
     assert r.model == j["model"] and r.status == j["status"] == "ok"
+    for k in j["power"]:
+        assert same(r.power[k], j["power"][k]), k
+    for k in ("cost_of_transport", "energy_per_m_j", "efficiency", "saturated_fraction"):
+        assert same(r[k], j[k]), k
 
 
 @pytest.mark.parametrize("opts", [
@@ -93,3 +97,24 @@ def test_swim_wrong_types(model):
         lh.swim(model, duration="10")
     with pytest.raises(TypeError):
         lh.swim(model, dt=np.array([5e-4, 5e-4]))
+
+
+@pytest.mark.parametrize("args,kw", [(["--servo", "ideal"], dict(servo="ideal")),
+                                     (["--saturate"], dict(saturate=True)),
+                                     (["--servo", "ideal", "--cpg", "--ramp", 0.5],
+                                      dict(servo="ideal", gait=lh.Gait(cpg=True, ramp=0.5)))])
+def test_swim_servo_options_equal_cli(model, cli, args, kw):
+    j = json.loads(cli("swim", "--json", "--quiet", "--duration", 3, *args))
+    check_equal(lh.swim(model, duration=3, **kw), j)
+
+
+def test_swim_bad_servo_options(model):
+    with pytest.raises(ValueError, match="servo"):
+        lh.swim(model, duration=1, servo="pid")
+    with pytest.raises(TypeError, match="saturate"):
+        lh.swim(model, duration=1, saturate="yes")
+    with pytest.raises(ValueError, match="no limit"):
+        lh.swim(model, duration=1, servo="ideal", saturate=True)
+    with pytest.raises(lh.ModelError, match="torque_limit"):
+        lh.Model.from_json(lh.Model.amphibot3().to_json().replace(
+            '"torque_limit": 0.57', '"torque_limit": 0')).with_saturation(True)
