@@ -393,12 +393,15 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
    * the scalar path's zeros) */
   LANES B->p_drag[w] = B->p_motor[w] = B->p_motor_pos[w] = B->p_spring[w] = 0;
-  for (int j = 0; j <= n; j++) LANES {
+  for (int j = 0; j <= n; j++) {
+    if (!m->body_segment[j]) continue;
+    LANES {
       const double Fres[6] = {B->Fax[j][w] + 0.0, 0.0 + B->Flat[j][0][w], 0.0 + 0.0, 0.0 + 0.0,
                               0.0 + 0.0,          0.0 + B->Flat[j][1][w]};
       const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
       B->p_drag[w] += lh_dot6(Fres, e);
     }
+  }
   LANES {
     const double Fc[6] = {B->Fc[0][w], B->Fc[1][w], 0, 0, 0, B->Fc[2][w]};
     const double e[6] = {B->eta[n][0][w], B->eta[n][1][w], 0, 0, 0, B->eta[n][2][w]};

@@ -232,7 +232,10 @@ static void add_adT_K_ad_full(double* Pp, const double* P, double c, double s, d
   Pp[S55] += R[2][2];
 }
 
-static int recursion_planar(const lhModel* m, lhData* d, const int* imp) {
+/* hybrid = 0 (a constant at each call: the compiler drops the imposed-motion branches, so the
+ * torque-only kernel is the one it was) or 1 with imp the joints whose motion is imposed. */
+static inline __attribute__((always_inline)) int
+recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hybrid) {
   const int n = m->njnt;
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
@@ -257,7 +260,7 @@ static int recursion_planar(const lhModel* m, lhData* d, const int* imp) {
   for (int j = n; j >= 1; j--) {
     const double* P = Ps[j];
     const double H = P[S55];
-    if (imp && imp[j]) {
+    if (hybrid && imp[j]) {
       /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
        * + rddot_j A) + beta*_j */
       d->H[j] = H;
@@ -332,7 +335,7 @@ static int recursion_planar(const lhModel* m, lhData* d, const int* imp) {
     double a5 = ep[5];
     const double* P = Ps[j];
     double rdd;
-    if (imp && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
+    if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
       rdd = d->rddot[j];
       d->tau[j] = P[S05] * a0 + P[S15] * a1 + P[S55] * (a5 + rdd) + bs[j][2];
     } else {
@@ -358,6 +361,14 @@ static int recursion_planar(const lhModel* m, lhData* d, const int* imp) {
   return LH_OK;
 }
 
+static int recursion_planar(const lhModel* m, lhData* d) {
+  return recursion_planar_impl(m, d, NULL, 0);
+}
+
+static int recursion_planar_hybrid(const lhModel* m, lhData* d, const int* imp) {
+  return recursion_planar_impl(m, d, imp, 1);
+}
+
 void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* rdot,
                    const double eta0[6]) {
   if (m->nact == 3)
@@ -371,7 +382,9 @@ int lh_recursion(const lhModel* m, lhData* d) {
 }
 
 int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed) {
-  return m->nact == 3 ? recursion_planar(m, d, imposed) : recursion(m, d, m->act, m->nact, imposed);
+  if (m->nact == 3)
+    return imposed ? recursion_planar_hybrid(m, d, imposed) : recursion_planar(m, d);
+  return recursion(m, d, m->act, m->nact, imposed);
 }
 
 int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,

@@ -54,8 +54,8 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
   for (int j = 0; j <= n; j++) {
     const double* eta = d->eta[j];
     const double c = rot[j][0], s = rot[j][1];
-    {
-      /* power of the resistive forces on body j (the run metrics read it) */
+    if (m->body_segment[j]) {
+      /* power of the resistive forces on segment j (the run metrics read it; shafts have none) */
       double Fres[6];
       for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
       o->p_drag += lh_dot6(Fres, eta);
