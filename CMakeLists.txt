@@ -19,6 +19,11 @@ option(LH_BUILD_TESTS "Build the tests" ON)
 option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" OFF)
 option(LH_REQUIRE_PYTHON_TESTS "Fail the configuration when the Python tests cannot run" OFF)
 option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
+# MPI (docs/mpi.md): the optional liblighthill_mpi (lh_sweep_mpi, include/lighthill/mpi.h) and
+# `mpirun lighthill sweep`; the core library never depends on MPI.
+set(LH_MPI AUTO CACHE STRING "Build liblighthill_mpi and the CLI's MPI sweep: AUTO (when MPI is found), ON (required), OFF")
+set_property(CACHE LH_MPI PROPERTY STRINGS AUTO ON OFF)
+option(LH_REQUIRE_MPI "Fail the configuration when MPI is missing (the MPI sweep and its tests)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
@@ -32,6 +37,25 @@ endif()
 
 include(GNUInstallDirs)
 find_package(OpenMP COMPONENTS C)
+set(LH_HAVE_MPI OFF)
+if(NOT LH_MPI MATCHES "^(AUTO|ON|OFF)$")
+  message(FATAL_ERROR "LH_MPI must be AUTO, ON or OFF, not '${LH_MPI}'")
+endif()
+if(LH_MPI STREQUAL "OFF" AND LH_REQUIRE_MPI)
+  message(FATAL_ERROR "LH_REQUIRE_MPI=ON contradicts LH_MPI=OFF")
+endif()
+if(NOT LH_MPI STREQUAL "OFF")
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(LH_HAVE_MPI ON)
+    message(STATUS "MPI ${MPI_C_VERSION} found: building liblighthill_mpi")
+  elseif(LH_MPI STREQUAL "ON" OR LH_REQUIRE_MPI)
+    message(FATAL_ERROR "MPI not found (Debian: libopenmpi-dev openmpi-bin): it builds the MPI "
+      "sweep and its tests. Install it, or configure with -DLH_MPI=AUTO -DLH_REQUIRE_MPI=OFF.")
+  else()
+    message(STATUS "MPI not found: liblighthill_mpi and the MPI sweep are not built (LH_MPI=AUTO)")
+  endif()
+endif()
 find_path(CJSON_INCLUDE_DIR cjson/cJSON.h REQUIRED)
 find_library(CJSON_LIBRARY cjson REQUIRED)
 
@@ -77,6 +101,20 @@ if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_static PUBLIC OpenMP::OpenMP_C)
 endif()
 
+# the MPI sweep: a library of its own over liblighthill's public API, so that only those who want
+# MPI link it
+if(LH_HAVE_MPI)
+  add_library(lighthill_mpi SHARED src/mpi.c)
+  add_library(lighthill::lighthill_mpi ALIAS lighthill_mpi)
+  set_target_properties(lighthill_mpi PROPERTIES VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR} C_VISIBILITY_PRESET hidden
+    INSTALL_RPATH "$ORIGIN")
+  target_link_libraries(lighthill_mpi PUBLIC lighthill MPI::MPI_C)
+  if(OpenMP_C_FOUND)
+    target_link_libraries(lighthill_mpi PRIVATE OpenMP::OpenMP_C)
+  endif()
+endif()
+
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
@@ -89,14 +127,42 @@ target_compile_definitions(lighthill_cli PRIVATE
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_cli PRIVATE OpenMP::OpenMP_C)
 endif()
+if(LH_HAVE_MPI)
+  target_link_libraries(lighthill_cli PRIVATE lighthill_mpi)
+  target_compile_definitions(lighthill_cli PRIVATE LH_HAVE_MPI=1)
+endif()
 
 # ---- install: library, headers, CLI, models, docs, pkg-config, CMake package, Python ----------
 include(CMakePackageConfigHelpers)
+# relocatable: the prefix is found from where the .pc file lies (${pcfiledir}), so that
+# `cmake --install --prefix DIR` works whatever prefix was configured
+string(REGEX REPLACE "[^/]+" ".." LH_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 install(TARGETS lighthill EXPORT lighthillTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS lighthill_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+if(LH_HAVE_MPI)
+  install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+  install(TARGETS lighthill_mpi EXPORT lighthillMpiTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT lighthillMpiTargets NAMESPACE lighthill::
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+  # lighthill-mpi.pc: the MPI flags CMake found (absolute: they belong to the system's MPI)
+  set(LH_PC_MPI_CFLAGS "")
+  foreach(_d IN LISTS MPI_C_INCLUDE_DIRS)
+    string(APPEND LH_PC_MPI_CFLAGS " -I${_d}")
+  endforeach()
+  set(LH_PC_MPI_LIBS "")
+  foreach(_l IN LISTS MPI_C_LIBRARIES)
+    string(APPEND LH_PC_MPI_LIBS " ${_l}")
+  endforeach()
+  configure_file(cmake/lighthill-mpi.pc.in ${CMAKE_BINARY_DIR}/lighthill-mpi.pc @ONLY)
+  install(FILES ${CMAKE_BINARY_DIR}/lighthill-mpi.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+else()
+  install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
+    PATTERN "mpi.h" EXCLUDE)
+endif()
 install(FILES ${CMAKE_BINARY_DIR}/include/lighthill/version.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lighthill)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lighthill/models)
@@ -112,9 +178,6 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmak
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/lighthillConfig.cmake ${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
-# relocatable: the prefix is found from where the .pc file lies (${pcfiledir}), so that
-# `cmake --install --prefix DIR` works whatever prefix was configured
-string(REGEX REPLACE "[^/]+" ".." LH_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/lighthill.pc.in ${CMAKE_BINARY_DIR}/lighthill.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/lighthill.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)

@@ -26,6 +26,9 @@
 #include "cli.h"
 #include "lighthill/experiments.h"
 #include "sweep_rows.h"
+#ifdef LH_HAVE_MPI
+#include "lighthill/mpi.h"
+#endif
 
 /* ---- small helpers ---------------------------------------------------------------------- */
 
@@ -478,7 +481,13 @@ static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d)
   return 0;
 }
 
-int cmd_sweep(int argc, char** argv) {
+/* The MPI job this sweep runs in (docs/mpi.md): one rank, or rank 0 of size ranks. */
+typedef struct {
+  int size, rank;
+  int served; /* rank 0 called lh_sweep_mpi (else the other ranks are released at the end) */
+} sweepMpi;
+
+static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   const char* cmd = "sweep";
   cliSim s;
   cli_sim_init(&s);
@@ -800,7 +809,15 @@ int cmd_sweep(int argc, char** argv) {
 #endif
   if (ntodo < nth) nth = ntodo > 0 ? (int)ntodo : 1;
   char serr[LH_ERRLEN];
-  int sst = lh_sweep(m, gaits, ntodo, &ro, nth, NULL, sweep_done, &sc, serr, sizeof(serr));
+  int sst;
+#ifdef LH_HAVE_MPI
+  if (mp->size > 1) { /* rank 0 deals, the others run (each rank's --threads or OMP_NUM_THREADS) */
+    mp->served = 1;
+    sst = lh_sweep_mpi(MPI_COMM_WORLD, m, gaits, ntodo, &ro, (int)threads, sweep_done, &sc, serr,
+                       sizeof(serr));
+  } else
+#endif
+    sst = lh_sweep(m, gaits, ntodo, &ro, nth, NULL, sweep_done, &sc, serr, sizeof(serr));
   free(gaits);
   const double t0 = sc.t0;
   const long ndiv = sc.ndiv;
@@ -815,6 +832,11 @@ int cmd_sweep(int argc, char** argv) {
                 out, strerror(werr));
     else
       cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (sst != LH_OK && sst != LH_ERR_STOPPED) { /* (MPI: a rank failed) */
+    cli_error(cmd, "%s (the rows written so far are kept; rerun to resume)", serr);
     rc = CLI_EXIT_FAIL;
     goto done;
   }
@@ -835,9 +857,12 @@ int cmd_sweep(int argc, char** argv) {
     goto done;
   }
   if (!quiet) {
-    printf("lighthill sweep: %ld gait%s (%ld run, %ld already in the file) in %.2f s on %d "
+    char where[64] = "";
+    if (mp->size > 1) snprintf(where, sizeof(where), "%d MPI ranks, rank 0 on ", mp->size);
+    printf("lighthill sweep: %ld gait%s (%ld run, %ld already in the file) in %.2f s on %s%d "
            "thread%s -> %s",
-           G.ncell, G.ncell > 1 ? "s" : "", ntodo, nresumed, wall, nth, nth > 1 ? "s" : "", out);
+           G.ncell, G.ncell > 1 ? "s" : "", ntodo, nresumed, wall, where, nth, nth > 1 ? "s" : "",
+           out);
     if (ndiv) printf(" (%ld did not finish: see status)", ndiv);
     printf("\n");
   }
@@ -854,6 +879,55 @@ done:
   grid_free(&G);
   free(m);
   return rc;
+}
+
+/* The number of ranks a launcher (mpirun, mpiexec, srun) says this process belongs to, from
+ * its environment; 0 when it was not started by one. */
+static long mpi_launched(void) {
+  static const char* const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"};
+  for (int k = 0; k < 3; k++) {
+    const char* v = getenv(vars[k]);
+    char* e;
+    long n = v ? strtol(v, &e, 10) : 0;
+    if (v && e != v && *e == 0 && n > 0) return n;
+  }
+  return getenv("PMIX_RANK") || getenv("PMI_RANK") ? 1 : 0;
+}
+
+int cmd_sweep(int argc, char** argv) {
+  sweepMpi mp = {1, 0, 0};
+  const long launched = mpi_launched();
+#ifdef LH_HAVE_MPI
+  if (launched) {
+    int provided;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &mp.rank);
+    int rc;
+    if (mp.size > 1 && mp.rank > 0) { /* a worker: everything comes from rank 0 */
+      char err[LH_ERRLEN];
+      int st = lh_sweep_mpi(MPI_COMM_WORLD, NULL, NULL, 0, NULL, 0, NULL, NULL, err, sizeof(err));
+      if (st == LH_ERR_NOMEM) fprintf(stderr, "lighthill sweep: %s\n", err);
+      /* (LH_ERR_STOPPED: rank 0 had nothing to run; other failures: rank 0 reports them) */
+      rc = st == LH_OK || st == LH_ERR_STOPPED ? 0 : CLI_EXIT_FAIL;
+    } else {
+      rc = sweep_main(argc, argv, &mp);
+      if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
+    }
+    MPI_Finalize();
+    return rc;
+  }
+#else
+  if (launched > 1) {
+    cli_error("sweep",
+              "started as one of %ld MPI ranks, but this lighthill was built without MPI (every "
+              "rank would run the whole sweep): run it without mpirun, or rebuild it with MPI "
+              "(docs/mpi.md)",
+              launched);
+    return CLI_EXIT_USAGE;
+  }
+#endif
+  return sweep_main(argc, argv, &mp);
 }
 
 /* ---- the single-gait commands ----------------------------------------------------------- */

@@ -120,3 +120,21 @@ endif()
 add_executable(test_batch test_batch.c)
 target_link_libraries(test_batch PRIVATE lighthill_static m)
 add_test(NAME batch COMMAND test_batch ${CMAKE_SOURCE_DIR})
+
+# ---- the sweep over MPI ranks (liblighthill_mpi): the same bytes on 1, 2, 3 ranks, kills, resume --
+if(LH_HAVE_MPI)
+  if(MPIEXEC_EXECUTABLE)
+    add_test(NAME mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:lighthill_cli>
+      ${MPIEXEC_EXECUTABLE})
+    set_tests_properties(mpi PROPERTIES TIMEOUT 300)
+    if(LH_SANITIZE)
+      # ASan and UBSan as everywhere, but no leak check: Open MPI leaves its own allocations at
+      # exit, from plugins it has unloaded (no stack to suppress them by)
+      set_tests_properties(mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+  elseif(LH_REQUIRE_MPI)
+    message(FATAL_ERROR "MPI found but no mpiexec/mpirun to test it with (Debian: openmpi-bin)")
+  else()
+    message(STATUS "no mpiexec: the MPI sweep test is not run")
+  endif()
+endif()

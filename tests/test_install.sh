@@ -41,6 +41,27 @@ cmake --build "$T/ex" >"$T/cb.log" 2>&1 && ok || bad "build the example: $(tail 
 out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$T/ex/swim") && ok || bad "example (CMake) failed"
 echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 
+# liblighthill_mpi (only in a build with MPI): lh_* symbols only, pkg-config lighthill-mpi and
+# the CMake component mpi build examples/c/sweep_mpi.c, which runs on 2 ranks
+mlib=$(ls "$T"/p/lib*/liblighthill_mpi.so.1 2>/dev/null | head -1)
+if [ -e "$bld/lighthill-mpi.pc" ]; then # (configured only in a build with MPI)
+  [ -n "$mlib" ] && ok || bad "no liblighthill_mpi.so.1 installed"
+  [ -e "$T/p/include/lighthill/mpi.h" ] && ok || bad "not installed: include/lighthill/mpi.h"
+  extra=$(nm -D --defined-only "$mlib" | awk '{print $3}' | grep -v '^lh_' | grep -v '^_')
+  [ -z "$extra" ] && ok || bad "liblighthill_mpi exports symbols without the lh_ prefix: $extra"
+  mpiexec=$(sed -n 's/^MPIEXEC_EXECUTABLE:FILEPATH=//p' "$bld/CMakeCache.txt")
+  mflags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs lighthill-mpi) && ok || bad "pkg-config lighthill-mpi"
+  cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/sweep_mpi.c" $mflags -o "$T/sweep_pc" 2>"$T/mcc.log" && ok || bad "cc with pkg-config lighthill-mpi: $(cat "$T/mcc.log")"
+  want_mpi="12 gaits on 2 ranks: the fastest"
+  for exe in "$T/sweep_pc" "$T/ex/sweep_mpi"; do
+    out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$exe" 2>&1) && ok || bad "$exe on 2 ranks failed: $out"
+    echo "$out" | grep -q "$want_mpi" && ok || bad "$exe prints '$out', want '$want_mpi'"
+  done
+else
+  [ -z "$mlib" ] && ok || bad "liblighthill_mpi installed by a build without MPI"
+  [ ! -e "$T/p/include/lighthill/mpi.h" ] && ok || bad "mpi.h installed by a build without MPI"
+fi
+
 # the installed CLI finds its library (RPATH), and runs the main job
 "$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
 "$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"

@@ -1,7 +1,12 @@
 # A program built against an installed lighthill (find_package):
 #   cmake -S examples/c -B build-example -DCMAKE_PREFIX_PATH=/where/lighthill/is/installed
+# (sweep_mpi too when lighthill was built with MPI and MPI is found: the component mpi)
 cmake_minimum_required(VERSION 3.18)
 project(lighthill_example C)
-find_package(lighthill 1 REQUIRED)
+find_package(lighthill 1 REQUIRED OPTIONAL_COMPONENTS mpi)
 add_executable(swim swim.c)
 target_link_libraries(swim PRIVATE lighthill::lighthill)
+if(TARGET lighthill::lighthill_mpi)
+  add_executable(sweep_mpi sweep_mpi.c)
+  target_link_libraries(sweep_mpi PRIVATE lighthill::lighthill_mpi)
+endif()

@@ -1,0 +1,53 @@
+/* lighthill MPI: a sweep shared by the ranks of an MPI communicator (liblighthill_mpi, built
+ * only where MPI is found; the core library liblighthill has no MPI dependency).
+ *
+ * Rank 0 is the coordinator: it deals the gaits in batches (LH_BATCH_WIDTH gaits per worker
+ * thread, the lanes of lh_run_batch), runs some itself on its own threads, and is the only rank
+ * that sees the results (on_done, in completion order, one call at a time). The other ranks only
+ * compute: each runs its batch with lh_sweep on its threads (OpenMP) and sends the results back.
+ * Every result is bitwise what lh_sweep gives for that gait, whatever the number of ranks or
+ * threads. The model, the options and the gaits are rank 0's (sent to the others as bytes: every
+ * rank must run the same lighthill build on the same architecture; checked at the start).
+ *
+ * MPI must be initialised by the caller (MPI_THREAD_FUNNELED is enough: only the calling thread
+ * makes MPI calls). Messages go over a duplicate of comm whose error handler is
+ * MPI_ERRORS_ARE_FATAL: a rank that dies or fails to communicate takes the whole job down. */
+#ifndef LIGHTHILL_MPI_H
+#define LIGHTHILL_MPI_H
+
+#include <mpi.h>
+
+#include "lighthill/experiments.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility push(default)
+#endif
+
+/* Collective over comm (every rank calls it, rank 0 with the sweep). On rank 0: run gaits[0..n)
+ * of m with the options o (no callbacks) as lh_sweep does, on_done (may be NULL) getting each
+ * result with d a stand-in lhData holding the gait's final time, its gait and msg (nothing else);
+ * a non-zero return from on_done stops the sweep (no further batch is dealt; results still in
+ * flight are dropped). On the other ranks m, gaits, n, o, on_done and user are ignored (may be
+ * NULL). threads: this rank's worker threads; <= 0: rank 0's value when it is > 0, else all
+ * cores (OMP_NUM_THREADS); rank 0 runs one more, mostly idle, thread that deals the batches. On
+ * one rank this is lh_sweep. Returns LH_OK; LH_ERR_ARG (bad arguments on rank 0, or the ranks run
+ * different builds; err says which); LH_ERR_NOMEM (on any rank: err names it); LH_ERR_STOPPED
+ * when on_done stopped it (rank 0), or on the other ranks when rank 0 called
+ * lh_sweep_mpi_cancel. */
+int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o,
+                 int threads, lhSweepFn on_done, void* user, char* err, size_t errlen);
+
+/* Rank 0's call instead of lh_sweep_mpi when it has no sweep to run (bad input, --help): the
+ * other ranks' lh_sweep_mpi returns LH_ERR_STOPPED. Collective; returns LH_OK. */
+int lh_sweep_mpi_cancel(MPI_Comm comm);
+
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC visibility pop
+#endif
+#ifdef __cplusplus
+}
+#endif
+#endif /* LIGHTHILL_MPI_H */

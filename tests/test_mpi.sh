@@ -1,0 +1,109 @@
+#!/bin/sh
+# lighthill sweep over MPI ranks (docs/mpi.md): the finished file is byte for byte the file of a
+# single-process sweep for any number of ranks and threads per rank; a job killed mid-sweep (all
+# of it, or one rank) leaves a file that a rerun resumes to the same bytes; more ranks than gaits;
+# bad input and --help under mpirun end every rank.
+# usage: test_mpi.sh PATH/TO/lighthill PATH/TO/mpiexec
+L=${1:?usage: test_mpi.sh PATH/TO/lighthill PATH/TO/mpiexec}
+MPIEXEC=${2:?usage: test_mpi.sh PATH/TO/lighthill PATH/TO/mpiexec}
+. "$(dirname "$0")/harness.sh"
+# (the ranks are oversubscribed on a small machine; root is allowed, as in CI containers)
+MPIRUN="$MPIEXEC --allow-run-as-root --oversubscribe"
+# every data line of a sweep CSV has as many fields as its header
+complete() { awk -F, 'NR == 1 { n = NF; next } NF != n { exit 1 }' "$1"; }
+# the pid of rank R among the children of the mpiexec process P (its environment says the rank)
+rank_pid() {
+  for c in $(pgrep -P "$1"); do
+    if tr '\0' '\n' <"/proc/$c/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then
+      echo "$c"
+      return
+    fi
+  done
+}
+# wait (at most 60 s) until the CSV $1 has at least $2 rows
+wait_rows() {
+  k=0
+  while [ $k -lt 1200 ]; do
+    [ -f "$1" ] && [ $(($(wc -l <"$1") - 1)) -ge "$2" ] && return 0
+    sleep 0.05
+    k=$((k + 1))
+  done
+  return 1
+}
+
+# ---- the same bytes on 1, 2 and 3 ranks, and with 1 or 2 threads a rank ----
+# (law and turning gaits, so that rows with and without a radius are both compared)
+GRID="--freq 0.6,1.0 --amp 25,35 --waves 0.5,1,1.5 --turn 0,0.2 --duration 2 --quiet"
+"$L" sweep $GRID --out "$T/ref.csv"
+check "single-process reference" test "$(wc -l <"$T/ref.csv")" -eq 25
+for np in 1 2 3; do
+  expect 0 "" $MPIRUN -np $np "$L" sweep $GRID --out "$T/np$np.csv"
+  check "-np $np: the same CSV as one process" cmp -s "$T/ref.csv" "$T/np$np.csv"
+  check "-np $np: the same metadata" cmp -s "$T/ref.csv.json" "$T/np$np.csv.json"
+done
+expect 0 "" env OMP_NUM_THREADS=2 $MPIRUN --bind-to none -np 2 "$L" sweep $GRID --out "$T/omp2.csv"
+check "-np 2, OMP_NUM_THREADS=2: the same CSV" cmp -s "$T/ref.csv" "$T/omp2.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep $GRID --threads 2 --out "$T/th2.csv"
+check "-np 3 --threads 2: the same CSV" cmp -s "$T/ref.csv" "$T/th2.csv"
+# the summary says how many ranks ran it
+$MPIRUN -np 2 "$L" sweep --freq 1 --amp 30 --waves 1 --duration 1 --out "$T/sum.csv" >"$T/o" 2>"$T/e"
+check "summary names the ranks ($(cat "$T/o"))" grep -q "on 2 MPI ranks" "$T/o"
+# the CPG (the batched kernel runs it too)
+CPG="--freq 0.8,1.0 --amp 30 --waves 0.5,1 --cpg --duration 2 --quiet"
+"$L" sweep $CPG --out "$T/cpg_ref.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep $CPG --out "$T/cpg3.csv"
+check "CPG sweep, -np 3: the same CSV" cmp -s "$T/cpg_ref.csv" "$T/cpg3.csv"
+
+# ---- more ranks than gaits: 1 gait on 3 ranks, 2 gaits on 3 ranks ----
+"$L" sweep --freq 1 --amp 30 --waves 1 --duration 2 --quiet --out "$T/one_ref.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep --freq 1 --amp 30 --waves 1 --duration 2 --quiet --out "$T/one.csv"
+check "1 gait on 3 ranks: the same CSV" cmp -s "$T/one_ref.csv" "$T/one.csv"
+"$L" sweep --freq 1 --amp 30 --waves 1,1.5 --duration 2 --quiet --out "$T/two_ref.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep --freq 1 --amp 30 --waves 1,1.5 --duration 2 --quiet --out "$T/two.csv"
+check "2 gaits on 3 ranks: the same CSV" cmp -s "$T/two_ref.csv" "$T/two.csv"
+# nothing left to run (a finished file resumed on 3 ranks): unchanged
+expect 0 "" $MPIRUN -np 3 "$L" sweep $GRID --out "$T/np3.csv"
+check "resuming a finished file on 3 ranks: unchanged" cmp -s "$T/ref.csv" "$T/np3.csv"
+
+# ---- bad input, --help, a locked output under mpirun: rank 0 says it, every rank ends ----
+expect 2 "--freq: 'nan' is not a finite number" $MPIRUN -np 3 "$L" sweep --freq nan --out "$T/bad.csv"
+check "no file from a refused MPI sweep" test ! -e "$T/bad.csv"
+expect 2 "unknown option" $MPIRUN -np 2 "$L" sweep --bogus --out "$T/bad.csv"
+expect 0 "" $MPIRUN -np 2 "$L" sweep --help
+check "--help on 2 ranks prints it once" test "$(grep -c '^usage: lighthill sweep' "$T/out")" -eq 1
+# a resume whose metadata does not match
+expect 2 "does not match this run" $MPIRUN -np 2 "$L" sweep $GRID --dt 0.001 --out "$T/np2.csv"
+
+# ---- the whole job killed mid-sweep (SIGTERM to mpiexec), then resumed: the same bytes ----
+KGRID="--freq 0.4:1.0:0.2 --amp 25:45:5 --waves 0.5:1.5:0.25 --duration 8 --stop-distance 0 --quiet --threads 1"
+"$L" sweep $KGRID --out "$T/kref.csv"
+$MPIRUN -np 3 "$L" sweep $KGRID --out "$T/kill.csv" >"$T/ko" 2>"$T/ke" &
+mp=$!
+wait_rows "$T/kill.csv" 8
+kill -TERM $mp
+wait $mp
+rc=$?
+n=$(($(wc -l <"$T/kill.csv") - 1))
+check "killed job: exit status $rc is not 0" test $rc -ne 0
+check "killed mid-sweep ($n of 100 rows kept)" sh -c "test $n -ge 8 && test $n -lt 100"
+check "killed job: every row complete" complete "$T/kill.csv"
+expect 0 "" $MPIRUN -np 2 "$L" sweep $KGRID --out "$T/kill.csv"
+check "killed job resumed on 2 ranks = the undisturbed file" cmp -s "$T/kref.csv" "$T/kill.csv"
+
+# ---- one rank dies (SIGKILL to rank 1): the job ends, saying which rank; resume: same bytes ----
+$MPIRUN -np 3 "$L" sweep $KGRID --out "$T/dead.csv" >"$T/do" 2>"$T/de" &
+mp=$!
+wait_rows "$T/dead.csv" 8
+r1=$(rank_pid $mp 1)
+check "found rank 1 ($r1)" test -n "$r1"
+[ -n "$r1" ] && kill -KILL "$r1"
+wait $mp
+rc=$?
+n=$(($(wc -l <"$T/dead.csv") - 1))
+check "a dead rank ends the job (exit $rc)" test $rc -ne 0
+check "the job says which rank died: $(head -c 300 "$T/de")" grep -q "rank 1" "$T/de"
+check "dead rank: $n rows kept, every one complete" sh -c "test $n -ge 8 && test $n -lt 100"
+check "dead rank: every row complete" complete "$T/dead.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep $KGRID --out "$T/dead.csv"
+check "resumed after a dead rank = the undisturbed file" cmp -s "$T/kref.csv" "$T/dead.csv"
+finish test_mpi
