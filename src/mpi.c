@@ -131,7 +131,8 @@ static int worker_run(MPI_Comm c, int rank, const mpiHeader* h, int threads, cha
     MPI_Get_count(&ms, MPI_BYTE, &bytes);
     const long k = bytes / (long)sizeof(lhGait);
     if (st != LH_OK || k < 1 || k > cap || (long)bytes != k * (long)sizeof(lhGait)) {
-      /* (rank 0 deals at most cap gaits and none after a failure: only a bug gets here) */
+      /* (rank 0 deals at most cap gaits, and none after a failure: only a bug gets here; a
+       * batch too large to receive is a truncation error, which aborts the job) */
       MPI_Recv(NULL, 0, MPI_BYTE, 0, TAG_WORK, c, MPI_STATUS_IGNORE);
       rep.status = st != LH_OK ? st : LH_ERR_ARG;
       rep.count = 0;
@@ -258,7 +259,8 @@ static void coord_loop(coordState* S, MPI_Comm c, int nworkers) {
       }
     }
     if ((size_t)bytes > bufcap || bytes < (int)sizeof(mpiReply)) {
-      /* no room for it, or too short: receive it nowhere and stop the sweep */
+      /* too short, or no memory for it: stop the sweep (a reply there was no memory for is a
+       * truncation error on this receive, which aborts the job; the file stays resumable) */
       char tiny[sizeof(mpiReply)];
       MPI_Recv(bytes <= (int)sizeof(tiny) ? tiny : NULL, bytes <= (int)sizeof(tiny) ? bytes : 0,
                MPI_BYTE, w, TAG_RESULT, c, MPI_STATUS_IGNORE);

@@ -43,7 +43,7 @@ echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 
 # liblighthill_mpi (only in a build with MPI): lh_* symbols only, pkg-config lighthill-mpi and
 # the CMake component mpi build examples/c/sweep_mpi.c, which runs on 2 ranks
-mlib=$(ls "$T"/p/lib*/liblighthill_mpi.so.1 2>/dev/null | head -1)
+mlib=$(ls "$T"/p/lib*/liblighthill_mpi.so.1 2>"$T/ls.err" | head -1)
 if [ -e "$bld/lighthill-mpi.pc" ]; then # (configured only in a build with MPI)
   [ -n "$mlib" ] && ok || bad "no liblighthill_mpi.so.1 installed"
   [ -e "$T/p/include/lighthill/mpi.h" ] && ok || bad "not installed: include/lighthill/mpi.h"

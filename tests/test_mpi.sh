@@ -11,11 +11,13 @@ MPIEXEC=${2:?usage: test_mpi.sh PATH/TO/lighthill PATH/TO/mpiexec}
 MPIRUN="$MPIEXEC --allow-run-as-root --oversubscribe"
 # every data line of a sweep CSV has as many fields as its header
 complete() { awk -F, 'NR == 1 { n = NF; next } NF != n { exit 1 }' "$1"; }
-# the pid of rank R among the children of the mpiexec process P (its environment says the rank)
+# the pid of rank $1 of the job started with LH_TEST_JOB=$2 in its environment
 rank_pid() {
-  for c in $(pgrep -P "$1"); do
-    if tr '\0' '\n' <"/proc/$c/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then
-      echo "$c"
+  for e in /proc/[0-9]*/environ; do
+    { tr '\0' '\n' <"$e"; } 2>"$T/scan.err" >"$T/env" || continue
+    if grep -qx "LH_TEST_JOB=$2" "$T/env" && grep -qx "OMPI_COMM_WORLD_RANK=$1" "$T/env"; then
+      p=${e#/proc/}
+      echo "${p%/environ}"
       return
     fi
   done
@@ -71,6 +73,15 @@ check "no file from a refused MPI sweep" test ! -e "$T/bad.csv"
 expect 2 "unknown option" $MPIRUN -np 2 "$L" sweep --bogus --out "$T/bad.csv"
 expect 0 "" $MPIRUN -np 2 "$L" sweep --help
 check "--help on 2 ranks prints it once" test "$(grep -c '^usage: lighthill sweep' "$T/out")" -eq 1
+# an output another sweep holds locked: exit 1 on rank 0, and the workers end
+LONG="--freq 0.6 --amp 25 --waves 0.5 --duration 2000 --stop-distance 0 --threads 1 --quiet"
+"$L" sweep $LONG --out "$T/long.csv" &
+plong=$!
+k=0
+while [ ! -s "$T/long.csv" ] && [ $k -lt 200 ]; do sleep 0.05; k=$((k + 1)); done
+expect 1 "is locked" $MPIRUN -np 3 "$L" sweep $LONG --out "$T/long.csv"
+kill -TERM $plong
+wait $plong
 # a resume whose metadata does not match
 expect 2 "does not match this run" $MPIRUN -np 2 "$L" sweep $GRID --dt 0.001 --out "$T/np2.csv"
 
@@ -91,10 +102,10 @@ expect 0 "" $MPIRUN -np 2 "$L" sweep $KGRID --out "$T/kill.csv"
 check "killed job resumed on 2 ranks = the undisturbed file" cmp -s "$T/kref.csv" "$T/kill.csv"
 
 # ---- one rank dies (SIGKILL to rank 1): the job ends, saying which rank; resume: same bytes ----
-$MPIRUN -np 3 "$L" sweep $KGRID --out "$T/dead.csv" >"$T/do" 2>"$T/de" &
+LH_TEST_JOB=$T $MPIRUN -np 3 "$L" sweep $KGRID --out "$T/dead.csv" >"$T/do" 2>"$T/de" &
 mp=$!
 wait_rows "$T/dead.csv" 8
-r1=$(rank_pid $mp 1)
+r1=$(rank_pid 1 "$T")
 check "found rank 1 ($r1)" test -n "$r1"
 [ -n "$r1" ] && kill -KILL "$r1"
 wait $mp
