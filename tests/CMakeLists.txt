@@ -127,6 +127,17 @@ if(LH_HAVE_MPI)
     add_test(NAME mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:lighthill_cli>
       ${MPIEXEC_EXECUTABLE})
     set_tests_properties(mpi PROPERTIES TIMEOUT 300)
+    # the library call itself: results bitwise lh_sweep's, stop, cancel, bad arguments
+    add_executable(test_mpi_api test_mpi_api.c)
+    target_link_libraries(test_mpi_api PRIVATE lighthill_mpi)
+    foreach(np 1 3)
+      add_test(NAME mpi_api_${np} COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe
+        -np ${np} $<TARGET_FILE:test_mpi_api>)
+      set_tests_properties(mpi_api_${np} PROPERTIES TIMEOUT 120)
+      if(LH_SANITIZE)
+        set_tests_properties(mpi_api_${np} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+      endif()
+    endforeach()
     if(LH_SANITIZE)
       # ASan and UBSan as everywhere, but no leak check: Open MPI leaves its own allocations at
       # exit, from plugins it has unloaded (no stack to suppress them by)
