@@ -54,7 +54,7 @@ if [ -e "$bld/lighthill-mpi.pc" ]; then # (configured only in a build with MPI)
   cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/sweep_mpi.c" $mflags -o "$T/sweep_pc" 2>"$T/mcc.log" && ok || bad "cc with pkg-config lighthill-mpi: $(cat "$T/mcc.log")"
   want_mpi="12 gaits on 2 ranks: the fastest"
   for exe in "$T/sweep_pc" "$T/ex/sweep_mpi"; do
-    out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$exe" 2>&1) && ok || bad "$exe on 2 ranks failed: $out"
+    out=$(OMPI_MCA_btl_vader_single_copy_mechanism=none LD_LIBRARY_PATH="$(dirname "$lib")" "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$exe" 2>&1) && ok || bad "$exe on 2 ranks failed: $out"
     echo "$out" | grep -q "$want_mpi" && ok || bad "$exe prints '$out', want '$want_mpi'"
   done
 else

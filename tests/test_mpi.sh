@@ -9,6 +9,8 @@ MPIEXEC=${2:?usage: test_mpi.sh PATH/TO/lighthill PATH/TO/mpiexec}
 . "$(dirname "$0")/harness.sh"
 # (the ranks are oversubscribed on a small machine; root is allowed, as in CI containers)
 MPIRUN="$MPIEXEC --allow-run-as-root --oversubscribe"
+# (containers often forbid the cross-process reads of Open MPI's shared-memory single copy)
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
 # every data line of a sweep CSV has as many fields as its header
 complete() { awk -F, 'NR == 1 { n = NF; next } NF != n { exit 1 }' "$1"; }
 # the pid of rank $1 of the job started with LH_TEST_JOB=$2 in its environment
@@ -86,8 +88,9 @@ wait $plong
 expect 2 "does not match this run" $MPIRUN -np 2 "$L" sweep $GRID --dt 0.001 --out "$T/np2.csv"
 
 # ---- the whole job killed mid-sweep (SIGTERM to mpiexec), then resumed: the same bytes ----
-KGRID="--freq 0.4:1.0:0.2 --amp 25:45:5 --waves 0.5:1.5:0.25 --duration 8 --stop-distance 0 --quiet --threads 1"
-"$L" sweep $KGRID --out "$T/kref.csv"
+KGRID0="--freq 0.4:1.0:0.2 --amp 25:45:5 --waves 0.5:1.5:0.25 --duration 8 --stop-distance 0 --quiet"
+KGRID="$KGRID0 --threads 1"
+"$L" sweep $KGRID0 --out "$T/kref.csv" # (on every core)
 $MPIRUN -np 3 "$L" sweep $KGRID --out "$T/kill.csv" >"$T/ko" 2>"$T/ke" &
 mp=$!
 wait_rows "$T/kill.csv" 8
