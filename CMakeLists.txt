@@ -18,6 +18,8 @@ option(LH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(LH_BUILD_TESTS "Build the tests" ON)
 option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" OFF)
 option(LH_REQUIRE_PYTHON_TESTS "Fail the configuration when the Python tests cannot run" OFF)
+option(LH_REQUIRE_VIEW_TESTS
+  "Fail the configuration when the view/animate tests lack chromium, ffmpeg, matplotlib or Pillow" OFF)
 option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
@@ -43,7 +45,7 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
   src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
-  src/json_check.c src/batch.c)
+  src/json_check.c src/batch.c src/record.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
 set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
@@ -77,8 +79,15 @@ if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_static PUBLIC OpenMP::OpenMP_C)
 endif()
 
+# the viewer's page (lighthill view): app/viewer.html, kept as a real HTML file, embedded as bytes
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/app/viewer.html
+    -DOUT=${CMAKE_BINARY_DIR}/viewer_html.c -DNAME=lh_viewer_html -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/app/viewer.html ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "Embedding app/viewer.html")
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
-  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c)
+  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c
+  app/cmd_view.c ${CMAKE_BINARY_DIR}/viewer_html.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})
@@ -138,6 +147,14 @@ if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)
   install(CODE "file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${LH_PYTHON_DIR}/lighthill/_install.py\"
     \"LIBRARY = '\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/liblighthill.so.${PROJECT_VERSION_MAJOR}'\\n\")")
 endif()
+
+# where lighthill animate finds the renderer (python/lighthill/animate.py): installed beside the
+# CLI (<bindir>/../LH_PYTHON_DIR), else in the source tree
+if(NOT LH_PYTHON_DIR)
+  set(LH_PYTHON_DIR "lib/python3/dist-packages")
+endif()
+target_compile_definitions(lighthill_cli PRIVATE LH_PYTHON_DIR="${LH_PYTHON_DIR}"
+  LH_SOURCE_PYTHON_DIR="${CMAKE_SOURCE_DIR}/python")
 
 if(LH_BUILD_TESTS)
   enable_testing()

@@ -101,6 +101,8 @@ int cmd_midlines(int argc, char** argv);
 int cmd_lateral(int argc, char** argv);
 int cmd_thrust(int argc, char** argv);
 int cmd_transient(int argc, char** argv);
+int cmd_view(int argc, char** argv);
+int cmd_animate(int argc, char** argv);
 
 /* Options shared by the simulating commands. */
 typedef struct cliSim {

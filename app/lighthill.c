@@ -18,6 +18,8 @@ static const struct {
     {"lateral", cmd_lateral, "maximal lateral displacement of each segment (Fig. 9) as CSV"},
     {"thrust", cmd_thrust, "the four thrust components over one cycle (Fig. 10) as CSV"},
     {"transient", cmd_transient, "start from rest with the CPG, one snapshot a period (Fig. 13)"},
+    {"view", cmd_view, "one gait as a self-contained HTML page that plays it (a browser)"},
+    {"animate", cmd_animate, "one gait rendered swimming into an MP4 or GIF (matplotlib)"},
 };
 
 static void usage(FILE* f) {

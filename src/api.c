@@ -61,7 +61,7 @@ size_t lh_sizeof(int which) {
                                 sizeof(lhObs),         sizeof(lhResult),    sizeof(lhRunOpts),
                                 sizeof(lhPeriodStat),  sizeof(lhModelInfo), sizeof(lhExpResult),
                                 sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
-                                sizeof(lhDataOffsets), sizeof(lhAdaptive)};
+                                sizeof(lhDataOffsets), sizeof(lhAdaptive),  sizeof(lhRecording)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

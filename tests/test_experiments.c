@@ -322,10 +322,165 @@ static void test_sweep(void) {
   free(d);
 }
 
+/* ---- lh_record: frames at a frame rate, the nearest samples of the same run ------------------ */
+
+/* Every sample of a run: its time, midline and thrust. */
+typedef struct {
+  long n, cap;
+  int np;
+  double* t;
+  double* x;
+  double* y;
+  double* th;
+} allLog;
+
+static int log_all(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  allLog* a = (allLog*)user;
+  if (a->n < a->cap) {
+    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
+    const int np = lh_midline(m, d, x, y, NULL);
+    a->np = np;
+    a->t[a->n] = d->time;
+    for (int p = 0; p < np; p++) {
+      a->x[a->n * LH_MIDLINE_MAX + p] = x[p];
+      a->y[a->n * LH_MIDLINE_MAX + p] = y[p];
+    }
+    for (int c = 0; c < 4; c++) {
+      a->th[8 * a->n + 2 * c] = o->thrust[c][0];
+      a->th[8 * a->n + 2 * c + 1] = o->thrust[c][1];
+    }
+    a->n++;
+  }
+  return 0;
+}
+
+/* Record gait g under ro at `interval` and compare with every sample of the same run: frame k is
+ * the sample nearest k interval (RK4; the first at or after k interval - dt/2), bitwise. */
+static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* ro,
+                         double interval, const char* what) {
+  const long nsamp = (long)(ro->duration / ro->dt) + 2;
+  allLog a = {0,
+              nsamp,
+              0,
+              malloc(nsamp * sizeof(double)),
+              malloc(nsamp * LH_MIDLINE_MAX * sizeof(double)),
+              malloc(nsamp * LH_MIDLINE_MAX * sizeof(double)),
+              malloc(nsamp * 8 * sizeof(double))};
+  lhRunOpts ra = *ro;
+  ra.on_sample = log_all;
+  ra.user = &a;
+  ra.every = 1;
+  perLog pl;
+  memset(&pl, 0, sizeof(pl));
+  lhExpResult ref, r;
+  int st = lh_run_experiment(m, d, g, &ra, log_period, &pl, &ref);
+  CHECK_TRUE(st == LH_OK, "%s: reference run: %s", what, d->msg);
+  const long cap = lh_record_frames(ro->duration, interval);
+  lhPeriodStat per[16];
+  lhRecording rec = {interval,
+                     cap,
+                     malloc(cap * sizeof(double)),
+                     malloc(cap * LH_MIDLINE_MAX * sizeof(double)),
+                     malloc(cap * LH_MIDLINE_MAX * sizeof(double)),
+                     malloc(cap * 8 * sizeof(double)),
+                     16,
+                     per,
+                     0,
+                     0,
+                     0};
+  st = lh_record(m, d, g, ro, &rec, &r);
+  CHECK_TRUE(st == LH_OK, "%s: lh_record: %s", what, d->msg);
+  CHECK_TRUE(rec.n == cap && cap == (long)floor(ro->duration / interval + 1e-9) + 1,
+             "%s: %ld frames recorded, %ld expected", what, rec.n, cap);
+  CHECK_TRUE(rec.np == a.np && a.np > 2, "%s: %d vertices, want %d", what, rec.np, a.np);
+  /* the same run: the result (but for the observations counted) and the periods */
+  CHECK_TRUE(r.res.speed == ref.res.speed && r.res.x == ref.res.x && r.res.y == ref.res.y &&
+                 r.res.periods == ref.res.periods && r.last.speed == ref.last.speed,
+             "%s: lh_record changed the run", what);
+  CHECK_TRUE(rec.nperiods == pl.nper, "%s: %ld periods recorded, %d completed", what, rec.nperiods,
+             pl.nper);
+  int same_periods = 1;
+  for (long k = 0; k < rec.nperiods && k < 16; k++)
+    same_periods &= !memcmp(&per[k], &pl.s[k], sizeof(lhPeriodStat));
+  CHECK_TRUE(same_periods, "%s: the recorded periods differ from the run's", what);
+  /* each frame: the nearest sample, bitwise */
+  long bad = 0, i = 0;
+  double worst_dt = 0;
+  for (long k = 0; k < rec.n; k++) {
+    const double tk = (double)k * interval;
+    while (i + 1 < a.n && fabs(a.t[i + 1] - tk) < fabs(a.t[i] - tk)) i++;
+    if (fabs(a.t[i] - tk) > worst_dt) worst_dt = fabs(a.t[i] - tk);
+    int same = rec.t[k] == a.t[i];
+    for (int p = 0; p < rec.np; p++)
+      same &= rec.x[k * LH_MIDLINE_MAX + p] == a.x[i * LH_MIDLINE_MAX + p] &&
+              rec.y[k * LH_MIDLINE_MAX + p] == a.y[i * LH_MIDLINE_MAX + p];
+    for (int c = 0; c < 8; c++) same &= rec.thrust[8 * k + c] == a.th[8 * i + c];
+    bad += !same;
+  }
+  CHECK_TRUE(bad == 0, "%s: %ld of %ld frames are not the nearest sample", what, bad, rec.n);
+  CHECK_TRUE(worst_dt <= 0.5 * ro->dt * (1 + 1e-9), "%s: a frame %.3g s from its time", what,
+             worst_dt);
+  /* the body moved between the first and the last frame (the animation shows something) */
+  const long L = (rec.n - 1) * LH_MIDLINE_MAX;
+  CHECK_TRUE(hypot(rec.x[L] - rec.x[0], rec.y[L] - rec.y[0]) > 0.1, "%s: the head did not move",
+             what);
+  /* a smaller capacity keeps the first frames, the same */
+  lhRecording small = rec;
+  small.cap = 3;
+  small.pcap = 0;
+  small.periods = NULL;
+  double t3[3] = {rec.t[0], rec.t[1], rec.t[2]};
+  st = lh_record(m, d, g, ro, &small, &r);
+  CHECK_TRUE(st == LH_OK && small.n == 3 && small.nperiods == pl.nper &&
+                 !memcmp(t3, small.t, 3 * sizeof(double)),
+             "%s: a 3-frame recording: %ld frames, %ld periods", what, small.n, small.nperiods);
+  free(a.t), free(a.x), free(a.y), free(a.th);
+  free(rec.t), free(rec.x), free(rec.y), free(rec.thrust);
+}
+
+static void test_record(void) {
+  lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  lh_model_amphibot3(m);
+  lhGait g = lh_gait_default();
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 3;
+  check_record(m, d, &g, &ro, 1.0 / 30, "RK4, 30 frames/s");
+  check_record(m, d, &g, &ro, 0.1, "RK4, 10 frames/s");
+  g.turn = 0.3;
+  ro.dt = 1e-3;
+  check_record(m, d, &g, &ro, 1.0 / 24, "RK4, turning, dt 1e-3, 24 frames/s");
+  ro.integrator = LH_INT_DP54;
+  ro.dt = 0.01;
+  check_record(m, d, &g, &ro, 0.04, "DP54, 25 frames/s");
+  /* refusals: an interval under dt, no arrays */
+  double t[4], x[4 * LH_MIDLINE_MAX], y[4 * LH_MIDLINE_MAX];
+  lhRecording rec = {0.005, 4, t, x, y, NULL, 0, NULL, 0, 0, 0};
+  lhExpResult r;
+  CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG && strstr(d->msg, "interval"),
+             "an interval under dt refused: %s", d->msg);
+  rec.interval = NAN;
+  CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG, "a NaN interval refused");
+  rec.interval = 0.1;
+  rec.x = NULL;
+  CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG, "no x array refused");
+  rec.x = x;
+  rec.cap = 0;
+  CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG, "no capacity refused");
+  CHECK_TRUE(lh_record_frames(10, 0.04) == 251 && lh_record_frames(1, 1.0 / 3) == 4 &&
+                 lh_record_frames(0, 1) == 1 && lh_record_frames(1, 0) == 0 &&
+                 lh_record_frames(NAN, 1) == 0 && lh_record_frames(1e308, 1e-308) == 0 &&
+                 lh_record_frames(-1, 1) == 0,
+             "lh_record_frames");
+  free(m);
+  free(d);
+}
+
 int main(void) {
   test_circle_fit();
   test_midline();
   test_run_experiment();
   test_sweep();
+  test_record();
   return check_summary("test_experiments");
 }

@@ -45,6 +45,14 @@ echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 "$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
 "$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"
 
+# the installed CLI writes a page, and renders a GIF with the installed renderer (where the system
+# python3 has matplotlib and Pillow)
+"$T/p/bin/lighthill" view --out "$T/v.html" --duration 1 --quiet && grep -q "lighthill recording" "$T/v.html" && ok || bad "installed CLI view"
+ls "$T"/p/lib/python3*/dist-packages/lighthill/animate.py >/dev/null 2>&1 && ok || bad "the renderer lighthill/animate.py is not installed"
+if /usr/bin/python3 -c "import numpy, matplotlib, PIL" 2>/dev/null; then
+  (cd "$T" && env -u PYTHONPATH -u LIGHTHILL_LIBRARY "$T/p/bin/lighthill" animate --out "$T/a.gif" --duration 0.5 --fps 4 --size 64x48 --quiet) >"$T/anim.log" 2>&1 && [ -s "$T/a.gif" ] && ok || bad "installed CLI animate: $(tail -3 "$T/anim.log")"
+fi
+
 # the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
 # (with the first python3 on PATH, or Debian's, that has numpy)
 py=$(ls -d "$T"/p/lib/python3*/dist-packages 2>/dev/null | head -1)

@@ -5,7 +5,8 @@
  *   the earth-frame speed and the head-frame mean of the paper's printed formula);
  * - lh_sweep: a grid (any list) of gaits on every core, one result per gait (5.3.1, 5.3.2);
  * - lh_lateral: the lateral envelope of the body over one cycle (Fig. 9);
- * - lh_thrust_cycle: the four thrust components at every step of one cycle (Fig. 10).
+ * - lh_thrust_cycle: the four thrust components at every step of one cycle (Fig. 10);
+ * - lh_record: the midline and thrust at a frame rate, and every period (animations, viewer).
  *
  * Like the rest of the library: no printing, no exit; only lh_sweep allocates (one lhData per
  * worker, before the first run). */
@@ -117,6 +118,39 @@ long lh_cycle_samples(const lhGait* g, double dt);
  * Runs the cycle twice (once for u). Returns as lh_lateral. */
 int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
                     double* t, double* thrust, long* ns, double dir[2]);
+
+/* ---- recordings: what an animation or the viewer draws ------------------------------------ */
+
+/* A recording's arrays (the caller's: lh_record allocates nothing) and what lh_record put there.
+ * Frame k is the first sample at or after k interval - dt/2 (RK4: the nearest step; DP54: the
+ * dense output at a multiple of dt), k = 0 the state at rest. */
+typedef struct lhRecording {
+  double interval;       /* seconds between frames, finite, >= the run's dt */
+  long cap;              /* frames the arrays hold (lh_record_frames); later frames are dropped */
+  double* t;             /* [cap] time of frame k, s */
+  double* x;             /* [cap LH_MIDLINE_MAX] midline vertex p of frame k at k LH_MIDLINE_MAX + p
+                            (lh_midline, head to tail; NaN past np), earth frame, m */
+  double* y;             /* [cap LH_MIDLINE_MAX] the same for y, m */
+  double* thrust;        /* [8 cap] or NULL: lhObs.thrust of frame k at 8 k + 2 c + (0: x, 1: y),
+                            c = LH_THRUST_REACTIVE..LH_THRUST_AXIAL, earth frame, N */
+  long pcap;             /* periods the array holds (0: none kept) */
+  lhPeriodStat* periods; /* [pcap] or NULL: every completed period in order */
+  int np;                /* out: midline vertices of each frame */
+  long n;                /* out: frames recorded */
+  long nperiods;         /* out: periods completed (those past pcap are counted, not kept) */
+} lhRecording;
+
+/* Frames of a run of `duration` seconds at one frame every `interval` seconds, the one at t = 0
+ * included: floor(duration / interval) + 1; 0 for a bad argument or more than 1e9. */
+long lh_record_frames(double duration, double interval);
+
+/* lh_run_experiment(m, d, g, o, NULL, NULL, r) that records rec's frames and periods on the way
+ * (the trajectory and r are the same, but for r->res.rhs_evals, which counts the observation at
+ * every step; o->on_sample and o->on_period, if set, are still called,
+ * on_sample at every step). LH_ERR_ARG (d->msg says why) for an interval below o->dt or missing
+ * arrays; else what lh_run returns. */
+int lh_record(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhRecording* rec,
+              lhExpResult* r);
 
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility pop

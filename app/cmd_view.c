@@ -1,0 +1,599 @@
+/* lighthill view and lighthill animate: a run recorded at a frame rate (lh_record), written as
+ * one self-contained HTML page (the template app/viewer.html, embedded at build time, with the
+ * recording as JSON) or rendered into an MP4 or GIF by the Python package's renderer
+ * (python/lighthill/animate.py, given the same JSON on its stdin). */
+#define _GNU_SOURCE /* dladdr */
+#include <dlfcn.h>
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "lighthill/experiments.h"
+
+/* the template, generated from app/viewer.html by cmake/embed.cmake */
+extern const unsigned char lh_viewer_html[];
+extern const unsigned long lh_viewer_html_len;
+#define VIEW_MARK "__LH_RECORDING__"
+
+#define VIEW_MAX_FPS 240.0        /* frames per second, --fps */
+#define VIEW_MAX_FRAMES 1000000.0 /* frames of one recording */
+#define VIEW_MAX_SIDE 4096L       /* pixels, --size */
+
+static void view_help(void) {
+  printf("usage: lighthill view --out FILE.html [OPTIONS]\n\n"
+         "Simulate one gait as lighthill swim does and write one self-contained HTML page (no\n"
+         "network, no server: the recorded midlines are embedded as JSON) that plays the robot\n"
+         "swimming when opened in a browser: play/pause, a time slider, a speed control, the\n"
+         "head's trail and the speed of every completed period.\n\noptions:\n");
+  cli_sim_help(stdout);
+  printf("  --fps F           frames recorded per simulated second (default 25, at most %g;\n"
+         "                    1/F must be >= --dt)\n"
+         "  --out FILE.html   the page to write (required)\n"
+         "  --quiet           no progress on stderr\n"
+         "  --help            this text\n\n"
+         "The page plays at real time (1x) by default. Open FILE.html#t=2.5 to show t = 2.5 s\n"
+         "paused. --out must be a regular file or a new name (symlinks are followed; a device,\n"
+         "FIFO or directory is refused, exit 2): it is written to FILE.tmp.PID and renamed over\n"
+         "FILE at the end. Exit status: 0 ok, 1 the run failed (diverged) or the page could not\n"
+         "be written, 2 bad usage or input.\n",
+         VIEW_MAX_FPS);
+}
+
+static void animate_help(void) {
+  printf("usage: lighthill animate --out FILE.mp4|FILE.gif [OPTIONS]\n\n"
+         "Simulate one gait as lighthill swim does and render the robot swimming, seen from\n"
+         "above and drawn to scale: its midline, the head's trail, the time and the speed of the\n"
+         "last completed period. MP4 through matplotlib and ffmpeg, GIF through matplotlib and\n"
+         "Pillow (python/lighthill/animate.py, run by the system python3).\n\noptions:\n");
+  cli_sim_help(stdout);
+  printf("  --out FILE        FILE.mp4 (H.264) or FILE.gif (required; the suffix chooses)\n"
+         "  --fps F           frames per second of the video (default 25, at most %g)\n"
+         "  --length S        length of the video, s (default: the --duration, real time;\n"
+         "                    longer is slow motion); it has round(F S) + 1 frames\n"
+         "  --size WxH        frame size in pixels (default 640x360; MP4: even numbers;\n"
+         "                    16 to %ld)\n"
+         "  --thrust          draw the four thrust components (reactive body, caudal, lateral\n"
+         "                    drag, axial drag) as arrows at the body's centre\n"
+         "  --quiet           no progress on stderr\n"
+         "  --help            this text\n\n"
+         "The interpreter is $LIGHTHILL_PYTHON, else /usr/bin/python3, else python3 on PATH; it\n"
+         "needs numpy and matplotlib (Debian python3-matplotlib), and ffmpeg (MP4) or Pillow\n"
+         "(GIF, python3-pil). --out is checked as by lighthill swim and written to\n"
+         "FILE.tmp.PID, renamed over FILE once the renderer succeeded. Exit status: 0 ok, 1 the\n"
+         "run or the renderer failed, 2 bad usage or input.\n",
+         VIEW_MAX_FPS, VIEW_MAX_SIDE);
+}
+
+/* A run recorded: the arrays of lhRecording, malloc'd. */
+typedef struct {
+  lhRecording rec;
+  lhExpResult res;
+  double fps, length; /* frames per second of playback; seconds of video (0: real time) */
+} viewRun;
+
+typedef struct {
+  int progress;
+  double duration;
+  long step;
+  clock_t last;
+} viewProgress;
+
+static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
+  (void)m, (void)o;
+  viewProgress* p = (viewProgress*)user;
+  if (p->progress && p->step++ % 2000 == 0) {
+    clock_t now = clock();
+    if (now - p->last > CLOCKS_PER_SEC / 4) {
+      fprintf(stderr, "\r  t = %.2f / %.2f s", d->time, p->duration);
+      p->last = now;
+    }
+  }
+  return 0;
+}
+
+static void run_free(viewRun* r) {
+  free(r->rec.t);
+  free(r->rec.x);
+  free(r->rec.y);
+  free(r->rec.thrust);
+  free(r->rec.periods);
+  memset(&r->rec, 0, sizeof(r->rec));
+}
+
+/* Record the run of s at one frame every `interval` s; 0, or the exit status (printed). */
+static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGait* g,
+                  double interval, int progress, viewRun* r) {
+  const long n = lh_record_frames(s->duration, interval);
+  const long np = (long)(s->duration * g->freq) + 2;
+  if (n < 1 || n > VIEW_MAX_FRAMES) {
+    cli_error(cmd, "%ld frames (--duration %g s at a frame every %g s): at most %g", n, s->duration,
+              interval, VIEW_MAX_FRAMES);
+    return CLI_EXIT_USAGE;
+  }
+  if (!(interval >= s->dt)) {
+    cli_error(cmd, "--fps: a frame every %g s is shorter than the step --dt %g s", interval, s->dt);
+    return CLI_EXIT_USAGE;
+  }
+  lhRecording* rec = &r->rec;
+  memset(rec, 0, sizeof(*rec));
+  rec->interval = interval;
+  rec->cap = n;
+  rec->pcap = np;
+  rec->t = malloc((size_t)n * sizeof(double));
+  rec->x = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
+  rec->y = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
+  rec->thrust = malloc((size_t)n * 8 * sizeof(double));
+  rec->periods = malloc((size_t)np * sizeof(lhPeriodStat));
+  lhData* d = malloc(sizeof(lhData));
+  if (!rec->t || !rec->x || !rec->y || !rec->thrust || !rec->periods || !d) {
+    free(d);
+    cli_error(cmd, "out of memory (%ld frames)", n);
+    return CLI_EXIT_FAIL;
+  }
+  viewProgress p = {progress, s->duration, 0, 0};
+  lhRunOpts ro = cli_run_opts(s);
+  ro.on_sample = progress ? on_sample : NULL;
+  ro.every = 1;
+  ro.user = &p;
+  int st = lh_record(m, d, g, &ro, rec, &r->res);
+  if (progress) fprintf(stderr, "\r%40s\r", "");
+  int rc = 0;
+  if (st) {
+    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
+    rc = CLI_EXIT_FAIL;
+  }
+  free(d);
+  return rc;
+}
+
+/* The recording as JSON (docs/file-formats.md, Recordings). */
+static cJSON* recording_json(const lhModel* m, const lhGait* g, const cliSim* s, const viewRun* r) {
+  const lhRecording* rec = &r->rec;
+  const int full = r->res.res.periods >= 1 && isfinite(r->res.res.speed);
+  cJSON* root = cJSON_CreateObject();
+  cJSON_AddItemToObject(root, "format", cJSON_CreateString("lighthill recording"));
+  cJSON_AddItemToObject(root, "version", cli_jnumf("%.0f", 1));
+  cJSON_AddItemToObject(root, "model", cJSON_CreateString(m->name));
+  cJSON_AddItemToObject(root, "body_length", cli_jnum(m->total_length));
+  cJSON* gj = cJSON_CreateObject();
+  cJSON_AddItemToObject(gj, "freq_hz", cli_jnum(g->freq));
+  cJSON_AddItemToObject(gj, "amp_deg", cli_jnum(g->amp * 180.0 / M_PI));
+  cJSON_AddItemToObject(gj, "waves", cli_jnum(g->waves));
+  cJSON_AddItemToObject(gj, "turn", cli_jnum(g->turn));
+  cJSON_AddItemToObject(gj, "ramp_s", cli_jnum(g->ramp));
+  cJSON_AddItemToObject(gj, "controller", cJSON_CreateString(g->cpg ? "cpg" : "law"));
+  cJSON_AddItemToObject(root, "gait", gj);
+  cJSON_AddItemToObject(root, "dt", cli_jnum(s->dt));
+  cJSON_AddItemToObject(root, "duration", cli_jnum(s->duration));
+  cJSON_AddItemToObject(root, "t_end", cli_jnum(r->res.res.t_end));
+  cJSON_AddItemToObject(root, "interval", cli_jnum(rec->interval));
+  cJSON_AddItemToObject(root, "fps", cli_jnum(r->fps));
+  cJSON_AddItemToObject(root, "speed", cli_jnum(full ? r->res.res.speed : NAN));
+  cJSON_AddItemToObject(root, "status", cJSON_CreateString(full ? "ok" : "short"));
+  cJSON_AddItemToObject(root, "frames", cli_jnumf("%.0f", (double)rec->n));
+  cJSON_AddItemToObject(root, "vertices", cli_jnumf("%.0f", (double)rec->np));
+  cJSON* t = cJSON_CreateArray();
+  cJSON* x = cJSON_CreateArray();
+  cJSON* y = cJSON_CreateArray();
+  cJSON* th = cJSON_CreateArray();
+  for (long k = 0; k < rec->n; k++) {
+    cJSON_AddItemToArray(t, cli_jnumf("%.6g", rec->t[k]));
+    cJSON* xk = cJSON_CreateArray();
+    cJSON* yk = cJSON_CreateArray();
+    for (int p = 0; p < rec->np; p++) {
+      cJSON_AddItemToArray(xk, cli_jnumf("%.6g", rec->x[k * LH_MIDLINE_MAX + p]));
+      cJSON_AddItemToArray(yk, cli_jnumf("%.6g", rec->y[k * LH_MIDLINE_MAX + p]));
+    }
+    cJSON_AddItemToArray(x, xk);
+    cJSON_AddItemToArray(y, yk);
+    cJSON* tk = cJSON_CreateArray();
+    for (int c = 0; c < 8; c++) cJSON_AddItemToArray(tk, cli_jnumf("%.5g", rec->thrust[8 * k + c]));
+    cJSON_AddItemToArray(th, tk);
+  }
+  cJSON_AddItemToObject(root, "t", t);
+  cJSON_AddItemToObject(root, "x", x);
+  cJSON_AddItemToObject(root, "y", y);
+  cJSON_AddItemToObject(root, "thrust", th);
+  cJSON* per = cJSON_CreateArray();
+  const long kept = rec->nperiods < rec->pcap ? rec->nperiods : rec->pcap;
+  for (long k = 0; k < kept; k++) {
+    cJSON* pk = cJSON_CreateObject();
+    cJSON_AddItemToObject(pk, "k", cli_jnumf("%.0f", (double)rec->periods[k].k));
+    cJSON_AddItemToObject(pk, "t_end", cli_jnumf("%.6g", rec->periods[k].t_end));
+    cJSON_AddItemToObject(pk, "speed", cli_jnumf("%.6g", rec->periods[k].speed));
+    cJSON_AddItemToArray(per, pk);
+  }
+  cJSON_AddItemToObject(root, "periods", per);
+  return root;
+}
+
+/* The JSON text of root, malloc'd, with every '<' written \u003c so that it can sit inside a
+ * <script> element whatever the model's name says. NULL when out of memory. */
+static char* json_text(const cJSON* root, size_t* len) {
+  char* buf = NULL;
+  size_t n = 0;
+  FILE* f = open_memstream(&buf, &n);
+  if (!f) return NULL;
+  int bad = cli_json_print(f, root, 1);
+  if (fclose(f) != 0 || bad) {
+    free(buf);
+    return NULL;
+  }
+  size_t lt = 0;
+  for (size_t i = 0; i < n; i++) lt += buf[i] == '<';
+  char* out = malloc(n + 5 * lt + 1);
+  if (!out) {
+    free(buf);
+    return NULL;
+  }
+  size_t j = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (buf[i] == '<') {
+      memcpy(out + j, "\\u003c", 6);
+      j += 6;
+    } else {
+      out[j++] = buf[i];
+    }
+  }
+  out[j] = 0;
+  free(buf);
+  *len = j;
+  return out;
+}
+
+/* Options of view and animate. */
+typedef struct {
+  const char* out;
+  double fps, length;
+  long width, height;
+  int thrust, quiet;
+} viewOpts;
+
+/* Parse argv; 0 ok, else the exit status (help: -1). */
+static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s, viewOpts* v) {
+  cli_sim_init(s);
+  memset(v, 0, sizeof(*v));
+  v->fps = 25;
+  v->width = 640;
+  v->height = 360;
+  for (int i = 1; i < argc; i++) {
+    int r = cli_sim_option(cmd, argc, argv, &i, s);
+    if (r < 0) return CLI_EXIT_USAGE;
+    if (r > 0) continue;
+    const char* a = argv[i];
+    if (cli_once(cmd, &s->seen, a)) return CLI_EXIT_USAGE;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      (animate ? animate_help : view_help)();
+      return -1;
+    } else if (!strcmp(a, "--quiet")) {
+      v->quiet = 1;
+    } else if (!strcmp(a, "--out")) {
+      if (!(v->out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--fps")) {
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "frames/s", &v->fps)) return CLI_EXIT_USAGE;
+      if (!(v->fps > 0) || v->fps > VIEW_MAX_FPS) {
+        cli_error(cmd, "--fps: %g frames/s must be > 0 and <= %g", v->fps, VIEW_MAX_FPS);
+        return CLI_EXIT_USAGE;
+      }
+    } else if (animate && !strcmp(a, "--length")) {
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "s", &v->length)) return CLI_EXIT_USAGE;
+      if (!(v->length > 0) || v->length > CLI_MAX_DURATION) {
+        cli_error(cmd, "--length: %g s must be > 0 and <= %g", v->length, CLI_MAX_DURATION);
+        return CLI_EXIT_USAGE;
+      }
+    } else if (animate && !strcmp(a, "--size")) {
+      const char* val = cli_value(cmd, argc, argv, &i);
+      if (!val) return CLI_EXIT_USAGE;
+      char w[32], h[32], extra;
+      const char* xp = strchr(val, 'x');
+      if (!xp || xp == val || (size_t)(xp - val) >= sizeof(w) || strlen(xp + 1) >= sizeof(h) ||
+          sscanf(val, "%*[0-9]%c", &extra) != 1 || extra != 'x') {
+        cli_error(cmd, "--size: '%s' is not WIDTHxHEIGHT in pixels (e.g. 640x360)", val);
+        return CLI_EXIT_USAGE;
+      }
+      memcpy(w, val, (size_t)(xp - val));
+      w[xp - val] = 0;
+      strcpy(h, xp + 1);
+      if (!cli_int(cmd, "--size (width)", w, 16, VIEW_MAX_SIDE, &v->width) ||
+          !cli_int(cmd, "--size (height)", h, 16, VIEW_MAX_SIDE, &v->height))
+        return CLI_EXIT_USAGE;
+    } else if (animate && !strcmp(a, "--thrust")) {
+      v->thrust = 1;
+    } else {
+      cli_error(cmd, "unknown option '%s' (see 'lighthill %s --help')", a, cmd);
+      return CLI_EXIT_USAGE;
+    }
+  }
+  if (!v->out) {
+    cli_error(cmd, "--out FILE is required (see 'lighthill %s --help')", cmd);
+    return CLI_EXIT_USAGE;
+  }
+  return 0;
+}
+
+/* Model, gait, output path; 0 or the exit status (printed). */
+static int prepare(const char* cmd, cliSim* s, const viewOpts* v, lhModel* m, lhGait* g, char* res,
+                   size_t rn) {
+  if (cli_sim_finish(cmd, s, m, g)) return CLI_EXIT_USAGE;
+  return cli_out_resolve(cmd, "--out", v->out, res, rn);
+}
+
+int cmd_view(int argc, char** argv) {
+  const char* cmd = "view";
+  cliSim s;
+  viewOpts v;
+  int rc = parse(cmd, argc, argv, 0, &s, &v);
+  if (rc) return rc < 0 ? 0 : rc;
+  lhModel* m = malloc(sizeof(lhModel));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  lhGait g;
+  viewRun r;
+  memset(&r, 0, sizeof(r));
+  char res[CLI_PATHMAX];
+  cJSON* root = NULL;
+  char* text = NULL;
+  if ((rc = prepare(cmd, &s, &v, m, &g, res, sizeof(res)))) goto done;
+  r.fps = v.fps;
+  if ((rc = record(cmd, &s, m, &g, 1.0 / v.fps, !v.quiet && cli_progress_enabled(), &r))) goto done;
+  size_t len = 0;
+  root = recording_json(m, &g, &s, &r);
+  if (!root || !(text = json_text(root, &len))) {
+    cli_error(cmd, "out of memory (the recording's JSON)");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  const char* tpl = (const char*)lh_viewer_html;
+  const char* mark = strstr(tpl, VIEW_MARK);
+  if (!mark) { /* a broken build: the template lost its marker */
+    cli_error(cmd, "the embedded viewer template has no %s", VIEW_MARK);
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  cliOut o;
+  if ((rc = cli_out_open(cmd, &o, v.out))) goto done;
+  fwrite(tpl, 1, (size_t)(mark - tpl), o.f);
+  fwrite(text, 1, len, o.f);
+  const char* rest = mark + strlen(VIEW_MARK);
+  fwrite(rest, 1, lh_viewer_html_len - (size_t)(rest - tpl), o.f);
+  if (cli_out_commit(cmd, &o)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (!v.quiet)
+    fprintf(stderr, "lighthill view: %s: %ld frames of %g s, open it in a browser\n", v.out,
+            r.rec.n, s.duration);
+done:
+  free(text);
+  cJSON_Delete(root);
+  run_free(&r);
+  free(m);
+  return rc;
+}
+
+/* ---- animate ------------------------------------------------------------------------------- */
+
+/* The directory holding lighthill/animate.py: the installed package beside this executable
+ * (<bindir>/../LH_PYTHON_DIR), else the source tree's python/. 0 ok. */
+static int python_dir(char* dir, size_t n) {
+  char exe[CLI_PATHMAX];
+  ssize_t k = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+  struct stat sb;
+  char probe[CLI_PATHMAX + 64];
+  if (k > 0) {
+    exe[k] = 0;
+    char* sl = strrchr(exe, '/');
+    if (sl) {
+      *sl = 0;
+      if (snprintf(dir, n, "%s/../%s", exe, LH_PYTHON_DIR) < (int)n &&
+          snprintf(probe, sizeof(probe), "%s/lighthill/animate.py", dir) < (int)sizeof(probe) &&
+          stat(probe, &sb) == 0 && S_ISREG(sb.st_mode))
+        return 0;
+    }
+  }
+  if (snprintf(dir, n, "%s", LH_SOURCE_PYTHON_DIR) >= (int)n ||
+      snprintf(probe, sizeof(probe), "%s/lighthill/animate.py", dir) >= (int)sizeof(probe))
+    return -1;
+  return stat(probe, &sb) == 0 && S_ISREG(sb.st_mode) ? 0 : -1;
+}
+
+/* The path of the liblighthill this process runs (for the package to load the same one). */
+static const char* library_path(void) {
+  Dl_info info;
+  union {
+    const char* (*fn)(void);
+    void* p;
+  } sym; /* a function's address as dladdr takes it */
+  sym.fn = lh_version;
+  if (dladdr(sym.p, &info) && info.dli_fname && info.dli_fname[0] == '/') return info.dli_fname;
+  return NULL;
+}
+
+static const char* python_interp(void) {
+  const char* p = getenv("LIGHTHILL_PYTHON");
+  if (p && *p) return p;
+  return access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+}
+
+/* Run the renderer on the recording text, writing `path` in format fmt; 0 or the exit status. */
+static int render(const char* cmd, const char* text, size_t len, const char* path, const char* fmt,
+                  const viewOpts* v, int progress) {
+  char pydir[CLI_PATHMAX];
+  if (python_dir(pydir, sizeof(pydir))) {
+    cli_error(cmd, "the renderer lighthill/animate.py is not installed (looked in %s)", pydir);
+    return CLI_EXIT_FAIL;
+  }
+  const char* py = python_interp();
+  char fps[32], size[64];
+  snprintf(fps, sizeof(fps), "%.17g", v->fps);
+  snprintf(size, sizeof(size), "%ldx%ld", v->width, v->height);
+  const char* args[16];
+  int na = 0;
+  args[na++] = py;
+  args[na++] = "-m";
+  args[na++] = "lighthill.animate";
+  args[na++] = "--out";
+  args[na++] = path;
+  args[na++] = "--format";
+  args[na++] = fmt;
+  args[na++] = "--fps";
+  args[na++] = fps;
+  args[na++] = "--size";
+  args[na++] = size;
+  if (v->thrust) args[na++] = "--thrust";
+  if (progress) args[na++] = "--progress";
+  args[na++] = "-";
+  args[na] = NULL;
+  int pfd[2];
+  if (pipe(pfd) != 0) {
+    cli_error(cmd, "cannot start the renderer: %s", strerror(errno));
+    return CLI_EXIT_FAIL;
+  }
+  fflush(stdout);
+  fflush(stderr);
+  pid_t pid = fork();
+  if (pid < 0) {
+    cli_error(cmd, "cannot start the renderer: %s", strerror(errno));
+    close(pfd[0]);
+    close(pfd[1]);
+    return CLI_EXIT_FAIL;
+  }
+  if (pid == 0) {
+    dup2(pfd[0], 0);
+    close(pfd[0]);
+    close(pfd[1]);
+    const char* old = getenv("PYTHONPATH");
+    size_t pl = strlen(pydir) + (old ? strlen(old) + 1 : 0) + 1;
+    char* pp = malloc(pl);
+    if (pp) {
+      snprintf(pp, pl, "%s%s%s", pydir, old && *old ? ":" : "", old ? old : "");
+      setenv("PYTHONPATH", pp, 1);
+    }
+    const char* lib = library_path();
+    if (lib) setenv("LIGHTHILL_LIBRARY", lib, 1);
+    signal(SIGPIPE, SIG_DFL);
+    execvp(py, (char* const*)args);
+    fprintf(stderr, "lighthill %s: cannot run %s: %s\n", cmd, py, strerror(errno));
+    _exit(127);
+  }
+  close(pfd[0]);
+  /* the renderer may exit before reading everything: a write error then, not SIGPIPE */
+  struct sigaction ign, old;
+  memset(&ign, 0, sizeof(ign));
+  ign.sa_handler = SIG_IGN;
+  sigemptyset(&ign.sa_mask);
+  sigaction(SIGPIPE, &ign, &old);
+  size_t off = 0;
+  while (off < len) {
+    ssize_t w = write(pfd[1], text + off, len - off);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) break;
+    off += (size_t)w;
+  }
+  close(pfd[1]);
+  sigaction(SIGPIPE, &old, NULL);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) {
+      cli_error(cmd, "lost the renderer: %s", strerror(errno));
+      return CLI_EXIT_FAIL;
+    }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && off == len) return 0;
+  if (WIFEXITED(status))
+    cli_error(cmd, "the renderer (%s -m lighthill.animate) failed with exit status %d", py,
+              WEXITSTATUS(status));
+  else if (WIFSIGNALED(status))
+    cli_error(cmd, "the renderer (%s -m lighthill.animate) was killed by signal %d", py,
+              WTERMSIG(status));
+  else
+    cli_error(cmd, "the renderer (%s -m lighthill.animate) did not read the whole recording", py);
+  return CLI_EXIT_FAIL;
+}
+
+int cmd_animate(int argc, char** argv) {
+  const char* cmd = "animate";
+  cliSim s;
+  viewOpts v;
+  int rc = parse(cmd, argc, argv, 1, &s, &v);
+  if (rc) return rc < 0 ? 0 : rc;
+  size_t ol = strlen(v.out);
+  const char* fmt = NULL;
+  if (ol > 4 && !strcasecmp(v.out + ol - 4, ".mp4")) fmt = "mp4";
+  if (ol > 4 && !strcasecmp(v.out + ol - 4, ".gif")) fmt = "gif";
+  if (!fmt) {
+    cli_error(cmd, "--out: '%s' must end in .mp4 or .gif (the format)", v.out);
+    return CLI_EXIT_USAGE;
+  }
+  if (!strcmp(fmt, "mp4") && (v.width % 2 || v.height % 2)) {
+    cli_error(cmd, "--size: %ldx%ld: an MP4 (H.264, yuv420p) needs an even width and height",
+              v.width, v.height);
+    return CLI_EXIT_USAGE;
+  }
+  lhModel* m = malloc(sizeof(lhModel));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  lhGait g;
+  viewRun r;
+  memset(&r, 0, sizeof(r));
+  char res[CLI_PATHMAX];
+  cJSON* root = NULL;
+  char* text = NULL;
+  if ((rc = prepare(cmd, &s, &v, m, &g, res, sizeof(res)))) goto done;
+  const double length = v.length > 0 ? v.length : s.duration;
+  const double nf = floor(v.fps * length + 0.5);
+  if (!(nf >= 1) || nf > VIEW_MAX_FRAMES) {
+    cli_error(cmd, "--fps %g x --length %g s gives %.0f frames: need 1 to %g", v.fps, length, nf,
+              VIEW_MAX_FRAMES);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  r.fps = v.fps;
+  r.length = length;
+  const int progress = !v.quiet && cli_progress_enabled();
+  if ((rc = record(cmd, &s, m, &g, s.duration / nf, progress, &r))) goto done;
+  size_t len = 0;
+  root = recording_json(m, &g, &s, &r);
+  if (!root || !(text = json_text(root, &len))) {
+    cli_error(cmd, "out of memory (the recording's JSON)");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  cliOut o;
+  if ((rc = cli_out_open(cmd, &o, v.out))) goto done;
+  if ((rc = render(cmd, text, len, o.tmp, fmt, &v, progress))) {
+    cli_out_abort(&o);
+    goto done;
+  }
+  struct stat sb;
+  if (stat(o.tmp, &sb) != 0 || sb.st_size == 0) {
+    cli_error(cmd, "the renderer wrote nothing into '%s'", o.tmp);
+    cli_out_abort(&o);
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (cli_out_commit(cmd, &o)) {
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (!v.quiet)
+    fprintf(stderr, "lighthill animate: %s: %ld frames, %ldx%ld, %g frames/s\n", v.out, r.rec.n,
+            v.width, v.height, v.fps);
+done:
+  free(text);
+  cJSON_Delete(root);
+  run_free(&r);
+  free(m);
+  return rc;
+}

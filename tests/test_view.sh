@@ -1,0 +1,133 @@
+#!/bin/sh
+# lighthill view: the options (exit 2 naming the input), the output path checks, the page (the
+# recording embedded as JSON, escaped), and the page in headless Chromium: two screenshots at two
+# times differ (the body moved), the script ran to the requested frame, the console is empty.
+#   test_view.sh path/to/lighthill
+# Environment (tests/CMakeLists.txt): LH_CHROMIUM, LH_PYTHON (a python3 with Pillow); empty or
+# unset: those checks are skipped, unless LH_REQUIRE_VIEW=1 (then a missing tool is a failure).
+LH="$1"
+[ -x "$LH" ] || { echo "usage: test_view.sh path/to/lighthill"; exit 2; }
+. "$(dirname "$0")/harness.sh"
+CHROMIUM=${LH_CHROMIUM:-}
+PY=${LH_PYTHON:-}
+missing() { # a tool is missing: skip (say so), or fail when required
+  if [ "${LH_REQUIRE_VIEW:-0}" = 1 ]; then bad "$1 is missing (LH_REQUIRE_VIEW)"; else
+    echo "test_view: $1 is missing: skipped $2"; fi
+}
+
+expect 0 "" "$LH" view --help
+grep -q "usage: lighthill view" "$T/out" && grep -q "frames recorded per simulated second" "$T/out" && ok || bad "view --help"
+expect 0 "" "$LH" --help
+grep -q "view" "$T/out" && grep -q "animate" "$T/out" && ok || bad "lighthill --help lacks view/animate"
+
+# bad options: exit 2 naming the input
+for v in nan inf -inf 1e308 -1 0 "" abc 1x 241; do
+  expect 2 "\-\-fps" "$LH" view --out "$T/bad.html" --fps "$v"
+done
+expect 2 "needs a value" "$LH" view --out "$T/bad.html" --fps
+expect 2 "\-\-out FILE is required" "$LH" view
+expect 2 "needs a value" "$LH" view --out
+expect 2 "\-\-bogus" "$LH" view --out "$T/bad.html" --bogus
+expect 2 "\-\-length" "$LH" view --out "$T/bad.html" --length 3
+expect 2 "\-\-fps" "$LH" view --out "$T/bad.html" --fps 240 --dt 0.005
+expect 2 "\-\-freq" "$LH" view --out "$T/bad.html" --freq nan
+expect 2 "\-\-duration" "$LH" view --out "$T/bad.html" --duration -1
+expect 2 "more than once\|already given\|twice" "$LH" view --out "$T/bad.html" --fps 10 --fps 20
+expect 2 "frames" "$LH" view --out "$T/bad.html" --duration 1e5 --fps 200 --dt 0.001
+# output paths: a directory, a FIFO, a dangling symlink, an empty name, a missing directory
+mkdir "$T/dir"
+expect 2 "directory" "$LH" view --out "$T/dir"
+mkfifo "$T/fifo"
+expect 2 "FIFO" "$LH" view --out "$T/fifo"
+ln -s "$T/nowhere/x.html" "$T/dangling"
+expect 2 "" "$LH" view --out "$T/dangling"
+expect 2 "" "$LH" view --out ""
+expect 2 "" "$LH" view --out "$T/nodir/x.html"
+[ -z "$(ls "$T" | grep -v '^\(dir\|fifo\|dangling\|out\|err\)$')" ] && ok || bad "refused runs left files: $(ls "$T")"
+
+# a diverging run: exit 1, no page, an existing page untouched
+"$LH" model show | sed 's/"cd": 1.75/"cd": 100/' >"$T/cd100.json"
+echo "keep" >"$T/keep.html"
+expect 1 "diverged at t =" "$LH" view --model "$T/cd100.json" --dt 0.005 --out "$T/keep.html" --quiet
+[ "$(cat "$T/keep.html")" = keep ] && ok || bad "a failed run clobbered keep.html"
+ls "$T" | grep -q tmp && bad "a failed run left a temporary file" || ok
+
+# the page: the template around the recording, the JSON as docs/file-formats.md says
+expect 0 "" "$LH" view --out "$T/swim.html" --duration 4 --fps 20 --quiet
+[ -s "$T/swim.html" ] && ok || bad "no page written"
+grep -q "__LH_RECORDING__" "$T/swim.html" && bad "the marker is still in the page" || ok
+grep -q "http://\|https://\|<link\|src=" "$T/swim.html" && bad "the page refers to something outside it" || ok
+python3 - "$T/swim.html" <<'PY' && ok || bad "the recording in the page"
+import json, re, sys
+html = open(sys.argv[1], encoding="utf-8").read()
+m = re.search(r'<script id="lh-data" type="application/json">(.*?)</script>', html, re.S)
+d = json.loads(m.group(1))
+assert d["format"] == "lighthill recording" and d["version"] == 1, d["format"]
+assert d["frames"] == 81 == len(d["t"]) == len(d["x"]) == len(d["y"]) == len(d["thrust"]), d["frames"]
+assert all(abs(t - k / 20) <= 2.5e-4 + 1e-9 for k, t in enumerate(d["t"])), "frame times"
+assert all(len(r) == d["vertices"] for r in d["x"] + d["y"]), "vertices"
+assert len(d["periods"]) == 4 and [p["k"] for p in d["periods"]] == [0, 1, 2, 3], d["periods"]
+assert d["status"] == "ok" and 0.5 < d["speed"] < 0.8, d["speed"]
+assert abs(d["periods"][-1]["speed"] - d["speed"]) < 1e-5, "the last period is the cruising speed"
+assert d["x"][-1][0] < d["x"][0][0] - 1.0, "the head swam along -x"
+PY
+# the cruising speed in the page is lighthill swim's
+"$LH" swim --duration 4 --json >"$T/swim.json"
+python3 - "$T/swim.html" "$T/swim.json" <<'PY' && ok || bad "the page's speed is not lighthill swim's"
+import json, re, sys
+html = open(sys.argv[1], encoding="utf-8").read()
+d = json.loads(re.search(r'<script id="lh-data" type="application/json">(.*?)</script>', html, re.S).group(1))
+assert d["speed"] == json.load(open(sys.argv[2]))["speed"], d["speed"]
+PY
+# a model name that closes the script element is escaped
+"$LH" model show | sed 's/"name": "amphibot3"/"name": "a<\/script><b>x"/' >"$T/evil.json"
+expect 0 "" "$LH" view --model "$T/evil.json" --out "$T/evil.html" --duration 1 --quiet
+grep -q '</script><b>' "$T/evil.html" && bad "the model name was not escaped" || ok
+grep -q 'a\\u003c/script>\\u003cb>x' "$T/evil.html" && ok || bad "the escaped name is not in the page"
+# symlinked output: the existing target is replaced, the link kept
+echo old >"$T/target.html"
+ln -s "$T/target.html" "$T/link.html"
+expect 0 "" "$LH" view --out "$T/link.html" --duration 1 --quiet
+[ -L "$T/link.html" ] && grep -q "lighthill recording" "$T/target.html" && ok || bad "a symlinked --out"
+
+# the page in a browser: the frames at t = 1 s and t = 3 s differ, no console message
+if [ -z "$CHROMIUM" ]; then
+  missing chromium "the browser checks"
+else
+  shot() { # shot T NAME: screenshot at t = T, the DOM after the script, the console messages
+    timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --hide-scrollbars \
+      --user-data-dir="$T/chrome" --enable-logging=stderr --v=0 --window-size=800,600 \
+      --screenshot="$T/$2.png" "file://$T/swim.html#t=$1" >"$T/$2.log" 2>&1
+    timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --user-data-dir="$T/chrome" \
+      --enable-logging=stderr --v=0 --dump-dom "file://$T/swim.html#t=$1" >"$T/$2.dom" 2>>"$T/$2.log"
+  }
+  shot 1 a
+  shot 3 b
+  for s in a b; do
+    [ -s "$T/$s.png" ] && ok || bad "no screenshot $s: $(tail -3 "$T/$s.log")"
+    grep "CONSOLE" "$T/$s.log" >"$T/$s.console"
+    [ -s "$T/$s.console" ] && bad "the page's console is not empty: $(head -c 400 "$T/$s.console")" || ok
+  done
+  grep -q 'data-frame="20"' "$T/a.dom" && ok || bad "t = 1 s is not frame 20: $(grep -o 'data-frame="[0-9]*"' "$T/a.dom")"
+  grep -q 'data-frame="60"' "$T/b.dom" && ok || bad "t = 3 s is not frame 60: $(grep -o 'data-frame="[0-9]*"' "$T/b.dom")"
+  if [ -z "$PY" ]; then
+    missing "python3 with Pillow" "the screenshot comparison"
+  else
+    "$PY" - "$T/a.png" "$T/b.png" <<'PY' && ok || bad "the screenshots at t = 1 s and 3 s"
+import sys
+from PIL import Image
+a, b = (Image.open(p).convert("RGB") for p in sys.argv[1:3])
+assert a.size == b.size == (800, 600), (a.size, b.size)
+# the body's pixels (its stroke colour #1b3a5c, nothing else on the page has it) moved: many are
+# body in one picture and not in the other, both ways
+def body(im):
+    return {i for i, p in enumerate(im.getdata())
+            if abs(p[0] - 27) < 10 and abs(p[1] - 58) < 10 and abs(p[2] - 92) < 10}
+ba, bb = body(a), body(b)
+assert len(ba) > 200 and len(bb) > 200, "body pixels: %d, %d" % (len(ba), len(bb))
+assert len(ba - bb) > 100 and len(bb - ba) > 100, "the body did not move: %d, %d pixels" % (
+    len(ba - bb), len(bb - ba))
+PY
+  fi
+fi
+finish test_view
