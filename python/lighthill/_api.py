@@ -832,3 +832,62 @@ def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
     thr = thr[:k].copy()
     return Result(cycle=cycle, t=t[:k].copy(), thrust=thr, dir=u,
                   mean=(thr * dt).sum(axis=0) / (1.0 / g.freq), columns=THRUST_COMPONENTS)
+
+
+# ---- recordings (what lighthill.animate and `lighthill view` draw) -------------------------------
+def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4", rtol=None,
+           atol=None):
+    """Swim from rest (as swim) and record the midline and the thrust components fps times a
+    simulated second, and every completed period (lh_record): frame k is the sample nearest
+    t = k / fps. Returns a Result with the fields of the recording JSON that `lighthill view`
+    embeds (docs/file-formats.md, Recordings), arrays as numpy: t (n,) s; x, y (n, vertices) m,
+    the midline head to tail tip, earth frame; thrust (n, 4, 2) N, the earth-frame reactive body,
+    caudal, lateral drag and axial drag forces; periods, a list of {k, t_end, speed}; speed (m/s,
+    NaN without a full period), model, body_length (m), gait (a dict as in the JSON), dt,
+    duration, t_end, interval (s), fps, frames, vertices, status. lighthill.animate.render draws
+    it. GaitError for a bad gait, dt or fps (1 / fps must be >= dt); DivergedError."""
+    model = _model_arg(model)
+    gait = _gait_arg(model, gait)
+    o = _run_opts(duration, dt, 0.0, integrator, rtol, atol)
+    fps = _finite("fps", fps, GaitError)
+    if not (0 < fps <= 240):
+        raise GaitError("fps: %g frames/s must be > 0 and <= 240" % fps)
+    interval = 1.0 / fps
+    if interval < o.dt:
+        raise GaitError("fps: a frame every %g s is shorter than the step dt %g s" % (interval,
+                                                                                     o.dt))
+    g = gait._c()
+    _run_check_opts(model, g, o)
+    n = L.lh_record_frames(o.duration, interval)
+    if not 1 <= n <= 1000000:
+        raise GaitError("duration * fps: %d frames (at most 1e6)" % n)
+    npmax = L.LH_MIDLINE_MAX
+    t = np.zeros(n)
+    x = np.full((n, npmax), np.nan)
+    y = np.full((n, npmax), np.nan)
+    th = np.zeros((n, 4, 2))
+    pcap = int(o.duration * g.freq) + 2
+    per = (L.lhPeriodStat * pcap)()
+    rec = L.lhRecording(interval=interval, cap=n, t=_ptr(t), x=_ptr(x), y=_ptr(y),
+                        thrust=_ptr(th), pcap=pcap,
+                        periods=ctypes.cast(per, ctypes.c_void_p))
+    d = _aligned(L.SIZEOF_DATA)
+    r = L.lhExpResult()
+    st = L.lh_record(model._p, _ptr(d), byref(g), byref(o), byref(rec), byref(r))
+    if st:
+        _raise(st, _data_msg(d), _data_time(d))
+    k, nv = rec.n, rec.np
+    res = r.res
+    full = res.periods >= 1 and math.isfinite(res.speed)
+    kept = min(rec.nperiods, pcap)
+    return Result(
+        format="lighthill recording", version=1, model=model.name,
+        body_length=float(model.total_length),
+        gait={"freq_hz": g.freq, "amp_deg": g.amp * 180.0 / math.pi, "waves": g.waves,
+              "turn": g.turn, "ramp_s": g.ramp, "controller": "cpg" if g.cpg else "law"},
+        dt=o.dt, duration=o.duration, t_end=res.t_end, interval=interval, fps=fps,
+        speed=res.speed if full else float("nan"), status="ok" if full else "short",
+        frames=k, vertices=nv, t=t[:k].copy(), x=x[:k, :nv].copy(), y=y[:k, :nv].copy(),
+        thrust=th[:k].copy(),
+        periods=[{"k": int(per[i].k), "t_end": per[i].t_end, "speed": per[i].speed}
+                 for i in range(kept)])

@@ -100,9 +100,16 @@ class lhDataOffsets(Structure):
                                          "tau", "pose", "eta", "H", "rddot", "msg")]
 
 
+class lhRecording(Structure):
+    _fields_ = [("interval", c_double), ("cap", c_long), ("t", c_void_p), ("x", c_void_p),
+                ("y", c_void_p), ("thrust", c_void_p), ("pcap", c_long), ("periods", c_void_p),
+                ("np", c_int), ("n", c_long), ("nperiods", c_long)]
+
+
 # lh_sizeof(which): 0 lhModel, 1 lhData, then these
 _SIZEOF = {2: lhGait, 3: lhObs, 4: lhResult, 5: lhRunOpts, 6: lhPeriodStat, 7: lhModelInfo,
-           8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets}
+           8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets,
+           14: lhRecording}
 
 
 # ---- finding the library ------------------------------------------------------------------------
@@ -201,6 +208,9 @@ lh_sweep = _proto("lh_sweep", c_int, P, POINTER(lhGait), c_long, POINTER(lhRunOp
                   POINTER(lhExpResult), c_void_p, c_void_p, c_char_p, c_size_t)
 lh_lateral = _proto("lh_lateral", c_int, P, P, POINTER(lhGait), c_double, c_long,
                     POINTER(lhLateral))
+lh_record_frames = _proto("lh_record_frames", c_long, c_double, c_double)
+lh_record = _proto("lh_record", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
+                   POINTER(lhRecording), POINTER(lhExpResult))
 lh_cycle_samples = _proto("lh_cycle_samples", c_long, POINTER(lhGait), c_double)
 lh_thrust_cycle = _proto("lh_thrust_cycle", c_int, P, P, POINTER(lhGait), c_double, c_long, c_long,
                          P, P, POINTER(c_long), P)

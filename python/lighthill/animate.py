@@ -78,24 +78,19 @@ def _gif_writer_class():
 
     class GifWriter(PillowWriter):
         """matplotlib's Pillow writer, with the format named (the output file may be a temporary
-        name without the .gif suffix) and the frames kept as one shared palette."""
+        name without the .gif suffix) and the frames kept as palette images."""
 
         def setup(self, fig, outfile, dpi=None):
             super().setup(fig, outfile, dpi=dpi)
             self._lh_frames = []
-            self._lh_palette = None
 
         def grab_frame(self, **savefig_kwargs):
             buf = BytesIO()
             self.fig.savefig(buf, **{**savefig_kwargs, "format": "rgba", "dpi": self.dpi})
             im = Image.frombuffer("RGBA", self.frame_size, buf.getbuffer(), "raw", "RGBA", 0,
                                   1).convert("RGB")
-            if self._lh_palette is None:
-                self._lh_palette = im.quantize(colors=64)
-                self._lh_frames.append(self._lh_palette)
-            else:
-                nodither = getattr(getattr(Image, "Dither", Image), "NONE")
-                self._lh_frames.append(im.quantize(palette=self._lh_palette, dither=nodither))
+            # each frame its own palette of 64 colours (few colours are drawn: no dithering)
+            self._lh_frames.append(im.quantize(colors=64))
 
         def finish(self):
             self._lh_frames[0].save(self.outfile, format="GIF", save_all=True,
@@ -200,9 +195,10 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
     clock = ax.annotate("", xy=(0.015, 0.97), xycoords="axes fraction", xytext=(0, -1.6 * fs),
                         textcoords="offset points", va="top", fontsize=fs, family="monospace",
                         zorder=5)
-    bar = grid if grid * px_per_m > 20 else grid * 10
+    # the scale bar: the longest of 1, 2, 5, 10 grid steps within a quarter of the width
+    bar = max([grid * f for f in (1, 2, 5, 10) if grid * f * px_per_m <= 0.25 * w] or [grid])
     scale_line, = ax.plot([], [], color="#333333", lw=2, zorder=5)
-    scale_text = ax.text(0, 0, "%g cm" % (bar * 100) if bar < 1 else "%g m" % bar, fontsize=fs,
+    scale_text = ax.text(0, 0, "%g cm" % round(bar * 100, 6) if bar < 1 else "%g m" % bar, fontsize=fs,
                          zorder=5)
     arrows = []
     if thrust:

@@ -1,0 +1,92 @@
+"""lighthill.record (lh_record) and the renderer lighthill.animate: the recording is the one
+`lighthill view` embeds, frames at the requested times, and render writes the frames asked for."""
+import json
+import math
+import os
+import re
+
+import numpy as np
+import pytest
+
+import lighthill as lh
+from lighthill import animate
+
+
+def _page_json(path):
+    html = open(path, encoding="utf-8").read()
+    m = re.search(r'<script id="lh-data" type="application/json">(.*?)</script>', html, re.S)
+    return json.loads(m.group(1))
+
+
+def test_record_is_the_cli_recording(model, cli, tmp_path):
+    r = lh.record(model, lh.Gait(freq=1.2, amp_deg=30), duration=3, fps=20)
+    page = tmp_path / "v.html"
+    cli("view", "--out", page, "--duration", 3, "--fps", 20, "--freq", 1.2, "--amp", 30, "--quiet")
+    d = _page_json(page)
+    assert r.frames == d["frames"] == 61 and r.vertices == d["vertices"]
+    assert r.speed == d["speed"] and r.status == d["status"] == "ok"
+    # the page writes %.6g: the same numbers to that precision
+    np.testing.assert_allclose(r.t, d["t"], rtol=1e-5, atol=0)
+    np.testing.assert_allclose(r.x, d["x"], rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(r.y, d["y"], rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(r.thrust.reshape(-1, 8), d["thrust"], rtol=1e-4, atol=1e-9)
+    assert [p["k"] for p in r.periods] == [p["k"] for p in d["periods"]] == [0, 1, 2]
+    # the loaded page is the same shape as the Python recording
+    j = animate.from_json(d)
+    assert j["x"].shape == r.x.shape and j["thrust"].shape == r.thrust.shape
+
+
+def test_record_frames_and_swim(model):
+    r = lh.record(model, duration=2, fps=10)
+    assert r.frames == 21 and r.t.shape == (21,) and r.x.shape == (21, r.vertices)
+    assert np.all(np.abs(r.t - np.arange(21) / 10) <= 2.5e-4 + 1e-12)
+    s = lh.swim(model, duration=2)
+    assert r.speed == s.speed  # the same run
+    assert r.x[-1, 0] < r.x[0, 0] - 0.3  # head first along -x
+
+
+@pytest.mark.parametrize("fps", [float("nan"), float("inf"), 0, -1, 241, 1e308])
+def test_record_bad_fps(model, fps):
+    with pytest.raises(lh.GaitError, match="fps"):
+        lh.record(model, duration=1, fps=fps)
+
+
+def test_record_fps_under_dt(model):
+    with pytest.raises(lh.GaitError, match="fps"):
+        lh.record(model, duration=1, dt=0.005, fps=240)
+
+
+def test_from_json_refuses_other_json():
+    with pytest.raises(ValueError, match="not a lighthill recording"):
+        animate.from_json('{"format": "lighthill-model"}')
+
+
+def test_render_gif(model, tmp_path):
+    pytest.importorskip("matplotlib")
+    Image = pytest.importorskip("PIL.Image")
+    r = lh.record(model, duration=1, fps=6)
+    out = tmp_path / "a.gif"
+    seen = []
+    animate.render(r, out, size=(64, 48), thrust=True, progress=lambda k, n: seen.append((k, n)))
+    im = Image.open(out)
+    assert im.size == (64, 48) and im.n_frames == r.frames == 7
+    assert seen[-1] == (7, 7)
+
+
+@pytest.mark.parametrize("kw, msg", [(dict(fmt="avi"), "mp4 or gif"),
+                                     (dict(size=(8, 8)), "16 to 4096"),
+                                     (dict(fmt="mp4", size=(65, 48)), "even"),
+                                     (dict(fps=0), "fps")])
+def test_render_bad_arguments(model, tmp_path, kw, msg):
+    r = lh.record(model, duration=0.5, fps=4)
+    with pytest.raises(ValueError, match=msg):
+        animate.render(r, tmp_path / "x.gif", **kw)
+    assert not os.listdir(tmp_path)
+
+
+def test_main_bad_recording(tmp_path, capsys):
+    p = tmp_path / "bad.json"
+    p.write_text("{}")
+    assert animate.main([str(p), "--out", str(tmp_path / "x.gif")]) == 2
+    assert "not a lighthill recording" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
