@@ -26,6 +26,8 @@ extern const unsigned long lh_viewer_html_len;
 #define VIEW_MAX_FPS 240.0        /* frames per second, --fps */
 #define VIEW_MAX_FRAMES 1000000.0 /* frames of one recording */
 #define VIEW_MAX_SIDE 4096L       /* pixels, --size */
+#define VIEW_MAX_ALSO 7           /* --also gaits of one page */
+#define VIEW_MAX_SPEC 256         /* bytes of one --also SPEC */
 
 static void view_help(void) {
   printf("usage: lighthill view --out FILE.html [OPTIONS]\n\n"
@@ -37,6 +39,10 @@ static void view_help(void) {
   printf("  --fps F           frames recorded per simulated second (default 25, at most %g;\n"
          "                    1/F must be >= --dt)\n"
          "  --out FILE.html   the page to write (required)\n"
+         "  --also SPEC       one more gait beside the first, drawn at the same scale (at most\n"
+         "                    %d, each --also once more): the first gait changed by SPEC,\n"
+         "                    comma-separated freq=HZ, amp=DEG, waves=K, turn=ALPHA, ramp=S,\n"
+         "                    cpg or law, e.g. --also freq=1.5,amp=30\n"
          "  --quiet           no progress on stderr\n"
          "  --help            this text\n\n"
          "The page plays at real time (1x) by default. Open FILE.html#t=2.5 to show t = 2.5 s\n"
@@ -44,7 +50,7 @@ static void view_help(void) {
          "FIFO or directory is refused, exit 2): it is written to FILE.tmp.PID and renamed over\n"
          "FILE at the end. Exit status: 0 ok, 1 the run failed (diverged) or the page could not\n"
          "be written, 2 bad usage or input.\n",
-         VIEW_MAX_FPS);
+         VIEW_MAX_FPS, VIEW_MAX_ALSO);
 }
 
 static void animate_help(void) {
@@ -255,6 +261,8 @@ typedef struct {
   double fps, length;
   long width, height;
   int thrust, quiet;
+  const char* also[VIEW_MAX_ALSO]; /* --also SPECs */
+  int nalso;
 } viewOpts;
 
 /* Parse argv; 0 ok, else the exit status (help: -1). */
@@ -269,6 +277,16 @@ static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s,
     if (r < 0) return CLI_EXIT_USAGE;
     if (r > 0) continue;
     const char* a = argv[i];
+    if (!animate && !strcmp(a, "--also")) { /* repeatable */
+      const char* val = cli_value(cmd, argc, argv, &i);
+      if (!val) return CLI_EXIT_USAGE;
+      if (v->nalso == VIEW_MAX_ALSO) {
+        cli_error(cmd, "--also: at most %d more gaits", VIEW_MAX_ALSO);
+        return CLI_EXIT_USAGE;
+      }
+      v->also[v->nalso++] = val;
+      continue;
+    }
     if (cli_once(cmd, &s->seen, a)) return CLI_EXIT_USAGE;
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       (animate ? animate_help : view_help)();
@@ -326,6 +344,84 @@ static int prepare(const char* cmd, cliSim* s, const viewOpts* v, lhModel* m, lh
   return cli_out_resolve(cmd, "--out", v->out, res, rn);
 }
 
+/* The gait of --also SPEC: base changed by SPEC's key=value pairs, checked as the first gait is
+ * (lh_gait_validate, lh_run_check_opts). 0 ok, else CLI_EXIT_USAGE (printed). */
+static int also_gait(const char* cmd, const char* spec, const lhGait* base, const lhModel* m,
+                     const cliSim* s, lhGait* g) {
+  static const char* const keys[] = {"freq", "amp", "waves", "turn", "ramp"};
+  char buf[VIEW_MAX_SPEC];
+  *g = *base;
+  if (!spec[0] || strlen(spec) >= sizeof(buf)) {
+    cli_error(cmd,
+              "--also: '%.40s%s' must be 1 to %d bytes of key=value pairs (freq, amp, "
+              "waves, turn, ramp) or cpg/law",
+              spec, strlen(spec) > 40 ? "..." : "", VIEW_MAX_SPEC - 1);
+    return CLI_EXIT_USAGE;
+  }
+  strcpy(buf, spec);
+  int seen = 0; /* a bit per key, and 1 << 5 for cpg/law */
+  char* save = NULL;
+  for (char* tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    if (!strcmp(tok, "cpg") || !strcmp(tok, "law")) {
+      if (seen & 32) {
+        cli_error(cmd, "--also '%s': cpg/law given twice", spec);
+        return CLI_EXIT_USAGE;
+      }
+      seen |= 32;
+      g->cpg = !strcmp(tok, "cpg");
+      continue;
+    }
+    char* eq = strchr(tok, '=');
+    int k = -1;
+    if (eq) {
+      *eq = 0;
+      for (int j = 0; j < 5; j++)
+        if (!strcmp(tok, keys[j])) k = j;
+    }
+    if (k < 0) {
+      cli_error(cmd,
+                "--also '%s': '%s' is not key=value with a key of freq, amp, waves, turn, "
+                "ramp (or cpg, law)",
+                spec, tok);
+      return CLI_EXIT_USAGE;
+    }
+    if (seen & (1 << k)) {
+      cli_error(cmd, "--also '%s': %s given twice", spec, keys[k]);
+      return CLI_EXIT_USAGE;
+    }
+    seen |= 1 << k;
+    char opt[48];
+    snprintf(opt, sizeof(opt), "--also %s", keys[k]);
+    double x;
+    if (!cli_double(cmd, opt, eq + 1, &x)) return CLI_EXIT_USAGE;
+    if (k == 0) g->freq = x;
+    if (k == 1) g->amp = x * M_PI / 180.0;
+    if (k == 2) g->waves = x;
+    if (k == 3) g->turn = x;
+    if (k == 4) g->ramp = x;
+  }
+  if (!seen) {
+    cli_error(cmd, "--also '%s': no key=value pair", spec);
+    return CLI_EXIT_USAGE;
+  }
+  lhModelFault f;
+  char err[LH_ERRLEN];
+  lhRunOpts ro = cli_run_opts(s);
+  if (!(g->freq > 0) || !(g->ramp >= 0)) {
+    cli_error(cmd, "--also '%s': freq must be > 0 Hz and ramp >= 0 s", spec);
+    return CLI_EXIT_USAGE;
+  }
+  if (lh_gait_validate(g, &f)) {
+    cli_error(cmd, "--also '%s': %s", spec, f.msg);
+    return CLI_EXIT_USAGE;
+  }
+  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) {
+    cli_error(cmd, "--also '%s': %s", spec, err);
+    return CLI_EXIT_USAGE;
+  }
+  return 0;
+}
+
 int cmd_view(int argc, char** argv) {
   const char* cmd = "view";
   cliSim s;
@@ -337,17 +433,32 @@ int cmd_view(int argc, char** argv) {
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
   }
-  lhGait g;
-  viewRun r;
-  memset(&r, 0, sizeof(r));
+  lhGait g[1 + VIEW_MAX_ALSO];
+  viewRun r[1 + VIEW_MAX_ALSO];
+  memset(r, 0, sizeof(r));
+  const int nrun = 1 + v.nalso;
   char res[CLI_PATHMAX];
   cJSON* root = NULL;
   char* text = NULL;
-  if ((rc = prepare(cmd, &s, &v, m, &g, res, sizeof(res)))) goto done;
-  r.fps = v.fps;
-  if ((rc = record(cmd, &s, m, &g, 1.0 / v.fps, !v.quiet && cli_progress_enabled(), &r))) goto done;
+  if ((rc = prepare(cmd, &s, &v, m, &g[0], res, sizeof(res)))) goto done;
+  for (int k = 1; k < nrun; k++)
+    if ((rc = also_gait(cmd, v.also[k - 1], &g[0], m, &s, &g[k]))) goto done;
+  for (int k = 0; k < nrun; k++) {
+    r[k].fps = v.fps;
+    if ((rc = record(cmd, &s, m, &g[k], 1.0 / v.fps, !v.quiet && cli_progress_enabled(), &r[k])))
+      goto done;
+  }
   size_t len = 0;
-  root = recording_json(m, &g, &s, &r);
+  if (nrun == 1) {
+    root = recording_json(m, &g[0], &s, &r[0]);
+  } else { /* several gaits: {"format", "version", "runs": [recording, ...]} */
+    root = cJSON_CreateObject();
+    cJSON_AddItemToObject(root, "format", cJSON_CreateString("lighthill recording"));
+    cJSON_AddItemToObject(root, "version", cli_jnumf("%.0f", 1));
+    cJSON* runs = cJSON_CreateArray();
+    for (int k = 0; k < nrun; k++) cJSON_AddItemToArray(runs, recording_json(m, &g[k], &s, &r[k]));
+    cJSON_AddItemToObject(root, "runs", runs);
+  }
   if (!root || !(text = json_text(root, &len))) {
     cli_error(cmd, "out of memory (the recording's JSON)");
     rc = CLI_EXIT_FAIL;
@@ -371,12 +482,12 @@ int cmd_view(int argc, char** argv) {
     goto done;
   }
   if (!v.quiet)
-    fprintf(stderr, "lighthill view: %s: %ld frames of %g s, open it in a browser\n", v.out,
-            r.rec.n, s.duration);
+    fprintf(stderr, "lighthill view: %s: %d gait%s, %ld frames of %g s, open it in a browser\n",
+            v.out, nrun, nrun > 1 ? "s" : "", r[0].rec.n, s.duration);
 done:
   free(text);
   cJSON_Delete(root);
-  run_free(&r);
+  for (int k = 0; k < nrun; k++) run_free(&r[k]);
   free(m);
   return rc;
 }

@@ -90,6 +90,33 @@ ln -s "$T/target.html" "$T/link.html"
 expect 0 "" "$LH" view --out "$T/link.html" --duration 1 --quiet
 [ -L "$T/link.html" ] && grep -q "lighthill recording" "$T/target.html" && ok || bad "a symlinked --out"
 
+# several gaits: --also SPEC (repeatable), each checked as the first gait is
+long=$(printf 'freq=1,%.0s' $(seq 1 50))
+for v in "" "freq" "freq=" "freq=nan" "freq=inf" "freq=-1" "freq=0" "amp=1e308" "waves=abc" \
+  "bogus=1" "freq=1,freq=2" "cpg,law" "," "=1" "amp=200" "ramp=-1" "$long"; do
+  expect 2 "\-\-also" "$LH" view --out "$T/bad.html" --also "$v"
+done
+expect 2 "\-\-also" "$LH" view --out "$T/bad.html" --also freq=300 --dt 0.001
+expect 2 "at most 7" "$LH" view --out "$T/bad.html" --also freq=1 --also freq=1 --also freq=1 \
+  --also freq=1 --also freq=1 --also freq=1 --also freq=1 --also freq=1
+expect 2 "\-\-also" "$LH" animate --out "$T/bad.gif" --also freq=1
+expect 0 "" "$LH" view --out "$T/multi.html" --duration 3 --fps 10 --also freq=1.5,amp=30 \
+  --also turn=0.3,cpg --quiet
+"$LH" swim --duration 3 --freq 1.5 --amp 30 --json >"$T/s2.json"
+"$LH" swim --duration 3 --turn 0.3 --cpg --json >"$T/s3.json"
+python3 - "$T/multi.html" "$T/s2.json" "$T/s3.json" <<'PY' && ok || bad "the page of three gaits"
+import json, re, sys
+html = open(sys.argv[1], encoding="utf-8").read()
+d = json.loads(re.search(r'<script id="lh-data" type="application/json">(.*?)</script>', html, re.S).group(1))
+assert d["format"] == "lighthill recording" and len(d["runs"]) == 3, d.keys()
+a, b, c = d["runs"]
+assert a["gait"]["freq_hz"] == 1 and b["gait"]["freq_hz"] == 1.5 and abs(b["gait"]["amp_deg"] - 30) < 1e-12
+assert c["gait"]["turn"] == 0.3 and c["gait"]["controller"] == "cpg" and c["gait"]["freq_hz"] == 1
+assert b["speed"] == json.load(open(sys.argv[2]))["speed"]
+assert c["speed"] == json.load(open(sys.argv[3]))["speed"]
+assert all(r["frames"] == 31 for r in d["runs"])
+PY
+
 # the page in a browser: the frames at t = 1 s and t = 3 s differ, no console message
 if [ -z "$CHROMIUM" ]; then
   missing chromium "the browser checks"
@@ -108,6 +135,12 @@ else
     grep "CONSOLE" "$T/$s.log" >"$T/$s.console"
     [ -s "$T/$s.console" ] && bad "the page's console is not empty: $(head -c 400 "$T/$s.console")" || ok
   done
+  # the page of three gaits: its script runs without a message too
+  timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --user-data-dir="$T/chrome" \
+    --enable-logging=stderr --v=0 --dump-dom "file://$T/multi.html#t=2" >"$T/m.dom" 2>"$T/m.log"
+  grep "CONSOLE" "$T/m.log" >"$T/m.console"
+  [ -s "$T/m.console" ] && bad "the three-gait page's console: $(head -c 400 "$T/m.console")" || ok
+  grep -q 'data-frame="20"' "$T/m.dom" && ok || bad "the three-gait page at t = 2 s is not frame 20"
   grep -q 'data-frame="20"' "$T/a.dom" && ok || bad "t = 1 s is not frame 20: $(grep -o 'data-frame="[0-9]*"' "$T/a.dom")"
   grep -q 'data-frame="60"' "$T/b.dom" && ok || bad "t = 3 s is not frame 60: $(grep -o 'data-frame="[0-9]*"' "$T/b.dom")"
   if [ -z "$PY" ]; then

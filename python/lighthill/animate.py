@@ -30,13 +30,18 @@ class RenderError(Exception):
     """A renderer failure that is not the caller's input: a missing dependency, a writer error."""
 
 
-def from_json(obj):
+def from_json(obj, run=0):
     """A recording from its JSON text or parsed dict (docs/file-formats.md, Recordings): a dict
     with numpy arrays t (n,), x and y (n, vertices) in m, thrust (n, 4, 2) in N, the list
-    periods (k, t_end, speed) and the scalars of the JSON (model, body_length, gait, ...)."""
+    periods (k, t_end, speed) and the scalars of the JSON (model, body_length, gait, ...). A page
+    of several gaits (`lighthill view --also`) holds them in "runs": run picks one."""
     d = json.loads(obj) if isinstance(obj, (str, bytes)) else dict(obj)
     if d.get("format") != "lighthill recording":
         raise ValueError("not a lighthill recording (its \"format\" is %r)" % d.get("format"))
+    if "runs" in d:
+        if not isinstance(run, int) or not 0 <= run < len(d["runs"]):
+            raise ValueError("run %r: the recording has %d gaits" % (run, len(d["runs"])))
+        d = dict(d["runs"][run])
     rec = dict(d)
     rec["t"] = np.asarray(d["t"], dtype=float)
     n = rec["t"].shape[0]

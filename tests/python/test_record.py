@@ -90,3 +90,13 @@ def test_main_bad_recording(tmp_path, capsys):
     assert animate.main([str(p), "--out", str(tmp_path / "x.gif")]) == 2
     assert "not a lighthill recording" in capsys.readouterr().err
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_from_json_several_gaits(cli, tmp_path):
+    page = tmp_path / "m.html"
+    cli("view", "--out", page, "--duration", 1, "--fps", 10, "--also", "freq=2", "--quiet")
+    d = _page_json(page)
+    a, b = animate.from_json(d), animate.from_json(d, run=1)
+    assert a["gait"]["freq_hz"] == 1 and b["gait"]["freq_hz"] == 2 and b["x"].shape == a["x"].shape
+    with pytest.raises(ValueError, match="2 gaits"):
+        animate.from_json(d, run=2)
