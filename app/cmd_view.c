@@ -14,6 +14,9 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 #include "cli.h"
 #include "lighthill/experiments.h"
@@ -24,7 +27,8 @@ extern const unsigned long lh_viewer_html_len;
 #define VIEW_MARK "__LH_RECORDING__"
 
 #define VIEW_MAX_FPS 240.0        /* frames per second, --fps */
-#define VIEW_MAX_FRAMES 1000000.0 /* frames of one recording */
+#define VIEW_MAX_FRAMES 100000.0  /* frames of one recording (a page of ~25 MB) */
+#define VIEW_MAX_PERIODS 1000000L /* periods kept of one recording (the rest are counted) */
 #define VIEW_MAX_SIDE 4096L       /* pixels, --size */
 #define VIEW_MAX_ALSO 7           /* --also gaits of one page */
 #define VIEW_MAX_SPEC 256         /* bytes of one --also SPEC */
@@ -118,7 +122,8 @@ static void run_free(viewRun* r) {
 static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGait* g,
                   double interval, int progress, viewRun* r) {
   const long n = lh_record_frames(s->duration, interval);
-  const long np = (long)(s->duration * g->freq) + 2;
+  const double npd = floor(s->duration * g->freq) + 2;
+  const long np = npd < VIEW_MAX_PERIODS ? (long)npd : VIEW_MAX_PERIODS;
   if (n < 1 || n > VIEW_MAX_FRAMES) {
     cli_error(cmd, "%ld frames (--duration %g s at a frame every %g s): at most %g", n, s->duration,
               interval, VIEW_MAX_FRAMES);
@@ -572,6 +577,7 @@ static int render(const char* cmd, const char* text, size_t len, const char* pat
   }
   fflush(stdout);
   fflush(stderr);
+  const pid_t parent = getpid();
   pid_t pid = fork();
   if (pid < 0) {
     cli_error(cmd, "cannot start the renderer: %s", strerror(errno));
@@ -580,6 +586,12 @@ static int render(const char* cmd, const char* text, size_t len, const char* pat
     return CLI_EXIT_FAIL;
   }
   if (pid == 0) {
+#ifdef __linux__
+    /* the renderer dies with this process (a killed CLI must not leave it writing the
+     * temporary file its signal handler removed) */
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+#endif
     dup2(pfd[0], 0);
     close(pfd[0]);
     close(pfd[1]);

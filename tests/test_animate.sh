@@ -68,6 +68,16 @@ else
   got=$(probe "$T/target.gif")
   [ "$got" = "17 200 120" ] && ok || bad "the GIF has frames/width/height '$got', want '17 200 120'"
   [ -L "$T/link.gif" ] && ok || bad "the symlink was replaced"
+  # SIGTERM to the CLI while the renderer works: no output, no temporary file, no renderer left
+  "$LH" animate --out "$T/killed.gif" --duration 30 --fps 25 --size 320x180 --quiet 2>/dev/null &
+  pid=$!
+  sleep 2
+  kill -TERM "$pid"
+  wait "$pid"
+  sleep 1
+  [ ! -e "$T/killed.gif" ] && ok || bad "a killed animate left killed.gif"
+  ls "$T" | grep -q "killed.gif.tmp" && bad "a killed animate left $(ls "$T" | grep tmp)" || ok
+  ps -eo args | grep -q "[l]ighthill.animate --out $T/killed" && bad "the renderer outlived a killed animate" || ok
   # slow motion: 1 s swum, 2 s of video at 5 frames/s: 11 frames
   expect 0 "" "$LH" animate --out "$T/slow.GIF" --duration 1 --length 2 --fps 5 --size 96x64 --quiet
   got=$(probe "$T/slow.GIF")

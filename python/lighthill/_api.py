@@ -866,7 +866,7 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
     x = np.full((n, npmax), np.nan)
     y = np.full((n, npmax), np.nan)
     th = np.zeros((n, 4, 2))
-    pcap = int(o.duration * g.freq) + 2
+    pcap = int(min(o.duration * g.freq + 2, 1e6))  # the periods kept (as the CLI keeps them)
     per = (L.lhPeriodStat * pcap)()
     rec = L.lhRecording(interval=interval, cap=n, t=_ptr(t), x=_ptr(x), y=_ptr(y),
                         thrust=_ptr(th), pcap=pcap,
