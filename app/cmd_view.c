@@ -632,14 +632,17 @@ static int render(const char* cmd, const char* text, size_t len, const char* pat
       return CLI_EXIT_FAIL;
     }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && off == len) return 0;
-  if (WIFEXITED(status))
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+    cli_error(cmd,
+              "the renderer (%s -m lighthill.animate) exited before reading the whole "
+              "recording",
+              py);
+  else if (WIFEXITED(status))
     cli_error(cmd, "the renderer (%s -m lighthill.animate) failed with exit status %d", py,
               WEXITSTATUS(status));
   else if (WIFSIGNALED(status))
     cli_error(cmd, "the renderer (%s -m lighthill.animate) was killed by signal %d", py,
               WTERMSIG(status));
-  else
-    cli_error(cmd, "the renderer (%s -m lighthill.animate) did not read the whole recording", py);
   return CLI_EXIT_FAIL;
 }
 

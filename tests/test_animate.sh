@@ -47,7 +47,7 @@ expect 2 "" "$LH" animate --out "$T/nodir/x.gif"
 echo keep >"$T/keep.gif"
 LIGHTHILL_PYTHON=false expect 1 "renderer" "$LH" animate --out "$T/keep.gif" --duration 1 --quiet
 LIGHTHILL_PYTHON="$T/no-such-python" expect 1 "renderer\|cannot run" "$LH" animate --out "$T/keep.gif" --duration 1 --quiet
-LIGHTHILL_PYTHON=true expect 1 "wrote nothing" "$LH" animate --out "$T/keep.gif" --duration 1 --quiet
+LIGHTHILL_PYTHON=true expect 1 "wrote nothing\|before reading the whole recording" "$LH" animate --out "$T/keep.gif" --duration 1 --quiet
 [ "$(cat "$T/keep.gif")" = keep ] && ok || bad "a failed renderer clobbered keep.gif"
 ls "$T" | grep -q tmp && bad "a failed renderer left a temporary file: $(ls "$T")" || ok
 
