@@ -50,7 +50,14 @@ echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
 "$T/p/bin/lighthill" view --out "$T/v.html" --duration 1 --quiet && grep -q "lighthill recording" "$T/v.html" && ok || bad "installed CLI view"
 ls "$T"/p/lib/python3*/dist-packages/lighthill/animate.py >/dev/null 2>&1 && ok || bad "the renderer lighthill/animate.py is not installed"
 if /usr/bin/python3 -c "import numpy, matplotlib, PIL" 2>/dev/null; then
-  (cd "$T" && env -u PYTHONPATH -u LIGHTHILL_LIBRARY "$T/p/bin/lighthill" animate --out "$T/a.gif" --duration 0.5 --fps 4 --size 64x48 --quiet) >"$T/anim.log" 2>&1 && [ -s "$T/a.gif" ] && ok || bad "installed CLI animate: $(tail -3 "$T/anim.log")"
+  # (through a wrapper that notes where the renderer and the library were looked for)
+  printf '#!/bin/sh\necho "$PYTHONPATH|$LIGHTHILL_LIBRARY" >"%s"\nexec /usr/bin/python3 "$@"\n' "$T/where" >"$T/py.sh"
+  chmod +x "$T/py.sh"
+  (cd "$T" && env -u PYTHONPATH -u LIGHTHILL_LIBRARY LIGHTHILL_PYTHON="$T/py.sh" "$T/p/bin/lighthill" animate --out "$T/a.gif" --duration 0.5 --fps 4 --size 64x48 --quiet) >"$T/anim.log" 2>&1 && [ -s "$T/a.gif" ] && ok || bad "installed CLI animate: $(tail -3 "$T/anim.log")"
+  case "$(cat "$T/where")" in
+    "$T/p/bin/../lib"*/dist-packages\|"$T/p/"*liblighthill.so*) ok ;;
+    *) bad "the installed animate used the renderer/library at $(cat "$T/where")" ;;
+  esac
 fi
 
 # the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
