@@ -135,6 +135,14 @@ else
     grep "CONSOLE" "$T/$s.log" >"$T/$s.console"
     [ -s "$T/$s.console" ] && bad "the page's console is not empty: $(head -c 400 "$T/$s.console")" || ok
   done
+  # opened without a time, it plays: after 3 s of virtual time it is past t = 0
+  timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --user-data-dir="$T/chrome" \
+    --enable-logging=stderr --v=0 --virtual-time-budget=3000 --dump-dom "file://$T/swim.html" \
+    >"$T/p.dom" 2>"$T/p.log"
+  grep -q 'data-time="0\.0000"' "$T/p.dom" && bad "the page does not start playing" || ok
+  grep -q 'data-time="[0-9]' "$T/p.dom" && ok || bad "the playing page sets no data-time"
+  grep "CONSOLE" "$T/p.log" >"$T/p.console"
+  [ -s "$T/p.console" ] && bad "the playing page's console: $(head -c 400 "$T/p.console")" || ok
   # the page of three gaits: its script runs without a message too
   timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --user-data-dir="$T/chrome" \
     --enable-logging=stderr --v=0 --dump-dom "file://$T/multi.html#t=2" >"$T/m.dom" 2>"$T/m.log"

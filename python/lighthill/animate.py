@@ -207,15 +207,15 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
                          zorder=5)
     arrows = []
     if thrust:
-        # half a body length for the 95th percentile of the magnitudes (the start's transient
-        # peaks would shrink the rest to nothing)
+        # half a body length for the 75th percentile of the magnitudes (the start's transient
+        # and the reactive force's peaks would shrink the rest to nothing)
         mag = np.hypot(th[..., 0], th[..., 1])
         mag = mag[np.isfinite(mag)]
-        fmax = float(np.percentile(mag, 95)) if mag.size else 0.0
+        fmax = float(np.percentile(mag, 75)) if mag.size else 0.0
         k_arrow = 0.5 * L / fmax if fmax > 0 else 0.0
         for c in range(4):
             a = ax.annotate("", xy=(0, 0), xytext=(0, 0), zorder=6,
-                            arrowprops=dict(arrowstyle="-|>", color=THRUST_COLORS[c], lw=1.5))
+                            arrowprops=dict(arrowstyle="-|>", color=THRUST_COLORS[c], lw=2.2))
             arrows.append(a)
         for c in range(4):
             ax.plot([], [], color=THRUST_COLORS[c], lw=2, label=THRUST_LABELS[c])
