@@ -94,6 +94,14 @@ assert ImageChops.difference(a, b).getbbox() is not None
 PY
   fi
 fi
+if [ "${LH_ANIMATE_GIF:-0}" = 1 ]; then
+  # no ffmpeg on PATH: the renderer says so, exit 1, nothing written
+  # (the harness's own tools stay reachable)
+  mkdir "$T/emptybin"
+  for c in timeout grep head; do ln -s "$(command -v $c)" "$T/emptybin/$c"; done
+  PATH="$T/emptybin" expect 1 "ffmpeg\|cannot run" "$LH" animate --out "$T/noff.mp4" --duration 0.5 --fps 4 --size 64x48 --quiet
+  [ ! -e "$T/noff.mp4" ] && ok || bad "an MP4 without ffmpeg was written"
+fi
 if [ "${LH_ANIMATE_MP4:-0}" != 1 ]; then
   missing "matplotlib or ffmpeg" "the MP4"
 elif [ -z "$FFPROBE" ]; then

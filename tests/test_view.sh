@@ -135,12 +135,12 @@ else
     grep "CONSOLE" "$T/$s.log" >"$T/$s.console"
     [ -s "$T/$s.console" ] && bad "the page's console is not empty: $(head -c 400 "$T/$s.console")" || ok
   done
-  # opened without a time, it plays: after 3 s of virtual time it is past t = 0
+  # opened without a time, it plays (how far it got depends on the browser's frame clock)
   timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --user-data-dir="$T/chrome" \
     --enable-logging=stderr --v=0 --virtual-time-budget=3000 --dump-dom "file://$T/swim.html" \
     >"$T/p.dom" 2>"$T/p.log"
-  grep -q 'data-time="0\.0000"' "$T/p.dom" && bad "the page does not start playing" || ok
-  grep -q 'data-time="[0-9]' "$T/p.dom" && ok || bad "the playing page sets no data-time"
+  grep -q 'data-playing="true"' "$T/p.dom" && ok || bad "the page does not start playing"
+  grep -q 'data-playing="false"' "$T/a.dom" && ok || bad "#t=1 does not pause the page"
   grep "CONSOLE" "$T/p.log" >"$T/p.console"
   [ -s "$T/p.console" ] && bad "the playing page's console: $(head -c 400 "$T/p.console")" || ok
   # the page of three gaits: its script runs without a message too
