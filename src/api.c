@@ -12,11 +12,12 @@ const char* lh_version(void) {
 
 lhStateLayout lh_state_layout(const lhModel* m) {
   lhStateLayout L;
+  const int sh = m->dim3 ? LH_Q3_SHIFT : 0; /* 3-D: position and quaternion (7), twist (6) */
   L.pose = 0;
-  L.twist = 3;
-  L.r = LH_Q_R;
-  L.rdot = lh_q_rdot(m);
-  L.cpg = lh_q_cpg(m);
+  L.twist = m->dim3 ? LH_Q3_TWIST : 3;
+  L.r = LH_Q_R + sh;
+  L.rdot = lh_q_rdot(m) + sh;
+  L.cpg = lh_q_cpg(m) + sh;
   L.ncpg = 6 * m->nmotor;
   L.nq = lh_state_size(m);
   return L;

@@ -457,8 +457,8 @@ static void lane_sync(lhBatch* B, int w, double t) {
 }
 
 int lh_batch_supported(const lhModel* m, const lhRunOpts* o) {
-  return m && m->finalized && m->nact == 3 && o && o->integrator == LH_INT_RK4 && !o->on_sample &&
-         !o->on_period;
+  return m && m->finalized && m->nact == 3 && !m->dim3 && o && o->integrator == LH_INT_RK4 &&
+         !o->on_sample && !o->on_period;
 }
 
 lhBatch* lh_batch_new(void) {

@@ -57,6 +57,8 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
     /* set points (or torques) from the caller, held over the step; CPG states still advance */
     for (int i = 1; i <= M; i++) d->rd[i] = d->ctrl_mode == LH_CTRL_SETPOINT ? d->ctrl[i] : 0;
     if (g->cpg && cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
+  } else if (!g->cpg && m->dim3) {
+    lh_setpoints3d(m, g, t, s, d->rd); /* (21) on the yaw motors, the pitch and roll laws */
   } else if (!g->cpg) {
     /* docs/conventions.md, Gait law (21): r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i
      * = 1..M */

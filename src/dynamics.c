@@ -299,6 +299,7 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
              const double* tau, double eta0_dot[6], double* rddot) {
   if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
     return LH_ERR_ARG;
+  if (m->dim3) return lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
   for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
   /* d may be any work space: clear what lh_hydro leaves untouched (the off-plane entries) */
   memset(d->F_res_ax, 0, sizeof(d->F_res_ax));

@@ -21,7 +21,8 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   /* docs/conventions.md, CPG (23): start each left/right pair in anti-phase, on the travelling
    * wave's phases phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
   const int M = m->nmotor;
-  double* phi = d->q + lh_q_cpg(m);
+  if (m->dim3) d->q[3] = 1; /* 3-D: the head's unit quaternion, (1, 0, 0, 0) */
+  double* phi = d->q + lh_q_cpg(m) + (m->dim3 ? LH_Q3_SHIFT : 0);
   for (int i = 1; i <= M; i++) {
     phi[2 * (i - 1)] = -2 * M_PI * i * gg->waves / M;
     phi[2 * (i - 1) + 1] = phi[2 * (i - 1)] + M_PI;
@@ -30,6 +31,7 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
 }
 
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
+  if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
   const int n = m->njnt, M = m->nmotor;
   const double* eta0_in = q + 3;
   double eta0[6] = {eta0_in[0], eta0_in[1], 0, 0, 0, eta0_in[2]};
@@ -64,6 +66,13 @@ static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
 static void where(const lhModel* m, int k, char* buf, size_t len) {
   const int n = m->njnt;
   static const char* head[6] = {"x", "y", "yaw", "V_x", "V_y", "Omega_z"};
+  static const char* head3[13] = {"x",   "y",   "z",   "q_w",     "q_x",     "q_y",    "q_z",
+                                  "V_x", "V_y", "V_z", "Omega_x", "Omega_y", "Omega_z"};
+  if (m->dim3 && k < LH_Q3_R) {
+    snprintf(buf, len, "head (body 0) %s", head3[k]);
+    return;
+  }
+  if (m->dim3) k -= LH_Q3_SHIFT; /* the joint and CPG blocks as in the planar layout */
   if (k < 6)
     snprintf(buf, len, "head (body 0) %s", head[k]);
   else if (k < 6 + n)
@@ -99,9 +108,10 @@ static int bad_entry(const lhModel* m, const double* q, int nq) {
   if (ok) return -1;
   int worst = -1;
   double wr = 1;
+  const int q0 = edge[2]; /* the first joint angle: 6, or 13 for a 3-D model */
   for (int pass = 0; pass < 4; pass++) {
-    int lo = pass == 0 ? 6 + n : pass == 1 ? 6 : pass == 2 ? 0 : 6 + 2 * n;
-    int hi = pass == 0 ? 6 + 2 * n : pass == 1 ? 6 + n : pass == 2 ? 6 : nq;
+    int lo = pass == 0 ? q0 + n : pass == 1 ? q0 : pass == 2 ? 0 : q0 + 2 * n;
+    int hi = pass == 0 ? q0 + 2 * n : pass == 1 ? q0 + n : pass == 2 ? q0 : nq;
     for (int k = lo; k < hi; k++) {
       double ratio = isfinite(q[k]) ? fabs(q[k]) / bound(m, k) : INFINITY;
       if (ratio > wr) wr = ratio, worst = k;
@@ -122,6 +132,7 @@ int lh_state_check(const lhModel* m, const double* q, int nq, double t, double d
 }
 
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
+  if (m->dim3) return lh_step3d(m, d, dt, k0); /* RK4 on the Lie group (docs/3d.md) */
   const int nq = d->nq;
   const double t = d->time;
   double k[4][LH_MAXSTATE], qtmp[LH_MAXSTATE]; /* on the stack: no allocation, no state */
@@ -359,6 +370,10 @@ int lh_tol_check(double rtol, double atol, char* err, size_t errlen) {
 
 int lh_step_adaptive(const lhModel* m, lhData* d, lhAdaptive* a) {
   if (!m || !d || !a) return LH_ERR_ARG;
+  if (m->dim3) {
+    snprintf(d->msg, sizeof(d->msg), "a 3-D model steps with RK4 only (lh_step; docs/3d.md)");
+    return LH_ERR_ARG;
+  }
   int st = lh_tol_check(a->rtol, a->atol, d->msg, sizeof(d->msg));
   if (st) return st;
   lhDp54 w; /* on the stack: no allocation */

@@ -104,7 +104,8 @@ static inline void lh_reactive_planar(const double* Mr, const double* e, const d
  * [edge[b], edge[b+1]) of the state (lh_state_blocks). */
 static const double lh_state_bound[5] = {1e9, 1e3, 1e3, 1e5, 1e9};
 static inline void lh_state_blocks(const lhModel* m, int nq, int edge[6]) {
-  edge[0] = 0, edge[1] = 3, edge[2] = 6, edge[3] = 6 + m->njnt, edge[4] = 6 + 2 * m->njnt;
+  const int h = m->dim3 ? 7 : 3, r = m->dim3 ? 13 : 6; /* 3-D: position and quaternion */
+  edge[0] = 0, edge[1] = h, edge[2] = r, edge[3] = r + m->njnt, edge[4] = r + 2 * m->njnt;
   edge[5] = nq;
 }
 
@@ -132,11 +133,38 @@ typedef struct lhMetrics {
   int nfit;                                  /* samples kept */
   long fit_seen;                             /* samples offered */
   int fit_stride;                            /* keep one sample in fit_stride */
+  int vq;                                    /* index of V_x in the state (3; 3-D: 7) */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhData* d);
 /* Returns 1 when the sample completed a period (mt->last then describes it), else 0. */
 int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
 void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res);
+
+/* ---- the 3-D path (src/model3d.c, src/dynamics3d.c; docs/3d.md) ----
+ * State of a 3-D model: [x y z | qw qx qy qz | V (3) Omega (3) | r | rdot | CPG]: the planar
+ * layout's joint and CPG blocks shifted by LH_Q3_SHIFT. */
+#define LH_Q3_SHIFT 7
+#define LH_Q3_TWIST 7
+#define LH_Q3_R 13
+/* The derived constants of the 3-D path (lh_model_finalize calls it): unit axes, the 3-D
+ * inertias, mu_b, C_2b, the net weights, and m->dim3. */
+void lh_model_finalize3d(lhModel* m);
+/* lh_forward for a 3-D model (lh_forward dispatches to it). */
+int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double* qdot);
+/* The 3-D pipeline's core: kinematics, fluid, gravity, recursion at (r, rdot, eta0) with the head
+ * orientation R0 (earth from head, row-major) and d->tau set. */
+int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                  const double eta0[6], const double R0[9]);
+/* The set points of the gait law (21) on the yaw motors and the pitch and roll laws of a 3-D model
+ * (docs/3d.md, Gaits), s the smooth-start factor; rd[1..M]. */
+void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd);
+/* lh_step_k0 for a 3-D model: RK4 of Munthe-Kaas on the head orientation (the quaternion moved
+ * by exponentials of body rotation vectors), classical RK4 on everything else. */
+int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0);
+/* The observables of a 3-D model at the state q just evaluated (lh_observe_outputs for 3-D). */
+void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
+/* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
+void lh_quat_to_rot(const double qt[4], double R[9]);
 
 #endif

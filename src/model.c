@@ -3,6 +3,7 @@
  * Gauss-Legendre rule). */
 #include "lighthill/lighthill.h"
 #include "spatial.h"
+#include "internal.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -52,6 +53,8 @@ int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t er
   m->njnt = j;
   m->nbody = j + 1;
   m->nmotor = motor;
+  for (int k = 1; k <= j; k++) m->jnt_axis[k][2] = 1; /* yaw: the planar model */
+  m->gravity = LH_GRAVITY;
   m->rho_f = 1000.0;
   m->ngauss = 6;
   m->hydro = LH_HYDRO_ALL;
@@ -170,6 +173,13 @@ enum {
   B_RAMP,
   B_CPGW,
   B_CPGA,
+  B_WIDTH,
+  B_IXX,
+  B_IYY,
+  B_VOLUME,
+  B_COB,
+  B_GRAVITY,
+  B_AXIS,
   NBOUND
 };
 
@@ -197,6 +207,13 @@ static const Bound bounds[NBOUND] = {
     [B_RAMP] = {"gait.ramp", "s", 0, 1e6},
     [B_CPGW] = {"gait.cpg_w", "1/s", 0, 1e6},
     [B_CPGA] = {"gait.cpg_a", "1/s", 0, 1e6},
+    [B_WIDTH] = {"body_width", "m", 1e-9, 100},
+    [B_IXX] = {"body_inertia_x", "kg m^2", 0, 1e6},
+    [B_IYY] = {"body_inertia_y", "kg m^2", 0, 1e6},
+    [B_VOLUME] = {"body_volume", "m^3", 0, 1e6},
+    [B_COB] = {"body_cob", "m", 0, 100},
+    [B_GRAVITY] = {"gravity", "m/s^2", 0, 1e3},
+    [B_AXIS] = {"jnt_axis", "", 0, 1e6},
 };
 
 /* what a value must be besides finite and within its bound */
@@ -288,6 +305,27 @@ static int gait_rules(const lhGait* g, lhModelFault* f) {
                    peak, peak * 180 / M_PI, g->amp, g->amp * 180 / M_PI, g->turn);
   }
   if ((st = value_rule(f, no, B_RAMP, g->ramp, V_NONNEG))) return st;
+  {
+    /* the 3-D laws (docs/3d.md, Gaits): each wave and its offset below a half turn together */
+    const char* nm[8] = {"gait.pitch_amp",   "gait.pitch_offset", "gait.pitch_waves",
+                         "gait.pitch_phase", "gait.roll_amp",     "gait.roll_offset",
+                         "gait.roll_waves",  "gait.roll_phase"};
+    const double v[8] = {g->pitch_amp, g->pitch_offset, g->pitch_waves, g->pitch_phase,
+                         g->roll_amp,  g->roll_offset,  g->roll_waves,  g->roll_phase};
+    for (int k = 0; k < 8; k++) {
+      if (!isfinite(v[k])) return fault(f, no, nm[k], "not a finite number");
+      const double lim = (k % 4) < 2 ? M_PI : k % 4 == 2 ? 100 : 2 * M_PI;
+      if (!(fabs(v[k]) <= lim))
+        return fault(f, no, nm[k], "%g%s exceeds the bound of +-%g%s", v[k],
+                     k % 4 == 2 ? "" : " rad", lim, k % 4 == 2 ? "" : " rad");
+    }
+    for (int k = 0; k < 8; k += 4)
+      if (!(fabs(v[k]) + fabs(v[k + 1]) < M_PI))
+        return fault(f, no, nm[k + 1],
+                     "the set points reach |A| + |offset| = %g rad (%g deg): must be below pi "
+                     "rad (180 deg)",
+                     fabs(v[k]) + fabs(v[k + 1]), (fabs(v[k]) + fabs(v[k + 1])) * 180 / M_PI);
+  }
   if (g->cpg != 0 && g->cpg != 1) return fault(f, no, "gait.cpg", "%d must be 0 or 1", g->cpg);
   if ((st = value_rule(f, no, B_CPGW, g->cpg_w, V_NONNEG))) return st;
   if ((st = value_rule(f, no, B_CPGA, g->cpg_a, V_POS))) return st;
@@ -358,7 +396,21 @@ static int body_rules(const lhModel* m, int j, lhModelFault* f) {
   if ((st = value_rule(f, &it, B_HEIGHT, m->body_height[j], seg ? V_POS : V_NONNEG))) return st;
   if ((st = value_rule(f, &it, B_PERIMETER, m->body_perimeter[j], seg ? V_POS : V_NONNEG)))
     return st;
+  if ((st = value_rule(f, &it, B_WIDTH, m->body_width[j], V_ZERO_OR_TINY))) return st;
+  if ((st = value_rule(f, &it, B_IXX, m->body_inertia_x[j], V_NONNEG))) return st;
+  if ((st = value_rule(f, &it, B_IYY, m->body_inertia_y[j], V_NONNEG))) return st;
+  if (m->body_buoy[j] != 0 && m->body_buoy[j] != 1)
+    return fault(f, &it, "body_buoy", "%d must be 0 (neutral) or 1 (volume and centre given)",
+                 m->body_buoy[j]);
+  if ((st = value_rule(f, &it, B_VOLUME, m->body_volume[j], V_NONNEG))) return st;
+  for (int k = 0; k < 3; k++)
+    if ((st = value_rule(f, &it, B_COB, m->body_cob[j][k], V_ANY))) return st;
   const double mass = m->body_mass[j], ms = m->body_ms[j], I = m->body_inertia[j];
+  if (mass > 0 && m->body_inertia_y[j] != 0 && !(m->body_inertia_y[j] - ms * ms / mass >= -1e-15))
+    return fault(f, &it, "body_inertia_y",
+                 "%g kg m^2 is below ms^2/m = %g kg m^2 (negative inertia about the centre of "
+                 "mass)",
+                 m->body_inertia_y[j], ms * ms / mass);
   if (mass == 0) {
     if (I == 0)
       return fault(f, &it, "body_inertia",
@@ -424,7 +476,19 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
     if ((st = value_rule(f, &it, B_KD, m->jnt_kd[j], V_NONNEG))) return st;
     if ((st = value_rule(f, &it, B_KE, m->jnt_ke[j], V_NONNEG))) return st;
     if ((st = value_rule(f, &it, B_DE, m->jnt_de[j], V_NONNEG))) return st;
+    const double* a = m->jnt_axis[j];
+    for (int k = 0; k < 3; k++)
+      if ((st = value_rule(f, &it, B_AXIS, a[k], V_ANY))) return st;
+    const double na = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (na != 0 && !(na >= 1e-9))
+      return fault(f, &it, "jnt_axis",
+                   "(%g, %g, %g) is too short to give a direction (|a| = %g, must be >= 1e-9, "
+                   "or 0 for z)",
+                   a[0], a[1], a[2], na);
   }
+  if ((st = value_rule(f, no, B_GRAVITY, m->gravity, V_NONNEG))) return st;
+  if (m->force3d != 0 && m->force3d != 1)
+    return fault(f, no, "force3d", "%d must be 0 or 1", m->force3d);
   if ((st = value_rule(f, no, B_RHO, m->rho_f, V_POS))) return st;
   if ((st = value_rule(f, no, B_CM, m->cm, V_NONNEG))) return st;
   if ((st = value_rule(f, no, B_CF, m->cf, V_NONNEG))) return st;
@@ -505,6 +569,7 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
     for (int k = 0; k < 36; k++) m->body_Mtot[j][k] = m->body_M[j][k] + m->body_Mreact[j][k];
   }
   m->total_length += m->body_length[m->njnt];
+  lh_model_finalize3d(m);
   /* docs/conventions.md, Head acceleration (20): the in-plane coordinates (V_x, V_y, Omega_z) span
    * an invariant subspace when no inertia couples them to the out-of-plane ones (always so for the
    * planar bodies above); the recursion then runs its 6x6 algebra on those three rows and columns,
@@ -535,7 +600,7 @@ int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen) {
 }
 
 int lh_state_size(const lhModel* m) {
-  return 6 + 2 * m->njnt + 6 * m->nmotor;
+  return (m->dim3 ? 13 : 6) + 2 * m->njnt + 6 * m->nmotor;
 }
 
 lhGait lh_gait_default(void) {

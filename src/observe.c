@@ -45,7 +45,10 @@ int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full) {
   int st = lh_forward(m, d, d->time, d->q, qdot);
   if (st) return st;
-  lh_observe_outputs(m, d, d->q, o, full);
+  if (m->dim3)
+    lh_observe3d_outputs(m, d, d->q, o, full);
+  else
+    lh_observe_outputs(m, d, d->q, o, full);
   return LH_OK;
 }
 

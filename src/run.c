@@ -30,6 +30,7 @@ void lh_metrics_init(lhMetrics* mt, const lhData* d) {
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
   mt->fit_stride = 1;
+  mt->vq = 3;
   mt->last.k = -1;
   mt->last.t_end = mt->last.speed = mt->last.speed_head = mt->last.max_motor_torque = NAN;
   mt->last.dir[0] = mt->last.dir[1] = NAN;
@@ -58,8 +59,8 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   /* the sample at t stands for [t - dt, t] (rectangle rule, one sample per step) */
   for (int c = 0; c < 4; c++)
     for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
-  mt->vsum[0] += d->q[3] * dt;
-  mt->vsum[1] += d->q[4] * dt;
+  mt->vsum[0] += d->q[mt->vq] * dt;
+  mt->vsum[1] += d->q[mt->vq + 1] * dt;
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   double tb = (mt->kdone + 1) * T; /* next period boundary */
   if (t >= tb - 1e-9 * T) {
@@ -205,6 +206,13 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
 int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, char* err,
                       size_t errlen) {
   if (!m || !g || !o) return LH_ERR_ARG;
+  if (m->dim3 && o->integrator != LH_INT_RK4) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "integrator: a 3-D model runs with RK4 only (LH_INT_RK4, 0; docs/3d.md), not %d",
+               o->integrator);
+    return LH_ERR_ARG;
+  }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
   char buf[LH_ERRLEN];
   int st = LH_OK;
@@ -329,6 +337,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     return st;
   }
   lh_metrics_init(&mt, d);
+  if (m->dim3) mt.vq = LH_Q3_TWIST;
   if (o->integrator == LH_INT_DP54) {
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);
@@ -362,6 +371,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
       break;
   }
   lh_metrics_result(&mt, d, res);
+  if (m->dim3) { /* the head's yaw (Z-Y-X) from its quaternion */
+    double R[9];
+    lh_quat_to_rot(d->q + 3, R);
+    res->yaw = atan2(R[3], R[0]);
+  }
   res->status = st;
   /* the observation at t = 0, then per step 3 new RK4 stages (the first is the observation's)
    * and the observation at the new state */

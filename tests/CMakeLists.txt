@@ -1,5 +1,5 @@
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
-foreach(t spatial hydro physics json_check quadrature adaptive trig)
+foreach(t spatial hydro physics json_check quadrature adaptive trig 3d)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_${t} PRIVATE lighthill_static m)

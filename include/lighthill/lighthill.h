@@ -28,12 +28,13 @@ extern "C" {
 /* The version of the library linked at run time, e.g. "1.0.0" (LH_VERSION: compiled against). */
 const char* lh_version(void);
 
-#define LH_MAXMOD 32                                    /* most modules in a model */
-#define LH_MAXJNT (2 * LH_MAXMOD)                       /* most joints */
-#define LH_MAXBODY (LH_MAXJNT + 1)                      /* most bodies */
-#define LH_MAXGAUSS 16                                  /* most Gauss points per segment */
-#define LH_MAXSTATE (6 + 2 * LH_MAXJNT + 6 * LH_MAXMOD) /* longest state vector */
-#define LH_ERRLEN 512                                   /* size of message buffers */
+#define LH_MAXMOD 32                                     /* most modules in a model */
+#define LH_MAXJNT (2 * LH_MAXMOD)                        /* most joints */
+#define LH_MAXBODY (LH_MAXJNT + 1)                       /* most bodies */
+#define LH_MAXGAUSS 16                                   /* most Gauss points per segment */
+#define LH_MAXSTATE (13 + 2 * LH_MAXJNT + 6 * LH_MAXMOD) /* longest state vector (3-D) */
+#define LH_ERRLEN 512                                    /* size of message buffers */
+#define LH_GRAVITY 9.81                                  /* default g, m/s^2 */
 
 /* Status codes. */
 enum {
@@ -82,6 +83,18 @@ typedef struct lhGait {
   int cpg;      /* 0: gait law (21); 1: CPG network (23) generates the set points */
   double cpg_w; /* w_ij, coupling weight, 1/s (paper: 10) */
   double cpg_a; /* a_i, amplitude convergence rate, 1/s (paper: 20) */
+  /* 3-D models (docs/3d.md, Gaits): the pitch joints' travelling wave r_d,i = s(t) (A_p cos(2 pi
+   * (nu t - i k_p / M_p) + phi_p) + offset_p), i = 1..M_p numbering the pitch motors head to tail;
+   * the roll joints' likewise. Unused by the CPG (23) and by planar models; 0 after
+   * lh_gait_default. */
+  double pitch_amp;    /* A_p, rad (the CLI takes degrees) */
+  double pitch_waves;  /* k_p, number of pitch waves along the body */
+  double pitch_offset; /* constant pitch set point added to every pitch motor, rad (dive < 0) */
+  double pitch_phase;  /* phi_p, phase of the pitch wave ahead of the yaw wave, rad */
+  double roll_amp;     /* rad */
+  double roll_waves;   /* number of roll waves */
+  double roll_offset;  /* rad */
+  double roll_phase;   /* rad */
 } lhGait;
 
 /* The model: built once, validated by lh_model_finalize, never changed by a step.
@@ -125,6 +138,22 @@ typedef struct lhModel {
   lhGait gait;         /* default gait of this robot */
   char name[64];       /* model name */
 
+  /* 3-D (docs/3d.md; all 0 after lh_model_layout except the axes and gravity: the planar model) */
+  double jnt_axis[LH_MAXBODY][3]; /* a_j, joint axis in frame j (any non-zero vector, normalised by
+                                     lh_model_finalize; (0, 0, 0) = z, yaw); 1..n */
+  double body_width[LH_MAXBODY];  /* 2 a_n, cross-section width along n (segments), m; 0: the
+                                     height (a circle); body_height is 2 a_b, along b */
+  double body_inertia_x[LH_MAXBODY]; /* segments: I_xx about s through O_j, kg m^2; 0: the elliptic
+                                        cylinder's m (a_n^2 + a_b^2)/4 */
+  double body_inertia_y[LH_MAXBODY]; /* segments: I_yy about n through O_j, kg m^2; 0: body_inertia
+                                        (which for segments is I_zz about b) */
+  int body_buoy[LH_MAXBODY];         /* 0: neutrally buoyant (volume m_j / rho_f, centre of buoyancy
+                                        at the centre of mass); 1: body_volume and body_cob as given */
+  double body_volume[LH_MAXBODY];    /* V_j, displaced volume, m^3 (body_buoy = 1) */
+  double body_cob[LH_MAXBODY][3];    /* centre of buoyancy in frame j, m (body_buoy = 1) */
+  double gravity;                    /* g, m/s^2 along -z of the earth (lh_model_layout: 9.81) */
+  int force3d;                       /* 1: run the model through the 3-D path even if planar */
+
   /* derived by lh_model_finalize */
   int finalized;                      /* 1 once finalized */
   double body_M[LH_MAXBODY][36];      /* rigid spatial inertia about O_j, row-major 6x6 */
@@ -139,6 +168,19 @@ typedef struct lhModel {
   double total_length;                /* nose to tail tip, straight, m */
   int nact;                           /* number of active twist coordinates: 3 (planar) or 6 */
   int act[6];                         /* their indices: planar (V_x, V_y, Omega_z) = {0, 1, 5} */
+  /* derived for the 3-D path (docs/3d.md) */
+  int dim3;                            /* 1: the 3-D path runs this model (a joint axis not z, a
+                                          buoyancy given, or force3d); 0: the planar kernel */
+  double jnt_a[LH_MAXBODY][3];         /* unit joint axes a_j */
+  double body_M3[LH_MAXBODY][36];      /* rigid spatial inertia with the 3-D rotational inertia */
+  double body_Mreact3[LH_MAXBODY][36]; /* M_react,j (11) with M_bar = mu_n n n^T + mu_b b b^T and
+                                          the added inertia about s */
+  double body_Mtot3[LH_MAXBODY][36];   /* body_M3 + body_Mreact3 */
+  double seg_mb[LH_MAXBODY];           /* mu_b = C_m rho_f pi a_n^2, kg/m */
+  double seg_C2b[LH_MAXBODY];          /* C_d rho_f 2 a_n, kg/m^2 */
+  double grav_f[LH_MAXBODY];           /* (m_j - rho_f V_j) g: the net weight, N (0: neutral) */
+  double grav_m[LH_MAXBODY][3];        /* g (m_j c_j - rho_f V_j b_j): the first moment of the net
+                                          weight about O_j, N m (frame j) */
 } lhModel;
 
 /* How the motors are driven (lhData.ctrl_mode). */
@@ -182,6 +224,9 @@ typedef struct lhData {
   double eta_dot[LH_MAXBODY][6];   /* d eta_j / dt (4) */
   double rddot[LH_MAXBODY];        /* rddot_j */
   char msg[LH_ERRLEN];             /* last error (divergence: time and body or joint) */
+  /* 3-D models (lh_forward and lh_observe fill them; planar models: lh_observe only) */
+  double pos3[LH_MAXBODY][3]; /* earth position of O_j, m */
+  double rot3[LH_MAXBODY][9]; /* earth orientation of frame j, row-major rotation matrix */
 } lhData;
 
 /* Instantaneous observables (lh_observe). Earth frame unless said. */
@@ -406,6 +451,25 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
 /* Least-squares circle (algebraic Kasa fit refined by Gauss-Newton on the geometric distance)
  * through n >= 3 points; R = +Inf for collinear points. */
 int lh_circle_fit(const double* x, const double* y, int n, double* xc, double* yc, double* R);
+
+/* ---- 3-D swimming (docs/3d.md) ---------------------------------------------------------- */
+
+/* 1 when the 3-D path runs m (a joint axis other than z, a buoyancy given, or m->force3d), 0 when
+ * the planar kernel does. The state of a 3-D model is [x y z | q_w q_x q_y q_z | V (3) Omega (3) |
+ * r | rdot | CPG] (lh_state_layout: pose 7 entries, twist 6), the head orientation a unit
+ * quaternion (earth frame, z up), integrated by RK4 and renormalised after each step. */
+int lh_model_is_3d(const lhModel* m);
+/* The head pose at d's state: position (m), unit quaternion (w, x, y, z) and the Z-Y-X angles
+ * (yaw, pitch, roll), rad. A planar model: z = 0, pitch = roll = 0. Any output may be NULL. */
+void lh_head_pose(const lhModel* m, const lhData* d, double pos[3], double quat[4], double ypr[3]);
+/* The total impulse of the bodies and the added fluid, earth frame, about the earth origin, from
+ * the outputs of the last evaluation of the pipeline (lh_observe): (P (N s), L (N m s)). */
+void lh_impulse6(const lhModel* m, const lhData* d, double P[6]);
+/* lh_accel with the head orientation quat0 (w, x, y, z; normalised here; NULL: (1, 0, 0, 0)),
+ * which sets the direction of gravity: any model, through the 3-D path. eta0 and eta0_dot are
+ * the full 6-D twist and its rate. LH_ERR_ARG for a zero or non-finite quaternion. */
+int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
+               const double quat0[4], const double* tau, double eta0_dot[6], double* rddot);
 
 /* ---- small helpers for tools ---------------------------------------------------------- */
 const char* lh_status_str(int status);

@@ -13,7 +13,7 @@ from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_int, c_lon
 LH_MAXMOD = 32
 LH_MAXJNT = 2 * LH_MAXMOD
 LH_MAXBODY = LH_MAXJNT + 1
-LH_MAXSTATE = 6 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
+LH_MAXSTATE = 13 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
 LH_ERRLEN = 512
 LH_MIDLINE_MAX = LH_MAXBODY + 1
 
@@ -39,7 +39,10 @@ LH_CTRL_TORQUE = 2
 # ---- the small structs (mirrors of the C declarations; sizes checked at import) ----------------
 class lhGait(Structure):
     _fields_ = [("freq", c_double), ("amp", c_double), ("waves", c_double), ("turn", c_double),
-                ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double)]
+                ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double),
+                ("pitch_amp", c_double), ("pitch_waves", c_double), ("pitch_offset", c_double),
+                ("pitch_phase", c_double), ("roll_amp", c_double), ("roll_waves", c_double),
+                ("roll_offset", c_double), ("roll_phase", c_double)]
 
 
 class lhObs(Structure):

@@ -1,0 +1,405 @@
+/* The 3-D path (docs/3d.md): the recursion of section 4 in full 6x6 form with joint axes a_j
+ * (A_j = (0, a_j)), the 3-D fluid forces of elliptic sections (caudal (15), resistive (16); the
+ * reactive (11) terms are folded into body_Mtot3), gravity and buoyancy, and the head pose as a
+ * position and a unit quaternion. Planar models never come here unless forced (lhModel.force3d). */
+#include "internal.h"
+#include "trig.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void lh_quat_to_rot(const double qt[4], double R[9]) {
+  /* the rotation of q / |q| (exactly orthogonal for any non-zero q: RK4 stages are not unit) */
+  const double w = qt[0], x = qt[1], y = qt[2], z = qt[3];
+  const double s = 2 / (w * w + x * x + y * y + z * z);
+  R[0] = 1 - s * (y * y + z * z), R[1] = s * (x * y - w * z), R[2] = s * (x * z + w * y);
+  R[3] = s * (x * y + w * z), R[4] = 1 - s * (x * x + z * z), R[5] = s * (y * z - w * x);
+  R[6] = s * (x * z - w * y), R[7] = s * (y * z + w * x), R[8] = 1 - s * (x * x + y * y);
+}
+
+/* R = exp(r hat(a)) (Rodrigues), row-major, frame j-1 from frame j. */
+static void joint_rot(double R[9], const double a[3], double c, double s) {
+  const double v = 1 - c;
+  R[0] = c + v * a[0] * a[0], R[1] = v * a[0] * a[1] - s * a[2], R[2] = v * a[0] * a[2] + s * a[1];
+  R[3] = v * a[1] * a[0] + s * a[2], R[4] = c + v * a[1] * a[1], R[5] = v * a[1] * a[2] - s * a[0];
+  R[6] = v * a[2] * a[0] - s * a[1], R[7] = v * a[2] * a[1] + s * a[0], R[8] = c + v * a[2] * a[2];
+}
+
+static void mat3_mul(double out[9], const double A[9], const double B[9]) {
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++)
+      out[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
+}
+
+static void mat3_vec(double out[3], const double A[9], const double x[3]) {
+  for (int r = 0; r < 3; r++) out[r] = A[3 * r] * x[0] + A[3 * r + 1] * x[1] + A[3 * r + 2] * x[2];
+}
+
+static void mat3_tvec(double out[3], const double A[9], const double x[3]) {
+  for (int r = 0; r < 3; r++) out[r] = A[r] * x[0] + A[3 + r] * x[1] + A[6 + r] * x[2];
+}
+
+/* eq. (3): Ad_{j g_{j-1}} eta: V' = R^T (V + Omega x P), W' = R^T W, P = (d, 0, 0). */
+static void ad_apply(double out[6], const double R[9], double d, const double e[6]) {
+  const double v[3] = {e[0], e[1] + e[5] * d, e[2] - e[4] * d};
+  mat3_tvec(out, R, v);
+  mat3_tvec(out + 3, R, e + 3);
+}
+
+/* Ad^T F: f' = R f, c' = R c + P x R f. */
+static void adT_apply(double out[6], const double R[9], double d, const double F[6]) {
+  double f[3], c[3];
+  mat3_vec(f, R, F);
+  mat3_vec(c, R, F + 3);
+  out[0] = f[0], out[1] = f[1], out[2] = f[2];
+  out[3] = c[0], out[4] = c[1] - d * f[2], out[5] = c[2] + d * f[1];
+}
+
+/* Ad as a 6x6: [R^T, -R^T hat(P); 0, R^T]. */
+static void ad_matrix(double A[36], const double R[9], double d) {
+  memset(A, 0, 36 * sizeof(double));
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) A[6 * r + c] = A[6 * (r + 3) + c + 3] = R[3 * c + r];
+  /* -R^T hat(P), hat(P) = d [0 0 0; 0 0 -1; 0 1 0]: column 4 gets -R^T (0, 0, d), column 5
+   * -R^T (0, -d, 0) */
+  for (int r = 0; r < 3; r++) {
+    A[6 * r + 4] = -d * R[3 * 2 + r];
+    A[6 * r + 5] = d * R[3 * 1 + r];
+  }
+}
+
+/* Solve the 6x6 system A x = b by Gaussian elimination with partial pivoting. 0 or -1. */
+static int solve6(double x[6], const double Ain[36], const double bin[6]) {
+  double A[36], b[6];
+  memcpy(A, Ain, sizeof(A));
+  memcpy(b, bin, sizeof(b));
+  for (int k = 0; k < 6; k++) {
+    int p = k;
+    for (int i = k + 1; i < 6; i++)
+      if (fabs(A[6 * i + k]) > fabs(A[6 * p + k])) p = i;
+    if (!(fabs(A[6 * p + k]) > 0) || !isfinite(A[6 * p + k])) return -1;
+    if (p != k) {
+      for (int c = 0; c < 6; c++) {
+        double t = A[6 * k + c];
+        A[6 * k + c] = A[6 * p + c];
+        A[6 * p + c] = t;
+      }
+      double t = b[k];
+      b[k] = b[p];
+      b[p] = t;
+    }
+    for (int i = k + 1; i < 6; i++) {
+      double f = A[6 * i + k] / A[6 * k + k];
+      for (int c = k; c < 6; c++) A[6 * i + c] -= f * A[6 * k + c];
+      b[i] -= f * b[k];
+    }
+  }
+  for (int k = 5; k >= 0; k--) {
+    double v = b[k];
+    for (int c = k + 1; c < 6; c++) v -= A[6 * k + c] * x[c];
+    x[k] = v / A[6 * k + k];
+  }
+  return 0;
+}
+
+/* The joint rotations of one evaluation (frame j-1 from frame j), on the caller's stack. */
+typedef struct Work3 {
+  double R[LH_MAXBODY][9];
+  double Fg[LH_MAXBODY][6]; /* gravity and buoyancy on body j, frame j */
+} Work3;
+
+/* Section 4.1 in 3-D: eta_j (2), zeta_j (5), the Kirchhoff biases (7, 12) and the earth poses. */
+static void kinematics3d(const lhModel* m, lhData* d, Work3* w, const double* r, const double* rdot,
+                         const double eta0[6], const double R0[9]) {
+  const int n = m->njnt;
+  memcpy(d->eta[0], eta0, 6 * sizeof(double));
+  memset(d->zeta[0], 0, 6 * sizeof(double));
+  memcpy(d->rot3[0], R0, 9 * sizeof(double));
+  lhu_kirchhoff(d->beta[0], m->body_Mtot3[0], d->eta[0]);
+  for (int j = 1; j <= n; j++) {
+    double c, s, rd = rdot[j - 1];
+    const double* a = m->jnt_a[j];
+    lh_sincos(r[j - 1], &s, &c);
+    d->cs[j][0] = c;
+    d->cs[j][1] = s;
+    joint_rot(w->R[j], a, c, s);
+    /* eq. (2): eta_j = Ad eta_{j-1} + rdot_j A_j; eq. (5): zeta_j = (V' x rdot_j a_j, W' x
+     * rdot_j a_j) with (V', W') = Ad eta_{j-1} */
+    double e[6], ra[3] = {rd * a[0], rd * a[1], rd * a[2]};
+    ad_apply(e, w->R[j], m->jnt_offset[j], d->eta[j - 1]);
+    lhu_cross(d->zeta[j], e, ra);
+    lhu_cross(d->zeta[j] + 3, e + 3, ra);
+    for (int k = 0; k < 3; k++) e[3 + k] += ra[k];
+    memcpy(d->eta[j], e, sizeof(e));
+    lhu_kirchhoff(d->beta[j], m->body_Mtot3[j], e);
+    /* (1): earth orientation and position of frame j */
+    mat3_mul(d->rot3[j], d->rot3[j - 1], w->R[j]);
+  }
+}
+
+/* The fluid forces of section 3.3 in 3-D (docs/3d.md): resistive (16) across n and b, caudal
+ * (15) with M_bar = mu_n n n^T + mu_b b b^T. Of the fluid on the body, frame j, at O_j. */
+static void hydro3d(const lhModel* m, lhData* d) {
+  const int n = m->njnt;
+  memset(d->F_res_ax, 0, sizeof(d->F_res_ax[0]) * (n + 1));
+  memset(d->F_res_lat, 0, sizeof(d->F_res_lat[0]) * (n + 1));
+  memset(d->F_caudal, 0, sizeof(d->F_caudal));
+  if (m->hydro & LH_HYDRO_RESISTIVE) {
+    /* V(X) = V + Omega x X s: V_X = V_x, V_n = V_y + Omega_z X, V_b = V_z - Omega_y X; the moment
+     * of a force f at X s is X s x f = X (0, -f_b, f_n) */
+    for (int j = 0; j <= n; j++) {
+      if (!m->body_segment[j]) continue;
+      const double* e = d->eta[j];
+      const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j], C2b = m->seg_C2b[j];
+      d->F_res_ax[j][0] = -0.5 * C1 * fabs(e[0]) * e[0] * l;
+      double fn = 0, cz = 0, fb = 0, cy = 0;
+      if (m->quadrature == LH_QUAD_EXACT) {
+        double I0, I1;
+        lh_absq_moments(e[1], e[5], l, &I0, &I1);
+        fn = -0.5 * C2 * I0;
+        cz = -0.5 * C2 * I1;
+        lh_absq_moments(e[2], -e[4], l, &I0, &I1);
+        fb = -0.5 * C2b * I0;
+        cy = 0.5 * C2b * I1;
+      } else {
+        for (int k = 0; k < m->ngauss; k++) {
+          double X = l * m->gauss_x[k], wq = l * m->gauss_w[k];
+          double Vn = e[1] + e[5] * X, Vb = e[2] - e[4] * X;
+          double f = -0.5 * C2 * fabs(Vn) * Vn * wq, g = -0.5 * C2b * fabs(Vb) * Vb * wq;
+          fn += f;
+          cz += X * f;
+          fb += g;
+          cy -= X * g;
+        }
+      }
+      d->F_res_lat[j][1] = fn;
+      d->F_res_lat[j][2] = fb;
+      d->F_res_lat[j][4] = cy;
+      d->F_res_lat[j][5] = cz;
+    }
+  }
+  if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
+    /* eq. (15), corrected sign: V at the trailing edge, V_X = V.s, w = V - V_X s; f = V_X M_bar w
+     * - 1/2 (w^T M_bar w) s, moment l_n s x f */
+    const double* e = d->eta[n];
+    const double l = m->body_length[n], mun = m->seg_ma[n], mub = m->seg_mb[n];
+    const double VX = e[0], wn = e[1] + e[5] * l, wb = e[2] - e[4] * l;
+    d->F_caudal[0] = -0.5 * (mun * wn * wn + mub * wb * wb);
+    d->F_caudal[1] = mun * VX * wn;
+    d->F_caudal[2] = mub * VX * wb;
+    d->F_caudal[4] = -l * d->F_caudal[2];
+    d->F_caudal[5] = l * d->F_caudal[1];
+  }
+}
+
+/* Gravity and buoyancy on each body (docs/3d.md): the net weight along e = R_j^T (0, 0, -1) and
+ * its moment (g (m c - rho V b)) x e. */
+static void gravity3d(const lhModel* m, const lhData* d, Work3* w) {
+  for (int j = 0; j <= m->njnt; j++) {
+    const double* R = d->rot3[j];
+    const double e[3] = {-R[6], -R[7], -R[8]}; /* R^T (0, 0, -1): minus the third row */
+    const double gf = m->grav_f[j];
+    w->Fg[j][0] = gf * e[0], w->Fg[j][1] = gf * e[1], w->Fg[j][2] = gf * e[2];
+    lhu_cross(w->Fg[j] + 3, m->grav_m[j], e);
+  }
+}
+
+/* Sections 4.2-4.3 in full 6x6 form with A_j = (0, a_j). */
+static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
+  const int n = m->njnt;
+  /* start of the backward recursion (docs/conventions.md): beta*_j = beta_j - F_ext,j */
+  for (int j = n; j >= 0; j--)
+    for (int k = 0; k < 6; k++)
+      d->beta_star[j][k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k] - w->Fg[j][k] -
+                           (j == n ? d->F_caudal[k] : 0);
+  memcpy(d->Mstar[n], m->body_Mtot3[n], sizeof(d->Mstar[n]));
+  for (int j = n; j >= 1; j--) {
+    const double* Ms = d->Mstar[j];
+    const double* bs = d->beta_star[j];
+    const double* a = m->jnt_a[j];
+    double MA[6], K[36], alpha[6], Ad[36], KA[36], T[36];
+    for (int k = 0; k < 6; k++)
+      MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
+    const double H = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2]; /* H_j = A^T M*_j A */
+    if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
+    d->H[j] = H;
+    /* K_j = M* - M* A H^-1 A^T M*; alpha_j = K_j zeta_j + M* A H^-1 (Gamma_j - A^T beta*_j) +
+     * beta*_j */
+    for (int r = 0; r < 6; r++)
+      for (int c = 0; c < 6; c++) K[6 * r + c] = Ms[6 * r + c] - MA[r] * MA[c] / H;
+    const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
+    lhu_mat6_vec(alpha, K, d->zeta[j]);
+    for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
+    /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
+    ad_matrix(Ad, w->R[j], m->jnt_offset[j]);
+    lhu_mat6_mul(KA, K, Ad);
+    lhu_mat6_tmul(T, Ad, KA);
+    double* Mp = d->Mstar[j - 1];
+    for (int k = 0; k < 36; k++) Mp[k] = m->body_Mtot3[j - 1][k] + T[k];
+    double t[6];
+    adT_apply(t, w->R[j], m->jnt_offset[j], alpha);
+    for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
+  }
+  /* eq. (20): eta0_dot = -(M*_0)^-1 beta*_0, all six coordinates */
+  {
+    double b[6];
+    for (int k = 0; k < 6; k++) b[k] = -d->beta_star[0][k];
+    if (solve6(d->eta_dot[0], d->Mstar[0], b)) return LH_ERR_SINGULAR;
+  }
+  /* section 4.3: rddot_j = H_j^-1 (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1} + zeta_j));
+   * eta_dot_j = Ad eta_dot_{j-1} + zeta_j + rddot_j A_j (4) */
+  for (int j = 1; j <= n; j++) {
+    const double* a = m->jnt_a[j];
+    const double* Ms = d->Mstar[j];
+    const double* bs = d->beta_star[j];
+    double acc[6];
+    ad_apply(acc, w->R[j], m->jnt_offset[j], d->eta_dot[j - 1]);
+    for (int k = 0; k < 6; k++) acc[k] += d->zeta[j][k];
+    double AMa = 0;
+    for (int k = 0; k < 6; k++)
+      AMa += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
+    const double rdd = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / d->H[j];
+    d->rddot[j] = rdd;
+    for (int k = 0; k < 3; k++) acc[3 + k] += rdd * a[k];
+    memcpy(d->eta_dot[j], acc, sizeof(acc));
+  }
+  return LH_OK;
+}
+
+int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                  const double eta0[6], const double R0[9]) {
+  Work3 w;
+  kinematics3d(m, d, &w, r, rdot, eta0, R0);
+  hydro3d(m, d);
+  gravity3d(m, d, &w);
+  return recursion3d(m, d, &w);
+}
+
+int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
+  const int n = m->njnt, M = m->nmotor;
+  const double* qs = q + LH_Q3_SHIFT; /* the planar layout's joint and CPG blocks from here on */
+  double* qds = qdot + LH_Q3_SHIFT;
+  lh_control(m, d, t, qs, d->gait.cpg ? qds + lh_q_cpg(m) : NULL);
+  if (!d->gait.cpg)
+    for (int k = 0; k < 6 * M; k++) qds[lh_q_cpg(m) + k] = 0;
+  double R0[9];
+  lh_quat_to_rot(q + 3, R0);
+  const double* eta0 = q + LH_Q3_TWIST;
+  int st = lh_dynamics3d(m, d, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0);
+  if (st) return st;
+  /* head pose: d/dt p = R0 V, d/dt q = 1/2 q (0, Omega) (quaternion product) */
+  mat3_vec(qdot, R0, eta0);
+  const double qw = q[3], qx = q[4], qy = q[5], qz = q[6];
+  const double wx = eta0[3], wy = eta0[4], wz = eta0[5];
+  qdot[3] = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  qdot[4] = 0.5 * (qw * wx + qy * wz - qz * wy);
+  qdot[5] = 0.5 * (qw * wy + qz * wx - qx * wz);
+  qdot[6] = 0.5 * (qw * wz + qx * wy - qy * wx);
+  for (int k = 0; k < 6; k++) qdot[LH_Q3_TWIST + k] = d->eta_dot[0][k];
+  for (int j = 1; j <= n; j++) {
+    qds[LH_Q_R + j - 1] = qs[lh_q_rdot(m) + j - 1];
+    qds[lh_q_rdot(m) + j - 1] = d->rddot[j];
+  }
+  /* the earth positions of the frames (1) */
+  d->pos3[0][0] = q[0], d->pos3[0][1] = q[1], d->pos3[0][2] = q[2];
+  for (int j = 1; j <= n; j++) {
+    const double* Rp = d->rot3[j - 1];
+    const double dj = m->jnt_offset[j];
+    for (int k = 0; k < 3; k++) d->pos3[j][k] = d->pos3[j - 1][k] + dj * Rp[3 * k];
+  }
+  return LH_OK;
+}
+
+/* docs/3d.md, Gaits: which law drives a motor, by the largest component of its joint axis (z:
+ * yaw, y: pitch, x: roll; ties go to yaw, then pitch). */
+static int axis_law(const double a[3]) {
+  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
+  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
+}
+
+void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd) {
+  int count[3] = {0, 0, 0}, law[LH_MAXMOD + 1];
+  for (int j = 1; j <= m->njnt; j++)
+    if (m->jnt_motor[j]) count[law[m->jnt_motor[j]] = axis_law(m->jnt_a[j])]++;
+  int idx[3] = {0, 0, 0};
+  for (int i = 1; i <= m->nmotor; i++) {
+    const int L = law[i], k = ++idx[L], Mc = count[L];
+    if (L == 0) /* (21) on the yaw motors, numbered among themselves */
+      rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - k * g->waves / Mc)) + g->turn);
+    else {
+      const double A = L == 1 ? g->pitch_amp : g->roll_amp;
+      const double kw = L == 1 ? g->pitch_waves : g->roll_waves;
+      const double ph = L == 1 ? g->pitch_phase : g->roll_phase;
+      const double off = L == 1 ? g->pitch_offset : g->roll_offset;
+      rd[i] = s * (A * lh_cos(2 * M_PI * (g->freq * t - k * kw / Mc) + ph) + off);
+    }
+  }
+}
+
+/* q_out = q (x) exp(u): the quaternion of the body rotation vector u applied after q. */
+static void quat_mul_exp(double out[4], const double q[4], const double u[3]) {
+  const double th = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  double e[4] = {cos(0.5 * th), 0, 0, 0};
+  const double sc = th > 1e-8 ? sin(0.5 * th) / th : 0.5 - th * th / 48; /* sin(th/2)/th */
+  for (int k = 0; k < 3; k++) e[1 + k] = sc * u[k];
+  out[0] = q[0] * e[0] - q[1] * e[1] - q[2] * e[2] - q[3] * e[3];
+  out[1] = q[0] * e[1] + q[1] * e[0] + q[2] * e[3] - q[3] * e[2];
+  out[2] = q[0] * e[2] - q[1] * e[3] + q[2] * e[0] + q[3] * e[1];
+  out[3] = q[0] * e[3] + q[1] * e[2] - q[2] * e[1] + q[3] * e[0];
+}
+
+/* u' = dexp^-1_{-u}(Omega) = Omega + 1/2 u x Omega + 1/12 u x (u x Omega), to the order RK4 needs:
+ * the rate of the rotation vector u of R = R_0 exp(hat(u)) whose body angular velocity is Omega.
+ * Planar (u parallel to Omega): u' = Omega exactly. */
+static void dexpinv(double out[3], const double u[3], const double W[3]) {
+  double a[3], b[3];
+  lhu_cross(a, u, W);
+  lhu_cross(b, u, a);
+  for (int k = 0; k < 3; k++) out[k] = W[k] + 0.5 * a[k] + b[k] / 12;
+}
+
+int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
+  static const double c[4] = {0, 0.5, 0.5, 1};
+  static const double b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+  const int nq = d->nq;
+  const double t = d->time;
+  double k[4][LH_MAXSTATE], ku[4][3], qs[LH_MAXSTATE], u[3] = {0, 0, 0};
+  const double* q0 = d->q;
+  for (int s = 0; s < 4; s++) {
+    /* stage state: q0 + c dt k_{s-1} on the vector entries, q0 (x) exp(c dt ku_{s-1}) on the
+     * orientation */
+    if (s == 0) {
+      memcpy(qs, q0, nq * sizeof(double));
+    } else {
+      for (int i = 0; i < nq; i++) qs[i] = q0[i] + c[s] * dt * k[s - 1][i];
+      for (int i = 0; i < 3; i++) u[i] = c[s] * dt * ku[s - 1][i];
+      quat_mul_exp(qs + 3, q0 + 3, u);
+    }
+    if (s == 0 && k0) {
+      memcpy(k[0], k0, nq * sizeof(double));
+    } else {
+      int st = lh_forward3d(m, d, t + c[s] * dt, qs, k[s]);
+      if (st) {
+        snprintf(d->msg, sizeof(d->msg),
+                 "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,
+                 s + 1, dt);
+        return st;
+      }
+    }
+    dexpinv(ku[s], u, qs + LH_Q3_TWIST + 3);
+  }
+  double qn[LH_MAXSTATE];
+  for (int i = 0; i < nq; i++)
+    qn[i] = q0[i] + dt * (b[0] * k[0][i] + b[1] * k[1][i] + b[2] * k[2][i] + b[3] * k[3][i]);
+  for (int i = 0; i < 3; i++)
+    u[i] = dt * (b[0] * ku[0][i] + b[1] * ku[1][i] + b[2] * ku[2][i] + b[3] * ku[3][i]);
+  quat_mul_exp(qn + 3, q0 + 3, u);
+  const double nrm = sqrt(qn[3] * qn[3] + qn[4] * qn[4] + qn[5] * qn[5] + qn[6] * qn[6]);
+  for (int i = 3; i < 7; i++) qn[i] /= nrm; /* against the drift of rounding */
+  if (lh_state_check(m, qn, nq, t + dt, dt, d->msg, sizeof(d->msg))) return LH_ERR_DIVERGED;
+  memcpy(d->q, qn, nq * sizeof(double));
+  d->time = t + dt;
+  return LH_OK;
+}

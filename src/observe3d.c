@@ -1,0 +1,157 @@
+/* Observables and services of the 3-D path (docs/3d.md): energies, impulse, powers and the
+ * horizontal thrust split, the head pose, lh_accel3d. */
+#include "internal.h"
+#include "spatial.h"
+
+#include <math.h>
+#include <string.h>
+
+static double dot6(const double* a, const double* b) {
+  double s = 0;
+  for (int k = 0; k < 6; k++) s += a[k] * b[k];
+  return s;
+}
+
+static void rot_vec(double out[3], const double R[9], const double x[3]) {
+  for (int r = 0; r < 3; r++) out[r] = R[3 * r] * x[0] + R[3 * r + 1] * x[1] + R[3 * r + 2] * x[2];
+}
+
+/* Z-Y-X angles of a rotation (earth from body): yaw about z, then pitch about y, then roll. */
+static void zyx(const double R[9], double ypr[3]) {
+  ypr[0] = atan2(R[3], R[0]);
+  double sp = -R[6];
+  ypr[1] = asin(sp > 1 ? 1 : sp < -1 ? -1 : sp);
+  ypr[2] = atan2(R[7], R[8]);
+}
+
+int lh_model_is_3d(const lhModel* m) {
+  return m && m->dim3 ? 1 : 0;
+}
+
+void lh_head_pose(const lhModel* m, const lhData* d, double pos[3], double quat[4], double ypr[3]) {
+  double p[3], qt[4];
+  if (m->dim3) {
+    const double* q = d->q;
+    double nrm = sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]);
+    p[0] = q[0], p[1] = q[1], p[2] = q[2];
+    for (int k = 0; k < 4; k++) qt[k] = nrm > 0 ? q[3 + k] / nrm : (k == 0);
+  } else {
+    p[0] = d->q[0], p[1] = d->q[1], p[2] = 0;
+    qt[0] = cos(0.5 * d->q[2]), qt[1] = qt[2] = 0, qt[3] = sin(0.5 * d->q[2]);
+  }
+  if (pos) memcpy(pos, p, sizeof(p));
+  if (quat) memcpy(quat, qt, sizeof(qt));
+  if (ypr) {
+    if (m->dim3) {
+      double R[9];
+      lh_quat_to_rot(qt, R);
+      zyx(R, ypr);
+    } else {
+      ypr[0] = d->q[2], ypr[1] = ypr[2] = 0;
+    }
+  }
+}
+
+/* the earth-frame impulse of body j: (R p, R sigma + O_j x R p) */
+static void body_impulse(const lhModel* m, const lhData* d, int j, double P[6]) {
+  double p[6], Rp[3], Rs[3], t[3];
+  lhu_mat6_vec(p, m->body_Mtot3[j], d->eta[j]);
+  rot_vec(Rp, d->rot3[j], p);
+  rot_vec(Rs, d->rot3[j], p + 3);
+  lhu_cross(t, d->pos3[j], Rp);
+  for (int k = 0; k < 3; k++) P[k] = Rp[k], P[3 + k] = Rs[k] + t[k];
+}
+
+void lh_impulse6(const lhModel* m, const lhData* d, double P[6]) {
+  memset(P, 0, 6 * sizeof(double));
+  if (!m->dim3) { /* planar: the in-plane impulse of lh_observe's products */
+    for (int j = 0; j <= m->njnt; j++) {
+      double p[6];
+      lhu_mat6_vec(p, m->body_Mtot[j], d->eta[j]);
+      const double a = d->pose[j][2], c = cos(a), s = sin(a);
+      const double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
+      P[0] += Px, P[1] += Py;
+      P[5] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
+    }
+    return;
+  }
+  for (int j = 0; j <= m->njnt; j++) {
+    double Pj[6];
+    body_impulse(m, d, j, Pj);
+    for (int k = 0; k < 6; k++) P[k] += Pj[k];
+  }
+}
+
+void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full) {
+  const int n = m->njnt;
+  const double* r = q + LH_Q3_R;
+  const double* rdot = r + n;
+  memset(o, 0, sizeof(*o));
+  for (int j = 0; j <= n; j++) {
+    const double* R = d->rot3[j];
+    double ypr[3];
+    zyx(R, ypr);
+    d->pose[j][0] = d->pos3[j][0], d->pose[j][1] = d->pos3[j][1], d->pose[j][2] = ypr[0];
+    const double* eta = d->eta[j];
+    if (full) {
+      double p[6], Pj[6];
+      lhu_mat6_vec(p, m->body_Mtot3[j], eta);
+      o->kinetic += 0.5 * dot6(eta, p);
+      body_impulse(m, d, j, Pj);
+      o->impulse[0] += Pj[0], o->impulse[1] += Pj[1], o->impulse[2] += Pj[5];
+      double Fres[6];
+      for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
+      o->p_drag += dot6(Fres, eta);
+    }
+    if (m->body_segment[j]) {
+      /* earth-frame horizontal components of the reactive body force -(M_react eta_dot +
+       * beta_react) and of the resistive forces */
+      double Fr[6], b[6], f[3], e[3];
+      lhu_mat6_vec(Fr, m->body_Mreact3[j], d->eta_dot[j]);
+      lhu_kirchhoff(b, m->body_Mreact3[j], eta);
+      for (int k = 0; k < 3; k++) f[k] = -(Fr[k] + b[k]);
+      rot_vec(e, R, f);
+      o->thrust[LH_THRUST_REACTIVE][0] += e[0], o->thrust[LH_THRUST_REACTIVE][1] += e[1];
+      rot_vec(e, R, d->F_res_lat[j]);
+      o->thrust[LH_THRUST_LATERAL][0] += e[0], o->thrust[LH_THRUST_LATERAL][1] += e[1];
+      rot_vec(e, R, d->F_res_ax[j]);
+      o->thrust[LH_THRUST_AXIAL][0] += e[0], o->thrust[LH_THRUST_AXIAL][1] += e[1];
+    }
+  }
+  {
+    double e[3];
+    if (full) o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    rot_vec(e, d->rot3[n], d->F_caudal);
+    o->thrust[LH_THRUST_CAUDAL][0] = e[0], o->thrust[LH_THRUST_CAUDAL][1] = e[1];
+  }
+  for (int j = 1; j <= n; j++) {
+    double pw = d->tau[j] * rdot[j - 1];
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      o->p_motor += pw;
+      if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
+    } else {
+      o->p_spring += pw;
+      o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
+    }
+  }
+}
+
+int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
+               const double quat0[4], const double* tau, double eta0_dot[6], double* rddot) {
+  if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+    return LH_ERR_ARG;
+  double qt[4] = {1, 0, 0, 0}, R0[9];
+  if (quat0) {
+    double nrm = 0;
+    for (int k = 0; k < 4; k++) nrm += quat0[k] * quat0[k];
+    if (!(nrm > 0) || !isfinite(nrm)) return LH_ERR_ARG;
+    for (int k = 0; k < 4; k++) qt[k] = quat0[k];
+  }
+  lh_quat_to_rot(qt, R0);
+  for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
+  int st = lh_dynamics3d(m, d, r, rdot, eta0, R0);
+  if (st) return st;
+  memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
+  for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
+  return LH_OK;
+}
