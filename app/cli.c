@@ -477,6 +477,7 @@ void cli_sim_init(cliSim* s) {
   s->quadrature = -1;
   s->integrator = LH_INT_RK4;
   s->rtol = s->atol = NAN;
+  s->pitch_amp_deg = s->pitch_waves = s->pitch_offset_deg = s->pitch_phase_deg = NAN;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -499,7 +500,11 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
                                  {"gait.amp", "--amp"},
                                  {"gait.waves", "--waves"},
                                  {"gait.turn", "--turn"},
-                                 {"gait.ramp", "--ramp"}};
+                                 {"gait.ramp", "--ramp"},
+                                 {"gait.pitch_amp", "--pitch-amp"},
+                                 {"gait.pitch_waves", "--pitch-waves"},
+                                 {"gait.pitch_offset", "--pitch-offset"},
+                                 {"gait.pitch_phase", "--pitch-phase"}};
   for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
     if (!strcmp(f.field, opt[k][0])) { /* name the option that set the field */
       cli_error(cmd, "%s: %s", opt[k][1], f.rule);
@@ -512,8 +517,10 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq", "--amp",   "--waves",       "--turn",      "--ramp",         "--duration",
-      "--dt",   "--model", "--no-reactive", "--no-caudal", "--no-resistive", "--quadrature"};
+      "--freq",         "--amp",        "--waves",     "--turn",        "--ramp",
+      "--duration",     "--dt",         "--model",     "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature", "--pitch-amp", "--pitch-waves", "--pitch-offset",
+      "--pitch-phase",  "--3d"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -523,11 +530,19 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   static const struct {
     const char* opt;
     size_t off;
-  } num[] = {{"--freq", offsetof(cliSim, freq)},   {"--amp", offsetof(cliSim, amp_deg)},
-             {"--waves", offsetof(cliSim, waves)}, {"--turn", offsetof(cliSim, turn)},
-             {"--ramp", offsetof(cliSim, ramp)},   {"--duration", offsetof(cliSim, duration)},
-             {"--dt", offsetof(cliSim, dt)},       {"--rtol", offsetof(cliSim, rtol)},
-             {"--atol", offsetof(cliSim, atol)}};
+  } num[] = {{"--freq", offsetof(cliSim, freq)},
+             {"--amp", offsetof(cliSim, amp_deg)},
+             {"--waves", offsetof(cliSim, waves)},
+             {"--turn", offsetof(cliSim, turn)},
+             {"--ramp", offsetof(cliSim, ramp)},
+             {"--duration", offsetof(cliSim, duration)},
+             {"--dt", offsetof(cliSim, dt)},
+             {"--rtol", offsetof(cliSim, rtol)},
+             {"--atol", offsetof(cliSim, atol)},
+             {"--pitch-amp", offsetof(cliSim, pitch_amp_deg)},
+             {"--pitch-waves", offsetof(cliSim, pitch_waves)},
+             {"--pitch-offset", offsetof(cliSim, pitch_offset_deg)},
+             {"--pitch-phase", offsetof(cliSim, pitch_phase_deg)}};
   for (size_t k = 0; k < sizeof(num) / sizeof(num[0]); k++)
     if (!strcmp(a, num[k].opt)) {
       const char* v = cli_value(cmd, argc, argv, i);
@@ -549,6 +564,7 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     static const char* const names[] = {"gauss", "exact"};
     return (s->quadrature = cli_choice(cmd, argc, argv, i, "a quadrature", names, 2)) < 0 ? -1 : 1;
   }
+  if (!strcmp(a, "--3d")) return s->force3d = 1, 1;
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -571,7 +587,36 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
       return -1;
     }
   }
+  if (s->force3d && !m->force3d) {
+    m->force3d = 1;
+    if (lh_model_finalize(m, err, sizeof(err))) {
+      cli_error(cmd, "--3d: %s", err);
+      return -1;
+    }
+  }
   *g = m->gait;
+  {
+    /* the pitch wave: only for a model with pitch motors (a motor's law is that of the largest
+     * component of its joint axis; docs/3d.md, Gaits) */
+    const double* pv[4] = {&s->pitch_amp_deg, &s->pitch_waves, &s->pitch_offset_deg,
+                           &s->pitch_phase_deg};
+    const char* pn[4] = {"--pitch-amp", "--pitch-waves", "--pitch-offset", "--pitch-phase"};
+    double* gv[4] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase};
+    int npitch = 0;
+    for (int j = 1; j <= m->njnt; j++) {
+      const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+      npitch += m->jnt_motor[j] && y > z && y >= x;
+    }
+    for (int k = 0; k < 4; k++) {
+      if (isnan(*pv[k])) continue;
+      if (!npitch) {
+        cli_error(cmd, "%s: the model %s has no pitch motor (no joint axis along y; docs/3d.md)",
+                  pn[k], m->name);
+        return -1;
+      }
+      *gv[k] = k == 1 ? *pv[k] : *pv[k] * M_PI / 180.0;
+    }
+  }
   if (!isnan(s->freq)) g->freq = s->freq;
   if (!isnan(s->amp_deg)) g->amp = s->amp_deg * M_PI / 180.0;
   if (!isnan(s->waves)) g->waves = s->waves;
@@ -648,21 +693,27 @@ void cli_sim_help(FILE* f) {
           "  resolve the stiffest joint, dt |lambda| <= 1: lighthill says what dt would do)\n",
           CLI_MAX_DURATION, LH_MIN_STEPS_PER_PERIOD);
   fprintf(
-      f,
-      "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
-      "                    built-in AmphiBot III (Table 1)\n"
-      "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
-      "  --amp DEG         wave amplitude A, degrees (default 25)\n"
-      "  --waves K         number of waves along the body k (default 0.5)\n"
-      "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
-      "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
-      "  --law             set points from the travelling-wave law (21) (default)\n"
-      "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
-      "  --duration S      simulated time, s (default 10)\n"
-      "  --dt S            RK4 time step, s (default 0.0005)\n"
-      "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
-      "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
-      "  --no-resistive    switch off the resistive drag (16)\n"
-      "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
-      "                    model's gauss_points, the paper's; default) or exact (closed form)\n");
+      f, "  --model FILE      robot model file (JSON, docs/model-format.md); default: the\n"
+         "                    built-in AmphiBot III (Table 1)\n"
+         "  --freq HZ         wave frequency nu, Hz (default: the model's gait, 1 Hz)\n"
+         "  --amp DEG         wave amplitude A, degrees (default 25)\n"
+         "  --waves K         number of waves along the body k (default 0.5)\n"
+         "  --turn ALPHA      turning offset alpha, fraction of A (default 0)\n"
+         "  --cpg             set points from the CPG network (23) instead of the law (21)\n"
+         "  --law             set points from the travelling-wave law (21) (default)\n"
+         "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
+         "  --duration S      simulated time, s (default 10)\n"
+         "  --dt S            RK4 time step, s (default 0.0005)\n"
+         "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
+         "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
+         "  --no-resistive    switch off the resistive drag (16)\n"
+         "  --quadrature Q    lateral drag integrals of (16): gauss (Gauss-Legendre with the\n"
+         "                    model's gauss_points, the paper's; default) or exact (closed form)\n"
+         "  3-D models (joints about y or x, docs/3d.md); the pitch wave of the pitch motors,\n"
+         "  r_d = A_p cos(2 pi (nu t - i k_p / M_p) + phi_p) + offset_p (default: the model's):\n"
+         "  --pitch-amp DEG   pitch wave amplitude A_p, degrees (|A_p| + |offset| < 180)\n"
+         "  --pitch-waves K   number of pitch waves along the pitch motors k_p\n"
+         "  --pitch-offset DEG  constant pitch set point, degrees (bends the body: dive or climb)\n"
+         "  --pitch-phase DEG   phase phi_p of the pitch wave, degrees (|phi_p| <= 360)\n"
+         "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
 }

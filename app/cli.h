@@ -112,7 +112,10 @@ typedef struct cliSim {
   double rtol, atol;                       /* DP54 tolerances; NaN = the library's defaults */
   double duration, dt;                     /* s */
   int hydro_off;                           /* LH_HYDRO_* flags switched off */
-  cliSeen seen;                            /* options given (repeats are refused) */
+  double pitch_amp_deg, pitch_waves;       /* the pitch wave (docs/3d.md); NaN = the model's */
+  double pitch_offset_deg, pitch_phase_deg;
+  int force3d;  /* --3d: the planar model through the 3-D path */
+  cliSeen seen; /* options given (repeats are refused) */
 } cliSim;
 
 /* Upper limits of the shared options (larger values are refused, exit 2). */

@@ -37,7 +37,10 @@ typedef struct {
 } swimCtx;
 
 static void csv_header(FILE* f, const lhModel* m) {
-  fprintf(f, "t,x,y,yaw,v_x,v_y,omega_z");
+  if (lh_model_is_3d(m)) /* docs/file-formats.md: the 3-D head pose and twist */
+    fprintf(f, "t,x,y,z,yaw,pitch,roll,q_w,q_x,q_y,q_z,v_x,v_y,v_z,omega_x,omega_y,omega_z");
+  else
+    fprintf(f, "t,x,y,yaw,v_x,v_y,omega_z");
   for (int j = 1; j <= m->njnt; j++) fprintf(f, ",r_%d", j);
   for (int j = 1; j <= m->njnt; j++) fprintf(f, ",rdot_%d", j);
   for (int i = 1; i <= m->nmotor; i++) fprintf(f, ",rd_%d", i);
@@ -53,8 +56,18 @@ static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs*
     FILE* f = c->csv;
     const int n = m->njnt;
     fprintf(f, "%.10g", d->time);
-    for (int k = 0; k < 6; k++) fprintf(f, ",%.10g", d->q[k]);
-    for (int k = 0; k < 2 * n; k++) fprintf(f, ",%.10g", d->q[6 + k]);
+    const lhStateLayout L = lh_state_layout(m);
+    if (lh_model_is_3d(m)) {
+      double pos[3], qt[4], ypr[3];
+      lh_head_pose(m, d, pos, qt, ypr);
+      fprintf(f, ",%.10g,%.10g,%.10g,%.10g,%.10g,%.10g", pos[0], pos[1], pos[2], ypr[0], ypr[1],
+              ypr[2]);
+      for (int k = 0; k < 4; k++) fprintf(f, ",%.10g", qt[k]);
+      for (int k = 0; k < 6; k++) fprintf(f, ",%.10g", d->q[L.twist + k]);
+    } else {
+      for (int k = 0; k < 6; k++) fprintf(f, ",%.10g", d->q[k]);
+    }
+    for (int k = 0; k < 2 * n; k++) fprintf(f, ",%.10g", d->q[L.r + k]);
     for (int i = 1; i <= m->nmotor; i++) fprintf(f, ",%.10g", d->rd[i]);
     for (int j = 1; j <= n; j++) fprintf(f, ",%.10g", d->tau[j]);
     fprintf(f, ",%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g", o->kinetic,
@@ -172,6 +185,20 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
     cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
     cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));
+    if (lh_model_is_3d(m)) { /* docs/3d.md: depth, attitude (Z-Y-X) and quaternion */
+      double pos[3], qt[4], ypr[3];
+      lh_head_pose(m, d, pos, qt, ypr);
+      cJSON* qj = cJSON_CreateArray();
+      for (int k = 0; k < 4; k++) cJSON_AddItemToArray(qj, cli_jnum(qt[k]));
+      cJSON_AddItemToObject(root, "z", cli_jnum(pos[2]));
+      cJSON_AddItemToObject(root, "pitch", cli_jnum(ypr[1]));
+      cJSON_AddItemToObject(root, "roll", cli_jnum(ypr[2]));
+      cJSON_AddItemToObject(root, "quat", qj);
+      cJSON_AddItemToObject(gj, "pitch_amp_deg", cli_jnum(g.pitch_amp * 180.0 / M_PI));
+      cJSON_AddItemToObject(gj, "pitch_waves", cli_jnum(g.pitch_waves));
+      cJSON_AddItemToObject(gj, "pitch_offset_deg", cli_jnum(g.pitch_offset * 180.0 / M_PI));
+      cJSON_AddItemToObject(gj, "pitch_phase_deg", cli_jnum(g.pitch_phase * 180.0 / M_PI));
+    }
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[0] : NAN));
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[1] : NAN));
     cJSON_AddItemToObject(root, "direction", dir);
@@ -215,6 +242,12 @@ int cmd_swim(int argc, char** argv) {
              res.t_end, 1.0 / g.freq);
     }
     printf("  final head pose     x = %.4f m, y = %.4f m, yaw = %.4f rad\n", res.x, res.y, res.yaw);
+    if (lh_model_is_3d(m)) {
+      double pos[3], ypr[3];
+      lh_head_pose(m, d, pos, NULL, ypr);
+      printf("  3-D                 z = %.4f m, pitch = %.4f rad, roll = %.4f rad\n", pos[2],
+             ypr[1], ypr[2]);
+    }
     if (full) {
       printf("  mean thrust along the swimming direction, last period (N):\n"
              "    reactive body %+.5f   caudal %+.5f   lateral drag %+.5f   axial drag %+.5f\n",

@@ -455,7 +455,7 @@ static void make_layout(const lhModel* m, Layout* L) {
 static const char* kind_names[3] = {"sea", "motor", "passive"};
 
 static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXMOD]) {
-  static const char* const keys[] = {"count", "kind", NULL};
+  static const char* const keys[] = {"count", "kind", "axis", NULL};
   const cJSON* mo;
   int st = get_obj(c, root, "modules", 1, &mo);
   if (st) return st;
@@ -517,9 +517,136 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
   return LH_OK;
 }
 
+/* A 3-vector: an array of 3 numbers. */
+static int get_vec3(Ctx* c, const cJSON* v, const char* key, int idx, double out[3]) {
+  int len = 0;
+  for (const cJSON* e = v->child; e; e = e->next) len++;
+  if (!cJSON_IsArray(v) || len != 3) {
+    if (idx < 0)
+      return fail_key(c, key, 0, "expected an array of 3 numbers [x, y, z], got %s",
+                      cJSON_IsArray(v) ? "an array of another length" : type_name(v));
+    return fail_elem(c, key, idx, "expected an array of 3 numbers [x, y, z], got %s",
+                     cJSON_IsArray(v) ? "an array of another length" : type_name(v));
+  }
+  int i = 0;
+  for (const cJSON* e = v->child; e; e = e->next, i++) {
+    if (!cJSON_IsNumber(e))
+      return idx < 0
+                 ? fail_elem(c, key, i, "expected a number, got %s", type_name(e))
+                 : fail_elem(c, key, idx, "element %d: expected a number, got %s", i, type_name(e));
+    out[i] = e->valuedouble;
+  }
+  return LH_OK;
+}
+
+/* Is v an array of exactly 3 numbers (one vector for all items)? */
+static int is_vec3(const cJSON* v) {
+  int len = 0, num = 1;
+  if (!cJSON_IsArray(v)) return 0;
+  for (const cJSON* e = v->child; e; e = e->next) len++, num &= cJSON_IsNumber(e) != 0;
+  return len == 3 && num;
+}
+
+/* One 3-vector per item of n: [x, y, z] for all, or an array of n of them. *given: 0 or 1. */
+static int get_vec3_per(Ctx* c, const cJSON* obj, const char* key, int n, const char* items,
+                        double (*out)[3], int* given) {
+  const cJSON* v = member(obj, key);
+  *given = 0;
+  if (!v) return LH_OK;
+  if (n == 0) return fail_key(c, key, 0, "this model has no %s", items);
+  *given = 1;
+  note_given(c, key, GIVEN_ARRAY);
+  if (is_vec3(v) && n != 3) {
+    for (int i = 0; i < n; i++)
+      if (get_vec3(c, v, key, -1, out[i])) return LH_ERR_MODEL;
+    return LH_OK;
+  }
+  if (!cJSON_IsArray(v))
+    return fail_key(c, key, 0, "expected [x, y, z] or an array of %d of them (one per %s), got %s",
+                    n, items, type_name(v));
+  int len = 0;
+  for (const cJSON* e = v->child; e; e = e->next) len++;
+  if (len != n && !(len == 3 && is_vec3(v)))
+    return fail_key(c, key, 0, "array of %d entries, expected %d (one [x, y, z] per %s)", len, n,
+                    items);
+  if (len == 3 && is_vec3(v)) { /* n == 3: three numbers are one vector for all */
+    for (int i = 0; i < n; i++)
+      if (get_vec3(c, v, key, -1, out[i])) return LH_ERR_MODEL;
+    return LH_OK;
+  }
+  int i = 0;
+  for (const cJSON* e = v->child; e; e = e->next, i++)
+    if (get_vec3(c, e, key, i, out[i])) return LH_ERR_MODEL;
+  return LH_OK;
+}
+
+/* A joint axis: "yaw" (z), "pitch" (y), "roll" (x) or [x, y, z]. */
+static int axis_of(Ctx* c, const cJSON* e, const char* key, int idx, double out[3]) {
+  if (cJSON_IsString(e)) {
+    static const char* names[3] = {"roll", "pitch", "yaw"};
+    for (int k = 0; k < 3; k++)
+      if (!strcmp(e->valuestring, names[k])) {
+        out[0] = out[1] = out[2] = 0;
+        out[k] = 1;
+        return LH_OK;
+      }
+    return idx < 0 ? fail_key(c, key, 0, "unknown axis (allowed: yaw, pitch, roll, [x, y, z])")
+                   : fail_elem(c, key, idx, "unknown axis (allowed: yaw, pitch, roll, [x, y, z])");
+  }
+  if (cJSON_IsArray(e)) return get_vec3(c, e, key, idx, out);
+  return idx < 0
+             ? fail_key(c, key, 0, "expected \"yaw\", \"pitch\", \"roll\" or [x, y, z], got %s",
+                        type_name(e))
+             : fail_elem(c, key, idx, "expected \"yaw\", \"pitch\", \"roll\" or [x, y, z], got %s",
+                         type_name(e));
+}
+
+/* "axis" of n items: one axis for all, or an array of n axes. */
+static int get_axes(Ctx* c, const cJSON* obj, int n, const char* items, double (*out)[3],
+                    int* given) {
+  const cJSON* v = member(obj, "axis");
+  *given = 0;
+  if (!v) return LH_OK;
+  *given = 1;
+  note_given(c, "axis", cJSON_IsString(v) || is_vec3(v) ? GIVEN_SCALAR : GIVEN_ARRAY);
+  if (cJSON_IsString(v) || is_vec3(v)) {
+    if (!(n == 3 && is_vec3(v))) {
+      for (int i = 0; i < n; i++)
+        if (axis_of(c, v, "axis", -1, out[i])) return LH_ERR_MODEL;
+      return LH_OK;
+    }
+  }
+  if (!cJSON_IsArray(v))
+    return fail_key(c, "axis", 0, "expected an axis or an array of %d axes (one per %s), got %s", n,
+                    items, type_name(v));
+  int len = 0;
+  for (const cJSON* e = v->child; e; e = e->next) len++;
+  if (n == 3 && is_vec3(v)) { /* three numbers: one vector for all */
+    for (int i = 0; i < n; i++)
+      if (axis_of(c, v, "axis", -1, out[i])) return LH_ERR_MODEL;
+    return LH_OK;
+  }
+  if (len != n)
+    return fail_key(c, "axis", 0, "array of %d axes, expected %d (one per %s)", len, n, items);
+  int i = 0;
+  for (const cJSON* e = v->child; e; e = e->next, i++)
+    if (axis_of(c, e, "axis", i, out[i])) return LH_ERR_MODEL;
+  return LH_OK;
+}
+
 static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"length",    "mass", "first_moment", "inertia", "height",
-                                     "perimeter", NULL};
+  static const char* const keys[] = {"length",
+                                     "mass",
+                                     "first_moment",
+                                     "inertia",
+                                     "height",
+                                     "perimeter",
+                                     "width",
+                                     "inertia_x",
+                                     "inertia_y",
+                                     "volume",
+                                     "centre_of_buoyancy",
+                                     NULL};
   const cJSON* g;
   int st = get_obj(c, root, "segment", 1, &g);
   if (st) return st;
@@ -541,6 +668,30 @@ static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L
     m->body_inertia[j] = in.given ? in.v[i] : mass.v[i] * len.v[i] * len.v[i] / 3;
     m->body_height[j] = h.v[i];
     m->body_perimeter[j] = P.v[i];
+  }
+  /* 3-D (docs/3d.md): an elliptic section, the rotational inertias, the buoyancy */
+  PerItem w, ix, iy, vol;
+  if ((st = get_per(c, g, "width", L->nseg, it, 0, &w))) return st;
+  if ((st = get_per(c, g, "inertia_x", L->nseg, it, 0, &ix))) return st;
+  if ((st = get_per(c, g, "inertia_y", L->nseg, it, 0, &iy))) return st;
+  if ((st = get_per(c, g, "volume", L->nseg, it, 0, &vol))) return st;
+  double cob[LH_MAXBODY][3];
+  int gcob;
+  if ((st = get_vec3_per(c, g, "centre_of_buoyancy", L->nseg, it, cob, &gcob))) return st;
+  for (int i = 0; i < L->nseg; i++) {
+    int j = L->seg[i];
+    m->body_width[j] = w.given ? w.v[i] : 0;
+    m->body_inertia_x[j] = ix.given ? ix.v[i] : 0;
+    m->body_inertia_y[j] = iy.given ? iy.v[i] : 0;
+    if (vol.given ||
+        gcob) { /* the other one defaults to the neutral volume or the centre of mass */
+      m->body_buoy[j] = 1;
+      m->body_volume[j] = vol.given ? vol.v[i] : NAN; /* m / rho_f once the fluid is read */
+      for (int k = 0; k < 3; k++)
+        m->body_cob[j][k] = gcob                            ? cob[i][k]
+                            : k == 0 && m->body_mass[j] > 0 ? m->body_ms[j] / m->body_mass[j]
+                                                            : 0;
+    }
   }
   pop(c);
   return LH_OK;
@@ -573,17 +724,33 @@ static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
 }
 
 static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"offset", NULL};
+  static const char* const keys[] = {"offset", "axis", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "joint", 0, &g);
   if (st) return st;
   PerItem off;
   off.given = GIVEN_NONE;
+  double ax[LH_MAXBODY][3];
+  int gax = 0, gmax = 0;
   if (g) {
     push(c, "joint");
     if ((st = check_keys(c, g, keys))) return st;
     if ((st = get_per(c, g, "offset", L->njnt, "joint, head to tail", 0, &off))) return st;
+    if ((st = get_axes(c, g, L->njnt, "joint, head to tail", ax, &gax))) return st;
+    if (gax)
+      for (int j = 1; j <= L->njnt; j++) memcpy(m->jnt_axis[j], ax[j - 1], sizeof(ax[0]));
     pop(c);
+  }
+  { /* "modules": {"axis": ...}: one axis per module for all of its joints */
+    const cJSON* mo = member(root, "modules");
+    if (mo && member(mo, "axis")) {
+      push(c, "modules");
+      if (gax) return fail_key(c, "axis", 0, "give joint.axis or modules.axis, not both");
+      if ((st = get_axes(c, mo, m->nmod, "module, head to tail", ax, &gmax))) return st;
+      for (int j = 1; j <= L->njnt; j++)
+        memcpy(m->jnt_axis[j], ax[m->jnt_module[j]], sizeof(ax[0]));
+      pop(c);
+    }
   }
   for (int j = 1; j <= L->njnt; j++)
     m->jnt_offset[j] = off.given ? off.v[j - 1] : m->body_length[j - 1];
@@ -642,7 +809,7 @@ static const struct {
                    {"resistive", LH_HYDRO_RESISTIVE}};
 
 static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
-  static const char* const keys[] = {"density", "cm", "cf", "cd", "terms", NULL};
+  static const char* const keys[] = {"density", "cm", "cf", "cd", "terms", "gravity", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "fluid", 0, &g);
   if (st) return st;
@@ -658,6 +825,7 @@ static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
   if ((st = get_num(c, g, "cm", 0, DEF_CM, &m->cm, NULL))) return st;
   if ((st = get_num(c, g, "cf", 0, DEF_CF, &m->cf, NULL))) return st;
   if ((st = get_num(c, g, "cd", 0, DEF_CD, &m->cd, NULL))) return st;
+  if ((st = get_num(c, g, "gravity", 0, LH_GRAVITY, &m->gravity, NULL))) return st;
   const cJSON* t = member(g, "terms");
   if (t) {
     if (!cJSON_IsArray(t))
@@ -686,8 +854,24 @@ static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
 }
 
 static int parse_gait(Ctx* c, const cJSON* root, lhModel* m) {
-  static const char* const keys[] = {"freq", "amplitude_deg", "amplitude_rad", "waves", "turn",
-                                     "ramp", "controller",    "cpg_w",         "cpg_a", NULL};
+  static const char* const keys[] = {"freq",
+                                     "amplitude_deg",
+                                     "amplitude_rad",
+                                     "waves",
+                                     "turn",
+                                     "ramp",
+                                     "controller",
+                                     "cpg_w",
+                                     "cpg_a",
+                                     "pitch_amplitude_deg",
+                                     "pitch_waves",
+                                     "pitch_offset_deg",
+                                     "pitch_phase_deg",
+                                     "roll_amplitude_deg",
+                                     "roll_waves",
+                                     "roll_offset_deg",
+                                     "roll_phase_deg",
+                                     NULL};
   const cJSON* g;
   int st = get_obj(c, root, "gait", 0, &g);
   if (st) return st;
@@ -720,6 +904,17 @@ static int parse_gait(Ctx* c, const cJSON* root, lhModel* m) {
   }
   if ((st = get_num(c, g, "cpg_w", 0, d.cpg_w, &o->cpg_w, NULL))) return st;
   if ((st = get_num(c, g, "cpg_a", 0, d.cpg_a, &o->cpg_a, NULL))) return st;
+  { /* the 3-D laws (docs/3d.md, Gaits), angles in degrees */
+    static const char* k3[8] = {"pitch_amplitude_deg", "pitch_waves",        "pitch_offset_deg",
+                                "pitch_phase_deg",     "roll_amplitude_deg", "roll_waves",
+                                "roll_offset_deg",     "roll_phase_deg"};
+    double* f3[8] = {&o->pitch_amp, &o->pitch_waves, &o->pitch_offset, &o->pitch_phase,
+                     &o->roll_amp,  &o->roll_waves,  &o->roll_offset,  &o->roll_phase};
+    for (int k = 0; k < 8; k++) {
+      if ((st = get_num(c, g, k3[k], 0, 0.0, f3[k], NULL))) return st;
+      if (k % 4 != 1) *f3[k] *= M_PI / 180.0;
+    }
+  }
   pop(c);
   return LH_OK;
 }
@@ -769,6 +964,21 @@ static const struct {
     {"gait.cpg", ON_NONE, "gait", "controller"},
     {"gait.cpg_w", ON_NONE, "gait", "cpg_w"},
     {"gait.cpg_a", ON_NONE, "gait", "cpg_a"},
+    {"body_width", ON_SEGMENT, "segment", "width"},
+    {"body_inertia_x", ON_SEGMENT, "segment", "inertia_x"},
+    {"body_inertia_y", ON_SEGMENT, "segment", "inertia_y"},
+    {"body_volume", ON_SEGMENT, "segment", "volume"},
+    {"body_cob", ON_SEGMENT, "segment", "centre_of_buoyancy"},
+    {"jnt_axis", ON_JOINT, "joint", "axis"},
+    {"gravity", ON_NONE, "fluid", "gravity"},
+    {"gait.pitch_amp", ON_NONE, "gait", "pitch_amplitude_deg"},
+    {"gait.pitch_waves", ON_NONE, "gait", "pitch_waves"},
+    {"gait.pitch_offset", ON_NONE, "gait", "pitch_offset_deg"},
+    {"gait.pitch_phase", ON_NONE, "gait", "pitch_phase_deg"},
+    {"gait.roll_amp", ON_NONE, "gait", "roll_amplitude_deg"},
+    {"gait.roll_waves", ON_NONE, "gait", "roll_waves"},
+    {"gait.roll_offset", ON_NONE, "gait", "roll_offset_deg"},
+    {"gait.roll_phase", ON_NONE, "gait", "roll_phase_deg"},
     {"name", ON_NONE, NULL, "name"},
 };
 
@@ -786,6 +996,12 @@ static int fault_fail(Ctx* c, const lhModel* m, const Layout* L, const lhModelFa
     jitem = jnt - 1;
   }
   c->depth = 0;
+  if (!strcmp(f->field, "jnt_axis") && jnt >= 0 && how_given(c, "modules", "axis")) {
+    push(c, "modules"); /* the axis came from the module's entry */
+    return how_given(c, "modules", "axis") == GIVEN_ARRAY
+               ? fail_elem(c, "axis", m->jnt_module[jnt], "%s", f->rule)
+               : fail_key(c, "axis", 0, "%s", f->rule);
+  }
   for (size_t r = 0; r < sizeof(keymap) / sizeof(keymap[0]); r++) {
     if (strcmp(keymap[r].field, f->field)) continue;
     int k = keymap[r].on, idx = item;
@@ -919,6 +1135,8 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   if ((st = parse_motors(c, root, m, &L))) return st;
   if ((st = parse_springs(c, root, m, &L))) return st;
   if ((st = parse_fluid(c, root, m))) return st;
+  for (int j = 0; j <= m->njnt; j++) /* a centre of buoyancy without a volume: the neutral one */
+    if (m->body_buoy[j] && isnan(m->body_volume[j])) m->body_volume[j] = m->body_mass[j] / m->rho_f;
   if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, &m->ngauss))) return st;
   if ((st = parse_quadrature(c, root, m))) return st;
   if ((st = parse_gait(c, root, m))) return st;
@@ -1227,7 +1445,42 @@ char* lh_model_to_json(const lhModel* m) {
   put_per(&b, "first_moment", m->body_ms, L.seg, L.nseg, 0);
   put_per(&b, "inertia", m->body_inertia, L.seg, L.nseg, 0);
   put_per(&b, "height", m->body_height, L.seg, L.nseg, 0);
-  put_per(&b, "perimeter", m->body_perimeter, L.seg, L.nseg, 1);
+  {
+    /* the 3-D keys only where they differ from the planar defaults (docs/3d.md) */
+    int w = 0, ix = 0, iy = 0, buoy = 0;
+    for (int i = 0; i < L.nseg; i++) {
+      const int j = L.seg[i];
+      w |= m->body_width[j] != 0, ix |= m->body_inertia_x[j] != 0;
+      iy |= m->body_inertia_y[j] != 0, buoy |= m->body_buoy[j] != 0;
+    }
+    put_per(&b, "perimeter", m->body_perimeter, L.seg, L.nseg, !(w || ix || iy || buoy));
+    if (w) put_per(&b, "width", m->body_width, L.seg, L.nseg, !(ix || iy || buoy));
+    if (ix) put_per(&b, "inertia_x", m->body_inertia_x, L.seg, L.nseg, !(iy || buoy));
+    if (iy) put_per(&b, "inertia_y", m->body_inertia_y, L.seg, L.nseg, !buoy);
+    if (buoy) { /* volume and centre of every segment (a neutral one as m / rho_f at the centre
+                   of mass) */
+      double vol[LH_MAXBODY];
+      for (int i = 0; i < L.nseg; i++) {
+        const int j = L.seg[i];
+        vol[j] = m->body_buoy[j] ? m->body_volume[j] : m->body_mass[j] / m->rho_f;
+      }
+      put_per(&b, "volume", vol, L.seg, L.nseg, 0);
+      put(&b, "    \"centre_of_buoyancy\": [");
+      for (int i = 0; i < L.nseg; i++) {
+        const int j = L.seg[i];
+        put(&b, "%s[", i ? ", " : "");
+        for (int k = 0; k < 3; k++) {
+          double v = m->body_buoy[j]                 ? m->body_cob[j][k]
+                     : k == 0 && m->body_mass[j] > 0 ? m->body_ms[j] / m->body_mass[j]
+                                                     : 0;
+          if (k) put(&b, ", ");
+          put_num(&b, v);
+        }
+        put(&b, "]");
+      }
+      put(&b, "]\n");
+    }
+  }
   put(&b, "  },\n");
   if (L.nshaft) {
     put(&b, "  \"shaft\": {\n");
@@ -1238,10 +1491,26 @@ char* lh_model_to_json(const lhModel* m) {
     put(&b, "  },\n");
   }
   {
-    int jidx[LH_MAXBODY];
+    int jidx[LH_MAXBODY] = {0};
     for (int j = 1; j <= m->njnt; j++) jidx[j - 1] = j;
+    int ax = 0;
+    for (int j = 1; j <= m->njnt; j++)
+      ax |= m->jnt_axis[j][0] != 0 || m->jnt_axis[j][1] != 0 ||
+            (m->jnt_axis[j][2] != 1 && m->jnt_axis[j][2] != 0);
     put(&b, "  \"joint\": {\n");
-    put_per(&b, "offset", m->jnt_offset, jidx, m->njnt, 1);
+    put_per(&b, "offset", m->jnt_offset, jidx, m->njnt, !ax);
+    if (ax) {
+      put(&b, "    \"axis\": [");
+      for (int j = 1; j <= m->njnt; j++) {
+        put(&b, "%s[", j > 1 ? ", " : "");
+        for (int k = 0; k < 3; k++) {
+          if (k) put(&b, ", ");
+          put_num(&b, m->jnt_axis[j][k]);
+        }
+        put(&b, "]");
+      }
+      put(&b, "]\n");
+    }
     put(&b, "  },\n");
   }
   put(&b, "  \"motor\": {\n");
@@ -1266,6 +1535,10 @@ char* lh_model_to_json(const lhModel* m) {
   put_num(&b, m->cf);
   put(&b, ", \"cd\": ");
   put_num(&b, m->cd);
+  if (m->gravity != LH_GRAVITY) {
+    put(&b, ", \"gravity\": ");
+    put_num(&b, m->gravity);
+  }
   put(&b, ",\n            \"terms\": [");
   for (int q = 0, first = 1; q < 3; q++)
     if (m->hydro & term_names[q].flag) {
@@ -1294,6 +1567,24 @@ char* lh_model_to_json(const lhModel* m) {
   put_num(&b, g->cpg_w);
   put(&b, ", \"cpg_a\": ");
   put_num(&b, g->cpg_a);
+  {
+    static const char* k3[8] = {"pitch_amplitude_deg", "pitch_waves",        "pitch_offset_deg",
+                                "pitch_phase_deg",     "roll_amplitude_deg", "roll_waves",
+                                "roll_offset_deg",     "roll_phase_deg"};
+    const double v3[8] = {g->pitch_amp, g->pitch_waves, g->pitch_offset, g->pitch_phase,
+                          g->roll_amp,  g->roll_waves,  g->roll_offset,  g->roll_phase};
+    for (int k = 0; k < 8; k++) {
+      if (v3[k] == 0) continue;
+      char s[40];
+      put(&b, ",\n           \"%s\": ", k3[k]);
+      if (k % 4 == 1)
+        put_num(&b, v3[k]);
+      else if (amp_in_degrees(v3[k], s, sizeof(s)))
+        put(&b, "%s", s);
+      else
+        put_num(&b, v3[k] * 180.0 / M_PI);
+    }
+  }
   put(&b, "}\n}\n");
   if (b.oom) {
     free(b.p);

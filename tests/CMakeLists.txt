@@ -1,10 +1,16 @@
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
-foreach(t spatial hydro physics json_check quadrature adaptive trig 3d)
+foreach(t spatial hydro physics json_check quadrature adaptive trig)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_${t} PRIVATE lighthill_static m)
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
+
+# The 3-D path (docs/3d.md); reads models/eel3d.json.
+add_executable(test_3d test_3d.c)
+target_include_directories(test_3d PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_3d PRIVATE lighthill_static m)
+add_test(NAME 3d COMMAND test_3d ${CMAKE_SOURCE_DIR})
 
 # The command line: options, errors, exit codes, atomic outputs, JSON.
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:lighthill_cli>)
@@ -120,3 +126,6 @@ endif()
 add_executable(test_batch test_batch.c)
 target_link_libraries(test_batch PRIVATE lighthill_static m)
 add_test(NAME batch COMMAND test_batch ${CMAKE_SOURCE_DIR})
+
+# The 3-D command line and model keys (docs/3d.md).
+add_test(NAME cli3d COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli3d.sh $<TARGET_FILE:lighthill_cli> ${CMAKE_SOURCE_DIR})

@@ -3,6 +3,7 @@
  * the centre of buoyancy; mirror symmetry about the vertical plane; the gaits' depth control. */
 #include "check.h"
 #include "internal.h"
+#include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 
 #include <math.h>
@@ -299,7 +300,40 @@ static void test_rolled_pitch(void) {
   }
 }
 
-int main(void) {
+/* The shipped 3-D eel (models/eel3d.json): with a pitch offset it glides down at a steady rate
+ * (the depth rate over the last two 5 s windows of 40 s agrees to 2%), with the opposite offset
+ * it climbs at the same rate (the vertical mirror: pitch and roll change sign, z too), and with
+ * no offset it stays at depth. */
+static void test_eel_depth(const char* src) {
+  char path[1024], err[LH_ERRLEN];
+  snprintf(path, sizeof(path), "%s/models/eel3d.json", src);
+  int st = lh_model_load_file(&m, path, err, sizeof(err));
+  CHECK_TRUE(st == LH_OK, "load %s: %s", path, err);
+  if (st) return;
+  CHECK_TRUE(lh_model_is_3d(&m), "eel3d runs on the 3-D path");
+  double rate[3][2], zend[3];
+  for (int c = 0; c < 3; c++) {
+    lhGait g = m.gait;
+    g.pitch_offset = (c == 0 ? 1 : c == 1 ? -1 : 0) * M_PI / 180;
+    lh_data_reset(&m, &d, &g);
+    double z30 = 0, z35 = 0;
+    for (int i = 1; i <= 20000; i++) { /* 40 s at dt = 2 ms */
+      CHECK_TRUE(lh_step(&m, &d, 2e-3) == LH_OK, "eel3d step: %s", d.msg);
+      if (i == 15000) z30 = d.q[2];
+      if (i == 17500) z35 = d.q[2];
+    }
+    rate[c][0] = (z35 - z30) / 5;
+    rate[c][1] = (d.q[2] - z35) / 5;
+    zend[c] = d.q[2];
+  }
+  CHECK_TRUE(rate[0][1] < -0.1, "+1 deg: dives (%.4g m/s)", rate[0][1]);
+  CHECK_NEAR(rate[0][1], rate[0][0], 0, 0.02, "+1 deg: a steady depth rate");
+  CHECK_NEAR(rate[1][1], -rate[0][1], 1e-9, 1e-6, "-1 deg: climbs at the same rate");
+  CHECK_TRUE(fabs(zend[2]) < 1e-9, "no offset: stays at depth (z = %.3g m after 40 s)", zend[2]);
+}
+
+int main(int argc, char** argv) {
+  test_eel_depth(argc > 1 ? argv[1] : ".");
   test_rolled_pitch();
   test_conservation();
   test_sinking();
