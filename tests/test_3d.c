@@ -332,7 +332,29 @@ static void test_eel_depth(const char* src) {
   CHECK_TRUE(fabs(zend[2]) < 1e-9, "no offset: stays at depth (z = %.3g m after 40 s)", zend[2]);
 }
 
+/* models/amphibot3_3d.json (elliptic sections, centres of buoyancy at the centres of mass) runs
+ * on the 3-D path and swims AmphiBot III's planar swim (to 1e-10) */
+static void test_amphibot3_3d(const char* src) {
+  char path[1024], err[LH_ERRLEN];
+  snprintf(path, sizeof(path), "%s/models/amphibot3_3d.json", src);
+  int st = lh_model_load_file(&m2, path, err, sizeof(err));
+  CHECK_TRUE(st == LH_OK, "load %s: %s", path, err);
+  if (st) return;
+  CHECK_TRUE(lh_model_is_3d(&m2), "amphibot3_3d runs on the 3-D path");
+  lh_model_amphibot3(&m);
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 3;
+  lhResult r1, r2;
+  CHECK_TRUE(lh_run(&m, &d, NULL, &o, &r1) == LH_OK, "planar run");
+  CHECK_TRUE(lh_run(&m2, &d2, NULL, &o, &r2) == LH_OK, "3-D run: %s", d2.msg);
+  CHECK_NEAR(r2.x, r1.x, 1e-11, 1e-10, "x");
+  CHECK_NEAR(r2.y, r1.y, 1e-11, 1e-10, "y");
+  CHECK_NEAR(r2.speed, r1.speed, 0, 1e-10, "speed");
+  CHECK_TRUE(fabs(d2.q[2]) < 1e-12, "level: z = %g m", d2.q[2]);
+}
+
 int main(int argc, char** argv) {
+  test_amphibot3_3d(argc > 1 ? argv[1] : ".");
   test_eel_depth(argc > 1 ? argv[1] : ".");
   test_rolled_pitch();
   test_conservation();
