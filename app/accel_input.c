@@ -39,7 +39,13 @@ static int get_array(const cJSON* obj, const char* key, int len, double* out, ch
 
 int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
                 char* err, size_t errlen) {
+  return accel_parse3(text, len, njnt, hydro_default, 0, in, err, errlen);
+}
+
+int accel_parse3(const char* text, size_t len, int njnt, int hydro_default, int dim3,
+                 accelInput* in, char* err, size_t errlen) {
   memset(in, 0, sizeof(*in));
+  in->quat0[0] = 1;
   in->hydro = hydro_default;
   if (err && errlen) err[0] = 0;
   if (njnt < 1 || njnt > LH_MAXJNT) return bad(err, errlen, "bad joint count %d", njnt);
@@ -61,8 +67,8 @@ int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accel
   cJSON_ArrayForEach(it, root) {
     const char* k = it->string;
     if (strcmp(k, "r") && strcmp(k, "rdot") && strcmp(k, "eta0") && strcmp(k, "tau") &&
-        strcmp(k, "hydro")) {
-      bad(err, errlen, "unknown key \"%.100s\" (allowed: r, rdot, eta0, tau, hydro)", k);
+        strcmp(k, "hydro") && strcmp(k, "quat0")) {
+      bad(err, errlen, "unknown key \"%.100s\" (allowed: r, rdot, eta0, tau, hydro, quat0)", k);
       goto done;
     }
   }
@@ -71,9 +77,23 @@ int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accel
       get_array(root, "eta0", 6, in->eta0, err, errlen) ||
       get_array(root, "tau", njnt, in->tau, err, errlen))
     goto done;
-  if (in->eta0[2] != 0 || in->eta0[3] != 0 || in->eta0[4] != 0) {
+  if (!dim3 && (in->eta0[2] != 0 || in->eta0[3] != 0 || in->eta0[4] != 0)) {
     bad(err, errlen, "\"eta0\"[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane");
     goto done;
+  }
+  if (cJSON_GetObjectItemCaseSensitive(root, "quat0")) {
+    if (!dim3) {
+      bad(err, errlen, "\"quat0\" is for 3-D models (docs/3d.md): this one swims in a plane");
+      goto done;
+    }
+    if (get_array(root, "quat0", 4, in->quat0, err, errlen)) goto done;
+    double nq = 0;
+    for (int k = 0; k < 4; k++) nq += in->quat0[k] * in->quat0[k];
+    if (!(fabs(sqrt(nq) - 1) <= 1e-6)) {
+      bad(err, errlen, "\"quat0\" must be a unit quaternion [w, x, y, z] (its norm is %g)",
+          sqrt(nq));
+      goto done;
+    }
   }
   const cJSON* hy = cJSON_GetObjectItemCaseSensitive(root, "hydro");
   if (hy) {

@@ -11,6 +11,7 @@
 
 typedef struct {
   double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+  double quat0[4]; /* head orientation (w, x, y, z), 3-D models; (1, 0, 0, 0) if not given */
   int hydro_given; /* the "hydro" key was there */
   int hydro;       /* LH_HYDRO_* flags: hydro_default with "hydro" applied */
 } accelInput;
@@ -21,5 +22,10 @@ typedef struct {
  * 0 ok; -1 bad input with err = "stdin: ..." naming the key. */
 int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
                 char* err, size_t errlen);
+/* The same for a 3-D model when dim3 = 1 (docs/3d.md): eta0 may have all six entries, and the
+ * optional key quat0 (4 finite numbers, a unit quaternion within 1e-6) gives the head
+ * orientation, which sets the direction of gravity; a planar model refuses quat0. */
+int accel_parse3(const char* text, size_t len, int njnt, int hydro_default, int dim3,
+                 accelInput* in, char* err, size_t errlen);
 
 #endif

@@ -17,6 +17,9 @@ static void help(void) {
       "r: joint angles (rad); rdot: joint rates (rad/s); eta0: head twist (V_x, V_y, V_z, W_x,\n"
       "W_y, W_z) in the head frame (m/s, rad/s; planar: V_z = W_x = W_y = 0); tau: total torque\n"
       "on each joint (N m), applied as given (no PD, no springs); hydro optional, all on.\n"
+      "3-D models (docs/3d.md): all six entries of eta0, and an optional \"quat0\": [w, x, y,\n"
+      "z], the head's unit quaternion in the earth frame (z up; default [1, 0, 0, 0]), which\n"
+      "sets the direction of gravity and buoyancy.\n"
       "Prints {\"eta0_dot\": [6], \"rddot\": [n]} (m/s^2, rad/s^2; head frame).\n\n"
       "The input must be strict JSON (RFC 8259: no duplicate key, nothing after the object,\n"
       "no NUL byte) of at most 64 MiB (67108864 bytes). Exit status: 0 ok, 1 an output is not\n"
@@ -97,7 +100,8 @@ int cmd_accel(int argc, char** argv) {
   const int n = m->njnt;
   char err[LH_ERRLEN];
   accelInput in;
-  if (accel_parse(text, len, n, m->hydro, &in, err, sizeof(err))) {
+  const int dim3 = lh_model_is_3d(m);
+  if (accel_parse3(text, len, n, m->hydro, dim3, &in, err, sizeof(err))) {
     cli_error(cmd, "%s", err);
     goto done;
   }
@@ -106,7 +110,8 @@ int cmd_accel(int argc, char** argv) {
     goto done;
   }
   double eta0_dot[6], rddot[LH_MAXJNT];
-  int st = lh_accel(m, d, in.r, in.rdot, in.eta0, in.tau, eta0_dot, rddot);
+  int st = dim3 ? lh_accel3d(m, d, in.r, in.rdot, in.eta0, in.quat0, in.tau, eta0_dot, rddot)
+                : lh_accel(m, d, in.r, in.rdot, in.eta0, in.tau, eta0_dot, rddot);
   if (st) {
     cli_error(cmd, "%s", lh_status_str(st));
     rc = CLI_EXIT_FAIL;

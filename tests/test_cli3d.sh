@@ -71,4 +71,23 @@ bad_key "not both" 's/"gauss_points": 6,/"gauss_points": 6, "joint": {"axis": "y
   cmp -s "$T/rt.json" "$T/rt2.json" && grep -q '"axis"' "$T/rt.json" && grep -q centre_of_buoyancy "$T/rt.json" &&
   ok || bad "eel3d round trip"
 expect 0 "" "$LH" swim --model "$T/rt.json" --duration 1 --json
+
+# accel on a 3-D model: quat0 sets gravity's direction; rolled 10 deg, the restoring moment
+Z12='[0,0,0,0,0,0,0,0,0,0,0,0]'
+printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0.1,0,0.05,0.2,0.1,0],"quat0":[0.9961946980917455,0.08715574274765817,0,0]}' \
+  "$Z12" "$Z12" "$Z12" >"$T/a.json"
+expect 0 "" sh -c "'$LH' accel --model '$EEL' <'$T/a.json'"
+/usr/bin/python3 - "$T/out" <<'PY' && ok || bad "accel quat0"
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert len(o["eta0_dot"]) == 6 and len(o["rddot"]) == 12, o
+assert o["eta0_dot"][3] < -1, o["eta0_dot"]
+PY
+printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,1,0,0]}' "$Z12" "$Z12" "$Z12" >"$T/a2.json"
+expect 2 "unit quaternion" sh -c "'$LH' accel --model '$EEL' <'$T/a2.json'"
+printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,"x",0]}' "$Z12" "$Z12" "$Z12" >"$T/a3.json"
+expect 2 "quat0" sh -c "'$LH' accel --model '$EEL' <'$T/a3.json'"
+Z14='[0,0,0,0,0,0,0,0,0,0,0,0,0,0]'
+printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,0,0]}' "$Z14" "$Z14" "$Z14" >"$T/a4.json"
+expect 2 "for 3-D models" sh -c "'$LH' accel <'$T/a4.json'"
 finish test_cli3d
