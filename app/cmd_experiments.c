@@ -973,6 +973,14 @@ static void gait_cols(char* b, size_t n, const lhGait* g) {
 static const char* MIDLINE_HEADER =
     "freq_hz,amp_deg,waves,turn,controller,snapshot,t,point,arc_m,x,y\n";
 
+/* The midline CSV header; a 3-D model adds the column z (docs/3d.md). */
+static void midline_header(FILE* f, const lhModel* m) {
+  if (lh_model_is_3d(m))
+    fputs("freq_hz,amp_deg,waves,turn,controller,snapshot,t,point,arc_m,x,y,z\n", f);
+  else
+    fputs(MIDLINE_HEADER, f);
+}
+
 /* State shared by the callbacks of midlines, lateral, thrust and transient. */
 typedef struct {
   const lhModel* m;
@@ -1008,11 +1016,15 @@ static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lh
   expCtx* c = (expCtx*)user;
   const long call = c->call++;
   while (c->isnap < c->nsnap && c->snap_step[c->isnap] == call) { /* a midline snapshot */
-    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
-    int np = lh_midline(m, d, x, y, arc);
-    for (int p = 0; p < np; p++)
-      fprintf(c->f, "%s,%ld,%.17g,%d,%.17g,%.17g,%.17g\n", c->gcols, c->isnap, d->time, p, arc[p],
+    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+    const int dim3 = lh_model_is_3d(m);
+    int np = dim3 ? lh_midline3d(m, d, x, y, z, arc) : lh_midline(m, d, x, y, arc);
+    for (int p = 0; p < np; p++) {
+      fprintf(c->f, "%s,%ld,%.17g,%d,%.17g,%.17g,%.17g", c->gcols, c->isnap, d->time, p, arc[p],
               x[p], y[p]);
+      if (dim3) fprintf(c->f, ",%.17g", z[p]); /* a 3-D model: the column z (docs/3d.md) */
+      fputc('\n', c->f);
+    }
     c->isnap++;
   }
   return c->stop_after >= 0 && c->done >= c->stop_after && c->isnap >= c->nsnap;
@@ -1117,7 +1129,7 @@ int cmd_midlines(int argc, char** argv) {
   c.nsnap = e.snapshots;
   if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
   c.f = o.f;
-  fputs(MIDLINE_HEADER, o.f);
+  midline_header(o.f, m);
   lhExpResult r;
   if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) {
     cli_out_abort(&o);
@@ -1336,7 +1348,7 @@ int cmd_transient(int argc, char** argv) {
     c.nsnap = nsnap;
     if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
     c.f = o.f;
-    fputs(MIDLINE_HEADER, o.f);
+    midline_header(o.f, m);
   }
   c.capper = e.periods + 1;
   c.per = malloc((size_t)c.capper * sizeof(lhPeriodStat));

@@ -403,3 +403,16 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   d->time = t + dt;
   return LH_OK;
 }
+
+void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]) {
+  const double* r = q + LH_Q3_R;
+  lh_quat_to_rot(q + 3, rot[0]);
+  pos[0][0] = q[0], pos[0][1] = q[1], pos[0][2] = q[2];
+  for (int j = 1; j <= m->njnt; j++) {
+    double c, s, Rj[9];
+    lh_sincos(r[j - 1], &s, &c);
+    joint_rot(Rj, m->jnt_a[j], c, s);
+    mat3_mul(rot[j], rot[j - 1], Rj);
+    for (int k = 0; k < 3; k++) pos[j][k] = pos[j - 1][k] + m->jnt_offset[j] * rot[j - 1][3 * k];
+  }
+}

@@ -15,6 +15,7 @@
 #endif
 
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc) {
+  if (m->dim3) return lh_midline3d(m, d, x, y, NULL, arc); /* its horizontal projection */
   double pose[LH_MAXBODY][3], rot[LH_MAXBODY][2];
   lh_poses(m, d->q, NULL, pose, rot);
   int np = 0, last = -1;

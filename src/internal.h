@@ -164,6 +164,9 @@ void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, doubl
 int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0);
 /* The observables of a 3-D model at the state q just evaluated (lh_observe_outputs for 3-D). */
 void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
+/* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at
+ * its state q (1). */
+void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

@@ -1,6 +1,7 @@
 /* Observables and services of the 3-D path (docs/3d.md): energies, impulse, powers and the
  * horizontal thrust split, the head pose, lh_accel3d. */
 #include "internal.h"
+#include "lighthill/experiments.h"
 #include "spatial.h"
 
 #include <math.h>
@@ -154,4 +155,39 @@ int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
   for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
   return LH_OK;
+}
+
+int lh_midline3d(const lhModel* m, const lhData* d, double* x, double* y, double* z, double* arc) {
+  if (!m->dim3) {
+    int np = lh_midline(m, d, x, y, arc);
+    if (z)
+      for (int p = 0; p < np; p++) z[p] = 0;
+    return np;
+  }
+  double pos[LH_MAXBODY][3], rot[LH_MAXBODY][9];
+  lh_poses3d(m, d->q, pos, rot);
+  int np = 0, last = -1;
+  double s = 0; /* distance of O_j from the nose along the straight body */
+  for (int j = 0; j <= m->njnt; j++) {
+    if (j > 0) s += m->jnt_offset[j];
+    if (!m->body_segment[j]) continue;
+    x[np] = pos[j][0], y[np] = pos[j][1];
+    if (z) z[np] = pos[j][2];
+    if (arc) arc[np] = s;
+    np++;
+    last = j;
+  }
+  if (last >= 0) { /* the tail tip O_n + l_n s_n */
+    const double l = m->body_length[last];
+    x[np] = pos[last][0] + l * rot[last][0];
+    y[np] = pos[last][1] + l * rot[last][3];
+    if (z) z[np] = pos[last][2] + l * rot[last][6];
+    if (arc) {
+      double sl = 0;
+      for (int j = 1; j <= last; j++) sl += m->jnt_offset[j];
+      arc[np] = sl + l;
+    }
+    np++;
+  }
+  return np;
 }

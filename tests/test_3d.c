@@ -3,6 +3,7 @@
  * the centre of buoyancy; mirror symmetry about the vertical plane; the gaits' depth control. */
 #include "check.h"
 #include "internal.h"
+#include "lighthill/experiments.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 
@@ -268,6 +269,29 @@ static void test_mirror(void) {
   CHECK_NEAR(a2[0], -a1[0], 1e-12, 1e-9, "yaw mirrored");
   CHECK_NEAR(a2[1], a1[1], 1e-12, 1e-9, "pitch");
   CHECK_NEAR(a2[2], -a1[2], 1e-12, 1e-9, "roll mirrored");
+  /* the 3-D midline of that bent, rolled body: the nose at the head's position, consecutive
+   * vertices one segment length apart, the frames' positions of the pipeline, and lh_midline
+   * its horizontal projection */
+  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX], x2[LH_MIDLINE_MAX],
+      y2[LH_MIDLINE_MAX];
+  lhObs ob;
+  lh_observe(&m, &d, &ob);
+  const int np = lh_midline3d(&m, &d, x, y, z, NULL);
+  CHECK_TRUE(np == m.njnt + 2 && lh_midline(&m, &d, x2, y2, NULL) == np, "midline vertices");
+  CHECK_TRUE(x[0] == p1[0] && y[0] == p1[1] && z[0] == p1[2], "the midline starts at the nose");
+  double worst = 0;
+  for (int p = 0; p + 1 < np; p++) {
+    double L = sqrt((x[p + 1] - x[p]) * (x[p + 1] - x[p]) + (y[p + 1] - y[p]) * (y[p + 1] - y[p]) +
+                    (z[p + 1] - z[p]) * (z[p + 1] - z[p]));
+    worst = fmax(worst, fabs(L - m.body_length[p]));
+    if (p <= m.njnt) {
+      worst = fmax(worst, fabs(x[p] - d.pos3[p][0]) + fabs(y[p] - d.pos3[p][1]) +
+                              fabs(z[p] - d.pos3[p][2]));
+    }
+    worst = fmax(worst, fabs(x2[p] - x[p]) + fabs(y2[p] - y[p]));
+  }
+  CHECK_TRUE(worst < 1e-12, "3-D midline: segment lengths and frame positions, worst %.3g m",
+             worst);
 }
 
 /* AmphiBot III (circular sections) with pitch joints instead of yaw joints, its head rolled by
@@ -353,7 +377,40 @@ static void test_amphibot3_3d(const char* src) {
   CHECK_TRUE(fabs(d2.q[2]) < 1e-12, "level: z = %g m", d2.q[2]);
 }
 
+/* The gait laws of a 3-D model (docs/3d.md, Gaits): (21) on the yaw motors numbered among
+ * themselves, A_p cos(2 pi (nu t - i k_p / M_p) + phi_p) + offset_p on the pitch motors, the roll
+ * law on the roll motors (an axis is classed by its largest component). */
+static void test_gait_laws(void) {
+  chain(&m, 6, 1, LH_HYDRO_ALL);                  /* joints 1, 3, 5 yaw; 2, 4, 6 pitch */
+  m.jnt_axis[5][0] = 0.9, m.jnt_axis[5][2] = 0.3; /* joint 5: mostly x, a roll joint */
+  char err[LH_ERRLEN];
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "%s", err);
+  lhGait g = lh_gait_default();
+  g.turn = 0.1;
+  g.pitch_amp = 0.2, g.pitch_waves = 0.6, g.pitch_offset = 0.05, g.pitch_phase = 0.7;
+  g.roll_amp = 0.1, g.roll_waves = 0.3, g.roll_offset = -0.02, g.roll_phase = -0.4;
+  lh_data_reset(&m, &d, &g);
+  double qd[LH_MAXSTATE];
+  const double t = 0.37;
+  lh_forward(&m, &d, t, d.q, qd);
+  const int yaw[2] = {1, 3}, pitch[3] = {2, 4, 6};
+  for (int k = 0; k < 2; k++) {
+    double want = g.amp * (cos(2 * M_PI * (g.freq * t - (k + 1) * g.waves / 2)) + g.turn);
+    CHECK_NEAR(d.rd[m.jnt_motor[yaw[k]]], want, 1e-14, 0, "yaw law (21) among the yaw motors");
+  }
+  for (int k = 0; k < 3; k++) {
+    double want =
+        g.pitch_amp * cos(2 * M_PI * (g.freq * t - (k + 1) * g.pitch_waves / 3) + g.pitch_phase) +
+        g.pitch_offset;
+    CHECK_NEAR(d.rd[m.jnt_motor[pitch[k]]], want, 1e-14, 0, "pitch law");
+  }
+  double want =
+      g.roll_amp * cos(2 * M_PI * (g.freq * t - g.roll_waves) + g.roll_phase) + g.roll_offset;
+  CHECK_NEAR(d.rd[m.jnt_motor[5]], want, 1e-14, 0, "roll law (one roll motor)");
+}
+
 int main(int argc, char** argv) {
+  test_gait_laws();
   test_amphibot3_3d(argc > 1 ? argv[1] : ".");
   test_eel_depth(argc > 1 ? argv[1] : ".");
   test_rolled_pitch();

@@ -31,6 +31,9 @@ extern "C" {
  * m->total_length for a chain of segments). Arrays hold LH_MIDLINE_MAX entries. Returns the
  * number of vertices. */
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc);
+/* The same with the heights z (m, earth frame, z up) of the vertices: a 3-D model's midline
+ * (docs/3d.md); lh_midline gives its horizontal projection. z = 0 for a planar model. */
+int lh_midline3d(const lhModel* m, const lhData* d, double* x, double* y, double* z, double* arc);
 
 /* Called once per completed period. */
 typedef void (*lhPeriodFn)(void* user, const lhPeriodStat* s);
