@@ -543,8 +543,10 @@ class Simulation:
         self._q = view(off.q, lay.nq)
         self._r = self._q[lay.r:lay.r + n]
         self._rdot = self._q[lay.rdot:lay.rdot + n]
-        self._pose = self._q[lay.pose:lay.pose + 3]
-        self._twist = self._q[lay.twist:lay.twist + 3]
+        # a 3-D model (docs/3d.md): pose (x, y, z, q_w, q_x, q_y, q_z), twist (V, Omega)
+        is3d = bool(L.lh_model_is_3d(self._mp))
+        self._pose = self._q[lay.pose:lay.pose + (7 if is3d else 3)]
+        self._twist = self._q[lay.twist:lay.twist + (6 if is3d else 3)]
         self._cpg = self._q[lay.cpg:lay.cpg + lay.ncpg]
         self._ctrl = view(off.ctrl + 8, M)  # ctrl[1..M]
         self._tau = view(off.tau + 8, n, False)  # tau[1..n]
@@ -642,8 +644,10 @@ class Simulation:
     q = property(lambda s: s._q, doc="the whole state [pose | twist | r | rdot | CPG] (view)")
     r = property(lambda s: s._r, doc="joint angles r_1..r_n, rad (view; joint j is r[j-1])")
     rdot = property(lambda s: s._rdot, doc="joint rates, rad/s (view)")
-    pose = property(lambda s: s._pose, doc="head x, y (m), yaw (rad), earth frame (view)")
-    twist = property(lambda s: s._twist, doc="head V_x, V_y (m/s), Omega_z (rad/s), head frame")
+    pose = property(lambda s: s._pose, doc="head x, y (m), yaw (rad), earth frame (view); a 3-D "
+                    "model: x, y, z (m), unit quaternion q_w, q_x, q_y, q_z (docs/3d.md)")
+    twist = property(lambda s: s._twist, doc="head V_x, V_y (m/s), Omega_z (rad/s), head frame; "
+                     "a 3-D model: V (3, m/s), Omega (3, rad/s)")
     cpg = property(lambda s: s._cpg, doc="CPG state [phi | theta | theta_dot] (view)")
     tau = property(lambda s: s._tau, doc="torques of the last evaluation, joints 1..n, N m "
                                          "(read-only view; after step: its last RK4 stage)")

@@ -197,6 +197,7 @@ lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_c
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
+lh_model_is_3d = _proto("lh_model_is_3d", c_int, P)
 lh_run_experiment = _proto("lh_run_experiment", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_void_p, c_void_p, POINTER(lhExpResult))
 lh_sweep_status = _proto("lh_sweep_status", c_char_p, POINTER(lhExpResult))
