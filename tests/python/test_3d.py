@@ -1,0 +1,18 @@
+"""A 3-D model from Python (docs/3d.md): the 7-entry pose and 6-entry twist views, the unit
+quaternion after steps, the planar model's views unchanged."""
+import numpy as np
+
+import lighthill as lh
+
+
+def test_3d_views(root):
+    m = lh.Model.load(root + "/models/eel3d.json")
+    sim = lh.Simulation(m)
+    assert sim.pose.shape == (7,) and sim.twist.shape == (6,)
+    assert list(sim.pose) == [0, 0, 0, 1, 0, 0, 0]
+    sim.step(5e-4, 2000)
+    q = sim.pose[3:]
+    assert abs(np.dot(q, q) - 1) < 1e-12
+    assert sim.pose[0] < -0.01  # swims head first (1 s, with its 1 s smooth start)
+    p = lh.Simulation(lh.Model.amphibot3())
+    assert p.pose.shape == (3,) and p.twist.shape == (3,)
