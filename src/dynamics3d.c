@@ -416,3 +416,24 @@ void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[]
     for (int k = 0; k < 3; k++) pos[j][k] = pos[j - 1][k] + m->jnt_offset[j] * rot[j - 1][3 * k];
   }
 }
+
+void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]) {
+  /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j */
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double Ms[36], K[36], Ad[36], KA[36], T[36];
+  memcpy(Ms, m->body_Mtot3[m->njnt], sizeof(Ms));
+  for (int j = m->njnt; j >= 1; j--) {
+    const double* a = m->jnt_a[j];
+    double MA[6];
+    for (int k = 0; k < 6; k++)
+      MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
+    H[j] = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2];
+    for (int r = 0; r < 6; r++)
+      for (int c = 0; c < 6; c++)
+        K[6 * r + c] = Ms[6 * r + c] - (H[j] > 0 ? MA[r] * MA[c] / H[j] : 0);
+    ad_matrix(Ad, I3, m->jnt_offset[j]);
+    lhu_mat6_mul(KA, K, Ad);
+    lhu_mat6_tmul(T, Ad, KA);
+    for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot3[j - 1][k] + T[k];
+  }
+}

@@ -140,6 +140,10 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
 /* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
  * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
 static void rest_inertias(const lhModel* m, double H[LH_MAXBODY]) {
+  if (m->dim3) { /* joint axes and the 3-D inertias (docs/3d.md) */
+    lh_rest_inertias3d(m, H);
+    return;
+  }
   double Ms[36], K[36], P[36];
   memcpy(Ms, m->body_Mtot[m->njnt], sizeof(Ms));
   for (int j = m->njnt; j >= 1; j--) {

@@ -409,7 +409,23 @@ static void test_gait_laws(void) {
   CHECK_NEAR(d.rd[m.jnt_motor[5]], want, 1e-14, 0, "roll law (one roll motor)");
 }
 
+/* lh_stable_dt of a 3-D model from the articulated inertias about its own joint axes: the
+ * H_j of the 3-D recursion at rest */
+static void test_stable_dt(void) {
+  chain(&m, 6, 1, LH_HYDRO_ALL);
+  double r[LH_MAXJNT] = {0}, rd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0}, e0[6] = {0}, a[6],
+         q[LH_MAXJNT];
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, NULL, tau, a, q) == LH_OK, "accel at rest");
+  double best = INFINITY;
+  for (int j = 1; j <= m.njnt; j++) {
+    const double H = d.H[j], k = m.jnt_kp[j], c = m.jnt_kd[j], disc = c * c - 4 * H * k;
+    best = fmin(best, 1 / (disc >= 0 ? (c + sqrt(disc)) / (2 * H) : sqrt(k / H)));
+  }
+  CHECK_NEAR(lh_stable_dt(&m, NULL), best, 0, 1e-12, "lh_stable_dt from the 3-D H_j");
+}
+
 int main(int argc, char** argv) {
+  test_stable_dt();
   test_gait_laws();
   test_amphibot3_3d(argc > 1 ? argv[1] : ".");
   test_eel_depth(argc > 1 ? argv[1] : ".");
