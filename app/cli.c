@@ -477,6 +477,7 @@ void cli_sim_init(cliSim* s) {
   s->quadrature = -1;
   s->integrator = LH_INT_RK4;
   s->rtol = s->atol = NAN;
+  s->pitch_amp_deg = s->pitch_waves = s->pitch_offset_deg = s->pitch_phase_deg = NAN;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -499,7 +500,11 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
                                  {"gait.amp", "--amp"},
                                  {"gait.waves", "--waves"},
                                  {"gait.turn", "--turn"},
-                                 {"gait.ramp", "--ramp"}};
+                                 {"gait.ramp", "--ramp"},
+                                 {"gait.pitch_amp", "--pitch-amp"},
+                                 {"gait.pitch_waves", "--pitch-waves"},
+                                 {"gait.pitch_offset", "--pitch-offset"},
+                                 {"gait.pitch_phase", "--pitch-phase"}};
   for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
     if (!strcmp(f.field, opt[k][0])) { /* name the option that set the field */
       cli_error(cmd, "%s: %s", opt[k][1], f.rule);
@@ -512,9 +517,10 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq",         "--amp",        "--waves",   "--turn",        "--ramp",
-      "--duration",     "--dt",         "--model",   "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature", "--saturate"};
+      "--freq",         "--amp",         "--waves",    "--turn",        "--ramp",
+      "--duration",     "--dt",          "--model",    "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature",  "--saturate", "--pitch-amp",   "--pitch-waves",
+      "--pitch-offset", "--pitch-phase", "--3d"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -524,11 +530,19 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   static const struct {
     const char* opt;
     size_t off;
-  } num[] = {{"--freq", offsetof(cliSim, freq)},   {"--amp", offsetof(cliSim, amp_deg)},
-             {"--waves", offsetof(cliSim, waves)}, {"--turn", offsetof(cliSim, turn)},
-             {"--ramp", offsetof(cliSim, ramp)},   {"--duration", offsetof(cliSim, duration)},
-             {"--dt", offsetof(cliSim, dt)},       {"--rtol", offsetof(cliSim, rtol)},
-             {"--atol", offsetof(cliSim, atol)}};
+  } num[] = {{"--freq", offsetof(cliSim, freq)},
+             {"--amp", offsetof(cliSim, amp_deg)},
+             {"--waves", offsetof(cliSim, waves)},
+             {"--turn", offsetof(cliSim, turn)},
+             {"--ramp", offsetof(cliSim, ramp)},
+             {"--duration", offsetof(cliSim, duration)},
+             {"--dt", offsetof(cliSim, dt)},
+             {"--rtol", offsetof(cliSim, rtol)},
+             {"--atol", offsetof(cliSim, atol)},
+             {"--pitch-amp", offsetof(cliSim, pitch_amp_deg)},
+             {"--pitch-waves", offsetof(cliSim, pitch_waves)},
+             {"--pitch-offset", offsetof(cliSim, pitch_offset_deg)},
+             {"--pitch-phase", offsetof(cliSim, pitch_phase_deg)}};
   for (size_t k = 0; k < sizeof(num) / sizeof(num[0]); k++)
     if (!strcmp(a, num[k].opt)) {
       const char* v = cli_value(cmd, argc, argv, i);
@@ -554,6 +568,7 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     static const char* const names[] = {"pd", "ideal"};
     return (s->servo = cli_choice(cmd, argc, argv, i, "a servo", names, 2)) < 0 ? -1 : 1;
   }
+  if (!strcmp(a, "--3d")) return s->force3d = 1, 1;
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -589,7 +604,36 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
                    "--saturate (or the model's motor.saturate) or use --servo pd");
     return -1;
   }
+  if (s->force3d && !m->force3d) {
+    m->force3d = 1;
+    if (lh_model_finalize(m, err, sizeof(err))) {
+      cli_error(cmd, "--3d: %s", err);
+      return -1;
+    }
+  }
   *g = m->gait;
+  {
+    /* the pitch wave: only for a model with pitch motors (a motor's law is that of the largest
+     * component of its joint axis; docs/3d.md, Gaits) */
+    const double* pv[4] = {&s->pitch_amp_deg, &s->pitch_waves, &s->pitch_offset_deg,
+                           &s->pitch_phase_deg};
+    const char* pn[4] = {"--pitch-amp", "--pitch-waves", "--pitch-offset", "--pitch-phase"};
+    double* gv[4] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase};
+    int npitch = 0;
+    for (int j = 1; j <= m->njnt; j++) {
+      const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+      npitch += m->jnt_motor[j] && y > z && y >= x;
+    }
+    for (int k = 0; k < 4; k++) {
+      if (isnan(*pv[k])) continue;
+      if (!npitch) {
+        cli_error(cmd, "%s: the model %s has no pitch motor (no joint axis along y; docs/3d.md)",
+                  pn[k], m->name);
+        return -1;
+      }
+      *gv[k] = k == 1 ? *pv[k] : *pv[k] * M_PI / 180.0;
+    }
+  }
   if (!isnan(s->freq)) g->freq = s->freq;
   if (!isnan(s->amp_deg)) g->amp = s->amp_deg * M_PI / 180.0;
   if (!isnan(s->waves)) g->waves = s->waves;
@@ -690,5 +734,12 @@ void cli_sim_help(FILE* f) {
       "                    Ideal servo)\n"
       "  --saturate        cut the PD torque to the model's torque_limit (N m; AmphiBot III\n"
       "                    0.57) and, if it has one, its speed_limit (rad/s) torque-speed line\n"
-      "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n");
+      "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n"
+      "  3-D models (joints about y or x, docs/3d.md); the pitch wave of the pitch motors,\n"
+      "  r_d = A_p cos(2 pi (nu t - i k_p / M_p) + phi_p) + offset_p (default: the model's):\n"
+      "  --pitch-amp DEG   pitch wave amplitude A_p, degrees (|A_p| + |offset| < 180)\n"
+      "  --pitch-waves K   number of pitch waves along the pitch motors k_p\n"
+      "  --pitch-offset DEG  constant pitch set point, degrees (bends the body: dive or climb)\n"
+      "  --pitch-phase DEG   phase phi_p of the pitch wave, degrees (|phi_p| <= 360)\n"
+      "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
 }

@@ -20,6 +20,9 @@ static void help(void) {
       "accelerations (rad/s^2). Per joint give exactly one of tau and rddot, the other null\n"
       "(hybrid dynamics: the torque of an imposed motion is solved for); without rddot every tau\n"
       "is a number, without tau every rddot; hydro optional, all on.\n"
+      "3-D models (docs/3d.md): all six entries of eta0, and an optional \"quat0\": [w, x, y,\n"
+      "z], the head's unit quaternion in the earth frame (z up; default [1, 0, 0, 0]), which\n"
+      "sets the direction of gravity and buoyancy; rddot (imposed motions) is planar only.\n"
       "Prints {\"eta0_dot\": [6], \"rddot\": [n], \"tau\": [n]} (m/s^2, rad/s^2, N m; head\n"
       "frame): every joint's acceleration and torque, given or solved for.\n\n"
       "The input must be strict JSON (RFC 8259: no duplicate key, nothing after the object,\n"
@@ -101,7 +104,8 @@ int cmd_accel(int argc, char** argv) {
   const int n = m->njnt;
   char err[LH_ERRLEN];
   accelInput in;
-  if (accel_parse(text, len, n, m->hydro, &in, err, sizeof(err))) {
+  const int dim3 = lh_model_is_3d(m);
+  if (accel_parse3(text, len, n, m->hydro, dim3, &in, err, sizeof(err))) {
     cli_error(cmd, "%s", err);
     goto done;
   }
@@ -111,7 +115,16 @@ int cmd_accel(int argc, char** argv) {
   }
   double eta0_dot[6], rddot[LH_MAXJNT], tau[LH_MAXJNT];
   for (int k = 0; k < n; k++) tau[k] = in.tau[k], rddot[k] = in.rddot[k];
-  int st = lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
+  int any_imposed = 0;
+  for (int k = 0; k < n; k++) any_imposed |= in.imposed[k];
+  if (dim3 && any_imposed) {
+    cli_error(cmd, "stdin: \"rddot\": imposed joint motions are for planar models only (a 3-D "
+                   "model takes every \"tau\"; docs/3d.md)");
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  int st = dim3 ? lh_accel3d(m, d, in.r, in.rdot, in.eta0, in.quat0, in.tau, eta0_dot, rddot)
+                : lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
   if (st) {
     cli_error(cmd, "%s", lh_status_str(st));
     rc = CLI_EXIT_FAIL;

@@ -401,6 +401,11 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
                     double eta0_dot[6]) {
   if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
     return LH_ERR_ARG;
+  if (m->dim3) { /* the 3-D recursion: torques given only (docs/3d.md) */
+    for (int j = 0; imposed && j < m->njnt; j++)
+      if (imposed[j]) return LH_ERR_ARG;
+    return lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
+  }
   int imp[LH_MAXBODY];
   imp[0] = 0;
   for (int j = 1; j <= m->njnt; j++) {

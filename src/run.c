@@ -39,7 +39,8 @@ void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
   mt->fit_stride = 1;
-  mt->weight = m->total_mass * LH_GRAVITY;
+  mt->weight = m->total_mass * LH_STANDARD_GRAVITY;
+  mt->vq = 3;
   lh_period_stat_none(&mt->last);
 }
 
@@ -66,8 +67,8 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   /* the sample at t stands for [t - dt, t] (rectangle rule, one sample per step) */
   for (int c = 0; c < 4; c++)
     for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
-  mt->vsum[0] += d->q[3] * dt;
-  mt->vsum[1] += d->q[4] * dt;
+  mt->vsum[0] += d->q[mt->vq] * dt;
+  mt->vsum[1] += d->q[mt->vq + 1] * dt;
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   mt->esum[0] += o->p_motor * dt;
   mt->esum[1] += o->p_motor_positive * dt;
@@ -174,6 +175,10 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
 /* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
  * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
 static void rest_inertias(const lhModel* m, double H[LH_MAXBODY]) {
+  if (m->dim3) { /* joint axes and the 3-D inertias (docs/3d.md) */
+    lh_rest_inertias3d(m, H);
+    return;
+  }
   double Ms[36], K[36], P[36];
   memcpy(Ms, m->body_Mtot[m->njnt], sizeof(Ms));
   for (int j = m->njnt; j >= 1; j--) {
@@ -244,6 +249,20 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
     if (err && errlen)
       snprintf(err, errlen, "servo: %d is neither LH_SERVO_PD (0) nor LH_SERVO_IDEAL (1)",
                o->servo);
+    return LH_ERR_ARG;
+  }
+  if (m->dim3 && o->servo == LH_SERVO_IDEAL) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "servo: the ideal servo (imposed motions) is planar only for now; "
+               "a 3-D model runs with LH_SERVO_PD (docs/3d.md)");
+    return LH_ERR_ARG;
+  }
+  if (m->dim3 && o->integrator != LH_INT_RK4) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "integrator: a 3-D model runs with RK4 only (LH_INT_RK4, 0; docs/3d.md), not %d",
+               o->integrator);
     return LH_ERR_ARG;
   }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
@@ -381,6 +400,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     return st;
   }
   lh_metrics_init(&mt, m, d);
+  if (m->dim3) mt.vq = LH_Q3_TWIST;
   if (o->integrator == LH_INT_DP54) {
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);
@@ -414,6 +434,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
       break;
   }
   lh_metrics_result(&mt, d, res);
+  if (m->dim3) { /* the head's yaw (Z-Y-X) from its quaternion */
+    double R[9];
+    lh_quat_to_rot(d->q + 3, R);
+    res->yaw = atan2(R[3], R[0]);
+  }
   res->status = st;
   /* the observation at t = 0, then per step 3 new RK4 stages (the first is the observation's)
    * and the observation at the new state */

@@ -6,6 +6,12 @@ foreach(t spatial hydro physics json_check quadrature adaptive trig)
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+# The 3-D path (docs/3d.md); reads models/eel3d.json.
+add_executable(test_3d test_3d.c)
+target_include_directories(test_3d PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_3d PRIVATE lighthill_static m)
+add_test(NAME 3d COMMAND test_3d ${CMAKE_SOURCE_DIR})
+
 # The command line: options, errors, exit codes, atomic outputs, JSON.
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:lighthill_cli>)
 
@@ -22,6 +28,10 @@ if(LH_MUJOCO_INCLUDE_DIR AND LH_MUJOCO_LIBRARY)
   target_include_directories(test_mujoco PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
   target_link_libraries(test_mujoco PRIVATE lighthill_static ${LH_MUJOCO_LIBRARY} m)
   add_test(NAME mujoco COMMAND test_mujoco)
+  add_executable(test_mujoco3d test_mujoco3d.c)
+  target_include_directories(test_mujoco3d PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(test_mujoco3d PRIVATE lighthill_static ${LH_MUJOCO_LIBRARY} m)
+  add_test(NAME mujoco3d COMMAND test_mujoco3d)
 elseif(LH_REQUIRE_MUJOCO)
   message(FATAL_ERROR "MuJoCo (Debian libmujoco-dev) not found: it is the independent check of the "
     "rigid-body dynamics. Install it, or configure with -DLH_REQUIRE_MUJOCO=OFF to skip that test.")
@@ -227,3 +237,5 @@ set_tests_properties(view PROPERTIES TIMEOUT 300 ENVIRONMENT
 add_test(NAME animate COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_animate.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(animate PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LH_FFPROBE=${LH_FFPROBE};LH_PYTHON=${_lh_view_py};LH_ANIMATE_GIF=${_lh_gif};LH_ANIMATE_MP4=${_lh_mp4};LH_REQUIRE_VIEW=${_lh_anim_req}")
+# The 3-D command line and model keys (docs/3d.md).
+add_test(NAME cli3d COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli3d.sh $<TARGET_FILE:lighthill_cli> ${CMAKE_SOURCE_DIR})

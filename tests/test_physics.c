@@ -193,7 +193,7 @@ static void test_period_energy(void) {
                "period %d: positive motor power %g W >= net %g W", k, s->power_motor_positive,
                s->power_motor);
     CHECK_NEAR(s->cost_of_transport,
-               s->power_motor_positive / (m.total_mass * LH_GRAVITY * s->speed), 0, 1e-15,
+               s->power_motor_positive / (m.total_mass * LH_STANDARD_GRAVITY * s->speed), 0, 1e-15,
                "cost of transport");
     CHECK_NEAR(s->energy_per_m, s->power_motor_positive / s->speed, 0, 1e-15, "energy per m");
     CHECK_TRUE(s->saturated_fraction == 0, "no saturation: %g", s->saturated_fraction);

@@ -13,7 +13,7 @@ from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_int, c_lon
 LH_MAXMOD = 32
 LH_MAXJNT = 2 * LH_MAXMOD
 LH_MAXBODY = LH_MAXJNT + 1
-LH_MAXSTATE = 6 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
+LH_MAXSTATE = 13 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
 LH_ERRLEN = 512
 LH_MIDLINE_MAX = LH_MAXBODY + 1
 
@@ -39,7 +39,10 @@ LH_CTRL_TORQUE = 2
 # ---- the small structs (mirrors of the C declarations; sizes checked at import) ----------------
 class lhGait(Structure):
     _fields_ = [("freq", c_double), ("amp", c_double), ("waves", c_double), ("turn", c_double),
-                ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double)]
+                ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double),
+                ("pitch_amp", c_double), ("pitch_waves", c_double), ("pitch_offset", c_double),
+                ("pitch_phase", c_double), ("roll_amp", c_double), ("roll_waves", c_double),
+                ("roll_offset", c_double), ("roll_phase", c_double)]
 
 
 class lhObs(Structure):
@@ -210,6 +213,7 @@ lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_c
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
+lh_model_is_3d = _proto("lh_model_is_3d", c_int, P)
 lh_run_experiment = _proto("lh_run_experiment", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_void_p, c_void_p, POINTER(lhExpResult))
 lh_sweep_status = _proto("lh_sweep_status", c_char_p, POINTER(lhExpResult))
