@@ -187,6 +187,10 @@ int cmd_bench(int argc, char** argv) {
       return CLI_EXIT_USAGE;
     }
   }
+  if (s.servo != LH_SERVO_PD) {
+    cli_error(cmd, "--servo ideal: the benchmark times the PD pipeline (the paper's) only");
+    return CLI_EXIT_USAGE;
+  }
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   if (!m || !d) return CLI_EXIT_FAIL;
