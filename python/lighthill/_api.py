@@ -595,7 +595,8 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
 
 
 # ---- a simulation stepped from Python -------------------------------------------------------------
-_CTRL = {"gait": L.LH_CTRL_GAIT, "setpoint": L.LH_CTRL_SETPOINT, "torque": L.LH_CTRL_TORQUE}
+_CTRL = {"gait": L.LH_CTRL_GAIT, "setpoint": L.LH_CTRL_SETPOINT, "torque": L.LH_CTRL_TORQUE,
+         "ideal": L.LH_CTRL_IDEAL}
 _CTRL_NAME = {v: k for k, v in _CTRL.items()}
 
 
@@ -687,16 +688,17 @@ class Simulation:
     @property
     def control(self):
         """How the motors are driven: "gait" (set points of the gait law or CPG, then PD),
-        "setpoint" (set points sim.ctrl, rad, then PD) or "torque" (motor torques sim.ctrl, N m;
-        the springs stay passive)."""
+        "setpoint" (set points sim.ctrl, rad, then PD), "torque" (motor torques sim.ctrl, N m;
+        the springs stay passive) or "ideal" (the motors follow the gait's set points exactly,
+        their torques solved for; start them on the set points, as swim(servo="ideal") does)."""
         return _CTRL_NAME.get(int(self._mode), "unknown (%d)" % int(self._mode))
 
     @control.setter
     def control(self, mode):
         if not isinstance(mode, str):
-            raise TypeError("control: expected 'gait', 'setpoint' or 'torque'")
+            raise TypeError("control: expected 'gait', 'setpoint', 'torque' or 'ideal'")
         if mode not in _CTRL:
-            raise ValueError("control: %r is not 'gait', 'setpoint' or 'torque'" % mode)
+            raise ValueError("control: %r is not 'gait', 'setpoint', 'torque' or 'ideal'" % mode)
         self._mode[()] = _CTRL[mode]
 
     @property

@@ -34,6 +34,7 @@ LH_HYDRO_RESISTIVE = 4
 LH_CTRL_GAIT = 0
 LH_CTRL_SETPOINT = 1
 LH_CTRL_TORQUE = 2
+LH_CTRL_IDEAL = 3  # the ideal servo: the motors on the gait's set points exactly
 
 
 # ---- the small structs (mirrors of the C declarations; sizes checked at import) ----------------
