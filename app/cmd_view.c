@@ -118,19 +118,21 @@ static void run_free(viewRun* r) {
   memset(&r->rec, 0, sizeof(r->rec));
 }
 
-/* Record the run of s at one frame every `interval` s; 0, or the exit status (printed). */
+/* Record the run of s at one frame every `interval` s (set by the options `opts`); 0, or the
+ * exit status (printed, after `who`: "" or which --also gait). */
 static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGait* g,
-                  double interval, int progress, viewRun* r) {
+                  double interval, const char* opts, const char* who, int progress, viewRun* r) {
   const long n = lh_record_frames(s->duration, interval);
   const double npd = floor(s->duration * g->freq) + 2;
   const long np = npd < VIEW_MAX_PERIODS ? (long)npd : VIEW_MAX_PERIODS;
   if (n < 1 || n > VIEW_MAX_FRAMES) {
-    cli_error(cmd, "%ld frames (--duration %g s at a frame every %g s): at most %g", n, s->duration,
-              interval, VIEW_MAX_FRAMES);
+    cli_error(cmd, "%s: %.0f frames (--duration %g s at a frame every %g s): at most %g", opts,
+              floor(s->duration / interval) + 1, s->duration, interval, VIEW_MAX_FRAMES);
     return CLI_EXIT_USAGE;
   }
   if (!(interval >= s->dt)) {
-    cli_error(cmd, "--fps: a frame every %g s is shorter than the step --dt %g s", interval, s->dt);
+    cli_error(cmd, "%s: a frame every %g s is shorter than the step --dt %g s", opts, interval,
+              s->dt);
     return CLI_EXIT_USAGE;
   }
   lhRecording* rec = &r->rec;
@@ -158,7 +160,7 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
   if (progress) fprintf(stderr, "\r%40s\r", "");
   int rc = 0;
   if (st) {
-    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
+    cli_error(cmd, "%s%s", who, d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
   }
   free(d);
@@ -450,7 +452,10 @@ int cmd_view(int argc, char** argv) {
     if ((rc = also_gait(cmd, v.also[k - 1], &g[0], m, &s, &g[k]))) goto done;
   for (int k = 0; k < nrun; k++) {
     r[k].fps = v.fps;
-    if ((rc = record(cmd, &s, m, &g[k], 1.0 / v.fps, !v.quiet && cli_progress_enabled(), &r[k])))
+    char who[VIEW_MAX_SPEC + 32] = "";
+    if (k > 0) snprintf(who, sizeof(who), "--also '%s': ", v.also[k - 1]);
+    if ((rc = record(cmd, &s, m, &g[k], 1.0 / v.fps, "--fps", who,
+                     !v.quiet && cli_progress_enabled(), &r[k])))
       goto done;
   }
   size_t len = 0;
@@ -688,7 +693,7 @@ int cmd_animate(int argc, char** argv) {
   r.fps = v.fps;
   r.length = length;
   const int progress = !v.quiet && cli_progress_enabled();
-  if ((rc = record(cmd, &s, m, &g, s.duration / nf, progress, &r))) goto done;
+  if ((rc = record(cmd, &s, m, &g, s.duration / nf, "--fps/--length", "", progress, &r))) goto done;
   size_t len = 0;
   root = recording_json(m, &g, &s, &r);
   if (!root || !(text = json_text(root, &len))) {
