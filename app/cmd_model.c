@@ -2,6 +2,7 @@
  * derives (docs/model-format.md). */
 #include "cli.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -144,6 +145,18 @@ static int check(int argc, char** argv) {
   per_segment(m, "added mass per length mu:", m->seg_ma, "kg/m");
   per_segment(m, "C_1 (axial, C_f rho P):", m->seg_C1, "kg/m^2");
   per_segment(m, "C_2 (lateral, C_d rho h):", m->seg_C2, "kg/m^2");
+  if (lh_model_is_3d(m)) { /* docs/3d.md */
+    int ax[3] = {0, 0, 0}; /* yaw, pitch, roll joints, by the largest axis component */
+    double net = 0;
+    for (int j = 1; j <= m->njnt; j++) {
+      const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+      ax[z >= x && z >= y ? 0 : y >= x ? 1 : 2]++;
+    }
+    for (int j = 0; j <= m->njnt; j++) net += m->grav_f[j];
+    printf("%-28s 3-D: %d yaw, %d pitch, %d roll joints\n", "path:", ax[0], ax[1], ax[2]);
+    per_segment(m, "added mass across b mu_b:", m->seg_mb, "kg/m");
+    printf("%-28s %.8g N (weight - buoyancy, g = %g m/s^2)\n", "net weight:", net, m->gravity);
+  }
   free(m);
   if (fflush(stdout) != 0 || ferror(stdout)) {
     cli_error(cmd, "error writing to stdout");

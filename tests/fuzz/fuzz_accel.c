@@ -42,6 +42,20 @@ int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fprintf(stderr, "fuzz_accel: message does not start with stdin: %s\n", err);
     abort();
   }
+  /* the same input for a 3-D model (docs/3d.md): quat0 a unit quaternion, eta0 any */
+  err[0] = 0;
+  if (accel_parse3(buf, size, m.njnt, m.hydro, 1, &in, err, sizeof(err)) == 0) {
+    double nq = 0;
+    for (int k = 0; k < 4; k++) nq += in.quat0[k] * in.quat0[k];
+    if (!(fabs(sqrt(nq) - 1) <= 1e-6)) abort();
+    for (int k = 0; k < 6; k++)
+      if (!isfinite(in.eta0[k])) abort();
+    double e0[6], rdd[LH_MAXJNT];
+    (void)lh_accel3d(&m, &d, in.r, in.rdot, in.eta0, in.quat0, in.tau, e0, rdd);
+  } else if (strncmp(err, "stdin", 5)) {
+    fprintf(stderr, "fuzz_accel: 3-D message does not start with stdin: %s\n", err);
+    abort();
+  }
   free(buf);
   return 0;
 }
