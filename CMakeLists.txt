@@ -18,6 +18,7 @@ option(LH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(LH_BUILD_TESTS "Build the tests" ON)
 option(LH_REQUIRE_MUJOCO "Fail the configuration when MuJoCo is missing (its cross-check test)" OFF)
 option(LH_REQUIRE_PYTHON_TESTS "Fail the configuration when the Python tests cannot run" OFF)
+option(LH_REQUIRE_NLOPT "Fail the configuration when NLopt is missing (lighthill optimize)" OFF)
 option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
@@ -34,6 +35,18 @@ include(GNUInstallDirs)
 find_package(OpenMP COMPONENTS C)
 find_path(CJSON_INCLUDE_DIR cjson/cJSON.h REQUIRED)
 find_library(CJSON_LIBRARY cjson REQUIRED)
+# NLopt (Debian libnlopt-dev): the optimiser of lh_optimize / lighthill optimize; optional
+find_package(NLopt CONFIG QUIET)
+if(NLopt_FOUND)
+  message(STATUS "NLopt ${NLopt_VERSION}: lh_optimize and lighthill optimize are built")
+  set(LH_PC_NLOPT " -lnlopt")
+elseif(LH_REQUIRE_NLOPT)
+  message(FATAL_ERROR "NLopt (Debian libnlopt-dev) is needed for lighthill optimize. Install it, "
+    "or configure with -DLH_REQUIRE_NLOPT=OFF to build without the optimiser.")
+else()
+  message(STATUS "NLopt not found: lh_optimize reports that it is not available")
+  set(LH_PC_NLOPT "")
+endif()
 
 # the version header, generated from project(VERSION) so that the two never disagree
 configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighthill/version.h @ONLY)
@@ -43,7 +56,7 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
   src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
-  src/json_check.c src/batch.c)
+  src/json_check.c src/batch.c src/optimize.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
 set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
@@ -56,6 +69,11 @@ target_include_directories(lighthill_objects
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_objects PUBLIC OpenMP::OpenMP_C)
 endif()
+if(NLopt_FOUND)
+  set_source_files_properties(src/optimize.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_NLOPT)
+  target_include_directories(lighthill_objects PRIVATE
+    $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
+endif()
 
 add_library(lighthill SHARED $<TARGET_OBJECTS:lighthill_objects>)
 add_library(lighthill::lighthill ALIAS lighthill)
@@ -65,6 +83,9 @@ target_include_directories(lighthill PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lighthill PRIVATE ${CJSON_LIBRARY} m)
+if(NLopt_FOUND)
+  target_link_libraries(lighthill PRIVATE NLopt::nlopt)
+endif()
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill PRIVATE OpenMP::OpenMP_C)
 endif()
@@ -73,12 +94,16 @@ add_library(lighthill_static STATIC $<TARGET_OBJECTS:lighthill_objects>)
 target_include_directories(lighthill_static PUBLIC include ${CMAKE_BINARY_DIR}/include
   ${CJSON_INCLUDE_DIR} PRIVATE src)
 target_link_libraries(lighthill_static PUBLIC ${CJSON_LIBRARY} m)
+if(NLopt_FOUND)
+  target_link_libraries(lighthill_static PUBLIC NLopt::nlopt)
+endif()
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_static PUBLIC OpenMP::OpenMP_C)
 endif()
 
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
-  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/accel_input.c app/sweep_rows.c)
+  app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/cmd_optimize.c app/accel_input.c
+  app/sweep_rows.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})

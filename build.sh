@@ -9,7 +9,7 @@
 set -eu
 cd "$(dirname "$0")"
 PKGS="build-essential cmake pkg-config libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy
-  python3-pytest python3-scipy"
+  python3-pytest python3-scipy libnlopt-dev"
 
 deps() {
   missing=""
@@ -34,7 +34,7 @@ cmd=${1:-swim}
 [ $# -gt 0 ] && shift
 case "$cmd" in
   swim) deps; build build -DCMAKE_BUILD_TYPE=Release; exec build/lighthill swim "$@" ;;
-  test) deps; build build -DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON -DLH_REQUIRE_PYTHON_TESTS=ON; ctest --test-dir build --output-on-failure "$@" ;;
+  test) deps; build build -DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON -DLH_REQUIRE_PYTHON_TESTS=ON -DLH_REQUIRE_NLOPT=ON; ctest --test-dir build --output-on-failure "$@" ;;
   asan) deps; build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLH_SANITIZE=ON -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON
         ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
           ctest --test-dir build-asan --output-on-failure "$@" ;;

@@ -377,6 +377,13 @@ int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char*
 
 /* ---- JSON output ---------------------------------------------------------------------------- */
 
+void cli_fmt_exact(char* b, size_t n, double v) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(b, n, "%.*g", p, v);
+    if (strtod(b, NULL) == v) return;
+  }
+}
+
 cJSON* cli_jnum(double v) {
   char b[40];
   if (!isfinite(v)) return cJSON_CreateNull();

@@ -8,6 +8,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "lighthill/experiments.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 
@@ -70,6 +71,8 @@ int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char*
 /* JSON output: build a cJSON tree, print it with cli_json_print (strings escaped by cJSON).
  * Numbers: cli_jnum (%.17g, exact) or cli_jnumf (a printf format), null when not finite. */
 cJSON* cli_jnum(double v);
+/* The shortest %.Ng (N = 15..17) that reads back as exactly v: exact and readable. */
+void cli_fmt_exact(char* b, size_t n, double v);
 cJSON* cli_jnumf(const char* fmt, double v);
 /* Print root and a newline as `{"a": 1, "b": [1, 2]}`; lines: one top-level member a line. 0 ok. */
 int cli_json_print(FILE* f, const cJSON* root, int lines);
@@ -101,6 +104,13 @@ int cmd_midlines(int argc, char** argv);
 int cmd_lateral(int argc, char** argv);
 int cmd_thrust(int argc, char** argv);
 int cmd_transient(int argc, char** argv);
+int cmd_optimize(int argc, char** argv);
+
+/* A sweep row's result columns (speed_mps ... status; docs/reproduction.md): their header and
+ * their text for r (no newline); head: the head-frame speed metric; turning: a turning gait
+ * (the radius column is filled). */
+extern const char SWEEP_RESULT_HEADER[];
+void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning);
 
 /* Options shared by the simulating commands. */
 typedef struct cliSim {

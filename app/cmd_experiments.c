@@ -35,14 +35,6 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The shortest %.Ng (N = 15..17) that reads back as exactly v: exact and readable. */
-static void fmt_exact(char* b, size_t n, double v) {
-  for (int p = 15; p <= 17; p++) {
-    snprintf(b, n, "%.*g", p, v);
-    if (strtod(b, NULL) == v) return;
-  }
-}
-
 /* %.17g, or an empty field for NaN (inf prints as inf). */
 static void fmt17(char* b, size_t n, double v) {
   if (isnan(v))
@@ -151,11 +143,14 @@ static int list_parse(const char* cmd, const char* opt, const char* s, numList* 
 
 /* ---- sweep ------------------------------------------------------------------------------ */
 
-static const char* SWEEP_HEADER =
-    "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
-    "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,power_motor_w,power_motor_positive_"
-    "w,power_drag_w,power_caudal_w,power_spring_w,cost_of_transport,energy_per_m_j,efficiency,"
-    "saturated_fraction,status\n";
+/* the result columns of a row, after the four gait columns (also lighthill optimize's) */
+#define SWEEP_RESULT_COLS                                                                          \
+  "speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,thrust_axial_n,"                   \
+  "max_motor_torque_nm,torque_limited,radius_m,power_motor_w,power_motor_positive_w,"              \
+  "power_drag_w,power_caudal_w,power_spring_w,cost_of_transport,energy_per_m_j,efficiency,"        \
+  "saturated_fraction,status"
+const char SWEEP_RESULT_HEADER[] = SWEEP_RESULT_COLS;
+static const char* SWEEP_HEADER = "freq_hz,amp_deg,waves,turn," SWEEP_RESULT_COLS "\n";
 /* the header of the files written before the energy columns (refused on resume, by name) */
 static const char* SWEEP_HEADER_V1 =
     "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
@@ -191,7 +186,7 @@ static int grid_texts(sweepGrid* G) {
     if (!G->txt[a]) return -1;
     for (int i = 0; i < G->ax[a].n; i++) {
       char b[40];
-      fmt_exact(b, sizeof(b), G->ax[a].v[i]);
+      cli_fmt_exact(b, sizeof(b), G->ax[a].v[i]);
       if (!(G->txt[a][i] = strdup(b))) return -1;
     }
   }
@@ -236,7 +231,7 @@ static long grid_find(const sweepGrid* G, const sweepRow* row) {
 static cJSON* json_exact(double v) {
   char b[40];
   if (!isfinite(v)) return cJSON_CreateNull();
-  fmt_exact(b, sizeof(b), v);
+  cli_fmt_exact(b, sizeof(b), v);
   return cJSON_CreateRaw(b);
 }
 
@@ -365,33 +360,39 @@ static char* metadata_diff(const char* old_text, const char* new_text) {
   return msg[0] ? strdup(msg) : NULL;
 }
 
-/* One CSV row (with its newline) into b. */
-static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult* r,
-                      int head) {
-  int ix[4];
-  grid_cell(G, c, ix);
+void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning) {
   const lhResult* res = &r->res;
   const int st = res->status;
   double speed = head ? r->last.speed_head : res->speed;
   const char* status = lh_sweep_status(r);
-  char v[18][40];
-  for (int k = 0; k < 18; k++) v[k][0] = 0;
+  char v[17][40];
+  for (int k = 0; k < 17; k++) v[k][0] = 0;
   if (!st) {
     fmt17(v[0], 40, speed);
     for (int k = 0; k < 4; k++) fmt17(v[1 + k], 40, res->thrust[k]);
     fmt17(v[5], 40, res->max_motor_torque);
     if (!isnan(res->max_motor_torque)) snprintf(v[6], 40, "%d", r->torque_limited);
-    if (G->ax[3].v[ix[3]] != 0) fmt17(v[7], 40, res->radius);
+    if (turning) fmt17(v[7], 40, res->radius);
     const lhPeriodStat* p = &r->last; /* the last full period, as the speed and thrusts */
     const double e[9] = {p->power_motor,  p->power_motor_positive, p->power_drag,
                          p->power_caudal, p->power_spring,         p->cost_of_transport,
                          p->energy_per_m, p->efficiency,           p->saturated_fraction};
     for (int k = 0; k < 9; k++) fmt17(v[8 + k], 40, e[k]);
   }
-  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n",
-           G->txt[0][ix[0]], G->txt[1][ix[1]], G->txt[2][ix[2]], G->txt[3][ix[3]], v[0], v[1], v[2],
-           v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15],
-           v[16], status);
+  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s", v[0], v[1], v[2], v[3],
+           v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
+           status);
+}
+
+/* One CSV row (with its newline) into b. */
+static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult* r,
+                      int head) {
+  int ix[4];
+  grid_cell(G, c, ix);
+  char res[1024];
+  sweep_result_text(res, sizeof(res), r, head, G->ax[3].v[ix[3]] != 0);
+  snprintf(b, n, "%s,%s,%s,%s,%s\n", G->txt[0][ix[0]], G->txt[1][ix[1]], G->txt[2][ix[2]],
+           G->txt[3][ix[3]], res);
 }
 
 static void sweep_help(void) {
@@ -453,7 +454,7 @@ typedef struct {
 static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d) {
   sweepCtx* c = (sweepCtx*)user;
   const long cell = c->todo[i];
-  char line[1024];
+  char line[2048];
   sweep_row(line, sizeof(line), c->G, cell, r, c->head);
   char* copy = strdup(line);
   if (!copy) {

@@ -18,6 +18,7 @@ static const struct {
     {"lateral", cmd_lateral, "maximal lateral displacement of each segment (Fig. 9) as CSV"},
     {"thrust", cmd_thrust, "the four thrust components over one cycle (Fig. 10) as CSV"},
     {"transient", cmd_transient, "start from rest with the CPG, one snapshot a period (Fig. 13)"},
+    {"optimize", cmd_optimize, "the fastest (or cheapest) gait under the servo torque limit"},
 };
 
 static void usage(FILE* f) {

@@ -402,6 +402,75 @@ def radius(rows, figdir, summary):
 
 # ---- summary numbers -----------------------------------------------------------------------
 
+def optimum(datadir, figdir, rows, summary):
+    """The optimiser's gaits on the speed map (lighthill optimize, docs/optimize.md)."""
+    import json
+    p = lambda n: os.path.join(datadir, n)  # noqa: E731
+    if not (os.path.exists(p("optimize_box.json")) and os.path.exists(p("optimize.csv"))):
+        return
+    box = json.load(open(p("optimize_box.json")))["best"]
+    full = json.load(open(p("optimize.json")))["best"]
+    evals = read(p("optimize.csv"))
+    G = grid(rows)
+    nu = max(G)  # the optimum within the sweep's box lies on its highest frequency
+    amps, waves, Z, lim = G[nu]
+    feas = [r for r in rows if r["status"] == "ok" and r["torque_limited"] == "0"]
+    cell = max(feas, key=lambda r: num(r["speed_mps"]))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12.5, 5.0))
+    im = a1.imshow(Z, origin="lower", cmap="viridis", aspect="auto", vmin=0,
+                   extent=(-0.5, len(waves) - 0.5, -0.5, len(amps) - 0.5))
+    for i in range(len(amps)):
+        for j in range(len(waves)):
+            if not np.isnan(Z[i, j]):
+                a1.text(j, i + 0.2, "%.3f" % Z[i, j], ha="center", fontsize=7,
+                        color="k" if Z[i, j] > 0.6 * np.nanmax(Z) else "w")
+            if lim[i, j]:
+                a1.plot([j + 0.12, j + 0.42], [i - 0.42, i - 0.12], color="w", lw=1.4)
+                a1.plot([j + 0.12, j + 0.42], [i - 0.12, i - 0.42], color="w", lw=1.4)
+    if float(cell["freq_hz"]) == nu:
+        a1.add_patch(plt.Rectangle((waves.index(float(cell["waves"])) - 0.5,
+                                    amps.index(float(cell["amp_deg"])) - 0.5), 1, 1,
+                                   fill=False, ec="r", lw=2))
+    if abs(box["freq_hz"] - nu) < 1e-9:
+        x = np.interp(box["waves"], waves, range(len(waves)))
+        y = np.interp(box["amp_deg"], amps, range(len(amps)))
+        a1.plot([x], [y], marker="*", ms=18, mfc="orange", mec="k")
+    a1.set_xticks(range(len(waves)))
+    a1.set_xticklabels(["%g" % w for w in waves])
+    a1.set_yticks(range(len(amps)))
+    a1.set_yticklabels(["%g" % a for a in amps])
+    a1.set_xlabel("number of waves k")
+    a1.set_ylabel("amplitude A (deg)")
+    a1.set_title("speed map at ν = %g Hz: red box, fastest cell within 0.57 N m (%.3f m/s);\n"
+                 "star, the optimum in the sweep's box (k = %.3f, A = %.2f°: %.3f m/s)"
+                 % (nu, num(cell["speed_mps"]), box["waves"], box["amp_deg"], box["speed_mps"]),
+                 fontsize=9)
+    fig.colorbar(im, ax=a1).set_label("cruising speed (m/s)")
+    ok = [r for r in evals if r["status"] == "ok"]
+    sc = a2.scatter([num(r["max_motor_torque_nm"]) for r in ok], [num(r["speed_mps"]) for r in ok],
+                    c=[num(r["freq_hz"]) for r in ok], cmap="plasma", s=14,
+                    marker="o", label="optimiser's evaluations")
+    fig.colorbar(sc, ax=a2).set_label("frequency ν (Hz)")
+    ss = [r for r in rows if r["status"] == "ok"]
+    a2.scatter([num(r["max_motor_torque_nm"]) for r in ss], [num(r["speed_mps"]) for r in ss],
+               marker="s", s=16, facecolors="none", edgecolors="0.5", label="the 100-gait sweep")
+    a2.plot([full["max_motor_torque_nm"]], [full["speed_mps"]], marker="*", ms=18, mfc="orange",
+            mec="k", ls="none", label="optimum, default bounds: %.3f m/s" % full["speed_mps"])
+    a2.axvline(0.57, color="r", ls="--", lw=1, label="servo limit 0.57 N m")
+    a2.set_xlabel("peak motor torque over the last period (N m)")
+    a2.set_ylabel("cruising speed (m/s)")
+    a2.set_xlim(0, 1.5)
+    a2.legend(fontsize=8, loc="lower right")
+    a2.set_title("every evaluation of lighthill optimize (ν 0.4-1.2 Hz, A 10-50°, k 0.25-2)",
+                 fontsize=9)
+    fig.tight_layout()
+    save(fig, figdir, "fig14_optimum.png")
+    summary.append("optimum within the sweep's box: %.4f m/s (sweep's best cell within the limit "
+                   "%.4f m/s); default bounds: %.4f m/s at nu = %.3f Hz, A = %.2f deg, k = %.3f"
+                   % (box["speed_mps"], num(cell["speed_mps"]), full["speed_mps"],
+                      full["freq_hz"], full["amp_deg"], full["waves"]))
+
+
 def sweep_summary(name, rows, summary):
     ok = [r for r in rows if r["status"] == "ok"]
     sp = [num(r["speed_mps"]) for r in ok]
@@ -448,6 +517,7 @@ def main():
                                % (min(ratio), max(ratio), float(np.median(ratio))))
             ratio = [num(b["speed_mps"]) / num(a["speed_mps"]) for a, b in zip(rows, rh)]
             summary.append("head-frame / earth-frame speed: %.3f..%.3f" % (min(ratio), max(ratio)))
+        optimum(datadir, figdir, rows, summary)
     if os.path.exists(p("sweep_turning.csv")):
         radius(read(p("sweep_turning.csv")), figdir, summary)
     midlines_forward(datadir, figdir)

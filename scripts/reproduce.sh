@@ -33,6 +33,14 @@ say "forward grid with the caudal term off (its share of the speed)"
 fresh "$DIR/sweep_forward_nocaudal.csv"
 "$L" sweep $TH --no-caudal --out "$DIR/sweep_forward_nocaudal.csv"
 
+# ---- the best gait within the servo limit (lighthill optimize, docs/optimize.md) ----
+if "$L" optimize --help >/dev/null 2>&1; then
+  say "optimum within the servo limit: the sweep's box, then the default bounds"
+  "$L" optimize $TH --quiet --freq 0.4:1.0 --amp 25:45 --waves 0.5:1.5 --json \
+    --out "$DIR/optimize_box.csv" >"$DIR/optimize_box.json"
+  "$L" optimize $TH --quiet --json --out "$DIR/optimize.csv" >"$DIR/optimize.json"
+fi
+
 # ---- Fig. 11: the turning gaits of Table 2 ----
 say "turning gaits (5.3.2, Table 2)"
 fresh "$DIR/sweep_turning.csv"

@@ -2,6 +2,7 @@
  * offsets that bindings use to view lhData without copying. */
 #include "internal.h"
 #include "lighthill/experiments.h"
+#include "lighthill/optimize.h"
 
 #include <stddef.h>
 #include <stdlib.h>
@@ -61,7 +62,8 @@ size_t lh_sizeof(int which) {
                                 sizeof(lhObs),         sizeof(lhResult),    sizeof(lhRunOpts),
                                 sizeof(lhPeriodStat),  sizeof(lhModelInfo), sizeof(lhExpResult),
                                 sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
-                                sizeof(lhDataOffsets), sizeof(lhAdaptive)};
+                                sizeof(lhDataOffsets), sizeof(lhAdaptive),  sizeof(lhOptVar),
+                                sizeof(lhOptProblem),  sizeof(lhOptEval),   sizeof(lhOptResult)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

@@ -1301,3 +1301,168 @@ char* lh_model_to_json(const lhModel* m) {
   }
   return b.p;
 }
+
+/* ---- setting values by key (lh_model_set_values) ------------------------------------------ */
+
+static void msgf(char* err, size_t errlen, const char* fmt, ...) {
+  if (!err || !errlen) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, errlen, fmt, ap);
+  va_end(ap);
+}
+
+/* The number of items of a per-item group of the file, or 0 for a group without items. */
+static int group_items(const Layout* L, const lhModel* m, const char* group, size_t len) {
+  static const char* const names[] = {"segment", "shaft", "joint", "motor", "spring"};
+  const int counts[] = {L->nseg, L->nshaft, m->njnt, L->nmotor, L->nspring};
+  for (int k = 0; k < 5; k++)
+    if (strlen(names[k]) == len && !memcmp(names[k], group, len)) return counts[k];
+  return 0;
+}
+
+/* Set the number at key (a.b, a.b[i]) in the tree; an array without [i] gets v everywhere, and
+ * a per-item value written once for all items is spread into an array first when [i] is given. */
+static int set_key(cJSON* root, const Layout* L, const lhModel* m, const char* key, double v,
+                   char* err, size_t errlen) {
+  const char* dot = strchr(key, '.');
+  const char* br = strchr(key, '[');
+  if (!dot || dot == key || (br && br < dot)) {
+    msgf(err, errlen, "model key '%s': not of the form group.key or group.key[i]", key);
+    return LH_ERR_ARG;
+  }
+  char group[64], name[64];
+  const size_t glen = (size_t)(dot - key);
+  const char* name_end = br ? br : key + strlen(key);
+  const size_t nlen = (size_t)(name_end - dot - 1);
+  if (glen >= sizeof(group) || nlen == 0 || nlen >= sizeof(name) || memchr(dot + 1, '.', nlen)) {
+    msgf(err, errlen, "model key '%s': not of the form group.key or group.key[i]", key);
+    return LH_ERR_ARG;
+  }
+  memcpy(group, key, glen);
+  group[glen] = 0;
+  memcpy(name, dot + 1, nlen);
+  name[nlen] = 0;
+  long index = -1;
+  if (br) {
+    char* end = NULL;
+    errno = 0;
+    index = strtol(br + 1, &end, 10);
+    if (end == br + 1 || errno || *end != ']' || end[1] || index < 0 || br[1] == '+' ||
+        br[1] == '-') {
+      msgf(err, errlen, "model key '%s': the item must be [i] with 0 <= i, at the end", key);
+      return LH_ERR_ARG;
+    }
+  }
+  cJSON* g = cJSON_GetObjectItemCaseSensitive(root, group);
+  cJSON* node = cJSON_IsObject(g) ? cJSON_GetObjectItemCaseSensitive(g, name) : NULL;
+  if (!node) {
+    msgf(err, errlen, "model key '%s': the model has no key %s.%s", key, group, name);
+    return LH_ERR_ARG;
+  }
+  if (!strcmp(group, "gait") || !strcmp(group, "modules")) {
+    msgf(err, errlen, "model key '%s': the gait and the module layout are not model values%s", key,
+         !strcmp(group, "gait") ? " (use the gait's own variables)" : "");
+    return LH_ERR_ARG;
+  }
+  const int items = group_items(L, m, group, glen);
+  if (cJSON_IsNumber(node) && index >= 0) {
+    if (index >= items) {
+      msgf(err, errlen, "model key '%s': item %ld out of range (%s has %d items)", key, index,
+           group, items);
+      return LH_ERR_ARG;
+    }
+    const double all = node->valuedouble;
+    cJSON* arr = cJSON_CreateArray();
+    for (int k = 0; arr && k < items; k++) {
+      cJSON* x = cJSON_CreateNumber(all);
+      if (!x || !cJSON_AddItemToArray(arr, x)) {
+        cJSON_Delete(x);
+        cJSON_Delete(arr);
+        arr = NULL;
+      }
+    }
+    if (!arr || !cJSON_ReplaceItemInObjectCaseSensitive(g, name, arr)) {
+      cJSON_Delete(arr);
+      msgf(err, errlen, "out of memory");
+      return LH_ERR_NOMEM;
+    }
+    node = arr;
+  }
+  if (cJSON_IsNumber(node)) {
+    cJSON_SetNumberValue(node, v);
+    return LH_OK;
+  }
+  if (!cJSON_IsArray(node)) {
+    msgf(err, errlen, "model key '%s': %s.%s is not a number or a list of numbers", key, group,
+         name);
+    return LH_ERR_ARG;
+  }
+  const int n = cJSON_GetArraySize(node);
+  if (index >= n) {
+    msgf(err, errlen, "model key '%s': item %ld out of range (%s.%s has %d items)", key, index,
+         group, name, n);
+    return LH_ERR_ARG;
+  }
+  for (int k = 0; k < n; k++) {
+    cJSON* x = cJSON_GetArrayItem(node, k);
+    if (!cJSON_IsNumber(x)) {
+      msgf(err, errlen, "model key '%s': %s.%s is not a list of numbers", key, group, name);
+      return LH_ERR_ARG;
+    }
+    if (index < 0 || k == index) cJSON_SetNumberValue(x, v);
+  }
+  return LH_OK;
+}
+
+int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
+                        lhModel* out, char* err, size_t errlen) {
+  if (err && errlen) err[0] = 0;
+  if (!in || !out || n < 0 || (n > 0 && (!keys || !values))) {
+    msgf(err, errlen, "lh_model_set_values: bad arguments");
+    return LH_ERR_ARG;
+  }
+  for (int k = 0; k < n; k++)
+    if (!keys[k] || !isfinite(values[k])) {
+      msgf(err, errlen, "model key '%s': the value must be a finite number",
+           keys[k] ? keys[k] : "(null)");
+      return LH_ERR_ARG;
+    }
+  char* text = lh_model_to_json(in);
+  if (!text) {
+    msgf(err, errlen, "out of memory");
+    return LH_ERR_NOMEM;
+  }
+  cJSON* root = cJSON_Parse(text);
+  free(text);
+  if (!root) {
+    msgf(err, errlen, "out of memory");
+    return LH_ERR_NOMEM;
+  }
+  Layout L;
+  make_layout(in, &L);
+  int st = LH_OK;
+  for (int k = 0; k < n && st == LH_OK; k++)
+    st = set_key(root, &L, in, keys[k], values[k], err, errlen);
+  char* edited = st == LH_OK ? cJSON_PrintUnformatted(root) : NULL;
+  cJSON_Delete(root);
+  if (st != LH_OK) return st;
+  if (!edited) {
+    msgf(err, errlen, "out of memory");
+    return LH_ERR_NOMEM;
+  }
+  char lerr[LH_ERRLEN];
+  st = lh_model_load_json(out, edited, strlen(edited), "<model>", lerr, sizeof(lerr));
+  cJSON_free(edited);
+  if (st != LH_OK) {
+    /* the loader names the key and the rule; drop its "<model>:LINE: " prefix */
+    const char* p = lerr;
+    if (!strncmp(p, "<model>:", 8)) p += 8;
+    while (*p >= '0' && *p <= '9') p++;
+    if (*p == ':') p++;
+    while (*p == ' ') p++;
+    msgf(err, errlen, "%s", p);
+    return LH_ERR_MODEL;
+  }
+  return LH_OK;
+}

@@ -67,6 +67,13 @@ if(NOT LH_SANITIZE)
   set_tests_properties(install PROPERTIES TIMEOUT 300)
 endif()
 
+# the optimiser (lh_optimize, lighthill optimize) and model values set by their keys
+add_executable(test_optimize test_optimize.c)
+target_link_libraries(test_optimize PRIVATE lighthill_static m)
+add_test(NAME optimize COMMAND test_optimize)
+add_test(NAME optimize_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_optimize.sh $<TARGET_FILE:lighthill_cli>)
+set_tests_properties(optimize_cli PROPERTIES TIMEOUT 300)
+
 # the step check (period resolved, stiffest joint resolved) on the command line
 add_test(NAME steps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_steps.sh $<TARGET_FILE:lighthill_cli>)
 

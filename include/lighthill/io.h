@@ -24,6 +24,17 @@ int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
  * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
 char* lh_model_to_json(const lhModel* m);
 
+/* A copy of the model `in` with n numeric values of its model file set: keys[k] is a key of the
+ * file (docs/model-format.md) as group.key ("fluid.cd", "motor.torque_limit": the one value;
+ * "segment.length": every item) or group.key[i] (item i from 0, head to tail: "segment.length[7]",
+ * the tail fin of AmphiBot III). The result is the file with those values, loaded again: out is
+ * validated and finalized like any loaded model, and a value that breaks a rule gets LH_ERR_MODEL
+ * with the loader's message naming the key. LH_ERR_ARG for a key the file does not have (or the
+ * gait's and the modules' keys, which are not model values), LH_ERR_NOMEM. in and out may be the
+ * same model. */
+int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
+                        lhModel* out, char* err, size_t errlen);
+
 /* Strict JSON: LH_OK when text[0..len) is exactly one RFC 8259 JSON value with whitespace
  * around it (a leading UTF-8 byte order mark is allowed): valid UTF-8, no NUL byte, no control
  * character inside a string, numbers in the strict grammar (no 022, 5., +1, .5, inf), nesting at

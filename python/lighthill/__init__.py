@@ -16,12 +16,12 @@ except ImportError as _e:
 
 from ._errors import DivergedError, GaitError, LighthillError, ModelError
 from . import _lib
-from ._api import (SWEEP_COLUMNS, THRUST_COMPONENTS, Gait, Model, Result, Simulation,
-                   SweepResult, accel, lateral, swim, sweep, thrust_cycle)
+from ._api import (SWEEP_COLUMNS, THRUST_COMPONENTS, Gait, Model, OptimizeResult, Result,
+                   Simulation, SweepResult, accel, lateral, optimize, swim, sweep, thrust_cycle)
 
 __version__ = _lib.VERSION
 LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
            "DivergedError", "Model", "Gait", "Simulation", "Result", "SweepResult", "swim",
-           "accel", "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS"]
+           "accel", "sweep", "lateral", "thrust_cycle", "optimize", "OptimizeResult", "THRUST_COMPONENTS", "SWEEP_COLUMNS"]

@@ -355,6 +355,23 @@ class Model:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
 
+    def with_values(self, values):
+        """A new model with numeric values of its model file set by key (lh_model_set_values):
+        {"segment.length[7]": 0.25, "fluid.cd": 2.0, "motor.kp": 40}; group.key sets the value or
+        every item, group.key[i] item i from the head (docs/model-format.md). ModelError names
+        the key of a value the rules refuse or a key the file does not have."""
+        keys = [str(k).encode() for k in values]
+        vals = [_finite(str(k), v, ModelError) for k, v in values.items()]
+        n = len(keys)
+        ck = (ctypes.c_char_p * max(n, 1))(*keys)
+        cv = (ctypes.c_double * max(n, 1))(*vals)
+        m = self.copy()
+        err = _errbuf()
+        st = L.lh_model_set_values(self._p, n, ck, cv, m._p, err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
     @property
     def quadrature(self):
         """"gauss" or "exact": how the lateral drag integrals (16) are computed."""
@@ -775,29 +792,159 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     if st:
         _raise(st, _text(err))
     cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:-1]}
-    status = []
-    for i in range(n):
-        r = results[i]
-        res = r.res
-        status.append(L.lh_sweep_status(byref(r)).decode())
-        if res.status != L.LH_OK:
-            continue  # the CSV leaves every value empty
-        cols["speed_mps"][i] = r.last.speed_head if speed_metric == "head" else res.speed
-        for k, c in enumerate(THRUST_COMPONENTS):
-            cols["thrust_%s_n" % c][i] = res.thrust[k]
-        cols["max_motor_torque_nm"][i] = res.max_motor_torque
-        if not math.isnan(res.max_motor_torque):
-            cols["torque_limited"][i] = float(r.torque_limited)
-        if grid[3, i] != 0:
-            cols["radius_m"][i] = res.radius
-        for col, field in _ENERGY:
-            cols[col][i] = getattr(r.last, field)
+    status = [_result_columns(cols, i, results[i], grid[3, i] != 0, speed_metric == "head")
+              for i in range(n)]
     out = SweepResult(freq_hz=grid[0].copy(), amp_deg=grid[1].copy(), waves=grid[2].copy(),
                       turn=grid[3].copy())
     out.update(cols)
     out["status"] = np.array(status, dtype=str)
     out = SweepResult((k, out[k]) for k in SWEEP_COLUMNS)
     return out.to_pandas() if as_frame else out
+
+
+def _result_columns(cols, i, r, turning, head=False):
+    """Row i of the sweep's result columns (the CSV's values, NaN where it is empty) from the
+    lhExpResult r; returns the status word."""
+    res = r.res
+    if res.status == L.LH_OK:  # else the CSV leaves every value empty
+        cols["speed_mps"][i] = r.last.speed_head if head else res.speed
+        for k, c in enumerate(THRUST_COMPONENTS):
+            cols["thrust_%s_n" % c][i] = res.thrust[k]
+        cols["max_motor_torque_nm"][i] = res.max_motor_torque
+        if not math.isnan(res.max_motor_torque):
+            cols["torque_limited"][i] = float(r.torque_limited)
+        if turning:
+            cols["radius_m"][i] = res.radius
+        for col, field in _ENERGY:
+            cols[col][i] = getattr(r.last, field)
+    return L.lh_sweep_status(byref(r)).decode()
+
+
+# ---- optimisation ---------------------------------------------------------------------------------
+class OptimizeResult(Result):
+    """What optimize() found: best (a dict of the CSV's columns for the best evaluation),
+    found (bool), evaluations (int), design, local_runs, objective, and history (a SweepResult-like
+    dict of numpy columns, one entry per evaluation in (start, k) order: evaluation, start, the
+    sweep's columns, the model keys, objective, feasible)."""
+
+
+# the gait variables: name, lhOptVarKind, the factor to the library's unit (amp: deg -> rad)
+_OPT_GAIT = (("freq", 0, 1.0), ("amp_deg", 1, math.pi / 180.0), ("waves", 2, 1.0),
+             ("turn", 3, 1.0))
+_OPT_MODEL = 4
+
+
+def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn=None,
+             params=None, gait=None, constraint=True, evals=200, design=0, starts=0, xtol=0.0,
+             seed=1, threads=None, duration=10.0, dt=5e-4, stop_distance=5.0, integrator="rk4",
+             rtol=None, atol=None):
+    """The fastest (objective="speed") or cheapest ("cot": cost of transport) gait within bounds
+    under the model's servo torque limit (lh_optimize, as `lighthill optimize`; docs/optimize.md).
+
+    freq (Hz), amp_deg (deg), waves, turn: a (lo, hi) pair to search, a number to fix, or None
+    (the model's gait, or `gait`'s). When none is a pair, the search is over freq (0.4, 1.2),
+    amp_deg (10, 50), waves (0.25, 2) minus those fixed. params: {"segment.length[7]": (lo, hi),
+    ...}, numeric model values by their model-file key. constraint=False drops the torque
+    constraint (a model without a limit has none). The runs: duration, dt, stop_distance (5 m, as
+    the forward sweep), integrator. Deterministic in seed, whatever threads is.
+
+    Returns an OptimizeResult; GaitError or ModelError for a bad problem (the library's message),
+    RuntimeError when the library was built without NLopt."""
+    model = _model_arg(model)
+    if not L.lh_optimize_available():
+        raise RuntimeError("lighthill: this liblighthill was built without NLopt (libnlopt-dev)")
+    if objective not in ("speed", "cot"):
+        raise ValueError("objective: %r is not 'speed' or 'cot'" % (objective,))
+    base = _gait_arg(model, gait)
+    fixed = {}
+    ranges = []
+    for (name, kind, scale), v in zip(_OPT_GAIT, (freq, amp_deg, waves, turn)):
+        if v is None:
+            continue
+        if np.ndim(v) == 0:
+            fixed[name] = _finite(name, v, GaitError)
+        else:
+            lo, hi = (_finite(name, x, GaitError) for x in v)
+            ranges.append((name, kind, lo * scale, hi * scale))
+    if fixed:
+        base = base.replace(**fixed)
+    if not ranges:
+        default = {"freq": (0.4, 1.2), "amp_deg": (10.0, 50.0), "waves": (0.25, 2.0)}
+        for name, kind, scale in _OPT_GAIT:
+            if name in default and name not in fixed:
+                lo, hi = default[name]
+                ranges.append((name, kind, lo * scale, hi * scale))
+    p = L.lh_opt_problem_default()
+    p.nvar = 0
+    variables = []
+    for name, kind, lo, hi in ranges:
+        v = p.var[p.nvar]
+        v.kind, v.lo, v.hi = kind, lo, hi
+        p.nvar += 1
+        variables.append(name)
+    for key, (lo, hi) in (params or {}).items():
+        if p.nvar == L.LH_OPT_MAXVAR:
+            raise ValueError("at most %d variables" % L.LH_OPT_MAXVAR)
+        kb = str(key).encode()
+        if len(kb) >= L.LH_OPT_KEYLEN or b"\0" in kb:
+            raise ValueError("params: key %r is too long" % (key,))
+        v = p.var[p.nvar]
+        v.kind, v.key = _OPT_MODEL, kb
+        v.lo, v.hi = _finite(key, lo, ModelError), _finite(key, hi, ModelError)
+        p.nvar += 1
+        variables.append(str(key))
+    p.objective = 0 if objective == "speed" else 1
+    p.base = base._c()
+    p.run = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
+    p.torque_constraint = int(bool(constraint) and model._info.torque_limit > 0)
+    p.max_evals = _integer("evals", evals, 2)
+    p.design = _integer("design", design, 0)
+    p.starts = _integer("starts", starts, 0)
+    p.xtol = _finite("xtol", xtol)
+    p.seed = _integer("seed", seed, 0)
+    p.threads = 0 if threads is None else _integer("threads", threads, 1)
+    err = _errbuf()
+    st = L.lh_opt_check(model._p, byref(p), err, len(err))
+    if st:
+        raise GaitError(_text(err) or _status_text(st), st)
+    evals_seen = []
+
+    def on_eval(user, e, d):
+        ev = e.contents
+        ex = L.lhExpResult.from_buffer_copy(ev.r)
+        evals_seen.append((ev.start, ev.k, [ev.x[i] for i in range(p.nvar)],
+                           (ev.gait.freq, ev.gait.amp * 180.0 / math.pi, ev.gait.waves,
+                            ev.gait.turn), ex, ev.objective, ev.feasible))
+        return 0
+
+    cb = L.OPT_EVAL_FN(on_eval)
+    res = L.lhOptResult()
+    err = _errbuf()
+    st = L.lh_optimize(model._p, byref(p), cb, None, byref(res), err, len(err))
+    if st:
+        _raise(st, _text(err))
+    evals_seen.sort(key=lambda t: (t[0], t[1]))
+    n = len(evals_seen)
+    keys = [k for k in variables if k not in ("freq", "amp_deg", "waves", "turn")]
+    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:-1]}
+    hist = Result(evaluation=np.arange(n), start=np.array([t[0] for t in evals_seen], dtype=int))
+    for c, name in enumerate(("freq_hz", "amp_deg", "waves", "turn")):
+        hist[name] = np.array([t[3][c] for t in evals_seen])
+    for key in keys:
+        j = variables.index(key)
+        hist[key] = np.array([t[2][j] for t in evals_seen])
+    status = [_result_columns(cols, i, t[4], t[3][3] != 0) for i, t in enumerate(evals_seen)]
+    hist.update(cols)
+    hist["status"] = np.array(status, dtype=str)
+    hist["objective"] = np.array([t[5] for t in evals_seen])
+    hist["feasible"] = np.array([bool(t[6]) for t in evals_seen])
+    best_i = next((i for i, t in enumerate(evals_seen)
+                   if t[0] == res.best.start and t[1] == res.best.k), None)
+    best = None if best_i is None else {k: (v[best_i].item() if hasattr(v[best_i], "item")
+                                            else v[best_i]) for k, v in hist.items()}
+    return OptimizeResult(best=best, found=bool(res.found), evaluations=int(res.evaluations),
+                          design=int(res.design), local_runs=int(res.starts),
+                          objective=objective, variables=variables, history=hist)
 
 
 # ---- one-cycle experiments ------------------------------------------------------------------------

@@ -105,9 +105,37 @@ class lhDataOffsets(Structure):
                                          "tau", "pose", "eta", "H", "rddot", "msg")]
 
 
+LH_OPT_MAXVAR = 16
+LH_OPT_KEYLEN = 96
+
+
+class lhOptVar(Structure):
+    _fields_ = [("kind", c_int), ("key", c_char * LH_OPT_KEYLEN), ("lo", c_double),
+                ("hi", c_double)]
+
+
+class lhOptProblem(Structure):
+    _fields_ = [("objective", c_int), ("nvar", c_int), ("var", lhOptVar * LH_OPT_MAXVAR),
+                ("base", lhGait), ("run", lhRunOpts), ("torque_constraint", c_int),
+                ("max_evals", c_long), ("design", c_long), ("starts", c_int), ("xtol", c_double),
+                ("seed", ctypes.c_ulonglong), ("threads", c_int)]
+
+
+class lhOptEval(Structure):
+    _fields_ = [("start", c_int), ("k", c_long), ("x", c_double * LH_OPT_MAXVAR),
+                ("gait", lhGait), ("r", lhExpResult), ("objective", c_double),
+                ("torque_margin", c_double), ("feasible", c_int)]
+
+
+class lhOptResult(Structure):
+    _fields_ = [("best", lhOptEval), ("found", c_int), ("evaluations", c_long),
+                ("design", c_long), ("starts", c_int), ("nlopt_status", c_int * 64)]
+
+
 # lh_sizeof(which): 0 lhModel, 1 lhData, then these
 _SIZEOF = {2: lhGait, 3: lhObs, 4: lhResult, 5: lhRunOpts, 6: lhPeriodStat, 7: lhModelInfo,
-           8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets}
+           8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets,
+           14: lhOptVar, 15: lhOptProblem, 16: lhOptEval, 17: lhOptResult}
 
 
 # ---- finding the library ------------------------------------------------------------------------
@@ -209,6 +237,15 @@ lh_lateral = _proto("lh_lateral", c_int, P, P, POINTER(lhGait), c_double, c_long
 lh_cycle_samples = _proto("lh_cycle_samples", c_long, POINTER(lhGait), c_double)
 lh_thrust_cycle = _proto("lh_thrust_cycle", c_int, P, P, POINTER(lhGait), c_double, c_long, c_long,
                          P, P, POINTER(c_long), P)
+
+OPT_EVAL_FN = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(lhOptEval), c_void_p)
+lh_model_set_values = _proto("lh_model_set_values", c_int, P, c_int, POINTER(c_char_p),
+                             POINTER(c_double), P, c_char_p, c_size_t)
+lh_optimize_available = _proto("lh_optimize_available", c_int)
+lh_opt_problem_default = _proto("lh_opt_problem_default", lhOptProblem)
+lh_opt_check = _proto("lh_opt_check", c_int, P, POINTER(lhOptProblem), c_char_p, c_size_t)
+lh_optimize = _proto("lh_optimize", c_int, P, POINTER(lhOptProblem), OPT_EVAL_FN, c_void_p,
+                     POINTER(lhOptResult), c_char_p, c_size_t)
 
 VERSION = lh_version().decode()
 

@@ -1,0 +1,518 @@
+/* lighthill optimize: the fastest (or cheapest) gait within bounds under the servo's torque limit
+ * (lh_optimize, docs/optimize.md). Parses, prints and writes; the library does the work. */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "lighthill/optimize.h"
+
+static void optimize_help(void) {
+  printf(
+      "usage: lighthill optimize [OPTIONS]\n\n"
+      "Search the gait (and, optionally, numeric model values) that maximises the cruising\n"
+      "speed or minimises the cost of transport, with the servo's peak torque as a constraint\n"
+      "(the model's motor.torque_limit; AmphiBot III: 0.57 N m). Method (docs/optimize.md): a\n"
+      "Latin-hypercube design drawn from --seed, run on all cores, then NLopt's COBYLA from its\n"
+      "best distinct points (one local run per core). Each evaluation is a run from rest, as in\n"
+      "lighthill sweep. The same options and seed give the same evaluations and the same best\n"
+      "gait, bit for bit, whatever the thread count.\n\n"
+      "variables (LO:HI is a range to search, a single number a fixed value):\n"
+      "  --freq LO:HI      wave frequency nu, Hz\n"
+      "  --amp LO:HI       wave amplitude A, degrees\n"
+      "  --waves LO:HI     number of waves k\n"
+      "  --turn LO:HI      turning offset alpha\n"
+      "  --param KEY=LO:HI a numeric model value named by its model-file key, group.key or\n"
+      "                    group.key[i] (docs/model-format.md), in its SI unit; e.g.\n"
+      "                    segment.length[7]=0.1:0.3 (AmphiBot III's tail fin, m); repeatable\n"
+      "                    (at most %d variables in all)\n"
+      "  When none of --freq/--amp/--waves/--turn is a range, the search is over --freq\n"
+      "  0.4:1.2 --amp 10:50 --waves 0.25:2 (those not fixed by a single number).\n\n"
+      "objective and constraint:\n"
+      "  --objective W     speed (default): maximise the cruising speed, m/s; cot: minimise\n"
+      "                    the cost of transport of the last full period (dimensionless)\n"
+      "  --no-constraint   drop the torque constraint (default: peak motor torque of the last\n"
+      "                    full period <= the model's torque_limit, when it has one)\n\n"
+      "search:\n"
+      "  --evals N         evaluation budget, design included (default 200, 2..%ld)\n"
+      "  --design N        initial-design points (default: 10 per variable, at most a third\n"
+      "                    of the budget)\n"
+      "  --starts N        local COBYLA runs from the best design points (default 4, <= 64)\n"
+      "  --xtol X          a local run stops when its step moves every variable by less than\n"
+      "                    X of its range (default 1e-4)\n"
+      "  --seed N          seed of the design's draw (default 1)\n"
+      "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS)\n\n"
+      "run (shared with swim; gait options not searched keep the model's gait):\n",
+      LH_OPT_MAXVAR, LH_OPT_MAXEVAL);
+  cli_sim_help(stdout);
+  printf("  --stop-distance M stop a run once the head is M m from its start (default 5, as the\n"
+         "                    forward sweep; 0: never)\n\n"
+         "output:\n"
+         "  --out FILE.csv    one row per evaluation, in the order (start, k): evaluation,\n"
+         "                    start (0 = the design, s = local run s), the sweep's columns\n"
+         "                    (docs/reproduction.md) with the model variables after turn, then\n"
+         "                    objective and feasible (1: a result within the constraint)\n"
+         "  --json            print the result as JSON on stdout: {\"best\": {the CSV's columns},\n"
+         "                    \"evaluations\": N, ...}; otherwise a summary\n"
+         "  --quiet           no progress on stderr\n"
+         "  --help            this text\n\n"
+         "Exit status: 0 a feasible gait was found; 1 none was (the CSV and JSON still say what\n"
+         "was tried) or a write failed; 2 bad usage or input.\n");
+}
+
+/* "LO:HI" -> a range (1), a plain number -> a fixed value (0), else -1 (printed). */
+static int range_or_value(const char* cmd, const char* opt, const char* v, double* lo, double* hi) {
+  const char* colon = strchr(v, ':');
+  if (!colon) return cli_double(cmd, opt, v, lo) ? 0 : -1;
+  char a[64], b[64];
+  const size_t la = (size_t)(colon - v), lb = strlen(colon + 1);
+  if (la == 0 || lb == 0 || la >= sizeof(a) || lb >= sizeof(b) || strchr(colon + 1, ':')) {
+    cli_error(cmd, "%s: '%s' is not LO:HI or a number", opt, v);
+    return -1;
+  }
+  memcpy(a, v, la);
+  a[la] = 0;
+  memcpy(b, colon + 1, lb + 1);
+  if (!cli_double(cmd, opt, a, lo) || !cli_double(cmd, opt, b, hi)) return -1;
+  if (!(*lo < *hi)) {
+    cli_error(cmd, "%s: the range %s needs LO < HI", opt, v);
+    return -1;
+  }
+  return 1;
+}
+
+typedef struct {
+  char** rows; /* (start, k) in completion order: kept and sorted at the end */
+  int* start;
+  long* k;
+  long n, cap;
+  int progress, objective, failed;
+  long budget;
+  double t0, last;
+  const lhOptProblem* p;
+  double best;
+  int have_best;
+} optCtx;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The row of e without its evaluation number: start, gait and model columns, the sweep's
+ * result columns, objective, feasible. */
+static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e) {
+  char gv[4][40];
+  const double g[4] = {e->gait.freq, e->gait.amp * 180.0 / M_PI, e->gait.waves, e->gait.turn};
+  for (int a = 0; a < 4; a++) cli_fmt_exact(gv[a], sizeof(gv[a]), g[a]);
+  size_t o = (size_t)snprintf(b, n, "%d,%s,%s,%s,%s", e->start, gv[0], gv[1], gv[2], gv[3]);
+  for (int k = 0; k < p->nvar && o < n; k++)
+    if (p->var[k].kind == LH_OPT_MODEL) {
+      char v[40];
+      cli_fmt_exact(v, sizeof(v), e->x[k]);
+      o += (size_t)snprintf(b + o, n - o, ",%s", v);
+    }
+  char res[1024], obj[40] = "";
+  sweep_result_text(res, sizeof(res), &e->r, 0, e->gait.turn != 0);
+  if (!isnan(e->objective)) snprintf(obj, sizeof(obj), "%.17g", e->objective);
+  if (o < n) snprintf(b + o, n - o, ",%s,%s,%d", res, obj, e->feasible);
+}
+
+static int opt_on_eval(void* user, const lhOptEval* e, const lhData* d) {
+  (void)d;
+  optCtx* c = (optCtx*)user;
+  if (c->n == c->cap) {
+    const long cap = c->cap ? 2 * c->cap : 256;
+    char** r = realloc(c->rows, sizeof(char*) * (size_t)cap);
+    if (r) c->rows = r;
+    int* s = realloc(c->start, sizeof(int) * (size_t)cap);
+    if (s) c->start = s;
+    long* k = realloc(c->k, sizeof(long) * (size_t)cap);
+    if (k) c->k = k;
+    if (!r || !s || !k) return c->failed = 1;
+    c->cap = cap;
+  }
+  char line[4096];
+  opt_row(line, sizeof(line), c->p, e);
+  if (!(c->rows[c->n] = strdup(line))) return c->failed = 1;
+  c->start[c->n] = e->start;
+  c->k[c->n] = e->k;
+  c->n++;
+  if (e->feasible) {
+    const int speed = c->objective == LH_OBJ_SPEED;
+    if (!c->have_best || (speed ? e->objective > c->best : e->objective < c->best))
+      c->best = e->objective;
+    c->have_best = 1;
+  }
+  const double t = now_s();
+  if (c->progress && (t - c->last > 0.2 || c->n == c->budget)) {
+    if (c->have_best)
+      fprintf(stderr, "\r  %ld/%ld evaluations, %.1f s, best %s %.6g%s   ", c->n, c->budget,
+              t - c->t0, c->objective == LH_OBJ_SPEED ? "speed" : "cost of transport", c->best,
+              c->objective == LH_OBJ_SPEED ? " m/s" : "");
+    else
+      fprintf(stderr, "\r  %ld/%ld evaluations, %.1f s, nothing feasible yet   ", c->n, c->budget,
+              t - c->t0);
+    c->last = t;
+  }
+  return 0;
+}
+
+/* Sort the rows by (start, k): insertion of indices (the budget is small). */
+static long* opt_order(const optCtx* c) {
+  long* ord = malloc(sizeof(long) * (size_t)(c->n > 0 ? c->n : 1));
+  if (!ord) return NULL;
+  for (long i = 0; i < c->n; i++) {
+    long j = i;
+    while (j > 0 && (c->start[ord[j - 1]] > c->start[i] ||
+                     (c->start[ord[j - 1]] == c->start[i] && c->k[ord[j - 1]] > c->k[i]))) {
+      ord[j] = ord[j - 1];
+      j--;
+    }
+    ord[j] = i;
+  }
+  return ord;
+}
+
+/* The header: evaluation,start,freq_hz,amp_deg,waves,turn,<keys>,<sweep results>,objective,
+ * feasible */
+static void opt_header(char* b, size_t n, const lhOptProblem* p) {
+  size_t o = (size_t)snprintf(b, n, "evaluation,start,freq_hz,amp_deg,waves,turn");
+  for (int k = 0; k < p->nvar && o < n; k++)
+    if (p->var[k].kind == LH_OPT_MODEL) o += (size_t)snprintf(b + o, n - o, ",%s", p->var[k].key);
+  if (o < n) snprintf(b + o, n - o, ",%s,objective,feasible", SWEEP_RESULT_HEADER);
+}
+
+/* {"name": value, ...} of one row under its header: numbers raw, empty fields null, the status
+ * a string. */
+static cJSON* row_object(const char* header, const char* row) {
+  cJSON* o = cJSON_CreateObject();
+  const char *h = header, *r = row;
+  while (o && *h) {
+    const char* he = strchr(h, ',');
+    const char* re = strchr(r, ',');
+    const size_t hl = he ? (size_t)(he - h) : strlen(h), rl = re ? (size_t)(re - r) : strlen(r);
+    char name[128], val[128];
+    snprintf(name, sizeof(name), "%.*s", (int)(hl < 127 ? hl : 127), h);
+    snprintf(val, sizeof(val), "%.*s", (int)(rl < 127 ? rl : 127), r);
+    cJSON* v = !val[0]                     ? cJSON_CreateNull()
+               : !strcmp(name, "status")   ? cJSON_CreateString(val)
+               : !strcmp(name, "feasible") ? cJSON_CreateBool(val[0] == '1')
+                                           : cJSON_CreateRaw(val);
+    cJSON_AddItemToObject(o, name, v);
+    if (!he || !re) break;
+    h = he + 1;
+    r = re + 1;
+  }
+  return o;
+}
+
+int cmd_optimize(int argc, char** argv) {
+  const char* cmd = "optimize";
+  cliSim s;
+  cli_sim_init(&s);
+  lhOptProblem p = lh_opt_problem_default();
+  p.nvar = 0;
+  static const char* gopt[4] = {"--freq", "--amp", "--waves", "--turn"};
+  double glo[4], ghi[4];
+  int granged[4] = {0, 0, 0, 0}, gfixed[4] = {0, 0, 0, 0};
+  const char* out = NULL;
+  int json = 0, quiet = 0, no_constraint = 0, objective = LH_OBJ_SPEED;
+  long evals = 200, design = 0, starts = 0, seed = 1, threads = 0;
+  double xtol = 0, stop = 5.0;
+  lhOptVar pvars[LH_OPT_MAXVAR];
+  int npv = 0;
+  for (int i = 1; i < argc; i++) {
+    const char* a = argv[i];
+    int gi = -1;
+    for (int k = 0; k < 4; k++)
+      if (!strcmp(a, gopt[k])) gi = k;
+    if (gi >= 0) {
+      if (cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v) return CLI_EXIT_USAGE;
+      int r = range_or_value(cmd, a, v, &glo[gi], &ghi[gi]);
+      if (r < 0) return CLI_EXIT_USAGE;
+      if (r) {
+        granged[gi] = 1;
+      } else {
+        gfixed[gi] = 1;
+        double* f[4] = {&s.freq, &s.amp_deg, &s.waves, &s.turn};
+        *f[gi] = glo[gi];
+      }
+      continue;
+    }
+    if (!strcmp(a, "--param")) { /* repeatable */
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v) return CLI_EXIT_USAGE;
+      const char* eq = strchr(v, '=');
+      if (!eq || eq == v || (size_t)(eq - v) >= LH_OPT_KEYLEN) {
+        cli_error(cmd,
+                  "--param: '%s' is not KEY=LO:HI (a model-file key, e.g. "
+                  "segment.length[7]=0.1:0.3)",
+                  v);
+        return CLI_EXIT_USAGE;
+      }
+      if (npv == LH_OPT_MAXVAR) {
+        cli_error(cmd, "--param: at most %d variables", LH_OPT_MAXVAR);
+        return CLI_EXIT_USAGE;
+      }
+      lhOptVar* pv = &pvars[npv];
+      memset(pv, 0, sizeof(*pv));
+      pv->kind = LH_OPT_MODEL;
+      memcpy(pv->key, v, (size_t)(eq - v));
+      char opt[LH_OPT_KEYLEN + 16];
+      snprintf(opt, sizeof(opt), "--param %s", pv->key);
+      int r = range_or_value(cmd, opt, eq + 1, &pv->lo, &pv->hi);
+      if (r < 0) return CLI_EXIT_USAGE;
+      if (r == 0) {
+        cli_error(cmd,
+                  "%s: '%s' is not a range LO:HI (a fixed model value belongs in the "
+                  "model file)",
+                  opt, eq + 1);
+        return CLI_EXIT_USAGE;
+      }
+      for (int k = 0; k < npv; k++)
+        if (!strcmp(pvars[k].key, pv->key)) {
+          cli_error(cmd, "--param: %s is given twice", pv->key);
+          return CLI_EXIT_USAGE;
+        }
+      npv++;
+      continue;
+    }
+    int r = cli_sim_option(cmd, argc, argv, &i, &s);
+    if (r < 0) return CLI_EXIT_USAGE;
+    if (r > 0) continue;
+    if (cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      optimize_help();
+      return 0;
+    } else if (!strcmp(a, "--json")) {
+      json = 1;
+    } else if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+    } else if (!strcmp(a, "--no-constraint")) {
+      no_constraint = 1;
+    } else if (!strcmp(a, "--objective")) {
+      static const char* const names[] = {"speed", "cot"}; /* LH_OBJ_SPEED, LH_OBJ_COT */
+      if ((objective = cli_choice(cmd, argc, argv, &i, "an objective", names, 2)) < 0)
+        return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--out")) {
+      if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--evals") || !strcmp(a, "--design") || !strcmp(a, "--starts") ||
+               !strcmp(a, "--seed") || !strcmp(a, "--threads")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      long* dst = !strcmp(a, "--evals")    ? &evals
+                  : !strcmp(a, "--design") ? &design
+                  : !strcmp(a, "--starts") ? &starts
+                  : !strcmp(a, "--seed")   ? &seed
+                                           : &threads;
+      const long lo = !strcmp(a, "--evals") ? 2 : !strcmp(a, "--threads") ? 1 : 0;
+      const long hi = !strcmp(a, "--evals")     ? LH_OPT_MAXEVAL
+                      : !strcmp(a, "--design")  ? LH_OPT_MAXEVAL
+                      : !strcmp(a, "--starts")  ? 64
+                      : !strcmp(a, "--threads") ? 4096
+                                                : 2147483647L;
+      if (!v || !cli_int(cmd, a, v, lo, hi, dst)) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--xtol")) {
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v || !cli_double(cmd, a, v, &xtol)) return CLI_EXIT_USAGE;
+      if (!(xtol > 0 && xtol < 1)) {
+        cli_error(cmd, "--xtol: %g must be in (0, 1) (a fraction of each variable's range)", xtol);
+        return CLI_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--stop-distance")) {
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "m", &stop)) return CLI_EXIT_USAGE;
+      if (stop > CLI_MAX_DISTANCE) {
+        cli_error(cmd, "--stop-distance: %g m is too far (at most %g m)", stop, CLI_MAX_DISTANCE);
+        return CLI_EXIT_USAGE;
+      }
+    } else {
+      cli_error(cmd, "unknown option '%s' (see 'lighthill optimize --help')", a);
+      return CLI_EXIT_USAGE;
+    }
+  }
+  if (design > evals) {
+    cli_error(cmd, "--design: %ld points exceed the budget (--evals %ld)", design, evals);
+    return CLI_EXIT_USAGE;
+  }
+  /* the variables: the ranges given, or the default search over those not fixed */
+  const double dlo[4] = {0.4, 10, 0.25, 0}, dhi[4] = {1.2, 50, 2, 0};
+  int any_range = granged[0] || granged[1] || granged[2] || granged[3];
+  for (int k = 0; k < 4; k++) {
+    const int use = any_range ? granged[k] : (k < 3 && !gfixed[k]);
+    if (!use) continue;
+    lhOptVar* v = &p.var[p.nvar++];
+    memset(v, 0, sizeof(*v));
+    v->kind = LH_OPT_FREQ + k;
+    v->lo = any_range ? glo[k] : dlo[k];
+    v->hi = any_range ? ghi[k] : dhi[k];
+    if (k == 1) { /* degrees -> rad, as cli_sim_finish converts --amp */
+      v->lo *= M_PI / 180.0;
+      v->hi *= M_PI / 180.0;
+    }
+  }
+  if (p.nvar + npv > LH_OPT_MAXVAR) {
+    cli_error(cmd, "at most %d variables (%d given)", LH_OPT_MAXVAR, p.nvar + npv);
+    return CLI_EXIT_USAGE;
+  }
+  for (int k = 0; k < npv; k++) p.var[p.nvar++] = pvars[k];
+  if (p.nvar == 0) {
+    cli_error(cmd, "nothing to search: give a range LO:HI to --freq, --amp, --waves, --turn or "
+                   "--param");
+    return CLI_EXIT_USAGE;
+  }
+  char out_res[CLI_PATHMAX];
+  if (out) {
+    int orc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res));
+    if (orc) return orc;
+  }
+  lhModel* m = malloc(sizeof(lhModel));
+  if (!m) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  int rc = 0;
+  optCtx c;
+  memset(&c, 0, sizeof(c));
+  long* ord = NULL;
+  cJSON* root = NULL;
+  if (cli_sim_finish(cmd, &s, m, &p.base)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  p.objective = objective;
+  p.run = cli_run_opts(&s);
+  p.run.stop_distance = stop;
+  p.torque_constraint = !no_constraint && m->torque_limit > 0;
+  p.max_evals = evals;
+  p.design = design;
+  p.starts = (int)starts;
+  p.xtol = xtol;
+  p.seed = (unsigned long long)seed;
+  p.threads = (int)threads;
+  char err[LH_ERRLEN];
+  if (!lh_optimize_available()) {
+    cli_error(cmd, "this lighthill was built without NLopt: install libnlopt-dev and rebuild");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (lh_opt_check(m, &p, err, sizeof(err))) {
+    cli_error(cmd, "%s", err);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  c.p = &p;
+  c.objective = objective;
+  c.budget = evals;
+  c.progress = !quiet && cli_progress_enabled();
+  c.t0 = c.last = now_s();
+  lhOptResult res;
+  int st = lh_optimize(m, &p, opt_on_eval, &c, &res, err, sizeof(err));
+  if (c.progress) fprintf(stderr, "\r%70s\r", "");
+  const double wall = now_s() - c.t0;
+  if (c.failed || st == LH_ERR_NOMEM) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (st) {
+    cli_error(cmd, "%s", err);
+    rc = st == LH_ERR_ARG ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
+    goto done;
+  }
+  if (!(ord = opt_order(&c))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  char header[2048];
+  opt_header(header, sizeof(header), &p);
+  long best_i = -1; /* the best evaluation's number in the CSV order */
+  for (long i = 0; i < c.n; i++)
+    if (c.start[ord[i]] == res.best.start && c.k[ord[i]] == res.best.k) best_i = i;
+  if (out) {
+    cliOut fo;
+    if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
+    fprintf(fo.f, "%s\n", header);
+    for (long i = 0; i < c.n; i++) fprintf(fo.f, "%ld,%s\n", i, c.rows[ord[i]]);
+    if (cli_out_commit(cmd, &fo)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+  }
+  const char* objname = objective == LH_OBJ_SPEED ? "speed" : "cot";
+  if (json) {
+    root = cJSON_CreateObject();
+    if (best_i >= 0) {
+      char row[4200];
+      snprintf(row, sizeof(row), "%ld,%s", best_i, c.rows[ord[best_i]]);
+      cJSON_AddItemToObject(root, "best", row_object(header, row));
+    } else {
+      cJSON_AddItemToObject(root, "best", cJSON_CreateNull());
+    }
+    cJSON_AddItemToObject(root, "found", cJSON_CreateBool(res.found));
+    cJSON_AddItemToObject(root, "evaluations", cli_jnumf("%.0f", (double)res.evaluations));
+    cJSON_AddItemToObject(root, "design", cli_jnumf("%.0f", (double)res.design));
+    cJSON_AddItemToObject(root, "local_runs", cli_jnumf("%.0f", (double)res.starts));
+    cJSON_AddItemToObject(root, "objective", cJSON_CreateString(objname));
+    cJSON_AddItemToObject(root, "constraint",
+                          p.torque_constraint ? cJSON_CreateString("max_motor_torque_nm <= "
+                                                                   "torque_limit_nm")
+                                              : cJSON_CreateNull());
+    cJSON_AddItemToObject(root, "torque_limit_nm", cli_jnum(m->torque_limit));
+    cJSON_AddItemToObject(root, "method",
+                          cJSON_CreateString("Latin-hypercube design, then NLopt COBYLA local "
+                                             "runs from its best distinct points"));
+    cJSON_AddItemToObject(root, "seed", cli_jnumf("%.0f", (double)seed));
+    cJSON* vars = cJSON_CreateArray();
+    static const char* const vn[] = {"freq_hz", "amp_deg", "waves", "turn"};
+    for (int k = 0; k < p.nvar; k++) {
+      const lhOptVar* v = &p.var[k];
+      const double f = v->kind == LH_OPT_AMP ? 180.0 / M_PI : 1.0;
+      cJSON* o = cJSON_CreateObject();
+      cJSON_AddItemToObject(o, "name",
+                            cJSON_CreateString(v->kind == LH_OPT_MODEL ? v->key : vn[v->kind]));
+      cJSON_AddItemToObject(o, "lo", cli_jnum(v->lo * f));
+      cJSON_AddItemToObject(o, "hi", cli_jnum(v->hi * f));
+      cJSON_AddItemToArray(vars, o);
+    }
+    cJSON_AddItemToObject(root, "variables", vars);
+    cJSON_AddItemToObject(root, "wall_s", cli_jnumf("%.3f", wall));
+    if (cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
+  } else {
+    const lhOptEval* b = &res.best;
+    printf("lighthill optimize: %ld evaluations (%ld design, %d local runs) in %.2f s\n",
+           res.evaluations, res.design, res.starts, wall);
+    if (best_i >= 0) {
+      printf("  %s: nu = %.6g Hz, A = %.6g deg, k = %.6g, alpha = %.6g",
+             res.found ? "best" : "least infeasible", b->gait.freq, b->gait.amp * 180 / M_PI,
+             b->gait.waves, b->gait.turn);
+      for (int k = 0; k < p.nvar; k++)
+        if (p.var[k].kind == LH_OPT_MODEL) printf(", %s = %.6g", p.var[k].key, b->x[k]);
+      printf("\n  speed %.6g m/s, peak motor torque %.4g N m", b->r.res.speed,
+             b->r.res.max_motor_torque);
+      if (m->torque_limit > 0) printf(" (limit %g N m)", m->torque_limit);
+      if (objective == LH_OBJ_COT) printf(", cost of transport %.6g", b->objective);
+      printf("  [evaluation %ld%s%s]\n", best_i, out ? " in " : "", out ? out : "");
+    }
+  }
+  if (!res.found) {
+    cli_error(cmd, "no evaluated gait %s%s",
+              p.torque_constraint ? "kept the torque limit" : "gave a result",
+              " within the bounds (see the rows' status)");
+    if (!rc) rc = CLI_EXIT_FAIL;
+  }
+done:
+  cJSON_Delete(root);
+  for (long i = 0; i < c.n; i++) free(c.rows[i]);
+  free(c.rows);
+  free(c.start);
+  free(c.k);
+  free(ord);
+  free(m);
+  return rc;
+}

@@ -1,0 +1,114 @@
+#!/bin/sh
+# lighthill optimize on the command line: bad options are refused (exit 2, naming them), a small
+# search gives valid JSON and a CSV of one row per evaluation, identical on 1 and 2 threads, and
+# the default search beats the best gait of the default 100-gait sweep that keeps the servo limit,
+# within its 200 evaluations.
+LH="$1"
+[ -x "$LH" ] || { echo "usage: test_optimize.sh path/to/lighthill"; exit 2; }
+. "$(dirname "$0")/harness.sh"
+PY=python3
+[ -x /usr/bin/python3 ] && PY=/usr/bin/python3
+
+expect 0 "" "$LH" optimize --help
+grep -q "Hz" "$T/out" && grep -q "degrees" "$T/out" && ok || bad "--help lacks units"
+
+# bad options: exit 2 naming the option, nothing written
+expect 2 "\-\-freq" "$LH" optimize --freq 1:0
+expect 2 "\-\-freq" "$LH" optimize --freq a:b
+expect 2 "\-\-freq" "$LH" optimize --freq 1:2:3
+expect 2 "\-\-freq" "$LH" optimize --freq :2
+expect 2 "\-\-amp" "$LH" optimize --amp nan:50
+expect 2 "\-\-amp" "$LH" optimize --amp 10:inf
+expect 2 "\-\-freq" "$LH" optimize --freq 0.4:1 --freq 0.5:1
+expect 2 "\-\-evals" "$LH" optimize --evals 1
+expect 2 "\-\-evals" "$LH" optimize --evals 1e308
+expect 2 "\-\-evals" "$LH" optimize --evals -5
+expect 2 "\-\-design" "$LH" optimize --evals 20 --design 30
+expect 2 "\-\-starts" "$LH" optimize --starts 65
+expect 2 "\-\-xtol" "$LH" optimize --xtol 0
+expect 2 "\-\-seed" "$LH" optimize --seed x
+expect 2 "\-\-objective" "$LH" optimize --objective fast
+expect 2 "\-\-param" "$LH" optimize --param segment.length
+expect 2 "\-\-param" "$LH" optimize --param =0:1
+expect 2 "segment.length\[7\]" "$LH" optimize --param "segment.length[7]=0.2"
+expect 2 "segment.mass" "$LH" optimize --param "segment.mass[0]=-1:1"
+expect 2 "nope.x" "$LH" optimize --param "nope.x=0:1"
+expect 2 "segment.length\[9\]" "$LH" optimize --param "segment.length[9]=0.1:0.2"
+expect 2 "gait" "$LH" optimize --param "gait.freq=0.5:1"
+expect 2 "twice" "$LH" optimize --param "fluid.cd=1:2" --param "fluid.cd=1:3"
+expect 2 "bounds" "$LH" optimize --freq 0.4:1e4
+expect 2 "unknown option" "$LH" optimize --frobnicate
+mkdir "$T/dir"
+expect 2 "\-\-out" "$LH" optimize --out "$T/dir"
+# a model without a servo limit: the search runs unconstrained, and says so
+"$LH" model show | sed 's/"torque_limit": 0.57/"torque_limit": 0/' >"$T/nolim.json"
+expect 0 "" "$LH" optimize --model "$T/nolim.json" --evals 4 --design 3 --amp 10:20 --freq 1 \
+  --waves 0.5 --duration 2 --stop-distance 0 --json
+grep -q '"constraint": null' "$T/out" && ok || bad "no limit: $(head -c 300 "$T/out")"
+
+# a small search: the amplitude at 1 Hz, 0.5 waves
+SMALL="--freq 1 --waves 0.5 --amp 10:40 --duration 4 --stop-distance 0 --evals 20 --design 8 --starts 2"
+expect 0 "" "$LH" optimize $SMALL --threads 1 --json --out "$T/o1.csv"
+cp "$T/out" "$T/o1.json"
+expect 0 "" "$LH" optimize $SMALL --threads 2 --json --out "$T/o2.csv"
+cp "$T/out" "$T/o2.json"
+cmp -s "$T/o1.csv" "$T/o2.csv" && ok || bad "1 and 2 threads give different CSVs"
+$PY - "$T/o1.json" "$T/o2.json" "$T/o1.csv" <<'PYEOF' && ok || bad "the small search's JSON/CSV"
+import csv, json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+a.pop("wall_s"); b.pop("wall_s")
+assert a == b, "1 and 2 threads differ"
+best = a["best"]
+assert a["found"] and best["feasible"] and best["status"] == "ok", best
+assert best["max_motor_torque_nm"] <= a["torque_limit_nm"], best
+assert abs(best["max_motor_torque_nm"] / a["torque_limit_nm"] - 1) < 5e-3, "constraint not active"
+assert best["freq_hz"] == 1 and best["waves"] == 0.5 and 10 <= best["amp_deg"] <= 40
+rows = list(csv.DictReader(open(sys.argv[3])))
+assert len(rows) == a["evaluations"] <= 20, (len(rows), a["evaluations"])
+assert [int(r["evaluation"]) for r in rows] == list(range(len(rows)))
+assert sum(r["start"] == "0" for r in rows) == 8
+r = rows[best["evaluation"]]
+assert float(r["speed_mps"]) == best["speed_mps"] and r["feasible"] == "1"
+for r in rows:
+    feas = r["status"] == "ok" and float(r["max_motor_torque_nm"]) <= 0.57
+    assert (r["feasible"] == "1") == feas, r
+PYEOF
+# the summary without --json
+expect 0 "" "$LH" optimize $SMALL
+grep -q "best: nu = 1 Hz" "$T/out" && grep -q "limit 0.57 N m" "$T/out" && ok || bad "summary: $(cat "$T/out")"
+# the cost of transport: the objective column is the cost_of_transport column
+expect 0 "" "$LH" optimize $SMALL --objective cot --json --out "$T/cot.csv"
+$PY - "$T/out" "$T/cot.csv" <<'PYEOF' && ok || bad "--objective cot"
+import csv, json, sys
+res = json.load(open(sys.argv[1]))
+b = res["best"]
+assert res["objective"] == "cot" and b["objective"] == b["cost_of_transport"] > 0, b
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["feasible"] == "1"]
+assert all(float(r["objective"]) == float(r["cost_of_transport"]) for r in rows)
+assert min(float(r["objective"]) for r in rows) == b["objective"]
+PYEOF
+# nothing feasible: exit 1, said so, the CSV still written
+expect 1 "no evaluated gait kept the torque limit" "$LH" optimize --freq 1.2 --amp 45:50 \
+  --waves 0.5 --duration 3 --stop-distance 0 --evals 6 --design 4 --starts 1 --out "$T/inf.csv"
+[ "$(wc -l <"$T/inf.csv")" -ge 5 ] && ok || bad "the infeasible search's CSV"
+# without the constraint the same search is feasible, above the limit
+expect 0 "" "$LH" optimize --freq 1.2 --amp 45:50 --waves 0.5 --duration 3 --stop-distance 0 \
+  --evals 6 --design 4 --starts 1 --no-constraint --json
+$PY -c "import json,sys; b=json.load(open(sys.argv[1]))['best']; assert b['max_motor_torque_nm'] > 0.57" \
+  "$T/out" && ok || bad "--no-constraint"
+
+# the target: the default search (200 evaluations) against the default sweep's best cell within
+# the servo limit
+expect 0 "" "$LH" sweep --out "$T/sweep.csv" --quiet
+expect 0 "" "$LH" optimize --json --out "$T/opt.csv"
+$PY - "$T/sweep.csv" "$T/out" <<'PYEOF' && ok || bad "the optimum does not beat the sweep"
+import csv, json, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["status"] == "ok" and r["torque_limited"] == "0"]
+cell = max(float(r["speed_mps"]) for r in rows)
+res = json.load(open(sys.argv[2]))
+assert res["evaluations"] <= 200 and res["found"], res
+print("sweep best within the limit %.6f m/s; optimum %.6f m/s (%d evaluations)"
+      % (cell, res["best"]["speed_mps"], res["evaluations"]))
+assert res["best"]["speed_mps"] >= cell and res["best"]["max_motor_torque_nm"] <= 0.57
+PYEOF
+finish optimize_cli
