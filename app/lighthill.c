@@ -20,6 +20,7 @@ static const struct {
     {"transient", cmd_transient, "start from rest with the CPG, one snapshot a period (Fig. 13)"},
     {"view", cmd_view, "one gait as a self-contained HTML page that plays it (a browser)"},
     {"animate", cmd_animate, "one gait rendered swimming into an MP4 or GIF (matplotlib)"},
+    {"optimize", cmd_optimize, "the fastest (or cheapest) gait under the servo torque limit"},
 };
 
 static void usage(FILE* f) {

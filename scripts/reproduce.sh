@@ -36,6 +36,14 @@ say "forward grid with the servo's torque limit enforced (--saturate; Fig. 7d)"
 fresh "$DIR/sweep_forward_saturated.csv"
 "$L" sweep $TH --saturate --out "$DIR/sweep_forward_saturated.csv"
 
+# ---- the best gait within the servo limit (lighthill optimize, docs/optimize.md) ----
+if "$L" optimize --help >/dev/null 2>&1; then
+  say "optimum within the servo limit: the sweep's box, then the default bounds"
+  "$L" optimize $TH --quiet --freq 0.4:1.0 --amp 25:45 --waves 0.5:1.5 --json \
+    --out "$DIR/optimize_box.csv" >"$DIR/optimize_box.json"
+  "$L" optimize $TH --quiet --json --out "$DIR/optimize.csv" >"$DIR/optimize.json"
+fi
+
 # ---- Fig. 11: the turning gaits of Table 2 ----
 say "turning gaits (5.3.2, Table 2)"
 fresh "$DIR/sweep_turning.csv"

@@ -2,6 +2,7 @@
  * offsets that bindings use to view lhData without copying. */
 #include "internal.h"
 #include "lighthill/experiments.h"
+#include "lighthill/optimize.h"
 
 #include <stddef.h>
 #include <stdlib.h>
@@ -58,11 +59,12 @@ lhDataOffsets lh_data_offsets(void) {
 }
 
 size_t lh_sizeof(int which) {
-  static const size_t size[] = {sizeof(lhModel),       sizeof(lhData),      sizeof(lhGait),
-                                sizeof(lhObs),         sizeof(lhResult),    sizeof(lhRunOpts),
-                                sizeof(lhPeriodStat),  sizeof(lhModelInfo), sizeof(lhExpResult),
-                                sizeof(lhStateLayout), sizeof(lhLateral),   sizeof(lhModelFault),
-                                sizeof(lhDataOffsets), sizeof(lhAdaptive),  sizeof(lhRecording)};
+  static const size_t size[] = {
+      sizeof(lhModel),       sizeof(lhData),        sizeof(lhGait),       sizeof(lhObs),
+      sizeof(lhResult),      sizeof(lhRunOpts),     sizeof(lhPeriodStat), sizeof(lhModelInfo),
+      sizeof(lhExpResult),   sizeof(lhStateLayout), sizeof(lhLateral),    sizeof(lhModelFault),
+      sizeof(lhDataOffsets), sizeof(lhAdaptive),    sizeof(lhRecording),  sizeof(lhOptVar),
+      sizeof(lhOptProblem),  sizeof(lhOptEval),     sizeof(lhOptResult)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 
