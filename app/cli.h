@@ -91,6 +91,10 @@ typedef struct {
 } cliSeen;
 int cli_once(const char* cmd, cliSeen* seen, const char* opt);
 
+/* The number of ranks a launcher (mpirun, mpiexec, srun) says this process belongs to, from
+ * its environment; 0 when it was not started by one. */
+long cli_mpi_launched(void);
+
 /* 1 when stderr is a terminal (show progress). */
 int cli_progress_enabled(void);
 

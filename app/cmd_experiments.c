@@ -905,9 +905,7 @@ done:
   return rc;
 }
 
-/* The number of ranks a launcher (mpirun, mpiexec, srun) says this process belongs to, from
- * its environment; 0 when it was not started by one. */
-static long mpi_launched(void) {
+long cli_mpi_launched(void) {
   static const char* const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"};
   for (int k = 0; k < 3; k++) {
     const char* v = getenv(vars[k]);
@@ -920,7 +918,7 @@ static long mpi_launched(void) {
 
 int cmd_sweep(int argc, char** argv) {
   sweepMpi mp = {1, 0, 0};
-  const long launched = mpi_launched();
+  const long launched = cli_mpi_launched();
 #ifdef LH_HAVE_MPI
   if (launched) {
     int provided;

@@ -8,6 +8,9 @@
 
 #include "cli.h"
 #include "lighthill/optimize.h"
+#ifdef LH_HAVE_MPI
+#include "lighthill/mpi.h"
+#endif
 
 static void optimize_help(void) {
   printf(
@@ -210,7 +213,13 @@ static cJSON* row_object(const char* header, const char* row) {
   return o;
 }
 
-int cmd_optimize(int argc, char** argv) {
+/* The MPI job (docs/mpi.md): one rank, or rank 0 of size ranks. */
+typedef struct {
+  int size;
+  int served; /* rank 0 called lh_optimize_mpi (else the other ranks are released at the end) */
+} optMpi;
+
+static int optimize_main(int argc, char** argv, optMpi* mp) {
   const char* cmd = "optimize";
   cliSim s;
   cli_sim_init(&s);
@@ -411,7 +420,14 @@ int cmd_optimize(int argc, char** argv) {
   c.progress = !quiet && cli_progress_enabled();
   c.t0 = c.last = now_s();
   lhOptResult res;
-  int st = lh_optimize(m, &p, opt_on_eval, &c, &res, err, sizeof(err));
+  int st;
+#ifdef LH_HAVE_MPI
+  if (mp->size > 1) {
+    mp->served = 1;
+    st = lh_optimize_mpi(MPI_COMM_WORLD, m, &p, opt_on_eval, &c, &res, err, sizeof(err));
+  } else
+#endif
+    st = lh_optimize(m, &p, opt_on_eval, &c, &res, err, sizeof(err));
   if (c.progress) fprintf(stderr, "\r%70s\r", "");
   const double wall = now_s() - c.t0;
   if (c.failed || st == LH_ERR_NOMEM) {
@@ -485,8 +501,10 @@ int cmd_optimize(int argc, char** argv) {
     if (cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
   } else {
     const lhOptEval* b = &res.best;
-    printf("lighthill optimize: %ld evaluations (%ld design, %d local runs) in %.2f s\n",
+    printf("lighthill optimize: %ld evaluations (%ld design, %d local runs) in %.2f s",
            res.evaluations, res.design, res.starts, wall);
+    if (mp->size > 1) printf(" on %d MPI ranks", mp->size);
+    printf("\n");
     if (best_i >= 0) {
       printf("  %s: nu = %.6g Hz, A = %.6g deg, k = %.6g, alpha = %.6g",
              res.found ? "best" : "least infeasible", b->gait.freq, b->gait.amp * 180 / M_PI,
@@ -515,4 +533,40 @@ done:
   free(ord);
   free(m);
   return rc;
+}
+
+int cmd_optimize(int argc, char** argv) {
+  optMpi mp = {1, 0};
+  const long launched = cli_mpi_launched();
+#ifdef LH_HAVE_MPI
+  if (launched) {
+    int provided, rank = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    int rc;
+    if (mp.size > 1 && rank > 0) { /* a worker: the problem comes from rank 0 */
+      char err[LH_ERRLEN];
+      int st = lh_optimize_mpi(MPI_COMM_WORLD, NULL, NULL, NULL, NULL, NULL, err, sizeof(err));
+      if (st == LH_ERR_NOMEM) fprintf(stderr, "lighthill optimize: %s\n", err);
+      /* (LH_ERR_STOPPED, LH_ERR_ARG: rank 0 had nothing to run, or says why) */
+      rc = st == LH_OK || st == LH_ERR_STOPPED || st == LH_ERR_ARG ? 0 : CLI_EXIT_FAIL;
+    } else {
+      rc = optimize_main(argc, argv, &mp);
+      if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
+    }
+    MPI_Finalize();
+    return rc;
+  }
+#else
+  if (launched > 1) {
+    cli_error("optimize",
+              "started as one of %ld MPI ranks, but this lighthill was built without MPI (every "
+              "rank would run the whole search): run it without mpirun, or rebuild it with MPI "
+              "(docs/mpi.md)",
+              launched);
+    return CLI_EXIT_USAGE;
+  }
+#endif
+  return optimize_main(argc, argv, &mp);
 }

@@ -422,3 +422,229 @@ int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, c
   MPI_Comm_free(&c);
   return st;
 }
+
+/* ---- lh_optimize_mpi: the design points and the local runs shared by the ranks ---------------
+ *
+ * Protocol: rank 0 -> all MPI_Bcast header (go/cancel/bad, version, struct sizes), then the model
+ * and the problem. Every rank runs the design points i = rank, rank + size, ...; an MPI_Allgatherv
+ * gives every rank the whole design, from which every rank picks the same starts
+ * (lh_opt_pick_starts); every rank runs the local runs s = rank, rank + size, ...; an
+ * MPI_Gatherv brings their evaluations to rank 0. The evaluations are lh_optimize's, bit for bit.
+ */
+
+static void opt_header_fill(mpiHeader* h, int go, int threads) {
+  memset(h, 0, sizeof(*h));
+  h->go = go;
+  h->size[0] = (int64_t)sizeof(lhModel);
+  h->size[1] = (int64_t)sizeof(lhOptProblem);
+  h->size[2] = (int64_t)sizeof(lhOptEval);
+  h->size[3] = (int64_t)sizeof(lhExpResult);
+  h->size[4] = (int64_t)sizeof(lhData);
+  h->threads = threads;
+  snprintf(h->version, sizeof(h->version), "%s", LH_VERSION);
+}
+
+typedef struct {
+  int root; /* rank 0: forward to the caller and keep the best */
+  const lhOptProblem* p;
+  lhOptFn on_eval;
+  void* user;
+  lhOptResult* out;
+  int have_best;
+  lhOptEval* keep; /* other ranks: the local runs' evaluations, for rank 0 */
+  long nkeep, cap;
+  int nomem;
+} optMpiCtx;
+
+static int opt_mpi_seen(optMpiCtx* c, const lhOptEval* e, const lhData* d) {
+  c->out->evaluations++;
+  if (e->start == 0) c->out->design++;
+  if (!c->have_best || lh_opt_better(c->p, e, &c->out->best)) {
+    c->out->best = *e;
+    c->have_best = 1;
+  }
+  return c->on_eval ? c->on_eval(c->user, e, d) : 0;
+}
+
+static int opt_mpi_eval(void* user, const lhOptEval* e, const lhData* d) {
+  optMpiCtx* c = (optMpiCtx*)user;
+  if (c->root) return opt_mpi_seen(c, e, d);
+  if (e->start == 0) return 0; /* design points travel in the design array */
+  if (c->nkeep == c->cap) {
+    const long cap = c->cap ? 2 * c->cap : 64;
+    lhOptEval* k = realloc(c->keep, (size_t)cap * sizeof(lhOptEval));
+    if (!k) {
+      c->nomem = 1;
+      return 1;
+    }
+    c->keep = k;
+    c->cap = cap;
+  }
+  c->keep[c->nkeep++] = *e;
+  return 0;
+}
+
+/* The design entries of rank r: i = r, r + size, ... < n0. */
+static int share_count(long n0, int r, int size) {
+  return r < n0 ? (int)((n0 - r + size - 1) / size) : 0;
+}
+
+int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
+                    void* user, lhOptResult* out, char* err, size_t errlen) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  if (size == 1) return lh_optimize(m, p, on_eval, user, out, err, errlen);
+  lhOptResult dummy;
+  if (!out) out = &dummy;
+  memset(out, 0, sizeof(*out));
+  MPI_Comm c;
+  MPI_Comm_dup(comm, &c);
+  MPI_Comm_set_errhandler(c, MPI_ERRORS_ARE_FATAL);
+  int st = LH_OK;
+  if (rank == 0) {
+    if (!lh_optimize_available())
+      st = LH_ERR_ARG, set_err(err, errlen, "optimize: built without NLopt (rank %d)", 0);
+    else
+      st = lh_opt_check(m, p, err, errlen);
+  }
+  mpiHeader h, mine;
+  opt_header_fill(&h, st == LH_OK ? HDR_GO : HDR_BAD, p && rank == 0 ? p->threads : 0);
+  opt_header_fill(&mine, HDR_GO, 0);
+  MPI_Bcast(&h, (int)sizeof(h), MPI_BYTE, 0, c);
+  if (h.go != HDR_GO) {
+    if (rank > 0) {
+      set_err(err, errlen,
+              h.go == HDR_CANCEL ? "optimize: cancelled by rank %d"
+                                 : "optimize: refused by rank %d",
+              0);
+      st = h.go == HDR_CANCEL ? LH_ERR_STOPPED : LH_ERR_ARG;
+    }
+    MPI_Comm_free(&c);
+    return st;
+  }
+  int differs = memcmp(h.size, mine.size, sizeof(h.size)) || strcmp(h.version, mine.version);
+  int first = differs ? rank : size;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, c);
+  if (first < size) {
+    set_err(err, errlen,
+            "optimize: rank %d runs another lighthill build than rank 0 (version or struct "
+            "sizes differ); every rank must run the same build",
+            first);
+    MPI_Comm_free(&c);
+    return LH_ERR_ARG;
+  }
+  /* the model and the problem, rank 0's (on the heap: a model is 65 kB) */
+  lhModel* mm = malloc(sizeof(lhModel));
+  lhOptProblem* pp = malloc(sizeof(lhOptProblem));
+  long n0 = 0;
+  int ns = 0;
+  if (rank == 0 && mm && pp) {
+    *mm = *m;
+    *pp = *p;
+  }
+  int ok = mm && pp;
+  MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, c);
+  if (!ok) {
+    free(mm);
+    free(pp);
+    set_err(err, errlen, "optimize: out of memory (rank %d)", rank);
+    MPI_Comm_free(&c);
+    return LH_ERR_NOMEM;
+  }
+  MPI_Bcast(mm, (int)sizeof(lhModel), MPI_BYTE, 0, c);
+  MPI_Bcast(pp, (int)sizeof(lhOptProblem), MPI_BYTE, 0, c);
+  pp->run.user = NULL;
+  if (rank > 0 && pp->threads <= 0) pp->threads = 0; /* every core of this rank */
+  lh_opt_plan(pp, &n0, &ns);
+  optMpiCtx ctx = {rank == 0, pp, on_eval, user, out, 0, NULL, 0, 0, 0};
+  lhOptEval* design = calloc((size_t)n0, sizeof(lhOptEval));
+  lhOptEval* packed = malloc((size_t)(n0 / size + 1) * sizeof(lhOptEval));
+  int* counts = malloc(sizeof(int) * (size_t)size);
+  int* displs = malloc(sizeof(int) * (size_t)size);
+  double* u0 = malloc(sizeof(double) * LH_OPT_MAXVAR * 64);
+  st = design && packed && counts && displs && u0 ? LH_OK : LH_ERR_NOMEM;
+  int agree = st;
+  MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+  if (agree == LH_OK) {
+    /* the design, shared point by point */
+    st = lh_opt_run_design(mm, pp, rank, size, design, opt_mpi_eval, &ctx, err, errlen);
+    agree = st;
+    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+  }
+  if (agree == LH_OK) {
+    const int mine_n = share_count(n0, rank, size);
+    for (int j = 0; j < mine_n; j++) packed[j] = design[rank + (long)j * size];
+    long off = 0;
+    for (int r = 0; r < size; r++) {
+      counts[r] = share_count(n0, r, size) * (int)sizeof(lhOptEval);
+      displs[r] = (int)off;
+      off += counts[r];
+    }
+    lhOptEval* all = malloc((size_t)n0 * sizeof(lhOptEval) + 1);
+    int have = all != NULL;
+    MPI_Allreduce(MPI_IN_PLACE, &have, 1, MPI_INT, MPI_MIN, c);
+    if (!have) {
+      agree = st = LH_ERR_NOMEM;
+    } else {
+      MPI_Allgatherv(packed, counts[rank], MPI_BYTE, all, counts, displs, MPI_BYTE, c);
+      for (int r = 0; r < size; r++)
+        for (int j = 0; j < share_count(n0, r, size); j++)
+          design[r + (long)j * size] = all[displs[r] / (int)sizeof(lhOptEval) + j];
+      if (rank == 0) /* the other ranks' design points, to the caller */
+        for (long i = 0; i < n0; i++)
+          if (i % size) opt_mpi_seen(&ctx, &design[i], NULL);
+    }
+    free(all);
+  }
+  int np = 0;
+  if (agree == LH_OK && ns > 0) {
+    st = lh_opt_pick_starts(pp, design, u0, &np);
+    agree = st;
+    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+  }
+  int status[64];
+  memset(status, 0, sizeof(status));
+  if (agree == LH_OK && np > 0) {
+    st = lh_opt_run_local(mm, pp, u0, np, rank, size, opt_mpi_eval, &ctx, status, err, errlen);
+    if (ctx.nomem) st = LH_ERR_NOMEM;
+    agree = st;
+    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+    /* the other ranks' local evaluations, to rank 0 (sent even after a failure elsewhere) */
+    int nb = (int)(ctx.nkeep * (long)sizeof(lhOptEval));
+    MPI_Gather(&nb, 1, MPI_INT, counts, 1, MPI_INT, 0, c);
+    long total = 0;
+    if (rank == 0)
+      for (int r = 0; r < size; r++) {
+        displs[r] = (int)total;
+        total += counts[r];
+      }
+    lhOptEval* got = rank == 0 ? malloc((size_t)total + 1) : NULL;
+    MPI_Gatherv(ctx.keep, nb, MPI_BYTE, got, counts, displs, MPI_BYTE, 0, c);
+    if (rank == 0 && got)
+      for (long k = 0; k < total / (long)sizeof(lhOptEval); k++) opt_mpi_seen(&ctx, &got[k], NULL);
+    if (rank == 0 && !got && total) st = LH_ERR_NOMEM;
+    free(got);
+    MPI_Reduce(rank == 0 ? MPI_IN_PLACE : status, status, 64, MPI_INT, MPI_SUM, 0, c);
+  }
+  if (rank == 0) {
+    memcpy(out->nlopt_status, status, sizeof(status));
+    out->starts = np;
+    out->found = ctx.have_best && out->best.feasible;
+  }
+  if (st == LH_OK && agree != LH_OK) {
+    st = agree;
+    set_err(err, errlen, "optimize: another rank failed (status %d)", agree);
+  }
+  if (st == LH_ERR_NOMEM) set_err(err, errlen, "optimize: out of memory (rank %d)", rank);
+  free(ctx.keep);
+  free(design);
+  free(packed);
+  free(counts);
+  free(displs);
+  free(u0);
+  free(mm);
+  free(pp);
+  MPI_Comm_free(&c);
+  return st;
+}

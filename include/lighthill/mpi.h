@@ -18,6 +18,7 @@
 #include <mpi.h>
 
 #include "lighthill/experiments.h"
+#include "lighthill/optimize.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -43,6 +44,19 @@ int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, c
 /* Rank 0's call instead of lh_sweep_mpi when it has no sweep to run (bad input, --help): the
  * other ranks' lh_sweep_mpi returns LH_ERR_STOPPED. Collective; returns LH_OK. */
 int lh_sweep_mpi_cancel(MPI_Comm comm);
+
+/* Collective over comm: lh_optimize with its work shared by the ranks (docs/optimize.md). Rank 0
+ * gives the model and the problem (the other ranks' m and p are ignored, may be NULL); every rank
+ * runs its share of the design points (i = rank, rank + size, ...) on its threads (p->threads of
+ * rank 0 when > 0, else each rank's cores), then its share of the local runs. The evaluations,
+ * and rank 0's out, are lh_optimize's bit for bit whatever the number of ranks. on_eval (rank
+ * 0 only; d is NULL for another rank's evaluation) gets rank 0's own evaluations as they finish
+ * and the others' after each phase; its non-zero return stops rank 0's share only. Returns as
+ * lh_optimize on rank 0; on the other ranks LH_OK, LH_ERR_STOPPED after rank 0 called
+ * lh_sweep_mpi_cancel, LH_ERR_ARG when rank 0 refused the problem or the builds differ,
+ * LH_ERR_NOMEM. */
+int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
+                    void* user, lhOptResult* out, char* err, size_t errlen);
 
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility pop
