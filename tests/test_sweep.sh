@@ -140,7 +140,14 @@ check "not a sweep CSV: refused" grep -q "not a lighthill sweep CSV" "$T/e"
 # ---- kill -9 mid-run, then resume: the same file ----
 "$L" sweep --quiet --threads 2 --out "$T/full.csv" &
 pid=$!
-sleep 1 # (the whole grid takes about 2 s on 2 cores: kill it halfway)
+# kill it once it has written a row (polling, not a fixed delay: a loaded or sanitizer build is
+# slower; the whole grid takes about 2 s on 2 idle cores)
+k=0
+while [ $k -lt 1200 ]; do
+  [ -f "$T/full.csv" ] && [ "$(wc -l <"$T/full.csv")" -ge 2 ] && break
+  sleep 0.05
+  k=$((k + 1))
+done
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 n=$(($(wc -l <"$T/full.csv") - 1))
