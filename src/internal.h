@@ -134,6 +134,9 @@ typedef struct lhMetrics {
   long fit_seen;                             /* samples offered */
   int fit_stride;                            /* keep one sample in fit_stride */
   int vq;                                    /* index of V_x in the state (3; 3-D: 7) */
+  int zq; /* 3-D: index of z in the state (2), the speed then in 3-D; planar: -1 */
+  double zk, zk_prev, zprev; /* z at the last two period boundaries and the previous sample */
+  double vsumz;              /* current period: sum of V_z dt (head frame), m */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhData* d);

@@ -31,6 +31,7 @@ void lh_metrics_init(lhMetrics* mt, const lhData* d) {
   mt->xprev[1] = d->q[1];
   mt->fit_stride = 1;
   mt->vq = 3;
+  mt->zq = -1;
   mt->last.k = -1;
   mt->last.t_end = mt->last.speed = mt->last.speed_head = mt->last.max_motor_torque = NAN;
   mt->last.dir[0] = mt->last.dir[1] = NAN;
@@ -61,6 +62,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
   mt->vsum[0] += d->q[mt->vq] * dt;
   mt->vsum[1] += d->q[mt->vq + 1] * dt;
+  if (mt->zq >= 0) mt->vsumz += d->q[mt->vq + 2] * dt;
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   double tb = (mt->kdone + 1) * T; /* next period boundary */
   if (t >= tb - 1e-9 * T) {
@@ -71,6 +73,10 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     mt->pk_prev[1] = mt->pk[1];
     mt->pk[0] = mt->xprev[0] + w * (d->q[0] - mt->xprev[0]);
     mt->pk[1] = mt->xprev[1] + w * (d->q[1] - mt->xprev[1]);
+    if (mt->zq >= 0) {
+      mt->zk_prev = mt->zk;
+      mt->zk = mt->zprev + w * (d->q[mt->zq] - mt->zprev);
+    }
     for (int c = 0; c < 4; c++)
       for (int k = 0; k < 2; k++) {
         mt->thr_last[c][k] = mt->thr_sum[c][k] / T;
@@ -88,6 +94,12 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     s->dir[1] = L > 0 ? dy / L : NAN;
     double vx = mt->vsum[0] / T, vy = mt->vsum[1] / T;
     s->speed_head = sqrt(vx * vx + vy * vy);
+    if (mt->zq >= 0) { /* a 3-D model: the 3-D displacement and head velocity (docs/3d.md) */
+      const double dz = mt->zk - mt->zk_prev, vz = mt->vsumz / T;
+      s->speed = sqrt(dx * dx + dy * dy + dz * dz) / T;
+      s->speed_head = sqrt(vx * vx + vy * vy + vz * vz);
+      mt->vsumz = 0;
+    }
     s->max_motor_torque = mt->tmax_cur;
     mt->vsum[0] = mt->vsum[1] = 0;
     mt->tmax_cur = 0;
@@ -98,6 +110,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   mt->tprev = t;
   mt->xprev[0] = d->q[0];
   mt->xprev[1] = d->q[1];
+  if (mt->zq >= 0) mt->zprev = d->q[mt->zq];
   return done;
 }
 
@@ -341,7 +354,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     return st;
   }
   lh_metrics_init(&mt, d);
-  if (m->dim3) mt.vq = LH_Q3_TWIST;
+  if (m->dim3) { /* the 3-D layout; the speeds in 3-D */
+    mt.vq = LH_Q3_TWIST;
+    mt.zq = 2;
+    mt.zk = mt.zk_prev = mt.zprev = d->q[2];
+  }
   if (o->integrator == LH_INT_DP54) {
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);

@@ -424,7 +424,34 @@ static void test_stable_dt(void) {
   CHECK_NEAR(lh_stable_dt(&m, NULL), best, 0, 1e-12, "lh_stable_dt from the 3-D H_j");
 }
 
+/* the head position at t = 11 s and 12 s (on_sample of lh_run) */
+static double pos11[3], pos12[3];
+static int at_times(void* user, const lhModel* mm, const lhData* dd, const lhObs* o) {
+  (void)user, (void)mm, (void)o;
+  if (fabs(dd->time - 11) < 1e-9) memcpy(pos11, dd->q, sizeof(pos11));
+  if (fabs(dd->time - 12) < 1e-9) memcpy(pos12, dd->q, sizeof(pos12));
+  return 0;
+}
+
+/* The cruising speed of a 3-D model is its 3-D displacement over the last period / T */
+static void test_speed3d(const char* src) {
+  char path[1024], err[LH_ERRLEN];
+  snprintf(path, sizeof(path), "%s/models/eel3d.json", src);
+  if (lh_model_load_file(&m, path, err, sizeof(err))) return;
+  lhGait g = m.gait;
+  g.pitch_offset = 2 * M_PI / 180;
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 12;
+  o.on_sample = at_times;
+  lhResult r;
+  CHECK_TRUE(lh_run(&m, &d, &g, &o, &r) == LH_OK, "eel3d run: %s", d.msg);
+  const double dx = pos12[0] - pos11[0], dy = pos12[1] - pos11[1], dz = pos12[2] - pos11[2];
+  CHECK_TRUE(fabs(dz) > 0.1 * sqrt(dx * dx + dy * dy), "a dive: dz %g m in the period", dz);
+  CHECK_NEAR(r.speed, sqrt(dx * dx + dy * dy + dz * dz), 1e-12, 1e-12, "3-D cruising speed");
+}
+
 int main(int argc, char** argv) {
+  test_speed3d(argc > 1 ? argv[1] : ".");
   test_stable_dt();
   test_gait_laws();
   test_amphibot3_3d(argc > 1 ? argv[1] : ".");
