@@ -90,4 +90,9 @@ expect 2 "quat0" sh -c "'$LH' accel --model '$EEL' <'$T/a3.json'"
 Z14='[0,0,0,0,0,0,0,0,0,0,0,0,0,0]'
 printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,0,0]}' "$Z14" "$Z14" "$Z14" >"$T/a4.json"
 expect 2 "for 3-D models" sh -c "'$LH' accel <'$T/a4.json'"
+
+# a 3-D run that diverges: exit 1, when and where, no partial output
+sed 's/"cd": 1.75/"cd": 1000/' "$EEL" >"$T/cdx.json"
+expect 1 "diverged at t = .* in joint" "$LH" swim --model "$T/cdx.json" --dt 0.005 --out "$T/div.csv"
+[ ! -e "$T/div.csv" ] && ok || bad "a diverged 3-D run left $T/div.csv"
 finish test_cli3d
