@@ -136,15 +136,21 @@ class Gait:
     waves: k, waves along the body; turn: alpha, turning offset (fraction of A); cpg: the CPG
     network generates the set points instead of the law; ramp: smooth start, s (0: off);
     cpg_w: coupling weight, 1/s; cpg_a: amplitude convergence rate, 1/s. amp (rad), if given,
-    replaces amp_deg. Checked by lh_gait_check (GaitError); a Gait never changes once built:
-    g.replace(turn=0.2) gives another one.
+    replaces amp_deg. 3-D models (docs/3d.md): the pitch wave of the pitch motors,
+    pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg, and the roll wave, roll_*
+    likewise (degrees; 0 by default). Checked by lh_gait_check (GaitError); a Gait never changes
+    once built: g.replace(turn=0.2) gives another one.
     """
 
     __slots__ = ("_g", "_amp_deg")
     _FIELDS = ("freq", "amp_deg", "waves", "turn", "cpg", "ramp", "cpg_w", "cpg_a")
+    _FIELDS3 = ("pitch_amp_deg", "pitch_waves", "pitch_offset_deg", "pitch_phase_deg",
+                "roll_amp_deg", "roll_waves", "roll_offset_deg", "roll_phase_deg")
 
     def __init__(self, freq=1.0, amp_deg=25.0, waves=0.5, turn=0.0, cpg=False, ramp=0.0,
-                 cpg_w=10.0, cpg_a=20.0, *, amp=None):
+                 cpg_w=10.0, cpg_a=20.0, *, amp=None, pitch_amp_deg=0.0, pitch_waves=0.0,
+                 pitch_offset_deg=0.0, pitch_phase_deg=0.0, roll_amp_deg=0.0, roll_waves=0.0,
+                 roll_offset_deg=0.0, roll_phase_deg=0.0):
         g = L.lhGait()
         g.freq = _real("freq", freq)
         if amp is None:
@@ -161,6 +167,13 @@ class Gait:
         g.cpg = int(bool(cpg))
         g.cpg_w = _real("cpg_w", cpg_w)
         g.cpg_a = _real("cpg_a", cpg_a)
+        for law, vals in (("pitch", (pitch_amp_deg, pitch_waves, pitch_offset_deg,
+                                     pitch_phase_deg)),
+                          ("roll", (roll_amp_deg, roll_waves, roll_offset_deg, roll_phase_deg))):
+            for name, v in zip(("amp", "waves", "offset", "phase"), vals):
+                key = "%s_%s" % (law, name) + ("" if name == "waves" else "_deg")
+                x = _real(key, v)
+                setattr(g, "%s_%s" % (law, name), x if name == "waves" else x * math.pi / 180.0)
         _check_gait(g)
         self._g = g
 
@@ -185,10 +198,22 @@ class Gait:
     cpg_w = property(lambda s: s._g.cpg_w, doc="CPG coupling weight, 1/s")
     cpg_a = property(lambda s: s._g.cpg_a, doc="CPG amplitude convergence rate, 1/s")
     period = property(lambda s: 1.0 / s._g.freq, doc="T = 1/nu, s")
+    pitch_amp_deg = property(lambda s: s._g.pitch_amp * 180.0 / math.pi, doc="A_p, degrees")
+    pitch_waves = property(lambda s: s._g.pitch_waves, doc="k_p, pitch waves")
+    pitch_offset_deg = property(lambda s: s._g.pitch_offset * 180.0 / math.pi,
+                                doc="constant pitch set point, degrees")
+    pitch_phase_deg = property(lambda s: s._g.pitch_phase * 180.0 / math.pi,
+                               doc="phase of the pitch wave, degrees")
+    roll_amp_deg = property(lambda s: s._g.roll_amp * 180.0 / math.pi, doc="roll amplitude, deg")
+    roll_waves = property(lambda s: s._g.roll_waves, doc="roll waves")
+    roll_offset_deg = property(lambda s: s._g.roll_offset * 180.0 / math.pi,
+                               doc="constant roll set point, degrees")
+    roll_phase_deg = property(lambda s: s._g.roll_phase * 180.0 / math.pi,
+                              doc="phase of the roll wave, degrees")
 
     def replace(self, **kw):
         """A copy with some fields changed (amp_deg or amp)."""
-        d = {k: getattr(self, k) for k in self._FIELDS if k != "amp_deg"}
+        d = {k: getattr(self, k) for k in self._FIELDS + self._FIELDS3 if k != "amp_deg"}
         if "amp_deg" not in kw:
             d["amp"] = kw.pop("amp", self.amp)
         d.update(kw)
@@ -199,7 +224,9 @@ class Gait:
 
     def _key(self):
         g = self._g
-        return (g.freq, g.amp, g.waves, g.turn, g.ramp, g.cpg, g.cpg_w, g.cpg_a)
+        return (g.freq, g.amp, g.waves, g.turn, g.ramp, g.cpg, g.cpg_w, g.cpg_a, g.pitch_amp,
+                g.pitch_waves, g.pitch_offset, g.pitch_phase, g.roll_amp, g.roll_waves,
+                g.roll_offset, g.roll_phase)
 
     def __eq__(self, other):  # the C struct's values (amp in rad), not how they were given
         return isinstance(other, Gait) and self._key() == other._key()
@@ -357,9 +384,17 @@ class Model:
         g = json.loads(self.to_json())["gait"]
         kw = dict(freq=g["freq"], waves=g["waves"], turn=g["turn"], ramp=g["ramp"],
                   cpg=g["controller"] == "cpg", cpg_w=g["cpg_w"], cpg_a=g["cpg_a"])
+        for law in ("pitch", "roll"):  # the 3-D laws (docs/3d.md), written when not 0
+            for fk, pk in (("amplitude_deg", "amp_deg"), ("waves", "waves"),
+                           ("offset_deg", "offset_deg"), ("phase_deg", "phase_deg")):
+                if law + "_" + fk in g:
+                    kw[law + "_" + pk] = g[law + "_" + fk]
         if "amplitude_deg" in g:  # the loader's conversion, deg * M_PI / 180.0: the same bits
             return Gait(amp_deg=g["amplitude_deg"], **kw)
         return Gait(amp=g["amplitude_rad"], **kw)
+
+    is_3d = property(lambda s: bool(L.lh_model_is_3d(s._p)),
+                     doc="the 3-D path runs this model (lh_model_is_3d, docs/3d.md)")
 
     def stable_dt(self):
         """(dt, joint): the longest RK4 step lh_run_check accepts for this model, s, and the
@@ -678,6 +713,14 @@ class Simulation:
                       p_caudal=o.p_caudal,
                       thrust=np.array([o.thrust[k][:] for k in range(4)]),
                       max_motor_torque=o.max_motor_torque)
+
+    def head_pose(self):
+        """The head pose at the current state (lh_head_pose): a Result with pos (3,) m, quat (4,)
+        (w, x, y, z) and yaw, pitch, roll (rad, Z-Y-X); a planar model: z = 0, pitch = roll = 0."""
+        pos, quat, ypr = np.zeros(3), np.zeros(4), np.zeros(3)
+        L.lh_head_pose(self._mp, self._dp, _ptr(pos), _ptr(quat), _ptr(ypr))
+        return Result(pos=pos, quat=quat, yaw=float(ypr[0]), pitch=float(ypr[1]),
+                      roll=float(ypr[2]))
 
     def midline(self, arc=False):
         """The midline at the current state (lh_midline): (x, y) earth positions (m) of the

@@ -198,6 +198,7 @@ lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
 lh_model_is_3d = _proto("lh_model_is_3d", c_int, P)
+lh_head_pose = _proto("lh_head_pose", None, P, P, P, P, P)
 lh_run_experiment = _proto("lh_run_experiment", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_void_p, c_void_p, POINTER(lhExpResult))
 lh_sweep_status = _proto("lh_sweep_status", c_char_p, POINTER(lhExpResult))
