@@ -34,6 +34,7 @@ static void test_planar_accel(void) {
     for (int j = 0; j < m.njnt; j++)
       worst = fmax(worst, fabs(q1[j] - q2[j]) / (1e-12 + fabs(q1[j])));
   }
+  printf("planar states through the 3-D recursion: worst relative difference %.3g\n", worst);
   CHECK_TRUE(worst < 1e-10, "planar state through the 3-D recursion: worst relative %.3g", worst);
 }
 
@@ -62,6 +63,8 @@ static void test_planar_swim(void) {
     worst = fmax(worst, fabs(d.q[LH_Q_R + j] - d2.q[LH_Q3_R + j]));
     worst = fmax(worst, fabs(d.q[lh_q_rdot(&m) + j] - d2.q[LH_Q3_R + m.njnt + j]) / 10);
   }
+  printf("AmphiBot III 4 s through the 3-D path: x %.3g m, y %.3g m, joints %.3g apart\n",
+         fabs(r2.x - r1.x), fabs(r2.y - r1.y), worst);
   CHECK_TRUE(worst < 1e-10, "joint angles and rates after 4 s: worst %.3g", worst);
   double pos[3], ypr[3];
   lh_head_pose(&m2, &d2, pos, NULL, ypr);
@@ -133,6 +136,7 @@ static void test_conservation(void) {
   double pos[3];
   lh_head_pose(&m, &d, pos, NULL, NULL);
   CHECK_TRUE(fabs(pos[2]) > 0.01, "the chain moved off the plane (z = %g m)", pos[2]);
+  printf("free chain, 4 s: kinetic energy drift %.3g, impulse drift %.3g (relative)\n", wT, wP);
   CHECK_TRUE(wT < 1e-7, "kinetic energy conserved over 4 s: worst relative drift %.3g", wT);
   CHECK_TRUE(wP < 1e-7, "impulse (6 components) conserved over 4 s: worst drift %.3g of max", wP);
   /* driven from rest by the gait, with a pitch wave: the impulse stays 0 */
@@ -151,6 +155,7 @@ static void test_conservation(void) {
     }
   }
   CHECK_TRUE(scale > 1e-3, "the driven chain moves (momentum scale %g N s)", scale);
+  printf("driven chain, 2 s: impulse at most %.3g N s (momentum scale %.3g N s)\n", worst, scale);
   CHECK_TRUE(worst < 1e-6 * scale, "driven from rest, the impulse stays 0: worst %.3g N s of %.3g",
              worst, scale);
 }
@@ -179,6 +184,7 @@ static void test_sinking(void) {
   for (int i = 0; i < 1000; i++) lh_step(&m, &d, 1e-3);
   double pos[3], ypr[3];
   lh_head_pose(&m, &d, pos, NULL, ypr);
+  printf("sinking: z(1 s) = %.12g m, closed form %.12g m\n", pos[2], -0.5 * a * T * T);
   CHECK_NEAR(pos[2], -0.5 * a * T * T, 0, 1e-9, "depth after 1 s = -a t^2/2 (added mass mu_b)");
   CHECK_TRUE(fabs(pos[0]) < 1e-12 && fabs(pos[1]) < 1e-12 && fabs(ypr[1]) < 1e-12,
              "sinks straight: x %g, y %g, pitch %g", pos[0], pos[1], ypr[1]);
@@ -232,6 +238,8 @@ static void test_roll(void) {
       maxdev = fmax(maxdev, fabs(r - ph));
       maxabs = fmax(maxabs, fabs(r));
     }
+    printf("roll, centre of buoyancy %s: |roll - pendulum| <= %.3g rad, max |roll| %.4g rad\n",
+           below ? "below" : "above", maxdev, maxabs);
     if (!below) {
       CHECK_TRUE(maxdev < 1e-6, "roll follows the pendulum: worst %.3g rad", maxdev);
       CHECK_TRUE(maxabs < phi0 + 1e-6, "roll stays within 20 deg: max %.4g deg",
@@ -350,6 +358,8 @@ static void test_eel_depth(const char* src) {
     rate[c][1] = (d.q[2] - z35) / 5;
     zend[c] = d.q[2];
   }
+  printf("eel3d depth rates +1 deg: %.5g then %.5g m/s; -1 deg: %.5g m/s; 0: z %.3g m\n",
+         rate[0][0], rate[0][1], rate[1][1], zend[2]);
   CHECK_TRUE(rate[0][1] < -0.1, "+1 deg: dives (%.4g m/s)", rate[0][1]);
   CHECK_NEAR(rate[0][1], rate[0][0], 0, 0.02, "+1 deg: a steady depth rate");
   CHECK_NEAR(rate[1][1], -rate[0][1], 1e-9, 1e-6, "-1 deg: climbs at the same rate");
