@@ -113,6 +113,7 @@ static void run_free(viewRun* r) {
   free(r->rec.t);
   free(r->rec.x);
   free(r->rec.y);
+  free(r->rec.z);
   free(r->rec.thrust);
   free(r->rec.periods);
   memset(&r->rec, 0, sizeof(r->rec));
@@ -145,8 +146,11 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
   rec->y = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
   rec->thrust = malloc((size_t)n * 8 * sizeof(double));
   rec->periods = malloc((size_t)np * sizeof(lhPeriodStat));
+  /* a 3-D model: the heights too (the side view) */
+  if (lh_model_is_3d(m)) rec->z = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
   lhData* d = malloc(sizeof(lhData));
-  if (!rec->t || !rec->x || !rec->y || !rec->thrust || !rec->periods || !d) {
+  if (!rec->t || !rec->x || !rec->y || !rec->thrust || !rec->periods || !d ||
+      (lh_model_is_3d(m) && !rec->z)) {
     free(d);
     cli_error(cmd, "out of memory (%ld frames)", n);
     return CLI_EXIT_FAIL;
@@ -196,17 +200,21 @@ static cJSON* recording_json(const lhModel* m, const lhGait* g, const cliSim* s,
   cJSON* t = cJSON_CreateArray();
   cJSON* x = cJSON_CreateArray();
   cJSON* y = cJSON_CreateArray();
+  cJSON* z = rec->z ? cJSON_CreateArray() : NULL;
   cJSON* th = cJSON_CreateArray();
   for (long k = 0; k < rec->n; k++) {
     cJSON_AddItemToArray(t, cli_jnumf("%.6g", rec->t[k]));
     cJSON* xk = cJSON_CreateArray();
     cJSON* yk = cJSON_CreateArray();
+    cJSON* zk = z ? cJSON_CreateArray() : NULL;
     for (int p = 0; p < rec->np; p++) {
       cJSON_AddItemToArray(xk, cli_jnumf("%.6g", rec->x[k * LH_MIDLINE_MAX + p]));
       cJSON_AddItemToArray(yk, cli_jnumf("%.6g", rec->y[k * LH_MIDLINE_MAX + p]));
+      if (zk) cJSON_AddItemToArray(zk, cli_jnumf("%.6g", rec->z[k * LH_MIDLINE_MAX + p]));
     }
     cJSON_AddItemToArray(x, xk);
     cJSON_AddItemToArray(y, yk);
+    if (z) cJSON_AddItemToArray(z, zk);
     cJSON* tk = cJSON_CreateArray();
     for (int c = 0; c < 8; c++) cJSON_AddItemToArray(tk, cli_jnumf("%.5g", rec->thrust[8 * k + c]));
     cJSON_AddItemToArray(th, tk);
@@ -214,6 +222,7 @@ static cJSON* recording_json(const lhModel* m, const lhGait* g, const cliSim* s,
   cJSON_AddItemToObject(root, "t", t);
   cJSON_AddItemToObject(root, "x", x);
   cJSON_AddItemToObject(root, "y", y);
+  if (z) cJSON_AddItemToObject(root, "z", z); /* a 3-D model only */
   cJSON_AddItemToObject(root, "thrust", th);
   cJSON* per = cJSON_CreateArray();
   const long kept = rec->nperiods < rec->pcap ? rec->nperiods : rec->pcap;

@@ -23,14 +23,15 @@ static int rec_sample(void* user, const lhModel* m, const lhData* d, const lhObs
   recCtx* c = (recCtx*)user;
   lhRecording* r = c->rec;
   if (r->n < r->cap && d->time >= (double)r->n * r->interval - c->tol) {
-    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
-    const int np = lh_midline(m, d, x, y, NULL);
+    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX];
+    const int np = r->z ? lh_midline3d(m, d, x, y, z, NULL) : lh_midline(m, d, x, y, NULL);
     const long k = r->n;
     r->np = np;
     r->t[k] = d->time;
     for (int p = 0; p < LH_MIDLINE_MAX; p++) {
       r->x[k * LH_MIDLINE_MAX + p] = p < np ? x[p] : NAN;
       r->y[k * LH_MIDLINE_MAX + p] = p < np ? y[p] : NAN;
+      if (r->z) r->z[k * LH_MIDLINE_MAX + p] = p < np ? z[p] : NAN;
     }
     if (r->thrust)
       for (int s = 0; s < 4; s++) {

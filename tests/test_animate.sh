@@ -82,6 +82,24 @@ else
   expect 0 "" "$LH" animate --out "$T/slow.GIF" --duration 1 --length 2 --fps 5 --size 96x64 --quiet
   got=$(probe "$T/slow.GIF")
   [ "$got" = "11 96 64" ] && ok || bad "the slow GIF has '$got', want '11 96 64'"
+  # a 3-D model: the top view above, the side view below, and the frames as asked
+  EEL3D="$(dirname "$0")/../models/eel3d.json"
+  expect 0 "" "$LH" animate --model "$EEL3D" --pitch-offset -1 --out "$T/eel3d.gif" --duration 3 \
+    --fps 4 --size 160x120 --quiet
+  got=$(probe "$T/eel3d.gif")
+  [ "$got" = "13 160 120" ] && ok || bad "the 3-D GIF has '$got', want '13 160 120'"
+  if [ -n "${LH_PYTHON:-}" ]; then
+    "$LH_PYTHON" - "$T/eel3d.gif" <<'PY' && ok || bad "the 3-D GIF's side view does not change"
+import sys
+from PIL import Image, ImageChops
+im = Image.open(sys.argv[1])
+im.seek(0); a = im.convert("RGB")
+im.seek(im.n_frames - 1); b = im.convert("RGB")
+w, h = a.size
+side = (0, int(0.65 * h), w, h)  # the lower part: the side view
+assert ImageChops.difference(a.crop(side), b.crop(side)).getbbox() is not None
+PY
+  fi
   # the frames differ (the body moves)
   if [ -n "${LH_PYTHON:-}" ]; then
     "$LH_PYTHON" - "$T/target.gif" <<'PY' && ok || bad "the GIF's first and last frames are the same"

@@ -387,7 +387,8 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
                      per,
                      0,
                      0,
-                     0};
+                     0,
+                     NULL};
   st = lh_record(m, d, g, ro, &rec, &r);
   CHECK_TRUE(st == LH_OK, "%s: lh_record: %s", what, d->msg);
   CHECK_TRUE(rec.n == cap && cap == (long)floor(ro->duration / interval + 1e-9) + 1,
@@ -455,7 +456,7 @@ static void test_record(void) {
   check_record(m, d, &g, &ro, 0.04, "DP54, 25 frames/s");
   /* refusals: an interval under dt, no arrays */
   double t[4], x[4 * LH_MIDLINE_MAX], y[4 * LH_MIDLINE_MAX];
-  lhRecording rec = {0.005, 4, t, x, y, NULL, 0, NULL, 0, 0, 0};
+  lhRecording rec = {0.005, 4, t, x, y, NULL, 0, NULL, 0, 0, 0, NULL};
   lhExpResult r;
   CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG && strstr(d->msg, "interval"),
              "an interval under dt refused: %s", d->msg);

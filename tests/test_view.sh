@@ -117,6 +117,12 @@ assert c["speed"] == json.load(open(sys.argv[3]))["speed"]
 assert all(r["frames"] == 31 for r in d["runs"])
 PY
 
+# a 3-D model: its recording has the heights z (the side view), a planar one has none
+EEL3D="$(dirname "$0")/../models/eel3d.json"
+expect 0 "" "$LH" view --model "$EEL3D" --pitch-offset -1 --duration 4 --out "$T/eel3d.html" --quiet
+grep -q '"z": \[\[' "$T/eel3d.html" && ok || bad "the 3-D page has no z"
+grep -q '"z":' "$T/swim.html" && bad "the planar page has z" || ok
+
 # the page in a browser: the frames at t = 1 s and t = 3 s differ, no console message
 if [ -z "$CHROMIUM" ]; then
   missing chromium "the browser checks"
@@ -149,6 +155,14 @@ else
   grep "CONSOLE" "$T/m.log" >"$T/m.console"
   [ -s "$T/m.console" ] && bad "the three-gait page's console: $(head -c 400 "$T/m.console")" || ok
   grep -q 'data-frame="20"' "$T/m.dom" && ok || bad "the three-gait page at t = 2 s is not frame 20"
+  # the 3-D page (top and side views): no console message, and the side view shows the climb
+  for tt in 1 3; do
+    timeout 60 "$CHROMIUM" --headless --no-sandbox --disable-gpu --hide-scrollbars \
+      --user-data-dir="$T/chrome" --enable-logging=stderr --v=0 --window-size=800,700 \
+      --screenshot="$T/e$tt.png" "file://$T/eel3d.html#t=$tt" >"$T/e$tt.log" 2>&1
+    grep "CONSOLE" "$T/e$tt.log" >"$T/e$tt.console"
+    [ -s "$T/e$tt.console" ] && bad "the 3-D page's console: $(head -c 400 "$T/e$tt.console")" || ok
+  done
   grep -q 'data-frame="20"' "$T/a.dom" && ok || bad "t = 1 s is not frame 20: $(grep -o 'data-frame="[0-9]*"' "$T/a.dom")"
   grep -q 'data-frame="60"' "$T/b.dom" && ok || bad "t = 3 s is not frame 60: $(grep -o 'data-frame="[0-9]*"' "$T/b.dom")"
   if [ -z "$PY" ]; then
@@ -168,6 +182,26 @@ ba, bb = body(a), body(b)
 assert len(ba) > 200 and len(bb) > 200, "body pixels: %d, %d" % (len(ba), len(bb))
 assert len(ba - bb) > 100 and len(bb - ba) > 100, "the body did not move: %d, %d pixels" % (
     len(ba - bb), len(bb - ba))
+PY
+    "$PY" - "$T/e1.png" "$T/e3.png" <<'PY' && ok || bad "the 3-D page's side view"
+import sys
+from PIL import Image
+a, b = (Image.open(p).convert("RGB") for p in sys.argv[1:3])
+# two views, one above the other: the body's stroke colour appears in two bands of rows, and in
+# the lower one (the side view) it moved between t = 1 s and t = 3 s
+def rows(im):
+    w, h = im.size
+    px = im.load()
+    return {(x, y) for y in range(h) for x in range(0, w, 2)
+            if abs(px[x, y][0] - 27) < 10 and abs(px[x, y][1] - 58) < 10 and abs(px[x, y][2] - 92) < 10}
+ra, rb = rows(a), rows(b)
+ys = sorted({y for _, y in ra})
+gaps = [j for j in range(1, len(ys)) if ys[j] - ys[j - 1] > 30]
+assert len(gaps) == 1, "want two bands of body pixels (top and side), got rows %s" % ys[:5]
+cut = ys[gaps[0]]
+la = {p for p in ra if p[1] >= cut}
+lb = {p for p in rb if p[1] >= cut}
+assert len(la) > 30 and len(la ^ lb) > 30, (len(la), len(la ^ lb))
 PY
   fi
 fi

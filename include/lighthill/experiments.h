@@ -141,6 +141,8 @@ typedef struct lhRecording {
   int np;                /* out: midline vertices of each frame */
   long n;                /* out: frames recorded */
   long nperiods;         /* out: periods completed (those past pcap are counted, not kept) */
+  double* z;             /* [cap LH_MIDLINE_MAX] or NULL: the heights of the vertices
+                            (lh_midline3d; 0 for a planar model), earth frame, z up, m */
 } lhRecording;
 
 /* Frames of a run of `duration` seconds at one frame every `interval` seconds, the one at t = 0

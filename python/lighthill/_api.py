@@ -1147,12 +1147,14 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
     t = np.zeros(n)
     x = np.full((n, npmax), np.nan)
     y = np.full((n, npmax), np.nan)
+    z = np.full((n, npmax), np.nan) if model.is_3d else None  # the side view of a 3-D model
     th = np.zeros((n, 4, 2))
     pcap = int(min(o.duration * g.freq + 2, 1e6))  # the periods kept (as the CLI keeps them)
     per = (L.lhPeriodStat * pcap)()
     rec = L.lhRecording(interval=interval, cap=n, t=_ptr(t), x=_ptr(x), y=_ptr(y),
                         thrust=_ptr(th), pcap=pcap,
-                        periods=ctypes.cast(per, ctypes.c_void_p))
+                        periods=ctypes.cast(per, ctypes.c_void_p),
+                        z=_ptr(z) if z is not None else None)
     d = _aligned(L.SIZEOF_DATA)
     r = L.lhExpResult()
     st = L.lh_record(model._p, _ptr(d), byref(g), byref(o), byref(rec), byref(r))
@@ -1172,4 +1174,5 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
         frames=k, vertices=nv, t=t[:k].copy(), x=x[:k, :nv].copy(), y=y[:k, :nv].copy(),
         thrust=th[:k].copy(),
         periods=[{"k": int(per[i].k), "t_end": per[i].t_end, "speed": per[i].speed}
-                 for i in range(kept)])
+                 for i in range(kept)],
+        **({"z": z[:k, :nv].copy()} if z is not None else {}))

@@ -113,7 +113,7 @@ class lhDataOffsets(Structure):
 class lhRecording(Structure):
     _fields_ = [("interval", c_double), ("cap", c_long), ("t", c_void_p), ("x", c_void_p),
                 ("y", c_void_p), ("thrust", c_void_p), ("pcap", c_long), ("periods", c_void_p),
-                ("np", c_int), ("n", c_long), ("nperiods", c_long)]
+                ("np", c_int), ("n", c_long), ("nperiods", c_long), ("z", c_void_p)]
 
 
 LH_OPT_MAXVAR = 16

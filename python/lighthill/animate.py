@@ -47,6 +47,10 @@ def from_json(obj, run=0):
     n = rec["t"].shape[0]
     rec["x"] = np.asarray(d["x"], dtype=float).reshape(n, -1)
     rec["y"] = np.asarray(d["y"], dtype=float).reshape(n, -1)
+    if d.get("z") is not None:  # a 3-D model: the heights (the side view)
+        rec["z"] = np.asarray(d["z"], dtype=float).reshape(n, -1)
+        if rec["z"].shape != rec["x"].shape:
+            raise ValueError("the recording's z does not match its x")
     th = d.get("thrust")
     rec["thrust"] = (np.asarray(th, dtype=float).reshape(n, 4, 2) if th is not None
                      else np.full((n, 4, 2), np.nan))
@@ -162,12 +166,20 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
     dpi = 100.0
     fig = Figure(figsize=(_inches(w, dpi), _inches(h, dpi)), dpi=dpi)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes([0.0, 0.0, 1.0, 1.0])
-    ax.set_facecolor("#eef5fb")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    for s in ax.spines.values():
-        s.set_visible(False)
+    z = rec.get("z")
+    # a 3-D model: the top view above, the side view (x, z) below, on one horizontal scale
+    side_frac = 0.38 if z is not None else 0.0
+    ax = fig.add_axes([0.0, side_frac, 1.0, 1.0 - side_frac])
+    axes = [ax]
+    if z is not None:
+        axs = fig.add_axes([0.0, 0.0, 1.0, side_frac - 0.01])
+        axes.append(axs)
+    for a in axes:
+        a.set_facecolor("#eef5fb")
+        a.set_xticks([])
+        a.set_yticks([])
+        for s in a.spines.values():
+            s.set_visible(False)
     # the camera: a window of 3.2 body lengths across, on the body's centre averaged over a
     # period (the view keeps the figure's aspect: equal scales in x and y)
     cx, cy = np.nanmean(x, axis=1), np.nanmean(y, axis=1)
@@ -176,7 +188,7 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
     nav = max(1, int(round(1.0 / (freq * dtf)))) if dtf > 0 else 1
     cx, cy = _smooth(cx, nav), _smooth(cy, nav)
     half_w = 1.6 * L
-    half_h = half_w * h / w
+    half_h = half_w * h * (1.0 - side_frac) / w
     # a grid every 0.1 m drawn over the whole swim (it shows the motion under the camera)
     x0, x1 = np.nanmin(x) - 2 * half_w, np.nanmax(x) + 2 * half_w
     y0, y1 = np.nanmin(y) - 2 * half_h, np.nanmax(y) + 2 * half_h
@@ -222,11 +234,39 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
         ax.legend(loc="lower right", fontsize=fs * 0.85, framealpha=0.8,
                   title="thrust (%.3g N = %.2g body length)" % (fmax, 0.5), title_fontsize=fs * 0.85)
 
+    if z is not None:
+        cz = _smooth(np.nanmean(z, axis=1), nav)
+        half_z = half_w * h * (side_frac - 0.01) / w
+        z0, z1 = np.nanmin(z) - 2 * half_z, np.nanmax(z) + 2 * half_z
+        for gx in np.arange(math.floor(x0 / grid) * grid, x1, grid):
+            axs.axvline(gx, color="#d3e0ec", lw=0.8, zorder=0)
+        for gz in np.arange(math.floor(z0 / grid) * grid, z1, grid):
+            axs.axhline(gz, color="#d3e0ec", lw=0.8, zorder=0)
+        axs.axhline(0.0, color="#9bbbd6", lw=1.2, ls="--", zorder=0)  # the starting depth
+        trail_s, = axs.plot([], [], color="#6aa0d8", lw=1.5, zorder=1)
+        body_s, = axs.plot([], [], color="#1b3a5c", lw=max(2.0, 0.06 * L * px_per_m * 72 / dpi),
+                           solid_capstyle="round", solid_joinstyle="round", zorder=3)
+        head_s, = axs.plot([], [], "o", color="#e8590c",
+                           ms=max(3.0, 0.07 * L * px_per_m * 72 / dpi), zorder=4)
+        axs.text(0.015, 0.93, "side view (x, z), z up", transform=axs.transAxes, va="top",
+                 fontsize=fs, zorder=5)
+        depth = axs.text(0.985, 0.93, "", transform=axs.transAxes, va="top", ha="right",
+                         fontsize=fs, family="monospace", zorder=5)
+        ax.text(0.985, 0.97, "top view (x, y)", transform=ax.transAxes, va="top", ha="right",
+                fontsize=fs, zorder=5)
+
     def draw(k):
         xl = (cx[k] - half_w, cx[k] + half_w)
         yl = (cy[k] - half_h, cy[k] + half_h)
         ax.set_xlim(*xl)
         ax.set_ylim(*yl)
+        if z is not None:
+            axs.set_xlim(*xl)
+            axs.set_ylim(cz[k] - half_z, cz[k] + half_z)
+            trail_s.set_data(x[:k + 1, 0], z[:k + 1, 0])
+            body_s.set_data(x[k], z[k])
+            head_s.set_data([x[k, 0]], [z[k, 0]])
+            depth.set_text("head z = %+.3f m" % z[k, 0])
         trail.set_data(x[:k + 1, 0], y[:k + 1, 0])
         body.set_data(x[k], y[k])
         head.set_data([x[k, 0]], [y[k, 0]])

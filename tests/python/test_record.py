@@ -100,3 +100,18 @@ def test_from_json_several_gaits(cli, tmp_path):
     assert a["gait"]["freq_hz"] == 1 and b["gait"]["freq_hz"] == 2 and b["x"].shape == a["x"].shape
     with pytest.raises(ValueError, match="2 gaits"):
         animate.from_json(d, run=2)
+
+
+def test_record_3d_side_view(root, cli, tmp_path):
+    """A 3-D model's recording has the heights z (the side view), equal to the CLI's page."""
+    eel = lh.Model.load(os.path.join(root, "models", "eel3d.json"))
+    g = eel.default_gait().replace(pitch_offset_deg=-1.0)
+    r = lh.record(eel, g, duration=2, fps=10)
+    assert "z" in r and r.z.shape == r.x.shape
+    page = tmp_path / "e.html"
+    cli("view", "--model", os.path.join(root, "models", "eel3d.json"), "--pitch-offset", -1,
+        "--duration", 2, "--fps", 10, "--out", page, "--quiet")
+    d = _page_json(page)
+    np.testing.assert_allclose(r.z, d["z"], rtol=1e-5, atol=1e-9)
+    assert r.z[-1, 0] > r.z[0, 0] + 0.02  # a negative pitch offset climbs
+    assert "z" not in lh.record(lh.Model.amphibot3(), duration=1, fps=10)
