@@ -411,7 +411,8 @@ static void sweep_help(void) {
          "                    in the head frame, the paper's printed formula (5.3.1)\n\n"
          "output:\n"
          "  --out FILE.csv    the CSV (required); FILE.csv.json gets the metadata\n"
-         "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS)\n"
+         "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS); under\n"
+         "                    MPI, of each rank\n"
          "  --quiet           no progress on stderr and no summary on stdout\n"
          "  --help            this text\n\n"
          "Rows are appended as the gaits finish (one write each), so a run killed at any moment\n"
@@ -424,6 +425,9 @@ static void sweep_help(void) {
          "JSON) and FILE.csv (at most 64 MiB, or 400 bytes a gait) must be regular files and\n"
          "every row a row of this sweep, else exit 2 naming the file and line. At most 1e7\n"
          "gaits, 10000 values an axis, each option once.\n"
+         "Started by mpirun, mpiexec or srun (a lighthill built with MPI), the ranks share the\n"
+         "grid: rank 0 deals batches of gaits, runs some and alone reads, locks and writes the\n"
+         "files; the finished file is the same bytes as on one process (docs/mpi.md).\n"
          "Exit status: 0 ok, 1 I/O error or a locked output, 2 bad usage, bad input or a\n"
          "mismatched resume.\n");
 }
