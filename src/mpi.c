@@ -2,7 +2,7 @@
  * of the public API of liblighthill: lh_sweep, lh_run_batch, lh_run_experiment).
  *
  * Protocol (all bytes: the ranks run the same build, checked by the header):
- *   rank 0 -> all   MPI_Bcast header (go/cancel, version, struct sizes, threads), then, when every
+ *   rank 0 -> all   MPI_Ibcast header (go/cancel, version, struct sizes, threads), then, when every
  *                   rank agrees, the model and the run options;
  *   worker -> 0     TAG_RESULT: {status, count, threads} + count results of its last batch
  *                   (count 0 the first time);
@@ -71,13 +71,34 @@ static int local_threads(int threads) {
 #endif
 }
 
+/* Wait for a request without spinning: a worker may wait here while rank 0 reads and checks a
+ * large file to resume, and must leave it the core meanwhile (MPI's blocking calls poll). */
+static void lazy_wait(MPI_Request* rq) {
+  int done = 0;
+  MPI_Test(rq, &done, MPI_STATUS_IGNORE);
+  while (!done) {
+    const struct timespec ts = {0, 200000}; /* 0.2 ms */
+    nanosleep(&ts, NULL);
+    MPI_Test(rq, &done, MPI_STATUS_IGNORE);
+  }
+}
+
+/* The start of every call, on every rank: our own duplicate of comm (fatal errors) and rank 0's
+ * header, both without spinning (nonblocking collectives, so that they match on every rank). */
+static void open_comm(MPI_Comm comm, MPI_Comm* c, mpiHeader* h) {
+  MPI_Request rq;
+  MPI_Comm_idup(comm, c, &rq);
+  lazy_wait(&rq);
+  MPI_Comm_set_errhandler(*c, MPI_ERRORS_ARE_FATAL);
+  MPI_Ibcast(h, (int)sizeof(*h), MPI_BYTE, 0, *c, &rq);
+  lazy_wait(&rq);
+}
+
 int lh_sweep_mpi_cancel(MPI_Comm comm) {
   MPI_Comm c;
-  MPI_Comm_dup(comm, &c);
-  MPI_Comm_set_errhandler(c, MPI_ERRORS_ARE_FATAL);
   mpiHeader h;
   header_fill(&h, HDR_CANCEL, 0);
-  MPI_Bcast(&h, (int)sizeof(h), MPI_BYTE, 0, c);
+  open_comm(comm, &c, &h);
   MPI_Comm_free(&c);
   return LH_OK;
 }
@@ -122,7 +143,12 @@ static int worker_run(MPI_Comm c, int rank, const mpiHeader* h, int threads, cha
       MPI_Send(&rep, (int)sizeof(rep), MPI_BYTE, 0, TAG_RESULT, c);
     }
     MPI_Status ms;
-    MPI_Probe(0, MPI_ANY_TAG, c, &ms);
+    int flag = 0;
+    for (MPI_Iprobe(0, MPI_ANY_TAG, c, &flag, &ms); !flag;
+         MPI_Iprobe(0, MPI_ANY_TAG, c, &flag, &ms)) {
+      const struct timespec ts = {0, 50000}; /* 0.05 ms: rank 0 answers at once, unless busy */
+      nanosleep(&ts, NULL);
+    }
     if (ms.MPI_TAG != TAG_WORK) {
       MPI_Recv(NULL, 0, MPI_BYTE, 0, ms.MPI_TAG, c, MPI_STATUS_IGNORE);
       break;
@@ -385,14 +411,12 @@ int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, c
   const int args_ok =
       m && m->finalized && o && n >= 0 && (n == 0 || gaits) && !o->on_sample && !o->on_period;
   if (size == 1) return lh_sweep(m, gaits, n, o, threads, NULL, on_done, user, err, errlen);
-  MPI_Comm c;
-  MPI_Comm_dup(comm, &c);
-  MPI_Comm_set_errhandler(c, MPI_ERRORS_ARE_FATAL);
   /* the header: rank 0 says go (or cancel); every rank checks that it is the same build */
+  MPI_Comm c;
   mpiHeader h, mine;
   header_fill(&h, args_ok ? HDR_GO : HDR_BAD, threads);
   header_fill(&mine, HDR_GO, threads);
-  MPI_Bcast(&h, (int)sizeof(h), MPI_BYTE, 0, c);
+  open_comm(comm, &c, &h);
   int st = LH_OK;
   if (h.go == HDR_CANCEL) {
     set_err(err, errlen, "sweep: cancelled by rank %d", 0);
