@@ -101,6 +101,8 @@ n=$(($(wc -l <"$T/kill.csv") - 1))
 check "killed job: exit status $rc is not 0" test $rc -ne 0
 check "killed mid-sweep ($n of 100 rows kept)" sh -c "test $n -ge 8 && test $n -lt 100"
 check "killed job: every row complete" complete "$T/kill.csv"
+check "killed job: no temporary file left ($(ls -a "$T" | grep '\.tmp\.' | tr '\n' ' '))" \
+  sh -c "! ls -a '$T' | grep -q '\.tmp\.'"
 expect 0 "" $MPIRUN -np 2 "$L" sweep $KGRID --out "$T/kill.csv"
 check "killed job resumed on 2 ranks = the undisturbed file" cmp -s "$T/kref.csv" "$T/kill.csv"
 
@@ -118,6 +120,7 @@ check "a dead rank ends the job (exit $rc)" test $rc -ne 0
 check "the job says which rank died: $(head -c 300 "$T/de")" grep -q "rank 1" "$T/de"
 check "dead rank: $n rows kept, every one complete" sh -c "test $n -ge 8 && test $n -lt 100"
 check "dead rank: every row complete" complete "$T/dead.csv"
+check "dead rank: no temporary file left" sh -c "! ls -a '$T' | grep -q '\.tmp\.'"
 expect 0 "" $MPIRUN -np 3 "$L" sweep $KGRID --out "$T/dead.csv"
 check "resumed after a dead rank = the undisturbed file" cmp -s "$T/kref.csv" "$T/dead.csv"
 finish test_mpi
