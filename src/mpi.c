@@ -449,11 +449,13 @@ int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, c
 
 /* ---- lh_optimize_mpi: the design points and the local runs shared by the ranks ---------------
  *
- * Protocol: rank 0 -> all MPI_Bcast header (go/cancel/bad, version, struct sizes), then the model
- * and the problem. Every rank runs the design points i = rank, rank + size, ...; an MPI_Allgatherv
- * gives every rank the whole design, from which every rank picks the same starts
- * (lh_opt_pick_starts); every rank runs the local runs s = rank, rank + size, ...; an
- * MPI_Gatherv brings their evaluations to rank 0. The evaluations are lh_optimize's, bit for bit.
+ * Protocol (every collective nonblocking, waited for without spinning, as lh_sweep_mpi's): rank 0
+ * -> all the header (go/cancel/bad, version, struct sizes; open_comm, so that
+ * lh_sweep_mpi_cancel releases these ranks too), then the model and the problem. Every rank runs
+ * the design points i = rank, rank + size, ...; an MPI_Allgatherv gives every rank the whole
+ * design, from which every rank picks the same starts (lh_opt_pick_starts); every rank runs the
+ * local runs s = rank, rank + size, ...; an MPI_Gatherv brings their evaluations to rank 0. The
+ * evaluations are lh_optimize's, bit for bit.
  */
 
 static void opt_header_fill(mpiHeader* h, int go, int threads) {
@@ -513,6 +515,14 @@ static int share_count(long n0, int r, int size) {
   return r < n0 ? (int)((n0 - r + size - 1) / size) : 0;
 }
 
+/* An MPI_MIN of one int over the ranks, waiting without spinning (the others may still compute
+ * on the same cores). */
+static void opt_allreduce_min(int* v, MPI_Comm c) {
+  MPI_Request rq;
+  MPI_Iallreduce(MPI_IN_PLACE, v, 1, MPI_INT, MPI_MIN, c, &rq);
+  lazy_wait(&rq);
+}
+
 int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
                     void* user, lhOptResult* out, char* err, size_t errlen) {
   int rank = 0, size = 1;
@@ -523,8 +533,6 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   if (!out) out = &dummy;
   memset(out, 0, sizeof(*out));
   MPI_Comm c;
-  MPI_Comm_dup(comm, &c);
-  MPI_Comm_set_errhandler(c, MPI_ERRORS_ARE_FATAL);
   int st = LH_OK;
   if (rank == 0) {
     if (!lh_optimize_available())
@@ -535,7 +543,8 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   mpiHeader h, mine;
   opt_header_fill(&h, st == LH_OK ? HDR_GO : HDR_BAD, p && rank == 0 ? p->threads : 0);
   opt_header_fill(&mine, HDR_GO, 0);
-  MPI_Bcast(&h, (int)sizeof(h), MPI_BYTE, 0, c);
+  open_comm(comm, &c, &h); /* (as lh_sweep_mpi_cancel: the header matches it) */
+  MPI_Request rq;
   if (h.go != HDR_GO) {
     if (rank > 0) {
       set_err(err, errlen,
@@ -549,7 +558,7 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   }
   int differs = memcmp(h.size, mine.size, sizeof(h.size)) || strcmp(h.version, mine.version);
   int first = differs ? rank : size;
-  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, c);
+  opt_allreduce_min(&first, c);
   if (first < size) {
     set_err(err, errlen,
             "optimize: rank %d runs another lighthill build than rank 0 (version or struct "
@@ -568,7 +577,7 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
     *pp = *p;
   }
   int ok = mm && pp;
-  MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, c);
+  opt_allreduce_min(&ok, c);
   if (!ok) {
     free(mm);
     free(pp);
@@ -576,8 +585,10 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
     MPI_Comm_free(&c);
     return LH_ERR_NOMEM;
   }
-  MPI_Bcast(mm, (int)sizeof(lhModel), MPI_BYTE, 0, c);
-  MPI_Bcast(pp, (int)sizeof(lhOptProblem), MPI_BYTE, 0, c);
+  MPI_Ibcast(mm, (int)sizeof(lhModel), MPI_BYTE, 0, c, &rq);
+  lazy_wait(&rq);
+  MPI_Ibcast(pp, (int)sizeof(lhOptProblem), MPI_BYTE, 0, c, &rq);
+  lazy_wait(&rq);
   pp->run.user = NULL;
   if (rank > 0 && pp->threads <= 0) pp->threads = 0; /* every core of this rank */
   lh_opt_plan(pp, &n0, &ns);
@@ -589,12 +600,12 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   double* u0 = malloc(sizeof(double) * LH_OPT_MAXVAR * 64);
   st = design && packed && counts && displs && u0 ? LH_OK : LH_ERR_NOMEM;
   int agree = st;
-  MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+  opt_allreduce_min(&agree, c);
   if (agree == LH_OK) {
     /* the design, shared point by point */
     st = lh_opt_run_design(mm, pp, rank, size, design, opt_mpi_eval, &ctx, err, errlen);
     agree = st;
-    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+    opt_allreduce_min(&agree, c);
   }
   if (agree == LH_OK) {
     const int mine_n = share_count(n0, rank, size);
@@ -607,11 +618,12 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
     }
     lhOptEval* all = malloc((size_t)n0 * sizeof(lhOptEval) + 1);
     int have = all != NULL;
-    MPI_Allreduce(MPI_IN_PLACE, &have, 1, MPI_INT, MPI_MIN, c);
+    opt_allreduce_min(&have, c);
     if (!have) {
       agree = st = LH_ERR_NOMEM;
     } else {
-      MPI_Allgatherv(packed, counts[rank], MPI_BYTE, all, counts, displs, MPI_BYTE, c);
+      MPI_Iallgatherv(packed, counts[rank], MPI_BYTE, all, counts, displs, MPI_BYTE, c, &rq);
+      lazy_wait(&rq);
       for (int r = 0; r < size; r++)
         for (int j = 0; j < share_count(n0, r, size); j++)
           design[r + (long)j * size] = all[displs[r] / (int)sizeof(lhOptEval) + j];
@@ -625,7 +637,7 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   if (agree == LH_OK && ns > 0) {
     st = lh_opt_pick_starts(pp, design, u0, &np);
     agree = st;
-    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+    opt_allreduce_min(&agree, c);
   }
   int status[64];
   memset(status, 0, sizeof(status));
@@ -633,10 +645,11 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
     st = lh_opt_run_local(mm, pp, u0, np, rank, size, opt_mpi_eval, &ctx, status, err, errlen);
     if (ctx.nomem) st = LH_ERR_NOMEM;
     agree = st;
-    MPI_Allreduce(MPI_IN_PLACE, &agree, 1, MPI_INT, MPI_MIN, c);
+    opt_allreduce_min(&agree, c);
     /* the other ranks' local evaluations, to rank 0 (sent even after a failure elsewhere) */
     int nb = (int)(ctx.nkeep * (long)sizeof(lhOptEval));
-    MPI_Gather(&nb, 1, MPI_INT, counts, 1, MPI_INT, 0, c);
+    MPI_Igather(&nb, 1, MPI_INT, counts, 1, MPI_INT, 0, c, &rq);
+    lazy_wait(&rq);
     long total = 0;
     if (rank == 0)
       for (int r = 0; r < size; r++) {
@@ -644,12 +657,14 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
         total += counts[r];
       }
     lhOptEval* got = rank == 0 ? malloc((size_t)total + 1) : NULL;
-    MPI_Gatherv(ctx.keep, nb, MPI_BYTE, got, counts, displs, MPI_BYTE, 0, c);
+    MPI_Igatherv(ctx.keep, nb, MPI_BYTE, got, counts, displs, MPI_BYTE, 0, c, &rq);
+    lazy_wait(&rq);
     if (rank == 0 && got)
       for (long k = 0; k < total / (long)sizeof(lhOptEval); k++) opt_mpi_seen(&ctx, &got[k], NULL);
     if (rank == 0 && !got && total) st = LH_ERR_NOMEM;
     free(got);
-    MPI_Reduce(rank == 0 ? MPI_IN_PLACE : status, status, 64, MPI_INT, MPI_SUM, 0, c);
+    MPI_Ireduce(rank == 0 ? MPI_IN_PLACE : status, status, 64, MPI_INT, MPI_SUM, 0, c, &rq);
+    lazy_wait(&rq);
   }
   if (rank == 0) {
     memcpy(out->nlopt_status, status, sizeof(status));
