@@ -320,6 +320,15 @@ static void workers_free(optShared* S, optWorker* W, int nth, int inited) {
 #endif
 }
 
+/* The worker of the calling thread. */
+static optWorker* this_worker(optWorker* W) {
+#ifdef _OPENMP
+  return &W[omp_get_thread_num()];
+#else
+  return &W[0];
+#endif
+}
+
 static int phase_threads(const lhOptProblem* p, long items) {
   int nth = 1;
 #ifdef _OPENMP
@@ -411,11 +420,7 @@ int lh_opt_run_design(const lhModel* m, const lhOptProblem* p, long first, long 
 #endif
     for (long j = 0; j < mine; j++) {
       if (stopped(&S)) continue;
-#ifdef _OPENMP
-      optWorker* w = &W[omp_get_thread_num()];
-#else
-      optWorker* w = &W[0];
-#endif
+      optWorker* w = this_worker(W);
       const long i = first + j * stride;
       w->start = 0;
       w->k = i;
@@ -595,11 +600,7 @@ int lh_opt_run_local(const lhModel* m, const lhOptProblem* p, const double* u0, 
 #endif
     for (int j = 0; j < mine; j++) {
       if (stopped(&S)) continue;
-#ifdef _OPENMP
-      optWorker* w = &W[omp_get_thread_num()];
-#else
-      optWorker* w = &W[0];
-#endif
+      optWorker* w = this_worker(W);
       const int s = first + j * stride;
       w->start = s + 1;
       w->k = 0;
