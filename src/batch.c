@@ -15,6 +15,7 @@
 #include "spatial.h"
 #include "trig.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,6 +30,29 @@
 #define LH_CLONES
 #endif
 #define LH_INLINE static inline __attribute__((always_inline))
+
+/* One quantity in every lane as a GCC vector (lane w = element w): the element-wise IEEE
+ * operations are those of the scalar code, in the same order (-ffp-contract=off holds for vector
+ * operations too), so the results stay bitwise; the vector types only make the lanes' SIMD form
+ * explicit where the auto-vectoriser gives up (pointer aliasing between the struct's arrays). */
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double lhv __attribute__((vector_size(8 * W)));
+typedef long long lhvl __attribute__((vector_size(8 * W)));
+LH_INLINE lhv vld(const double* p) {
+  lhv v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+LH_INLINE void vst(double* p, lhv v) {
+  memcpy(p, &v, sizeof v);
+}
+LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
+  return (lhv)((lhvl)x & 0x7fffffffffffffffLL);
+}
+/* 1 in the lanes where !(H > 0) || !isfinite(H) (H > 0 and finite: 0 < H <= DBL_MAX) */
+LH_INLINE lhvl vbad_pivot(lhv H) {
+  return ~((H > 0) & (H <= DBL_MAX));
+}
 
 /* Row-major 6x6 indices of the in-plane entries, and the compact symmetric 3x3 order. */
 enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
@@ -64,9 +88,52 @@ typedef struct lhBatch {
 
 /* lh_sincos in every lane: the kernel vectorised, then libm for the rare lanes beyond its range
  * (exactly what lh_sincos does lane by lane). */
-LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
-  LANES lh_sincos_kernel(x[w], &s[w], &c[w]);
+static __attribute__((noinline, cold)) void lanes_sincos_far(const double* x, double* s,
+                                                             double* c) {
   LANES if (!(fabs(x[w]) <= LH_TRIG_MAX)) lh_sincos(x[w], &s[w], &c[w]);
+}
+/* (the test for a far lane is one branch for all lanes: per lane, GCC may if-convert libm's
+ * sincos into an unconditional call) */
+/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. */
+LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
+  const double two_over_pi = 6.36619772367581382433e-01;
+  const double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11;
+  const double pio2_3 = 2.02226624879595063154e-21, round = 6755399441055744.0;
+  const lhv t = x * two_over_pi + round;
+  const lhv jf = t - round;
+  const lhvl q = (lhvl)t & 3;
+  const lhv r = ((x - jf * pio2_1) - jf * pio2_2) - jf * pio2_3;
+  const lhv z = r * r;
+  const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+               S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+               S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  const lhv v = z * r;
+  const lhv ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+  const lhv sr = r + v * (S1 + z * ps);
+  const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+               C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+               C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const lhv pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+  const lhv hz = 0.5 * z, w = 1.0 - hz;
+  const lhv cr = w + (((1.0 - w) - hz) + z * pc);
+  /* the quadrant's swap and signs as bit selects (-a flips the sign bit, as the scalar -a) */
+  const lhvl odd = (q & 1) != 0, neg_s = (q & 2) != 0, neg_c = ((q + 1) & 2) != 0;
+  const lhvl a = ((lhvl)cr & odd) | ((lhvl)sr & ~odd), b = ((lhvl)sr & odd) | ((lhvl)cr & ~odd);
+  const lhvl sign = (lhvl)(lhv){0} ^ (lhvl)(-(lhv){0}); /* the sign bit in every lane */
+  *s = (lhv)(a ^ (sign & neg_s));
+  *c = (lhv)(b ^ (sign & neg_c));
+}
+
+LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
+  {
+    lhv vs, vc;
+    vsincos_kernel(vld(x), &vs, &vc);
+    vst(s, vs);
+    vst(c, vc);
+  }
+  int far = 0;
+  LANES far |= !(fabs(x[w]) <= LH_TRIG_MAX);
+  if (far) lanes_sincos_far(x, s, c);
 }
 
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
@@ -147,43 +214,41 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
 }
 
 /* Kirchhoff bias on the plane (kinematics_planar's kirchhoff_planar). */
-LH_INLINE void kirchhoff_planar(double (*b)[W], const double* M, double (*e)[W]) {
-  LANES {
-    double px = M[P00] * e[0][w] + M[P01] * e[1][w] + M[P05] * e[2][w];
-    double py = M[P10] * e[0][w] + M[P11] * e[1][w] + M[P15] * e[2][w];
-    b[0][w] = -e[2][w] * py;
-    b[1][w] = e[2][w] * px;
-    b[2][w] = e[0][w] * py - e[1][w] * px;
-  }
+LH_INLINE void kirchhoff_planar(double (*b)[W], const double* M, lhv e0, lhv e1, lhv e2) {
+  lhv px = M[P00] * e0 + M[P01] * e1 + M[P05] * e2;
+  lhv py = M[P10] * e0 + M[P11] * e1 + M[P15] * e2;
+  vst(b[0], -e2 * py);
+  vst(b[1], e2 * px);
+  vst(b[2], e0 * py - e1 * px);
 }
 
 /* kinematics_planar: eta_j (2), zeta_j (5), beta_j (7, 12); eta as (V_x, V_y, Omega_z). */
 LH_INLINE void kinematics(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
-  LANES {
-    B->eta[0][0][w] = q[3][w];
-    B->eta[0][1][w] = q[4][w];
-    B->eta[0][2][w] = q[5][w];
-  }
-  kirchhoff_planar(B->beta[0], m->body_Mtot[0], B->eta[0]);
+  lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
+  vst(B->eta[0][0], e0);
+  vst(B->eta[0][1], e1);
+  vst(B->eta[0][2], e2);
+  kirchhoff_planar(B->beta[0], m->body_Mtot[0], e0, e1, e2);
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
-    double(*ep)[W] = B->eta[j - 1];
     double(*eta)[W] = B->eta[j];
     double sn[W], cn[W];
     lanes_sincos(q[qr + j - 1], sn, cn);
-    LANES {
-      const double c = cn[w], s = sn[w], rd = q[qrd + j - 1][w];
-      B->cs[j][0][w] = c;
-      B->cs[j][1][w] = s;
-      double vy = ep[1][w] + ep[2][w] * dj;
-      eta[0][w] = c * ep[0][w] + s * vy;
-      eta[1][w] = -s * ep[0][w] + c * vy;
-      eta[2][w] = ep[2][w] + rd;
-      B->zeta[j][0][w] = eta[1][w] * rd;
-      B->zeta[j][1][w] = -eta[0][w] * rd;
-    }
-    kirchhoff_planar(B->beta[j], m->body_Mtot[j], eta);
+    const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
+    vst(B->cs[j][0], c);
+    vst(B->cs[j][1], s);
+    lhv vy = e1 + e2 * dj;
+    lhv n0 = c * e0 + s * vy;
+    lhv n1 = -s * e0 + c * vy;
+    lhv n2 = e2 + rd;
+    e0 = n0, e1 = n1, e2 = n2;
+    vst(eta[0], e0);
+    vst(eta[1], e1);
+    vst(eta[2], e2);
+    vst(B->zeta[j][0], e1 * rd);
+    vst(B->zeta[j][1], -e0 * rd);
+    kirchhoff_planar(B->beta[j], m->body_Mtot[j], e0, e1, e2);
   }
 }
 
@@ -208,15 +273,17 @@ LH_INLINE void hydro(const lhModel* m, lhBatch* B) {
           cz[w] = -0.5 * C2 * I1;
         }
       } else {
+        const lhv e1 = vld(eta[1]), e2 = vld(eta[2]);
+        lhv vfn = vld(fn), vcz = vld(cz);
         for (int k = 0; k < m->ngauss; k++) {
           const double X = l * m->gauss_x[k], wk = l * m->gauss_w[k];
-          LANES {
-            double VY = eta[1][w] + eta[2][w] * X;
-            double f = -0.5 * C2 * fabs(VY) * VY * wk;
-            fn[w] += f;
-            cz[w] += X * f;
-          }
+          lhv VY = e1 + e2 * X;
+          lhv f = -0.5 * C2 * vabs(VY) * VY * wk;
+          vfn += f;
+          vcz += X * f;
         }
+        vst(fn, vfn);
+        vst(cz, vcz);
       }
       LANES {
         B->Flat[j][0][w] = fn[w];
@@ -259,39 +326,41 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     B->bs[n][1][w] -= B->Fc[1][w];
     B->bs[n][2][w] -= B->Fc[2][w];
   }
+  lhvl bad = {0};
   for (int j = n; j >= 1; j--) {
     const double dj = m->jnt_offset[j];
     const double* M = m->body_Mtot[j - 1];
     double(*P)[W] = B->Ps[j];
     double(*Pp)[W] = B->Ps[j - 1];
-    LANES {
-      const double H = P[S55][w];
-      if (!(H > 0) || !isfinite(H)) B->singular[w] = 1;
-      B->H[j][w] = H;
-      double k00 = P[S00][w] - P[S05][w] * P[S05][w] / H;
-      double k01 = P[S01][w] - P[S05][w] * P[S15][w] / H;
-      double k11 = P[S11][w] - P[S15][w] * P[S15][w] / H;
-      double u = (B->tau[j][w] - B->bs[j][2][w]) / H;
-      double z0 = B->zeta[j][0][w], z1 = B->zeta[j][1][w];
-      double ax = k00 * z0 + k01 * z1 + P[S05][w] * u + B->bs[j][0][w];
-      double ay = k01 * z0 + k11 * z1 + P[S15][w] * u + B->bs[j][1][w];
-      double aw = P[S55][w] * u + B->bs[j][2][w];
-      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
-      double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
-      double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
-      double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
-      Pp[S00][w] = M[P00] + r00;
-      Pp[S01][w] = M[P01] + r01;
-      Pp[S11][w] = M[P11] + r11;
-      Pp[S05][w] = M[P05] + dj * r01;
-      Pp[S15][w] = M[P15] + dj * r11;
-      Pp[S55][w] = M[P55] + dj * dj * r11;
-      double fx = c * ax - s * ay, fy = s * ax + c * ay;
-      B->bs[j - 1][0][w] += fx;
-      B->bs[j - 1][1][w] += fy;
-      B->bs[j - 1][2][w] += aw + dj * fy;
-    }
+    const lhv H = vld(P[S55]), p00 = vld(P[S00]), p01 = vld(P[S01]), p05 = vld(P[S05]);
+    const lhv p11 = vld(P[S11]), p15 = vld(P[S15]);
+    const lhv b0 = vld(B->bs[j][0]), b1 = vld(B->bs[j][1]), b2 = vld(B->bs[j][2]);
+    bad |= vbad_pivot(H);
+    vst(B->H[j], H);
+    lhv k00 = p00 - p05 * p05 / H;
+    lhv k01 = p01 - p05 * p15 / H;
+    lhv k11 = p11 - p15 * p15 / H;
+    lhv u = (vld(B->tau[j]) - b2) / H;
+    lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
+    lhv ax = k00 * z0 + k01 * z1 + p05 * u + b0;
+    lhv ay = k01 * z0 + k11 * z1 + p15 * u + b1;
+    lhv aw = H * u + b2;
+    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
+    lhv q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
+    lhv q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
+    lhv r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
+    vst(Pp[S00], M[P00] + r00);
+    vst(Pp[S01], M[P01] + r01);
+    vst(Pp[S11], M[P11] + r11);
+    vst(Pp[S05], M[P05] + dj * r01);
+    vst(Pp[S15], M[P15] + dj * r11);
+    vst(Pp[S55], M[P55] + dj * dj * r11);
+    lhv fx = c * ax - s * ay, fy = s * ax + c * ay;
+    vst(B->bs[j - 1][0], vld(B->bs[j - 1][0]) + fx);
+    vst(B->bs[j - 1][1], vld(B->bs[j - 1][1]) + fy);
+    vst(B->bs[j - 1][2], vld(B->bs[j - 1][2]) + (aw + dj * fy));
   }
+  LANES if (bad[w]) B->singular[w] = 1;
   /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
   LANES {
     double(*P)[W] = B->Ps[0];
@@ -305,24 +374,23 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     B->ed[0][1][w] = x[1];
     B->ed[0][2][w] = x[2];
   }
+  lhv e0 = vld(B->ed[0][0]), e1 = vld(B->ed[0][1]), e2 = vld(B->ed[0][2]);
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
-    double(*ep)[W] = B->ed[j - 1];
     double(*P)[W] = B->Ps[j];
-    LANES {
-      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
-      double vy = ep[1][w] + ep[2][w] * dj;
-      double a0 = c * ep[0][w] + s * vy + B->zeta[j][0][w];
-      double a1 = -s * ep[0][w] + c * vy + B->zeta[j][1][w];
-      double a5 = ep[2][w];
-      double rdd =
-          (B->tau[j][w] - B->bs[j][2][w] - (P[S05][w] * a0 + P[S15][w] * a1 + P[S55][w] * a5)) /
-          B->H[j][w];
-      B->rdd[j][w] = rdd;
-      B->ed[j][0][w] = a0;
-      B->ed[j][1][w] = a1;
-      B->ed[j][2][w] = a5 + rdd;
-    }
+    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
+    lhv vy = e1 + e2 * dj;
+    lhv a0 = c * e0 + s * vy + vld(B->zeta[j][0]);
+    lhv a1 = -s * e0 + c * vy + vld(B->zeta[j][1]);
+    lhv a5 = e2;
+    lhv rdd = (vld(B->tau[j]) - vld(B->bs[j][2]) -
+               (vld(P[S05]) * a0 + vld(P[S15]) * a1 + vld(P[S55]) * a5)) /
+              vld(B->H[j]);
+    vst(B->rdd[j], rdd);
+    e0 = a0, e1 = a1, e2 = a5 + rdd;
+    vst(B->ed[j][0], e0);
+    vst(B->ed[j][1], e1);
+    vst(B->ed[j][2], e2);
   }
 }
 
