@@ -82,10 +82,14 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
   src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
-  src/json_check.c src/batch.c src/record.c src/optimize.c src/model3d.c src/dynamics3d.c src/observe3d.c)
+  src/json_check.c src/batch.c src/simd.c src/record.c src/optimize.c src/model3d.c src/dynamics3d.c src/observe3d.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
 set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
+# the scalar pipeline too (-O3 only lets GCC keep values in registers and pair independent
+# operations; the operations and their order are the source's: results unchanged)
+set_source_files_properties(src/dynamics.c src/hydro.c src/control.c src/integrate.c src/observe.c
+  src/simd.c PROPERTIES COMPILE_OPTIONS "-O3")
 set_target_properties(lighthill_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden)
 target_include_directories(lighthill_objects

@@ -14,45 +14,15 @@
 #include "lighthill/experiments.h"
 #include "spatial.h"
 #include "trig.h"
+#include "simd.h"
 
-#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define W LH_BATCH_WIDTH
+#define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
-#define LH_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define LH_CLONES
-#endif
-#define LH_INLINE static inline __attribute__((always_inline))
-
-/* One quantity in every lane as a GCC vector (lane w = element w): the element-wise IEEE
- * operations are those of the scalar code, in the same order (-ffp-contract=off holds for vector
- * operations too), so the results stay bitwise; the vector types only make the lanes' SIMD form
- * explicit where the auto-vectoriser gives up (pointer aliasing between the struct's arrays). */
-#pragma GCC diagnostic ignored "-Wpsabi"
-typedef double lhv __attribute__((vector_size(8 * W)));
-typedef long long lhvl __attribute__((vector_size(8 * W)));
-LH_INLINE lhv vld(const double* p) {
-  lhv v;
-  memcpy(&v, p, sizeof v);
-  return v;
-}
-LH_INLINE void vst(double* p, lhv v) {
-  memcpy(p, &v, sizeof v);
-}
-LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
-  return (lhv)((lhvl)x & 0x7fffffffffffffffLL);
-}
-/* 1 in the lanes where !(H > 0) || !isfinite(H) (H > 0 and finite: 0 < H <= DBL_MAX) */
-LH_INLINE lhvl vbad_pivot(lhv H) {
-  return ~((H > 0) & (H <= DBL_MAX));
-}
 
 /* Row-major 6x6 indices of the in-plane entries, and the compact symmetric 3x3 order. */
 enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
@@ -94,46 +64,16 @@ static __attribute__((noinline, cold)) void lanes_sincos_far(const double* x, do
 }
 /* (the test for a far lane is one branch for all lanes: per lane, GCC may if-convert libm's
  * sincos into an unconditional call) */
-/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. */
-LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
-  const double two_over_pi = 6.36619772367581382433e-01;
-  const double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11;
-  const double pio2_3 = 2.02226624879595063154e-21, round = 6755399441055744.0;
-  const lhv t = x * two_over_pi + round;
-  const lhv jf = t - round;
-  const lhvl q = (lhvl)t & 3;
-  const lhv r = ((x - jf * pio2_1) - jf * pio2_2) - jf * pio2_3;
-  const lhv z = r * r;
-  const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-               S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-               S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  const lhv v = z * r;
-  const lhv ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-  const lhv sr = r + v * (S1 + z * ps);
-  const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-               C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-               C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-  const lhv pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-  const lhv hz = 0.5 * z, w = 1.0 - hz;
-  const lhv cr = w + (((1.0 - w) - hz) + z * pc);
-  /* the quadrant's swap and signs as bit selects (-a flips the sign bit, as the scalar -a) */
-  const lhvl odd = (q & 1) != 0, neg_s = (q & 2) != 0, neg_c = ((q + 1) & 2) != 0;
-  const lhvl a = ((lhvl)cr & odd) | ((lhvl)sr & ~odd), b = ((lhvl)sr & odd) | ((lhvl)cr & ~odd);
-  const lhvl sign = (lhvl)(lhv){0} ^ (lhvl)(-(lhv){0}); /* the sign bit in every lane */
-  *s = (lhv)(a ^ (sign & neg_s));
-  *c = (lhv)(b ^ (sign & neg_c));
-}
-
 LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
-  {
-    lhv vs, vc;
-    vsincos_kernel(vld(x), &vs, &vc);
-    vst(s, vs);
-    vst(c, vc);
-  }
-  int far = 0;
-  LANES far |= !(fabs(x[w]) <= LH_TRIG_MAX);
-  if (far) lanes_sincos_far(x, s, c);
+  lhv vs, vc;
+  const lhv vx = vld(x);
+  vsincos_kernel(vx, &vs, &vc);
+  vst(s, vs);
+  vst(c, vc);
+  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
+  long long all = -1;
+  LANES all &= in[w];
+  if (!all) lanes_sincos_far(x, s, c);
 }
 
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
@@ -153,11 +93,12 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   if (!B->cpg) {
     for (int i = 1; i <= M; i++) {
       double arg[W], sn[W], cn[W];
-      LANES arg[w] = 2 * M_PI * (B->freq[w] * t[w] - i * B->waves[w] / M);
+      vst(arg, 2 * M_PI * (vld(B->freq) * vld(t) - (double)i * vld(B->waves) / (double)M));
       lanes_sincos(arg, sn, cn);
-      LANES B->rd[i][w] = s[w] * B->amp[w] * (cn[w] + B->turn[w]);
+      vst(B->rd[i], vld(s) * vld(B->amp) * (vld(cn) + vld(B->turn)));
     }
-    for (int k = 0; k < 6 * M; k++) LANES qdot[qc + k][w] = 0;
+    /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
+    (void)qc;
   } else {
     double(*phi)[W] = q + qc;
     double(*th)[W] = phi + 2 * M;
@@ -204,11 +145,11 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
       const double* rd = B->rd[m->jnt_motor[j]];
-      LANES B->tau[j][w] = kp * (rd[w] - r[w]) - kd * rdot[w];
+      vst(B->tau[j], kp * (vld(rd) - vld(r)) - kd * vld(rdot));
       if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
     } else {
       const double ke = m->jnt_ke[j], de = m->jnt_de[j];
-      LANES B->tau[j][w] = -ke * r[w] - de * rdot[w];
+      vst(B->tau[j], -ke * vld(r) - de * vld(rdot));
     }
   }
 }
@@ -422,73 +363,95 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
 /* lh_observe's thrust split and peak motor torque at the state of the last forward(). */
 LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const int n = m->njnt;
-  LANES {
-    for (int c = 0; c < 4; c++) B->thrust[c][0][w] = B->thrust[c][1][w] = 0;
-    B->tmax[w] = 0;
-  }
-  double rc[W], rs[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
-  lanes_sincos(q[2], rs, rc);
+  const lhv zero = {0};
+  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero;
+  double rc_[W], rs_[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
+  lanes_sincos(q[2], rs_, rc_);
+  lhv rc = vld(rc_), rs = vld(rs_);
   for (int j = 0; j <= n; j++) {
-    if (j > 0) LANES {
-        const double ca = rc[w], sa = rs[w];
-        const double cr = B->cs[j][0][w], sr = B->cs[j][1][w];
-        rc[w] = ca * cr - sa * sr;
-        rs[w] = sa * cr + ca * sr;
-      }
+    if (j > 0) {
+      const lhv ca = rc, sa = rs, cr = vld(B->cs[j][0]), sr = vld(B->cs[j][1]);
+      rc = ca * cr - sa * sr;
+      rs = sa * cr + ca * sr;
+    }
     if (!m->body_segment[j]) continue;
     const double* Mr = m->body_Mreact[j];
-    LANES {
-      /* -(M_react eta_dot + beta_react), as lh_observe computes it (lh_reactive_planar) */
-      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
-      const double ed[6] = {B->ed[j][0][w], B->ed[j][1][w], 0, 0, 0, B->ed[j][2][w]};
-      double fx, fy;
-      lh_reactive_planar(Mr, e, ed, &fx, &fy);
-      const double c = rc[w], s = rs[w];
-      B->thrust[LH_THRUST_REACTIVE][0][w] += c * fx - s * fy;
-      B->thrust[LH_THRUST_REACTIVE][1][w] += s * fx + c * fy;
-      const double fl0 = 0, fl1 = B->Flat[j][0][w], fa0 = B->Fax[j][w], fa1 = 0;
-      B->thrust[LH_THRUST_LATERAL][0][w] += c * fl0 - s * fl1;
-      B->thrust[LH_THRUST_LATERAL][1][w] += s * fl0 + c * fl1;
-      B->thrust[LH_THRUST_AXIAL][0][w] += c * fa0 - s * fa1;
-      B->thrust[LH_THRUST_AXIAL][1][w] += s * fa0 + c * fa1;
-    }
+    /* -(M_react eta_dot + beta_react), as lh_reactive_planar (its "0.0 +" and "- 0.0" too) */
+    const lhv e0 = vld(B->eta[j][0]), e1 = vld(B->eta[j][1]), e5 = vld(B->eta[j][2]);
+    const lhv d0 = vld(B->ed[j][0]), d1 = vld(B->ed[j][1]), d5 = vld(B->ed[j][2]);
+    const lhv Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
+    const lhv Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
+    const lhv ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
+    const lhv ps1 = ((0.0 + Mr[6] * e0) + Mr[7] * e1) + Mr[11] * e5;
+    const lhv b0 = 0.0 - e5 * ps1, b1 = e5 * ps0 - 0.0;
+    const lhv fx = -(Fr0 + b0), fy = -(Fr1 + b1);
+    const lhv c = rc, s = rs;
+    tr0 += c * fx - s * fy;
+    tr1 += s * fx + c * fy;
+    const double fl0 = 0, fa1 = 0;
+    const lhv fl1 = vld(B->Flat[j][0]), fa0 = vld(B->Fax[j]);
+    tl0 += c * fl0 - s * fl1;
+    tl1 += s * fl0 + c * fl1;
+    ta0 += c * fa0 - s * fa1;
+    ta1 += s * fa0 + c * fa1;
   }
-  LANES {
-    const double c = rc[w], s = rs[w];
-    B->thrust[LH_THRUST_CAUDAL][0][w] = c * B->Fc[0][w] - s * B->Fc[1][w];
-    B->thrust[LH_THRUST_CAUDAL][1][w] = s * B->Fc[0][w] + c * B->Fc[1][w];
+  vst(B->thrust[LH_THRUST_REACTIVE][0], tr0);
+  vst(B->thrust[LH_THRUST_REACTIVE][1], tr1);
+  vst(B->thrust[LH_THRUST_LATERAL][0], tl0);
+  vst(B->thrust[LH_THRUST_LATERAL][1], tl1);
+  vst(B->thrust[LH_THRUST_AXIAL][0], ta0);
+  vst(B->thrust[LH_THRUST_AXIAL][1], ta1);
+  {
+    const lhv Fc0 = vld(B->Fc[0]), Fc1 = vld(B->Fc[1]);
+    vst(B->thrust[LH_THRUST_CAUDAL][0], rc * Fc0 - rs * Fc1);
+    vst(B->thrust[LH_THRUST_CAUDAL][1], rs * Fc0 + rc * Fc1);
   }
   /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
-   * the scalar path's zeros) */
-  LANES B->p_drag[w] = B->p_motor[w] = B->p_motor_pos[w] = B->p_spring[w] = 0;
+   * the scalar path's zeros: each of those three terms is +0 * +0) */
+  lhv pd = zero;
   for (int j = 0; j <= n; j++) {
     if (!m->body_segment[j]) continue;
-    LANES {
-      const double Fres[6] = {B->Fax[j][w] + 0.0, 0.0 + B->Flat[j][0][w], 0.0 + 0.0, 0.0 + 0.0,
-                              0.0 + 0.0,          0.0 + B->Flat[j][1][w]};
-      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
-      B->p_drag[w] += lh_dot6(Fres, e);
-    }
+    const lhv F0 = vld(B->Fax[j]) + 0.0, F1 = 0.0 + vld(B->Flat[j][0]),
+              F5 = 0.0 + vld(B->Flat[j][1]);
+    const double z2 = (0.0 + 0.0) * 0;
+    lhv dot = 0.0 + F0 * vld(B->eta[j][0]);
+    dot = dot + F1 * vld(B->eta[j][1]);
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + F5 * vld(B->eta[j][2]);
+    pd += dot;
   }
-  LANES {
-    const double Fc[6] = {B->Fc[0][w], B->Fc[1][w], 0, 0, 0, B->Fc[2][w]};
-    const double e[6] = {B->eta[n][0][w], B->eta[n][1][w], 0, 0, 0, B->eta[n][2][w]};
-    B->p_caudal[w] = lh_dot6(Fc, e);
-    B->saturated[w] = B->nsat[w];
+  vst(B->p_drag, pd);
+  {
+    const double z2 = 0.0 * 0;
+    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->eta[n][0]);
+    dot = dot + vld(B->Fc[1]) * vld(B->eta[n][1]);
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + vld(B->Fc[2]) * vld(B->eta[n][2]);
+    vst(B->p_caudal, dot);
   }
+  LANES B->saturated[w] = B->nsat[w];
   const int qrd = lh_q_rdot(m);
+  lhv tmax = zero, pm = zero, pp = zero, psp = zero;
   for (int j = 1; j <= n; j++) {
+    const lhv tau = vld(B->tau[j]), pw = tau * vld(q[qrd + j - 1]);
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      LANES {
-        if (fabs(B->tau[j][w]) > B->tmax[w]) B->tmax[w] = fabs(B->tau[j][w]);
-        const double pw = B->tau[j][w] * q[qrd + j - 1][w];
-        B->p_motor[w] += pw;
-        if (pw > 0) B->p_motor_pos[w] += pw;
-      }
+      const lhv a = vabs(tau);
+      const lhvl more = a > tmax, pos = pw > 0;
+      tmax = (lhv)(((lhvl)a & more) | ((lhvl)tmax & ~more));
+      pm += pw;
+      pp = (lhv)(((lhvl)(pp + pw) & pos) | ((lhvl)pp & ~pos));
     } else {
-      LANES B->p_spring[w] += B->tau[j][w] * q[qrd + j - 1][w];
+      psp += pw;
     }
   }
+  vst(B->tmax, tmax);
+  vst(B->p_motor, pm);
+  vst(B->p_motor_pos, pp);
+  vst(B->p_spring, psp);
 }
 
 static const double rk4_c[4] = {0, 0.5, 0.5, 1};
@@ -500,7 +463,7 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
   for (int s = 1; s < 4; s++) {
     double ts[W];
     LANES ts[w] = t[w] + rk4_c[s] * dt;
-    for (int i = 0; i < nq; i++) LANES B->qs[i][w] = B->q[i][w] + rk4_c[s] * dt * B->k[s - 1][i][w];
+    for (int i = 0; i < nq; i++) vst(B->qs[i], vld(B->q[i]) + rk4_c[s] * dt * vld(B->k[s - 1][i]));
     forward(m, B, ts, B->qs, B->k[s]);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
@@ -510,8 +473,8 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
     }
   }
   for (int i = 0; i < nq; i++)
-    LANES B->qs[i][w] = B->q[i][w] + dt * (rk4_b[0] * B->k[0][i][w] + rk4_b[1] * B->k[1][i][w] +
-                                           rk4_b[2] * B->k[2][i][w] + rk4_b[3] * B->k[3][i][w]);
+    vst(B->qs[i], vld(B->q[i]) + dt * (rk4_b[0] * vld(B->k[0][i]) + rk4_b[1] * vld(B->k[1][i]) +
+                                       rk4_b[2] * vld(B->k[2][i]) + rk4_b[3] * vld(B->k[3][i])));
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
@@ -525,10 +488,10 @@ LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
 LH_CLONES static void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
   int edge[6];
   lh_state_blocks(m, B->nq, edge);
-  LANES inside[w] = 1;
+  lhvl in = (lhvl){0} == 0;
   for (int b = 0; b < 5; b++)
-    for (int k = edge[b]; k < edge[b + 1]; k++)
-      LANES inside[w] &= fabs(B->qs[k][w]) <= lh_state_bound[b];
+    for (int k = edge[b]; k < edge[b + 1]; k++) in &= vabs(vld(B->qs[k])) <= lh_state_bound[b];
+  LANES inside[w] = in[w] != 0;
 }
 
 /* ---- runs ------------------------------------------------------------------------------------ */
@@ -614,6 +577,9 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     d->time = 0;
     lh_metrics_init(&B->mt[w], m, d);
   }
+  if (!B->cpg) /* the law's CPG derivatives are 0 (control() leaves them alone) */
+    for (int s = 0; s < 4; s++)
+      for (int k = 0; k < 6 * m->nmotor; k++) LANES B->k[s][lh_q_cpg(m) + k][w] = 0;
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   double t[W];
   LANES t[w] = 0;

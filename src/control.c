@@ -124,7 +124,7 @@ static void ideal_setpoints(const lhModel* m, lhData* d, const lhGait* g, double
 
 /* CPG layout per motor i (0-based): oscillators 2i (left) and 2i+1 (right);
  * state [phi (2M) | theta (2M) | theta_dot (2M)] with M motors. */
-void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot) {
+LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot) {
   const lhGait* g = &d->gait;
   const int n = m->njnt, M = m->nmotor;
   const double* r = q + LH_Q_R;
@@ -141,8 +141,10 @@ void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* 
   } else if (!g->cpg) {
     /* docs/conventions.md, Gait law (21): r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i
      * = 1..M */
-    for (int i = 1; i <= M; i++)
-      d->rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - i * g->waves / M)) + g->turn);
+    double arg[LH_MAXMOD] = {0}, sn[LH_MAXMOD], cn[LH_MAXMOD];
+    for (int i = 1; i <= M; i++) arg[i - 1] = 2 * M_PI * (g->freq * t - i * g->waves / M);
+    lh_sincos_n(arg, sn, cn, M);
+    for (int i = 1; i <= M; i++) d->rd[i] = s * g->amp * (cn[i - 1] + g->turn);
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;

@@ -177,17 +177,18 @@ static inline void kirchhoff_planar(double b[6], const double* M, const double* 
   b[5] = e[0] * py - e[1] * px;
 }
 
-static void kinematics_planar(const lhModel* m, lhData* d, const double* r, const double* rdot,
-                              const double eta0[6]) {
+LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const double* r,
+                                        const double* rdot, const double eta0[6]) {
   const int n = m->njnt;
   memcpy(d->eta[0], eta0, 6 * sizeof(double));
   memset(d->zeta[0], 0, 6 * sizeof(double));
   d->cs[0][0] = 1;
   d->cs[0][1] = 0;
   kirchhoff_planar(d->beta[0], m->body_Mtot[0], d->eta[0]);
+  double sn[LH_MAXJNT], cn[LH_MAXJNT]; /* every joint's sin and cos in one call */
+  lh_sincos_n(r, sn, cn, n);
   for (int j = 1; j <= n; j++) {
-    double c, s, rd = rdot[j - 1], dj = m->jnt_offset[j];
-    lh_sincos(r[j - 1], &s, &c);
+    double c = cn[j - 1], s = sn[j - 1], rd = rdot[j - 1], dj = m->jnt_offset[j];
     d->cs[j][0] = c;
     d->cs[j][1] = s;
     const double* ep = d->eta[j - 1];
@@ -361,7 +362,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   return LH_OK;
 }
 
-static int recursion_planar(const lhModel* m, lhData* d) {
+LH_CLONES static int recursion_planar(const lhModel* m, lhData* d) {
   return recursion_planar_impl(m, d, NULL, 0);
 }
 

@@ -35,7 +35,7 @@ void lh_absq_moments(double a, double b, double l, double* I0, double* I1) {
   }
 }
 
-void lh_hydro(const lhModel* m, lhData* d) {
+LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
   const int n = m->njnt;
   /* the fluid forces have only in-plane entries (axial: x; lateral: y and the moment z; caudal:
    * x, y, z): those are written at every evaluation, the others are 0 since lh_data_reset (and
@@ -53,24 +53,17 @@ void lh_hydro(const lhModel* m, lhData* d) {
       const double* eta = d->eta[j];
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
       d->F_res_ax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
-      double fn = 0, cz = 0;
       if (m->quadrature == LH_QUAD_EXACT) {
         double I0, I1;
         lh_absq_moments(eta[1], eta[5], l, &I0, &I1);
-        fn = -0.5 * C2 * I0;
-        cz = -0.5 * C2 * I1;
-      } else {
-        for (int k = 0; k < m->ngauss; k++) {
-          double X = l * m->gauss_x[k], w = l * m->gauss_w[k];
-          double VY = eta[1] + eta[5] * X;
-          double f = -0.5 * C2 * fabs(VY) * VY * w;
-          fn += f;
-          cz += X * f;
-        }
+        d->F_res_lat[j][1] = -0.5 * C2 * I0;
+        d->F_res_lat[j][5] = -0.5 * C2 * I1;
       }
-      d->F_res_lat[j][1] = fn;
-      d->F_res_lat[j][5] = cz;
     }
+    /* Gauss-Legendre: at X_k = l x_k with weights l w_k, f_k = -1/2 C_2 |V_Y| V_Y l w_k,
+     * F_res_lat = (0, sum f_k, 0, 0, 0, sum X_k f_k), the sums in k order, several segments at
+     * once (lh_hydro_lateral_gauss) */
+    if (m->quadrature != LH_QUAD_EXACT) lh_hydro_lateral_gauss(m, d);
   }
 
   if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {

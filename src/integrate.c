@@ -109,7 +109,7 @@ static double bound(const lhModel* m, int k) {
  * bound (non-finite counts as infinitely far), looking at the joints first (rates, then angles,
  * then the head and the CPG), so that a joint that blows up and drags the head with it is the
  * one named. */
-static int bad_entry(const lhModel* m, const double* q, int nq) {
+LH_CLONES static int bad_entry(const lhModel* m, const double* q, int nq) {
   const int n = m->njnt;
   /* the common case first: every entry finite and within its bound (NaN fails <=) */
   int edge[6], ok = 1;
@@ -142,7 +142,7 @@ int lh_state_check(const lhModel* m, const double* q, int nq, double t, double d
   return LH_ERR_DIVERGED;
 }
 
-int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
+LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
   if (m->dim3) return lh_step3d(m, d, dt, k0); /* RK4 on the Lie group (docs/3d.md) */
   const int nq = d->nq;
   const double t = d->time;

@@ -25,6 +25,20 @@ void lh_hydro(const lhModel* m, lhData* d);
  * no division by b and no cancellation beyond that of the integrand's own sign change (b = 0 and
  * tiny b are exact to rounding). lh_hydro uses them when m->quadrature is LH_QUAD_EXACT. */
 void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
+/* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/simd.c) */
+void lh_sincos_n(const double* x, double* s, double* c, int n);
+
+/* The hot functions of the pipeline are compiled twice, for AVX2 and for the x86-64 baseline,
+ * and the processor picks one when the library loads (never -march=native). Only the instruction
+ * selection differs (no FMA: -ffp-contract=off, AVX2 does not imply it): bitwise the same results.
+ */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
+#define LH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define LH_CLONES
+#endif
+/* lh_hydro's Gauss sums of the lateral drag (16) for every segment, bitwise (src/simd.c) */
+void lh_hydro_lateral_gauss(const lhModel* m, lhData* d);
 /* Sections 4.2-4.3 (the corrections of docs/conventions.md): eta0_dot and rddot from tau (d->tau).
  */
 int lh_recursion(const lhModel* m, lhData* d);

@@ -46,7 +46,8 @@ int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int ful
   return LH_OK;
 }
 
-void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full) {
+LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o,
+                                  int full) {
   const int n = m->njnt;
   memset(o, 0, sizeof(*o));
   const double* r = q + LH_Q_R;

@@ -1,0 +1,66 @@
+/* The scalar pipeline's independent work done LH_VW at a time (src/simd.h), bitwise what the
+ * one-by-one code gives: sin and cos of several arguments (lh_sincos_kernel of src/trig.h) and the
+ * Gauss sums of the lateral drag (16) over several segments. The ISA is chosen at run time
+ * (target_clones: AVX2 where the processor has it, else the baseline). */
+#include "internal.h"
+#include "trig.h"
+#include "simd.h"
+
+#include <math.h>
+
+/* LH_VW arguments: the kernel, then libm beyond its range as lh_sincos (one test for all) */
+LH_INLINE void sincos_vec(const double* x, double* s, double* c) {
+  lhv vs, vc;
+  const lhv vx = vld(x);
+  vsincos_kernel(vx, &vs, &vc);
+  vst(s, vs);
+  vst(c, vc);
+  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
+  long long all = -1;
+  for (int w = 0; w < LH_VW; w++) all &= in[w];
+  if (!all)
+    for (int w = 0; w < LH_VW; w++) lh_sincos(x[w], &s[w], &c[w]);
+}
+
+LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
+  int i = 0;
+  for (; i + LH_VW <= n; i += LH_VW) sincos_vec(x + i, s + i, c + i);
+  if (i < n) { /* the last n - i < LH_VW arguments, padded with zeros */
+    double xt[LH_VW] = {0}, st[LH_VW], ct[LH_VW];
+    for (int w = 0; w < n - i; w++) xt[w] = x[i + w];
+    sincos_vec(xt, st, ct);
+    for (int w = 0; w < n - i; w++) s[i + w] = st[w], c[i + w] = ct[w];
+  }
+}
+
+/* The Gauss-Legendre sums of lh_hydro's lateral drag (16), four segments at a time: for each
+ * segment j with a fluid, F_res_lat[j][1] = sum_k f_k and F_res_lat[j][5] = sum_k X_k f_k,
+ * f_k = -1/2 C_2 |V_Y| V_Y w_k, V_Y = V_y + Omega_z X_k, each sum in k order as lh_hydro's loop. */
+LH_CLONES void lh_hydro_lateral_gauss(const lhModel* m, lhData* d) {
+  const int n = m->njnt, ng = m->ngauss;
+  int seg[LH_MAXBODY + LH_VW], ns = 0;
+  for (int j = 0; j <= n; j++)
+    if (m->body_segment[j]) seg[ns++] = j;
+  for (int i = 0; i < ns; i += LH_VW) {
+    double e1[LH_VW] = {0}, e5[LH_VW] = {0}, l[LH_VW] = {0}, c2[LH_VW] = {0};
+    const int nl = ns - i < LH_VW ? ns - i : LH_VW;
+    for (int w = 0; w < nl; w++) {
+      const int j = seg[i + w];
+      e1[w] = d->eta[j][1], e5[w] = d->eta[j][5], l[w] = m->body_length[j], c2[w] = m->seg_C2[j];
+    }
+    const lhv ve1 = vld(e1), ve5 = vld(e5), vl = vld(l), h = -0.5 * vld(c2);
+    lhv fn = {0}, cz = {0};
+    for (int k = 0; k < ng; k++) {
+      const lhv X = vl * m->gauss_x[k], wk = vl * m->gauss_w[k];
+      const lhv VY = ve1 + ve5 * X;
+      const lhv f = h * vabs(VY) * VY * wk;
+      fn += f;
+      cz += X * f;
+    }
+    for (int w = 0; w < nl; w++) {
+      const int j = seg[i + w];
+      d->F_res_lat[j][1] = fn[w];
+      d->F_res_lat[j][5] = cz[w];
+    }
+  }
+}

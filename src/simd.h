@@ -1,0 +1,70 @@
+/* The lanes of the batched kernel and of the scalar pipeline's grouped sines as GCC vectors of
+ * LH_VW doubles (lane w = element w). Element-wise IEEE operations are those of the scalar
+ * code, in the same order (-ffp-contract=off holds for vector operations too), so every lane's
+ * result is bitwise the scalar one; the vector types only make the SIMD form explicit where the
+ * auto-vectoriser gives up (pointer aliasing between arrays). Internal: included by src/batch.c
+ * and src/simd.c, whose functions carry the target_clones that pick the ISA at run time. */
+#ifndef LH_SIMD_H
+#define LH_SIMD_H
+#include "lighthill/experiments.h"
+
+#include <float.h>
+#include <string.h>
+
+#define LH_VW LH_BATCH_WIDTH
+#define W LH_VW
+#ifndef LH_INLINE
+#define LH_INLINE static inline __attribute__((always_inline))
+#endif
+
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double lhv __attribute__((vector_size(8 * W)));
+typedef long long lhvl __attribute__((vector_size(8 * W)));
+LH_INLINE lhv vld(const double* p) {
+  lhv v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+LH_INLINE void vst(double* p, lhv v) {
+  memcpy(p, &v, sizeof v);
+}
+LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
+  return (lhv)((lhvl)x & 0x7fffffffffffffffLL);
+}
+/* 1 in the lanes where !(H > 0) || !isfinite(H) (H > 0 and finite: 0 < H <= DBL_MAX) */
+LH_INLINE lhvl vbad_pivot(lhv H) {
+  return ~((H > 0) & (H <= DBL_MAX));
+}
+
+/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. */
+LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
+  const double two_over_pi = 6.36619772367581382433e-01;
+  const double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11;
+  const double pio2_3 = 2.02226624879595063154e-21, round = 6755399441055744.0;
+  const lhv t = x * two_over_pi + round;
+  const lhv jf = t - round;
+  const lhvl q = (lhvl)t & 3;
+  const lhv r = ((x - jf * pio2_1) - jf * pio2_2) - jf * pio2_3;
+  const lhv z = r * r;
+  const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+               S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+               S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  const lhv v = z * r;
+  const lhv ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+  const lhv sr = r + v * (S1 + z * ps);
+  const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+               C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+               C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const lhv pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+  const lhv hz = 0.5 * z, w = 1.0 - hz;
+  const lhv cr = w + (((1.0 - w) - hz) + z * pc);
+  /* the quadrant's swap and signs as bit selects (-a flips the sign bit, as the scalar -a) */
+  const lhvl odd = (q & 1) != 0, neg_s = (q & 2) != 0, neg_c = ((q + 1) & 2) != 0;
+  const lhvl a = ((lhvl)cr & odd) | ((lhvl)sr & ~odd), b = ((lhvl)sr & odd) | ((lhvl)cr & ~odd);
+  const lhvl sign = (lhvl)(lhv){0} ^ (lhvl)(-(lhv){0}); /* the sign bit in every lane */
+  *s = (lhv)(a ^ (sign & neg_s));
+  *c = (lhv)(b ^ (sign & neg_c));
+}
+
+#undef W
+#endif
