@@ -233,6 +233,17 @@ static void add_adT_K_ad_full(double* Pp, const double* P, double c, double s, d
   Pp[S55] += R[2][2];
 }
 
+/* The public copies of M*_j and beta*_j (their in-plane entries), written when they are final. */
+static inline __attribute__((always_inline)) void public_copies(lhData* d, int j, const double* P,
+                                                                const double* b) {
+  double* Mo = d->Mstar[j];
+  Mo[P00] = P[S00], Mo[P01] = Mo[P10] = P[S01], Mo[P05] = Mo[P50] = P[S05];
+  Mo[P11] = P[S11], Mo[P15] = Mo[P51] = P[S15], Mo[P55] = P[S55];
+  d->beta_star[j][0] = b[0];
+  d->beta_star[j][1] = b[1];
+  d->beta_star[j][5] = b[2];
+}
+
 /* hybrid = 0 (a constant at each call: the compiler drops the imposed-motion branches, so the
  * torque-only kernel is the one it was) or 1 with imp the joints whose motion is imposed. */
 static inline __attribute__((always_inline)) int
@@ -261,6 +272,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   for (int j = n; j >= 1; j--) {
     const double* P = Ps[j];
     const double H = P[S55];
+    public_copies(d, j, P, bs[j]); /* M*_j and beta*_j are final here */
     if (hybrid && imp[j]) {
       /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
        * + rddot_j A) + beta*_j */
@@ -313,6 +325,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     bs[j - 1][1] += fy;
     bs[j - 1][2] += aw + dj * fy;
   }
+  public_copies(d, 0, Ps[0], bs[0]);
   /* eq. (20) on (V_x, V_y, Omega_z) */
   {
     const double* P = Ps[0];
@@ -348,16 +361,6 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     e[1] = a1;
     e[2] = e[3] = e[4] = 0;
     e[5] = a5 + rdd;
-  }
-  /* the public copies of M*_j and beta*_j (their in-plane entries) */
-  for (int j = 0; j <= n; j++) {
-    const double* P = Ps[j];
-    double* Mo = d->Mstar[j];
-    Mo[P00] = P[S00], Mo[P01] = Mo[P10] = P[S01], Mo[P05] = Mo[P50] = P[S05];
-    Mo[P11] = P[S11], Mo[P15] = Mo[P51] = P[S15], Mo[P55] = P[S55];
-    d->beta_star[j][0] = bs[j][0];
-    d->beta_star[j][1] = bs[j][1];
-    d->beta_star[j][5] = bs[j][2];
   }
   return LH_OK;
 }

@@ -25,7 +25,8 @@ void lh_hydro(const lhModel* m, lhData* d);
  * no division by b and no cancellation beyond that of the integrand's own sign change (b = 0 and
  * tiny b are exact to rounding). lh_hydro uses them when m->quadrature is LH_QUAD_EXACT. */
 void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
-/* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/simd.c) */
+/* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/simd.c); x must not
+ * overlap s or c */
 void lh_sincos_n(const double* x, double* s, double* c, int n);
 
 /* The hot functions of the pipeline are compiled twice, for AVX2 and for the x86-64 baseline,

@@ -25,7 +25,9 @@ LH_INLINE void sincos_vec(const double* x, double* s, double* c) {
 LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
   int i = 0;
   for (; i + LH_VW <= n; i += LH_VW) sincos_vec(x + i, s + i, c + i);
-  if (i < n) { /* the last n - i < LH_VW arguments, padded with zeros */
+  if (i < n && n >= LH_VW) { /* the last LH_VW again (the overlap gets the same values) */
+    sincos_vec(x + n - LH_VW, s + n - LH_VW, c + n - LH_VW);
+  } else if (i < n) { /* fewer than LH_VW arguments, padded with zeros */
     double xt[LH_VW] = {0}, st[LH_VW], ct[LH_VW];
     for (int w = 0; w < n - i; w++) xt[w] = x[i + w];
     sincos_vec(xt, st, ct);
