@@ -36,7 +36,8 @@ typedef struct lhBatch {
   double q[LH_MAXSTATE][W], qs[LH_MAXSTATE][W], k[4][LH_MAXSTATE][W];
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
   double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
-  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W], beta[LH_MAXBODY][3][W];
+  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
+  double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
   double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], H[LH_MAXBODY][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
@@ -154,95 +155,90 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   }
 }
 
-/* Kirchhoff bias on the plane (kinematics_planar's kirchhoff_planar). */
-LH_INLINE void kirchhoff_planar(double (*b)[W], const double* M, lhv e0, lhv e1, lhv e2) {
-  lhv px = M[P00] * e0 + M[P01] * e1 + M[P05] * e2;
-  lhv py = M[P10] * e0 + M[P11] * e1 + M[P15] * e2;
-  vst(b[0], -e2 * py);
-  vst(b[1], e2 * px);
-  vst(b[2], e0 * py - e1 * px);
-}
-
-/* kinematics_planar: eta_j (2), zeta_j (5), beta_j (7, 12); eta as (V_x, V_y, Omega_z). */
-LH_INLINE void kinematics(const lhModel* m, lhBatch* B, double (*q)[W]) {
+/* One pass over the bodies (kinematics_planar, lh_hydro, the start of recursion_planar, fused:
+ * each body's quantities stay in registers from one stage to the next):
+ * eta_j (2), zeta_j (5), the Kirchhoff bias beta_j (7, 12) (kirchhoff_planar), the resistive
+ * forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y
+ * or z: the scalar code subtracts their zeros, which changes nothing); then the caudal force (15)
+ * and beta*_n -= F_caudal. eta as (V_x, V_y, Omega_z). */
+LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
+  const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
+  const lhv zero = {0};
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
-  vst(B->eta[0][0], e0);
-  vst(B->eta[0][1], e1);
-  vst(B->eta[0][2], e2);
-  kirchhoff_planar(B->beta[0], m->body_Mtot[0], e0, e1, e2);
-  for (int j = 1; j <= n; j++) {
-    const double dj = m->jnt_offset[j];
-    double(*eta)[W] = B->eta[j];
-    double sn[W], cn[W];
-    lanes_sincos(q[qr + j - 1], sn, cn);
-    const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
-    vst(B->cs[j][0], c);
-    vst(B->cs[j][1], s);
-    lhv vy = e1 + e2 * dj;
-    lhv n0 = c * e0 + s * vy;
-    lhv n1 = -s * e0 + c * vy;
-    lhv n2 = e2 + rd;
-    e0 = n0, e1 = n1, e2 = n2;
-    vst(eta[0], e0);
-    vst(eta[1], e1);
-    vst(eta[2], e2);
-    vst(B->zeta[j][0], e1 * rd);
-    vst(B->zeta[j][1], -e0 * rd);
-    kirchhoff_planar(B->beta[j], m->body_Mtot[j], e0, e1, e2);
-  }
-}
-
-/* lh_hydro: the resistive (16) and caudal (15) forces, in-plane entries. */
-LH_INLINE void hydro(const lhModel* m, lhBatch* B) {
-  const int n = m->njnt;
-  for (int j = 0; j <= n; j++) LANES B->Fax[j][w] = B->Flat[j][0][w] = B->Flat[j][1][w] = 0;
-  LANES B->Fc[0][w] = B->Fc[1][w] = B->Fc[2][w] = 0;
-  if (m->hydro & LH_HYDRO_RESISTIVE) {
-    for (int j = 0; j <= n; j++) {
-      if (!m->body_segment[j]) continue;
-      double(*eta)[W] = B->eta[j];
+  for (int j = 0; j <= n; j++) {
+    if (j > 0) {
+      const double dj = m->jnt_offset[j];
+      double sn[W], cn[W];
+      lanes_sincos(q[qr + j - 1], sn, cn);
+      const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
+      vst(B->cs[j][0], c);
+      vst(B->cs[j][1], s);
+      lhv vy = e1 + e2 * dj;
+      lhv n0 = c * e0 + s * vy;
+      lhv n1 = -s * e0 + c * vy;
+      lhv n2 = e2 + rd;
+      e0 = n0, e1 = n1, e2 = n2;
+      vst(B->zeta[j][0], e1 * rd);
+      vst(B->zeta[j][1], -e0 * rd);
+    }
+    if (obs) { /* (what only observe() reads is stored only for it) */
+      vst(B->eta[j][0], e0);
+      vst(B->eta[j][1], e1);
+      vst(B->eta[j][2], e2);
+    }
+    /* Kirchhoff bias */
+    const double* M = m->body_Mtot[j];
+    const lhv px = M[P00] * e0 + M[P01] * e1 + M[P05] * e2;
+    const lhv py = M[P10] * e0 + M[P11] * e1 + M[P15] * e2;
+    const lhv b0 = -e2 * py, b1 = e2 * px, b2 = e0 * py - e1 * px;
+    /* lh_hydro's resistive forces (0 off the segments) */
+    lhv fax = zero, fn = zero, cz = zero;
+    if (resistive && m->body_segment[j]) {
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
-      LANES B->Fax[j][w] = -0.5 * C1 * fabs(eta[0][w]) * eta[0][w] * l;
-      double fn[W], cz[W];
-      LANES fn[w] = cz[w] = 0;
+      fax = -0.5 * C1 * vabs(e0) * e0 * l;
       if (m->quadrature == LH_QUAD_EXACT) {
         LANES {
           double I0, I1;
-          lh_absq_moments(eta[1][w], eta[2][w], l, &I0, &I1);
+          lh_absq_moments(e1[w], e2[w], l, &I0, &I1);
           fn[w] = -0.5 * C2 * I0;
           cz[w] = -0.5 * C2 * I1;
         }
       } else {
-        const lhv e1 = vld(eta[1]), e2 = vld(eta[2]);
-        lhv vfn = vld(fn), vcz = vld(cz);
+        const double *gX = B->gX[j], *gW = B->gW[j]; /* l x_k, l w_k */
         for (int k = 0; k < m->ngauss; k++) {
-          const double X = l * m->gauss_x[k], wk = l * m->gauss_w[k];
+          const double X = gX[k], wk = gW[k];
           lhv VY = e1 + e2 * X;
           lhv f = -0.5 * C2 * vabs(VY) * VY * wk;
-          vfn += f;
-          vcz += X * f;
+          fn += f;
+          cz += X * f;
         }
-        vst(fn, vfn);
-        vst(cz, vcz);
-      }
-      LANES {
-        B->Flat[j][0][w] = fn[w];
-        B->Flat[j][1][w] = cz[w];
       }
     }
+    if (obs) {
+      vst(B->Fax[j], fax);
+      vst(B->Flat[j][0], fn);
+      vst(B->Flat[j][1], cz);
+    }
+    vst(B->bs[j][0], b0 - fax - 0.0);
+    vst(B->bs[j][1], b1 - 0.0 - fn);
+    vst(B->bs[j][2], b2 - 0.0 - cz);
   }
+  /* (e0, e1, e2 are the tail's eta_n here) */
+  lhv c0 = zero, c1 = zero, c2 = zero;
   if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
-    double(*eta)[W] = B->eta[n];
     const double l = m->body_length[n], mu = m->seg_ma[n];
-    LANES {
-      double VX = eta[0][w];
-      double wv = eta[1][w] + eta[2][w] * l;
-      B->Fc[0][w] = -0.5 * mu * wv * wv;
-      B->Fc[1][w] = mu * VX * wv;
-      B->Fc[2][w] = l * mu * VX * wv;
-    }
+    const lhv VX = e0, wv = e1 + e2 * l;
+    c0 = -0.5 * mu * wv * wv;
+    c1 = mu * VX * wv;
+    c2 = l * mu * VX * wv;
   }
+  vst(B->Fc[0], c0);
+  vst(B->Fc[1], c1);
+  vst(B->Fc[2], c2);
+  vst(B->bs[n][0], vld(B->bs[n][0]) - c0);
+  vst(B->bs[n][1], vld(B->bs[n][1]) - c1);
+  vst(B->bs[n][2], vld(B->bs[n][2]) - c2);
 }
 
 /* recursion_planar: backward (4.2), head (20), forward (4.3). */
@@ -255,18 +251,7 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
       B->Ps[n][S11][w] = M[P11], B->Ps[n][S15][w] = M[P15], B->Ps[n][S55][w] = M[P55];
     }
   }
-  /* beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y or z: the
-   * scalar code subtracts their zeros, which changes nothing) */
-  for (int j = n; j >= 0; j--) LANES {
-      B->bs[j][0][w] = B->beta[j][0][w] - B->Fax[j][w] - 0.0;
-      B->bs[j][1][w] = B->beta[j][1][w] - 0.0 - B->Flat[j][0][w];
-      B->bs[j][2][w] = B->beta[j][2][w] - 0.0 - B->Flat[j][1][w];
-    }
-  LANES {
-    B->bs[n][0][w] -= B->Fc[0][w];
-    B->bs[n][1][w] -= B->Fc[1][w];
-    B->bs[n][2][w] -= B->Fc[2][w];
-  }
+  /* (beta*_j starts as kinematics_hydro left it) */
   lhvl bad = {0};
   for (int j = n; j >= 1; j--) {
     const double dj = m->jnt_offset[j];
@@ -337,11 +322,10 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
 
 /* lh_forward for every lane: qdot at (t, q). */
 LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q)[W],
-                       double (*qdot)[W]) {
+                       double (*qdot)[W], const int obs) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   control(m, B, t, q, qdot);
-  kinematics(m, B, q);
-  hydro(m, B);
+  kinematics_hydro(m, B, q, obs);
   recursion(m, B);
   double sy[W], cy[W];
   lanes_sincos(q[2], sy, cy);
@@ -464,7 +448,7 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
     double ts[W];
     LANES ts[w] = t[w] + rk4_c[s] * dt;
     for (int i = 0; i < nq; i++) vst(B->qs[i], vld(B->q[i]) + rk4_c[s] * dt * vld(B->k[s - 1][i]));
-    forward(m, B, ts, B->qs, B->k[s]);
+    forward(m, B, ts, B->qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
@@ -479,7 +463,7 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
 LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
-  forward(m, B, t, B->q, B->k[0]);
+  forward(m, B, t, B->q, B->k[0], 1);
   observe(m, B, B->q);
 }
 
@@ -546,6 +530,11 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   const int nq = lh_state_size(m);
   B->nq = nq;
   B->cpg = gaits[0].cpg;
+  for (int j = 0; j <= m->njnt; j++)
+    for (int k = 0; k < m->ngauss; k++) {
+      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
+      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
+    }
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];
