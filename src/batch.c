@@ -14,21 +14,15 @@
 #include "lighthill/experiments.h"
 #include "spatial.h"
 #include "trig.h"
+#include "simd.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define W LH_BATCH_WIDTH
+#define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
-#define LH_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define LH_CLONES
-#endif
-#define LH_INLINE static inline __attribute__((always_inline))
 
 /* Row-major 6x6 indices of the in-plane entries, and the compact symmetric 3x3 order. */
 enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
@@ -42,7 +36,8 @@ typedef struct lhBatch {
   double q[LH_MAXSTATE][W], qs[LH_MAXSTATE][W], k[4][LH_MAXSTATE][W];
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
   double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
-  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W], beta[LH_MAXBODY][3][W];
+  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
+  double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
   double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], H[LH_MAXBODY][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
@@ -64,9 +59,22 @@ typedef struct lhBatch {
 
 /* lh_sincos in every lane: the kernel vectorised, then libm for the rare lanes beyond its range
  * (exactly what lh_sincos does lane by lane). */
-LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
-  LANES lh_sincos_kernel(x[w], &s[w], &c[w]);
+static __attribute__((noinline, cold)) void lanes_sincos_far(const double* x, double* s,
+                                                             double* c) {
   LANES if (!(fabs(x[w]) <= LH_TRIG_MAX)) lh_sincos(x[w], &s[w], &c[w]);
+}
+/* (the test for a far lane is one branch for all lanes: per lane, GCC may if-convert libm's
+ * sincos into an unconditional call) */
+LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
+  lhv vs, vc;
+  const lhv vx = vld(x);
+  vsincos_kernel(vx, &vs, &vc);
+  vst(s, vs);
+  vst(c, vc);
+  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
+  long long all = -1;
+  LANES all &= in[w];
+  if (!all) lanes_sincos_far(x, s, c);
 }
 
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
@@ -86,11 +94,12 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   if (!B->cpg) {
     for (int i = 1; i <= M; i++) {
       double arg[W], sn[W], cn[W];
-      LANES arg[w] = 2 * M_PI * (B->freq[w] * t[w] - i * B->waves[w] / M);
+      vst(arg, 2 * M_PI * (vld(B->freq) * vld(t) - (double)i * vld(B->waves) / (double)M));
       lanes_sincos(arg, sn, cn);
-      LANES B->rd[i][w] = s[w] * B->amp[w] * (cn[w] + B->turn[w]);
+      vst(B->rd[i], vld(s) * vld(B->amp) * (vld(cn) + vld(B->turn)));
     }
-    for (int k = 0; k < 6 * M; k++) LANES qdot[qc + k][w] = 0;
+    /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
+    (void)qc;
   } else {
     double(*phi)[W] = q + qc;
     double(*th)[W] = phi + 2 * M;
@@ -137,104 +146,99 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
       const double* rd = B->rd[m->jnt_motor[j]];
-      LANES B->tau[j][w] = kp * (rd[w] - r[w]) - kd * rdot[w];
+      vst(B->tau[j], kp * (vld(rd) - vld(r)) - kd * vld(rdot));
       if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
     } else {
       const double ke = m->jnt_ke[j], de = m->jnt_de[j];
-      LANES B->tau[j][w] = -ke * r[w] - de * rdot[w];
+      vst(B->tau[j], -ke * vld(r) - de * vld(rdot));
     }
   }
 }
 
-/* Kirchhoff bias on the plane (kinematics_planar's kirchhoff_planar). */
-LH_INLINE void kirchhoff_planar(double (*b)[W], const double* M, double (*e)[W]) {
-  LANES {
-    double px = M[P00] * e[0][w] + M[P01] * e[1][w] + M[P05] * e[2][w];
-    double py = M[P10] * e[0][w] + M[P11] * e[1][w] + M[P15] * e[2][w];
-    b[0][w] = -e[2][w] * py;
-    b[1][w] = e[2][w] * px;
-    b[2][w] = e[0][w] * py - e[1][w] * px;
-  }
-}
-
-/* kinematics_planar: eta_j (2), zeta_j (5), beta_j (7, 12); eta as (V_x, V_y, Omega_z). */
-LH_INLINE void kinematics(const lhModel* m, lhBatch* B, double (*q)[W]) {
+/* One pass over the bodies (kinematics_planar, lh_hydro, the start of recursion_planar, fused:
+ * each body's quantities stay in registers from one stage to the next):
+ * eta_j (2), zeta_j (5), the Kirchhoff bias beta_j (7, 12) (kirchhoff_planar), the resistive
+ * forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y
+ * or z: the scalar code subtracts their zeros, which changes nothing); then the caudal force (15)
+ * and beta*_n -= F_caudal. eta as (V_x, V_y, Omega_z). */
+LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
-  LANES {
-    B->eta[0][0][w] = q[3][w];
-    B->eta[0][1][w] = q[4][w];
-    B->eta[0][2][w] = q[5][w];
-  }
-  kirchhoff_planar(B->beta[0], m->body_Mtot[0], B->eta[0]);
-  for (int j = 1; j <= n; j++) {
-    const double dj = m->jnt_offset[j];
-    double(*ep)[W] = B->eta[j - 1];
-    double(*eta)[W] = B->eta[j];
-    double sn[W], cn[W];
-    lanes_sincos(q[qr + j - 1], sn, cn);
-    LANES {
-      const double c = cn[w], s = sn[w], rd = q[qrd + j - 1][w];
-      B->cs[j][0][w] = c;
-      B->cs[j][1][w] = s;
-      double vy = ep[1][w] + ep[2][w] * dj;
-      eta[0][w] = c * ep[0][w] + s * vy;
-      eta[1][w] = -s * ep[0][w] + c * vy;
-      eta[2][w] = ep[2][w] + rd;
-      B->zeta[j][0][w] = eta[1][w] * rd;
-      B->zeta[j][1][w] = -eta[0][w] * rd;
+  const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
+  const lhv zero = {0};
+  lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
+  for (int j = 0; j <= n; j++) {
+    if (j > 0) {
+      const double dj = m->jnt_offset[j];
+      double sn[W], cn[W];
+      lanes_sincos(q[qr + j - 1], sn, cn);
+      const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
+      vst(B->cs[j][0], c);
+      vst(B->cs[j][1], s);
+      lhv vy = e1 + e2 * dj;
+      lhv n0 = c * e0 + s * vy;
+      lhv n1 = -s * e0 + c * vy;
+      lhv n2 = e2 + rd;
+      e0 = n0, e1 = n1, e2 = n2;
+      vst(B->zeta[j][0], e1 * rd);
+      vst(B->zeta[j][1], -e0 * rd);
     }
-    kirchhoff_planar(B->beta[j], m->body_Mtot[j], eta);
-  }
-}
-
-/* lh_hydro: the resistive (16) and caudal (15) forces, in-plane entries. */
-LH_INLINE void hydro(const lhModel* m, lhBatch* B) {
-  const int n = m->njnt;
-  for (int j = 0; j <= n; j++) LANES B->Fax[j][w] = B->Flat[j][0][w] = B->Flat[j][1][w] = 0;
-  LANES B->Fc[0][w] = B->Fc[1][w] = B->Fc[2][w] = 0;
-  if (m->hydro & LH_HYDRO_RESISTIVE) {
-    for (int j = 0; j <= n; j++) {
-      if (!m->body_segment[j]) continue;
-      double(*eta)[W] = B->eta[j];
+    if (obs) { /* (what only observe() reads is stored only for it) */
+      vst(B->eta[j][0], e0);
+      vst(B->eta[j][1], e1);
+      vst(B->eta[j][2], e2);
+    }
+    /* Kirchhoff bias */
+    const double* M = m->body_Mtot[j];
+    const lhv px = M[P00] * e0 + M[P01] * e1 + M[P05] * e2;
+    const lhv py = M[P10] * e0 + M[P11] * e1 + M[P15] * e2;
+    const lhv b0 = -e2 * py, b1 = e2 * px, b2 = e0 * py - e1 * px;
+    /* lh_hydro's resistive forces (0 off the segments) */
+    lhv fax = zero, fn = zero, cz = zero;
+    if (resistive && m->body_segment[j]) {
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
-      LANES B->Fax[j][w] = -0.5 * C1 * fabs(eta[0][w]) * eta[0][w] * l;
-      double fn[W], cz[W];
-      LANES fn[w] = cz[w] = 0;
+      fax = -0.5 * C1 * vabs(e0) * e0 * l;
       if (m->quadrature == LH_QUAD_EXACT) {
         LANES {
           double I0, I1;
-          lh_absq_moments(eta[1][w], eta[2][w], l, &I0, &I1);
+          lh_absq_moments(e1[w], e2[w], l, &I0, &I1);
           fn[w] = -0.5 * C2 * I0;
           cz[w] = -0.5 * C2 * I1;
         }
       } else {
+        const double *gX = B->gX[j], *gW = B->gW[j]; /* l x_k, l w_k */
         for (int k = 0; k < m->ngauss; k++) {
-          const double X = l * m->gauss_x[k], wk = l * m->gauss_w[k];
-          LANES {
-            double VY = eta[1][w] + eta[2][w] * X;
-            double f = -0.5 * C2 * fabs(VY) * VY * wk;
-            fn[w] += f;
-            cz[w] += X * f;
-          }
+          const double X = gX[k], wk = gW[k];
+          lhv VY = e1 + e2 * X;
+          lhv f = -0.5 * C2 * vabs(VY) * VY * wk;
+          fn += f;
+          cz += X * f;
         }
       }
-      LANES {
-        B->Flat[j][0][w] = fn[w];
-        B->Flat[j][1][w] = cz[w];
-      }
     }
+    if (obs) {
+      vst(B->Fax[j], fax);
+      vst(B->Flat[j][0], fn);
+      vst(B->Flat[j][1], cz);
+    }
+    vst(B->bs[j][0], b0 - fax - 0.0);
+    vst(B->bs[j][1], b1 - 0.0 - fn);
+    vst(B->bs[j][2], b2 - 0.0 - cz);
   }
+  /* (e0, e1, e2 are the tail's eta_n here) */
+  lhv c0 = zero, c1 = zero, c2 = zero;
   if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
-    double(*eta)[W] = B->eta[n];
     const double l = m->body_length[n], mu = m->seg_ma[n];
-    LANES {
-      double VX = eta[0][w];
-      double wv = eta[1][w] + eta[2][w] * l;
-      B->Fc[0][w] = -0.5 * mu * wv * wv;
-      B->Fc[1][w] = mu * VX * wv;
-      B->Fc[2][w] = l * mu * VX * wv;
-    }
+    const lhv VX = e0, wv = e1 + e2 * l;
+    c0 = -0.5 * mu * wv * wv;
+    c1 = mu * VX * wv;
+    c2 = l * mu * VX * wv;
   }
+  vst(B->Fc[0], c0);
+  vst(B->Fc[1], c1);
+  vst(B->Fc[2], c2);
+  vst(B->bs[n][0], vld(B->bs[n][0]) - c0);
+  vst(B->bs[n][1], vld(B->bs[n][1]) - c1);
+  vst(B->bs[n][2], vld(B->bs[n][2]) - c2);
 }
 
 /* recursion_planar: backward (4.2), head (20), forward (4.3). */
@@ -247,51 +251,42 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
       B->Ps[n][S11][w] = M[P11], B->Ps[n][S15][w] = M[P15], B->Ps[n][S55][w] = M[P55];
     }
   }
-  /* beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y or z: the
-   * scalar code subtracts their zeros, which changes nothing) */
-  for (int j = n; j >= 0; j--) LANES {
-      B->bs[j][0][w] = B->beta[j][0][w] - B->Fax[j][w] - 0.0;
-      B->bs[j][1][w] = B->beta[j][1][w] - 0.0 - B->Flat[j][0][w];
-      B->bs[j][2][w] = B->beta[j][2][w] - 0.0 - B->Flat[j][1][w];
-    }
-  LANES {
-    B->bs[n][0][w] -= B->Fc[0][w];
-    B->bs[n][1][w] -= B->Fc[1][w];
-    B->bs[n][2][w] -= B->Fc[2][w];
-  }
+  /* (beta*_j starts as kinematics_hydro left it) */
+  lhvl bad = {0};
   for (int j = n; j >= 1; j--) {
     const double dj = m->jnt_offset[j];
     const double* M = m->body_Mtot[j - 1];
     double(*P)[W] = B->Ps[j];
     double(*Pp)[W] = B->Ps[j - 1];
-    LANES {
-      const double H = P[S55][w];
-      if (!(H > 0) || !isfinite(H)) B->singular[w] = 1;
-      B->H[j][w] = H;
-      double k00 = P[S00][w] - P[S05][w] * P[S05][w] / H;
-      double k01 = P[S01][w] - P[S05][w] * P[S15][w] / H;
-      double k11 = P[S11][w] - P[S15][w] * P[S15][w] / H;
-      double u = (B->tau[j][w] - B->bs[j][2][w]) / H;
-      double z0 = B->zeta[j][0][w], z1 = B->zeta[j][1][w];
-      double ax = k00 * z0 + k01 * z1 + P[S05][w] * u + B->bs[j][0][w];
-      double ay = k01 * z0 + k11 * z1 + P[S15][w] * u + B->bs[j][1][w];
-      double aw = P[S55][w] * u + B->bs[j][2][w];
-      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
-      double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
-      double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
-      double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
-      Pp[S00][w] = M[P00] + r00;
-      Pp[S01][w] = M[P01] + r01;
-      Pp[S11][w] = M[P11] + r11;
-      Pp[S05][w] = M[P05] + dj * r01;
-      Pp[S15][w] = M[P15] + dj * r11;
-      Pp[S55][w] = M[P55] + dj * dj * r11;
-      double fx = c * ax - s * ay, fy = s * ax + c * ay;
-      B->bs[j - 1][0][w] += fx;
-      B->bs[j - 1][1][w] += fy;
-      B->bs[j - 1][2][w] += aw + dj * fy;
-    }
+    const lhv H = vld(P[S55]), p00 = vld(P[S00]), p01 = vld(P[S01]), p05 = vld(P[S05]);
+    const lhv p11 = vld(P[S11]), p15 = vld(P[S15]);
+    const lhv b0 = vld(B->bs[j][0]), b1 = vld(B->bs[j][1]), b2 = vld(B->bs[j][2]);
+    bad |= vbad_pivot(H);
+    vst(B->H[j], H);
+    lhv k00 = p00 - p05 * p05 / H;
+    lhv k01 = p01 - p05 * p15 / H;
+    lhv k11 = p11 - p15 * p15 / H;
+    lhv u = (vld(B->tau[j]) - b2) / H;
+    lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
+    lhv ax = k00 * z0 + k01 * z1 + p05 * u + b0;
+    lhv ay = k01 * z0 + k11 * z1 + p15 * u + b1;
+    lhv aw = H * u + b2;
+    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
+    lhv q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
+    lhv q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
+    lhv r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
+    vst(Pp[S00], M[P00] + r00);
+    vst(Pp[S01], M[P01] + r01);
+    vst(Pp[S11], M[P11] + r11);
+    vst(Pp[S05], M[P05] + dj * r01);
+    vst(Pp[S15], M[P15] + dj * r11);
+    vst(Pp[S55], M[P55] + dj * dj * r11);
+    lhv fx = c * ax - s * ay, fy = s * ax + c * ay;
+    vst(B->bs[j - 1][0], vld(B->bs[j - 1][0]) + fx);
+    vst(B->bs[j - 1][1], vld(B->bs[j - 1][1]) + fy);
+    vst(B->bs[j - 1][2], vld(B->bs[j - 1][2]) + (aw + dj * fy));
   }
+  LANES if (bad[w]) B->singular[w] = 1;
   /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
   LANES {
     double(*P)[W] = B->Ps[0];
@@ -305,34 +300,32 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     B->ed[0][1][w] = x[1];
     B->ed[0][2][w] = x[2];
   }
+  lhv e0 = vld(B->ed[0][0]), e1 = vld(B->ed[0][1]), e2 = vld(B->ed[0][2]);
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
-    double(*ep)[W] = B->ed[j - 1];
     double(*P)[W] = B->Ps[j];
-    LANES {
-      const double c = B->cs[j][0][w], s = B->cs[j][1][w];
-      double vy = ep[1][w] + ep[2][w] * dj;
-      double a0 = c * ep[0][w] + s * vy + B->zeta[j][0][w];
-      double a1 = -s * ep[0][w] + c * vy + B->zeta[j][1][w];
-      double a5 = ep[2][w];
-      double rdd =
-          (B->tau[j][w] - B->bs[j][2][w] - (P[S05][w] * a0 + P[S15][w] * a1 + P[S55][w] * a5)) /
-          B->H[j][w];
-      B->rdd[j][w] = rdd;
-      B->ed[j][0][w] = a0;
-      B->ed[j][1][w] = a1;
-      B->ed[j][2][w] = a5 + rdd;
-    }
+    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
+    lhv vy = e1 + e2 * dj;
+    lhv a0 = c * e0 + s * vy + vld(B->zeta[j][0]);
+    lhv a1 = -s * e0 + c * vy + vld(B->zeta[j][1]);
+    lhv a5 = e2;
+    lhv rdd = (vld(B->tau[j]) - vld(B->bs[j][2]) -
+               (vld(P[S05]) * a0 + vld(P[S15]) * a1 + vld(P[S55]) * a5)) /
+              vld(B->H[j]);
+    vst(B->rdd[j], rdd);
+    e0 = a0, e1 = a1, e2 = a5 + rdd;
+    vst(B->ed[j][0], e0);
+    vst(B->ed[j][1], e1);
+    vst(B->ed[j][2], e2);
   }
 }
 
 /* lh_forward for every lane: qdot at (t, q). */
 LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q)[W],
-                       double (*qdot)[W]) {
+                       double (*qdot)[W], const int obs) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   control(m, B, t, q, qdot);
-  kinematics(m, B, q);
-  hydro(m, B);
+  kinematics_hydro(m, B, q, obs);
   recursion(m, B);
   double sy[W], cy[W];
   lanes_sincos(q[2], sy, cy);
@@ -354,73 +347,95 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
 /* lh_observe's thrust split and peak motor torque at the state of the last forward(). */
 LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const int n = m->njnt;
-  LANES {
-    for (int c = 0; c < 4; c++) B->thrust[c][0][w] = B->thrust[c][1][w] = 0;
-    B->tmax[w] = 0;
-  }
-  double rc[W], rs[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
-  lanes_sincos(q[2], rs, rc);
+  const lhv zero = {0};
+  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero;
+  double rc_[W], rs_[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
+  lanes_sincos(q[2], rs_, rc_);
+  lhv rc = vld(rc_), rs = vld(rs_);
   for (int j = 0; j <= n; j++) {
-    if (j > 0) LANES {
-        const double ca = rc[w], sa = rs[w];
-        const double cr = B->cs[j][0][w], sr = B->cs[j][1][w];
-        rc[w] = ca * cr - sa * sr;
-        rs[w] = sa * cr + ca * sr;
-      }
+    if (j > 0) {
+      const lhv ca = rc, sa = rs, cr = vld(B->cs[j][0]), sr = vld(B->cs[j][1]);
+      rc = ca * cr - sa * sr;
+      rs = sa * cr + ca * sr;
+    }
     if (!m->body_segment[j]) continue;
     const double* Mr = m->body_Mreact[j];
-    LANES {
-      /* -(M_react eta_dot + beta_react), as lh_observe computes it (lh_reactive_planar) */
-      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
-      const double ed[6] = {B->ed[j][0][w], B->ed[j][1][w], 0, 0, 0, B->ed[j][2][w]};
-      double fx, fy;
-      lh_reactive_planar(Mr, e, ed, &fx, &fy);
-      const double c = rc[w], s = rs[w];
-      B->thrust[LH_THRUST_REACTIVE][0][w] += c * fx - s * fy;
-      B->thrust[LH_THRUST_REACTIVE][1][w] += s * fx + c * fy;
-      const double fl0 = 0, fl1 = B->Flat[j][0][w], fa0 = B->Fax[j][w], fa1 = 0;
-      B->thrust[LH_THRUST_LATERAL][0][w] += c * fl0 - s * fl1;
-      B->thrust[LH_THRUST_LATERAL][1][w] += s * fl0 + c * fl1;
-      B->thrust[LH_THRUST_AXIAL][0][w] += c * fa0 - s * fa1;
-      B->thrust[LH_THRUST_AXIAL][1][w] += s * fa0 + c * fa1;
-    }
+    /* -(M_react eta_dot + beta_react), as lh_reactive_planar (its "0.0 +" and "- 0.0" too) */
+    const lhv e0 = vld(B->eta[j][0]), e1 = vld(B->eta[j][1]), e5 = vld(B->eta[j][2]);
+    const lhv d0 = vld(B->ed[j][0]), d1 = vld(B->ed[j][1]), d5 = vld(B->ed[j][2]);
+    const lhv Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
+    const lhv Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
+    const lhv ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
+    const lhv ps1 = ((0.0 + Mr[6] * e0) + Mr[7] * e1) + Mr[11] * e5;
+    const lhv b0 = 0.0 - e5 * ps1, b1 = e5 * ps0 - 0.0;
+    const lhv fx = -(Fr0 + b0), fy = -(Fr1 + b1);
+    const lhv c = rc, s = rs;
+    tr0 += c * fx - s * fy;
+    tr1 += s * fx + c * fy;
+    const double fl0 = 0, fa1 = 0;
+    const lhv fl1 = vld(B->Flat[j][0]), fa0 = vld(B->Fax[j]);
+    tl0 += c * fl0 - s * fl1;
+    tl1 += s * fl0 + c * fl1;
+    ta0 += c * fa0 - s * fa1;
+    ta1 += s * fa0 + c * fa1;
   }
-  LANES {
-    const double c = rc[w], s = rs[w];
-    B->thrust[LH_THRUST_CAUDAL][0][w] = c * B->Fc[0][w] - s * B->Fc[1][w];
-    B->thrust[LH_THRUST_CAUDAL][1][w] = s * B->Fc[0][w] + c * B->Fc[1][w];
+  vst(B->thrust[LH_THRUST_REACTIVE][0], tr0);
+  vst(B->thrust[LH_THRUST_REACTIVE][1], tr1);
+  vst(B->thrust[LH_THRUST_LATERAL][0], tl0);
+  vst(B->thrust[LH_THRUST_LATERAL][1], tl1);
+  vst(B->thrust[LH_THRUST_AXIAL][0], ta0);
+  vst(B->thrust[LH_THRUST_AXIAL][1], ta1);
+  {
+    const lhv Fc0 = vld(B->Fc[0]), Fc1 = vld(B->Fc[1]);
+    vst(B->thrust[LH_THRUST_CAUDAL][0], rc * Fc0 - rs * Fc1);
+    vst(B->thrust[LH_THRUST_CAUDAL][1], rs * Fc0 + rc * Fc1);
   }
   /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
-   * the scalar path's zeros) */
-  LANES B->p_drag[w] = B->p_motor[w] = B->p_motor_pos[w] = B->p_spring[w] = 0;
+   * the scalar path's zeros: each of those three terms is +0 * +0) */
+  lhv pd = zero;
   for (int j = 0; j <= n; j++) {
     if (!m->body_segment[j]) continue;
-    LANES {
-      const double Fres[6] = {B->Fax[j][w] + 0.0, 0.0 + B->Flat[j][0][w], 0.0 + 0.0, 0.0 + 0.0,
-                              0.0 + 0.0,          0.0 + B->Flat[j][1][w]};
-      const double e[6] = {B->eta[j][0][w], B->eta[j][1][w], 0, 0, 0, B->eta[j][2][w]};
-      B->p_drag[w] += lh_dot6(Fres, e);
-    }
+    const lhv F0 = vld(B->Fax[j]) + 0.0, F1 = 0.0 + vld(B->Flat[j][0]),
+              F5 = 0.0 + vld(B->Flat[j][1]);
+    const double z2 = (0.0 + 0.0) * 0;
+    lhv dot = 0.0 + F0 * vld(B->eta[j][0]);
+    dot = dot + F1 * vld(B->eta[j][1]);
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + F5 * vld(B->eta[j][2]);
+    pd += dot;
   }
-  LANES {
-    const double Fc[6] = {B->Fc[0][w], B->Fc[1][w], 0, 0, 0, B->Fc[2][w]};
-    const double e[6] = {B->eta[n][0][w], B->eta[n][1][w], 0, 0, 0, B->eta[n][2][w]};
-    B->p_caudal[w] = lh_dot6(Fc, e);
-    B->saturated[w] = B->nsat[w];
+  vst(B->p_drag, pd);
+  {
+    const double z2 = 0.0 * 0;
+    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->eta[n][0]);
+    dot = dot + vld(B->Fc[1]) * vld(B->eta[n][1]);
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + z2;
+    dot = dot + vld(B->Fc[2]) * vld(B->eta[n][2]);
+    vst(B->p_caudal, dot);
   }
+  LANES B->saturated[w] = B->nsat[w];
   const int qrd = lh_q_rdot(m);
+  lhv tmax = zero, pm = zero, pp = zero, psp = zero;
   for (int j = 1; j <= n; j++) {
+    const lhv tau = vld(B->tau[j]), pw = tau * vld(q[qrd + j - 1]);
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      LANES {
-        if (fabs(B->tau[j][w]) > B->tmax[w]) B->tmax[w] = fabs(B->tau[j][w]);
-        const double pw = B->tau[j][w] * q[qrd + j - 1][w];
-        B->p_motor[w] += pw;
-        if (pw > 0) B->p_motor_pos[w] += pw;
-      }
+      const lhv a = vabs(tau);
+      const lhvl more = a > tmax, pos = pw > 0;
+      tmax = (lhv)(((lhvl)a & more) | ((lhvl)tmax & ~more));
+      pm += pw;
+      pp = (lhv)(((lhvl)(pp + pw) & pos) | ((lhvl)pp & ~pos));
     } else {
-      LANES B->p_spring[w] += B->tau[j][w] * q[qrd + j - 1][w];
+      psp += pw;
     }
   }
+  vst(B->tmax, tmax);
+  vst(B->p_motor, pm);
+  vst(B->p_motor_pos, pp);
+  vst(B->p_spring, psp);
 }
 
 static const double rk4_c[4] = {0, 0.5, 0.5, 1};
@@ -432,8 +447,8 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
   for (int s = 1; s < 4; s++) {
     double ts[W];
     LANES ts[w] = t[w] + rk4_c[s] * dt;
-    for (int i = 0; i < nq; i++) LANES B->qs[i][w] = B->q[i][w] + rk4_c[s] * dt * B->k[s - 1][i][w];
-    forward(m, B, ts, B->qs, B->k[s]);
+    for (int i = 0; i < nq; i++) vst(B->qs[i], vld(B->q[i]) + rk4_c[s] * dt * vld(B->k[s - 1][i]));
+    forward(m, B, ts, B->qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
@@ -442,13 +457,13 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
     }
   }
   for (int i = 0; i < nq; i++)
-    LANES B->qs[i][w] = B->q[i][w] + dt * (rk4_b[0] * B->k[0][i][w] + rk4_b[1] * B->k[1][i][w] +
-                                           rk4_b[2] * B->k[2][i][w] + rk4_b[3] * B->k[3][i][w]);
+    vst(B->qs[i], vld(B->q[i]) + dt * (rk4_b[0] * vld(B->k[0][i]) + rk4_b[1] * vld(B->k[1][i]) +
+                                       rk4_b[2] * vld(B->k[2][i]) + rk4_b[3] * vld(B->k[3][i])));
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
 LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
-  forward(m, B, t, B->q, B->k[0]);
+  forward(m, B, t, B->q, B->k[0], 1);
   observe(m, B, B->q);
 }
 
@@ -457,10 +472,10 @@ LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
 LH_CLONES static void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
   int edge[6];
   lh_state_blocks(m, B->nq, edge);
-  LANES inside[w] = 1;
+  lhvl in = (lhvl){0} == 0;
   for (int b = 0; b < 5; b++)
-    for (int k = edge[b]; k < edge[b + 1]; k++)
-      LANES inside[w] &= fabs(B->qs[k][w]) <= lh_state_bound[b];
+    for (int k = edge[b]; k < edge[b + 1]; k++) in &= vabs(vld(B->qs[k])) <= lh_state_bound[b];
+  LANES inside[w] = in[w] != 0;
 }
 
 /* ---- runs ------------------------------------------------------------------------------------ */
@@ -515,6 +530,11 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   const int nq = lh_state_size(m);
   B->nq = nq;
   B->cpg = gaits[0].cpg;
+  for (int j = 0; j <= m->njnt; j++)
+    for (int k = 0; k < m->ngauss; k++) {
+      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
+      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
+    }
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];
@@ -546,6 +566,9 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     d->time = 0;
     lh_metrics_init(&B->mt[w], m, d);
   }
+  if (!B->cpg) /* the law's CPG derivatives are 0 (control() leaves them alone) */
+    for (int s = 0; s < 4; s++)
+      for (int k = 0; k < 6 * m->nmotor; k++) LANES B->k[s][lh_q_cpg(m) + k][w] = 0;
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   double t[W];
   LANES t[w] = 0;
