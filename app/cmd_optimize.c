@@ -61,6 +61,8 @@ static void optimize_help(void) {
          "                    \"evaluations\": N, ...}; otherwise a summary\n"
          "  --quiet           no progress on stderr\n"
          "  --help            this text\n\n"
+         "Under mpirun or srun (a build with MPI) the design points and the local runs are shared\n"
+         "by the ranks; the CSV and the JSON are those of one process (docs/mpi.md).\n"
          "Exit status: 0 a feasible gait was found; 1 none was (the CSV and JSON still say what\n"
          "was tried) or a write failed; 2 bad usage or input.\n");
 }

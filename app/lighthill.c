@@ -10,7 +10,7 @@ static const struct {
   const char* help;
 } commands[] = {
     {"swim", cmd_swim, "simulate one gait and report speed, pose, thrust split, torques"},
-    {"accel", cmd_accel, "forward dynamics at one state (JSON on stdin -> JSON on stdout)"},
+    {"accel", cmd_accel, "forward or hybrid dynamics at one state (JSON stdin -> JSON stdout)"},
     {"bench", cmd_bench, "evaluations per second and real-time factor (a benchmark)"},
     {"model", cmd_model, "show the built-in model as a model file, or check a model file"},
     {"sweep", cmd_sweep, "run a grid of gaits on all cores (section 5.3.1-5.3.2) into a CSV"},
