@@ -88,7 +88,9 @@ wait $plong
 expect 2 "does not match this run" $MPIRUN -np 2 "$L" sweep $GRID --dt 0.001 --out "$T/np2.csv"
 
 # ---- the whole job killed mid-sweep (SIGTERM to mpiexec), then resumed: the same bytes ----
-KGRID0="--freq 0.4:1.0:0.2 --amp 25:45:5 --waves 0.5:1.5:0.25 --duration 8 --stop-distance 0 --quiet"
+# (long enough runs that a kill lands mid-sweep: the whole grid takes several seconds even on
+# idle cores with the batched kernel)
+KGRID0="--freq 0.4:1.0:0.2 --amp 25:45:5 --waves 0.5:1.5:0.25 --duration 40 --stop-distance 0 --quiet"
 KGRID="$KGRID0 --threads 1"
 "$L" sweep $KGRID0 --out "$T/kref.csv" # (on every core)
 $MPIRUN -np 3 "$L" sweep $KGRID --out "$T/kill.csv" >"$T/ko" 2>"$T/ke" &
