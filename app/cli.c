@@ -692,6 +692,13 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
       return -1;
     }
   }
+  if (lh_model_is_3d(m) && (s->servo == LH_SERVO_IDEAL || s->integrator == LH_INT_DP54)) {
+    /* (named by their options, not as a --freq/--dt problem) */
+    cli_error(cmd, "%s: a 3-D model runs with %s only (docs/3d.md)",
+              s->servo == LH_SERVO_IDEAL ? "--servo ideal" : "--integrator dp54",
+              s->servo == LH_SERVO_IDEAL ? "--servo pd" : "--integrator rk4");
+    return -1;
+  }
   if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) { /* the period and the stiffest joint */
     cli_error(cmd, "--freq/--dt: %s", err);
     return -1;

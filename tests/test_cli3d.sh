@@ -16,7 +16,8 @@ expect 2 "\-\-pitch-waves" "$LH" swim --model "$EEL" --pitch-waves 1e9 --duratio
 expect 2 "\-\-pitch-phase" "$LH" swim --model "$EEL" --pitch-phase 1000 --duration 1
 expect 2 "given twice" "$LH" swim --model "$EEL" --pitch-amp 1 --pitch-amp 2
 expect 2 "no pitch motor" "$LH" swim --pitch-amp 10 --duration 1
-expect 2 "3-D model runs with RK4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
+expect 2 "\-\-integrator dp54: a 3-D model runs with \-\-integrator rk4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
+expect 2 "\-\-servo ideal: a 3-D model runs with \-\-servo pd only" "$LH" swim --model "$EEL" --servo ideal --duration 1
 
 # a 3-D swim: JSON with depth and attitude, CSV with z
 expect 0 "" "$LH" swim --model "$EEL" --pitch-offset 2 --duration 4 --json --out "$T/e.csv" --every 100
