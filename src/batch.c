@@ -57,26 +57,6 @@ typedef struct lhBatch {
 
 /* ---- the pipeline at (t, q) for every lane (lh_forward) -------------------------------------- */
 
-/* lh_sincos in every lane: the kernel vectorised, then libm for the rare lanes beyond its range
- * (exactly what lh_sincos does lane by lane). */
-static __attribute__((noinline, cold)) void lanes_sincos_far(const double* x, double* s,
-                                                             double* c) {
-  LANES if (!(fabs(x[w]) <= LH_TRIG_MAX)) lh_sincos(x[w], &s[w], &c[w]);
-}
-/* (the test for a far lane is one branch for all lanes: per lane, GCC may if-convert libm's
- * sincos into an unconditional call) */
-LH_INLINE void lanes_sincos(const double* x, double* s, double* c) {
-  lhv vs, vc;
-  const lhv vx = vld(x);
-  vsincos_kernel(vx, &vs, &vc);
-  vst(s, vs);
-  vst(c, vc);
-  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
-  long long all = -1;
-  LANES all &= in[w];
-  if (!all) lanes_sincos_far(x, s, c);
-}
-
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
 LH_INLINE double ramp_factor(double ramp, double t) {
   if (ramp <= 0 || t >= ramp) return 1.0;
@@ -95,7 +75,7 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     for (int i = 1; i <= M; i++) {
       double arg[W], sn[W], cn[W];
       vst(arg, 2 * M_PI * (vld(B->freq) * vld(t) - (double)i * vld(B->waves) / (double)M));
-      lanes_sincos(arg, sn, cn);
+      vsincos(arg, sn, cn);
       vst(B->rd[i], vld(s) * vld(B->amp) * (vld(cn) + vld(B->turn)));
     }
     /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
@@ -114,9 +94,9 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
         a1[w] = i > 0 ? phi[o - 2][w] - phi[o][w] - lag : 0;
         a2[w] = i < M - 1 ? phi[o + 2][w] - phi[o][w] + lag : 0;
       }
-      lanes_sincos(a0, s0, cdummy);
-      lanes_sincos(a1, s1, cdummy);
-      lanes_sincos(a2, s2, cdummy);
+      vsincos(a0, s0, cdummy);
+      vsincos(a1, s1, cdummy);
+      vsincos(a2, s2, cdummy);
       LANES {
         const double Dl = B->amp[w] * (1 + B->turn[w]) / 2, Dr = B->amp[w] * (1 - B->turn[w]) / 2;
         double dphi = 2 * M_PI * B->freq[w];
@@ -132,8 +112,8 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     for (int i = 1; i <= M; i++) {
       const int l = 2 * (i - 1), rr = l + 1;
       double sl[W], cl[W], sr[W], cr[W];
-      lanes_sincos(phi[l], sl, cl);
-      lanes_sincos(phi[rr], sr, cr);
+      vsincos(phi[l], sl, cl);
+      vsincos(phi[rr], sr, cr);
       LANES {
         double xl = th[l][w] * (1 + cl[w]), xr = th[rr][w] * (1 + cr[w]);
         B->rd[i][w] = s[w] * (xl - xr);
@@ -170,7 +150,7 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
     if (j > 0) {
       const double dj = m->jnt_offset[j];
       double sn[W], cn[W];
-      lanes_sincos(q[qr + j - 1], sn, cn);
+      vsincos(q[qr + j - 1], sn, cn);
       const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
       vst(B->cs[j][0], c);
       vst(B->cs[j][1], s);
@@ -328,7 +308,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
   kinematics_hydro(m, B, q, obs);
   recursion(m, B);
   double sy[W], cy[W];
-  lanes_sincos(q[2], sy, cy);
+  vsincos(q[2], sy, cy);
   LANES {
     double c = cy[w], s = sy[w];
     qdot[0][w] = c * q[3][w] - s * q[4][w];
@@ -350,7 +330,7 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const lhv zero = {0};
   lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero;
   double rc_[W], rs_[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
-  lanes_sincos(q[2], rs_, rc_);
+  vsincos(q[2], rs_, rc_);
   lhv rc = vld(rc_), rs = vld(rs_);
   for (int j = 0; j <= n; j++) {
     if (j > 0) {

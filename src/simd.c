@@ -8,29 +8,15 @@
 
 #include <math.h>
 
-/* LH_VW arguments: the kernel, then libm beyond its range as lh_sincos (one test for all) */
-LH_INLINE void sincos_vec(const double* x, double* s, double* c) {
-  lhv vs, vc;
-  const lhv vx = vld(x);
-  vsincos_kernel(vx, &vs, &vc);
-  vst(s, vs);
-  vst(c, vc);
-  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
-  long long all = -1;
-  for (int w = 0; w < LH_VW; w++) all &= in[w];
-  if (!all)
-    for (int w = 0; w < LH_VW; w++) lh_sincos(x[w], &s[w], &c[w]);
-}
-
 LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
   int i = 0;
-  for (; i + LH_VW <= n; i += LH_VW) sincos_vec(x + i, s + i, c + i);
+  for (; i + LH_VW <= n; i += LH_VW) vsincos(x + i, s + i, c + i);
   if (i < n && n >= LH_VW) { /* the last LH_VW again (the overlap gets the same values) */
-    sincos_vec(x + n - LH_VW, s + n - LH_VW, c + n - LH_VW);
+    vsincos(x + n - LH_VW, s + n - LH_VW, c + n - LH_VW);
   } else if (i < n) { /* fewer than LH_VW arguments, padded with zeros */
     double xt[LH_VW] = {0}, st[LH_VW], ct[LH_VW];
     for (int w = 0; w < n - i; w++) xt[w] = x[i + w];
-    sincos_vec(xt, st, ct);
+    vsincos(xt, st, ct);
     for (int w = 0; w < n - i; w++) s[i + w] = st[w], c[i + w] = ct[w];
   }
 }

@@ -7,6 +7,7 @@
 #ifndef LH_SIMD_H
 #define LH_SIMD_H
 #include "lighthill/experiments.h"
+#include "trig.h"
 
 #include <float.h>
 #include <string.h>
@@ -64,6 +65,26 @@ LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
   const lhvl sign = (lhvl)(lhv){0} ^ (lhvl)(-(lhv){0}); /* the sign bit in every lane */
   *s = (lhv)(a ^ (sign & neg_s));
   *c = (lhv)(b ^ (sign & neg_c));
+}
+
+/* lh_sincos in every lane: the kernel vectorised, then libm for the rare lanes beyond its range
+ * (exactly what lh_sincos does lane by lane). The test for a far lane is one branch for all lanes:
+ * per lane, GCC may if-convert libm's sincos into an unconditional call. */
+static __attribute__((noinline, cold, unused)) void vsincos_far(const double* x, double* s,
+                                                                double* c) {
+  for (int w = 0; w < LH_VW; w++)
+    if (!(fabs(x[w]) <= LH_TRIG_MAX)) lh_sincos(x[w], &s[w], &c[w]);
+}
+LH_INLINE void vsincos(const double* x, double* s, double* c) {
+  lhv vs, vc;
+  const lhv vx = vld(x);
+  vsincos_kernel(vx, &vs, &vc);
+  vst(s, vs);
+  vst(c, vc);
+  const lhvl in = vabs(vx) <= LH_TRIG_MAX;
+  long long all = -1;
+  for (int w = 0; w < LH_VW; w++) all &= in[w];
+  if (!all) vsincos_far(x, s, c);
 }
 
 #undef W
