@@ -69,6 +69,22 @@ def grid(rows, key="speed_mps"):
     return out
 
 
+def grid_axes(ax, amps, waves):
+    """The axes of a speed map: waves across, amplitudes up, one cell each."""
+    ax.set_xticks(range(len(waves)))
+    ax.set_xticklabels(["%g" % w for w in waves])
+    ax.set_yticks(range(len(amps)))
+    ax.set_yticklabels(["%g" % a for a in amps])
+    ax.set_xlabel("number of waves k")
+    ax.set_ylabel("amplitude A (deg)")
+
+
+def limit_cross(ax, i, j, lw):
+    """The white cross of a cell whose peak motor torque exceeds the servo limit."""
+    ax.plot([j + 0.12, j + 0.42], [i - 0.42, i - 0.12], color="w", lw=lw)
+    ax.plot([j + 0.12, j + 0.42], [i - 0.12, i - 0.42], color="w", lw=lw)
+
+
 def speed_maps(rows, figdir, name, title, vmax=None):
     G = grid(rows)
     allz = np.concatenate([g[2].ravel() for g in G.values()])
@@ -92,16 +108,10 @@ def speed_maps(rows, figdir, name, title, vmax=None):
                 ax.text(j, i + 0.18, "%.2f" % Z[i, j], ha="center", va="center", fontsize=8,
                         color=c, fontweight="bold" if (i, j) == best else "normal")
                 if lim[i, j]:
-                    ax.plot([j + 0.12, j + 0.42], [i - 0.42, i - 0.12], color="w", lw=1.6)
-                    ax.plot([j + 0.12, j + 0.42], [i - 0.12, i - 0.42], color="w", lw=1.6)
+                    limit_cross(ax, i, j, 1.6)
         ax.add_patch(plt.Rectangle((best[1] - 0.5, best[0] - 0.5), 1, 1, fill=False,
                                    ec="r", lw=2))
-        ax.set_xticks(range(len(waves)))
-        ax.set_xticklabels(["%g" % w for w in waves])
-        ax.set_yticks(range(len(amps)))
-        ax.set_yticklabels(["%g" % a for a in amps])
-        ax.set_xlabel("number of waves k")
-        ax.set_ylabel("amplitude A (deg)")
+        grid_axes(ax, amps, waves)
         ax.set_title("ν = %g Hz" % nu)
     fig.subplots_adjust(left=0.08, right=0.86, bottom=0.07, top=0.88, wspace=0.28, hspace=0.3)
     cax = fig.add_axes([0.89, 0.2, 0.02, 0.6])
@@ -151,12 +161,7 @@ def saturated_maps(rows, rows_sat, figdir, summary, vmax):
                             lw=0.9, ls=":")
         ax.add_patch(plt.Rectangle((best[1] - 0.5, best[0] - 0.5), 1, 1, fill=False,
                                    ec="r", lw=2))
-        ax.set_xticks(range(len(waves)))
-        ax.set_xticklabels(["%g" % w for w in waves])
-        ax.set_yticks(range(len(amps)))
-        ax.set_yticklabels(["%g" % a for a in amps])
-        ax.set_xlabel("number of waves k")
-        ax.set_ylabel("amplitude A (deg)")
+        grid_axes(ax, amps, waves)
         ax.set_title("ν = %g Hz" % nu)
     fig.subplots_adjust(left=0.08, right=0.86, bottom=0.07, top=0.88, wspace=0.28, hspace=0.3)
     cax = fig.add_axes([0.89, 0.2, 0.02, 0.6])
@@ -487,8 +492,7 @@ def optimum(datadir, figdir, rows, summary):
                 a1.text(j, i + 0.2, "%.3f" % Z[i, j], ha="center", fontsize=7,
                         color="k" if Z[i, j] > 0.6 * np.nanmax(Z) else "w")
             if lim[i, j]:
-                a1.plot([j + 0.12, j + 0.42], [i - 0.42, i - 0.12], color="w", lw=1.4)
-                a1.plot([j + 0.12, j + 0.42], [i - 0.12, i - 0.42], color="w", lw=1.4)
+                limit_cross(a1, i, j, 1.4)
     if float(cell["freq_hz"]) == nu:
         a1.add_patch(plt.Rectangle((waves.index(float(cell["waves"])) - 0.5,
                                     amps.index(float(cell["amp_deg"])) - 0.5), 1, 1,
@@ -497,12 +501,7 @@ def optimum(datadir, figdir, rows, summary):
         x = np.interp(box["waves"], waves, range(len(waves)))
         y = np.interp(box["amp_deg"], amps, range(len(amps)))
         a1.plot([x], [y], marker="*", ms=18, mfc="orange", mec="k")
-    a1.set_xticks(range(len(waves)))
-    a1.set_xticklabels(["%g" % w for w in waves])
-    a1.set_yticks(range(len(amps)))
-    a1.set_yticklabels(["%g" % a for a in amps])
-    a1.set_xlabel("number of waves k")
-    a1.set_ylabel("amplitude A (deg)")
+    grid_axes(a1, amps, waves)
     a1.set_title("speed map at ν = %g Hz: red box, fastest cell within 0.57 N m (%.3f m/s);\n"
                  "star, the optimum in the sweep's box (k = %.3f, A = %.2f°: %.3f m/s)"
                  % (nu, num(cell["speed_mps"]), box["waves"], box["amp_deg"], box["speed_mps"]),
