@@ -268,7 +268,12 @@ static int report(optWorker* w, const lhOptEval* e) {
   omp_set_lock(&S->lock);
 #endif
   S->nevals++;
-  if (S->on_eval && !S->stop && S->on_eval(S->user, e, w->d)) S->stop = 1;
+  if (S->on_eval && !S->stop && S->on_eval(S->user, e, w->d)) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+    S->stop = 1; /* (atomic: stopped() reads it outside the lock) */
+  }
   stop = S->stop;
 #ifdef _OPENMP
   omp_unset_lock(&S->lock);
@@ -425,12 +430,7 @@ int lh_opt_run_design(const lhModel* m, const lhOptProblem* p, long first, long 
       w->start = 0;
       w->k = i;
       evaluate(w, u + i * p->nvar, &design[i]);
-      if (report(w, &design[i])) {
-#ifdef _OPENMP
-#pragma omp atomic write
-#endif
-        S.stop = 1;
-      }
+      report(w, &design[i]); /* (a stop it asks for is S.stop, seen by stopped()) */
     }
     if (S.stop) st = LH_ERR_STOPPED;
   }
