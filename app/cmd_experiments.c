@@ -1244,6 +1244,21 @@ done:
 
 /* lateral -------------------------------------------------------------------------------- */
 
+/* What the one-cycle measurements (lateral, thrust) can run: RK4 (they sample every step) and the
+ * PD servo. 0 ok, -1 with the message printed. */
+static int cycle_check(const char* cmd, const cliSim* s) {
+  if (s->integrator != LH_INT_RK4) {
+    cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
+    return -1;
+  }
+  if (s->servo != LH_SERVO_PD) {
+    cli_error(cmd, "--servo ideal: the cycle measurements run the PD servo only (swim, sweep, "
+                   "midlines and transient take --servo ideal)");
+    return -1;
+  }
+  return 0;
+}
+
 static void lateral_help(void) {
   printf(
       "usage: lighthill lateral --out FILE.csv [OPTIONS]\n\n"
@@ -1262,15 +1277,7 @@ int cmd_lateral(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE, &e, lateral_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
-  if (e.s.integrator != LH_INT_RK4) {
-    cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
-    return CLI_EXIT_USAGE;
-  }
-  if (e.s.servo != LH_SERVO_PD) {
-    cli_error(cmd, "--servo ideal: the cycle measurements run the PD servo only (swim, sweep, "
-                   "midlines and transient take --servo ideal)");
-    return CLI_EXIT_USAGE;
-  }
+  if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   int rc = 0;
@@ -1326,15 +1333,7 @@ int cmd_thrust(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY | OPT_QUIET, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
-  if (e.s.integrator != LH_INT_RK4) {
-    cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
-    return CLI_EXIT_USAGE;
-  }
-  if (e.s.servo != LH_SERVO_PD) {
-    cli_error(cmd, "--servo ideal: the cycle measurements run the PD servo only (swim, sweep, "
-                   "midlines and transient take --servo ideal)");
-    return CLI_EXIT_USAGE;
-  }
+  if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
   double *tt = NULL, *thr = NULL;

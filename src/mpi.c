@@ -49,16 +49,22 @@ static void set_err(char* err, size_t errlen, const char* fmt, int a) {
   if (err && errlen) snprintf(err, errlen, fmt, a);
 }
 
-static void header_fill(mpiHeader* h, int go, int threads) {
+/* The header of a call: go, the build (version and the sizes of the structs that travel as
+ * bytes: size[5]) and rank 0's thread count. */
+static void header_set(mpiHeader* h, int go, int threads, const int64_t size[5]) {
   memset(h, 0, sizeof(*h));
   h->go = go;
-  h->size[0] = (int64_t)sizeof(lhModel);
-  h->size[1] = (int64_t)sizeof(lhRunOpts);
-  h->size[2] = (int64_t)sizeof(lhGait);
-  h->size[3] = (int64_t)sizeof(lhExpResult);
-  h->size[4] = (int64_t)sizeof(lhData);
+  memcpy(h->size, size, sizeof(h->size));
   h->threads = threads;
   snprintf(h->version, sizeof(h->version), "%s", LH_VERSION);
+}
+
+/* lh_sweep_mpi's header: lhModel, lhRunOpts, lhGait, lhExpResult, lhData travel */
+static void header_fill(mpiHeader* h, int go, int threads) {
+  const int64_t size[5] = {(int64_t)sizeof(lhModel), (int64_t)sizeof(lhRunOpts),
+                           (int64_t)sizeof(lhGait), (int64_t)sizeof(lhExpResult),
+                           (int64_t)sizeof(lhData)};
+  header_set(h, go, threads, size);
 }
 
 static int local_threads(int threads) {
@@ -458,16 +464,12 @@ int lh_sweep_mpi(MPI_Comm comm, const lhModel* m, const lhGait* gaits, long n, c
  * evaluations are lh_optimize's, bit for bit.
  */
 
+/* lh_optimize_mpi's header: lhModel, lhOptProblem, lhOptEval, lhExpResult, lhData travel */
 static void opt_header_fill(mpiHeader* h, int go, int threads) {
-  memset(h, 0, sizeof(*h));
-  h->go = go;
-  h->size[0] = (int64_t)sizeof(lhModel);
-  h->size[1] = (int64_t)sizeof(lhOptProblem);
-  h->size[2] = (int64_t)sizeof(lhOptEval);
-  h->size[3] = (int64_t)sizeof(lhExpResult);
-  h->size[4] = (int64_t)sizeof(lhData);
-  h->threads = threads;
-  snprintf(h->version, sizeof(h->version), "%s", LH_VERSION);
+  const int64_t size[5] = {(int64_t)sizeof(lhModel), (int64_t)sizeof(lhOptProblem),
+                           (int64_t)sizeof(lhOptEval), (int64_t)sizeof(lhExpResult),
+                           (int64_t)sizeof(lhData)};
+  header_set(h, go, threads, size);
 }
 
 typedef struct {
