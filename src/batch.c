@@ -39,7 +39,7 @@ typedef struct lhBatch {
   double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
   double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
-  double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], H[LH_MAXBODY][W];
+  double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], fw[LH_MAXBODY][4][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
@@ -242,29 +242,33 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     const lhv p11 = vld(P[S11]), p15 = vld(P[S15]);
     const lhv b0 = vld(B->bs[j][0]), b1 = vld(B->bs[j][1]), b2 = vld(B->bs[j][2]);
     bad |= vbad_pivot(H);
-    vst(B->H[j], H);
-    lhv k00 = p00 - p05 * p05 / H;
-    lhv k01 = p01 - p05 * p15 / H;
-    lhv k11 = p11 - p15 * p15 / H;
-    lhv u = (vld(B->tau[j]) - b2) / H;
-    lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
-    lhv ax = k00 * z0 + k01 * z1 + p05 * u + b0;
-    lhv ay = k01 * z0 + k11 * z1 + p15 * u + b1;
-    lhv aw = H * u + b2;
+    /* recursion_planar's regrouped algebra, operation for operation */
+    const lhv wH = 1.0 / H;
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
-    lhv q00 = c * k00 - s * k01, q01 = c * k01 - s * k11;
-    lhv q10 = s * k00 + c * k01, q11 = s * k01 + c * k11;
-    lhv r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
-    vst(Pp[S00], M[P00] + r00);
-    vst(Pp[S01], M[P01] + r01);
-    vst(Pp[S11], M[P11] + r11);
-    vst(Pp[S05], M[P05] + dj * r01);
-    vst(Pp[S15], M[P15] + dj * r11);
-    vst(Pp[S55], M[P55] + dj * dj * r11);
-    lhv fx = c * ax - s * ay, fy = s * ax + c * ay;
-    vst(B->bs[j - 1][0], vld(B->bs[j - 1][0]) + fx);
-    vst(B->bs[j - 1][1], vld(B->bs[j - 1][1]) + fy);
-    vst(B->bs[j - 1][2], vld(B->bs[j - 1][2]) + (aw + dj * fy));
+    const lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
+    const lhv g0 = c * p05 - s * p15, g1 = s * p05 + c * p15, dg1 = dj * g1;
+    const lhv q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
+    const lhv q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
+    const lhv R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
+    vst(Pp[S00], (M[P00] + R00) - (g0 * g0) * wH);
+    vst(Pp[S01], (M[P01] + R01) - (g0 * g1) * wH);
+    vst(Pp[S11], (M[P11] + R11) - (g1 * g1) * wH);
+    vst(Pp[S05], (M[P05] + dj * R01) - (dg1 * g0) * wH);
+    vst(Pp[S15], (M[P15] + dj * R11) - (dg1 * g1) * wH);
+    vst(Pp[S55], (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * wH);
+    const lhv tau = vld(B->tau[j]);
+    const lhv t = ((tau - b2) - (p05 * z0 + p15 * z1)) * wH;
+    const lhv v0 = (p00 * z0 + p01 * z1) + b0;
+    const lhv v1 = (p01 * z0 + p11 * z1) + b1;
+    const lhv Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
+    vst(B->bs[j - 1][0], vld(B->bs[j - 1][0]) + (Fx + g0 * t));
+    vst(B->bs[j - 1][1], vld(B->bs[j - 1][1]) + (Fy + g1 * t));
+    vst(B->bs[j - 1][2], vld(B->bs[j - 1][2]) + ((tau + dj * Fy) + dg1 * t));
+    const lhv h1 = g1 * wH;
+    vst(B->fw[j][0], t);
+    vst(B->fw[j][1], g0 * wH);
+    vst(B->fw[j][2], h1);
+    vst(B->fw[j][3], 1.0 + dj * h1);
   }
   LANES if (bad[w]) B->singular[w] = 1;
   /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
@@ -283,17 +287,14 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
   lhv e0 = vld(B->ed[0][0]), e1 = vld(B->ed[0][1]), e2 = vld(B->ed[0][2]);
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
-    double(*P)[W] = B->Ps[j];
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
     lhv vy = e1 + e2 * dj;
     lhv a0 = c * e0 + s * vy + vld(B->zeta[j][0]);
     lhv a1 = -s * e0 + c * vy + vld(B->zeta[j][1]);
-    lhv a5 = e2;
-    lhv rdd = (vld(B->tau[j]) - vld(B->bs[j][2]) -
-               (vld(P[S05]) * a0 + vld(P[S15]) * a1 + vld(P[S55]) * a5)) /
-              vld(B->H[j]);
+    lhv rdd = vld(B->fw[j][0]) -
+              ((vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1) + vld(B->fw[j][3]) * e2);
     vst(B->rdd[j], rdd);
-    e0 = a0, e1 = a1, e2 = a5 + rdd;
+    e0 = a0, e1 = a1, e2 = e2 + rdd;
     vst(B->ed[j][0], e0);
     vst(B->ed[j][1], e1);
     vst(B->ed[j][2], e2);

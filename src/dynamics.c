@@ -252,6 +252,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
   double Ps[LH_MAXBODY][6], bs[LH_MAXBODY][3];
+  double fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, h5) */
   /* the start of the backward recursion (docs/conventions.md): M*_n = M_n + M_react,n and
    * beta*_j = beta_j + beta_ext,j, beta_ext = -(F_caudal + F_res) */
   {
@@ -296,34 +297,43 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     }
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
     d->H[j] = H;
-    /* K = M* - M* A H^-1 A^T M*: its (V_x, V_y) block */
-    double k00 = P[S00] - P[S05] * P[S05] / H;
-    double k01 = P[S01] - P[S05] * P[S15] / H;
-    double k11 = P[S11] - P[S15] * P[S15] / H;
-    /* alpha = K zeta + M* A H^-1 (Gamma - A^T beta*) + beta* */
-    double u = (d->tau[j] - bs[j][2]) / H;
-    const double* z = d->zeta[j];
-    double ax = k00 * z[0] + k01 * z[1] + P[S05] * u + bs[j][0];
-    double ay = k01 * z[0] + k11 * z[1] + P[S15] * u + bs[j][1];
-    double aw = P[S55] * u + bs[j][2];
-    /* Ad^T K Ad: k' = E^T k E (E = [c s; -s c]), then the shift by d along s_{j-1} */
+    /* The same algebra as K = M* - M* A H^-1 A^T M*, alpha = K zeta + M* A H^-1 (Gamma - A^T
+     * beta*) + beta* and Ad^T K Ad, Ad^T alpha, regrouped so that one division 1/H is the only
+     * long operation on the chain from M*_j to M*_{j-1} (docs/conventions.md, "The planar kernel's
+     * operation order"). With p = (M*_05, M*_15), E = [c s; -s c], g = E^T p and
+     * t = (Gamma - beta*_5 - p.zeta) / H:
+     *   E^T K E = E^T M*_vv E - g g^T / H,  Ad^T alpha = (E^T (M*_vv zeta + beta*_v) + g t,
+     *   Gamma + d (...)_y), since A^T alpha = H t + p.zeta + beta*_5 = Gamma exactly. */
+    const double w = 1.0 / H;
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
-    double q00 = c * k00 - s * k01, q01 = c * k01 - s * k11; /* E^T k, row 0 */
-    double q10 = s * k00 + c * k01, q11 = s * k01 + c * k11; /* E^T k, row 1 */
-    double r00 = q00 * c - q01 * s, r01 = q00 * s + q01 * c, r11 = q10 * s + q11 * c;
+    const double* z = d->zeta[j];
+    const double g0 = c * P[S05] - s * P[S15], g1 = s * P[S05] + c * P[S15], dg1 = dj * g1;
+    /* E^T M*_vv E (no 1/H: it runs beside the division) */
+    double q00 = c * P[S00] - s * P[S01], q01 = c * P[S01] - s * P[S11];
+    double q10 = s * P[S00] + c * P[S01], q11 = s * P[S01] + c * P[S11];
+    double R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
     const double* M = m->body_Mtot[j - 1];
     double* Pp = Ps[j - 1];
-    Pp[S00] = M[P00] + r00;
-    Pp[S01] = M[P01] + r01;
-    Pp[S11] = M[P11] + r11;
-    Pp[S05] = M[P05] + dj * r01;
-    Pp[S15] = M[P15] + dj * r11;
-    Pp[S55] = M[P55] + dj * dj * r11;
-    /* beta*_{j-1} += Ad^T alpha: f' = R f, c'_z = c_z + d f'_y */
-    double fx = c * ax - s * ay, fy = s * ax + c * ay;
-    bs[j - 1][0] += fx;
-    bs[j - 1][1] += fy;
-    bs[j - 1][2] += aw + dj * fy;
+    Pp[S00] = (M[P00] + R00) - (g0 * g0) * w;
+    Pp[S01] = (M[P01] + R01) - (g0 * g1) * w;
+    Pp[S11] = (M[P11] + R11) - (g1 * g1) * w;
+    Pp[S05] = (M[P05] + dj * R01) - (dg1 * g0) * w;
+    Pp[S15] = (M[P15] + dj * R11) - (dg1 * g1) * w;
+    Pp[S55] = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
+    /* beta*_{j-1} += Ad^T alpha */
+    const double t = ((d->tau[j] - bs[j][2]) - (P[S05] * z[0] + P[S15] * z[1])) * w;
+    const double v0 = (P[S00] * z[0] + P[S01] * z[1]) + bs[j][0];
+    const double v1 = (P[S01] * z[0] + P[S11] * z[1]) + bs[j][1];
+    const double Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
+    bs[j - 1][0] += Fx + g0 * t;
+    bs[j - 1][1] += Fy + g1 * t;
+    bs[j - 1][2] += (d->tau[j] + dj * Fy) + dg1 * t;
+    /* the forward pass's rddot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y} + h5
+     * eta_dot_{j-1,Omega}) (4.3 with a_j = Ad eta_dot_{j-1} + zeta_j substituted) */
+    fw[j][0] = t;
+    fw[j][1] = g0 * w;
+    fw[j][2] = g1 * w;
+    fw[j][3] = 1.0 + dj * fw[j][2];
   }
   public_copies(d, 0, Ps[0], bs[0]);
   /* eq. (20) on (V_x, V_y, Omega_z) */
@@ -339,28 +349,31 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     e[2] = e[3] = e[4] = 0;
     e[5] = x[2];
   }
-  /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion) */
+  /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion), eta_dot_{j-1} kept in
+   * registers (e0, e1, e5) */
+  double e0 = d->eta_dot[0][0], e1 = d->eta_dot[0][1], e5 = d->eta_dot[0][5];
   for (int j = 1; j <= n; j++) {
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
-    const double* ep = d->eta_dot[j - 1];
-    double vy = ep[1] + ep[5] * dj;
-    double a0 = c * ep[0] + s * vy + d->zeta[j][0];
-    double a1 = -s * ep[0] + c * vy + d->zeta[j][1];
-    double a5 = ep[5];
-    const double* P = Ps[j];
+    double vy = e1 + e5 * dj;
+    double a0 = c * e0 + s * vy + d->zeta[j][0];
+    double a1 = -s * e0 + c * vy + d->zeta[j][1];
     double rdd;
     if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
+      const double* P = Ps[j];
       rdd = d->rddot[j];
-      d->tau[j] = P[S05] * a0 + P[S15] * a1 + P[S55] * (a5 + rdd) + bs[j][2];
+      d->tau[j] = P[S05] * a0 + P[S15] * a1 + P[S55] * (e5 + rdd) + bs[j][2];
     } else {
-      rdd = (d->tau[j] - bs[j][2] - (P[S05] * a0 + P[S15] * a1 + P[S55] * a5)) / d->H[j];
+      rdd = fw[j][0] - ((fw[j][1] * e0 + fw[j][2] * e1) + fw[j][3] * e5);
       d->rddot[j] = rdd;
     }
+    e0 = a0;
+    e1 = a1;
+    e5 = e5 + rdd;
     double* e = d->eta_dot[j];
-    e[0] = a0;
-    e[1] = a1;
+    e[0] = e0;
+    e[1] = e1;
     e[2] = e[3] = e[4] = 0;
-    e[5] = a5 + rdd;
+    e[5] = e5;
   }
   return LH_OK;
 }
