@@ -90,6 +90,9 @@ set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
 # operations; the operations and their order are the source's: results unchanged)
 set_source_files_properties(src/dynamics.c src/hydro.c src/control.c src/integrate.c src/observe.c
   src/simd.c PROPERTIES COMPILE_OPTIONS "-O3")
+# (the planar recursion: GCC's pairing of its scalar operations into 2-wide vectors costs more
+# shuffles than it saves)
+set_source_files_properties(src/dynamics.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-tree-slp-vectorize")
 set_target_properties(lighthill_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden)
 target_include_directories(lighthill_objects

@@ -154,9 +154,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
       vst(B->cs[j][0], c);
       vst(B->cs[j][1], s);
-      lhv vy = e1 + e2 * dj;
-      lhv n0 = c * e0 + s * vy;
-      lhv n1 = -s * e0 + c * vy;
+      lhv n0 = (c * e0 + s * e1) + (s * dj) * e2;
+      lhv n1 = (c * e1 - s * e0) + (c * dj) * e2;
       lhv n2 = e2 + rd;
       e0 = n0, e1 = n1, e2 = n2;
       vst(B->zeta[j][0], e1 * rd);
@@ -246,7 +245,8 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     const lhv wH = 1.0 / H;
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
     const lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
-    const lhv g0 = c * p05 - s * p15, g1 = s * p05 + c * p15, dg1 = dj * g1;
+    const lhv g0 = c * p05 - s * p15, g1 = s * p05 + c * p15;
+    const lhv dg1 = (dj * s) * p05 + (dj * c) * p15;
     const lhv q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
     const lhv q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
     const lhv R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
@@ -288,9 +288,8 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
-    lhv vy = e1 + e2 * dj;
-    lhv a0 = c * e0 + s * vy + vld(B->zeta[j][0]);
-    lhv a1 = -s * e0 + c * vy + vld(B->zeta[j][1]);
+    lhv a0 = (c * e0 + s * e1) + ((s * dj) * e2 + vld(B->zeta[j][0]));
+    lhv a1 = (c * e1 - s * e0) + ((c * dj) * e2 + vld(B->zeta[j][1]));
     lhv rdd = vld(B->fw[j][0]) -
               ((vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1) + vld(B->fw[j][3]) * e2);
     vst(B->rdd[j], rdd);

@@ -193,10 +193,10 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
     d->cs[j][1] = s;
     const double* ep = d->eta[j - 1];
     double* eta = d->eta[j];
-    /* eq. (2) */
-    double vy = ep[1] + ep[5] * dj;
-    eta[0] = c * ep[0] + s * vy;
-    eta[1] = -s * ep[0] + c * vy;
+    /* eq. (2), V_j = E (V_{j-1} + Omega_{j-1} d e_y) grouped as a sum of three products (the
+     * chain from eta_{j-1} to eta_j is one product and two sums) */
+    eta[0] = (c * ep[0] + s * ep[1]) + (s * dj) * ep[5];
+    eta[1] = (c * ep[1] - s * ep[0]) + (c * dj) * ep[5];
     eta[2] = eta[3] = eta[4] = 0;
     eta[5] = ep[5] + rd;
     /* eq. (5) */
@@ -307,7 +307,8 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     const double w = 1.0 / H;
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     const double* z = d->zeta[j];
-    const double g0 = c * P[S05] - s * P[S15], g1 = s * P[S05] + c * P[S15], dg1 = dj * g1;
+    const double g0 = c * P[S05] - s * P[S15], g1 = s * P[S05] + c * P[S15];
+    const double dg1 = (dj * s) * P[S05] + (dj * c) * P[S15]; /* d g_1 */
     /* E^T M*_vv E (no 1/H: it runs beside the division) */
     double q00 = c * P[S00] - s * P[S01], q01 = c * P[S01] - s * P[S11];
     double q10 = s * P[S00] + c * P[S01], q11 = s * P[S01] + c * P[S11];
@@ -354,9 +355,9 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   double e0 = d->eta_dot[0][0], e1 = d->eta_dot[0][1], e5 = d->eta_dot[0][5];
   for (int j = 1; j <= n; j++) {
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
-    double vy = e1 + e5 * dj;
-    double a0 = c * e0 + s * vy + d->zeta[j][0];
-    double a1 = -s * e0 + c * vy + d->zeta[j][1];
+    /* a_j = Ad eta_dot_{j-1} + zeta_j, grouped as in kinematics_planar */
+    double a0 = (c * e0 + s * e1) + ((s * dj) * e5 + d->zeta[j][0]);
+    double a1 = (c * e1 - s * e0) + ((c * dj) * e5 + d->zeta[j][1]);
     double rdd;
     if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
       const double* P = Ps[j];
