@@ -29,7 +29,7 @@ enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31
 enum { S00, S01, S05, S11, S15, S55 };
 
 typedef struct lhBatch {
-  int nq, cpg;
+  int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
   /* per-lane gait */
   double freq[W], amp[W], waves[W], turn[W], ramp[W], cpg_w[W], cpg_a[W];
   /* state and RK4 stages */
@@ -423,7 +423,7 @@ static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
 
 /* One RK4 step of every lane from (t, q) with k[0] already known (lh_step_k0). */
 LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
-  const int nq = B->nq;
+  const int nq = B->nqs;
   for (int s = 1; s < 4; s++) {
     double ts[W];
     LANES ts[w] = t[w] + rk4_c[s] * dt;
@@ -451,7 +451,7 @@ LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
  * and within the bound of its block (lh_state_bound, as lh_state_check). */
 LH_CLONES static void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
   int edge[6];
-  lh_state_blocks(m, B->nq, edge);
+  lh_state_blocks(m, B->nqs, edge);
   lhvl in = (lhvl){0} == 0;
   for (int b = 0; b < 5; b++)
     for (int k = edge[b]; k < edge[b + 1]; k++) in &= vabs(vld(B->qs[k])) <= lh_state_bound[b];
@@ -510,6 +510,8 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   const int nq = lh_state_size(m);
   B->nq = nq;
   B->cpg = gaits[0].cpg;
+  B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
+  const int nqs = B->nqs;
   for (int j = 0; j <= m->njnt; j++)
     for (int k = 0; k < m->ngauss; k++) {
       B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
@@ -570,8 +572,8 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       }
       if (!inside[w]) { /* lh_state_check names what blew up (and confirms it) */
         double qn[LH_MAXSTATE];
-        for (int k = 0; k < nq; k++) qn[k] = B->qs[k][w];
-        if (lh_state_check(m, qn, nq, t[w] + o->dt, o->dt, B->lane[w].msg,
+        for (int k = 0; k < nqs; k++) qn[k] = B->qs[k][w];
+        if (lh_state_check(m, qn, nqs, t[w] + o->dt, o->dt, B->lane[w].msg,
                            sizeof(B->lane[w].msg))) {
           retire(B, w, LH_ERR_DIVERGED);
           continue;
@@ -581,7 +583,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       nlive++;
     }
     /* the new states: live lanes advance, the others keep a valid state to carry along */
-    for (int k = 0; k < nq; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
     LANES t[w] = (double)(i + 1) * o->dt; /* no drift of the clock */
     LANES B->singular[w] = 0;
     evaluate(m, B, t);

@@ -30,13 +30,15 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   return LH_OK;
 }
 
-int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
-  if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
+/* lh_forward; with cpg_zeros = 0 and the law's set points, the CPG block of qdot (zero) is not
+ * written (lh_step_k0 leaves that block of the state alone). */
+static inline __attribute__((always_inline)) int
+forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot, const int cpg_zeros) {
   const int n = m->njnt, M = m->nmotor;
   const double* eta0_in = q + 3;
   double eta0[6] = {eta0_in[0], eta0_in[1], 0, 0, 0, eta0_in[2]};
   lh_control(m, d, t, q, d->gait.cpg ? qdot + lh_q_cpg(m) : NULL);
-  if (!d->gait.cpg)
+  if (!d->gait.cpg && cpg_zeros)
     for (int k = 0; k < 6 * M; k++) qdot[lh_q_cpg(m) + k] = 0;
   lh_kinematics(m, d, q + LH_Q_R, q + lh_q_rdot(m), eta0);
   lh_hydro(m, d);
@@ -67,6 +69,11 @@ int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* q
     qdot[lh_q_rdot(m) + j - 1] = d->rddot[j];
   }
   return LH_OK;
+}
+
+int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
+  if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
+  return forward(m, d, t, q, qdot, 1);
 }
 
 /* Classical RK4: c = (0, 1/2, 1/2, 1), a_{i,i-1} = c_i, b = (1, 2, 2, 1)/6. */
@@ -144,7 +151,9 @@ int lh_state_check(const lhModel* m, const double* q, int nq, double t, double d
 
 LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0) {
   if (m->dim3) return lh_step3d(m, d, dt, k0); /* RK4 on the Lie group (docs/3d.md) */
-  const int nq = d->nq;
+  /* under the law (21) the CPG block of the state has a zero derivative: it is left as it is
+   * rather than added 0 (docs/conventions.md, State) */
+  const int nq = d->gait.cpg ? d->nq : lh_q_cpg(m);
   const double t = d->time;
   double k[4][LH_MAXSTATE], qtmp[LH_MAXSTATE]; /* on the stack: no allocation, no state */
   if (k0) memcpy(k[0], k0, nq * sizeof(double));
@@ -154,7 +163,7 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
       for (int i = 0; i < nq; i++) qtmp[i] = d->q[i] + rk4_c[s] * dt * k[s - 1][i];
       qs = qtmp;
     }
-    int st = lh_forward(m, d, t + rk4_c[s] * dt, qs, k[s]);
+    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0);
     if (st) {
       snprintf(d->msg, sizeof(d->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,
