@@ -32,6 +32,7 @@ typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
   /* per-lane gait */
   double freq[W], amp[W], waves[W], turn[W], ramp[W], cpg_w[W], cpg_a[W];
+  double law_cs[LH_MAXMOD + 1][2][W]; /* lh_law_phases of each lane's gait */
   /* state and RK4 stages */
   double q[LH_MAXSTATE][W], qs[LH_MAXSTATE][W], k[4][LH_MAXSTATE][W];
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
@@ -72,12 +73,13 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   LANES s[w] = ramp_factor(B->ramp[w], t[w]);
   LANES B->nsat[w] = 0;
   if (!B->cpg) {
-    for (int i = 1; i <= M; i++) {
-      double arg[W], sn[W], cn[W];
-      vst(arg, 2 * M_PI * (vld(B->freq) * vld(t) - (double)i * vld(B->waves) / (double)M));
-      vsincos(arg, sn, cn);
-      vst(B->rd[i], vld(s) * vld(B->amp) * (vld(cn) + vld(B->turn)));
-    }
+    double arg[W], s0[W], c0[W];
+    vst(arg, 2 * M_PI * (vld(B->freq) * vld(t)));
+    vsincos(arg, s0, c0);
+    const lhv S0 = vld(s0), C0 = vld(c0);
+    for (int i = 1; i <= M; i++)
+      vst(B->rd[i], vld(s) * vld(B->amp) *
+                        ((C0 * vld(B->law_cs[i][0]) + S0 * vld(B->law_cs[i][1])) + vld(B->turn)));
     /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
     (void)qc;
   } else {
@@ -523,6 +525,12 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     lhData* d = &B->lane[w];
     B->freq[w] = g->freq, B->amp[w] = g->amp, B->waves[w] = g->waves, B->turn[w] = g->turn;
     B->ramp[w] = g->ramp, B->cpg_w[w] = g->cpg_w, B->cpg_a[w] = g->cpg_a;
+    {
+      double cs[LH_MAXMOD + 1][2];
+      lh_law_phases(m->nmotor, g->waves, cs);
+      for (int i = 1; i <= m->nmotor; i++)
+        B->law_cs[i][0][w] = cs[i][0], B->law_cs[i][1][w] = cs[i][1];
+    }
     B->status[w] = LH_OK;
     B->live[w] = w < nl;
     B->steps[w] = 0;

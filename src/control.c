@@ -5,6 +5,7 @@
 #include "trig.h"
 
 #include <math.h>
+#include <string.h>
 
 /* Smooth start (docs/conventions.md, Fluid density and the smooth start): (1 - cos(pi t / T_r)) / 2
  * for t < T_r, else 1. */
@@ -30,6 +31,10 @@ static void ramp_c2(const lhGait* g, double t, double s[3]) {
   s[0] = x * x * x * (10 - 15 * x + 6 * x * x);
   s[1] = 30 * x * x * (1 - x) * (1 - x) / T;
   s[2] = 60 * x * (1 - x) * (1 - 2 * x) / (T * T);
+}
+
+void lh_law_phases(int M, double waves, double cs[][2]) {
+  for (int i = 1; i <= M; i++) lh_sincos(2 * M_PI * (i * waves / M), &cs[i][1], &cs[i][0]);
 }
 
 /* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries). */
@@ -140,11 +145,17 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
     lh_setpoints3d(m, g, t, s, d->rd); /* (21) on the yaw motors, the pitch and roll laws */
   } else if (!g->cpg) {
     /* docs/conventions.md, Gait law (21): r_d,i(t) = A (cos(2 pi (nu t - i k / M)) + alpha), i
-     * = 1..M */
-    double arg[LH_MAXMOD] = {0}, sn[LH_MAXMOD], cn[LH_MAXMOD];
-    for (int i = 1; i <= M; i++) arg[i - 1] = 2 * M_PI * (g->freq * t - i * g->waves / M);
-    lh_sincos_n(arg, sn, cn, M);
-    for (int i = 1; i <= M; i++) d->rd[i] = s * g->amp * (cn[i - 1] + g->turn);
+     * = 1..M, with cos(theta - phi_i) = cos theta cos phi_i + sin theta sin phi_i, theta =
+     * 2 pi nu t and the phases phi_i = 2 pi i k / M kept from one call to the next */
+    if (d->law_m != M || memcmp(&d->law_waves, &g->waves, sizeof(double))) {
+      lh_law_phases(M, g->waves, d->law_cs);
+      d->law_waves = g->waves;
+      d->law_m = M;
+    }
+    double s0, c0;
+    lh_sincos(2 * M_PI * (g->freq * t), &s0, &c0);
+    for (int i = 1; i <= M; i++)
+      d->rd[i] = s * g->amp * ((c0 * d->law_cs[i][0] + s0 * d->law_cs[i][1]) + g->turn);
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;

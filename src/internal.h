@@ -28,6 +28,8 @@ void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
 /* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/simd.c); x must not
  * overlap s or c */
 void lh_sincos_n(const double* x, double* s, double* c, int n);
+/* The law (21)'s phase terms of motors i = 1..M: cs[i] = (cos, sin)(2 pi i k / M). */
+void lh_law_phases(int M, double waves, double cs[][2]);
 
 /* The hot functions of the pipeline are compiled twice, for AVX2 and for the x86-64 baseline,
  * and the processor picks one when the library loads (never -march=native). Only the instruction

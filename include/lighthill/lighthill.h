@@ -239,7 +239,12 @@ typedef struct lhData {
   int saturated;                   /* motors whose torque the servo's limits cut (lh_control) */
   double rd_dot[LH_MAXMOD + 1];    /* rdot_d,i: set point rates (LH_CTRL_IDEAL), rad/s */
   double rd_ddot[LH_MAXMOD + 1];   /* rddot_d,i: set point accelerations (LH_CTRL_IDEAL), rad/s^2 */
-  char msg[LH_ERRLEN];             /* last error (divergence: time and body or joint) */
+  /* lh_control's cache of the law (21)'s phase terms (cos, sin)(2 pi i k / M), i = 1..M, for the
+   * k = law_waves and M = law_m it was made for (law_m = 0: none yet) */
+  double law_cs[LH_MAXMOD + 1][2];
+  double law_waves;
+  int law_m;
+  char msg[LH_ERRLEN]; /* last error (divergence: time and body or joint) */
   /* 3-D models (lh_forward and lh_observe fill them; planar models: lh_observe only) */
   double pos3[LH_MAXBODY][3]; /* earth position of O_j, m */
   double rot3[LH_MAXBODY][9]; /* earth orientation of frame j, row-major rotation matrix */
