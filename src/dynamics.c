@@ -187,22 +187,23 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
   kirchhoff_planar(d->beta[0], m->body_Mtot[0], d->eta[0]);
   double sn[LH_MAXJNT], cn[LH_MAXJNT]; /* every joint's sin and cos in one call */
   lh_sincos_n(r, sn, cn, n);
+  double e0 = eta0[0], e1 = eta0[1], e5 = eta0[5]; /* eta_{j-1}, carried in registers */
   for (int j = 1; j <= n; j++) {
     double c = cn[j - 1], s = sn[j - 1], rd = rdot[j - 1], dj = m->jnt_offset[j];
     d->cs[j][0] = c;
     d->cs[j][1] = s;
-    const double* ep = d->eta[j - 1];
-    double* eta = d->eta[j];
     /* eq. (2), V_j = E (V_{j-1} + Omega_{j-1} d e_y) grouped as a sum of three products (the
      * chain from eta_{j-1} to eta_j is one product and two sums) */
-    eta[0] = (c * ep[0] + s * ep[1]) + (s * dj) * ep[5];
-    eta[1] = (c * ep[1] - s * ep[0]) + (c * dj) * ep[5];
+    const double n0 = (c * e0 + s * e1) + (s * dj) * e5;
+    const double n1 = (c * e1 - s * e0) + (c * dj) * e5;
+    e0 = n0, e1 = n1, e5 = e5 + rd;
+    double* eta = d->eta[j];
+    eta[0] = e0, eta[1] = e1, eta[5] = e5;
     eta[2] = eta[3] = eta[4] = 0;
-    eta[5] = ep[5] + rd;
     /* eq. (5) */
     double* z = d->zeta[j];
-    z[0] = eta[1] * rd;
-    z[1] = -eta[0] * rd;
+    z[0] = e1 * rd;
+    z[1] = -e0 * rd;
     z[2] = z[3] = z[4] = z[5] = 0;
     kirchhoff_planar(d->beta[j], m->body_Mtot[j], eta);
   }
@@ -270,29 +271,35 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   bs[n][0] -= d->F_caudal[0];
   bs[n][1] -= d->F_caudal[1];
   bs[n][2] -= d->F_caudal[5];
+  /* M*_j and beta*_j carried in registers from one joint to the next (Ps and bs keep them for the
+   * forward pass and the public copies) */
+  double p00 = Ps[n][S00], p01 = Ps[n][S01], p05 = Ps[n][S05], p11 = Ps[n][S11];
+  double p15 = Ps[n][S15], p55 = Ps[n][S55];
+  double b0 = bs[n][0], b1 = bs[n][1], b2 = bs[n][2];
   for (int j = n; j >= 1; j--) {
-    const double* P = Ps[j];
-    const double H = P[S55];
+    const double H = p55;
+    double* P = Ps[j];
+    P[S00] = p00, P[S01] = p01, P[S05] = p05, P[S11] = p11, P[S15] = p15, P[S55] = p55;
+    bs[j][0] = b0, bs[j][1] = b1, bs[j][2] = b2;
     public_copies(d, j, P, bs[j]); /* M*_j and beta*_j are final here */
+    const double* M = m->body_Mtot[j - 1];
+    const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
+    const double* z = d->zeta[j];
     if (hybrid && imp[j]) {
       /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
        * + rddot_j A) + beta*_j */
       d->H[j] = H;
-      const double* z = d->zeta[j];
       const double rdd = d->rddot[j];
-      double ax = P[S00] * z[0] + P[S01] * z[1] + P[S05] * rdd + bs[j][0];
-      double ay = P[S01] * z[0] + P[S11] * z[1] + P[S15] * rdd + bs[j][1];
-      double aw = P[S05] * z[0] + P[S15] * z[1] + P[S55] * rdd + bs[j][2];
-      const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
-      const double* M = m->body_Mtot[j - 1];
-      double* Pp = Ps[j - 1];
-      Pp[S00] = M[P00], Pp[S01] = M[P01], Pp[S05] = M[P05];
-      Pp[S11] = M[P11], Pp[S15] = M[P15], Pp[S55] = M[P55];
+      double ax = p00 * z[0] + p01 * z[1] + p05 * rdd + b0;
+      double ay = p01 * z[0] + p11 * z[1] + p15 * rdd + b1;
+      double aw = p05 * z[0] + p15 * z[1] + p55 * rdd + b2;
+      double Pp[6] = {M[P00], M[P01], M[P05], M[P11], M[P15], M[P55]};
       add_adT_K_ad_full(Pp, P, c, s, dj);
+      p00 = Pp[S00], p01 = Pp[S01], p05 = Pp[S05], p11 = Pp[S11], p15 = Pp[S15], p55 = Pp[S55];
       double fx = c * ax - s * ay, fy = s * ax + c * ay;
-      bs[j - 1][0] += fx;
-      bs[j - 1][1] += fy;
-      bs[j - 1][2] += aw + dj * fy;
+      b0 = bs[j - 1][0] + fx;
+      b1 = bs[j - 1][1] + fy;
+      b2 = bs[j - 1][2] + (aw + dj * fy);
       continue;
     }
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
@@ -305,37 +312,37 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
      *   E^T K E = E^T M*_vv E - g g^T / H,  Ad^T alpha = (E^T (M*_vv zeta + beta*_v) + g t,
      *   Gamma + d (...)_y), since A^T alpha = H t + p.zeta + beta*_5 = Gamma exactly. */
     const double w = 1.0 / H;
-    const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
-    const double* z = d->zeta[j];
-    const double g0 = c * P[S05] - s * P[S15], g1 = s * P[S05] + c * P[S15];
-    const double dg1 = (dj * s) * P[S05] + (dj * c) * P[S15]; /* d g_1 */
+    const double g0 = c * p05 - s * p15, g1 = s * p05 + c * p15;
+    const double dg1 = (dj * s) * p05 + (dj * c) * p15; /* d g_1 */
     /* E^T M*_vv E (no 1/H: it runs beside the division) */
-    double q00 = c * P[S00] - s * P[S01], q01 = c * P[S01] - s * P[S11];
-    double q10 = s * P[S00] + c * P[S01], q11 = s * P[S01] + c * P[S11];
-    double R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
-    const double* M = m->body_Mtot[j - 1];
-    double* Pp = Ps[j - 1];
-    Pp[S00] = (M[P00] + R00) - (g0 * g0) * w;
-    Pp[S01] = (M[P01] + R01) - (g0 * g1) * w;
-    Pp[S11] = (M[P11] + R11) - (g1 * g1) * w;
-    Pp[S05] = (M[P05] + dj * R01) - (dg1 * g0) * w;
-    Pp[S15] = (M[P15] + dj * R11) - (dg1 * g1) * w;
-    Pp[S55] = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
+    const double q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
+    const double q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
+    const double R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
     /* beta*_{j-1} += Ad^T alpha */
-    const double t = ((d->tau[j] - bs[j][2]) - (P[S05] * z[0] + P[S15] * z[1])) * w;
-    const double v0 = (P[S00] * z[0] + P[S01] * z[1]) + bs[j][0];
-    const double v1 = (P[S01] * z[0] + P[S11] * z[1]) + bs[j][1];
+    const double t = ((d->tau[j] - b2) - (p05 * z[0] + p15 * z[1])) * w;
+    const double v0 = (p00 * z[0] + p01 * z[1]) + b0;
+    const double v1 = (p01 * z[0] + p11 * z[1]) + b1;
     const double Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
-    bs[j - 1][0] += Fx + g0 * t;
-    bs[j - 1][1] += Fy + g1 * t;
-    bs[j - 1][2] += (d->tau[j] + dj * Fy) + dg1 * t;
+    b0 = bs[j - 1][0] + (Fx + g0 * t);
+    b1 = bs[j - 1][1] + (Fy + g1 * t);
+    b2 = bs[j - 1][2] + ((d->tau[j] + dj * Fy) + dg1 * t);
+    p00 = (M[P00] + R00) - (g0 * g0) * w;
+    p01 = (M[P01] + R01) - (g0 * g1) * w;
+    p11 = (M[P11] + R11) - (g1 * g1) * w;
+    p05 = (M[P05] + dj * R01) - (dg1 * g0) * w;
+    p15 = (M[P15] + dj * R11) - (dg1 * g1) * w;
+    p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
     /* the forward pass's rddot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y} + h5
      * eta_dot_{j-1,Omega}) (4.3 with a_j = Ad eta_dot_{j-1} + zeta_j substituted) */
+    const double h1 = g1 * w;
     fw[j][0] = t;
     fw[j][1] = g0 * w;
-    fw[j][2] = g1 * w;
-    fw[j][3] = 1.0 + dj * fw[j][2];
+    fw[j][2] = h1;
+    fw[j][3] = 1.0 + dj * h1;
   }
+  Ps[0][S00] = p00, Ps[0][S01] = p01, Ps[0][S05] = p05, Ps[0][S11] = p11, Ps[0][S15] = p15;
+  Ps[0][S55] = p55;
+  bs[0][0] = b0, bs[0][1] = b1, bs[0][2] = b2;
   public_copies(d, 0, Ps[0], bs[0]);
   /* eq. (20) on (V_x, V_y, Omega_z) */
   {
