@@ -223,25 +223,20 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
 }
 
 /* recursion_planar: backward (4.2), head (20), forward (4.3). */
-LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
+LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
   const int n = m->njnt;
-  {
-    const double* M = m->body_Mtot[n];
-    LANES {
-      B->Ps[n][S00][w] = M[P00], B->Ps[n][S01][w] = M[P01], B->Ps[n][S05][w] = M[P05];
-      B->Ps[n][S11][w] = M[P11], B->Ps[n][S15][w] = M[P15], B->Ps[n][S55][w] = M[P55];
-    }
-  }
+  /* M*_j and beta*_j carried in registers from joint to joint (only M*_0 and beta*_0 are stored,
+   * for the head's solve) */
+  const double* Mn = m->body_Mtot[n];
+  lhv p00 = vsplat(Mn[P00]), p01 = vsplat(Mn[P01]), p05 = vsplat(Mn[P05]);
+  lhv p11 = vsplat(Mn[P11]), p15 = vsplat(Mn[P15]), p55 = vsplat(Mn[P55]);
   /* (beta*_j starts as kinematics_hydro left it) */
+  lhv b0 = vld(B->bs[n][0]), b1 = vld(B->bs[n][1]), b2 = vld(B->bs[n][2]);
   lhvl bad = {0};
   for (int j = n; j >= 1; j--) {
     const double dj = m->jnt_offset[j];
     const double* M = m->body_Mtot[j - 1];
-    double(*P)[W] = B->Ps[j];
-    double(*Pp)[W] = B->Ps[j - 1];
-    const lhv H = vld(P[S55]), p00 = vld(P[S00]), p01 = vld(P[S01]), p05 = vld(P[S05]);
-    const lhv p11 = vld(P[S11]), p15 = vld(P[S15]);
-    const lhv b0 = vld(B->bs[j][0]), b1 = vld(B->bs[j][1]), b2 = vld(B->bs[j][2]);
+    const lhv H = p55;
     bad |= vbad_pivot(H);
     /* recursion_planar's regrouped algebra, operation for operation */
     const lhv wH = 1.0 / H;
@@ -252,26 +247,29 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
     const lhv q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
     const lhv q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
     const lhv R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
-    vst(Pp[S00], (M[P00] + R00) - (g0 * g0) * wH);
-    vst(Pp[S01], (M[P01] + R01) - (g0 * g1) * wH);
-    vst(Pp[S11], (M[P11] + R11) - (g1 * g1) * wH);
-    vst(Pp[S05], (M[P05] + dj * R01) - (dg1 * g0) * wH);
-    vst(Pp[S15], (M[P15] + dj * R11) - (dg1 * g1) * wH);
-    vst(Pp[S55], (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * wH);
     const lhv tau = vld(B->tau[j]);
     const lhv t = ((tau - b2) - (p05 * z0 + p15 * z1)) * wH;
     const lhv v0 = (p00 * z0 + p01 * z1) + b0;
     const lhv v1 = (p01 * z0 + p11 * z1) + b1;
     const lhv Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
-    vst(B->bs[j - 1][0], vld(B->bs[j - 1][0]) + (Fx + g0 * t));
-    vst(B->bs[j - 1][1], vld(B->bs[j - 1][1]) + (Fy + g1 * t));
-    vst(B->bs[j - 1][2], vld(B->bs[j - 1][2]) + ((tau + dj * Fy) + dg1 * t));
+    b0 = vld(B->bs[j - 1][0]) + (Fx + g0 * t);
+    b1 = vld(B->bs[j - 1][1]) + (Fy + g1 * t);
+    b2 = vld(B->bs[j - 1][2]) + ((tau + dj * Fy) + dg1 * t);
+    p00 = (M[P00] + R00) - (g0 * g0) * wH;
+    p01 = (M[P01] + R01) - (g0 * g1) * wH;
+    p11 = (M[P11] + R11) - (g1 * g1) * wH;
+    p05 = (M[P05] + dj * R01) - (dg1 * g0) * wH;
+    p15 = (M[P15] + dj * R11) - (dg1 * g1) * wH;
+    p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * wH;
     const lhv h1 = g1 * wH;
     vst(B->fw[j][0], t);
     vst(B->fw[j][1], g0 * wH);
     vst(B->fw[j][2], h1);
     vst(B->fw[j][3], 1.0 + dj * h1);
   }
+  vst(B->Ps[0][S00], p00), vst(B->Ps[0][S01], p01), vst(B->Ps[0][S05], p05);
+  vst(B->Ps[0][S11], p11), vst(B->Ps[0][S15], p15), vst(B->Ps[0][S55], p55);
+  vst(B->bs[0][0], b0), vst(B->bs[0][1], b1), vst(B->bs[0][2], b2);
   LANES if (bad[w]) B->singular[w] = 1;
   /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
   LANES {
@@ -296,9 +294,11 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B) {
               ((vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1) + vld(B->fw[j][3]) * e2);
     vst(B->rdd[j], rdd);
     e0 = a0, e1 = a1, e2 = e2 + rdd;
-    vst(B->ed[j][0], e0);
-    vst(B->ed[j][1], e1);
-    vst(B->ed[j][2], e2);
+    if (obs) { /* (eta_dot_j: only observe() reads it) */
+      vst(B->ed[j][0], e0);
+      vst(B->ed[j][1], e1);
+      vst(B->ed[j][2], e2);
+    }
   }
 }
 
@@ -308,7 +308,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   control(m, B, t, q, qdot);
   kinematics_hydro(m, B, q, obs);
-  recursion(m, B);
+  recursion(m, B, obs);
   double sy[W], cy[W];
   vsincos(q[2], sy, cy);
   LANES {

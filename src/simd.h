@@ -26,6 +26,11 @@ LH_INLINE lhv vld(const double* p) {
   memcpy(&v, p, sizeof v);
   return v;
 }
+LH_INLINE lhv vsplat(double x) { /* every lane x, bit for bit (a -0 stays -0) */
+  lhv v;
+  for (int w = 0; w < W; w++) v[w] = x;
+  return v;
+}
 LH_INLINE void vst(double* p, lhv v) {
   memcpy(p, &v, sizeof v);
 }
