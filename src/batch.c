@@ -143,7 +143,8 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
  * forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y
  * or z: the scalar code subtracts their zeros, which changes nothing); then the caudal force (15)
  * and beta*_n -= F_caudal. eta as (V_x, V_y, Omega_z). */
-LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs) {
+LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs,
+                                const int ng) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
   const lhv zero = {0};
@@ -187,7 +188,7 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
         }
       } else {
         const double *gX = B->gX[j], *gW = B->gW[j]; /* l x_k, l w_k */
-        for (int k = 0; k < m->ngauss; k++) {
+        for (int k = 0; k < ng; k++) {
           const double X = gX[k], wk = gW[k];
           lhv VY = e1 + e2 * X;
           lhv f = -0.5 * C2 * vabs(VY) * VY * wk;
@@ -307,7 +308,10 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
                        double (*qdot)[W], const int obs) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   control(m, B, t, q, qdot);
-  kinematics_hydro(m, B, q, obs);
+  if (m->ngauss == 6) /* the paper's number of Gauss points (the default): an unrolled loop */
+    kinematics_hydro(m, B, q, obs, 6);
+  else
+    kinematics_hydro(m, B, q, obs, m->ngauss);
   recursion(m, B, obs);
   double sy[W], cy[W];
   vsincos(q[2], sy, cy);

@@ -24,8 +24,11 @@ LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
 /* The Gauss-Legendre sums of lh_hydro's lateral drag (16), four segments at a time: for each
  * segment j with a fluid, F_res_lat[j][1] = sum_k f_k and F_res_lat[j][5] = sum_k X_k f_k,
  * f_k = -1/2 C_2 |V_Y| V_Y w_k, V_Y = V_y + Omega_z X_k, each sum in k order as lh_hydro's loop. */
-LH_CLONES void lh_hydro_lateral_gauss(const lhModel* m, lhData* d) {
-  const int n = m->njnt, ng = m->ngauss;
+/* ng = the number of points: a constant where the caller passes one (the loop is then unrolled
+ * with the nodes in registers). */
+static inline __attribute__((always_inline)) void lateral_gauss(const lhModel* m, lhData* d,
+                                                                const int ng) {
+  const int n = m->njnt;
   int seg[LH_MAXBODY + LH_VW], ns = 0;
   for (int j = 0; j <= n; j++)
     if (m->body_segment[j]) seg[ns++] = j;
@@ -51,4 +54,11 @@ LH_CLONES void lh_hydro_lateral_gauss(const lhModel* m, lhData* d) {
       d->F_res_lat[j][5] = cz[w];
     }
   }
+}
+
+LH_CLONES void lh_hydro_lateral_gauss(const lhModel* m, lhData* d) {
+  if (m->ngauss == 6) /* the paper's (the default) */
+    lateral_gauss(m, d, 6);
+  else
+    lateral_gauss(m, d, m->ngauss);
 }
