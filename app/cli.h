@@ -114,9 +114,10 @@ int cmd_optimize(int argc, char** argv);
 
 /* A sweep row's result columns (speed_mps ... status; docs/reproduction.md): their header and
  * their text for r (no newline); head: the head-frame speed metric; turning: a turning gait
- * (the radius column is filled). */
+ * (the radius column is filled); dim3: a 3-D model's row, with vz_mps and pitch_mean_rad before
+ * status (the header is the planar one's). */
 extern const char SWEEP_RESULT_HEADER[];
-void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning);
+void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning, int dim3);
 
 /* Options shared by the simulating commands. */
 typedef struct cliSim {

@@ -154,6 +154,12 @@ static int list_parse(const char* cmd, const char* opt, const char* s, numList* 
   "saturated_fraction,status"
 const char SWEEP_RESULT_HEADER[] = SWEEP_RESULT_COLS;
 static const char* SWEEP_HEADER = "freq_hz,amp_deg,waves,turn," SWEEP_RESULT_COLS "\n";
+/* a 3-D model's (docs/3d.md): the depth rate and the mean pitch before status */
+static const char* SWEEP_HEADER_3D =
+    "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
+    "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,power_motor_w,"
+    "power_motor_positive_w,power_drag_w,power_caudal_w,power_spring_w,cost_of_transport,"
+    "energy_per_m_j,efficiency,saturated_fraction,vz_mps,pitch_mean_rad,status\n";
 /* the header of the files written before the energy columns (refused on resume, by name) */
 static const char* SWEEP_HEADER_V1 =
     "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
@@ -317,6 +323,22 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
                         cJSON_CreateString("least-squares circle (lh_circle_fit) through the head "
                                            "path from t = 3T to the end, for turn != 0; empty for "
                                            "turn = 0"));
+  if (lh_model_is_3d(m)) { /* the columns of a 3-D model (absent for a planar one) */
+    cJSON* c3 = cJSON_CreateArray();
+    cJSON_AddItemToArray(c3, cJSON_CreateString("vz_mps"));
+    cJSON_AddItemToArray(c3, cJSON_CreateString("pitch_mean_rad"));
+    cJSON_AddItemToObject(r, "columns_3d", c3);
+    cJSON_AddItemToObject(
+        r, "vz_definition",
+        cJSON_CreateString("depth rate (z((k+1)T) - z(kT)) / T over the same last full period, z "
+                           "the earth-frame height of the head (nose), up, the period boundaries "
+                           "interpolated linearly between steps; m/s"));
+    cJSON_AddItemToObject(
+        r, "pitch_definition",
+        cJSON_CreateString("mean over the same last full period of the head's pitch (Z-Y-X "
+                           "angles: yaw about z, then pitch about y, then roll about x; as "
+                           "swim --json's pitch), one sample per step; rad"));
+  }
   /* the model file as lh_model_to_json writes it (its strings escaped there) */
   cJSON_AddItemToObject(r, "model_definition", cJSON_CreateRaw(model_json));
   free(model_json);
@@ -365,13 +387,13 @@ static char* metadata_diff(const char* old_text, const char* new_text) {
   return msg[0] ? strdup(msg) : NULL;
 }
 
-void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning) {
+void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning, int dim3) {
   const lhResult* res = &r->res;
   const int st = res->status;
   double speed = head ? r->last.speed_head : res->speed;
   const char* status = lh_sweep_status(r);
-  char v[17][40];
-  for (int k = 0; k < 17; k++) v[k][0] = 0;
+  char v[19][40];
+  for (int k = 0; k < 19; k++) v[k][0] = 0;
   if (!st) {
     fmt17(v[0], 40, speed);
     for (int k = 0; k < 4; k++) fmt17(v[1 + k], 40, res->thrust[k]);
@@ -383,19 +405,26 @@ void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int tu
                          p->power_caudal, p->power_spring,         p->cost_of_transport,
                          p->energy_per_m, p->efficiency,           p->saturated_fraction};
     for (int k = 0; k < 9; k++) fmt17(v[8 + k], 40, e[k]);
+    fmt17(v[17], 40, p->vz);
+    fmt17(v[18], 40, p->pitch);
   }
-  snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s", v[0], v[1], v[2], v[3],
-           v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-           status);
+  if (dim3) /* a 3-D model: the depth rate and the mean pitch before status (docs/3d.md) */
+    snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s", v[0], v[1], v[2],
+             v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15],
+             v[16], v[17], v[18], status);
+  else
+    snprintf(b, n, "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s", v[0], v[1], v[2], v[3],
+             v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
+             status);
 }
 
 /* One CSV row (with its newline) into b. */
-static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult* r,
-                      int head) {
+static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult* r, int head,
+                      int dim3) {
   int ix[4];
   grid_cell(G, c, ix);
   char res[1024];
-  sweep_result_text(res, sizeof(res), r, head, G->ax[3].v[ix[3]] != 0);
+  sweep_result_text(res, sizeof(res), r, head, G->ax[3].v[ix[3]] != 0, dim3);
   snprintf(b, n, "%s,%s,%s,%s,%s\n", G->txt[0][ix[0]], G->txt[1][ix[1]], G->txt[2][ix[2]],
            G->txt[3][ix[3]], res);
 }
@@ -407,7 +436,10 @@ static void sweep_help(void) {
          "docs/reproduction.md) plus FILE.csv.json, the metadata of the sweep. Rerunning with\n"
          "the same --out resumes: rows already in the file are kept and not rerun; the metadata\n"
          "must match. The finished file lists the rows in grid order (freq, amp, waves, turn,\n"
-         "the last fastest), identical whatever the thread count.\n\n"
+         "the last fastest), identical whatever the thread count. The rows of a 3-D model\n"
+         "(docs/3d.md) also have vz_mps, the depth rate over the last full period (m/s, earth\n"
+         "z up; < 0: diving), and pitch_mean_rad, the period mean of the head's pitch (rad),\n"
+         "before status.\n\n"
          "grid (each a comma list 0.4,0.6 or an inclusive range start:stop:step):\n"
          "  --preset NAME     forward (default): paper 5.3.1, --freq 0.4:1.0:0.2 --amp 25:45:5\n"
          "                    --waves 0.5:1.5:0.25 --turn 0, --stop-distance 5;\n"
@@ -455,6 +487,7 @@ typedef struct {
   char** rows;      /* grid cell -> its CSV row (malloc'd) */
   int fd, head, progress;
   double t0, last_sync, last_prog;
+  int dim3; /* a 3-D model: the columns vz_mps, pitch_mean_rad */
   long ndone, ndiv;
   int failed, werr; /* 1 out of memory, 2 write error (errno in werr) */
 } sweepCtx;
@@ -464,7 +497,7 @@ static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d)
   sweepCtx* c = (sweepCtx*)user;
   const long cell = c->todo[i];
   char line[2048];
-  sweep_row(line, sizeof(line), c->G, cell, r, c->head);
+  sweep_row(line, sizeof(line), c->G, cell, r, c->head, c->dim3);
   char* copy = strdup(line);
   if (!copy) {
     c->failed = 1;
@@ -619,6 +652,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
+  const int dim3 = lh_model_is_3d(m); /* the columns vz_mps and pitch_mean_rad (docs/3d.md) */
   for (long c = 0; c < G.ncell; c++) {
     lhGait g = grid_gait(&G, &base, c);
     char err[LH_ERRLEN];
@@ -710,7 +744,8 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       rc = r == -2 ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
       goto done;
     }
-    size_t hl = strlen(SWEEP_HEADER), hl1 = strlen(SWEEP_HEADER_V1);
+    const char* header = dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER;
+    size_t hl = strlen(header), hl1 = strlen(SWEEP_HEADER_V1);
     if (clen >= hl1 && !memcmp(csv, SWEEP_HEADER_V1, hl1)) {
       cli_error(cmd,
                 "cannot resume '%s': it was written by an older lighthill, without the energy "
@@ -720,7 +755,16 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
-    if (clen < hl || memcmp(csv, SWEEP_HEADER, hl)) {
+    if (dim3 && clen >= strlen(SWEEP_HEADER) && !memcmp(csv, SWEEP_HEADER, strlen(SWEEP_HEADER))) {
+      cli_error(cmd,
+                "cannot resume '%s': it has the columns of a planar model's sweep, without "
+                "vz_mps and pitch_mean_rad, but the model is 3-D (docs/3d.md); remove it and its "
+                "metadata or choose another --out",
+                out);
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
+    if (clen < hl || memcmp(csv, header, hl)) {
       cli_error(cmd,
                 "'%s' is not a lighthill sweep CSV (its first line is not the header); "
                 "remove it or choose another --out",
@@ -740,7 +784,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       sweepRow row;
       char rwhy[200];
       long c = -1;
-      if (sweep_row_parse(line, len, &row, rwhy, sizeof(rwhy)) == 0) {
+      if (sweep_row_parse(line, len, dim3, &row, rwhy, sizeof(rwhy)) == 0) {
         c = grid_find(&G, &row);
         if (c < 0) snprintf(rwhy, sizeof(rwhy), "its gait is not in this sweep's grid");
       }
@@ -800,7 +844,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       goto done;
     }
     if ((rc = cli_out_open(cmd, &co, out_res))) goto done;
-    fputs(SWEEP_HEADER, co.f);
+    fputs(dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, co.f);
     if (cli_out_commit(cmd, &co)) {
       rc = CLI_EXIT_FAIL;
       goto done;
@@ -827,7 +871,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   for (long t = 0; t < ntodo; t++) gaits[t] = grid_gait(&G, &base, todo[t]);
   lhRunOpts ro = cli_run_opts(&s);
   ro.stop_distance = stop;
-  sweepCtx sc = {cmd, &G, todo, rows, fd, head, progress, now_s(), 0, 0, nresumed, 0, 0, 0};
+  sweepCtx sc = {cmd, &G, todo, rows, fd, head, progress, now_s(), 0, 0, dim3, nresumed, 0, 0, 0};
   sc.last_sync = sc.t0;
   int nth = (int)threads;
 #ifdef _OPENMP
@@ -877,7 +921,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   /* ---- canonicalise: the rows in grid order, atomically over the appended file ---- */
   cliOut fo;
   if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
-  fputs(SWEEP_HEADER, fo.f);
+  fputs(dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, fo.f);
   for (long c = 0; c < G.ncell; c++)
     if (rows[c]) fputs(rows[c], fo.f);
   if (cli_out_commit(cmd, &fo)) {
@@ -1267,7 +1311,11 @@ static void lateral_help(void) {
       "lateral displacement from the mean swimming line: the line along u, the unit head\n"
       "displacement over the cycle, through the mean head position over the cycle. Every\n"
       "step of the cycle is a sample. Written in m and as 100 |y| / L_r against the vertex's\n"
-      "position along the body 100 x / L_r (L_r: the straight robot's length).\n\n"
+      "position along the body 100 x / L_r (L_r: the straight robot's length).\n"
+      "On a 3-D model (docs/3d.md) u is the 3-D head displacement, the line goes through the\n"
+      "mean 3-D head position, and the columns vert_* give the vertical displacement too: along\n"
+      "the unit normal of u in the vertical plane through it (up), in m and %% of L_r; dir_z is\n"
+      "u's vertical component. A planar model's file has no vert_* or dir_z column.\n\n"
       "options:\n");
   exp_help_common(OPT_CYCLE);
 }
@@ -1300,13 +1348,25 @@ int cmd_lateral(int argc, char** argv) {
   }
   cliOut o;
   if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
-  fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
-               "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
   const double L = m->total_length;
-  for (int p = 0; p < lat.np; p++)
-    fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, lat.cycle, p,
-            lat.arc[p], 100 * lat.arc[p] / L, lat.lat_max[p], 100 * lat.lat_max[p] / L,
-            lat.lat_half_range[p], lat.dir[0], lat.dir[1]);
+  if (lh_model_is_3d(m)) { /* the vertical displacements and u in 3-D (docs/3d.md) */
+    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
+                 "lat_max_pct,lat_half_range_m,vert_max_m,vert_max_pct,vert_half_range_m,dir_x,"
+                 "dir_y,dir_z\n");
+    for (int p = 0; p < lat.np; p++)
+      fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+              c.gcols, lat.cycle, p, lat.arc[p], 100 * lat.arc[p] / L, lat.lat_max[p],
+              100 * lat.lat_max[p] / L, lat.lat_half_range[p], lat.vert_max[p],
+              100 * lat.vert_max[p] / L, lat.vert_half_range[p], lat.dir3[0], lat.dir3[1],
+              lat.dir3[2]);
+  } else {
+    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,point,arc_m,arc_pct,lat_max_m,"
+                 "lat_max_pct,lat_half_range_m,dir_x,dir_y\n");
+    for (int p = 0; p < lat.np; p++)
+      fprintf(o.f, "%s,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, lat.cycle, p,
+              lat.arc[p], 100 * lat.arc[p] / L, lat.lat_max[p], 100 * lat.lat_max[p] / L,
+              lat.lat_half_range[p], lat.dir[0], lat.dir[1]);
+  }
   if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
 done:
   free(m);
@@ -1323,7 +1383,10 @@ static void thrust_help(void) {
          "earth-frame force vectors of the fluid on the body (reactive body forces, caudal term,\n"
          "lateral drag, axial friction) projected on u, the unit head displacement over that\n"
          "cycle (the cycle's mean swimming direction). The cycle means (sum of a column x dt /\n"
-         "T, as lighthill swim computes them) are printed on stdout.\n\n"
+         "T, as lighthill swim computes them) are printed on stdout.\n"
+         "On a 3-D model (docs/3d.md) u is the 3-D head displacement, and the columns *_z_n\n"
+         "give the vertical components (earth z, up) of the same forces, N; their cycle means\n"
+         "are printed too. A planar model's file has no *_z_n column.\n\n"
          "options:\n");
   exp_help_common(OPT_CYCLE | OPT_EVERY | OPT_QUIET);
 }
@@ -1336,7 +1399,7 @@ int cmd_thrust(int argc, char** argv) {
   if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
   lhModel* m = malloc(sizeof(lhModel));
   lhData* d = malloc(sizeof(lhData));
-  double *tt = NULL, *thr = NULL;
+  double *tt = NULL, *thr = NULL, *thz = NULL;
   int rc = 0;
   lhGait g;
   expCtx c;
@@ -1356,45 +1419,77 @@ int cmd_thrust(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
+  const int dim3 = lh_model_is_3d(m);
+  if (dim3 && !(thz = malloc((size_t)cap * 4 * sizeof(double)))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
   long ns;
-  double u[2];
-  int st = lh_thrust_cycle(m, d, &g, e.s.dt, e.cycle, cap, tt, thr, &ns, u);
+  double u[3] = {0, 0, 0};
+  int st = dim3 ? lh_thrust_cycle3d(m, d, &g, e.s.dt, e.cycle, cap, tt, thr, thz, &ns, u)
+                : lh_thrust_cycle(m, d, &g, e.s.dt, e.cycle, cap, tt, thr, &ns, u);
   if (st) {
     cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   {
-    double sum[4] = {0, 0, 0, 0};
+    double sum[4] = {0, 0, 0, 0}, sumz[4] = {0, 0, 0, 0};
     cliOut o;
     if ((rc = cli_out_open(cmd, &o, e.out))) goto done;
-    fprintf(o.f, "freq_hz,amp_deg,waves,turn,controller,cycle,t,phase,reactive_n,caudal_n,"
-                 "lateral_n,axial_n,total_n\n");
+    fprintf(o.f,
+            "freq_hz,amp_deg,waves,turn,controller,cycle,t,phase,reactive_n,caudal_n,"
+            "lateral_n,axial_n,total_n%s\n",
+            dim3 ? ",reactive_z_n,caudal_z_n,lateral_z_n,axial_z_n,total_z_n" : "");
     for (long k = 0; k < ns; k++) {
       const double* v = thr + 4 * k;
-      double tot = 0;
+      double tot = 0, totz = 0;
       for (int q = 0; q < 4; q++) {
         sum[q] += v[q] * e.s.dt;
         tot += v[q];
+        if (dim3) {
+          sumz[q] += thz[4 * k + q] * e.s.dt;
+          totz += thz[4 * k + q];
+        }
       }
-      if ((k + 1) % e.every == 0 || k + 1 == ns)
-        fprintf(o.f, "%s,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.K, tt[k],
+      if ((k + 1) % e.every == 0 || k + 1 == ns) {
+        fprintf(o.f, "%s,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", c.gcols, c.K, tt[k],
                 tt[k] / c.T - (double)c.K, v[0], v[1], v[2], v[3], tot);
+        if (dim3) { /* the vertical components (docs/3d.md) */
+          const double* vz = thz + 4 * k;
+          fprintf(o.f, ",%.17g,%.17g,%.17g,%.17g,%.17g", vz[0], vz[1], vz[2], vz[3], totz);
+        }
+        fputc('\n', o.f);
+      }
     }
     if (cli_out_commit(cmd, &o)) {
       rc = CLI_EXIT_FAIL;
       goto done;
     }
-    if (!e.quiet)
+    if (!e.quiet && !dim3)
       printf("lighthill thrust: cycle %ld (%.4f-%.4f s), mean thrust along u = (%.4f, %.4f), N:\n"
              "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "
              "sum %+.6f\n",
              c.K, (double)c.K * c.T, (double)(c.K + 1) * c.T, u[0], u[1], sum[0] / c.T,
              sum[1] / c.T, sum[2] / c.T, sum[3] / c.T, (sum[0] + sum[1] + sum[2] + sum[3]) / c.T);
+    if (!e.quiet && dim3)
+      printf("lighthill thrust: cycle %ld (%.4f-%.4f s), mean thrust along u = (%.4f, %.4f, "
+             "%.4f), N:\n"
+             "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "
+             "sum %+.6f\n"
+             "vertical (earth z, up), N:\n"
+             "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "
+             "sum %+.6f\n",
+             c.K, (double)c.K * c.T, (double)(c.K + 1) * c.T, u[0], u[1], u[2], sum[0] / c.T,
+             sum[1] / c.T, sum[2] / c.T, sum[3] / c.T, (sum[0] + sum[1] + sum[2] + sum[3]) / c.T,
+             sumz[0] / c.T, sumz[1] / c.T, sumz[2] / c.T, sumz[3] / c.T,
+             (sumz[0] + sumz[1] + sumz[2] + sumz[3]) / c.T);
   }
 done:
   free(tt);
   free(thr);
+  free(thz);
   free(m);
   free(d);
   return rc;

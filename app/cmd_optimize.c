@@ -121,7 +121,7 @@ static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e
       o += (size_t)snprintf(b + o, n - o, ",%s", v);
     }
   char res[1024], obj[40] = "";
-  sweep_result_text(res, sizeof(res), &e->r, 0, e->gait.turn != 0);
+  sweep_result_text(res, sizeof(res), &e->r, 0, e->gait.turn != 0, 0);
   if (!isnan(e->objective)) snprintf(obj, sizeof(obj), "%.17g", e->objective);
   if (o < n) snprintf(b + o, n - o, ",%s,%s,%d", res, obj, e->feasible);
 }

@@ -27,8 +27,10 @@ static const char* const COLS[SWEEP_NCOL] = {"freq_hz",
                                              "energy_per_m_j",
                                              "efficiency",
                                              "saturated_fraction",
+                                             "vz_mps",
+                                             "pitch_mean_rad",
                                              "status"};
-enum { C_LIMITED = 10, C_RADIUS = 11, C_POWER = 12, C_SATURATED = 20, C_STATUS = 21 };
+enum { C_LIMITED = 10, C_RADIUS = 11, C_POWER = 12, C_SATURATED = 20, C_VZ = 21, C_PITCH = 22 };
 
 /* A number in the grammar of %.17g: -?digits[.digits][e[+-]digits], or inf/-inf when allowed.
  * Its value in *v. */
@@ -67,8 +69,15 @@ static int is(const sweepRow* r, int k, const char* word) {
   return r->len[k] == strlen(word) && !memcmp(r->field[k], word, r->len[k]);
 }
 
-int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size_t errlen) {
+/* The name of field k of a row of ncol fields. */
+static const char* col_name(int k, int ncol) {
+  return k == ncol - 1 ? "status" : COLS[k];
+}
+
+int sweep_row_parse(const char* line, size_t len, int dim3, sweepRow* row, char* err,
+                    size_t errlen) {
   memset(row, 0, sizeof(*row));
+  const int ncol = dim3 ? SWEEP_NCOL : SWEEP_NCOL_PLANAR, C_STATUS = ncol - 1;
   for (size_t i = 0; i < len; i++) {
     unsigned char c = (unsigned char)line[i];
     if (c < 0x20 || c == 0x7f) {
@@ -80,8 +89,8 @@ int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size
   size_t start = 0;
   for (size_t i = 0; i <= len; i++)
     if (i == len || line[i] == ',') {
-      if (nf == SWEEP_NCOL) {
-        snprintf(err, errlen, "more than %d fields", SWEEP_NCOL);
+      if (nf == ncol) {
+        snprintf(err, errlen, "more than %d fields", ncol);
         return -1;
       }
       row->field[nf] = line + start;
@@ -89,10 +98,11 @@ int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size
       nf++;
       start = i + 1;
     }
-  if (nf != SWEEP_NCOL) {
-    snprintf(err, errlen, "%d fields, not %d", nf, SWEEP_NCOL);
+  if (nf != ncol) {
+    snprintf(err, errlen, "%d fields, not %d", nf, ncol);
     return -1;
   }
+  row->nf = nf;
   for (int k = 0; k < 4; k++)
     if (!number(row->field[k], row->len[k], 0, &row->gait[k])) {
       snprintf(err, errlen, "%s is not a finite number", COLS[k]);
@@ -102,7 +112,7 @@ int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size
   for (int k = 4; k < C_STATUS; k++) {
     if (k == C_LIMITED || row->len[k] == 0) continue;
     if (!number(row->field[k], row->len[k], 1, &v)) {
-      snprintf(err, errlen, "%s is neither empty nor a number", COLS[k]);
+      snprintf(err, errlen, "%s is neither empty nor a number", col_name(k, ncol));
       return -1;
     }
   }
@@ -118,14 +128,15 @@ int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size
     return -1;
   }
   for (int k = 4; k < C_STATUS; k++) {
-    const int needed = k <= C_LIMITED || (k >= C_POWER && k < C_POWER + 5) || k == C_SATURATED;
+    const int needed = k <= C_LIMITED || (k >= C_POWER && k < C_POWER + 5) || k == C_SATURATED ||
+                       k == C_VZ || k == C_PITCH;
     if (ok && needed && row->len[k] == 0) {
-      snprintf(err, errlen, "a row with status ok has no %s", COLS[k]);
+      snprintf(err, errlen, "a row with status ok has no %s", col_name(k, ncol));
       return -1;
     }
     if (failed && row->len[k] != 0) {
       snprintf(err, errlen, "a failed row (status %.*s) has a %s", (int)row->len[C_STATUS],
-               row->field[C_STATUS], COLS[k]);
+               row->field[C_STATUS], col_name(k, ncol));
       return -1;
     }
   }

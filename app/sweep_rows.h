@@ -6,22 +6,26 @@
 
 #include <stddef.h>
 
-#define SWEEP_NCOL 22
-#define SWEEP_NCOL_V1 13 /* the columns of the files before the energy columns */
+#define SWEEP_NCOL_PLANAR 22 /* the columns of a planar model's sweep */
+#define SWEEP_NCOL 24        /* a 3-D model's: vz_mps and pitch_mean_rad before status */
+#define SWEEP_NCOL_V1 13     /* the columns of the files before the energy columns */
 
 typedef struct {
-  const char* field[SWEEP_NCOL]; /* into the line (not NUL-terminated) */
+  const char* field[SWEEP_NCOL]; /* into the line (not NUL-terminated); field[0..nf) */
   size_t len[SWEEP_NCOL];
+  int nf;         /* fields: SWEEP_NCOL_PLANAR, or SWEEP_NCOL for a 3-D model's row */
   double gait[4]; /* freq_hz, amp_deg, waves, turn */
 } sweepRow;
 
-/* Check one line (len bytes, without its '\n'; any bytes): 22 comma-separated fields; the four
- * gait fields finite numbers; speed, the four thrusts, the torque, the radius and the nine energy
- * columns empty or a number (inf allowed: %.17g of an infinite value); torque_limited empty, 0 or
- * 1; status ok, diverged, singular, error or short; no NUL or control byte; an ok row has speed,
- * thrusts, torque, torque_limited, the five powers and saturated_fraction, a failed row
- * (diverged, singular, error) has no result, a row with turn = 0 no radius. 0 ok (row filled);
- * -1 with err saying what is wrong. */
-int sweep_row_parse(const char* line, size_t len, sweepRow* row, char* err, size_t errlen);
+/* Check one line (len bytes, without its '\n'; any bytes) of a planar (dim3 = 0) or 3-D model's
+ * sweep: 22 comma-separated fields, 24 for dim3 (vz_mps and pitch_mean_rad before status); the
+ * four gait fields finite numbers; speed, the four thrusts, the torque, the radius, the nine
+ * energy columns and the two 3-D columns empty or a number (inf allowed: %.17g of an infinite
+ * value); torque_limited empty, 0 or 1; status (the last field) ok, diverged, singular, error or
+ * short; no NUL or control byte; an ok row has speed, thrusts, torque, torque_limited, the five
+ * powers, saturated_fraction and the 3-D columns, a failed row (diverged, singular, error) has no
+ * result, a row with turn = 0 no radius. 0 ok (row filled); -1 with err saying what is wrong. */
+int sweep_row_parse(const char* line, size_t len, int dim3, sweepRow* row, char* err,
+                    size_t errlen);
 
 #endif

@@ -204,11 +204,14 @@ typedef struct cycleRun {
   void (*sample)(struct cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o);
   /* what the samplers keep */
   long ns;
-  double hsum[2];    /* pass 1: sum of the head positions */
-  double h[2], u[2]; /* pass 2: mean head position, direction */
+  double hsum[3];     /* pass 1: sum of the head positions */
+  double h[3], u[2];  /* pass 2: mean head position, horizontal direction */
+  double u3[3], w[3]; /* 3-D: the direction, the vertical normal (lh_lateral) */
   double lmax[LH_MIDLINE_MAX], lo[LH_MIDLINE_MAX], hi[LH_MIDLINE_MAX];
+  double vmax[LH_MIDLINE_MAX], vlo[LH_MIDLINE_MAX], vhi[LH_MIDLINE_MAX];
   long cap;
-  double *t, *thrust;
+  int along3; /* lh_thrust_cycle3d on a 3-D model: project on u3 */
+  double *t, *thrust, *thrust_z;
 } cycleRun;
 
 static void cycle_period(void* user, const lhPeriodStat* s) {
@@ -244,30 +247,38 @@ static int cycle_run(const lhModel* m, lhData* d, const lhGait* g, double dt, lo
   lhResult res;
   int st = lh_run(m, d, g, &ro, &res);
   if (st) return st;
-  if (!c->have || c->ns < 1 || !isfinite(c->stat.dir[0])) {
-    snprintf(d->msg, sizeof(d->msg), "cycle %ld was not completed or the head did not move", K);
+  if (!c->have || c->ns < 1 || !isfinite(c->stat.dir[0]) || !isfinite(c->stat.dir3[0])) {
+    snprintf(d->msg, sizeof(d->msg),
+             "cycle %ld was not completed or the head did not move (horizontally)", K);
     return LH_ERR_ARG;
   }
   return LH_OK;
 }
 
 static void sample_head(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
-  (void)m, (void)o;
+  (void)o;
   c->hsum[0] += d->q[0]; /* the midline's first vertex, O_0 */
   c->hsum[1] += d->q[1];
+  if (m->dim3) c->hsum[2] += d->q[2];
   c->ns++;
 }
 
 static void sample_lateral(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
   (void)o;
-  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
-  const int np = lh_midline(m, d, x, y, NULL);
+  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX];
+  const int np = m->dim3 ? lh_midline3d(m, d, x, y, z, NULL) : lh_midline(m, d, x, y, NULL);
   const double nx = -c->u[1], ny = c->u[0];
   for (int p = 0; p < np; p++) {
     double yl = (x[p] - c->h[0]) * nx + (y[p] - c->h[1]) * ny;
     if (fabs(yl) > c->lmax[p]) c->lmax[p] = fabs(yl);
     if (yl < c->lo[p]) c->lo[p] = yl;
     if (yl > c->hi[p]) c->hi[p] = yl;
+    if (!m->dim3) continue;
+    const double v =
+        (x[p] - c->h[0]) * c->w[0] + (y[p] - c->h[1]) * c->w[1] + (z[p] - c->h[2]) * c->w[2];
+    if (fabs(v) > c->vmax[p]) c->vmax[p] = fabs(v);
+    if (v < c->vlo[p]) c->vlo[p] = v;
+    if (v > c->vhi[p]) c->vhi[p] = v;
   }
   c->ns++;
 }
@@ -278,11 +289,18 @@ static void sample_thrust(cycleRun* c, const lhModel* m, const lhData* d, const 
     c->t[c->ns] = d->time;
     for (int k = 0; k < 4; k++)
       c->thrust[4 * c->ns + k] = o->thrust[k][0] * c->u[0] + o->thrust[k][1] * c->u[1];
+    if (c->along3) /* lh_thrust_cycle3d on a 3-D model: along u3 */
+      for (int k = 0; k < 4; k++)
+        c->thrust[4 * c->ns + k] =
+            o->thrust[k][0] * c->u3[0] + o->thrust[k][1] * c->u3[1] + o->thrust_z[k] * c->u3[2];
+    if (c->thrust_z) /* the vertical components (0 in the plane) */
+      for (int k = 0; k < 4; k++) c->thrust_z[4 * c->ns + k] = o->thrust_z[k];
   }
   c->ns++;
 }
 
-/* Pass 1: the direction u of cycle K and the mean head position over its steps. */
+/* Pass 1: the direction u of cycle K (horizontal, and u3 in 3-D) and the mean head position over
+ * its steps. */
 static int cycle_direction(const lhModel* m, lhData* d, const lhGait* g, double dt, long K,
                            cycleRun* c) {
   memset(c, 0, sizeof(*c));
@@ -293,6 +311,13 @@ static int cycle_direction(const lhModel* m, lhData* d, const lhGait* g, double 
   c->u[1] = c->stat.dir[1];
   c->h[0] = c->hsum[0] / (double)c->ns;
   c->h[1] = c->hsum[1] / (double)c->ns;
+  c->h[2] = c->hsum[2] / (double)c->ns;
+  for (int k = 0; k < 3; k++) c->u3[k] = c->stat.dir3[k];
+  /* w = u3 x n, n = (-u_y, u_x, 0): the unit normal of u3 in the vertical plane through it, up */
+  const double* u3 = c->u3;
+  double w[3] = {-u3[2] * c->u[0], -u3[2] * c->u[1], u3[0] * c->u[0] + u3[1] * c->u[1]};
+  const double wn = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  for (int k = 0; k < 3; k++) c->w[k] = w[k] / wn;
   return LH_OK;
 }
 
@@ -304,9 +329,9 @@ int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cyc
   if (st) return st;
   const long ns1 = c.ns;
   for (int p = 0; p < LH_MIDLINE_MAX; p++) {
-    c.lmax[p] = 0;
-    c.lo[p] = INFINITY;
-    c.hi[p] = -INFINITY;
+    c.lmax[p] = c.vmax[p] = 0;
+    c.lo[p] = c.vlo[p] = INFINITY;
+    c.hi[p] = c.vhi[p] = -INFINITY;
   }
   c.sample = sample_lateral;
   if ((st = cycle_run(m, d, g, dt, cycle, &c))) return st;
@@ -317,6 +342,7 @@ int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cyc
   memset(out, 0, sizeof(*out));
   lhData d0; /* the straight robot at rest, for the arc lengths */
   memset(&d0, 0, sizeof(d0));
+  if (m->dim3) d0.q[3] = 1; /* level: the unit quaternion */
   double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX];
   out->np = lh_midline(m, &d0, xs, ys, out->arc);
   out->cycle = cycle;
@@ -325,9 +351,15 @@ int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cyc
   out->dir[1] = c.u[1];
   out->head_mean[0] = c.h[0];
   out->head_mean[1] = c.h[1];
+  for (int k = 0; k < 3; k++) out->dir3[k] = c.u3[k];
+  out->head_mean_z = c.h[2];
   for (int p = 0; p < out->np; p++) {
     out->lat_max[p] = c.lmax[p];
     out->lat_half_range[p] = 0.5 * (c.hi[p] - c.lo[p]);
+    if (m->dim3) {
+      out->vert_max[p] = c.vmax[p];
+      out->vert_half_range[p] = 0.5 * (c.vhi[p] - c.vlo[p]);
+    }
   }
   return LH_OK;
 }
@@ -336,8 +368,10 @@ long lh_cycle_samples(const lhGait* g, double dt) {
   return (long)(1.0 / g->freq / dt) + 4;
 }
 
-int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
-                    double* t, double* thrust, long* ns, double dir[2]) {
+/* lh_thrust_cycle and lh_thrust_cycle3d (along3: on u3 for a 3-D model) */
+static int thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle,
+                        long cap, double* t, double* thrust, double* thrust_z, long* ns, int along3,
+                        double dir[2], double dir3[3]) {
   if (!t || !thrust || !ns || cap < 1) return LH_ERR_ARG;
   cycleRun c;
   int st = cycle_direction(m, d, g, dt, cycle, &c);
@@ -346,6 +380,8 @@ int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, lon
   c.cap = cap;
   c.t = t;
   c.thrust = thrust;
+  c.thrust_z = thrust_z;
+  c.along3 = along3 && m->dim3;
   if ((st = cycle_run(m, d, g, dt, cycle, &c))) return st;
   if (c.ns > cap) {
     snprintf(d->msg, sizeof(d->msg), "thrust: cycle %ld has %ld samples, more than cap = %ld",
@@ -353,9 +389,18 @@ int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, lon
     return LH_ERR_ARG;
   }
   *ns = c.ns;
-  if (dir) {
-    dir[0] = c.u[0];
-    dir[1] = c.u[1];
-  }
+  if (dir) dir[0] = c.u[0], dir[1] = c.u[1];
+  if (dir3)
+    for (int k = 0; k < 3; k++) dir3[k] = c.u3[k];
   return LH_OK;
+}
+
+int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
+                    double* t, double* thrust, long* ns, double dir[2]) {
+  return thrust_cycle(m, d, g, dt, cycle, cap, t, thrust, NULL, ns, 0, dir, NULL);
+}
+
+int lh_thrust_cycle3d(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
+                      double* t, double* thrust, double* thrust_z, long* ns, double dir3[3]) {
+  return thrust_cycle(m, d, g, dt, cycle, cap, t, thrust, thrust_z, ns, 1, NULL, dir3);
 }

@@ -198,6 +198,7 @@ typedef struct lhMetrics {
   int zq; /* 3-D: index of z in the state (2), the speed then in 3-D; planar: -1 */
   double zk, zk_prev, zprev; /* z at the last two period boundaries and the previous sample */
   double vsumz;              /* current period: sum of V_z dt (head frame), m */
+  double pitch_sum;          /* current period: sum of the head's pitch dt (3-D), rad s */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d);

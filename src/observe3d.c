@@ -1,5 +1,5 @@
 /* Observables and services of the 3-D path (docs/3d.md): energies, impulse, powers and the
- * horizontal thrust split, the head pose, lh_accel3d. */
+ * thrust split (horizontal components and the vertical ones apart), the head pose, lh_accel3d. */
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "spatial.h"
@@ -113,10 +113,13 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
       for (int k = 0; k < 3; k++) f[k] = -(Fr[k] + b[k]);
       rot_vec(e, R, f);
       o->thrust[LH_THRUST_REACTIVE][0] += e[0], o->thrust[LH_THRUST_REACTIVE][1] += e[1];
+      o->thrust_z[LH_THRUST_REACTIVE] += e[2];
       rot_vec(e, R, d->F_res_lat[j]);
       o->thrust[LH_THRUST_LATERAL][0] += e[0], o->thrust[LH_THRUST_LATERAL][1] += e[1];
+      o->thrust_z[LH_THRUST_LATERAL] += e[2];
       rot_vec(e, R, d->F_res_ax[j]);
       o->thrust[LH_THRUST_AXIAL][0] += e[0], o->thrust[LH_THRUST_AXIAL][1] += e[1];
+      o->thrust_z[LH_THRUST_AXIAL] += e[2];
     }
   }
   {
@@ -124,6 +127,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
     if (full) o->p_caudal = dot6(d->F_caudal, d->eta[n]);
     rot_vec(e, d->rot3[n], d->F_caudal);
     o->thrust[LH_THRUST_CAUDAL][0] = e[0], o->thrust[LH_THRUST_CAUDAL][1] = e[1];
+    o->thrust_z[LH_THRUST_CAUDAL] = e[2];
   }
   for (int j = 1; j <= n; j++) {
     double pw = d->tau[j] * rdot[j - 1];

@@ -27,6 +27,16 @@ void lh_period_stat_none(lhPeriodStat* s) {
   s->power_motor = s->power_motor_positive = s->power_drag = s->power_caudal = NAN;
   s->power_spring = s->cost_of_transport = s->energy_per_m = s->efficiency = NAN;
   s->saturated_fraction = NAN;
+  s->vz = s->pitch = NAN;
+  s->dir3[0] = s->dir3[1] = s->dir3[2] = NAN;
+}
+
+/* The head's pitch (Z-Y-X, as lh_head_pose: asin of minus the earth z component of s_0) from the
+ * quaternion q = (w, x, y, z), not necessarily of unit norm. */
+static double quat_pitch(const double* q) {
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  const double sp = n2 > 0 ? 2 * (q[0] * q[2] - q[1] * q[3]) / n2 : 0;
+  return asin(sp > 1 ? 1 : sp < -1 ? -1 : sp);
 }
 
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
@@ -70,7 +80,10 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     for (int k = 0; k < 2; k++) mt->thr_sum[c][k] += o->thrust[c][k] * dt;
   mt->vsum[0] += d->q[mt->vq] * dt;
   mt->vsum[1] += d->q[mt->vq + 1] * dt;
-  if (mt->zq >= 0) mt->vsumz += d->q[mt->vq + 2] * dt;
+  if (mt->zq >= 0) {
+    mt->vsumz += d->q[mt->vq + 2] * dt;
+    mt->pitch_sum += quat_pitch(d->q + 3) * dt;
+  }
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   mt->esum[0] += o->p_motor * dt;
   mt->esum[1] += o->p_motor_positive * dt;
@@ -109,11 +122,17 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     s->dir[1] = L > 0 ? dy / L : NAN;
     double vx = mt->vsum[0] / T, vy = mt->vsum[1] / T;
     s->speed_head = sqrt(vx * vx + vy * vy);
+    s->vz = s->pitch = 0; /* a planar model stays at z = 0, level */
+    s->dir3[0] = s->dir[0], s->dir3[1] = s->dir[1], s->dir3[2] = 0;
     if (mt->zq >= 0) { /* a 3-D model: the 3-D displacement and head velocity (docs/3d.md) */
       const double dz = mt->zk - mt->zk_prev, vz = mt->vsumz / T;
-      s->speed = sqrt(dx * dx + dy * dy + dz * dz) / T;
+      const double L3 = sqrt(dx * dx + dy * dy + dz * dz);
+      s->speed = L3 / T;
       s->speed_head = sqrt(vx * vx + vy * vy + vz * vz);
-      mt->vsumz = 0;
+      s->vz = dz / T;
+      s->pitch = mt->pitch_sum / T;
+      for (int k = 0; k < 3; k++) s->dir3[k] = L3 > 0 ? (k == 0 ? dx : k == 1 ? dy : dz) / L3 : NAN;
+      mt->vsumz = mt->pitch_sum = 0;
     }
     s->max_motor_torque = mt->tmax_cur;
     /* docs/conventions.md, Power and energy */

@@ -92,6 +92,206 @@ Z14='[0,0,0,0,0,0,0,0,0,0,0,0,0,0]'
 printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,0,0]}' "$Z14" "$Z14" "$Z14" >"$T/a4.json"
 expect 2 "for 3-D models" sh -c "'$LH' accel <'$T/a4.json'"
 
+# ---- sweep on a 3-D model: the depth rate vz_mps and the mean pitch pitch_mean_rad ----
+# the columns: the planar ones, vz_mps and pitch_mean_rad before status; the metadata lists them
+SW="--freq 1 --amp 20 --waves 1 --stop-distance 0 --duration 6 --quiet"
+for o in 1 0 -1; do
+  expect 0 "" "$LH" sweep --model "$EEL" $SW --pitch-offset $o --out "$T/sw$o.csv"
+  # the same run's head path: z over the last full period [5 s, 6 s] (every 2nd step)
+  expect 0 "" "$LH" swim --model "$EEL" --freq 1 --amp 20 --waves 1 --duration 6 --pitch-offset $o --out "$T/path$o.csv" --every 2
+done
+# the steady glide: the last period of 40 s (docs/3d.md: -0.2536 m/s at +1 deg)
+expect 0 "" "$LH" sweep --model "$EEL" --freq 1 --amp 20 --waves 1 --stop-distance 0 --duration 40 --pitch-offset 1 --quiet --out "$T/sw40.csv"
+/usr/bin/python3 - "$T" <<'PY2' && ok || bad "sweep vz_mps, pitch_mean_rad"
+import csv, json, math, sys
+T = sys.argv[1]
+hdr = open(T + "/sw1.csv").readline().strip().split(",")
+assert hdr[-3:] == ["vz_mps", "pitch_mean_rad", "status"] and len(hdr) == 24, hdr
+meta = json.load(open(T + "/sw1.csv.json"))
+assert meta["columns_3d"] == ["vz_mps", "pitch_mean_rad"], meta.get("columns_3d")
+assert "vz_definition" in meta and "pitch_definition" in meta
+vz, pm = {}, {}
+for o in ("1", "0", "-1"):
+    (r,) = list(csv.DictReader(open(T + "/sw%s.csv" % o)))
+    assert r["status"] == "ok", r
+    vz[o], pm[o] = float(r["vz_mps"]), float(r["pitch_mean_rad"])
+    # the depth rate is the head's z displacement over the last full period / T (T = 1 s)
+    rows = list(csv.DictReader(open(T + "/path%s.csv" % o)))
+    z = {round(float(p["t"]), 6): float(p["z"]) for p in rows}
+    ref = (z[6.0] - z[5.0]) / 1.0
+    assert abs(vz[o] - ref) <= 1e-9 + 1e-9 * abs(ref), (o, vz[o], ref)
+    # the mean pitch: the period mean of swim's pitch column (every 2nd step: trapezoids)
+    P = [(float(p["t"]), float(p["pitch"])) for p in rows if float(p["t"]) >= 5 - 1e-9]
+    mean = sum(0.5 * (a[1] + b[1]) * (b[0] - a[0]) for a, b in zip(P, P[1:]))
+    assert abs(pm[o] - mean) <= 1e-4 * (1e-3 + abs(mean)) + 1e-12, (o, pm[o], mean)
+assert vz["1"] < -0.05 and vz["-1"] > 0.05, vz        # +1 deg dives, -1 deg climbs
+assert abs(vz["1"] + vz["-1"]) <= 1e-9, vz            # the vertical mirror
+assert abs(pm["1"] + pm["-1"]) <= 1e-9 and pm["1"] < -0.05, pm
+assert abs(vz["0"]) < 1e-9 and abs(pm["0"]) < 1e-9, (vz["0"], pm["0"])  # level stays level
+(r,) = list(csv.DictReader(open(T + "/sw40.csv")))
+assert abs(float(r["vz_mps"]) + 0.2536) < 0.02 * 0.2536, r["vz_mps"]
+PY2
+# a resumed 3-D sweep keeps its columns: a cut file resumes to the uninterrupted bytes
+expect 0 "" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/r3.csv"
+cp "$T/r3.csv.json" "$T/c3.csv.json"
+{ head -2 "$T/r3.csv"; sed -n 3p "$T/r3.csv" | head -c 30; } >"$T/c3.csv"
+expect 0 "dropped a partial last row" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/c3.csv"
+check "resumed 3-D sweep = uninterrupted" cmp -s "$T/r3.csv" "$T/c3.csv"
+# a 3-D row without the 3-D columns, and a planar file resumed as 3-D, are refused
+{ head -1 "$T/r3.csv"; sed -n 2p "$T/r3.csv" | sed 's/,[^,]*,[^,]*,ok$/,ok/'; } >"$T/c4.csv"
+cp "$T/r3.csv.json" "$T/c4.csv.json"
+expect 2 "line 2 is not a row of this sweep (22 fields, not 24)" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/c4.csv"
+{ sed -n 1p "$T/r3.csv" | sed 's/,vz_mps,pitch_mean_rad//'; } >"$T/c5.csv"
+cp "$T/r3.csv.json" "$T/c5.csv.json"
+expect 2 "without vz_mps and pitch_mean_rad" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/c5.csv"
+# the planar model through the 3-D path (--3d) has the columns, and stays in its plane
+expect 0 "" "$LH" sweep --3d --freq 1 --amp 30 --waves 1 --duration 3 --quiet --out "$T/p3.csv"
+check "--3d sweep: vz_mps and pitch_mean_rad are 0" test "$(tail -1 "$T/p3.csv" | cut -d, -f22,23,24)" = "0,0,ok"
+# optimize on a 3-D model keeps the planar columns
+expect 0 "" "$LH" optimize --model "$EEL" --freq 0.8:1.2 --amp 20 --waves 1 --duration 3 --evals 4 --design 3 --no-constraint --out "$T/opt3.csv"
+check "optimize on a 3-D model: planar columns" sh -c "! head -1 '$T/opt3.csv' | grep -q vz_mps"
+
+# ---- lateral on a 3-D model: the vertical displacements from the 3-D swimming line ----
+expect 0 "" "$LH" lateral --model "$EEL" --out "$T/lat0.csv"
+expect 0 "" "$LH" lateral --model "$EEL" --pitch-amp 10 --pitch-waves 1 --out "$T/latp.csv"
+expect 0 "" "$LH" lateral --model "$EEL" --pitch-offset 1 --out "$T/lat1.csv"
+expect 0 "" "$LH" lateral --model "$EEL" --pitch-offset -1 --out "$T/latm.csv"
+# AmphiBot III with pitch joints only (a circular section, no weight): its level swim is the
+# planar swim turned into the vertical plane, so its vertical envelope is the planar lateral one
+"$LH" model show --model "$SRC/models/amphibot3.json" >"$T/ab_planar.json"
+/usr/bin/python3 - "$T/ab_planar.json" "$T/abp.json" <<'PY2' && ok || bad "pitch-jointed AmphiBot III model"
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["name"] = "amphibot3_pitch"
+m["modules"]["axis"] = "pitch"
+g = m["gait"]
+g["pitch_amplitude_deg"], g["pitch_waves"] = g["amplitude_deg"], g["waves"]
+json.dump(m, open(sys.argv[2], "w"))
+PY2
+expect 0 "" "$LH" lateral --out "$T/latab.csv"
+expect 0 "" "$LH" lateral --model "$T/abp.json" --out "$T/latabp.csv"
+/usr/bin/python3 - "$T" <<'PY2' && ok || bad "3-D lateral"
+import csv, sys
+T = sys.argv[1]
+rd = lambda f: list(csv.DictReader(open(T + "/" + f)))
+hdr = open(T + "/lat0.csv").readline().strip().split(",")
+assert hdr[-6:] == ["vert_max_m", "vert_max_pct", "vert_half_range_m", "dir_x", "dir_y", "dir_z"], hdr
+f = lambda r, k: float(r[k])
+# a yaw wave alone, level: the body stays in its horizontal plane
+for r in rd("lat0.csv"):
+    assert f(r, "vert_max_m") < 1e-9 and abs(f(r, "dir_z")) < 1e-9, r
+    assert f(r, "lat_max_m") > 0.03, r
+# a pitch wave bends the body up and down: the tail more than the head
+p = rd("latp.csv")
+assert f(p[-1], "vert_max_m") > 0.05 and f(p[-1], "vert_max_m") > f(p[1], "vert_max_m"), p[-1]
+# diving and climbing: u points down / up by the same angle, the envelopes are mirror images
+a, b = rd("lat1.csv"), rd("latm.csv")
+assert f(a[0], "dir_z") < -0.05 and abs(f(a[0], "dir_z") + f(b[0], "dir_z")) < 1e-9, (a[0], b[0])
+u = [f(a[0], k) for k in ("dir_x", "dir_y", "dir_z")]
+assert abs(sum(x * x for x in u) - 1) < 1e-12, u
+for x, y in zip(a, b):
+    for k in ("lat_max_m", "vert_max_m", "vert_half_range_m"):
+        assert abs(f(x, k) - f(y, k)) <= 1e-9 + 1e-7 * f(x, k), (k, x[k], y[k])
+# the pitch-jointed AmphiBot III: vertical envelope = the planar lateral one, no lateral one
+pl, pv = rd("latab.csv"), rd("latabp.csv")
+assert len(pl) == len(pv)
+for x, y in zip(pl, pv):
+    for k1, k2 in (("lat_max_m", "vert_max_m"), ("lat_max_pct", "vert_max_pct"),
+                   ("lat_half_range_m", "vert_half_range_m")):
+        assert abs(f(x, k1) - f(y, k2)) <= 1e-9 * (1 + f(x, k1)), (k1, x[k1], y[k2])
+    assert f(y, "lat_max_m") < 1e-9, y
+    assert abs(f(x, "dir_x") - f(y, "dir_x")) < 1e-9 and abs(f(x, "dir_y") + f(y, "dir_z")) < 1e-9
+PY2
+
+# the definition, recomputed from the midlines of the same steps (K T < t <= (K+1) T, K = 3): a
+# diving eel with a pitch wave, u tilted down
+DIVE="--pitch-offset 1 --pitch-amp 10 --pitch-waves 1"
+expect 0 "" "$LH" lateral --model "$EEL" $DIVE --out "$T/latd.csv"
+expect 0 "" "$LH" midlines --model "$EEL" $DIVE --snapshots 2000 --out "$T/mid3.csv"
+expect 0 "" "$LH" midlines --model "$EEL" $DIVE --cycle 4 --snapshots 1 --out "$T/mid4.csv"
+/usr/bin/python3 - "$T" <<'PY2' && ok || bad "3-D lateral = its definition on the midlines"
+import csv, math, sys
+T = sys.argv[1]
+rows = list(csv.DictReader(open(T + "/mid3.csv"))) + list(csv.DictReader(open(T + "/mid4.csv")))
+snap = {}
+for r in rows:
+    snap.setdefault(round(float(r["t"]), 9), []).append([float(r[k]) for k in ("x", "y", "z")])
+t0 = min(snap)
+head = lambda t: snap[t][0]
+d = [a - b for a, b in zip(head(4.0), head(t0))]  # the head displacement over the cycle
+L = math.sqrt(sum(x * x for x in d))
+u = [x / L for x in d]
+del snap[t0]  # the samples: 3 < t <= 4
+h = [sum(head(t)[k] for t in snap) / len(snap) for k in range(3)]
+lh = math.hypot(u[0], u[1])
+n = [-u[1] / lh, u[0] / lh, 0]
+w = [u[1] * n[2] - u[2] * n[1], u[2] * n[0] - u[0] * n[2], u[0] * n[1] - u[1] * n[0]]
+lat = list(csv.DictReader(open(T + "/latd.csv")))
+got_u = [float(lat[0][k]) for k in ("dir_x", "dir_y", "dir_z")]
+assert max(abs(a - b) for a, b in zip(u, got_u)) < 1e-12 and u[2] < -0.05, (u, got_u)
+for p, r in enumerate(lat):
+    ys = [sum((snap[t][p][k] - h[k]) * n[k] for k in range(3)) for t in snap]
+    vs = [sum((snap[t][p][k] - h[k]) * w[k] for k in range(3)) for t in snap]
+    for key, ref in (("lat_max_m", max(map(abs, ys))), ("lat_half_range_m", (max(ys) - min(ys)) / 2),
+                     ("vert_max_m", max(map(abs, vs))), ("vert_half_range_m", (max(vs) - min(vs)) / 2)):
+        assert abs(float(r[key]) - ref) < 1e-12, (p, key, r[key], ref)
+PY2
+
+# ---- thrust on a 3-D model: along the 3-D u, and the vertical components ----
+expect 0 "" "$LH" thrust --model "$EEL" --pitch-offset 1 --out "$T/th1.csv"
+cp "$T/out" "$T/th1.txt"
+expect 0 "" "$LH" thrust --model "$EEL" --pitch-offset -1 --out "$T/thm.csv"
+expect 0 "" "$LH" thrust --out "$T/thab.csv"
+expect 0 "" "$LH" thrust --model "$T/abp.json" --out "$T/thabp.csv"
+# the steady glide (cycle 30): Newton for a neutrally buoyant body, the period mean of the total
+# fluid force is zero, along u and vertically, while its parts are not
+expect 0 "" "$LH" thrust --model "$EEL" --pitch-offset 1 --cycle 30 --out "$T/th30.csv"
+/usr/bin/python3 - "$T" <<'PY2' && ok || bad "3-D thrust"
+import csv, sys
+T = sys.argv[1]
+rd = lambda f: list(csv.DictReader(open(T + "/" + f)))
+Z = ["reactive_z_n", "caudal_z_n", "lateral_z_n", "axial_z_n"]
+H = ["reactive_n", "caudal_n", "lateral_n", "axial_n"]
+hdr = open(T + "/th1.csv").readline().strip().split(",")
+assert hdr[-10:] == H + ["total_n"] + Z + ["total_z_n"], hdr
+a, b = rd("th1.csv"), rd("thm.csv")
+for x, y in zip(a, b):  # the vertical mirror: the same thrust along u, opposite vertical forces
+    assert abs(sum(float(x[k]) for k in Z) - float(x["total_z_n"])) < 1e-12
+    for k in H:
+        assert abs(float(x[k]) - float(y[k])) < 1e-9, (k, x[k], y[k])
+    for k in Z:
+        assert abs(float(x[k]) + float(y[k])) < 1e-9, (k, x[k], y[k])
+mean = lambda rows, k: sum(float(r[k]) for r in rows) / len(rows)
+assert abs(mean(a, "total_z_n")) > 0.01, mean(a, "total_z_n")  # still settling at cycle 3
+s = rd("th30.csv")
+for ks, tot in ((Z, "total_z_n"), (H, "total_n")):
+    big = max(abs(mean(s, k)) for k in ks)
+    assert big > 0.1 and abs(mean(s, tot)) < 2e-3 * big, (tot, mean(s, tot), big)
+# the pitch-jointed AmphiBot III: the planar thrust along u, bitwise up to rounding
+pl, pv = rd("thab.csv"), rd("thabp.csv")
+assert len(pl) == len(pv)
+for x, y in zip(pl, pv):
+    for k in H + ["total_n"]:
+        assert abs(float(x[k]) - float(y[k])) < 1e-9, (k, x[k], y[k])
+assert max(abs(float(y["lateral_z_n"])) for y in pv) > 0.05
+PY2
+# along u: the horizontal thrust of the same cycle (swim --json's, along the horizontal
+# direction) times the horizontal part of u, plus the vertical force times its vertical part
+expect 0 "" "$LH" swim --model "$EEL" --pitch-offset 1 --duration 4 --json
+/usr/bin/python3 - "$T" <<'PY2' && ok || bad "3-D thrust along u = horizontal and vertical parts"
+import csv, json, math, sys
+T = sys.argv[1]
+o = json.load(open(T + "/out"))
+rows = list(csv.DictReader(open(T + "/th1.csv")))
+uz = float(next(csv.DictReader(open(T + "/lat1.csv")))["dir_z"])  # u of the same cycle
+assert "%.4f)" % uz in open(T + "/th1.txt").read(), uz
+mean = lambda k: sum(float(r[k]) for r in rows) / len(rows)
+for c in ("reactive", "caudal", "lateral", "axial"):
+    ref = math.sqrt(1 - uz * uz) * o["thrust"][c] + uz * mean(c + "_z_n")
+    assert abs(mean(c + "_n") - ref) < 1e-9 * (1e-3 + abs(ref)), (c, mean(c + "_n"), ref)
+PY2
+check "3-D thrust prints the vertical means" grep -q "vertical (earth z, up)" "$T/th1.txt"
+
 # a 3-D run that diverges: exit 1, when and where, no partial output
 sed 's/"cd": 1.75/"cd": 1000/' "$EEL" >"$T/cdx.json"
 expect 1 "diverged at t = .* in joint" "$LH" swim --model "$T/cdx.json" --dt 0.005 --out "$T/div.csv"

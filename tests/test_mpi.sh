@@ -57,6 +57,12 @@ CPG="--freq 0.8,1.0 --amp 30 --waves 0.5,1 --cpg --duration 2 --quiet"
 "$L" sweep $CPG --out "$T/cpg_ref.csv"
 expect 0 "" $MPIRUN -np 3 "$L" sweep $CPG --out "$T/cpg3.csv"
 check "CPG sweep, -np 3: the same CSV" cmp -s "$T/cpg_ref.csv" "$T/cpg3.csv"
+# a 3-D model (the planar one through the 3-D path, --3d): the rows with vz_mps, pitch_mean_rad
+D3="--3d --freq 1 --amp 25,35 --waves 0.5,1 --duration 2 --quiet"
+"$L" sweep $D3 --out "$T/d3_ref.csv"
+check "3-D sweep: the 3-D columns" grep -q ",vz_mps,pitch_mean_rad,status$" "$T/d3_ref.csv"
+expect 0 "" $MPIRUN -np 3 "$L" sweep $D3 --out "$T/d3_3.csv"
+check "3-D sweep, -np 3: the same CSV" cmp -s "$T/d3_ref.csv" "$T/d3_3.csv"
 
 # ---- more ranks than gaits: 1 gait on 3 ranks, 2 gaits on 3 ranks ----
 "$L" sweep --freq 1 --amp 30 --waves 1 --duration 2 --quiet --out "$T/one_ref.csv"

@@ -5,7 +5,8 @@
  *   the earth-frame speed and the head-frame mean of the paper's printed formula);
  * - lh_sweep: a grid (any list) of gaits on every core, one result per gait (5.3.1, 5.3.2);
  * - lh_lateral: the lateral envelope of the body over one cycle (Fig. 9);
- * - lh_thrust_cycle: the four thrust components at every step of one cycle (Fig. 10);
+ * - lh_thrust_cycle: the four thrust components at every step of one cycle (Fig. 10; in 3-D
+ *   lh_thrust_cycle3d);
  * - lh_record: the midline and thrust at a frame rate, and every period (animations, viewer).
  *
  * Like the rest of the library: no printing, no exit; only lh_sweep allocates (one lhData per
@@ -101,6 +102,11 @@ typedef struct lhLateral {
   double arc[LH_MIDLINE_MAX];            /* each vertex's distance from the nose, straight, m */
   double lat_max[LH_MIDLINE_MAX];        /* max |y| over the cycle, m */
   double lat_half_range[LH_MIDLINE_MAX]; /* (max y - min y) / 2 over the cycle, m */
+  /* in 3-D (docs/3d.md, Outputs); a planar model: dir3 = (dir, 0), the rest 0 */
+  double dir3[3];                         /* u3: unit 3-D head displacement over the cycle */
+  double head_mean_z;                     /* mean head height over the cycle, m */
+  double vert_max[LH_MIDLINE_MAX];        /* max |v| over the cycle, m */
+  double vert_half_range[LH_MIDLINE_MAX]; /* (max v - min v) / 2 over the cycle, m */
 } lhLateral;
 
 /* Swim from rest with gait g and step dt and measure, for each midline vertex, the lateral
@@ -110,6 +116,12 @@ typedef struct lhLateral {
  * lh_run status (d->msg), or LH_ERR_ARG when the cycle was not completed or the head did not
  * move. */
 int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, lhLateral* out);
+/* On a 3-D model lh_lateral also measures the vertical displacement v = (p - h3) . w of each
+ * vertex p (lh_midline3d) from the 3-D mean swimming line: through h3 = (head_mean, head_mean_z),
+ * the mean 3-D head position, along u3 (dir3); w = u3 x n, n = (-dir[1], dir[0], 0) the
+ * horizontal normal of the lateral displacement y = (p - h3) . n (which is the same y as in the
+ * plane); w is the unit vector across the swimming line in the vertical plane through it, up
+ * ((0, 0, 1) when u3 is horizontal). */
 
 /* The number of samples lh_thrust_cycle gives for one cycle: an upper bound to size its arrays. */
 long lh_cycle_samples(const lhGait* g, double dt);
@@ -121,6 +133,13 @@ long lh_cycle_samples(const lhGait* g, double dt);
  * Runs the cycle twice (once for u). Returns as lh_lateral. */
 int lh_thrust_cycle(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
                     double* t, double* thrust, long* ns, double dir[2]);
+/* The same in 3-D (docs/3d.md): the four thrust forces projected on u3, the unit 3-D head
+ * displacement over the cycle (lhPeriodStat.dir3), in thrust[4 k + c], and their vertical (earth
+ * z, up) components lhObs.thrust_z in thrust_z[4 k + c] (may be NULL), N; dir3 (may be NULL) gets
+ * u3. lh_thrust_cycle projects a 3-D model's forces on the horizontal u. A planar model gives
+ * lh_thrust_cycle's thrust bitwise, thrust_z 0 and u3 = (u, 0). */
+int lh_thrust_cycle3d(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, long cap,
+                      double* t, double* thrust, double* thrust_z, long* ns, double dir3[3]);
 
 /* ---- recordings: what an animation or the viewer draws ------------------------------------ */
 

@@ -260,6 +260,8 @@ typedef struct lhObs {
                               give, none taken back (docs/conventions.md, Power and energy), W */
   int saturated;           /* motors whose torque the servo's limits cut at this state (0 without
                               lhModel.saturate) */
+  double thrust_z[4];      /* the vertical (earth z, up) components of the four thrust forces, N; 0
+                              for a planar model (docs/3d.md) */
 } lhObs;
 
 enum { LH_THRUST_REACTIVE = 0, LH_THRUST_CAUDAL = 1, LH_THRUST_LATERAL = 2, LH_THRUST_AXIAL = 3 };
@@ -430,6 +432,12 @@ typedef struct lhPeriodStat {
                                power_motor_positive, the thrusts the period means along dir;
                                NaN when a factor is undefined or the power is 0 */
   double saturated_fraction; /* fraction of the period's samples with a motor saturated */
+  /* in 3-D (docs/3d.md, Outputs); a planar model: vz = 0, pitch = 0, dir3 = (dir, 0) */
+  double vz;      /* depth rate (z((k+1)T) - z(kT)) / T, z the earth-frame head height (up), the
+                     boundaries as for speed; m/s */
+  double pitch;   /* period mean of the head's pitch (Z-Y-X, as lh_head_pose), one sample per step
+                     as the powers; rad */
+  double dir3[3]; /* the 3-D head displacement over the period as a unit vector (NaN if zero) */
 } lhPeriodStat;
 
 #define LH_STANDARD_GRAVITY                                                                        \

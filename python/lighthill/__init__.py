@@ -16,14 +16,14 @@ except ImportError as _e:
 
 from ._errors import DivergedError, GaitError, LighthillError, ModelError
 from . import _lib
-from ._api import (SWEEP_COLUMNS, THRUST_COMPONENTS, Gait, Model, OptimizeResult, Result,
-                   Simulation, SweepResult, accel, lateral, optimize, record, swim, sweep,
-                   thrust_cycle)
+from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, Gait, Model,
+                   OptimizeResult, Result, Simulation, SweepResult, accel, accel3d, lateral,
+                   optimize, record, swim, sweep, thrust_cycle)
 
 __version__ = _lib.VERSION
 LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
            "DivergedError", "Model", "Gait", "Simulation", "Result", "SweepResult", "swim",
-           "accel", "sweep", "lateral", "thrust_cycle", "record", "optimize", "OptimizeResult",
-           "THRUST_COMPONENTS", "SWEEP_COLUMNS"]
+           "accel", "accel3d", "sweep", "lateral", "thrust_cycle", "record", "optimize",
+           "OptimizeResult", "THRUST_COMPONENTS", "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]

@@ -12,8 +12,9 @@ import numpy as np
 from . import _lib as L
 from ._errors import DivergedError, GaitError, LighthillError, ModelError
 
-__all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "accel", "sweep",
-           "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS"]
+__all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "accel", "accel3d",
+           "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS",
+           "SWEEP_COLUMNS_3D"]
 
 THRUST_COMPONENTS = ("reactive", "caudal", "lateral", "axial")
 SWEEP_COLUMNS = ("freq_hz", "amp_deg", "waves", "turn", "speed_mps", "thrust_reactive_n",
@@ -21,6 +22,8 @@ SWEEP_COLUMNS = ("freq_hz", "amp_deg", "waves", "turn", "speed_mps", "thrust_rea
                  "torque_limited", "radius_m", "power_motor_w", "power_motor_positive_w",
                  "power_drag_w", "power_caudal_w", "power_spring_w", "cost_of_transport",
                  "energy_per_m_j", "efficiency", "saturated_fraction", "status")
+# a 3-D model's sweep (docs/3d.md): the depth rate and the mean pitch before status
+SWEEP_COLUMNS_3D = SWEEP_COLUMNS[:-1] + ("vz_mps", "pitch_mean_rad", "status")
 # the energy columns and the lhPeriodStat fields they come from
 _ENERGY = (("power_motor_w", "power_motor"), ("power_motor_positive_w", "power_motor_positive"),
            ("power_drag_w", "power_drag"), ("power_caudal_w", "power_caudal"),
@@ -646,6 +649,34 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
     return eta0_dot, q, t
 
 
+def accel3d(model, r, rdot, eta0, tau, quat0=None):
+    """Forward dynamics in 3-D with the head's orientation (lh_accel3d, docs/3d.md): any model,
+    through the 3-D path, as `lighthill accel` on a 3-D model. r (n,) rad, rdot (n,) rad/s, eta0
+    (6,) the head twist (V_x, V_y, V_z m/s, Omega_x, Omega_y, Omega_z rad/s) in the head frame,
+    all six entries free; tau (n,) total torque on each joint, N m; quat0 (4,) the head's
+    orientation, earth from head (w, x, y, z; None: level, (1, 0, 0, 0)): it sets the direction
+    of gravity in the head frame (normalised here; a zero or non-finite one is refused). Returns
+    (eta0_dot (6,) m/s^2, rad/s^2 in the head frame, rddot (n,) rad/s^2)."""
+    model = _model_arg(model)
+    n = model.njnt
+    r = _array("r", r, n)
+    rdot = _array("rdot", rdot, n)
+    eta0 = _array("eta0", eta0, 6)
+    tau = _array("tau", tau, n)
+    q = None
+    if quat0 is not None:
+        q = _array("quat0", quat0, 4)
+        if not np.dot(q, q) > 0:
+            raise ValueError("quat0: a zero quaternion is no orientation")
+    d = _aligned(L.SIZEOF_DATA)
+    eta0_dot, out = np.zeros(6), np.zeros(n)
+    st = L.lh_accel3d(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0),
+                      None if q is None else _ptr(q), _ptr(tau), _ptr(eta0_dot), _ptr(out))
+    if st:
+        _raise(st, _status_text(st))
+    return eta0_dot, out
+
+
 # ---- a simulation stepped from Python -------------------------------------------------------------
 _CTRL = {"gait": L.LH_CTRL_GAIT, "setpoint": L.LH_CTRL_SETPOINT, "torque": L.LH_CTRL_TORQUE,
          "ideal": L.LH_CTRL_IDEAL}
@@ -801,7 +832,8 @@ class Simulation:
         """Observables at the current state (lh_observe; runs the pipeline once, refreshing tau):
         kinetic, spring, energy (J), impulse (3,) (P_x, P_y N s, L_z N m s), p_motor, p_spring,
         p_drag, p_caudal (W), thrust (4, 2) earth-frame force vectors (reactive body, caudal,
-        lateral drag, axial drag; N), max_motor_torque (N m)."""
+        lateral drag, axial drag; N; horizontal components), thrust_z (4,) their vertical (earth
+        z, up) components (N; 0 for a planar model), max_motor_torque (N m)."""
         o = L.lhObs()
         st = L.lh_observe(self._mp, self._dp, byref(o))
         if st:
@@ -811,7 +843,16 @@ class Simulation:
                       p_motor=o.p_motor, p_spring=o.p_spring, p_drag=o.p_drag,
                       p_caudal=o.p_caudal,
                       thrust=np.array([o.thrust[k][:] for k in range(4)]),
-                      max_motor_torque=o.max_motor_torque)
+                      thrust_z=np.array(o.thrust_z[:]), max_motor_torque=o.max_motor_torque)
+
+    def impulse6(self):
+        """All six components of the earth-frame impulse of bodies and added fluid at the
+        current state (lh_impulse6, docs/3d.md): (P_x, P_y, P_z) N s, (L_x, L_y, L_z) N m s about
+        the earth origin. A planar model: (P_x, P_y, 0, 0, 0, L_z), observe()'s impulse. Valid
+        after reset, step or observe (the kinematics of the last evaluation)."""
+        P = np.zeros(6)
+        L.lh_impulse6(self._mp, self._dp, _ptr(P))
+        return P
 
     def head_pose(self):
         """The head pose at the current state (lh_head_pose): a Result with pos (3,) m, quat (4,)
@@ -829,6 +870,13 @@ class Simulation:
         k = L.lh_midline(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(a))
         return (x[:k], y[:k], a[:k]) if arc else (x[:k], y[:k])
 
+    def midline3d(self, arc=False):
+        """The 3-D midline (lh_midline3d): (x, y, z) earth positions (m, z up) of the vertices of
+        midline(); z = 0 for a planar model; with arc=True also the arc lengths, m."""
+        x, y, z, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(4))
+        k = L.lh_midline3d(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(z), _ptr(a))
+        return (x[:k], y[:k], z[:k], a[:k]) if arc else (x[:k], y[:k], z[:k])
+
     def __repr__(self):
         return "<lighthill.Simulation of %s at t = %g s, control %s>" % (
             self.model.name, self.time, self.control)
@@ -840,12 +888,12 @@ class SweepResult(Result):
 
     def to_pandas(self):
         import pandas  # optional
-        return pandas.DataFrame({k: self[k] for k in SWEEP_COLUMNS})
+        return pandas.DataFrame({k: self[k] for k in self})
 
     def rows(self):
         """The rows as dicts (handy without pandas)."""
         n = len(self["status"])
-        return [{k: self[k][i] for k in SWEEP_COLUMNS} for i in range(n)]
+        return [{k: self[k][i] for k in self} for i in range(n)]
 
 
 _FORWARD = dict(freq=[0.4, 0.6, 0.8, 1.0], amp_deg=[25.0, 30.0, 35.0, 40.0, 45.0],
@@ -863,8 +911,9 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     waves, turn, speed_mps, thrust_{reactive,caudal,lateral,axial}_n, max_motor_torque_nm,
     torque_limited (1.0/0.0, NaN where the CSV is empty), radius_m (NaN for turn == 0), the
     energy columns power_{motor,motor_positive,drag,caudal,spring}_w, cost_of_transport,
-    energy_per_m_j, efficiency, saturated_fraction (the last full period), status
-    (str: ok, short, diverged, singular, invalid, error)); as_frame=True gives a
+    energy_per_m_j, efficiency, saturated_fraction (the last full period), for a 3-D model
+    vz_mps (the depth rate) and pitch_mean_rad (the mean head pitch) of that period (docs/3d.md;
+    SWEEP_COLUMNS_3D), status (str: ok, short, diverged, singular, invalid, error)); as_frame=True gives a
     pandas.DataFrame. A diverging gait is a row with status 'diverged' and NaN values. The other
     gait fields (ramp, CPG rates) are the model's gait; cpg=True uses the CPG. GaitError when a
     gait or dt is refused (the CLI refuses those before running too).
@@ -908,14 +957,15 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     st = L.lh_sweep(model._p, gaits, n, byref(o), threads, results, None, None, err, len(err))
     if st:
         _raise(st, _text(err))
-    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:-1]}
+    names = SWEEP_COLUMNS_3D if model.is_3d else SWEEP_COLUMNS
+    cols = {k: np.full(n, np.nan) for k in names[4:-1]}
     status = [_result_columns(cols, i, results[i], grid[3, i] != 0, speed_metric == "head")
               for i in range(n)]
     out = SweepResult(freq_hz=grid[0].copy(), amp_deg=grid[1].copy(), waves=grid[2].copy(),
                       turn=grid[3].copy())
     out.update(cols)
     out["status"] = np.array(status, dtype=str)
-    out = SweepResult((k, out[k]) for k in SWEEP_COLUMNS)
+    out = SweepResult((k, out[k]) for k in names)
     return out.to_pandas() if as_frame else out
 
 
@@ -934,6 +984,9 @@ def _result_columns(cols, i, r, turning, head=False):
             cols["radius_m"][i] = res.radius
         for col, field in _ENERGY:
             cols[col][i] = getattr(r.last, field)
+        if "vz_mps" in cols:  # a 3-D model
+            cols["vz_mps"][i] = r.last.vz
+            cols["pitch_mean_rad"][i] = r.last.pitch
     return L.lh_sweep_status(byref(r)).decode()
 
 
@@ -1080,7 +1133,9 @@ def lateral(model, gait=None, dt=5e-4, cycle=3):
     midline vertex, head to tail tip, arc (m, from the nose along the straight body), lat_max (max
     |y|, m) and lat_half_range ((max y - min y)/2, m), y the displacement from the mean swimming
     line; plus dir (2,) the unit head displacement over the cycle, head_mean (2,) m, samples,
-    cycle."""
+    cycle. A 3-D model (docs/3d.md) also gets dir3 (3,) the unit 3-D head displacement,
+    head_mean_z (m), vert_max and vert_half_range (m, per vertex) of the vertical displacement
+    from the 3-D mean swimming line (the columns vert_* of `lighthill lateral`)."""
     model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
     d = _aligned(L.SIZEOF_DATA)
     out = L.lhLateral()
@@ -1088,32 +1143,51 @@ def lateral(model, gait=None, dt=5e-4, cycle=3):
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     k = out.np
-    return Result(cycle=int(out.cycle), samples=int(out.samples),
-                  dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
-                  arc=np.array(out.arc[:k]), lat_max=np.array(out.lat_max[:k]),
-                  lat_half_range=np.array(out.lat_half_range[:k]))
+    r = Result(cycle=int(out.cycle), samples=int(out.samples),
+               dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
+               arc=np.array(out.arc[:k]), lat_max=np.array(out.lat_max[:k]),
+               lat_half_range=np.array(out.lat_half_range[:k]))
+    if model.is_3d:
+        r.update(dir3=np.array(out.dir3[:]), head_mean_z=float(out.head_mean_z),
+                 vert_max=np.array(out.vert_max[:k]),
+                 vert_half_range=np.array(out.vert_half_range[:k]))
+    return r
 
 
 def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
     """The four thrust components at every step of cycle K (lh_thrust_cycle, Fig. 10): t (ns,) s
     and thrust (ns, 4) N, columns reactive body, caudal, lateral drag, axial drag (earth-frame
     forces projected on dir, the unit head displacement over the cycle); mean (4,) the cycle means
-    (sum of thrust dt / T, as `lighthill thrust` prints them), dir (2,), cycle."""
+    (sum of thrust dt / T, as `lighthill thrust` prints them), dir (2,), cycle. A 3-D model
+    (lh_thrust_cycle3d, docs/3d.md): thrust along dir (3,), the unit 3-D head displacement, and
+    thrust_z (ns, 4) the vertical (earth z, up) components of the same forces, N, with their
+    cycle means mean_z (4,) (the columns *_z_n of `lighthill thrust`)."""
     model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
     cap = L.lh_cycle_samples(byref(g), dt)
     t = np.zeros(cap)
     thr = np.zeros((cap, 4))
     ns = c_long(0)
-    u = np.zeros(2)
     d = _aligned(L.SIZEOF_DATA)
-    st = L.lh_thrust_cycle(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
-                           byref(ns), _ptr(u))
+    dim3 = model.is_3d
+    u = np.zeros(3 if dim3 else 2)
+    thz = np.zeros((cap, 4))
+    if dim3:
+        st = L.lh_thrust_cycle3d(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
+                                 _ptr(thz), byref(ns), _ptr(u))
+    else:
+        st = L.lh_thrust_cycle(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
+                               byref(ns), _ptr(u))
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     k = ns.value
     thr = thr[:k].copy()
-    return Result(cycle=cycle, t=t[:k].copy(), thrust=thr, dir=u,
-                  mean=(thr * dt).sum(axis=0) / (1.0 / g.freq), columns=THRUST_COMPONENTS)
+    T = 1.0 / g.freq
+    r = Result(cycle=cycle, t=t[:k].copy(), thrust=thr, dir=u,
+               mean=(thr * dt).sum(axis=0) / T, columns=THRUST_COMPONENTS)
+    if dim3:
+        thz = thz[:k].copy()
+        r.update(thrust_z=thz, mean_z=(thz * dt).sum(axis=0) / T)
+    return r
 
 
 # ---- recordings (what lighthill.animate and `lighthill view` draw) -------------------------------

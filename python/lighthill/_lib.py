@@ -51,7 +51,7 @@ class lhObs(Structure):
                 ("p_motor", c_double), ("p_spring", c_double), ("p_drag", c_double),
                 ("p_caudal", c_double), ("thrust", (c_double * 2) * 4),
                 ("max_motor_torque", c_double), ("p_motor_positive", c_double),
-                ("saturated", c_int)]
+                ("saturated", c_int), ("thrust_z", c_double * 4)]
 
 
 class lhPeriodStat(Structure):
@@ -60,7 +60,8 @@ class lhPeriodStat(Structure):
                 ("power_motor", c_double), ("power_motor_positive", c_double),
                 ("power_drag", c_double), ("power_caudal", c_double), ("power_spring", c_double),
                 ("cost_of_transport", c_double), ("energy_per_m", c_double),
-                ("efficiency", c_double), ("saturated_fraction", c_double)]
+                ("efficiency", c_double), ("saturated_fraction", c_double),
+                ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3)]
 
 
 class lhResult(Structure):
@@ -97,7 +98,9 @@ class lhLateral(Structure):
     _fields_ = [("cycle", c_long), ("np", c_int), ("samples", c_long), ("dir", c_double * 2),
                 ("head_mean", c_double * 2), ("arc", c_double * LH_MIDLINE_MAX),
                 ("lat_max", c_double * LH_MIDLINE_MAX),
-                ("lat_half_range", c_double * LH_MIDLINE_MAX)]
+                ("lat_half_range", c_double * LH_MIDLINE_MAX), ("dir3", c_double * 3),
+                ("head_mean_z", c_double), ("vert_max", c_double * LH_MIDLINE_MAX),
+                ("vert_half_range", c_double * LH_MIDLINE_MAX)]
 
 
 class lhModelFault(Structure):
@@ -256,6 +259,11 @@ lh_record = _proto("lh_record", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts)
 lh_cycle_samples = _proto("lh_cycle_samples", c_long, POINTER(lhGait), c_double)
 lh_thrust_cycle = _proto("lh_thrust_cycle", c_int, P, P, POINTER(lhGait), c_double, c_long, c_long,
                          P, P, POINTER(c_long), P)
+lh_thrust_cycle3d = _proto("lh_thrust_cycle3d", c_int, P, P, POINTER(lhGait), c_double, c_long,
+                           c_long, P, P, P, POINTER(c_long), P)
+lh_impulse6 = _proto("lh_impulse6", None, P, P, P)
+lh_accel3d = _proto("lh_accel3d", c_int, P, P, P, P, P, P, P, P, P)
+lh_midline3d = _proto("lh_midline3d", c_int, P, P, P, P, P, P)
 
 OPT_EVAL_FN = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(lhOptEval), c_void_p)
 lh_model_set_values = _proto("lh_model_set_values", c_int, P, c_int, POINTER(c_char_p),

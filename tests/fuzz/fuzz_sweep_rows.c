@@ -1,8 +1,8 @@
 /* libFuzzer target for the rows of a sweep CSV being resumed (app/sweep_rows.c): any bytes, cut
  * into lines as lighthill sweep does, must be accepted or refused with a message, never crash or
- * read outside the line; an accepted row must have 13 fields inside the line, the gait fields
- * finite. Built by scripts/fuzz.sh with -fsanitize=fuzzer,address,undefined, and by the normal
- * build with fuzz_main.c as a corpus replay test. */
+ * read outside the line; an accepted row must have its 22 (a 3-D model's: 24) fields inside the
+ * line, the gait fields finite. Built by scripts/fuzz.sh with -fsanitize=fuzzer,address,undefined,
+ * and by the normal build with fuzz_main.c as a corpus replay test. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -22,16 +22,19 @@ int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   while (p < size) {
     const char* nl = memchr(buf + p, '\n', size - p);
     size_t len = nl ? (size_t)(nl - (buf + p)) : size - p;
-    sweepRow row;
-    char err[200];
-    err[0] = 0;
-    if (sweep_row_parse(buf + p, len, &row, err, sizeof(err)) == 0) {
-      for (int k = 0; k < SWEEP_NCOL; k++)
-        if (row.field[k] < buf + p || row.field[k] + row.len[k] > buf + p + len) abort();
-      for (int k = 0; k < 4; k++)
-        if (!isfinite(row.gait[k])) abort();
-    } else if (!err[0]) {
-      abort(); /* a refusal says why */
+    for (int dim3 = 0; dim3 < 2; dim3++) { /* a planar and a 3-D model's rows */
+      sweepRow row;
+      char err[200];
+      err[0] = 0;
+      if (sweep_row_parse(buf + p, len, dim3, &row, err, sizeof(err)) == 0) {
+        if (row.nf != (dim3 ? SWEEP_NCOL : SWEEP_NCOL_PLANAR)) abort();
+        for (int k = 0; k < row.nf; k++)
+          if (row.field[k] < buf + p || row.field[k] + row.len[k] > buf + p + len) abort();
+        for (int k = 0; k < 4; k++)
+          if (!isfinite(row.gait[k])) abort();
+      } else if (!err[0]) {
+        abort(); /* a refusal says why */
+      }
     }
     p += len + 1;
   }

@@ -32,3 +32,110 @@ def test_3d_gait_and_pose(root):
     assert abs(np.dot(p.quat, p.quat) - 1) < 1e-12
     with np.testing.assert_raises(lh.GaitError):
         lh.Gait(pitch_amp_deg=100, pitch_offset_deg=90)
+
+
+def test_impulse6_planar(model):
+    """A planar model's 6-D impulse: observe()'s (P_x, P_y, L_z), nothing out of the plane."""
+    sim = lh.Simulation(model)
+    sim.step(5e-4, 1000)
+    o = sim.observe()
+    P = sim.impulse6()
+    assert P.shape == (6,) and abs(P[0]) > 0.1
+    assert np.allclose(P[[0, 1, 5]], o.impulse, rtol=1e-12, atol=1e-15), (P, o.impulse)
+    assert list(P[2:5]) == [0, 0, 0]
+
+
+def test_impulse6_3d(root):
+    """eel3d with a pitch wave: observe()'s impulse holds (P_x, P_y, L_z) of the 6-D impulse;
+    with the reactive forces alone (no drag, no caudal force) and neutral buoyancy no external
+    force acts, so the linear impulse of bodies and fluid stays 0 from rest while the body
+    moves; with drag it does not."""
+    m = lh.Model.load(root + "/models/eel3d.json")
+    g = m.default_gait().replace(pitch_amp_deg=10, pitch_waves=1.0)
+    for hydro, conserved in ((dict(resistive=False, caudal=False), True), ({}, False)):
+        sim = lh.Simulation(m.with_hydro(**hydro) if hydro else m, g)
+        sim.step(5e-4, 2000)
+        o = sim.observe()
+        P = sim.impulse6()
+        assert np.allclose(P[[0, 1, 5]], o.impulse, rtol=1e-12, atol=1e-15), (P, o.impulse)
+        assert abs(sim.midline3d()[2]).max() > 1e-3  # the pitch wave moves it vertically
+        if conserved:
+            assert np.abs(P[:3]).max() < 1e-8, P
+        else:
+            assert abs(P[0]) > 0.1 and abs(P[2]) > 1e-3, P
+
+
+def test_accel3d_planar(model):
+    """The planar model through the 3-D path, level: the planar kernel's accelerations."""
+    rng = np.random.default_rng(5)
+    n = model.njnt
+    r, rdot, tau = rng.uniform(-0.5, 0.5, n), rng.uniform(-3, 3, n), rng.uniform(-0.5, 0.5, n)
+    eta0 = [0.3, -0.1, 0, 0, 0, 0.7]
+    e, rdd = lh.accel(model, r, rdot, eta0, tau)
+    e3, rdd3 = lh.accel3d(model, r, rdot, eta0, tau, quat0=[1, 0, 0, 0])
+    assert np.allclose(e3, e, rtol=1e-10, atol=1e-10) and np.allclose(rdd3, rdd, rtol=1e-10,
+                                                                      atol=1e-10)
+    assert abs(e[0]) > 0.01
+
+
+def test_accel3d_equals_cli(root, cli):
+    import json
+    path = root + "/models/eel3d.json"
+    m = lh.Model.load(path)
+    rng = np.random.default_rng(6)
+    n = m.njnt
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    s = dict(r=rng.uniform(-0.3, 0.3, n).tolist(), rdot=rng.uniform(-2, 2, n).tolist(),
+             tau=rng.uniform(-0.3, 0.3, n).tolist(), eta0=rng.uniform(-0.3, 0.3, 6).tolist(),
+             quat0=q.tolist())
+    j = json.loads(cli("accel", "--model", path, input=json.dumps(s)))
+    e, rdd = lh.accel3d(m, s["r"], s["rdot"], s["eta0"], s["tau"], s["quat0"])
+    assert e.tolist() == j["eta0_dot"] and rdd.tolist() == j["rddot"]
+
+
+def test_accel3d_gravity(root):
+    """At rest and straight, gravity and buoyancy alone: eel3d's centres of buoyancy 5 mm above
+    its centres of mass give a restoring roll moment rho V g h sin(phi), so the roll
+    acceleration goes as -sin(phi) (quat0 sets gravity's direction; its norm does not matter);
+    a body heavier than the water it displaces sinks, and upside down it accelerates the other
+    way in its own frame."""
+    m = lh.Model.load(root + "/models/eel3d.json")
+    z = np.zeros(m.njnt)
+    rolled = lambda deg: [np.cos(np.radians(deg) / 2), np.sin(np.radians(deg) / 2), 0, 0]
+    w = {d: lh.accel3d(m, z, z, np.zeros(6), z, rolled(d))[0] for d in (10, 20, -10)}
+    level = lh.accel3d(m, z, z, np.zeros(6), z)[0]
+    assert w[10][3] < -1 and abs(level[3]) < 1e-12, (w[10], level)
+    assert abs(w[20][3] / w[10][3] - np.sin(np.radians(20)) / np.sin(np.radians(10))) < 1e-9
+    assert abs(w[-10][3] + w[10][3]) < 1e-12 * abs(w[10][3])
+    e2 = lh.accel3d(m, z, z, np.zeros(6), z, 2 * np.array(rolled(10)))[0]
+    assert np.allclose(e2, w[10], rtol=1e-12, atol=1e-12)
+    heavy = m.with_values({"segment.volume": 0.8 * 0.218 / 1000})
+    down = lh.accel3d(heavy, z, z, np.zeros(6), z)[0]
+    up = lh.accel3d(heavy, z, z, np.zeros(6), z, [0, 1, 0, 0])[0]  # rolled 180 deg
+    assert down[2] < -0.5 and abs(up[2] + down[2]) < 1e-9 * abs(down[2]), (down, up)
+    with np.testing.assert_raises(ValueError):
+        lh.accel3d(m, z, z, np.zeros(6), z, [0, 0, 0, 0])
+
+
+def test_3d_lateral_thrust_sweep(root):
+    """The 3-D measurements from Python: the CLI's columns (docs/3d.md)."""
+    m = lh.Model.load(root + "/models/eel3d.json")
+    g = m.default_gait().replace(pitch_offset_deg=1.0)
+    lat = lh.lateral(m, g)
+    assert lat.dir3[2] < -0.05 and abs(np.dot(lat.dir3, lat.dir3) - 1) < 1e-12
+    assert lat.vert_max.shape == lat.lat_max.shape and lat.vert_max.max() > 1e-3
+    th = lh.thrust_cycle(m, g)
+    assert th.thrust_z.shape == th.thrust.shape and th.dir.shape == (3,)
+    assert np.allclose(th.mean_z, (th.thrust_z * 5e-4).sum(axis=0))
+    assert "thrust_z" not in lh.thrust_cycle(lh.Model.amphibot3())
+    import json
+    j = json.loads(m.to_json())
+    j["gait"]["pitch_offset_deg"] = 1.0  # the sweep runs the model's gait at each grid point
+    dive = lh.Model.from_json(json.dumps(j))
+    sw = lh.sweep(dive, freq=[1], amp_deg=[20], waves=[1], duration=3, stop_distance=0)
+    assert tuple(sw) == lh.SWEEP_COLUMNS_3D and sw.vz_mps[0] < -0.02 and sw.pitch_mean_rad[0] < 0
+    flat = lh.sweep(m, freq=[1], amp_deg=[20], waves=[1], duration=3, stop_distance=0)
+    assert abs(flat.vz_mps[0]) < 1e-9 and abs(flat.pitch_mean_rad[0]) < 1e-9
+    sw2 = lh.sweep(lh.Model.amphibot3(), freq=[1], amp_deg=[20], waves=[1], duration=2)
+    assert tuple(sw2) == lh.SWEEP_COLUMNS
