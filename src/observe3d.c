@@ -94,12 +94,14 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
     zyx(R, ypr);
     d->pose[j][0] = d->pos3[j][0], d->pose[j][1] = d->pos3[j][1], d->pose[j][2] = ypr[0];
     const double* eta = d->eta[j];
-    if (full) {
+    if (full) { /* energy and impulse: not what the run metrics need */
       double p[6], Pj[6];
       lhu_mat6_vec(p, m->body_Mtot3[j], eta);
       o->kinetic += 0.5 * dot6(eta, p);
       body_impulse(m, d, j, Pj);
       o->impulse[0] += Pj[0], o->impulse[1] += Pj[1], o->impulse[2] += Pj[5];
+    }
+    if (m->body_segment[j]) { /* the resistive forces' power (the run metrics read it) */
       double Fres[6];
       for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
       o->p_drag += dot6(Fres, eta);
@@ -124,7 +126,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   }
   {
     double e[3];
-    if (full) o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    o->p_caudal = dot6(d->F_caudal, d->eta[n]);
     rot_vec(e, d->rot3[n], d->F_caudal);
     o->thrust[LH_THRUST_CAUDAL][0] = e[0], o->thrust[LH_THRUST_CAUDAL][1] = e[1];
     o->thrust_z[LH_THRUST_CAUDAL] = e[2];
@@ -133,12 +135,14 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
     double pw = d->tau[j] * rdot[j - 1];
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       o->p_motor += pw;
+      if (pw > 0) o->p_motor_positive += pw;
       if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
     } else {
       o->p_spring += pw;
       o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
     }
   }
+  o->saturated = d->saturated;
 }
 
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,

@@ -46,6 +46,19 @@ assert "z" not in a and b["z"] == 0, (a.keys(), b["z"])
 for k in ("x", "y", "yaw", "speed"):
     assert abs(a[k] - b[k]) <= 1e-10 * (1 + abs(a[k])), (k, a[k], b[k])
 PY
+# ... and the same powers and energy figures, with the servo's limits on
+expect 0 "" "$LH" swim --duration 3 --json --saturate
+cp "$T/out" "$T/planar_sat.json"
+expect 0 "" "$LH" swim --duration 3 --json --saturate --3d
+/usr/bin/python3 - "$T/planar_sat.json" "$T/out" <<'PY' && ok || bad "--3d = planar: powers"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+pairs = [(a["power"][k], b["power"][k], k) for k in a["power"]]
+pairs += [(a[k], b[k], k) for k in ("cost_of_transport", "energy_per_m_j", "efficiency",
+                                     "saturated_fraction", "max_motor_torque")]
+for x, y, k in pairs:
+    assert abs(x) > 1e-3 and abs(x - y) <= 1e-9 * (1 + abs(x)), (k, x, y)
+PY
 
 # model keys: bad values and types name the key
 bad_key() { # PATTERN SED-EXPRESSION
