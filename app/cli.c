@@ -175,7 +175,13 @@ int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* re
   char buf[PATH_MAX + 1], dir[CLI_PATHMAX];
   struct stat sb;
   const char* base = NULL;
-  if (stat(path, &sb) == 0) { /* it exists: follow symlinks to the file itself */
+  int st = stat(path, &sb), err = errno;
+  if (st != 0 && err == ENOENT && lstat(path, &sb) == 0 && !S_ISLNK(sb.st_mode)) {
+    /* created between the two calls (another process's output): look again */
+    st = stat(path, &sb);
+    err = errno;
+  }
+  if (st == 0) { /* it exists: follow symlinks to the file itself */
     if (!S_ISREG(sb.st_mode)) {
       cli_error(cmd,
                 "%s: '%s' is %s: outputs are written to a temporary file and renamed over the "
@@ -187,11 +193,11 @@ int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* re
       cli_error(cmd, "%s: cannot resolve '%s': %s", o, path, strerror(errno));
       return CLI_EXIT_USAGE;
     }
-  } else if (errno != ENOENT) {
-    cli_error(cmd, "%s: cannot write '%s': %s", o, path, strerror(errno));
+  } else if (err != ENOENT) {
+    cli_error(cmd, "%s: cannot write '%s': %s", o, path, strerror(err));
     return CLI_EXIT_USAGE;
   } else {
-    if (lstat(path, &sb) == 0) {
+    if (lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode)) {
       cli_error(cmd, "%s: '%s' is a symbolic link to a file that does not exist", o, path);
       return CLI_EXIT_USAGE;
     }
