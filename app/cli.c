@@ -491,6 +491,7 @@ void cli_sim_init(cliSim* s) {
   s->integrator = LH_INT_RK4;
   s->rtol = s->atol = NAN;
   s->pitch_amp_deg = s->pitch_waves = s->pitch_offset_deg = s->pitch_phase_deg = NAN;
+  s->roll_amp_deg = s->roll_waves = s->roll_offset_deg = s->roll_phase_deg = NAN;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -517,7 +518,11 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
                                  {"gait.pitch_amp", "--pitch-amp"},
                                  {"gait.pitch_waves", "--pitch-waves"},
                                  {"gait.pitch_offset", "--pitch-offset"},
-                                 {"gait.pitch_phase", "--pitch-phase"}};
+                                 {"gait.pitch_phase", "--pitch-phase"},
+                                 {"gait.roll_amp", "--roll-amp"},
+                                 {"gait.roll_waves", "--roll-waves"},
+                                 {"gait.roll_offset", "--roll-offset"},
+                                 {"gait.roll_phase", "--roll-phase"}};
   for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
     if (!strcmp(f.field, opt[k][0])) { /* name the option that set the field */
       cli_error(cmd, "%s: %s", opt[k][1], f.rule);
@@ -533,7 +538,8 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
       "--freq",         "--amp",         "--waves",    "--turn",        "--ramp",
       "--duration",     "--dt",          "--model",    "--no-reactive", "--no-caudal",
       "--no-resistive", "--quadrature",  "--saturate", "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--3d"};
+      "--pitch-offset", "--pitch-phase", "--roll-amp", "--roll-waves",  "--roll-offset",
+      "--roll-phase",   "--3d"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -555,7 +561,11 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
              {"--pitch-amp", offsetof(cliSim, pitch_amp_deg)},
              {"--pitch-waves", offsetof(cliSim, pitch_waves)},
              {"--pitch-offset", offsetof(cliSim, pitch_offset_deg)},
-             {"--pitch-phase", offsetof(cliSim, pitch_phase_deg)}};
+             {"--pitch-phase", offsetof(cliSim, pitch_phase_deg)},
+             {"--roll-amp", offsetof(cliSim, roll_amp_deg)},
+             {"--roll-waves", offsetof(cliSim, roll_waves)},
+             {"--roll-offset", offsetof(cliSim, roll_offset_deg)},
+             {"--roll-phase", offsetof(cliSim, roll_phase_deg)}};
   for (size_t k = 0; k < sizeof(num) / sizeof(num[0]); k++)
     if (!strcmp(a, num[k].opt)) {
       const char* v = cli_value(cmd, argc, argv, i);
@@ -626,25 +636,29 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
   }
   *g = m->gait;
   {
-    /* the pitch wave: only for a model with pitch motors (a motor's law is that of the largest
-     * component of its joint axis; docs/3d.md, Gaits) */
-    const double* pv[4] = {&s->pitch_amp_deg, &s->pitch_waves, &s->pitch_offset_deg,
-                           &s->pitch_phase_deg};
-    const char* pn[4] = {"--pitch-amp", "--pitch-waves", "--pitch-offset", "--pitch-phase"};
-    double* gv[4] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase};
-    int npitch = 0;
+    /* the pitch and roll waves: only for a model with pitch (roll) motors (a motor's law is that
+     * of the largest component of its joint axis, ties to yaw, then pitch; docs/3d.md, Gaits) */
+    const double* pv[8] = {&s->pitch_amp_deg,   &s->pitch_waves,   &s->pitch_offset_deg,
+                           &s->pitch_phase_deg, &s->roll_amp_deg,  &s->roll_waves,
+                           &s->roll_offset_deg, &s->roll_phase_deg};
+    const char* pn[8] = {"--pitch-amp", "--pitch-waves", "--pitch-offset", "--pitch-phase",
+                         "--roll-amp",  "--roll-waves",  "--roll-offset",  "--roll-phase"};
+    double* gv[8] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase,
+                     &g->roll_amp,  &g->roll_waves,  &g->roll_offset,  &g->roll_phase};
+    int nlaw[2] = {0, 0}; /* pitch motors, roll motors */
     for (int j = 1; j <= m->njnt; j++) {
       const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
-      npitch += m->jnt_motor[j] && y > z && y >= x;
+      nlaw[0] += m->jnt_motor[j] && y > z && y >= x;
+      nlaw[1] += m->jnt_motor[j] && x > z && x > y;
     }
-    for (int k = 0; k < 4; k++) {
+    for (int k = 0; k < 8; k++) {
       if (isnan(*pv[k])) continue;
-      if (!npitch) {
-        cli_error(cmd, "%s: the model %s has no pitch motor (no joint axis along y; docs/3d.md)",
-                  pn[k], m->name);
+      if (!nlaw[k / 4]) {
+        cli_error(cmd, "%s: the model %s has no %s motor (no joint axis along %s; docs/3d.md)",
+                  pn[k], m->name, k < 4 ? "pitch" : "roll", k < 4 ? "y" : "x");
         return -1;
       }
-      *gv[k] = k == 1 ? *pv[k] : *pv[k] * M_PI / 180.0;
+      *gv[k] = k % 4 == 1 ? *pv[k] : *pv[k] * M_PI / 180.0;
     }
   }
   if (!isnan(s->freq)) g->freq = s->freq;
@@ -761,5 +775,8 @@ void cli_sim_help(FILE* f) {
       "  --pitch-waves K   number of pitch waves along the pitch motors k_p\n"
       "  --pitch-offset DEG  constant pitch set point, degrees (bends the body: dive or climb)\n"
       "  --pitch-phase DEG   phase phi_p of the pitch wave, degrees (|phi_p| <= 360)\n"
+      "  --roll-amp DEG, --roll-waves K, --roll-offset DEG, --roll-phase DEG\n"
+      "                    the same for the roll motors (joints about x): the roll wave\n"
+      "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
       "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
 }

@@ -133,6 +133,8 @@ typedef struct cliSim {
   int servo;                               /* --servo: LH_SERVO_PD (default) or LH_SERVO_IDEAL */
   double pitch_amp_deg, pitch_waves;       /* the pitch wave (docs/3d.md); NaN = the model's */
   double pitch_offset_deg, pitch_phase_deg;
+  double roll_amp_deg, roll_waves; /* the roll wave (docs/3d.md); NaN = the model's */
+  double roll_offset_deg, roll_phase_deg;
   int force3d;  /* --3d: the planar model through the 3-D path */
   cliSeen seen; /* options given (repeats are refused) */
 } cliSim;

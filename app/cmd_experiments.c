@@ -299,6 +299,16 @@ static char* sweep_metadata(const lhModel* m, const lhGait* base, const cliSim* 
     cJSON_AddItemToObject(r, "cpg_a", json_exact(base->cpg_a));
   }
   cJSON_AddItemToObject(r, "ramp_s", json_exact(base->ramp));
+  if (lh_model_is_3d(m)) { /* the pitch and roll laws of the rows (docs/3d.md, Gaits), exact */
+    cJSON_AddItemToObject(r, "pitch_amp_rad", json_exact(base->pitch_amp));
+    cJSON_AddItemToObject(r, "pitch_waves", json_exact(base->pitch_waves));
+    cJSON_AddItemToObject(r, "pitch_offset_rad", json_exact(base->pitch_offset));
+    cJSON_AddItemToObject(r, "pitch_phase_rad", json_exact(base->pitch_phase));
+    cJSON_AddItemToObject(r, "roll_amp_rad", json_exact(base->roll_amp));
+    cJSON_AddItemToObject(r, "roll_waves", json_exact(base->roll_waves));
+    cJSON_AddItemToObject(r, "roll_offset_rad", json_exact(base->roll_offset));
+    cJSON_AddItemToObject(r, "roll_phase_rad", json_exact(base->roll_phase));
+  }
   cJSON_AddItemToObject(r, "torque_limit_nm", json_exact(m->torque_limit));
   if (s->servo == LH_SERVO_IDEAL) /* (absent for the PD servo: older files read the same) */
     cJSON_AddItemToObject(r, "servo", cJSON_CreateString("ideal"));
@@ -1504,7 +1514,8 @@ static void transient_help(void) {
       "midline snapshot at t = i T / N, i = 0 .. P N (default: t = 0, T, 2T, 3T), each taken at\n"
       "the nearest step, in the columns of lighthill midlines. --law uses the gait law (21)\n"
       "instead, for comparison. --speeds FILE writes each period's speed (earth and head\n"
-      "frame) to show how long the transient lasts.\n\n"
+      "frame) to show how long the transient lasts (a 3-D model: and the depth rate vz_mps,\n"
+      "m/s, earth z up).\n\n"
       "options:\n");
   exp_help_common(OPT_PERIODS);
 }
@@ -1565,11 +1576,17 @@ int cmd_transient(int argc, char** argv) {
   if ((rc = exp_run(cmd, m, &g, &e.s, dur, &c, &r))) goto done;
   if (e.speeds) {
     if ((rc = cli_out_open(cmd, &so, e.speeds))) goto done;
-    fprintf(so.f, "freq_hz,amp_deg,waves,turn,controller,period,t_end,speed_mps,speed_head_mps,"
-                  "max_motor_torque_nm\n");
-    for (long k = 0; k < c.nper; k++)
-      fprintf(so.f, "%s,%d,%.17g,%.17g,%.17g,%.17g\n", c.gcols, c.per[k].k, c.per[k].t_end,
+    const int dim3 = lh_model_is_3d(m); /* the depth rate too (docs/3d.md) */
+    fprintf(so.f,
+            "freq_hz,amp_deg,waves,turn,controller,period,t_end,speed_mps,speed_head_mps,"
+            "max_motor_torque_nm%s\n",
+            dim3 ? ",vz_mps" : "");
+    for (long k = 0; k < c.nper; k++) {
+      fprintf(so.f, "%s,%d,%.17g,%.17g,%.17g,%.17g", c.gcols, c.per[k].k, c.per[k].t_end,
               c.per[k].speed, c.per[k].speed_head, c.per[k].max_motor_torque);
+      if (dim3) fprintf(so.f, ",%.17g", c.per[k].vz);
+      fputc('\n', so.f);
+    }
   }
   if (o.f && cli_out_commit(cmd, &o)) {
     rc = CLI_EXIT_FAIL;

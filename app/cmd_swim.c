@@ -204,6 +204,17 @@ int cmd_swim(int argc, char** argv) {
       cJSON_AddItemToObject(gj, "pitch_waves", cli_jnum(g.pitch_waves));
       cJSON_AddItemToObject(gj, "pitch_offset_deg", cli_jnum(g.pitch_offset * 180.0 / M_PI));
       cJSON_AddItemToObject(gj, "pitch_phase_deg", cli_jnum(g.pitch_phase * 180.0 / M_PI));
+      int nroll = 0; /* the roll law, for a model with roll motors (docs/3d.md, Gaits) */
+      for (int j = 1; j <= m->njnt; j++) {
+        const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+        nroll += m->jnt_motor[j] && x > z && x > y;
+      }
+      if (nroll) {
+        cJSON_AddItemToObject(gj, "roll_amp_deg", cli_jnum(g.roll_amp * 180.0 / M_PI));
+        cJSON_AddItemToObject(gj, "roll_waves", cli_jnum(g.roll_waves));
+        cJSON_AddItemToObject(gj, "roll_offset_deg", cli_jnum(g.roll_offset * 180.0 / M_PI));
+        cJSON_AddItemToObject(gj, "roll_phase_deg", cli_jnum(g.roll_phase * 180.0 / M_PI));
+      }
     }
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[0] : NAN));
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[1] : NAN));

@@ -19,6 +19,40 @@ expect 2 "no pitch motor" "$LH" swim --pitch-amp 10 --duration 1
 expect 2 "\-\-integrator dp54: a 3-D model runs with \-\-integrator rk4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
 expect 2 "\-\-servo ideal: a 3-D model runs with \-\-servo pd only" "$LH" swim --model "$EEL" --servo ideal --duration 1
 
+# the roll wave's options (docs/3d.md, Gaits): eel3d with its pitch joints turned into roll joints
+sed 's/"pitch"/"roll"/g' "$EEL" >"$T/roll.json"
+for o in amp waves offset phase; do
+  for v in abc nan inf 1e308 -1e308 ""; do
+    expect 2 "\-\-roll-$o" "$LH" swim --model "$T/roll.json" --roll-$o "$v" --duration 1
+  done
+  expect 2 "\-\-roll-$o: the model eel3d has no roll motor" "$LH" swim --model "$EEL" --roll-$o 1 --duration 1
+done
+expect 2 "\-\-roll-offset" "$LH" swim --model "$T/roll.json" --roll-offset 200 --duration 1
+expect 2 "\-\-roll-phase" "$LH" swim --model "$T/roll.json" --roll-phase 1000 --duration 1
+expect 2 "given twice" "$LH" swim --model "$T/roll.json" --roll-amp 1 --roll-amp 2
+# the options set the model file's gait.roll_* (the same run, bitwise), and the law drives the
+# roll motors: an offset rolls the head; the mirror image of (A, offset) is (-A, -offset)
+sed 's/"ramp": 1}/"ramp": 1, "roll_amplitude_deg": 8, "roll_waves": 0.5, "roll_offset_deg": 5, "roll_phase_deg": 30}/' "$T/roll.json" >"$T/rollg.json"
+RS="--duration 3 --dt 2.5e-4 --json"
+expect 0 "" "$LH" swim --model "$T/rollg.json" $RS
+cp "$T/out" "$T/rk.json"
+expect 0 "" "$LH" swim --model "$T/roll.json" --roll-amp 8 --roll-waves 0.5 --roll-offset 5 --roll-phase 30 $RS
+cp "$T/out" "$T/ro.json"
+expect 0 "" "$LH" swim --model "$T/roll.json" --amp -20 --roll-amp -8 --roll-waves 0.5 --roll-offset -5 --roll-phase 30 $RS
+cp "$T/out" "$T/rm.json"
+expect 0 "" "$LH" swim --model "$T/roll.json" $RS
+/usr/bin/python3 - "$T/rk.json" "$T/ro.json" "$T/rm.json" "$T/out" <<'PY' && ok || bad "--roll-* options"
+import json, sys
+k, o, m, z = (json.load(open(f)) for f in sys.argv[1:])
+assert k["x"] == o["x"] and k["roll"] == o["roll"] and k["quat"] == o["quat"], (k["x"], o["x"])
+assert o["gait"]["roll_offset_deg"] == 5 and o["gait"]["roll_amp_deg"] == 8, o["gait"]
+assert abs(z["roll"]) < 1e-9 and abs(o["roll"] - z["roll"]) > 1e-3, (z["roll"], o["roll"])
+for key, sign in (("x", 1), ("z", 1), ("pitch", 1), ("y", -1), ("yaw", -1), ("roll", -1)):
+    assert abs(o[key] - sign * m[key]) <= 1e-9 * (1 + abs(o[key])), (key, o[key], m[key])
+PY
+expect 0 "" "$LH" swim --model "$EEL" --duration 1 --json
+check "no roll law in the JSON of a model without roll motors" sh -c "! grep -q roll_amp_deg '$T/out'"
+
 # a 3-D swim: JSON with depth and attitude, CSV with z
 expect 0 "" "$LH" swim --model "$EEL" --pitch-offset 2 --duration 4 --json --out "$T/e.csv" --every 100
 /usr/bin/python3 - "$T/out" "$T/e.csv" <<'PY' && ok || bad "3-D swim --json / --out"
@@ -144,6 +178,10 @@ assert abs(vz["0"]) < 1e-9 and abs(pm["0"]) < 1e-9, (vz["0"], pm["0"])  # level 
 (r,) = list(csv.DictReader(open(T + "/sw40.csv")))
 assert abs(float(r["vz_mps"]) + 0.2536) < 0.02 * 0.2536, r["vz_mps"]
 PY2
+# transient --speeds on a 3-D model: each period's depth rate, the sweep's for the same run
+expect 0 "" "$LH" transient --model "$EEL" --law --freq 1 --amp 20 --waves 1 --pitch-offset 1 --periods 6 --speeds "$T/tsp.csv"
+check "transient --speeds: vz_mps of period 5 = the 6 s sweep's" test "$(tail -1 "$T/tsp.csv" | cut -d, -f11)" = "$(tail -1 "$T/sw1.csv" | cut -d, -f22)"
+check "transient --speeds: the vz_mps column" test "$(head -1 "$T/tsp.csv" | cut -d, -f11)" = vz_mps
 # a resumed 3-D sweep keeps its columns: a cut file resumes to the uninterrupted bytes
 expect 0 "" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/r3.csv"
 cp "$T/r3.csv.json" "$T/c3.csv.json"
@@ -157,6 +195,9 @@ expect 2 "line 2 is not a row of this sweep (22 fields, not 24)" "$LH" sweep --m
 { sed -n 1p "$T/r3.csv" | sed 's/,vz_mps,pitch_mean_rad//'; } >"$T/c5.csv"
 cp "$T/r3.csv.json" "$T/c5.csv.json"
 expect 2 "without vz_mps and pitch_mean_rad" "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset 1 --quiet --out "$T/c5.csv"
+# the pitch law is part of the metadata: another --pitch-offset is not resumed into the file
+expect 2 '"pitch_offset_rad" is 0.0174532925199433 there, -0.0174532925199433 for this run' "$LH" sweep --model "$EEL" --freq 1 --amp 15,20 --waves 1 --stop-distance 0 --duration 2 --pitch-offset -1 --quiet --out "$T/r3.csv"
+check "a refused resume leaves the file alone" cmp -s "$T/r3.csv" "$T/c3.csv"
 # the planar model through the 3-D path (--3d) has the columns, and stays in its plane
 expect 0 "" "$LH" sweep --3d --freq 1 --amp 30 --waves 1 --duration 3 --quiet --out "$T/p3.csv"
 check "--3d sweep: vz_mps and pitch_mean_rad are 0" test "$(tail -1 "$T/p3.csv" | cut -d, -f22,23,24)" = "0,0,ok"

@@ -477,11 +477,56 @@ static void test_record(void) {
   free(d);
 }
 
+/* The 3-D fields of the measurements on a planar model (docs/3d.md, Outputs): lh_thrust_cycle3d
+ * gives lh_thrust_cycle's thrust bitwise, thrust_z 0 and u3 = (u, 0); lh_lateral's vertical
+ * envelope is 0 and dir3 = (dir, 0); a period's vz and pitch are 0, dir3 = (dir, 0). */
+static void test_planar_3d_fields(void) {
+  static lhModel m;
+  static lhData d;
+  lh_model_amphibot3(&m);
+  lhGait g = lh_gait_default();
+  const double dt = 1e-3;
+  const long cap = lh_cycle_samples(&g, dt);
+  double *t1 = malloc((size_t)cap * sizeof(double)), *t2 = malloc((size_t)cap * sizeof(double));
+  double *f1 = malloc((size_t)cap * 4 * sizeof(double)),
+         *f2 = malloc((size_t)cap * 4 * sizeof(double));
+  double* fz = malloc((size_t)cap * 4 * sizeof(double));
+  long n1 = 0, n2 = 0;
+  double u[2], u3[3];
+  CHECK_TRUE(lh_thrust_cycle(&m, &d, &g, dt, 3, cap, t1, f1, &n1, u) == LH_OK, "thrust cycle");
+  for (long k = 0; k < 4 * cap; k++) fz[k] = NAN;
+  CHECK_TRUE(lh_thrust_cycle3d(&m, &d, &g, dt, 3, cap, t2, f2, fz, &n2, u3) == LH_OK, "3d");
+  CHECK_TRUE(n1 == n2 && n1 > 100, "the same samples (%ld, %ld)", n1, n2);
+  CHECK_TRUE(!memcmp(f1, f2, (size_t)n1 * 4 * sizeof(double)) &&
+                 !memcmp(t1, t2, (size_t)n1 * sizeof(double)),
+             "lh_thrust_cycle3d = lh_thrust_cycle bitwise on a planar model");
+  int zero = 1;
+  for (long k = 0; k < 4 * n1; k++) zero &= fz[k] == 0;
+  CHECK_TRUE(zero, "a planar model has no vertical thrust");
+  CHECK_TRUE(u3[0] == u[0] && u3[1] == u[1] && u3[2] == 0, "u3 = (u, 0)");
+  lhLateral lat;
+  CHECK_TRUE(lh_lateral(&m, &d, &g, dt, 3, &lat) == LH_OK, "lateral");
+  double vmax = 0;
+  for (int p = 0; p < lat.np; p++) vmax = fmax(vmax, fmax(lat.vert_max[p], lat.vert_half_range[p]));
+  CHECK_TRUE(vmax == 0 && lat.head_mean_z == 0 && lat.lat_max[lat.np - 1] > 0.01,
+             "no vertical envelope");
+  CHECK_TRUE(lat.dir3[0] == lat.dir[0] && lat.dir3[1] == lat.dir[1] && lat.dir3[2] == 0, "dir3");
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 3;
+  lhExpResult r;
+  CHECK_TRUE(lh_run_experiment(&m, &d, &g, &o, NULL, NULL, &r) == LH_OK, "run");
+  CHECK_TRUE(r.last.vz == 0 && r.last.pitch == 0 && r.last.dir3[0] == r.last.dir[0] &&
+                 r.last.dir3[1] == r.last.dir[1] && r.last.dir3[2] == 0,
+             "a planar period: vz = pitch = 0, dir3 = (dir, 0)");
+  free(t1), free(t2), free(f1), free(f2), free(fz);
+}
+
 int main(void) {
   test_circle_fit();
   test_midline();
   test_run_experiment();
   test_sweep();
   test_record();
+  test_planar_3d_fields();
   return check_summary("test_experiments");
 }
