@@ -278,10 +278,12 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   double b0 = bs[n][0], b1 = bs[n][1], b2 = bs[n][2];
   for (int j = n; j >= 1; j--) {
     const double H = p55;
-    double* P = Ps[j];
-    P[S00] = p00, P[S01] = p01, P[S05] = p05, P[S11] = p11, P[S15] = p15, P[S55] = p55;
-    bs[j][0] = b0, bs[j][1] = b1, bs[j][2] = b2;
-    public_copies(d, j, P, bs[j]); /* M*_j and beta*_j are final here */
+    const double P[6] = {p00, p01, p05, p11, p15, p55}, bj[3] = {b0, b1, b2};
+    if (hybrid) { /* (the forward pass reads them at an imposed joint) */
+      for (int k = 0; k < 6; k++) Ps[j][k] = P[k];
+      for (int k = 0; k < 3; k++) bs[j][k] = bj[k];
+    }
+    public_copies(d, j, P, bj); /* M*_j and beta*_j are final here */
     const double* M = m->body_Mtot[j - 1];
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     const double* z = d->zeta[j];
