@@ -89,7 +89,7 @@ set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
 # the scalar pipeline too (-O3 only lets GCC keep values in registers and pair independent
 # operations; the operations and their order are the source's: results unchanged)
 set_source_files_properties(src/dynamics.c src/hydro.c src/control.c src/integrate.c src/observe.c
-  src/simd.c PROPERTIES COMPILE_OPTIONS "-O3")
+  src/simd.c src/dynamics3d.c src/observe3d.c src/spatial.c PROPERTIES COMPILE_OPTIONS "-O3")
 # (the planar recursion: GCC's pairing of its scalar operations into 2-wide vectors costs more
 # shuffles than it saves)
 set_source_files_properties(src/dynamics.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-tree-slp-vectorize")

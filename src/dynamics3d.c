@@ -57,16 +57,49 @@ static void adT_apply(double out[6], const double R[9], double d, const double F
   out[3] = c[0], out[4] = c[1] - d * f[2], out[5] = c[2] + d * f[1];
 }
 
-/* Ad as a 6x6: [R^T, -R^T hat(P); 0, R^T]. */
-static void ad_matrix(double A[36], const double R[9], double d) {
-  memset(A, 0, 36 * sizeof(double));
-  for (int r = 0; r < 3; r++)
-    for (int c = 0; c < 3; c++) A[6 * r + c] = A[6 * (r + 3) + c + 3] = R[3 * c + r];
-  /* -R^T hat(P), hat(P) = d [0 0 0; 0 0 -1; 0 1 0]: column 4 gets -R^T (0, 0, d), column 5
-   * -R^T (0, -d, 0) */
+/* T = Ad^T K Ad for Ad = [R^T, -R^T hat(P); 0, R^T] (eq. (3) as a 6x6), P = (d, 0, 0), by 3x3
+ * blocks, skipping Ad's zero block and multiplying by hat(P) as the column (row) shuffle it is:
+ * with K = [A B; C D], Q = R^T, X = -Q hat(P) and U = A X + B Q, V = C X + D Q, T = [Q^T A Q, Q^T
+ * U; hat(P) Q^T A Q + Q^T C Q, hat(P) Q^T U + Q^T V] (X^T = hat(P) Q^T). */
+static void adT_K_ad(double T[36], const double K[36], const double R[9], double d) {
+  double MQ[4][3][3]; /* A Q, B Q, C Q, D Q, Q = R^T */
+  for (int b = 0; b < 4; b++) {
+    const int r0 = b < 2 ? 0 : 3, c0 = b % 2 ? 3 : 0;
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        const double* k = K + 6 * (r0 + r) + c0;
+        MQ[b][r][c] = k[0] * R[3 * c] + k[1] * R[3 * c + 1] + k[2] * R[3 * c + 2];
+      }
+  }
+  double U[3][3], V[3][3]; /* A X + B Q, C X + D Q; M X = -(M Q) hat(P) = (0, -d MQ_2, d MQ_1) */
   for (int r = 0; r < 3; r++) {
-    A[6 * r + 4] = -d * R[3 * 2 + r];
-    A[6 * r + 5] = d * R[3 * 1 + r];
+    U[r][0] = MQ[1][r][0];
+    U[r][1] = MQ[1][r][1] - d * MQ[0][r][2];
+    U[r][2] = MQ[1][r][2] + d * MQ[0][r][1];
+    V[r][0] = MQ[3][r][0];
+    V[r][1] = MQ[3][r][1] - d * MQ[2][r][2];
+    V[r][2] = MQ[3][r][2] + d * MQ[2][r][1];
+  }
+  /* Q^T M = R M */
+  double T11[3][3], T12[3][3], QC[3][3], QV[3][3];
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) {
+      const double* q = R + 3 * r;
+      T11[r][c] = q[0] * MQ[0][0][c] + q[1] * MQ[0][1][c] + q[2] * MQ[0][2][c];
+      T12[r][c] = q[0] * U[0][c] + q[1] * U[1][c] + q[2] * U[2][c];
+      QC[r][c] = q[0] * MQ[2][0][c] + q[1] * MQ[2][1][c] + q[2] * MQ[2][2][c];
+      QV[r][c] = q[0] * V[0][c] + q[1] * V[1][c] + q[2] * V[2][c];
+    }
+  /* hat(P) M = (0; -d M_2; d M_1) by rows */
+  for (int c = 0; c < 3; c++) {
+    T[6 * 0 + c] = T11[0][c], T[6 * 1 + c] = T11[1][c], T[6 * 2 + c] = T11[2][c];
+    T[6 * 0 + c + 3] = T12[0][c], T[6 * 1 + c + 3] = T12[1][c], T[6 * 2 + c + 3] = T12[2][c];
+    T[6 * 3 + c] = QC[0][c];
+    T[6 * 4 + c] = QC[1][c] - d * T11[2][c];
+    T[6 * 5 + c] = QC[2][c] + d * T11[1][c];
+    T[6 * 3 + c + 3] = QV[0][c];
+    T[6 * 4 + c + 3] = QV[1][c] - d * T12[2][c];
+    T[6 * 5 + c + 3] = QV[2][c] + d * T12[1][c];
   }
 }
 
@@ -219,7 +252,7 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     const double* Ms = d->Mstar[j];
     const double* bs = d->beta_star[j];
     const double* a = m->jnt_a[j];
-    double MA[6], K[36], alpha[6], Ad[36], KA[36], T[36];
+    double MA[6], K[36], alpha[6], T[36];
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
     const double H = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2]; /* H_j = A^T M*_j A */
@@ -233,9 +266,7 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     lhu_mat6_vec(alpha, K, d->zeta[j]);
     for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
-    ad_matrix(Ad, w->R[j], m->jnt_offset[j]);
-    lhu_mat6_mul(KA, K, Ad);
-    lhu_mat6_tmul(T, Ad, KA);
+    adT_K_ad(T, K, w->R[j], m->jnt_offset[j]);
     double* Mp = d->Mstar[j - 1];
     for (int k = 0; k < 36; k++) Mp[k] = m->body_Mtot3[j - 1][k] + T[k];
     double t[6];
@@ -420,7 +451,7 @@ void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[]
 void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]) {
   /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j */
   static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  double Ms[36], K[36], Ad[36], KA[36], T[36];
+  double Ms[36], K[36], T[36];
   memcpy(Ms, m->body_Mtot3[m->njnt], sizeof(Ms));
   for (int j = m->njnt; j >= 1; j--) {
     const double* a = m->jnt_a[j];
@@ -431,9 +462,7 @@ void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]) {
     for (int r = 0; r < 6; r++)
       for (int c = 0; c < 6; c++)
         K[6 * r + c] = Ms[6 * r + c] - (H[j] > 0 ? MA[r] * MA[c] / H[j] : 0);
-    ad_matrix(Ad, I3, m->jnt_offset[j]);
-    lhu_mat6_mul(KA, K, Ad);
-    lhu_mat6_tmul(T, Ad, KA);
+    adT_K_ad(T, K, I3, m->jnt_offset[j]);
     for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot3[j - 1][k] + T[k];
   }
 }
