@@ -57,50 +57,50 @@ static void adT_apply(double out[6], const double R[9], double d, const double F
   out[3] = c[0], out[4] = c[1] - d * f[2], out[5] = c[2] + d * f[1];
 }
 
-/* T = Ad^T K Ad for Ad = [R^T, -R^T hat(P); 0, R^T] (eq. (3) as a 6x6), P = (d, 0, 0), by 3x3
- * blocks, skipping Ad's zero block and multiplying by hat(P) as the column (row) shuffle it is:
- * with K = [A B; C D], Q = R^T, X = -Q hat(P) and U = A X + B Q, V = C X + D Q, T = [Q^T A Q, Q^T
- * U; hat(P) Q^T A Q + Q^T C Q, hat(P) Q^T U + Q^T V] (X^T = hat(P) Q^T). */
+/* T = Ad^T K Ad for a symmetric K = [A B; B^T D] and Ad = [Q, X; 0, Q] (eq. (3) as a 6x6),
+ * Q = R^T, X = -Q hat(P), P = (d, 0, 0), by 3x3 blocks: with A' = Q^T A Q, B' = Q^T B Q,
+ * D' = Q^T D Q and X^T = hat(P) Q^T,
+ *   T = [A', B' - A' hat(P); (.)^T, D' + hat(P) (B' - A' hat(P)) - B'^T hat(P)],
+ * Ad's zero block skipped, the products with hat(P) done as the row and column shuffles they are,
+ * and T symmetric by construction (its lower triangle mirrored). */
 static void adT_K_ad(double T[36], const double K[36], const double R[9], double d) {
-  double MQ[4][3][3]; /* A Q, B Q, C Q, D Q, Q = R^T */
-  for (int b = 0; b < 4; b++) {
-    const int r0 = b < 2 ? 0 : 3, c0 = b % 2 ? 3 : 0;
-    for (int r = 0; r < 3; r++)
-      for (int c = 0; c < 3; c++) {
-        const double* k = K + 6 * (r0 + r) + c0;
-        MQ[b][r][c] = k[0] * R[3 * c] + k[1] * R[3 * c + 1] + k[2] * R[3 * c + 2];
-      }
-  }
-  double U[3][3], V[3][3]; /* A X + B Q, C X + D Q; M X = -(M Q) hat(P) = (0, -d MQ_2, d MQ_1) */
-  for (int r = 0; r < 3; r++) {
-    U[r][0] = MQ[1][r][0];
-    U[r][1] = MQ[1][r][1] - d * MQ[0][r][2];
-    U[r][2] = MQ[1][r][2] + d * MQ[0][r][1];
-    V[r][0] = MQ[3][r][0];
-    V[r][1] = MQ[3][r][1] - d * MQ[2][r][2];
-    V[r][2] = MQ[3][r][2] + d * MQ[2][r][1];
-  }
-  /* Q^T M = R M */
-  double T11[3][3], T12[3][3], QC[3][3], QV[3][3];
+  double AQ[3][3], BQ[3][3], DQ[3][3]; /* M Q = M R^T */
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) {
+      const double q0 = R[3 * c], q1 = R[3 * c + 1], q2 = R[3 * c + 2];
+      const double *ka = K + 6 * r, *kd = K + 6 * (r + 3) + 3;
+      AQ[r][c] = ka[0] * q0 + ka[1] * q1 + ka[2] * q2;
+      BQ[r][c] = ka[3] * q0 + ka[4] * q1 + ka[5] * q2;
+      DQ[r][c] = kd[0] * q0 + kd[1] * q1 + kd[2] * q2;
+    }
+  double Ap[3][3], Bp[3][3], Dp[3][3]; /* Q^T M Q = R (M Q); A', D' symmetric */
   for (int r = 0; r < 3; r++)
     for (int c = 0; c < 3; c++) {
       const double* q = R + 3 * r;
-      T11[r][c] = q[0] * MQ[0][0][c] + q[1] * MQ[0][1][c] + q[2] * MQ[0][2][c];
-      T12[r][c] = q[0] * U[0][c] + q[1] * U[1][c] + q[2] * U[2][c];
-      QC[r][c] = q[0] * MQ[2][0][c] + q[1] * MQ[2][1][c] + q[2] * MQ[2][2][c];
-      QV[r][c] = q[0] * V[0][c] + q[1] * V[1][c] + q[2] * V[2][c];
+      Bp[r][c] = q[0] * BQ[0][c] + q[1] * BQ[1][c] + q[2] * BQ[2][c];
+      if (c < r) continue;
+      Ap[r][c] = Ap[c][r] = q[0] * AQ[0][c] + q[1] * AQ[1][c] + q[2] * AQ[2][c];
+      Dp[r][c] = Dp[c][r] = q[0] * DQ[0][c] + q[1] * DQ[1][c] + q[2] * DQ[2][c];
     }
-  /* hat(P) M = (0; -d M_2; d M_1) by rows */
-  for (int c = 0; c < 3; c++) {
-    T[6 * 0 + c] = T11[0][c], T[6 * 1 + c] = T11[1][c], T[6 * 2 + c] = T11[2][c];
-    T[6 * 0 + c + 3] = T12[0][c], T[6 * 1 + c + 3] = T12[1][c], T[6 * 2 + c + 3] = T12[2][c];
-    T[6 * 3 + c] = QC[0][c];
-    T[6 * 4 + c] = QC[1][c] - d * T11[2][c];
-    T[6 * 5 + c] = QC[2][c] + d * T11[1][c];
-    T[6 * 3 + c + 3] = QV[0][c];
-    T[6 * 4 + c + 3] = QV[1][c] - d * T12[2][c];
-    T[6 * 5 + c + 3] = QV[2][c] + d * T12[1][c];
+  /* T12 = B' - A' hat(P): M hat(P) = (0, d M_2, -d M_1) by columns */
+  double T12[3][3];
+  for (int r = 0; r < 3; r++) {
+    T12[r][0] = Bp[r][0];
+    T12[r][1] = Bp[r][1] - d * Ap[r][2];
+    T12[r][2] = Bp[r][2] + d * Ap[r][1];
   }
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) {
+      T[6 * r + c] = Ap[r][c];
+      T[6 * r + c + 3] = T[6 * (c + 3) + r] = T12[r][c];
+    }
+  /* T22 = D' + hat(P) T12 - B'^T hat(P): hat(P) M = (0; -d M_2; d M_1) by rows */
+  for (int r = 0; r < 3; r++)
+    for (int c = r; c < 3; c++) {
+      const double pt = r == 0 ? 0 : r == 1 ? -d * T12[2][c] : d * T12[1][c];
+      const double bp = c == 0 ? 0 : c == 1 ? d * Bp[2][r] : -d * Bp[1][r];
+      T[6 * (r + 3) + c + 3] = T[6 * (c + 3) + r + 3] = (Dp[r][c] + pt) - bp;
+    }
 }
 
 /* Solve the 6x6 system A x = b by Gaussian elimination with partial pivoting. 0 or -1. */
@@ -260,8 +260,8 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     d->H[j] = H;
     /* K_j = M* - M* A H^-1 A^T M*; alpha_j = K_j zeta_j + M* A H^-1 (Gamma_j - A^T beta*_j) +
      * beta*_j */
-    for (int r = 0; r < 6; r++)
-      for (int c = 0; c < 6; c++) K[6 * r + c] = Ms[6 * r + c] - MA[r] * MA[c] / H;
+    for (int r = 0; r < 6; r++) /* (symmetric: the upper triangle, mirrored) */
+      for (int c = r; c < 6; c++) K[6 * r + c] = K[6 * c + r] = Ms[6 * r + c] - MA[r] * MA[c] / H;
     const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
     lhu_mat6_vec(alpha, K, d->zeta[j]);
     for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
