@@ -174,6 +174,25 @@ static inline double lh_dot6(const double* a, const double* b) {
   return s;
 }
 
+/* The joints' part of lh_observe, planar and 3-D alike: the motors' net and positive power and
+ * peak torque, the springs' power and energy, and the motors the servo's limits cut (r, rdot: the
+ * state's joint angles and rates). */
+static inline void lh_observe_joints(const lhModel* m, const lhData* d, const double* r,
+                                     const double* rdot, lhObs* o) {
+  for (int j = 1; j <= m->njnt; j++) {
+    double pw = d->tau[j] * rdot[j - 1];
+    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
+      o->p_motor += pw;
+      if (pw > 0) o->p_motor_positive += pw;
+      if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
+    } else {
+      o->p_spring += pw;
+      o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
+    }
+  }
+  o->saturated = d->saturated;
+}
+
 /* Per-run metrics, accumulated step by step without allocation. */
 typedef struct lhMetrics {
   double period;           /* T = 1/nu, s */

@@ -101,16 +101,5 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
     o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
     o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];
   }
-  for (int j = 1; j <= n; j++) {
-    double pw = d->tau[j] * rdot[j - 1];
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      o->p_motor += pw;
-      if (pw > 0) o->p_motor_positive += pw;
-      if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
-    } else {
-      o->p_spring += pw;
-      o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
-    }
-  }
-  o->saturated = d->saturated;
+  lh_observe_joints(m, d, r, rdot, o);
 }

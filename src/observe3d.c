@@ -131,18 +131,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
     o->thrust[LH_THRUST_CAUDAL][0] = e[0], o->thrust[LH_THRUST_CAUDAL][1] = e[1];
     o->thrust_z[LH_THRUST_CAUDAL] = e[2];
   }
-  for (int j = 1; j <= n; j++) {
-    double pw = d->tau[j] * rdot[j - 1];
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      o->p_motor += pw;
-      if (pw > 0) o->p_motor_positive += pw;
-      if (fabs(d->tau[j]) > o->max_motor_torque) o->max_motor_torque = fabs(d->tau[j]);
-    } else {
-      o->p_spring += pw;
-      o->spring += 0.5 * m->jnt_ke[j] * r[j - 1] * r[j - 1];
-    }
-  }
-  o->saturated = d->saturated;
+  lh_observe_joints(m, d, r, rdot, o);
 }
 
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
