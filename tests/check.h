@@ -3,6 +3,8 @@
 #ifndef LH_CHECK_H
 #define LH_CHECK_H
 #include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 
 static int check_pass_, check_fail_;
@@ -49,6 +51,18 @@ static inline void check_random_state(unsigned long long* state, int n, double* 
   eta0[0] = check_urand(state, -0.5, 0.5);
   eta0[1] = check_urand(state, -0.5, 0.5);
   eta0[5] = check_urand(state, -1, 1);
+}
+
+/* Appends printf-style text to buf (size cap) at *len: 0, or -1 when it would not fit (the MJCF
+ * builders of the MuJoCo cross-checks). */
+static inline int check_append(char* buf, size_t cap, size_t* len, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  int k = vsnprintf(buf + *len, cap - *len, fmt, ap);
+  va_end(ap);
+  if (k < 0 || (size_t)k >= cap - *len) return -1;
+  *len += (size_t)k;
+  return 0;
 }
 
 static inline int check_summary(const char* name) {

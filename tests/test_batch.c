@@ -4,6 +4,7 @@
  * exact drag integrals; and a whole sweep (lh_sweep batches its gaits) against scalar runs.
  * Prints how many lanes were compared. */
 #include "check.h"
+#include "chain_model.h"
 #include "lighthill/experiments.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
@@ -142,21 +143,10 @@ int main(int argc, char** argv) {
     CHECK_TRUE(st == LH_OK, "%s: %s", path, err);
     if (st == LH_OK) test_gaits(m, files[k]);
   }
-  /* a chain whose every body is a massive segment (no shaft at the spring joints, where the
-   * AmphiBot layout zeroes some terms of the recursion), and 4 Gauss points (the general loop, not
-   * the unrolled 6-point one) */
-  static const char chain[] =
-      "{\"format\": \"lighthill-model\", \"version\": 1, \"name\": \"chain\", \"gauss_points\": 4,"
-      " \"modules\": {\"kind\": [\"motor\", \"passive\", \"motor\", \"motor\", \"passive\", "
-      "\"sea\"]},"
-      " \"segment\": {\"length\": [0.1, 0.09, 0.11, 0.08, 0.1, 0.12, 0.2],"
-      " \"mass\": [0.25, 0.2, 0.22, 0.18, 0.21, 0.2, 0.24],"
-      " \"first_moment\": [0.011, 0.01, 0.013, 0.007, 0.012, 0.011, 0.02],"
-      " \"inertia\": [7e-4, 6e-4, 8e-4, 4e-4, 7e-4, 9e-4, 3e-3],"
-      " \"height\": 0.05, \"perimeter\": 0.18}, \"shaft\": {\"inertia\": 2.2e-3},"
-      " \"motor\": {\"kp\": 50, \"kd\": 0.25}, \"spring\": {\"ke\": 1.5}}";
+  /* chain_model.h's chain of massive segments (every term of the recursion live), with 4 Gauss
+   * points (the general loop, not the unrolled 6-point one) */
   {
-    int st = lh_model_load_json(m, chain, sizeof(chain) - 1, "chain", err, sizeof(err));
+    int st = check_chain_model(m, 4, err, sizeof(err));
     CHECK_TRUE(st == LH_OK && m->ngauss == 4, "chain model: %s", err);
     if (st == LH_OK) test_gaits(m, "chain of segments, 4 Gauss points");
   }

@@ -25,7 +25,6 @@
 #include <mujoco/mujoco.h>
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,17 +34,6 @@
 static unsigned long long rng_state = 0xD1B54A32D192ED03ull;
 static double urand(double lo, double hi) {
   return check_urand(&rng_state, lo, hi);
-}
-
-/* Appends to buf (size cap) at *len; returns 0, or -1 when it would not fit. */
-static int append(char* buf, size_t cap, size_t* len, const char* fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  int k = vsnprintf(buf + *len, cap - *len, fmt, ap);
-  va_end(ap);
-  if (k < 0 || (size_t)k >= cap - *len) return -1;
-  *len += (size_t)k;
-  return 0;
 }
 
 static int append_inertial(char* buf, size_t cap, size_t* len, const lhModel* m, int j) {
@@ -58,38 +46,40 @@ static int append_inertial(char* buf, size_t cap, size_t* len, const lhModel* m,
   }
   if (izz < 1e-9) izz = 1e-9;
   double ixy = izz + 1e-9; /* out of plane: irrelevant to planar motion, triangle inequality */
-  return append(buf, cap, len,
-                "<inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n",
-                c, mass, ixy, ixy, izz);
+  return check_append(
+      buf, cap, len,
+      "<inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", c, mass,
+      ixy, ixy, izz);
 }
 
 /* The MJCF of the chain of m (rigid part only). */
 static int build_mjcf(const lhModel* m, char* buf, size_t cap) {
   size_t len = 0;
   int e = 0;
-  e |= append(buf, cap, &len,
-              "<mujoco model=\"lighthill\">\n"
-              "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-              "<option gravity=\"0 0 0\" timestep=\"0.001\">\n"
-              "<flag constraint=\"disable\" contact=\"disable\" passive=\"disable\"/>\n"
-              "</option>\n"
-              "<default><joint damping=\"0\" armature=\"0\" stiffness=\"0\" frictionloss=\"0\" "
-              "limited=\"false\"/></default>\n"
-              "<worldbody>\n"
-              "<body name=\"b0\" pos=\"0 0 0\">\n"
-              "<joint name=\"x\" type=\"slide\" axis=\"1 0 0\"/>\n"
-              "<joint name=\"y\" type=\"slide\" axis=\"0 1 0\"/>\n"
-              "<joint name=\"yaw\" type=\"hinge\" axis=\"0 0 1\"/>\n");
+  e |= check_append(
+      buf, cap, &len,
+      "<mujoco model=\"lighthill\">\n"
+      "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+      "<option gravity=\"0 0 0\" timestep=\"0.001\">\n"
+      "<flag constraint=\"disable\" contact=\"disable\" passive=\"disable\"/>\n"
+      "</option>\n"
+      "<default><joint damping=\"0\" armature=\"0\" stiffness=\"0\" frictionloss=\"0\" "
+      "limited=\"false\"/></default>\n"
+      "<worldbody>\n"
+      "<body name=\"b0\" pos=\"0 0 0\">\n"
+      "<joint name=\"x\" type=\"slide\" axis=\"1 0 0\"/>\n"
+      "<joint name=\"y\" type=\"slide\" axis=\"0 1 0\"/>\n"
+      "<joint name=\"yaw\" type=\"hinge\" axis=\"0 0 1\"/>\n");
   e |= append_inertial(buf, cap, &len, m, 0);
   for (int j = 1; j <= m->njnt; j++) {
-    e |= append(buf, cap, &len,
-                "<body name=\"b%d\" pos=\"%.17g 0 0\">\n"
-                "<joint name=\"r%d\" type=\"hinge\" axis=\"0 0 1\"/>\n",
-                j, m->jnt_offset[j], j);
+    e |= check_append(buf, cap, &len,
+                      "<body name=\"b%d\" pos=\"%.17g 0 0\">\n"
+                      "<joint name=\"r%d\" type=\"hinge\" axis=\"0 0 1\"/>\n",
+                      j, m->jnt_offset[j], j);
     e |= append_inertial(buf, cap, &len, m, j);
   }
-  for (int j = 0; j <= m->njnt; j++) e |= append(buf, cap, &len, "</body>\n");
-  e |= append(buf, cap, &len, "</worldbody>\n</mujoco>\n");
+  for (int j = 0; j <= m->njnt; j++) e |= check_append(buf, cap, &len, "</body>\n");
+  e |= check_append(buf, cap, &len, "</worldbody>\n</mujoco>\n");
   return e ? -1 : (int)len;
 }
 

@@ -16,7 +16,6 @@
 #include <mujoco/mujoco.h>
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,47 +25,39 @@ static double urand(double lo, double hi) {
   return check_urand(&rng, lo, hi);
 }
 
-static int append(char* buf, size_t cap, size_t* len, const char* fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  int k = vsnprintf(buf + *len, cap - *len, fmt, ap);
-  va_end(ap);
-  if (k < 0 || (size_t)k >= cap - *len) return -1;
-  *len += (size_t)k;
-  return 0;
-}
-
 static int inertial(char* buf, size_t cap, size_t* len, const lhModel* m, int j) {
   const double mass = m->body_mass[j], c = m->body_ms[j] / mass;
   const double* M = m->body_M3[j]; /* the rotational inertia about O_j: rows 3..5, cols 3..5 */
-  return append(buf, cap, len,
-                "<inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n",
-                c, mass, M[21], M[28] - mass * c * c, M[35] - mass * c * c);
+  return check_append(
+      buf, cap, len,
+      "<inertial pos=\"%.17g 0 0\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n", c, mass,
+      M[21], M[28] - mass * c * c, M[35] - mass * c * c);
 }
 
 static int build_mjcf(const lhModel* m, double g, char* buf, size_t cap) {
   size_t len = 0;
-  int e = append(buf, cap, &len,
-                 "<mujoco model=\"lighthill3d\">\n"
-                 "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-                 "<option gravity=\"0 0 %.17g\" timestep=\"0.001\">\n"
-                 "<flag constraint=\"disable\" contact=\"disable\" passive=\"disable\"/>\n"
-                 "</option>\n"
-                 "<default><joint damping=\"0\" armature=\"0\" stiffness=\"0\" frictionloss=\"0\" "
-                 "limited=\"false\"/></default>\n"
-                 "<worldbody>\n<body name=\"b0\" pos=\"0 0 0\">\n<freejoint name=\"head\"/>\n",
-                 -g);
+  int e = check_append(
+      buf, cap, &len,
+      "<mujoco model=\"lighthill3d\">\n"
+      "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+      "<option gravity=\"0 0 %.17g\" timestep=\"0.001\">\n"
+      "<flag constraint=\"disable\" contact=\"disable\" passive=\"disable\"/>\n"
+      "</option>\n"
+      "<default><joint damping=\"0\" armature=\"0\" stiffness=\"0\" frictionloss=\"0\" "
+      "limited=\"false\"/></default>\n"
+      "<worldbody>\n<body name=\"b0\" pos=\"0 0 0\">\n<freejoint name=\"head\"/>\n",
+      -g);
   e |= inertial(buf, cap, &len, m, 0);
   for (int j = 1; j <= m->njnt; j++) {
     const double* a = m->jnt_a[j];
-    e |= append(buf, cap, &len,
-                "<body name=\"b%d\" pos=\"%.17g 0 0\">\n"
-                "<joint name=\"r%d\" type=\"hinge\" axis=\"%.17g %.17g %.17g\"/>\n",
-                j, m->jnt_offset[j], j, a[0], a[1], a[2]);
+    e |= check_append(buf, cap, &len,
+                      "<body name=\"b%d\" pos=\"%.17g 0 0\">\n"
+                      "<joint name=\"r%d\" type=\"hinge\" axis=\"%.17g %.17g %.17g\"/>\n",
+                      j, m->jnt_offset[j], j, a[0], a[1], a[2]);
     e |= inertial(buf, cap, &len, m, j);
   }
-  for (int j = 0; j <= m->njnt; j++) e |= append(buf, cap, &len, "</body>\n");
-  e |= append(buf, cap, &len, "</worldbody>\n</mujoco>\n");
+  for (int j = 0; j <= m->njnt; j++) e |= check_append(buf, cap, &len, "</body>\n");
+  e |= check_append(buf, cap, &len, "</worldbody>\n</mujoco>\n");
   return e ? -1 : (int)len;
 }
 

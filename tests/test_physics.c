@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "chain_model.h"
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "lighthill/io.h"
@@ -466,29 +467,13 @@ static void test_head_first(int nmod) {
          res.x, res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
 }
 
-/* A planar chain whose every body is a segment with mass and length (stiff motor and passive
- * joints, no shafts): in the AmphiBot layout a massless shaft sits at each spring joint's origin,
- * which zeroes some coupling terms of the recursion; here none is zero. */
-static const char chain_json[] =
-    "{\"format\": \"lighthill-model\", \"version\": 1, \"name\": \"chain\","
-    " \"modules\": {\"kind\": [\"motor\", \"passive\", \"motor\", \"motor\", \"passive\", "
-    "\"sea\"]},"
-    " \"segment\": {\"length\": [0.1, 0.09, 0.11, 0.08, 0.1, 0.12, 0.2],"
-    " \"mass\": [0.25, 0.2, 0.22, 0.18, 0.21, 0.2, 0.24],"
-    " \"first_moment\": [0.011, 0.01, 0.013, 0.007, 0.012, 0.011, 0.02],"
-    " \"inertia\": [7e-4, 6e-4, 8e-4, 4e-4, 7e-4, 9e-4, 3e-3],"
-    " \"height\": 0.05, \"perimeter\": 0.18},"
-    " \"shaft\": {\"inertia\": 2.2e-3}, \"motor\": {\"kp\": 50, \"kd\": 0.25}, \"spring\": "
-    "{\"ke\": 1.5}}";
-
 /* The planar kernel against the general 6x6 path at random states, all hydrodynamics on. */
 static void test_planar_vs_general(void) {
-  for (int nmod = 2; nmod <= 12; nmod += 5) { /* 2 and 7 AmphiBot-like modules, then the chain */
+  for (int nmod = 2; nmod <= 12; nmod += 5) { /* 2 and 7 AmphiBot-like modules, then the chain
+                                                  of chain_model.h */
     char err[LH_ERRLEN];
     if (nmod == 12) {
-      CHECK_TRUE(lh_model_load_json(&m, chain_json, sizeof(chain_json) - 1, "chain", err,
-                                    sizeof(err)) == LH_OK,
-                 "chain model: %s", err);
+      CHECK_TRUE(check_chain_model(&m, 6, err, sizeof(err)) == LH_OK, "chain model: %s", err);
     } else
       lh_model_amphibot_like(&m, nmod, err, sizeof(err));
     CHECK_TRUE(m.nact == 3, "the AmphiBot-like models and the chain are planar");
