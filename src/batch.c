@@ -24,9 +24,8 @@
 #define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
 
-/* Row-major 6x6 indices of the in-plane entries, and the compact symmetric 3x3 order. */
+/* Row-major 6x6 indices of the in-plane entries. */
 enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
-enum { S00, S01, S05, S11, S15, S55 };
 
 typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
@@ -40,7 +39,7 @@ typedef struct lhBatch {
   double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
   double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
-  double Ps[LH_MAXBODY][6][W], bs[LH_MAXBODY][3][W], fw[LH_MAXBODY][4][W];
+  double bs[LH_MAXBODY][3][W], fw[LH_MAXBODY][4][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
@@ -226,8 +225,7 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
 /* recursion_planar: backward (4.2), head (20), forward (4.3). */
 LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
   const int n = m->njnt;
-  /* M*_j and beta*_j carried in registers from joint to joint (only M*_0 and beta*_0 are stored,
-   * for the head's solve) */
+  /* M*_j and beta*_j carried in registers from joint to joint, into the head's solve */
   const double* Mn = m->body_Mtot[n];
   lhv p00 = vsplat(Mn[P00]), p01 = vsplat(Mn[P01]), p05 = vsplat(Mn[P05]);
   lhv p11 = vsplat(Mn[P11]), p15 = vsplat(Mn[P15]), p55 = vsplat(Mn[P55]);
@@ -268,16 +266,12 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
     vst(B->fw[j][2], h1);
     vst(B->fw[j][3], 1.0 + dj * h1);
   }
-  vst(B->Ps[0][S00], p00), vst(B->Ps[0][S01], p01), vst(B->Ps[0][S05], p05);
-  vst(B->Ps[0][S11], p11), vst(B->Ps[0][S15], p15), vst(B->Ps[0][S55], p55);
-  vst(B->bs[0][0], b0), vst(B->bs[0][1], b1), vst(B->bs[0][2], b2);
   LANES if (bad[w]) B->singular[w] = 1;
-  /* eq. (20) on (V_x, V_y, Omega_z), by lhu_solve3's Cramer solve */
+  /* eq. (20) on (V_x, V_y, Omega_z) with M*_0 and beta*_0 as the loop left them, by lhu_solve3's
+   * Cramer solve */
   LANES {
-    double(*P)[W] = B->Ps[0];
-    const double A[9] = {P[S00][w], P[S01][w], P[S05][w], P[S01][w], P[S11][w],
-                         P[S15][w], P[S05][w], P[S15][w], P[S55][w]};
-    const double b[3] = {-B->bs[0][0][w], -B->bs[0][1][w], -B->bs[0][2][w]};
+    const double A[9] = {p00[w], p01[w], p05[w], p01[w], p11[w], p15[w], p05[w], p15[w], p55[w]};
+    const double b[3] = {-b0[w], -b1[w], -b2[w]};
     double x[3];
     const double det = lhu_cramer3(x, A, b); /* lhu_solve3's solve */
     if (!(fabs(det) > 0) || !isfinite(det)) B->singular[w] = 1;
