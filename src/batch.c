@@ -5,8 +5,7 @@
  * and peak torque; the run metrics), in the same order and without contraction
  * (-ffp-contract=off), and calls the same libm functions per lane, so every lane's result is
  * bitwise the scalar run's (tests/test_batch.c checks whole sweeps). The ISA is chosen at run
- * time (target_clones: AVX2 where the processor has it, else the baseline), never by
- * -march=native.
+ * time (batch_kernels: AVX-512, AVX2 or the baseline), never by -march=native.
  *
  * The equations and their numbers are those of src/control.c, src/dynamics.c, src/hydro.c and
  * src/observe.c; this file only re-lays them out over lanes. */
@@ -242,18 +241,19 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
     const lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
     const lhv g0 = c * p05 - s * p15, g1 = s * p05 + c * p15;
-    const lhv dg1 = (dj * s) * p05 + (dj * c) * p15;
-    const lhv q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
-    const lhv q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
-    const lhv R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
+    const lhv dg1 = dj * g1;
+    const lhv cc = c * c, ss = s * s, sc = s * c, sc2 = sc + sc, cms = cc - ss;
+    const lhv R00 = (cc * p00 - sc2 * p01) + ss * p11;
+    const lhv R11 = (ss * p00 + sc2 * p01) + cc * p11;
+    const lhv R01 = sc * (p00 - p11) + cms * p01;
     const lhv tau = vld(B->tau[j]);
-    const lhv t = ((tau - b2) - (p05 * z0 + p15 * z1)) * wH;
+    const lhv t = ((tau - (p05 * z0 + p15 * z1)) - b2) * wH;
     const lhv v0 = (p00 * z0 + p01 * z1) + b0;
     const lhv v1 = (p01 * z0 + p11 * z1) + b1;
     const lhv Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
     b0 = vld(B->bs[j - 1][0]) + (Fx + g0 * t);
     b1 = vld(B->bs[j - 1][1]) + (Fy + g1 * t);
-    b2 = vld(B->bs[j - 1][2]) + ((tau + dj * Fy) + dg1 * t);
+    b2 = (vld(B->bs[j - 1][2]) + tau) + (dj * Fy + dg1 * t);
     p00 = (M[P00] + R00) - (g0 * g0) * wH;
     p01 = (M[P01] + R01) - (g0 * g1) * wH;
     p11 = (M[P11] + R11) - (g1 * g1) * wH;
@@ -264,31 +264,40 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
     vst(B->fw[j][0], t);
     vst(B->fw[j][1], g0 * wH);
     vst(B->fw[j][2], h1);
-    vst(B->fw[j][3], 1.0 + dj * h1);
+    vst(B->fw[j][3], dj * h1);
   }
   LANES if (bad[w]) B->singular[w] = 1;
-  /* eq. (20) on (V_x, V_y, Omega_z) with M*_0 and beta*_0 as the loop left them, by lhu_solve3's
-   * Cramer solve */
-  LANES {
-    const double A[9] = {p00[w], p01[w], p05[w], p01[w], p11[w], p15[w], p05[w], p15[w], p55[w]};
-    const double b[3] = {-b0[w], -b1[w], -b2[w]};
-    double x[3];
-    const double det = lhu_cramer3(x, A, b); /* lhu_solve3's solve */
-    if (!(fabs(det) > 0) || !isfinite(det)) B->singular[w] = 1;
-    B->ed[0][0][w] = x[0];
-    B->ed[0][1][w] = x[1];
-    B->ed[0][2][w] = x[2];
+  /* eq. (20) on (V_x, V_y, Omega_z) with M*_0 and beta*_0 as the loop left them: lhu_solve3's
+   * Cramer solve (lhu_cramer3, src/spatial.h) on the lanes' vectors, operation for operation, with
+   * A = [p00 p01 p05; p01 p11 p15; p05 p15 p55] and b = -beta*_0 */
+  lhv e0, e1, e2;
+  {
+    const lhv A0 = p00, A1 = p01, A2 = p05, A3 = p01, A4 = p11, A5 = p15, A6 = p05, A7 = p15;
+    const lhv A8 = p55, r0 = -b0, r1 = -b1, r2 = -b2;
+    const lhv c00 = A4 * A8 - A5 * A7, c01 = A5 * A6 - A3 * A8, c02 = A3 * A7 - A4 * A6;
+    const lhv det = A0 * c00 + A1 * c01 + A2 * c02;
+    const lhv c10 = A2 * A7 - A1 * A8, c11 = A0 * A8 - A2 * A6, c12 = A1 * A6 - A0 * A7;
+    const lhv c20 = A1 * A5 - A2 * A4, c21 = A2 * A3 - A0 * A5, c22 = A0 * A4 - A1 * A3;
+    e0 = (c00 * r0 + c10 * r1 + c20 * r2) / det;
+    e1 = (c01 * r0 + c11 * r1 + c21 * r2) / det;
+    e2 = (c02 * r0 + c12 * r1 + c22 * r2) / det;
+    /* lhu_solve3's refusal: !(|det| > 0) || !isfinite(det) */
+    const lhv ad = vabs(det);
+    const lhvl ok = (ad > 0) & (ad <= DBL_MAX);
+    LANES if (!ok[w]) B->singular[w] = 1;
+    vst(B->ed[0][0], e0);
+    vst(B->ed[0][1], e1);
+    vst(B->ed[0][2], e2);
   }
-  lhv e0 = vld(B->ed[0][0]), e1 = vld(B->ed[0][1]), e2 = vld(B->ed[0][2]);
   for (int j = 1; j <= n; j++) {
     const double dj = m->jnt_offset[j];
     const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
     lhv a0 = (c * e0 + s * e1) + ((s * dj) * e2 + vld(B->zeta[j][0]));
     lhv a1 = (c * e1 - s * e0) + ((c * dj) * e2 + vld(B->zeta[j][1]));
-    lhv rdd = vld(B->fw[j][0]) -
-              ((vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1) + vld(B->fw[j][3]) * e2);
-    vst(B->rdd[j], rdd);
-    e0 = a0, e1 = a1, e2 = e2 + rdd;
+    const lhv e2n = (vld(B->fw[j][0]) - (vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1)) -
+                    vld(B->fw[j][3]) * e2;
+    vst(B->rdd[j], e2n - e2);
+    e0 = a0, e1 = a1, e2 = e2n;
     if (obs) { /* (eta_dot_j: only observe() reads it) */
       vst(B->ed[j][0], e0);
       vst(B->ed[j][1], e1);
@@ -422,7 +431,7 @@ static const double rk4_c[4] = {0, 0.5, 0.5, 1};
 static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
 
 /* One RK4 step of every lane from (t, q) with k[0] already known (lh_step_k0). */
-LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
+LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
   const int nq = B->nqs;
   for (int s = 1; s < 4; s++) {
     double ts[W];
@@ -442,20 +451,60 @@ LH_CLONES static void step(const lhModel* m, lhBatch* B, const double* t, double
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
-LH_CLONES static void evaluate(const lhModel* m, lhBatch* B, const double* t) {
+LH_INLINE void evaluate(const lhModel* m, lhBatch* B, const double* t) {
   forward(m, B, t, B->q, B->k[0], 1);
   observe(m, B, B->q);
 }
 
 /* The fast half of lh_state_check for every lane: 1 where every entry of the new state is finite
  * and within the bound of its block (lh_state_bound, as lh_state_check). */
-LH_CLONES static void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
+LH_INLINE void bounds_check(const lhModel* m, const lhBatch* B, int inside[W]) {
   int edge[6];
   lh_state_blocks(m, B->nqs, edge);
   lhvl in = (lhvl){0} == 0;
   for (int b = 0; b < 5; b++)
     for (int k = edge[b]; k < edge[b + 1]; k++) in &= vabs(vld(B->qs[k])) <= lh_state_bound[b];
   LANES inside[w] = in[w] != 0;
+}
+
+/* The kernels compiled once per instruction set and picked at run time (batch_kernels), never
+ * by -march=native: AVX-512 F + VL (the same 256-bit lanes with 32 vector registers instead of 16,
+ * so that the recursion's values stay in registers), AVX2, and the x86-64 baseline. All three run
+ * the same IEEE operations, so they give the same bits. (Not GCC's x86-64-v4 clone: it brings FMA,
+ * and GCC's vectoriser then fuses some products and sums into fused multiply-adds even under
+ * -ffp-contract=off; tests/test_no_fma.sh checks the library for them.) */
+typedef struct {
+  void (*step)(const lhModel*, lhBatch*, const double*, double);
+  void (*evaluate)(const lhModel*, lhBatch*, const double*);
+  void (*bounds_check)(const lhModel*, const lhBatch*, int*);
+} lhBatchKernels;
+
+#define LH_BATCH_KERNELS(isa, attr)                                                                \
+  attr static void step_##isa(const lhModel* m, lhBatch* B, const double* t, double dt) {          \
+    step(m, B, t, dt);                                                                             \
+  }                                                                                                \
+  attr static void evaluate_##isa(const lhModel* m, lhBatch* B, const double* t) {                 \
+    evaluate(m, B, t);                                                                             \
+  }                                                                                                \
+  attr static void bounds_check_##isa(const lhModel* m, const lhBatch* B, int* inside) {           \
+    bounds_check(m, B, inside);                                                                    \
+  }                                                                                                \
+  static const lhBatchKernels kernels_##isa = {step_##isa, evaluate_##isa, bounds_check_##isa};
+
+LH_BATCH_KERNELS(base, )
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
+LH_BATCH_KERNELS(avx2, __attribute__((target("avx2"))))
+LH_BATCH_KERNELS(avx512, __attribute__((target("avx512f,avx512vl"))))
+#endif
+
+static const lhBatchKernels* batch_kernels(void) {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
+  __builtin_cpu_init(); /* (idempotent; the processor's features, with the OS's support for them) */
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+    return &kernels_avx512;
+  if (__builtin_cpu_supports("avx2")) return &kernels_avx2;
+#endif
+  return &kernels_base;
 }
 
 /* ---- runs ------------------------------------------------------------------------------------ */
@@ -557,18 +606,19 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   if (!B->cpg) /* the law's CPG derivatives are 0 (control() leaves them alone) */
     for (int s = 0; s < 4; s++)
       for (int k = 0; k < 6 * m->nmotor; k++) LANES B->k[s][lh_q_cpg(m) + k][w] = 0;
+  const lhBatchKernels* K = batch_kernels();
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   double t[W];
   LANES t[w] = 0;
-  evaluate(m, B, t);
+  K->evaluate(m, B, t);
   LANES if (B->singular[w] && B->live[w]) retire(B, w, LH_ERR_SINGULAR); /* msg as lh_run's */
   int nlive = 0;
   LANES nlive += B->live[w];
   for (long i = 0; nlive > 0 && i < nsteps; i++) {
     LANES B->singular[w] = 0;
-    step(m, B, t, o->dt);
+    K->step(m, B, t, o->dt);
     int inside[W];
-    bounds_check(m, B, inside);
+    K->bounds_check(m, B, inside);
     nlive = 0;
     LANES {
       if (!B->live[w]) continue;
@@ -592,7 +642,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
     LANES t[w] = (double)(i + 1) * o->dt; /* no drift of the clock */
     LANES B->singular[w] = 0;
-    evaluate(m, B, t);
+    K->evaluate(m, B, t);
     nlive = 0;
     LANES {
       if (!B->live[w]) continue;

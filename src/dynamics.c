@@ -315,32 +315,34 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
      *   Gamma + d (...)_y), since A^T alpha = H t + p.zeta + beta*_5 = Gamma exactly. */
     const double w = 1.0 / H;
     const double g0 = c * p05 - s * p15, g1 = s * p05 + c * p15;
-    const double dg1 = (dj * s) * p05 + (dj * c) * p15; /* d g_1 */
-    /* E^T M*_vv E (no 1/H: it runs beside the division) */
-    const double q00 = c * p00 - s * p01, q01 = c * p01 - s * p11;
-    const double q10 = s * p00 + c * p01, q11 = s * p01 + c * p11;
-    const double R00 = q00 * c - q01 * s, R01 = q00 * s + q01 * c, R11 = q10 * s + q11 * c;
+    const double dg1 = dj * g1; /* d g_1 */
+    /* E^T M*_vv E from the squares of c and s (no 1/H: it runs beside the division) */
+    const double cc = c * c, ss = s * s, sc = s * c, sc2 = sc + sc, cms = cc - ss;
+    const double R00 = (cc * p00 - sc2 * p01) + ss * p11;
+    const double R11 = (ss * p00 + sc2 * p01) + cc * p11;
+    const double R01 = sc * (p00 - p11) + cms * p01;
     /* beta*_{j-1} += Ad^T alpha */
-    const double t = ((d->tau[j] - b2) - (p05 * z[0] + p15 * z[1])) * w;
+    const double t = ((d->tau[j] - (p05 * z[0] + p15 * z[1])) - b2) * w;
     const double v0 = (p00 * z[0] + p01 * z[1]) + b0;
     const double v1 = (p01 * z[0] + p11 * z[1]) + b1;
     const double Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
     b0 = bs[j - 1][0] + (Fx + g0 * t);
     b1 = bs[j - 1][1] + (Fy + g1 * t);
-    b2 = bs[j - 1][2] + ((d->tau[j] + dj * Fy) + dg1 * t);
+    b2 = (bs[j - 1][2] + d->tau[j]) + (dj * Fy + dg1 * t);
     p00 = (M[P00] + R00) - (g0 * g0) * w;
     p01 = (M[P01] + R01) - (g0 * g1) * w;
     p11 = (M[P11] + R11) - (g1 * g1) * w;
     p05 = (M[P05] + dj * R01) - (dg1 * g0) * w;
     p15 = (M[P15] + dj * R11) - (dg1 * g1) * w;
     p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
-    /* the forward pass's rddot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y} + h5
-     * eta_dot_{j-1,Omega}) (4.3 with a_j = Ad eta_dot_{j-1} + zeta_j substituted) */
+    /* the forward pass's Omega_dot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y}) - d h1
+     * eta_dot_{j-1,Omega} and rddot_j = Omega_dot_j - eta_dot_{j-1,Omega} (4.3 with a_j = Ad
+     * eta_dot_{j-1} + zeta_j substituted) */
     const double h1 = g1 * w;
     fw[j][0] = t;
     fw[j][1] = g0 * w;
     fw[j][2] = h1;
-    fw[j][3] = 1.0 + dj * h1;
+    fw[j][3] = dj * h1;
   }
   Ps[0][S00] = p00, Ps[0][S01] = p01, Ps[0][S05] = p05, Ps[0][S11] = p11, Ps[0][S15] = p15;
   Ps[0][S55] = p55;
@@ -367,18 +369,19 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     /* a_j = Ad eta_dot_{j-1} + zeta_j, grouped as in kinematics_planar */
     double a0 = (c * e0 + s * e1) + ((s * dj) * e5 + d->zeta[j][0]);
     double a1 = (c * e1 - s * e0) + ((c * dj) * e5 + d->zeta[j][1]);
-    double rdd;
+    double e5n;
     if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
       const double* P = Ps[j];
-      rdd = d->rddot[j];
+      const double rdd = d->rddot[j];
       d->tau[j] = P[S05] * a0 + P[S15] * a1 + P[S55] * (e5 + rdd) + bs[j][2];
-    } else {
-      rdd = fw[j][0] - ((fw[j][1] * e0 + fw[j][2] * e1) + fw[j][3] * e5);
-      d->rddot[j] = rdd;
+      e5n = e5 + rdd;
+    } else { /* Omega_dot_j first (it alone carries the chain to the next joint), then rddot_j */
+      e5n = (fw[j][0] - (fw[j][1] * e0 + fw[j][2] * e1)) - fw[j][3] * e5;
+      d->rddot[j] = e5n - e5;
     }
     e0 = a0;
     e1 = a1;
-    e5 = e5 + rdd;
+    e5 = e5n;
     double* e = d->eta_dot[j];
     e[0] = e0;
     e[1] = e1;
@@ -388,7 +391,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   return LH_OK;
 }
 
-LH_CLONES static int recursion_planar(const lhModel* m, lhData* d) {
+LH_CLONES_SCALAR static int recursion_planar(const lhModel* m, lhData* d) {
   return recursion_planar_impl(m, d, NULL, 0);
 }
 

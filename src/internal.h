@@ -34,11 +34,16 @@ void lh_law_phases(int M, double waves, double cs[][2]);
 /* The hot functions of the pipeline are compiled twice, for AVX2 and for the x86-64 baseline,
  * and the processor picks one when the library loads (never -march=native). Only the instruction
  * selection differs (no FMA: -ffp-contract=off, AVX2 does not imply it): bitwise the same results.
- */
+ * LH_CLONES_SCALAR adds an AVX-512F clone for the scalar recursion: the same scalar operations,
+ * with 32 registers instead of 16 so that its values are not spilled (AVX-512F does not imply FMA
+ * either; x86-64-v4 would, and is not used: tests/test_no_fma.sh). The batched kernel picks its
+ * own (src/batch.c). */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
 #define LH_CLONES __attribute__((target_clones("avx2", "default")))
+#define LH_CLONES_SCALAR __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define LH_CLONES
+#define LH_CLONES_SCALAR
 #endif
 /* lh_hydro's Gauss sums of the lateral drag (16) for every segment, bitwise (src/simd.c) */
 void lh_hydro_lateral_gauss(const lhModel* m, lhData* d);

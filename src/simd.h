@@ -42,28 +42,44 @@ LH_INLINE lhvl vbad_pivot(lhv H) {
   return ~((H > 0) & (H <= DBL_MAX));
 }
 
-/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. */
-LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
-  const double two_over_pi = 6.36619772367581382433e-01;
-  const double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11;
-  const double pio2_3 = 2.02226624879595063154e-21, round = 6755399441055744.0;
-  const lhv t = x * two_over_pi + round;
-  const lhv jf = t - round;
-  const lhvl q = (lhvl)t & 3;
-  const lhv r = ((x - jf * pio2_1) - jf * pio2_2) - jf * pio2_3;
+/* lh_sincos_kernel's polynomials (src/trig.h) on the reduced argument r, |r| <= pi/4. */
+LH_INLINE void vsincos_poly(lhv r, lhv* sr, lhv* cr) {
   const lhv z = r * r;
   const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
                S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
                S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
   const lhv v = z * r;
   const lhv ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-  const lhv sr = r + v * (S1 + z * ps);
+  *sr = r + v * (S1 + z * ps);
   const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
                C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
                C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   const lhv pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
   const lhv hz = 0.5 * z, w = 1.0 - hz;
-  const lhv cr = w + (((1.0 - w) - hz) + z * pc);
+  *cr = w + (((1.0 - w) - hz) + z * pc);
+}
+
+/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. Where every lane
+ * has j = 0 (|x| < pi/4 or so: the joint angles of most gaits) the reduction and the quadrant are
+ * skipped: with j = 0 they give r = x and (sin, cos) = (sr, cr) bit for bit (x - 0 * pio2_k is
+ * x, a -0 included, and q = 0), so both branches return the same bits. */
+LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
+  const double two_over_pi = 6.36619772367581382433e-01;
+  const double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11;
+  const double pio2_3 = 2.02226624879595063154e-21, round = 6755399441055744.0;
+  const lhv t = x * two_over_pi + round;
+  const lhv jf = t - round;
+  const lhvl nz = jf != 0; /* (a NaN lane counts as j != 0) */
+  long long any = 0;
+  for (int w = 0; w < W; w++) any |= nz[w];
+  if (!any) {
+    vsincos_poly(x, s, c);
+    return;
+  }
+  const lhvl q = (lhvl)t & 3;
+  const lhv r = ((x - jf * pio2_1) - jf * pio2_2) - jf * pio2_3;
+  lhv sr, cr;
+  vsincos_poly(r, &sr, &cr);
   /* the quadrant's swap and signs as bit selects (-a flips the sign bit, as the scalar -a) */
   const lhvl odd = (q & 1) != 0, neg_s = (q & 2) != 0, neg_c = ((q + 1) & 2) != 0;
   const lhvl a = ((lhvl)cr & odd) | ((lhvl)sr & ~odd), b = ((lhvl)sr & odd) | ((lhvl)cr & ~odd);

@@ -137,6 +137,7 @@ endif()
 add_executable(test_batch test_batch.c)
 target_link_libraries(test_batch PRIVATE lighthill_static m)
 add_test(NAME batch COMMAND test_batch ${CMAKE_SOURCE_DIR})
+add_test(NAME no_fma COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_no_fma.sh $<TARGET_FILE:lighthill>)
 
 # ---- the sweep over MPI ranks (liblighthill_mpi): the same bytes on 1, 2, 3 ranks, kills, resume --
 if(LH_HAVE_MPI)

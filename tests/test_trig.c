@@ -1,12 +1,15 @@
 /* The pipeline's sin and cos (src/trig.h) against long double references: at most 2 ulp on the
  * ranges the physics uses (joint angles, CPG phases, the gait law's phase over long runs), the
  * libm fallback beyond LH_TRIG_MAX, exact values where they are exact, NaN in, NaN out. Prints
- * the worst error per range. */
+ * the worst error per range. The grouped form (lh_sincos_n, the vector kernel of src/simd.h, which
+ * skips the reduction when every lane has j = 0) gives lh_sincos's bits whatever the mix. */
 #include "check.h"
+#include "internal.h"
 #include "trig.h"
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 static double ulp_of(double x) {
   return nextafter(fabs(x), INFINITY) - fabs(x);
@@ -44,6 +47,37 @@ int main(void) {
   CHECK_TRUE(isnan(s) && isnan(c), "NaN in, NaN out");
   lh_sincos(INFINITY, &s, &c);
   CHECK_TRUE(isnan(s) && isnan(c), "inf in, NaN out");
+  /* lh_sincos_n against lh_sincos one by one, bit for bit: groups all inside pi/4, all outside,
+   * mixed, around the j = 0 edge (x 2/pi = +-1/2), with -0, tiny, NaN and far lanes */
+  {
+    enum { N = 23 };
+    static const double edge[] = {0.78539816339744828,
+                                  0.78539816339744839,
+                                  -0.78539816339744828,
+                                  -0.78539816339744839,
+                                  -0.0,
+                                  1e-300,
+                                  NAN,
+                                  1e7,
+                                  M_PI};
+    long bad = 0, groups = 0;
+    for (int trial = 0; trial < 20000; trial++) {
+      double x[N], s1[N], c1[N];
+      const double span = trial % 4 == 0 ? 0.7 : trial % 4 == 1 ? 0.8 : trial % 4 == 2 ? 3 : 50;
+      for (int i = 0; i < N; i++) x[i] = check_urand(&st, -span, span);
+      if (trial % 7 == 0) x[trial % N] = edge[(trial / 7) % 9];
+      const int n = 1 + trial % N;
+      lh_sincos_n(x, s1, c1, n);
+      for (int i = 0; i < n; i++) {
+        double s2, c2;
+        lh_sincos(x[i], &s2, &c2);
+        if (memcmp(&s1[i], &s2, sizeof(double)) || memcmp(&c1[i], &c2, sizeof(double))) bad++;
+      }
+      groups++;
+    }
+    CHECK_TRUE(bad == 0, "lh_sincos_n equals lh_sincos bit for bit (%ld differ in %ld groups)", bad,
+               groups);
+  }
   CHECK_TRUE(lh_cos(M_PI) == -1 && fabs(lh_sin(M_PI)) < 2e-16, "cos(pi) = -1, sin(pi) ~ 0");
   return check_summary("test_trig");
 }
