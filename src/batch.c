@@ -494,7 +494,7 @@ typedef struct {
 LH_BATCH_KERNELS(base, )
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
 LH_BATCH_KERNELS(avx2, __attribute__((target("avx2"))))
-LH_BATCH_KERNELS(avx512, __attribute__((target("avx512f,avx512vl"))))
+LH_BATCH_KERNELS(avx512, __attribute__((target("avx512f,avx512vl,prefer-vector-width=256"))))
 #endif
 
 static const lhBatchKernels* batch_kernels(void) {
