@@ -169,8 +169,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
     }
     /* Kirchhoff bias */
     const double* M = m->body_Mtot[j];
-    const lhv px = M[P00] * e0 + M[P01] * e1 + M[P05] * e2;
-    const lhv py = M[P10] * e0 + M[P11] * e1 + M[P15] * e2;
+    const lhv px = M[P00] * e0; /* (M_01 = M_05 = 0: kirchhoff_planar) */
+    const lhv py = M[P11] * e1 + M[P15] * e2;
     const lhv b0 = -e2 * py, b1 = e2 * px, b2 = e0 * py - e1 * px;
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
@@ -255,9 +255,9 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
     b1 = vld(B->bs[j - 1][1]) + (Fy + g1 * t);
     b2 = (vld(B->bs[j - 1][2]) + tau) + (dj * Fy + dg1 * t);
     p00 = (M[P00] + R00) - (g0 * g0) * wH;
-    p01 = (M[P01] + R01) - (g0 * g1) * wH;
+    p01 = R01 - (g0 * g1) * wH;
     p11 = (M[P11] + R11) - (g1 * g1) * wH;
-    p05 = (M[P05] + dj * R01) - (dg1 * g0) * wH;
+    p05 = dj * R01 - (dg1 * g0) * wH;
     p15 = (M[P15] + dj * R11) - (dg1 * g1) * wH;
     p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * wH;
     const lhv h1 = g1 * wH;

@@ -167,13 +167,15 @@ static int recursion(const lhModel* m, lhData* d, const int* act, int na, const 
 #define P55 35
 
 /* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)) on the plane: p = M eta, beta = (-W
- * p_y, W p_x, 0, 0, 0, V x p). */
+ * p_y, W p_x, 0, 0, 0, V x p) (the zeros are lh_data_reset's: the planar kernel writes only the
+ * in-plane entries of eta_j, zeta_j and beta_j). */
 static inline void kirchhoff_planar(double b[6], const double* M, const double* e) {
-  double px = M[P00] * e[0] + M[P01] * e[1] + M[P05] * e[5];
-  double py = M[P10] * e[0] + M[P11] * e[1] + M[P15] * e[5];
+  /* M_01 = M_05 = 0: the planar kernel's bodies have their first moments on their x axes
+   * (lh_model_finalize sends any other model to the general path), so p_x = M_00 V_x */
+  double px = M[P00] * e[0];
+  double py = M[P11] * e[1] + M[P15] * e[5];
   b[0] = -e[5] * py;
   b[1] = e[5] * px;
-  b[2] = b[3] = b[4] = 0;
   b[5] = e[0] * py - e[1] * px;
 }
 
@@ -199,12 +201,10 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
     e0 = n0, e1 = n1, e5 = e5 + rd;
     double* eta = d->eta[j];
     eta[0] = e0, eta[1] = e1, eta[5] = e5;
-    eta[2] = eta[3] = eta[4] = 0;
     /* eq. (5) */
     double* z = d->zeta[j];
     z[0] = e1 * rd;
     z[1] = -e0 * rd;
-    z[2] = z[3] = z[4] = z[5] = 0;
     kirchhoff_planar(d->beta[j], m->body_Mtot[j], eta);
   }
 }
@@ -246,9 +246,14 @@ static inline __attribute__((always_inline)) void public_copies(lhData* d, int j
 }
 
 /* hybrid = 0 (a constant at each call: the compiler drops the imposed-motion branches, so the
- * torque-only kernel is the one it was) or 1 with imp the joints whose motion is imposed. */
-static inline __attribute__((always_inline)) int
-recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hybrid) {
+ * torque-only kernel is the one it was) or 1 with imp the joints whose motion is imposed.
+ * pub = 0 (a constant too) skips the public copies that nothing in the pipeline reads (M*_j,
+ * beta*_j, H_j, eta_dot_j for j >= 1): RK4's inner stages, whose outputs the next stage
+ * overwrites (lh_step_k0). */
+static inline __attribute__((always_inline)) int recursion_planar_impl(const lhModel* m, lhData* d,
+                                                                       const int* imp,
+                                                                       const int hybrid,
+                                                                       const int pub) {
   const int n = m->njnt;
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
@@ -283,7 +288,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
       for (int k = 0; k < 6; k++) Ps[j][k] = P[k];
       for (int k = 0; k < 3; k++) bs[j][k] = bj[k];
     }
-    public_copies(d, j, P, bj); /* M*_j and beta*_j are final here */
+    if (pub) public_copies(d, j, P, bj); /* M*_j and beta*_j are final here */
     const double* M = m->body_Mtot[j - 1];
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     const double* z = d->zeta[j];
@@ -305,7 +310,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
       continue;
     }
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
-    d->H[j] = H;
+    if (pub) d->H[j] = H;
     /* The same algebra as K = M* - M* A H^-1 A^T M*, alpha = K zeta + M* A H^-1 (Gamma - A^T
      * beta*) + beta* and Ad^T K Ad, Ad^T alpha, regrouped so that one division 1/H is the only
      * long operation on the chain from M*_j to M*_{j-1} (docs/conventions.md, "The planar kernel's
@@ -329,10 +334,11 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     b0 = bs[j - 1][0] + (Fx + g0 * t);
     b1 = bs[j - 1][1] + (Fy + g1 * t);
     b2 = (bs[j - 1][2] + d->tau[j]) + (dj * Fy + dg1 * t);
+    /* (M_01 = M_05 = 0, see kirchhoff_planar) */
     p00 = (M[P00] + R00) - (g0 * g0) * w;
-    p01 = (M[P01] + R01) - (g0 * g1) * w;
+    p01 = R01 - (g0 * g1) * w;
     p11 = (M[P11] + R11) - (g1 * g1) * w;
-    p05 = (M[P05] + dj * R01) - (dg1 * g0) * w;
+    p05 = dj * R01 - (dg1 * g0) * w;
     p15 = (M[P15] + dj * R11) - (dg1 * g1) * w;
     p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
     /* the forward pass's Omega_dot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y}) - d h1
@@ -347,7 +353,7 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
   Ps[0][S00] = p00, Ps[0][S01] = p01, Ps[0][S05] = p05, Ps[0][S11] = p11, Ps[0][S15] = p15;
   Ps[0][S55] = p55;
   bs[0][0] = b0, bs[0][1] = b1, bs[0][2] = b2;
-  public_copies(d, 0, Ps[0], bs[0]);
+  if (pub) public_copies(d, 0, Ps[0], bs[0]);
   /* eq. (20) on (V_x, V_y, Omega_z) */
   {
     const double* P = Ps[0];
@@ -382,21 +388,26 @@ recursion_planar_impl(const lhModel* m, lhData* d, const int* imp, const int hyb
     e0 = a0;
     e1 = a1;
     e5 = e5n;
-    double* e = d->eta_dot[j];
-    e[0] = e0;
-    e[1] = e1;
-    e[2] = e[3] = e[4] = 0;
-    e[5] = e5;
+    if (pub) { /* (the off-plane zeros are lh_data_reset's) */
+      double* e = d->eta_dot[j];
+      e[0] = e0;
+      e[1] = e1;
+      e[5] = e5;
+    }
   }
   return LH_OK;
 }
 
 LH_CLONES_SCALAR static int recursion_planar(const lhModel* m, lhData* d) {
-  return recursion_planar_impl(m, d, NULL, 0);
+  return recursion_planar_impl(m, d, NULL, 0, 1);
+}
+
+LH_CLONES_SCALAR static int recursion_planar_inner(const lhModel* m, lhData* d) {
+  return recursion_planar_impl(m, d, NULL, 0, 0);
 }
 
 static int recursion_planar_hybrid(const lhModel* m, lhData* d, const int* imp) {
-  return recursion_planar_impl(m, d, imp, 1);
+  return recursion_planar_impl(m, d, imp, 1, 1);
 }
 
 void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* rdot,
@@ -409,6 +420,11 @@ void lh_kinematics(const lhModel* m, lhData* d, const double* r, const double* r
 
 int lh_recursion(const lhModel* m, lhData* d) {
   return lh_recursion_hybrid(m, d, NULL);
+}
+
+int lh_recursion_inner(const lhModel* m, lhData* d) {
+  if (m->nact == 3) return recursion_planar_inner(m, d);
+  return recursion(m, d, m->act, m->nact, NULL);
 }
 
 int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed) {
@@ -445,7 +461,12 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
     else
       d->tau[j] = tau[j - 1];
   }
-  /* d may be any work space: clear what lh_hydro leaves untouched (the off-plane entries) */
+  /* d may be any work space: clear what the planar kernel and lh_hydro leave untouched (the
+   * off-plane entries) */
+  memset(d->eta, 0, sizeof(d->eta));
+  memset(d->zeta, 0, sizeof(d->zeta));
+  memset(d->beta, 0, sizeof(d->beta));
+  memset(d->eta_dot, 0, sizeof(d->eta_dot));
   memset(d->F_res_ax, 0, sizeof(d->F_res_ax));
   memset(d->F_res_lat, 0, sizeof(d->F_res_lat));
   memset(d->F_caudal, 0, sizeof(d->F_caudal));

@@ -32,8 +32,11 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
 
 /* lh_forward; with cpg_zeros = 0 and the law's set points, the CPG block of qdot (zero) is not
  * written (lh_step_k0 leaves that block of the state alone). */
-static inline __attribute__((always_inline)) int
-forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot, const int cpg_zeros) {
+/* cpg_zeros: fill the CPG block of qdot with the law's zeros (lh_step_k0 leaves that block alone);
+ * inner: an RK4 stage whose outputs the next stage overwrites (lh_recursion_inner) */
+static inline __attribute__((always_inline)) int forward(const lhModel* m, lhData* d, double t,
+                                                         const double* q, double* qdot,
+                                                         const int cpg_zeros, const int inner) {
   const int n = m->njnt, M = m->nmotor;
   const double* eta0_in = q + 3;
   double eta0[6] = {eta0_in[0], eta0_in[1], 0, 0, 0, eta0_in[2]};
@@ -52,7 +55,7 @@ forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot, co
     }
     st = lh_recursion_hybrid(m, d, imp);
   } else {
-    st = lh_recursion(m, d);
+    st = inner ? lh_recursion_inner(m, d) : lh_recursion(m, d);
   }
   if (st) return st;
   /* head pose: d/dt (x, y) = R(yaw) (V_x, V_y), d/dt yaw = Omega_z (exact planar rotation) */
@@ -73,7 +76,7 @@ forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot, co
 
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
   if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
-  return forward(m, d, t, q, qdot, 1);
+  return forward(m, d, t, q, qdot, 1, 0);
 }
 
 /* Classical RK4: c = (0, 1/2, 1/2, 1), a_{i,i-1} = c_i, b = (1, 2, 2, 1)/6. */
@@ -163,7 +166,9 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
       for (int i = 0; i < nq; i++) qtmp[i] = d->q[i] + rk4_c[s] * dt * k[s - 1][i];
       qs = qtmp;
     }
-    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0);
+    /* (the last stage is a full evaluation: after a step, d's outputs are those of its last
+     * stage, docs/api.md) */
+    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0, s < 3);
     if (st) {
       snprintf(d->msg, sizeof(d->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,

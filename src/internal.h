@@ -50,6 +50,10 @@ void lh_hydro_lateral_gauss(const lhModel* m, lhData* d);
 /* Sections 4.2-4.3 (the corrections of docs/conventions.md): eta0_dot and rddot from tau (d->tau).
  */
 int lh_recursion(const lhModel* m, lhData* d);
+/* lh_recursion for RK4's inner stages: the same accelerations (d->eta_dot[0], d->rddot), without
+ * the public copies of M*_j, beta*_j, H_j and eta_dot_j (j >= 1) that nothing in the pipeline reads
+ * (they keep the values of the last full evaluation) */
+int lh_recursion_inner(const lhModel* m, lhData* d);
 /* The same with imposed motions (docs/conventions.md, Imposed motions): joint j (1..n) with
  * imposed[j] != 0 takes its acceleration from d->rddot[j] and gets its torque in d->tau[j]; the
  * others as lh_recursion. imposed NULL: lh_recursion. */

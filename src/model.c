@@ -582,14 +582,18 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
   /* docs/conventions.md, Head acceleration (20): the in-plane coordinates (V_x, V_y, Omega_z) span
    * an invariant subspace when no inertia couples them to the out-of-plane ones (always so for the
    * planar bodies above); the recursion then runs its 6x6 algebra on those three rows and columns,
-   * which is exact. */
+   * which is exact. The planar kernel also uses M_01 = M_05 = 0 (each body's first moment on its
+   * x axis, again always so above): a model without it takes the general path. */
   {
     static const int inplane[6] = {1, 1, 0, 0, 0, 1};
     int planar = 1;
-    for (int j = 0; j <= m->njnt; j++)
+    for (int j = 0; j <= m->njnt; j++) {
       for (int a = 0; a < 6; a++)
         for (int b = 0; b < 6; b++)
           if (inplane[a] != inplane[b] && m->body_Mtot[j][6 * a + b] != 0) planar = 0;
+      const double* M = m->body_Mtot[j];
+      if (M[1] != 0 || M[5] != 0 || M[6] != 0 || M[30] != 0) planar = 0;
+    }
     m->nact = 0;
     for (int a = 0; a < 6; a++)
       if (!planar || inplane[a]) m->act[m->nact++] = a;

@@ -703,6 +703,51 @@ static void test_observe_then_step(void) {
   CHECK_TRUE(!memcmp(d.q, d2.q, sizeof(d.q)), "observe, set points, step == step");
 }
 
+/* What lhData holds after a step (docs/api.md): the outputs of its last RK4 stage, all of them
+ * (RK4's inner stages skip the public copies of M*_j, beta*_j, H_j and eta_dot_j, which the last
+ * stage writes: lh_recursion_inner), and the planar kernel's off-plane entries of eta, zeta,
+ * beta and eta_dot stay the zeros lh_data_reset left. lh_accel on a work space full of garbage
+ * gives what it gives on a clean one, and clears those entries. */
+static void test_outputs_after_step(void) {
+  lh_model_amphibot3(&m);
+  lh_data_reset(&m, &d, NULL);
+  for (int k = 0; k < 300; k++) lh_step(&m, &d, 5e-4);
+  /* the recursion is a function of the kinematics, the fluid forces and the torques in d: run
+   * again on them, it must give the copies the step left */
+  memcpy(&d2, &d, sizeof(d));
+  CHECK_TRUE(lh_recursion(&m, &d2) == LH_OK, "recursion on the last stage's inputs");
+  CHECK_TRUE(!memcmp(d.Mstar, d2.Mstar, sizeof(d.Mstar)) &&
+                 !memcmp(d.beta_star, d2.beta_star, sizeof(d.beta_star)) &&
+                 !memcmp(d.H, d2.H, sizeof(d.H)) &&
+                 !memcmp(d.eta_dot, d2.eta_dot, sizeof(d.eta_dot)),
+             "after lh_step, M*, beta*, H and eta_dot are those of its last stage");
+  int nz = 0;
+  for (int j = 0; j <= m.njnt; j++) {
+    for (int k = 2; k <= 4; k++)
+      nz += d.eta[j][k] != 0 || d.beta[j][k] != 0 || d.eta_dot[j][k] != 0;
+    for (int k = 2; k <= 5; k++) nz += d.zeta[j][k] != 0;
+  }
+  CHECK_TRUE(nz == 0, "planar kernel: off-plane entries stay 0 (%d are not)", nz);
+  /* lh_accel on garbage (every byte 0xff: NaN doubles) and on a reset lhData */
+  double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT], e0[6] = {0.1, 0.02, 0, 0, 0, 0.3};
+  double a1[6], a2[6], q1[LH_MAXJNT], q2[LH_MAXJNT];
+  for (int j = 0; j < m.njnt; j++) r[j] = 0.1 * sin(j), rd[j] = 0.2 * cos(j), tau[j] = 0.01 * j;
+  memset(&d2, 0xff, sizeof(d2));
+  lh_data_reset(&m, &d, NULL);
+  CHECK_TRUE(lh_accel(&m, &d, r, rd, e0, tau, a1, q1) == LH_OK &&
+                 lh_accel(&m, &d2, r, rd, e0, tau, a2, q2) == LH_OK,
+             "lh_accel on a reset and on a garbage work space");
+  CHECK_TRUE(!memcmp(a1, a2, sizeof(a1)) && !memcmp(q1, q2, (size_t)m.njnt * sizeof(double)),
+             "lh_accel: garbage in the work space changes nothing");
+  nz = 0;
+  for (int j = 0; j <= m.njnt; j++) {
+    for (int k = 2; k <= 4; k++)
+      nz += !(d2.eta[j][k] == 0 && d2.beta[j][k] == 0 && d2.eta_dot[j][k] == 0);
+    for (int k = 2; k <= 5; k++) nz += !(d2.zeta[j][k] == 0);
+  }
+  CHECK_TRUE(nz == 0, "lh_accel clears the off-plane entries of its work space (%d are not)", nz);
+}
+
 /* Closed-loop control: set points held by the PD law, torques applied as given. */
 static void test_controls(void) {
   lh_model_amphibot3(&m);
@@ -802,6 +847,7 @@ int main(void) {
   test_run_check();
   test_divergence_names_joint();
   test_observe_then_step();
+  test_outputs_after_step();
   test_controls();
   return check_summary("test_physics");
 }
