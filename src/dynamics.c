@@ -267,11 +267,14 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
     P[S00] = M[P00], P[S01] = M[P01], P[S05] = M[P05];
     P[S11] = M[P11], P[S15] = M[P15], P[S55] = M[P55];
   }
+  /* (the axial force has only an x entry, the lateral one only y and z: lh_hydro leaves the others
+   * at lh_data_reset's +0, and b - (+0) is b, so they are not subtracted; the batch does the same)
+   */
   for (int j = n; j >= 0; j--) {
     const double *b = d->beta[j], *fa = d->F_res_ax[j], *fl = d->F_res_lat[j];
-    bs[j][0] = b[0] - fa[0] - fl[0];
-    bs[j][1] = b[1] - fa[1] - fl[1];
-    bs[j][2] = b[5] - fa[5] - fl[5];
+    bs[j][0] = b[0] - fa[0];
+    bs[j][1] = b[1] - fl[1];
+    bs[j][2] = b[5] - fl[5];
   }
   bs[n][0] -= d->F_caudal[0];
   bs[n][1] -= d->F_caudal[1];

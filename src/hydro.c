@@ -40,7 +40,9 @@ LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
   /* the fluid forces have only in-plane entries (axial: x; lateral: y and the moment z; caudal:
    * x, y, z): those are written at every evaluation, the others are 0 since lh_data_reset (and
    * lh_accel) cleared them */
-  for (int j = 0; j <= n; j++) d->F_res_ax[j][0] = d->F_res_lat[j][1] = d->F_res_lat[j][5] = 0;
+  for (int j = 0; j <= n; j++)
+    if (!(m->body_segment[j] && (m->hydro & LH_HYDRO_RESISTIVE))) /* (else written below) */
+      d->F_res_ax[j][0] = d->F_res_lat[j][1] = d->F_res_lat[j][5] = 0;
   d->F_caudal[0] = d->F_caudal[1] = d->F_caudal[5] = 0;
 
   if (m->hydro & LH_HYDRO_RESISTIVE) {
