@@ -488,8 +488,14 @@ static void test_planar_vs_general(void) {
       double a1[6], a2[6], q1[LH_MAXJNT], q2[LH_MAXJNT];
       CHECK_TRUE(lh_accel(&m, &d, r, rd, e0, tau, a1, q1) == LH_OK, "planar accel");
       CHECK_TRUE(lh_accel(&m2, &d2, r, rd, e0, tau, a2, q2) == LH_OK, "general accel");
-      for (int k = 0; k < 6; k++) CHECK_NEAR(a1[k], a2[k], 1e-11, 1e-11, "eta0_dot planar = 6x6");
-      for (int j = 0; j < m.njnt; j++) CHECK_NEAR(q1[j], q2[j], 1e-10, 1e-11, "rddot planar = 6x6");
+      /* 1e-12 relative to each vector's scale (the largest entry; ~5e-14 is seen) */
+      double sa = 0, sq = 0;
+      for (int k = 0; k < 6; k++) sa = fmax(sa, fabs(a2[k]));
+      for (int j = 0; j < m.njnt; j++) sq = fmax(sq, fabs(q2[j]));
+      for (int k = 0; k < 6; k++)
+        CHECK_NEAR(a1[k], a2[k], 1e-12 * sa, 1e-12, "eta0_dot planar = 6x6");
+      for (int j = 0; j < m.njnt; j++)
+        CHECK_NEAR(q1[j], q2[j], 1e-12 * sq, 1e-12, "rddot planar = 6x6");
     }
   }
 }
