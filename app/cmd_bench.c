@@ -274,18 +274,29 @@ int cmd_bench(int argc, char** argv) {
     free(res);
   }
 
-  /* adaptive steps: DP54 at its default tolerances against RK4 at dt */
-  double dp_ratio = NAN, dp_err = NAN;
-  long evals_rk4 = 0, evals_dp = 0;
+  /* adaptive steps: DP54 against RK4 at dt, at its default tolerances and at the loose ones of the
+   * trade-off (rtol 1e-2, atol 1e-3: docs/integrators.md) */
+  const double loose_rtol = 1e-2, loose_atol = 1e-3;
+  double dp_ratio = NAN, dp_err = NAN, dpl_ratio = NAN, dpl_err = NAN;
+  long evals_rk4 = 0, evals_dp = 0, evals_dpl = 0;
   if (rc == 0) {
-    lhResult r4, r5;
-    lhRunOpts o4 = ro, o5 = ro;
-    o5.integrator = LH_INT_DP54;
-    if (lh_run(m, d, &g, &o4, &r4) == LH_OK && lh_run(m, d, &g, &o5, &r5) == LH_OK) {
+    lhResult r4, r5, r6;
+    lhRunOpts o4 = ro, o5 = ro, o6 = ro;
+    o5.integrator = o6.integrator = LH_INT_DP54;
+    o6.rtol = loose_rtol;
+    o6.atol = loose_atol;
+    if (lh_run(m, d, &g, &o4, &r4) == LH_OK) {
       evals_rk4 = r4.rhs_evals;
-      evals_dp = r5.rhs_evals;
-      dp_ratio = (double)r5.rhs_evals / (double)r4.rhs_evals;
-      dp_err = fabs(r5.speed - r4.speed) / r4.speed;
+      if (lh_run(m, d, &g, &o5, &r5) == LH_OK) {
+        evals_dp = r5.rhs_evals;
+        dp_ratio = (double)r5.rhs_evals / (double)r4.rhs_evals;
+        dp_err = fabs(r5.speed - r4.speed) / r4.speed;
+      }
+      if (lh_run(m, d, &g, &o6, &r6) == LH_OK) {
+        evals_dpl = r6.rhs_evals;
+        dpl_ratio = (double)r6.rhs_evals / (double)r4.rhs_evals;
+        dpl_err = fabs(r6.speed - r4.speed) / r4.speed;
+      }
     }
   }
 
@@ -321,6 +332,13 @@ int cmd_bench(int argc, char** argv) {
     cJSON_AddItemToObject(o, "dp54_rhs_evals", cli_jnumf("%.0f", (double)evals_dp));
     cJSON_AddItemToObject(o, "dp54_over_rk4_evals", cli_jnumf("%.4g", dp_ratio));
     cJSON_AddItemToObject(o, "dp54_speed_rel_diff", cli_jnumf("%.3g", dp_err));
+    cJSON_AddItemToObject(o, "dp54_rtol", cli_jnumf("%g", ro.rtol));
+    cJSON_AddItemToObject(o, "dp54_atol", cli_jnumf("%g", ro.atol));
+    cJSON_AddItemToObject(o, "dp54_loose_rhs_evals", cli_jnumf("%.0f", (double)evals_dpl));
+    cJSON_AddItemToObject(o, "dp54_loose_over_rk4_evals", cli_jnumf("%.4g", dpl_ratio));
+    cJSON_AddItemToObject(o, "dp54_loose_speed_rel_diff", cli_jnumf("%.3g", dpl_err));
+    cJSON_AddItemToObject(o, "dp54_loose_rtol", cli_jnumf("%g", loose_rtol));
+    cJSON_AddItemToObject(o, "dp54_loose_atol", cli_jnumf("%g", loose_atol));
     cJSON_AddItemToObject(o, "mujoco_realtime_factor",
                           cli_jnumf("%.6g", rtf_mj > 0 ? rtf_mj : NAN));
     cJSON_AddItemToObject(o, "step_over_mujoco",
@@ -348,8 +366,12 @@ int cmd_bench(int argc, char** argv) {
              nth > 1 ? "s" : "");
     if (isfinite(dp_ratio))
       printf("  adaptive (DP54)        %ld evaluations against RK4's %ld (%.3f), speed within "
-             "%.1e\n",
-             evals_dp, evals_rk4, dp_ratio, dp_err);
+             "%.1e (rtol %g, atol %g)\n",
+             evals_dp, evals_rk4, dp_ratio, dp_err, ro.rtol, ro.atol);
+    if (isfinite(dpl_ratio))
+      printf("                         %ld evaluations (%.3f), speed within %.1e (rtol %g, atol "
+             "%g)\n",
+             evals_dpl, dpl_ratio, dpl_err, loose_rtol, loose_atol);
     if (rtf_mj > 0)
       printf("  MuJoCo, matched chain  %.1fx real time: lighthill steps %.1fx faster (%s)\n",
              rtf_mj, rtf_step / rtf_mj, mjused);

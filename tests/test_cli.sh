@@ -133,7 +133,7 @@ python3 - "$T/out" <<'PY' && ok || bad "bench --json keys"
 import json, sys
 o = json.load(open(sys.argv[1]))
 for k in ("evals_per_s", "realtime_factor_step", "realtime_factor_run",
-          "realtime_factor_batch_per_robot", "dp54_over_rk4_evals"):
+          "realtime_factor_batch_per_robot", "dp54_over_rk4_evals", "dp54_loose_over_rk4_evals"):
     assert o[k] > 0, (k, o[k])
 assert o["rk4_rhs_evals"] == 1 + 4 * 1000 and o["sweep_wall_s"] is None, o
 assert o["mujoco_realtime_factor"] is None or o["step_over_mujoco"] > 0, o
