@@ -166,9 +166,9 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
       for (int i = 0; i < nq; i++) qtmp[i] = d->q[i] + rk4_c[s] * dt * k[s - 1][i];
       qs = qtmp;
     }
-    /* (the last stage is a full evaluation: after a step, d's outputs are those of its last
-     * stage, docs/api.md) */
-    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0, s < 3);
+    /* (lh_step's last stage is a full evaluation: after a step, d's outputs are those of its last
+     * stage, docs/api.md; with k0, lh_run evaluates the new state next, so no stage needs them) */
+    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0, s < 3 || k0 != NULL);
     if (st) {
       snprintf(d->msg, sizeof(d->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,

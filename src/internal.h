@@ -103,7 +103,9 @@ void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, 
 /* lh_observe that also returns qdot at (d->time, d->q) (lh_run hands it to lh_step_k0). */
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full);
 /* One RK4 step whose first stage is k0 = qdot at (d->time, d->q), computed by the caller with
- * the same gait and controls (NULL: computed here). */
+ * the same gait and controls (NULL: computed here). With k0 the caller (lh_run) evaluates the new
+ * state before it reads d's outputs, so every stage is an inner one (lh_recursion_inner); without,
+ * the last stage's outputs are left in d, as lh_step documents. */
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
 
 /* ---- Dormand-Prince 5(4) (src/integrate.c, docs/integrators.md) ---- */
