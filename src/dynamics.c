@@ -357,22 +357,23 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
   Ps[0][S55] = p55;
   bs[0][0] = b0, bs[0][1] = b1, bs[0][2] = b2;
   if (pub) public_copies(d, 0, Ps[0], bs[0]);
-  /* eq. (20) on (V_x, V_y, Omega_z) */
+  /* eq. (20) on (V_x, V_y, Omega_z): lhu_solve3's Cramer solve, inline (M*_0 and beta*_0 from the
+   * registers the loop left them in) */
+  double e0, e1, e5;
   {
-    const double* P = Ps[0];
-    const double A[9] = {P[S00], P[S01], P[S05], P[S01], P[S11], P[S15], P[S05], P[S15], P[S55]};
-    const double b[3] = {-bs[0][0], -bs[0][1], -bs[0][2]};
+    const double A[9] = {p00, p01, p05, p01, p11, p15, p05, p15, p55};
+    const double b[3] = {-b0, -b1, -b2};
     double x[3];
-    if (lhu_solve3(x, A, b)) return LH_ERR_SINGULAR;
+    const double det = lhu_cramer3(x, A, b);
+    if (!(fabs(det) > 0) || !isfinite(det)) return LH_ERR_SINGULAR;
     double* e = d->eta_dot[0];
-    e[0] = x[0];
-    e[1] = x[1];
+    e[0] = e0 = x[0];
+    e[1] = e1 = x[1];
     e[2] = e[3] = e[4] = 0;
-    e[5] = x[2];
+    e[5] = e5 = x[2];
   }
   /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion), eta_dot_{j-1} kept in
    * registers (e0, e1, e5) */
-  double e0 = d->eta_dot[0][0], e1 = d->eta_dot[0][1], e5 = d->eta_dot[0][5];
   for (int j = 1; j <= n; j++) {
     const double c = d->cs[j][0], s = d->cs[j][1], dj = m->jnt_offset[j];
     /* a_j = Ad eta_dot_{j-1} + zeta_j, grouped as in kinematics_planar */
