@@ -139,8 +139,8 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
  * each body's quantities stay in registers from one stage to the next):
  * eta_j (2), zeta_j (5), the Kirchhoff bias beta_j (7, 12) (kirchhoff_planar), the resistive
  * forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y
- * or z: the scalar code subtracts their zeros, which changes nothing); then the caudal force (15)
- * and beta*_n -= F_caudal. eta as (V_x, V_y, Omega_z). */
+ * or z: neither code subtracts those zeros); then the caudal force (15) and beta*_n -= F_caudal.
+ * eta as (V_x, V_y, Omega_z). */
 LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs,
                                 const int ng) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
@@ -200,9 +200,9 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       vst(B->Flat[j][0], fn);
       vst(B->Flat[j][1], cz);
     }
-    vst(B->bs[j][0], b0 - fax - 0.0);
-    vst(B->bs[j][1], b1 - 0.0 - fn);
-    vst(B->bs[j][2], b2 - 0.0 - cz);
+    vst(B->bs[j][0], b0 - fax);
+    vst(B->bs[j][1], b1 - fn);
+    vst(B->bs[j][2], b2 - cz);
   }
   /* (e0, e1, e2 are the tail's eta_n here) */
   lhv c0 = zero, c1 = zero, c2 = zero;

@@ -258,15 +258,9 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
   double Ps[LH_MAXBODY][6], bs[LH_MAXBODY][3];
-  double fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, h5) */
+  double fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
   /* the start of the backward recursion (docs/conventions.md): M*_n = M_n + M_react,n and
    * beta*_j = beta_j + beta_ext,j, beta_ext = -(F_caudal + F_res) */
-  {
-    const double* M = m->body_Mtot[n];
-    double* P = Ps[n];
-    P[S00] = M[P00], P[S01] = M[P01], P[S05] = M[P05];
-    P[S11] = M[P11], P[S15] = M[P15], P[S55] = M[P55];
-  }
   /* (the axial force has only an x entry, the lateral one only y and z: lh_hydro leaves the others
    * at lh_data_reset's +0, and b - (+0) is b, so they are not subtracted; the batch does the same)
    */
@@ -279,10 +273,10 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
   bs[n][0] -= d->F_caudal[0];
   bs[n][1] -= d->F_caudal[1];
   bs[n][2] -= d->F_caudal[5];
-  /* M*_j and beta*_j carried in registers from one joint to the next (Ps and bs keep them for the
-   * forward pass and the public copies) */
-  double p00 = Ps[n][S00], p01 = Ps[n][S01], p05 = Ps[n][S05], p11 = Ps[n][S11];
-  double p15 = Ps[n][S15], p55 = Ps[n][S55];
+  /* M*_j and beta*_j carried in registers from one joint to the next (Ps and bs keep them for an
+   * imposed joint's forward pass) */
+  const double* Mn = m->body_Mtot[n];
+  double p00 = Mn[P00], p01 = Mn[P01], p05 = Mn[P05], p11 = Mn[P11], p15 = Mn[P15], p55 = Mn[P55];
   double b0 = bs[n][0], b1 = bs[n][1], b2 = bs[n][2];
   for (int j = n; j >= 1; j--) {
     const double H = p55;
@@ -353,10 +347,10 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
     fw[j][2] = h1;
     fw[j][3] = dj * h1;
   }
-  Ps[0][S00] = p00, Ps[0][S01] = p01, Ps[0][S05] = p05, Ps[0][S11] = p11, Ps[0][S15] = p15;
-  Ps[0][S55] = p55;
-  bs[0][0] = b0, bs[0][1] = b1, bs[0][2] = b2;
-  if (pub) public_copies(d, 0, Ps[0], bs[0]);
+  if (pub) {
+    const double P0[6] = {p00, p01, p05, p11, p15, p55}, b0j[3] = {b0, b1, b2};
+    public_copies(d, 0, P0, b0j);
+  }
   /* eq. (20) on (V_x, V_y, Omega_z): lhu_solve3's Cramer solve, inline (M*_0 and beta*_0 from the
    * registers the loop left them in) */
   double e0, e1, e5;
@@ -367,9 +361,8 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
     const double det = lhu_cramer3(x, A, b);
     if (!(fabs(det) > 0) || !isfinite(det)) return LH_ERR_SINGULAR;
     double* e = d->eta_dot[0];
-    e[0] = e0 = x[0];
+    e[0] = e0 = x[0]; /* (the off-plane zeros are lh_data_reset's) */
     e[1] = e1 = x[1];
-    e[2] = e[3] = e[4] = 0;
     e[5] = e5 = x[2];
   }
   /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion), eta_dot_{j-1} kept in
