@@ -26,6 +26,7 @@
  * polynomial piece), independent of the library's closed form. The other one is computed too,
  * and its effect on the accelerations is printed for information. */
 #include "check.h"
+#include "chain_model.h"
 #include "lighthill/lighthill.h"
 
 #include <math.h>
@@ -507,6 +508,15 @@ int main(void) {
     CHECK_TRUE(st == LH_OK, "amphibot_like(12): %s", err);
     m.quadrature = LH_QUAD_EXACT;
     if (!st) compare_model(&m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
+  }
+  { /* the chain of massive segments (tests/chain_model.h): no zero-length shaft zeroes a coupling
+     * term of the recursion, as the AmphiBot layout does at its spring joints */
+    int st = check_chain_model(&m, 6, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK, "chain model: %s", err);
+    for (int general = 0; general <= 1 && !st; general++) {
+      check_chain_model(&m, 6, err, sizeof(err));
+      compare_model(&m, "chain", LH_HYDRO_ALL, nstates, general);
+    }
   }
   printf("overall max relative error %.3g (head block %.3g); exact-vs-Gauss resistive effect "
          "%.3g\n",
