@@ -154,7 +154,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
     -DOUT=${CMAKE_BINARY_DIR}/viewer_html.c -DNAME=lh_viewer_html -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/app/viewer.html ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding app/viewer.html")
-add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
+add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/cmd_optimize.c app/accel_input.c app/sweep_rows.c
   app/cmd_view.c ${CMAKE_BINARY_DIR}/viewer_html.c)
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
@@ -249,6 +249,13 @@ if(NOT LH_PYTHON_DIR)
 endif()
 target_compile_definitions(lighthill_cli PRIVATE LH_PYTHON_DIR="${LH_PYTHON_DIR}"
   LH_SOURCE_PYTHON_DIR="${CMAKE_SOURCE_DIR}/python")
+
+# where --model NAME finds the shipped models: the installed <datadir>/lighthill/models, given
+# relative to <bindir> (a moved prefix still works), else the source tree's models/
+file(RELATIVE_PATH LH_MODEL_DIR_REL "${CMAKE_INSTALL_FULL_BINDIR}"
+  "${CMAKE_INSTALL_FULL_DATADIR}/lighthill/models")
+target_compile_definitions(lighthill_cli PRIVATE LH_MODEL_DIR_REL="${LH_MODEL_DIR_REL}"
+  LH_SOURCE_MODEL_DIR="${CMAKE_SOURCE_DIR}/models")
 
 if(LH_BUILD_TESTS)
   enable_testing()

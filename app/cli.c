@@ -103,8 +103,11 @@ int cli_load_model(const char* cmd, const char* path, lhModel* m) {
     lh_model_amphibot3(m);
     return 0;
   }
-  char err[LH_ERRLEN];
-  int st = lh_model_load_file(m, path, err, sizeof(err));
+  char err[LH_ERRLEN], file[CLI_PATHMAX];
+  /* a name of a shipped model, or a file; no output may overwrite it */
+  if (cli_model_find(cmd, path, file, sizeof(file)) || cli_input_add(cmd, "--model", file))
+    return -1;
+  int st = lh_model_load_file(m, file, err, sizeof(err));
   if (st) {
     cli_error(cmd, "--model: %s", err);
     return -1;
@@ -171,6 +174,10 @@ int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* re
     cli_error(cmd, "%s: the file name is too long (%zu bytes, at most %d)", o, strlen(path),
               CLI_PATHMAX - 1);
     return CLI_EXIT_USAGE;
+  }
+  if (cli_is_stdout(path)) { /* standard output: cli_out_open writes there */
+    snprintf(res, n, "-");
+    return cli_output_add(cmd, opt, "-");
   }
   char buf[PATH_MAX + 1], dir[CLI_PATHMAX];
   struct stat sb;
@@ -241,10 +248,11 @@ int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* re
     return CLI_EXIT_USAGE;
   }
   snprintf(res, n, "%s", full);
-  return 0;
+  return cli_output_add(cmd, opt, res); /* never one of the inputs */
 }
 
 int cli_same_file(const char* a, const char* b) {
+  if (cli_is_stdout(a) || cli_is_stdout(b)) return cli_same_stdout(a, b);
   if (!strcmp(a, b)) return 1;
   struct stat sa, sb;
   return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
@@ -273,6 +281,10 @@ int cli_out_open(const char* cmd, cliOut* o, const char* path) {
   memset(o, 0, sizeof(*o));
   int rc = cli_out_resolve(cmd, NULL, path, o->path, sizeof(o->path));
   if (rc) return rc;
+  if (!strcmp(o->path, "-")) { /* standard output: written as it comes, no temporary file */
+    o->f = stdout;
+    return 0;
+  }
   snprintf(o->tmp, sizeof(o->tmp), "%s.tmp.%ld", o->path, (long)getpid());
   tmp_register(o->tmp);
   int fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
@@ -293,6 +305,14 @@ int cli_out_open(const char* cmd, cliOut* o, const char* path) {
 }
 
 int cli_out_commit(const char* cmd, cliOut* o) {
+  if (o->f == stdout) { /* flushed here, closed at exit (cli_stdout_finish) */
+    o->f = NULL;
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+      cli_error(cmd, "error writing the output to stdout");
+      return CLI_EXIT_FAIL;
+    }
+    return 0;
+  }
   int bad = ferror(o->f), e = 0;
   if (fflush(o->f) != 0) bad = 1, e = errno;
   if (fclose(o->f) != 0) bad = 1, e = e ? e : errno;
@@ -319,6 +339,7 @@ int cli_out_commit(const char* cmd, cliOut* o) {
 }
 
 void cli_out_abort(cliOut* o) {
+  if (o->f == stdout) o->f = NULL; /* (what was written to stdout stays written) */
   if (o->f) fclose(o->f);
   o->f = NULL;
   if (o->tmp[0]) {
@@ -393,8 +414,15 @@ void cli_fmt_exact(char* b, size_t n, double v) {
 cJSON* cli_jnum(double v) {
   char b[40];
   if (!isfinite(v)) return cJSON_CreateNull();
-  snprintf(b, sizeof(b), "%.17g", v);
+  cli_fmt_exact(b, sizeof(b), v); /* the shortest text that reads back as v */
   return cJSON_CreateRaw(b);
+}
+
+cJSON* cli_jnum_text(const char* s) {
+  char* end;
+  const double v = strtod(s, &end);
+  if (end == s || *end) return cJSON_CreateRaw(s);
+  return cli_jnum(v); /* (null when not finite) */
 }
 
 cJSON* cli_jnumf(const char* fmt, double v) {
@@ -416,8 +444,10 @@ static void json_item(FILE* f, const cJSON* it, int depth, int lines) {
   if (cJSON_IsRaw(it)) {
     fputs(it->valuestring, f);
   } else if (cJSON_IsNumber(it)) {
+    char b[40];
+    cli_fmt_exact(b, sizeof(b), it->valuedouble);
     if (isfinite(it->valuedouble))
-      fprintf(f, "%.17g", it->valuedouble);
+      fputs(b, f);
     else
       fputs("null", f);
   } else if (cJSON_IsString(it)) {

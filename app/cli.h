@@ -69,7 +69,8 @@ void cli_signals_install(void);
 int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char* why, size_t wn);
 
 /* JSON output: build a cJSON tree, print it with cli_json_print (strings escaped by cJSON).
- * Numbers: cli_jnum (%.17g, exact) or cli_jnumf (a printf format), null when not finite. */
+ * Numbers: cli_jnum (the shortest text that reads back as exactly v: 0.0005, not
+ * 0.00050000000000000001) or cli_jnumf (a printf format), null when not finite. */
 cJSON* cli_jnum(double v);
 /* The shortest %.Ng (N = 15..17) that reads back as exactly v: exact and readable. */
 void cli_fmt_exact(char* b, size_t n, double v);
@@ -156,5 +157,32 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g);
 lhRunOpts cli_run_opts(const cliSim* s);
 /* The help text of the shared options. */
 void cli_sim_help(FILE* f);
+
+/* ---- standard output as an output, inputs, shipped models (app/cli_files.c) ---- */
+/* 1 when path names standard output: "-" (or /dev/stdout, /dev/fd/1, /proc/self/fd/1).
+ * cli_out_resolve gives it as "-", cli_out_open writes to stdout (no temporary file). */
+int cli_is_stdout(const char* path);
+/* For an output that cannot go to standard output: CLI_EXIT_USAGE with a message naming opt
+ * and saying why when path is "-"; else 0. */
+int cli_no_stdout(const char* cmd, const char* opt, const char* path, const char* why);
+/* stdout held an output (flushed here); what the command prints next goes to stderr. 0 ok. */
+int cli_stdout_to_stderr(const char* cmd);
+/* 1 when a or b is standard output and the other the same (stdout redirected to that file). */
+int cli_same_stdout(const char* a, const char* b);
+/* The inputs no output may be: cli_input_add(opt, path) for a file read (cli_load_model adds
+ * the model); cli_out_resolve adds each output it resolves (cli_output_add). Either refuses,
+ * CLI_EXIT_USAGE with a message naming both options, a file that is already the other kind. */
+int cli_input_add(const char* cmd, const char* opt, const char* path);
+int cli_output_add(const char* cmd, const char* opt, const char* resolved);
+/* The file of --model NAME: NAME itself when it exists (or cannot be looked at); else, for a
+ * name without '/', NAME or NAME.json among the shipped models (the installed
+ * <prefix>/share/lighthill/models found from this executable's location, then the source
+ * tree's models/). 0 ok; -1 with a message listing the shipped names. */
+int cli_model_find(const char* cmd, const char* name, char* path, size_t n);
+/* lighthill model list: the shipped models, their one-line descriptions and where they are. */
+int cli_model_list(const char* cmd);
+/* A number's text (as %.17g wrote it) as a JSON number in its shortest exact form
+ * (cli_fmt_exact), null when not finite; the text itself when it is not a number. */
+cJSON* cli_jnum_text(const char* s);
 
 #endif

@@ -317,8 +317,8 @@ int cmd_bench(int argc, char** argv) {
   if (json) {
     cJSON* o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "model", cJSON_CreateString(m->name));
-    cJSON_AddItemToObject(o, "dt", cli_jnumf("%g", s.dt));
-    cJSON_AddItemToObject(o, "duration", cli_jnumf("%g", s.duration));
+    cJSON_AddItemToObject(o, "dt", cli_jnum(s.dt));
+    cJSON_AddItemToObject(o, "duration", cli_jnum(s.duration));
     cJSON_AddItemToObject(o, "evals_per_s", cli_jnumf("%.6g", evals_per_s));
     cJSON_AddItemToObject(o, "us_per_eval", cli_jnumf("%.6g", 1e6 / evals_per_s));
     cJSON_AddItemToObject(o, "realtime_factor_step", cli_jnumf("%.6g", rtf_step));
@@ -332,13 +332,13 @@ int cmd_bench(int argc, char** argv) {
     cJSON_AddItemToObject(o, "dp54_rhs_evals", cli_jnumf("%.0f", (double)evals_dp));
     cJSON_AddItemToObject(o, "dp54_over_rk4_evals", cli_jnumf("%.4g", dp_ratio));
     cJSON_AddItemToObject(o, "dp54_speed_rel_diff", cli_jnumf("%.3g", dp_err));
-    cJSON_AddItemToObject(o, "dp54_rtol", cli_jnumf("%g", ro.rtol));
-    cJSON_AddItemToObject(o, "dp54_atol", cli_jnumf("%g", ro.atol));
+    cJSON_AddItemToObject(o, "dp54_rtol", cli_jnum(ro.rtol));
+    cJSON_AddItemToObject(o, "dp54_atol", cli_jnum(ro.atol));
     cJSON_AddItemToObject(o, "dp54_loose_rhs_evals", cli_jnumf("%.0f", (double)evals_dpl));
     cJSON_AddItemToObject(o, "dp54_loose_over_rk4_evals", cli_jnumf("%.4g", dpl_ratio));
     cJSON_AddItemToObject(o, "dp54_loose_speed_rel_diff", cli_jnumf("%.3g", dpl_err));
-    cJSON_AddItemToObject(o, "dp54_loose_rtol", cli_jnumf("%g", loose_rtol));
-    cJSON_AddItemToObject(o, "dp54_loose_atol", cli_jnumf("%g", loose_atol));
+    cJSON_AddItemToObject(o, "dp54_loose_rtol", cli_jnum(loose_rtol));
+    cJSON_AddItemToObject(o, "dp54_loose_atol", cli_jnum(loose_atol));
     cJSON_AddItemToObject(o, "mujoco_realtime_factor",
                           cli_jnumf("%.6g", rtf_mj > 0 ? rtf_mj : NAN));
     cJSON_AddItemToObject(o, "step_over_mujoco",

@@ -439,6 +439,67 @@ static void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExp
            G->txt[3][ix[3]], res);
 }
 
+/* A CSV row of the sweep as a JSON object keyed by the header's columns: numbers exact
+ * (cli_jnum_text), empty fields null, torque_limited a boolean, status a string. */
+static cJSON* sweep_row_json(const char* header, const char* row) {
+  cJSON* o = cJSON_CreateObject();
+  const char *h = header, *r = row;
+  while (o && *h && *h != '\n') {
+    const size_t hl = strcspn(h, ",\n"), rl = strcspn(r, ",\n");
+    char name[64], val[64];
+    snprintf(name, sizeof(name), "%.*s", (int)(hl < 63 ? hl : 63), h);
+    snprintf(val, sizeof(val), "%.*s", (int)(rl < 63 ? rl : 63), r);
+    cJSON* v = !val[0]                           ? cJSON_CreateNull()
+               : !strcmp(name, "status")         ? cJSON_CreateString(val)
+               : !strcmp(name, "torque_limited") ? cJSON_CreateBool(val[0] == '1')
+                                                 : cli_jnum_text(val);
+    cJSON_AddItemToObject(o, name, v);
+    if (h[hl] != ',' || r[rl] != ',') break;
+    h += hl + 1;
+    r += rl + 1;
+  }
+  return o;
+}
+
+/* sweep --json: what the sweep ran and wrote, and its fastest gait (of the rows with status ok,
+ * the largest speed_mps; the first in grid order on a tie); 0 ok. */
+static int sweep_summary_json(const char* out, const char* meta, const char* header,
+                              char* const* rows, long ncell, long ntodo, long nresumed, long ndup,
+                              long ndiv, double wall, int threads, int ranks) {
+  long best = -1;
+  double vbest = -INFINITY;
+  int ispeed = 0; /* the column speed_mps */
+  for (const char* h = header; strncmp(h, "speed_mps,", 10); h = strchr(h, ',') + 1) ispeed++;
+  long nok = 0;
+  for (long c = 0; c < ncell; c++) {
+    if (!rows[c]) continue;
+    const char* e = strrchr(rows[c], ',');
+    if (!e || strncmp(e + 1, "ok\n", 3)) continue;
+    nok++;
+    const char* f = rows[c];
+    for (int k = 0; k < ispeed; k++) f = strchr(f, ',') + 1;
+    const double v = strtod(f, NULL);
+    if (v > vbest) vbest = v, best = c;
+  }
+  cJSON* root = cJSON_CreateObject();
+  cJSON_AddItemToObject(root, "out", cJSON_CreateString(out));
+  cJSON_AddItemToObject(root, "metadata", cJSON_CreateString(meta));
+  cJSON_AddItemToObject(root, "gaits", jint(ncell));
+  cJSON_AddItemToObject(root, "run", jint(ntodo));
+  cJSON_AddItemToObject(root, "resumed", jint(nresumed));
+  cJSON_AddItemToObject(root, "duplicates_dropped", jint(ndup));
+  cJSON_AddItemToObject(root, "ok", jint(nok));
+  cJSON_AddItemToObject(root, "failed", jint(ndiv));
+  cJSON_AddItemToObject(root, "wall_s", cli_jnumf("%.3f", wall));
+  cJSON_AddItemToObject(root, "threads", jint(threads));
+  cJSON_AddItemToObject(root, "ranks", jint(ranks));
+  cJSON_AddItemToObject(root, "fastest",
+                        best >= 0 ? sweep_row_json(header, rows[best]) : cJSON_CreateNull());
+  const int bad = cli_json_print(stdout, root, 1);
+  cJSON_Delete(root);
+  return bad;
+}
+
 static void sweep_help(void) {
   printf("usage: lighthill sweep --out FILE.csv [OPTIONS]\n\n"
          "Run a grid of gaits (the cartesian product of the --freq, --amp, --waves and --turn\n"
@@ -471,6 +532,10 @@ static void sweep_help(void) {
          "  --threads N       worker threads (default: all cores, or OMP_NUM_THREADS); under\n"
          "                    MPI, of each rank\n"
          "  --quiet           no progress on stderr and no summary on stdout\n"
+         "  --json            the summary as one JSON object on stdout (keys:\n"
+         "                    docs/file-formats.md): the files, gaits run and resumed, wall\n"
+         "                    time and the fastest gait (its row); --out - is refused: a sweep\n"
+         "                    resumes from its file\n"
          "  --help            this text\n\n"
          "Rows are appended as the gaits finish (one write each), so a run killed at any moment\n"
          "keeps every finished row; a partial last line is dropped on resume. A gait that\n"
@@ -559,7 +624,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   const char* preset = "forward";
   double stop = NAN;
   long threads = 0;
-  int quiet = 0, head = 0;
+  int quiet = 0, head = 0, json = 0;
   for (int i = 1; i < argc; i++) {
     const char* a = argv[i];
     int li = -1;
@@ -579,6 +644,8 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       return 0;
     } else if (!strcmp(a, "--quiet")) {
       quiet = 1;
+    } else if (!strcmp(a, "--json")) {
+      json = 1;
     } else if (!strcmp(a, "--out")) {
       if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--preset")) {
@@ -603,6 +670,10 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
     cli_error(cmd, "--out FILE.csv is required (see 'lighthill sweep --help')");
     return CLI_EXIT_USAGE;
   }
+  if (cli_no_stdout(cmd, "--out", out,
+                    "a sweep appends its rows to the file as they finish, resumes from it, and "
+                    "writes FILE.csv.json and FILE.csv.lock beside it"))
+    return CLI_EXIT_USAGE;
   /* the CSV and its siblings, beside the resolved target (symlinks followed) */
   char out_res[CLI_PATHMAX], meta_path[CLI_PATHMAX], lock_path[CLI_PATHMAX];
   int orc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res));
@@ -938,7 +1009,11 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if (!quiet) {
+  if (json) { /* the summary as one JSON object (docs/file-formats.md, sweep --json) */
+    if (sweep_summary_json(out_res, meta_path, dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, rows, G.ncell,
+                           ntodo, nresumed, ndup, ndiv, wall, nth, mp->size))
+      rc = CLI_EXIT_FAIL;
+  } else if (!quiet) {
     char where[64] = "";
     if (mp->size > 1) snprintf(where, sizeof(where), "%d MPI ranks, rank 0 on ", mp->size);
     printf("lighthill sweep: %ld gait%s (%ld run, %ld already in the file) in %.2f s on %s%d "
@@ -1037,7 +1112,7 @@ static void exp_help_common(int allowed) {
            "  --per-period N    snapshots per period (default 1: t = 0, T, .., P T)\n"
            "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md)\n");
   if (allowed & OPT_QUIET) printf("  --quiet           do not print the cycle means\n");
-  printf("  --out FILE.csv    the CSV, written atomically (required%s)\n"
+  printf("  --out FILE.csv    the CSV, written atomically (required%s); -: on stdout\n"
          "  --help            this text\n\n"
          "The run lasts exactly as long as needed (--duration is not used). Columns:\n"
          "docs/reproduction.md. Each option at most once. Outputs are written to FILE.tmp.PID\n"
@@ -1477,6 +1552,8 @@ int cmd_thrust(int argc, char** argv) {
       rc = CLI_EXIT_FAIL;
       goto done;
     }
+    /* --out -: the CSV is stdout's, the means go to stderr */
+    if (cli_is_stdout(e.out) && (rc = cli_stdout_to_stderr(cmd))) goto done;
     if (!e.quiet && !dim3)
       printf("lighthill thrust: cycle %ld (%.4f-%.4f s), mean thrust along u = (%.4f, %.4f), N:\n"
              "  reactive body %+.6f   caudal %+.6f   lateral drag %+.6f   axial drag %+.6f   "

@@ -10,11 +10,15 @@ static const char* const cmd = "model";
 
 static void usage(FILE* f) {
   fprintf(f, "usage: lighthill model show [--model FILE]\n"
-             "       lighthill model check FILE\n\n"
+             "       lighthill model check FILE\n"
+             "       lighthill model list\n\n"
              "  show    print the model (default: the built-in AmphiBot III) as a model file on\n"
              "          stdout; loading that output gives back the identical model\n"
              "  check   validate FILE and print what it derives: masses, lengths, added mass\n"
-             "          per length mu, C_1, C_2, numbers of bodies, joints and motors\n\n"
+             "          per length mu, C_1, C_2, numbers of bodies, joints and motors\n"
+             "  list    the shipped models (models/, installed in share/lighthill/models), one\n"
+             "          line each, and where they are: --model NAME (or NAME.json) loads one\n"
+             "          wherever the command runs (FILE: a file, else a shipped model's name)\n\n"
              "The format is described in docs/model-format.md. Exit status: 0 ok, 1 output\n"
              "could not be written, 2 bad usage or a bad model file (the message names the\n"
              "file, line and key).\n");
@@ -120,8 +124,12 @@ static int check(int argc, char** argv) {
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
   }
-  char err[LH_ERRLEN];
-  int st = lh_model_load_file(m, path, err, sizeof(err));
+  char err[LH_ERRLEN], file[CLI_PATHMAX];
+  if (cli_model_find(cmd, path, file, sizeof(file))) { /* a file, or a shipped model's name */
+    free(m);
+    return CLI_EXIT_USAGE;
+  }
+  int st = lh_model_load_file(m, file, err, sizeof(err));
   if (st) {
     cli_error(cmd, "%s", err);
     free(m);
@@ -134,7 +142,7 @@ static int check(int argc, char** argv) {
     npas += m->mod_kind[i] == LH_MODULE_PASSIVE;
   }
   for (int j = 0; j < m->nbody; j++) nseg += m->body_segment[j];
-  printf("%s: ok\n", path);
+  printf("%s: ok\n", file);
   printf("%-28s %s\n", "name:", m->name);
   printf("%-28s %d (%d sea, %d motor, %d passive)\n", "modules:", m->nmod, nsea, nmot, npas);
   printf("%-28s %d (%d segments, %d shafts)\n", "bodies:", m->nbody, nseg, m->nbody - nseg);
@@ -176,6 +184,18 @@ int cmd_model(int argc, char** argv) {
   }
   if (!strcmp(argv[1], "show")) return show(argc - 1, argv + 1);
   if (!strcmp(argv[1], "check")) return check(argc - 1, argv + 1);
-  cli_error(cmd, "unknown subcommand '%s' (show or check; see 'lighthill model --help')", argv[1]);
+  if (!strcmp(argv[1], "list")) {
+    if (argc > 2 && is_help(argv[2])) {
+      usage(stdout);
+      return 0;
+    }
+    if (argc > 2) {
+      cli_error(cmd, "list: takes no argument ('%s'; see 'lighthill model --help')", argv[2]);
+      return CLI_EXIT_USAGE;
+    }
+    return cli_model_list("model list");
+  }
+  cli_error(cmd, "unknown subcommand '%s' (show, check or list; see 'lighthill model --help')",
+            argv[1]);
   return CLI_EXIT_USAGE;
 }

@@ -56,7 +56,8 @@ static void optimize_help(void) {
          "  --out FILE.csv    one row per evaluation, in the order (start, k): evaluation,\n"
          "                    start (0 = the design, s = local run s), the sweep's columns\n"
          "                    (docs/reproduction.md) with the model variables after turn, then\n"
-         "                    objective and feasible (1: a result within the constraint)\n"
+         "                    objective and feasible (1: a result within the constraint);\n"
+         "                    -: on stdout (the summary then goes to stderr)\n"
          "  --json            print the result as JSON on stdout: {\"best\": {the CSV's columns},\n"
          "                    \"evaluations\": N, ...}; otherwise a summary\n"
          "  --quiet           no progress on stderr\n"
@@ -206,7 +207,7 @@ static cJSON* row_object(const char* header, const char* row) {
     cJSON* v = !val[0]                     ? cJSON_CreateNull()
                : !strcmp(name, "status")   ? cJSON_CreateString(val)
                : !strcmp(name, "feasible") ? cJSON_CreateBool(val[0] == '1')
-                                           : cJSON_CreateRaw(val);
+                                           : cli_jnum_text(val); /* shortest exact */
     cJSON_AddItemToObject(o, name, v);
     if (!he || !re) break;
     h = he + 1;
@@ -381,6 +382,10 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     int orc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res));
     if (orc) return orc;
   }
+  if (out && cli_is_stdout(out) && json) { /* (--out - alone: the summary goes to stderr) */
+    cli_error(cmd, "--out %s and --json: both would go to standard output; give --out a file", out);
+    return CLI_EXIT_USAGE;
+  }
   lhModel* m = malloc(sizeof(lhModel));
   if (!m) {
     cli_error(cmd, "out of memory");
@@ -461,6 +466,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
       rc = CLI_EXIT_FAIL;
       goto done;
     }
+    if (cli_is_stdout(out) && (rc = cli_stdout_to_stderr(cmd))) goto done; /* the summary */
   }
   const char* objname = objective == LH_OBJ_SPEED ? "speed" : "cot";
   if (json) {

@@ -14,7 +14,8 @@ static void help(void) {
          "period-mean thrust split and the peak motor torque.\n\noptions:\n");
   cli_sim_help(stdout);
   printf("  --stop-distance M stop once the head is M metres from its start (default: never)\n"
-         "  --out FILE.csv    write the time series (columns: docs/file-formats.md)\n"
+         "  --out FILE.csv    write the time series (columns: docs/file-formats.md); -:\n"
+         "                    on stdout, row by row (the summary then goes to stderr)\n"
          "  --every N         one CSV row every N steps (default 10)\n"
          "  --json            print one JSON object on stdout instead of the summary\n"
          "  --quiet           no progress on stderr\n"
@@ -137,6 +138,12 @@ int cmd_swim(int argc, char** argv) {
   }
   char out_res[CLI_PATHMAX];
   if (out && (rc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res)))) goto done;
+  const int csv_stdout = out && cli_is_stdout(out); /* --out -: the CSV on stdout */
+  if (csv_stdout && json) {
+    cli_error(cmd, "--out %s and --json: both would go to standard output; give --out a file", out);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
   if (out && (rc = cli_out_open(cmd, &o, out))) goto done;
   swimCtx ctx = {m, o.f, every, 0, !quiet && cli_progress_enabled(), s.duration, 0};
   if (o.f) csv_header(o.f, m);
@@ -162,6 +169,7 @@ int cmd_swim(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
+  if (csv_stdout && (rc = cli_stdout_to_stderr(cmd))) goto done; /* the summary: stderr */
   int limited = m->torque_limit > 0 && res.max_motor_torque > m->torque_limit;
   const int full = res.periods >= 1 && isfinite(res.speed); /* a full period was swum */
   if (json) {

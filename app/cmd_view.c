@@ -34,7 +34,7 @@ extern const unsigned long lh_viewer_html_len;
 #define VIEW_MAX_SPEC 256         /* bytes of one --also SPEC */
 
 static void view_help(void) {
-  printf("usage: lighthill view --out FILE.html [OPTIONS]\n\n"
+  printf("usage: lighthill view --out FILE.html [--recording FILE.json] [OPTIONS]\n\n"
          "Simulate one gait as lighthill swim does and write one self-contained HTML page (no\n"
          "network, no server: the recorded midlines are embedded as JSON) that plays the robot\n"
          "swimming when opened in a browser: play/pause, a time slider, a speed control, the\n"
@@ -42,7 +42,11 @@ static void view_help(void) {
   cli_sim_help(stdout);
   printf("  --fps F           frames recorded per simulated second (default 25, at most %g;\n"
          "                    1/F must be >= --dt)\n"
-         "  --out FILE.html   the page to write (required)\n"
+         "  --out FILE.html   the page to write (-: on stdout)\n"
+         "  --recording FILE.json\n"
+         "                    write the recording the page embeds, the same JSON text, alone\n"
+         "                    (docs/file-formats.md, Recordings; python3 -m lighthill.animate\n"
+         "                    renders it): besides --out, or instead of it; -: on stdout\n"
          "  --also SPEC       one more gait beside the first, drawn at the same scale (at most\n"
          "                    %d, each --also once more): the first gait changed by SPEC,\n"
          "                    comma-separated freq=HZ, amp=DEG, waves=K, turn=ALPHA, ramp=S,\n"
@@ -274,6 +278,7 @@ static char* json_text(const cJSON* root, size_t* len) {
 /* Options of view and animate. */
 typedef struct {
   const char* out;
+  const char* recording; /* view --recording FILE.json */
   double fps, length;
   long width, height;
   int thrust, quiet;
@@ -311,6 +316,8 @@ static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s,
       v->quiet = 1;
     } else if (!strcmp(a, "--out")) {
       if (!(v->out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!animate && !strcmp(a, "--recording")) {
+      if (!(v->recording = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--fps")) {
       if (!cli_value_min(cmd, argc, argv, &i, 0, "frames/s", &v->fps)) return CLI_EXIT_USAGE;
       if (!(v->fps > 0) || v->fps > VIEW_MAX_FPS) {
@@ -346,8 +353,9 @@ static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s,
       return CLI_EXIT_USAGE;
     }
   }
-  if (!v->out) {
-    cli_error(cmd, "--out FILE is required (see 'lighthill %s --help')", cmd);
+  if (!v->out && !v->recording) {
+    cli_error(cmd, "--out FILE is required (%ssee 'lighthill %s --help')",
+              animate ? "" : "or --recording FILE.json; ", cmd);
     return CLI_EXIT_USAGE;
   }
   return 0;
@@ -453,10 +461,17 @@ int cmd_view(int argc, char** argv) {
   viewRun r[1 + VIEW_MAX_ALSO];
   memset(r, 0, sizeof(r));
   const int nrun = 1 + v.nalso;
-  char res[CLI_PATHMAX];
   cJSON* root = NULL;
   char* text = NULL;
-  if ((rc = prepare(cmd, &s, &v, m, &g[0], res, sizeof(res)))) goto done;
+  if (cli_sim_finish(cmd, &s, m, &g[0])) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  { /* the page and the recording: two files (or one of them on stdout) */
+    static const char* const opts[2] = {"--out", "--recording"};
+    const char* const paths[2] = {v.out, v.recording};
+    if ((rc = cli_outs_distinct(cmd, 2, opts, paths))) goto done;
+  }
   for (int k = 1; k < nrun; k++)
     if ((rc = also_gait(cmd, v.also[k - 1], &g[0], m, &s, &g[k]))) goto done;
   for (int k = 0; k < nrun; k++) {
@@ -491,18 +506,31 @@ int cmd_view(int argc, char** argv) {
     goto done;
   }
   cliOut o;
-  if ((rc = cli_out_open(cmd, &o, v.out))) goto done;
-  fwrite(tpl, 1, (size_t)(mark - tpl), o.f);
-  fwrite(text, 1, len, o.f);
-  const char* rest = mark + strlen(VIEW_MARK);
-  fwrite(rest, 1, lh_viewer_html_len - (size_t)(rest - tpl), o.f);
-  if (cli_out_commit(cmd, &o)) {
-    rc = CLI_EXIT_FAIL;
-    goto done;
+  if (v.out) {
+    if ((rc = cli_out_open(cmd, &o, v.out))) goto done;
+    fwrite(tpl, 1, (size_t)(mark - tpl), o.f);
+    fwrite(text, 1, len, o.f);
+    const char* rest = mark + strlen(VIEW_MARK);
+    fwrite(rest, 1, lh_viewer_html_len - (size_t)(rest - tpl), o.f);
+    if (cli_out_commit(cmd, &o)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
   }
-  if (!v.quiet)
+  if (v.recording) { /* the same JSON text as the page's, alone (docs/file-formats.md) */
+    if ((rc = cli_out_open(cmd, &o, v.recording))) goto done;
+    fwrite(text, 1, len, o.f);
+    if (cli_out_commit(cmd, &o)) {
+      rc = CLI_EXIT_FAIL;
+      goto done;
+    }
+  }
+  if (!v.quiet && v.out)
     fprintf(stderr, "lighthill view: %s: %d gait%s, %ld frames of %g s, open it in a browser\n",
             v.out, nrun, nrun > 1 ? "s" : "", r[0].rec.n, s.duration);
+  if (!v.quiet && v.recording)
+    fprintf(stderr, "lighthill view: %s: the recording (%d gait%s, %ld frames; JSON)\n",
+            v.recording, nrun, nrun > 1 ? "s" : "", r[0].rec.n);
 done:
   free(text);
   cJSON_Delete(root);
@@ -666,6 +694,10 @@ int cmd_animate(int argc, char** argv) {
   viewOpts v;
   int rc = parse(cmd, argc, argv, 1, &s, &v);
   if (rc) return rc < 0 ? 0 : rc;
+  if (cli_no_stdout(cmd, "--out", v.out,
+                    "the video is binary, and the renderer writes a file that is renamed at the "
+                    "end"))
+    return CLI_EXIT_USAGE;
   size_t ol = strlen(v.out);
   const char* fmt = NULL;
   if (ol > 4 && !strcasecmp(v.out + ol - 4, ".mp4")) fmt = "mp4";

@@ -41,8 +41,10 @@ endif()
 
 # ---- model files: loader, writer, shipped models, `lighthill model` ----
 add_executable(test_model_io test_model_io.c ${CMAKE_SOURCE_DIR}/app/cmd_model.c
-  ${CMAKE_SOURCE_DIR}/app/cli.c)
+  ${CMAKE_SOURCE_DIR}/app/cli.c ${CMAKE_SOURCE_DIR}/app/cli_files.c)
 target_include_directories(test_model_io PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_compile_definitions(test_model_io PRIVATE LH_MODEL_DIR_REL="${LH_MODEL_DIR_REL}"
+  LH_SOURCE_MODEL_DIR="${CMAKE_SOURCE_DIR}/models")
 target_link_libraries(test_model_io PRIVATE lighthill_static)
 add_test(NAME model_io COMMAND test_model_io ${CMAKE_SOURCE_DIR})
 # the fuzz target's entry point over its seed corpus, built with the normal compiler (no libFuzzer)

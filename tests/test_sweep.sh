@@ -4,8 +4,16 @@
 # Prints "N passed, N failed"; exits 1 on a failure.
 L=${1:?usage: test_sweep.sh PATH/TO/lighthill}
 . "$(dirname "$0")/harness.sh"
-# a field of a swim --json object, as printed (%.17g)
+# a field of a swim --json object, as printed (the shortest text of the double)
 jfield() { sed -n "s/.*\"$1\": \([^,}]*\).*/\1/p"; }
+# numeq A B: the comma lists A and B hold the same doubles, exactly (the CSV prints %.17g, the
+# JSON the shortest text that reads back the same; empty fields must match empty fields)
+numeq() {
+  python3 -c 'import sys
+a, b = (x.split(",") for x in sys.argv[1:3])
+f = lambda v: v if v == "" else float(v)
+sys.exit(not (len(a) == len(b) and all(f(x) == f(y) for x, y in zip(a, b))))' "$1" "$2"
+}
 # column NAME of a CSV on stdin
 col() { awk -F, -v n="$1" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == n) c = i; next } { print $c }'; }
 
@@ -53,10 +61,10 @@ row=$(grep '^1,35,1,0,' "$T/a.csv")
 "$L" swim --freq 1.0 --amp 35 --waves 1 --duration 5 --stop-distance 5 --json >"$T/s.json"
 want="$(jfield speed <"$T/s.json"),$(jsub thrust reactive <"$T/s.json"),$(jsub thrust caudal <"$T/s.json"),$(jsub thrust lateral <"$T/s.json"),$(jsub thrust axial <"$T/s.json"),$(jfield max_motor_torque <"$T/s.json")"
 got=$(echo "$row" | cut -d, -f5-10)
-check "sweep cell = swim --json ($got vs $want)" test "$got" = "$want"
+check "sweep cell = swim --json ($got vs $want)" numeq "$got" "$want"
 want="$(jsub power motor <"$T/s.json"),$(jsub power motor_positive <"$T/s.json"),$(jsub power drag <"$T/s.json"),$(jsub power caudal <"$T/s.json"),$(jsub power spring <"$T/s.json"),$(jfield cost_of_transport <"$T/s.json"),$(jfield energy_per_m_j <"$T/s.json"),$(jfield efficiency <"$T/s.json"),$(jfield saturated_fraction <"$T/s.json")"
 got=$(echo "$row" | cut -d, -f13-21)
-check "sweep cell energy columns = swim --json ($got vs $want)" test "$got" = "$want"
+check "sweep cell energy columns = swim --json ($got vs $want)" numeq "$got" "$want"
 check "sweep cell status ok" test "$(echo "$row" | cut -d, -f22)" = ok
 lim=$(jfield torque_limited <"$T/s.json")
 tl=$(echo "$row" | cut -d, -f11)
@@ -80,7 +88,7 @@ check "a model with saturate and no torque limit: exit 2" test $? -eq 2
 "$L" swim --freq 1 --amp 35 --waves 0.5 --duration 3 --stop-distance 5 --servo ideal --json >"$T/si.json"
 got=$(grep '^1,35,0.5,0,' "$T/ideal.csv" | cut -d, -f5,10,13)
 want="$(jfield speed <"$T/si.json"),$(jfield max_motor_torque <"$T/si.json"),$(jsub power motor <"$T/si.json")"
-check "ideal-servo sweep cell = swim --servo ideal ($got vs $want)" test "$got" = "$want"
+check "ideal-servo sweep cell = swim --servo ideal ($got vs $want)" numeq "$got" "$want"
 check "ideal servo: the metadata says so" grep -q '"servo": "ideal"' "$T/ideal.csv.json"
 check "PD servo: no servo key in the metadata" sh -c "! grep -q '\"servo\"' '$T/a.csv.json'"
 "$L" lateral --servo ideal --out "$T/lat_ideal.csv" 2>"$T/e"
@@ -193,7 +201,7 @@ notfall=$(awk -F, 'NR > 1 { k = $2 "/" $3; if ((k in last) && !($12 < last[k])) 
 check "radius falls with alpha for each waveform (not at:$notfall)" test -z "$notfall"
 row=$(grep '^0.6,35,1,0.2,' "$T/turn.csv" | cut -d, -f5,12)
 "$L" swim --freq 0.6 --amp 35 --waves 1 --turn 0.2 --json >"$T/s.json"
-check "turning cell = swim --json (speed, radius)" test "$row" = "$(jfield speed <"$T/s.json"),$(jfield radius <"$T/s.json")"
+check "turning cell = swim --json (speed, radius)" numeq "$row" "$(jfield speed <"$T/s.json"),$(jfield radius <"$T/s.json")"
 "$L" sweep --preset turning --speed-metric head --quiet --out "$T/turnh.csv"
 check "head-frame metric recorded" grep -q '"speed_metric": "head"' "$T/turnh.csv.json"
 check "head-frame metric changes only speed_mps" test "$(cut -d, -f1-4,6-22 "$T/turn.csv")" = "$(cut -d, -f1-4,6-22 "$T/turnh.csv")"

@@ -11,7 +11,9 @@ the speed of the last completed period and, optionally, the four thrust componen
                                  [--thrust] [--progress]
 
 A recording is what lighthill.record returns, or the JSON that `lighthill animate` writes on
-this module's stdin and `lighthill view` embeds in its page (docs/file-formats.md, Recordings);
+this module's stdin, `lighthill view` embeds in its page and `lighthill view --recording
+FILE.json` writes (docs/file-formats.md, Recordings); save(rec, "FILE.json") writes one, load
+reads it back;
 `lighthill animate --out swim.gif ...` simulates and runs this module. See docs/python.md.
 """
 import argparse
@@ -66,6 +68,75 @@ def load(path):
         return from_json(sys.stdin.read())
     with open(path, "r", encoding="utf-8") as f:
         return from_json(f.read())
+
+
+# the keys of a recording's JSON object, in the order `lighthill view --recording` writes them
+# (docs/file-formats.md, Recordings); z only for a 3-D model
+_KEYS = ("format", "version", "model", "body_length", "gait", "dt", "duration", "t_end",
+         "interval", "fps", "speed", "status", "frames", "vertices", "t", "x", "y", "z", "thrust",
+         "periods")
+
+
+def _plain(v):
+    """v as JSON values: numpy arrays and numbers as lists and floats, non-finite numbers None."""
+    if isinstance(v, np.ndarray):
+        return _plain(v.tolist())
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+def _one(rec):
+    d = from_json(rec) if isinstance(rec, (str, bytes)) else rec
+    if not isinstance(d, dict) or d.get("format") != "lighthill recording" or "t" not in d:
+        raise ValueError("not a lighthill recording (lighthill.record's result or from_json's)")
+    n = len(d["t"])
+    out = {}
+    for k in _KEYS:
+        if k not in d or (k == "z" and d[k] is None):
+            continue
+        v = d[k]
+        if k == "thrust":  # n rows of 8: (x, y) of the four components
+            v = np.asarray(v, dtype=float).reshape(n, 8)
+        elif k == "frames":
+            v = n
+        out[k] = _plain(v)
+    return out
+
+
+def to_json(rec):
+    """The JSON text of a recording (lighthill.record's result, from_json's dict, or a list of
+    them: the several-gait form {"format", "version", "runs"}), laid out as `lighthill view
+    --recording` writes it: one top-level key a line, numbers as the shortest text that reads
+    back the same (a recording from lighthill.record keeps its full precision; the CLI's has
+    6 digits), NaN as null. from_json reads it back."""
+    if isinstance(rec, (list, tuple)):
+        obj = {"format": "lighthill recording", "version": 1, "runs": [_one(r) for r in rec]}
+    else:
+        obj = _one(rec)
+    return "{\n%s\n}\n" % ",\n".join(
+        "  %s: %s" % (json.dumps(k), json.dumps(v, allow_nan=False, separators=(", ", ": ")))
+        for k, v in obj.items())
+
+
+def save(rec, path):
+    """Write a recording (as to_json) to the file path ("-": stdout): what `lighthill view
+    --recording FILE.json` writes, and what load and `python3 -m lighthill.animate` read."""
+    text = to_json(rec)
+    if path == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
 
 
 def _inches(px, dpi):

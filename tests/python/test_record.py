@@ -115,3 +115,52 @@ def test_record_3d_side_view(root, cli, tmp_path):
     np.testing.assert_allclose(r.z, d["z"], rtol=1e-5, atol=1e-9)
     assert r.z[-1, 0] > r.z[0, 0] + 0.02  # a negative pitch offset climbs
     assert "z" not in lh.record(lh.Model.amphibot3(), duration=1, fps=10)
+
+
+def test_view_recording_file_is_the_page_json(cli, tmp_path):
+    # `lighthill view --recording` writes the very text the page embeds; animate.load reads it
+    page, rec = tmp_path / "v.html", tmp_path / "v.json"
+    cli("view", "--out", page, "--recording", rec, "--duration", 2, "--fps", 10, "--quiet")
+    html = open(page, encoding="utf-8").read()
+    m = re.search(r'<script id="lh-data" type="application/json">(.*?)</script>', html, re.S)
+    text = open(rec, encoding="utf-8").read()
+    assert text == m.group(1)
+    a, b = animate.load(str(rec)), animate.from_json(m.group(1))
+    for k in ("t", "x", "y", "thrust"):
+        assert np.array_equal(a[k], b[k]), k
+    assert a["frames"] == 21 and a["periods"] == b["periods"]
+    # --recording alone (no page), and on stdout
+    alone = tmp_path / "alone.json"
+    cli("view", "--recording", alone, "--duration", 2, "--fps", 10, "--quiet")
+    assert open(alone, encoding="utf-8").read() == text
+    assert cli("view", "--recording", "-", "--duration", 2, "--fps", 10, "--quiet") == text
+
+
+def test_save_load_round_trip(model, tmp_path, capsys):
+    r = lh.record(model, lh.Gait(freq=1.2, amp_deg=30), duration=2, fps=10)
+    p = tmp_path / "r.json"
+    animate.save(r, str(p))
+    b = animate.load(str(p))
+    for k in ("t", "x", "y", "thrust"):  # full precision: the same doubles
+        assert np.array_equal(b[k], r[k]), k
+    for k in ("model", "gait", "dt", "fps", "frames", "vertices", "speed", "status", "periods"):
+        assert b[k] == r[k], k
+    # the keys in the order of the CLI's recording, one a line
+    keys = [ln.split('"')[1] for ln in open(p, encoding="utf-8").read().splitlines()[1:-1]]
+    assert keys == [k for k in animate._KEYS if k in r]
+    # a list of recordings: the several-gait form; "-": stdout
+    animate.save([r, r], str(tmp_path / "two.json"))
+    assert np.array_equal(animate.load(str(tmp_path / "two.json"))["x"], r.x)
+    assert np.array_equal(animate.from_json(open(tmp_path / "two.json").read(), run=1)["y"], r.y)
+    animate.save(r, "-")
+    assert animate.from_json(capsys.readouterr().out)["frames"] == r.frames
+    with pytest.raises(ValueError, match="not a lighthill recording"):
+        animate.save({"format": "lighthill-model"}, str(tmp_path / "bad.json"))
+
+
+def test_save_short_run_nan_is_null(model, tmp_path):
+    r = lh.record(model, duration=0.5, fps=10)  # no full period: speed NaN
+    p = tmp_path / "s.json"
+    animate.save(r, str(p))
+    d = json.load(open(p))
+    assert d["speed"] is None and d["status"] == "short"
