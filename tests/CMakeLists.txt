@@ -252,6 +252,8 @@ if(NOT LH_FFPROBE)
   set(LH_FFPROBE "")
 endif()
 add_test(NAME view COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_view.sh $<TARGET_FILE:lighthill_cli>)
+# what the CLI writes and reads: '-' as stdout, no output over an input, models by name, JSON
+add_test(NAME outputs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_outputs.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(view PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LH_CHROMIUM=${LH_CHROMIUM};LH_PYTHON=${_lh_view_py};LH_REQUIRE_VIEW=${_lh_req}")
 add_test(NAME animate COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_animate.sh $<TARGET_FILE:lighthill_cli>)

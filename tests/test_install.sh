@@ -94,4 +94,26 @@ if [ -n "$py" ] && [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
 elif [ -d "$src/python/lighthill" ]; then
   echo "test_install: no python3 with numpy: the installed Python package is not checked"
 fi
+
+# the installed CLI finds the shipped models by name (eel12, eel12.json) in its
+# share/lighthill/models, found from the executable's location: also in a moved prefix, and not
+# from the source tree (a model only in the moved prefix is found; the unmoved one lacks it)
+TP=$(cd "$T" && pwd -P)
+cp -a "$TP/p" "$TP/moved"
+sed 's/"name": "eel12"/"name": "onlyhere"/' "$TP/p/share/lighthill/models/eel12.json" \
+  >"$TP/moved/share/lighthill/models/onlyhere.json"
+for pre in p moved; do
+  for name in eel12 eel12.json; do
+    (cd / && "$TP/$pre/bin/lighthill" swim --model $name --duration 1 --json) >"$T/m.json" 2>"$T/m.err" &&
+      grep -q '"model": "eel12"' "$T/m.json" && ok || bad "installed ($pre) swim --model $name: $(cat "$T/m.err")"
+  done
+  "$TP/$pre/bin/lighthill" model list >"$T/list.txt" 2>&1
+  grep -q "^in $TP/$pre/share/lighthill/models:" "$T/list.txt" && grep -q "^  eel12 " "$T/list.txt" &&
+    ok || bad "installed ($pre) model list: $(cat "$T/list.txt")"
+done
+(cd / && "$TP/moved/bin/lighthill" swim --model onlyhere --duration 1 --json) 2>"$T/m.err" |
+  grep -q '"model": "onlyhere"' && ok || bad "the moved prefix's own model: $(cat "$T/m.err")"
+(cd / && "$TP/p/bin/lighthill" swim --model onlyhere --duration 1) >/dev/null 2>"$T/m.err"
+[ $? -eq 2 ] && grep -q "shipped models: amphibot3, amphibot3_3d, eel12, eel3d, tapered" "$T/m.err" &&
+  ok || bad "installed swim --model onlyhere (not shipped): $(cat "$T/m.err")"
 finish test_install
