@@ -1110,9 +1110,11 @@ static void exp_help_common(int allowed) {
   if (allowed & OPT_PERIODS)
     printf("  --periods P       run P periods from rest (default 3)\n"
            "  --per-period N    snapshots per period (default 1: t = 0, T, .., P T)\n"
-           "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md)\n");
+           "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md;\n"
+           "                    -: on stdout)\n");
   if (allowed & OPT_QUIET) printf("  --quiet           do not print the cycle means\n");
-  printf("  --out FILE.csv    the CSV, written atomically (required%s); -: on stdout\n"
+  printf("  --out FILE.csv    the CSV, written atomically (required%s)\n"
+         "                    (-: on stdout, row by row)\n"
          "  --help            this text\n\n"
          "The run lasts exactly as long as needed (--duration is not used). Columns:\n"
          "docs/reproduction.md. Each option at most once. Outputs are written to FILE.tmp.PID\n"
