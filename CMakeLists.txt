@@ -29,6 +29,13 @@ set_property(CACHE LH_MPI PROPERTY STRINGS AUTO ON OFF)
 option(LH_REQUIRE_MPI "Fail the configuration when MPI is missing (the MPI sweep and its tests)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
+# GCC's note that the ABI for passing 32-byte vectors changed in GCC 4.6 (src/simd.h's static
+# inline helpers take them by value; none is an exported function, so the note does not apply)
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-Wpsabi LH_HAVE_WPSABI)
+if(LH_HAVE_WPSABI)
+  add_compile_options(-Wno-psabi)
+endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(LH_WERROR)
   add_compile_options(-Werror)
@@ -157,8 +164,11 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/cmd_optimize.c app/accel_input.c app/sweep_rows.c
   app/cmd_view.c ${CMAKE_BINARY_DIR}/viewer_html.c)
+# the installed CLI finds the installed library through its RUNPATH, relative to itself (so that
+# `cmake --install --prefix DIR` works whatever prefix was configured; docs/api.md)
+file(RELATIVE_PATH LH_BIN_TO_LIB ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
 set_target_properties(lighthill_cli PROPERTIES OUTPUT_NAME lighthill
-  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  INSTALL_RPATH "$ORIGIN/${LH_BIN_TO_LIB}")
 target_include_directories(lighthill_cli PRIVATE ${CJSON_INCLUDE_DIR})
 target_link_libraries(lighthill_cli PRIVATE lighthill ${CJSON_LIBRARY} m ${CMAKE_DL_LIBS})
 # where lighthill bench looks for MuJoCo's matched model: the source tree, then the installed copy
@@ -180,6 +190,9 @@ string(REGEX REPLACE "[^/]+" ".." LH_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 install(TARGETS lighthill EXPORT lighthillTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# the static library too, as liblighthill.a (for `pkg-config --static`: lighthill.pc's
+# Libs.private lists what it needs; the build tree keeps the name liblighthill_static.a)
+install(FILES $<TARGET_FILE:lighthill_static> DESTINATION ${CMAKE_INSTALL_LIBDIR} RENAME liblighthill.a)
 install(TARGETS lighthill_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(LH_HAVE_MPI)
   install(DIRECTORY include/lighthill DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
@@ -218,6 +231,13 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmak
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/lighthillConfig.cmake ${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
+# Libs.private: what liblighthill.a needs (cJSON, libm, NLopt and OpenMP's runtime where used)
+set(LH_PC_PRIVATE " -lcjson -lm${LH_PC_NLOPT}")
+if(OpenMP_C_FOUND)
+  foreach(_l IN LISTS OpenMP_C_LIB_NAMES)
+    string(APPEND LH_PC_PRIVATE " -l${_l}")
+  endforeach()
+endif()
 configure_file(cmake/lighthill.pc.in ${CMAKE_BINARY_DIR}/lighthill.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/lighthill.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 if(LH_INSTALL_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/lighthill)

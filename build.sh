@@ -6,12 +6,25 @@
 #   ./build.sh asan             the test suite in an AddressSanitizer + UBSan build
 #   ./build.sh build            just build (build/lighthill)
 #   ./build.sh figures [DIR]    rerun section 5 into DIR (default out/): CSVs and PNG figures
+# swim, test, build and figures share build/ and compile with the same flags (Release, warnings as
+# errors), so that one after another recompiles nothing; test adds only configure-time checks
+# (the LH_REQUIRE_* options: a missing test dependency is an error, not a skipped test).
+# Environment: LH_BUILD_DIR (default build), LH_NO_APT=1 (install no packages: use what is there).
 set -eu
 cd "$(dirname "$0")"
 PKGS="build-essential cmake pkg-config libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy
-  python3-pytest python3-scipy libopenmpi-dev openmpi-bin python3-pil ffmpeg chromium libnlopt-dev"
+  python3-pytest python3-scipy libopenmpi-dev openmpi-bin python3-pil ffmpeg chromium libnlopt-dev
+  python3-pip python3-setuptools python3-wheel python3-venv"
+BUILD=${LH_BUILD_DIR:-build}
+# the flags of every build in $BUILD; the test command's configure-time checks
+FLAGS="-DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON"
+CHECKS="-DLH_REQUIRE_MUJOCO=ON -DLH_REQUIRE_PYTHON_TESTS=ON -DLH_REQUIRE_MPI=ON -DLH_REQUIRE_VIEW_TESTS=ON
+  -DLH_REQUIRE_NLOPT=ON"
+# apt-get waits up to 10 minutes for the dpkg lock another apt-get (unattended-upgrades) holds
+APT="apt-get -o DPkg::Lock::Timeout=600"
 
 deps() {
+  [ "${LH_NO_APT:-}" = 1 ] && return 0
   missing=""
   for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
@@ -20,8 +33,18 @@ deps() {
   echo "build.sh: installing Debian packages:$missing" >&2
   if [ "$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUDO=sudo; else
     echo "build.sh: run as root: apt-get install -y$missing" >&2; exit 1; fi
-  $SUDO apt-get update
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
+  # (DPkg::Lock::Timeout does not cover the lock of apt-get update: wait for that one here)
+  tries=0
+  until $SUDO env LC_ALL=C $APT update >"${TMPDIR:-/tmp}/lighthill-apt.$$" 2>&1; do
+    if ! grep -q "Could not get lock" "${TMPDIR:-/tmp}/lighthill-apt.$$" || [ $tries -ge 120 ]; then
+      cat "${TMPDIR:-/tmp}/lighthill-apt.$$" >&2; rm -f "${TMPDIR:-/tmp}/lighthill-apt.$$"; exit 1
+    fi
+    [ $tries = 0 ] && echo "build.sh: apt-get update waits for the package lists' lock (up to 10 min)" >&2
+    tries=$((tries + 1))
+    sleep 5
+  done
+  cat "${TMPDIR:-/tmp}/lighthill-apt.$$"; rm -f "${TMPDIR:-/tmp}/lighthill-apt.$$"
+  $SUDO env DEBIAN_FRONTEND=noninteractive $APT install -y --no-install-recommends $missing
 }
 
 build() { # build DIR [cmake options]
@@ -33,12 +56,12 @@ build() { # build DIR [cmake options]
 cmd=${1:-swim}
 [ $# -gt 0 ] && shift
 case "$cmd" in
-  swim) deps; build build -DCMAKE_BUILD_TYPE=Release; exec build/lighthill swim "$@" ;;
-  test) deps; build build -DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON -DLH_REQUIRE_PYTHON_TESTS=ON -DLH_REQUIRE_MPI=ON -DLH_REQUIRE_VIEW_TESTS=ON -DLH_REQUIRE_NLOPT=ON; ctest --test-dir build --output-on-failure "$@" ;;
+  swim) deps; build "$BUILD" $FLAGS; exec "$BUILD/lighthill" swim "$@" ;;
+  test) deps; build "$BUILD" $FLAGS $CHECKS; ctest --test-dir "$BUILD" --output-on-failure "$@" ;;
   asan) deps; build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLH_SANITIZE=ON -DLH_WERROR=ON -DLH_REQUIRE_MUJOCO=ON
         ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
           ctest --test-dir build-asan --output-on-failure "$@" ;;
-  build) deps; build build -DCMAKE_BUILD_TYPE=Release ;;
-  figures) deps; build build -DCMAKE_BUILD_TYPE=Release; sh scripts/reproduce.sh "${1:-out}" build/lighthill ;;
+  build) deps; build "$BUILD" $FLAGS ;;
+  figures) deps; build "$BUILD" $FLAGS; sh scripts/reproduce.sh "${1:-out}" "$BUILD/lighthill" ;;
   *) echo "usage: ./build.sh swim|test|asan|build|figures" >&2; exit 2 ;;
 esac

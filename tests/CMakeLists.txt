@@ -75,6 +75,9 @@ set_tests_properties(sweep PROPERTIES TIMEOUT 600)
 if(NOT LH_SANITIZE)
   add_test(NAME install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(install PROPERTIES TIMEOUT 300)
+  # build.sh (the quick start CI runs): one set of compile flags, the apt lock waited for
+  add_test(NAME build_sh COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_build_sh.sh ${CMAKE_SOURCE_DIR})
+  set_tests_properties(build_sh PROPERTIES TIMEOUT 300)
 endif()
 
 # the optimiser (lh_optimize, lighthill optimize) and model values set by their keys

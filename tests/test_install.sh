@@ -1,7 +1,9 @@
 #!/bin/sh
 # Install the build tree into a temporary prefix, then build examples/c/swim.c against the
-# installed tree twice (pkg-config; CMake find_package) and run both; check that only lh_*
-# symbols are exported and that the installed CLI and Python package work.
+# installed tree (pkg-config, shared and --static; CMake find_package) and run each without
+# LD_LIBRARY_PATH where docs/api.md says that works; check that only lh_* symbols are exported,
+# that the installed CLI and the installed Python package (at the path docs/python.md gives) work,
+# and that `pip install ./python` (python/pyproject.toml) installs a package that imports.
 #   test_install.sh SOURCE_DIR BUILD_DIR
 set -u
 src=$1
@@ -12,6 +14,8 @@ want="AmphiBot III swims at 0.6678 m/s"
 cmake --install "$bld" --prefix "$T/p" >"$T/install.log" 2>&1 && ok || { bad "cmake --install: $(tail -5 "$T/install.log")"; }
 lib=$(ls "$T"/p/lib*/liblighthill.so.1 2>/dev/null | head -1)
 [ -n "$lib" ] && ok || bad "no liblighthill.so.1 installed"
+libdir=$(dirname "$lib")
+[ -f "$libdir/liblighthill.a" ] && ok || bad "the static library liblighthill.a is not installed"
 for f in include/lighthill/lighthill.h include/lighthill/version.h include/lighthill/io.h \
   include/lighthill/experiments.h bin/lighthill share/lighthill/models/amphibot3.json; do
   [ -e "$T/p/$f" ] && ok || bad "not installed: $f"
@@ -29,8 +33,28 @@ pcdir=$(dirname "$(ls "$T"/p/lib*/pkgconfig/lighthill.pc)")
 if command -v pkg-config >/dev/null; then
   flags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs lighthill) && ok || bad "pkg-config --cflags --libs lighthill"
   cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/swim.c" $flags -o "$T/swim_pc" 2>"$T/cc.log" && ok || bad "cc with pkg-config: $(cat "$T/cc.log")"
-  out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$T/swim_pc") && ok || bad "swim_pc failed"
+  out=$(LD_LIBRARY_PATH="$libdir" "$T/swim_pc") && ok || bad "swim_pc failed"
   echo "$out" | grep -q "$want" && ok || bad "swim_pc prints '$out', want '$want'"
+  # the prefix is not on the dynamic linker's path: the .pc file's rpath variable (docs/api.md)
+  rp=$(PKG_CONFIG_PATH="$pcdir" pkg-config --variable=rpath lighthill)
+  case "$rp" in -Wl,-rpath,/*) ok ;; *) bad "pkg-config --variable=rpath lighthill gives '$rp'" ;; esac
+  cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/swim.c" $flags $rp -o "$T/swim_rp" 2>"$T/cc.log" && ok || bad "cc with the rpath variable: $(cat "$T/cc.log")"
+  out=$(env -u LD_LIBRARY_PATH "$T/swim_rp" 2>&1) && ok || bad "swim_rp (rpath) without LD_LIBRARY_PATH failed: $out"
+  echo "$out" | grep -q "$want" && ok || bad "swim_rp prints '$out', want '$want'"
+  # static: the archive and what it needs (the .pc file's static_libs), the rest dynamic
+  stl=$(PKG_CONFIG_PATH="$pcdir" pkg-config --variable=static_libs lighthill)
+  cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/swim.c" $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags lighthill) $stl -o "$T/swim_sl" 2>"$T/cc.log" && ok || bad "cc with the static_libs variable ($stl): $(cat "$T/cc.log")"
+  readelf -d "$T/swim_sl" 2>/dev/null | grep -q 'NEEDED.*liblighthill' && bad "swim_sl needs a shared liblighthill" || ok
+  out=$(env -u LD_LIBRARY_PATH "$T/swim_sl" 2>&1) && ok || bad "swim_sl (static_libs) failed: $out"
+  echo "$out" | grep -q "$want" && ok || bad "swim_sl prints '$out', want '$want'"
+  # ... and in a copy of the prefix without the shared library, `pkg-config --static` links
+  # liblighthill.a and what its Libs.private lists; the program needs no liblighthill.so at all
+  cp -R "$T/p" "$T/ps" && rm -f "$T/ps/${libdir#"$T/p/"}"/liblighthill.so* && ok || bad "copy of the prefix"
+  sflags=$(PKG_CONFIG_PATH="$T/ps/${pcdir#"$T/p/"}" pkg-config --static --cflags --libs lighthill) && ok || bad "pkg-config --static"
+  cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/swim.c" $sflags -o "$T/swim_st" 2>"$T/cc.log" && ok || bad "cc with pkg-config --static ($sflags): $(cat "$T/cc.log")"
+  readelf -d "$T/swim_st" 2>/dev/null | grep -q 'NEEDED.*liblighthill' && bad "swim_st needs a shared liblighthill" || ok
+  out=$(env -u LD_LIBRARY_PATH "$T/swim_st" 2>&1) && ok || bad "swim_st (static) failed: $out"
+  echo "$out" | grep -q "$want" && ok || bad "swim_st prints '$out', want '$want'"
 else
   bad "pkg-config is not installed"
 fi
@@ -38,8 +62,14 @@ fi
 # CMake package
 cmake -S "$src/examples/c" -B "$T/ex" -DCMAKE_PREFIX_PATH="$T/p" >"$T/cm.log" 2>&1 && ok || bad "configure the example: $(tail -5 "$T/cm.log")"
 cmake --build "$T/ex" >"$T/cb.log" 2>&1 && ok || bad "build the example: $(tail -5 "$T/cb.log")"
-out=$(LD_LIBRARY_PATH="$(dirname "$lib")" "$T/ex/swim") && ok || bad "example (CMake) failed"
+# (CMake writes the imported library's directory into the build tree's RUNPATH)
+out=$(env -u LD_LIBRARY_PATH "$T/ex/swim" 2>&1) && ok || bad "example (CMake) without LD_LIBRARY_PATH failed: $out"
 echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
+# ... and keeps it in the installed program with CMAKE_INSTALL_RPATH_USE_LINK_PATH (docs/api.md)
+cmake --install "$T/ex" --prefix "$T/exi" >"$T/ci.log" 2>&1 && ok || bad "install the example: $(tail -5 "$T/ci.log")"
+readelf -d "$T/exi/bin/swim" 2>/dev/null | grep -q "R.*PATH.*$libdir" && ok || bad "the installed example's RUNPATH lacks $libdir"
+out=$(env -u LD_LIBRARY_PATH "$T/exi/bin/swim" 2>&1) && ok || bad "installed example without LD_LIBRARY_PATH failed: $out"
+echo "$out" | grep -q "$want" && ok || bad "installed example prints '$out'"
 
 # liblighthill_mpi (only in a build with MPI): lh_* symbols only, pkg-config lighthill-mpi and
 # the CMake component mpi build examples/c/sweep_mpi.c, which runs on 2 ranks
@@ -51,19 +81,32 @@ if [ -e "$bld/lighthill-mpi.pc" ]; then # (configured only in a build with MPI)
   [ -z "$extra" ] && ok || bad "liblighthill_mpi exports symbols without the lh_ prefix: $extra"
   mpiexec=$(sed -n 's/^MPIEXEC_EXECUTABLE:FILEPATH=//p' "$bld/CMakeCache.txt")
   mflags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs lighthill-mpi) && ok || bad "pkg-config lighthill-mpi"
+  mflags="$mflags $(PKG_CONFIG_PATH="$pcdir" pkg-config --variable=rpath lighthill-mpi)"
   cc -std=c11 -Wall -Wextra -Werror "$src/examples/c/sweep_mpi.c" $mflags -o "$T/sweep_pc" 2>"$T/mcc.log" && ok || bad "cc with pkg-config lighthill-mpi: $(cat "$T/mcc.log")"
   want_mpi="12 gaits on 2 ranks: the fastest"
   for exe in "$T/sweep_pc" "$T/ex/sweep_mpi"; do
-    out=$(OMPI_MCA_btl_vader_single_copy_mechanism=none LD_LIBRARY_PATH="$(dirname "$lib")" "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$exe" 2>&1) && ok || bad "$exe on 2 ranks failed: $out"
+    out=$(env -u LD_LIBRARY_PATH OMPI_MCA_btl_vader_single_copy_mechanism=none "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$exe" 2>&1) && ok || bad "$exe on 2 ranks failed: $out"
     echo "$out" | grep -q "$want_mpi" && ok || bad "$exe prints '$out', want '$want_mpi'"
   done
+  # docs/mpi.md's command for more ranks than cores, as root (README points to it), with the
+  # installed CLI (which finds liblighthill_mpi through its RUNPATH) and a grid of 4 short gaits
+  grep -A1 '^mpirun -np 4 build/lighthill sweep' "$src/README.md" | grep -q -- '--oversubscribe.*--allow-run-as-root' && ok ||
+    bad "README's mpirun example does not say what to add (--oversubscribe, --allow-run-as-root)"
+  doc=$(grep -m1 '^mpirun --oversubscribe --allow-run-as-root -np 4 build/lighthill sweep --out sweep.csv$' "$src/docs/mpi.md")
+  [ -n "$doc" ] && ok || bad "docs/mpi.md lacks the mpirun command for a small machine as root"
+  args=$(echo "$doc" | sed "s|^mpirun ||; s|build/lighthill|$T/p/bin/lighthill|; s|sweep.csv|$T/doc_sweep.csv|")
+  (cd "$T" && env -u LD_LIBRARY_PATH OMPI_MCA_btl_vader_single_copy_mechanism=none timeout 120 "$mpiexec" \
+    $args --freq 0.8,1 --amp 25,30 --waves 0.5 --duration 2) >"$T/docmpi.log" 2>&1 && ok ||
+    bad "docs/mpi.md's command failed: $(tail -5 "$T/docmpi.log")"
+  [ "$(tail -n +2 "$T/doc_sweep.csv" 2>/dev/null | wc -l)" = 4 ] && ok || bad "docs/mpi.md's command wrote $(head -3 "$T/doc_sweep.csv" 2>&1)"
 else
   [ -z "$mlib" ] && ok || bad "liblighthill_mpi installed by a build without MPI"
   [ ! -e "$T/p/include/lighthill/mpi.h" ] && ok || bad "mpi.h installed by a build without MPI"
 fi
 
-# the installed CLI finds its library (RPATH), and runs the main job
-"$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
+# the installed CLI finds its library (RUNPATH $ORIGIN/../lib), and runs the main job
+readelf -d "$T/p/bin/lighthill" | grep -q 'R.*PATH.*\$ORIGIN/\.\./lib' && ok || bad "the installed CLI's RUNPATH is not \$ORIGIN/../lib: $(readelf -d "$T/p/bin/lighthill" | grep PATH)"
+env -u LD_LIBRARY_PATH "$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
 "$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"
 
 # the installed CLI writes a page, and renders a GIF with the installed renderer (where the system
@@ -81,17 +124,58 @@ if /usr/bin/python3 -c "import numpy, matplotlib, PIL" 2>/dev/null; then
   esac
 fi
 
-# the installed Python package finds the installed library (no LIGHTHILL_LIBRARY, not in the tree)
-# (with the first python3 on PATH, or Debian's, that has numpy)
-py=$(ls -d "$T"/p/lib/python3*/dist-packages 2>/dev/null | head -1)
+# the installed Python package, at the path docs/python.md gives (<prefix>/lib/python3/dist-packages
+# for the prefix /usr, else <prefix>/lib/python3.N/dist-packages with /usr/bin/python3's 3.N),
+# finds the installed library (no LIGHTHILL_LIBRARY, not in the tree); with the first python3 on
+# PATH, or Debian's, that has numpy
+py=""
+if [ -d "$src/python/lighthill" ] && grep -q '^LH_INSTALL_PYTHON:BOOL=ON' "$bld/CMakeCache.txt"; then
+  if [ "$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$bld/CMakeCache.txt")" = /usr ]; then
+    py="$T/p/lib/python3/dist-packages"
+  else
+    py="$T/p/lib/python$(/usr/bin/python3 -c 'import sys; print("%d.%d" % sys.version_info[:2])')/dist-packages"
+  fi
+  [ -f "$py/lighthill/__init__.py" ] && ok || bad "the Python package is not at $py: $(ls -d "$T"/p/lib/python*/*/lighthill)"
+fi
 interp=""
 for c in python3 /usr/bin/python3; do
   if command -v "$c" >/dev/null && "$c" -c "import numpy" 2>/dev/null; then interp=$c; break; fi
 done
-if [ -n "$py" ] && [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
-  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" "$interp" -c "import lighthill; print(lighthill.__version__)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
+if [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
+  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" "$interp" -c "import lighthill; print(lighthill.__version__); print(lighthill.LIBRARY)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
   grep -q "^1\." "$T/py.log" && ok || bad "installed python package reports version $(cat "$T/py.log")"
+  grep -q "^$T/p/.*liblighthill\.so\.1$" "$T/py.log" && ok || bad "installed python package loaded $(tail -1 "$T/py.log")"
 elif [ -d "$src/python/lighthill" ]; then
   echo "test_install: no python3 with numpy: the installed Python package is not checked"
+fi
+
+# `pip install ./python` (python/pyproject.toml), offline and from a copy (pip builds in the tree):
+# with Debian's python3 (python3-pip, python3-setuptools, python3-wheel, python3-venv), else the
+# first python3 that has them
+pip_py=""
+for c in /usr/bin/python3 python3; do
+  if command -v "$c" >/dev/null && "$c" -c "import setuptools, wheel, pip, numpy" 2>/dev/null; then pip_py=$c; break; fi
+done
+if [ -f "$src/python/pyproject.toml" ] && [ -n "$pip_py" ]; then
+  cmake_ver=$("$T/p/bin/lighthill" --version | sed -n 's/^lighthill \([0-9.]*\).*/\1/p')
+  grep -q "^version = \"$cmake_ver\"" "$src/python/pyproject.toml" && ok || bad "python/pyproject.toml's version is not the library's $cmake_ver"
+  # 1. into a directory (--target: pip does not see the interpreter's numpy there, hence
+  #    --no-deps), the library copied into the package first: found beside the package's modules
+  cp -R "$src/python" "$T/pysrc" && rm -rf "$T/pysrc/build" "$T/pysrc"/*.egg-info && cp "$lib" "$T/pysrc/lighthill/liblighthill.so.1" && ok || bad "copy python/"
+  (cd "$T" && "$pip_py" -m pip install --no-build-isolation --no-index --no-deps --target "$T/pt" "$T/pysrc") >"$T/pip.log" 2>&1 && ok || bad "pip install --target: $(tail -5 "$T/pip.log")"
+  (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$T/pt" "$pip_py" -c "import lighthill; print(lighthill.__version__); print(lighthill.LIBRARY)") >"$T/py.log" 2>&1 && ok || bad "pip --target package: $(cat "$T/py.log")"
+  [ "$(cat "$T/py.log")" = "$(printf '%s\n%s' "$cmake_ver" "$T/pt/lighthill/liblighthill.so.1")" ] && ok || bad "pip --target package: $(cat "$T/py.log")"
+  # 2. into a venv that sees the system's packages (numpy), the library named by LIGHTHILL_LIBRARY
+  if "$pip_py" -m venv --system-site-packages "$T/venv" >"$T/venv.log" 2>&1; then
+    rm -rf "$T/pysrc" && cp -R "$src/python" "$T/pysrc" && rm -rf "$T/pysrc/build" "$T/pysrc"/*.egg-info "$T/pysrc/lighthill"/liblighthill.so*
+    (cd "$T" && "$T/venv/bin/python" -m pip install --no-build-isolation --no-index "$T/pysrc") >"$T/pip.log" 2>&1 && ok || bad "pip install in a venv: $(tail -5 "$T/pip.log")"
+    (cd "$T" && LIGHTHILL_LIBRARY="$lib" "$T/venv/bin/python" -c "import lighthill, importlib.metadata as md; print(md.version('lighthill')); print(lighthill.__version__); print(lighthill.LIBRARY); print(lighthill.__file__)") >"$T/py.log" 2>&1 && ok || bad "venv package: $(cat "$T/py.log")"
+    [ "$(head -3 "$T/py.log")" = "$(printf '%s\n%s\n%s' "$cmake_ver" "$cmake_ver" "$lib")" ] && ok || bad "venv package: $(cat "$T/py.log")"
+    grep -q "^$T/venv/lib/python3.*/site-packages/lighthill/__init__.py$" "$T/py.log" && ok || bad "venv package imported from $(tail -1 "$T/py.log")"
+  else
+    bad "python3 -m venv (Debian: python3-venv): $(tail -3 "$T/venv.log")"
+  fi
+elif [ -f "$src/python/pyproject.toml" ]; then
+  echo "test_install: no python3 with setuptools, wheel and pip: pip install ./python is not checked"
 fi
 finish test_install

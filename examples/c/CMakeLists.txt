@@ -4,9 +4,15 @@
 cmake_minimum_required(VERSION 3.18)
 project(lighthill_example C)
 find_package(lighthill 1 REQUIRED OPTIONAL_COMPONENTS mpi)
+# the build tree's programs find liblighthill through the RUNPATH CMake writes; installed ones
+# (cmake --install) keep it with this, where lighthill is not in the system's library path
+# (docs/api.md, Build, install, link)
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 add_executable(swim swim.c)
 target_link_libraries(swim PRIVATE lighthill::lighthill)
 if(TARGET lighthill::lighthill_mpi)
   add_executable(sweep_mpi sweep_mpi.c)
   target_link_libraries(sweep_mpi PRIVATE lighthill::lighthill_mpi)
+  install(TARGETS sweep_mpi RUNTIME DESTINATION bin)
 endif()
+install(TARGETS swim RUNTIME DESTINATION bin)

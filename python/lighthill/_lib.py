@@ -158,6 +158,8 @@ def _candidates():
     here = os.path.dirname(os.path.abspath(__file__))
     yield "the source tree's build", os.path.normpath(
         os.path.join(here, "..", "..", "build", "liblighthill.so"))
+    # beside the package's modules: a copy shipped in the package (`pip install ./python`)
+    yield "the package's own copy", os.path.join(here, "liblighthill.so.1")
     try:
         from ._install import LIBRARY  # written by `cmake --install`
         yield "the installed library (lighthill/_install.py)", LIBRARY
