@@ -121,6 +121,19 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
 }
 
 /* The default forward grid of lighthill sweep (paper 5.3.1): 100 gaits. */
+/* |a - b| / b, the DP54 speed's difference from RK4's; NaN when RK4's speed is 0 or undefined
+ * (a gait that does not swim: no relative difference). */
+static double rel_diff(double a, double b) {
+  return b > 0 && isfinite(b) ? fabs(a - b) / b : NAN;
+}
+
+static void rel_text(char* b, size_t n, double e) {
+  if (isfinite(e))
+    snprintf(b, n, "within %.1e", e);
+  else
+    snprintf(b, n, "difference n/a (RK4's speed is 0 or undefined: the gait does not swim)");
+}
+
 static int forward_grid(const lhModel* m, lhGait* g) {
   int n = 0;
   for (int a = 0; a < 4; a++)
@@ -290,12 +303,12 @@ int cmd_bench(int argc, char** argv) {
       if (lh_run(m, d, &g, &o5, &r5) == LH_OK) {
         evals_dp = r5.rhs_evals;
         dp_ratio = (double)r5.rhs_evals / (double)r4.rhs_evals;
-        dp_err = fabs(r5.speed - r4.speed) / r4.speed;
+        dp_err = rel_diff(r5.speed, r4.speed);
       }
       if (lh_run(m, d, &g, &o6, &r6) == LH_OK) {
         evals_dpl = r6.rhs_evals;
         dpl_ratio = (double)r6.rhs_evals / (double)r4.rhs_evals;
-        dpl_err = fabs(r6.speed - r4.speed) / r4.speed;
+        dpl_err = rel_diff(r6.speed, r4.speed);
       }
     }
   }
@@ -364,14 +377,17 @@ int cmd_bench(int argc, char** argv) {
     if (isfinite(sweep_wall))
       printf("  default sweep          100 gaits in %.2f s wall on %d thread%s\n", sweep_wall, nth,
              nth > 1 ? "s" : "");
+    char e5[96], e6[96]; /* the relative speed difference, or why there is none */
+    rel_text(e5, sizeof(e5), dp_err);
+    rel_text(e6, sizeof(e6), dpl_err);
     if (isfinite(dp_ratio))
-      printf("  adaptive (DP54)        %ld evaluations against RK4's %ld (%.3f), speed within "
-             "%.1e (rtol %g, atol %g)\n",
-             evals_dp, evals_rk4, dp_ratio, dp_err, ro.rtol, ro.atol);
+      printf(
+          "  adaptive (DP54)        %ld evaluations against RK4's %ld (%.3f), speed %s (rtol %g, "
+          "atol %g)\n",
+          evals_dp, evals_rk4, dp_ratio, e5, ro.rtol, ro.atol);
     if (isfinite(dpl_ratio))
-      printf("                         %ld evaluations (%.3f), speed within %.1e (rtol %g, atol "
-             "%g)\n",
-             evals_dpl, dpl_ratio, dpl_err, loose_rtol, loose_atol);
+      printf("                         %ld evaluations (%.3f), speed %s (rtol %g, atol %g)\n",
+             evals_dpl, dpl_ratio, e6, loose_rtol, loose_atol);
     if (rtf_mj > 0)
       printf("  MuJoCo, matched chain  %.1fx real time: lighthill steps %.1fx faster (%s)\n",
              rtf_mj, rtf_step / rtf_mj, mjused);

@@ -474,7 +474,9 @@ static void sweep_help(void) {
          "  --help            this text\n\n"
          "Rows are appended as the gaits finish (one write each), so a run killed at any moment\n"
          "keeps every finished row; a partial last line is dropped on resume. A gait that\n"
-         "diverges gets status 'diverged' (a warning on stderr) and the sweep goes on.\n"
+         "diverges gets status 'diverged' (a warning on stderr) and the sweep goes on; a 3-D\n"
+         "robot whose net weight (gravity minus buoyancy) does more work than its motors, so\n"
+         "that it sinks or rises, gets status 'drift' (docs/file-formats.md, Warnings).\n"
          "The output is locked while a sweep runs: FILE.csv.lock (left in place) is flock'd\n"
          "before anything is read or written; a second sweep on it exits 1 (\"is locked\").\n"
          "--out must be a regular file or a new name (symlinks are followed; a directory,\n"
@@ -946,6 +948,13 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
            G.ncell, G.ncell > 1 ? "s" : "", ntodo, nresumed, wall, where, nth, nth > 1 ? "s" : "",
            out);
     if (ndiv) printf(" (%ld did not finish: see status)", ndiv);
+    long ndrift = 0; /* rows whose speed is a sinking or rising (status drift) */
+    for (long c = 0; c < G.ncell; c++) {
+      const size_t len = rows[c] ? strlen(rows[c]) : 0;
+      ndrift += len > 7 && !strcmp(rows[c] + len - 7, ",drift\n");
+    }
+    if (ndrift)
+      printf(" (%ld drift: the robot sinks or rises, the speed is no swimming speed)", ndrift);
     printf("\n");
   }
 done:
@@ -980,7 +989,9 @@ int cmd_sweep(int argc, char** argv) {
 #ifdef LH_HAVE_MPI
   if (launched) {
     int provided;
-    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    int inited; /* (by main, when started as one of several ranks) */
+    MPI_Initialized(&inited);
+    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
     MPI_Comm_rank(MPI_COMM_WORLD, &mp.rank);
     int rc;
@@ -994,7 +1005,7 @@ int cmd_sweep(int argc, char** argv) {
       rc = sweep_main(argc, argv, &mp);
       if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
     }
-    MPI_Finalize();
+    if (!inited) MPI_Finalize();
     return rc;
   }
 #else

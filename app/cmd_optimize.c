@@ -99,6 +99,7 @@ typedef struct {
   const lhOptProblem* p;
   double best;
   int have_best;
+  long nobjective, ndrift; /* evaluations with an objective; of a drifting robot */
 } optCtx;
 
 static double now_s(void) {
@@ -146,6 +147,8 @@ static int opt_on_eval(void* user, const lhOptEval* e, const lhData* d) {
   c->start[c->n] = e->start;
   c->k[c->n] = e->k;
   c->n++;
+  c->nobjective += isfinite(e->objective);
+  c->ndrift += (e->r.warnings & LH_WARN_DRIFT) != 0;
   if (e->feasible) {
     const int speed = c->objective == LH_OBJ_SPEED;
     if (!c->have_best || (speed ? e->objective > c->best : e->objective < c->best))
@@ -203,10 +206,11 @@ static cJSON* row_object(const char* header, const char* row) {
     char name[128], val[128];
     snprintf(name, sizeof(name), "%.*s", (int)(hl < 127 ? hl : 127), h);
     snprintf(val, sizeof(val), "%.*s", (int)(rl < 127 ? rl : 127), r);
-    cJSON* v = !val[0]                     ? cJSON_CreateNull()
-               : !strcmp(name, "status")   ? cJSON_CreateString(val)
-               : !strcmp(name, "feasible") ? cJSON_CreateBool(val[0] == '1')
-                                           : cJSON_CreateRaw(val);
+    cJSON* v = !val[0]                   ? cJSON_CreateNull()
+               : !strcmp(name, "status") ? cJSON_CreateString(val)
+               : !strcmp(name, "feasible") || !strcmp(name, "torque_limited")
+                   ? cJSON_CreateBool(val[0] == '1')
+                   : cJSON_CreateRaw(val);
     cJSON_AddItemToObject(o, name, v);
     if (!he || !re) break;
     h = he + 1;
@@ -468,7 +472,18 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     if (best_i >= 0) {
       char row[4200];
       snprintf(row, sizeof(row), "%ld,%s", best_i, c.rows[ord[best_i]]);
-      cJSON_AddItemToObject(root, "best", row_object(header, row));
+      cJSON* bo = row_object(header, row);
+      /* torque_limited's meaning by name (docs/file-formats.md), and the run's warnings */
+      cJSON_AddItemToObject(bo, "exceeds_torque_limit",
+                            isfinite(res.best.r.res.max_motor_torque)
+                                ? cJSON_CreateBool(res.best.r.torque_limited)
+                                : cJSON_CreateNull());
+      cJSON* wl = cJSON_CreateArray();
+      for (int w = 1; w <= LH_WARN_NO_POWER; w <<= 1)
+        if (res.best.r.warnings & w)
+          cJSON_AddItemToArray(wl, cJSON_CreateString(lh_warning_name(w)));
+      cJSON_AddItemToObject(bo, "warnings", wl);
+      cJSON_AddItemToObject(root, "best", bo);
     } else {
       cJSON_AddItemToObject(root, "best", cJSON_CreateNull());
     }
@@ -516,14 +531,39 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
       printf("\n  speed %.6g m/s, peak motor torque %.4g N m", b->r.res.speed,
              b->r.res.max_motor_torque);
       if (m->torque_limit > 0) printf(" (limit %g N m)", m->torque_limit);
-      if (objective == LH_OBJ_COT) printf(", cost of transport %.6g", b->objective);
+      if (objective == LH_OBJ_COT && isfinite(b->objective))
+        printf(", cost of transport %.6g", b->objective);
+      else if (objective == LH_OBJ_COT)
+        printf(", cost of transport n/a (%s)", b->r.warnings & LH_WARN_NO_MOTION
+                                                   ? "the head did not move"
+                                               : b->r.warnings & LH_WARN_NO_POWER ? "no motor power"
+                                               : b->r.warnings & LH_WARN_DRIFT    ? "drift"
+                                                                               : "no full period");
+      if (b->r.warnings & LH_WARN_DRIFT) printf(" (drift: sinks or rises, no swimming speed)");
       printf("  [evaluation %ld%s%s]\n", best_i, out ? " in " : "", out ? out : "");
     }
   }
   if (!res.found) {
-    cli_error(cmd, "no evaluated gait %s%s",
-              p.torque_constraint ? "kept the torque limit" : "gave a result",
-              " within the bounds (see the rows' status)");
+    const char* what = objective == LH_OBJ_SPEED ? "a speed" : "a cost of transport";
+    if (c.nobjective == 0 && c.ndrift > 0)
+      cli_error(cmd,
+                "no evaluated gait gave %s: %ld of the %ld runs drift (the net weight does more "
+                "work than the motors: the robot sinks or rises; status drift)%s",
+                what, c.ndrift, c.n,
+                c.ndrift < c.n ? ", the others did not swim a full period or failed (see the "
+                                 "rows' status)"
+                               : "");
+    else if (c.nobjective == 0)
+      cli_error(cmd,
+                "no evaluated gait gave %s within the bounds (%s; see the rows' status and "
+                "cost_of_transport)",
+                what,
+                objective == LH_OBJ_COT ? "undefined where the head does not move or the motors "
+                                          "put in no power"
+                                        : "no run completed a full period");
+    else
+      cli_error(cmd, "no evaluated gait %s within the bounds (see the rows' status)",
+                p.torque_constraint ? "kept the torque limit" : "gave a result");
     if (!rc) rc = CLI_EXIT_FAIL;
   }
 done:
@@ -543,7 +583,9 @@ int cmd_optimize(int argc, char** argv) {
 #ifdef LH_HAVE_MPI
   if (launched) {
     int provided, rank = 0;
-    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    int inited; /* (by main, when started as one of several ranks) */
+    MPI_Initialized(&inited);
+    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     int rc;
@@ -557,7 +599,7 @@ int cmd_optimize(int argc, char** argv) {
       rc = optimize_main(argc, argv, &mp);
       if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
     }
-    MPI_Finalize();
+    if (!inited) MPI_Finalize();
     return rc;
   }
 #else

@@ -88,6 +88,60 @@ static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs*
   return 0;
 }
 
+/* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,
+ * Warnings). */
+static void warning_text(char* b, size_t n, const lhModel* m, const lhGait* g, const lhExpResult* r,
+                         int w) {
+  const lhPeriodStat* p = &r->last;
+  switch (w) {
+  case LH_WARN_DRIFT:
+    snprintf(b, n,
+             "the net weight (gravity minus buoyancy) did more work (%.4g W) than the motors "
+             "(%.4g W) over the last period: the robot %s at %.4g m/s, and the speed is mostly "
+             "that drift, not a swimming speed",
+             r->weight_power, p->power_motor_positive, p->vz < 0 ? "sinks" : "rises", fabs(p->vz));
+    break;
+  case LH_WARN_NO_MOTION:
+    snprintf(b, n,
+             "the head did not move over the last period: no swimming direction, so no thrust "
+             "along it, cost of transport or efficiency");
+    break;
+  case LH_WARN_SPINNING:
+    snprintf(b, n,
+             "the head turns on a circle of radius %.4g m, under a tenth of the body (%.4g m): the "
+             "speed is a chord of that circle, not a cruising speed",
+             r->res.radius, m->total_length);
+    break;
+  case LH_WARN_STARTUP:
+    snprintf(b, n,
+             "the last full period (%d of the run) is still the start from rest: the speed is "
+             "not yet the cruising speed; run at least %.4g s",
+             r->res.periods, (3 + (g->ramp > 0 ? g->ramp * g->freq : 0)) / g->freq);
+    break;
+  case LH_WARN_NO_POWER:
+    snprintf(b, n,
+             "the motors put in no positive power over the last period: cost of transport, "
+             "energy per metre and efficiency are undefined");
+    break;
+  default:
+    snprintf(b, n, "warning %d", w);
+  }
+}
+
+/* "n/a (why)" for an energy figure that is NaN: the reason from the warnings. */
+static const char* na_reason(const lhExpResult* r) {
+  if (r->warnings & LH_WARN_NO_MOTION) return "n/a (the head did not move)";
+  if (r->warnings & LH_WARN_NO_POWER) return "n/a (no motor power)";
+  return "n/a";
+}
+
+static void print_value(const char* fmt, double v, const lhExpResult* r) {
+  if (isfinite(v))
+    printf(fmt, v);
+  else
+    printf("%s", na_reason(r));
+}
+
 int cmd_swim(int argc, char** argv) {
   const char* cmd = "swim";
   cliSim s;
@@ -162,7 +216,7 @@ int cmd_swim(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  int limited = m->torque_limit > 0 && res.max_motor_torque > m->torque_limit;
+  const int limited = er.torque_limited;                    /* the peak exceeds the servo limit */
   const int full = res.periods >= 1 && isfinite(res.speed); /* a full period was swum */
   if (json) {
     cJSON* root = cJSON_CreateObject();
@@ -225,8 +279,12 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(th, "axial", cli_jnum(full ? res.thrust[LH_THRUST_AXIAL] : NAN));
     cJSON_AddItemToObject(root, "thrust", th);
     cJSON_AddItemToObject(root, "max_motor_torque", cli_jnum(full ? res.max_motor_torque : NAN));
-    cJSON_AddItemToObject(root, "torque_limited",
+    cJSON_AddItemToObject(root, "exceeds_torque_limit",
                           full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
+    cJSON_AddItemToObject(root, "torque_limited", /* the older name of exceeds_torque_limit */
+                          full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
+    cJSON_AddItemToObject(root, "torque_limit",
+                          m->torque_limit > 0 ? cli_jnum(m->torque_limit) : cJSON_CreateNull());
     cJSON* pw = cJSON_CreateObject();
     cJSON_AddItemToObject(pw, "motor", cli_jnum(full ? ps->power_motor : NAN));
     cJSON_AddItemToObject(pw, "motor_positive", cli_jnum(full ? ps->power_motor_positive : NAN));
@@ -246,7 +304,11 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(root, "rhs_evals", cli_jnumf("%.0f", (double)res.rhs_evals));
     cJSON_AddItemToObject(root, "steps", cli_jnumf("%.0f", (double)res.steps));
     cJSON_AddItemToObject(root, "rejected", cli_jnumf("%.0f", (double)res.rejected));
-    cJSON_AddItemToObject(root, "status", cJSON_CreateString(full ? "ok" : "short"));
+    cJSON* wl = cJSON_CreateArray();
+    for (int w = 1; w <= LH_WARN_NO_POWER; w <<= 1)
+      if (er.warnings & w) cJSON_AddItemToArray(wl, cJSON_CreateString(lh_warning_name(w)));
+    cJSON_AddItemToObject(root, "warnings", wl);
+    cJSON_AddItemToObject(root, "status", cJSON_CreateString(lh_sweep_status(&er)));
     if (cli_json_print(stdout, root, 0)) rc = CLI_EXIT_FAIL;
     cJSON_Delete(root);
   } else {
@@ -264,7 +326,11 @@ int cmd_swim(int argc, char** argv) {
     else
       printf("  simulated %g s, %.0f steps of %g s (RK4): %.3f s wall, %.0fx real time\n",
              res.t_end, res.t_end / s.dt, s.dt, wall, wall > 0 ? res.t_end / wall : INFINITY);
-    if (full) {
+    if (full && (er.warnings & (LH_WARN_DRIFT | LH_WARN_SPINNING | LH_WARN_STARTUP))) {
+      printf("  speed               %.4f m/s  (head displacement over the last full period / T;\n"
+             "                      not a cruising speed: see the warning below)\n",
+             res.speed);
+    } else if (full) {
       printf("  cruising speed      %.4f m/s  (head displacement over the last full period / T)\n",
              res.speed);
     } else {
@@ -280,9 +346,12 @@ int cmd_swim(int argc, char** argv) {
              ypr[1], ypr[2]);
     }
     if (full) {
-      printf("  mean thrust along the swimming direction, last period (N):\n"
-             "    reactive body %+.5f   caudal %+.5f   lateral drag %+.5f   axial drag %+.5f\n",
-             res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
+      if (isfinite(res.thrust[0]))
+        printf("  mean thrust along the swimming direction, last period (N):\n"
+               "    reactive body %+.5f   caudal %+.5f   lateral drag %+.5f   axial drag %+.5f\n",
+               res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
+      else
+        printf("  mean thrust         n/a (no swimming direction: the head did not move)\n");
       printf("  peak motor torque   %.4f N m (last period)", res.max_motor_torque);
       if (m->torque_limit > 0)
         printf("%s servo limit %g N m", limited ? " > " : " <= ", m->torque_limit);
@@ -291,11 +360,21 @@ int cmd_swim(int argc, char** argv) {
              "    motors %+.4f (positive part %.4f)   drag %+.4f   caudal %+.4f   springs %+.4f\n",
              ps->power_motor, ps->power_motor_positive, ps->power_drag, ps->power_caudal,
              ps->power_spring);
-      printf("  cost of transport   %.4f (%.4f J/m); Froude efficiency %.4f\n",
-             ps->cost_of_transport, ps->energy_per_m, ps->efficiency);
+      printf("  cost of transport   ");
+      print_value("%.4f", ps->cost_of_transport, &er);
+      if (isfinite(ps->energy_per_m)) printf(" (%.4f J/m)", ps->energy_per_m);
+      printf("; Froude efficiency ");
+      print_value("%.4f", ps->efficiency, &er);
+      printf("\n");
       if (m->saturate)
         printf("  saturated           %.1f%% of the last period\n", 100 * ps->saturated_fraction);
     }
+    for (int w = 1; w <= LH_WARN_NO_POWER; w <<= 1)
+      if (er.warnings & w) {
+        char b[512];
+        warning_text(b, sizeof(b), m, &g, &er, w);
+        printf("  warning             %s: %s\n", lh_warning_name(w), b);
+      }
     if (isfinite(res.radius) && g.turn != 0)
       printf("  turning radius      %.4f m (circle fit from 3T)\n", res.radius);
     if (out) printf("  time series         %s\n", out);

@@ -3,6 +3,9 @@
 #include <string.h>
 
 #include "cli.h"
+#ifdef LH_HAVE_MPI
+#include "lighthill/mpi.h"
+#endif
 
 static const struct {
   const char* name;
@@ -34,9 +37,33 @@ static void usage(FILE* f) {
   fprintf(f, "\nexit status: 0 ok, 1 a run failed (diverged, I/O), 2 bad usage or input\n");
 }
 
+static int dispatch(int argc, char** argv);
+
 int main(int argc, char** argv) {
   cli_std_fds();
   cli_signals_install();
+#ifdef LH_HAVE_MPI
+  /* Started as one of several MPI ranks: every command (those that share work over MPI and the
+   * others alike) enters MPI here, and the ranks first check that they all run the same command
+   * and options (docs/mpi.md): ranks started with different ones would otherwise wait forever
+   * for each other. sweep and optimize use this MPI_COMM_WORLD. */
+  if (cli_mpi_launched() > 1) {
+    int provided;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    char err[LH_ERRLEN];
+    int rc = lh_mpi_same_args(MPI_COMM_WORLD, argc, argv, err, sizeof(err)) ? CLI_EXIT_USAGE : 0;
+    if (rc)
+      fprintf(stderr, "lighthill: %s\n", err);
+    else
+      rc = dispatch(argc, argv);
+    MPI_Finalize();
+    return rc;
+  }
+#endif
+  return dispatch(argc, argv);
+}
+
+static int dispatch(int argc, char** argv) {
   if (argc < 2) {
     usage(stderr);
     return CLI_EXIT_USAGE;

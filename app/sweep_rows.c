@@ -120,17 +120,21 @@ int sweep_row_parse(const char* line, size_t len, int dim3, sweepRow* row, char*
     snprintf(err, errlen, "torque_limited is not 0, 1 or empty");
     return -1;
   }
-  const int ok = is(row, C_STATUS, "ok"), shrt = is(row, C_STATUS, "short");
+  /* (drift: a full result, as ok, of a robot that sinks or rises, docs/file-formats.md) */
+  const int ok = is(row, C_STATUS, "ok") || is(row, C_STATUS, "drift");
+  const int shrt = is(row, C_STATUS, "short");
   const int failed =
       is(row, C_STATUS, "diverged") || is(row, C_STATUS, "singular") || is(row, C_STATUS, "error");
   if (!ok && !shrt && !failed) {
-    snprintf(err, errlen, "status is not ok, short, diverged, singular or error");
+    snprintf(err, errlen, "status is not ok, drift, short, diverged, singular or error");
     return -1;
   }
   for (int k = 4; k < C_STATUS; k++) {
     const int needed = k <= C_LIMITED || (k >= C_POWER && k < C_POWER + 5) || k == C_SATURATED ||
                        k == C_VZ || k == C_PITCH;
-    if (ok && needed && row->len[k] == 0) {
+    /* (a head that did not move has no direction: no thrust along it) */
+    const int still = k >= 5 && k <= 8 && row->len[4] == 1 && row->field[4][0] == '0';
+    if (ok && needed && !still && row->len[k] == 0) {
       snprintf(err, errlen, "a row with status ok has no %s", col_name(k, ncol));
       return -1;
     }

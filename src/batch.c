@@ -676,7 +676,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       res[w].res.rejected = 0;
     }
     res[w].last = B->last[w];
-    res[w].torque_limited = m->torque_limit > 0 && res[w].res.max_motor_torque > m->torque_limit;
+    lh_exp_finish(m, &gaits[w], &res[w]);
   }
   return LH_OK;
 }

@@ -76,14 +76,52 @@ int lh_run_experiment(const lhModel* m, lhData* d, const lhGait* g, const lhRunO
   ro.user = &w;
   int st = lh_run(m, d, g, &ro, &r->res);
   r->last = w.last;
-  r->torque_limited = m->torque_limit > 0 && r->res.max_motor_torque > m->torque_limit;
+  lh_exp_finish(m, g, r);
   return st;
+}
+
+const char* lh_warning_name(int bit) {
+  switch (bit) {
+  case LH_WARN_DRIFT:
+    return "drift";
+  case LH_WARN_NO_MOTION:
+    return "no_motion";
+  case LH_WARN_SPINNING:
+    return "spinning";
+  case LH_WARN_STARTUP:
+    return "startup";
+  case LH_WARN_NO_POWER:
+    return "no_power";
+  default:
+    return NULL;
+  }
+}
+
+void lh_exp_finish(const lhModel* m, const lhGait* g, lhExpResult* r) {
+  r->torque_limited = m->torque_limit > 0 && r->res.max_motor_torque > m->torque_limit;
+  r->warnings = 0;
+  r->weight_power = 0;
+  const lhPeriodStat* s = &r->last;
+  if (r->res.status != LH_OK || r->res.periods < 1 || s->k < 0) return; /* failed or short */
+  double W = 0; /* the net weight, N, down (docs/3d.md, Gravity and buoyancy) */
+  if (m->dim3)
+    for (int j = 0; j < m->nbody; j++) W += m->grav_f[j];
+  if (W != 0 && isfinite(s->vz)) r->weight_power = -W * s->vz;
+  const double P = s->power_motor_positive;
+  if (r->weight_power > 0 && !(r->weight_power <= P)) r->warnings |= LH_WARN_DRIFT;
+  if (!(s->speed > 0)) r->warnings |= LH_WARN_NO_MOTION;
+  if (g && g->turn != 0 && isfinite(r->res.radius) && r->res.radius < 0.1 * m->total_length)
+    r->warnings |= LH_WARN_SPINNING;
+  if (g && g->freq > 0 && (double)s->k < 2 + (g->ramp > 0 ? g->ramp * g->freq : 0))
+    r->warnings |= LH_WARN_STARTUP;
+  if (!lh_motor_power_defined(s)) r->warnings |= LH_WARN_NO_POWER;
 }
 
 const char* lh_sweep_status(const lhExpResult* r) {
   switch (r->res.status) {
   case LH_OK:
-    return r->res.periods < 1 || !isfinite(r->res.speed) ? "short" : "ok";
+    if (r->res.periods < 1 || !isfinite(r->res.speed)) return "short";
+    return r->warnings & LH_WARN_DRIFT ? "drift" : "ok";
   case LH_ERR_DIVERGED:
     return "diverged";
   case LH_ERR_SINGULAR:

@@ -239,6 +239,15 @@ void lh_period_stat_none(lhPeriodStat* s);
 /* Returns 1 when the sample completed a period (mt->last then describes it), else 0. */
 int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt);
 void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res);
+/* 1 when the period's positive motor power is not about 0: above 1e-12 W and above 1e-6 of the
+ * power the fluid takes (|power_drag| + |power_caudal|); else its cost of transport, energy per
+ * metre and efficiency are NaN (a robot the motors do not drive: docs/conventions.md, Power and
+ * energy). */
+int lh_motor_power_defined(const lhPeriodStat* s);
+/* The derived fields of an lh_run_experiment result from res and last: torque_limited, warnings,
+ * weight_power (experiments.h); g (may be NULL: no gait-dependent warning) is the run's gait. */
+struct lhExpResult;
+void lh_exp_finish(const lhModel* m, const lhGait* g, struct lhExpResult* r);
 
 /* ---- the 3-D path (src/model3d.c, src/dynamics3d.c; docs/3d.md) ----
  * State of a 3-D model: [x y z | qw qx qy qz | V (3) Omega (3) | r | rdot | CPG]: the planar

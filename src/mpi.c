@@ -45,6 +45,58 @@ typedef struct {
   char msg[LH_ERRLEN];
 } mpiResult;
 
+/* ---- the same command on every rank (lh_mpi_same_args) ---- */
+
+typedef struct {
+  uint64_t hash;    /* FNV-1a of argc and argv[1..argc) with their NULs */
+  char command[24]; /* argv[1], cut, NUL-terminated ("" when none) */
+} mpiArgs;
+
+int lh_mpi_same_args(MPI_Comm comm, int argc, char* const* argv, char* err, size_t errlen) {
+  mpiArgs mine;
+  memset(&mine, 0, sizeof(mine));
+  uint64_t h = 14695981039346656037ULL;
+  const int n = argc > 0 && argv ? argc : 0;
+  for (int k = 0; k < 4; k++) { /* the argument count first */
+    h ^= (uint64_t)(((unsigned)n >> (8 * k)) & 0xff);
+    h *= 1099511628211ULL;
+  }
+  for (int i = 1; i < n; i++) {
+    const char* a = argv[i] ? argv[i] : "";
+    for (size_t k = 0;; k++) {
+      h ^= (uint64_t)(unsigned char)a[k];
+      h *= 1099511628211ULL;
+      if (!a[k]) break;
+    }
+  }
+  mine.hash = h;
+  if (n > 1 && argv[1]) snprintf(mine.command, sizeof(mine.command), "%s", argv[1]);
+  int size = 1, rank = 0;
+  MPI_Comm_size(comm, &size);
+  MPI_Comm_rank(comm, &rank);
+  /* rank 0's arguments to all; the first rank that differs, and how many do; that rank's */
+  mpiArgs zero = mine, other;
+  MPI_Bcast(&zero, (int)sizeof(zero), MPI_BYTE, 0, comm);
+  int diff = mine.hash != zero.hash, cand = diff ? rank : size, first = size, ndiff = 0;
+  MPI_Allreduce(&cand, &first, 1, MPI_INT, MPI_MIN, comm);
+  MPI_Allreduce(&diff, &ndiff, 1, MPI_INT, MPI_SUM, comm);
+  if (first == size) return LH_OK;
+  other = mine;
+  MPI_Bcast(&other, (int)sizeof(other), MPI_BYTE, first, comm);
+  zero.command[sizeof(zero.command) - 1] = other.command[sizeof(other.command) - 1] = 0;
+  if (err && errlen) {
+    const int same_cmd = !strcmp(other.command, zero.command);
+    snprintf(err, errlen,
+             "the %d MPI ranks were not started with the same command and options: rank 0 runs "
+             "'%s', rank %d %s%s%s (%d rank%s from rank 0); start every rank with the "
+             "same lighthill command and options",
+             size, zero.command, first, same_cmd ? "runs it with other options" : "runs '",
+             same_cmd ? "" : other.command, same_cmd ? "" : "'", ndiff,
+             ndiff > 1 ? "s differ" : " differs");
+  }
+  return LH_ERR_ARG;
+}
+
 static void set_err(char* err, size_t errlen, const char* fmt, int a) {
   if (err && errlen) snprintf(err, errlen, fmt, a);
 }

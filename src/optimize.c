@@ -111,6 +111,17 @@ static int opt_model(const lhModel* m, const lhOptProblem* p, const double* x, l
   return lh_model_set_values(m, n, keys, vals, out, err, errlen);
 }
 
+/* 1 when the model key names the model-file value name (group.key), indexed or not (blanks
+ * around it ignored). */
+static int key_is(const char* key, const char* name) {
+  while (*key == ' ' || *key == '\t') key++;
+  const size_t n = strlen(name);
+  if (strncmp(key, name, n)) return 0;
+  key += n;
+  while (*key == ' ' || *key == '\t') key++;
+  return *key == 0 || *key == '[';
+}
+
 static int has_model_vars(const lhOptProblem* p) {
   for (int k = 0; k < p->nvar; k++)
     if (p->var[k].kind == LH_OPT_MODEL) return 1;
@@ -143,6 +154,13 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
       OPT_ERR("optimize: variable %d has kind %d", k, v->kind);
     if (v->kind == LH_OPT_MODEL && !memchr(v->key, 0, sizeof(v->key)))
       OPT_ERR("optimize: variable %d: the key is not terminated", k);
+    if (v->kind == LH_OPT_MODEL &&
+        (key_is(v->key, "motor.torque_limit") || key_is(v->key, "motor.saturate")))
+      OPT_ERR("optimize: %s cannot be a variable: the torque limit is the constraint every "
+              "evaluation is judged by (and the saturation switch decides whether it is "
+              "enforced), so a search over it would relax its own constraint; set it in the "
+              "model file (docs/optimize.md)",
+              v->key);
     if (!isfinite(v->lo) || !isfinite(v->hi) || !(v->lo < v->hi))
       OPT_ERR("optimize: %s: bounds %g:%g (need finite lo < hi)", var_name(v), v->lo, v->hi);
     for (int j = 0; j < k; j++) {
@@ -151,6 +169,16 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
         OPT_ERR("optimize: %s is a variable twice", var_name(v));
     }
   }
+  /* a gait with no wave at any point (A = 0 and not a variable, no pitch or roll wave) does not
+   * swim: its speed is 0 everywhere and its cost of transport undefined */
+  int amp_var = 0;
+  for (int k = 0; k < p->nvar; k++) amp_var |= p->var[k].kind == LH_OPT_AMP;
+  if (!amp_var && p->base.amp == 0 && p->base.pitch_amp == 0 && p->base.roll_amp == 0)
+    OPT_ERR("optimize: the wave amplitude is 0 at every point (amp fixed at 0, no pitch or roll "
+            "wave): the motors make no wave, so no gait swims and the objective (%s) is %s; "
+            "search the amplitude over a range or fix it at a non-zero value",
+            p->objective == LH_OBJ_SPEED ? "speed" : "cost of transport",
+            p->objective == LH_OBJ_SPEED ? "0 everywhere" : "undefined everywhere");
   /* every corner of the box: the gait passes the library's checks, the model values load */
   lhModel* mm = has_model_vars(p) ? malloc(sizeof(lhModel)) : NULL;
   if (has_model_vars(p) && !mm) OPT_ERR("optimize: out of memory");
@@ -250,7 +278,10 @@ static void evaluate(optWorker* w, const double* u, lhOptEval* e) {
     m = w->mm;
   }
   if (!st) lh_run_experiment(m, w->d, &e->gait, &p->run, NULL, NULL, &e->r);
-  const int ok = e->r.res.status == LH_OK && e->r.res.periods >= 1 && isfinite(e->r.res.speed);
+  /* (a drifting robot's speed is its sinking or rising, not the gait's: no objective, so never
+   * feasible, docs/optimize.md) */
+  const int ok = e->r.res.status == LH_OK && e->r.res.periods >= 1 && isfinite(e->r.res.speed) &&
+                 !(e->r.warnings & LH_WARN_DRIFT);
   e->objective = NAN;
   if (ok)
     e->objective = p->objective == LH_OBJ_SPEED ? e->r.res.speed : e->r.last.cost_of_transport;

@@ -39,6 +39,11 @@ static double quat_pitch(const double* q) {
   return asin(sp > 1 ? 1 : sp < -1 ? -1 : sp);
 }
 
+int lh_motor_power_defined(const lhPeriodStat* s) {
+  const double P = s->power_motor_positive;
+  return P > 1e-12 && P > 1e-6 * (fabs(s->power_drag) + fabs(s->power_caudal));
+}
+
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
   memset(mt, 0, sizeof(*mt));
   mt->period = 1.0 / d->gait.freq;
@@ -143,7 +148,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     s->power_spring = mt->esum[4] / T;
     s->saturated_fraction = mt->dur_sum > 0 ? mt->sat_sum / mt->dur_sum : 0;
     const double v = s->speed, P = s->power_motor_positive;
-    const int moving = v > 0 && isfinite(v);
+    const int moving = v > 0 && isfinite(v) && lh_motor_power_defined(s);
     s->cost_of_transport = moving && mt->weight > 0 ? P / (mt->weight * v) : NAN;
     s->energy_per_m = moving ? P / v : NAN;
     double F = NAN;

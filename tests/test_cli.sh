@@ -147,4 +147,56 @@ else
   expect 2 "\-\-mujoco-model" "$LH" bench --mujoco-model "$T/bad.xml" --duration 0.1 --repeat 1 --no-sweep
 fi
 
+# ---- zero amplitude: no swim, so n/a (null) with the reason, never nan ----
+expect 0 "" "$LH" swim --amp 0 --duration 3
+grep -qi "nan" "$T/out" && bad "swim --amp 0 prints nan: $(cat "$T/out")" || ok
+grep -q "mean thrust         n/a (no swimming direction" "$T/out" && ok || bad "thrust n/a: $(cat "$T/out")"
+grep -q "cost of transport   n/a (the head did not move); Froude efficiency n/a" "$T/out" && ok ||
+  bad "cost of transport n/a: $(cat "$T/out")"
+grep -q "warning             no_motion: the head did not move" "$T/out" && ok || bad "no_motion warning"
+expect 0 "" "$LH" swim --amp 0 --duration 3 --json
+python3 - "$T/out" <<'PY' && ok || bad "swim --amp 0 --json: nulls and warnings"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["speed"] == 0 and j["warnings"] == ["no_motion", "no_power"], j
+for k in ("cost_of_transport", "energy_per_m_j", "efficiency"):
+    assert j[k] is None, k
+assert all(v is None for v in j["thrust"].values()), j["thrust"]
+PY
+expect 0 "" "$LH" bench --amp 0 --duration 2 --repeat 1 --no-sweep
+grep -qi "nan" "$T/out" && bad "bench --amp 0 prints nan: $(cat "$T/out")" || ok
+grep -q "speed difference n/a (RK4's speed is 0" "$T/out" && ok || bad "bench n/a: $(cat "$T/out")"
+
+# ---- speeds that are no cruising speed: a spinning gait, a run of one or two periods ----
+expect 0 "" "$LH" swim --amp 30 --turn 4 --json
+grep -q '"warnings": \["spinning"\]' "$T/out" && ok || bad "spinning JSON: $(cat "$T/out")"
+expect 0 "" "$LH" swim --amp 30 --turn 4
+grep -q "warning             spinning: the head turns on a circle of radius 0.08" "$T/out" && ok ||
+  bad "spinning summary: $(cat "$T/out")"
+grep -q "^  cruising speed" "$T/out" && bad "a chord called a cruising speed" || ok
+for d in 1 2; do
+  expect 0 "" "$LH" swim --duration $d --json
+  grep -q '"warnings": \["startup"\]' "$T/out" && ok || bad "startup ($d s): $(cat "$T/out")"
+done
+expect 0 "" "$LH" swim --duration 2
+grep -q "warning             startup: the last full period (2 of the run) is still the start" \
+  "$T/out" && ok || bad "startup summary: $(cat "$T/out")"
+expect 0 "" "$LH" swim --duration 3 --json
+grep -q '"warnings": \[\]' "$T/out" && ok || bad "3 periods flagged: $(cat "$T/out")"
+# (a ramp lengthens the start: 1 s of ramp at 1 Hz wants 4 periods)
+expect 0 "" "$LH" swim --duration 3.5 --ramp 1 --json
+grep -q '"warnings": \["startup"\]' "$T/out" && ok || bad "startup with a ramp: $(cat "$T/out")"
+
+# ---- the torque limit by its name; saturation reported next to it ----
+expect 0 "" "$LH" swim --amp 45 --saturate --duration 3 --json
+python3 - "$T/out" <<'PY' && ok || bad "exceeds_torque_limit, torque_limited, saturated_fraction"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["exceeds_torque_limit"] is j["torque_limited"] is False, j
+assert j["torque_limit"] == 0.57 and j["saturated_fraction"] > 0.1, j
+PY
+expect 0 "" "$LH" swim --amp 45 --duration 3 --json
+grep -q '"exceeds_torque_limit": true, "torque_limited": true' "$T/out" && ok ||
+  bad "exceeds_torque_limit: $(cat "$T/out")"
+
 finish test_cli

@@ -350,4 +350,40 @@ check "3-D thrust prints the vertical means" grep -q "vertical (earth z, up)" "$
 sed 's/"cd": 1.75/"cd": 1000/' "$EEL" >"$T/cdx.json"
 expect 1 "diverged at t = .* in joint" "$LH" swim --model "$T/cdx.json" --dt 0.005 --out "$T/div.csv"
 [ ! -e "$T/div.csv" ] && ok || bad "a diverged 3-D run left $T/div.csv"
+# ---- a robot much heavier or lighter than the water: flagged, not reported as a swim ----
+# (docs/file-formats.md, Warnings: the net weight does more work than the motors)
+sed 's/"width": 0.040,/"width": 0.040, "volume": 1.09e-4,/' "$EEL" >"$T/heavy.json"
+sed 's/"width": 0.040,/"width": 0.040, "volume": 4.36e-4,/' "$EEL" >"$T/light.json"
+expect 0 "" "$LH" swim --model "$T/heavy.json" --duration 4 --json
+/usr/bin/python3 - "$T/out" <<'PY' && ok || bad "a sinking robot: warning drift, status drift"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["warnings"] == ["drift"] and j["status"] == "drift", (j["warnings"], j["status"])
+PY
+expect 0 "" "$LH" swim --model "$T/heavy.json" --duration 4
+grep -q "warning             drift: .* the robot sinks" "$T/out" && ok || bad "drift summary: $(cat "$T/out")"
+grep -q "^  cruising speed" "$T/out" && bad "a sinking speed called a cruising speed" || ok
+# the light one with no motor action: it rises; efficiency and cost of transport null, not 1e6
+expect 0 "" "$LH" swim --model "$T/light.json" --amp 0 --duration 4 --json
+/usr/bin/python3 - "$T/out" <<'PY' && ok || bad "a rising robot without motor power"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["warnings"] == ["drift", "no_power"], j["warnings"]
+assert j["efficiency"] is None and j["cost_of_transport"] is None and j["energy_per_m_j"] is None, j
+PY
+expect 0 "" "$LH" swim --model "$T/light.json" --amp 0 --duration 4
+grep -q "Froude efficiency n/a (no motor power)" "$T/out" && ok || bad "n/a efficiency: $(cat "$T/out")"
+# the neutral eel is no drift; a dive under its own pitch offset is none either
+expect 0 "" "$LH" swim --model "$EEL" --duration 4 --pitch-offset 5 --json
+grep -q '"warnings": \[\], "status": "ok"' "$T/out" && ok || bad "pitch dive flagged: $(cat "$T/out")"
+# sweep: the row says drift, and resumes
+expect 0 "" "$LH" sweep --model "$T/heavy.json" --freq 1 --amp 0,20 --waves 1 --duration 3 \
+  --quiet --out "$T/drift.csv"
+check "sweep rows of a sinking robot: status drift" test "$(grep -c ',drift$' "$T/drift.csv")" -eq 2
+cp "$T/drift.csv" "$T/drift0.csv"
+expect 0 "" "$LH" sweep --model "$T/heavy.json" --freq 1 --amp 0,20 --waves 1 --duration 3 \
+  --quiet --out "$T/drift.csv"
+check "drift rows resume" cmp -s "$T/drift.csv" "$T/drift0.csv"
+# optimize does not maximise a sinking speed: no objective, never feasible, exit 1 saying why
+expect 1 "runs drift" "$LH" optimize --model "$T/heavy.json" --evals 4 --duration 2 --quiet
 finish test_cli3d

@@ -299,7 +299,8 @@ static void test_sweep(void) {
     lh_run_experiment(m, d, &g[i], &ro, NULL, NULL, &ref);
     CHECK_TRUE(!memcmp(&r1[i].res, &ref.res, sizeof(ref.res)) &&
                    !memcmp(&r2[i].res, &ref.res, sizeof(ref.res)) &&
-                   r1[i].torque_limited == ref.torque_limited,
+                   r1[i].torque_limited == ref.torque_limited && r1[i].warnings == ref.warnings &&
+                   r2[i].warnings == ref.warnings,
                "sweep cell %d == lh_run_experiment (1 and 2 threads)", i);
     CHECK_TRUE(seen.seen[i] == 1, "callback saw cell %d once (%d)", i, seen.seen[i]);
   }
@@ -521,7 +522,48 @@ static void test_planar_3d_fields(void) {
   free(t1), free(t2), free(f1), free(f2), free(fz);
 }
 
+/* The warnings of a run (experiments.h, LH_WARN_*; docs/file-formats.md, Warnings), the batched
+ * runs' the same as the scalar ones'. */
+static void test_warnings(void) {
+  lhModel* m = malloc(sizeof(lhModel));
+  lhData* d = malloc(sizeof(lhData));
+  lh_model_amphibot3(m);
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 4;
+  lhGait g[4] = {lh_gait_default(), lh_gait_default(), lh_gait_default(), lh_gait_default()};
+  g[1].amp = 0;               /* no wave: no motion, no motor power */
+  g[2].amp = 30 * M_PI / 180; /* spinning on the spot */
+  g[2].turn = 4;
+  const int want[4] = {0, LH_WARN_NO_MOTION | LH_WARN_NO_POWER, LH_WARN_SPINNING, LH_WARN_STARTUP};
+  lhExpResult r[4], b[4];
+  for (int i = 0; i < 4; i++) {
+    lhRunOpts o = ro;
+    if (i == 3) o.duration = 2; /* one or two periods: the start */
+    lh_run_experiment(m, d, &g[i], &o, NULL, NULL, &r[i]);
+    CHECK_TRUE(r[i].res.status == LH_OK && r[i].warnings == want[i], "gait %d: warnings %d, not %d",
+               i, r[i].warnings, want[i]);
+    CHECK_TRUE(r[i].weight_power == 0, "planar: no weight power (%g)", r[i].weight_power);
+  }
+  CHECK_TRUE(r[1].last.speed == 0 && isnan(r[1].last.cost_of_transport) &&
+                 isnan(r[1].last.energy_per_m) && isnan(r[1].last.efficiency),
+             "amp 0: no cost of transport (%g) or efficiency (%g)", r[1].last.cost_of_transport,
+             r[1].last.efficiency);
+  CHECK_TRUE(isnan(r[1].res.thrust[0]), "amp 0: no thrust along no direction");
+  CHECK_TRUE(!strcmp(lh_sweep_status(&r[1]), "ok") &&
+                 !strcmp(lh_warning_name(LH_WARN_DRIFT), "drift") && lh_warning_name(3) == NULL,
+             "status and names");
+  lhBatch* B = lh_batch_new();
+  CHECK_TRUE(B && lh_run_batch(m, B, g, 3, &ro, b) == LH_OK, "batch");
+  for (int i = 0; B && i < 3; i++)
+    CHECK_TRUE(b[i].warnings == r[i].warnings && b[i].weight_power == r[i].weight_power,
+               "batch lane %d: warnings %d, scalar %d", i, b[i].warnings, r[i].warnings);
+  lh_batch_free(B);
+  free(m);
+  free(d);
+}
+
 int main(void) {
+  test_warnings();
   test_circle_fit();
   test_midline();
   test_run_experiment();

@@ -93,6 +93,31 @@ wait $plong
 # a resume whose metadata does not match
 expect 2 "does not match this run" $MPIRUN -np 2 "$L" sweep $GRID --dt 0.001 --out "$T/np2.csv"
 
+# ---- ranks started with different commands or options (MPMD): every rank says so, exit 2, no
+# hang (each case at most 30 s; a rank that waits forever fails it with 124) ----
+SW="--freq 1 --amp 30 --waves 1 --duration 1 --quiet"
+mismatch() { # DESCRIPTION PATTERN MPIRUN-ARGS...: exit 2, PATTERN on stderr once per rank
+  d=$1 p=$2
+  shift 2
+  timeout 30 $MPIRUN "$@" >"$T/mo" 2>"$T/me"
+  rc=$?
+  check "$d: exit 2 (got $rc: $(head -c 300 "$T/me"))" test $rc -eq 2
+  check "$d: both ranks say it: $(head -c 300 "$T/me")" test "$(grep -c -- "$p" "$T/me")" -eq 2
+}
+mismatch "sweep : swim" "rank 0 runs 'sweep', rank 1 runs 'swim'" \
+  -np 1 "$L" sweep $SW --out "$T/mm.csv" : -np 1 "$L" swim --duration 1 --quiet
+mismatch "swim : sweep" "rank 0 runs 'swim', rank 1 runs 'sweep'" \
+  -np 1 "$L" swim --duration 1 --quiet : -np 1 "$L" sweep $SW --out "$T/mm.csv"
+mismatch "sweep : optimize" "rank 0 runs 'sweep', rank 1 runs 'optimize'" \
+  -np 1 "$L" sweep $SW --out "$T/mm.csv" : -np 1 "$L" optimize --evals 4 --duration 1 --quiet
+mismatch "sweep : sweep with another option" "rank 1 runs it with other options" \
+  -np 1 "$L" sweep $SW --out "$T/mm.csv" : -np 1 "$L" sweep $SW --out "$T/mm2.csv"
+check "no output of a refused job" test ! -e "$T/mm.csv"
+# the same non-MPI command on every rank still runs on each (and ends)
+timeout 30 $MPIRUN -np 2 "$L" swim --duration 1 --json --quiet >"$T/so" 2>"$T/se"
+check "swim on 2 ranks: exit 0 ($(head -c 300 "$T/se"))" test $? -eq 0
+check "swim on 2 ranks: one JSON line each" test "$(grep -c '"status": "ok"' "$T/so")" -eq 2
+
 # ---- the whole job killed mid-sweep (SIGTERM to mpiexec), then resumed: the same bytes ----
 # (long enough runs that a kill lands mid-sweep: the whole grid takes several seconds even on
 # idle cores with the batched kernel)

@@ -308,6 +308,39 @@ static void test_check(const lhModel* m) {
   q.var[0].hi = 0.3;
   CHECK_TRUE(lh_opt_check(m, &q, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "segment.mass"),
              "a model bound the rules refuse: %s", err);
+  /* the limit the constraint is judged by, and the switch that enforces it, are no variables */
+  const char* fixed[] = {"motor.torque_limit", "motor.saturate", "motor.torque_limit[0]"};
+  for (int k = 0; k < 3; k++) {
+    q = p;
+    q.var[0].kind = LH_OPT_MODEL;
+    snprintf(q.var[0].key, sizeof(q.var[0].key), "%s", fixed[k]);
+    q.var[0].lo = 0;
+    q.var[0].hi = 1;
+    CHECK_TRUE(lh_opt_check(m, &q, err, sizeof(err)) == LH_ERR_ARG &&
+                   strstr(err, "cannot be a variable") && strstr(err, fixed[k]),
+               "%s as a variable: %s", fixed[k], err);
+  }
+  /* (a neighbour of the name is an ordinary key) */
+  q = p;
+  q.var[0].kind = LH_OPT_MODEL;
+  snprintf(q.var[0].key, sizeof(q.var[0].key), "motor.torque_limits");
+  q.var[0].lo = 0;
+  q.var[0].hi = 1;
+  CHECK_TRUE(lh_opt_check(m, &q, err, sizeof(err)) == LH_ERR_ARG &&
+                 !strstr(err, "cannot be a variable"),
+             "motor.torque_limits is not the limit: %s", err);
+  /* no wave at any point: the objective is undefined (cot) or 0 (speed) everywhere */
+  for (int obj = LH_OBJ_SPEED; obj <= LH_OBJ_COT; obj++) {
+    q = p;
+    q.objective = obj;
+    q.var[0].kind = LH_OPT_FREQ;
+    q.var[0].lo = 0.5;
+    q.var[0].hi = 1.0;
+    q.base.amp = 0;
+    CHECK_TRUE(lh_opt_check(m, &q, err, sizeof(err)) == LH_ERR_ARG &&
+                   strstr(err, "amplitude is 0 at every point"),
+               "amp 0 everywhere (objective %d): %s", obj, err);
+  }
   lhModel* z = malloc(sizeof(lhModel));
   *z = *m;
   z->torque_limit = 0;

@@ -111,4 +111,22 @@ print("sweep best within the limit %.6f m/s; optimum %.6f m/s (%d evaluations)"
       % (cell, res["best"]["speed_mps"], res["evaluations"]))
 assert res["best"]["speed_mps"] >= cell and res["best"]["max_motor_torque_nm"] <= 0.57
 PYEOF
+# ---- the constraint cannot relax itself; undefined objectives are refused ----
+for k in motor.torque_limit motor.saturate 'motor.torque_limit[0]'; do
+  expect 2 "cannot be a variable: the torque limit is the constraint" \
+    "$LH" optimize --param "$k=0:1" --evals 4 --quiet
+  grep -qF "optimize: $k cannot be" "$T/err" && ok || bad "$k: $(cat "$T/err")"
+done
+expect 2 "the wave amplitude is 0 at every point.*(speed) is 0 everywhere" \
+  "$LH" optimize --amp 0 --evals 4 --quiet
+expect 2 "the wave amplitude is 0 at every point.*(cost of transport) is undefined" \
+  "$LH" optimize --amp 0 --objective cot --evals 4 --quiet
+# the JSON best: booleans, the honest name, the warnings
+expect 0 "" "$LH" optimize --freq 1 --waves 0.5 --amp 10:40 --duration 3 --evals 6 --json --quiet
+python3 - "$T/out" <<'PY' && ok || bad "optimize --json best: booleans and warnings"
+import json, sys
+b = json.load(open(sys.argv[1]))["best"]
+assert b["torque_limited"] is False and b["exceeds_torque_limit"] is False and b["feasible"] is True, b
+assert b["warnings"] == [], b
+PY
 finish optimize_cli

@@ -239,4 +239,11 @@ check "transient speeds: 3 periods" test "$(wc -l <"$T/trs.csv")" -eq 4
 "$L" transient --freq 0.6 --law --speeds "$T/trl.csv"
 check "transient --law" test "$(col controller <"$T/trl.csv" | sort -u)" = law
 
+# a gait that does not swim (A = 0): an ok row without thrusts (no direction), and it resumes
+"$L" sweep --freq 1 --amp 0,30 --waves 1 --duration 2 --quiet --out "$T/amp0.csv"
+check "amp 0: an ok row with no thrusts" grep -q '^1,0,1,0,0,,,,,0,0,' "$T/amp0.csv"
+cp "$T/amp0.csv" "$T/amp0_ref.csv"
+expect 0 "" "$L" sweep --freq 1 --amp 0,30 --waves 1 --duration 2 --quiet --out "$T/amp0.csv"
+check "amp 0: the file resumes unchanged" cmp -s "$T/amp0.csv" "$T/amp0_ref.csv"
+
 finish test_sweep

@@ -40,11 +40,35 @@ int lh_midline3d(const lhModel* m, const lhData* d, double* x, double* y, double
 /* Called once per completed period. */
 typedef void (*lhPeriodFn)(void* user, const lhPeriodStat* s);
 
+/* What makes a run's speed not a cruising speed (lhExpResult.warnings, bits; lh_warning_name,
+ * docs/file-formats.md, Warnings). The run itself succeeded: the numbers are what it gave. */
+enum {
+  LH_WARN_DRIFT = 1,     /* 3-D: the net weight (gravity minus buoyancy) did more work than the
+                            motors over the last full period, weight_power > power_motor_positive
+                            (and > 0): the robot sinks or rises, the speed is mostly a drift */
+  LH_WARN_NO_MOTION = 2, /* the head ended the last full period where it started it (speed 0):
+                            no direction, so no thrust along it, cost of transport or efficiency */
+  LH_WARN_SPINNING = 4,  /* turning on a circle of radius below a tenth of the body length
+                            (res.radius < 0.1 total_length): the speed is a chord of it */
+  LH_WARN_STARTUP = 8,   /* the last full period [kT, (k+1)T] starts before 2 T + gait.ramp:
+                            its speed is the start from rest's, not yet the cruising speed */
+  LH_WARN_NO_POWER = 16  /* the motors' positive power over the last full period is about 0
+                            (lhPeriodStat: cost of transport, energy per m, efficiency NaN) */
+};
+/* "drift", "no_motion", "spinning", "startup", "no_power" for one bit; NULL for another value. */
+const char* lh_warning_name(int bit);
+
 /* What lh_run_experiment reports. */
 typedef struct lhExpResult {
-  lhResult res;       /* what lh_run reports */
-  lhPeriodStat last;  /* the last completed period (last.k = -1 and NaNs if none) */
-  int torque_limited; /* 1 if m->torque_limit > 0 and res.max_motor_torque > m->torque_limit */
+  lhResult res;        /* what lh_run reports */
+  lhPeriodStat last;   /* the last completed period (last.k = -1 and NaNs if none) */
+  int torque_limited;  /* 1 if m->torque_limit > 0 and res.max_motor_torque > m->torque_limit:
+                          the peak torque exceeds the servo limit (CLI/JSON exceeds_torque_limit;
+                          with m->saturate the PD torque is cut, see last.saturated_fraction) */
+  int warnings;        /* LH_WARN_* bits of the run (0 for a failed or short run) */
+  double weight_power; /* -W vz over the last full period, W: the power of the net weight W =
+                          sum of (m_j - rho_f V_j) g (N, down; lhModel.grav_f) at the depth rate
+                          last.vz; > 0 when it drives the motion; 0 in the plane or neutral */
 } lhExpResult;
 
 /* lh_run(m, d, g, o, &r->res) with the per-period statistics: on_period (may be NULL) gets each

@@ -430,12 +430,14 @@ typedef struct lhPeriodStat {
   double power_caudal;         /* power of the caudal force (15) on the body */
   double power_spring;         /* sum over spring joints of Gamma_j rdot_j (= -dU/dt) */
   double cost_of_transport; /* power_motor_positive / (total_mass g speed), g = LH_STANDARD_GRAVITY;
-                               dimensionless; NaN when speed is 0 or NaN */
+                               dimensionless; NaN when speed is 0 or NaN, or when the positive
+                               motor power is about 0 (at most 1e-12 W or 1e-6 of the power the
+                               fluid takes, |power_drag| + |power_caudal|: no motor drives it) */
   double energy_per_m;      /* power_motor_positive / speed: motor work per metre, J/m; NaN
-                               when speed is 0 or NaN */
+                               as cost_of_transport */
   double efficiency;        /* Froude-type: speed (thrust_caudal + thrust_lateral) /
                                power_motor_positive, the thrusts the period means along dir;
-                               NaN when a factor is undefined or the power is 0 */
+                               NaN as cost_of_transport, or when a factor is undefined */
   double saturated_fraction; /* fraction of the period's samples with a motor saturated */
   /* in 3-D (docs/3d.md, Outputs); a planar model: vz = 0, pitch = 0, dir3 = (dir, 0) */
   double vz;      /* depth rate (z((k+1)T) - z(kT)) / T, z the earth-frame head height (up), the

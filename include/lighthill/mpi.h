@@ -27,6 +27,15 @@ extern "C" {
 #pragma GCC visibility push(default)
 #endif
 
+/* Collective over comm, before any other call on it: does every rank run the same command with
+ * the same options? Each rank passes its own argc, argv (argv[0], the program's path, is not
+ * compared; argv[1..argc) are, byte for byte, through a 64-bit FNV-1a hash and the first
+ * argument's text). LH_OK on every rank when all agree; else LH_ERR_ARG on every rank with the
+ * same err, naming rank 0's command and the first rank that differs (a job whose ranks were
+ * started with different commands, mpirun -np 1 A : -np 1 B, would otherwise wait forever in the
+ * first collective of one of them). */
+int lh_mpi_same_args(MPI_Comm comm, int argc, char* const* argv, char* err, size_t errlen);
+
 /* Collective over comm (every rank calls it, rank 0 with the sweep). On rank 0: run gaits[0..n)
  * of m with the options o (no callbacks) as lh_sweep does, on_done (may be NULL) getting each
  * result with d a stand-in lhData holding the gait's final time, its gait and msg (nothing else);

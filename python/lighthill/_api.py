@@ -552,9 +552,11 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
 
     Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
     {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
-    torque_limited (bool), radius (m), periods, t_end (s), power {motor, motor_positive, drag,
+    torque_limited (bool, also as exceeds_torque_limit: the peak exceeds the servo limit),
+    radius (m), periods, t_end (s), power {motor, motor_positive, drag,
     caudal, spring} (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
-    efficiency, saturated_fraction, plus model, gait, dt, duration, status.
+    efficiency, saturated_fraction, warnings (the names of docs/file-formats.md, Warnings: what
+    makes the speed no cruising speed), plus model, gait, dt, duration, status.
     NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
     the gait or dt; DivergedError when a step diverges.
     """
@@ -582,7 +584,13 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
                for k in ("motor", "motor_positive", "drag", "caudal", "spring")},
         cost_of_transport=f(r.last.cost_of_transport), energy_per_m_j=f(r.last.energy_per_m),
         efficiency=f(r.last.efficiency), saturated_fraction=f(r.last.saturated_fraction),
-        rhs_evals=int(res.rhs_evals), steps=int(res.steps), rejected=int(res.rejected))
+        rhs_evals=int(res.rhs_evals), steps=int(res.steps), rejected=int(res.rejected),
+        exceeds_torque_limit=bool(r.torque_limited), warnings=_warning_names(r.warnings))
+
+
+def _warning_names(bits):
+    """The names of the LH_WARN_* bits set in bits (lh_warning_name; docs/file-formats.md)."""
+    return [_text(L.lh_warning_name(b)) for b in (1, 2, 4, 8, 16) if bits & b]
 
 
 def _data_msg(d):
@@ -1112,6 +1120,11 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
                    if t[0] == res.best.start and t[1] == res.best.k), None)
     best = None if best_i is None else {k: (v[best_i].item() if hasattr(v[best_i], "item")
                                             else v[best_i]) for k, v in hist.items()}
+    if best is not None:  # as the CLI's JSON best: torque_limited by its meaning, the warnings
+        bx = evals_seen[best_i][4]
+        best["exceeds_torque_limit"] = (float("nan") if math.isnan(bx.res.max_motor_torque)
+                                        else bool(bx.torque_limited))
+        best["warnings"] = _warning_names(bx.warnings)
     return OptimizeResult(best=best, found=bool(res.found), evaluations=int(res.evaluations),
                           design=int(res.design), local_runs=int(res.starts),
                           objective=objective, variables=variables, history=hist)

@@ -87,7 +87,8 @@ class lhModelInfo(Structure):
 
 
 class lhExpResult(Structure):
-    _fields_ = [("res", lhResult), ("last", lhPeriodStat), ("torque_limited", c_int)]
+    _fields_ = [("res", lhResult), ("last", lhPeriodStat), ("torque_limited", c_int),
+                ("warnings", c_int), ("weight_power", c_double)]
 
 
 class lhStateLayout(Structure):
@@ -249,6 +250,7 @@ lh_head_pose = _proto("lh_head_pose", None, P, P, P, P, P)
 lh_run_experiment = _proto("lh_run_experiment", c_int, P, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_void_p, c_void_p, POINTER(lhExpResult))
 lh_sweep_status = _proto("lh_sweep_status", c_char_p, POINTER(lhExpResult))
+lh_warning_name = _proto("lh_warning_name", c_char_p, c_int)
 lh_sweep = _proto("lh_sweep", c_int, P, POINTER(lhGait), c_long, POINTER(lhRunOpts), c_int,
                   POINTER(lhExpResult), c_void_p, c_void_p, c_char_p, c_size_t)
 lh_lateral = _proto("lh_lateral", c_int, P, P, POINTER(lhGait), c_double, c_long,
