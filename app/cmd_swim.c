@@ -21,8 +21,14 @@ static void help(void) {
          "  --help            this text\n\n"
          "The head starts at the origin with s_0 along +x; head-first swimming is along -x.\n"
          "A run without one full period says \"no full period\" (JSON: speed, thrust and torque\n"
-         "null, \"periods\": 0, \"status\": \"short\") and exits 0. --out must be a regular file\n"
-         "or a new name (symlinks are followed; a device, FIFO or directory is refused, exit 2):\n"
+         "null, \"periods\": 0, \"status\": \"short\") and exits 0. A speed that is no cruising\n"
+         "speed is flagged with a warning line (JSON: \"warnings\"; docs/file-formats.md):\n"
+         "drift (3-D: the net weight does more work than the motors, it sinks or rises; JSON\n"
+         "status \"drift\"), spinning (a turning radius under a tenth of the body: the speed is a\n"
+         "chord), startup (the last full period is still the start from rest), no_motion and\n"
+         "no_power (figures that are then undefined print n/a, JSON null).\n"
+         "--out must be a regular file or a new name (symlinks are followed; a device, FIFO or\n"
+         "directory is refused, exit 2):\n"
          "it is written to FILE.tmp.PID and renamed over FILE at the end.\n"
          "Exit status: 0 ok, 1 the run failed (diverged) or an output could not be written\n"
          "(also stdout), 2 bad usage or input.\n");
@@ -354,7 +360,8 @@ int cmd_swim(int argc, char** argv) {
         printf("  mean thrust         n/a (no swimming direction: the head did not move)\n");
       printf("  peak motor torque   %.4f N m (last period)", res.max_motor_torque);
       if (m->torque_limit > 0)
-        printf("%s servo limit %g N m", limited ? " > " : " <= ", m->torque_limit);
+        printf("%s servo limit %g N m%s", limited ? " > " : " <= ", m->torque_limit,
+               m->saturate ? ", cut to it by the saturation (below)" : "");
       printf("\n");
       printf("  mean power, last period (W):\n"
              "    motors %+.4f (positive part %.4f)   drag %+.4f   caudal %+.4f   springs %+.4f\n",

@@ -56,6 +56,29 @@ def test_swim_equals_cli_json(model, cli, opts):
         assert math.isfinite(r.radius) and r.radius > 0
 
 
+@pytest.mark.parametrize("opts,want", [
+    (dict(amp_deg=0, duration=3.0), ["no_motion", "no_power"]),
+    (dict(amp_deg=30, turn=4, duration=4.0), ["spinning"]),
+    (dict(duration=2.0), ["startup"]),
+    (dict(duration=3.0), []),
+])
+def test_swim_warnings_as_cli(model, cli, opts, want):
+    """The library's warnings (docs/file-formats.md, Warnings), as the CLI's; undefined figures
+    NaN where the CLI has null."""
+    opts = dict(opts)
+    duration = opts.pop("duration")
+    names = dict(amp_deg="--amp", turn="--turn")
+    args = ["swim", "--json", "--quiet", "--duration", duration]
+    for k, v in opts.items():
+        args += [names[k], repr(v)]
+    j = json.loads(cli(*args))
+    r = lh.swim(model, lh.Gait(**opts) if opts else None, duration=duration)
+    assert r.warnings == j["warnings"] == want
+    assert r.exceeds_torque_limit == j["exceeds_torque_limit"] == r.torque_limited
+    for k in ("cost_of_transport", "energy_per_m_j", "efficiency"):
+        assert same(r[k], j[k]), k
+
+
 def test_swim_stop_distance_and_dt(model, cli):
     j = json.loads(cli("swim", "--json", "--quiet", "--duration", 10, "--dt", 1e-3,
                        "--stop-distance", 1.0))
