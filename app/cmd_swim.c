@@ -28,8 +28,8 @@ static void help(void) {
          "chord), startup (the last full period is still the start from rest), no_motion and\n"
          "no_power (figures that are then undefined print n/a, JSON null).\n"
          "--out must be a regular file or a new name (symlinks are followed; a device, FIFO or\n"
-         "directory is refused, exit 2):\n"
-         "it is written to FILE.tmp.PID and renamed over FILE at the end.\n"
+         "directory is refused, exit 2): it is written to FILE.tmp.PID and renamed over FILE\n"
+         "at the end.\n"
          "Exit status: 0 ok, 1 the run failed (diverged) or an output could not be written\n"
          "(also stdout), 2 bad usage or input.\n");
 }
