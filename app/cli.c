@@ -507,6 +507,22 @@ int cli_once(const char* cmd, cliSeen* seen, const char* opt) {
   return 0;
 }
 
+int cli_lib_check(const char* cmd, int st, const char* err) {
+  if (!st) return 0;
+  static const char* const opt[][2] = {{"duration/dt:", "--duration/--dt:"},
+                                       {"duration:", "--duration:"},
+                                       {"dt:", "--dt:"},
+                                       {"stop_distance:", "--stop-distance:"},
+                                       {"cycle:", "--cycle:"}};
+  for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
+    if (!strncmp(err, opt[k][0], strlen(opt[k][0]))) { /* "field: ..." as "--option: ..." */
+      cli_error(cmd, "%s%s", opt[k][1], err + strlen(opt[k][0]));
+      return -1;
+    }
+  cli_error(cmd, "%s", err);
+  return -1;
+}
+
 int cli_gait_check(const char* cmd, const lhGait* g) {
   lhModelFault f;
   if (!lh_gait_validate(g, &f)) return 0;
@@ -676,26 +692,13 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     return -1;
   }
   if (cli_gait_check(cmd, g)) return -1;
-  if (!(s->duration > 0)) {
-    cli_error(cmd, "--duration: %g s must be > 0", s->duration);
+  if (lh_gait_model_check(m, g, err, sizeof(err))) { /* a model file's pitch or roll law */
+    cli_error(cmd, "%s", err);
     return -1;
   }
-  if (s->duration > CLI_MAX_DURATION) {
-    cli_error(cmd, "--duration: %g s is too long (at most %g s)", s->duration, CLI_MAX_DURATION);
-    return -1;
-  }
-  if (!(s->dt > 0)) {
-    cli_error(cmd, "--dt: %g s must be > 0", s->dt);
-    return -1;
-  }
-
-  if (s->dt > s->duration) {
-    cli_error(cmd, "--dt: %g s is longer than the run (--duration %g s)", s->dt, s->duration);
-    return -1;
-  }
-  if (s->duration / s->dt > 1e9) {
-    cli_error(cmd, "--duration/--dt: %g steps is too many (at most 1e9)", s->duration / s->dt);
-    return -1;
+  {
+    lhRunOpts lim = cli_run_opts(s); /* the library's limits, named by their options */
+    if (cli_lib_check(cmd, lh_run_limits_check(&lim, err, sizeof(err)), err)) return -1;
   }
   if (s->integrator == LH_INT_RK4 && (!isnan(s->rtol) || !isnan(s->atol))) {
     cli_error(cmd, "--rtol/--atol: only with --integrator dp54 (RK4 has a fixed step, --dt)");

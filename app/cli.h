@@ -145,6 +145,10 @@ typedef struct cliSim {
 /* Check a gait by the library's rules (lh_gait_validate), the message naming the option
  * (--freq, --amp, ...) that set the field broken. 0 ok. */
 int cli_gait_check(const char* cmd, const lhGait* g);
+/* Print the message of a library check that failed (st != 0), a leading "field:" of the run's
+ * limits (lh_run_limits_check, lh_cycle_check: duration, dt, cycle, ...) named as the option
+ * that sets it. 0 when st is 0, else -1. */
+int cli_lib_check(const char* cmd, int st, const char* err);
 
 /* Defaults: model gait, 10 s, dt = 5e-4 s, all hydrodynamics on. */
 void cli_sim_init(cliSim* s);

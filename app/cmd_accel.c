@@ -130,19 +130,10 @@ int cmd_accel(int argc, char** argv) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  for (int k = 0; k < 6 + 2 * n; k++) {
-    double v = k < 6 ? eta0_dot[k] : k < 6 + n ? rddot[k - 6] : tau[k - 6 - n];
-    if (!isfinite(v)) {
-      if (k < 6)
-        cli_error(cmd, "the output eta0_dot[%d] is not finite (the state or torques overflow)", k);
-      else if (k < 6 + n)
-        cli_error(cmd, "the output rddot[%d] is not finite (the state or torques overflow)", k - 6);
-      else
-        cli_error(cmd, "the output tau[%d] is not finite (the state or accelerations overflow)",
-                  k - 6 - n);
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
+  if (lh_accel_output_check(m, eta0_dot, rddot, tau, err, sizeof(err))) {
+    cli_error(cmd, "%s", err);
+    rc = CLI_EXIT_FAIL;
+    goto done;
   }
   cJSON* out = cJSON_CreateObject();
   cJSON* a1 = cJSON_CreateArray();

@@ -164,7 +164,6 @@ static const char* SWEEP_HEADER_3D =
 static const char* SWEEP_HEADER_V1 =
     "freq_hz,amp_deg,waves,turn,speed_mps,thrust_reactive_n,thrust_caudal_n,thrust_lateral_n,"
     "thrust_axial_n,max_motor_torque_nm,torque_limited,radius_m,status\n";
-#define SWEEP_MAXCELLS 10000000L         /* gaits of one sweep */
 #define SWEEP_MAXMETA ((size_t)64 << 20) /* bytes of FILE.csv.json read on resume */
 #define SWEEP_MAXCSV ((size_t)64 << 20)  /* bytes of FILE.csv read on resume (or 640 a gait) */
 
@@ -650,9 +649,10 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   }
   double cells = 1; /* in double: 4 axes of up to LIST_MAX values overflow a 32-bit long */
   for (int k = 0; k < 4; k++) cells *= (double)G.ax[k].n;
-  if (cells > (double)SWEEP_MAXCELLS) {
-    cli_error(cmd, "the grid has %.0f gaits (%d x %d x %d x %d): too many (at most %ld)", cells,
-              G.ax[0].n, G.ax[1].n, G.ax[2].n, G.ax[3].n, SWEEP_MAXCELLS);
+  char size_err[LH_ERRLEN];
+  if (lh_sweep_size_check(cells, size_err, sizeof(size_err))) {
+    cli_error(cmd, "the grid (%d x %d x %d x %d) has %s", G.ax[0].n, G.ax[1].n, G.ax[2].n,
+              G.ax[3].n, size_err);
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -1349,6 +1349,11 @@ int cmd_lateral(int argc, char** argv) {
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
+  char cerr[LH_ERRLEN];
+  if (cli_lib_check(cmd, lh_cycle_check(m, &g, e.s.dt, e.cycle, cerr, sizeof(cerr)), cerr)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
   lhLateral lat;
   int st = lh_lateral(m, d, &g, e.s.dt, e.cycle, &lat);
   if (st) {
@@ -1421,6 +1426,11 @@ int cmd_thrust(int argc, char** argv) {
   }
   double dur;
   if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
+  char cerr[LH_ERRLEN];
+  if (cli_lib_check(cmd, lh_cycle_check(m, &g, e.s.dt, e.cycle, cerr, sizeof(cerr)), cerr)) {
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
   const long cap = lh_cycle_samples(&g, e.s.dt);
   tt = malloc((size_t)cap * sizeof(double));
   thr = malloc((size_t)cap * 4 * sizeof(double));

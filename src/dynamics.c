@@ -7,6 +7,7 @@
 #include "spatial.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static void kinematics(const lhModel* m, lhData* d, const double* r, const double* rdot,
@@ -437,6 +438,31 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
   if (m && m->finalized && m->njnt >= 1 && m->njnt <= LH_MAXJNT)
     memcpy(t, tau, (size_t)m->njnt * sizeof(double));
   return lh_accel_hybrid(m, d, r, rdot, eta0, NULL, t, rddot, eta0_dot);
+}
+
+int lh_accel_output_check(const lhModel* m, const double eta0_dot[6], const double* rddot,
+                          const double* tau, char* err, size_t errlen) {
+  if (!m || !eta0_dot || !rddot || m->njnt < 0 || m->njnt > LH_MAXJNT) return LH_ERR_ARG;
+  const int n = m->njnt;
+  for (int k = 0; k < 6 + 2 * n; k++) {
+    if (k >= 6 + n && !tau) break;
+    const double v = k < 6 ? eta0_dot[k] : k < 6 + n ? rddot[k - 6] : tau[k - 6 - n];
+    if (isfinite(v)) continue;
+    if (err && errlen) {
+      if (k < 6)
+        snprintf(err, errlen,
+                 "the output eta0_dot[%d] is not finite (the state or torques overflow)", k);
+      else if (k < 6 + n)
+        snprintf(err, errlen, "the output rddot[%d] is not finite (the state or torques overflow)",
+                 k - 6);
+      else
+        snprintf(err, errlen,
+                 "the output tau[%d] is not finite (the state or accelerations overflow)",
+                 k - 6 - n);
+    }
+    return LH_ERR_DIVERGED;
+  }
+  return LH_OK;
 }
 
 int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,

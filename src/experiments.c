@@ -95,6 +95,14 @@ const char* lh_sweep_status(const lhExpResult* r) {
   }
 }
 
+int lh_sweep_size_check(double n, char* err, size_t errlen) {
+  if (n >= 0 && n <= (double)LH_MAX_SWEEP) return LH_OK;
+  if (err && errlen)
+    snprintf(err, errlen, "%.0f gaits: %s (at most %ld)", n,
+             n < 0 ? "a negative count" : "too many", LH_MAX_SWEEP);
+  return LH_ERR_ARG;
+}
+
 int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, int threads,
              lhExpResult* results, lhSweepFn on_done, void* user, char* err, size_t errlen) {
   if (!m || !m->finalized || !o || n < 0 || (n > 0 && !gaits) || o->on_sample || o->on_period) {
@@ -104,6 +112,7 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
                "n >= 0 gaits");
     return LH_ERR_ARG;
   }
+  if (lh_sweep_size_check((double)n, err, errlen)) return LH_ERR_ARG;
   /* the gaits go in chunks of LH_BATCH_WIDTH, run in lockstep by lh_run_batch when the model
    * and options allow it (bitwise the scalar runs), else one by one */
   const int batched = lh_batch_supported(m, o);
@@ -231,8 +240,37 @@ static int cycle_sample(void* user, const lhModel* m, const lhData* d, const lhO
   return c->done >= c->K + 1;
 }
 
+int lh_cycle_check(const lhModel* m, const lhGait* g, double dt, long cycle, char* err,
+                   size_t errlen) {
+  if (!m || !g) return LH_ERR_ARG;
+  char buf[LH_ERRLEN];
+  int st = lh_run_check(m, g, dt, buf, sizeof(buf));
+  if (!st && (cycle < 0 || cycle > LH_MAX_CYCLE)) {
+    snprintf(buf, sizeof(buf), "cycle: %ld is out of range 0..%ld", cycle, LH_MAX_CYCLE);
+    st = LH_ERR_ARG;
+  }
+  if (!st) {
+    const double T = 1.0 / g->freq, steps = ((double)cycle + 1) * T / dt + 2;
+    if (T / dt > LH_MAX_CYCLE_STEPS) {
+      snprintf(buf, sizeof(buf),
+               "dt: %g s gives %.0f steps a cycle of T = %g s (at most %.0f, every one a sample): "
+               "use dt >= %g s",
+               dt, T / dt, T, LH_MAX_CYCLE_STEPS, T / LH_MAX_CYCLE_STEPS);
+      st = LH_ERR_ARG;
+    } else if (steps > LH_MAX_STEPS) {
+      snprintf(buf, sizeof(buf),
+               "cycle: the run to the end of cycle %ld takes %g steps of dt = %g s (at most %.0f)",
+               cycle, steps, dt, LH_MAX_STEPS);
+      st = LH_ERR_ARG;
+    }
+  }
+  if (st && err && errlen) snprintf(err, errlen, "%s", buf);
+  return st ? LH_ERR_ARG : LH_OK;
+}
+
 static int cycle_run(const lhModel* m, lhData* d, const lhGait* g, double dt, long K, cycleRun* c) {
   if (!m || !d || !g || K < 0 || !(dt > 0)) return LH_ERR_ARG;
+  if (lh_cycle_check(m, g, dt, K, d->msg, sizeof(d->msg))) return LH_ERR_ARG;
   c->K = K;
   c->call = c->done = c->prev_done = 0;
   c->have = 0;

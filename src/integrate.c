@@ -75,6 +75,8 @@ static inline __attribute__((always_inline)) int forward(const lhModel* m, lhDat
 }
 
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
+  if (d->ctrl_mode != LH_CTRL_GAIT && lh_ctrl_check(m, d->ctrl_mode, d->msg, sizeof(d->msg)))
+    return LH_ERR_ARG;
   if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
   return forward(m, d, t, q, qdot, 1, 0);
 }
@@ -186,6 +188,8 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
 }
 
 int lh_step(const lhModel* m, lhData* d, double dt) {
+  if (d->ctrl_mode != LH_CTRL_GAIT && lh_ctrl_check(m, d->ctrl_mode, d->msg, sizeof(d->msg)))
+    return LH_ERR_ARG;
   return lh_step_k0(m, d, dt, NULL);
 }
 

@@ -5,6 +5,7 @@
 #include "spatial.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static double dot6(const double* a, const double* b) {
@@ -139,11 +140,17 @@ int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
   if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
     return LH_ERR_ARG;
   double qt[4] = {1, 0, 0, 0}, R0[9];
-  if (quat0) {
-    double nrm = 0;
-    for (int k = 0; k < 4; k++) nrm += quat0[k] * quat0[k];
-    if (!(nrm > 0) || !isfinite(nrm)) return LH_ERR_ARG;
-    for (int k = 0; k < 4; k++) qt[k] = quat0[k];
+  if (quat0) { /* scaled by its largest entry: any finite non-zero q, 1e-300 or 1e308, is one */
+    double big = 0;
+    for (int k = 0; k < 4; k++) big = fmax(big, fabs(quat0[k]));
+    if (!(big > 0) || !isfinite(big)) {
+      snprintf(d->msg, sizeof(d->msg), "quat0: (%g, %g, %g, %g) is %s, not an orientation",
+               quat0[0], quat0[1], quat0[2], quat0[3], big > 0 ? "not finite" : "zero");
+      return LH_ERR_ARG;
+    }
+    /* (as given where its squared norm neither underflows nor overflows) */
+    const double sc = big > 1e-100 && big < 1e100 ? 1 : big;
+    for (int k = 0; k < 4; k++) qt[k] = quat0[k] / sc;
   }
   lh_quat_to_rot(qt, R0);
   for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];

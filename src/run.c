@@ -241,9 +241,84 @@ double lh_stable_dt(const lhModel* m, int* joint) {
   return best;
 }
 
+int lh_gait_model_check(const lhModel* m, const lhGait* g, char* err, size_t errlen) {
+  if (!m || !g) return LH_ERR_ARG;
+  /* a motor's law is that of the largest component of its joint axis, ties to yaw, then pitch
+   * (docs/3d.md, Gaits) */
+  int nlaw[2] = {0, 0}; /* pitch motors, roll motors */
+  for (int j = 1; j <= m->njnt; j++) {
+    const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+    nlaw[0] += m->jnt_motor[j] && y > z && y >= x;
+    nlaw[1] += m->jnt_motor[j] && x > z && x > y;
+  }
+  const double v[8] = {g->pitch_amp, g->pitch_waves, g->pitch_offset, g->pitch_phase,
+                       g->roll_amp,  g->roll_waves,  g->roll_offset,  g->roll_phase};
+  static const char* const name[8] = {"pitch_amp", "pitch_waves", "pitch_offset", "pitch_phase",
+                                      "roll_amp",  "roll_waves",  "roll_offset",  "roll_phase"};
+  for (int k = 0; k < 8; k++)
+    if (v[k] != 0 && !nlaw[k / 4]) {
+      if (err && errlen)
+        snprintf(err, errlen,
+                 "gait %s: %g%s, but the model %s has no %s motor (no joint axis along %s; "
+                 "docs/3d.md): the law would be ignored",
+                 name[k], k % 4 == 1 ? v[k] : v[k] * 180 / M_PI, k % 4 == 1 ? "" : " deg", m->name,
+                 k < 4 ? "pitch" : "roll", k < 4 ? "y" : "x");
+      return LH_ERR_ARG;
+    }
+  return LH_OK;
+}
+
+int lh_run_limits_check(const lhRunOpts* o, char* err, size_t errlen) {
+  char buf[LH_ERRLEN];
+  int st = LH_ERR_ARG;
+  if (!o)
+    snprintf(buf, sizeof(buf), "run options: NULL");
+  else if (!(o->duration > 0) || !isfinite(o->duration))
+    snprintf(buf, sizeof(buf), "duration: %g s must be a finite number > 0", o->duration);
+  else if (o->duration > LH_MAX_DURATION)
+    snprintf(buf, sizeof(buf), "duration: %g s is too long (at most %g s)", o->duration,
+             LH_MAX_DURATION);
+  else if (!(o->dt > 0) || !isfinite(o->dt))
+    snprintf(buf, sizeof(buf), "dt: %g s must be a finite number > 0", o->dt);
+  else if (o->dt > o->duration)
+    snprintf(buf, sizeof(buf), "dt: %g s is longer than the run (duration %g s)", o->dt,
+             o->duration);
+  else if (o->duration / o->dt > LH_MAX_STEPS)
+    snprintf(buf, sizeof(buf), "duration/dt: %g steps is too many (at most %.0f)",
+             o->duration / o->dt, LH_MAX_STEPS);
+  else if (!(o->stop_distance >= 0) || !(o->stop_distance <= LH_MAX_DISTANCE))
+    snprintf(buf, sizeof(buf), "stop_distance: %g m must be in [0, %g] m (0: never stop)",
+             o->stop_distance, LH_MAX_DISTANCE);
+  else
+    st = LH_OK;
+  if (st && err && errlen) snprintf(err, errlen, "%s", buf);
+  return st;
+}
+
+int lh_ctrl_check(const lhModel* m, int mode, char* err, size_t errlen) {
+  if (!m) return LH_ERR_ARG;
+  if (mode != LH_CTRL_GAIT && mode != LH_CTRL_SETPOINT && mode != LH_CTRL_TORQUE &&
+      mode != LH_CTRL_IDEAL) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "control mode: %d is none of gait (0), setpoint (1), torque (2), ideal (3)", mode);
+    return LH_ERR_ARG;
+  }
+  if (m->dim3 && mode == LH_CTRL_IDEAL) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "control mode: the ideal servo (imposed motions) is planar only for now; the "
+               "3-D model %s is driven by gait, setpoint or torque (docs/3d.md)",
+               m->name);
+    return LH_ERR_ARG;
+  }
+  return LH_OK;
+}
+
 int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t errlen) {
   char buf[LH_ERRLEN];
   int st = lh_gait_check(g, buf, sizeof(buf));
+  if (!st) st = lh_gait_model_check(m, g, buf, sizeof(buf));
   if (!st && !(dt > 0 && isfinite(dt))) {
     snprintf(buf, sizeof(buf), "dt: %g s must be a finite number > 0", dt);
     st = LH_ERR_ARG;
@@ -292,9 +367,8 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
   }
   if (m->dim3 && o->integrator != LH_INT_RK4) {
     if (err && errlen)
-      snprintf(err, errlen,
-               "integrator: a 3-D model runs with RK4 only (LH_INT_RK4, 0; docs/3d.md), not %d",
-               o->integrator);
+      snprintf(err, errlen, "integrator: a 3-D model runs with RK4 only (docs/3d.md), not %s",
+               o->integrator == LH_INT_DP54 ? "DP54" : "an unknown integrator");
     return LH_ERR_ARG;
   }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
@@ -306,6 +380,7 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
     st = LH_ERR_ARG;
   }
   if (!st) st = lh_gait_check(g, buf, sizeof(buf));
+  if (!st) st = lh_gait_model_check(m, g, buf, sizeof(buf));
   if (!st) st = lh_tol_check(o->rtol, o->atol, buf, sizeof(buf));
   if (!st && !(o->dt > 0 && isfinite(o->dt))) {
     snprintf(buf, sizeof(buf), "dt: %g s must be a finite number > 0", o->dt);

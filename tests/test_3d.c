@@ -460,7 +460,75 @@ static void test_speed3d(const char* src) {
   CHECK_NEAR(r.speed, sqrt(dx * dx + dy * dy + dz * dz), 1e-12, 1e-12, "3-D cruising speed");
 }
 
+/* The front ends' checks of a 3-D model (docs/3d.md): lh_gait_model_check refuses a pitch or roll
+ * law without such a motor (and lh_run_check with it), lh_ctrl_check and lh_step the ideal servo,
+ * lh_accel3d takes any finite non-zero quaternion however small or large its entries. */
+static void test_front_end_checks(void) {
+  char err[LH_ERRLEN];
+  lhGait g = lh_gait_default();
+  lh_model_amphibot3(&m); /* planar: no pitch, no roll motor */
+  g.pitch_amp = 5 * M_PI / 180;
+  CHECK_TRUE(lh_gait_model_check(&m, &g, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "gait pitch_amp") && strstr(err, "no pitch motor"),
+             "a pitch law on a planar model is refused: %s", err);
+  CHECK_TRUE(lh_run_check(&m, &g, 5e-4, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "pitch"),
+             "lh_run_check refuses it too: %s", err);
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = 0.1;
+  lhResult res;
+  CHECK_TRUE(lh_run(&m, &d, &g, &o, &res) == LH_ERR_ARG, "lh_run refuses it");
+  g.pitch_amp = 0;
+  CHECK_TRUE(lh_gait_model_check(&m, &g, err, sizeof(err)) == LH_OK, "no pitch law: ok");
+  chain(&m, 6, 1, LH_HYDRO_ALL); /* yaw and pitch motors, no roll motor */
+  g.pitch_amp = 0.1;
+  CHECK_TRUE(lh_gait_model_check(&m, &g, err, sizeof(err)) == LH_OK, "pitch law on pitch motors");
+  g.roll_offset = 0.1;
+  CHECK_TRUE(lh_gait_model_check(&m, &g, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "gait roll_offset") && strstr(err, "no roll motor"),
+             "a roll law without a roll motor: %s", err);
+  g = lh_gait_default();
+
+  /* the ideal servo: planar only, refused by lh_ctrl_check and by lh_step (the state unchanged) */
+  CHECK_TRUE(lh_ctrl_check(&m, LH_CTRL_IDEAL, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "planar only"),
+             "3-D model, LH_CTRL_IDEAL: %s", err);
+  CHECK_TRUE(lh_ctrl_check(&m, 7, err, sizeof(err)) == LH_ERR_ARG, "an unknown mode");
+  for (int k = LH_CTRL_GAIT; k <= LH_CTRL_TORQUE; k++)
+    CHECK_TRUE(lh_ctrl_check(&m, k, err, sizeof(err)) == LH_OK, "mode %d on a 3-D model", k);
+  lh_data_reset(&m, &d, &g);
+  d.ctrl_mode = LH_CTRL_IDEAL;
+  double q0[LH_MAXSTATE], qd[LH_MAXSTATE];
+  memcpy(q0, d.q, sizeof(q0));
+  CHECK_TRUE(lh_step(&m, &d, 5e-4) == LH_ERR_ARG && strstr(d.msg, "ideal") && d.time == 0 &&
+                 !memcmp(q0, d.q, sizeof(q0)),
+             "lh_step refuses the ideal servo on a 3-D model: %s", d.msg);
+  CHECK_TRUE(lh_forward(&m, &d, 0, d.q, qd) == LH_ERR_ARG, "lh_forward refuses it too");
+  lh_model_amphibot3(&m2);
+  CHECK_TRUE(lh_ctrl_check(&m2, LH_CTRL_IDEAL, err, sizeof(err)) == LH_OK, "planar: ideal ok");
+
+  /* quaternions: scaled by their largest entry, so 1e308 and 1e-300 entries are orientations */
+  double r[LH_MAXJNT] = {0}, rd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0}, e0[6] = {0};
+  double a1[6], a2[6], b1[LH_MAXJNT], b2[LH_MAXJNT];
+  const double qa[4] = {1, 1, 0, 0}, qb[4] = {1e308, 1e308, 0, 0}, qc[4] = {1e-300, 0, 0, 0};
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, qa, tau, a1, b1) == LH_OK, "quat (1, 1, 0, 0)");
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, qb, tau, a2, b2) == LH_OK, "(1e308, 1e308, 0, 0): %s",
+             d.msg);
+  for (int k = 0; k < 6; k++) CHECK_NEAR(a2[k], a1[k], 1e-12, 1e-12, "1e308 quat: eta0_dot");
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, NULL, tau, a1, b1) == LH_OK, "level");
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, qc, tau, a2, b2) == LH_OK, "(1e-300, 0, 0, 0): %s",
+             d.msg);
+  for (int k = 0; k < 6; k++) CHECK_NEAR(a2[k], a1[k], 1e-12, 1e-12, "1e-300 quat: eta0_dot");
+  const double qz[4] = {0, 0, 0, 0}, qi[4] = {INFINITY, 0, 0, 0};
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, qz, tau, a2, b2) == LH_ERR_ARG &&
+                 strstr(d.msg, "quat0") && strstr(d.msg, "zero"),
+             "a zero quaternion: %s", d.msg);
+  CHECK_TRUE(lh_accel3d(&m, &d, r, rd, e0, qi, tau, a2, b2) == LH_ERR_ARG &&
+                 strstr(d.msg, "not finite"),
+             "an infinite quaternion: %s", d.msg);
+}
+
 int main(int argc, char** argv) {
+  test_front_end_checks();
   test_speed3d(argc > 1 ? argv[1] : ".");
   test_stable_dt();
   test_gait_laws();

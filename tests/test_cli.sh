@@ -20,6 +20,12 @@ expect 2 "\-\-duration" "$LH" swim --duration 0
 expect 2 "\-\-dt" "$LH" swim --dt 0
 expect 2 "\-\-dt" "$LH" swim --dt -1e-3
 expect 2 "longer than the run" "$LH" swim --dt 2 --duration 1
+# the library's limits (lh_run_limits_check, lh_cycle_check, lh_sweep_size_check), named by option
+expect 2 "\-\-duration: 2e+06 s is too long (at most 1e+06 s)" "$LH" swim --duration 2e6
+expect 2 "\-\-duration/\-\-dt: .* steps is too many (at most 1000000000)" "$LH" swim --duration 1e5 --dt 1e-5
+expect 2 "\-\-dt: 1e-08 s gives 100000000 steps a cycle" "$LH" thrust --dt 1e-8 --out "$T/th8.csv"
+expect 2 "\-\-dt: 1e-08 s gives 100000000 steps a cycle" "$LH" lateral --dt 1e-8 --out "$T/la8.csv"
+expect 2 "2.0001e+09 steps (at most 1e9)" "$LH" thrust --dt 1e-5 --cycle 20000 --out "$T/th9.csv"
 expect 2 "\-\-ramp" "$LH" swim --ramp -1
 expect 2 "\-\-bogus" "$LH" swim --bogus
 expect 2 "needs a value" "$LH" swim --freq

@@ -521,7 +521,101 @@ static void test_planar_3d_fields(void) {
   free(t1), free(t2), free(f1), free(f2), free(fz);
 }
 
+/* The limits every front end shares (lh_run_limits_check, lh_cycle_check, lh_sweep_size_check,
+ * lh_accel_output_check): the CLI's values, each edge passing, one step beyond refused with a
+ * message that starts with the field; lh_lateral, lh_thrust_cycle and lh_sweep refuse what the
+ * checks refuse, before running. */
+static void test_front_end_limits(void) {
+  static lhModel m;
+  static lhData d;
+  char err[LH_ERRLEN];
+  lh_model_amphibot3(&m);
+  lhRunOpts o = lh_run_opts_default();
+  CHECK_TRUE(lh_run_limits_check(&o, err, sizeof(err)) == LH_OK, "the default run: %s", err);
+  const struct {
+    double duration, dt, stop;
+    const char* field; /* NULL: passes */
+  } runs[] = {{1e6, 1e-3, 0, NULL},
+              {1e6 * (1 + 1e-15), 1e-2, 0, "duration:"},
+              {0, 5e-4, 0, "duration:"},
+              {NAN, 5e-4, 0, "duration:"},
+              {1, 0, 0, "dt:"},
+              {1, 2, 0, "dt:"},
+              {1, 1, 0, NULL},
+              {10, 1e-8, 0, NULL},
+              {10, 9.99e-9, 0, "duration/dt:"},
+              {1, 5e-4, 1e6, NULL},
+              {1, 5e-4, -1, "stop_distance:"},
+              {1, 5e-4, 1.1e6, "stop_distance:"}};
+  for (size_t k = 0; k < sizeof(runs) / sizeof(runs[0]); k++) {
+    o.duration = runs[k].duration, o.dt = runs[k].dt, o.stop_distance = runs[k].stop;
+    err[0] = 0;
+    const int st = lh_run_limits_check(&o, err, sizeof(err));
+    if (!runs[k].field)
+      CHECK_TRUE(st == LH_OK, "run %zu within the limits: %s", k, err);
+    else
+      CHECK_TRUE(st == LH_ERR_ARG && !strncmp(err, runs[k].field, strlen(runs[k].field)),
+                 "run %zu refused naming %s: %s", k, runs[k].field, err);
+  }
+  lhGait g = lh_gait_default();
+  CHECK_TRUE(lh_cycle_check(&m, &g, 5e-4, 3, err, sizeof(err)) == LH_OK, "cycle 3: %s", err);
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-3, LH_MAX_CYCLE, err, sizeof(err)) == LH_OK,
+             "cycle 100000 at dt 1e-3: %s", err);
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-3, LH_MAX_CYCLE + 1, err, sizeof(err)) == LH_ERR_ARG &&
+                 !strncmp(err, "cycle:", 6),
+             "cycle 100001: %s", err);
+  CHECK_TRUE(lh_cycle_check(&m, &g, 5e-4, -1, err, sizeof(err)) == LH_ERR_ARG, "cycle -1");
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-7, 0, err, sizeof(err)) == LH_OK, "1e7 steps a cycle: %s",
+             err);
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-8, 0, err, sizeof(err)) == LH_ERR_ARG &&
+                 !strncmp(err, "dt:", 3) && strstr(err, "use dt >= 1e-07 s"),
+             "1e8 steps a cycle: %s", err);
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-2, 0, err, sizeof(err)) == LH_ERR_ARG,
+             "lh_run_check's refusal (20 steps a period)");
+  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-5, 20000, err, sizeof(err)) == LH_ERR_ARG &&
+                 !strncmp(err, "cycle:", 6) && strstr(err, "steps"),
+             "a run of 2e9 steps: %s", err);
+  /* the measurements refuse at once what lh_cycle_check refuses (no 1e8-step run, no 2**31 cycles)
+   */
+  double t[8], th[32];
+  long ns = -1;
+  double u[2];
+  lhLateral lat;
+  CHECK_TRUE(lh_thrust_cycle(&m, &d, &g, 1e-8, 0, 8, t, th, &ns, u) == LH_ERR_ARG &&
+                 strstr(d.msg, "steps a cycle"),
+             "lh_thrust_cycle, dt 1e-8: %s", d.msg);
+  CHECK_TRUE(lh_lateral(&m, &d, &g, 5e-4, 2147483647L, &lat) == LH_ERR_ARG &&
+                 strstr(d.msg, "cycle:"),
+             "lh_lateral, cycle 2^31 - 1: %s", d.msg);
+
+  CHECK_TRUE(lh_sweep_size_check((double)LH_MAX_SWEEP, err, sizeof(err)) == LH_OK, "1e7 gaits");
+  CHECK_TRUE(lh_sweep_size_check(LH_MAX_SWEEP + 1.0, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "10000001 gaits: too many (at most 10000000)"),
+             "1e7 + 1 gaits: %s", err);
+  CHECK_TRUE(lh_sweep_size_check(1e300, err, sizeof(err)) == LH_ERR_ARG, "1e300 gaits");
+  o = lh_run_opts_default();
+  CHECK_TRUE(lh_sweep(&m, &g, LH_MAX_SWEEP + 1, &o, 1, NULL, NULL, NULL, err, sizeof(err)) ==
+                     LH_ERR_ARG &&
+                 strstr(err, "too many"),
+             "lh_sweep refuses 1e7 + 1 gaits before reading them: %s", err);
+
+  double e0[6] = {0, 0, 0, 0, 0, 0}, rdd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0};
+  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, tau, err, sizeof(err)) == LH_OK, "finite");
+  rdd[2] = INFINITY;
+  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, NULL, err, sizeof(err)) == LH_ERR_DIVERGED &&
+                 strstr(err, "the output rddot[2] is not finite"),
+             "rddot[2] = inf: %s", err);
+  rdd[2] = 0;
+  tau[m.njnt - 1] = NAN;
+  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, NULL, err, sizeof(err)) == LH_OK,
+             "tau NULL: not looked at");
+  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, tau, err, sizeof(err)) == LH_ERR_DIVERGED &&
+                 strstr(err, "tau[13]"),
+             "tau[13] = nan: %s", err);
+}
+
 int main(void) {
+  test_front_end_limits();
   test_circle_fit();
   test_midline();
   test_run_experiment();

@@ -70,6 +70,11 @@ typedef int (*lhSweepFn)(void* user, long i, const lhExpResult* r, const lhData*
  * says which), LH_ERR_NOMEM, or LH_ERR_STOPPED when on_done stopped it. */
 int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, int threads,
              lhExpResult* results, lhSweepFn on_done, void* user, char* err, size_t errlen);
+/* The size of a sweep every front end accepts (lh_sweep refuses more): 0 <= n <= LH_MAX_SWEEP
+ * gaits; n is a double, as the product of a grid's axes may not fit a long. LH_ERR_ARG with a
+ * message ("1e+08 gaits: too many (at most 10000000)"). */
+#define LH_MAX_SWEEP 10000000L
+int lh_sweep_size_check(double n, char* err, size_t errlen);
 
 /* ---- batched runs: several gaits of one model in lockstep, vectorised across robots ---------- */
 
@@ -125,6 +130,15 @@ int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cyc
 
 /* The number of samples lh_thrust_cycle gives for one cycle: an upper bound to size its arrays. */
 long lh_cycle_samples(const lhGait* g, double dt);
+/* What lh_lateral and lh_thrust_cycle(3d) measure (they call it; front ends call it before they
+ * size arrays with lh_cycle_samples): lh_run_check(m, g, dt), a cycle K = cycle in
+ * 0..LH_MAX_CYCLE, a run to the end of cycle K ((K + 1) T + 2 dt) of at most LH_MAX_STEPS steps,
+ * and a cycle of at most LH_MAX_CYCLE_STEPS steps (T / dt; lh_thrust_cycle keeps every one).
+ * LH_ERR_ARG with a message that starts with the field ("cycle:", "dt:" or lh_run_check's). */
+#define LH_MAX_CYCLE 100000L
+#define LH_MAX_CYCLE_STEPS 1e7
+int lh_cycle_check(const lhModel* m, const lhGait* g, double dt, long cycle, char* err,
+                   size_t errlen);
 
 /* Swim from rest and record, at every step with K T < t <= (K+1) T (the steps of cycle K), the
  * time t[k] and the four thrust components (lhObs.thrust: reactive body, caudal, lateral drag,

@@ -370,11 +370,23 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
 int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
                     const double* eta0, const int* imposed, double* tau, double* rddot,
                     double eta0_dot[6]);
+/* Are the outputs of lh_accel, lh_accel_hybrid or lh_accel3d finite? (An extreme state or torque
+ * overflows them; every front end refuses such a result: `lighthill accel` exits 1, Python
+ * raises.) eta0_dot (6), rddot (n) and tau (n; may be NULL: lh_accel's given torques). LH_OK, or
+ * LH_ERR_DIVERGED with a message naming the first entry that is not ("the output rddot[2] is not
+ * finite ..."). */
+int lh_accel_output_check(const lhModel* m, const double eta0_dot[6], const double* rddot,
+                          const double* tau, char* err, size_t errlen);
 
 /* The whole pipeline at (t, q): controller, kinematics, hydrodynamics, recursion; qdot = dq/dt. */
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot);
-/* One RK4 step of dt seconds. LH_ERR_DIVERGED (d->msg says when and where) on NaN/Inf/blow-up. */
+/* One RK4 step of dt seconds. LH_ERR_DIVERGED (d->msg says when and where) on NaN/Inf/blow-up;
+ * LH_ERR_ARG (d->msg) when lh_ctrl_check refuses d->ctrl_mode. lh_forward refuses the same. */
 int lh_step(const lhModel* m, lhData* d, double dt);
+/* Can model m be driven in control mode `mode` (lhCtrlMode, d->ctrl_mode)? LH_ERR_ARG with a
+ * message for a mode that is none of lhCtrlMode and for LH_CTRL_IDEAL on a 3-D model (the ideal
+ * servo is planar only for now, as lh_run_check_opts says of LH_SERVO_IDEAL; docs/3d.md). */
+int lh_ctrl_check(const lhModel* m, int mode, char* err, size_t errlen);
 /* Integrators of lh_run (lhRunOpts.integrator); docs/integrators.md. */
 enum {
   LH_INT_RK4 = 0, /* classical RK4, fixed step dt */
@@ -490,9 +502,25 @@ typedef struct lhRunOpts {
 /* 10 s, RK4, dt = 5e-4 s, rtol/atol LH_DP54_RTOL/ATOL, no stop distance, no callback */
 lhRunOpts lh_run_opts_default(void);
 /* Can a fixed-step RK4 run of gait g with step dt give a meaningful answer? Refuses (LH_ERR_ARG,
- * the message names the gait field or dt and says what would do) a period shorter than
- * LH_MIN_STEPS_PER_PERIOD steps, and a step beyond lh_stable_dt. lh_run calls it. */
+ * the message names the gait field or dt and says what would do) a gait lh_gait_model_check
+ * refuses, a period shorter than LH_MIN_STEPS_PER_PERIOD steps, and a step beyond lh_stable_dt.
+ * lh_run calls it. */
 int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t errlen);
+/* Does gait g fit model m? A non-zero pitch law (pitch_amp, pitch_waves, pitch_offset,
+ * pitch_phase) needs a pitch motor, a non-zero roll law a roll motor: a motor whose joint axis is
+ * largest along y (pitch) or x (roll), ties to yaw, then pitch (docs/3d.md, Gaits); otherwise the
+ * law would be ignored. LH_ERR_ARG with a message naming the field ("gait pitch_amp: the model
+ * eel has no pitch motor ..."). lh_run_check calls it. */
+int lh_gait_model_check(const lhModel* m, const lhGait* g, char* err, size_t errlen);
+/* The size limits every front end (the CLI, the Python package) applies to a run; lh_run itself
+ * does not refuse a longer one: duration in (0, LH_MAX_DURATION] s, dt in (0, duration],
+ * duration / dt <= LH_MAX_STEPS steps (DP54: output intervals), stop_distance in
+ * [0, LH_MAX_DISTANCE] m. LH_ERR_ARG with a message that starts with the field: "duration:",
+ * "dt:", "duration/dt:" or "stop_distance:". */
+#define LH_MAX_DURATION 1e6
+#define LH_MAX_STEPS 1e9
+#define LH_MAX_DISTANCE 1e6
+int lh_run_limits_check(const lhRunOpts* o, char* err, size_t errlen);
 /* The longest RK4 step that resolves every joint's linearised mode: dt |lambda| <= 1, lambda the
  * fastest root of H_j s^2 + c s + k = 0 with H_j the articulated inertia of the straight body at
  * rest and (k, c) = (K_p, K_d) for motors, (K_e, D_e) for springs. That is at least 2 pi steps
@@ -532,7 +560,8 @@ void lh_head_pose(const lhModel* m, const lhData* d, double pos[3], double quat[
 void lh_impulse6(const lhModel* m, const lhData* d, double P[6]);
 /* lh_accel with the head orientation quat0 (w, x, y, z; normalised here; NULL: (1, 0, 0, 0)),
  * which sets the direction of gravity: any model, through the 3-D path. eta0 and eta0_dot are
- * the full 6-D twist and its rate. LH_ERR_ARG for a zero or non-finite quaternion. */
+ * the full 6-D twist and its rate. Any finite non-zero quaternion, however small or large its
+ * entries, is an orientation; LH_ERR_ARG (d->msg) for a zero or non-finite one. */
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot);
 

@@ -9,21 +9,23 @@ See docs/python.md. The library is found through $LIGHTHILL_LIBRARY, the source 
 build/liblighthill.so, the installed one (lighthill/_install.py), then ctypes.util.find_library.
 """
 try:
-    import numpy  # noqa: F401
+    import numpy as _numpy  # noqa: F401 (not lighthill.numpy: only the names of __all__ are ours)
 except ImportError as _e:
     raise ImportError("lighthill needs numpy (Debian: apt-get install python3-numpy): %s" % _e) \
         from None
 
-from ._errors import DivergedError, GaitError, LighthillError, ModelError
+from ._errors import DivergedError, GaitError, LighthillError, ModelError, OptionError
 from . import _lib
 from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, Gait, Model,
                    OptimizeResult, Result, Simulation, SweepResult, accel, accel3d, lateral,
                    optimize, record, swim, sweep, thrust_cycle)
 
+del _numpy
 __version__ = _lib.VERSION
 LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
-           "DivergedError", "Model", "Gait", "Simulation", "Result", "SweepResult", "swim",
-           "accel", "accel3d", "sweep", "lateral", "thrust_cycle", "record", "optimize",
-           "OptimizeResult", "THRUST_COMPONENTS", "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]
+           "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
+           "SweepResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
+           "record", "optimize", "OptimizeResult", "THRUST_COMPONENTS", "SWEEP_COLUMNS",
+           "SWEEP_COLUMNS_3D"]

@@ -5,12 +5,13 @@ import json
 import math
 import numbers
 import os
+import threading
 from ctypes import byref, c_int, c_long, c_void_p, create_string_buffer
 
 import numpy as np
 
 from . import _lib as L
-from ._errors import DivergedError, GaitError, LighthillError, ModelError
+from ._errors import DivergedError, GaitError, LighthillError, ModelError, OptionError
 
 __all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "accel", "accel3d",
            "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS",
@@ -76,13 +77,54 @@ def _finite(name, x, err=ValueError):
     return v
 
 
-def _integer(name, x, lo=None):
+# the ranges of the C integer types the values go to (ctypes would wrap a larger one silently)
+_C_INT = (-2 ** 31, 2 ** 31 - 1)
+_C_LONG = (-2 ** (8 * ctypes.sizeof(c_long) - 1), 2 ** (8 * ctypes.sizeof(c_long) - 1) - 1)
+_C_ULLONG = (0, 2 ** 64 - 1)
+
+
+def _integer(name, x, lo=None, hi=None, ctype=_C_INT):
+    """A Python int from an integer (not a bool), in lo..hi and in the range of the C type it is
+    passed as (ValueError otherwise: ctypes would wrap it)."""
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Integral):
         raise TypeError("%s: expected an integer, got %s" % (name, type(x).__name__))
     x = int(x)
     if lo is not None and x < lo:
         raise ValueError("%s: %d must be >= %d" % (name, x, lo))
+    if hi is not None and x > hi:
+        raise ValueError("%s: %d must be <= %d" % (name, x, hi))
+    if x > ctype[1]:
+        raise ValueError("%s: %d is out of range (at most %d)" % (name, x, ctype[1]))
+    if x < ctype[0]:
+        raise ValueError("%s: %d is out of range (at least %d)" % (name, x, ctype[0]))
     return x
+
+
+def _cstr(name, x):
+    """The bytes of a str, bytes or path passed to C as a NUL-terminated string: a NUL inside
+    would cut it short there, so it is refused (ValueError)."""
+    b = os.fsencode(x) if isinstance(x, os.PathLike) else x
+    b = b.encode("utf-8") if isinstance(b, str) else bytes(b)
+    if b"\0" in b:
+        raise ValueError("%s: %r has a NUL byte (a C string would end there)" % (name, x))
+    return b
+
+
+def _check(st, err, default=GaitError):
+    """Raise for a failed library check (st != 0): OptionError when its message names a run
+    option (the integrator, the servo, a tolerance, a size limit), else `default`."""
+    if not st:
+        return
+    msg = _text(err) or _status_text(st)
+    head = msg.split(":", 1)[0]
+    if head in _OPTION_FIELDS or head.startswith(("rtol", "atol")):
+        raise OptionError(msg, st)
+    raise default(msg, st)
+
+
+# the fields of the library's messages that are run options (OptionError), not gaits or dt
+_OPTION_FIELDS = ("integrator", "servo", "control mode", "duration", "stop_distance", "cycle",
+                  "sweep")
 
 
 def _array(name, x, n=None):
@@ -146,11 +188,13 @@ class Gait:
     freq: nu, Hz (> 0); amp_deg: A, degrees (converted as the CLI does, amp = amp_deg pi / 180);
     waves: k, waves along the body; turn: alpha, turning offset (fraction of A); cpg: the CPG
     network generates the set points instead of the law; ramp: smooth start, s (0: off);
-    cpg_w: coupling weight, 1/s; cpg_a: amplitude convergence rate, 1/s. amp (rad), if given,
-    replaces amp_deg. 3-D models (docs/3d.md): the pitch wave of the pitch motors,
-    pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg, and the roll wave, roll_*
-    likewise (degrees; 0 by default). Checked by lh_gait_check (GaitError); a Gait never changes
-    once built: g.replace(turn=0.2) gives another one.
+    cpg_w: coupling weight, 1/s; cpg_a: amplitude convergence rate, 1/s. amp: A in radians
+    instead of amp_deg (give one of the two: both is a TypeError; neither: 25 deg). 3-D models
+    (docs/3d.md): the pitch wave of the pitch motors, pitch_amp_deg, pitch_waves,
+    pitch_offset_deg, pitch_phase_deg, and the roll wave, roll_* likewise (degrees; 0 by
+    default; a run refuses a non-zero one the model has no motor for, lh_gait_model_check).
+    Checked by lh_gait_check (GaitError); a Gait never changes once built: g.replace(turn=0.2)
+    gives another one.
     """
 
     __slots__ = ("_g", "_amp_deg")
@@ -158,14 +202,16 @@ class Gait:
     _FIELDS3 = ("pitch_amp_deg", "pitch_waves", "pitch_offset_deg", "pitch_phase_deg",
                 "roll_amp_deg", "roll_waves", "roll_offset_deg", "roll_phase_deg")
 
-    def __init__(self, freq=1.0, amp_deg=25.0, waves=0.5, turn=0.0, cpg=False, ramp=0.0,
+    def __init__(self, freq=1.0, amp_deg=None, waves=0.5, turn=0.0, cpg=False, ramp=0.0,
                  cpg_w=10.0, cpg_a=20.0, *, amp=None, pitch_amp_deg=0.0, pitch_waves=0.0,
                  pitch_offset_deg=0.0, pitch_phase_deg=0.0, roll_amp_deg=0.0, roll_waves=0.0,
                  roll_offset_deg=0.0, roll_phase_deg=0.0):
         g = L.lhGait()
         g.freq = _real("freq", freq)
+        if amp is not None and amp_deg is not None:
+            raise TypeError("Gait: amp (rad) and amp_deg (deg) are both given: give one")
         if amp is None:
-            self._amp_deg = _real("amp_deg", amp_deg)
+            self._amp_deg = _real("amp_deg", 25.0 if amp_deg is None else amp_deg)
             g.amp = self._amp_deg * math.pi / 180.0  # as the CLI: s->amp_deg * M_PI / 180.0
         else:
             g.amp = _real("amp", amp)
@@ -223,7 +269,7 @@ class Gait:
                               doc="phase of the roll wave, degrees")
 
     def replace(self, **kw):
-        """A copy with some fields changed (amp_deg or amp)."""
+        """A copy with some fields changed (amp_deg or amp, not both)."""
         d = {k: getattr(self, k) for k in self._FIELDS + self._FIELDS3 if k != "amp_deg"}
         if "amp_deg" not in kw:
             d["amp"] = kw.pop("amp", self.amp)
@@ -231,6 +277,9 @@ class Gait:
         return Gait(**d)
 
     def as_dict(self):
+        """The planar fields as a dict (freq, amp_deg, waves, turn, cpg, ramp, cpg_w, cpg_a):
+        Gait(**g.as_dict()) is g (to the rounding of amp through degrees) for a gait without
+        3-D laws."""
         return {k: getattr(self, k) for k in self._FIELDS}
 
     def _key(self):
@@ -298,7 +347,7 @@ class Model:
     @classmethod
     def amphibot_like(cls, nmod):
         """An AmphiBot-III-like robot of nmod SEA modules."""
-        nmod = _integer("nmod", nmod, 1)
+        nmod = _integer("nmod", nmod, 1, L.LH_MAXMOD)
         self = cls._new()
         err = _errbuf()
         st = L.lh_model_amphibot_like(self._p, nmod, err, len(err))
@@ -311,9 +360,10 @@ class Model:
         """Read a model file (JSON, docs/model-format.md). ModelError with the loader's message."""
         if not isinstance(path, (str, bytes, os.PathLike)):
             raise TypeError("path: expected a str or os.PathLike, got %s" % type(path).__name__)
+        path = _cstr("path", os.fspath(path))
         self = cls._new()
         err = _errbuf()
-        st = L.lh_model_load_file(self._p, os.fsencode(path), err, len(err))
+        st = L.lh_model_load_file(self._p, path, err, len(err))
         if st:
             _raise(st, _text(err), arg_error=ModelError)
         return self._done()
@@ -330,7 +380,7 @@ class Model:
             raise ModelError("%s: the text has a NUL byte" % (filename or "<json>"))
         self = cls._new()
         err = _errbuf()
-        fn = None if filename is None else os.fsencode(filename)
+        fn = None if filename is None else _cstr("filename", os.fspath(filename))
         st = L.lh_model_load_json(self._p, text, len(text), fn, err, len(err))
         if st:
             _raise(st, _text(err), arg_error=ModelError)
@@ -349,6 +399,7 @@ class Model:
         return self._json
 
     def copy(self):
+        """An independent copy of the model (the same bytes: it runs bitwise the same)."""
         m = Model._new()
         m._buf[:] = self._buf
         return m._done()
@@ -405,7 +456,7 @@ class Model:
         {"segment.length[7]": 0.25, "fluid.cd": 2.0, "motor.kp": 40}; group.key sets the value or
         every item, group.key[i] item i from the head (docs/model-format.md). ModelError names
         the key of a value the rules refuse or a key the file does not have."""
-        keys = [str(k).encode() for k in values]
+        keys = [_cstr("values: key", str(k)) for k in values]
         vals = [_finite(str(k), v, ModelError) for k, v in values.items()]
         n = len(keys)
         ck = (ctypes.c_char_p * max(n, 1))(*keys)
@@ -478,9 +529,12 @@ def _model_arg(model):
 
 def _run_check(model, g, dt):
     err = _errbuf()
-    st = L.lh_run_check(model._p, byref(g), dt, err, len(err))
-    if st:
-        raise GaitError(_text(err) or _status_text(st), st)
+    _check(L.lh_run_check(model._p, byref(g), dt, err, len(err)), err)
+
+
+def _gait_model_check(model, g):
+    err = _errbuf()
+    _check(L.lh_gait_model_check(model._p, byref(g), err, len(err)), err)
 
 
 _INTEGRATORS = {"rk4": L.LH_INT_RK4, "dp54": L.LH_INT_DP54}
@@ -488,48 +542,39 @@ _INTEGRATORS = {"rk4": L.LH_INT_RK4, "dp54": L.LH_INT_DP54}
 
 def _run_check_opts(model, g, o):
     err = _errbuf()
-    st = L.lh_run_check_opts(model._p, byref(g), byref(o), err, len(err))
-    if st:
-        raise GaitError(_text(err) or _status_text(st), st)
+    _check(L.lh_run_check_opts(model._p, byref(g), byref(o), err, len(err)), err)
 
 
 _SERVOS = {"pd": 0, "ideal": 1}  # LH_SERVO_PD, LH_SERVO_IDEAL
 
 
 def _run_opts(duration, dt, stop_distance, integrator="rk4", rtol=None, atol=None, servo="pd"):
+    """The lhRunOpts of a run, checked by lh_run_limits_check (the CLI's limits: OptionError for
+    duration and stop_distance, GaitError for dt) and the names of integrator and servo."""
     if not isinstance(servo, str) or servo not in _SERVOS:
-        raise ValueError("servo: %r is not 'pd' or 'ideal'" % (servo,))
+        raise OptionError("servo: %r is not 'pd' or 'ideal'" % (servo,))
     if not isinstance(integrator, str) or integrator not in _INTEGRATORS:
-        raise ValueError("integrator: %r is not 'rk4' or 'dp54'" % (integrator,))
+        raise OptionError("integrator: %r is not 'rk4' or 'dp54'" % (integrator,))
     if integrator == "rk4" and (rtol is not None or atol is not None):
-        raise GaitError("rtol/atol: only with integrator='dp54' (RK4 has a fixed step, dt)")
-    duration = _finite("duration", duration, GaitError)
-    dt = _finite("dt", dt, GaitError)
-    stop_distance = _finite("stop_distance", stop_distance, GaitError)
-    if not dt > 0:
-        raise GaitError("dt: %g s must be > 0" % dt)
-    if not duration > 0:
-        raise GaitError("duration: %g s must be > 0" % duration)
-    if dt > duration:
-        raise GaitError("dt: %g s is longer than the run (duration %g s)" % (dt, duration))
-    if duration / dt > 1e9:
-        raise GaitError("duration/dt: %g steps is too many (at most 1e9)" % (duration / dt))
-    if stop_distance < 0:
-        raise GaitError("stop_distance: %g m must be >= 0" % stop_distance)
+        raise OptionError("rtol/atol: only with integrator='dp54' (RK4 has a fixed step, dt)")
     o = L.lh_run_opts_default()
-    o.duration, o.dt, o.stop_distance = duration, dt, stop_distance
+    o.duration = _real("duration", duration)
+    o.dt = _real("dt", dt)
+    o.stop_distance = _real("stop_distance", stop_distance)
+    err = _errbuf()
+    _check(L.lh_run_limits_check(byref(o), err, len(err)), err)
     o.integrator = _INTEGRATORS[integrator]
     if rtol is not None:
-        o.rtol = _finite("rtol", rtol, GaitError)
+        o.rtol = _finite("rtol", rtol, OptionError)
     if atol is not None:
-        o.atol = _finite("atol", atol, GaitError)
+        o.atol = _finite("atol", atol, OptionError)
     o.servo = _SERVOS[servo]
     return o
 
 
 def _servo_check(servo, saturate):
     if servo == "ideal" and saturate is True:
-        raise ValueError("servo='ideal' follows its set points with no limit: saturate=True does "
+        raise OptionError("servo='ideal' follows its set points with no limit: saturate=True does "
                          "not apply (use servo='pd')")
 
 
@@ -554,9 +599,13 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
     torque_limited (bool), radius (m), periods, t_end (s), power {motor, motor_positive, drag,
     caudal, spring} (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
-    efficiency, saturated_fraction, plus model, gait, dt, duration, status.
+    efficiency, saturated_fraction, plus model, gait, dt, duration, status: "ok", or "short"
+    (as the CLI) when the run held no full period (it is shorter than one period plus the
+    start-up): then the speeds, direction, thrusts, torque, powers and the rates per metre are
+    NaN and torque_limited None, as the CLI's JSON has null.
     NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
-    the gait or dt; DivergedError when a step diverges.
+    the gait or dt, OptionError an option (lh_run_limits_check, the integrator or servo for this
+    model); DivergedError when a step diverges.
     """
     o = _run_opts(duration, dt, stop_distance, integrator, rtol, atol, servo)
     _servo_check(servo, saturate)
@@ -570,14 +619,21 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     res = r.res
-    f = _nan_if_not_finite
+    status = L.lh_sweep_status(byref(r)).decode()  # "ok", or "short": no full period
+    full = status == "ok"
+
+    def f(v):  # the period's values: NaN without a full period (the CLI's null)
+        return _nan_if_not_finite(v) if full else float("nan")
+
+    g = _nan_if_not_finite
     return Result(
-        model=model.name, gait=gait, dt=o.dt, duration=o.duration, t_end=f(res.t_end),
-        speed=f(res.speed), speed_head=f(res.speed_head), x=f(res.x), y=f(res.y),
-        yaw=f(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]),
+        model=model.name, gait=gait, dt=o.dt, duration=o.duration, t_end=g(res.t_end),
+        speed=f(res.speed), speed_head=f(res.speed_head), x=g(res.x), y=g(res.y),
+        yaw=g(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]),
         thrust={k: f(res.thrust[i]) for i, k in enumerate(THRUST_COMPONENTS)},
-        max_motor_torque=f(res.max_motor_torque), torque_limited=bool(r.torque_limited),
-        radius=f(res.radius), periods=int(res.periods), status="ok", integrator=integrator,
+        max_motor_torque=f(res.max_motor_torque),
+        torque_limited=bool(r.torque_limited) if full else None,
+        radius=g(res.radius), periods=int(res.periods), status=status, integrator=integrator,
         power={k: f(getattr(r.last, "power_" + k))
                for k in ("motor", "motor_positive", "drag", "caudal", "spring")},
         cost_of_transport=f(r.last.cost_of_transport), energy_per_m_j=f(r.last.energy_per_m),
@@ -606,6 +662,9 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
     With rddot (n,) (rad/s^2; None or NaN where the torque is given, tau None or NaN where the
     acceleration is imposed; exactly one of the two per joint): hybrid dynamics, returning
     (eta0_dot, rddot, tau) for all joints (docs/conventions.md, Imposed motions).
+
+    DivergedError when an output is not finite (an extreme state or torque overflows it;
+    lh_accel_output_check, as `lighthill accel` exits 1).
     """
     model = _model_arg(model)
     n = model.njnt
@@ -622,7 +681,8 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
         st = L.lh_accel(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
                         _ptr(eta0_dot), _ptr(out))
         if st:
-            _raise(st, _status_text(st))
+            _raise(st, _data_msg(d))
+        _accel_output_check(model, eta0_dot, out, tau)
         return eta0_dot, out
 
     def given(name, v):
@@ -645,8 +705,17 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
     st = L.lh_accel_hybrid(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
                            _ptr(t), _ptr(q), _ptr(eta0_dot))
     if st:
-        _raise(st, _status_text(st))
+        _raise(st, _data_msg(d))
+    _accel_output_check(model, eta0_dot, q, t)
     return eta0_dot, q, t
+
+
+def _accel_output_check(model, eta0_dot, rddot, tau):
+    err = _errbuf()
+    st = L.lh_accel_output_check(model._p, _ptr(eta0_dot), _ptr(rddot), _ptr(tau), err,
+                                 len(err))
+    if st:
+        _raise(st, _text(err))
 
 
 def accel3d(model, r, rdot, eta0, tau, quat0=None):
@@ -654,9 +723,11 @@ def accel3d(model, r, rdot, eta0, tau, quat0=None):
     through the 3-D path, as `lighthill accel` on a 3-D model. r (n,) rad, rdot (n,) rad/s, eta0
     (6,) the head twist (V_x, V_y, V_z m/s, Omega_x, Omega_y, Omega_z rad/s) in the head frame,
     all six entries free; tau (n,) total torque on each joint, N m; quat0 (4,) the head's
-    orientation, earth from head (w, x, y, z; None: level, (1, 0, 0, 0)): it sets the direction
+    orientation, earth from head (w, x, y, z; None: level, (1, 0, 0, 0); any finite non-zero
+    one, however small or large its entries): it sets the direction
     of gravity in the head frame (normalised here; a zero or non-finite one is refused). Returns
-    (eta0_dot (6,) m/s^2, rad/s^2 in the head frame, rddot (n,) rad/s^2)."""
+    (eta0_dot (6,) m/s^2, rad/s^2 in the head frame, rddot (n,) rad/s^2). DivergedError when an
+    output is not finite (lh_accel_output_check, as `lighthill accel` exits 1)."""
     model = _model_arg(model)
     n = model.njnt
     r = _array("r", r, n)
@@ -666,14 +737,15 @@ def accel3d(model, r, rdot, eta0, tau, quat0=None):
     q = None
     if quat0 is not None:
         q = _array("quat0", quat0, 4)
-        if not np.dot(q, q) > 0:
+        if not np.any(q):  # (the library scales q: 1e-300 or 1e308 entries are fine)
             raise ValueError("quat0: a zero quaternion is no orientation")
     d = _aligned(L.SIZEOF_DATA)
     eta0_dot, out = np.zeros(6), np.zeros(n)
     st = L.lh_accel3d(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0),
                       None if q is None else _ptr(q), _ptr(tau), _ptr(eta0_dot), _ptr(out))
     if st:
-        _raise(st, _status_text(st))
+        _raise(st, _data_msg(d), arg_error=lambda msg, st: ValueError(msg))
+    _accel_output_check(model, eta0_dot, out, tau)
     return eta0_dot, out
 
 
@@ -689,6 +761,15 @@ class Simulation:
     The array attributes (q, r, rdot, pose, twist, cpg, ctrl, tau, rd) are numpy views of the C
     state, not copies: they follow every step, writing q, r, ... changes the state, and they stay
     valid as long as you hold them (they keep the buffer alive), across reset().
+
+    Settable: the state q, r, rdot, pose, twist, cpg and the inputs ctrl (sim.pose = [...] or
+    sim.pose[:] = [...], the same; a number fills the array; the length must match), time, gait
+    and control. Read-only: tau and rd (outputs of the last evaluation) and model.
+
+    Threads: step, forward, observe, reset and the other methods that run the library hold the
+    simulation's lock, so two threads stepping one simulation take turns and no step is lost (the
+    order of their steps is the threads'). Writing the state or the inputs while another thread
+    steps is not locked: do that from the stepping thread.
     """
 
     def __init__(self, model, gait=None):
@@ -718,18 +799,22 @@ class Simulation:
         self._time = np.ndarray((), np.float64, d, off.time)
         self._mode = np.ndarray((), np.int32, d, off.ctrl_mode)
         self._checked = None  # (dt, gait bytes) that passed lh_run_check
+        self._lock = threading.Lock()  # the library calls on this lhData, one at a time
         self.reset(gait)
 
     model = property(lambda s: s._model, doc="the Model (fixed for the simulation's life)")
 
     def reset(self, gait=None):
         """Back to rest (lh_data_reset): head at the origin along +x, r = rdot = 0, t = 0, the
-        gait (default: the model's) in force, control "gait", ctrl = 0."""
+        gait (default: the model's) in force, control "gait", ctrl = 0. GaitError for a gait law
+        the model has no motor for (lh_gait_model_check)."""
         g = _gait_arg(self.model, gait)._c()
-        st = L.lh_data_reset(self._mp, self._dp, byref(g))
-        if st:
-            _raise(st, self.message)
-        self._checked = None
+        _gait_model_check(self.model, g)
+        with self._lock:
+            st = L.lh_data_reset(self._mp, self._dp, byref(g))
+            if st:
+                _raise(st, self.message)
+            self._checked = None
 
     def step(self, dt=5e-4, n=1):
         """n RK4 steps of dt seconds (lh_step). The first step of a new dt or gait is checked by
@@ -743,15 +828,16 @@ class Simulation:
         if type(n) is not int or n < 0:
             n = _integer("n", n, 0)
         step, mp, dp = L.lh_step, self._mp, self._dp
-        if n == 1:  # the common case from a control loop
-            st = step(mp, dp, dt)
-            if st:
-                _raise(st, self.message, self.time)
-            return
-        for _ in range(n):
-            st = step(mp, dp, dt)
-            if st:
-                _raise(st, self.message, self.time)
+        with self._lock:
+            if n == 1:  # the common case from a control loop
+                st = step(mp, dp, dt)
+                if st:
+                    _raise(st, self.message, self.time)
+                return
+            for _ in range(n):
+                st = step(mp, dp, dt)
+                if st:
+                    _raise(st, self.message, self.time)
 
     def _gait_c(self):
         return L.lhGait.from_buffer(self._d, L.DATA_OFFSETS.gait)
@@ -766,6 +852,7 @@ class Simulation:
     def gait(self, g):
         if not isinstance(g, Gait):
             raise TypeError("gait: expected a lighthill.Gait, got %s" % type(g).__name__)
+        _gait_model_check(self.model, g._g)
         ctypes.memmove(self._d.ctypes.data + L.DATA_OFFSETS.gait, ctypes.addressof(g._g),
                        ctypes.sizeof(L.lhGait))
         self._checked = None
@@ -775,7 +862,9 @@ class Simulation:
         """How the motors are driven: "gait" (set points of the gait law or CPG, then PD),
         "setpoint" (set points sim.ctrl, rad, then PD), "torque" (motor torques sim.ctrl, N m;
         the springs stay passive) or "ideal" (the motors follow the gait's set points exactly,
-        their torques solved for; start them on the set points, as swim(servo="ideal") does)."""
+        their torques solved for; start them on the set points, as swim(servo="ideal") does;
+        planar models only: a 3-D model refuses it with OptionError, lh_ctrl_check, as swim and
+        the CLI refuse servo ideal)."""
         return _CTRL_NAME.get(int(self._mode), "unknown (%d)" % int(self._mode))
 
     @control.setter
@@ -783,7 +872,10 @@ class Simulation:
         if not isinstance(mode, str):
             raise TypeError("control: expected 'gait', 'setpoint', 'torque' or 'ideal'")
         if mode not in _CTRL:
-            raise ValueError("control: %r is not 'gait', 'setpoint', 'torque' or 'ideal'" % mode)
+            raise OptionError("control: %r is not 'gait', 'setpoint', 'torque' or 'ideal'"
+                              % mode)
+        err = _errbuf()
+        _check(L.lh_ctrl_check(self._mp, _CTRL[mode], err, len(err)), err, OptionError)
         self._mode[()] = _CTRL[mode]
 
     @property
@@ -794,8 +886,13 @@ class Simulation:
 
     @ctrl.setter
     def ctrl(self, values):
-        self._ctrl[:] = _array("ctrl", np.broadcast_to(values, self._ctrl.shape)
-                               if np.ndim(values) == 0 else values, self.model.nmotor)
+        self._set("ctrl", self._ctrl, values)
+
+    @staticmethod
+    def _set(name, view, values):
+        """view[:] = values (checked: finite reals, the view's length; a number fills it)."""
+        view[:] = _array(name, np.broadcast_to(values, view.shape) if np.ndim(values) == 0
+                         else values, view.shape[0])
 
     @property
     def time(self):
@@ -806,24 +903,38 @@ class Simulation:
     def time(self, t):
         self._time[()] = _finite("time", t)
 
-    q = property(lambda s: s._q, doc="the whole state [pose | twist | r | rdot | CPG] (view)")
-    r = property(lambda s: s._r, doc="joint angles r_1..r_n, rad (view; joint j is r[j-1])")
-    rdot = property(lambda s: s._rdot, doc="joint rates, rad/s (view)")
-    pose = property(lambda s: s._pose, doc="head x, y (m), yaw (rad), earth frame (view); a 3-D "
-                    "model: x, y, z (m), unit quaternion q_w, q_x, q_y, q_z (docs/3d.md)")
-    twist = property(lambda s: s._twist, doc="head V_x, V_y (m/s), Omega_z (rad/s), head frame; "
-                     "a 3-D model: V (3, m/s), Omega (3, rad/s)")
-    cpg = property(lambda s: s._cpg, doc="CPG state [phi | theta | theta_dot] (view)")
-    tau = property(lambda s: s._tau, doc="torques of the last evaluation, joints 1..n, N m "
-                                         "(read-only view; after step: its last RK4 stage)")
-    rd = property(lambda s: s._rd, doc="motor set points of the last evaluation, rad (view)")
+    def _state(name, doc):  # a settable view of the state: sim.r = values is sim.r[:] = values
+        def setter(s, values):
+            Simulation._set(name, getattr(s, "_" + name), values)
+        return property(lambda s: getattr(s, "_" + name), setter, doc=doc)
+
+    def _output(name, doc):  # a read-only view: assigning it is an AttributeError that says so
+        def setter(s, values):
+            raise AttributeError("%s: an output of the last evaluation (read-only); set the state "
+                                 "(q, r, rdot, pose, twist, cpg) or the inputs (ctrl, control)"
+                                 % name)
+        return property(lambda s: getattr(s, "_" + name), setter, doc=doc)
+
+    q = _state("q", "the whole state [pose | twist | r | rdot | CPG] (view; settable)")
+    r = _state("r", "joint angles r_1..r_n, rad (view; joint j is r[j-1]; settable)")
+    rdot = _state("rdot", "joint rates, rad/s (view; settable)")
+    pose = _state("pose", "head x, y (m), yaw (rad), earth frame (view; settable); a 3-D model: "
+                  "x, y, z (m), unit quaternion q_w, q_x, q_y, q_z (docs/3d.md)")
+    twist = _state("twist", "head V_x, V_y (m/s), Omega_z (rad/s), head frame (view; settable); "
+                   "a 3-D model: V (3, m/s), Omega (3, rad/s)")
+    cpg = _state("cpg", "CPG state [phi | theta | theta_dot] (view; settable)")
+    tau = _output("tau", "torques of the last evaluation, joints 1..n, N m (read-only view; "
+                  "after step: its last RK4 stage)")
+    rd = _output("rd", "motor set points of the last evaluation, rad (read-only view)")
+    del _state, _output
     message = property(lambda s: _data_msg(s._d), doc="the library's last error message")
 
     def forward(self):
         """Run the pipeline once at the current state (lh_forward): refreshes tau and rd for the
         state itself; returns qdot (nq,)."""
         qdot = np.zeros(self.model.nq)
-        st = L.lh_forward(self._mp, self._dp, self.time, _ptr(self._q), _ptr(qdot))
+        with self._lock:
+            st = L.lh_forward(self._mp, self._dp, self.time, _ptr(self._q), _ptr(qdot))
         if st:
             _raise(st, self.message or _status_text(st), self.time)
         return qdot
@@ -833,9 +944,13 @@ class Simulation:
         kinetic, spring, energy (J), impulse (3,) (P_x, P_y N s, L_z N m s), p_motor, p_spring,
         p_drag, p_caudal (W), thrust (4, 2) earth-frame force vectors (reactive body, caudal,
         lateral drag, axial drag; N; horizontal components), thrust_z (4,) their vertical (earth
-        z, up) components (N; 0 for a planar model), max_motor_torque (N m)."""
+        z, up) components (N; 0 for a planar model), max_motor_torque (N m), p_motor_positive (W,
+        the sum over motors of max(Gamma_j rdot_j, 0): the power the motors give), saturated
+        (int: the motors whose torque the servo's limits cut at this state; 0 without
+        saturation): every field of lhObs."""
         o = L.lhObs()
-        st = L.lh_observe(self._mp, self._dp, byref(o))
+        with self._lock:
+            st = L.lh_observe(self._mp, self._dp, byref(o))
         if st:
             _raise(st, self.message or _status_text(st), self.time)
         return Result(kinetic=o.kinetic, spring=o.spring, energy=o.kinetic + o.spring,
@@ -843,7 +958,8 @@ class Simulation:
                       p_motor=o.p_motor, p_spring=o.p_spring, p_drag=o.p_drag,
                       p_caudal=o.p_caudal,
                       thrust=np.array([o.thrust[k][:] for k in range(4)]),
-                      thrust_z=np.array(o.thrust_z[:]), max_motor_torque=o.max_motor_torque)
+                      thrust_z=np.array(o.thrust_z[:]), max_motor_torque=o.max_motor_torque,
+                      p_motor_positive=o.p_motor_positive, saturated=int(o.saturated))
 
     def impulse6(self):
         """All six components of the earth-frame impulse of bodies and added fluid at the
@@ -851,14 +967,16 @@ class Simulation:
         the earth origin. A planar model: (P_x, P_y, 0, 0, 0, L_z), observe()'s impulse. Valid
         after reset, step or observe (the kinematics of the last evaluation)."""
         P = np.zeros(6)
-        L.lh_impulse6(self._mp, self._dp, _ptr(P))
+        with self._lock:
+            L.lh_impulse6(self._mp, self._dp, _ptr(P))
         return P
 
     def head_pose(self):
         """The head pose at the current state (lh_head_pose): a Result with pos (3,) m, quat (4,)
         (w, x, y, z) and yaw, pitch, roll (rad, Z-Y-X); a planar model: z = 0, pitch = roll = 0."""
         pos, quat, ypr = np.zeros(3), np.zeros(4), np.zeros(3)
-        L.lh_head_pose(self._mp, self._dp, _ptr(pos), _ptr(quat), _ptr(ypr))
+        with self._lock:
+            L.lh_head_pose(self._mp, self._dp, _ptr(pos), _ptr(quat), _ptr(ypr))
         return Result(pos=pos, quat=quat, yaw=float(ypr[0]), pitch=float(ypr[1]),
                       roll=float(ypr[2]))
 
@@ -867,14 +985,16 @@ class Simulation:
         segments' frame origins head to tail and the tail tip; with arc=True also each vertex's
         distance from the nose along the straight body, m."""
         x, y, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(3))
-        k = L.lh_midline(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(a))
+        with self._lock:
+            k = L.lh_midline(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(a))
         return (x[:k], y[:k], a[:k]) if arc else (x[:k], y[:k])
 
     def midline3d(self, arc=False):
         """The 3-D midline (lh_midline3d): (x, y, z) earth positions (m, z up) of the vertices of
         midline(); z = 0 for a planar model; with arc=True also the arc lengths, m."""
         x, y, z, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(4))
-        k = L.lh_midline3d(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(z), _ptr(a))
+        with self._lock:
+            k = L.lh_midline3d(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(z), _ptr(a))
         return (x[:k], y[:k], z[:k], a[:k]) if arc else (x[:k], y[:k], z[:k])
 
     def __repr__(self):
@@ -887,6 +1007,8 @@ class SweepResult(Result):
     """The columns of `lighthill sweep` as numpy arrays (status: str), rows in the CLI's order."""
 
     def to_pandas(self):
+        """The columns as a pandas.DataFrame, in the CLI's order (needs pandas, which lighthill
+        does not otherwise use)."""
         import pandas  # optional
         return pandas.DataFrame({k: self[k] for k in self})
 
@@ -916,7 +1038,8 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     SWEEP_COLUMNS_3D), status (str: ok, short, diverged, singular, invalid, error)); as_frame=True gives a
     pandas.DataFrame. A diverging gait is a row with status 'diverged' and NaN values. The other
     gait fields (ramp, CPG rates) are the model's gait; cpg=True uses the CPG. GaitError when a
-    gait or dt is refused (the CLI refuses those before running too).
+    gait or dt is refused (the CLI refuses those before running too); OptionError for a grid of
+    more than 1e7 gaits (lh_sweep_size_check, the CLI's limit) or an option.
     """
     model = _model_arg(model)
     axes = []
@@ -927,6 +1050,11 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
         if a.size == 0:
             raise ValueError("%s: an empty list" % name)
         axes.append(a)
+    err = _errbuf()  # at most LH_MAX_SWEEP gaits, as the CLI (before anything is allocated)
+    st = L.lh_sweep_size_check(float(np.prod([float(a.size) for a in axes])), err, len(err))
+    if st:
+        raise OptionError("sweep: the grid (%s) has %s" % (
+            " x ".join(str(a.size) for a in axes), _text(err)), st)
     if threads is None:
         threads = 0
     else:
@@ -1055,8 +1183,8 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
     for key, (lo, hi) in (params or {}).items():
         if p.nvar == L.LH_OPT_MAXVAR:
             raise ValueError("at most %d variables" % L.LH_OPT_MAXVAR)
-        kb = str(key).encode()
-        if len(kb) >= L.LH_OPT_KEYLEN or b"\0" in kb:
+        kb = _cstr("params: key", str(key))
+        if len(kb) >= L.LH_OPT_KEYLEN:
             raise ValueError("params: key %r is too long" % (key,))
         v = p.var[p.nvar]
         v.kind, v.key = _OPT_MODEL, kb
@@ -1067,16 +1195,14 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
     p.base = base._c()
     p.run = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
     p.torque_constraint = int(bool(constraint) and model._info.torque_limit > 0)
-    p.max_evals = _integer("evals", evals, 2)
-    p.design = _integer("design", design, 0)
+    p.max_evals = _integer("evals", evals, 2, ctype=_C_LONG)
+    p.design = _integer("design", design, 0, ctype=_C_LONG)
     p.starts = _integer("starts", starts, 0)
     p.xtol = _finite("xtol", xtol)
-    p.seed = _integer("seed", seed, 0)
+    p.seed = _integer("seed", seed, 0, ctype=_C_ULLONG)
     p.threads = 0 if threads is None else _integer("threads", threads, 1)
     err = _errbuf()
-    st = L.lh_opt_check(model._p, byref(p), err, len(err))
-    if st:
-        raise GaitError(_text(err) or _status_text(st), st)
+    _check(L.lh_opt_check(model._p, byref(p), err, len(err)), err)
     evals_seen = []
 
     def on_eval(user, e, d):
@@ -1122,9 +1248,10 @@ def _cycle_args(model, gait, dt, cycle):
     model = _model_arg(model)
     gait = _gait_arg(model, gait)
     dt = _finite("dt", dt, GaitError)
-    cycle = _integer("cycle", cycle, 0)
+    cycle = _integer("cycle", cycle, 0, ctype=_C_LONG)
     g = gait._c()
-    _run_check(model, g, dt)
+    err = _errbuf()  # lh_run_check, cycle <= LH_MAX_CYCLE, the steps of the run and of the cycle
+    _check(L.lh_cycle_check(model._p, byref(g), dt, cycle, err, len(err)), err)
     return model, g, dt, cycle
 
 
@@ -1135,7 +1262,9 @@ def lateral(model, gait=None, dt=5e-4, cycle=3):
     line; plus dir (2,) the unit head displacement over the cycle, head_mean (2,) m, samples,
     cycle. A 3-D model (docs/3d.md) also gets dir3 (3,) the unit 3-D head displacement,
     head_mean_z (m), vert_max and vert_half_range (m, per vertex) of the vertical displacement
-    from the 3-D mean swimming line (the columns vert_* of `lighthill lateral`)."""
+    from the 3-D mean swimming line (the columns vert_* of `lighthill lateral`). The CLI's limits
+    (lh_cycle_check): GaitError for a gait or dt lh_run_check refuses or a cycle of more than
+    1e7 steps, OptionError for a cycle beyond 100000 or a run of more than 1e9 steps."""
     model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
     d = _aligned(L.SIZEOF_DATA)
     out = L.lhLateral()
@@ -1161,7 +1290,8 @@ def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
     (sum of thrust dt / T, as `lighthill thrust` prints them), dir (2,), cycle. A 3-D model
     (lh_thrust_cycle3d, docs/3d.md): thrust along dir (3,), the unit 3-D head displacement, and
     thrust_z (ns, 4) the vertical (earth z, up) components of the same forces, N, with their
-    cycle means mean_z (4,) (the columns *_z_n of `lighthill thrust`)."""
+    cycle means mean_z (4,) (the columns *_z_n of `lighthill thrust`). Refused as lateral()
+    refuses (lh_cycle_check), before the arrays are allocated."""
     model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
     cap = L.lh_cycle_samples(byref(g), dt)
     t = np.zeros(cap)
@@ -1170,7 +1300,7 @@ def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
     d = _aligned(L.SIZEOF_DATA)
     dim3 = model.is_3d
     u = np.zeros(3 if dim3 else 2)
-    thz = np.zeros((cap, 4))
+    thz = np.zeros((cap if dim3 else 0, 4))
     if dim3:
         st = L.lh_thrust_cycle3d(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
                                  _ptr(thz), byref(ns), _ptr(u))

@@ -16,7 +16,15 @@ class ModelError(LighthillError, ValueError):
 
 
 class GaitError(LighthillError, ValueError):
-    """A gait or a time step that the library refuses (lh_gait_check, lh_run_check, LH_ERR_ARG)."""
+    """A gait or a time step that the library refuses (lh_gait_check, lh_run_check, LH_ERR_ARG),
+    a gait law the model has no motor for (lh_gait_model_check)."""
+
+
+class OptionError(LighthillError, ValueError):
+    """A run option that the library refuses: the integrator, the servo or the control mode for
+    this model, DP54 tolerances, and the size limits every front end shares (duration, stop
+    distance, cycle, the number of gaits of a sweep; lh_run_limits_check, lh_cycle_check,
+    lh_sweep_size_check). The message names the option in this package's terms."""
 
 
 class DivergedError(LighthillError):

@@ -265,6 +265,16 @@ lh_impulse6 = _proto("lh_impulse6", None, P, P, P)
 lh_accel3d = _proto("lh_accel3d", c_int, P, P, P, P, P, P, P, P, P)
 lh_midline3d = _proto("lh_midline3d", c_int, P, P, P, P, P, P)
 
+# the checks every front end shares (include/lighthill/lighthill.h, experiments.h)
+lh_gait_model_check = _proto("lh_gait_model_check", c_int, P, POINTER(lhGait), c_char_p, c_size_t)
+lh_run_limits_check = _proto("lh_run_limits_check", c_int, POINTER(lhRunOpts), c_char_p,
+                             c_size_t)
+lh_ctrl_check = _proto("lh_ctrl_check", c_int, P, c_int, c_char_p, c_size_t)
+lh_cycle_check = _proto("lh_cycle_check", c_int, P, POINTER(lhGait), c_double, c_long, c_char_p,
+                        c_size_t)
+lh_sweep_size_check = _proto("lh_sweep_size_check", c_int, c_double, c_char_p, c_size_t)
+lh_accel_output_check = _proto("lh_accel_output_check", c_int, P, P, P, P, c_char_p, c_size_t)
+
 OPT_EVAL_FN = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(lhOptEval), c_void_p)
 lh_model_set_values = _proto("lh_model_set_values", c_int, P, c_int, POINTER(c_char_p),
                              POINTER(c_double), P, c_char_p, c_size_t)

@@ -84,3 +84,33 @@ def test_accel_hybrid_equals_cli_and_round_trips(model, cli):
     assert np.all(np.abs(q2 - q) <= 1e-12 * S) and np.all(np.abs(e2 - e) <= 1e-12 * S)
     with pytest.raises(ValueError, match="exactly one"):
         lh.accel(model, s["r"], s["rdot"], s["eta0"], tau=s["tau"], rddot=rdd)
+
+
+def test_accel_output_not_finite_raises(model, cli):
+    """An output that is not finite raises DivergedError (lh_accel_output_check), as the CLI
+    exits 1 ("not finite"), instead of returning NaN arrays."""
+    n = model.njnt
+    r, rdot, eta0 = np.zeros(n), np.zeros(n), np.zeros(6)
+    tau = np.full(n, 1e308)
+    with pytest.raises(lh.DivergedError, match="the output .* is not finite"):
+        lh.accel(model, r, rdot, eta0, tau)
+    with pytest.raises(lh.DivergedError, match="not finite"):
+        lh.accel3d(model, r, rdot, eta0, tau)
+    with pytest.raises(lh.DivergedError, match="not finite"):
+        lh.accel(model, r, rdot, eta0, tau=list(tau[:-1]) + [None], rddot=[None] * (n - 1) + [0])
+
+
+def test_accel3d_quaternion_scale(model):
+    """Any finite non-zero quat0 is an orientation however small or large its entries (the
+    library scales it): [1e308, 1e308, 0, 0] is (1, 1, 0, 0), [1e-300, 0, 0, 0] is level."""
+    n = model.njnt
+    z, e = np.zeros(n), np.zeros(6)
+    tau = np.linspace(-0.1, 0.1, n)
+    big = lh.accel3d(model, z, z, e, tau, [1e308, 1e308, 0, 0])
+    ref = lh.accel3d(model, z, z, e, tau, [1, 1, 0, 0])
+    assert np.allclose(big[0], ref[0], rtol=1e-12, atol=1e-12)
+    tiny = lh.accel3d(model, z, z, e, tau, [1e-300, 0, 0, 0])
+    level = lh.accel3d(model, z, z, e, tau)
+    assert np.allclose(tiny[0], level[0], rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="zero quaternion"):
+        lh.accel3d(model, z, z, e, tau, [0.0, 0, 0, 0])

@@ -52,3 +52,22 @@ def test_cycle_errors(model):
         lh.thrust_cycle(model, lh.Gait(), cycle=1.5)
     with pytest.raises(TypeError):
         lh.lateral(model, "gait")
+
+
+def test_cycle_limits_as_cli(model):
+    """The CLI's limits of the cycle measurements (lh_cycle_check), before anything runs or is
+    allocated: a cycle beyond 100000, a run of more than 1e9 steps, a cycle of more than 1e7
+    steps (thrust_cycle(dt=1e-8) would allocate gigabytes)."""
+    import time
+    t0 = time.monotonic()
+    with pytest.raises(lh.OptionError, match="cycle: 2147483648 is out of range 0..100000"):
+        lh.lateral(model, cycle=2 ** 31)
+    with pytest.raises(lh.OptionError, match="cycle: 100001"):
+        lh.thrust_cycle(model, cycle=100001)
+    with pytest.raises(lh.GaitError, match="dt: 1e-08 s gives 100000000 steps a cycle"):
+        lh.thrust_cycle(model, dt=1e-8)
+    with pytest.raises(lh.GaitError, match="steps a cycle"):
+        lh.lateral(model, dt=1e-8)
+    with pytest.raises(lh.OptionError, match="cycle: the run to the end of cycle 20000"):
+        lh.lateral(model, dt=1e-5, cycle=20000)
+    assert time.monotonic() - t0 < 5  # refused, not run

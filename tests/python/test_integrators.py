@@ -18,12 +18,15 @@ def test_dp54_equals_cli(model, cli):
 def test_integrator_errors(model):
     with pytest.raises(ValueError):
         lh.swim(model, integrator="euler")
-    with pytest.raises(lh.GaitError):
+    # run options, not gaits: OptionError (a ValueError, not a GaitError)
+    with pytest.raises(lh.OptionError, match="rtol"):
         lh.swim(model, rtol=1e-3)  # rk4 has no tolerance
-    with pytest.raises(lh.GaitError):
+    with pytest.raises(lh.OptionError, match="rtol"):
         lh.swim(model, integrator="dp54", rtol=5.0)
-    with pytest.raises(lh.GaitError):
+    with pytest.raises(lh.OptionError, match="atol"):
         lh.swim(model, integrator="dp54", atol=float("nan"))
+    with pytest.raises(lh.OptionError, match="integrator"):
+        lh.swim(model, integrator="euler")
 
 
 def test_quadrature(model, cli):

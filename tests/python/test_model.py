@@ -127,3 +127,66 @@ def test_library_lookup_order(tmp_path):
                        cwd=str(tmp_path))
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == lh.LIBRARY
+
+
+def test_gait_amp_in_one_unit():
+    """amp (rad) and amp_deg (deg) are one field: giving both is an error, not a silent pick."""
+    with pytest.raises(TypeError, match="amp"):
+        lh.Gait(amp=0.4, amp_deg=30)
+    with pytest.raises(TypeError, match="amp"):
+        lh.Gait().replace(amp=0.4, amp_deg=30)
+    assert lh.Gait(amp=0.4).amp == 0.4 and lh.Gait(amp_deg=30).amp_deg == 30
+    assert lh.Gait().amp_deg == 25.0  # neither: 25 deg
+    assert lh.Gait(amp_deg=30).replace(amp=0.1).amp == 0.1
+
+
+def test_no_nul_and_no_wrapped_ints(tmp_path, model):
+    """Strings with a NUL (which C would cut short) and ints beyond the C type (which ctypes
+    would wrap) are refused, naming the argument."""
+    p = tmp_path / "x.json"
+    p.write_text(model.to_json())
+    assert lh.Model.load(str(p)).name == model.name
+    for bad in (str(p) + "\0junk", os.fsencode(str(p)) + b"\0junk"):
+        with pytest.raises(ValueError, match="path: .* NUL"):
+            lh.Model.load(bad)
+    with pytest.raises(ValueError, match="filename: .* NUL"):
+        lh.Model.from_json(model.to_json(), filename="a\0b")
+    with pytest.raises(ValueError, match="NUL"):
+        model.with_values({"fluid.cd\0x": 2.0})
+    with pytest.raises(ValueError, match="nmod: 100000000000000000000 must be <= 32"):
+        lh.Model.amphibot_like(10 ** 20)
+    with pytest.raises(ValueError, match="nmod: 33 must be <= 32"):
+        lh.Model.amphibot_like(33)
+    assert lh.Model.amphibot_like(32).nmod == 32
+    with pytest.raises(ValueError, match="cycle: .* out of range"):
+        lh.lateral(model, cycle=2 ** 70)
+    with pytest.raises(ValueError, match="threads"):
+        lh.sweep(model, freq=1.0, amp_deg=25, waves=0.5, duration=1.0, threads=2 ** 32 + 1)
+    if lh._lib.lh_optimize_available():
+        for kw in (dict(seed=2 ** 70), dict(seed=-1), dict(evals=2 ** 64), dict(starts=2 ** 31)):
+            with pytest.raises(ValueError, match=list(kw)[0]):
+                lh.optimize(model, freq=(0.5, 1.0), duration=1.0, **dict(dict(evals=4), **kw))
+
+
+def test_namespace_and_docstrings():
+    """Only the names of __all__ (no lighthill.numpy), each public callable documented: the
+    functions and classes of __all__ and their public methods and properties."""
+    assert not hasattr(lh, "numpy")
+    for name in dir(lh):
+        if not name.startswith("_"):
+            assert name in lh.__all__ or name == "animate", name
+    missing = []
+    for name in lh.__all__:
+        obj = getattr(lh, name)
+        if not callable(obj):
+            continue
+        if not (obj.__doc__ or "").strip():
+            missing.append(name)
+        if isinstance(obj, type):
+            for k, v in vars(obj).items():
+                if k.startswith("_"):
+                    continue
+                f = v.__func__ if isinstance(v, (classmethod, staticmethod)) else v
+                if (callable(f) or isinstance(f, property)) and not (f.__doc__ or "").strip():
+                    missing.append("%s.%s" % (name, k))
+    assert not missing, "no docstring: %s" % ", ".join(missing)

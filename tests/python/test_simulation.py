@@ -135,3 +135,78 @@ def test_step_errors(model, stiff_fluid_model):
         d.step(5e-3, 1000)
     assert "diverged" in str(e.value) and e.value.time == d.time
     assert np.all(np.isfinite(d.q))  # the last good state
+
+
+def test_settable_state(model):
+    """The state views and the inputs are settable alike (sim.pose = [...] as sim.ctrl = ...),
+    checked for length and finiteness; the outputs tau and rd say they are read-only."""
+    sim = lh.Simulation(model)
+    sim.pose = [0.5, -0.25, 0.1]
+    assert list(sim.pose) == [0.5, -0.25, 0.1] and sim.q[0] == 0.5
+    sim.r = np.full(model.njnt, 0.01)
+    sim.rdot = 0.0  # a number fills the view
+    sim.twist = [0.1, 0.0, 0.0]
+    sim.q = sim.q.copy()
+    sim.cpg = sim.cpg.copy()
+    sim.ctrl = 0.2
+    assert np.all(sim.r == 0.01) and sim.twist[0] == 0.1 and np.all(sim.ctrl == 0.2)
+    pose = sim.pose
+    sim.step(5e-4, 2)
+    assert pose is sim.pose and pose[0] != 0.5  # still the view of the state
+    with pytest.raises(ValueError, match="pose: expected 3 numbers"):
+        sim.pose = [1.0, 2.0]
+    with pytest.raises(ValueError, match="r: has a NaN"):
+        sim.r = np.full(model.njnt, np.nan)
+    for name in ("tau", "rd"):
+        with pytest.raises(AttributeError, match="%s: an output .*read-only" % name):
+            setattr(sim, name, 0.0)
+
+
+def test_observe_every_lhobs_field(model):
+    """observe() gives every field of lhObs, p_motor_positive and saturated included."""
+    obs = lh._lib.lhObs._fields_
+    sim = lh.Simulation(model.with_saturation(True))
+    sim.step(5e-4, 400)
+    o = sim.observe()
+    for name, _ in obs:
+        assert name in o, name
+    assert o.p_motor_positive >= max(o.p_motor, 0.0) and isinstance(o.saturated, int)
+    assert 0 <= o.saturated <= model.nmotor
+
+
+def test_ideal_control_refused_in_3d(root, model):
+    """control = "ideal" on a 3-D model is refused (lh_ctrl_check), as swim and the CLI refuse
+    the ideal servo; a planar model takes it."""
+    m3 = lh.Model.load(root + "/models/eel3d.json")
+    sim = lh.Simulation(m3)
+    with pytest.raises(lh.OptionError, match="planar only"):
+        sim.control = "ideal"
+    assert sim.control == "gait"
+    with pytest.raises(lh.OptionError, match="servo"):
+        lh.swim(m3, servo="ideal", duration=1.0)
+    with pytest.raises(lh.OptionError, match="integrator: a 3-D model runs with RK4 only"):
+        lh.swim(m3, integrator="dp54", duration=1.0)
+    p = lh.Simulation(model)
+    p.control = "ideal"
+    assert p.control == "ideal"
+
+
+def test_two_threads_lose_no_step(model):
+    """Two threads stepping one simulation take turns (its lock): every step is taken."""
+    import threading
+    sim = lh.Simulation(model)
+    n, dt = 400, 5e-4
+
+    def work():
+        for _ in range(n):
+            sim.step(dt)
+
+    ts = [threading.Thread(target=work) for _ in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert sim.time == pytest.approx(2 * n * dt, abs=1e-12)
+    one = lh.Simulation(model)
+    one.step(dt, 2 * n)
+    assert np.array_equal(one.q, sim.q)  # the same steps, one after the other

@@ -80,3 +80,11 @@ def test_sweep_rows(model):
     s = lh.sweep(model, freq=1.0, amp_deg=[25, 30], waves=0.5, duration=1.5)
     rows = s.rows()
     assert len(rows) == 2 and rows[1]["amp_deg"] == 30 and rows[0]["status"] == "ok"
+
+
+def test_sweep_grid_cap(model):
+    """At most 1e7 gaits (lh_sweep_size_check, the CLI's cap), refused before the grid is built."""
+    with pytest.raises(lh.OptionError, match=r"sweep: the grid \(2000 x 100 x 100 x 1\) has "
+                                             r"20000000 gaits: too many \(at most 10000000\)"):
+        lh.sweep(model, freq=np.linspace(0.1, 2, 2000), amp_deg=np.linspace(1, 50, 100),
+                 waves=np.linspace(0.1, 2, 100))

@@ -118,3 +118,59 @@ def test_swim_bad_servo_options(model):
     with pytest.raises(lh.ModelError, match="torque_limit"):
         lh.Model.from_json(lh.Model.amphibot3().to_json().replace(
             '"torque_limit": 0.57', '"torque_limit": 0')).with_saturation(True)
+
+
+def test_swim_short_run_as_cli(model, cli):
+    """A run without a full period is "short", as the CLI says: the period's values NaN (its
+    null), torque_limited None; x, y, yaw, t_end as the run left them."""
+    j = json.loads(cli("swim", "--json", "--quiet", "--duration", 0.5))
+    r = lh.swim(model, duration=0.5)
+    assert j["status"] == "short" and r.status == "short" and r.periods == j["periods"] == 0
+    assert math.isnan(r.speed) and j["speed"] is None
+    for k in FIELDS:
+        assert same(r[k], j[k]), (k, r[k], j[k])
+    assert all(same(a, b) for a, b in zip(r.direction, j["direction"]))
+    for k in j["thrust"]:
+        assert same(r.thrust[k], j["thrust"][k]), k
+    for k in j["power"]:
+        assert same(r.power[k], j["power"][k]), k
+    for k in ("cost_of_transport", "energy_per_m_j", "efficiency", "saturated_fraction"):
+        assert same(r[k], j[k]), k
+    assert r.torque_limited is None and j["torque_limited"] is None
+    assert lh.swim(model, duration=2.5).status == "ok"
+
+
+def test_swim_limits_as_cli(model):
+    """The CLI's limits (lh_run_limits_check): duration, steps, stop distance; OptionError for an
+    option, GaitError for the step."""
+    with pytest.raises(lh.OptionError, match="duration: 2e\\+06 s is too long"):
+        lh.swim(model, duration=2e6)
+    with pytest.raises(lh.GaitError, match="duration/dt"):
+        lh.swim(model, duration=1e5, dt=1e-5)
+    with pytest.raises(lh.OptionError, match="stop_distance"):
+        lh.swim(model, stop_distance=2e6)
+    with pytest.raises(lh.OptionError, match="duration"):
+        lh.swim(model, duration=float("nan"))
+    with pytest.raises(lh.OptionError, match="duration"):
+        lh.swim(model, duration=-1)
+    with pytest.raises(lh.OptionError, match=r"duration: 2e\+06 s is too long"):
+        lh.record(model, duration=2e6)
+
+
+def test_swim_planar_model_refuses_3d_laws(model, cli):
+    """A pitch or roll law on a model without such motors is refused (lh_gait_model_check), as
+    the CLI refuses --pitch-amp: not ignored."""
+    g = lh.Gait(pitch_amp_deg=5)
+    sim = lh.Simulation(model)
+
+    def set_gait():
+        sim.gait = g
+
+    for run in (lambda: lh.swim(model, g, duration=1.0), lambda: lh.Simulation(model, g),
+                set_gait, lambda: lh.lateral(model, g), lambda: lh.record(model, g, duration=1.0),
+                lambda: lh.swim(model, g, duration=1.0, integrator="dp54")):
+        with pytest.raises(lh.GaitError, match="pitch_amp: 5 deg, but the model amphibot3 has "
+                                               "no pitch motor"):
+            run()
+    with pytest.raises(lh.GaitError, match="roll_waves"):
+        lh.swim(model, lh.Gait(roll_waves=1.0), duration=1.0)
