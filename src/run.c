@@ -361,14 +361,15 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
   if (m->dim3 && o->servo == LH_SERVO_IDEAL) {
     if (err && errlen)
       snprintf(err, errlen,
-               "servo: the ideal servo (imposed motions) is planar only for now; "
-               "a 3-D model runs with LH_SERVO_PD (docs/3d.md)");
+               "servo: the ideal servo ('ideal', imposed motions) is planar only for now; "
+               "a 3-D model runs with the PD servo ('pd'; docs/3d.md)");
     return LH_ERR_ARG;
   }
   if (m->dim3 && o->integrator != LH_INT_RK4) {
     if (err && errlen)
-      snprintf(err, errlen, "integrator: a 3-D model runs with RK4 only (docs/3d.md), not %s",
-               o->integrator == LH_INT_DP54 ? "DP54" : "an unknown integrator");
+      snprintf(err, errlen,
+               "integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), not %s",
+               o->integrator == LH_INT_DP54 ? "DP54 ('dp54')" : "an unknown integrator");
     return LH_ERR_ARG;
   }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);

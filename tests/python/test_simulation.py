@@ -182,10 +182,12 @@ def test_ideal_control_refused_in_3d(root, model):
     with pytest.raises(lh.OptionError, match="planar only"):
         sim.control = "ideal"
     assert sim.control == "gait"
-    with pytest.raises(lh.OptionError, match="servo"):
+    with pytest.raises(lh.OptionError, match=r"servo: .* runs with the PD servo \('pd'"):
         lh.swim(m3, servo="ideal", duration=1.0)
-    with pytest.raises(lh.OptionError, match="integrator: a 3-D model runs with RK4 only"):
+    with pytest.raises(lh.OptionError) as e:
         lh.swim(m3, integrator="dp54", duration=1.0)
+    assert str(e.value) == ("integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), "
+                            "not DP54 ('dp54')")
     p = lh.Simulation(model)
     p.control = "ideal"
     assert p.control == "ideal"
