@@ -1075,10 +1075,15 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
         g.waves = grid[2, i]
         g.turn = grid[3, i]
         err = _errbuf()
-        if L.lh_gait_check(byref(g), err, len(err)) or L.lh_run_check_opts(
-                model._p, byref(g), byref(o), err, len(err)):
-            raise GaitError("gait freq = %g Hz, amp = %g deg, waves = %g, turn = %g: %s"
-                            % (grid[0, i], grid[1, i], grid[2, i], grid[3, i], _text(err)))
+        st = L.lh_gait_check(byref(g), err, len(err)) or L.lh_run_check_opts(
+            model._p, byref(g), byref(o), err, len(err))
+        if st:
+            try:
+                _check(st, err)
+            except LighthillError as e:  # the class of the refusal, the gait named
+                raise type(e)("gait freq = %g Hz, amp = %g deg, waves = %g, turn = %g: %s"
+                              % (grid[0, i], grid[1, i], grid[2, i], grid[3, i], e.message),
+                              st) from None
         gaits[i] = g
     results = (L.lhExpResult * n)()
     err = _errbuf()

@@ -139,3 +139,19 @@ def test_3d_lateral_thrust_sweep(root):
     assert abs(flat.vz_mps[0]) < 1e-9 and abs(flat.pitch_mean_rad[0]) < 1e-9
     sw2 = lh.sweep(lh.Model.amphibot3(), freq=[1], amp_deg=[20], waves=[1], duration=2)
     assert tuple(sw2) == lh.SWEEP_COLUMNS
+
+
+def test_3d_option_errors_name_the_option(root):
+    """A 3-D model with dp54 or the ideal servo: OptionError in the package's terms ('rk4',
+    'dp54', 'pd'), not a GaitError with enum numbers; the same from sweep."""
+    import pytest
+    m = lh.Model.load(root + "/models/eel3d.json")
+    for run in (lambda: lh.swim(m, integrator="dp54", duration=1.0),
+                lambda: lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0,
+                                 integrator="dp54"),
+                lambda: lh.record(m, integrator="dp54", duration=1.0)):
+        with pytest.raises(lh.OptionError, match=r"RK4 \('rk4'\) only .*not DP54 \('dp54'\)") as e:
+            run()
+        assert not isinstance(e.value, lh.GaitError) and "LH_INT" not in str(e.value)
+    with pytest.raises(lh.OptionError, match="'pd'"):
+        lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0, servo="ideal")
