@@ -269,11 +269,40 @@ int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const cha
   return 0;
 }
 
+/* The temporary file of the resolved output path, in its directory: "<path>.tmp.<pid>", or,
+ * when that name would exceed the directory's name limit (NAME_MAX, or the path PATH_MAX),
+ * "<the name cut short>~<k>.tmp.<pid>" (k counts this process's short names), so that every
+ * name legal for the output is legal for its temporary file too. */
+static void tmp_name(char* b, size_t n, const char* path) {
+  static unsigned seq;
+  const char* slash = strrchr(path, '/'); /* resolved: absolute */
+  const size_t dl = slash ? (size_t)(slash - path) + 1 : 0;
+  char dir[CLI_PATHMAX], suf[64];
+  if (dl)
+    snprintf(dir, sizeof(dir), "%.*s", dl > 1 ? (int)dl - 1 : 1, path);
+  else
+    snprintf(dir, sizeof(dir), ".");
+  long name_max = pathconf(dir, _PC_NAME_MAX);
+  if (name_max <= 0) name_max = 255;
+  const long avail = name_max < CLI_PATHMAX - 1 - (long)dl ? name_max : CLI_PATHMAX - 1 - (long)dl;
+  const char* base = path + dl;
+  snprintf(suf, sizeof(suf), ".tmp.%ld", (long)getpid());
+  if ((long)(strlen(base) + strlen(suf)) <= avail) {
+    snprintf(b, n, "%s%s", path, suf);
+    return;
+  }
+  snprintf(suf, sizeof(suf), "~%u.tmp.%ld", ++seq, (long)getpid());
+  long keep = avail - (long)strlen(suf);
+  if (keep < 0) keep = 0;
+  while (keep > 0 && ((unsigned char)base[keep] & 0xC0) == 0x80) keep--; /* whole UTF-8 chars */
+  snprintf(b, n, "%.*s%.*s%s", (int)dl, path, (int)keep, base, suf);
+}
+
 int cli_out_open(const char* cmd, cliOut* o, const char* path) {
   memset(o, 0, sizeof(*o));
   int rc = cli_out_resolve(cmd, NULL, path, o->path, sizeof(o->path));
   if (rc) return rc;
-  snprintf(o->tmp, sizeof(o->tmp), "%s.tmp.%ld", o->path, (long)getpid());
+  tmp_name(o->tmp, sizeof(o->tmp), o->path);
   tmp_register(o->tmp);
   int fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
   if (fd < 0 && errno == EEXIST) { /* left by a killed run of the same pid: ours to replace */
@@ -496,6 +525,12 @@ void cli_sim_init(cliSim* s) {
   s->dt = 5e-4;
 }
 
+int cli_seen(const cliSeen* seen, const char* opt) {
+  for (int k = 0; k < seen->n; k++)
+    if (!strcmp(seen->opt[k], opt)) return 1;
+  return 0;
+}
+
 int cli_once(const char* cmd, cliSeen* seen, const char* opt) {
   if (!opt || opt[0] != '-') return 0;
   for (int k = 0; k < seen->n; k++)
@@ -535,11 +570,12 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq",         "--amp",         "--waves",    "--turn",        "--ramp",
-      "--duration",     "--dt",          "--model",    "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature",  "--saturate", "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--roll-amp", "--roll-waves",  "--roll-offset",
-      "--roll-phase",   "--3d"};
+      "--freq",         "--amp",         "--waves",      "--turn",        "--ramp",
+      "--duration",     "--dt",          "--model",      "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature",  "--saturate",   "--pitch-amp",   "--pitch-waves",
+      "--pitch-offset", "--pitch-phase", "--roll-amp",   "--roll-waves",  "--roll-offset",
+      "--roll-phase",   "--3d",          "--integrator", "--rtol",        "--atol",
+      "--servo"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -719,8 +755,26 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
               s->servo == LH_SERVO_IDEAL ? "--servo pd" : "--integrator rk4");
     return -1;
   }
-  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) { /* the period and the stiffest joint */
-    cli_error(cmd, "--freq/--dt: %s", err);
+  if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) {
+    /* the period (gait freq and dt) or the stiffest joint (dt): named by the options given, or
+     * as the defaults used, said to be defaults */
+    const int period = !strncmp(err, "gait freq: ", 11), stiff = !strncmp(err, "dt: ", 4);
+    if (s->grid && period) return 0; /* the base gait's period: not run (the caller checks) */
+    char fn[96], dn[96];
+    if (!isnan(s->freq))
+      snprintf(fn, sizeof(fn), "--freq");
+    else
+      snprintf(fn, sizeof(fn), "the model's gait frequency %g Hz (no --freq given)", g->freq);
+    if (cli_seen(&s->seen, "--dt"))
+      snprintf(dn, sizeof(dn), "--dt");
+    else
+      snprintf(dn, sizeof(dn), "the default --dt %g s", s->dt);
+    if (period)
+      cli_error(cmd, "%s with %s: %s", fn, dn, err + 11);
+    else if (stiff)
+      cli_error(cmd, "%s: %s", dn, err + 4);
+    else
+      cli_error(cmd, "%s", err);
     return -1;
   }
   return 0;
@@ -756,7 +810,13 @@ void cli_sim_help(FILE* f) {
       "  --law             set points from the travelling-wave law (21) (default)\n"
       "  --ramp S          smooth start of the set points over S seconds (default 0: off)\n"
       "  --duration S      simulated time, s (default 10)\n"
-      "  --dt S            RK4 time step, s (default 0.0005)\n"
+      "  --dt S            RK4 time step, s (default 0.0005); with dp54 the sample interval\n"
+      "  --integrator I    rk4 (default): the classical RK4 at the fixed step --dt; dp54:\n"
+      "                    adaptive Dormand-Prince 5(4), sampled every --dt (planar models\n"
+      "                    only; docs/integrators.md)\n"
+      "  --rtol R          dp54's relative tolerance, dimensionless (default 1e-4; 1e-12..0.1)\n"
+      "  --atol A          dp54's absolute tolerance, in each state entry's SI unit (rad,\n"
+      "                    rad/s, m, m/s; default 1e-6; > 0 and <= 1); both only with dp54\n"
       "  --no-reactive     switch off the reactive body forces (added inertia, (11)-(12))\n"
       "  --no-caudal       switch off the caudal trailing-edge term (15)\n"
       "  --no-resistive    switch off the resistive drag (16)\n"

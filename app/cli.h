@@ -49,8 +49,9 @@ int cli_same_file(const char* a, const char* b);
  * file. 0 ok, else CLI_EXIT_USAGE (printed). */
 int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const char* const* paths);
 
-/* Atomic output: write into "<resolved path>.tmp.<pid>" (created O_EXCL, removed on SIGTERM,
- * SIGINT, SIGHUP, SIGXFSZ, SIGPIPE), then rename over the resolved path on success. */
+/* Atomic output: write into "<resolved path>.tmp.<pid>" ("<the name cut short>~<k>.tmp.<pid>"
+ * where that would be too long a name; created O_EXCL, removed on SIGTERM, SIGINT, SIGHUP,
+ * SIGXFSZ, SIGPIPE), then rename over the resolved path on success. */
 typedef struct cliOut {
   FILE* f;
   char path[CLI_PATHMAX];
@@ -90,6 +91,8 @@ typedef struct {
   int n;
 } cliSeen;
 int cli_once(const char* cmd, cliSeen* seen, const char* opt);
+/* 1 when opt was given (recorded by cli_once). */
+int cli_seen(const cliSeen* seen, const char* opt);
 
 /* The number of ranks a launcher (mpirun, mpiexec, srun) says this process belongs to, from
  * its environment; 0 when it was not started by one. */
@@ -137,6 +140,8 @@ typedef struct cliSim {
   double roll_offset_deg, roll_phase_deg;
   int force3d;  /* --3d: the planar model through the 3-D path */
   cliSeen seen; /* options given (repeats are refused) */
+  int grid;     /* sweep: every gait run comes from the grid and is checked by the caller, so
+                 * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
 } cliSim;
 
 /* Upper limits of the shared options (larger values are refused, exit 2). */

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "accel_input.h"
 #include "cli.h"
@@ -91,6 +92,11 @@ int cmd_accel(int argc, char** argv) {
   }
   if (cli_load_model(cmd, model_path, m)) goto done;
   size_t len = 0;
+  struct stat sb; /* a directory is bad input (exit 2), not a failed read */
+  if (fstat(fileno(stdin), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+    cli_error(cmd, "stdin is a directory: give the state as JSON (lighthill accel < state.json)");
+    goto done;
+  }
   int rr = read_all(stdin, ACCEL_MAXBYTES, &text, &len);
   if (rr) {
     if (rr == -2)

@@ -37,8 +37,9 @@ static double now(void) {
 
 /* MuJoCo's real-time factor on the matched chain; 0 and a reason in why when it cannot run, with
  * *bad_model = 1 when the reason is the model file (bad input), 0 when MuJoCo is not there. */
-static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long repeat,
-                         int* bad_model, char* why, size_t whylen, char* used, size_t usedlen) {
+static double mujoco_rtf(const char* xml, const lhModel* lm, const lhGait* g, double duration,
+                         long repeat, int* bad_model, char* why, size_t whylen, char* used,
+                         size_t usedlen) {
 #ifdef LH_HAVE_MUJOCO_H
   static const char* libs[] = {"libmujoco.so.2.2.2", "libmujoco.so", "libmujoco.so.2"};
   void* h = NULL;
@@ -89,6 +90,26 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
     dlclose(h);
     return 0;
   }
+  /* the matched chain of lm: its bodies under the world, a planar root (slide x, slide y, hinge
+   * z) then one hinge per joint, one actuator per motor; anything else is no comparison */
+  int planar = 1,
+      chain = mm->nbody == lm->nbody + 1 && mm->njnt == lm->njnt + 3 && mm->nu == lm->nmotor;
+  for (int j = 1; j <= lm->njnt; j++) planar &= lm->jnt_a[j][0] == 0 && lm->jnt_a[j][1] == 0;
+  chain &= planar;
+  for (int k = 0; chain && k < mm->njnt; k++)
+    chain = mm->jnt_type[k] == (k < 2 ? mjJNT_SLIDE : mjJNT_HINGE);
+  if (!chain) {
+    *bad_model = xml != NULL;
+    snprintf(why, whylen,
+             "%.200s is not the matched chain of the model %.64s (%sit has %d bodies, %d joints "
+             "and %d actuators; the model's chain has %d bodies, %d joints, a planar root of two "
+             "slides and a hinge then %d hinges, and %d actuators)",
+             path, lm->name, planar ? "" : "the model's joints are not all about z; ",
+             mm->nbody - 1, mm->njnt, mm->nu, lm->nbody, lm->njnt + 3, lm->njnt, lm->nmotor);
+    freem(mm);
+    dlclose(h);
+    return 0;
+  }
   snprintf(used, usedlen, "%s, MuJoCo %s", path, ver ? ver() : "?");
   mjData* md = make(mm);
   const double dt = mm->opt.timestep;
@@ -114,7 +135,8 @@ static double mujoco_rtf(const char* xml, const lhGait* g, double duration, long
   dlclose(h);
   return duration / best;
 #else
-  (void)xml, (void)g, (void)duration, (void)repeat, (void)bad_model, (void)used, (void)usedlen;
+  (void)xml, (void)lm, (void)g, (void)duration, (void)repeat, (void)bad_model, (void)used,
+      (void)usedlen;
   snprintf(why, whylen, "built without MuJoCo's header (Debian: libmujoco-dev)");
   return 0;
 #endif
@@ -159,7 +181,9 @@ int cmd_bench(int argc, char** argv) {
              "  --no-sweep        skip the 100-gait sweep on all cores (a few seconds)\n"
              "  --no-mujoco       skip MuJoCo\n"
              "  --mujoco-model F  MuJoCo's matched model (default: bench/"
-             "mujoco_amphibot_planar_rk4.xml)\n"
+             "mujoco_amphibot_planar_rk4.xml);\n"
+             "                    it must be the model's chain (bodies, a planar root, one hinge\n"
+             "                    a joint, one actuator a motor), else exit 2\n"
              "  --threads N       threads of the sweep (default: all cores)\n"
              "  --json            one JSON object on stdout\n");
       return 0;
@@ -303,7 +327,7 @@ int cmd_bench(int argc, char** argv) {
   /* MuJoCo on the matched chain, same duration */
   char mjwhy[600] = "skipped (--no-mujoco)", mjused[4200] = "";
   int bad_model = 0;
-  double rtf_mj = do_mujoco ? mujoco_rtf(mjxml, &g, s.duration, repeat, &bad_model, mjwhy,
+  double rtf_mj = do_mujoco ? mujoco_rtf(mjxml, m, &g, s.duration, repeat, &bad_model, mjwhy,
                                          sizeof(mjwhy), mjused, sizeof(mjused))
                             : 0;
   if (rtf_mj > 0) mjwhy[0] = 0;

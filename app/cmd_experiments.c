@@ -127,7 +127,14 @@ static int list_parse(const char* cmd, const char* opt, const char* s, numList* 
     }
     for (long i = 0; i < (long)cnt; i++) {
       double x = i == 0 ? a : canon15(a + (double)i * h);
-      if (fabs(x - b) <= 1e-9 * h) x = b; /* the stop itself, exactly as typed */
+      /* the stop itself, exactly as typed (never in place of the start: a step longer than
+       * the span gives the start alone) */
+      if (i > 0 && fabs(x - b) <= 1e-9 * h) x = b;
+      if (i > 0 && x == L->v[L->n - 1]) {
+        cli_error(cmd, "%s: range '%s': the step %g is lost in the values' 15 significant digits",
+                  opt, s, h);
+        return -1;
+      }
       if (list_push(cmd, opt, L, x)) return -1;
     }
     return 0;
@@ -450,7 +457,8 @@ static void sweep_help(void) {
          "(docs/3d.md) also have vz_mps, the depth rate over the last full period (m/s, earth\n"
          "z up; < 0: diving), and pitch_mean_rad, the period mean of the head's pitch (rad),\n"
          "before status.\n\n"
-         "grid (each a comma list 0.4,0.6 or an inclusive range start:stop:step):\n"
+         "grid (each a comma list 0.4,0.6 or an inclusive range start:stop:step: start,\n"
+         "start + step, ... up to stop; a step longer than stop - start gives start alone):\n"
          "  --preset NAME     forward (default): paper 5.3.1, --freq 0.4:1.0:0.2 --amp 25:45:5\n"
          "                    --waves 0.5:1.5:0.25 --turn 0, --stop-distance 5;\n"
          "                    turning: paper 5.3.2 / Table 2, --freq 0.6 --amp 25,35\n"
@@ -553,6 +561,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   const char* cmd = "sweep";
   cliSim s;
   cli_sim_init(&s);
+  s.grid = 1; /* each gait of the grid is checked below (lh_run_check_opts) */
   static const char* lopt[4] = {"--freq", "--amp", "--waves", "--turn"};
   const char* lists[4] = {NULL, NULL, NULL, NULL};
   const char* out = NULL;
@@ -1036,7 +1045,10 @@ static void exp_help_common(int allowed) {
     printf("  --periods P       run P periods from rest (default 3)\n"
            "  --per-period N    snapshots per period (default 1: t = 0, T, .., P T)\n"
            "  --speeds FILE     also write each period's speed (columns: docs/reproduction.md)\n");
-  if (allowed & OPT_QUIET) printf("  --quiet           do not print the cycle means\n");
+  if (allowed & OPT_QUIET)
+    printf("  --quiet           do not print the cycle means\n");
+  else
+    printf("  --quiet           accepted (this command prints nothing but errors)\n");
   printf("  --out FILE.csv    the CSV, written atomically (required%s)\n"
          "  --help            this text\n\n"
          "The run lasts exactly as long as needed (--duration is not used). Columns:\n"

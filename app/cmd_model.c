@@ -68,12 +68,8 @@ static int show(int argc, char** argv) {
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
   }
-  fputs(s, stdout);
+  fputs(s, stdout); /* a failed write is reported once, by main (cli_stdout_finish) */
   free(s);
-  if (fflush(stdout) != 0 || ferror(stdout)) {
-    cli_error(cmd, "error writing to stdout");
-    return CLI_EXIT_FAIL;
-  }
   return 0;
 }
 
@@ -158,11 +154,7 @@ static int check(int argc, char** argv) {
     printf("%-28s %.8g N (weight - buoyancy, g = %g m/s^2)\n", "net weight:", net, m->gravity);
   }
   free(m);
-  if (fflush(stdout) != 0 || ferror(stdout)) {
-    cli_error(cmd, "error writing to stdout");
-    return CLI_EXIT_FAIL;
-  }
-  return 0;
+  return 0; /* a failed write is reported once, by main (cli_stdout_finish) */
 }
 
 int cmd_model(int argc, char** argv) {

@@ -15,7 +15,8 @@ static void help(void) {
   cli_sim_help(stdout);
   printf("  --stop-distance M stop once the head is M metres from its start (default: never)\n"
          "  --out FILE.csv    write the time series (columns: docs/file-formats.md)\n"
-         "  --every N         one CSV row every N steps (default 10)\n"
+         "  --every N         one CSV row every N steps (default 10; at most 1e7 rows:\n"
+         "                    duration / dt / N + 1 <= 1e7, AmphiBot III's rows ~1 kB each)\n"
          "  --json            print one JSON object on stdout instead of the summary\n"
          "  --quiet           no progress on stderr\n"
          "  --help            this text\n\n"
@@ -27,6 +28,8 @@ static void help(void) {
          "Exit status: 0 ok, 1 the run failed (diverged) or an output could not be written\n"
          "(also stdout), 2 bad usage or input.\n");
 }
+
+#define SWIM_MAXROWS 1e7 /* rows of the --out time series (AmphiBot III: about 1 kB each) */
 
 typedef struct {
   const lhModel* m;
@@ -134,6 +137,21 @@ int cmd_swim(int argc, char** argv) {
   if (cli_sim_finish(cmd, &s, m, &g)) {
     rc = CLI_EXIT_USAGE;
     goto done;
+  }
+  if (out) { /* the time series' size, before the run */
+    const double steps = floor(s.duration / s.dt + 1e-9), rows = floor(steps / (double)every) + 1;
+    const int n = m->njnt, ncol = (lh_model_is_3d(m) ? 17 : 7) + 3 * n + m->nmotor + 19;
+    if (rows > SWIM_MAXROWS) {
+      const double bytes = rows * ncol * 13.5; /* %.10g values and commas */
+      cli_error(cmd,
+                "--out: %.3g rows (--duration %g s / --dt %g s, one row every %ld steps) of %d "
+                "columns, about %.3g GB: at most %.0e rows; give --every %.0f or more (or a "
+                "shorter --duration)",
+                rows, s.duration, s.dt, every, ncol, bytes / 1e9, SWIM_MAXROWS,
+                ceil(steps / (SWIM_MAXROWS - 1)));
+      rc = CLI_EXIT_USAGE;
+      goto done;
+    }
   }
   char out_res[CLI_PATHMAX];
   if (out && (rc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res)))) goto done;

@@ -41,7 +41,7 @@ static void view_help(void) {
          "head's trail and the speed of every completed period.\n\noptions:\n");
   cli_sim_help(stdout);
   printf("  --fps F           frames recorded per simulated second (default 25, at most %g;\n"
-         "                    1/F must be >= --dt)\n"
+         "                    1/F must be >= --dt; at least 2 frames: F >= 1/--duration)\n"
          "  --out FILE.html   the page to write (required)\n"
          "  --also SPEC       one more gait beside the first, drawn at the same scale (at most\n"
          "                    %d, each --also once more): the first gait changed by SPEC,\n"
@@ -129,6 +129,13 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
   if (n < 1 || n > VIEW_MAX_FRAMES) {
     cli_error(cmd, "%s: %.0f frames (--duration %g s at a frame every %g s): at most %g", opts,
               floor(s->duration / interval) + 1, s->duration, interval, VIEW_MAX_FRAMES);
+    return CLI_EXIT_USAGE;
+  }
+  if (n < 2) { /* a page (or a video) of one frame shows no motion */
+    cli_error(cmd,
+              "%s: a frame every %g s over --duration %g s is 1 frame: at least 2 are needed "
+              "(--fps >= %g frames/s, or a longer --duration)",
+              opts, interval, s->duration, 1.0 / s->duration);
     return CLI_EXIT_USAGE;
   }
   if (!(interval >= s->dt)) {
@@ -312,13 +319,15 @@ static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s,
     } else if (!strcmp(a, "--out")) {
       if (!(v->out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--fps")) {
-      if (!cli_value_min(cmd, argc, argv, &i, 0, "frames/s", &v->fps)) return CLI_EXIT_USAGE;
+      const char* val = cli_value(cmd, argc, argv, &i);
+      if (!val || !cli_double(cmd, a, val, &v->fps)) return CLI_EXIT_USAGE;
       if (!(v->fps > 0) || v->fps > VIEW_MAX_FPS) {
         cli_error(cmd, "--fps: %g frames/s must be > 0 and <= %g", v->fps, VIEW_MAX_FPS);
         return CLI_EXIT_USAGE;
       }
     } else if (animate && !strcmp(a, "--length")) {
-      if (!cli_value_min(cmd, argc, argv, &i, 0, "s", &v->length)) return CLI_EXIT_USAGE;
+      const char* val = cli_value(cmd, argc, argv, &i);
+      if (!val || !cli_double(cmd, a, val, &v->length)) return CLI_EXIT_USAGE;
       if (!(v->length > 0) || v->length > CLI_MAX_DURATION) {
         cli_error(cmd, "--length: %g s must be > 0 and <= %g", v->length, CLI_MAX_DURATION);
         return CLI_EXIT_USAGE;

@@ -32,17 +32,18 @@ static const char* const COLS[SWEEP_NCOL] = {"freq_hz",
                                              "status"};
 enum { C_LIMITED = 10, C_RADIUS = 11, C_POWER = 12, C_SATURATED = 20, C_VZ = 21, C_PITCH = 22 };
 
-/* A number in the grammar of %.17g: -?digits[.digits][e[+-]digits], or inf/-inf when allowed.
- * Its value in *v. */
+/* A finite number in the grammar of %.17g: -?digits[.digits][e[+-]digits] (one that overflows,
+ * 1e999, is refused), or the word inf when allowed (a straight path's radius_m). Its value in
+ * *v. */
 static int number(const char* s, size_t n, int allow_inf, double* v) {
   char b[64];
   if (n == 0 || n >= sizeof(b)) return 0;
   size_t i = 0;
-  if (s[i] == '-') i++;
-  if (allow_inf && n - i == 3 && !memcmp(s + i, "inf", 3)) {
-    *v = s[0] == '-' ? -INFINITY : INFINITY;
+  if (allow_inf && n == 3 && !memcmp(s, "inf", 3)) {
+    *v = INFINITY;
     return 1;
   }
+  if (s[i] == '-') i++;
   size_t d0 = i;
   while (i < n && s[i] >= '0' && s[i] <= '9') i++;
   if (i == d0) return 0;
@@ -62,7 +63,7 @@ static int number(const char* s, size_t n, int allow_inf, double* v) {
   memcpy(b, s, n);
   b[n] = 0;
   *v = strtod(b, NULL);
-  return allow_inf || isfinite(*v);
+  return isfinite(*v);
 }
 
 static int is(const sweepRow* r, int k, const char* word) {
@@ -111,8 +112,9 @@ int sweep_row_parse(const char* line, size_t len, int dim3, sweepRow* row, char*
   double v;
   for (int k = 4; k < C_STATUS; k++) {
     if (k == C_LIMITED || row->len[k] == 0) continue;
-    if (!number(row->field[k], row->len[k], 1, &v)) {
-      snprintf(err, errlen, "%s is neither empty nor a number", col_name(k, ncol));
+    if (!number(row->field[k], row->len[k], k == C_RADIUS, &v)) {
+      snprintf(err, errlen, "%s is neither empty nor a finite number%s", col_name(k, ncol),
+               k == C_RADIUS ? " (or inf: a straight path)" : "");
       return -1;
     }
   }

@@ -20,11 +20,12 @@ typedef struct {
 /* Check one line (len bytes, without its '\n'; any bytes) of a planar (dim3 = 0) or 3-D model's
  * sweep: 22 comma-separated fields, 24 for dim3 (vz_mps and pitch_mean_rad before status); the
  * four gait fields finite numbers; speed, the four thrusts, the torque, the radius, the nine
- * energy columns and the two 3-D columns empty or a number (inf allowed: %.17g of an infinite
- * value); torque_limited empty, 0 or 1; status (the last field) ok, diverged, singular, error or
- * short; no NUL or control byte; an ok row has speed, thrusts, torque, torque_limited, the five
- * powers, saturated_fraction and the 3-D columns, a failed row (diverged, singular, error) has no
- * result, a row with turn = 0 no radius. 0 ok (row filled); -1 with err saying what is wrong. */
+ * energy columns and the two 3-D columns empty or a finite number (radius_m also inf: a
+ * straight path; no other infinity, written or overflowing like 1e999); torque_limited empty, 0 or
+ * 1; status (the last field) ok, diverged, singular, error or short; no NUL or control byte; an ok
+ * row has speed, thrusts, torque, torque_limited, the five powers, saturated_fraction and the 3-D
+ * columns, a failed row (diverged, singular, error) has no result, a row with turn = 0 no radius. 0
+ * ok (row filled); -1 with err saying what is wrong. */
 int sweep_row_parse(const char* line, size_t len, int dim3, sweepRow* row, char* err,
                     size_t errlen);
 

@@ -147,4 +147,77 @@ else
   expect 2 "\-\-mujoco-model" "$LH" bench --mujoco-model "$T/bad.xml" --duration 0.1 --repeat 1 --no-sweep
 fi
 
+# ---- every option each command's parser accepts: in its --help, and refused when repeated ----
+# (the candidates are every "--option" literal of app/*.c; an option is accepted by a command when
+# the command does not call it unknown; each needs a valid value here, or is a flag)
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+optval() { # the value given with option $1 ("" for a flag, "?" when this table lacks it)
+  case $1 in
+  --3d | --cpg | --law | --json | --quiet | --saturate | --thrust | --no-*) echo "" ;;
+  --also) echo "freq=1" ;; --amp) echo 25 ;; --atol) echo 1e-6 ;; --rtol) echo 1e-4 ;;
+  --cycle) echo 3 ;; --design) echo 10 ;; --dt) echo 0.0005 ;; --duration) echo 10 ;;
+  --evals) echo 20 ;; --every) echo 10 ;; --fps) echo 25 ;; --freq) echo 1 ;;
+  --integrator) echo rk4 ;; --length) echo 5 ;; --model) echo m.json ;;
+  --mujoco-model) echo "$SRC/bench/mujoco_amphibot_planar_rk4.xml" ;;
+  --objective) echo speed ;; --out) echo "$T/o.csv" ;; --param) echo "segment.length[7]=0.1:0.3" ;;
+  --per-period) echo 1 ;; --periods) echo 3 ;; --pitch-* | --roll-*) echo 5 ;;
+  --preset) echo forward ;; --quadrature) echo gauss ;; --ramp) echo 1 ;; --repeat) echo 1 ;;
+  --seed) echo 1 ;; --servo) echo pd ;; --size) echo 640x360 ;; --snapshots) echo 10 ;;
+  --speed-metric) echo earth ;; --speeds) echo "$T/s.csv" ;; --starts) echo 2 ;;
+  --stop-distance) echo 1 ;; --threads) echo 1 ;; --turn) echo 0 ;; --waves) echo 0.5 ;;
+  --xtol) echo 1e-4 ;; *) echo "?" ;;
+  esac
+}
+opts=$(grep -oh '"--[a-z0-9-]*"' "$SRC"/app/*.c | tr -d '"' | sort -u | grep -v '^--help$')
+for c in swim accel bench "model show" "model check" sweep midlines lateral thrust transient \
+  view animate optimize; do
+  "$LH" $c --help >"$T/help" 2>&1
+  nacc=0
+  for o in $opts; do
+    v=$(optval "$o")
+    "$LH" $c $o $v $o $v --zz-unknown </dev/null >/dev/null 2>"$T/e1"
+    if grep -q -e "unknown option '$o'" -e "unknown argument '$o'" -e "^lighthill [a-z]*: $o is not used" "$T/e1"; then
+      continue # not an option of this command
+    fi
+    nacc=$((nacc + 1))
+    [ "$v" = "?" ] && { bad "$c accepts $o: give it a value in test_cli.sh's optval"; continue; }
+    grep -qE -e "(^|[][ ,(])$o([] ,)=]|$)" "$T/help" || bad "$c accepts $o, which its --help does not document"
+    case "$c $o" in "view --also" | "optimize --param") continue ;; esac # repeatable, documented
+    grep -q "is given twice" "$T/e1" && ok || bad "$c $o $v $o $v: not refused as repeated: $(head -c 200 "$T/e1")"
+  done
+  [ "$nacc" -gt 0 ] || [ "$c" = "model check" ] && ok || bad "$c: no option accepted (is the probe broken?)"
+done
+grep -q "\-\-rtol R .*relative tolerance, dimensionless" "$T/help" && ok || bad "optimize --help: --rtol without its unit"
+
+# a refused time step names the options given, or the defaults used as defaults
+expect 2 "^lighthill swim: \-\-dt: 0.01 s does not resolve the fastest mode of joint" "$LH" swim --dt 0.01
+grep -q "\-\-freq" "$T/err" && bad "swim --dt 0.01 names --freq, which was not given" || ok
+expect 2 "^lighthill swim: the model's gait frequency 1 Hz (no \-\-freq given) with \-\-dt: the period" "$LH" swim --dt 0.1
+expect 2 "^lighthill swim: \-\-freq with the default \-\-dt 0.0005 s: the period 1/200 Hz" "$LH" swim --freq 200
+expect 2 "^lighthill swim: \-\-freq with \-\-dt: the period" "$LH" swim --freq 100 --dt 0.001
+"$LH" model show | sed 's/"kd": 0.25/"kd": 25/' >"$T/kd.json" # a stiff motor
+expect 2 "^lighthill swim: the default \-\-dt 0.0005 s: 0.0005 s does not resolve" "$LH" swim --model "$T/kd.json"
+
+# swim --out: at most 1e7 rows, refused before the run with the size and the way out
+expect 2 "\-\-out: 2e+08 rows .* about 203 GB: at most 1e+07 rows; give \-\-every 21 or more" \
+  "$LH" swim --duration 1e5 --every 1 --out "$T/big.csv"
+expect 2 "about 20.3 GB" "$LH" swim --duration 1e5 --out "$T/big.csv"
+check "a refused time series leaves no file" test ! -e "$T/big.csv"
+
+# bench --mujoco-model: only the model's matched chain (bodies, a planar root, hinges, actuators)
+if "$LH" bench --duration 0.1 --repeat 1 --no-sweep --json | grep -q '"mujoco_realtime_factor": null'; then
+  ok # MuJoCo is not there
+else
+  expect 2 "\-\-mujoco-model: .*mujoco_amphibot_planar_rk4.xml is not the matched chain of the model eel12 (it has 15 bodies, 17 joints and 7 actuators; the model's chain has 25 bodies, 27 joints" \
+    "$LH" bench --model "$SRC/models/eel12.json" --mujoco-model "$SRC/bench/mujoco_amphibot_planar_rk4.xml" --duration 0.1 --repeat 1 --no-sweep
+  expect 0 "" "$LH" bench --model "$SRC/models/eel12.json" --duration 0.1 --repeat 1 --no-sweep --json
+  python3 - "$T/out" <<'PY' && ok || bad "bench on eel12 with the AmphiBot chain: no ratio"
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert o["step_over_mujoco"] is None and "not the matched chain" in o["mujoco"], o
+PY
+  expect 0 "" "$LH" bench --mujoco-model "$SRC/bench/mujoco_amphibot_planar_rk4.xml" --duration 0.1 --repeat 1 --no-sweep --json
+  python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['step_over_mujoco'] > 0" "$T/out" && ok || bad "bench with the matched chain: no ratio"
+fi
+
 finish test_cli

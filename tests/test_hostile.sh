@@ -35,6 +35,21 @@ resume_bad "an ok row without its motor power" "$(echo "$row" | cut -d, -f1-12),
 resume_bad "CR" "$row\\r"
 resume_bad "gait not in the grid" "0.7,25,0.5,0,$(echo "$row" | cut -d, -f5-)"
 grep -q "status is not ok" "$T/err" || grep -q "grid" "$T/err" && ok || bad "the message says why"
+resume_bad "inf for a speed" "$(echo "$row" | cut -d, -f1-4),inf,$(echo "$row" | cut -d, -f6-)"
+resume_bad "-inf for a thrust" "$(echo "$row" | cut -d, -f1-5),-inf,$(echo "$row" | cut -d, -f7-)"
+resume_bad "1e999 (overflows) for a power" "$(echo "$row" | cut -d, -f1-12),1e999,$(echo "$row" | cut -d, -f14-)"
+resume_bad "-1e999 for an efficiency" "$(echo "$row" | cut -d, -f1-19),-1e999,$(echo "$row" | cut -d, -f21-)"
+resume_bad "nan for a torque" "$(echo "$row" | cut -d, -f1-9),nan,$(echo "$row" | cut -d, -f11-)"
+grep -q "efficiency is neither empty nor a finite number" "$T/err" || grep -q "max_motor_torque_nm is neither empty nor a finite number" "$T/err" && ok || bad "a non-finite number: the message names the column"
+# radius_m alone may be inf (a straight path, docs/reproduction.md): such a row is kept
+TURN="--freq 0.6 --amp 25 --waves 0.5 --turn 0.2 --duration 3 --threads 1 --quiet"
+"$L" sweep $TURN --out "$T/tr.csv" 2>/dev/null
+sed -i '2s/^\(\([^,]*,\)\{11\}\)[^,]*,/\1inf,/' "$T/tr.csv"
+check "a turning row with radius inf" test "$(sed -n 2p "$T/tr.csv" | cut -d, -f12)" = inf
+expect 0 "" "$L" sweep $TURN --out "$T/tr.csv"
+check "... is kept on resume" test "$(sed -n 2p "$T/tr.csv" | cut -d, -f12)" = inf
+sed -i '2s/^\(\([^,]*,\)\{11\}\)[^,]*,/\1-inf,/' "$T/tr.csv"
+expect 2 "radius_m is neither empty nor a finite number (or inf: a straight path)" "$L" sweep $TURN --out "$T/tr.csv"
 
 # ---- 2. two sweeps started at once on the same --out: exactly one runs, the files agree ----
 # (runs long enough, about half a second, that the two always overlap)
@@ -133,6 +148,11 @@ expect 1 "stdout" sh -c "'$L' swim --duration 0.1 >/dev/full"
 expect 1 "stdout" sh -c "'$L' accel <'$T/state.json' >/dev/full"
 expect 1 "stdout" sh -c "'$L' bench --duration 0.05 --repeat 1 --json >/dev/full"
 expect 1 "stdout" sh -c "'$L' model show >/dev/full"
+check "model show >/dev/full: one error line" test "$(wc -l <"$T/err")" -eq 1
+"$L" model show >"$T/m.json"
+expect 1 "stdout: No space left on device" sh -c "'$L' model check '$T/m.json' >/dev/full"
+check "model check >/dev/full: one error line ($(cat "$T/err"))" test "$(wc -l <"$T/err")" -eq 1
+expect 2 "stdin is a directory" sh -c "'$L' accel <'$T'"
 expect 1 "stdout" sh -c "'$L' swim --duration 0.1 --json >&-"
 expect 1 "stdout" sh -c "'$L' thrust --out '$T/th.csv' >/dev/full"
 expect 0 "" sh -c "'$L' swim --duration 0.1 --json >/dev/null"
@@ -216,6 +236,23 @@ done
 expect 2 "does not exist" "$L" thrust --out "$T/nodir/x.csv"
 expect 2 "\-\-speeds" "$L" transient --speeds ''
 expect 2 "too long" "$L" swim --out "$T/$(printf '%5000s' | tr ' ' a)"
+# a name of 250 bytes (legal: at most 255) works although FILE.tmp.PID would not fit: the
+# temporary file's name is cut short, and removed on a signal as the others
+mkdir "$T/long"
+N245=$(printf '%245s' | tr ' ' n)
+expect 0 "" "$L" view --duration 1 --quiet --out "$T/long/n$N245.htm"
+expect 0 "" "$L" midlines --out "$T/long/m$N245.csv"
+expect 0 "" "$L" swim --duration 1 --quiet --out "$T/long/s$N245.csv"
+expect 0 "" "$L" sweep --freq 1 --amp 25 --waves 0.5 --duration 2 --quiet --out "$T/long/w$N245.csv"
+check "four outputs of 250 bytes, the sweep's metadata of 255 ($(ls "$T/long" | awk '{ printf "%d ", length($0) }'))" \
+  test "$(ls "$T/long" | awk '{ printf "%d ", length($0) }')" = "250 250 250 250 255 255 "
+"$L" swim --duration 1000 --quiet --out "$T/long/k$N245.csv" &
+p=$!
+sleep 0.3
+check "a long name's short temporary file is there while the run goes" sh -c "ls -a '$T/long' | grep -q '~1\.tmp\.'"
+kill -TERM $p 2>/dev/null
+wait $p 2>/dev/null
+notmp "$T/long"
 chmod 555 "$T/real"
 if [ "$(id -u)" != 0 ]; then expect 2 "not writable" "$L" swim --out "$T/real/x.csv"; fi
 chmod 755 "$T/real"

@@ -45,6 +45,24 @@ check "metadata grid" grep -q '"freq_hz": \[0.4, 0.6, 0.8, 1\]' "$T/r.csv.json"
 check "metadata version" grep -q "\"lighthill_version\": \"$("$L" --version | cut -d' ' -f2)\"" "$T/r.csv.json"
 check "a 1 s run at 0.4 Hz has no full period: status short" \
   sh -c "grep '^0.4,' '$T/r.csv' | grep -q ',,,,,,,,,short$'"
+# a step longer than the span gives the start alone (never the stop in its place)
+grid1() { # grid1 FREQ-RANGE: the freq_hz values of a one-gait-per-freq sweep
+  rm -f "$T/r1.csv" "$T/r1.csv.json"
+  "$L" sweep --freq "$1" --amp 25 --waves 0.5 --duration 0.1 --dt 0.001 --quiet --out "$T/r1.csv" &&
+    cut -d, -f1 "$T/r1.csv" | tail -n +2 | tr '\n' ' '
+}
+check "--freq 1:2:1e308 is 1 Hz alone" test "$(grid1 1:2:1e308)" = "1 "
+check "--freq 1:2:1.5 is 1 Hz alone" test "$(grid1 1:2:1.5)" = "1 "
+check "--freq 1:2:0.7 is 1 and 1.7 Hz" test "$(grid1 1:2:0.7)" = "1 1.7 "
+check "--freq 2:2:1 is 2 Hz" test "$(grid1 2:2:1)" = "2 "
+check "--freq 1:2:1 is 1 and 2 Hz" test "$(grid1 1:2:1)" = "1 2 "
+usage_err "the step 1e-16 is lost in the values' 15 significant digits" --freq 1:1.000000000000001:1e-16 --out "$T/x.csv"
+# the base gait (the model's, 1 Hz) is not run: a --dt too long for it but not for the grid's
+# gaits is taken (DP54: no stiffness limit); too long for a gait of the grid, refused naming it
+"$L" sweep --integrator dp54 --freq 0.1 --amp 25 --waves 0.5 --dt 0.06 --duration 11 --quiet --out "$T/b1.csv" 2>"$T/e"
+check "sweep of 0.1 Hz at dt 0.06 s: not refused for the model's 1 Hz ($(cat "$T/e"))" test "$(tail -n +2 "$T/b1.csv" | cut -d, -f1)" = 0.1
+usage_err "gait nu = 1 Hz, A = 25 deg, k = 0.5, alpha = 0: gait freq: the period" --integrator dp54 --freq 0.1,1 --amp 25 --waves 0.5 --dt 0.06 --out "$T/x.csv"
+usage_err "^lighthill sweep: \-\-dt: 0.01 s does not resolve the fastest mode" --freq 0.1 --dt 0.01 --out "$T/x.csv"
 
 # ---- a sweep cell is exactly the single swim run with the same parameters ----
 "$L" sweep $SMALL --threads 2 --out "$T/a.csv"

@@ -30,6 +30,14 @@ expect 2 "needs a value" "$LH" view --out
 expect 2 "\-\-bogus" "$LH" view --out "$T/bad.html" --bogus
 expect 2 "\-\-length" "$LH" view --out "$T/bad.html" --length 3
 expect 2 "\-\-fps" "$LH" view --out "$T/bad.html" --fps 240 --dt 0.005
+# messages state the true bounds; a page needs at least 2 frames
+expect 2 "\-\-fps: -1 frames/s must be > 0 and <= 240" "$LH" view --out "$T/bad.html" --fps -1
+expect 2 "\-\-length: -1 s must be > 0" "$LH" animate --out "$T/bad.gif" --length -1
+expect 2 "\-\-fps: a frame every 1e+09 s over \-\-duration 10 s is 1 frame: at least 2 are needed (\-\-fps >= 0.1 frames/s" "$LH" view --out "$T/bad.html" --fps 1e-9
+expect 2 "at least 2 are needed" "$LH" view --out "$T/bad.html" --fps 0.09
+expect 0 "" "$LH" view --out "$T/two.html" --fps 0.1 --quiet
+grep -q '"frames": 2,' "$T/two.html" && ok || bad "view --fps 0.1 over 10 s: not 2 frames"
+rm -f "$T/two.html"
 expect 2 "\-\-freq" "$LH" view --out "$T/bad.html" --freq nan
 expect 2 "\-\-duration" "$LH" view --out "$T/bad.html" --duration -1
 expect 2 "more than once\|already given\|twice" "$LH" view --out "$T/bad.html" --fps 10 --fps 20
