@@ -1,7 +1,8 @@
 #!/bin/sh
 # The step check on the command line: a gait period not resolved by the step, or a step beyond
-# what RK4 resolves for the stiffest joint, is bad input (exit 2, naming --freq/--dt and the
-# joint, saying what dt would do), refused before any run; steps that resolve both run.
+# what RK4 resolves for the stiffest joint, is bad input (exit 2, naming --freq and --dt, or the
+# model's frequency and the default dt where they were not given, and the joint, saying what dt
+# would do), refused before any run; steps that resolve both run.
 LH="$1"
 [ -x "$LH" ] || { echo "usage: test_steps.sh path/to/lighthill"; exit 2; }
 . "$(dirname "$0")/harness.sh"
@@ -18,7 +19,8 @@ expect 2 "joint 1" "$LH" swim --dt 0.05
 expect 2 "use dt <=" "$LH" swim --dt 0.05
 expect 2 "\-\-duration" "$LH" swim --dt 1e299 --duration 1e308
 expect 2 "\-\-dt" "$LH" swim --dt 1e299 --duration 1e5
-expect 2 "\-\-freq/\-\-dt" "$LH" swim --dt 0.5 --duration 10
+expect 2 "the model's gait frequency 1 Hz (no \-\-freq given) with \-\-dt: the period 1/1 Hz" "$LH" swim --dt 0.5 --duration 10
+expect 2 "^lighthill swim: \-\-freq with \-\-dt: the period 1/2 Hz" "$LH" swim --freq 2 --dt 0.5 --duration 10
 # K_p = 1e4 N m/rad on every motor: refused at 5e-4 s, runs at 5e-5 s
 "$LH" model show | sed 's/"kp": 50/"kp": 10000/' >"$T/kp.json"
 grep -q '"kp": 10000' "$T/kp.json" && ok || bad "could not write the stiff model"
