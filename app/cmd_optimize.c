@@ -195,6 +195,11 @@ static void opt_header(char* b, size_t n, const lhOptProblem* p) {
   if (o < n) snprintf(b + o, n - o, ",%s,objective,feasible", SWEEP_RESULT_HEADER);
 }
 
+/* A library message without its "optimize: " (the CLI's "lighthill optimize: " names it). */
+static const char* opt_msg(const char* err) {
+  return strncmp(err, "optimize: ", 10) ? err : err + 10;
+}
+
 /* {"name": value, ...} of one row under its header: numbers raw, empty fields null, the status
  * a string. */
 static cJSON* row_object(const char* header, const char* row) {
@@ -421,7 +426,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     goto done;
   }
   if (lh_opt_check(m, &p, err, sizeof(err))) {
-    cli_error(cmd, "%s", err);
+    cli_error(cmd, "%s", opt_msg(err));
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -447,7 +452,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     goto done;
   }
   if (st) {
-    cli_error(cmd, "%s", err);
+    cli_error(cmd, "%s", opt_msg(err));
     rc = st == LH_ERR_ARG ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
     goto done;
   }

@@ -116,6 +116,7 @@ for k in motor.torque_limit motor.saturate 'motor.torque_limit[0]'; do
   expect 2 "cannot be a variable: the torque limit is the constraint" \
     "$LH" optimize --param "$k=0:1" --evals 4 --quiet
   grep -qF "optimize: $k cannot be" "$T/err" && ok || bad "$k: $(cat "$T/err")"
+  grep -q "optimize: optimize:" "$T/err" && bad "the command named twice: $(cat "$T/err")" || ok
 done
 expect 2 "the wave amplitude is 0 at every point.*(speed) is 0 everywhere" \
   "$LH" optimize --amp 0 --evals 4 --quiet
