@@ -89,7 +89,8 @@ typedef struct lhGait {
    * lh_gait_default. */
   double pitch_amp;    /* A_p, rad (the CLI takes degrees) */
   double pitch_waves;  /* k_p, number of pitch waves along the body */
-  double pitch_offset; /* constant pitch set point added to every pitch motor, rad (dive < 0) */
+  double pitch_offset; /* constant pitch set point added to every pitch motor, rad; with pitch
+                        * axes +y (models/eel3d.json) > 0 dives, < 0 climbs (docs/3d.md) */
   double pitch_phase;  /* phi_p, phase of the pitch wave ahead of the yaw wave, rad */
   double roll_amp;     /* rad */
   double roll_waves;   /* number of roll waves */
