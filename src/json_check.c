@@ -38,6 +38,7 @@ typedef struct {
   char* arena;
   size_t narena, caparena;
   int oom;
+  size_t key_nul; /* where the key being read has an escaped NUL, or (size_t)-1 */
 } jP;
 
 /* "LINE: column COL: " + the path of the value being read + what is wrong */
@@ -60,9 +61,12 @@ static int jfail(jP* p, size_t at, int with_path, const char* fmt, ...) {
     } else if (L->cur != (size_t)-1) {
       const jKey* k = &p->keys[L->cur];
       if (pl) path[pl++] = '.';
-      for (size_t c = 0; c < k->len && pl + 4 < sizeof(path); c++) {
+      for (size_t c = 0; c < k->len && pl + 10 < sizeof(path); c++) {
         unsigned char ch = (unsigned char)p->arena[k->off + c];
-        path[pl++] = ch >= 32 && ch != 127 ? (char)ch : '?';
+        if (ch >= 32 && ch != 127)
+          path[pl++] = (char)ch;
+        else /* as the text escapes it */
+          pl += (size_t)snprintf(path + pl, sizeof(path) - pl, "\\u%04X", ch);
       }
       path[pl] = 0;
     }
@@ -147,9 +151,12 @@ static void arena_put(jP* p, const char* b, size_t k) {
   p->narena += k;
 }
 
-/* A string at s[i] == '"'; when key, its decoded bytes go to the arena. */
+/* A string at s[i] == '"'; when key, its decoded bytes go to the arena. An escaped NUL (\u0000)
+ * is refused: the readers (cJSON) end a string at a NUL, so "reactive\u0000x" would read as
+ * "reactive"; a key's is refused by the caller once the whole key is read, to name it. */
 static int jstring(jP* p, int key) {
   p->i++;
+  p->key_nul = (size_t)-1;
   for (;;) {
     if (p->i >= p->n)
       return jfail(p, end_pos(p), 0,
@@ -190,6 +197,13 @@ static int jstring(jP* p, int key) {
           return jfail(p, at, 1, "unpaired UTF-16 surrogate \\u%04X", u);
         p->i += 6;
         u = 0x10000 + ((u - 0xD800) << 10) + (u2 - 0xDC00);
+      }
+      if (u == 0) {
+        if (!key)
+          return jfail(p, at, 1,
+                       "an escaped NUL (\\u0000) inside a string is not allowed (the string "
+                       "would end there)");
+        if (p->key_nul == (size_t)-1) p->key_nul = at;
       }
       if (key) {
         char b[4];
@@ -387,6 +401,11 @@ int lh_json_check(const char* text, size_t len, char* err, size_t errlen) {
       if ((st = jstring(p, 1))) continue;
       k->len = p->narena - k->off;
       L->cur = p->nkeys++;
+      if (p->key_nul != (size_t)-1) {
+        st = jfail(p, p->key_nul, 1,
+                   "an escaped NUL (\\u0000) in a key is not allowed (the key would end there)");
+        continue;
+      }
       skip_ws(p);
       if (p->i >= p->n || p->s[p->i] != ':') {
         st = p->i >= p->n ? jfail(p, end_pos(p), 0,

@@ -77,6 +77,9 @@ echo "{\"r\": $Z14," >"$T/b3.json"
 expect 2 "JSON" sh -c "\"$LH\" accel < \"$T/b3.json\""
 echo "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"hydro\": {\"caudal\": 1}}" >"$T/b4.json"
 expect 2 "caudal" sh -c "\"$LH\" accel < \"$T/b4.json\""
+# an escaped NUL in a key: cJSON alone reads "reactive\u0000x" as "reactive"
+printf '%s' "{\"r\": $Z14, \"rdot\": $Z14, \"eta0\": [0,0,0,0,0,0], \"tau\": $Z14, \"hydro\": {\"reactive\\u0000x\": false}}" >"$T/b5.json"
+expect 2 'hydro.reactive\\u0000x: an escaped NUL' sh -c "\"$LH\" accel < \"$T/b5.json\""
 
 # accel, hybrid: motors' accelerations imposed (rddot, tau null there), springs' torques given;
 # the returned torques, given back as torques, return the imposed accelerations

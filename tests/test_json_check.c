@@ -78,6 +78,13 @@ int main(void) {
       {"{\"a\": 1, \"b\": 2, \"a\": 3}", "1: column 18: a: key given twice"},
       {"{\"x\": {\"a\": 1,\n \"\\u0061\": 2}}", "2: column 2: x.a: key given twice"},
       {"[{\"a\": 1}, {\"b\": [0, {\"c\": 1, \"c\": 2}]}]", "[1].b[1].c: key given twice"},
+      /* an escaped NUL: cJSON would end the string there ("reactive\u0000x" read as
+       * "reactive"); a key is named as the text escapes it */
+      {"{\"h\": {\"reactive\\u0000x\": false}}",
+       "1: column 17: h.reactive\\u0000x: an escaped NUL"},
+      {"{\"name\": \"a\\u0000b\"}", "1: column 12: name: an escaped NUL (\\u0000) inside a string"},
+      {"[\"\\u0000\"]", "[0]: an escaped NUL"},
+      {"{\"\\u0000\": 1}", "1: column 3: \\u0000: an escaped NUL"},
       {"truex", "syntax error"},
       {"nul", "syntax error"},
   };

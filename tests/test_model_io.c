@@ -97,6 +97,9 @@ static const struct {
     {"number_trailing_dot", LH_ERR_PARSE, "motor.kp: invalid number (a digit must follow", 15},
     {"string_raw_tab", LH_ERR_PARSE, "name: control character U+0009", 4},
     {"string_raw_newline", LH_ERR_PARSE, "name: control character U+000A", 4},
+    {"name_escaped_nul", LH_ERR_PARSE, "name: an escaped NUL (\\u0000) inside a string", 4},
+    {"key_escaped_nul", LH_ERR_PARSE,
+     "motor.torque_limit\\u0000x: an escaped NUL (\\u0000) in a key", 15},
     /* structure: header, required and unknown keys */
     {"top_level_array", LH_ERR_MODEL, "top level", 1},
     {"missing_format", LH_ERR_MODEL, "format: required key missing", 1},

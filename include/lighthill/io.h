@@ -36,7 +36,8 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
                         lhModel* out, char* err, size_t errlen);
 
 /* Strict JSON: LH_OK when text[0..len) is exactly one RFC 8259 JSON value with whitespace
- * around it (a leading UTF-8 byte order mark is allowed): valid UTF-8, no NUL byte, no control
+ * around it (a leading UTF-8 byte order mark is allowed): valid UTF-8, no NUL byte (nor an
+ * escaped one, \u0000, in a key or string: cJSON would end the string there), no control
  * character inside a string, numbers in the strict grammar (no 022, 5., +1, .5, inf), nesting at
  * most 64 levels deep, no object with the same key twice. Otherwise LH_ERR_PARSE and err gets
  * "LINE: column COL: [PATH: ]what is wrong" (so that "FILE:" + err reads like the loader's other
