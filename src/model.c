@@ -481,7 +481,13 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
     const double* a = m->jnt_axis[j];
     for (int k = 0; k < 3; k++)
       if ((st = value_rule(f, &it, B_AXIS, a[k], V_ANY))) return st;
-    const double na = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    /* |a| scaled by its largest component: the squares of (1e-300, 0, 0) underflow to 0, which
+     * would read as "0: z" */
+    const double s = fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
+    const double na =
+        s > 0
+            ? s * sqrt((a[0] / s) * (a[0] / s) + (a[1] / s) * (a[1] / s) + (a[2] / s) * (a[2] / s))
+            : 0;
     if (na != 0 && !(na >= 1e-9))
       return fault(f, &it, "jnt_axis",
                    "(%g, %g, %g) is too short to give a direction (|a| = %g, must be >= 1e-9, "

@@ -224,6 +224,36 @@ static void test_rules(void) {
       free(s);
     }
   }
+  /* a joint axis shorter than 1e-9 (and not 0) is refused, however short: the squares of
+   * (1e-300, 0, 0) underflow to 0, the "0: z" axis */
+  {
+    static const double short_axes[][3] = {
+        {1e-300, 0, 0}, {0, -1e-300, 0}, {5e-324, 0, 0}, {1e-160, 1e-160, 1e-160}, {1e-10, 0, 0}};
+    for (size_t i = 0; i < sizeof(short_axes) / sizeof(short_axes[0]); i++) {
+      m = base;
+      memcpy(m.jnt_axis[5], short_axes[i], sizeof(short_axes[i]));
+      lhModelFault f;
+      int st = lh_model_validate(&m, &f);
+      CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(f.field, "jnt_axis") && f.joint == 5 &&
+                     strstr(f.msg, "too short to give a direction"),
+                 "axis %zu (%g, %g, %g): %d '%s'", i, short_axes[i][0], short_axes[i][1],
+                 short_axes[i][2], st, f.msg);
+      char* s = lh_model_to_json(&m);
+      char err[LH_ERRLEN] = "";
+      st = s ? lh_model_load_json(&back, s, strlen(s), "w.json", err, sizeof(err)) : -99;
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "joint.axis[4]: ") && strstr(err, "too short"),
+                 "axis %zu, loaded: %d '%s'", i, st, err);
+      free(s);
+    }
+    static const double good_axes[][3] = {{1e-9, 0, 0}, {0, 0, 0}, {1e6, -1e6, 1e6}, {0, 3, 4}};
+    for (size_t i = 0; i < sizeof(good_axes) / sizeof(good_axes[0]); i++) {
+      m = base;
+      memcpy(m.jnt_axis[5], good_axes[i], sizeof(good_axes[i]));
+      lhModelFault f;
+      CHECK_TRUE(lh_model_validate(&m, &f) == LH_OK, "axis (%g, %g, %g): %s", good_axes[i][0],
+                 good_axes[i][1], good_axes[i][2], f.msg);
+    }
+  }
   /* a NULL model */
   lhModelFault f;
   CHECK_TRUE(lh_model_validate(NULL, &f) == LH_ERR_MODEL && strstr(f.msg, "NULL"), "NULL model");
