@@ -1087,6 +1087,34 @@ static int parse_quadrature(Ctx* c, const cJSON* root, lhModel* m) {
   return LH_OK;
 }
 
+/* gait.pitch_* (gait.roll_*) only for a model with pitch (roll) motors, as the CLI's --pitch-*
+ * (--roll-*): a motor follows the law of the largest component of its unit joint axis (z: yaw,
+ * y: pitch, x: roll; ties to yaw, then pitch; docs/3d.md, Gaits), so on a model without one the
+ * values would be ignored. After lh_model_finalize (the unit axes). */
+static int gait_laws_rule(Ctx* c, const cJSON* root, const lhModel* m) {
+  static const char* k3[8] = {"pitch_amplitude_deg", "pitch_waves",        "pitch_offset_deg",
+                              "pitch_phase_deg",     "roll_amplitude_deg", "roll_waves",
+                              "roll_offset_deg",     "roll_phase_deg"};
+  const cJSON* g = member(root, "gait");
+  if (!g) return LH_OK;
+  int nlaw[2] = {0, 0}; /* pitch motors, roll motors */
+  for (int j = 1; j <= m->njnt; j++) {
+    const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+    nlaw[0] += m->jnt_motor[j] && y > z && y >= x;
+    nlaw[1] += m->jnt_motor[j] && x > z && x > y;
+  }
+  for (int k = 0; k < 8; k++)
+    if (!nlaw[k / 4] && member(g, k3[k])) {
+      c->depth = 0;
+      push(c, "gait");
+      return fail_key(c, k3[k], 0,
+                      "the model has no %s motor (no motor joint's axis is mostly along %s; "
+                      "docs/3d.md, Gaits): remove the key",
+                      k < 4 ? "pitch" : "roll", k < 4 ? "y" : "x");
+    }
+  return LH_OK;
+}
+
 static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   static const char* const keys[] = {"format",  "version",      "name",       "comment", "modules",
                                      "segment", "shaft",        "joint",      "motor",   "spring",
@@ -1159,6 +1187,10 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   char ferr[LH_ERRLEN];
   if (lh_model_finalize(m, ferr, sizeof(ferr))) /* validated: cannot fail */
     return plain_fail(c, LH_ERR_MODEL, 0, "%s", ferr);
+  if ((st = gait_laws_rule(c, root, m))) {
+    m->finalized = 0;
+    return st;
+  }
   return LH_OK;
 }
 

@@ -114,6 +114,7 @@ bad_key "volume.*must be >= 0" 's/"width": 0.040,/"width": 0.040, "volume": -1,/
 bad_key "pitch_offset_deg.*exceeds" 's/"ramp": 1}/"ramp": 1, "pitch_offset_deg": 1e308}/'
 bad_key "axis.*too short" 's/"axis": \["yaw", "pitch"/"axis": [[0, 1e-12, 0], "pitch"/'
 bad_key "axis\[0\].*too short" 's/"axis": \["yaw", "pitch"/"axis": [[1e-300, 0, 0], "pitch"/'
+bad_key "gait.roll_amplitude_deg.*no roll motor" 's/"ramp": 1}/"ramp": 1, "roll_amplitude_deg": 5}/'
 bad_key "not both" 's/"gauss_points": 6,/"gauss_points": 6, "joint": {"axis": "yaw"},/'
 # a file round trip keeps the 3-D values bitwise
 "$LH" model show --model "$EEL" >"$T/rt.json" && "$LH" model show --model "$T/rt.json" >"$T/rt2.json" &&
