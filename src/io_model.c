@@ -1175,15 +1175,22 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   if ((st = parse_motors(c, root, m, &L))) return st;
   if ((st = parse_springs(c, root, m, &L))) return st;
   if ((st = parse_fluid(c, root, m))) return st;
-  for (int j = 0; j <= m->njnt; j++) /* a centre of buoyancy without a volume: the neutral one */
-    if (m->body_buoy[j] && isnan(m->body_volume[j])) m->body_volume[j] = m->body_mass[j] / m->rho_f;
   if ((st = get_int(c, root, "gauss_points", 0, DEF_GAUSS, &m->ngauss))) return st;
   if ((st = parse_quadrature(c, root, m))) return st;
   if ((st = parse_gait(c, root, m))) return st;
 
-  /* the values: the library's rules, named by the file's keys */
+  /* the values: the library's rules, named by the file's keys. A centre of buoyancy without a
+   * volume takes the neutral volume mass / density, computed once the rules passed with 0 there
+   * (so that a density of 0 is blamed, not the infinite volume it would give) */
   lhModelFault fault;
+  int neutral[LH_MAXBODY] = {0}, any_neutral = 0;
+  for (int j = 0; j <= m->njnt; j++)
+    if (m->body_buoy[j] && isnan(m->body_volume[j]))
+      m->body_volume[j] = 0, neutral[j] = any_neutral = 1;
   if (lh_model_validate(m, &fault)) return fault_fail(c, m, &L, &fault);
+  for (int j = 0; j <= m->njnt; j++)
+    if (neutral[j]) m->body_volume[j] = m->body_mass[j] / m->rho_f;
+  if (any_neutral && lh_model_validate(m, &fault)) return fault_fail(c, m, &L, &fault);
   char ferr[LH_ERRLEN];
   if (lh_model_finalize(m, ferr, sizeof(ferr))) /* validated: cannot fail */
     return plain_fail(c, LH_ERR_MODEL, 0, "%s", ferr);

@@ -138,6 +138,11 @@ static const struct {
     {"negative_offset", LH_ERR_MODEL, "joint.offset[3]", 17},
     {"negative_torque_limit", LH_ERR_MODEL, "motor.torque_limit", 15},
     {"negative_density", LH_ERR_MODEL, "fluid.density", 17},
+    /* the neutral volume mass / density of a centre of buoyancy without a volume: the density is
+     * blamed, not the volume it would make infinite */
+    {"zero_density_buoyant", LH_ERR_MODEL, "fluid.density: 0 kg/m^3 must be > 0", 17},
+    {"tiny_density_buoyant", LH_ERR_MODEL,
+     "fluid.density: 9.99989e-321 kg/m^3 is below the bound of 0.001 kg/m^3", 17},
     {"unknown_term", LH_ERR_MODEL, "fluid.terms[1]", 17},
     {"gauss_out_of_range", LH_ERR_MODEL, "gauss_points: 17 is out of range", 17},
     {"quadrature_unknown", LH_ERR_MODEL, "quadrature: unknown quadrature (allowed: gauss, exact)",
