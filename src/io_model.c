@@ -634,24 +634,26 @@ static int get_axes(Ctx* c, const cJSON* obj, int n, const char* items, double (
   return LH_OK;
 }
 
+/* the keys of the file's "segment" group */
+static const char* const segment_keys[] = {"length",
+                                           "mass",
+                                           "first_moment",
+                                           "inertia",
+                                           "height",
+                                           "perimeter",
+                                           "width",
+                                           "inertia_x",
+                                           "inertia_y",
+                                           "volume",
+                                           "centre_of_buoyancy",
+                                           NULL};
+
 static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"length",
-                                     "mass",
-                                     "first_moment",
-                                     "inertia",
-                                     "height",
-                                     "perimeter",
-                                     "width",
-                                     "inertia_x",
-                                     "inertia_y",
-                                     "volume",
-                                     "centre_of_buoyancy",
-                                     NULL};
   const cJSON* g;
   int st = get_obj(c, root, "segment", 1, &g);
   if (st) return st;
   push(c, "segment");
-  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = check_keys(c, g, segment_keys))) return st;
   PerItem len, mass, ms, in, h, P;
   const char* it = "segment, head to tail";
   if ((st = get_per(c, g, "length", L->nseg, it, 1, &len))) return st;
@@ -697,15 +699,17 @@ static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L
   return LH_OK;
 }
 
+/* the keys of the file's "shaft" group */
+static const char* const shaft_keys[] = {"inertia", "mass", "first_moment", "length", NULL};
+
 static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"inertia", "mass", "first_moment", "length", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "shaft", L->nshaft > 0, &g);
   if (st) return st;
   if (!g) return LH_OK;
   push(c, "shaft");
   if (L->nshaft == 0) return fail(c, "this model has no shafts (no \"sea\" modules)");
-  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = check_keys(c, g, shaft_keys))) return st;
   PerItem in, mass, ms, len;
   const char* it = "shaft, i.e. per \"sea\" module";
   if ((st = get_per(c, g, "inertia", L->nshaft, it, 1, &in))) return st;
@@ -723,8 +727,10 @@ static int parse_shafts(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   return LH_OK;
 }
 
+/* the keys of the file's "joint" group */
+static const char* const joint_keys[] = {"offset", "axis", NULL};
+
 static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"offset", "axis", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "joint", 0, &g);
   if (st) return st;
@@ -734,7 +740,7 @@ static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   int gax = 0, gmax = 0;
   if (g) {
     push(c, "joint");
-    if ((st = check_keys(c, g, keys))) return st;
+    if ((st = check_keys(c, g, joint_keys))) return st;
     if ((st = get_per(c, g, "offset", L->njnt, "joint, head to tail", 0, &off))) return st;
     if ((st = get_axes(c, g, L->njnt, "joint, head to tail", ax, &gax))) return st;
     if (gax)
@@ -757,8 +763,11 @@ static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   return LH_OK;
 }
 
+/* the keys of the file's "motor" group */
+static const char* const motor_keys[] = {"kp",       "kd",          "torque_limit",
+                                         "saturate", "speed_limit", NULL};
+
 static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"kp", "kd", "torque_limit", "saturate", "speed_limit", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "motor", L->nmotor > 0, &g);
   if (st) return st;
@@ -767,7 +776,7 @@ static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   m->speed_limit = 0;
   if (!g) return LH_OK;
   push(c, "motor");
-  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = check_keys(c, g, motor_keys))) return st;
   PerItem kp, kd;
   const char* it = "motor joint: \"sea\" and \"motor\" modules";
   if ((st = get_per(c, g, "kp", L->nmotor, it, 1, &kp))) return st;
@@ -789,8 +798,10 @@ static int parse_motors(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   return LH_OK;
 }
 
+/* the keys of the file's "spring" group */
+static const char* const spring_keys[] = {"ke", "de", NULL};
+
 static int parse_springs(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) {
-  static const char* const keys[] = {"ke", "de", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "spring", L->nspring > 0, &g);
   if (st) return st;
@@ -798,7 +809,7 @@ static int parse_springs(Ctx* c, const cJSON* root, lhModel* m, const Layout* L)
   push(c, "spring");
   if (L->nspring == 0)
     return fail(c, "this model has no springs (no \"sea\" or \"passive\" modules)");
-  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = check_keys(c, g, spring_keys))) return st;
   PerItem ke, de;
   const char* it = "spring joint: \"sea\" and \"passive\" modules";
   if ((st = get_per(c, g, "ke", L->nspring, it, 1, &ke))) return st;
@@ -818,8 +829,10 @@ static const struct {
                    {"caudal", LH_HYDRO_CAUDAL},
                    {"resistive", LH_HYDRO_RESISTIVE}};
 
+/* the keys of the file's "fluid" group */
+static const char* const fluid_keys[] = {"density", "cm", "cf", "cd", "terms", "gravity", NULL};
+
 static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
-  static const char* const keys[] = {"density", "cm", "cf", "cd", "terms", "gravity", NULL};
   const cJSON* g;
   int st = get_obj(c, root, "fluid", 0, &g);
   if (st) return st;
@@ -830,7 +843,7 @@ static int parse_fluid(Ctx* c, const cJSON* root, lhModel* m) {
   m->hydro = LH_HYDRO_ALL;
   if (!g) return LH_OK;
   push(c, "fluid");
-  if ((st = check_keys(c, g, keys))) return st;
+  if ((st = check_keys(c, g, fluid_keys))) return st;
   if ((st = get_num(c, g, "density", 0, DEF_RHO, &m->rho_f, NULL))) return st;
   if ((st = get_num(c, g, "cm", 0, DEF_CM, &m->cm, NULL))) return st;
   if ((st = get_num(c, g, "cf", 0, DEF_CF, &m->cf, NULL))) return st;
@@ -1669,6 +1682,77 @@ static int group_items(const Layout* L, const lhModel* m, const char* group, siz
   return 0;
 }
 
+/* The groups of numeric values of the file and their keys (parse_*). */
+static const struct {
+  const char* name;
+  const char* const* keys;
+} value_groups[] = {{"segment", segment_keys}, {"shaft", shaft_keys},   {"joint", joint_keys},
+                    {"motor", motor_keys},     {"spring", spring_keys}, {"fluid", fluid_keys}};
+
+/* A key of the file that the model's JSON leaves out, because its value is the default
+ * (lh_model_to_json writes the 3-D keys, fluid.gravity and motor.speed_limit only when they
+ * differ): added to g (the group) with the model's values, so that it can be set; *node is it.
+ * LH_ERR_ARG, saying why, for a key the file does not have or one that is not numbers. */
+static int absent_key(cJSON* g, const Layout* L, const lhModel* m, const char* key,
+                      const char* group, const char* name, cJSON** node, char* err, size_t errlen) {
+  const char* const* keys = NULL;
+  for (size_t k = 0; k < sizeof(value_groups) / sizeof(value_groups[0]); k++)
+    if (!strcmp(value_groups[k].name, group)) keys = value_groups[k].keys;
+  int known = 0;
+  for (const char* const* k = keys; k && *k; k++) known |= !strcmp(*k, name);
+  if (!known) {
+    msgf(err, errlen,
+         "model key '%s': the model file has no key %s.%s (docs/model-format.md lists them)", key,
+         group, name);
+    return LH_ERR_ARG;
+  }
+  if (!cJSON_IsObject(g)) { /* "shaft", "spring": written when the model has such items */
+    msgf(err, errlen, "model key '%s': this model has no %s", key,
+         !strcmp(group, "shaft")    ? "shafts (no \"sea\" modules)"
+         : !strcmp(group, "spring") ? "springs (no \"sea\" or \"passive\" modules)"
+                                    : "such group");
+    return LH_ERR_ARG;
+  }
+  cJSON* v = NULL;
+  if (!strcmp(group, "fluid") && !strcmp(name, "gravity"))
+    v = cJSON_CreateNumber(m->gravity);
+  else if (!strcmp(group, "motor") && !strcmp(name, "speed_limit"))
+    v = cJSON_CreateNumber(m->speed_limit);
+  else if (!strcmp(group, "segment") && (!strcmp(name, "width") || !strcmp(name, "inertia_x") ||
+                                         !strcmp(name, "inertia_y") || !strcmp(name, "volume"))) {
+    /* one per segment: their values (0: the default: the height, the elliptic section's
+     * inertias); the volume is absent only where no segment has buoyancy: each the neutral
+     * mass / density (with its centre at the centre of mass, the loader's default) */
+    v = cJSON_CreateArray();
+    for (int i = 0; v && i < L->nseg; i++) {
+      const int j = L->seg[i];
+      const double x = !strcmp(name, "width")       ? m->body_width[j]
+                       : !strcmp(name, "inertia_x") ? m->body_inertia_x[j]
+                       : !strcmp(name, "inertia_y") ? m->body_inertia_y[j]
+                                                    : m->body_mass[j] / m->rho_f;
+      cJSON* e = cJSON_CreateNumber(x);
+      if (!e || !cJSON_AddItemToArray(v, e)) {
+        cJSON_Delete(e);
+        cJSON_Delete(v);
+        v = NULL;
+      }
+    }
+  } else {
+    /* joint.axis, segment.centre_of_buoyancy (vectors), motor.saturate (true/false) */
+    msgf(err, errlen,
+         "model key '%s': %s.%s is not a number or a list of numbers (set it in the model file)",
+         key, group, name);
+    return LH_ERR_ARG;
+  }
+  if (!v || !cJSON_AddItemToObject(g, name, v)) {
+    cJSON_Delete(v);
+    msgf(err, errlen, "out of memory");
+    return LH_ERR_NOMEM;
+  }
+  *node = v;
+  return LH_OK;
+}
+
 /* Set the number at key (a.b, a.b[i]) in the tree; an array without [i] gets v everywhere, and
  * a per-item value written once for all items is spread into an array first when [i] is given. */
 static int set_key(cJSON* root, const Layout* L, const lhModel* m, const char* key, double v,
@@ -1704,9 +1788,9 @@ static int set_key(cJSON* root, const Layout* L, const lhModel* m, const char* k
   }
   cJSON* g = cJSON_GetObjectItemCaseSensitive(root, group);
   cJSON* node = cJSON_IsObject(g) ? cJSON_GetObjectItemCaseSensitive(g, name) : NULL;
-  if (!node) {
-    msgf(err, errlen, "model key '%s': the model has no key %s.%s", key, group, name);
-    return LH_ERR_ARG;
+  if (!node && strcmp(group, "gait") && strcmp(group, "modules")) {
+    int st = absent_key(g, L, m, key, group, name, &node, err, errlen);
+    if (st) return st;
   }
   if (!strcmp(group, "gait") || !strcmp(group, "modules")) {
     msgf(err, errlen, "model key '%s': the gait and the module layout are not model values%s", key,
@@ -1763,6 +1847,29 @@ static int set_key(cJSON* root, const Layout* L, const lhModel* m, const char* k
   return LH_OK;
 }
 
+/* Every number of the tree as the shortest text that reads back as its double (fmt_num, as the
+ * writer): cJSON prints 15 digits whenever they read back within an ulp, so a value set (the
+ * optimiser's) or kept would load 1 ulp away. Nonzero when out of memory. The tree is a model
+ * file's: a few levels deep. */
+static int exact_numbers(cJSON* node) {
+  for (cJSON* it = node ? node->child : NULL; it;) {
+    cJSON* next = it->next;
+    if (cJSON_IsNumber(it)) {
+      char s[40];
+      fmt_num(s, sizeof(s), it->valuedouble);
+      cJSON* raw = cJSON_CreateRaw(s);
+      if (!raw) return 1;
+      raw->string = it->string; /* the member's key moves to the new item */
+      it->string = NULL;
+      cJSON_ReplaceItemViaPointer(node, it, raw); /* (cannot fail: it is a child of node) */
+    } else if (exact_numbers(it)) {
+      return 1;
+    }
+    it = next;
+  }
+  return 0;
+}
+
 int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
                         lhModel* out, char* err, size_t errlen) {
   if (err && errlen) err[0] = 0;
@@ -1792,6 +1899,7 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
   int st = LH_OK;
   for (int k = 0; k < n && st == LH_OK; k++)
     st = set_key(root, &L, in, keys[k], values[k], err, errlen);
+  if (st == LH_OK && exact_numbers(root)) st = LH_ERR_NOMEM;
   char* edited = st == LH_OK ? cJSON_PrintUnformatted(root) : NULL;
   cJSON_Delete(root);
   if (st != LH_OK) return st;

@@ -258,6 +258,58 @@ static void test_set_values(const lhModel* m) {
   CHECK_TRUE(st == LH_OK && ja && jm && !strcmp(ja, jm), "an empty edit is the same model");
   free(ja);
   free(jm);
+  /* keys of the file that the model's JSON leaves out at their defaults (fluid.gravity, the 3-D
+   * segment keys, motor.speed_limit): settable all the same, the other items keeping theirs */
+  {
+    const char* k3[] = {"fluid.gravity", "segment.width[2]", "motor.speed_limit",
+                        "segment.inertia_x"};
+    const double v3[] = {5.0, 0.04, 30.0, 1e-4};
+    st = lh_model_set_values(m, 4, k3, v3, a, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK, "keys left out at their defaults: %s", err);
+    if (st == LH_OK) {
+      const int j2 = 4; /* segment item 2 of AmphiBot III is body 4 */
+      CHECK_TRUE(a->gravity == 5.0 && a->body_width[j2] == 0.04 && a->body_width[0] == 0 &&
+                     a->speed_limit == 30.0 && a->body_inertia_x[0] == 1e-4 &&
+                     a->body_inertia_x[a->njnt] == 1e-4 && !a->body_buoy[0],
+                 "gravity %g, width[2] %g, width[0] %g, speed_limit %g, inertia_x %g", a->gravity,
+                 a->body_width[j2], a->body_width[0], a->speed_limit, a->body_inertia_x[0]);
+    }
+    const char* kv[] = {"segment.volume[1]"};
+    const double vv[] = {3e-4};
+    st = lh_model_set_values(m, 1, kv, vv, a, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK && a->body_volume[2] == 3e-4 && a->body_buoy[0] &&
+                   a->body_volume[0] == m->body_mass[0] / m->rho_f,
+               "one volume, the others neutral: %s (%g, %g)", err, a->body_volume[2],
+               a->body_volume[0]);
+    const char* vec[] = {"joint.axis", "segment.centre_of_buoyancy[0]", "motor.saturate"};
+    for (size_t i = 0; i < sizeof(vec) / sizeof(vec[0]); i++) {
+      const double v = 0.1;
+      st = lh_model_set_values(m, 1, &vec[i], &v, a, err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_ARG && strstr(err, vec[i]) &&
+                     strstr(err, "is not a number or a list of numbers"),
+                 "%s refused: %d %s", vec[i], st, err);
+    }
+  }
+  /* the values set and the values kept are the doubles, bit for bit (cJSON alone prints 15 digits
+   * when they read back within an ulp: 52 of these 1000 values, and 0.1 + 0.2, came back 1 ulp
+   * off) */
+  {
+    lhModel* m2 = malloc(sizeof(lhModel));
+    *m2 = *m;
+    m2->cf = 0.1 + 0.2; /* 0.30000000000000004 */
+    m2->body_mass[0] = 0.218 * 1.1;
+    int same = 1, n_set = 0;
+    for (int i = 0; i < 1000; i++) {
+      const char* k = "fluid.cd";
+      const double v = 1.0 + i * 0.0012345678901234567;
+      st = lh_model_set_values(m2, 1, &k, &v, a, err, sizeof(err));
+      same &= st == LH_OK && a->cf == m2->cf && a->body_mass[0] == m2->body_mass[0];
+      n_set += st == LH_OK && a->cd == v;
+    }
+    CHECK_TRUE(same && n_set == 1000, "values set exactly: %d of 1000, kept: %d (%s)", n_set, same,
+               err);
+    free(m2);
+  }
   /* refusals, naming the key */
   const char* bad[] = {"segment.length[8]",  "segment.nothing",    "fluid", "gait.freq",
                        "segment.length[-1]", "segment.length[1]x", "name.x"};

@@ -36,6 +36,14 @@ expect 2 "nope.x" "$LH" optimize --param "nope.x=0:1"
 expect 2 "segment.length\[9\]" "$LH" optimize --param "segment.length[9]=0.1:0.2"
 expect 2 "gait" "$LH" optimize --param "gait.freq=0.5:1"
 expect 2 "twice" "$LH" optimize --param "fluid.cd=1:2" --param "fluid.cd=1:3"
+# a key of the file that the model leaves at its default (eel3d's fluid.gravity, 9.81) is a
+# variable as the others; a key that is not numbers says so
+EEL="$(dirname "$0")/../models/eel3d.json"
+expect 0 "" "$LH" optimize --model "$EEL" --param "fluid.gravity=1:10" --freq 1 --amp 20 \
+  --waves 1 --duration 1 --stop-distance 0 --evals 2 --design 2 --no-constraint
+grep -q "fluid.gravity = " "$T/out" && ok || bad "fluid.gravity: $(head -c 300 "$T/out")"
+expect 2 "joint.axis is not a" "$LH" optimize --model "$EEL" \
+  --param "joint.axis=0:1"
 expect 2 "bounds" "$LH" optimize --freq 0.4:1e4
 expect 2 "unknown option" "$LH" optimize --frobnicate
 mkdir "$T/dir"

@@ -27,11 +27,15 @@ char* lh_model_to_json(const lhModel* m);
 /* A copy of the model `in` with n numeric values of its model file set: keys[k] is a key of the
  * file (docs/model-format.md) as group.key ("fluid.cd", "motor.torque_limit": the one value;
  * "segment.length": every item) or group.key[i] (item i from 0, head to tail: "segment.length[7]",
- * the tail fin of AmphiBot III). The result is the file with those values, loaded again: out is
- * validated and finalized like any loaded model, and a value that breaks a rule gets LH_ERR_MODEL
- * with the loader's message naming the key. LH_ERR_ARG for a key the file does not have (or the
- * gait's and the modules' keys, which are not model values), LH_ERR_NOMEM. in and out may be the
- * same model. */
+ * the tail fin of AmphiBot III); a key the model's file leaves out at its default (fluid.gravity,
+ * motor.speed_limit, segment.width, inertia_x, inertia_y, volume) is set too, its other items
+ * keeping their values (a volume the neutral mass / density). The result is the file with those
+ * values, bit for bit, loaded again: out is validated and finalized like any loaded model, and a
+ * value that breaks a rule gets LH_ERR_MODEL with the loader's message naming the key. LH_ERR_ARG
+ * for a key the file format does not have, one that is not numbers (joint.axis,
+ * segment.centre_of_buoyancy, motor.saturate, fluid.terms), the gait's and the modules' keys
+ * (which are not model values), and a group the model has no items for; LH_ERR_NOMEM. in and
+ * out may be the same model. */
 int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
                         lhModel* out, char* err, size_t errlen);
 
