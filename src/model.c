@@ -22,7 +22,9 @@ static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
 
 int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t errlen) {
   if (nmod < 1 || nmod > LH_MAXMOD)
-    return fail(err, errlen, LH_ERR_MODEL, "modules: %d is out of range 1..%d", nmod, LH_MAXMOD);
+    return fail(err, errlen, LH_ERR_MODEL,
+                "modules: a count of %d modules is out of range (allowed: 1..%d, an int)", nmod,
+                LH_MAXMOD);
   memset(m, 0, sizeof(*m));
   m->nmod = nmod;
   int j = 0, motor = 0;

@@ -9,6 +9,7 @@
 #include "lighthill/lighthill.h"
 
 #include <dirent.h>
+#include <limits.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -323,6 +324,20 @@ static void test_shipped(void) {
   for (int n = 1; n <= LH_MAXMOD; n++) {
     int st = lh_model_amphibot_like(&m, n, err, sizeof(err));
     CHECK_TRUE(st == LH_OK && lh_model_validate(&m, &f) == LH_OK, "amphibot_like(%d): %s", n, err);
+  }
+  /* a count out of range: the message gives the count and the range it must be in */
+  {
+    static const int counts[] = {0, -1, LH_MAXMOD + 1, 1661992960, INT_MIN, INT_MAX};
+    for (size_t i = 0; i < sizeof(counts) / sizeof(counts[0]); i++) {
+      char want[64];
+      snprintf(want, sizeof(want), "%d modules is out of range (allowed: 1..32", counts[i]);
+      int st = lh_model_amphibot_like(&m, counts[i], err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "amphibot_like(%d): %d '%s'", counts[i],
+                 st, err);
+      st = lh_model_layout(&m, counts[i], NULL, err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "layout(%d): %d '%s'", counts[i], st,
+                 err);
+    }
   }
   char dir[4096];
   snprintf(dir, sizeof(dir), "%s/models", src);
