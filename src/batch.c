@@ -629,7 +629,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       if (!inside[w]) { /* lh_state_check names what blew up (and confirms it) */
         double qn[LH_MAXSTATE];
         for (int k = 0; k < nqs; k++) qn[k] = B->qs[k][w];
-        if (lh_state_check(m, qn, nqs, t[w] + o->dt, o->dt, B->lane[w].msg,
+        if (lh_state_check(m, &B->lane[w].gait, qn, nqs, t[w] + o->dt, o->dt, B->lane[w].msg,
                            sizeof(B->lane[w].msg))) {
           retire(B, w, LH_ERR_DIVERGED);
           continue;

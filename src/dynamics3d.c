@@ -429,7 +429,8 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   quat_mul_exp(qn + 3, q0 + 3, u);
   const double nrm = sqrt(qn[3] * qn[3] + qn[4] * qn[4] + qn[5] * qn[5] + qn[6] * qn[6]);
   for (int i = 3; i < 7; i++) qn[i] /= nrm; /* against the drift of rounding */
-  if (lh_state_check(m, qn, nq, t + dt, dt, d->msg, sizeof(d->msg))) return LH_ERR_DIVERGED;
+  if (lh_state_check(m, &d->gait, qn, nq, t + dt, dt, d->msg, sizeof(d->msg)))
+    return LH_ERR_DIVERGED;
   memcpy(d->q, qn, nq * sizeof(double));
   d->time = t + dt;
   return LH_OK;

@@ -141,14 +141,54 @@ LH_CLONES static int bad_entry(const lhModel* m, const double* q, int nq) {
   return worst;
 }
 
-int lh_state_check(const lhModel* m, const double* q, int nq, double t, double dt, char* msg,
-                   size_t len) {
+/* 1 when the divergence at t may be the start of gait g: the law (21) without a smooth start
+ * jumps its set points from 0 at t = 0 (within the first tenth of a period). */
+static int start_jumps(const lhGait* g, double t) {
+  return g && !g->cpg && g->ramp == 0 && g->freq > 0 && t <= 0.1 / g->freq &&
+         (g->amp != 0 || g->pitch_amp != 0 || g->pitch_offset != 0 || g->roll_amp != 0 ||
+          g->roll_offset != 0);
+}
+#define LH_RAMP_HINT "give the gait a smooth start (--ramp, gait.ramp)"
+
+int lh_state_check(const lhModel* m, const lhGait* g, const double* q, int nq, double t, double dt,
+                   char* msg, size_t len) {
   int bad = bad_entry(m, q, nq);
   if (bad < 0) return LH_OK;
   char w[128];
   where(m, bad, w, sizeof(w));
-  snprintf(msg, len, "diverged at t = %.6g s in %s (value %g); try a smaller dt (%g s now)", t, w,
-           q[bad], dt);
+  /* What to change. A step well inside what the stiffest joint needs (lh_stable_dt) is not what
+   * failed: the motion is violent, and most often it is the start of a gait without a smooth
+   * start, whose set points jump at t = 0, against stiff gains; a smaller dt fails the same way. */
+  int j = 0;
+  const double hs = lh_stable_dt(m, &j);
+  const int inside = isfinite(hs) && j >= 1 && dt <= hs / LH_DT_WELL_INSIDE;
+  const int jump = start_jumps(g, t);
+  const char* ramp = LH_RAMP_HINT;
+  char gains[120] = "";
+  if (j >= 1) {
+    const int motor = m->jnt_kind[j] == LH_JOINT_MOTOR;
+    snprintf(gains, sizeof(gains), "joint %d: %s = %g, %s = %g", j, motor ? "K_p" : "K_e",
+             motor ? m->jnt_kp[j] : m->jnt_ke[j], motor ? "K_d" : "D_e",
+             motor ? m->jnt_kd[j] : m->jnt_de[j]);
+  }
+  if (!inside)
+    snprintf(msg, len, "diverged at t = %.6g s in %s (value %g); try a smaller dt (%g s now)%s%s",
+             t, w, q[bad], dt, jump ? ", or, as the gait's set points jump at t = 0, " : "",
+             jump ? ramp : "");
+  else if (jump)
+    snprintf(msg, len,
+             "diverged at t = %.6g s in %s (value %g), with dt = %g s well inside the %.3g s the "
+             "stiffest joint needs (%s): the start is violent, not the step too long: the set "
+             "points jump at t = 0 (amplitude %g deg, no ramp) against these gains; %s, or lower "
+             "the gains or the amplitude",
+             t, w, q[bad], dt, hs, gains, g->amp * 180 / M_PI, ramp);
+  else
+    snprintf(msg, len,
+             "diverged at t = %.6g s in %s (value %g), with dt = %g s well inside the %.3g s the "
+             "stiffest joint needs (%s): the motion is violent: lower the gains, the amplitude or "
+             "the drag, or start more smoothly (a longer ramp: --ramp, gait.ramp); a smaller dt "
+             "helps only where a force other than the joints' is stiff",
+             t, w, q[bad], dt, hs, gains);
   return LH_ERR_DIVERGED;
 }
 
@@ -179,7 +219,8 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
   for (int i = 0; i < nq; i++)
     qtmp[i] = d->q[i] + dt * (rk4_b[0] * k[0][i] + rk4_b[1] * k[1][i] + rk4_b[2] * k[2][i] +
                               rk4_b[3] * k[3][i]);
-  if (lh_state_check(m, qtmp, nq, t + dt, dt, d->msg, sizeof(d->msg))) return LH_ERR_DIVERGED;
+  if (lh_state_check(m, &d->gait, qtmp, nq, t + dt, dt, d->msg, sizeof(d->msg)))
+    return LH_ERR_DIVERGED;
   memcpy(d->q, qtmp, nq * sizeof(double));
   d->time = t + dt;
   return LH_OK;
@@ -322,13 +363,31 @@ int lh_dp54_advance(const lhModel* m, lhData* d, lhDp54* w, double* h, double* e
       t1 = w->t0 + hh;
     }
     if (!(hh >= LH_DP_HMIN)) {
-      char wh[128];
-      where(m, w->worst, wh, sizeof(wh));
-      snprintf(d->msg, sizeof(d->msg),
-               "diverged at t = %.6g s: the DP54 step fell to %.3g s (< %g s) with the error "
-               "still %.3g times the tolerance, largest in %s; the problem is too stiff or "
-               "singular there (rtol = %g, atol = %g)",
-               w->t0, hh, LH_DP_HMIN, w->err, wh, rtol, atol);
+      if (rejected_now) { /* shrunk by rejections: w->err and w->worst are the last attempt's */
+        char wh[128];
+        where(m, w->worst, wh, sizeof(wh));
+        snprintf(d->msg, sizeof(d->msg),
+                 "diverged at t = %.6g s: the DP54 step size fell to %.3g s, below the minimum of "
+                 "%g s, after rejected steps, the last with an error estimate %.3g times the "
+                 "tolerance, largest in %s; the problem is too stiff or singular there (rtol = "
+                 "%g, atol = %g)%s",
+                 w->t0, hh, LH_DP_HMIN, w->err, wh, rtol, atol,
+                 start_jumps(&d->gait, w->t0)
+                     ? "; the gait's set points jump at t = 0: " LH_RAMP_HINT
+                     : "");
+      } else { /* no attempt yet: the step proposed from the start or from the accepted steps */
+        snprintf(d->msg, sizeof(d->msg),
+                 "diverged at t = %.6g s: the DP54 step size %s is %.3g s, below the minimum of "
+                 "%g s, before any attempt; the problem is too stiff there (rtol = %g, atol = "
+                 "%g)%s",
+                 w->t0,
+                 *err_prev > 0 || w->steps > 0 ? "proposed after the last accepted step"
+                                               : "at the start",
+                 hh, LH_DP_HMIN, rtol, atol,
+                 start_jumps(&d->gait, w->t0)
+                     ? "; the gait's set points jump at t = 0: " LH_RAMP_HINT
+                     : "");
+      }
       return LH_ERR_DIVERGED;
     }
     int st = lh_dp54_attempt(m, d, w, t1, rtol, atol);
@@ -351,8 +410,11 @@ int lh_dp54_advance(const lhModel* m, lhData* d, lhDp54* w, double* h, double* e
         char wh[128];
         where(m, bad, wh, sizeof(wh));
         snprintf(d->msg, sizeof(d->msg),
-                 "diverged at t = %.6g s in %s (value %g); try a smaller rtol (%g now)", w->t0 + hh,
-                 wh, w->y1[bad], rtol);
+                 "diverged at t = %.6g s in %s (value %g); try a smaller rtol (%g now)%s",
+                 w->t0 + hh, wh, w->y1[bad], rtol,
+                 start_jumps(&d->gait, w->t0 + hh)
+                     ? ", or, as the gait's set points jump at t = 0, " LH_RAMP_HINT
+                     : "");
         return LH_ERR_DIVERGED;
       }
       return LH_OK;

@@ -173,9 +173,12 @@ static inline void lh_state_blocks(const lhModel* m, int nq, int edge[6]) {
 
 /* LH_OK when the state q (nq entries) at time t is finite and within bounds, else
  * LH_ERR_DIVERGED with msg saying when, where (the entry furthest beyond its bound, joints first)
- * and the step dt. */
-int lh_state_check(const lhModel* m, const double* q, int nq, double t, double dt, char* msg,
-                   size_t len);
+ * and what to change: a smaller dt, or, when dt is already LH_DT_WELL_INSIDE times inside
+ * lh_stable_dt, what is violent (the gait g's jump at the start without a ramp, the gains; g may
+ * be NULL). */
+#define LH_DT_WELL_INSIDE 4
+int lh_state_check(const lhModel* m, const lhGait* g, const double* q, int nq, double t, double dt,
+                   char* msg, size_t len);
 
 /* a . b over 6 entries, summed in index order (lh_observe and the batched kernel share it, so
  * that their powers are bitwise the same). */

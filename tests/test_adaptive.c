@@ -264,11 +264,53 @@ static void test_checks(void) {
   CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "diverged at t =") && strstr(d.msg, "1e-12"),
              "NaN state: status %d, %s", st, d.msg);
   CHECK_TRUE(strstr(d.msg, "CPG oscillator 3") != NULL, "names the entry: %s", d.msg);
+  CHECK_TRUE(strstr(d.msg, "after rejected steps") && strstr(d.msg, "below the minimum of 1e-12 s"),
+             "says the step shrank by rejections: %s", d.msg);
   CHECK_TRUE(d.time == 0 && a.rejected > 10, "no step taken, %ld rejected", a.rejected);
   a = lh_adaptive_default();
   a.rtol = 0;
   CHECK_TRUE(lh_step_adaptive(&m, &d, &a) == LH_ERR_ARG && strstr(d.msg, "rtol"),
              "lh_step_adaptive refuses rtol 0: %s", d.msg);
+}
+
+/* A stiff model (K_p = 1e8 N m/rad) whose gait jumps at t = 0: the first step size is below the
+ * minimum before any attempt, and the message says so (it said "the error still 0 times the
+ * tolerance", of an attempt never made) and names the ramp; with a ramp the run goes. A step size
+ * below the minimum after an accepted step is told as such. */
+static void test_stiff_messages(void) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot3(&m);
+  for (int k = 1; k <= m.njnt; k++)
+    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e8;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  lhGait g = lh_gait_default();
+  g.ramp = 0;
+  lhRunOpts o = lh_run_opts_default();
+  o.integrator = LH_INT_DP54;
+  o.duration = 0.02;
+  lhResult res;
+  int st = lh_run(&m, &d, &g, &o, &res);
+  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "diverged at t = 0 s") &&
+                 strstr(d.msg, "the DP54 step size at the start is") &&
+                 strstr(d.msg, "below the minimum of 1e-12 s, before any attempt") &&
+                 strstr(d.msg, "gait.ramp") && !strstr(d.msg, "times the tolerance"),
+             "K_p = 1e8, no ramp: %d %s", st, d.msg);
+  g.ramp = 1;
+  st = lh_run(&m, &d, &g, &o, &res);
+  CHECK_TRUE(st == LH_OK, "K_p = 1e8 with a ramp: %d %s", st, d.msg);
+  /* lh_step_adaptive: an accepted step, then a proposal below the minimum */
+  lh_model_amphibot3(&m);
+  lh_data_reset(&m, &d, NULL);
+  lhAdaptive a = lh_adaptive_default();
+  a.h = 1e-4;
+  st = lh_step_adaptive(&m, &d, &a);
+  CHECK_TRUE(st == LH_OK, "a first step: %s", d.msg);
+  a.h = 1e-13;
+  st = lh_step_adaptive(&m, &d, &a);
+  CHECK_TRUE(st == LH_ERR_DIVERGED &&
+                 strstr(d.msg, "proposed after the last accepted step is 1e-13 s") &&
+                 !strstr(d.msg, "times the tolerance"),
+             "a proposal of 1e-13 s: %d %s", st, d.msg);
 }
 
 int main(void) {
@@ -277,5 +319,6 @@ int main(void) {
   test_conservation();
   test_target();
   test_checks();
+  test_stiff_messages();
   return check_summary("test_adaptive");
 }

@@ -651,6 +651,44 @@ static void test_divergence_names_joint(void) {
              "the message names a joint, not the head: %s", d.msg);
 }
 
+/* A run that diverges at a dt well inside the stiffest joint's step is not told to take a smaller
+ * dt: stiff motors (K_p = 1e6 N m/rad, stable dt 4.69e-5 s) under a 60 deg gait with no smooth
+ * start spin the head past its bound at any dt (1e-5 s and 2e-7 s alike); the message says the
+ * start is violent and names the ramp, and with a ramp the run goes. At a dt close to the limit a
+ * smaller dt is suggested, with the ramp. */
+static void test_divergence_violent(void) {
+  char err[LH_ERRLEN];
+  lh_model_amphibot3(&m);
+  for (int k = 1; k <= m.njnt; k++)
+    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e6;
+  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  lhGait g = lh_gait_default();
+  g.amp = 60 * M_PI / 180;
+  g.ramp = 0;
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 0.01;
+  lhResult res;
+  const double dts[2] = {1e-5, 2e-7};
+  for (int i = 0; i < 2; i++) {
+    ro.dt = dts[i];
+    int st = lh_run(&m, &d, &g, &ro, &res);
+    CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "diverged at t =") &&
+                   strstr(d.msg, "well inside the 4.69e-05 s") &&
+                   strstr(d.msg, "the set points jump at t = 0") && strstr(d.msg, "gait.ramp") &&
+                   strstr(d.msg, "K_p = 1e+06") && !strstr(d.msg, "smaller dt"),
+               "dt %g: status %d: %s", dts[i], st, d.msg);
+  }
+  ro.dt = 4e-5; /* near the limit: a smaller dt, and the ramp */
+  int st = lh_run(&m, &d, &g, &ro, &res);
+  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "try a smaller dt (4e-05 s now)") &&
+                 strstr(d.msg, "gait.ramp"),
+             "dt 4e-5: status %d: %s", st, d.msg);
+  g.ramp = 0.2;
+  ro.dt = 1e-5;
+  st = lh_run(&m, &d, &g, &ro, &res);
+  CHECK_TRUE(st == LH_OK, "with a ramp of 0.2 s: %d %s", st, d.msg);
+}
+
 /* The step check: RK4 steps that do not resolve the stiffest joint, or a gait period shorter
  * than LH_MIN_STEPS_PER_PERIOD steps, are refused before the run; a step that resolves both
  * runs. */
@@ -852,6 +890,7 @@ int main(void) {
   test_divergence();
   test_run_check();
   test_divergence_names_joint();
+  test_divergence_violent();
   test_observe_then_step();
   test_outputs_after_step();
   test_controls();
