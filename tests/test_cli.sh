@@ -30,6 +30,11 @@ expect 2 "\-\-every" "$LH" swim --every 0
 expect 1 "diverged at t =" "$LH" swim --model "$T/cd100.json" --dt 0.005 --out "$T/div.csv"
 [ ! -e "$T/div.csv" ] && ok || bad "a diverged run left $T/div.csv"
 ls "$T" | grep -q tmp && bad "a diverged run left a temporary file" || ok
+# a divergence at a dt well inside the stiffest joint's step: the start is violent (the set
+# points jump at t = 0 against K_p = 1e6), a ramp is suggested, not a smaller dt
+"$LH" model show | sed 's/"kp": 50/"kp": 1e6/' >"$T/kp1e6.json"
+expect 1 "well inside .* the start is violent.*--ramp" "$LH" swim --model "$T/kp1e6.json" \
+  --dt 1e-5 --amp 60 --duration 0.01
 
 # JSON summary
 expect 0 "" "$LH" swim --json --duration 3 --out "$T/ts.csv" --every 20
