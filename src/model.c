@@ -22,7 +22,9 @@ static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
 
 int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t errlen) {
   if (nmod < 1 || nmod > LH_MAXMOD)
-    return fail(err, errlen, LH_ERR_MODEL, "modules: %d is out of range 1..%d", nmod, LH_MAXMOD);
+    return fail(err, errlen, LH_ERR_MODEL,
+                "modules: a count of %d modules is out of range (allowed: 1..%d, an int)", nmod,
+                LH_MAXMOD);
   memset(m, 0, sizeof(*m));
   m->nmod = nmod;
   int j = 0, motor = 0;
@@ -481,7 +483,13 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
     const double* a = m->jnt_axis[j];
     for (int k = 0; k < 3; k++)
       if ((st = value_rule(f, &it, B_AXIS, a[k], V_ANY))) return st;
-    const double na = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    /* |a| scaled by its largest component: the squares of (1e-300, 0, 0) underflow to 0, which
+     * would read as "0: z" */
+    const double s = fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
+    const double na =
+        s > 0
+            ? s * sqrt((a[0] / s) * (a[0] / s) + (a[1] / s) * (a[1] / s) + (a[2] / s) * (a[2] / s))
+            : 0;
     if (na != 0 && !(na >= 1e-9))
       return fault(f, &it, "jnt_axis",
                    "(%g, %g, %g) is too short to give a direction (|a| = %g, must be >= 1e-9, "

@@ -97,6 +97,9 @@ static const struct {
     {"number_trailing_dot", LH_ERR_PARSE, "motor.kp: invalid number (a digit must follow", 15},
     {"string_raw_tab", LH_ERR_PARSE, "name: control character U+0009", 4},
     {"string_raw_newline", LH_ERR_PARSE, "name: control character U+000A", 4},
+    {"name_escaped_nul", LH_ERR_PARSE, "name: an escaped NUL (\\u0000) inside a string", 4},
+    {"key_escaped_nul", LH_ERR_PARSE,
+     "motor.torque_limit\\u0000x: an escaped NUL (\\u0000) in a key", 15},
     /* structure: header, required and unknown keys */
     {"top_level_array", LH_ERR_MODEL, "top level", 1},
     {"missing_format", LH_ERR_MODEL, "format: required key missing", 1},
@@ -135,6 +138,11 @@ static const struct {
     {"negative_offset", LH_ERR_MODEL, "joint.offset[3]", 17},
     {"negative_torque_limit", LH_ERR_MODEL, "motor.torque_limit", 15},
     {"negative_density", LH_ERR_MODEL, "fluid.density", 17},
+    /* the neutral volume mass / density of a centre of buoyancy without a volume: the density is
+     * blamed, not the volume it would make infinite */
+    {"zero_density_buoyant", LH_ERR_MODEL, "fluid.density: 0 kg/m^3 must be > 0", 17},
+    {"tiny_density_buoyant", LH_ERR_MODEL,
+     "fluid.density: 9.99989e-321 kg/m^3 is below the bound of 0.001 kg/m^3", 17},
     {"unknown_term", LH_ERR_MODEL, "fluid.terms[1]", 17},
     {"gauss_out_of_range", LH_ERR_MODEL, "gauss_points: 17 is out of range", 17},
     {"quadrature_unknown", LH_ERR_MODEL, "quadrature: unknown quadrature (allowed: gauss, exact)",
@@ -145,6 +153,10 @@ static const struct {
     {"gait_zero_freq", LH_ERR_MODEL, "gait.freq", 17},
     {"gait_both_amplitudes", LH_ERR_MODEL, "gait.amplitude_rad", 17},
     {"gait_bad_controller", LH_ERR_MODEL, "gait.controller", 17},
+    {"gait_pitch_no_pitch_motor", LH_ERR_MODEL,
+     "gait.pitch_offset_deg: the model has no pitch motor (no motor joint's axis is mostly along y",
+     17},
+    {"gait_roll_no_roll_motor", LH_ERR_MODEL, "gait.roll_waves: the model has no roll motor", 17},
     {"name_too_long", LH_ERR_MODEL, "name: 64 bytes is too long", 4},
     {"name_control_char", LH_ERR_MODEL, "name: control characters are not allowed", 4},
     {"name_bad_utf8", LH_ERR_PARSE, "name: invalid UTF-8 byte",

@@ -9,6 +9,7 @@
 #include "lighthill/lighthill.h"
 
 #include <dirent.h>
+#include <limits.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -224,6 +225,36 @@ static void test_rules(void) {
       free(s);
     }
   }
+  /* a joint axis shorter than 1e-9 (and not 0) is refused, however short: the squares of
+   * (1e-300, 0, 0) underflow to 0, the "0: z" axis */
+  {
+    static const double short_axes[][3] = {
+        {1e-300, 0, 0}, {0, -1e-300, 0}, {5e-324, 0, 0}, {1e-160, 1e-160, 1e-160}, {1e-10, 0, 0}};
+    for (size_t i = 0; i < sizeof(short_axes) / sizeof(short_axes[0]); i++) {
+      m = base;
+      memcpy(m.jnt_axis[5], short_axes[i], sizeof(short_axes[i]));
+      lhModelFault f;
+      int st = lh_model_validate(&m, &f);
+      CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(f.field, "jnt_axis") && f.joint == 5 &&
+                     strstr(f.msg, "too short to give a direction"),
+                 "axis %zu (%g, %g, %g): %d '%s'", i, short_axes[i][0], short_axes[i][1],
+                 short_axes[i][2], st, f.msg);
+      char* s = lh_model_to_json(&m);
+      char err[LH_ERRLEN] = "";
+      st = s ? lh_model_load_json(&back, s, strlen(s), "w.json", err, sizeof(err)) : -99;
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "joint.axis[4]: ") && strstr(err, "too short"),
+                 "axis %zu, loaded: %d '%s'", i, st, err);
+      free(s);
+    }
+    static const double good_axes[][3] = {{1e-9, 0, 0}, {0, 0, 0}, {1e6, -1e6, 1e6}, {0, 3, 4}};
+    for (size_t i = 0; i < sizeof(good_axes) / sizeof(good_axes[0]); i++) {
+      m = base;
+      memcpy(m.jnt_axis[5], good_axes[i], sizeof(good_axes[i]));
+      lhModelFault f;
+      CHECK_TRUE(lh_model_validate(&m, &f) == LH_OK, "axis (%g, %g, %g): %s", good_axes[i][0],
+                 good_axes[i][1], good_axes[i][2], f.msg);
+    }
+  }
   /* a NULL model */
   lhModelFault f;
   CHECK_TRUE(lh_model_validate(NULL, &f) == LH_ERR_MODEL && strstr(f.msg, "NULL"), "NULL model");
@@ -293,6 +324,20 @@ static void test_shipped(void) {
   for (int n = 1; n <= LH_MAXMOD; n++) {
     int st = lh_model_amphibot_like(&m, n, err, sizeof(err));
     CHECK_TRUE(st == LH_OK && lh_model_validate(&m, &f) == LH_OK, "amphibot_like(%d): %s", n, err);
+  }
+  /* a count out of range: the message gives the count and the range it must be in */
+  {
+    static const int counts[] = {0, -1, LH_MAXMOD + 1, 1661992960, INT_MIN, INT_MAX};
+    for (size_t i = 0; i < sizeof(counts) / sizeof(counts[0]); i++) {
+      char want[64];
+      snprintf(want, sizeof(want), "%d modules is out of range (allowed: 1..32", counts[i]);
+      int st = lh_model_amphibot_like(&m, counts[i], err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "amphibot_like(%d): %d '%s'", counts[i],
+                 st, err);
+      st = lh_model_layout(&m, counts[i], NULL, err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "layout(%d): %d '%s'", counts[i], st,
+                 err);
+    }
   }
   char dir[4096];
   snprintf(dir, sizeof(dir), "%s/models", src);
