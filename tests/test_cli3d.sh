@@ -16,10 +16,10 @@ expect 2 "\-\-pitch-waves" "$LH" swim --model "$EEL" --pitch-waves 1e9 --duratio
 expect 2 "\-\-pitch-phase" "$LH" swim --model "$EEL" --pitch-phase 1000 --duration 1
 expect 2 "given twice" "$LH" swim --model "$EEL" --pitch-amp 1 --pitch-amp 2
 expect 2 "no pitch motor" "$LH" swim --pitch-amp 10 --duration 1
-# a model file's pitch law on a planar model: refused as the option is (lh_gait_model_check)
+# a model file's pitch law on a planar model: refused at load, naming the key and its line
 "$LH" model show | sed 's/"amplitude_deg": *25/"amplitude_deg": 25, "pitch_amplitude_deg": 5/' >"$T/pitch2d.json"
 expect 0 "" grep -q pitch_amplitude_deg "$T/pitch2d.json"
-expect 2 "gait pitch_amp: 5 deg, but the model amphibot3 has no pitch motor" "$LH" swim --model "$T/pitch2d.json" --duration 1
+expect 2 "pitch2d.json:[0-9]*: gait.pitch_amplitude_deg: the model has no pitch motor" "$LH" swim --model "$T/pitch2d.json" --duration 1
 expect 2 "no pitch motor" "$LH" lateral --model "$T/pitch2d.json" --out "$T/lat2d.csv"
 expect 2 "\-\-integrator dp54: a 3-D model runs with \-\-integrator rk4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
 expect 2 "\-\-servo ideal: a 3-D model runs with \-\-servo pd only" "$LH" swim --model "$EEL" --servo ideal --duration 1
