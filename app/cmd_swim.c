@@ -410,7 +410,7 @@ int cmd_swim(int argc, char** argv) {
       }
     if (isfinite(res.radius) && g.turn != 0)
       printf("  turning radius      %.4f m (circle fit from 3T)\n", res.radius);
-    if (out) printf("  time series         %s\n", out);
+    if (out) printf("  time series         %s\n", csv_stdout ? "standard output" : out);
   }
 done:
   free(m);

@@ -1,5 +1,7 @@
 """A 3-D model from Python (docs/3d.md): the 7-entry pose and 6-entry twist views, the unit
 quaternion after steps, the planar model's views unchanged."""
+import json
+
 import numpy as np
 
 import lighthill as lh
@@ -155,3 +157,18 @@ def test_3d_option_errors_name_the_option(root):
         assert not isinstance(e.value, lh.GaitError) and "LH_INT" not in str(e.value)
     with pytest.raises(lh.OptionError, match="'pd'"):
         lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0, servo="ideal")
+
+
+def test_3d_drift_as_cli(root, cli, tmp_path):
+    """A robot much heavier than the water sinks: swim() says so as the CLI does (status and
+    warnings "drift"), and keeps the period's values (a drift is no short run)."""
+    text = open(root + "/models/eel3d.json").read()
+    heavy = text.replace('"width": 0.040,', '"width": 0.040, "volume": 1.09e-4,')
+    assert heavy != text
+    path = tmp_path / "heavy.json"
+    path.write_text(heavy)
+    r = lh.swim(lh.Model.load(str(path)), duration=4)
+    j = json.loads(cli("swim", "--model", path, "--duration", 4, "--json"))
+    assert r.status == j["status"] == "drift" and r.warnings == j["warnings"] == ["drift"]
+    assert r.speed == j["speed"] and np.isfinite(r.speed)
+    assert r.exceeds_torque_limit is j["exceeds_torque_limit"]
