@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill quick start: installs the Debian packages it needs (if missing), builds with CMake,
 # then runs what you ask for.
 #   ./build.sh swim [OPTIONS]   the main job: the built-in AmphiBot III swimming (lighthill swim)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill accel's input parser (see accel_input.h). */
 #include "accel_input.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The stdin of lighthill accel, parsed without the rest of the command (a fuzz target calls it:
  * tests/fuzz/fuzz_accel.c). */
 #ifndef LH_ACCEL_INPUT_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Shared helpers of the lighthill command-line tool (see cli.h). */
 #include "cli.h"
 

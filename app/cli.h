@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Shared helpers of the lighthill command-line tool. Exit codes: 0 ok, 1 a run failed
  * (divergence, I/O), 2 bad usage or bad input. All errors go to stderr as
  * "lighthill CMD: what is wrong". */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Shared helpers of the lighthill command-line tool (see cli.h): standard output as an output
  * ("-"), the inputs no output may overwrite, the shipped models found by name. */
 #include "cli.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill accel: forward dynamics at one state, JSON in, JSON out. */
 #include <cjson/cJSON.h>
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill bench: what the simulator costs, measured in one run and given as ratios (a
  * benchmark, not a test): right-hand sides per second, the real-time factor of plain stepping, of
  * a full run with observables, of batched runs per robot, the default sweep's wall time on all

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The experiments of the paper's section 5 (docs/reproduction.md):
  *   sweep      a grid of gaits on all cores into a resumable CSV (5.3.1 forward, 5.3.2 turning)
  *   midlines   midline snapshots over one cycle (Figs. 8, 12)

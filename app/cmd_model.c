@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill model: print a model as a model file, or check a model file and print what it
  * derives (docs/model-format.md). */
 #include "cli.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill optimize: the fastest (or cheapest) gait within bounds under the servo's torque limit
  * (lh_optimize, docs/optimize.md). Parses, prints and writes; the library does the work. */
 #include <cjson/cJSON.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill swim: one gait, a readable summary or one JSON object, an optional time series. */
 #include <math.h>
 #include <stdlib.h>

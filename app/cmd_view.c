@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill view and lighthill animate: a run recorded at a frame rate (lh_record), written as
  * one self-contained HTML page (the template app/viewer.html, embedded at build time, with the
  * recording as JSON) or rendered into an MP4 or GIF by the Python package's renderer

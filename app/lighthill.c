@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill: command-line front end. Thin: parse, call the library, write files, exit codes. */
 #include <stdio.h>
 #include <string.h>

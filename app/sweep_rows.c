@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The row parser of a sweep CSV (see sweep_rows.h). */
 #include "sweep_rows.h"
 

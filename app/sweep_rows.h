@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The rows of a lighthill sweep CSV (docs/reproduction.md), checked one by one when a sweep is
  * resumed; separate from the command so that a fuzz target can call it
  * (tests/fuzz/fuzz_sweep_rows.c). */

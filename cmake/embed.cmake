@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Embed a text file into a C source as a NUL-terminated byte array (run at build time):
 #   cmake -DIN=app/viewer.html -DOUT=viewer_html.c -DNAME=lh_viewer_html -P cmake/embed.cmake
 # gives  const unsigned char NAME[] = {...};  const unsigned long NAME_len = <bytes, no NUL>;

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The cost of Simulation.step() from Python next to the C step cost of `lighthill bench`
 (AmphiBot III, RK4, dt = 5e-4 s, the default gait). Best of several repeats of each.
 

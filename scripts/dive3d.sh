@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # The 3-D eel diving, level and climbing (docs/3d.md): three `lighthill swim` runs of
 # models/eel3d.json with a constant pitch offset of +1, 0 and -1 deg, their time series as CSV,
 # and the figure of the 3-D paths and depth against time (scripts/plot_dive3d.py).

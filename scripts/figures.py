@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Draw the analogues of the paper's Figs. 7-13 from the CSVs of scripts/reproduce.sh.
 
 usage: /usr/bin/python3 scripts/figures.py DATA_DIR [FIG_DIR]

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Fuzz the parsers of hostile input: scripts/fuzz.sh [SECONDS]   (default 60, split between the
 # targets so that the whole run takes about SECONDS):
 #   fuzz_model       the model-file loader (tests/fuzz/fuzz_model.c, seeds tests/fuzz/corpus/)

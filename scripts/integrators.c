@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The trade-off table of docs/integrators.md: the default gait, 10 s, RK4 at several steps and
  * DP54 at several tolerances, against RK4 at 5e-4 s. Build against a build tree:
  *   cc -O2 -ffp-contract=off -Iinclude -Ibuild/include scripts/integrators.c \

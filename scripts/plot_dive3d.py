@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The figure of scripts/dive3d.sh: the 3-D head paths of the eel diving, level and climbing
 (matplotlib 3-D) and their depth z against time, from the documented swim CSV columns (t, x, y,
 z, pitch; docs/file-formats.md). Prints the steady depth rates (last 10 s).

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Reproduce the simulations of paper section 5 (Figs. 7-13) and draw their analogues.
 #
 # usage: scripts/reproduce.sh DIR [LIGHTHILL]

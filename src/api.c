@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Small services of the public API: version, state layout, model counts, struct sizes and the
  * offsets that bindings use to view lhData without copying. */
 #include "internal.h"

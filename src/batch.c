@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Batched runs: LH_BATCH_WIDTH robots of one planar model, each with its own gait, advanced in
  * lockstep in a structure-of-arrays layout (every quantity q[k][w], lane w innermost) so that the
  * compiler vectorises the lanes. Each lane performs exactly the operations of the scalar pipeline

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Controller (paper section 5.2): the gait law (21) and the CPG (23) as corrected in
  * docs/conventions.md, the PD law (22) on the motors and the springs Gamma_j = -K_e r_j (- D_e
  * rdot_j). */

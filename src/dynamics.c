@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Floating-base recursive Newton-Euler forward dynamics (paper section 4), with the corrections
  * of docs/conventions.md: the start of the backward recursion, H_j^{-1} in the forward recursion
  * and the head acceleration (20) on the in-plane coordinates.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The 3-D path (docs/3d.md): the recursion of section 4 in full 6x6 form with joint axes a_j
  * (A_j = (0, a_j)), the 3-D fluid forces of elliptic sections (caudal (15), resistive (16); the
  * reactive (11) terms are folded into body_Mtot3), gravity and buoyancy, and the head pose as a

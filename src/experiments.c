@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Experiments of section 5: the midline of the robot, and lh_run with per-period statistics
  * (earth-frame speed, docs/conventions.md, Cruising speed; the head-frame mean of the paper's
  * formula, peak torque). */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Hydrodynamic wrenches that are not folded into the inertias (paper section 3.3).
  * The reactive body forces -M_react eta_dot - beta_react live in the recursion through
  * body_Mtot and the Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)). Everything here is

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The pipeline and the integrators: controller -> kinematics -> hydrodynamics -> recursion,
  * then classical RK4 (a Butcher tableau as data) with a fixed step, or the embedded
  * Dormand-Prince 5(4) pair (its tableau as data) with a PI step-size controller and dense output

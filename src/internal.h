@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Internal stages of the pipeline (not part of the public API). */
 #ifndef LH_INTERNAL_H
 #define LH_INTERNAL_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Model files: JSON <-> lhModel (docs/model-format.md).
  *
  * Loading goes: size and NUL checks, cJSON parse (syntax errors get a line and column from the

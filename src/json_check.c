@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Strict JSON (RFC 8259) validation, before cJSON (which is lenient) parses a text: see
  * lh_json_check in lighthill/io.h. One pass, no recursion: the nesting is an explicit stack of at
  * most LH_JSON_MAXDEPTH levels, and the keys of the open objects are kept (decoded) so that a key

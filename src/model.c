@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Model: layout, the built-in AmphiBot III (Table 1, section 5.2.2), validation and the derived
  * constants (added inertia (11) corrected as in docs/conventions.md, Added inertia (11), C_1, C_2,
  * Gauss-Legendre rule). */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The derived constants of the 3-D path (docs/3d.md): unit joint axes, the rigid inertias with the
  * full rotational inertia, the added inertia (11) of elliptic sections, the resistive
  * coefficients across b, the net weights of gravity and buoyancy, and the choice of path. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lh_sweep_mpi: a sweep dealt by rank 0 to the ranks of a communicator (liblighthill_mpi, on top
  * of the public API of liblighthill: lh_sweep, lh_run_batch, lh_run_experiment).
  *

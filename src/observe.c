@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Observables: energies, impulse, powers and the thrust split of Fig. 10, at the current state. */
 #include "internal.h"
 #include "trig.h"

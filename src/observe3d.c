@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Observables and services of the 3-D path (docs/3d.md): energies, impulse, powers and the
  * thrust split (horizontal components and the vertical ones apart), the head pose, lh_accel3d. */
 #include "internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Gait optimisation (docs/optimize.md): a Latin-hypercube design, then COBYLA local runs from its
  * best distinct points, with the servo's torque limit as an inequality constraint.
  *

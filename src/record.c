@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Recordings: the midline (and the thrust components) at a fixed frame interval of a run, and
  * the statistics of every completed period: what animations and the viewer draw. */
 #include "lighthill/experiments.h"

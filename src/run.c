@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Runs and per-run metrics: cruising speed (docs/conventions.md, Cruising speed), period-mean
  * thrust split (Fig. 10), peak motor torque, turning radius by a least-squares circle fit
  * (section 5.3.2). */

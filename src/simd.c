@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The scalar pipeline's independent work done LH_VW at a time (src/simd.h), bitwise what the
  * one-by-one code gives: sin and cos of several arguments (lh_sincos_kernel of src/trig.h) and the
  * Gauss sums of the lateral drag (16) over several segments. The ISA is chosen at run time

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The lanes of the batched kernel and of the scalar pipeline's grouped sines as GCC vectors of
  * LH_VW doubles (lane w = element w). Element-wise IEEE operations are those of the scalar
  * code, in the same order (-ffp-contract=off holds for vector operations too), so every lane's

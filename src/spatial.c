@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Spatial algebra (paper section 3.2, eqs. (2)-(7)); see spatial.h. */
 #include "spatial.h"
 

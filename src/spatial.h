@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Spatial (6-D) algebra, twists and wrenches linear first: eta = (V, Omega), F = (f, c).
  * 6x6 matrices are row-major double[36]. Pure functions, output first (lhu_ prefix). */
 #ifndef LH_SPATIAL_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* sin and cos of the pipeline, one implementation for the scalar and the batched paths: branch-
  * free (so that the compiler vectorises it across lanes), deterministic (no libm variant chosen
  * by the processor), within about one ulp of the exact value.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
 foreach(t spatial hydro physics json_check quadrature adaptive trig)
   add_executable(test_${t} test_${t}.c)
@@ -264,3 +265,5 @@ set_tests_properties(animate PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LH_FFPROBE=${LH_FFPROBE};LH_PYTHON=${_lh_view_py};LH_ANIMATE_GIF=${_lh_gif};LH_ANIMATE_MP4=${_lh_mp4};LH_REQUIRE_VIEW=${_lh_anim_req}")
 # The 3-D command line and model keys (docs/3d.md).
 add_test(NAME cli3d COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli3d.sh $<TARGET_FILE:lighthill_cli> ${CMAKE_SOURCE_DIR})
+# Every source file names the licence (LICENSE: MIT) in an SPDX line.
+add_test(NAME licence COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_licence.sh ${CMAKE_SOURCE_DIR})

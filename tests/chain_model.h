@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* A planar test chain whose every body is a segment with mass and length (stiff motor and passive
  * joints, one sea module): in the AmphiBot layout a massless shaft sits at each spring joint's
  * origin, which zeroes some coupling terms of the recursion; here none is zero. Shared by the

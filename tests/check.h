@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* A zero-dependency test harness: CHECK_NEAR / CHECK_TRUE record failures; main returns
  * check_summary(), which prints "N passed, N failed" and the exit status. */
 #ifndef LH_CHECK_H

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The shell tests' harness, sourced by tests/test_*.sh: a temporary directory $T (removed at
 # exit), pass/fail counters, and
 #   ok / bad MESSAGE             count a check (bad prints FAIL: MESSAGE on stderr)

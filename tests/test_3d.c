@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The 3-D path (docs/3d.md): the planar model through it equals the planar kernel; conservation of
  * impulse and energy in an ideal fluid; sinking with added mass in closed form; roll restoring by
  * the centre of buoyancy; mirror symmetry about the vertical plane; the gaits' depth control. */

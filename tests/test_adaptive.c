@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The Dormand-Prince 5(4) integrator (docs/integrators.md): the order of the fixed-step 5th-order
  * solution and of the error estimate, the continuous extension against RK4's samples, the error
  * falling with rtol, conservation in an ideal fluid within a bound that scales with rtol, the

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill animate: the options (exit 2 naming the input), the output path checks, a failing
 # renderer (exit 1, nothing written, nothing clobbered), and the MP4 and GIF it writes: the frame
 # count and the frame size that ffprobe reads.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Batched runs (lh_run_batch) against the scalar run (lh_run_experiment), bit for bit: every
  * field of every result, for gaits that cruise, turn, ramp, use the CPG, stop at a distance, are
  * refused by the step check, or diverge; for partial batches; for every shipped model and for the

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # build.sh, the quick start CI runs: `./build.sh swim` then `./build.sh test` compile with the same
 # flags (the second recompiles nothing), a held apt lock is waited for, and GCC's note on the
 # 32-byte vector ABI is not printed. build.sh runs with cmake, apt-get, dpkg-query, sudo and sleep

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # The command line: --help everywhere, clear errors with exit status 2 naming the option,
 # divergence with exit status 1 and no partial output, the JSON and CSV outputs.
 LH="$1"

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # The 3-D command line (docs/3d.md): the pitch-wave options, the 3-D model keys and their errors,
 # swim --json / --out on a 3-D model, --3d on a planar one.
 LH="$1"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Cross-check of the recursive forward dynamics lh_accel (paper section 4) against a
  * non-recursive formulation of the same equations of motion (a "composite" mass matrix built from
  * body Jacobians, as in the composite-rigid-body algorithm).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Tests of the section-5 measurements: the circle fit of the turning radius (lh_circle_fit), the
  * midline (lh_midline) and the per-period statistics of lh_run_experiment.
  *

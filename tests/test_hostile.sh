@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Hostile input to the command line (the findings of the hostile-input issue): every case must
 # end with exit 0/1/2 as documented, a message naming the option, file or key, and no crash,
 # hang, partial or clobbered file.  usage: test_hostile.sh PATH/TO/lighthill

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Closed forms of the fluid terms (docs/conventions.md), AmphiBot III values. */
 #include <string.h>
 

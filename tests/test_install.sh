@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Install the build tree into a temporary prefix, then build examples/c/swim.c against the
 # installed tree (pkg-config, shared and --static; CMake find_package) and run each without
 # LD_LIBRARY_PATH where docs/api.md says that works; check that only lh_* symbols are exported,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lh_json_check (src/json_check.c): strict RFC 8259 JSON, the rules cJSON alone does not keep. */
 #include <stdlib.h>
 #include <string.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Model files: every rule of the loader has a bad file in tests/bad_models/ whose
  * message must name the file, the key and the line; the writer's output loads back bitwise
  * identical; models/amphibot3.json is the built-in model; the shipped models swim head first;

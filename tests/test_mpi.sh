@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill sweep over MPI ranks (docs/mpi.md): the finished file is byte for byte the file of a
 # single-process sweep for any number of ranks and threads per rank; a job killed mid-sweep (all
 # of it, or one rank) leaves a file that a rerun resumes to the same bytes; more ranks than gaits;

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lh_sweep_mpi (liblighthill_mpi) through its API, run under mpiexec on 1 and 3 ranks: every
  * result bitwise lh_sweep's (law and CPG gaits, mixed batches, a refused gait and its message),
  * each gait delivered once, on 1 or 2 threads a rank; a callback that stops the sweep; rank 0

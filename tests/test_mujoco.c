@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Cross-check of the rigid-body part of lh_accel (hydrodynamics off) against MuJoCo 2.2.
  *
  * The same chain is written as MJCF: body "b0" (the head) has a planar floating base in the world

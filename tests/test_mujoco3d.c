@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Cross-check of the rigid-body part of the 3-D path (lh_accel3d, hydrodynamics off) against
  * MuJoCo at random non-planar states: chains with yaw, pitch, roll and oblique joint axes, a free
  * head (heave, roll and pitch rates), and gravity on the bodies' weights.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # No fused multiply-add in the shipped library. The pipeline's results are bitwise the same on
 # every processor (and every batched lane is bitwise its scalar run) only because each product and
 # sum rounds on its own (-ffp-contract=off). GCC's vectorisers can still emit FMA forms (such as

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lh_optimize and lh_model_set_values: the constraint is kept and active where it should be, the
  * optimum beats a fine scan of the same problem, the same problem gives the same evaluations on 1
  * and 2 threads, model values are set by their file keys, and bad problems are refused. */

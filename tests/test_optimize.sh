@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill optimize on the command line: bad options are refused (exit 2, naming them), a small
 # search gives valid JSON and a CSV of one row per evaluation, identical on 1 and 2 threads, and
 # the default search beats the best gait of the default 100-gait sweep that keeps the servo limit,

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill optimize over MPI ranks (docs/optimize.md, docs/mpi.md): the CSV of every evaluation
 # and the JSON result are those of a single process, for 1, 2 and 3 ranks and more ranks than
 # local runs; bad input and --help under mpirun end every rank.

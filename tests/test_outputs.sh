@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # What the CLI writes and reads: '-' as standard output (and where it is refused), no output over
 # an input, shipped models by name (lighthill model list), view --recording, sweep --json, JSON
 # numbers in their shortest exact text.

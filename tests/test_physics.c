@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Physics of the whole pipeline: conservation in an ideal fluid, the power balance, symmetry,
  * invariance, the order of RK4, a closed-form glide, head-first swimming, another m, the planar
  * kernel against the general 6x6 path, and the CPG converging to the gait law. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The exact resistive integrals (docs/conventions.md, Exact resistive integrals):
  * - lh_absq_moments against an independent reference: the integral split at the root and
  *   16-point Gauss-Legendre on each side, all in long double (on each side the integrand is a

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Spatial algebra against hand-built matrices (paper eqs. (2)-(7), (11) as in docs/conventions.md,
  * Added inertia (11)). */
 #include <stdlib.h>

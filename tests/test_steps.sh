@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # The step check on the command line: a gait period not resolved by the step, or a step beyond
 # what RK4 resolves for the stiffest joint, is bad input (exit 2, naming --freq and --dt, or the
 # model's frequency and the default dt where they were not given, and the joint, saying what dt

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Tests of lighthill sweep, midlines, lateral, thrust and transient (paper section 5).
 # usage: test_sweep.sh PATH/TO/lighthill
 # Prints "N passed, N failed"; exits 1 on a failure.

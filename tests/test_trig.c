@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* The pipeline's sin and cos (src/trig.h) against long double references: at most 2 ulp on the
  * ranges the physics uses (joint angles, CPG phases, the gait law's phase over long runs), the
  * libm fallback beyond LH_TRIG_MAX, exact values where they are exact, NaN in, NaN out. Prints

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lh_model_validate, the one set of model rules: each rule broken once in the built-in AmphiBot
  * III (one field of one item) gives LH_ERR_MODEL with the right field, body, joint and module and
  * a message naming the field; lh_model_finalize and lh_gait_check say the same; the same broken

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # lighthill view: the options (exit 2 naming the input), the output path checks, the page (the
 # recording embedded as JSON, escaped), and the page in headless Chromium: two screenshots at two
 # times differ (the body moved), the script ran to the requested frame, the console is empty.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A program built against an installed lighthill (find_package):
 #   cmake -S examples/c -B build-example -DCMAKE_PREFIX_PATH=/where/lighthill/is/installed
 # (sweep_mpi too when lighthill was built with MPI and MPI is found: the component mpi)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Sweep 12 gaits of AmphiBot III over the ranks of MPI_COMM_WORLD (lh_sweep_mpi) and print, on
  * rank 0, the fastest. Build against an installed lighthill built with MPI:
  *   cc sweep_mpi.c $(pkg-config --cflags --libs lighthill-mpi) -o sweep_mpi

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Swim AmphiBot III with the default gait of the paper (nu = 1 Hz, A = 25 deg, k = 0.5) for 10 s
  * and print the cruising speed. Build against an installed lighthill:
  *   cc swim.c $(pkg-config --cflags --libs lighthill) -o swim

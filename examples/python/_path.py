@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Let the examples run from a source tree without installing: put ../../python on sys.path
 when `import lighthill` would not work otherwise."""
 import os

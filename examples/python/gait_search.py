@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """A gait search: the frequency and amplitude that maximise AmphiBot III's cruising speed while
 the peak motor torque stays within the servo limit (0.57 N m), by Nelder-Mead
 (scipy.optimize.minimize) over lighthill.swim. Gaits beyond the limit are penalised in

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """A speed map of AmphiBot III (paper 5.3.1): cruising speed over wave frequency x amplitude at
 one number of waves, from lighthill.sweep, as a PNG. Gaits beyond the servo torque limit are
 marked with a cross.

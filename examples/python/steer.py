@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Closed-loop steering from Python: AmphiBot III swims to a goal point. Once per period the
 heading (the direction of the head's displacement over that period) is compared with the bearing
 of the goal, and the gait's turning offset alpha is set from the heading error (a proportional

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill experiments: the measurements of the paper's section 5 on top of lh_run.
  *
  * - lh_midline: the robot's midline (the polyline of Figs. 8, 12, 13) at the current state;

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill model files (JSON, docs/model-format.md). */
 #ifndef LIGHTHILL_IO_H
 #define LIGHTHILL_IO_H

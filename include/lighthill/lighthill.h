@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill: a swimming-robot simulator after Porez, Boyer & Ijspeert,
  * "Improved Lighthill fish swimming model for bio-inspired robots" (AmphiBot III).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill MPI: a sweep shared by the ranks of an MPI communicator (liblighthill_mpi, built
  * only where MPI is found; the core library liblighthill has no MPI dependency).
  *

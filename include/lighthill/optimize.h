@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* lighthill optimisation: the best gait (and model values) within bounds, under the servo's
  * torque limit as a constraint (docs/optimize.md).
  *

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """lighthill: Python bindings of the swimming-robot simulator (liblighthill, ctypes + numpy).
 
     import lighthill as lh

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python API of lighthill over liblighthill (ctypes). No physics here: arguments are checked
 and converted, the library computes, and its statuses become exceptions."""
 import ctypes

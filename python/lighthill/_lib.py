@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """ctypes binding of liblighthill: finding the library, the small structs, the prototypes.
 
 Nothing here is public API; lighthill/__init__.py re-exports what users need.

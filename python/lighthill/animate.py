@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Render a recording of the robot swimming into an MP4 (matplotlib + ffmpeg) or a GIF
 (matplotlib + Pillow): the body seen from above, drawn to scale, with the head's trail, the time,
 the speed of the last completed period and, optionally, the four thrust components as arrows.

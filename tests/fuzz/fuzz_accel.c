@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* libFuzzer target for lighthill accel's stdin parser (app/accel_input.c): any bytes must be
  * accepted or refused with a "stdin..." message, never crash; accepted input has finite arrays
  * and a planar eta0; a few accepted inputs go through lh_accel on the built-in model (its outputs

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Replays files (or every file of directories) through LLVMFuzzerTestOneInput without libFuzzer:
  * the seed corpus and any crash reproducers saved there run in every normal build (ctest). */
 #include <dirent.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* libFuzzer target for model files: load arbitrary bytes; a load that fails must say why (a
  * message naming the file) and return LH_ERR_PARSE or LH_ERR_MODEL; a load that succeeds must
  * round-trip bitwise through lh_model_to_json, and a few steps of the simulation must not crash

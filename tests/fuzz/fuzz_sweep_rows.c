@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* libFuzzer target for the rows of a sweep CSV being resumed (app/sweep_rows.c): any bytes, cut
  * into lines as lighthill sweep does, must be accepted or refused with a message, never crash or
  * read outside the line; an accepted row must have its 22 (a 3-D model's: 24) fields inside the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Shared fixtures of the Python tests: the model, the CLI to compare with."""
 import json
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A 3-D model from Python (docs/3d.md): the 7-entry pose and 6-entry twist views, the unit
 quaternion after steps, the planar model's views unchanged."""
 import json

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Each example of examples/python runs with --quick and exits 0."""
 import os
 import subprocess

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The adaptive integrator and the exact drag integrals from Python, equal to the CLI's."""
 import json
 

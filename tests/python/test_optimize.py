@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """lighthill.optimize: the CLI's evaluations and best gait to the last digit, model values as
 variables, bad problems refused."""
 import csv

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """lighthill.record (lh_record) and the renderer lighthill.animate: the recording is the one
 `lighthill view` embeds, frames at the requested times, and render writes the frames asked for."""
 import json
