@@ -334,11 +334,17 @@ int cli_out_open(const char* cmd, cliOut* o, const char* path) {
   return 0;
 }
 
+/* 1 once a failed write to stdout was reported (cli_stdout_finish then says it no more). */
+static int stdout_error_said;
+
 int cli_out_commit(const char* cmd, cliOut* o) {
   if (o->f == stdout) { /* flushed here, closed at exit (cli_stdout_finish) */
     o->f = NULL;
+    errno = 0;
     if (fflush(stdout) != 0 || ferror(stdout)) {
-      cli_error(cmd, "error writing the output to stdout");
+      const int e = errno;
+      cli_error(cmd, "error writing the output to stdout%s%s", e ? ": " : "", e ? strerror(e) : "");
+      stdout_error_said = 1;
       return CLI_EXIT_FAIL;
     }
     return 0;
@@ -533,7 +539,9 @@ int cli_stdout_finish(const char* cmd) {
   int e = errno;
   if (fclose(stdout) != 0) bad = 1, e = e ? e : errno;
   if (bad) {
-    cli_error(cmd, "error writing the results to stdout%s%s", e ? ": " : "", e ? strerror(e) : "");
+    if (!stdout_error_said)
+      cli_error(cmd, "error writing the results to stdout%s%s", e ? ": " : "",
+                e ? strerror(e) : "");
     return CLI_EXIT_FAIL;
   }
   return 0;
@@ -874,4 +882,44 @@ void cli_sim_help(FILE* f) {
       "                    the same for the roll motors (joints about x): the roll wave\n"
       "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
       "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
+}
+
+/* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,
+ * Warnings). */
+void cli_warning_text(char* b, size_t n, const lhModel* m, const lhGait* g, const lhExpResult* r,
+                      int w) {
+  const lhPeriodStat* p = &r->last;
+  switch (w) {
+  case LH_WARN_DRIFT:
+    snprintf(b, n,
+             "the net weight (gravity minus buoyancy) did more work (%.4g W) than the motors "
+             "(%.4g W) over the last period: the robot %s at %.4g m/s, and the speed is mostly "
+             "that drift, not a swimming speed",
+             r->weight_power, p->power_motor_positive, p->vz < 0 ? "sinks" : "rises", fabs(p->vz));
+    break;
+  case LH_WARN_NO_MOTION:
+    snprintf(b, n,
+             "the head did not move over the last period: no swimming direction, so no thrust "
+             "along it, cost of transport or efficiency");
+    break;
+  case LH_WARN_SPINNING:
+    snprintf(b, n,
+             "the head turns on a circle of radius %.4g m, under a tenth of the body (%.4g m): the "
+             "speed is a chord of that circle, not a cruising speed",
+             r->res.radius, m->total_length);
+    break;
+  case LH_WARN_STARTUP:
+    snprintf(b, n,
+             "the last full period (%d of the run) is still the start from rest: the speed is "
+             "not yet the cruising speed; run at least %.4g s",
+             r->res.periods, (3 + (g->ramp > 0 ? g->ramp * g->freq : 0)) / g->freq);
+    break;
+  case LH_WARN_NO_POWER:
+    snprintf(b, n,
+             "the motors put in no positive power over the last period: cost of transport, "
+             "energy per metre and efficiency are undefined");
+    break;
+  default:
+    snprintf(b, n, "warning %d", w);
+  }
 }

@@ -103,6 +103,11 @@ long cli_mpi_launched(void);
 /* 1 when stderr is a terminal (show progress). */
 int cli_progress_enabled(void);
 
+/* The sentence that explains warning bit w (LH_WARN_*) of r, of gait g on model m
+ * (docs/file-formats.md, Warnings), into b. */
+void cli_warning_text(char* b, size_t n, const lhModel* m, const lhGait* g, const lhExpResult* r,
+                      int w);
+
 /* Commands (each parses its own argv: argv[0] is the command name). */
 int cmd_swim(int argc, char** argv);
 int cmd_accel(int argc, char** argv);

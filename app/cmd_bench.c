@@ -86,7 +86,11 @@ static double mujoco_rtf(const char* xml, const lhModel* lm, const lhGait* g, do
   }
   if (!mm) {
     *bad_model = 1;
-    snprintf(why, whylen, "no MuJoCo model (%s): give --mujoco-model FILE",
+    for (char* c = err; *c; c++) /* MuJoCo's message on one line */
+      if (*c == '\n' || *c == '\r' || *c == '\t') *c = ' ';
+    for (size_t k = strlen(err); k > 0 && err[k - 1] == ' ';) err[--k] = 0;
+    snprintf(why, whylen,
+             "no MuJoCo model (MuJoCo could not load it: %s): give --mujoco-model FILE",
              err[0] ? err : "bench/mujoco_amphibot_planar_rk4.xml not found");
     dlclose(h);
     return 0;

@@ -552,30 +552,43 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
                                                : b->r.warnings & LH_WARN_DRIFT    ? "drift"
                                                                                : "no full period");
       if (b->r.warnings & LH_WARN_DRIFT) printf(" (drift: sinks or rises, no swimming speed)");
-      printf("  [evaluation %ld%s%s]\n", best_i, out ? " in " : "", out ? out : "");
+      printf("  [evaluation %ld%s%s]\n", best_i, out ? " in " : "",
+             !out                 ? ""
+             : cli_is_stdout(out) ? "standard output"
+                                  : out);
+      for (int w = 1; w <= LH_WARN_NO_POWER; w <<= 1)
+        if (b->r.warnings & w && w != LH_WARN_DRIFT) { /* drift: said above */
+          char t[512];
+          cli_warning_text(t, sizeof(t), m, &b->gait, &b->r, w);
+          printf("  warning: %s: %s\n", lh_warning_name(w), t);
+        }
     }
   }
   if (!res.found) {
+    char rows_hint[CLI_PATHMAX + 64]; /* where each evaluation's status is */
+    if (!out)
+      snprintf(rows_hint, sizeof(rows_hint),
+               " (--out FILE.csv writes every evaluation with its status)");
+    else
+      snprintf(rows_hint, sizeof(rows_hint), " (see the rows' status in %s)",
+               cli_is_stdout(out) ? "standard output" : out);
     const char* what = objective == LH_OBJ_SPEED ? "a speed" : "a cost of transport";
     if (c.nobjective == 0 && c.ndrift > 0)
       cli_error(cmd,
                 "no evaluated gait gave %s: %ld of the %ld runs drift (the net weight does more "
-                "work than the motors: the robot sinks or rises; status drift)%s",
+                "work than the motors: the robot sinks or rises; status drift)%s%s",
                 what, c.ndrift, c.n,
-                c.ndrift < c.n ? ", the others did not swim a full period or failed (see the "
-                                 "rows' status)"
-                               : "");
+                c.ndrift < c.n ? ", the others did not swim a full period or failed" : "",
+                c.ndrift < c.n ? rows_hint : "");
     else if (c.nobjective == 0)
-      cli_error(cmd,
-                "no evaluated gait gave %s within the bounds (%s; see the rows' status and "
-                "cost_of_transport)",
-                what,
+      cli_error(cmd, "no evaluated gait gave %s within the bounds (%s)%s", what,
                 objective == LH_OBJ_COT ? "undefined where the head does not move or the motors "
                                           "put in no power"
-                                        : "no run completed a full period");
+                                        : "no run completed a full period",
+                rows_hint);
     else
-      cli_error(cmd, "no evaluated gait %s within the bounds (see the rows' status)",
-                p.torque_constraint ? "kept the torque limit" : "gave a result");
+      cli_error(cmd, "no evaluated gait %s within the bounds%s",
+                p.torque_constraint ? "kept the torque limit" : "gave a result", rows_hint);
     if (!rc) rc = CLI_EXIT_FAIL;
   }
 done:

@@ -18,7 +18,8 @@ static void help(void) {
          "  --out FILE.csv    write the time series (columns: docs/file-formats.md); -:\n"
          "                    on stdout, row by row (the summary then goes to stderr)\n"
          "  --every N         one CSV row every N steps (default 10; at most 1e7 rows:\n"
-         "                    duration / dt / N + 1 <= 1e7, AmphiBot III's rows ~1 kB each)\n"
+         "                    duration / dt / N + 1 <= 1e7, AmphiBot III's rows ~1 kB each;\n"
+         "                    above about 1 GB a warning gives the size)\n"
          "  --json            print one JSON object on stdout instead of the summary\n"
          "  --quiet           no progress on stderr\n"
          "  --help            this text\n\n"
@@ -37,7 +38,8 @@ static void help(void) {
          "(also stdout), 2 bad usage or input.\n");
 }
 
-#define SWIM_MAXROWS 1e7 /* rows of the --out time series (AmphiBot III: about 1 kB each) */
+#define SWIM_MAXROWS 1e7   /* rows of the --out time series (AmphiBot III: about 1 kB each) */
+#define SWIM_WARNBYTES 1e9 /* a time series above this size is written with a warning */
 
 typedef struct {
   const lhModel* m;
@@ -97,46 +99,6 @@ static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs*
   }
   c->step++;
   return 0;
-}
-
-/* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,
- * Warnings). */
-static void warning_text(char* b, size_t n, const lhModel* m, const lhGait* g, const lhExpResult* r,
-                         int w) {
-  const lhPeriodStat* p = &r->last;
-  switch (w) {
-  case LH_WARN_DRIFT:
-    snprintf(b, n,
-             "the net weight (gravity minus buoyancy) did more work (%.4g W) than the motors "
-             "(%.4g W) over the last period: the robot %s at %.4g m/s, and the speed is mostly "
-             "that drift, not a swimming speed",
-             r->weight_power, p->power_motor_positive, p->vz < 0 ? "sinks" : "rises", fabs(p->vz));
-    break;
-  case LH_WARN_NO_MOTION:
-    snprintf(b, n,
-             "the head did not move over the last period: no swimming direction, so no thrust "
-             "along it, cost of transport or efficiency");
-    break;
-  case LH_WARN_SPINNING:
-    snprintf(b, n,
-             "the head turns on a circle of radius %.4g m, under a tenth of the body (%.4g m): the "
-             "speed is a chord of that circle, not a cruising speed",
-             r->res.radius, m->total_length);
-    break;
-  case LH_WARN_STARTUP:
-    snprintf(b, n,
-             "the last full period (%d of the run) is still the start from rest: the speed is "
-             "not yet the cruising speed; run at least %.4g s",
-             r->res.periods, (3 + (g->ramp > 0 ? g->ramp * g->freq : 0)) / g->freq);
-    break;
-  case LH_WARN_NO_POWER:
-    snprintf(b, n,
-             "the motors put in no positive power over the last period: cost of transport, "
-             "energy per metre and efficiency are undefined");
-    break;
-  default:
-    snprintf(b, n, "warning %d", w);
-  }
 }
 
 /* "n/a (why)" for an energy figure that is NaN: the reason from the warnings. */
@@ -214,6 +176,11 @@ int cmd_swim(int argc, char** argv) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
+    if (rows * ncol * 13.5 > SWIM_WARNBYTES) /* allowed, but say what it costs */
+      fprintf(stderr,
+              "lighthill swim: warning: --out will be about %.3g GB (%.3g rows of %d columns; "
+              "--every %ld): a larger --every writes fewer rows\n",
+              rows * ncol * 13.5 / 1e9, rows, ncol, every);
   }
   char out_res[CLI_PATHMAX];
   if (out && (rc = cli_out_resolve(cmd, "--out", out, out_res, sizeof(out_res)))) goto done;
@@ -258,7 +225,7 @@ int cmd_swim(int argc, char** argv) {
     cJSON* th = cJSON_CreateObject();
     cJSON_AddItemToObject(root, "model", cJSON_CreateString(m->name));
     cJSON_AddItemToObject(gj, "freq_hz", cli_jnum(g.freq));
-    cJSON_AddItemToObject(gj, "amp_deg", cli_jnum(g.amp * 180.0 / M_PI));
+    cJSON_AddItemToObject(gj, "amp_deg", cli_jnumf("%.15g", g.amp * 180.0 / M_PI));
     cJSON_AddItemToObject(gj, "waves", cli_jnum(g.waves));
     cJSON_AddItemToObject(gj, "turn", cli_jnum(g.turn));
     cJSON_AddItemToObject(gj, "ramp_s", cli_jnum(g.ramp));
@@ -287,20 +254,24 @@ int cmd_swim(int argc, char** argv) {
       cJSON_AddItemToObject(root, "pitch", cli_jnum(ypr[1]));
       cJSON_AddItemToObject(root, "roll", cli_jnum(ypr[2]));
       cJSON_AddItemToObject(root, "quat", qj);
-      cJSON_AddItemToObject(gj, "pitch_amp_deg", cli_jnum(g.pitch_amp * 180.0 / M_PI));
+      cJSON_AddItemToObject(gj, "pitch_amp_deg", cli_jnumf("%.15g", g.pitch_amp * 180.0 / M_PI));
       cJSON_AddItemToObject(gj, "pitch_waves", cli_jnum(g.pitch_waves));
-      cJSON_AddItemToObject(gj, "pitch_offset_deg", cli_jnum(g.pitch_offset * 180.0 / M_PI));
-      cJSON_AddItemToObject(gj, "pitch_phase_deg", cli_jnum(g.pitch_phase * 180.0 / M_PI));
+      cJSON_AddItemToObject(gj, "pitch_offset_deg",
+                            cli_jnumf("%.15g", g.pitch_offset * 180.0 / M_PI));
+      cJSON_AddItemToObject(gj, "pitch_phase_deg",
+                            cli_jnumf("%.15g", g.pitch_phase * 180.0 / M_PI));
       int nroll = 0; /* the roll law, for a model with roll motors (docs/3d.md, Gaits) */
       for (int j = 1; j <= m->njnt; j++) {
         const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
         nroll += m->jnt_motor[j] && x > z && x > y;
       }
       if (nroll) {
-        cJSON_AddItemToObject(gj, "roll_amp_deg", cli_jnum(g.roll_amp * 180.0 / M_PI));
+        cJSON_AddItemToObject(gj, "roll_amp_deg", cli_jnumf("%.15g", g.roll_amp * 180.0 / M_PI));
         cJSON_AddItemToObject(gj, "roll_waves", cli_jnum(g.roll_waves));
-        cJSON_AddItemToObject(gj, "roll_offset_deg", cli_jnum(g.roll_offset * 180.0 / M_PI));
-        cJSON_AddItemToObject(gj, "roll_phase_deg", cli_jnum(g.roll_phase * 180.0 / M_PI));
+        cJSON_AddItemToObject(gj, "roll_offset_deg",
+                              cli_jnumf("%.15g", g.roll_offset * 180.0 / M_PI));
+        cJSON_AddItemToObject(gj, "roll_phase_deg",
+                              cli_jnumf("%.15g", g.roll_phase * 180.0 / M_PI));
       }
     }
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[0] : NAN));
@@ -406,7 +377,7 @@ int cmd_swim(int argc, char** argv) {
     for (int w = 1; w <= LH_WARN_NO_POWER; w <<= 1)
       if (er.warnings & w) {
         char b[512];
-        warning_text(b, sizeof(b), m, &g, &er, w);
+        cli_warning_text(b, sizeof(b), m, &g, &er, w);
         printf("  warning             %s: %s\n", lh_warning_name(w), b);
       }
     if (isfinite(res.radius) && g.turn != 0)

@@ -109,7 +109,12 @@ void lh_exp_finish(const lhModel* m, const lhGait* g, lhExpResult* r) {
     for (int j = 0; j < m->nbody; j++) W += m->grav_f[j];
   if (W != 0 && isfinite(s->vz)) r->weight_power = -W * s->vz;
   const double P = s->power_motor_positive;
-  if (r->weight_power > 0 && !(r->weight_power <= P)) r->warnings |= LH_WARN_DRIFT;
+  if (r->weight_power > 0 && !(r->weight_power <= P)) {
+    /* the speed is the weight's: no cost per metre and no efficiency of the gait (a sinker at
+     * a tiny amplitude would report an efficiency of hundreds) */
+    r->warnings |= LH_WARN_DRIFT;
+    r->last.cost_of_transport = r->last.energy_per_m = r->last.efficiency = NAN;
+  }
   if (!(s->speed > 0)) r->warnings |= LH_WARN_NO_MOTION;
   if (g && g->turn != 0 && isfinite(r->res.radius) && r->res.radius < 0.1 * m->total_length)
     r->warnings |= LH_WARN_SPINNING;

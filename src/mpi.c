@@ -90,8 +90,9 @@ int lh_mpi_same_args(MPI_Comm comm, int argc, char* const* argv, char* err, size
     snprintf(err, errlen,
              "the %d MPI ranks were not started with the same command and options: rank 0 runs "
              "'%s', rank %d %s%s%s (%d rank%s from rank 0); start every rank with the "
-             "same lighthill command and options",
-             size, zero.command, first, same_cmd ? "runs it with other options" : "runs '",
+             "same lighthill command and options, in the same order",
+             size, zero.command, first,
+             same_cmd ? "runs it with other options (or the same in another order)" : "runs '",
              same_cmd ? "" : other.command, same_cmd ? "" : "'", ndiff,
              ndiff > 1 ? "s differ" : " differs");
   }

@@ -271,6 +271,12 @@ expect 2 "\-\-out: 2e+08 rows .* about 203 GB: at most 1e+07 rows; give \-\-ever
   "$LH" swim --duration 1e5 --every 1 --out "$T/big.csv"
 expect 2 "about 20.3 GB" "$LH" swim --duration 1e5 --out "$T/big.csv"
 check "a refused time series leaves no file" test ! -e "$T/big.csv"
+# below the cap but above about 1 GB: written, after a warning with its size (stopped at once here)
+timeout -s TERM 3 "$LH" swim --duration 12000 --out "$T/w.csv" >/dev/null 2>"$T/w.err"
+grep -q "^lighthill swim: warning: \-\-out will be about 2.4[0-9]* GB (2.4e+06 rows" "$T/w.err" && ok ||
+  bad "no size warning: $(cat "$T/w.err")"
+check "a stopped time series leaves no file" test ! -e "$T/w.csv"
+ls "$T" | grep -q "w.csv" && bad "a temporary of w.csv is left: $(ls "$T")" || ok
 
 # bench --mujoco-model: only the model's matched chain (bodies, a planar root, hinges, actuators)
 if "$LH" bench --duration 0.1 --repeat 1 --no-sweep --json | grep -q '"mujoco_realtime_factor": null'; then
@@ -278,6 +284,10 @@ if "$LH" bench --duration 0.1 --repeat 1 --no-sweep --json | grep -q '"mujoco_re
 else
   expect 2 "\-\-mujoco-model: .*mujoco_amphibot_planar_rk4.xml is not the matched chain of the model eel12 (it has 15 bodies, 17 joints and 7 actuators; the model's chain has 25 bodies, 27 joints" \
     "$LH" bench --model "$SRC/models/eel12.json" --mujoco-model "$SRC/bench/mujoco_amphibot_planar_rk4.xml" --duration 0.1 --repeat 1 --no-sweep
+  printf '<junk' >"$T/junk.xml" # not XML: MuJoCo's parse error, on one line
+  expect 2 "\-\-mujoco-model: no MuJoCo model (MuJoCo could not load it: XML parse error" \
+    "$LH" bench --mujoco-model "$T/junk.xml" --duration 0.1 --repeat 1 --no-sweep
+  check "bench's MuJoCo error on one line ($(cat "$T/err"))" test "$(wc -l <"$T/err")" -eq 1
   expect 0 "" "$LH" bench --model "$SRC/models/eel12.json" --duration 0.1 --repeat 1 --no-sweep --json
   python3 - "$T/out" <<'PY' && ok || bad "bench on eel12 with the AmphiBot chain: no ratio"
 import json, sys

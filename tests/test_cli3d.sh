@@ -368,6 +368,14 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["warnings"] == ["drift"] and j["status"] == "drift", (j["warnings"], j["status"])
 PY
+# at a tiny amplitude the weight does all the work: no efficiency of hundreds, no cost per metre
+expect 0 "" "$LH" swim --model "$T/heavy.json" --amp 1e-6 --duration 4 --json
+/usr/bin/python3 - "$T/out" <<'PY' && ok || bad "a sinking robot's efficiency and costs: null"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert "drift" in j["warnings"] and j["speed"] > 0, j
+assert j["efficiency"] is None and j["cost_of_transport"] is None and j["energy_per_m_j"] is None, j
+PY
 expect 0 "" "$LH" swim --model "$T/heavy.json" --duration 4
 grep -q "warning             drift: .* the robot sinks" "$T/out" && ok || bad "drift summary: $(cat "$T/out")"
 grep -q "^  cruising speed" "$T/out" && bad "a sinking speed called a cruising speed" || ok

@@ -154,6 +154,10 @@ check "model show >/dev/full: one error line" test "$(wc -l <"$T/err")" -eq 1
 expect 1 "stdout: No space left on device" sh -c "'$L' model check '$T/m.json' >/dev/full"
 check "model check >/dev/full: one error line ($(cat "$T/err"))" test "$(wc -l <"$T/err")" -eq 1
 expect 2 "stdin is a directory" sh -c "'$L' accel <'$T'"
+for c in swim midlines thrust; do # a CSV on stdout: one line saying so, and why
+  expect 1 "error writing the output to stdout: No space left on device" sh -c "'$L' $c --out - >/dev/full"
+  check "$c --out - >/dev/full: one error line ($(cat "$T/err"))" test "$(wc -l <"$T/err")" -eq 1
+done
 expect 1 "stdout" sh -c "'$L' swim --duration 0.1 --json >&-"
 expect 1 "stdout" sh -c "'$L' thrust --out '$T/th.csv' >/dev/full"
 expect 0 "" sh -c "'$L' swim --duration 0.1 --json >/dev/null"

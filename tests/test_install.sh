@@ -22,6 +22,7 @@ for f in include/lighthill/lighthill.h include/lighthill/version.h include/light
   [ -e "$T/p/$f" ] && ok || bad "not installed: $f"
 done
 ls "$T"/p/share/doc/lighthill/conventions.md >/dev/null 2>&1 && ok || bad "docs not installed"
+grep -q "^MIT License" "$T"/p/share/doc/lighthill/LICENSE 2>/dev/null && ok || bad "LICENSE not installed in share/doc/lighthill"
 
 # only lh_* exported
 extra=$(nm -D --defined-only "$lib" | awk '{print $3}' | grep -v '^lh_' | grep -v '^_' )

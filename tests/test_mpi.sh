@@ -111,7 +111,7 @@ mismatch "swim : sweep" "rank 0 runs 'swim', rank 1 runs 'sweep'" \
   -np 1 "$L" swim --duration 1 --quiet : -np 1 "$L" sweep $SW --out "$T/mm.csv"
 mismatch "sweep : optimize" "rank 0 runs 'sweep', rank 1 runs 'optimize'" \
   -np 1 "$L" sweep $SW --out "$T/mm.csv" : -np 1 "$L" optimize --evals 4 --duration 1 --quiet
-mismatch "sweep : sweep with another option" "rank 1 runs it with other options" \
+mismatch "sweep : sweep with another option" "rank 1 runs it with other options (or the same in another order)" \
   -np 1 "$L" sweep $SW --out "$T/mm.csv" : -np 1 "$L" sweep $SW --out "$T/mm2.csv"
 check "no output of a refused job" test ! -e "$T/mm.csv"
 # the same non-MPI command on every rank still runs on each (and ends)

@@ -120,6 +120,13 @@ print("sweep best within the limit %.6f m/s; optimum %.6f m/s (%d evaluations)"
       % (cell, res["best"]["speed_mps"], res["evaluations"]))
 assert res["best"]["speed_mps"] >= cell and res["best"]["max_motor_torque_nm"] <= 0.57
 PYEOF
+# ---- nothing feasible: where the rows are (or how to get them); the best's warnings in the text ----
+expect 1 "kept the torque limit within the bounds (\-\-out FILE.csv writes every evaluation with its status)" \
+  "$LH" optimize --freq 1 --amp 45 --waves 0.5 --param 'segment.length[7]=0.1:0.3' --evals 6 --duration 2 --quiet
+grep -q "^  warning: startup: the last full period (2 of the run)" "$T/out" && ok || bad "optimize summary lacks the startup warning: $(cat "$T/out")"
+expect 1 "(see the rows' status in standard output)" \
+  "$LH" optimize --freq 1 --amp 45 --waves 0.5 --param 'segment.length[7]=0.1:0.3' --evals 6 --duration 2 --quiet --out -
+grep -q "\[evaluation [0-9]* in standard output\]" "$T/err" && ok || bad "optimize --out -: $(cat "$T/err")"
 # ---- the constraint cannot relax itself; undefined objectives are refused ----
 for k in motor.torque_limit motor.saturate 'motor.torque_limit[0]'; do
   expect 2 "cannot be a variable: the torque limit is the constraint" \

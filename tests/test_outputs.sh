@@ -14,6 +14,9 @@ cd "$T" || exit 1
 "$L" swim --duration 0.3 --json >s.json
 check "swim --json: dt 5e-4 prints as 0.0005" grep -q '"dt": 0.0005,' s.json
 grep -q '0000000000\|9999999999' s.json && bad "swim --json has a 17-digit tail: $(cat s.json)" || ok
+# the gait's degrees as given (the model holds radians: 30 deg -> rad -> deg is 29.999999999999996)
+"$L" swim --amp 30 --duration 0.3 --json >s30.json
+check "swim --amp 30 --json: amp_deg 30" grep -q '"amp_deg": 30,' s30.json
 # random doubles given as --dt and --duration come back exactly, in no more digits than Python's
 # repr (the shortest round trip)
 python3 - "$L" <<'PY' && ok || bad "random --dt/--duration do not round-trip in the shortest text"

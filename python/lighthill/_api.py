@@ -84,6 +84,9 @@ _C_LONG = (-2 ** (8 * ctypes.sizeof(c_long) - 1), 2 ** (8 * ctypes.sizeof(c_long
 _C_ULLONG = (0, 2 ** 64 - 1)
 
 
+_MAX_STEPS = 1000000000  # LH_MAX_STEPS (lighthill.h): the most steps of one run
+
+
 def _integer(name, x, lo=None, hi=None, ctype=_C_INT):
     """A Python int from an integer (not a bool), in lo..hi and in the range of the C type it is
     passed as (ValueError otherwise: ctypes would wrap it)."""
@@ -827,7 +830,8 @@ class Simulation:
             self._checked = None
 
     def step(self, dt=5e-4, n=1):
-        """n RK4 steps of dt seconds (lh_step). The first step of a new dt or gait is checked by
+        """n RK4 steps of dt seconds (lh_step; n at most 1e9 a call, a run's limit
+        LH_MAX_STEPS: call again to go on). The first step of a new dt or gait is checked by
         lh_run_check (GaitError). DivergedError if a step diverges: the state is the last good
         one, sim.time its time."""
         if type(dt) is not float or dt != self._checked:  # (NaN != NaN: checked below)
@@ -835,8 +839,8 @@ class Simulation:
             if self._checked != dt:  # reset and the gait setter forget it
                 _run_check(self.model, self._gait_c(), dt)
                 self._checked = dt
-        if type(n) is not int or n < 0:
-            n = _integer("n", n, 0)
+        if type(n) is not int or n < 0 or n > _MAX_STEPS:
+            n = _integer("n", n, 0, _MAX_STEPS)  # at most a run's steps (LH_MAX_STEPS) a call
         step, mp, dp = L.lh_step, self._mp, self._dp
         with self._lock:
             if n == 1:  # the common case from a control loop

@@ -60,7 +60,23 @@ def from_json(obj, run=0):
     if n < 1 or rec["x"].shape != rec["y"].shape or rec["x"].shape[1] < 2:
         raise ValueError("a recording needs at least one frame of at least 2 midline vertices")
     rec["periods"] = list(d.get("periods", []))
+    _check_finite(rec)
     return rec
+
+
+def _check_finite(rec):
+    """Times and midline coordinates must be finite numbers (a NaN, null or 1e999 among them
+    is refused, naming the field and its index; the thrust may be null: not drawn)."""
+    for k in ("t", "x", "y", "z"):
+        a = rec.get(k)
+        if a is None:
+            continue
+        a = np.asarray(a, dtype=float)
+        bad = np.argwhere(~np.isfinite(a))
+        if bad.size:
+            i = tuple(int(v) for v in bad[0])
+            raise ValueError("the recording's %s[%s] is %r: times and coordinates must be finite "
+                             "numbers" % (k, ", ".join(map(str, i)), float(a[i])))
 
 
 def load(path):
@@ -198,6 +214,7 @@ def render(rec, out, fmt=None, fps=None, size=(640, 360), thrust=False, progress
     missing or the writer fails."""
     if isinstance(rec, (str, bytes)):
         rec = from_json(rec)
+    _check_finite(rec)
     if fmt is None:
         fmt = os.path.splitext(str(out))[1].lower().lstrip(".")
     if fmt not in ("mp4", "gif"):

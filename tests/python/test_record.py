@@ -165,3 +165,25 @@ def test_save_short_run_nan_is_null(model, tmp_path):
     animate.save(r, str(p))
     d = json.load(open(p))
     assert d["speed"] is None and d["status"] == "short"
+
+
+@pytest.mark.parametrize("bad", ["NaN", "1e999", "null", "-Infinity"])
+def test_recording_coordinates_finite(model, tmp_path, capsys, bad):
+    """A NaN, null or overflowing coordinate in a recording is refused naming the field and its
+    index, by from_json, render and the command (exit 2, no file), not drawn."""
+    text = animate.to_json(lh.record(model, duration=1, fps=10))
+    d = json.loads(text)
+    j = text.index('"x": [[') + len('"x": [[')
+    broken = text[:j] + bad + text[text.index(",", j):]
+    assert json.loads(broken)["x"][1:] == d["x"][1:] and len(d["x"][0]) > 2
+    with pytest.raises(ValueError, match=r"the recording's x\[0, 0\] is"):
+        animate.from_json(broken)
+    rec = animate.from_json(text)
+    rec["y"][2, 3] = np.nan
+    with pytest.raises(ValueError, match=r"the recording's y\[2, 3\] is nan"):
+        animate.render(rec, str(tmp_path / "x.gif"))
+    p = tmp_path / "bad.json"
+    p.write_text(broken)
+    assert animate.main([str(p), "--out", str(tmp_path / "x.gif")]) == 2
+    assert "x[0, 0]" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()

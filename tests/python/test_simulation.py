@@ -121,6 +121,10 @@ def test_step_errors(model, stiff_fluid_model):
         sim.step(5e-4, 2.5)
     with pytest.raises(ValueError):
         sim.step(5e-4, -1)
+    for n in (2**64, 10**9 + 1):  # at most a run's steps a call (it would run for days)
+        with pytest.raises(ValueError, match="n: %d must be <= 1000000000" % n):
+            sim.step(5e-4, n)
+    assert sim.time == 0
     with pytest.raises(ValueError):
         sim.control = "position"
     with pytest.raises(TypeError):
