@@ -30,8 +30,8 @@ set_property(CACHE LH_MPI PROPERTY STRINGS AUTO ON OFF)
 option(LH_REQUIRE_MPI "Fail the configuration when MPI is missing (the MPI sweep and its tests)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -ffp-contract=off)
-# GCC's note that the ABI for passing 32-byte vectors changed in GCC 4.6 (src/simd.h's static
-# inline helpers take them by value; none is an exported function, so the note does not apply)
+# GCC's note that the ABI for passing 32-byte vectors changed in GCC 4.6 (src/dynamics/simd.h's
+# static inline helpers take them by value; none is an exported function, so the note does not apply)
 include(CheckCCompilerFlag)
 check_c_compiler_flag(-Wpsabi LH_HAVE_WPSABI)
 if(LH_HAVE_WPSABI)
@@ -88,19 +88,25 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # The library's objects, compiled once (position independent, hidden symbols: the public headers
 # export what they declare), then linked as the shared library users get and as a static library
 # the tests use to reach internal functions.
-set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
-  src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
-  src/json_check.c src/batch.c src/simd.c src/record.c src/optimize.c src/model3d.c src/dynamics3d.c src/observe3d.c)
+set(LH_SOURCES src/api.c
+  src/model/model.c src/model/model3d.c
+  src/io/io_model.c src/io/json_check.c
+  src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
+  src/dynamics/simd.c src/dynamics/spatial.c
+  src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c src/run/run.c
+  src/experiments/experiments.c src/experiments/optimize.c
+  src/parallel/batch.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
-set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/parallel/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
 # the scalar pipeline too (-O3 only lets GCC keep values in registers and pair independent
 # operations; the operations and their order are the source's: results unchanged)
-set_source_files_properties(src/dynamics.c src/hydro.c src/control.c src/integrate.c src/observe.c
-  src/simd.c src/dynamics3d.c src/observe3d.c src/spatial.c PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/dynamics/dynamics.c src/dynamics/hydro.c src/dynamics/control.c
+  src/dynamics/simd.c src/dynamics/dynamics3d.c src/dynamics/spatial.c src/run/integrate.c
+  src/run/observe.c src/run/observe3d.c PROPERTIES COMPILE_OPTIONS "-O3")
 # (the planar recursion: GCC's pairing of its scalar operations into 2-wide vectors costs more
 # shuffles than it saves)
-set_source_files_properties(src/dynamics.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-tree-slp-vectorize")
+set_source_files_properties(src/dynamics/dynamics.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-tree-slp-vectorize")
 set_target_properties(lighthill_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden)
 target_include_directories(lighthill_objects
@@ -111,7 +117,7 @@ if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_objects PUBLIC OpenMP::OpenMP_C)
 endif()
 if(NLopt_FOUND)
-  set_source_files_properties(src/optimize.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_NLOPT)
+  set_source_files_properties(src/experiments/optimize.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_NLOPT)
   target_include_directories(lighthill_objects PRIVATE
     $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
 endif()
@@ -145,7 +151,7 @@ endif()
 # the MPI sweep: a library of its own over liblighthill's public API, so that only those who want
 # MPI link it
 if(LH_HAVE_MPI)
-  add_library(lighthill_mpi SHARED src/mpi.c)
+  add_library(lighthill_mpi SHARED src/parallel/mpi.c)
   add_library(lighthill::lighthill_mpi ALIAS lighthill_mpi)
   set_target_properties(lighthill_mpi PROPERTIES VERSION ${PROJECT_VERSION}
     SOVERSION ${PROJECT_VERSION_MAJOR} C_VISIBILITY_PRESET hidden

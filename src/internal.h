@@ -26,8 +26,8 @@ void lh_hydro(const lhModel* m, lhData* d);
  * no division by b and no cancellation beyond that of the integrand's own sign change (b = 0 and
  * tiny b are exact to rounding). lh_hydro uses them when m->quadrature is LH_QUAD_EXACT. */
 void lh_absq_moments(double a, double b, double l, double* I0, double* I1);
-/* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/simd.c); x must not
- * overlap s or c */
+/* s[i], c[i] = lh_sincos(x[i]) for i < n, bitwise, several at a time (src/dynamics/simd.c); x must
+ * not overlap s or c */
 void lh_sincos_n(const double* x, double* s, double* c, int n);
 /* The law (21)'s phase terms of motors i = 1..M: cs[i] = (cos, sin)(2 pi i k / M). */
 void lh_law_phases(int M, double waves, double cs[][2]);
@@ -38,7 +38,7 @@ void lh_law_phases(int M, double waves, double cs[][2]);
  * LH_CLONES_SCALAR adds an AVX-512F clone for the scalar recursion: the same scalar operations,
  * with 32 registers instead of 16 so that its values are not spilled (AVX-512F does not imply FMA
  * either; x86-64-v4 would, and is not used: tests/test_no_fma.sh). The batched kernel picks its
- * own (src/batch.c). */
+ * own (src/parallel/batch.c). */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(LH_NO_CLONES)
 #define LH_CLONES __attribute__((target_clones("avx2", "default")))
 #define LH_CLONES_SCALAR __attribute__((target_clones("avx512f", "avx2", "default")))
@@ -46,7 +46,7 @@ void lh_law_phases(int M, double waves, double cs[][2]);
 #define LH_CLONES
 #define LH_CLONES_SCALAR
 #endif
-/* lh_hydro's Gauss sums of the lateral drag (16) for every segment, bitwise (src/simd.c) */
+/* lh_hydro's Gauss sums of the lateral drag (16) for each segment, bitwise (src/dynamics/simd.c) */
 void lh_hydro_lateral_gauss(const lhModel* m, lhData* d);
 /* Sections 4.2-4.3 (the corrections of docs/conventions.md): eta0_dot and rddot from tau (d->tau).
  */
@@ -109,7 +109,7 @@ int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int ful
  * the last stage's outputs are left in d, as lh_step documents. */
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
 
-/* ---- Dormand-Prince 5(4) (src/integrate.c, docs/integrators.md) ---- */
+/* ---- Dormand-Prince 5(4) (src/run/integrate.c, docs/integrators.md) ---- */
 #define LH_DP_HMIN 1e-12        /* a step below this fails the run (LH_ERR_DIVERGED), s */
 #define LH_DP_MAXREJECT 1000000 /* more rejected steps than this fail the run */
 
@@ -253,7 +253,7 @@ int lh_motor_power_defined(const lhPeriodStat* s);
 struct lhExpResult;
 void lh_exp_finish(const lhModel* m, const lhGait* g, struct lhExpResult* r);
 
-/* ---- the 3-D path (src/model3d.c, src/dynamics3d.c; docs/3d.md) ----
+/* ---- the 3-D path (src/model/model3d.c, src/dynamics/dynamics3d.c; docs/3d.md) ----
  * State of a 3-D model: [x y z | qw qx qy qz | V (3) Omega (3) | r | rdot | CPG]: the planar
  * layout's joint and CPG blocks shifted by LH_Q3_SHIFT. */
 #define LH_Q3_SHIFT 7

@@ -80,8 +80,8 @@ flags >"$T/flags.build"
 cmp -s "$T/flags.swim" "$T/flags.build" && ok || bad "build.sh build compiles with other flags than build.sh swim"
 [ "$(grep -c "update" "$T/apt.log")" = 2 ] && ok || bad "LH_NO_APT=1 still ran apt-get"
 
-# 3. no note on the ABI of 32-byte vectors (src/simd.h's helpers, in simd.c and batch.c)
-for o in src/simd.o src/batch.o; do
+# 3. no note on the ABI of 32-byte vectors (src/dynamics/simd.h's helpers, in simd.c and batch.c)
+for o in src/dynamics/simd.o src/parallel/batch.o; do
   "$real_cmake" --build "$T/b" --target "$o" >"$T/cc.log" 2>&1 && ok || bad "compile $o: $(tail -5 "$T/cc.log")"
   grep -q "ABI for passing parameters" "$T/cc.log" && bad "compiling $o prints GCC's ABI note: $(grep -m1 ABI "$T/cc.log")" || ok
 done

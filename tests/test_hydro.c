@@ -4,7 +4,7 @@
 
 #include "check.h"
 #include "internal.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 static lhModel m;
 static lhData d;

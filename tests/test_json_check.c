@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
-/* lh_json_check (src/json_check.c): strict RFC 8259 JSON, the rules cJSON alone does not keep. */
+/* lh_json_check (src/io/json_check.c): strict RFC 8259 JSON, the rules cJSON alone does not keep.
+ */
 #include <stdlib.h>
 #include <string.h>
 

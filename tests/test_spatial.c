@@ -6,7 +6,7 @@
 
 #include "check.h"
 #include "lighthill/lighthill.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 static double rnd(double a) {
   return a * (2.0 * rand() / RAND_MAX - 1.0);

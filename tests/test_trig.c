@@ -1,12 +1,13 @@
 /* SPDX-License-Identifier: MIT */
-/* The pipeline's sin and cos (src/trig.h) against long double references: at most 2 ulp on the
- * ranges the physics uses (joint angles, CPG phases, the gait law's phase over long runs), the
+/* The pipeline's sin and cos (src/dynamics/trig.h) against long double references: at most 2 ulp on
+ * the ranges the physics uses (joint angles, CPG phases, the gait law's phase over long runs), the
  * libm fallback beyond LH_TRIG_MAX, exact values where they are exact, NaN in, NaN out. Prints
- * the worst error per range. The grouped form (lh_sincos_n, the vector kernel of src/simd.h, which
- * skips the reduction when every lane has j = 0) gives lh_sincos's bits whatever the mix. */
+ * the worst error per range. The grouped form (lh_sincos_n, the vector kernel of
+ * src/dynamics/simd.h, which skips the reduction when every lane has j = 0) gives lh_sincos's bits
+ * whatever the mix. */
 #include "check.h"
 #include "internal.h"
-#include "trig.h"
+#include "dynamics/trig.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -4,8 +4,8 @@
  * reactive (11) terms are folded into body_Mtot3), gravity and buoyancy, and the head pose as a
  * position and a unit quaternion. Planar models never come here unless forced (lhModel.force3d). */
 #include "internal.h"
-#include "trig.h"
-#include "spatial.h"
+#include "dynamics/trig.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
  * thrust split (horizontal components and the vertical ones apart), the head pose, lh_accel3d. */
 #include "internal.h"
 #include "lighthill/experiments.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <stdio.h>

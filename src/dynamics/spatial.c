@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* Spatial algebra (paper section 3.2, eqs. (2)-(7)); see spatial.h. */
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <string.h>

@@ -4,7 +4,7 @@
  * Dormand-Prince 5(4) pair (its tableau as data) with a PI step-size controller and dense output
  * (docs/integrators.md). */
 #include "internal.h"
-#include "trig.h"
+#include "dynamics/trig.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
  * constants (added inertia (11) corrected as in docs/conventions.md, Added inertia (11), C_1, C_2,
  * Gauss-Legendre rule). */
 #include "lighthill/lighthill.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 #include "internal.h"
 
 #include <math.h>

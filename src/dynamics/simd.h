@@ -3,12 +3,13 @@
  * LH_VW doubles (lane w = element w). Element-wise IEEE operations are those of the scalar
  * code, in the same order (-ffp-contract=off holds for vector operations too), so every lane's
  * result is bitwise the scalar one; the vector types only make the SIMD form explicit where the
- * auto-vectoriser gives up (pointer aliasing between arrays). Internal: included by src/batch.c
- * and src/simd.c, whose functions carry the target_clones that pick the ISA at run time. */
+ * auto-vectoriser gives up (pointer aliasing between arrays). Internal: included by
+ * src/parallel/batch.c and src/dynamics/simd.c, whose functions carry the target_clones that pick
+ * the ISA at run time. */
 #ifndef LH_SIMD_H
 #define LH_SIMD_H
 #include "lighthill/experiments.h"
-#include "trig.h"
+#include "dynamics/trig.h"
 
 #include <float.h>
 #include <string.h>
@@ -43,7 +44,7 @@ LH_INLINE lhvl vbad_pivot(lhv H) {
   return ~((H > 0) & (H <= DBL_MAX));
 }
 
-/* lh_sincos_kernel's polynomials (src/trig.h) on the reduced argument r, |r| <= pi/4. */
+/* lh_sincos_kernel's polynomials (src/dynamics/trig.h) on the reduced argument r, |r| <= pi/4. */
 LH_INLINE void vsincos_poly(lhv r, lhv* sr, lhv* cr) {
   const lhv z = r * r;
   const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
@@ -60,9 +61,9 @@ LH_INLINE void vsincos_poly(lhv r, lhv* sr, lhv* cr) {
   *cr = w + (((1.0 - w) - hz) + z * pc);
 }
 
-/* lh_sincos_kernel (src/trig.h) on the lanes' vector, operation for operation. Where every lane
- * has j = 0 (|x| < pi/4 or so: the joint angles of most gaits) the reduction and the quadrant are
- * skipped: with j = 0 they give r = x and (sin, cos) = (sr, cr) bit for bit (x - 0 * pio2_k is
+/* lh_sincos_kernel (src/dynamics/trig.h) on the lanes' vector, operation for operation. Where every
+ * lane has j = 0 (|x| < pi/4 or so: the joint angles of most gaits) the reduction and the quadrant
+ * are skipped: with j = 0 they give r = x and (sin, cos) = (sr, cr) bit for bit (x - 0 * pio2_k is
  * x, a -0 included, and q = 0), so both branches return the same bits. */
 LH_INLINE void vsincos_kernel(lhv x, lhv* s, lhv* c) {
   const double two_over_pi = 6.36619772367581382433e-01;

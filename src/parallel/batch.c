@@ -8,13 +8,13 @@
  * bitwise the scalar run's (tests/test_batch.c checks whole sweeps). The ISA is chosen at run
  * time (batch_kernels: AVX-512, AVX2 or the baseline), never by -march=native.
  *
- * The equations and their numbers are those of src/control.c, src/dynamics.c, src/hydro.c and
- * src/observe.c; this file only re-lays them out over lanes. */
+ * The equations and their numbers are those of src/dynamics/control.c, src/dynamics/dynamics.c,
+ * src/dynamics/hydro.c and src/run/observe.c; this file only re-lays them out over lanes. */
 #include "internal.h"
 #include "lighthill/experiments.h"
-#include "spatial.h"
-#include "trig.h"
-#include "simd.h"
+#include "dynamics/spatial.h"
+#include "dynamics/trig.h"
+#include "dynamics/simd.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -269,8 +269,8 @@ LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
   }
   LANES if (bad[w]) B->singular[w] = 1;
   /* eq. (20) on (V_x, V_y, Omega_z) with M*_0 and beta*_0 as the loop left them: lhu_solve3's
-   * Cramer solve (lhu_cramer3, src/spatial.h) on the lanes' vectors, operation for operation, with
-   * A = [p00 p01 p05; p01 p11 p15; p05 p15 p55] and b = -beta*_0 */
+   * Cramer solve (lhu_cramer3, src/dynamics/spatial.h) on the lanes' vectors, operation for
+   * operation, with A = [p00 p01 p05; p01 p11 p15; p05 p15 p55] and b = -beta*_0 */
   lhv e0, e1, e2;
   {
     const lhv A0 = p00, A1 = p01, A2 = p05, A3 = p01, A4 = p11, A5 = p15, A6 = p05, A7 = p15;

@@ -3,7 +3,7 @@
  * full rotational inertia, the added inertia (11) of elliptic sections, the resistive
  * coefficients across b, the net weights of gravity and buoyancy, and the choice of path. */
 #include "internal.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <string.h>

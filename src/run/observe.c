@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* Observables: energies, impulse, powers and the thrust split of Fig. 10, at the current state. */
 #include "internal.h"
-#include "trig.h"
-#include "spatial.h"
+#include "dynamics/trig.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <string.h>

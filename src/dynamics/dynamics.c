@@ -4,8 +4,8 @@
  * and the head acceleration (20) on the in-plane coordinates.
  * The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
 #include "internal.h"
-#include "trig.h"
-#include "spatial.h"
+#include "dynamics/trig.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
  * thrust split (Fig. 10), peak motor torque, turning radius by a least-squares circle fit
  * (section 5.3.2). */
 #include "internal.h"
-#include "spatial.h"
+#include "dynamics/spatial.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: MIT */
-/* The scalar pipeline's independent work done LH_VW at a time (src/simd.h), bitwise what the
- * one-by-one code gives: sin and cos of several arguments (lh_sincos_kernel of src/trig.h) and the
- * Gauss sums of the lateral drag (16) over several segments. The ISA is chosen at run time
- * (target_clones: AVX2 where the processor has it, else the baseline). */
+/* The scalar pipeline's independent work done LH_VW at a time (src/dynamics/simd.h), bitwise what
+ * the one-by-one code gives: sin and cos of several arguments (lh_sincos_kernel of
+ * src/dynamics/trig.h) and the Gauss sums of the lateral drag (16) over several segments. The ISA
+ * is chosen at run time (target_clones: AVX2 where the processor has it, else the baseline). */
 #include "internal.h"
-#include "trig.h"
-#include "simd.h"
+#include "dynamics/trig.h"
+#include "dynamics/simd.h"
 
 #include <math.h>
 

@@ -4,7 +4,7 @@
  * formula, peak torque). */
 #include "lighthill/experiments.h"
 #include "internal.h"
-#include "trig.h"
+#include "dynamics/trig.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
  * docs/conventions.md, the PD law (22) on the motors and the springs Gamma_j = -K_e r_j (- D_e
  * rdot_j). */
 #include "internal.h"
-#include "trig.h"
+#include "dynamics/trig.h"
 
 #include <math.h>
 #include <string.h>
