@@ -359,7 +359,7 @@ static void test_shipped(void) {
   CHECK_TRUE(nmodels >= 3, "%d models in models/", nmodels);
   lhGait g = lh_gait_default();
   CHECK_TRUE(lh_gait_check(&g, err, sizeof(err)) == LH_OK, "default gait: %s", err);
-  /* the sweep presets (app/cmd_experiments.c): forward freq 0.4:1.0, amp 25:45 deg, waves
+  /* the sweep presets (app/cmd_sweep.c): forward freq 0.4:1.0, amp 25:45 deg, waves
    * 0.5:1.5, turn 0; turning freq 0.6, amp 25, 35 deg, waves 0.5, 1.0, turn 0.1:0.4 */
   const double freq[] = {0.4, 0.6, 0.8, 1.0}, amp[] = {25, 30, 35, 40, 45},
                waves[] = {0.5, 0.75, 1.0, 1.25, 1.5}, turn[] = {0, 0.1, 0.2, 0.3, 0.4};
