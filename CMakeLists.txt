@@ -22,6 +22,7 @@ option(LH_REQUIRE_PYTHON_TESTS "Fail the configuration when the Python tests can
 option(LH_REQUIRE_VIEW_TESTS
   "Fail the configuration when the view/animate tests lack chromium, ffmpeg, matplotlib or Pillow" OFF)
 option(LH_REQUIRE_NLOPT "Fail the configuration when NLopt is missing (lighthill optimize)" OFF)
+option(LH_REQUIRE_CMINPACK "Fail the configuration when cminpack is missing (lighthill fit)" OFF)
 option(LH_INSTALL_PYTHON "Install the Python package for the system python3" ON)
 # MPI (docs/mpi.md): the optional liblighthill_mpi (lh_sweep_mpi, include/lighthill/mpi.h) and
 # `mpirun lighthill sweep`; the core library never depends on MPI.
@@ -82,6 +83,19 @@ else()
   set(LH_PC_NLOPT "")
 endif()
 
+# cminpack (Debian libcminpack-dev, BSD): MINPACK's Levenberg-Marquardt of lh_fit / lighthill fit
+find_path(CMINPACK_INCLUDE_DIR cminpack.h PATH_SUFFIXES cminpack-1 cminpack)
+find_library(CMINPACK_LIBRARY cminpack)
+if(CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
+  message(STATUS "cminpack: lh_fit and lighthill fit are built (${CMINPACK_LIBRARY})")
+  set(LH_PC_NLOPT "${LH_PC_NLOPT} -lcminpack")
+elseif(LH_REQUIRE_CMINPACK)
+  message(FATAL_ERROR "cminpack (Debian libcminpack-dev) is needed for lighthill fit. Install it, "
+    "or configure with -DLH_REQUIRE_CMINPACK=OFF to build without the calibration.")
+else()
+  message(STATUS "cminpack not found: lh_fit reports that it is not available")
+endif()
+
 # the version header, generated from project(VERSION) so that the two never disagree
 configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighthill/version.h @ONLY)
 
@@ -90,7 +104,8 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/spatial.c src/model.c src/hydro.c src/dynamics.c src/control.c
   src/integrate.c src/observe.c src/run.c src/io_model.c src/experiments.c src/api.c
-  src/json_check.c src/batch.c src/simd.c src/record.c src/optimize.c src/model3d.c src/dynamics3d.c src/observe3d.c)
+  src/json_check.c src/batch.c src/simd.c src/record.c src/optimize.c src/model3d.c src/dynamics3d.c src/observe3d.c
+  src/fit.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
 set_source_files_properties(src/batch.c PROPERTIES COMPILE_OPTIONS "-O3")
@@ -116,6 +131,11 @@ if(NLopt_FOUND)
     $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
 endif()
 
+if(CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
+  set_source_files_properties(src/fit.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_CMINPACK)
+  target_include_directories(lighthill_objects PRIVATE ${CMINPACK_INCLUDE_DIR})
+endif()
+
 add_library(lighthill SHARED $<TARGET_OBJECTS:lighthill_objects>)
 add_library(lighthill::lighthill ALIAS lighthill)
 set_target_properties(lighthill PROPERTIES VERSION ${PROJECT_VERSION}
@@ -130,6 +150,9 @@ endif()
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill PRIVATE OpenMP::OpenMP_C)
 endif()
+if(CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
+  target_link_libraries(lighthill PRIVATE ${CMINPACK_LIBRARY})
+endif()
 
 add_library(lighthill_static STATIC $<TARGET_OBJECTS:lighthill_objects>)
 target_include_directories(lighthill_static PUBLIC include ${CMAKE_BINARY_DIR}/include
@@ -140,6 +163,9 @@ if(NLopt_FOUND)
 endif()
 if(OpenMP_C_FOUND)
   target_link_libraries(lighthill_static PUBLIC OpenMP::OpenMP_C)
+endif()
+if(CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
+  target_link_libraries(lighthill_static PUBLIC ${CMINPACK_LIBRARY})
 endif()
 
 # the MPI sweep: a library of its own over liblighthill's public API, so that only those who want
@@ -164,7 +190,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
   COMMENT "Embedding app/viewer.html")
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_experiments.c app/cmd_optimize.c app/accel_input.c app/sweep_rows.c
-  app/cmd_view.c ${CMAKE_BINARY_DIR}/viewer_html.c)
+  app/cmd_view.c app/cmd_fit.c ${CMAKE_BINARY_DIR}/viewer_html.c)
 # the installed CLI finds the installed library through its RUNPATH, relative to itself (so that
 # `cmake --install --prefix DIR` works whatever prefix was configured; docs/api.md)
 file(RELATIVE_PATH LH_BIN_TO_LIB ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
@@ -232,7 +258,8 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmak
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/lighthillConfig.cmake ${CMAKE_BINARY_DIR}/lighthillConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lighthill)
-# Libs.private: what liblighthill.a needs (cJSON, libm, NLopt and OpenMP's runtime where used)
+# Libs.private: what liblighthill.a needs (cJSON, libm, NLopt, cminpack and OpenMP's runtime
+# where used)
 set(LH_PC_PRIVATE " -lcjson -lm${LH_PC_NLOPT}")
 if(OpenMP_C_FOUND)
   foreach(_l IN LISTS OpenMP_C_LIB_NAMES)

@@ -14,13 +14,13 @@
 set -eu
 cd "$(dirname "$0")"
 PKGS="build-essential cmake pkg-config libcjson-dev libmujoco-dev python3 python3-matplotlib python3-numpy
-  python3-pytest python3-scipy libopenmpi-dev openmpi-bin python3-pil ffmpeg chromium libnlopt-dev
+  python3-pytest python3-scipy libopenmpi-dev openmpi-bin python3-pil ffmpeg chromium libnlopt-dev libcminpack-dev
   python3-pip python3-setuptools python3-wheel python3-venv"
 BUILD=${LH_BUILD_DIR:-build}
 # the flags of every build in $BUILD; the test command's configure-time checks
 FLAGS="-DCMAKE_BUILD_TYPE=Release -DLH_WERROR=ON"
 CHECKS="-DLH_REQUIRE_MUJOCO=ON -DLH_REQUIRE_PYTHON_TESTS=ON -DLH_REQUIRE_MPI=ON -DLH_REQUIRE_VIEW_TESTS=ON
-  -DLH_REQUIRE_NLOPT=ON"
+  -DLH_REQUIRE_NLOPT=ON -DLH_REQUIRE_CMINPACK=ON"
 # apt-get waits up to 10 minutes for the dpkg lock another apt-get (unattended-upgrades) holds
 APT="apt-get -o DPkg::Lock::Timeout=600"
 

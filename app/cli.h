@@ -116,6 +116,7 @@ int cmd_transient(int argc, char** argv);
 int cmd_view(int argc, char** argv);
 int cmd_animate(int argc, char** argv);
 int cmd_optimize(int argc, char** argv);
+int cmd_fit(int argc, char** argv);
 
 /* A sweep row's result columns (speed_mps ... status; docs/reproduction.md): their header and
  * their text for r (no newline); head: the head-frame speed metric; turning: a turning gait

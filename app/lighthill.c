@@ -26,6 +26,7 @@ static const struct {
     {"view", cmd_view, "one gait as a self-contained HTML page that plays it (a browser)"},
     {"animate", cmd_animate, "one gait rendered swimming into an MP4 or GIF (matplotlib)"},
     {"optimize", cmd_optimize, "the fastest (or cheapest) gait under the servo torque limit"},
+    {"fit", cmd_fit, "calibrate model values to measured runs (CSV), with uncertainties"},
 };
 
 static void usage(FILE* f) {

@@ -1,0 +1,770 @@
+/* SPDX-License-Identifier: MIT */
+/* Calibration (docs/fit.md): weighted nonlinear least squares by MINPACK's Levenberg-Marquardt
+ * (cminpack's lmder), the Jacobian by forward differences whose runs go on every core in
+ * batches (lh_run_batch), the covariance by cminpack's covar, the identifiability by the
+ * singular values of the column-scaled Jacobian (one-sided Jacobi).
+ *
+ * Bounds: x = lo + (hi - lo) (1 + sin u) / 2; lmder searches u. The Jacobian in u is the one in
+ * x times dx/du = (hi - lo) cos(u) / 2; the covariance is that of x, from the Jacobian in x at the
+ * optimum. */
+#include "lighthill/fit.h"
+#include "lighthill/io.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef LH_HAVE_CMINPACK
+#define __cminpack_double__
+#include <cminpack.h>
+#endif
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#define FIT_ERR(...)                                                                               \
+  do {                                                                                             \
+    if (err && errlen) snprintf(err, errlen, __VA_ARGS__);                                         \
+    return LH_ERR_ARG;                                                                             \
+  } while (0)
+
+static const char* const QNAMES[LH_FIT_NQ] = {"speed_mps", "max_motor_torque_nm", "radius_m",
+                                              "power_motor_w", "cost_of_transport"};
+
+int lh_fit_available(void) {
+#ifdef LH_HAVE_CMINPACK
+  return 1;
+#else
+  return 0;
+#endif
+}
+
+const char* lh_fit_quantity_name(int q) {
+  return q >= 0 && q < LH_FIT_NQ ? QNAMES[q] : NULL;
+}
+
+int lh_fit_quantity_find(const char* name) {
+  for (int q = 0; name && q < LH_FIT_NQ; q++)
+    if (!strcmp(name, QNAMES[q])) return q;
+  return -1;
+}
+
+double lh_fit_quantity(const lhExpResult* r, int q) {
+  if (!r || r->res.status != LH_OK || r->res.periods < 1) return NAN;
+  switch (q) {
+  case LH_FIT_SPEED:
+    return r->res.speed;
+  case LH_FIT_TORQUE:
+    return r->res.max_motor_torque;
+  case LH_FIT_RADIUS:
+    return r->res.radius;
+  case LH_FIT_POWER:
+    return r->last.power_motor;
+  case LH_FIT_COT:
+    return r->last.cost_of_transport;
+  default:
+    return NAN;
+  }
+}
+
+lhFitProblem lh_fit_problem_default(void) {
+  lhFitProblem p;
+  memset(&p, 0, sizeof(p));
+  p.run = lh_run_opts_default();
+  for (int k = 0; k < LH_FIT_MAXPAR; k++) p.par[k].x0 = NAN;
+  return p;
+}
+
+static lhRunOpts row_opts(const lhFitProblem* p, const lhFitRow* r) {
+  lhRunOpts o = p->run;
+  if (r->duration > 0) o.duration = r->duration;
+  return o;
+}
+
+int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errlen) {
+  if (!m || !m->finalized || !p) FIT_ERR("fit: need a finalized model and a problem");
+  if (p->npar < 1 || p->npar > LH_FIT_MAXPAR)
+    FIT_ERR("fit: %d values to fit (need 1..%d)", p->npar, LH_FIT_MAXPAR);
+  if (p->nrow < 1 || p->nrow > LH_FIT_MAXROWS || !p->rows)
+    FIT_ERR("fit: %ld measured rows (need 1..%ld)", p->nrow, LH_FIT_MAXROWS);
+  if (p->max_sims < 0 || p->max_sims > LH_FIT_MAXSIMS)
+    FIT_ERR("fit: a budget of %ld simulations (need 0..%ld)", p->max_sims, LH_FIT_MAXSIMS);
+  if (!(p->ftol >= 0 && p->ftol < 1) || !(p->xtol >= 0 && p->xtol < 1))
+    FIT_ERR("fit: ftol %g, xtol %g (need 0 <= tol < 1)", p->ftol, p->xtol);
+  if (!(p->fd_step >= 0 && p->fd_step < 0.1))
+    FIT_ERR("fit: fd_step %g (need 0 <= fd_step < 0.1)", p->fd_step);
+  if (!(p->rcond >= 0 && p->rcond < 1)) FIT_ERR("fit: rcond %g (need 0 <= rcond < 1)", p->rcond);
+  if (p->run.on_sample || p->run.on_period) FIT_ERR("fit: the run options have callbacks");
+  const char* keys[LH_FIT_MAXPAR];
+  double lo[LH_FIT_MAXPAR], hi[LH_FIT_MAXPAR];
+  for (int k = 0; k < p->npar; k++) {
+    const lhFitParam* v = &p->par[k];
+    if (!memchr(v->key, 0, sizeof(v->key)) || !v->key[0])
+      FIT_ERR("fit: value %d: the key is empty or not terminated", k);
+    if (!isfinite(v->lo) || !isfinite(v->hi) || !(v->lo < v->hi))
+      FIT_ERR("fit: %s: bounds %g:%g (need finite lo < hi)", v->key, v->lo, v->hi);
+    if (!isnan(v->x0) && !(v->x0 >= v->lo && v->x0 <= v->hi))
+      FIT_ERR("fit: %s: the start %g is outside its bounds %g:%g", v->key, v->x0, v->lo, v->hi);
+    for (int j = 0; j < k; j++)
+      if (!strcmp(p->par[j].key, v->key)) FIT_ERR("fit: %s is fitted twice", v->key);
+    keys[k] = v->key;
+    lo[k] = v->lo;
+    hi[k] = v->hi;
+  }
+  /* the keys exist and their bounds load (both corners of the box) */
+  lhModel* mm = malloc(sizeof(lhModel));
+  if (!mm) FIT_ERR("fit: out of memory");
+  char why[LH_ERRLEN];
+  int st = lh_model_set_values(m, p->npar, keys, lo, mm, why, sizeof(why));
+  if (!st) st = lh_model_set_values(m, p->npar, keys, hi, mm, why, sizeof(why));
+  free(mm);
+  if (st) FIT_ERR("fit: at the bounds: %s", why);
+  /* the rows */
+  int nsig = 0, nmeas = 0;
+  for (long i = 0; i < p->nrow; i++) {
+    const lhFitRow* r = &p->rows[i];
+    const lhRunOpts o = row_opts(p, r);
+    if (!(r->duration >= 0) || !isfinite(r->duration))
+      FIT_ERR("row %ld: duration %g s (need > 0, or 0 for the default)", i + 1, r->duration);
+    if ((st = lh_run_limits_check(&o, why, sizeof(why)))) FIT_ERR("row %ld: %s", i + 1, why);
+    if ((st = lh_run_check_opts(m, &r->gait, &o, why, sizeof(why))))
+      FIT_ERR("row %ld: %s", i + 1, why);
+    if (r->gait.freq * o.duration < 1)
+      FIT_ERR("row %ld: a run of %g s at %g Hz completes no full period (need duration >= 1 / "
+              "freq; the measured values are those of the last full period)",
+              i + 1, o.duration, r->gait.freq);
+    int any = 0;
+    for (int q = 0; q < LH_FIT_NQ; q++) {
+      const double v = r->value[q], s = r->sigma[q];
+      if (isnan(v)) {
+        if (!isnan(s)) FIT_ERR("row %ld: sigma_%s without %s", i + 1, QNAMES[q], QNAMES[q]);
+        continue;
+      }
+      if (!isfinite(v)) FIT_ERR("row %ld: %s = %g is not finite", i + 1, QNAMES[q], v);
+      if (!isnan(s) && !(s > 0 && isfinite(s)))
+        FIT_ERR("row %ld: sigma_%s = %g (need > 0)", i + 1, QNAMES[q], s);
+      if (q == LH_FIT_RADIUS && r->gait.turn == 0)
+        FIT_ERR("row %ld: radius_m is measured for a straight gait (turn = 0): its radius is "
+                "infinite",
+                i + 1);
+      any = 1;
+      nmeas++;
+      nsig += !isnan(s);
+    }
+    if (!any) FIT_ERR("row %ld: no measured value", i + 1);
+  }
+  if (nsig && nsig != nmeas)
+    FIT_ERR("fit: %d of the %d measurements have a sigma: give every one a sigma, or none (equal "
+            "weights)",
+            nsig, nmeas);
+  return LH_OK;
+}
+
+/* The model's value of key ("group.key" or "group.key[i]") as its file gives it: NaN when the
+ * file leaves it out, or (without an index) its items differ. */
+static double model_value(const lhModel* m, const char* key) {
+  char group[LH_FIT_KEYLEN], name[LH_FIT_KEYLEN];
+  const char* dot = strchr(key, '.');
+  if (!dot || (size_t)(dot - key) >= sizeof(group)) return NAN;
+  memcpy(group, key, (size_t)(dot - key));
+  group[dot - key] = 0;
+  snprintf(name, sizeof(name), "%s", dot + 1);
+  long idx = -1;
+  char* br = strchr(name, '[');
+  if (br) {
+    idx = strtol(br + 1, NULL, 10);
+    *br = 0;
+  }
+  char* text = lh_model_to_json(m);
+  if (!text) return NAN;
+  cJSON* root = cJSON_Parse(text);
+  free(text);
+  double v = NAN;
+  const cJSON* g = root ? cJSON_GetObjectItemCaseSensitive(root, group) : NULL;
+  const cJSON* it = g ? cJSON_GetObjectItemCaseSensitive(g, name) : NULL;
+  if (cJSON_IsNumber(it)) {
+    v = it->valuedouble;
+  } else if (cJSON_IsArray(it)) {
+    const int n = cJSON_GetArraySize(it);
+    if (idx >= 0 && idx < n && cJSON_IsNumber(cJSON_GetArrayItem(it, (int)idx))) {
+      v = cJSON_GetArrayItem(it, (int)idx)->valuedouble;
+    } else if (idx < 0 && n > 0) {
+      v = cJSON_IsNumber(cJSON_GetArrayItem(it, 0)) ? cJSON_GetArrayItem(it, 0)->valuedouble : NAN;
+      for (int k = 1; k < n; k++) {
+        const cJSON* e = cJSON_GetArrayItem(it, k);
+        if (!cJSON_IsNumber(e) || e->valuedouble != v) v = NAN;
+      }
+    }
+  }
+  cJSON_Delete(root);
+  return v;
+}
+
+#ifdef LH_HAVE_CMINPACK
+typedef struct {
+  long start;
+  int n;
+} fitChunk;
+
+typedef struct {
+  const lhModel* m;
+  const lhFitProblem* p;
+  long nres;
+  long* res_row; /* [nres] the row of each residual */
+  int* res_q;    /* [nres] its quantity */
+  double* res_w; /* [nres] 1 / sigma (1 without sigmas) */
+  long* order;   /* [nrow] the rows sorted by (duration, controller) */
+  fitChunk* chunk;
+  long nchunk;
+  int nth, nalloc; /* workers; work spaces allocated */
+  lhData** work;
+  lhBatch** bw;
+  lhModel* models;      /* [npar + 1] */
+  lhExpResult* results; /* [(npar + 1) nrow] */
+  double* fx;           /* [npar + 1] x of each model */
+  double* jx;           /* [nres npar] the last Jacobian in x, column-major */
+  double jx_at[LH_FIT_MAXPAR];
+  int have_jx;
+  long sims, budget;
+  double best_chi2;
+  lhFitFn on_eval;
+  void* user;
+  int status; /* the first failure (a run, a model value, memory, stopped, budget) */
+  int budget_out;
+  char* err;
+  size_t errlen;
+  double chi2_start;
+  int start_done; /* the start was evaluated (later failed trial points are rejected steps) */
+} fitCtx;
+
+static void to_x(const lhFitProblem* p, const double* u, double* x) {
+  for (int k = 0; k < p->npar; k++) {
+    const double lo = p->par[k].lo, hi = p->par[k].hi;
+    double v = lo + (hi - lo) * (1 + sin(u[k])) / 2;
+    x[k] = v < lo ? lo : v > hi ? hi : v;
+  }
+}
+
+/* Run every row for nm points X[k npar ..] into c->results[k nrow ..]: one task per (point,
+ * chunk of rows), on every worker. LH_OK, or the first failure (c->err says which). */
+static int eval_points(fitCtx* c, int nm, const double* X) {
+  const lhFitProblem* p = c->p;
+  const char* keys[LH_FIT_MAXPAR];
+  for (int k = 0; k < p->npar; k++) keys[k] = p->par[k].key;
+  for (int k = 0; k < nm; k++) {
+    char why[LH_ERRLEN];
+    int st = lh_model_set_values(c->m, p->npar, keys, X + (size_t)k * (size_t)p->npar,
+                                 &c->models[k], why, sizeof(why));
+    if (st) {
+      if (c->err && c->errlen) snprintf(c->err, c->errlen, "fit: %s", why);
+      return st;
+    }
+  }
+  const long ntask = (long)nm * c->nchunk;
+  const long nrow = p->nrow;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(c->nth)
+#endif
+  for (long t = 0; t < ntask; t++) {
+#ifdef _OPENMP
+    const int tid = omp_get_thread_num();
+#else
+    const int tid = 0;
+#endif
+    const int k = (int)(t / c->nchunk);
+    const fitChunk* ch = &c->chunk[t % c->nchunk];
+    const lhModel* mk = &c->models[k];
+    const lhFitRow* r0 = &p->rows[c->order[ch->start]];
+    const lhRunOpts o = row_opts(p, r0);
+    lhGait g[LH_BATCH_WIDTH];
+    lhExpResult res[LH_BATCH_WIDTH];
+    for (int l = 0; l < ch->n; l++) g[l] = p->rows[c->order[ch->start + l]].gait;
+    if (c->bw[tid] && lh_batch_supported(mk, &o)) {
+      lh_run_batch(mk, c->bw[tid], g, ch->n, &o, res);
+    } else {
+      for (int l = 0; l < ch->n; l++)
+        lh_run_experiment(mk, c->work[tid], &g[l], &o, NULL, NULL, &res[l]);
+    }
+    for (int l = 0; l < ch->n; l++)
+      c->results[(size_t)k * (size_t)nrow + (size_t)c->order[ch->start + l]] = res[l];
+  }
+  c->sims += (long)nm * nrow;
+  return LH_OK;
+}
+
+/* The weighted residuals of point k; -1 (the row and quantity in c->err) when a run gave none. */
+static int residuals(fitCtx* c, int k, double* f, int report) {
+  const lhFitProblem* p = c->p;
+  for (long i = 0; i < c->nres; i++) {
+    const long row = c->res_row[i];
+    const lhExpResult* r = &c->results[(size_t)k * (size_t)p->nrow + (size_t)row];
+    const double v = lh_fit_quantity(r, c->res_q[i]);
+    if (!isfinite(v)) {
+      if (report && c->err && c->errlen) {
+        char xs[256] = "";
+        size_t o = 0;
+        for (int j = 0; j < p->npar && o < sizeof(xs); j++)
+          o += (size_t)snprintf(xs + o, sizeof(xs) - o, "%s%s = %.9g", j ? ", " : "", p->par[j].key,
+                                c->fx[(size_t)k * (size_t)p->npar + (size_t)j]);
+        snprintf(c->err, c->errlen, "row %ld: the run (%s) gave no %s: %s%s", row + 1,
+                 r->res.status != LH_OK ? lh_sweep_status(r) : "no full period",
+                 QNAMES[c->res_q[i]], xs,
+                 r->res.status != LH_OK ? "" : " (give a longer duration_s)");
+      }
+      return -1;
+    }
+    f[i] = (v - p->rows[row].value[c->res_q[i]]) * c->res_w[i];
+  }
+  return 0;
+}
+
+static double sumsq(const double* f, long n) {
+  double s = 0;
+  for (long i = 0; i < n; i++) s += f[i] * f[i];
+  return s;
+}
+
+/* The Jacobian in x at x (residuals f there) into c->jx, forward differences; LH_OK or a
+ * failure. */
+static int jacobian_x(fitCtx* c, const double* x, const double* f) {
+  const lhFitProblem* p = c->p;
+  const int n = p->npar;
+  double h[LH_FIT_MAXPAR];
+  for (int j = 0; j < n; j++) {
+    const double lo = p->par[j].lo, hi = p->par[j].hi;
+    const double fd = p->fd_step > 0 ? p->fd_step : 1e-6;
+    double s = fd * fmax(fabs(x[j]), 1e-3 * (hi - lo));
+    if (x[j] + s > hi) s = -s;
+    for (int k = 0; k < n; k++) c->fx[(size_t)j * (size_t)n + (size_t)k] = x[k];
+    const double xp = x[j] + s;
+    c->fx[(size_t)j * (size_t)n + (size_t)j] = xp;
+    h[j] = xp - x[j]; /* the step actually taken */
+  }
+  int st = eval_points(c, n, c->fx);
+  if (st) return st;
+  double* col = malloc(sizeof(double) * (size_t)c->nres);
+  if (!col) return LH_ERR_NOMEM;
+  for (int j = 0; j < n; j++) {
+    if (residuals(c, j, col, 1)) {
+      free(col);
+      return LH_ERR_DIVERGED;
+    }
+    for (long i = 0; i < c->nres; i++)
+      c->jx[(size_t)j * (size_t)c->nres + (size_t)i] = (col[i] - f[i]) / h[j];
+  }
+  free(col);
+  memcpy(c->jx_at, x, sizeof(double) * (size_t)n);
+  c->have_jx = 1;
+  return LH_OK;
+}
+
+static int fit_fcn(void* user, int mres, int n, const double* u, double* fvec, double* fjac,
+                   int ldfjac, int iflag) {
+  fitCtx* c = (fitCtx*)user;
+  const lhFitProblem* p = c->p;
+  if (iflag == 0) return 0;
+  double x[LH_FIT_MAXPAR];
+  to_x(p, u, x);
+  const long cost = (iflag == 1 ? 1 : n) * p->nrow;
+  if (c->sims + cost > c->budget) {
+    c->budget_out = 1;
+    return -1;
+  }
+  if (iflag == 1) {
+    memcpy(c->fx, x, sizeof(double) * (size_t)n);
+    int st = eval_points(c, 1, c->fx);
+    if (!st && residuals(c, 0, fvec, !c->start_done)) st = LH_ERR_DIVERGED;
+    if (st && (!c->start_done || st == LH_ERR_NOMEM)) {
+      c->status = st;
+      return -1;
+    }
+    if (st) /* a trial point where a run fails or a value breaks a rule: a rejected step */
+      for (long i = 0; i < mres; i++) fvec[i] = 1e10;
+    const double s = st ? INFINITY : sumsq(fvec, mres);
+    if (!c->start_done) c->chi2_start = s;
+    c->start_done = 1;
+    if (s < c->best_chi2) c->best_chi2 = s;
+  } else {
+    int st = jacobian_x(c, x, fvec);
+    if (st) {
+      c->status = st;
+      return -1;
+    }
+    for (int j = 0; j < n; j++) {
+      const double dxdu = (p->par[j].hi - p->par[j].lo) * cos(u[j]) / 2;
+      for (long i = 0; i < mres; i++)
+        fjac[(size_t)j * (size_t)ldfjac + (size_t)i] =
+            c->jx[(size_t)j * (size_t)c->nres + (size_t)i] * dxdu;
+    }
+  }
+  if (c->on_eval && c->on_eval(c->user, c->sims, c->best_chi2)) {
+    c->status = LH_ERR_STOPPED;
+    if (c->err && c->errlen) snprintf(c->err, c->errlen, "fit: stopped");
+    return -1;
+  }
+  return 0;
+}
+
+/* Singular values (largest first) and right singular vectors (columns of v, n x n column-major)
+ * of a (m x n column-major, overwritten) by one-sided Jacobi. */
+static void svd_jacobi(double* a, long m, int n, double* sv, double* v) {
+  for (int i = 0; i < n * n; i++) v[i] = 0;
+  for (int i = 0; i < n; i++) v[i * n + i] = 1;
+  for (int sweep = 0; sweep < 60; sweep++) {
+    double off = 0;
+    for (int p = 0; p < n - 1; p++)
+      for (int q = p + 1; q < n; q++) {
+        double al = 0, be = 0, ga = 0;
+        double *ap = a + (size_t)p * (size_t)m, *aq = a + (size_t)q * (size_t)m;
+        for (long i = 0; i < m; i++) {
+          al += ap[i] * ap[i];
+          be += aq[i] * aq[i];
+          ga += ap[i] * aq[i];
+        }
+        if (ga == 0 || fabs(ga) <= 1e-15 * sqrt(al * be)) continue;
+        off = fmax(off, fabs(ga) / sqrt(al * be));
+        const double zeta = (be - al) / (2 * ga);
+        const double t = (zeta >= 0 ? 1 : -1) / (fabs(zeta) + sqrt(1 + zeta * zeta));
+        const double cs = 1 / sqrt(1 + t * t), sn = cs * t;
+        for (long i = 0; i < m; i++) {
+          const double x = ap[i], y = aq[i];
+          ap[i] = cs * x - sn * y;
+          aq[i] = sn * x + cs * y;
+        }
+        for (int i = 0; i < n; i++) {
+          const double x = v[p * n + i], y = v[q * n + i];
+          v[p * n + i] = cs * x - sn * y;
+          v[q * n + i] = sn * x + cs * y;
+        }
+      }
+    if (off < 1e-15) break;
+  }
+  for (int j = 0; j < n; j++) {
+    double s = 0;
+    for (long i = 0; i < m; i++)
+      s += a[(size_t)j * (size_t)m + (size_t)i] * a[(size_t)j * (size_t)m + (size_t)i];
+    sv[j] = sqrt(s);
+  }
+  /* sort by decreasing singular value */
+  for (int j = 1; j < n; j++)
+    for (int k = j; k > 0 && sv[k] > sv[k - 1]; k--) {
+      const double t = sv[k];
+      sv[k] = sv[k - 1];
+      sv[k - 1] = t;
+      for (int i = 0; i < n; i++) {
+        const double w = v[k * n + i];
+        v[k * n + i] = v[(k - 1) * n + i];
+        v[(k - 1) * n + i] = w;
+      }
+    }
+}
+
+static const char* info_text(int info) {
+  switch (info) {
+  case 1:
+    return "converged: the relative reduction of chi^2 is below ftol";
+  case 2:
+    return "converged: the relative step is below xtol";
+  case 3:
+    return "converged: both the chi^2 reduction and the step are below their tolerances";
+  case 4:
+    return "converged: the residuals are orthogonal to the Jacobian's columns";
+  case 5:
+    return "not converged: the simulation budget ran out";
+  case 6:
+    return "not converged: ftol is too small, chi^2 cannot decrease further";
+  case 7:
+    return "not converged: xtol is too small, the values cannot improve further";
+  case 8:
+    return "not converged: gtol is too small";
+  default:
+    return "not converged";
+  }
+}
+
+/* The covariance, standard errors, correlations and the identifiability at x (residuals f,
+ * Jacobian c->jx). */
+static int fit_statistics(fitCtx* c, const double* x, lhFitResult* out) {
+  const lhFitProblem* p = c->p;
+  const int n = p->npar;
+  const long m = c->nres;
+  double* a = malloc(sizeof(double) * (size_t)m * (size_t)n);
+  if (!a) return LH_ERR_NOMEM;
+  /* covariance of x: (J^T J)^-1 by QR with pivoting and covar */
+  memcpy(a, c->jx, sizeof(double) * (size_t)m * (size_t)n);
+  int ipvt[LH_FIT_MAXPAR];
+  double rdiag[LH_FIT_MAXPAR], acnorm[LH_FIT_MAXPAR], wa[LH_FIT_MAXPAR];
+  qrfac((int)m, n, a, (int)m, 1, ipvt, n, rdiag, acnorm, wa);
+  for (int j = 0; j < n; j++) a[(size_t)j * (size_t)m + (size_t)j] = rdiag[j];
+  const double tol = 1e-14;
+  covar(n, a, (int)m, ipvt, tol, wa);
+  int singular[LH_FIT_MAXPAR] = {0};
+  for (int k = 0; k < n; k++)
+    if (!(fabs(rdiag[k]) > tol * fabs(rdiag[0]))) singular[ipvt[k] - 1] = 1;
+  const double scale = out->weighted ? 1.0 : out->chi2_red;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      /* covar fills the upper triangle and the lower; read the upper */
+      const double v =
+          i <= j ? a[(size_t)j * (size_t)m + (size_t)i] : a[(size_t)i * (size_t)m + (size_t)j];
+      out->cov[i * n + j] = singular[i] || singular[j] ? NAN : v * scale;
+    }
+  for (int i = 0; i < n; i++) out->se[i] = sqrt(out->cov[i * n + i]);
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      out->corr[i * n + j] = !(out->se[i] > 0 && out->se[j] > 0) ? NAN
+                             : i == j                            ? 1.0
+                                      : out->cov[i * n + j] / (out->se[i] * out->se[j]);
+  /* identifiability: the column-scaled Jacobian's singular values */
+  double norm[LH_FIT_MAXPAR];
+  for (int j = 0; j < n; j++) {
+    double s = 0;
+    for (long i = 0; i < m; i++)
+      s += c->jx[(size_t)j * (size_t)m + (size_t)i] * c->jx[(size_t)j * (size_t)m + (size_t)i];
+    norm[j] = sqrt(s);
+    for (long i = 0; i < m; i++)
+      a[(size_t)j * (size_t)m + (size_t)i] =
+          norm[j] > 0 ? c->jx[(size_t)j * (size_t)m + (size_t)i] / norm[j] : 0;
+  }
+  double v[LH_FIT_MAXPAR * LH_FIT_MAXPAR];
+  svd_jacobi(a, m, n, out->sv, v);
+  free(a);
+  const double* vn = v + (size_t)(n - 1) * (size_t)n;
+  int big = 0;
+  for (int k = 1; k < n; k++)
+    if (fabs(vn[k]) > fabs(vn[big])) big = k;
+  const double sgn = vn[big] < 0 ? -1 : 1;
+  for (int k = 0; k < n; k++) out->null_vec[k] = sgn * vn[k];
+  const double rcond = p->rcond > 0 ? p->rcond : 1e-4;
+  out->identifiable = out->sv[0] > 0 && out->sv[n - 1] >= rcond * out->sv[0];
+  out->identifiability[0] = 0;
+  if (!out->identifiable) {
+    /* the combination: the values with the largest entries, as relative steps where x != 0 */
+    char* b = out->identifiability;
+    const size_t bn = sizeof(out->identifiability);
+    size_t o = (size_t)snprintf(b, bn,
+                                "not identifiable: the smallest singular value of the "
+                                "column-scaled Jacobian is %.3g of the largest; the data do not "
+                                "determine the combination",
+                                out->sv[0] > 0 ? out->sv[n - 1] / out->sv[0] : 0.0);
+    double rel[LH_FIT_MAXPAR], rmax = 0;
+    int relok = 1;
+    for (int k = 0; k < n; k++) {
+      rel[k] = norm[k] > 0 && x[k] != 0 ? out->null_vec[k] / (norm[k] * x[k]) : NAN;
+      if (fabs(out->null_vec[k]) >= 0.1 * fabs(out->null_vec[big])) {
+        if (!isfinite(rel[k]))
+          relok = 0;
+        else if (fabs(rel[k]) > rmax)
+          rmax = fabs(rel[k]);
+        if (o < bn)
+          o += (size_t)snprintf(b + o, bn - o, " %+.3f %s", out->null_vec[k], p->par[k].key);
+      }
+    }
+    if (o < bn) o += (size_t)snprintf(b + o, bn - o, " (in values scaled by their columns' norms)");
+    if (relok && rmax > 0 && o < bn) {
+      o += (size_t)snprintf(b + o, bn - o, ": relative changes dx/x in the ratio");
+      int first = 1;
+      for (int k = 0; k < n && o < bn; k++)
+        if (fabs(out->null_vec[k]) >= 0.1 * fabs(out->null_vec[big])) {
+          o += (size_t)snprintf(b + o, bn - o, "%s %s %+.3g", first ? "" : " :", p->par[k].key,
+                                rel[k] / rmax);
+          first = 0;
+        }
+      if (o < bn) snprintf(b + o, bn - o, " leave every residual unchanged to first order");
+    }
+  }
+  return LH_OK;
+}
+#endif
+
+int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user, lhFitResult* out,
+           double* fitted, char* err, size_t errlen) {
+  if (err && errlen) err[0] = 0;
+  if (!out) FIT_ERR("fit: no result");
+  memset(out, 0, sizeof(*out));
+#ifndef LH_HAVE_CMINPACK
+  (void)m;
+  (void)p;
+  (void)on_eval;
+  (void)user;
+  (void)fitted;
+  (void)model_value;
+  FIT_ERR("fit: this lighthill was built without cminpack (Debian libcminpack-dev): install it "
+          "and rebuild to fit model values");
+#else
+  int st = lh_fit_check(m, p, err, errlen);
+  if (st) return st;
+  const int n = p->npar;
+  const long nrow = p->nrow;
+  fitCtx c;
+  memset(&c, 0, sizeof(c));
+  c.m = m;
+  c.p = p;
+  c.err = err;
+  c.errlen = errlen;
+  c.on_eval = on_eval;
+  c.user = user;
+  c.best_chi2 = INFINITY;
+  c.budget = p->max_sims > 0 ? p->max_sims : 100L * (n + 1) * nrow;
+  int nsig = 0;
+  for (long i = 0; i < nrow; i++)
+    for (int q = 0; q < LH_FIT_NQ; q++)
+      if (!isnan(p->rows[i].value[q])) {
+        c.nres++;
+        nsig += !isnan(p->rows[i].sigma[q]);
+      }
+  out->npar = n;
+  out->nres = c.nres;
+  out->weighted = nsig > 0;
+  c.nth = 1;
+#ifdef _OPENMP
+  c.nth = p->threads > 0 ? p->threads : omp_get_max_threads();
+#endif
+  /* work space */
+  c.res_row = malloc(sizeof(long) * (size_t)c.nres);
+  c.res_q = malloc(sizeof(int) * (size_t)c.nres);
+  c.res_w = malloc(sizeof(double) * (size_t)c.nres);
+  c.order = malloc(sizeof(long) * (size_t)nrow);
+  c.chunk = malloc(sizeof(fitChunk) * (size_t)nrow);
+  c.work = calloc((size_t)c.nth, sizeof(lhData*));
+  c.bw = calloc((size_t)c.nth, sizeof(lhBatch*));
+  c.models = malloc(sizeof(lhModel) * (size_t)(n + 1));
+  c.results = malloc(sizeof(lhExpResult) * (size_t)(n + 1) * (size_t)nrow);
+  c.fx = malloc(sizeof(double) * (size_t)(n + 1) * (size_t)n);
+  c.jx = malloc(sizeof(double) * (size_t)c.nres * (size_t)n);
+  double* fvec = malloc(sizeof(double) * (size_t)c.nres);
+  double* fjac = malloc(sizeof(double) * (size_t)c.nres * (size_t)n);
+  double* wa4 = malloc(sizeof(double) * (size_t)c.nres);
+  st = c.res_row && c.res_q && c.res_w && c.order && c.chunk && c.work && c.bw && c.models &&
+               c.results && c.fx && c.jx && fvec && fjac && wa4
+           ? LH_OK
+           : LH_ERR_NOMEM;
+  c.nalloc = c.work && c.bw ? c.nth : 0;
+  for (int t = 0; st == LH_OK && t < c.nalloc; t++) {
+    if (!(c.work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
+    if (!(c.bw[t] = lh_batch_new())) st = LH_ERR_NOMEM;
+  }
+  if (st == LH_OK) {
+    long k = 0;
+    for (long i = 0; i < nrow; i++)
+      for (int q = 0; q < LH_FIT_NQ; q++)
+        if (!isnan(p->rows[i].value[q])) {
+          c.res_row[k] = i;
+          c.res_q[k] = q;
+          c.res_w[k++] = out->weighted ? 1.0 / p->rows[i].sigma[q] : 1.0;
+        }
+    /* rows sorted by (duration, controller), stable: chunks of one run option and controller */
+    for (long i = 0; i < nrow; i++) {
+      const lhRunOpts oi = row_opts(p, &p->rows[i]);
+      long j = i;
+      while (j > 0) {
+        const lhFitRow* rj = &p->rows[c.order[j - 1]];
+        const lhRunOpts oj = row_opts(p, rj);
+        if (oj.duration < oi.duration ||
+            (oj.duration == oi.duration && rj->gait.cpg <= p->rows[i].gait.cpg))
+          break;
+        c.order[j] = c.order[j - 1];
+        j--;
+      }
+      c.order[j] = i;
+    }
+    for (long i = 0; i < nrow;) {
+      const lhFitRow* r0 = &p->rows[c.order[i]];
+      const double d0 = row_opts(p, r0).duration;
+      int w = 1;
+      while (w < LH_BATCH_WIDTH && i + w < nrow) {
+        const lhFitRow* rw = &p->rows[c.order[i + w]];
+        if (row_opts(p, rw).duration != d0 || rw->gait.cpg != r0->gait.cpg) break;
+        w++;
+      }
+      c.chunk[c.nchunk].start = i;
+      c.chunk[c.nchunk++].n = w;
+      i += w;
+    }
+    if (c.nth > (int)(c.nchunk * (n + 1))) c.nth = (int)(c.nchunk * (n + 1));
+    /* the start: given, or the model's value, kept off the bounds by 1e-3 of the range (where
+     * dx/du vanishes) */
+    double u[LH_FIT_MAXPAR];
+    for (int j = 0; j < n; j++) {
+      const lhFitParam* v = &p->par[j];
+      double x0 = isnan(v->x0) ? model_value(m, v->key) : v->x0;
+      if (isnan(x0)) x0 = (v->lo + v->hi) / 2;
+      const double marg = 1e-3 * (v->hi - v->lo);
+      if (x0 < v->lo + marg) x0 = v->lo + marg;
+      if (x0 > v->hi - marg) x0 = v->hi - marg;
+      out->x0[j] = x0;
+      double s = 2 * (x0 - v->lo) / (v->hi - v->lo) - 1;
+      u[j] = asin(s < -1 ? -1 : s > 1 ? 1 : s);
+    }
+    const double ftol = p->ftol > 0 ? p->ftol : 1e-10, xtol = p->xtol > 0 ? p->xtol : 1e-10;
+    double diag[LH_FIT_MAXPAR], qtf[LH_FIT_MAXPAR], wa1[LH_FIT_MAXPAR], wa2[LH_FIT_MAXPAR],
+        wa3[LH_FIT_MAXPAR];
+    int ipvt[LH_FIT_MAXPAR], nfev = 0, njev = 0;
+    /* a residual evaluation costs nrow runs; lmder's own count is a backstop */
+    const int maxfev = (int)(c.budget / nrow + 1);
+    const int info = lmder(fit_fcn, &c, (int)c.nres, n, u, fvec, fjac, (int)c.nres, ftol, xtol, 0.0,
+                           maxfev, diag, 1, 100.0, 0, &nfev, &njev, ipvt, qtf, wa1, wa2, wa3, wa4);
+    out->evaluations = nfev;
+    out->jacobians = njev;
+    if (c.status) {
+      st = c.status;
+    } else if (info < 0 && !c.budget_out) {
+      st = LH_ERR_STOPPED;
+    } else if (info == 0) {
+      st = LH_ERR_ARG;
+      if (err && errlen) snprintf(err, errlen, "fit: lmder refused its input");
+    } else {
+      out->info = c.budget_out ? 5 : info;
+      out->converged = out->info >= 1 && out->info <= 4;
+      snprintf(out->info_text, sizeof(out->info_text), "%s", info_text(out->info));
+      double x[LH_FIT_MAXPAR];
+      to_x(p, u, x);
+      memcpy(out->x, x, sizeof(x));
+      out->chi2 = sumsq(fvec, c.nres);
+      out->chi2_start = c.chi2_start;
+      out->chi2_red = c.nres > n ? out->chi2 / (double)(c.nres - n) : NAN;
+      for (int j = 0; j < n; j++) {
+        const double lo = p->par[j].lo, hi = p->par[j].hi;
+        out->at_bound[j] = x[j] - lo <= 1e-6 * (hi - lo) || hi - x[j] <= 1e-6 * (hi - lo);
+      }
+      /* the Jacobian in x at the optimum (the last one, when it was taken there) */
+      if (!(c.have_jx && !memcmp(c.jx_at, x, sizeof(double) * (size_t)n))) {
+        st = jacobian_x(&c, x, fvec);
+        if (st == LH_OK) out->jacobians++;
+      }
+      if (st == LH_OK) st = fit_statistics(&c, x, out);
+      if (st == LH_OK && fitted) {
+        for (long i = 0; i < nrow * LH_FIT_NQ; i++) fitted[i] = NAN;
+        for (long i = 0; i < c.nres; i++) {
+          const long row = c.res_row[i];
+          const int q = c.res_q[i];
+          fitted[row * LH_FIT_NQ + q] = p->rows[row].value[q] + fvec[i] / c.res_w[i];
+        }
+      }
+    }
+    out->sims = c.sims;
+  }
+  if (st == LH_ERR_NOMEM && err && errlen) snprintf(err, errlen, "fit: out of memory");
+  for (int t = 0; t < c.nalloc; t++) {
+    lh_batch_free(c.bw[t]);
+    free(c.work[t]);
+  }
+  free(c.bw);
+  free(c.work);
+  free(c.res_row);
+  free(c.res_q);
+  free(c.res_w);
+  free(c.order);
+  free(c.chunk);
+  free(c.models);
+  free(c.results);
+  free(c.fx);
+  free(c.jx);
+  free(fvec);
+  free(fjac);
+  free(wa4);
+  return st;
+#endif
+}
