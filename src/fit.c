@@ -719,9 +719,9 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
       out->info = c.budget_out ? 5 : info;
       out->converged = out->info >= 1 && out->info <= 4;
       snprintf(out->info_text, sizeof(out->info_text), "%s", info_text(out->info));
-      double x[LH_FIT_MAXPAR];
+      double x[LH_FIT_MAXPAR] = {0};
       to_x(p, u, x);
-      memcpy(out->x, x, sizeof(x));
+      memcpy(out->x, x, sizeof(double) * (size_t)n);
       out->chi2 = sumsq(fvec, c.nres);
       out->chi2_start = c.chi2_start;
       out->chi2_red = c.nres > n ? out->chi2 / (double)(c.nres - n) : NAN;

@@ -89,6 +89,12 @@ target_link_libraries(test_optimize PRIVATE lighthill_static m)
 add_test(NAME optimize COMMAND test_optimize)
 add_test(NAME optimize_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_optimize.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(optimize_cli PROPERTIES TIMEOUT 300)
+# the calibration (lh_fit, lighthill fit; docs/fit.md)
+add_executable(test_fit test_fit.c)
+target_link_libraries(test_fit PRIVATE lighthill_static m)
+add_test(NAME fit COMMAND test_fit)
+add_test(NAME fit_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_fit.sh $<TARGET_FILE:lighthill_cli>)
+set_tests_properties(fit fit_cli PROPERTIES TIMEOUT 300)
 
 # the step check (period resolved, stiffest joint resolved) on the command line
 add_test(NAME steps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_steps.sh $<TARGET_FILE:lighthill_cli>)

@@ -1,0 +1,102 @@
+#!/bin/sh
+# SPDX-License-Identifier: MIT
+# lighthill fit on the command line (docs/fit.md): a bad CSV (missing column, non-number, NaN,
+# unknown measured name, empty, wrong field count) and bad options are refused with exit 2 naming
+# the line and column or the option; data made by lighthill sweep at the model's C_d are fitted
+# back from another start (exit 0, JSON and the residuals CSV); two values that enter only
+# through their product are flagged (exit 1, both named). Short runs (2 s, 4 gaits).
+LH="$1"
+[ -x "$LH" ] || { echo "usage: test_fit.sh path/to/lighthill"; exit 2; }
+. "$(dirname "$0")/harness.sh"
+PY=python3
+[ -x /usr/bin/python3 ] && PY=/usr/bin/python3
+
+expect 0 "" "$LH" fit --help
+grep -q "m/s" "$T/out" && grep -q "N m" "$T/out" && grep -q "degrees" "$T/out" && ok ||
+  bad "--help lacks units"
+
+if ! "$LH" fit --data /dev/null --param fluid.cd=1:2 2>&1 | grep -q "without cminpack"; then
+  # ---- bad CSVs: exit 2, the line and the column named
+  G="freq_hz,amp_deg,waves,turn"
+  printf '%s,speed_mps\n1,25,0.5,0,0.3\n' "$G" >"$T/good.csv"
+  printf 'freq_hz,amp_deg,turn,speed_mps\n1,25,0,0.3\n' >"$T/missing.csv"
+  expect 2 "line 1: the column waves is missing" "$LH" fit --data "$T/missing.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps\n1,25,0.5,0,0.3\n1,abc,0.5,0,0.3\n' "$G" >"$T/word.csv"
+  expect 2 "line 3: column 2 (amp_deg): 'abc' is not a finite number" "$LH" fit --data "$T/word.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps\n1,25,0.5,0,nan\n' "$G" >"$T/nan.csv"
+  expect 2 "line 2: column 5 (speed_mps): 'nan'" "$LH" fit --data "$T/nan.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps,sigma_speed_mps\n1,25,0.5,0,0.3,inf\n' "$G" >"$T/inf.csv"
+  expect 2 "line 2: column 6 (sigma_speed_mps)" "$LH" fit --data "$T/inf.csv" --param fluid.cd=1:2
+  printf '%s,thrust_caudal_n\n1,25,0.5,0,0.3\n' "$G" >"$T/unknown.csv"
+  expect 2 "line 1: column 5 'thrust_caudal_n': unknown column" "$LH" fit --data "$T/unknown.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps,speed\n1,25,0.5,0,0.3,1\n' "$G" >"$T/unknown2.csv"
+  expect 2 "line 1: column 6 'speed': unknown column" "$LH" fit --data "$T/unknown2.csv" --param fluid.cd=1:2
+  : >"$T/empty.csv"
+  expect 2 "empty" "$LH" fit --data "$T/empty.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps\n' "$G" >"$T/header.csv"
+  expect 2 "no measured rows" "$LH" fit --data "$T/header.csv" --param fluid.cd=1:2
+  printf '%s\n1,25,0.5,0\n' "$G" >"$T/nomeas.csv"
+  expect 2 "line 1: no measured column" "$LH" fit --data "$T/nomeas.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps\n1,25,0.5,0,0.3\n1,25,0.5,0\n' "$G" >"$T/short.csv"
+  expect 2 "line 3: too few fields" "$LH" fit --data "$T/short.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps\n1,25,0.5,0,0.3,7\n' "$G" >"$T/long.csv"
+  expect 2 "line 2: too many fields" "$LH" fit --data "$T/long.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps,speed_mps\n1,25,0.5,0,0.3,0.3\n' "$G" >"$T/twice.csv"
+  expect 2 "line 1: column 6 'speed_mps' is given twice" "$LH" fit --data "$T/twice.csv" --param fluid.cd=1:2
+  printf '%s,speed_mps,sigma_speed_mps\n1,25,0.5,0,0.3,0\n' "$G" >"$T/sig0.csv"
+  expect 2 "line 2: column 6 (sigma_speed_mps)" "$LH" fit --data "$T/sig0.csv" --param fluid.cd=1:2
+  printf '%s,radius_m\n1,25,0.5,0,0.3\n' "$G" >"$T/radius.csv"
+  expect 2 "line 2: radius_m is measured for a straight gait" "$LH" fit --data "$T/radius.csv" --param fluid.cd=1:2
+  printf '# a comment\n\n%s,speed_mps\n1,200,0.5,0,0.3\n' "$G" >"$T/amp.csv"
+  expect 2 "line 4: " "$LH" fit --data "$T/amp.csv" --param fluid.cd=1:2
+  expect 2 "\-\-data" "$LH" fit --data "$T/nonexistent.csv" --param fluid.cd=1:2
+  # ---- bad options
+  expect 2 "\-\-data FILE.csv is required" "$LH" fit --param fluid.cd=1:2
+  expect 2 "nothing to fit" "$LH" fit --data "$T/good.csv"
+  expect 2 "\-\-param fluid.cd" "$LH" fit --data "$T/good.csv" --param fluid.cd=2:1
+  expect 2 "\-\-param fluid.cd" "$LH" fit --data "$T/good.csv" --param fluid.cd=1
+  expect 2 "\-\-param fluid.cd" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2@3
+  expect 2 "given twice" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --param fluid.cd=1:3
+  expect 2 "fluid.nothing" "$LH" fit --data "$T/good.csv" --param fluid.nothing=1:2
+  expect 2 "\-\-freq" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --freq 1
+  expect 2 "\-\-max-sims" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --max-sims 0
+
+  # ---- a fit: 4 gaits of 2 s measured by sweep at the model's C_d = 1.75, fitted from 3
+  "$LH" sweep --freq 0.8,1.2 --amp 25,40 --waves 0.5 --duration 2 --quiet --out "$T/sw.csv" ||
+    bad "sweep for the data"
+  $PY - "$T/sw.csv" "$T/data.csv" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+with open(sys.argv[2], "w") as f:
+    f.write("freq_hz,amp_deg,waves,turn,duration_s,speed_mps,max_motor_torque_nm\n")
+    for r in rows:
+        f.write(",".join([r["freq_hz"], r["amp_deg"], r["waves"], r["turn"], "2",
+                          r["speed_mps"], r["max_motor_torque_nm"]]) + "\n")
+EOF
+  expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --json --out "$T/res.csv" --threads 2
+  $PY - "$T/out" "$T/res.csv" <<'EOF' && ok || bad "fit JSON/CSV"
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+v = j["values"][0]
+assert v["key"] == "fluid.cd" and abs(v["value"] - 1.75) < 1e-6 * 1.75, v
+assert v["start"] == 3 and v["lo"] == 0.5 and v["hi"] == 5, v
+assert j["converged"] and j["identifiable"] and j["identifiability"] is None, j
+assert j["rows"] == 4 and j["measurements"] == 8 and j["dof"] == 7 and not j["weighted"], j
+assert j["simulations"] == 4 * (j["evaluations"] + j["jacobians"]), j
+assert j["chi2"] < 1e-20 and j["chi2_start"] > 0 and j["correlation"] == [[1]], j
+assert len(j["residuals"]) == 4 and j["residuals"][0]["line"] == 2, j["residuals"]
+r0 = j["residuals"][0]["speed_mps"]
+assert abs(r0["fitted"] - r0["measured"]) < 1e-9 and abs(r0["residual"]) < 1e-9, r0
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == 4 and float(rows[0]["fitted_speed_mps"]) == r0["fitted"], rows[0]
+assert set(["line", "residual_max_motor_torque_nm", "sigma_speed_mps"]) <= set(rows[0]), rows[0]
+EOF
+  # the summary names the value and its standard error
+  expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3
+  grep -q "fluid.cd *= 1.75 " "$T/out" && grep -q "+-" "$T/out" && ok || bad "summary: $(cat "$T/out")"
+
+  # ---- C_f and the perimeter enter only through C_1 = C_f rho_f P: flagged, exit 1
+  expect 1 "not identifiable.*fluid.cf.*segment.perimeter" "$LH" fit --data "$T/data.csv" \
+    --param fluid.cf=0.001:0.03@0.008 --param segment.perimeter=0.05:0.5
+fi
+finish fit_cli
