@@ -109,6 +109,51 @@ static void test_noise_free(const lhModel* m, lhFitRow* rows) {
              "1 and 2 threads differ");
 }
 
+/* The covariance against (J^T W J)^-1 formed here: the Jacobian of the weighted residuals by
+ * central differences of sweeps at x +- h, the 3 x 3 inverse by cofactors. */
+static void check_covariance(const lhModel* m, const lhFitProblem* p, const lhFitResult* r) {
+  lhGait g[NROW];
+  gaits(m, g);
+  lhRunOpts o = lh_run_opts_default();
+  o.duration = DURATION;
+  const int qs[2] = {LH_FIT_SPEED, LH_FIT_TORQUE};
+  double J[2 * NROW][3];
+  lhModel* mm = malloc(sizeof(lhModel));
+  const char* keys[3] = {p->par[0].key, p->par[1].key, p->par[2].key};
+  for (int j = 0; j < 3; j++) {
+    double f[2][2 * NROW];
+    const double h = 1e-4 * r->x[j];
+    for (int side = 0; side < 2; side++) {
+      double x[3] = {r->x[0], r->x[1], r->x[2]};
+      x[j] += side ? h : -h;
+      char err[LH_ERRLEN];
+      CHECK_TRUE(lh_model_set_values(m, 3, keys, x, mm, err, sizeof(err)) == LH_OK, "%s", err);
+      lhExpResult res[NROW];
+      CHECK_TRUE(lh_sweep(mm, g, NROW, &o, 0, res, NULL, NULL, err, sizeof(err)) == LH_OK, "%s",
+                 err);
+      for (int i = 0; i < NROW; i++)
+        for (int k = 0; k < 2; k++)
+          f[side][2 * i + k] = lh_fit_quantity(&res[i], qs[k]) / p->rows[i].sigma[qs[k]];
+    }
+    for (int i = 0; i < 2 * NROW; i++) J[i][j] = (f[1][i] - f[0][i]) / (2 * h);
+  }
+  free(mm);
+  double A[3][3] = {{0}};
+  for (int i = 0; i < 2 * NROW; i++)
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) A[a][b] += J[i][a] * J[i][b];
+  const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                     A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) {
+      /* the cofactor of A[b][a] over det */
+      const int r0 = (b + 1) % 3, r1 = (b + 2) % 3, c0 = (a + 1) % 3, c1 = (a + 2) % 3;
+      const double inv = (A[r0][c0] * A[r1][c1] - A[r0][c1] * A[r1][c0]) / det;
+      CHECK_NEAR(r->cov[a * 3 + b], inv, 0, 1e-3, "covariance entry against (J^T W J)^-1");
+    }
+}
+
 static void test_noisy(const lhModel* m, lhFitRow* rows) {
   make_rows(m, 0.01, rows);
   lhFitProblem p = coef_problem(rows);
@@ -125,6 +170,7 @@ static void test_noisy(const lhModel* m, lhFitRow* rows) {
     CHECK_TRUE(fabs(r.x[k] - TRUTH[k]) <= 2 * r.se[k], "%s: %g is %.2f se from %g", p.par[k].key,
                r.x[k], (r.x[k] - TRUTH[k]) / r.se[k], TRUTH[k]);
   }
+  check_covariance(m, &p, &r);
   printf("1%% noise: chi2 %.4g, reduced %.4g, %ld simulations\n", r.chi2, r.chi2_red, r.sims);
   CHECK_TRUE(r.chi2_red > 0.3 && r.chi2_red < 3, "reduced chi2 %g", r.chi2_red);
   for (int i = 0; i < 3; i++) {
