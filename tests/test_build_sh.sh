@@ -58,7 +58,7 @@ grep -q "waits for the package lists' lock" "$T/bs.log" && ok || bad "build.sh d
 grep "install" "$T/apt.log" | grep -q -- "-o DPkg::Lock::Timeout=600 install -y --no-install-recommends build-essential" &&
   ok || bad "apt-get install does not wait for the dpkg lock: $(grep install "$T/apt.log")"
 grep "update" "$T/apt.log" | grep -q -- "-o DPkg::Lock::Timeout=600 update" && ok || bad "apt-get update without the lock timeout"
-for p in python3-pip python3-setuptools python3-wheel python3-venv; do # (pip install ./python)
+for p in python3-pip python3-setuptools python3-wheel python3-venv libcminpack-dev; do # (pip install ./python; lighthill fit)
   grep "install" "$T/apt.log" | grep -q " $p" && ok || bad "build.sh does not install $p"
   grep -qw -- "$p" "$src/.ci/run" && ok || bad ".ci/run does not install $p"
 done
