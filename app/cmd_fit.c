@@ -311,6 +311,13 @@ static int fit_progress(void* user, long sims, double chi2) {
 
 int cmd_fit(int argc, char** argv) {
   const char* cmd = "fit";
+  if (cli_mpi_launched() > 1) { /* every rank would run the whole fit and write its outputs */
+    cli_error(cmd,
+              "started as one of %ld MPI ranks: fit does not share its runs over MPI ranks; "
+              "run it without mpirun (it uses every core of one machine)",
+              cli_mpi_launched());
+    return CLI_EXIT_USAGE;
+  }
   cliSim s;
   cli_sim_init(&s);
   lhFitProblem p = lh_fit_problem_default();

@@ -122,9 +122,9 @@ typedef struct lhFitResult {
   int converged;                  /* info in 1..4 */
   char info_text[128];            /* what info means */
   double sv[LH_FIT_MAXPAR];       /* singular values of the column-scaled Jacobian, largest first */
-  double null_vec[LH_FIT_MAXPAR]; /* the right singular vector of the smallest one (in the
-                                     column-scaled values: entry k times the column's norm
-                                     over |J_k| ...; sign: largest entry > 0) */
+  double null_vec[LH_FIT_MAXPAR]; /* the right singular vector of the smallest one: the direction
+                                     (in values scaled by their Jacobian columns' norms) the data
+                                     determine least; its largest entry > 0 */
   int identifiable;               /* 0: sv[npar - 1] < rcond sv[0] */
   char identifiability[LH_ERRLEN]; /* when not identifiable: which combination, in words */
 } lhFitResult;
