@@ -228,6 +228,7 @@ typedef struct {
   double jx_at[LH_FIT_MAXPAR];
   int have_jx;
   long sims, budget;
+  int nev, njac; /* residual evaluations and Jacobians made */
   double best_chi2;
   lhFitFn on_eval;
   void* user;
@@ -357,6 +358,7 @@ static int jacobian_x(fitCtx* c, const double* x, const double* f) {
   free(col);
   memcpy(c->jx_at, x, sizeof(double) * (size_t)n);
   c->have_jx = 1;
+  c->njac++;
   return LH_OK;
 }
 
@@ -382,6 +384,7 @@ static int fit_fcn(void* user, int mres, int n, const double* u, double* fvec, d
     }
     if (st) /* a trial point where a run fails or a value breaks a rule: a rejected step */
       for (long i = 0; i < mres; i++) fvec[i] = 1e10;
+    c->nev++;
     const double s = st ? INFINITY : sumsq(fvec, mres);
     if (!c->start_done) c->chi2_start = s;
     c->start_done = 1;
@@ -706,8 +709,8 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
     const int maxfev = (int)(c.budget / nrow + 1);
     const int info = lmder(fit_fcn, &c, (int)c.nres, n, u, fvec, fjac, (int)c.nres, ftol, xtol, 0.0,
                            maxfev, diag, 1, 100.0, 0, &nfev, &njev, ipvt, qtf, wa1, wa2, wa3, wa4);
-    out->evaluations = nfev;
-    out->jacobians = njev;
+    (void)nfev; /* (lmder's counts include a call the budget refused) */
+    (void)njev;
     if (c.status) {
       st = c.status;
     } else if (info < 0 && !c.budget_out) {
@@ -732,7 +735,6 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
       /* the Jacobian in x at the optimum (the last one, when it was taken there) */
       if (!(c.have_jx && !memcmp(c.jx_at, x, sizeof(double) * (size_t)n))) {
         st = jacobian_x(&c, x, fvec);
-        if (st == LH_OK) out->jacobians++;
       }
       if (st == LH_OK) st = fit_statistics(&c, x, out);
       if (st == LH_OK && fitted) {
@@ -745,6 +747,8 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
       }
     }
     out->sims = c.sims;
+    out->evaluations = c.nev;
+    out->jacobians = c.njac;
   }
   if (st == LH_ERR_NOMEM && err && errlen) snprintf(err, errlen, "fit: out of memory");
   for (int t = 0; t < c.nalloc; t++) {

@@ -96,6 +96,10 @@ EOF
   expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3
   grep -q "fluid.cd *= 1.75 " "$T/out" && grep -q "+-" "$T/out" && ok || bad "summary: $(cat "$T/out")"
 
+  # the simulation budget: not converged, exit 1, the runs within the budget
+  expect 1 "budget ran out" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --max-sims 8
+  grep -q "; 8 simulations (1 evaluations, 1 Jacobians)" "$T/out" && ok || bad "budget: $(head -2 "$T/out")"
+
   # ---- C_f and the perimeter enter only through C_1 = C_f rho_f P: flagged, exit 1
   expect 1 "not identifiable.*fluid.cf.*segment.perimeter" "$LH" fit --data "$T/data.csv" \
     --param fluid.cf=0.001:0.03@0.008 --param segment.perimeter=0.05:0.5

@@ -80,8 +80,9 @@ typedef struct lhFitProblem {
   long nrow;                     /* 1..LH_FIT_MAXROWS */
   const lhFitRow* rows;          /* nrow rows; every measurement has a sigma, or none has */
   lhRunOpts run;                 /* every run's options (no callbacks) */
-  long max_sims;  /* simulation budget (each residual evaluation costs one run per row);
-                     0: 100 (npar + 1) nrow */
+  long max_sims;  /* simulation budget of the search (a residual evaluation costs nrow runs, a
+                     Jacobian npar nrow); 0: 100 (npar + 1) nrow. The covariance may take one
+                     more Jacobian at the end, when the last was not taken at the optimum */
   double ftol;    /* relative reduction of chi^2 at which the search stops; 0: 1e-10 */
   double xtol;    /* relative step of the (scaled) values at which it stops; 0: 1e-10 */
   double fd_step; /* the finite-difference step, relative: h = fd_step max(|x|, 1e-3 (hi - lo));
