@@ -15,10 +15,13 @@ expect 0 "" "$LH" fit --help
 grep -q "m/s" "$T/out" && grep -q "N m" "$T/out" && grep -q "degrees" "$T/out" && ok ||
   bad "--help lacks units"
 
-if ! "$LH" fit --data /dev/null --param fluid.cd=1:2 2>&1 | grep -q "without cminpack"; then
+G="freq_hz,amp_deg,waves,turn"
+printf '%s,speed_mps\n1,25,0.5,0,0.3\n' "$G" >"$T/good.csv"
+if "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --duration 2 2>&1 | grep -q "without cminpack"; then
+  # a build without cminpack: says so, exit 1
+  expect 1 "built without cminpack" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --duration 2
+else
   # ---- bad CSVs: exit 2, the line and the column named
-  G="freq_hz,amp_deg,waves,turn"
-  printf '%s,speed_mps\n1,25,0.5,0,0.3\n' "$G" >"$T/good.csv"
   printf 'freq_hz,amp_deg,turn,speed_mps\n1,25,0,0.3\n' >"$T/missing.csv"
   expect 2 "line 1: the column waves is missing" "$LH" fit --data "$T/missing.csv" --param fluid.cd=1:2
   printf '%s,speed_mps\n1,25,0.5,0,0.3\n1,abc,0.5,0,0.3\n' "$G" >"$T/word.csv"
