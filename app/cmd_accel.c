@@ -132,8 +132,8 @@ int cmd_accel(int argc, char** argv) {
   }
   int st = dim3 ? lh_accel3d(m, d, in.r, in.rdot, in.eta0, in.quat0, in.tau, eta0_dot, rddot)
                 : lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
-  if (st) {
-    cli_error(cmd, "%s", lh_status_str(st));
+  if (st) { /* d->msg: the one message of lh_accel_hybrid and lh_accel3d (docs/api.md, Errors) */
+    cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
     goto done;
   }

@@ -59,6 +59,13 @@ int lh_recursion_inner(const lhModel* m, lhData* d);
  * imposed[j] != 0 takes its acceleration from d->rddot[j] and gets its torque in d->tau[j]; the
  * others as lh_recursion. imposed NULL: lh_recursion. */
 int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed);
+/* The messages of lh_accel, lh_accel_hybrid and lh_accel3d in d->msg (docs/api.md, Errors): a
+ * NULL argument or an unfinalized model (LH_ERR_ARG, returned), a failed recursion (st returned;
+ * LH_ERR_SINGULAR: the inertia that could not be inverted). */
+int lh_accel_arg_fault(lhData* d, const char* fn, const lhModel* m, const double* r,
+                       const double* rdot, const double* eta0, const double* tau,
+                       const double* eta0_dot, const double* rddot);
+int lh_accel_singular(lhData* d, int st);
 /* Section 5.2: set points (21) or CPG (23) (docs/conventions.md), PD (22), springs; fills d->tau,
  * d->rd, and the CPG derivatives into cpg_dot (may be NULL). */
 void lh_control(const lhModel* m, lhData* d, double t, const double* q, double* cpg_dot);

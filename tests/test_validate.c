@@ -377,11 +377,171 @@ static void test_shipped(void) {
   CHECK_TRUE(bad == 0, "%d of the sweep presets' gaits refused: %s", bad, err);
 }
 
+/* lh_status_str names every status that include/lighthill/lighthill.h declares (the header
+ * parsed here, so that a new LH_ERR_* without a name fails this test): each a distinct string,
+ * none the fallback of an unknown code (docs/api.md, Errors). */
+static void test_status_str(void) {
+  char path[4096];
+  snprintf(path, sizeof(path), "%s/include/lighthill/lighthill.h", src);
+  FILE* fp = fopen(path, "r");
+  CHECK_TRUE(fp != NULL, "cannot open %s", path);
+  if (!fp) return;
+  static char text[1 << 20];
+  size_t len = fread(text, 1, sizeof(text) - 1, fp);
+  fclose(fp);
+  text[len] = 0;
+  const char* unknown = lh_status_str(12345);
+  int codes[64], ncode = 0;
+  const char* names[64];
+  /* every "LH_OK = 0" or "LH_ERR_xxx = -k" of the header */
+  for (const char* p = text; (p = strstr(p, "LH_")) != NULL; p++) {
+    if (strncmp(p, "LH_OK ", 6) && strncmp(p, "LH_ERR_", 7)) continue;
+    const char* q = p + 3;
+    while (*q == '_' || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')) q++;
+    const char* e = q;
+    while (*e == ' ') e++;
+    if (*e != '=') continue;
+    e++;
+    char* end;
+    long v = strtol(e, &end, 10);
+    if (end == e || ncode >= 64) continue;
+    codes[ncode] = (int)v;
+    names[ncode++] = p;
+  }
+  CHECK_TRUE(ncode >= 10, "found %d statuses in %s (LH_OK and 9 LH_ERR_*, or more)", ncode, path);
+  for (int i = 0; i < ncode; i++) {
+    const char* si = lh_status_str(codes[i]);
+    CHECK_TRUE(si && *si && strcmp(si, unknown) != 0, "%.20s (%d): no name of its own (\"%s\")",
+               names[i], codes[i], si ? si : "(null)");
+    for (int k = 0; k < i; k++)
+      CHECK_TRUE(codes[k] == codes[i] || strcmp(si, lh_status_str(codes[k])) != 0,
+                 "%.20s and %.20s share the name \"%s\"", names[i], names[k], si);
+  }
+}
+
+/* A refused lh_model_set_* leaves the model bitwise as it was (memcmp of the lhModel), with a
+ * message naming the field; an accepted one finalizes. */
+static lhModel set_before, set_m;
+static void check_refused(const char* what, int st, const char* err, const char* in_msg) {
+  CHECK_TRUE(st != LH_OK, "%s: accepted", what);
+  CHECK_TRUE(memcmp(&set_before, &set_m, sizeof(lhModel)) == 0, "%s: the model changed", what);
+  CHECK_TRUE(strstr(err, in_msg) != NULL, "%s: message \"%s\" lacks \"%s\"", what, err, in_msg);
+}
+
+static void test_setters(void) {
+  char err[LH_ERRLEN];
+  static const struct {
+    int which; /* 0 hydro, 1 quadrature, 2 saturation */
+    int v;
+    double w;        /* saturation: speed_limit */
+    int break_model; /* 1: the model is invalid before the call (body_mass[2] = -1) */
+    int no_torque;   /* 1: torque_limit = 0 first (re-finalized) */
+    const char* in_msg;
+  } sc[] = {
+      {0, 8, 0, 0, 0, "hydro"},
+      {0, -1, 0, 0, 0, "hydro"},
+      {0, LH_HYDRO_ALL, 0, 1, 0, "body_mass"},
+      {1, 7, 0, 0, 0, "quadrature"},
+      {1, -1, 0, 0, 0, "quadrature"},
+      {1, LH_QUAD_EXACT, 0, 1, 0, "body_mass"},
+      {2, 2, NAN, 0, 0, "saturate"},
+      {2, 1, NAN, 0, 1, "saturate"},
+      {2, 0, -1, 0, 0, "speed_limit"},
+      {2, 1, NAN, 1, 0, "body_mass"},
+  };
+  for (size_t c = 0; c < sizeof(sc) / sizeof(sc[0]); c++) {
+    set_m = base;
+    if (sc[c].no_torque) {
+      set_m.torque_limit = 0;
+      CHECK_TRUE(lh_model_finalize(&set_m, err, sizeof(err)) == LH_OK, "no torque limit: %s", err);
+    }
+    if (sc[c].break_model) set_m.body_mass[2] = -1;
+    memcpy(&set_before, &set_m, sizeof(lhModel));
+    err[0] = 0;
+    int st = sc[c].which == 0 ? lh_model_set_hydro(&set_m, sc[c].v, err, sizeof(err))
+             : sc[c].which == 1
+                 ? lh_model_set_quadrature(&set_m, sc[c].v, err, sizeof(err))
+                 : lh_model_set_saturation(&set_m, sc[c].v, sc[c].w, err, sizeof(err));
+    char what[64];
+    snprintf(what, sizeof(what), "setter case %zu", c);
+    check_refused(what, st, err, sc[c].in_msg);
+  }
+  /* accepted: the field set and the model finalized as lh_model_finalize would */
+  set_m = base;
+  CHECK_TRUE(lh_model_set_hydro(&set_m, LH_HYDRO_REACTIVE, err, sizeof(err)) == LH_OK &&
+                 set_m.hydro == LH_HYDRO_REACTIVE && set_m.finalized,
+             "set_hydro accepted: %s", err);
+  set_before = base;
+  set_before.hydro = LH_HYDRO_REACTIVE;
+  CHECK_TRUE(lh_model_finalize(&set_before, err, sizeof(err)) == LH_OK &&
+                 memcmp(&set_before, &set_m, sizeof(lhModel)) == 0,
+             "set_hydro = set the field and finalize");
+  set_m = base;
+  CHECK_TRUE(lh_model_set_quadrature(&set_m, LH_QUAD_EXACT, err, sizeof(err)) == LH_OK &&
+                 set_m.quadrature == LH_QUAD_EXACT && set_m.finalized,
+             "set_quadrature accepted: %s", err);
+  CHECK_TRUE(lh_model_set_hydro(NULL, 0, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "NULL"),
+             "set_hydro(NULL): %s", err);
+  CHECK_TRUE(lh_model_set_quadrature(NULL, 0, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "NULL"),
+             "set_quadrature(NULL): %s", err);
+  CHECK_TRUE(lh_model_set_saturation(NULL, 0, 0, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "NULL"),
+             "set_saturation(NULL): %s", err);
+}
+
+/* lh_accel, lh_accel_hybrid and lh_accel3d say why in d->msg: a singular inertia (a state that is
+ * not finite), an unfinalized model, a NULL argument, an imposed motion on a 3-D model. */
+static lhData acc_d;
+static void test_accel_msg(void) {
+  static lhModel m;
+  m = base;
+  const int n = m.njnt;
+  double r[LH_MAXJNT] = {0}, rd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0}, rdd[LH_MAXJNT];
+  double e0[6] = {0.1, 0, 0, 0, 0, 0}, e0d[6];
+  int imp[LH_MAXJNT] = {0};
+  for (int k = 0; k < n; k++) r[k] = NAN;
+  int st = lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
+             "lh_accel at r = NaN: %d \"%s\"", st, acc_d.msg);
+  acc_d.msg[0] = 0;
+  st = lh_accel_hybrid(&m, &acc_d, r, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
+             "lh_accel_hybrid at r = NaN: %d \"%s\"", st, acc_d.msg);
+  acc_d.msg[0] = 0;
+  st = lh_accel3d(&m, &acc_d, r, rd, e0, NULL, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
+             "lh_accel3d at r = NaN: %d \"%s\"", st, acc_d.msg);
+  for (int k = 0; k < n; k++) r[k] = 0;
+  CHECK_TRUE(lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd) == LH_OK && !acc_d.msg[0],
+             "lh_accel at rest: ok, no message (\"%s\")", acc_d.msg);
+  st = lh_accel(&m, &acc_d, r, rd, e0, NULL, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "tau is NULL"), "tau NULL: \"%s\"", acc_d.msg);
+  st = lh_accel_hybrid(&m, &acc_d, NULL, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "r is NULL"), "r NULL: \"%s\"", acc_d.msg);
+  st = lh_accel3d(&m, &acc_d, r, rd, NULL, NULL, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "eta0 is NULL"), "eta0 NULL: \"%s\"", acc_d.msg);
+  m.finalized = 0;
+  st = lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "not finalized"), "unfinalized: \"%s\"",
+             acc_d.msg);
+  /* a 3-D model refuses imposed motions, naming the joint */
+  char err[LH_ERRLEN], path[4096];
+  snprintf(path, sizeof(path), "%s/models/eel3d.json", src);
+  CHECK_TRUE(lh_model_load_file(&m, path, err, sizeof(err)) == LH_OK, "%s: %s", path, err);
+  imp[1] = 1;
+  st = lh_accel_hybrid(&m, &acc_d, r, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "imposed[1]"), "3-D imposed: \"%s\"", acc_d.msg);
+}
+
 int main(int argc, char** argv) {
   snprintf(src, sizeof(src), "%s", argc > 1 ? argv[1] : ".");
   lh_model_amphibot3(&base);
   test_rules();
   test_edges();
   test_shipped();
+  test_status_str();
+  test_setters();
+  test_accel_msg();
   return check_summary("test_validate");
 }

@@ -303,9 +303,10 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen);
 /* Set the servo's saturation (lhModel.saturate, 0 or 1; speed_limit rad/s, 0 = none, NaN keeps
  * the model's) and re-finalize (saturation needs torque_limit > 0); refused: m unchanged. */
 int lh_model_set_saturation(lhModel* m, int saturate, double speed_limit, char* err, size_t errlen);
-/* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize. */
+/* Switch hydrodynamic sources (LH_HYDRO_* flags) and re-finalize; refused (LH_ERR_MODEL, err
+ * names the field; LH_ERR_ARG for m NULL): m bitwise unchanged. */
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
-/* Choose the lateral drag integrals (lhQuadrature) and re-finalize. */
+/* Choose the lateral drag integrals (lhQuadrature) and re-finalize; refused: m unchanged. */
 int lh_model_set_quadrature(lhModel* m, int quadrature, char* err, size_t errlen);
 /* Length of the state q: 6 + 2n + 6 M (r at q[6], rdot at q[6+n], CPG at q[6+2n]). */
 int lh_state_size(const lhModel* m);
@@ -361,14 +362,15 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g);
 
 /* Forward dynamics with given joint torques: eta0_dot (6, head frame) and rddot (n) from r, rdot
  * (n), the head twist eta0 (6) and tau (n, total torque on each joint). The head yaw does not
- * matter (no gravity). Uses d as scratch. Returns LH_OK or LH_ERR_SINGULAR. */
+ * matter (no gravity). Uses d as scratch. Returns LH_OK, LH_ERR_ARG (NULL argument, model not
+ * finalized) or LH_ERR_SINGULAR, d->msg saying why (docs/api.md, Errors). */
 int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
              const double* tau, double eta0_dot[6], double* rddot);
 /* Hybrid dynamics (section 4 with imposed motions, docs/conventions.md, Imposed motions): for
  * each joint j (entry j - 1), imposed[j-1] = 0: the torque tau[j-1] is given and rddot[j-1] is
  * returned; imposed[j-1] != 0: the acceleration rddot[j-1] is given and tau[j-1], the total torque
  * the motion takes, is returned. eta0_dot gets the head's acceleration. imposed NULL: every torque
- * given (lh_accel). Uses d as scratch. Returns LH_OK, LH_ERR_ARG or LH_ERR_SINGULAR. */
+ * given (lh_accel). Uses d as scratch. Returns LH_OK, LH_ERR_ARG or LH_ERR_SINGULAR (d->msg). */
 int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
                     const double* eta0, const int* imposed, double* tau, double* rddot,
                     double eta0_dot[6]);
@@ -565,7 +567,8 @@ void lh_impulse6(const lhModel* m, const lhData* d, double P[6]);
 /* lh_accel with the head orientation quat0 (w, x, y, z; normalised here; NULL: (1, 0, 0, 0)),
  * which sets the direction of gravity: any model, through the 3-D path. eta0 and eta0_dot are
  * the full 6-D twist and its rate. Any finite non-zero quaternion, however small or large its
- * entries, is an orientation; LH_ERR_ARG (d->msg) for a zero or non-finite one. */
+ * entries, is an orientation; LH_ERR_ARG (d->msg) for a zero or non-finite one, a NULL argument
+ * or a model not finalized; LH_ERR_SINGULAR (d->msg). */
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot);
 

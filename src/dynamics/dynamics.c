@@ -432,9 +432,37 @@ int lh_recursion_hybrid(const lhModel* m, lhData* d, const int* imposed) {
   return recursion(m, d, m->act, m->nact, imposed);
 }
 
+int lh_accel_arg_fault(lhData* d, const char* fn, const lhModel* m, const double* r,
+                       const double* rdot, const double* eta0, const double* tau,
+                       const double* eta0_dot, const double* rddot) {
+  const char* what = !m          ? "the model is NULL"
+                     : !r        ? "r is NULL"
+                     : !rdot     ? "rdot is NULL"
+                     : !eta0     ? "eta0 is NULL"
+                     : !tau      ? "tau is NULL"
+                     : !eta0_dot ? "eta0_dot is NULL"
+                     : !rddot    ? "rddot is NULL"
+                                 : "the model is not finalized (lh_model_finalize)";
+  snprintf(d->msg, sizeof(d->msg), "%s: %s", fn, what);
+  return LH_ERR_ARG;
+}
+
+int lh_accel_singular(lhData* d, int st) {
+  if (st == LH_ERR_SINGULAR)
+    snprintf(d->msg, sizeof(d->msg),
+             "singular inertia: an articulated inertia to invert (a joint's H_j or the head's "
+             "M*_0, docs/conventions.md) is singular or not finite at this state");
+  else if (!d->msg[0])
+    snprintf(d->msg, sizeof(d->msg), "%s", lh_status_str(st));
+  return st;
+}
+
 int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
              const double* tau, double eta0_dot[6], double* rddot) {
-  if (!tau || !rddot) return LH_ERR_ARG;
+  if (!tau || !rddot) {
+    if (d) snprintf(d->msg, sizeof(d->msg), "lh_accel: %s is NULL", !tau ? "tau" : "rddot");
+    return LH_ERR_ARG;
+  }
   double t[LH_MAXJNT];
   if (m && m->finalized && m->njnt >= 1 && m->njnt <= LH_MAXJNT)
     memcpy(t, tau, (size_t)m->njnt * sizeof(double));
@@ -469,11 +497,19 @@ int lh_accel_output_check(const lhModel* m, const double eta0_dot[6], const doub
 int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
                     const double* eta0, const int* imposed, double* tau, double* rddot,
                     double eta0_dot[6]) {
-  if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
-    return LH_ERR_ARG;
+  if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
+  d->msg[0] = 0;
+  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+    return lh_accel_arg_fault(d, "lh_accel_hybrid", m, r, rdot, eta0, tau, eta0_dot, rddot);
   if (m->dim3) { /* the 3-D recursion: torques given only (docs/3d.md) */
     for (int j = 0; imposed && j < m->njnt; j++)
-      if (imposed[j]) return LH_ERR_ARG;
+      if (imposed[j]) {
+        snprintf(d->msg, sizeof(d->msg),
+                 "imposed[%d]: imposed joint motions are for planar models only (a 3-D model "
+                 "takes every tau; docs/3d.md)",
+                 j);
+        return LH_ERR_ARG;
+      }
     return lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
   }
   int imp[LH_MAXBODY];
@@ -497,7 +533,7 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
   lh_kinematics(m, d, r, rdot, eta0);
   lh_hydro(m, d);
   int st = lh_recursion_hybrid(m, d, imp);
-  if (st) return st;
+  if (st) return lh_accel_singular(d, st);
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
   for (int j = 1; j <= m->njnt; j++) {
     rddot[j - 1] = d->rddot[j];

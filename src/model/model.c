@@ -611,13 +611,36 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
   return LH_OK;
 }
 
+/* The setters below validate the edited model before they finalize it (lh_model_finalize fails
+ * only where lh_model_validate does): a refused edit is undone before anything else is touched, so
+ * that m is bitwise as it was (docs/api.md, Errors). */
+static int set_refused(lhModel* m, char* err, size_t errlen) {
+  lhModelFault f;
+  if (lh_model_validate(m, &f)) return fail(err, errlen, LH_ERR_MODEL, "%s", f.msg);
+  return LH_OK;
+}
+
 int lh_model_set_quadrature(lhModel* m, int quadrature, char* err, size_t errlen) {
+  if (!m) return fail(err, errlen, LH_ERR_ARG, "lh_model_set_quadrature: the model is NULL");
+  const int q0 = m->quadrature;
   m->quadrature = quadrature;
+  int st = set_refused(m, err, errlen);
+  if (st) {
+    m->quadrature = q0;
+    return st;
+  }
   return lh_model_finalize(m, err, errlen);
 }
 
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen) {
+  if (!m) return fail(err, errlen, LH_ERR_ARG, "lh_model_set_hydro: the model is NULL");
+  const int h0 = m->hydro;
   m->hydro = flags;
+  int st = set_refused(m, err, errlen);
+  if (st) {
+    m->hydro = h0;
+    return st;
+  }
   return lh_model_finalize(m, err, errlen);
 }
 
@@ -655,6 +678,10 @@ const char* lh_status_str(int status) {
     return "parse error";
   case LH_ERR_IO:
     return "i/o error";
+  case LH_ERR_NOMEM:
+    return "out of memory";
+  case LH_ERR_STOPPED:
+    return "stopped by a callback";
   default:
     return "unknown error";
   }
@@ -662,16 +689,16 @@ const char* lh_status_str(int status) {
 
 int lh_model_set_saturation(lhModel* m, int saturate, double speed_limit, char* err,
                             size_t errlen) {
-  if (!m) return LH_ERR_ARG;
+  if (!m) return fail(err, errlen, LH_ERR_ARG, "lh_model_set_saturation: the model is NULL");
   const int s0 = m->saturate;
   const double w0 = m->speed_limit;
   m->saturate = saturate;
   if (!isnan(speed_limit)) m->speed_limit = speed_limit;
-  int st = lh_model_finalize(m, err, errlen);
+  int st = set_refused(m, err, errlen);
   if (st) { /* refused: the model as it was */
     m->saturate = s0;
     m->speed_limit = w0;
-    lh_model_finalize(m, NULL, 0);
+    return st;
   }
-  return st;
+  return lh_model_finalize(m, err, errlen);
 }

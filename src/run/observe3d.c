@@ -138,8 +138,10 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot) {
-  if (!m || !d || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
-    return LH_ERR_ARG;
+  if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
+  d->msg[0] = 0;
+  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+    return lh_accel_arg_fault(d, "lh_accel3d", m, r, rdot, eta0, tau, eta0_dot, rddot);
   double qt[4] = {1, 0, 0, 0}, R0[9];
   if (quat0) { /* scaled by its largest entry: any finite non-zero q, 1e-300 or 1e308, is one */
     double big = 0;
@@ -156,7 +158,7 @@ int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
   lh_quat_to_rot(qt, R0);
   for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
   int st = lh_dynamics3d(m, d, r, rdot, eta0, R0);
-  if (st) return st;
+  if (st) return lh_accel_singular(d, st);
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
   for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
   return LH_OK;
