@@ -3,6 +3,7 @@
  * offsets that bindings use to view lhData without copying. */
 #include "internal.h"
 #include "lighthill/experiments.h"
+#include "lighthill/fit.h"
 #include "lighthill/optimize.h"
 
 #include <stddef.h>
@@ -65,7 +66,8 @@ size_t lh_sizeof(int which) {
       sizeof(lhResult),      sizeof(lhRunOpts),     sizeof(lhPeriodStat), sizeof(lhModelInfo),
       sizeof(lhExpResult),   sizeof(lhStateLayout), sizeof(lhLateral),    sizeof(lhModelFault),
       sizeof(lhDataOffsets), sizeof(lhAdaptive),    sizeof(lhRecording),  sizeof(lhOptVar),
-      sizeof(lhOptProblem),  sizeof(lhOptEval),     sizeof(lhOptResult)};
+      sizeof(lhOptProblem),  sizeof(lhOptEval),     sizeof(lhOptResult),  sizeof(lhFitParam),
+      sizeof(lhFitRow),      sizeof(lhFitProblem),  sizeof(lhFitResult)};
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

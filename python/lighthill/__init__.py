@@ -17,8 +17,8 @@ except ImportError as _e:
 
 from ._errors import DivergedError, GaitError, LighthillError, ModelError, OptionError
 from . import _lib
-from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, Gait, Model,
-                   OptimizeResult, Result, Simulation, SweepResult, accel, accel3d, lateral,
+from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult, Gait, Model,
+                   OptimizeResult, Result, Simulation, SweepResult, accel, accel3d, fit, lateral,
                    optimize, record, swim, sweep, thrust_cycle)
 
 del _numpy
@@ -28,5 +28,5 @@ LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
            "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
            "SweepResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
-           "record", "optimize", "OptimizeResult", "THRUST_COMPONENTS", "SWEEP_COLUMNS",
-           "SWEEP_COLUMNS_3D"]
+           "record", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
+           "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]

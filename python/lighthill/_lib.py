@@ -148,10 +148,50 @@ class lhOptResult(Structure):
                 ("design", c_long), ("starts", c_int), ("nlopt_status", c_int * 64)]
 
 
+LH_FIT_MAXPAR = 16
+LH_FIT_KEYLEN = 96
+LH_FIT_NQ = 5
+LH_FIT_MAXROWS = 100000
+LH_FIT_MAXSIMS = 1000000
+
+
+class lhFitParam(Structure):
+    _fields_ = [("key", c_char * LH_FIT_KEYLEN), ("lo", c_double), ("hi", c_double),
+                ("x0", c_double)]
+
+
+class lhFitRow(Structure):
+    _fields_ = [("gait", lhGait), ("duration", c_double), ("value", c_double * LH_FIT_NQ),
+                ("sigma", c_double * LH_FIT_NQ)]
+
+
+class lhFitProblem(Structure):
+    _fields_ = [("npar", c_int), ("par", lhFitParam * LH_FIT_MAXPAR), ("nrow", c_long),
+                ("rows", POINTER(lhFitRow)), ("run", lhRunOpts), ("max_sims", c_long),
+                ("ftol", c_double), ("xtol", c_double), ("fd_step", c_double),
+                ("rcond", c_double), ("threads", c_int)]
+
+
+_NP2 = LH_FIT_MAXPAR * LH_FIT_MAXPAR
+
+
+class lhFitResult(Structure):
+    _fields_ = [("npar", c_int), ("nres", c_long), ("x", c_double * LH_FIT_MAXPAR),
+                ("x0", c_double * LH_FIT_MAXPAR), ("se", c_double * LH_FIT_MAXPAR),
+                ("cov", c_double * _NP2), ("corr", c_double * _NP2),
+                ("at_bound", c_int * LH_FIT_MAXPAR), ("chi2", c_double),
+                ("chi2_start", c_double), ("chi2_red", c_double), ("weighted", c_int),
+                ("sims", c_long), ("evaluations", c_int), ("jacobians", c_int), ("info", c_int),
+                ("converged", c_int), ("info_text", c_char * 128),
+                ("sv", c_double * LH_FIT_MAXPAR), ("null_vec", c_double * LH_FIT_MAXPAR),
+                ("identifiable", c_int), ("identifiability", c_char * LH_ERRLEN)]
+
+
 # lh_sizeof(which): 0 lhModel, 1 lhData, then these
 _SIZEOF = {2: lhGait, 3: lhObs, 4: lhResult, 5: lhRunOpts, 6: lhPeriodStat, 7: lhModelInfo,
            8: lhExpResult, 9: lhStateLayout, 10: lhLateral, 11: lhModelFault, 12: lhDataOffsets,
-           14: lhRecording, 15: lhOptVar, 16: lhOptProblem, 17: lhOptEval, 18: lhOptResult}
+           14: lhRecording, 15: lhOptVar, 16: lhOptProblem, 17: lhOptEval, 18: lhOptResult,
+           19: lhFitParam, 20: lhFitRow, 21: lhFitProblem, 22: lhFitResult}
 
 
 # ---- finding the library ------------------------------------------------------------------------
@@ -288,6 +328,14 @@ lh_opt_problem_default = _proto("lh_opt_problem_default", lhOptProblem)
 lh_opt_check = _proto("lh_opt_check", c_int, P, POINTER(lhOptProblem), c_char_p, c_size_t)
 lh_optimize = _proto("lh_optimize", c_int, P, POINTER(lhOptProblem), OPT_EVAL_FN, c_void_p,
                      POINTER(lhOptResult), c_char_p, c_size_t)
+
+FIT_FN = ctypes.CFUNCTYPE(c_int, c_void_p, c_long, c_double)
+lh_fit_available = _proto("lh_fit_available", c_int)
+lh_fit_problem_default = _proto("lh_fit_problem_default", lhFitProblem)
+lh_fit_quantity_name = _proto("lh_fit_quantity_name", c_char_p, c_int)
+lh_fit_check = _proto("lh_fit_check", c_int, P, POINTER(lhFitProblem), c_char_p, c_size_t)
+lh_fit = _proto("lh_fit", c_int, P, POINTER(lhFitProblem), FIT_FN, c_void_p, POINTER(lhFitResult),
+                P, c_char_p, c_size_t)
 
 VERSION = lh_version().decode()
 
