@@ -102,6 +102,12 @@ long cli_mpi_launched(void);
 
 /* 1 when stderr is a terminal (show progress). */
 int cli_progress_enabled(void);
+/* Run `$LIGHTHILL_PYTHON -m lighthill.<module> OPTS... -` (the interpreter: $LIGHTHILL_PYTHON,
+ * else /usr/bin/python3, else python3; the package beside this executable or the source tree's,
+ * with this liblighthill) on text written to its stdin; opts NULL-terminated, at most 19. 0, or
+ * CLI_EXIT_FAIL with the message printed (app/cmd_view.c). */
+int cli_python_run(const char* cmd, const char* module, const char* const* opts, const char* text,
+                   size_t len);
 
 /* The sentence that explains warning bit w (LH_WARN_*) of r, of gait g on model m
  * (docs/file-formats.md, Warnings), into b. */

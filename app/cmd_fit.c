@@ -53,6 +53,10 @@ static void fit_help(void) {
       "  --out FILE.csv    each row's measured and fitted values and weighted residual\n"
       "                    (fitted - measured) / sigma; -: on stdout (the summary to stderr)\n"
       "  --json            the result as JSON on stdout (keys: docs/file-formats.md)\n"
+      "  --plot FILE.png   measured against fitted per row, one column of panels per measured\n"
+      "                    quantity (error bars: the sigmas), the residuals below; 480 pixels\n"
+      "                    wide per quantity, 600 high (python3 -m lighthill.fitplot with\n"
+      "                    matplotlib: the interpreter as lighthill animate's)\n"
       "  --quiet           no progress on stderr\n"
       "  --help            this text\n\n"
       "Exit status: 0 converged and identifiable; 1 the fit did not converge, the values are\n"
@@ -321,7 +325,7 @@ int cmd_fit(int argc, char** argv) {
   cliSim s;
   cli_sim_init(&s);
   lhFitProblem p = lh_fit_problem_default();
-  const char *data = NULL, *out = NULL;
+  const char *data = NULL, *out = NULL, *plot = NULL;
   int json = 0, quiet = 0;
   long max_sims = 0, threads = 0;
   double ftol = 0, xtol = 0, fd = 0, rcond = 0, stop = 0;
@@ -396,6 +400,8 @@ int cmd_fit(int argc, char** argv) {
       if (!(data = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--out")) {
       if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--plot")) {
+      if (!(plot = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--max-sims") || !strcmp(a, "--threads")) {
       const char* v = cli_value(cmd, argc, argv, &i);
       const int sims = !strcmp(a, "--max-sims");
@@ -436,6 +442,15 @@ int cmd_fit(int argc, char** argv) {
     if (cli_is_stdout(out) && json) {
       cli_error(cmd, "--out %s and --json: both would go to standard output; give --out a file",
                 out);
+      return CLI_EXIT_USAGE;
+    }
+  }
+  char plot_res[CLI_PATHMAX];
+  if (plot) {
+    int orc = cli_out_resolve(cmd, "--plot", plot, plot_res, sizeof(plot_res));
+    if (orc) return orc;
+    if (cli_is_stdout(plot)) {
+      cli_error(cmd, "--plot %s: a PNG goes to a file, not standard output", plot);
       return CLI_EXIT_USAGE;
     }
   }
@@ -539,7 +554,7 @@ int cmd_fit(int argc, char** argv) {
     if (cli_is_stdout(out) && (rc = cli_stdout_to_stderr(cmd))) goto done;
   }
   const double dof = (double)res.nres - n;
-  if (json) {
+  if (json || plot) {
     root = cJSON_CreateObject();
     cJSON* vals = cJSON_CreateArray();
     for (int k = 0; k < n; k++) {
@@ -600,6 +615,7 @@ int cmd_fit(int argc, char** argv) {
           const double sg = res.weighted ? r->sigma[q] : 1.0, f = fitted[i * LH_FIT_NQ + q];
           cJSON* e = cJSON_CreateObject();
           cJSON_AddItemToObject(e, "measured", cli_jnum(r->value[q]));
+          cJSON_AddItemToObject(e, "sigma", cli_jnum(sg));
           cJSON_AddItemToObject(e, "fitted", cli_jnum(f));
           cJSON_AddItemToObject(e, "residual", cli_jnum((f - r->value[q]) / sg));
           cJSON_AddItemToObject(o, lh_fit_quantity_name(q), e);
@@ -608,8 +624,9 @@ int cmd_fit(int argc, char** argv) {
     }
     cJSON_AddItemToObject(root, "residuals", rows);
     cJSON_AddItemToObject(root, "wall_s", cli_jnumf("%.3f", wall));
-    if (cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
-  } else {
+    if (json && cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
+  }
+  if (!json) {
     printf("lighthill fit: %d value%s to %ld measurements of %ld rows; %ld simulations "
            "(%d evaluations, %d Jacobians) in %.2f s\n",
            n, n > 1 ? "s" : "", res.nres, D.nrow, res.sims, res.evaluations, res.jacobians, wall);
@@ -633,6 +650,17 @@ int cmd_fit(int argc, char** argv) {
     printf("  singular values of the column-scaled Jacobian:");
     for (int k = 0; k < n; k++) printf(" %.3g", res.sv[k]);
     printf("\n");
+  }
+  if (plot && !rc) {
+    char* txt = cJSON_PrintUnformatted(root);
+    const char* opts[] = {"--out", plot_res, NULL};
+    if (!txt) {
+      cli_error(cmd, "out of memory");
+      rc = CLI_EXIT_FAIL;
+    } else if (cli_python_run("fit --plot", "fitplot", opts, txt, strlen(txt))) {
+      rc = CLI_EXIT_FAIL;
+    }
+    free(txt);
   }
   if (!res.identifiable) cli_error(cmd, "warning: %s", res.identifiability);
   if (!res.converged) cli_error(cmd, "warning: %s", res.info_text);

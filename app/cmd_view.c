@@ -551,9 +551,9 @@ done:
 
 /* ---- animate ------------------------------------------------------------------------------- */
 
-/* The directory holding lighthill/animate.py: the installed package beside this executable
+/* The directory holding lighthill/<module>.py: the installed package beside this executable
  * (<bindir>/../LH_PYTHON_DIR), else the source tree's python/. 0 ok. */
-static int python_dir(char* dir, size_t n) {
+static int python_dir(char* dir, size_t n, const char* module) {
   char exe[CLI_PATHMAX];
   ssize_t k = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
   struct stat sb;
@@ -564,13 +564,13 @@ static int python_dir(char* dir, size_t n) {
     if (sl) {
       *sl = 0;
       if (snprintf(dir, n, "%s/../%s", exe, LH_PYTHON_DIR) < (int)n &&
-          snprintf(probe, sizeof(probe), "%s/lighthill/animate.py", dir) < (int)sizeof(probe) &&
+          snprintf(probe, sizeof(probe), "%s/lighthill/%s.py", dir, module) < (int)sizeof(probe) &&
           stat(probe, &sb) == 0 && S_ISREG(sb.st_mode))
         return 0;
     }
   }
   if (snprintf(dir, n, "%s", LH_SOURCE_PYTHON_DIR) >= (int)n ||
-      snprintf(probe, sizeof(probe), "%s/lighthill/animate.py", dir) >= (int)sizeof(probe))
+      snprintf(probe, sizeof(probe), "%s/lighthill/%s.py", dir, module) >= (int)sizeof(probe))
     return -1;
   return stat(probe, &sb) == 0 && S_ISREG(sb.st_mode) ? 0 : -1;
 }
@@ -593,33 +593,21 @@ static const char* python_interp(void) {
   return access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
 }
 
-/* Run the renderer on the recording text, writing `path` in format fmt; 0 or the exit status. */
-static int render(const char* cmd, const char* text, size_t len, const char* path, const char* fmt,
-                  const viewOpts* v, int progress) {
-  char pydir[CLI_PATHMAX];
-  if (python_dir(pydir, sizeof(pydir))) {
-    cli_error(cmd, "the renderer lighthill/animate.py is not installed (looked in %s)", pydir);
+int cli_python_run(const char* cmd, const char* module, const char* const* opts, const char* text,
+                   size_t len) {
+  char pydir[CLI_PATHMAX], mod[64];
+  snprintf(mod, sizeof(mod), "lighthill.%s", module);
+  if (python_dir(pydir, sizeof(pydir), module)) {
+    cli_error(cmd, "the renderer lighthill/%s.py is not installed (looked in %s)", module, pydir);
     return CLI_EXIT_FAIL;
   }
   const char* py = python_interp();
-  char fps[32], size[64];
-  snprintf(fps, sizeof(fps), "%.17g", v->fps);
-  snprintf(size, sizeof(size), "%ldx%ld", v->width, v->height);
-  const char* args[16];
+  const char* args[24];
   int na = 0;
   args[na++] = py;
   args[na++] = "-m";
-  args[na++] = "lighthill.animate";
-  args[na++] = "--out";
-  args[na++] = path;
-  args[na++] = "--format";
-  args[na++] = fmt;
-  args[na++] = "--fps";
-  args[na++] = fps;
-  args[na++] = "--size";
-  args[na++] = size;
-  if (v->thrust) args[na++] = "--thrust";
-  if (progress) args[na++] = "--progress";
+  args[na++] = mod;
+  for (int k = 0; opts[k] && na < 22; k++) args[na++] = opts[k];
   args[na++] = "-";
   args[na] = NULL;
   int pfd[2];
@@ -685,17 +673,36 @@ static int render(const char* cmd, const char* text, size_t len, const char* pat
     }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && off == len) return 0;
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
-    cli_error(cmd,
-              "the renderer (%s -m lighthill.animate) exited before reading the whole "
-              "recording",
-              py);
+    cli_error(cmd, "the renderer (%s -m %s) exited before reading the whole %s", py, mod,
+              strcmp(module, "animate") ? "input" : "recording");
   else if (WIFEXITED(status))
-    cli_error(cmd, "the renderer (%s -m lighthill.animate) failed with exit status %d", py,
+    cli_error(cmd, "the renderer (%s -m %s) failed with exit status %d", py, mod,
               WEXITSTATUS(status));
   else if (WIFSIGNALED(status))
-    cli_error(cmd, "the renderer (%s -m lighthill.animate) was killed by signal %d", py,
-              WTERMSIG(status));
+    cli_error(cmd, "the renderer (%s -m %s) was killed by signal %d", py, mod, WTERMSIG(status));
   return CLI_EXIT_FAIL;
+}
+
+/* Run the renderer on the recording text, writing `path` in format fmt; 0 or the exit status. */
+static int render(const char* cmd, const char* text, size_t len, const char* path, const char* fmt,
+                  const viewOpts* v, int progress) {
+  char fps[32], size[64];
+  snprintf(fps, sizeof(fps), "%.17g", v->fps);
+  snprintf(size, sizeof(size), "%ldx%ld", v->width, v->height);
+  const char* opts[12];
+  int na = 0;
+  opts[na++] = "--out";
+  opts[na++] = path;
+  opts[na++] = "--format";
+  opts[na++] = fmt;
+  opts[na++] = "--fps";
+  opts[na++] = fps;
+  opts[na++] = "--size";
+  opts[na++] = size;
+  if (v->thrust) opts[na++] = "--thrust";
+  if (progress) opts[na++] = "--progress";
+  opts[na] = NULL;
+  return cli_python_run(cmd, "animate", opts, text, len);
 }
 
 int cmd_animate(int argc, char** argv) {

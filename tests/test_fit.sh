@@ -99,6 +99,29 @@ EOF
   expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3
   grep -q "fluid.cd *= 1.75 " "$T/out" && grep -q "+-" "$T/out" && ok || bad "summary: $(cat "$T/out")"
 
+  # --plot: a PNG of 480 x 600 pixels per measured quantity (two here), through
+  # python3 -m lighthill.fitplot as animate runs its renderer; the sigmas reach the JSON
+  if $PY -c "import matplotlib, PIL, numpy" 2>/dev/null; then
+    expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --plot "$T/fit.png" --quiet
+    $PY -c "
+import sys
+from PIL import Image
+im = Image.open(sys.argv[1]); im.load()
+assert im.format == 'PNG' and im.size == (960, 600), (im.format, im.size)" "$T/fit.png" && ok ||
+      bad "--plot: not a 960x600 PNG"
+  else
+    echo "  (skipped --plot: $PY lacks matplotlib, Pillow or numpy)"
+  fi
+  expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --json --quiet
+  $PY -c "
+import json, sys
+e = json.load(open(sys.argv[1]))['residuals'][0]['speed_mps']
+assert e['sigma'] == 1, e" "$T/out" && ok || bad "the JSON residuals' sigma"
+  LIGHTHILL_PYTHON=false expect 1 "the renderer (false -m lighthill.fitplot) failed" \
+    "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --plot "$T/never.png" --quiet
+  [ -e "$T/never.png" ] && bad "--plot wrote a file when the renderer failed" || ok
+  expect 2 "\-\-plot -: a PNG goes to a file" "$LH" fit --data "$T/data.csv" --param fluid.cd=1:2 --plot -
+
   # the simulation budget: not converged, exit 1, the runs within the budget
   expect 1 "budget ran out" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --max-sims 8
   grep -q "; 8 simulations (1 evaluations, 1 Jacobians)" "$T/out" && ok || bad "budget: $(head -2 "$T/out")"

@@ -178,3 +178,19 @@ def test_fit_budget_warns(model, data):
         r = lh.fit(model, data, {"fluid.cd": (0.5, 5, 3)}, max_sims=8)
     assert not r.converged and "budget" in r.info and r.simulations == 8
     assert any("budget" in str(x.message) for x in w)
+
+
+def test_fitplot_png(model, data, tmp_path):
+    pytest.importorskip("matplotlib")
+    Image = pytest.importorskip("PIL.Image")
+    from lighthill import fitplot
+    r = lh.fit(model, data, PARAMS)
+    out = tmp_path / "fit.png"
+    fitplot.plot(r, out)
+    im = Image.open(out)
+    im.load()
+    assert im.format == "PNG" and im.size == (960, 600)  # 480 x 600 per measured quantity
+    fitplot.plot(r, out, size=(500, 300))
+    assert Image.open(out).size == (500, 300)
+    with pytest.raises(ValueError, match="not a fit result"):
+        fitplot.plot({"values": []}, out)
