@@ -95,6 +95,9 @@ target_link_libraries(test_fit PRIVATE lighthill_static m)
 add_test(NAME fit COMMAND test_fit)
 add_test(NAME fit_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_fit.sh $<TARGET_FILE:lighthill_cli>)
 set_tests_properties(fit fit_cli PROPERTIES TIMEOUT 300)
+if(LH_SANITIZE) # fit --plot's renderer imports the package, which cannot load this library
+  set_tests_properties(fit_cli PROPERTIES ENVIRONMENT "LH_NO_RENDER=1")
+endif()
 
 # the step check (period resolved, stiffest joint resolved) on the command line
 add_test(NAME steps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_steps.sh $<TARGET_FILE:lighthill_cli>)

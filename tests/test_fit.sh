@@ -63,7 +63,8 @@ else
   expect 2 "fluid.nothing" "$LH" fit --data "$T/good.csv" --param fluid.nothing=1:2
   expect 2 "\-\-freq" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --freq 1
   expect 2 "\-\-max-sims" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --max-sims 0
-  expect 2 "MPI ranks" env OMPI_COMM_WORLD_SIZE=2 "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2
+  # (Open MPI's own allocations are not freed: no leak check there, as for tests/test_mpi.sh)
+  expect 2 "MPI ranks" env OMPI_COMM_WORLD_SIZE=2 ASAN_OPTIONS=detect_leaks=0 "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2
 
   # ---- a fit: 4 gaits of 2 s measured by sweep at the model's C_d = 1.75, fitted from 3
   "$LH" sweep --freq 0.8,1.2 --amp 25,40 --waves 0.5 --duration 2 --quiet --out "$T/sw.csv" ||
@@ -100,8 +101,12 @@ EOF
   grep -q "fluid.cd *= 1.75 " "$T/out" && grep -q "+-" "$T/out" && ok || bad "summary: $(cat "$T/out")"
 
   # --plot: a PNG of 480 x 600 pixels per measured quantity (two here), through
-  # python3 -m lighthill.fitplot as animate runs its renderer; the sigmas reach the JSON
-  if $PY -c "import matplotlib, PIL, numpy" 2>/dev/null; then
+  # python3 -m lighthill.fitplot as animate runs its renderer; the sigmas reach the JSON.
+  # LH_NO_RENDER=1 (the sanitizer build): the renderer imports the package, which cannot load
+  # that build's library
+  if [ "${LH_NO_RENDER:-}" = 1 ]; then
+    echo "  (skipped --plot's render: LH_NO_RENDER=1, a sanitizer build)"
+  elif $PY -c "import matplotlib, PIL, numpy" 2>/dev/null; then
     expect 0 "" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --plot "$T/fit.png" --quiet
     $PY -c "
 import sys
