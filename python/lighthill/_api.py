@@ -1269,14 +1269,15 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
                           objective=objective, variables=variables, history=hist)
 
 
-# ---- calibration ----------------------------------------------------------------------------------
+# ---- calibration --------------------------------------------------------------------------------
 class FitResult(Result):
     """What fit() found (the keys of `lighthill fit --json`, docs/fit.md): names (the fitted
     model keys, in the order given), params ({key: fitted value}), value, se, start, lo, hi
-    (numpy arrays in the keys' order), at_bound (bool array), covariance and correlation (npar x npar arrays), chi2,
-    chi2_start, chi2_reduced, dof, weighted, rows, measurements, simulations, evaluations,
-    jacobians, converged, info, singular_values, identifiable, identifiability (the warning in
-    words, None when identifiable), weakest_combination, and residuals: a dict of numpy columns,
+    (numpy arrays in the keys' order), at_bound (bool array), covariance and correlation
+    (npar x npar arrays), chi2, chi2_start, chi2_reduced, dof, weighted, rows, measurements,
+    simulations, evaluations, jacobians, converged, info, singular_values, identifiable,
+    identifiability (the warning in words, None when identifiable), weakest_combination, and
+    residuals: a dict of numpy columns,
     one entry per row, as `lighthill fit --out`'s CSV (line, freq_hz, amp_deg, waves, turn,
     duration_s, then per measured quantity <name>, sigma_<name>, fitted_<name>, residual_<name>)."""
 
