@@ -104,7 +104,7 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/api.c
   src/model/model.c src/model/model3d.c
-  src/io/io_model.c src/io/json_check.c
+  src/io/io_model.c src/io/json_check.c src/io/files.c src/io/sweep_rows.c src/io/sweep_store.c
   src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
   src/dynamics/simd.c src/dynamics/spatial.c
   src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c src/run/run.c
@@ -193,9 +193,9 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
     -DOUT=${CMAKE_BINARY_DIR}/viewer_html.c -DNAME=lh_viewer_html -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/app/viewer.html ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding app/viewer.html")
-add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cmd_swim.c app/cmd_accel.c
-  app/cmd_bench.c app/cmd_model.c app/cmd_sweep.c app/sweep_store.c app/exp_common.c
-  app/cmd_midlines.c app/cmd_lateral.c app/cmd_thrust.c app/cmd_transient.c app/cmd_optimize.c app/accel_input.c app/sweep_rows.c
+add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cli_out.c app/cmd_swim.c app/cmd_accel.c
+  app/cmd_bench.c app/cmd_model.c app/cmd_sweep.c app/sweep_lists.c app/exp_common.c
+  app/cmd_midlines.c app/cmd_lateral.c app/cmd_thrust.c app/cmd_transient.c app/cmd_optimize.c app/accel_input.c
   app/cmd_view.c app/cmd_fit.c ${CMAKE_BINARY_DIR}/viewer_html.c)
 # the installed CLI finds the installed library through its RUNPATH, relative to itself (so that
 # `cmake --install --prefix DIR` works whatever prefix was configured; docs/api.md)

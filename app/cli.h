@@ -35,6 +35,7 @@ int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, con
 /* Load path (or the built-in AmphiBot III when path is NULL); prints the error. 0 on success. */
 int cli_load_model(const char* cmd, const char* path, lhModel* m);
 
+/* ---- outputs, inputs, stdout (app/cli_out.c) ---- */
 /* Longest output path accepted (bytes, with the NUL). */
 #define CLI_PATHMAX 4096
 
@@ -63,6 +64,9 @@ int cli_out_open(const char* cmd, cliOut* o, const char* path);
 int cli_out_commit(const char* cmd, cliOut* o); /* fflush + fclose + rename; 0 or CLI_EXIT_FAIL */
 void cli_out_abort(cliOut* o);                  /* fclose + remove the tmp */
 /* Install the signal handlers that remove the temporary files, then re-raise. */
+/* A temporary file the handlers remove (the library's, lhSweepSpec.on_temp), and its end. */
+void cli_tmp_register(const char* path);
+void cli_tmp_unregister(const char* path);
 void cli_signals_install(void);
 
 /* Read a whole regular file (after following symlinks) of at most limit bytes, never blocking
@@ -128,13 +132,6 @@ int cmd_view(int argc, char** argv);
 int cmd_animate(int argc, char** argv);
 int cmd_optimize(int argc, char** argv);
 int cmd_fit(int argc, char** argv);
-
-/* A sweep row's result columns (speed_mps ... status; docs/reproduction.md): their header and
- * their text for r (no newline); head: the head-frame speed metric; turning: a turning gait
- * (the radius column is filled); dim3: a 3-D model's row, with vz_mps and pitch_mean_rad before
- * status (the header is the planar one's). */
-extern const char SWEEP_RESULT_HEADER[];
-void sweep_result_text(char* b, size_t n, const lhExpResult* r, int head, int turning, int dim3);
 
 /* Options shared by the simulating commands. */
 typedef struct cliSim {

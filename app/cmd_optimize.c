@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "lighthill/sweep_store.h"
 #include "lighthill/optimize.h"
 #ifdef LH_HAVE_MPI
 #include "lighthill/mpi.h"
@@ -124,7 +125,7 @@ static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e
       o += (size_t)snprintf(b + o, n - o, ",%s", v);
     }
   char res[1024], obj[40] = "";
-  sweep_result_text(res, sizeof(res), &e->r, 0, e->gait.turn != 0, 0);
+  lh_sweep_result_text(&e->r, 0, e->gait.turn != 0, 0, res, sizeof(res));
   if (!isnan(e->objective)) snprintf(obj, sizeof(obj), "%.17g", e->objective);
   if (o < n) snprintf(b + o, n - o, ",%s,%s,%d", res, obj, e->feasible);
 }
@@ -193,7 +194,7 @@ static void opt_header(char* b, size_t n, const lhOptProblem* p) {
   size_t o = (size_t)snprintf(b, n, "evaluation,start,freq_hz,amp_deg,waves,turn");
   for (int k = 0; k < p->nvar && o < n; k++)
     if (p->var[k].kind == LH_OPT_MODEL) o += (size_t)snprintf(b + o, n - o, ",%s", p->var[k].key);
-  if (o < n) snprintf(b + o, n - o, ",%s,objective,feasible", SWEEP_RESULT_HEADER);
+  if (o < n) snprintf(b + o, n - o, ",%s,objective,feasible", lh_sweep_result_header());
 }
 
 /* A library message without its "optimize: " (the CLI's "lighthill optimize: " names it). */

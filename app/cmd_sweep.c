@@ -1,15 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /* lighthill sweep: a grid of gaits on all cores (or MPI ranks) into a resumable CSV (paper 5.3.1
  * forward, 5.3.2 turning; docs/reproduction.md): the options, the lock, the resume, the run and
- * the final file. The grid, the rows and the metadata are sweep_store.c's. */
-#include <errno.h>
-#include <fcntl.h>
+ * the final file. The files (the grid, the rows, the metadata, the lock and the resume) are the
+ * library's sweep store (lighthill/sweep_store.h, src/io/sweep_store.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/file.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -18,8 +15,8 @@
 #include "cli.h"
 #include "exp_common.h"
 #include "lighthill/experiments.h"
-#include "sweep_rows.h"
-#include "sweep_store.h"
+#include "lighthill/sweep_store.h"
+#include "sweep_lists.h"
 #ifdef LH_HAVE_MPI
 #include "lighthill/mpi.h"
 #endif
@@ -81,58 +78,52 @@ static void sweep_help(void) {
          "mismatched resume.\n");
 }
 
-/* What the sweep's completion callback needs: the grid, the rows kept, the CSV's descriptor. */
+/* What the sweep's completion callback needs: the store, and the progress shown. */
 typedef struct {
   const char* cmd;
-  const sweepGrid* G;
-  const long* todo; /* gait index -> grid cell */
-  char** rows;      /* grid cell -> its CSV row (malloc'd) */
-  int fd, head, progress;
-  double t0, last_sync, last_prog;
-  int dim3; /* a 3-D model: the columns vz_mps, pitch_mean_rad */
-  long ndone, ndiv;
-  int failed, werr; /* 1 out of memory, 2 write error (errno in werr) */
+  lhSweepStore* S;
+  long ncell;
+  int progress;
+  double t0, last_prog;
+  long ndone;
 } sweepCtx;
 
-/* A gait finished (lh_sweep serialises these calls): append its row with one write(). */
+/* A gait finished (lh_sweep serialises these calls): the store appends its row with one write(),
+ * then the progress and a failed gait's warning. */
 static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d) {
   sweepCtx* c = (sweepCtx*)user;
-  const long cell = c->todo[i];
-  char line[2048];
-  sweep_row(line, sizeof(line), c->G, cell, r, c->head, c->dim3);
-  char* copy = strdup(line);
-  if (!copy) {
-    c->failed = 1;
-    return 1;
-  }
-  if (write_all(c->fd, line, strlen(line))) {
-    c->werr = errno;
-    c->failed = 2;
-    free(copy);
-    return 1;
-  }
-  c->rows[cell] = copy;
+  if (lh_sweep_store_done(c->S, i, r, d)) return 1;
   c->ndone++;
-  double tn = now_s();
-  if (tn - c->last_sync > 1.0) {
-    fdatasync(c->fd);
-    c->last_sync = tn;
-  }
+  const double tn = now_s();
   const int st = r->res.status;
   if (st) {
     int ix[4];
-    grid_cell(c->G, cell, ix);
-    c->ndiv++;
+    const char* t[4];
+    lh_sweep_store_cell(c->S, lh_sweep_store_todo_cell(c->S, i), ix);
+    for (int a = 0; a < 4; a++) t[a] = lh_sweep_store_value_text(c->S, a, ix[a]);
     if (c->progress) fprintf(stderr, "\r%40s\r", "");
     fprintf(stderr, "lighthill %s: gait nu = %s Hz, A = %s deg, k = %s, alpha = %s: %s\n", c->cmd,
-            c->G->txt[0][ix[0]], c->G->txt[1][ix[1]], c->G->txt[2][ix[2]], c->G->txt[3][ix[3]],
-            d->msg[0] ? d->msg : lh_status_str(st));
+            t[0], t[1], t[2], t[3], d->msg[0] ? d->msg : lh_status_str(st));
   }
-  if (c->progress && (tn - c->last_prog > 0.2 || c->ndone == c->G->ncell)) {
-    fprintf(stderr, "\r  %ld/%ld gaits, %.1f s", c->ndone, c->G->ncell, tn - c->t0);
+  if (c->progress && (tn - c->last_prog > 0.2 || c->ndone == c->ncell)) {
+    fprintf(stderr, "\r  %ld/%ld gaits, %.1f s", c->ndone, c->ncell, tn - c->t0);
     c->last_prog = tn;
   }
   return 0;
+}
+
+/* Temporary files of the store, removed on a fatal signal (cli.c). */
+static void sweep_temp(void* user, const char* tmp, int live) {
+  (void)user;
+  if (live)
+    cli_tmp_register(tmp);
+  else
+    cli_tmp_unregister(tmp);
+}
+
+/* A library status as the exit status: bad input 2, the rest (I/O, memory) 1. */
+static int sweep_exit(int st) {
+  return st == LH_ERR_ARG || st == LH_ERR_PARSE ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
 }
 
 /* The MPI job this sweep runs in (docs/mpi.md): one rank, or rank 0 of size ranks. */
@@ -229,12 +220,11 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   const int is_turning = !strcmp(preset, "turning");
   if (isnan(stop)) stop = is_turning ? 0 : 5;
 
-  int rc = 0, fd = -1, lockfd = -1;
-  sweepGrid G;
-  memset(&G, 0, sizeof(G));
-  char** rows = NULL;
-  long* todo = NULL;
-  char *meta = NULL, *old_meta = NULL, *csv = NULL;
+  int rc = 0;
+  numList L[4];
+  memset(L, 0, sizeof(L));
+  lhSweepStore* S = NULL;
+  char err[3 * CLI_PATHMAX + 1024]; /* the store's messages name up to two paths and a line */
   lhModel* m = malloc(sizeof(lhModel));
   if (!m) {
     cli_error(cmd, "out of memory");
@@ -242,30 +232,44 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   }
   for (int k = 0; k < 4; k++) {
     const char* txt = lists[k] ? lists[k] : (is_turning ? turning : forward)[k];
-    if (list_parse(cmd, lopt[k], txt, &G.ax[k])) {
+    if (list_parse(cmd, lopt[k], txt, &L[k])) {
       rc = CLI_EXIT_USAGE;
       goto done;
     }
   }
   double cells = 1; /* in double: 4 axes of up to LIST_MAX values overflow a 32-bit long */
-  for (int k = 0; k < 4; k++) cells *= (double)G.ax[k].n;
+  for (int k = 0; k < 4; k++) cells *= (double)L[k].n;
   char size_err[LH_ERRLEN];
   if (lh_sweep_size_check(cells, size_err, sizeof(size_err))) {
-    cli_error(cmd, "the grid (%d x %d x %d x %d) has %s", G.ax[0].n, G.ax[1].n, G.ax[2].n,
-              G.ax[3].n, size_err);
+    cli_error(cmd, "the grid (%d x %d x %d x %d) has %s", L[0].n, L[1].n, L[2].n, L[3].n, size_err);
     rc = CLI_EXIT_USAGE;
     goto done;
   }
-  G.ncell = (long)cells;
-  lhGait base;
-  if (cli_sim_finish(cmd, &s, m, &base)) {
+  lhSweepSpec spec;
+  memset(&spec, 0, sizeof(spec));
+  if (cli_sim_finish(cmd, &s, m, &spec.base)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
-  const int dim3 = lh_model_is_3d(m); /* the columns vz_mps and pitch_mean_rad (docs/3d.md) */
-  for (long c = 0; c < G.ncell; c++) {
-    lhGait g = grid_gait(&G, &base, c);
-    char err[LH_ERRLEN];
+  for (int k = 0; k < 4; k++) {
+    spec.values[k] = L[k].v;
+    spec.n[k] = L[k].n;
+  }
+  spec.run = cli_run_opts(&s);
+  spec.run.stop_distance = stop;
+  spec.head_speed = head;
+  spec.name = out;
+  spec.option = "--out";
+  spec.on_temp = sweep_temp;
+  int st = lh_sweep_store_new(m, &spec, &S, err, sizeof(err));
+  if (st) {
+    cli_error(cmd, "%s", err);
+    rc = sweep_exit(st);
+    goto done;
+  }
+  for (long c = 0; c < (long)cells; c++) {
+    lhGait g;
+    lh_sweep_store_gait(S, c, &g);
     if (!(g.freq > 0)) {
       cli_error(cmd, "--freq: %g Hz must be > 0", g.freq);
       rc = CLI_EXIT_USAGE;
@@ -283,206 +287,27 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
       goto done;
     }
   }
-  rows = calloc((size_t)G.ncell, sizeof(char*));
-  todo = malloc((size_t)G.ncell * sizeof(long));
-  if (!rows || !todo || grid_texts(&G) || !(meta = sweep_metadata(m, &base, &s, stop, head, &G))) {
-    cli_error(cmd, "out of memory");
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
 
-  /* ---- the lock: FILE.csv.lock, never replaced, held for the whole run, taken before the
-   * metadata or the CSV is read or written; left in place at the end ---- */
-  lockfd = open(lock_path, O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
-  struct stat sb;
-  if (lockfd < 0 || fstat(lockfd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
-    cli_error(cmd, "cannot create the lock file '%s': %s", lock_path,
-              lockfd < 0 ? strerror(errno) : "not a regular file");
-    rc = CLI_EXIT_FAIL;
+  /* ---- the lock, then resume an existing CSV or start a new one (the library's store) ---- */
+  if ((st = lh_sweep_store_open(S, out_res, err, sizeof(err)))) {
+    cli_error(cmd, "%s", err);
+    rc = sweep_exit(st);
     goto done;
   }
-  if (flock(lockfd, LOCK_EX | LOCK_NB) != 0) {
-    if (errno == EWOULDBLOCK)
-      cli_error(cmd,
-                "'%s' is locked (its lock file '%s' is held): another lighthill sweep is "
-                "writing it; wait for it to finish or choose another --out",
-                out, lock_path);
-    else
-      cli_error(cmd, "cannot lock '%s': %s", lock_path, strerror(errno));
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
-
-  /* ---- open: resume an existing CSV or start a new one ---- */
-  long nresumed = 0, ndup = 0;
-  if (stat(out_res, &sb) == 0) {
-    size_t mlen;
-    char why[300];
-    int r = cli_read_file(meta_path, SWEEP_MAXMETA, &old_meta, &mlen, why, sizeof(why));
-    if (r) {
-      cli_error(cmd,
-                "'%s' exists but its metadata '%s' %s%s: cannot tell how its rows were made; "
-                "remove it or choose another --out",
-                out, meta_path, r > 0 ? "does not exist" : "cannot be read: ", r > 0 ? "" : why);
-      rc = r == -1 ? CLI_EXIT_FAIL : CLI_EXIT_USAGE;
-      goto done;
-    }
-    char jerr[LH_ERRLEN];
-    if (lh_json_check(old_meta, mlen, jerr, sizeof(jerr)) != LH_OK) {
-      cli_error(cmd, "cannot resume '%s': its metadata is not valid JSON: %s:%s", out, meta_path,
-                jerr);
-      rc = CLI_EXIT_USAGE;
-      goto done;
-    }
-    char* diff = metadata_diff(old_meta, meta);
-    if (diff) {
-      cli_error(cmd,
-                "cannot resume '%s': its metadata '%s' does not match this run: %s; "
-                "remove both files or choose another --out",
-                out, meta_path, diff);
-      free(diff);
-      rc = CLI_EXIT_USAGE;
-      goto done;
-    }
-    size_t clen;
-    /* no valid file of this grid is larger: ~540 bytes a row at most */
-    size_t csv_limit = SWEEP_MAXCSV;
-    if ((double)G.ncell * 640.0 > (double)csv_limit) csv_limit = (size_t)G.ncell * 640;
-    r = cli_read_file(out_res, csv_limit, &csv, &clen, why, sizeof(why));
-    if (r) {
-      cli_error(cmd, "cannot read '%s': %s", out, why);
-      rc = r == -2 ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
-      goto done;
-    }
-    const char* header = dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER;
-    size_t hl = strlen(header), hl1 = strlen(SWEEP_HEADER_V1);
-    if (clen >= hl1 && !memcmp(csv, SWEEP_HEADER_V1, hl1)) {
-      cli_error(cmd,
-                "cannot resume '%s': it was written by an older lighthill, without the energy "
-                "columns (power_motor_w ... saturated_fraction); remove it and its metadata or "
-                "choose another --out",
-                out);
-      rc = CLI_EXIT_USAGE;
-      goto done;
-    }
-    if (dim3 && clen >= strlen(SWEEP_HEADER) && !memcmp(csv, SWEEP_HEADER, strlen(SWEEP_HEADER))) {
-      cli_error(cmd,
-                "cannot resume '%s': it has the columns of a planar model's sweep, without "
-                "vz_mps and pitch_mean_rad, but the model is 3-D (docs/3d.md); remove it and its "
-                "metadata or choose another --out",
-                out);
-      rc = CLI_EXIT_USAGE;
-      goto done;
-    }
-    if (clen < hl || memcmp(csv, header, hl)) {
-      cli_error(cmd,
-                "'%s' is not a lighthill sweep CSV (its first line is not the header); "
-                "remove it or choose another --out",
-                out);
-      rc = CLI_EXIT_USAGE;
-      goto done;
-    }
-    /* an interrupted run may have left a partial last row: dropped below */
-    size_t keep = clen;
-    while (keep > hl && csv[keep - 1] != '\n') keep--;
-    /* every complete row must be a row of this sweep (checked before anything is changed) */
-    long lineno = 1;
-    for (size_t p = hl; p < keep; lineno++) {
-      const char* line = csv + p;
-      const char* e = memchr(line, '\n', keep - p); /* every line before keep ends with one */
-      const size_t len = (size_t)(e - line);
-      sweepRow row;
-      char rwhy[200];
-      long c = -1;
-      if (sweep_row_parse(line, len, dim3, &row, rwhy, sizeof(rwhy)) == 0) {
-        c = grid_find(&G, &row);
-        if (c < 0) snprintf(rwhy, sizeof(rwhy), "its gait is not in this sweep's grid");
-      }
-      if (c < 0) {
-        char shown[124];
-        size_t k = 0;
-        for (; k < len && k < 120; k++) {
-          unsigned char ch = (unsigned char)line[k];
-          shown[k] = ch >= 32 && ch < 127 ? (char)ch : '?';
-        }
-        shown[k] = 0;
-        cli_error(cmd,
-                  "'%s' line %ld is not a row of this sweep (%s): '%s'; remove the file or "
-                  "choose another --out",
-                  out, lineno + 1, rwhy, shown);
-        rc = CLI_EXIT_USAGE;
-        goto done;
-      }
-      if (rows[c]) {
-        ndup++;
-      } else {
-        if (!(rows[c] = malloc(len + 2))) {
-          cli_error(cmd, "out of memory");
-          rc = CLI_EXIT_FAIL;
-          goto done;
-        }
-        memcpy(rows[c], line, len + 1);
-        rows[c][len + 1] = 0;
-        nresumed++;
-      }
-      p += len + 1;
-    }
-    fd = open(out_res, O_RDWR | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
-    if (fd < 0) {
-      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    if (keep < clen) {
-      if (ftruncate(fd, (off_t)keep) != 0) {
-        cli_error(cmd, "cannot truncate the partial last row of '%s': %s", out, strerror(errno));
-        rc = CLI_EXIT_FAIL;
-        goto done;
-      }
-      fprintf(stderr, "lighthill %s: dropped a partial last row of '%s' (%zu bytes)\n", cmd, out,
-              clen - keep);
-    }
-    if (ndup)
-      fprintf(stderr, "lighthill %s: '%s' has %ld duplicate rows; the first of each is kept\n", cmd,
-              out, ndup);
-  } else {
-    cliOut mo, co;
-    if ((rc = cli_out_open(cmd, &mo, meta_path))) goto done;
-    fputs(meta, mo.f);
-    if (cli_out_commit(cmd, &mo)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    if ((rc = cli_out_open(cmd, &co, out_res))) goto done;
-    fputs(dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, co.f);
-    if (cli_out_commit(cmd, &co)) {
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-    fd = open(out_res, O_RDWR | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
-    if (fd < 0) {
-      cli_error(cmd, "cannot open '%s': %s", out, strerror(errno));
-      rc = CLI_EXIT_FAIL;
-      goto done;
-    }
-  }
+  lhSweepStoreInfo in;
+  lh_sweep_store_info(S, &in);
+  if (in.dropped_bytes)
+    fprintf(stderr, "lighthill %s: dropped a partial last row of '%s' (%zu bytes)\n", cmd, out,
+            in.dropped_bytes);
+  if (in.duplicates)
+    fprintf(stderr, "lighthill %s: '%s' has %ld duplicate rows; the first of each is kept\n", cmd,
+            out, in.duplicates);
 
   /* ---- run the gaits not yet in the file ---- */
-  long ntodo = 0;
-  for (long c = 0; c < G.ncell; c++)
-    if (!rows[c]) todo[ntodo++] = c;
+  const lhGait* gaits;
+  const long ntodo = lh_sweep_store_todo(S, &gaits);
   const int progress = !quiet && cli_progress_enabled();
-  lhGait* gaits = malloc((size_t)(ntodo > 0 ? ntodo : 1) * sizeof(lhGait));
-  if (!gaits) {
-    cli_error(cmd, "out of memory");
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
-  for (long t = 0; t < ntodo; t++) gaits[t] = grid_gait(&G, &base, todo[t]);
-  lhRunOpts ro = cli_run_opts(&s);
-  ro.stop_distance = stop;
-  sweepCtx sc = {cmd, &G, todo, rows, fd, head, progress, now_s(), 0, 0, dim3, nresumed, 0, 0, 0};
-  sc.last_sync = sc.t0;
+  sweepCtx sc = {cmd, S, in.cells, progress, now_s(), 0, in.resumed};
   int nth = (int)threads;
 #ifdef _OPENMP
   if (nth <= 0) nth = omp_get_max_threads();
@@ -495,25 +320,15 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
 #ifdef LH_HAVE_MPI
   if (mp->size > 1) { /* rank 0 deals, the others run (each rank's --threads or OMP_NUM_THREADS) */
     mp->served = 1;
-    sst = lh_sweep_mpi(MPI_COMM_WORLD, m, gaits, ntodo, &ro, (int)threads, sweep_done, &sc, serr,
-                       sizeof(serr));
+    sst = lh_sweep_mpi(MPI_COMM_WORLD, m, gaits, ntodo, &spec.run, (int)threads, sweep_done, &sc,
+                       serr, sizeof(serr));
   } else
 #endif
-    sst = lh_sweep(m, gaits, ntodo, &ro, nth, NULL, sweep_done, &sc, serr, sizeof(serr));
-  free(gaits);
-  const double t0 = sc.t0;
-  const long ndiv = sc.ndiv;
-  const int failed = sc.failed ? sc.failed : sst == LH_ERR_NOMEM ? 1 : 0, werr = sc.werr;
+    sst = lh_sweep(m, gaits, ntodo, &spec.run, nth, NULL, sweep_done, &sc, serr, sizeof(serr));
   if (progress) fprintf(stderr, "\r%40s\r", "");
-  const double wall = now_s() - t0;
-  if (failed) {
-    if (failed == 2)
-      cli_error(cmd,
-                "cannot write to '%s': %s (the rows written so far are kept; rerun to "
-                "resume)",
-                out, strerror(werr));
-    else
-      cli_error(cmd, "out of memory");
+  const double wall = now_s() - sc.t0;
+  if ((st = lh_sweep_store_check(S, err, sizeof(err))) || sst == LH_ERR_NOMEM) {
+    cli_error(cmd, "%s", st ? err : "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
@@ -522,54 +337,36 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if (fdatasync(fd) != 0 && errno != EINVAL) {
-    cli_error(cmd, "cannot sync '%s': %s", out, strerror(errno));
+  /* ---- sync, then the rows in grid order, atomically over the appended file ---- */
+  if ((st = lh_sweep_store_finish(S, err, sizeof(err)))) {
+    cli_error(cmd, "%s", err);
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-
-  /* ---- canonicalise: the rows in grid order, atomically over the appended file ---- */
-  cliOut fo;
-  if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
-  fputs(dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, fo.f);
-  for (long c = 0; c < G.ncell; c++)
-    if (rows[c]) fputs(rows[c], fo.f);
-  if (cli_out_commit(cmd, &fo)) {
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
+  lh_sweep_store_info(S, &in);
   if (json) { /* the summary as one JSON object (docs/file-formats.md, sweep --json) */
-    if (sweep_summary_json(out_res, meta_path, dim3 ? SWEEP_HEADER_3D : SWEEP_HEADER, rows, G.ncell,
-                           ntodo, nresumed, ndup, ndiv, wall, nth, mp->size))
-      rc = CLI_EXIT_FAIL;
+    if (sweep_summary_json(out_res, meta_path, S, wall, nth, mp->size)) rc = CLI_EXIT_FAIL;
   } else if (!quiet) {
     char where[64] = "";
     if (mp->size > 1) snprintf(where, sizeof(where), "%d MPI ranks, rank 0 on ", mp->size);
     printf("lighthill sweep: %ld gait%s (%ld run, %ld already in the file) in %.2f s on %s%d "
            "thread%s -> %s",
-           G.ncell, G.ncell > 1 ? "s" : "", ntodo, nresumed, wall, where, nth, nth > 1 ? "s" : "",
-           out);
-    if (ndiv) printf(" (%ld did not finish: see status)", ndiv);
+           in.cells, in.cells > 1 ? "s" : "", ntodo, in.resumed, wall, where, nth,
+           nth > 1 ? "s" : "", out);
+    if (in.failed) printf(" (%ld did not finish: see status)", in.failed);
     long ndrift = 0; /* rows whose speed is a sinking or rising (status drift) */
-    for (long c = 0; c < G.ncell; c++) {
-      const size_t len = rows[c] ? strlen(rows[c]) : 0;
-      ndrift += len > 7 && !strcmp(rows[c] + len - 7, ",drift\n");
+    for (long c = 0; c < in.cells; c++) {
+      const char* row = lh_sweep_store_row(S, c);
+      const size_t len = row ? strlen(row) : 0;
+      ndrift += len > 7 && !strcmp(row + len - 7, ",drift\n");
     }
     if (ndrift)
       printf(" (%ld drift: the robot sinks or rises, the speed is no swimming speed)", ndrift);
     printf("\n");
   }
 done:
-  if (fd >= 0) close(fd);
-  if (lockfd >= 0) close(lockfd); /* releases the lock; the file stays */
-  if (rows)
-    for (long c = 0; c < G.ncell; c++) free(rows[c]);
-  free(rows);
-  free(todo);
-  free(meta);
-  free(old_meta);
-  free(csv);
-  grid_free(&G);
+  lh_sweep_store_close(S); /* releases the lock; the file stays */
+  for (int k = 0; k < 4; k++) free(L[k].v);
   free(m);
   return rc;
 }

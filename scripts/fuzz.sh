@@ -3,7 +3,7 @@
 # Fuzz the parsers of hostile input: scripts/fuzz.sh [SECONDS]   (default 60, split between the
 # targets so that the whole run takes about SECONDS):
 #   fuzz_model       the model-file loader (tests/fuzz/fuzz_model.c, seeds tests/fuzz/corpus/)
-#   fuzz_sweep_rows  the rows of a sweep CSV being resumed (app/sweep_rows.c,
+#   fuzz_sweep_rows  the rows of a sweep CSV being resumed (src/io/sweep_rows.c,
 #                    seeds tests/fuzz/corpus_sweep_rows/)
 #   fuzz_accel       lighthill accel's stdin (app/accel_input.c, seeds tests/fuzz/corpus_accel/)
 #
@@ -36,7 +36,7 @@ for t in $targets; do
   mkdir -p "$out/corpus/$t" "$out/artifacts/$t"
   case $t in
   fuzz_model) srcs="$root/tests/fuzz/fuzz_model.c" ;;
-  fuzz_sweep_rows) srcs="$root/tests/fuzz/fuzz_sweep_rows.c $root/app/sweep_rows.c" ;;
+  fuzz_sweep_rows) srcs="$root/tests/fuzz/fuzz_sweep_rows.c" ;;
   fuzz_accel) srcs="$root/tests/fuzz/fuzz_accel.c $root/app/accel_input.c" ;;
   esac
   # the core library's sources (src/parallel/mpi.c is liblighthill_mpi's, built only with MPI)

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
-foreach(t spatial hydro physics json_check quadrature adaptive trig)
+foreach(t spatial hydro physics json_check quadrature adaptive trig sweep_store)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_${t} PRIVATE lighthill_static m)
@@ -42,7 +42,7 @@ endif()
 
 # ---- model files: loader, writer, shipped models, `lighthill model` ----
 add_executable(test_model_io test_model_io.c ${CMAKE_SOURCE_DIR}/app/cmd_model.c
-  ${CMAKE_SOURCE_DIR}/app/cli.c ${CMAKE_SOURCE_DIR}/app/cli_files.c)
+  ${CMAKE_SOURCE_DIR}/app/cli.c ${CMAKE_SOURCE_DIR}/app/cli_files.c ${CMAKE_SOURCE_DIR}/app/cli_out.c)
 target_include_directories(test_model_io PRIVATE ${CMAKE_SOURCE_DIR}/app)
 target_compile_definitions(test_model_io PRIVATE LH_MODEL_DIR_REL="${LH_MODEL_DIR_REL}"
   LH_SOURCE_MODEL_DIR="${CMAKE_SOURCE_DIR}/models")
@@ -53,11 +53,10 @@ add_executable(fuzz_model_corpus fuzz/fuzz_model.c fuzz/fuzz_main.c)
 target_link_libraries(fuzz_model_corpus PRIVATE lighthill_static)
 add_test(NAME model_fuzz_corpus COMMAND fuzz_model_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/bad_models ${CMAKE_SOURCE_DIR}/models)
-# the same for the sweep CSV row parser and lighthill accel's stdin parser (app/)
-add_executable(fuzz_sweep_rows_corpus fuzz/fuzz_sweep_rows.c fuzz/fuzz_main.c
-  ${CMAKE_SOURCE_DIR}/app/sweep_rows.c)
-target_include_directories(fuzz_sweep_rows_corpus PRIVATE ${CMAKE_SOURCE_DIR}/app)
-target_link_libraries(fuzz_sweep_rows_corpus PRIVATE m)
+# the same for the sweep CSV row parser (the library's lh_sweep_row_parse) and lighthill accel's
+# stdin parser (app/)
+add_executable(fuzz_sweep_rows_corpus fuzz/fuzz_sweep_rows.c fuzz/fuzz_main.c)
+target_link_libraries(fuzz_sweep_rows_corpus PRIVATE lighthill_static m)
 add_test(NAME sweep_rows_fuzz_corpus COMMAND fuzz_sweep_rows_corpus
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_sweep_rows)
 add_executable(fuzz_accel_corpus fuzz/fuzz_accel.c fuzz/fuzz_main.c
