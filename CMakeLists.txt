@@ -105,6 +105,7 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 set(LH_SOURCES src/api.c
   src/model/model.c src/model/model3d.c
   src/io/io_model.c src/io/json_check.c src/io/files.c src/io/sweep_rows.c src/io/sweep_store.c
+  src/io/recording.c
   src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
   src/dynamics/simd.c src/dynamics/spatial.c
   src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c src/run/run.c

@@ -183,104 +183,29 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
   return rc;
 }
 
-/* The recording as JSON (docs/file-formats.md, Recordings). */
-static cJSON* recording_json(const lhModel* m, const lhGait* g, const cliSim* s, const viewRun* r) {
-  const lhRecording* rec = &r->rec;
-  const int full = r->res.res.periods >= 1 && isfinite(r->res.res.speed);
-  cJSON* root = cJSON_CreateObject();
-  cJSON_AddItemToObject(root, "format", cJSON_CreateString("lighthill recording"));
-  cJSON_AddItemToObject(root, "version", cli_jnumf("%.0f", 1));
-  cJSON_AddItemToObject(root, "model", cJSON_CreateString(m->name));
-  cJSON_AddItemToObject(root, "body_length", cli_jnum(m->total_length));
-  cJSON* gj = cJSON_CreateObject();
-  cJSON_AddItemToObject(gj, "freq_hz", cli_jnum(g->freq));
-  cJSON_AddItemToObject(gj, "amp_deg", cli_jnum(g->amp * 180.0 / M_PI));
-  cJSON_AddItemToObject(gj, "waves", cli_jnum(g->waves));
-  cJSON_AddItemToObject(gj, "turn", cli_jnum(g->turn));
-  cJSON_AddItemToObject(gj, "ramp_s", cli_jnum(g->ramp));
-  cJSON_AddItemToObject(gj, "controller", cJSON_CreateString(g->cpg ? "cpg" : "law"));
-  cJSON_AddItemToObject(root, "gait", gj);
-  cJSON_AddItemToObject(root, "dt", cli_jnum(s->dt));
-  cJSON_AddItemToObject(root, "duration", cli_jnum(s->duration));
-  cJSON_AddItemToObject(root, "t_end", cli_jnum(r->res.res.t_end));
-  cJSON_AddItemToObject(root, "interval", cli_jnum(rec->interval));
-  cJSON_AddItemToObject(root, "fps", cli_jnum(r->fps));
-  cJSON_AddItemToObject(root, "speed", cli_jnum(full ? r->res.res.speed : NAN));
-  cJSON_AddItemToObject(root, "status", cJSON_CreateString(full ? "ok" : "short"));
-  cJSON_AddItemToObject(root, "frames", cli_jnumf("%.0f", (double)rec->n));
-  cJSON_AddItemToObject(root, "vertices", cli_jnumf("%.0f", (double)rec->np));
-  cJSON* t = cJSON_CreateArray();
-  cJSON* x = cJSON_CreateArray();
-  cJSON* y = cJSON_CreateArray();
-  cJSON* z = rec->z ? cJSON_CreateArray() : NULL;
-  cJSON* th = cJSON_CreateArray();
-  for (long k = 0; k < rec->n; k++) {
-    cJSON_AddItemToArray(t, cli_jnumf("%.6g", rec->t[k]));
-    cJSON* xk = cJSON_CreateArray();
-    cJSON* yk = cJSON_CreateArray();
-    cJSON* zk = z ? cJSON_CreateArray() : NULL;
-    for (int p = 0; p < rec->np; p++) {
-      cJSON_AddItemToArray(xk, cli_jnumf("%.6g", rec->x[k * LH_MIDLINE_MAX + p]));
-      cJSON_AddItemToArray(yk, cli_jnumf("%.6g", rec->y[k * LH_MIDLINE_MAX + p]));
-      if (zk) cJSON_AddItemToArray(zk, cli_jnumf("%.6g", rec->z[k * LH_MIDLINE_MAX + p]));
-    }
-    cJSON_AddItemToArray(x, xk);
-    cJSON_AddItemToArray(y, yk);
-    if (z) cJSON_AddItemToArray(z, zk);
-    cJSON* tk = cJSON_CreateArray();
-    for (int c = 0; c < 8; c++) cJSON_AddItemToArray(tk, cli_jnumf("%.5g", rec->thrust[8 * k + c]));
-    cJSON_AddItemToArray(th, tk);
+/* The recording JSON of runs r[0..n) of model m (docs/file-formats.md, Recordings), by the
+ * library's writer (lh_recording_json, the CLI's digits): a malloc'd text or NULL. */
+static char* recording_text(const lhModel* m, const lhGait* g, const cliSim* s, const viewRun* r,
+                            int n, size_t* len) {
+  lhRecordingInfo in[1 + VIEW_MAX_ALSO];
+  for (int k = 0; k < n; k++) {
+    const int full = r[k].res.res.periods >= 1 && isfinite(r[k].res.res.speed);
+    in[k] = (lhRecordingInfo){m->name,
+                              m->total_length,
+                              g[k].freq,
+                              g[k].amp * 180.0 / M_PI,
+                              g[k].waves,
+                              g[k].turn,
+                              g[k].ramp,
+                              g[k].cpg,
+                              s->dt,
+                              s->duration,
+                              r[k].res.res.t_end,
+                              r[k].fps,
+                              full ? r[k].res.res.speed : NAN,
+                              &r[k].rec};
   }
-  cJSON_AddItemToObject(root, "t", t);
-  cJSON_AddItemToObject(root, "x", x);
-  cJSON_AddItemToObject(root, "y", y);
-  if (z) cJSON_AddItemToObject(root, "z", z); /* a 3-D model only */
-  cJSON_AddItemToObject(root, "thrust", th);
-  cJSON* per = cJSON_CreateArray();
-  const long kept = rec->nperiods < rec->pcap ? rec->nperiods : rec->pcap;
-  for (long k = 0; k < kept; k++) {
-    cJSON* pk = cJSON_CreateObject();
-    cJSON_AddItemToObject(pk, "k", cli_jnumf("%.0f", (double)rec->periods[k].k));
-    cJSON_AddItemToObject(pk, "t_end", cli_jnumf("%.6g", rec->periods[k].t_end));
-    cJSON_AddItemToObject(pk, "speed", cli_jnumf("%.6g", rec->periods[k].speed));
-    cJSON_AddItemToArray(per, pk);
-  }
-  cJSON_AddItemToObject(root, "periods", per);
-  return root;
-}
-
-/* The JSON text of root, malloc'd, with every '<' written \u003c so that it can sit inside a
- * <script> element whatever the model's name says. NULL when out of memory. */
-static char* json_text(const cJSON* root, size_t* len) {
-  char* buf = NULL;
-  size_t n = 0;
-  FILE* f = open_memstream(&buf, &n);
-  if (!f) return NULL;
-  int bad = cli_json_print(f, root, 1);
-  if (fclose(f) != 0 || bad) {
-    free(buf);
-    return NULL;
-  }
-  size_t lt = 0;
-  for (size_t i = 0; i < n; i++) lt += buf[i] == '<';
-  char* out = malloc(n + 5 * lt + 1);
-  if (!out) {
-    free(buf);
-    return NULL;
-  }
-  size_t j = 0;
-  for (size_t i = 0; i < n; i++) {
-    if (buf[i] == '<') {
-      memcpy(out + j, "\\u003c", 6);
-      j += 6;
-    } else {
-      out[j++] = buf[i];
-    }
-  }
-  out[j] = 0;
-  free(buf);
-  *len = j;
-  return out;
+  return lh_recording_json(in, n, 0, len);
 }
 
 /* Options of view and animate. */
@@ -471,7 +396,6 @@ int cmd_view(int argc, char** argv) {
   viewRun r[1 + VIEW_MAX_ALSO];
   memset(r, 0, sizeof(r));
   const int nrun = 1 + v.nalso;
-  cJSON* root = NULL;
   char* text = NULL;
   if (cli_sim_finish(cmd, &s, m, &g[0])) {
     rc = CLI_EXIT_USAGE;
@@ -492,18 +416,8 @@ int cmd_view(int argc, char** argv) {
                      !v.quiet && cli_progress_enabled(), &r[k])))
       goto done;
   }
-  size_t len = 0;
-  if (nrun == 1) {
-    root = recording_json(m, &g[0], &s, &r[0]);
-  } else { /* several gaits: {"format", "version", "runs": [recording, ...]} */
-    root = cJSON_CreateObject();
-    cJSON_AddItemToObject(root, "format", cJSON_CreateString("lighthill recording"));
-    cJSON_AddItemToObject(root, "version", cli_jnumf("%.0f", 1));
-    cJSON* runs = cJSON_CreateArray();
-    for (int k = 0; k < nrun; k++) cJSON_AddItemToArray(runs, recording_json(m, &g[k], &s, &r[k]));
-    cJSON_AddItemToObject(root, "runs", runs);
-  }
-  if (!root || !(text = json_text(root, &len))) {
+  size_t len = 0; /* one gait, or several: {"format", "version", "runs": [recording, ...]} */
+  if (!(text = recording_text(m, g, &s, r, nrun, &len))) {
     cli_error(cmd, "out of memory (the recording's JSON)");
     rc = CLI_EXIT_FAIL;
     goto done;
@@ -543,7 +457,6 @@ int cmd_view(int argc, char** argv) {
             v.recording, nrun, nrun > 1 ? "s" : "", r[0].rec.n);
 done:
   free(text);
-  cJSON_Delete(root);
   for (int k = 0; k < nrun; k++) run_free(&r[k]);
   free(m);
   return rc;
@@ -737,7 +650,6 @@ int cmd_animate(int argc, char** argv) {
   viewRun r;
   memset(&r, 0, sizeof(r));
   char res[CLI_PATHMAX];
-  cJSON* root = NULL;
   char* text = NULL;
   if ((rc = prepare(cmd, &s, &v, m, &g, res, sizeof(res)))) goto done;
   const double length = v.length > 0 ? v.length : s.duration;
@@ -753,8 +665,7 @@ int cmd_animate(int argc, char** argv) {
   const int progress = !v.quiet && cli_progress_enabled();
   if ((rc = record(cmd, &s, m, &g, s.duration / nf, "--fps/--length", "", progress, &r))) goto done;
   size_t len = 0;
-  root = recording_json(m, &g, &s, &r);
-  if (!root || !(text = json_text(root, &len))) {
+  if (!(text = recording_text(m, &g, &s, &r, 1, &len))) {
     cli_error(cmd, "out of memory (the recording's JSON)");
     rc = CLI_EXIT_FAIL;
     goto done;
@@ -781,7 +692,6 @@ int cmd_animate(int argc, char** argv) {
             v.width, v.height, v.fps);
 done:
   free(text);
-  cJSON_Delete(root);
   run_free(&r);
   free(m);
   return rc;

@@ -4,7 +4,9 @@
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "lighthill/fit.h"
+#include "lighthill/io.h"
 #include "lighthill/optimize.h"
+#include "lighthill/sweep_store.h"
 
 #include <stddef.h>
 #include <stdlib.h>
@@ -68,6 +70,10 @@ size_t lh_sizeof(int which) {
       sizeof(lhDataOffsets), sizeof(lhAdaptive),    sizeof(lhRecording),  sizeof(lhOptVar),
       sizeof(lhOptProblem),  sizeof(lhOptEval),     sizeof(lhOptResult),  sizeof(lhFitParam),
       sizeof(lhFitRow),      sizeof(lhFitProblem),  sizeof(lhFitResult)};
+  /* 23..25: the files' structs (sweep_store.h, io.h) */
+  static const size_t files[] = {sizeof(lhSweepSpec), sizeof(lhSweepStoreInfo),
+                                 sizeof(lhRecordingInfo)};
+  if (which >= 23 && which < 26) return files[which - 23];
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

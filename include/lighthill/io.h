@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: MIT */
-/* lighthill model files (JSON, docs/model-format.md). */
+/* lighthill files: models (JSON, docs/model-format.md) and recordings (docs/file-formats.md).
+ * The sweep files are lighthill/sweep_store.h's. */
 #ifndef LIGHTHILL_IO_H
 #define LIGHTHILL_IO_H
 
+#include "lighthill/experiments.h"
 #include "lighthill/lighthill.h"
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility push(default)
@@ -48,6 +50,30 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
  * "LINE: column COL: [PATH: ]what is wrong" (so that "FILE:" + err reads like the loader's other
  * messages; PATH as in segment.mass[2]). Bounded: no recursion, memory linear in the keys. */
 int lh_json_check(const char* text, size_t len, char* err, size_t errlen);
+
+/* ---- recordings (docs/file-formats.md, Recordings) ---- */
+
+/* A recorded run as its recording JSON describes it: what lh_record filled (rec) and the run's
+ * context. */
+typedef struct lhRecordingInfo {
+  const char* model;                            /* the model's name */
+  double body_length;                           /* m (lhModel.total_length) */
+  double freq_hz, amp_deg, waves, turn, ramp_s; /* the gait (amp in degrees) */
+  int cpg;                                      /* its controller: 1 the CPG, 0 the law */
+  double dt, duration, t_end;                   /* s: the run's step and length, where it ended */
+  double fps;                                   /* frames per second of playback */
+  double speed;           /* the run's speed, m/s; NaN without a full period (status "short") */
+  const lhRecording* rec; /* the frames (n, np, t, x, y, z, thrust) and the periods */
+} lhRecordingInfo;
+
+/* The recording JSON of n >= 1 runs (n > 1: {"format", "version", "runs": [...]}), one top-level
+ * key a line, every '<' written \u003c (it can sit in a <script> element): the text lighthill
+ * view embeds and writes, lighthill animate renders and lighthill.animate.to_json returns.
+ * exact = 0: times, coordinates and the periods with 6 significant digits, thrusts with 5 (the
+ * CLI's: a page of 25 frames a second stays small); exact = 1: every number the shortest text
+ * that reads back the same. A malloc'd text (*len its length, len may be NULL) the caller frees,
+ * or NULL (out of memory, or a run without its recording's arrays). */
+char* lh_recording_json(const lhRecordingInfo* runs, int n, int exact, size_t* len);
 
 #ifdef __cplusplus
 }

@@ -1040,7 +1040,7 @@ _FORWARD = dict(freq=[0.4, 0.6, 0.8, 1.0], amp_deg=[25.0, 30.0, 35.0, 40.0, 45.0
 
 def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None, duration=10.0,
           dt=5e-4, stop_distance=5.0, cpg=False, speed_metric="earth", as_frame=False,
-          integrator="rk4", rtol=None, atol=None, servo="pd", saturate=False):
+          integrator="rk4", rtol=None, atol=None, servo="pd", saturate=False, out=None):
     """A grid of gaits, each from rest, on `threads` cores (lh_sweep; None: all), as
     `lighthill sweep`: the cartesian product of freq (Hz), amp_deg (deg), waves and turn
     (defaults: the CLI's forward preset, paper 5.3.1), rows freq outermost, turn fastest.
@@ -1056,6 +1056,13 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     gait fields (ramp, CPG rates) are the model's gait; cpg=True uses the CPG. GaitError when a
     gait or dt is refused (the CLI refuses those before running too); OptionError for a grid of
     more than 1e7 gaits (lh_sweep_size_check, the CLI's limit) or an option.
+
+    out="FILE.csv" writes the sweep as `lighthill sweep --out FILE.csv` does, through the same
+    library store (lighthill/sweep_store.h): FILE.csv, FILE.csv.json (the metadata) and
+    FILE.csv.lock, bitwise the CLI's files for the same grid and options; an existing FILE.csv
+    is resumed (its rows are kept and not rerun; its metadata must match, else OptionError naming
+    the file and what differs; OSError when it is locked by another sweep or cannot be written).
+    The result is then read from the file's rows: the same values as without out.
     """
     model = _model_arg(model)
     axes = []
@@ -1101,6 +1108,9 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
                               % (grid[0, i], grid[1, i], grid[2, i], grid[3, i], e.message),
                               st) from None
         gaits[i] = g
+    if out is not None:  # the library's sweep store: the CLI's files, resumed
+        return _sweep_to_file(model, axes, base, o, threads, speed_metric == "head", out,
+                              as_frame)
     results = (L.lhExpResult * n)()
     err = _errbuf()
     st = L.lh_sweep(model._p, gaits, n, byref(o), threads, results, None, None, err, len(err))
@@ -1116,6 +1126,22 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     out["status"] = np.array(status, dtype=str)
     out = SweepResult((k, out[k]) for k in names)
     return out.to_pandas() if as_frame else out
+
+
+def _sweep_to_file(model, axes, base, o, threads, head, out, as_frame):
+    """sweep(out=...): the grid run into the file `out` by the library's store (resumed), the
+    result read back from its rows (the CSV's text: %.17g, empty where there is no value)."""
+    from . import _files
+    rows, _ = _files.sweep_store(model._p, axes, base._c(), o, threads, head, out)
+    names = SWEEP_COLUMNS_3D if model.is_3d else SWEEP_COLUMNS
+    fields = [r.split(",") for r in rows]
+    res = SweepResult()
+    for j, k in enumerate(names):
+        if k == "status":
+            res[k] = np.array([f[j] for f in fields], dtype=str)
+        else:
+            res[k] = np.array([float(f[j]) if f[j] else np.nan for f in fields])
+    return res.to_pandas() if as_frame else res
 
 
 def _result_columns(cols, i, r, turning, head=False):

@@ -131,17 +131,15 @@ def _one(rec):
 
 def to_json(rec):
     """The JSON text of a recording (lighthill.record's result, from_json's dict, or a list of
-    them: the several-gait form {"format", "version", "runs"}), laid out as `lighthill view
-    --recording` writes it: one top-level key a line, numbers as the shortest text that reads
-    back the same (a recording from lighthill.record keeps its full precision; the CLI's has
-    6 digits), NaN as null. from_json reads it back."""
-    if isinstance(rec, (list, tuple)):
-        obj = {"format": "lighthill recording", "version": 1, "runs": [_one(r) for r in rec]}
-    else:
-        obj = _one(rec)
-    return "{\n%s\n}\n" % ",\n".join(
-        "  %s: %s" % (json.dumps(k), json.dumps(v, allow_nan=False, separators=(", ", ": ")))
-        for k, v in obj.items())
+    them: the several-gait form {"format", "version", "runs"}), written by the library's one
+    writer of recordings (lh_recording_json), laid out as `lighthill view --recording` writes
+    it: one top-level key a line, numbers as the shortest text that reads back the same (a
+    recording from lighthill.record keeps its full precision; the CLI's has 6 digits, which read
+    back and written again give the CLI's text), NaN as null, '<' as \\u003c; status from the
+    speed ("ok" when finite, else "short"). from_json reads it back."""
+    from . import _files  # (the package's library, loaded on first use)
+    runs = [_one(r) for r in rec] if isinstance(rec, (list, tuple)) else [_one(rec)]
+    return _files.recording_json(runs)
 
 
 def save(rec, path):
