@@ -21,32 +21,11 @@ double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* %.17g, or an empty field for NaN (inf prints as inf). */
-void fmt17(char* b, size_t n, double v) {
-  if (isnan(v))
-    b[0] = 0;
-  else
-    snprintf(b, n, "%.17g", v);
-}
-
 /* v rounded to 15 significant digits (what a range step lands on: 0.4 + 3 * 0.2 -> 1). */
 double canon15(double v) {
   char b[40];
   snprintf(b, sizeof(b), "%.15g", v);
   return strtod(b, NULL);
-}
-
-int write_all(int fd, const char* p, size_t n) {
-  while (n > 0) {
-    ssize_t w = write(fd, p, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      return -1;
-    }
-    p += w;
-    n -= (size_t)w;
-  }
-  return 0;
 }
 
 /* ---- the single-gait commands ----------------------------------------------------------- */

@@ -12,12 +12,8 @@
 
 /* ---- small helpers ---- */
 double now_s(void); /* CLOCK_MONOTONIC, s */
-/* %.17g, or an empty field for NaN (inf prints as inf). */
-void fmt17(char* b, size_t n, double v);
 /* v rounded to 15 significant digits (what a range step lands on: 0.4 + 3 * 0.2 -> 1). */
 double canon15(double v);
-/* write all n bytes (retrying on EINTR): 0, or -1 with errno set */
-int write_all(int fd, const char* p, size_t n);
 
 /* ---- the single-gait commands ---- */
 enum { OPT_CYCLE = 1, OPT_SNAP = 2, OPT_EVERY = 4, OPT_PERIODS = 8, OPT_QUIET = 16 };
