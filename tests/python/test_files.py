@@ -66,3 +66,14 @@ def test_recording_one_writer(cli, tmp_path, root):
     assert again == re.sub(r"(?<=[\[ ])-0(?=[,\]])", "0", text)
     two = animate.to_json([animate.from_json(text), animate.from_json(text)])
     assert two.startswith('{\n  "format": "lighthill recording",\n  "version": 1,\n  "runs": [{')
+
+
+def test_sweep_out_locked(model, tmp_path):
+    """A file another sweep holds (its lock file flock'd) is refused: OSError, nothing written."""
+    import fcntl
+    p = str(tmp_path / "l.csv")
+    with open(p + ".lock", "w") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        with pytest.raises(OSError, match=r"is locked \(its lock file '.*l\.csv\.lock' is held\)"):
+            lh.sweep(model, out=p, **GRID)
+    assert not os.path.exists(p) and not os.path.exists(p + ".json")
