@@ -2,10 +2,15 @@
 /* lh_sweep_mpi (liblighthill_mpi) through its API, run under mpiexec on 1 and 3 ranks: every
  * result bitwise lh_sweep's (law and CPG gaits, mixed batches, a refused gait and its message),
  * each gait delivered once, on 1 or 2 threads a rank; a callback that stops the sweep; rank 0
- * cancelling; bad arguments on rank 0; an empty sweep. Each rank checks what it returns. */
+ * cancelling; bad arguments on rank 0; an empty sweep; the library's sweep store fed by
+ * lh_sweep_mpi (lh_sweep_store_done on rank 0): the file lh_sweep's store writes. Each rank
+ * checks what it returns. */
 #include <lighthill/mpi.h>
+#include <lighthill/sweep_store.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "check.h"
 
@@ -122,6 +127,58 @@ int main(int argc, char** argv) {
   st = lh_sweep_mpi(MPI_COMM_WORLD, m, g, 0, &o, 1, on_done, got, err, sizeof(err));
   CHECK_TRUE(st == LH_OK && got->ncalls == 0, "rank %d, no gaits: %d, %ld calls", rank, st,
              got->ncalls);
+
+  /* the sweep store on rank 0, its rows from every rank: the same file as lh_sweep's store */
+  {
+    static const double fr[2] = {0.6, 0.8}, am[1] = {30}, wv[1] = {1}, tu[2] = {0, 0.2};
+    lhSweepSpec sp;
+    memset(&sp, 0, sizeof(sp));
+    sp.values[0] = fr, sp.values[1] = am, sp.values[2] = wv, sp.values[3] = tu;
+    sp.n[0] = 2, sp.n[1] = 1, sp.n[2] = 1, sp.n[3] = 2;
+    sp.base = m->gait;
+    sp.run = o;
+    char path[2][64];
+    char* text[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) { /* k = 0: lh_sweep_mpi, 1: lh_sweep (rank 0 alone) */
+      snprintf(path[k], sizeof(path[k]), "/tmp/lh_mpi_store_%ld_%d.csv", (long)getpid(), k);
+      lhSweepStore* S = NULL;
+      int sst = LH_OK;
+      if (rank == 0) {
+        sst = lh_sweep_store_new(m, &sp, &S, err, sizeof(err));
+        if (!sst) sst = lh_sweep_store_open(S, path[k], err, sizeof(err));
+        CHECK_TRUE(sst == LH_OK, "store %d: %s", k, err);
+      }
+      const lhGait* sg = NULL;
+      const long n = S ? lh_sweep_store_todo(S, &sg) : 0;
+      if (k == 0 && rank == 0 && sst)
+        lh_sweep_mpi_cancel(MPI_COMM_WORLD);
+      else if (k == 0)
+        sst =
+            lh_sweep_mpi(MPI_COMM_WORLD, m, sg, n, &o, 1, lh_sweep_store_done, S, err, sizeof(err));
+      else if (rank == 0 && !sst)
+        sst = lh_sweep(m, sg, n, &o, 1, NULL, lh_sweep_store_done, S, err, sizeof(err));
+      if (rank == 0) {
+        if (!sst) sst = lh_sweep_store_finish(S, err, sizeof(err));
+        CHECK_TRUE(sst == LH_OK, "store %d: %s", k, err);
+        FILE* f = fopen(path[k], "rb");
+        text[k] = calloc(1, 1 << 16);
+        if (f && text[k]) CHECK_TRUE(fread(text[k], 1, (1 << 16) - 1, f) > 0, "read %d", k);
+        if (f) fclose(f);
+        lh_sweep_store_close(S);
+        char side[80];
+        remove(path[k]);
+        snprintf(side, sizeof(side), "%s.json", path[k]);
+        remove(side);
+        snprintf(side, sizeof(side), "%s.lock", path[k]);
+        remove(side);
+      }
+    }
+    if (rank == 0)
+      CHECK_TRUE(text[0] && text[1] && text[0][0] && !strcmp(text[0], text[1]),
+                 "the store's file under lh_sweep_mpi differs from lh_sweep's");
+    free(text[0]);
+    free(text[1]);
+  }
 
   free(m);
   free(ref);
