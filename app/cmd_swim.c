@@ -115,6 +115,14 @@ static void print_value(const char* fmt, double v, const lhExpResult* r) {
     printf("%s", na_reason(r));
 }
 
+/* Key old and key name (docs/file-formats.md, The names of one quantity across outputs): the
+ * unit-suffixed name of the sweep's columns beside the name swim --json had first, the same
+ * value under both (the old one kept through 2.x, since scripts read it). */
+static void add_named(cJSON* o, const char* old, const char* name, cJSON* v) {
+  cJSON_AddItemToObject(o, old, v);
+  cJSON_AddItemToObject(o, name, cJSON_Duplicate(v, 1));
+}
+
 int cmd_swim(int argc, char** argv) {
   const char* cmd = "swim";
   cliSim s;
@@ -234,14 +242,14 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(root, "servo",
                           cJSON_CreateString(s.servo == LH_SERVO_IDEAL ? "ideal" : "pd"));
     cJSON_AddItemToObject(root, "saturate", cJSON_CreateBool(m->saturate));
-    cJSON_AddItemToObject(root, "dt", cli_jnum(s.dt));
-    cJSON_AddItemToObject(root, "duration", cli_jnum(s.duration));
-    cJSON_AddItemToObject(root, "t_end", cli_jnum(res.t_end));
-    cJSON_AddItemToObject(root, "speed", cli_jnum(full ? res.speed : NAN));
+    add_named(root, "dt", "dt_s", cli_jnum(s.dt));
+    add_named(root, "duration", "duration_s", cli_jnum(s.duration));
+    add_named(root, "t_end", "t_end_s", cli_jnum(res.t_end));
+    add_named(root, "speed", "speed_mps", cli_jnum(full ? res.speed : NAN));
     cJSON_AddItemToObject(
         root, "speed_metric",
         cJSON_CreateString("earth-frame head displacement over the last full period / T"));
-    cJSON_AddItemToObject(root, "speed_head", cli_jnum(full ? res.speed_head : NAN));
+    add_named(root, "speed_head", "speed_head_mps", cli_jnum(full ? res.speed_head : NAN));
     cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
     cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
     cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));
@@ -282,13 +290,19 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(th, "lateral", cli_jnum(full ? res.thrust[LH_THRUST_LATERAL] : NAN));
     cJSON_AddItemToObject(th, "axial", cli_jnum(full ? res.thrust[LH_THRUST_AXIAL] : NAN));
     cJSON_AddItemToObject(root, "thrust", th);
-    cJSON_AddItemToObject(root, "max_motor_torque", cli_jnum(full ? res.max_motor_torque : NAN));
+    for (cJSON* c = th->child; c; c = c->next) { /* thrust_reactive_n ...: the sweep's columns */
+      char k[32];
+      snprintf(k, sizeof(k), "thrust_%s_n", c->string);
+      cJSON_AddItemToObject(root, k, cJSON_Duplicate(c, 1));
+    }
+    add_named(root, "max_motor_torque", "max_motor_torque_nm",
+              cli_jnum(full ? res.max_motor_torque : NAN));
     cJSON_AddItemToObject(root, "exceeds_torque_limit",
                           full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
     cJSON_AddItemToObject(root, "torque_limited", /* the older name of exceeds_torque_limit */
                           full ? cJSON_CreateBool(limited) : cJSON_CreateNull());
-    cJSON_AddItemToObject(root, "torque_limit",
-                          m->torque_limit > 0 ? cli_jnum(m->torque_limit) : cJSON_CreateNull());
+    add_named(root, "torque_limit", "torque_limit_nm",
+              m->torque_limit > 0 ? cli_jnum(m->torque_limit) : cJSON_CreateNull());
     cJSON* pw = cJSON_CreateObject();
     cJSON_AddItemToObject(pw, "motor", cli_jnum(full ? ps->power_motor : NAN));
     cJSON_AddItemToObject(pw, "motor_positive", cli_jnum(full ? ps->power_motor_positive : NAN));
@@ -296,12 +310,17 @@ int cmd_swim(int argc, char** argv) {
     cJSON_AddItemToObject(pw, "caudal", cli_jnum(full ? ps->power_caudal : NAN));
     cJSON_AddItemToObject(pw, "spring", cli_jnum(full ? ps->power_spring : NAN));
     cJSON_AddItemToObject(root, "power", pw);
+    for (cJSON* c = pw->child; c; c = c->next) { /* power_motor_w ...: the sweep's columns */
+      char k[32];
+      snprintf(k, sizeof(k), "power_%s_w", c->string);
+      cJSON_AddItemToObject(root, k, cJSON_Duplicate(c, 1));
+    }
     cJSON_AddItemToObject(root, "cost_of_transport", cli_jnum(full ? ps->cost_of_transport : NAN));
     cJSON_AddItemToObject(root, "energy_per_m_j", cli_jnum(full ? ps->energy_per_m : NAN));
     cJSON_AddItemToObject(root, "efficiency", cli_jnum(full ? ps->efficiency : NAN));
     cJSON_AddItemToObject(root, "saturated_fraction",
                           cli_jnum(full ? ps->saturated_fraction : NAN));
-    cJSON_AddItemToObject(root, "radius", cli_jnum(res.radius));
+    add_named(root, "radius", "radius_m", cli_jnum(res.radius));
     cJSON_AddItemToObject(root, "periods", cli_jnumf("%.0f", (double)res.periods));
     cJSON_AddItemToObject(root, "integrator",
                           cJSON_CreateString(s.integrator == LH_INT_DP54 ? "dp54" : "rk4"));

@@ -371,7 +371,8 @@ void sweep_row(char* b, size_t n, const sweepGrid* G, long c, const lhExpResult*
 }
 
 /* A CSV row of the sweep as a JSON object keyed by the header's columns: numbers exact
- * (cli_jnum_text), empty fields null, torque_limited a boolean, status a string. */
+ * (cli_jnum_text), empty fields null, torque_limited a boolean (also as exceeds_torque_limit),
+ * status a string. */
 static cJSON* sweep_row_json(const char* header, const char* row) {
   cJSON* o = cJSON_CreateObject();
   const char *h = header, *r = row;
@@ -385,6 +386,9 @@ static cJSON* sweep_row_json(const char* header, const char* row) {
                : !strcmp(name, "torque_limited") ? cJSON_CreateBool(val[0] == '1')
                                                  : cli_jnum_text(val);
     cJSON_AddItemToObject(o, name, v);
+    if (!strcmp(name,
+                "torque_limited")) /* its name in swim and optimize --json (file-formats.md) */
+      cJSON_AddItemToObject(o, "exceeds_torque_limit", cJSON_Duplicate(v, 1));
     if (h[hl] != ',' || r[rl] != ',') break;
     h += hl + 1;
     r += rl + 1;

@@ -117,6 +117,33 @@ for d in (a, b):
 assert (a["run"], a["resumed"]) == (4, 0) and (b["run"], b["resumed"]) == (0, 4)
 PY
 
+# ---- one name per quantity (docs/file-formats.md, The names of one quantity across outputs):
+# swim --json has the sweep's unit-suffixed name beside each older key, the same value (null too)
+"$L" swim --duration 3 --turn 0.2 --json >n.json
+"$L" swim --duration 0.5 --json >nshort.json
+check "swim --json: the unit-suffixed names beside the older keys" python3 - n.json nshort.json <<'PY'
+import json, sys
+renamed = {"speed": "speed_mps", "speed_head": "speed_head_mps", "radius": "radius_m",
+           "max_motor_torque": "max_motor_torque_nm", "torque_limited": "exceeds_torque_limit",
+           "torque_limit": "torque_limit_nm", "t_end": "t_end_s", "dt": "dt_s",
+           "duration": "duration_s"}
+for p in sys.argv[1:]:
+    j = json.load(open(p))
+    for old, new in renamed.items():
+        assert j[new] == j[old], (p, old, new)
+    for k in ("reactive", "caudal", "lateral", "axial"):
+        assert j["thrust_%s_n" % k] == j["thrust"][k], (p, k)
+    for k in ("motor", "motor_positive", "drag", "caudal", "spring"):
+        assert j["power_%s_w" % k] == j["power"][k], (p, k)
+    assert (j["status"] == "short") == (j["speed_mps"] is None), p
+PY
+check "sweep --json: fastest has exceeds_torque_limit, the torque_limited column's value" \
+  python3 - sw1.json <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))["fastest"]
+assert isinstance(f["exceeds_torque_limit"], bool) and f["exceeds_torque_limit"] == f["torque_limited"]
+PY
+
 # ---- no output may overwrite an input (the model), by file identity ----
 "$L" model show --model eel12 >m.json
 cp m.json m.orig
