@@ -39,13 +39,13 @@ def main():
                         duration=a.duration)
         except (lh.GaitError, lh.DivergedError):
             return 10.0
-        if not np.isfinite(r.speed):
+        if not np.isfinite(r.speed_mps):
             return 10.0
-        excess = max(0.0, r.max_motor_torque - limit)
-        seen.append((freq, amp, r.speed, r.max_motor_torque))
+        excess = max(0.0, r.max_motor_torque_nm - limit)
+        seen.append((freq, amp, r.speed_mps, r.max_motor_torque_nm))
         print("  nu = %.3f Hz  A = %5.2f deg: %.4f m/s, peak torque %.3f N m%s" % (
-            freq, amp, r.speed, r.max_motor_torque, "  (over the limit)" if excess else ""))
-        return -r.speed + 5.0 * excess
+            freq, amp, r.speed_mps, r.max_motor_torque_nm, "  (over the limit)" if excess else ""))
+        return -r.speed_mps + 5.0 * excess
 
     res = minimize(objective, x0=[0.8, 25.0], method="Nelder-Mead",
                    options=dict(maxfev=a.evals, initial_simplex=[[0.8, 25.0], [1.0, 25.0],

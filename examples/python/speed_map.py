@@ -36,7 +36,7 @@ def main():
                  stop_distance=5.0, threads=a.threads)
     shape = (len(freq), len(amp))  # rows in grid order: freq outermost
     speed = s["speed_mps"].reshape(shape)
-    limited = s["torque_limited"].reshape(shape) == 1
+    limited = s["torque_limited"].reshape(shape)  # bool
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     im = ax.pcolormesh(amp, freq, speed, shading="nearest", cmap="viridis")

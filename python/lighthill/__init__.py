@@ -4,7 +4,7 @@
     import lighthill as lh
     m = lh.Model.amphibot3()
     r = lh.swim(m, lh.Gait(freq=0.8, amp_deg=30), duration=5)
-    print(r.speed, r.thrust["caudal"])
+    print(r.speed_mps, r.thrust_caudal_n)
 
 See docs/python.md. The library is found through $LIGHTHILL_LIBRARY, the source tree's
 build/liblighthill.so, the installed one (lighthill/_install.py), then ctypes.util.find_library.
@@ -17,9 +17,10 @@ except ImportError as _e:
 
 from ._errors import DivergedError, GaitError, LighthillError, ModelError, OptionError
 from . import _lib
-from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult, Gait, Model,
-                   OptimizeResult, Result, Simulation, SweepResult, accel, accel3d, fit, lateral,
-                   optimize, record, swim, sweep, thrust_cycle)
+from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult, Gait,
+                   LateralResult, Model, OptimizeResult, Result, Simulation, SweepResult,
+                   SwimResult, accel, accel3d, fit, lateral, optimize, record, swim, sweep,
+                   thrust_cycle)
 
 del _numpy
 __version__ = _lib.VERSION
@@ -27,6 +28,6 @@ LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
            "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
-           "SweepResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
+           "SweepResult", "SwimResult", "LateralResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
            "record", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
            "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]

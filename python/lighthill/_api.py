@@ -16,9 +16,9 @@ import numpy as np
 from . import _lib as L
 from ._errors import DivergedError, GaitError, LighthillError, ModelError, OptionError
 
-__all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "swim", "accel", "accel3d",
-           "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS", "SWEEP_COLUMNS",
-           "SWEEP_COLUMNS_3D"]
+__all__ = ["Model", "Gait", "Simulation", "Result", "SweepResult", "SwimResult", "LateralResult",
+           "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle", "THRUST_COMPONENTS",
+           "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]
 
 THRUST_COMPONENTS = ("reactive", "caudal", "lateral", "axial")
 SWEEP_COLUMNS = ("freq_hz", "amp_deg", "waves", "turn", "speed_mps", "thrust_reactive_n",
@@ -175,19 +175,95 @@ def _nan_if_not_finite(v):
 
 
 class Result(dict):
-    """A dict whose keys are also attributes (r.speed == r["speed"])."""
+    """A dict whose keys are also attributes (r.speed_mps == r["speed_mps"]).
+
+    A result whose keys were renamed in 2.0 (docs/python.md, The names of the results) still
+    answers each 1.x name, r["speed"], r.speed and r.get("speed") alike, with the value under its
+    new name and a DeprecationWarning; the old names are not among its keys (so "speed" in r is
+    False, and iterating, dict(r) and pandas see the new names only). Aliases without a warning
+    are names that stay: the JSON's name of a CSV column (a sweep's exceeds_torque_limit)."""
+
+    _RENAMED = {}  # 1.x key -> its 2.0 key, or a function of the result (a regrouped value)
+    _ALIASES = {}  # another name of a key, no warning
+
+    def _old(self, k, level):
+        new = self._ALIASES.get(k)
+        if new is not None:
+            return self[new]
+        new = self._RENAMED.get(k) if isinstance(k, str) else None
+        if new is None:
+            raise KeyError(k)
+        warnings.warn("lighthill: the result key %r is deprecated (a 1.x name), use %s" % (
+            k, ("%r" % new) if isinstance(new, str) else new.__doc__), DeprecationWarning,
+            stacklevel=level)
+        return new(self) if callable(new) else self[new]
+
+    def __missing__(self, k):  # r[old] (dict's own lookup failed)
+        return self._old(k, 3)
 
     def __getattr__(self, k):
+        if k in self:
+            return dict.__getitem__(self, k)
+        if k.startswith("__"):
+            raise AttributeError(k)
         try:
-            return self[k]
+            return self._old(k, 3)
         except KeyError:
             raise AttributeError(k) from None
+
+    def get(self, k, default=None):
+        """r[k], or default when k is neither a key nor a 1.x name of one."""
+        if k in self:
+            return dict.__getitem__(self, k)
+        if k in self._RENAMED or k in self._ALIASES:
+            return self._old(k, 3)
+        return default
 
     def __dir__(self):
         return list(self.keys()) + list(super().__dir__())
 
 
+def _regroup(fmt, names, doc):
+    """The 1.x dict of a group of keys ({"caudal": r["thrust_caudal_n"], ...})."""
+    def f(r):
+        return {k: r[fmt % k] for k in names}
+    f.__doc__ = doc
+    return f
+
+
+_POWERS = ("motor", "motor_positive", "drag", "caudal", "spring")
+
+
+class SwimResult(Result):
+    """What swim() returns (the keys of `lighthill swim --json` in its 2.0 names; the 1.x names
+    answer with a DeprecationWarning: speed, speed_head, max_motor_torque, radius, t_end, dt,
+    duration, torque_limited, thrust and power (dicts of the flat keys))."""
+
+    _RENAMED = {"speed": "speed_mps", "speed_head": "speed_head_mps",
+                "max_motor_torque": "max_motor_torque_nm", "radius": "radius_m",
+                "t_end": "t_end_s", "dt": "dt_s", "duration": "duration_s",
+                "torque_limited": "exceeds_torque_limit",
+                "thrust": _regroup("thrust_%s_n", ("reactive", "caudal", "lateral", "axial"),
+                                   "thrust_reactive_n, thrust_caudal_n, thrust_lateral_n, "
+                                   "thrust_axial_n"),
+                "power": _regroup("power_%s_w", _POWERS,
+                                  "power_motor_w, power_motor_positive_w, power_drag_w, "
+                                  "power_caudal_w, power_spring_w")}
+
+
+class LateralResult(Result):
+    """What lateral() returns; the 1.x names arc, lat_max, lat_half_range, vert_max and
+    vert_half_range answer with a DeprecationWarning (now arc_m, ..., as the CLI's columns)."""
+
+    _RENAMED = {k: k + "_m" for k in ("arc", "lat_max", "lat_half_range", "vert_max",
+                                      "vert_half_range")}
+
+
 # ---- gait -----------------------------------------------------------------------------------------
+class _Conflict(ValueError, TypeError):
+    """Two names of one field given together: a ValueError (also a TypeError, what 1.x raised)."""
+
+
 class Gait:
     """A gait: the travelling-wave law (21) or the CPG (23).
 
@@ -195,7 +271,8 @@ class Gait:
     waves: k, waves along the body; turn: alpha, turning offset (fraction of A); cpg: the CPG
     network generates the set points instead of the law; ramp: smooth start, s (0: off);
     cpg_w: coupling weight, 1/s; cpg_a: amplitude convergence rate, 1/s. amp: A in radians
-    instead of amp_deg (give one of the two: both is a TypeError; neither: 25 deg). 3-D models
+    instead of amp_deg (give one of the two: both is a ValueError naming both, also a TypeError
+    as in 1.x; neither: 25 deg; the only pair of names of one field a Gait takes). 3-D models
     (docs/3d.md): the pitch wave of the pitch motors, pitch_amp_deg, pitch_waves,
     pitch_offset_deg, pitch_phase_deg, and the roll wave, roll_* likewise (degrees; 0 by
     default; a run refuses a non-zero one the model has no motor for, lh_gait_model_check).
@@ -215,7 +292,8 @@ class Gait:
         g = L.lhGait()
         g.freq = _real("freq", freq)
         if amp is not None and amp_deg is not None:
-            raise TypeError("Gait: amp (rad) and amp_deg (deg) are both given: give one")
+            raise _Conflict("Gait: amp (rad) and amp_deg (deg) are both given: they are one "
+                            "field, A; give one of the two")
         if amp is None:
             self._amp_deg = _real("amp_deg", 25.0 if amp_deg is None else amp_deg)
             g.amp = self._amp_deg * math.pi / 180.0  # as the CLI: s->amp_deg * M_PI / 180.0
@@ -601,16 +679,18 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     (the PD law, default) or "ideal" (the motors on the set points, the torques they take
     reported), as `--servo`; saturate=True cuts the PD torque to the model's limits (`--saturate`).
 
-    Returns a Result: speed, speed_head (m/s), x, y (m), yaw (rad), direction (2,), thrust
-    {reactive, caudal, lateral, axial} (N, period means along direction), max_motor_torque (N m),
-    torque_limited (bool, also as exceeds_torque_limit: the peak exceeds the servo limit),
-    radius (m), periods, t_end (s), power {motor, motor_positive, drag,
-    caudal, spring} (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
+    Returns a SwimResult (docs/python.md, The names of the results): speed_mps, speed_head_mps
+    (m/s), x, y (m), yaw (rad), direction (2,), thrust_reactive_n, thrust_caudal_n,
+    thrust_lateral_n, thrust_axial_n (N, period means along direction), max_motor_torque_nm
+    (N m), exceeds_torque_limit (bool: the peak exceeds the servo limit), radius_m (m), periods,
+    t_end_s (s), power_motor_w, power_motor_positive_w, power_drag_w, power_caudal_w,
+    power_spring_w (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
     efficiency, saturated_fraction, warnings (the names of docs/file-formats.md, Warnings: what
-    makes the speed no cruising speed), plus model, gait, dt, duration, status: "ok", or "short"
-    (as the CLI) when the run held no full period (it is shorter than one period plus the
-    start-up): then the speeds, direction, thrusts, torque, powers and the rates per metre are
-    NaN and torque_limited None, as the CLI's JSON has null.
+    makes the speed no cruising speed), plus model, gait, dt_s, duration_s (s), status: "ok", or
+    "short" (as the CLI) when the run held no full period (it is shorter than one period plus
+    the start-up): then the speeds, direction, thrusts, torque, powers and the rates per metre
+    are NaN and exceeds_torque_limit None, as the CLI's JSON has null. The 1.x names (speed,
+    thrust {...}, torque_limited, ...) answer with a DeprecationWarning.
     NaN where the CLI's JSON has null (any non-finite value). GaitError when lh_run_check refuses
     the gait or dt, OptionError an option (lh_run_limits_check, the integrator or servo for this
     model); DivergedError when a step diverges.
@@ -634,21 +714,22 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
         return _nan_if_not_finite(v) if full else float("nan")
 
     g = _nan_if_not_finite
-    return Result(
-        model=model.name, gait=gait, dt=o.dt, duration=o.duration, t_end=g(res.t_end),
-        speed=f(res.speed), speed_head=f(res.speed_head), x=g(res.x), y=g(res.y),
-        yaw=g(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]),
-        thrust={k: f(res.thrust[i]) for i, k in enumerate(THRUST_COMPONENTS)},
-        max_motor_torque=f(res.max_motor_torque),
-        torque_limited=bool(r.torque_limited) if full else None,
-        radius=g(res.radius), periods=int(res.periods), status=status, integrator=integrator,
-        power={k: f(getattr(r.last, "power_" + k))
-               for k in ("motor", "motor_positive", "drag", "caudal", "spring")},
-        cost_of_transport=f(r.last.cost_of_transport), energy_per_m_j=f(r.last.energy_per_m),
-        efficiency=f(r.last.efficiency), saturated_fraction=f(r.last.saturated_fraction),
-        rhs_evals=int(res.rhs_evals), steps=int(res.steps), rejected=int(res.rejected),
-        exceeds_torque_limit=bool(r.torque_limited) if full else None,
-        warnings=_warning_names(r.warnings))
+    out = SwimResult(
+        model=model.name, gait=gait, dt_s=o.dt, duration_s=o.duration, t_end_s=g(res.t_end),
+        speed_mps=f(res.speed), speed_head_mps=f(res.speed_head), x=g(res.x), y=g(res.y),
+        yaw=g(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]))
+    out.update(("thrust_%s_n" % k, f(res.thrust[i])) for i, k in enumerate(THRUST_COMPONENTS))
+    out.update(max_motor_torque_nm=f(res.max_motor_torque),
+               exceeds_torque_limit=bool(r.torque_limited) if full else None,
+               radius_m=g(res.radius), periods=int(res.periods), status=status,
+               integrator=integrator)
+    out.update(("power_%s_w" % k, f(getattr(r.last, "power_" + k))) for k in _POWERS)
+    out.update(cost_of_transport=f(r.last.cost_of_transport),
+               energy_per_m_j=f(r.last.energy_per_m), efficiency=f(r.last.efficiency),
+               saturated_fraction=f(r.last.saturated_fraction), rhs_evals=int(res.rhs_evals),
+               steps=int(res.steps), rejected=int(res.rejected),
+               warnings=_warning_names(r.warnings))
+    return out
 
 
 def _warning_names(bits):
@@ -1020,7 +1101,11 @@ class Simulation:
 
 # ---- sweeps ---------------------------------------------------------------------------------------
 class SweepResult(Result):
-    """The columns of `lighthill sweep` as numpy arrays (status: str), rows in the CLI's order."""
+    """The columns of `lighthill sweep` as numpy arrays (status: str, torque_limited: bool), rows
+    in the CLI's order; exceeds_torque_limit is torque_limited (the name swim and the JSON give
+    it)."""
+
+    _ALIASES = {"exceeds_torque_limit": "torque_limited"}
 
     def to_pandas(self):
         """The columns as a pandas.DataFrame, in the CLI's order (needs pandas, which lighthill
@@ -1047,7 +1132,8 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
 
     Returns a SweepResult (a dict of numpy arrays keyed by the CSV columns: freq_hz, amp_deg,
     waves, turn, speed_mps, thrust_{reactive,caudal,lateral,axial}_n, max_motor_torque_nm,
-    torque_limited (1.0/0.0, NaN where the CSV is empty), radius_m (NaN for turn == 0), the
+    torque_limited (bool; False where the CSV is empty, a row without a result: its
+    max_motor_torque_nm is NaN; also as exceeds_torque_limit), radius_m (NaN for turn == 0), the
     energy columns power_{motor,motor_positive,drag,caudal,spring}_w, cost_of_transport,
     energy_per_m_j, efficiency, saturated_fraction (the last full period), for a 3-D model
     vz_mps (the depth rate) and pitch_mean_rad (the mean head pitch) of that period (docs/3d.md;
@@ -1107,7 +1193,7 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     if st:
         _raise(st, _text(err))
     names = SWEEP_COLUMNS_3D if model.is_3d else SWEEP_COLUMNS
-    cols = {k: np.full(n, np.nan) for k in names[4:-1]}
+    cols = _result_arrays(names, n)
     status = [_result_columns(cols, i, results[i], grid[3, i] != 0, speed_metric == "head")
               for i in range(n)]
     out = SweepResult(freq_hz=grid[0].copy(), amp_deg=grid[1].copy(), waves=grid[2].copy(),
@@ -1116,6 +1202,13 @@ def sweep(model, freq=None, amp_deg=None, waves=None, turn=(0.0,), threads=None,
     out["status"] = np.array(status, dtype=str)
     out = SweepResult((k, out[k]) for k in names)
     return out.to_pandas() if as_frame else out
+
+
+def _result_arrays(names, n):
+    """The result columns of n rows (names[4:-1]): NaN, torque_limited False, to be filled."""
+    cols = {k: np.full(n, np.nan) for k in names[4:-1]}
+    cols["torque_limited"] = np.zeros(n, dtype=bool)
+    return cols
 
 
 def _result_columns(cols, i, r, turning, head=False):
@@ -1128,7 +1221,7 @@ def _result_columns(cols, i, r, turning, head=False):
             cols["thrust_%s_n" % c][i] = res.thrust[k]
         cols["max_motor_torque_nm"][i] = res.max_motor_torque
         if not math.isnan(res.max_motor_torque):
-            cols["torque_limited"][i] = float(r.torque_limited)
+            cols["torque_limited"][i] = bool(r.torque_limited)
         if turning:
             cols["radius_m"][i] = res.radius
         for col, field in _ENERGY:
@@ -1142,9 +1235,9 @@ def _result_columns(cols, i, r, turning, head=False):
 # ---- optimisation ---------------------------------------------------------------------------------
 class OptimizeResult(Result):
     """What optimize() found: best (a dict of the CSV's columns for the best evaluation),
-    found (bool), evaluations (int), design, local_runs, objective, and history (a SweepResult-like
-    dict of numpy columns, one entry per evaluation in (start, k) order: evaluation, start, the
-    sweep's columns, the model keys, objective, feasible)."""
+    found (bool), evaluations (int), design, local_runs, objective, and history (a SweepResult of
+    numpy columns, one entry per evaluation in (start, k) order: evaluation, start, the sweep's
+    columns, the model keys, objective, feasible; torque_limited and feasible bool)."""
 
 
 # the gait variables: name, lhOptVarKind, the factor to the library's unit (amp: deg -> rad)
@@ -1243,8 +1336,9 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
     evals_seen.sort(key=lambda t: (t[0], t[1]))
     n = len(evals_seen)
     keys = [k for k in variables if k not in ("freq", "amp_deg", "waves", "turn")]
-    cols = {k: np.full(n, np.nan) for k in SWEEP_COLUMNS[4:-1]}
-    hist = Result(evaluation=np.arange(n), start=np.array([t[0] for t in evals_seen], dtype=int))
+    cols = _result_arrays(SWEEP_COLUMNS, n)
+    hist = SweepResult(evaluation=np.arange(n),
+                       start=np.array([t[0] for t in evals_seen], dtype=int))
     for c, name in enumerate(("freq_hz", "amp_deg", "waves", "turn")):
         hist[name] = np.array([t[3][c] for t in evals_seen])
     for key in keys:
@@ -1261,8 +1355,9 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
                                             else v[best_i]) for k, v in hist.items()}
     if best is not None:  # as the CLI's JSON best: torque_limited by its meaning, the warnings
         bx = evals_seen[best_i][4]
-        best["exceeds_torque_limit"] = (float("nan") if math.isnan(bx.res.max_motor_torque)
-                                        else bool(bx.torque_limited))
+        undefined = math.isnan(bx.res.max_motor_torque)  # the JSON's null
+        best["torque_limited"] = None if undefined else bool(bx.torque_limited)
+        best["exceeds_torque_limit"] = best["torque_limited"]
         best["warnings"] = _warning_names(bx.warnings)
     return OptimizeResult(best=best, found=bool(res.found), evaluations=int(res.evaluations),
                           design=int(res.design), local_runs=int(res.starts),
@@ -1574,11 +1669,12 @@ def _cycle_args(model, gait, dt, cycle):
 
 def lateral(model, gait=None, dt=5e-4, cycle=3):
     """The lateral envelope over cycle K = cycle, [K T, (K+1) T] (lh_lateral, Fig. 9): for each
-    midline vertex, head to tail tip, arc (m, from the nose along the straight body), lat_max (max
-    |y|, m) and lat_half_range ((max y - min y)/2, m), y the displacement from the mean swimming
-    line; plus dir (2,) the unit head displacement over the cycle, head_mean (2,) m, samples,
-    cycle. A 3-D model (docs/3d.md) also gets dir3 (3,) the unit 3-D head displacement,
-    head_mean_z (m), vert_max and vert_half_range (m, per vertex) of the vertical displacement
+    midline vertex, head to tail tip, arc_m (from the nose along the straight body), lat_max_m
+    (max |y|) and lat_half_range_m ((max y - min y)/2), y the displacement from the mean swimming
+    line (the CLI's columns; the 1.x names arc, lat_max, ... answer with a DeprecationWarning);
+    plus dir (2,) the unit head displacement over the cycle, head_mean (2,) m, samples, cycle.
+    A 3-D model (docs/3d.md) also gets dir3 (3,) the unit 3-D head displacement, head_mean_z
+    (m), vert_max_m and vert_half_range_m (per vertex) of the vertical displacement
     from the 3-D mean swimming line (the columns vert_* of `lighthill lateral`). The CLI's limits
     (lh_cycle_check): GaitError for a gait or dt lh_run_check refuses or a cycle of more than
     1e7 steps, OptionError for a cycle beyond 100000 or a run of more than 1e9 steps."""
@@ -1589,14 +1685,14 @@ def lateral(model, gait=None, dt=5e-4, cycle=3):
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     k = out.np
-    r = Result(cycle=int(out.cycle), samples=int(out.samples),
-               dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
-               arc=np.array(out.arc[:k]), lat_max=np.array(out.lat_max[:k]),
-               lat_half_range=np.array(out.lat_half_range[:k]))
+    r = LateralResult(cycle=int(out.cycle), samples=int(out.samples),
+                      dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
+                      arc_m=np.array(out.arc[:k]), lat_max_m=np.array(out.lat_max[:k]),
+                      lat_half_range_m=np.array(out.lat_half_range[:k]))
     if model.is_3d:
         r.update(dir3=np.array(out.dir3[:]), head_mean_z=float(out.head_mean_z),
-                 vert_max=np.array(out.vert_max[:k]),
-                 vert_half_range=np.array(out.vert_half_range[:k]))
+                 vert_max_m=np.array(out.vert_max[:k]),
+                 vert_half_range_m=np.array(out.vert_half_range[:k]))
     return r
 
 

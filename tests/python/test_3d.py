@@ -127,7 +127,7 @@ def test_3d_lateral_thrust_sweep(root):
     g = m.default_gait().replace(pitch_offset_deg=1.0)
     lat = lh.lateral(m, g)
     assert lat.dir3[2] < -0.05 and abs(np.dot(lat.dir3, lat.dir3) - 1) < 1e-12
-    assert lat.vert_max.shape == lat.lat_max.shape and lat.vert_max.max() > 1e-3
+    assert lat.vert_max_m.shape == lat.lat_max_m.shape and lat.vert_max_m.max() > 1e-3
     th = lh.thrust_cycle(m, g)
     assert th.thrust_z.shape == th.thrust.shape and th.dir.shape == (3,)
     assert np.allclose(th.mean_z, (th.thrust_z * 5e-4).sum(axis=0))
@@ -171,5 +171,5 @@ def test_3d_drift_as_cli(root, cli, tmp_path):
     r = lh.swim(lh.Model.load(str(path)), duration=4)
     j = json.loads(cli("swim", "--model", path, "--duration", 4, "--json"))
     assert r.status == j["status"] == "drift" and r.warnings == j["warnings"] == ["drift"]
-    assert r.speed == j["speed"] and np.isfinite(r.speed)
+    assert r.speed_mps == j["speed"] and np.isfinite(r.speed_mps)
     assert r.exceeds_torque_limit is j["exceeds_torque_limit"]

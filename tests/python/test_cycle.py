@@ -10,19 +10,19 @@ import lighthill as lh
 def test_lateral(model, cli, tmp_path):
     lat = lh.lateral(model, lh.Gait(), dt=5e-4, cycle=3)
     n = model.nmod + 2  # 8 segment origins and the tail tip
-    assert lat.arc.shape == lat.lat_max.shape == lat.lat_half_range.shape == (n,)
-    assert lat.arc[0] == 0 and lat.arc[-1] == pytest.approx(model.total_length)
-    assert np.argmax(lat.lat_max) == n - 1  # largest at the tail
-    assert lat.lat_max[-1] > 3 * lat.lat_max[0]  # grows toward the tail
-    assert np.all(lat.lat_half_range <= lat.lat_max + 1e-15)
+    assert lat.arc_m.shape == lat.lat_max_m.shape == lat.lat_half_range_m.shape == (n,)
+    assert lat.arc_m[0] == 0 and lat.arc_m[-1] == pytest.approx(model.total_length)
+    assert np.argmax(lat.lat_max_m) == n - 1  # largest at the tail
+    assert lat.lat_max_m[-1] > 3 * lat.lat_max_m[0]  # grows toward the tail
+    assert np.all(lat.lat_half_range_m <= lat.lat_max_m + 1e-15)
     assert np.hypot(*lat.dir) == pytest.approx(1.0)
     assert lat.samples == 2000 and lat.cycle == 3
     out = tmp_path / "lat.csv"  # the CLI prints what lh_lateral returns (%.17g: exact)
     cli("lateral", "--out", out, "--cycle", 3)
     with open(out) as f:
         rows = list(csv.DictReader(f))
-    assert [float(r["lat_max_m"]) for r in rows] == list(lat.lat_max)
-    assert [float(r["lat_half_range_m"]) for r in rows] == list(lat.lat_half_range)
+    assert [float(r["lat_max_m"]) for r in rows] == list(lat.lat_max_m)
+    assert [float(r["lat_half_range_m"]) for r in rows] == list(lat.lat_half_range_m)
 
 
 def test_thrust_cycle(model, cli, tmp_path):

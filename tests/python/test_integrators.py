@@ -10,10 +10,10 @@ import lighthill as lh
 def test_dp54_equals_cli(model, cli):
     r = lh.swim(model, lh.Gait(), duration=3, integrator="dp54", rtol=1e-5)
     o = json.loads(cli("swim", "--json", "--duration", 3, "--integrator", "dp54", "--rtol", 1e-5))
-    assert r.integrator == "dp54" and r.speed == o["speed"] and r.rhs_evals == o["rhs_evals"]
+    assert r.integrator == "dp54" and r.speed_mps == o["speed"] and r.rhs_evals == o["rhs_evals"]
     rk = lh.swim(model, lh.Gait(), duration=3)
     assert rk.rhs_evals == 1 + 4 * 6000 and r.rhs_evals < rk.rhs_evals
-    assert abs(r.speed - rk.speed) < 1e-4 * rk.speed
+    assert abs(r.speed_mps - rk.speed_mps) < 1e-4 * rk.speed_mps
 
 
 def test_integrator_errors(model):
@@ -35,7 +35,7 @@ def test_quadrature(model, cli):
     assert ex.quadrature == "exact" and model.quadrature == "gauss"
     r = lh.swim(ex, lh.Gait(), duration=3)
     o = json.loads(cli("swim", "--json", "--duration", 3, "--quadrature", "exact"))
-    assert r.speed == o["speed"]
-    assert r.speed != lh.swim(model, lh.Gait(), duration=3).speed
+    assert r.speed_mps == o["speed"]
+    assert r.speed_mps != lh.swim(model, lh.Gait(), duration=3).speed_mps
     with pytest.raises(ValueError):
         model.with_quadrature("trapez")

@@ -87,7 +87,7 @@ def test_with_hydro(model, cli):
     assert m.with_hydro(reactive=True).to_json() == model.to_json()
     r = lh.swim(m, duration=1.5)
     j = json.loads(cli("swim", "--no-reactive", "--duration", 1.5, "--json", "--quiet"))
-    assert r.speed == j["speed"] and r.x == j["x"]
+    assert r.speed_mps == j["speed"] and r.x == j["x"]
     with pytest.raises(TypeError):
         model.with_hydro(caudal="no")
 

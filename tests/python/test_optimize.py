@@ -36,8 +36,8 @@ def test_optimize_equals_cli(model, cli, tmp_path):
             v = h[k][i]
             if k == "status":
                 assert v == text
-            elif k == "feasible":
-                assert bool(v) == (text == "1")
+            elif k in ("feasible", "torque_limited"):  # bools (False where the CSV is empty)
+                assert isinstance(v, np.bool_) and v == (text == "1"), (i, k, v, text)
             elif text == "":
                 assert math.isnan(v), (i, k)
             else:
@@ -56,7 +56,7 @@ def test_optimize_model_value(model):
     fin = r.best["segment.length[7]"]
     again = lh.swim(model.with_values({"segment.length[7]": fin}),
                     lh.Gait(freq=1.0, amp_deg=20, waves=0.5), duration=3.0)
-    assert again.speed == r.best["speed_mps"]
+    assert again.speed_mps == r.best["speed_mps"]
 
 
 def test_with_values(model):

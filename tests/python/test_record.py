@@ -42,7 +42,7 @@ def test_record_frames_and_swim(model):
     assert r.frames == 21 and r.t.shape == (21,) and r.x.shape == (21, r.vertices)
     assert np.all(np.abs(r.t - np.arange(21) / 10) <= 2.5e-4 + 1e-12)
     s = lh.swim(model, duration=2)
-    assert r.speed == s.speed  # the same run
+    assert r.speed == s.speed_mps  # the same run
     assert r.x[-1, 0] < r.x[0, 0] - 0.3  # head first along -x
 
 

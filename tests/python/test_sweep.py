@@ -20,6 +20,8 @@ def check_equal(s, rows):
             v = s[k][i]
             if k == "status":
                 assert v == row[k]
+            elif k == "torque_limited":  # a bool; False where the CSV's field is empty
+                assert isinstance(v, np.bool_) and v == (row[k] == "1"), (i, k, v, row[k])
             elif row[k] == "":
                 assert math.isnan(v), (i, k, v)
             else:
@@ -49,7 +51,8 @@ def test_sweep_turning_and_divergence(model, stiff_fluid_model, cli, tmp_path):
     assert math.isnan(s["radius_m"][0]) and s["radius_m"][1] > 0
     d = lh.sweep(stiff_fluid_model, freq=1.0, amp_deg=25, waves=0.5, dt=5e-3, duration=2.0)
     assert d["status"].tolist() == ["diverged"] and math.isnan(d["speed_mps"][0])
-    assert math.isnan(d["torque_limited"][0])
+    assert d["torque_limited"].dtype == bool and not d["torque_limited"][0]  # no result
+    assert math.isnan(d["max_motor_torque_nm"][0])
 
 
 def test_sweep_bad_input(model):

@@ -7,7 +7,10 @@ import pytest
 
 import lighthill as lh
 
-FIELDS = ("t_end", "speed", "speed_head", "x", "y", "yaw", "max_motor_torque", "radius")
+# the Python key (2.0) and the JSON's first key (1.x, kept: docs/file-formats.md)
+FIELDS = (("t_end_s", "t_end"), ("speed_mps", "speed"), ("speed_head_mps", "speed_head"),
+          ("x", "x"), ("y", "y"), ("yaw", "yaw"), ("max_motor_torque_nm", "max_motor_torque"),
+          ("radius_m", "radius"))
 
 
 def same(a, b):
@@ -18,18 +21,18 @@ def same(a, b):
 
 
 def check_equal(r, j):
-    for k in FIELDS:
-        assert same(r[k], j[k]), (k, r[k], j[k])
+    for k, jk in FIELDS:
+        assert same(r[k], j[jk]), (k, r[k], j[jk])
     assert r.direction.shape == (2,)
     assert all(same(a, b) for a, b in zip(r.direction, j["direction"]))
-    assert set(r.thrust) == set(j["thrust"])
+    assert set(j["thrust"]) == set(lh.THRUST_COMPONENTS)
     for k in j["thrust"]:
-        assert same(r.thrust[k], j["thrust"][k]), k
-    assert r.torque_limited == j["torque_limited"]
+        assert same(r["thrust_%s_n" % k], j["thrust"][k]), k
+    assert r.exceeds_torque_limit == j["torque_limited"]
     assert r.periods == j["periods"]
     assert r.model == j["model"] and r.status == j["status"] == "ok"
     for k in j["power"]:
-        assert same(r.power[k], j["power"][k]), k
+        assert same(r["power_%s_w" % k], j["power"][k]), k
     for k in ("cost_of_transport", "energy_per_m_j", "efficiency", "saturated_fraction"):
         assert same(r[k], j[k]), k
 
@@ -54,7 +57,7 @@ def test_swim_equals_cli_json(model, cli, opts):
     r = lh.swim(model, g, duration=duration)
     check_equal(r, j)
     if opts.get("turn"):
-        assert math.isfinite(r.radius) and r.radius > 0
+        assert math.isfinite(r.radius_m) and r.radius_m > 0
 
 
 @pytest.mark.parametrize("opts,want", [
@@ -75,7 +78,7 @@ def test_swim_warnings_as_cli(model, cli, opts, want):
     j = json.loads(cli(*args))
     r = lh.swim(model, lh.Gait(**opts) if opts else None, duration=duration)
     assert r.warnings == j["warnings"] == want
-    assert r.exceeds_torque_limit == j["exceeds_torque_limit"] == r.torque_limited
+    assert r.exceeds_torque_limit == j["exceeds_torque_limit"] == j["torque_limited"]
     for k in ("cost_of_transport", "energy_per_m_j", "efficiency"):
         assert same(r[k], j[k]), k
 
@@ -85,7 +88,7 @@ def test_swim_stop_distance_and_dt(model, cli):
                        "--stop-distance", 1.0))
     r = lh.swim(model, duration=10, dt=1e-3, stop_distance=1.0)
     check_equal(r, j)
-    assert r.t_end < 10
+    assert r.t_end_s < 10
 
 
 def test_swim_other_model(root, cli):
@@ -150,17 +153,17 @@ def test_swim_short_run_as_cli(model, cli):
     j = json.loads(cli("swim", "--json", "--quiet", "--duration", 0.5))
     r = lh.swim(model, duration=0.5)
     assert j["status"] == "short" and r.status == "short" and r.periods == j["periods"] == 0
-    assert math.isnan(r.speed) and j["speed"] is None
-    for k in FIELDS:
-        assert same(r[k], j[k]), (k, r[k], j[k])
+    assert math.isnan(r.speed_mps) and j["speed"] is None
+    for k, jk in FIELDS:
+        assert same(r[k], j[jk]), (k, r[k], j[jk])
     assert all(same(a, b) for a, b in zip(r.direction, j["direction"]))
     for k in j["thrust"]:
-        assert same(r.thrust[k], j["thrust"][k]), k
+        assert same(r["thrust_%s_n" % k], j["thrust"][k]), k
     for k in j["power"]:
-        assert same(r.power[k], j["power"][k]), k
+        assert same(r["power_%s_w" % k], j["power"][k]), k
     for k in ("cost_of_transport", "energy_per_m_j", "efficiency", "saturated_fraction"):
         assert same(r[k], j[k]), k
-    assert r.torque_limited is None and j["torque_limited"] is None
+    assert r.exceeds_torque_limit is None and j["torque_limited"] is None
     assert lh.swim(model, duration=2.5).status == "ok"
 
 
