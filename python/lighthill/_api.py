@@ -686,7 +686,8 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     t_end_s (s), power_motor_w, power_motor_positive_w, power_drag_w, power_caudal_w,
     power_spring_w (W, last full period's means), cost_of_transport, energy_per_m_j (J/m),
     efficiency, saturated_fraction, warnings (the names of docs/file-formats.md, Warnings: what
-    makes the speed no cruising speed), plus model, gait, dt_s, duration_s (s), status: "ok", or
+    makes the speed no cruising speed), for a 3-D model z (m), pitch, roll (rad, Z-Y-X) and quat
+    (4,) of the final head pose, plus model, gait, dt_s, duration_s (s), status: "ok", or
     "short" (as the CLI) when the run held no full period (it is shorter than one period plus
     the start-up): then the speeds, direction, thrusts, torque, powers and the rates per metre
     are NaN and exceeds_torque_limit None, as the CLI's JSON has null. The 1.x names (speed,
@@ -717,7 +718,12 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     out = SwimResult(
         model=model.name, gait=gait, dt_s=o.dt, duration_s=o.duration, t_end_s=g(res.t_end),
         speed_mps=f(res.speed), speed_head_mps=f(res.speed_head), x=g(res.x), y=g(res.y),
-        yaw=g(res.yaw), direction=np.array([f(res.dir[0]), f(res.dir[1])]))
+        yaw=g(res.yaw))
+    if model.is_3d:  # as swim --json (docs/3d.md): depth, pitch, roll (Z-Y-X), quaternion
+        pos, quat, ypr = np.zeros(3), np.zeros(4), np.zeros(3)
+        L.lh_head_pose(model._p, _ptr(d), _ptr(pos), _ptr(quat), _ptr(ypr))
+        out.update(z=float(pos[2]), pitch=float(ypr[1]), roll=float(ypr[2]), quat=quat)
+    out["direction"] = np.array([f(res.dir[0]), f(res.dir[1])])
     out.update(("thrust_%s_n" % k, f(res.thrust[i])) for i, k in enumerate(THRUST_COMPONENTS))
     out.update(max_motor_torque_nm=f(res.max_motor_torque),
                exceeds_torque_limit=bool(r.torque_limited) if full else None,

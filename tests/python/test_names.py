@@ -81,6 +81,16 @@ def test_swim_new_and_old_names(model, cli, duration, turn):
     assert r.get("no_such_key", 7) == 7
 
 
+def test_swim_3d_pose_as_cli(root, cli):
+    """A 3-D model's swim() has the JSON's final depth, attitude and quaternion, to the bit."""
+    path = root + "/models/eel3d.json"
+    j = json.loads(cli("swim", "--json", "--quiet", "--duration", 2, "--model", path))
+    r = lh.swim(lh.Model.load(path), duration=2)
+    assert r.z == j["z"] and r.pitch == j["pitch"] and r.roll == j["roll"]
+    assert r.quat.tolist() == j["quat"] and set(r) <= set(j)
+    assert "z" not in lh.swim(lh.Model.amphibot3(), duration=0.5)
+
+
 def test_swim_short_run_names(model):
     r = lh.swim(model, duration=0.5)
     assert r.status == "short" and r.exceeds_torque_limit is None
@@ -200,7 +210,8 @@ def test_docs_name_every_key(root, model):
     m = re.search(r"## The names of the results\n(.*?)\n## ", text, flags=re.S)
     assert m, "docs/python.md: no section 'The names of the results'"
     documented = set(re.findall(r"`([a-z_0-9]+)`", m.group(1)))
-    keys = set(lh.swim(model, duration=0.5)) | set(lh.SWEEP_COLUMNS_3D)
+    keys = set(lh.swim(model, duration=0.5)) | set(lh.SWEEP_COLUMNS_3D) | {"z", "pitch", "roll"}
+    keys |= {"quat"}
     keys |= set(lh.lateral(lh.Model.load(root + "/models/eel3d.json"), cycle=1))
     keys |= set(lh.Simulation(model).observe())
     keys |= set(SWIM_RENAMED) | set(GROUPS) | {"exceeds_torque_limit", "feasible"}
