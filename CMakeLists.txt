@@ -104,7 +104,8 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # the tests use to reach internal functions.
 set(LH_SOURCES src/api.c
   src/model/model.c src/model/model3d.c
-  src/io/io_model.c src/io/json_check.c
+  src/io/model_keys.c src/io/model_parse.c src/io/model_read.c src/io/model_write.c
+  src/io/model_set.c src/io/json_check.c
   src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
   src/dynamics/simd.c src/dynamics/spatial.c
   src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c src/run/run.c

@@ -699,31 +699,24 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
     cli_error(cmd, "%s", err);
     return -1;
   }
-  if (s->quadrature >= 0 && s->quadrature != m->quadrature) {
-    m->quadrature = s->quadrature;
-    if (lh_model_finalize(m, err, sizeof(err))) {
-      cli_error(cmd, "--quadrature: %s", err);
-      return -1;
-    }
+  /* the library's setters: they validate and recompile (docs/api.md, Spec and compiled model) */
+  if (s->quadrature >= 0 && s->quadrature != m->quadrature &&
+      lh_model_set_quadrature(m, s->quadrature, err, sizeof(err))) {
+    cli_error(cmd, "--quadrature: %s", err);
+    return -1;
   }
-  if (s->saturate && !m->saturate) {
-    m->saturate = 1;
-    if (lh_model_finalize(m, err, sizeof(err))) {
-      cli_error(cmd, "--saturate: %s", err);
-      return -1;
-    }
+  if (s->saturate && !m->saturate && lh_model_set_saturation(m, 1, NAN, err, sizeof(err))) {
+    cli_error(cmd, "--saturate: %s", err);
+    return -1;
   }
   if (s->servo == LH_SERVO_IDEAL && m->saturate) {
     cli_error(cmd, "--servo ideal: the ideal servo follows its set points with no limit; drop "
                    "--saturate (or the model's motor.saturate) or use --servo pd");
     return -1;
   }
-  if (s->force3d && !m->force3d) {
-    m->force3d = 1;
-    if (lh_model_finalize(m, err, sizeof(err))) {
-      cli_error(cmd, "--3d: %s", err);
-      return -1;
-    }
+  if (s->force3d && !m->force3d && lh_model_set_force3d(m, 1, err, sizeof(err))) {
+    cli_error(cmd, "--3d: %s", err);
+    return -1;
   }
   *g = m->gait;
   {

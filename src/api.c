@@ -6,6 +6,7 @@
 #include "lighthill/fit.h"
 #include "lighthill/optimize.h"
 
+#include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 
@@ -40,6 +41,30 @@ lhModelInfo lh_model_info(const lhModel* m) {
   I.ngauss = m->ngauss;
   I.quadrature = m->quadrature;
   return I;
+}
+
+const char* lh_model_name(const lhModel* m) {
+  return m ? m->name : "";
+}
+
+lhGait lh_model_gait(const lhModel* m) {
+  return m ? m->gait : lh_gait_default();
+}
+
+int lh_model_joint_axis(const lhModel* m, int joint, double axis[3]) {
+  if (!m || !axis || !m->finalized || joint < 1 || joint > m->njnt) return LH_ERR_ARG;
+  for (int k = 0; k < 3; k++) axis[k] = m->jnt_a[joint][k];
+  return LH_OK;
+}
+
+int lh_model_motor_law(const lhModel* m, int motor) {
+  if (!m || !m->finalized || motor < 1 || motor > m->nmotor) return LH_ERR_ARG;
+  for (int j = 1; j <= m->njnt; j++) {
+    if (m->jnt_motor[j] != motor) continue;
+    const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+    return y > z && y >= x ? LH_LAW_PITCH : x > z && x > y ? LH_LAW_ROLL : LH_LAW_YAW;
+  }
+  return LH_ERR_ARG;
 }
 
 lhDataOffsets lh_data_offsets(void) {

@@ -291,4 +291,10 @@ void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 
+/* The model's spec (docs/api.md, Spec and compiled model; src/io/model_keys.c): lh_model_finalize
+ * completes lhModel.given with the header, the required keys and every key whose value differs
+ * from its default rule; lh_spec_give marks group.key (group NULL: the top level) as given. */
+void lh_spec_settle(lhModel* m);
+void lh_spec_give(lhModel* m, const char* group, const char* key);
+
 #endif

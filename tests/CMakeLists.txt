@@ -276,3 +276,9 @@ set_tests_properties(animate PROPERTIES TIMEOUT 300 ENVIRONMENT
 add_test(NAME cli3d COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli3d.sh $<TARGET_FILE:lighthill_cli> ${CMAKE_SOURCE_DIR})
 # Every source file names the licence (LICENSE: MIT) in an SPDX line.
 add_test(NAME licence COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_licence.sh ${CMAKE_SOURCE_DIR})
+
+# ---- the spec and the compiled model: set_values by the key table, the writer, the accessors --
+add_executable(test_model_spec test_model_spec.c)
+target_include_directories(test_model_spec PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_model_spec PRIVATE lighthill_static m)
+add_test(NAME model_spec COMMAND test_model_spec ${CMAKE_SOURCE_DIR})

@@ -44,7 +44,7 @@ static const struct {
     F(quadrature),   F(hydro),    F(torque_limit), F(gait),        F(name),
     F(finalized),    F(body_M),   F(body_Mreact),  F(body_Mtot),   F(seg_ma),
     F(seg_C1),       F(seg_C2),   F(gauss_x),      F(gauss_w),     F(total_mass),
-    F(total_length), F(nact),     F(act),
+    F(total_length), F(nact),     F(act),          F(given),
 };
 #undef F
 
@@ -56,6 +56,17 @@ static const char* model_diff(const lhModel* a, const lhModel* b) {
       return fields[i].name;
   if (memcmp(a, b, sizeof(*a))) return "(padding)";
   return NULL;
+}
+
+/* the same for the compiled model alone: the spec (lhModel.given: which keys were given,
+ * docs/api.md) set aside */
+static const char* compiled_diff(const lhModel* a, const lhModel* b) {
+  static lhModel x, y;
+  x = *a;
+  y = *b;
+  memset(x.given, 0, sizeof(x.given));
+  memset(y.given, 0, sizeof(y.given));
+  return model_diff(&x, &y);
 }
 
 static int round_trip(const lhModel* m, const char* what) {
@@ -223,8 +234,8 @@ static void test_bad_files(void) {
     memset(ref.name, 0, sizeof(ref.name)); /* bytes after the NUL are compared too */
     snprintf(ref.name, sizeof(ref.name), "bad");
     ref.torque_limit = 0; /* the base gives no torque_limit */
-    CHECK_TRUE(st == LH_OK && !model_diff(&m, &ref), "base == amphibot_like(3): %s",
-               model_diff(&m, &ref));
+    CHECK_TRUE(st == LH_OK && !compiled_diff(&m, &ref), "base == amphibot_like(3): %s",
+               compiled_diff(&m, &ref));
   }
   for (int i = 0; i < NBAD; i++) {
     char rel[256], line[32];
@@ -764,12 +775,12 @@ static void test_quadrature_key(void) {
   CHECK_TRUE(st == LH_OK && g.quadrature == LH_QUAD_GAUSS, "no quadrature key: gauss (%s)", err);
   snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"gauss\"\n}\n", (int)pre, base_model);
   st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && !model_diff(&g, &e), "\"gauss\" is the default: %s", err);
+  CHECK_TRUE(st == LH_OK && !compiled_diff(&g, &e), "\"gauss\" is the default: %s", err);
   snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"exact\"\n}\n", (int)pre, base_model);
   st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
   CHECK_TRUE(st == LH_OK && e.quadrature == LH_QUAD_EXACT, "\"exact\" loads: %s", err);
   e.quadrature = LH_QUAD_GAUSS;
-  CHECK_TRUE(!model_diff(&g, &e), "\"exact\" changes nothing but the quadrature");
+  CHECK_TRUE(!compiled_diff(&g, &e), "\"exact\" changes nothing but the quadrature");
   /* gauss_points is still allowed (and kept) with "exact" */
   snprintf(text, sizeof(text), "%.*s,\n  \"gauss_points\": 12, \"quadrature\": \"exact\"\n}\n",
            (int)pre, base_model);
@@ -783,7 +794,8 @@ static void test_quadrature_key(void) {
   free(js);
   lh_model_amphibot3(&g);
   js = lh_model_to_json(&g);
-  CHECK_TRUE(js && strstr(js, "\"quadrature\": \"gauss\""), "the built-in writes \"gauss\"");
+  /* the default, not given by the built-in (nor by models/amphibot3.json): not written */
+  CHECK_TRUE(js && !strstr(js, "\"quadrature\""), "the built-in leaves the quadrature out");
   free(js);
   /* keys are case-sensitive, values too */
   snprintf(text, sizeof(text), "%.*s,\n  \"Quadrature\": \"exact\"\n}\n", (int)pre, base_model);

@@ -45,6 +45,31 @@ expect 0 "" "$LH" optimize --model "$EEL" --param "fluid.gravity=1:10" --freq 1 
 grep -q "fluid.gravity = " "$T/out" && ok || bad "fluid.gravity: $(head -c 300 "$T/out")"
 expect 2 "joint.axis is not a" "$LH" optimize --model "$EEL" \
   --param "joint.axis=0:1"
+# a segment's length as a variable moves the joints behind it (their offsets are derived, not
+# given, in eel12.json; docs/api.md, Spec and compiled model): each evaluation swims as the model
+# file edited by hand, bit for bit
+SRCM="$(dirname "$0")/../models"
+expect 0 "" "$LH" optimize --model "$SRCM/eel12.json" --param "segment.length[1]=0.15:0.25" \
+  --freq 1 --amp 15 --waves 1 --duration 3 --stop-distance 0 --evals 2 --design 2 \
+  --no-constraint --threads 1 --out "$T/len.csv"
+$PY - "$T/len.csv" "$SRCM/eel12.json" "$LH" "$T" <<'PYEOF' && ok || bad "optimize --param segment.length[1]"
+import csv, json, subprocess, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+text = open(sys.argv[2]).read()
+for r in rows:
+    v = r["segment.length[1]"]
+    edited = text.replace("[0.097, 0.097,", "[0.097, %s," % v, 1)
+    path = sys.argv[4] + "/len_edited.json"
+    open(path, "w").write(edited)
+    out = subprocess.run([sys.argv[3], "swim", "--model", path, "--freq", "1", "--amp", "15",
+                          "--waves", "1", "--duration", "3", "--stop-distance", "0", "--json"],
+                         capture_output=True, text=True, check=True).stdout
+    swim = json.loads(out)
+    assert float(r["speed_mps"]) == swim["speed"], (v, r["speed_mps"], swim["speed"])
+    length = json.loads(subprocess.run([sys.argv[3], "model", "show", "--model", path],
+                                       capture_output=True, text=True).stdout)
+    assert "joint" not in length, "derived offsets written"
+PYEOF
 expect 2 "bounds" "$LH" optimize --freq 0.4:1e4
 expect 2 "unknown option" "$LH" optimize --frobnicate
 mkdir "$T/dir"

@@ -40,6 +40,14 @@ char* lh_model_to_json(const lhModel* m);
 int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
                         lhModel* out, char* err, size_t errlen);
 
+/* The value of a numeric key of the model's file (docs/model-format.md), in the key's unit
+ * (degrees for the gait's *_deg keys): group.key for a key of one value ("fluid.cd",
+ * "gait.freq") or of items that all agree, group.key[i] for item i from the head
+ * ("segment.length[7]"). Keys and refusals as lh_model_set_values (which reads the same table),
+ * except that the gait's keys can be read; LH_ERR_ARG for a per-item key whose items differ
+ * given without [i]. */
+int lh_model_get_value(const lhModel* m, const char* key, double* value, char* err, size_t errlen);
+
 /* Strict JSON: LH_OK when text[0..len) is exactly one RFC 8259 JSON value with whitespace
  * around it (a leading UTF-8 byte order mark is allowed): valid UTF-8, no NUL byte (nor an
  * escaped one, \u0000, in a key or string: cJSON would end the string there), no control

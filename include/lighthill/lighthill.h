@@ -159,6 +159,11 @@ typedef struct lhModel {
   double body_cob[LH_MAXBODY][3];    /* centre of buoyancy in frame j, m (body_buoy = 1) */
   double gravity;                    /* g, m/s^2 along -z of the earth (lh_model_layout: 9.81) */
   int force3d;                       /* 1: run the model through the 3-D path even if planar */
+  /* the spec (docs/api.md, Spec and compiled model): bit k is set when key k of the model file
+   * format (the key table, src/io/model_keys.c) was given, by a file, lh_model_set_values or the
+   * built-in model, rather than derived by its default rule. Internal; cleared by lh_model_layout,
+   * completed by lh_model_finalize; a plain value, copied with the model. */
+  unsigned char given[16];
 
   /* derived by lh_model_finalize */
   int finalized;                      /* 1 once finalized */
@@ -308,6 +313,24 @@ int lh_model_set_saturation(lhModel* m, int saturate, double speed_limit, char* 
 int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen);
 /* Choose the lateral drag integrals (lhQuadrature) and re-finalize; refused: m unchanged. */
 int lh_model_set_quadrature(lhModel* m, int quadrature, char* err, size_t errlen);
+/* Run the model through the 3-D path even if it is planar (lhModel.force3d: 0 or 1, the CLI's
+ * --3d) and re-finalize; refused (LH_ERR_ARG: not 0 or 1; LH_ERR_MODEL): m bitwise unchanged. */
+int lh_model_set_force3d(lhModel* m, int force3d, char* err, size_t errlen);
+
+/* Accessors (docs/api.md, Spec and compiled model): what bindings read without reading lhModel.
+ * The model's name (NUL-terminated, at most 63 bytes; "" for m NULL). */
+const char* lh_model_name(const lhModel* m);
+/* The model's default gait (its file's "gait", lh_gait_default's where the file says nothing). */
+lhGait lh_model_gait(const lhModel* m);
+/* The unit axis a_j of joint j (1..n) in frame j-1, as lh_model_finalize normalised it
+ * (LH_ERR_ARG for j out of range or a model not finalized). */
+int lh_model_joint_axis(const lhModel* m, int joint, double axis[3]);
+/* Which law drives motor i (1..nmotor): the yaw law (21), or the pitch or roll wave of the 3-D
+ * gait: the largest component of its joint's unit axis, z yaw, y pitch, x roll, ties to yaw, then
+ * pitch (docs/3d.md, Gaits). LH_ERR_ARG for i out of range or a model not finalized. */
+enum { LH_LAW_YAW = 0, LH_LAW_PITCH = 1, LH_LAW_ROLL = 2 };
+int lh_model_motor_law(const lhModel* m, int motor);
+
 /* Length of the state q: 6 + 2n + 6 M (r at q[6], rdot at q[6+n], CPG at q[6+2n]). */
 int lh_state_size(const lhModel* m);
 

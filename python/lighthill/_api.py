@@ -2,7 +2,6 @@
 """The Python API of lighthill over liblighthill (ctypes). No physics here: arguments are checked
 and converted, the library computes, and its statuses become exceptions."""
 import ctypes
-import json
 import math
 import numbers
 import os
@@ -320,6 +319,26 @@ def _gait_arg(model, gait):
     return gait
 
 
+def _decimal_deg(amp):
+    """The decimal number of degrees that converts to amp exactly (deg * pi / 180, as the loader
+    and Gait(amp_deg=...)), the shortest of 15..17 digits, or None (the model writer's rule,
+    docs/model-format.md, Writing)."""
+    d0 = amp * 180.0 / math.pi
+    if not math.isfinite(d0):
+        return None
+    for p in (15, 16, 17):
+        d = float("%.*g" % (p, d0))
+        if d * math.pi / 180.0 == amp:
+            return d
+    up = dn = d0
+    for _ in range(16):
+        up, dn = math.nextafter(up, math.inf), math.nextafter(dn, -math.inf)
+        for d in (up, dn):
+            if d * math.pi / 180.0 == amp:
+                return d
+    return None
+
+
 # ---- model ----------------------------------------------------------------------------------------
 class Model:
     """A robot model (lhModel, an opaque buffer of lh_sizeof(0) bytes). Constant once built: build
@@ -481,17 +500,33 @@ class Model:
 
     def default_gait(self):
         """The model file's gait (AmphiBot III: 1 Hz, 25 deg, 0.5 waves, no turn, the law)."""
-        g = json.loads(self.to_json())["gait"]
-        kw = dict(freq=g["freq"], waves=g["waves"], turn=g["turn"], ramp=g["ramp"],
-                  cpg=g["controller"] == "cpg", cpg_w=g["cpg_w"], cpg_a=g["cpg_a"])
-        for law in ("pitch", "roll"):  # the 3-D laws (docs/3d.md), written when not 0
-            for fk, pk in (("amplitude_deg", "amp_deg"), ("waves", "waves"),
-                           ("offset_deg", "offset_deg"), ("phase_deg", "phase_deg")):
-                if law + "_" + fk in g:
-                    kw[law + "_" + pk] = g[law + "_" + fk]
-        if "amplitude_deg" in g:  # the loader's conversion, deg * M_PI / 180.0: the same bits
-            return Gait(amp_deg=g["amplitude_deg"], **kw)
-        return Gait(amp=g["amplitude_rad"], **kw)
+        g = Gait._from_c(L.lh_model_gait(self._p))  # the model's lhGait, bit for bit
+        g._amp_deg = _decimal_deg(g._g.amp)
+        return g
+
+    def value(self, key):
+        """A numeric value of the model by its model-file key (lh_model_get_value, in the key's
+        unit): "fluid.cd", "segment.length[7]", "joint.offset[2]" (a derived value too), or
+        group.key for items that all agree. ModelError for a key the file does not have."""
+        v = ctypes.c_double(0.0)
+        err = _errbuf()
+        st = L.lh_model_get_value(self._p, _cstr("key", str(key)), byref(v), err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return v.value
+
+    def joint_axis(self, joint):
+        """The unit axis a_j of joint j (1..njnt), as a tuple (lh_model_joint_axis)."""
+        j = _integer("joint", joint, 1, self.njnt)
+        a = (ctypes.c_double * 3)()
+        L.lh_model_joint_axis(self._p, j, a)
+        return tuple(a)
+
+    def motor_law(self, motor):
+        """"yaw", "pitch" or "roll": the law that drives motor i (1..nmotor) (docs/3d.md,
+        Gaits; lh_model_motor_law)."""
+        i = _integer("motor", motor, 1, self.nmotor)
+        return ("yaw", "pitch", "roll")[L.lh_model_motor_law(self._p, i)]
 
     is_3d = property(lambda s: bool(L.lh_model_is_3d(s._p)),
                      doc="the 3-D path runs this model (lh_model_is_3d, docs/3d.md)")
@@ -502,7 +537,7 @@ class Model:
         j = c_int(0)
         return L.lh_stable_dt(self._p, byref(j)), j.value
 
-    name = property(lambda s: json.loads(s.to_json())["name"], doc="the model's name")
+    name = property(lambda s: L.lh_model_name(s._p).decode("utf-8"), doc="the model's name")
     nmod = property(lambda s: s._info.nmod, doc="modules")
     njnt = property(lambda s: s._info.njnt, doc="joints n")
     nbody = property(lambda s: s._info.nbody, doc="bodies n + 1")

@@ -271,6 +271,12 @@ lh_model_load_json = _proto("lh_model_load_json", c_int, P, c_char_p, c_size_t, 
                             c_char_p, c_size_t)
 lh_model_load_file = _proto("lh_model_load_file", c_int, P, c_char_p, c_char_p, c_size_t)
 lh_model_to_json = _proto("lh_model_to_json", c_void_p, P)  # c_void_p: freed with lh_free
+lh_model_name = _proto("lh_model_name", c_char_p, P)
+lh_model_gait = _proto("lh_model_gait", lhGait, P)
+lh_model_get_value = _proto("lh_model_get_value", c_int, P, c_char_p, POINTER(c_double), c_char_p,
+                            c_size_t)
+lh_model_joint_axis = _proto("lh_model_joint_axis", c_int, P, c_int, POINTER(c_double))
+lh_model_motor_law = _proto("lh_model_motor_law", c_int, P, c_int)
 lh_gait_default = _proto("lh_gait_default", lhGait)
 lh_gait_check = _proto("lh_gait_check", c_int, POINTER(lhGait), c_char_p, c_size_t)
 lh_data_reset = _proto("lh_data_reset", c_int, P, P, POINTER(lhGait))

@@ -10,7 +10,6 @@
 #include "lighthill/fit.h"
 #include "lighthill/io.h"
 
-#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -162,44 +161,11 @@ int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errl
   return LH_OK;
 }
 
-/* The model's value of key ("group.key" or "group.key[i]") as its file gives it: NaN when the
- * file leaves it out, or (without an index) its items differ. */
+/* The model's value of key ("group.key" or "group.key[i]": lh_model_get_value, the key table's):
+ * NaN for a key it refuses, or (without an index) whose items differ. */
 static double model_value(const lhModel* m, const char* key) {
-  char group[LH_FIT_KEYLEN], name[LH_FIT_KEYLEN];
-  const char* dot = strchr(key, '.');
-  if (!dot || (size_t)(dot - key) >= sizeof(group)) return NAN;
-  memcpy(group, key, (size_t)(dot - key));
-  group[dot - key] = 0;
-  snprintf(name, sizeof(name), "%s", dot + 1);
-  long idx = -1;
-  char* br = strchr(name, '[');
-  if (br) {
-    idx = strtol(br + 1, NULL, 10);
-    *br = 0;
-  }
-  char* text = lh_model_to_json(m);
-  if (!text) return NAN;
-  cJSON* root = cJSON_Parse(text);
-  free(text);
-  double v = NAN;
-  const cJSON* g = root ? cJSON_GetObjectItemCaseSensitive(root, group) : NULL;
-  const cJSON* it = g ? cJSON_GetObjectItemCaseSensitive(g, name) : NULL;
-  if (cJSON_IsNumber(it)) {
-    v = it->valuedouble;
-  } else if (cJSON_IsArray(it)) {
-    const int n = cJSON_GetArraySize(it);
-    if (idx >= 0 && idx < n && cJSON_IsNumber(cJSON_GetArrayItem(it, (int)idx))) {
-      v = cJSON_GetArrayItem(it, (int)idx)->valuedouble;
-    } else if (idx < 0 && n > 0) {
-      v = cJSON_IsNumber(cJSON_GetArrayItem(it, 0)) ? cJSON_GetArrayItem(it, 0)->valuedouble : NAN;
-      for (int k = 1; k < n; k++) {
-        const cJSON* e = cJSON_GetArrayItem(it, k);
-        if (!cJSON_IsNumber(e) || e->valuedouble != v) v = NAN;
-      }
-    }
-  }
-  cJSON_Delete(root);
-  return v;
+  double v;
+  return lh_model_get_value(m, key, &v, NULL, 0) == LH_OK ? v : NAN;
 }
 
 #ifdef LH_HAVE_CMINPACK

@@ -105,6 +105,29 @@ int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen) {
   if (st) return st;
   fill_amphibot(m);
   snprintf(m->name, sizeof(m->name), nmod == 7 ? "amphibot3" : "amphibot-like-%d", nmod);
+  /* its spec: the keys models/amphibot3.json gives (Table 1 and section 5.2.2), the rest (the
+   * joint offsets, the shafts' zero mass, first moment and length) left to the default rules */
+  static const char* const given[][2] = {{NULL, "name"},
+                                         {"segment", "first_moment"},
+                                         {"segment", "inertia"},
+                                         {"spring", "de"},
+                                         {"fluid", "density"},
+                                         {"fluid", "cm"},
+                                         {"fluid", "cf"},
+                                         {"fluid", "cd"},
+                                         {"fluid", "terms"},
+                                         {NULL, "gauss_points"},
+                                         {"motor", "torque_limit"},
+                                         {"gait", "freq"},
+                                         {"gait", "amplitude_deg"},
+                                         {"gait", "waves"},
+                                         {"gait", "turn"},
+                                         {"gait", "ramp"},
+                                         {"gait", "controller"},
+                                         {"gait", "cpg_w"},
+                                         {"gait", "cpg_a"}};
+  for (size_t k = 0; k < sizeof(given) / sizeof(given[0]); k++)
+    lh_spec_give(m, given[k][0], given[k][1]);
   return lh_model_finalize(m, err, errlen);
 }
 
@@ -607,6 +630,7 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
     for (int a = 0; a < 6; a++)
       if (!planar || inplane[a]) m->act[m->nact++] = a;
   }
+  lh_spec_settle(m);
   m->finalized = 1;
   return LH_OK;
 }
@@ -639,6 +663,20 @@ int lh_model_set_hydro(lhModel* m, int flags, char* err, size_t errlen) {
   int st = set_refused(m, err, errlen);
   if (st) {
     m->hydro = h0;
+    return st;
+  }
+  return lh_model_finalize(m, err, errlen);
+}
+
+int lh_model_set_force3d(lhModel* m, int force3d, char* err, size_t errlen) {
+  if (!m) return fail(err, errlen, LH_ERR_ARG, "lh_model_set_force3d: the model is NULL");
+  if (force3d != 0 && force3d != 1)
+    return fail(err, errlen, LH_ERR_ARG, "force3d: %d must be 0 or 1", force3d);
+  const int f0 = m->force3d;
+  m->force3d = force3d;
+  int st = set_refused(m, err, errlen);
+  if (st) {
+    m->force3d = f0;
     return st;
   }
   return lh_model_finalize(m, err, errlen);

@@ -191,3 +191,36 @@ def test_namespace_and_docstrings():
                 if (callable(f) or isinstance(f, property)) and not (f.__doc__ or "").strip():
                     missing.append("%s.%s" % (name, k))
     assert not missing, "no docstring: %s" % ", ".join(missing)
+
+
+def test_with_values_moves_the_joints(root):
+    """segment.length[1] set on eel12 (docs/api.md, Spec and compiled model): the joints behind it
+    move, the offsets being derived, and the model swims as the file edited by hand, bitwise."""
+    path = os.path.join(root, "models", "eel12.json")
+    eel = lh.Model.load(path)
+    assert eel.total_length == pytest.approx(1.364)
+    m = eel.with_values({"segment.length[1]": 0.2})
+    assert m.total_length == pytest.approx(1.467)
+    assert m.value("joint.offset[2]") == 0.2 and m.value("joint.offset[4]") == 0.097
+    text = open(path).read().replace("[0.097, 0.097,", "[0.097, 0.2,", 1)
+    hand = lh.Model.from_json(text)
+    assert m.total_length == hand.total_length and m.to_json() == hand.to_json()
+    a, b = lh.swim(m, duration=3), lh.swim(hand, duration=3)
+    assert a.speed == b.speed and a.x == b.x
+    assert a.speed != lh.swim(eel, duration=3).speed
+    # the model file written back leaves the offsets to their rule
+    assert '"offset"' not in m.to_json()
+
+
+def test_accessors(root, model):
+    assert model.value("fluid.cd") == 1.75 and model.value("segment.length[7]") == 0.2
+    with pytest.raises(lh.ModelError, match="differ"):
+        model.value("segment.length")
+    with pytest.raises(lh.ModelError, match="nope.x"):
+        model.value("nope.x")
+    eel = lh.Model.load(os.path.join(root, "models", "eel3d.json"))
+    assert eel.name == "eel3d"
+    assert eel.joint_axis(1) == (0.0, 0.0, 1.0) and eel.joint_axis(2) == (0.0, 1.0, 0.0)
+    assert [eel.motor_law(i) for i in (1, 2)] == ["yaw", "pitch"]
+    g = eel.default_gait()
+    assert g.amp_deg == 20 and g.ramp == 1 and g.waves == 1
