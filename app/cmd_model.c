@@ -28,7 +28,8 @@ static void usage(FILE* f) {
 static void usage_show(FILE* f) {
   fprintf(f, "usage: lighthill model show [--model FILE]\n\n"
              "Print the model as a model file (JSON) on stdout: the built-in AmphiBot III, or\n"
-             "FILE after validation, with every default filled in and every number exact.\n");
+             "FILE after validation: the keys it gives and every value that differs from its\n"
+             "default rule (docs/model-format.md, Writing), every number exact.\n");
 }
 
 static void usage_check(FILE* f) {

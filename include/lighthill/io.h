@@ -21,22 +21,26 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
  * LH_ERR_IO if it cannot be opened or read, or is a directory, FIFO, device or socket (refused
  * before any read, without blocking); LH_ERR_PARSE if larger (refused without reading it). */
 int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
-/* The model as a JSON model file (every value written so that loading it back is bitwise
- * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
+/* The model as a JSON model file: the keys its spec gives and every value that differs from its
+ * default rule (docs/model-format.md, Writing), each number written so that loading it back is
+ * bitwise identical. Returns a malloc'd string the caller frees (lh_free), or NULL when out of
+ * memory. */
 char* lh_model_to_json(const lhModel* m);
 
 /* A copy of the model `in` with n numeric values of its model file set: keys[k] is a key of the
  * file (docs/model-format.md) as group.key ("fluid.cd", "motor.torque_limit": the one value;
  * "segment.length": every item) or group.key[i] (item i from 0, head to tail: "segment.length[7]",
- * the tail fin of AmphiBot III); a key the model's file leaves out at its default (fluid.gravity,
- * motor.speed_limit, segment.width, inertia_x, inertia_y, volume) is set too, its other items
- * keeping their values (a volume the neutral mass / density). The result is the file with those
- * values, bit for bit, loaded again: out is validated and finalized like any loaded model, and a
- * value that breaks a rule gets LH_ERR_MODEL with the loader's message naming the key. LH_ERR_ARG
- * for a key the file format does not have, one that is not numbers (joint.axis,
- * segment.centre_of_buoyancy, motor.saturate, fluid.terms), the gait's and the modules' keys
- * (which are not model values), and a group the model has no items for; LH_ERR_NOMEM. in and
- * out may be the same model. */
+ * the tail fin of AmphiBot III), in the key's unit; a key the model's file leaves out at its
+ * default (fluid.gravity, motor.speed_limit, segment.width, inertia_x, inertia_y, volume) is set
+ * too, its other items keeping their values (a volume the neutral mass / density). The keys set
+ * join the model's spec; those it leaves to their default rules are derived again from the new
+ * values (a segment's length moves the joints behind it unless their offsets were given;
+ * docs/api.md, Spec and compiled model): out is the model of the file edited by hand, bit for bit,
+ * validated and finalized. A value that breaks a rule gets LH_ERR_MODEL with a message naming the
+ * key ("segment.mass[3]: ..."). LH_ERR_ARG for a key the file format does not have, one that is
+ * not numbers (joint.axis, segment.centre_of_buoyancy, motor.saturate, fluid.terms), the gait's
+ * and the modules' keys (which are not model values), and a group the model has no items for;
+ * LH_ERR_NOMEM. On failure out is untouched. in and out may be the same model. */
 int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
                         lhModel* out, char* err, size_t errlen);
 

@@ -100,7 +100,12 @@ typedef struct lhGait {
 } lhGait;
 
 /* The model: built once, validated by lh_model_finalize, never changed by a step.
- * Fill the layout with lh_model_layout, then the per-body/per-joint values, then finalize. */
+ * Every field is an output of compilation (docs/api.md, Spec and compiled model): read it, do not
+ * write it. A model comes from a file (io.h), lh_model_amphibot3/_like, or, built in code,
+ * lh_model_layout, then the per-body/per-joint values, then lh_model_finalize; it changes only
+ * through the setters (lh_model_set_hydro, _quadrature, _saturation, _force3d) and
+ * lh_model_set_values, which validate and recompile (a refused edit leaves it bitwise as it was):
+ * a field written by hand leaves the derived fields stale until lh_model_finalize. */
 typedef struct lhModel {
   /* layout (lh_model_layout) */
   int nmod;                     /* m, number of modules, 1..LH_MAXMOD */

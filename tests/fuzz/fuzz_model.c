@@ -1,10 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /* libFuzzer target for model files: load arbitrary bytes; a load that fails must say why (a
  * message naming the file) and return LH_ERR_PARSE or LH_ERR_MODEL; a load that succeeds must
- * round-trip bitwise through lh_model_to_json, and a few steps of the simulation must not crash
- * (they may diverge: that is a status, not a crash). Built by scripts/fuzz.sh with
- * -fsanitize=fuzzer,address,undefined, and by the normal build with fuzz_main.c as a corpus
- * replay test. */
+ * round-trip bitwise through lh_model_to_json and through lh_model_set_values, and a few steps of
+ * the simulation must not crash (they may diverge: that is a status, not a crash). Built by
+ * scripts/fuzz.sh with -fsanitize=fuzzer,address,undefined, and by the normal build with
+ * fuzz_main.c as a corpus replay test. */
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 
@@ -39,6 +39,17 @@ int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   st = lh_model_load_json(&back, s, strlen(s), "round-trip.json", err, sizeof(err));
   if (st != LH_OK) die("the writer's output does not load", err);
   if (memcmp(&m, &back, sizeof(m))) die("round trip is not bitwise identical", s);
+  /* an edit that sets nothing, or a value to itself, compiles the spec again to the same model
+   * (the default rules of lh_model_set_values are the loader's; docs/api.md) */
+  const char* key = "segment.length[0]";
+  double v;
+  if (lh_model_get_value(&m, key, &v, err, sizeof(err)) != LH_OK) die("get_value", err);
+  if (lh_model_set_values(&m, 0, NULL, NULL, &back, err, sizeof(err)) != LH_OK ||
+      memcmp(&m, &back, sizeof(m)))
+    die("an empty lh_model_set_values changed the model", s);
+  if (lh_model_set_values(&m, 1, &key, &v, &back, err, sizeof(err)) != LH_OK ||
+      memcmp(&m, &back, sizeof(m)))
+    die("lh_model_set_values of a value to itself changed the model", s);
   free(s);
   /* a few steps: divergence or a singular inertia are statuses, not crashes */
   if (lh_data_reset(&m, &d, &m.gait) == LH_OK) {
