@@ -192,6 +192,20 @@ static void test_setters(void) {
   char err[LH_ERRLEN];
   lh_model_amphibot3(m);
   *c = *m;
+  { /* a refused lh_model_set_values: the input and the output untouched */
+    lhModel* o = malloc(sizeof(lhModel));
+    lh_model_amphibot_like(o, 3, NULL, 0);
+    lhModel* o0 = malloc(sizeof(lhModel));
+    *o0 = *o;
+    const char* keys[] = {"segment.length[1]", "segment.mass[2]"};
+    const double vals[] = {0.3, -1};
+    CHECK_TRUE(lh_model_set_values(m, 2, keys, vals, o, err, sizeof(err)) == LH_ERR_MODEL &&
+                   strstr(err, "segment.mass[2]") && !memcmp(o, o0, sizeof(*o)) &&
+                   !memcmp(m, c, sizeof(*m)),
+               "refused set_values: in and out untouched (%s)", err);
+    free(o);
+    free(o0);
+  }
   CHECK_TRUE(lh_model_set_force3d(m, 2, err, sizeof(err)) == LH_ERR_ARG &&
                  !memcmp(m, c, sizeof(*m)),
              "force3d 2 refused, model unchanged: %s", err);
