@@ -212,6 +212,12 @@ int lh_key_item_index(const lhModel* m, int on, int i) {
   return -1;
 }
 
+int lh_key_next(const lhModel* m, int on, int j) {
+  for (j++; j <= m->njnt; j++)
+    if (is_item(m, on, j)) return j;
+  return -1;
+}
+
 int lh_key_item_of_body(const lhModel* m, int j, int* on) {
   *on = m->body_segment[j] ? ON_SEGMENT : ON_SHAFT;
   int k = 0;
@@ -396,11 +402,8 @@ int lh_key_differs(const lhModel* m, int row) {
   if (k->type != KT_NUMBER && k->type != KT_DEG) return 0;
   if (k->rule == R_REQUIRED || k->rule == R_ALWAYS) return 1;
   if (k->on == ON_NONE) return !same(*lh_key_slot(mm, r, 0), lh_key_default(m, r, 0));
-  const int n = lh_key_items(m, k->on);
-  for (int i = 0; i < n; i++) {
-    const int j = lh_key_item_index(m, k->on, i);
+  for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
     if (!same(*lh_key_slot(mm, r, j), lh_key_default(m, r, j))) return 1;
-  }
   return 0;
 }
 
@@ -466,11 +469,12 @@ void lh_spec_derive(lhModel* m, const unsigned char* given, int* neutral) {
       break;
     }
     if ((k->type != KT_NUMBER && k->type != KT_DEG) || k->rule == R_REQUIRED) continue;
-    const int n = lh_key_items(m, k->on);
-    for (int i = 0; i < n; i++) {
-      const int j = lh_key_item_index(m, k->on, i);
-      *lh_key_slot(m, r, j) = lh_key_default(m, r, j);
+    if (k->on == ON_NONE) {
+      *lh_key_slot(m, r, 0) = lh_key_default(m, r, 0);
+      continue;
     }
+    for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
+      *lh_key_slot(m, r, j) = lh_key_default(m, r, j);
   }
   /* buoyancy (docs/3d.md): a volume or a centre given gives both to every segment, the other one
    * the neutral volume (computed once the rules passed, so that a density of 0 is blamed, not the
@@ -604,9 +608,9 @@ int lh_model_get_value(const lhModel* m, const char* key, double* value, char* e
     return LH_OK;
   }
   const int n = lh_key_items(m, k->on);
-  const double v0 = *lh_key_slot(mm, row, lh_key_item_index(m, k->on, 0));
-  for (int i = 1; i < n; i++)
-    if (!same(*lh_key_slot(mm, row, lh_key_item_index(m, k->on, i)), v0)) {
+  const double v0 = *lh_key_slot(mm, row, lh_key_next(m, k->on, -1));
+  for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
+    if (!same(*lh_key_slot(mm, row, j), v0)) {
       msgf(err, errlen, "model key '%s': the %d items differ (give %s[i], i < %d)", key, n, key, n);
       return LH_ERR_ARG;
     }

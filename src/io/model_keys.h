@@ -79,6 +79,9 @@ static inline void lh_given_set(unsigned char* g, int row) {
  * of item i */
 int lh_key_items(const lhModel* m, int on);
 int lh_key_item_index(const lhModel* m, int on, int i);
+/* the next body or joint after j (-1: the first) of a per-item kind on, or -1: for (j =
+ * lh_key_next(m, on, -1); j >= 0; j = lh_key_next(m, on, j)) walks the items in O(n) */
+int lh_key_next(const lhModel* m, int on, int j);
 /* the item of body or joint j within its kind, and that kind (ON_SEGMENT/ON_SHAFT for a body,
  * ON_MOTOR/ON_SPRING for a joint) */
 int lh_key_item_of_body(const lhModel* m, int j, int* on);

@@ -303,8 +303,8 @@ int jp_get_per(Ctx* c, const cJSON* obj, lhModel* m, int row, int required, cons
   }
   if (n == 0) return jp_fail_key(c, key, 0, "this model has no %s", items);
   if (cJSON_IsNumber(v)) {
-    for (int i = 0; i < n; i++)
-      *lh_key_slot(m, row, lh_key_item_index(m, k->on, i)) = v->valuedouble;
+    for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
+      *lh_key_slot(m, row, j) = v->valuedouble;
     jp_note_given(c, key, GIVEN_SCALAR);
     lh_given_set(m->given, row);
     return LH_OK;
@@ -317,11 +317,11 @@ int jp_get_per(Ctx* c, const cJSON* obj, lhModel* m, int row, int required, cons
   for (const cJSON* e = v->child; e; e = e->next) len++;
   if (len != n)
     return jp_fail_key(c, key, 0, "array of %d numbers, expected %d (one per %s)", len, n, items);
-  int i = 0;
-  for (const cJSON* e = v->child; e; e = e->next, i++) {
+  int i = 0, j = lh_key_next(m, k->on, -1);
+  for (const cJSON* e = v->child; e; e = e->next, i++, j = lh_key_next(m, k->on, j)) {
     if (!cJSON_IsNumber(e))
       return jp_fail_elem(c, key, i, "expected a number, got %s", jp_type_name(e));
-    *lh_key_slot(m, row, lh_key_item_index(m, k->on, i)) = e->valuedouble;
+    *lh_key_slot(m, row, j) = e->valuedouble;
   }
   jp_note_given(c, key, GIVEN_ARRAY);
   lh_given_set(m->given, row);

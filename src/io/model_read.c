@@ -178,8 +178,8 @@ static int read_vec3(Ctx* c, const cJSON* g, lhModel* m, int row) {
   int given = 0;
   int st = jp_get_vec3_per(c, g, k->key, n, items_of(k->on), v, &given);
   if (st == LH_OK && given) {
-    for (int i = 0; i < n; i++)
-      memcpy(m->body_cob[lh_key_item_index(m, k->on, i)], v[i], sizeof(v[i]));
+    for (int i = 0, j = lh_key_next(m, k->on, -1); i < n; i++, j = lh_key_next(m, k->on, j))
+      memcpy(m->body_cob[j], v[i], sizeof(v[i]));
     lh_given_set(m->given, row);
   }
   free(v);

@@ -49,9 +49,9 @@ static void name_fault(const lhModel* m, const lhModelFault* f, char* err, size_
     int all = 1;
     if (k->on != ON_NONE && (k->type == KT_NUMBER || k->type == KT_DEG)) {
       lhModel* mm = (lhModel*)m; /* read only */
-      const double v0 = *lh_key_slot(mm, r, lh_key_item_index(m, k->on, 0));
-      for (int i = 1, n = lh_key_items(m, k->on); i < n; i++)
-        all &= same(*lh_key_slot(mm, r, lh_key_item_index(m, k->on, i)), v0);
+      const double v0 = *lh_key_slot(mm, r, lh_key_next(m, k->on, -1));
+      for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
+        all &= same(*lh_key_slot(mm, r, j), v0);
     }
     if (k->on != ON_NONE && !all)
       msgf(err, errlen, "%s[%d]: %s", key, idx, f->rule);
@@ -99,17 +99,17 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
       return st;
     }
     const lhKeyRow* r = &lh_key_table[row];
-    const int items = lh_key_items(t, r->on);
     /* a volume left to its rule where no segment has buoyancy is 0 in the model: as a value of
      * the file, each segment's neutral volume (the others keep it) */
     if (!lh_given_get(t->given, row) && r->rule == R_NEUTRAL)
-      for (int i = 0; i < items; i++) {
-        const int j = lh_key_item_index(t, r->on, i);
+      for (int j = lh_key_next(t, r->on, -1); j >= 0; j = lh_key_next(t, r->on, j))
         *lh_key_slot(t, row, j) = lh_key_default(t, row, j);
-      }
     const double x = r->type == KT_DEG ? values[k] * (M_PI / 180.0) : values[k];
-    for (int i = 0; i < items; i++)
-      if (index < 0 || i == index) *lh_key_slot(t, row, lh_key_item_index(t, r->on, i)) = x;
+    if (r->on == ON_NONE)
+      *lh_key_slot(t, row, 0) = x;
+    else
+      for (int i = 0, j = lh_key_next(t, r->on, -1); j >= 0; i++, j = lh_key_next(t, r->on, j))
+        if (index < 0 || i == index) *lh_key_slot(t, row, j) = x;
     lh_given_set(t->given, row);
   }
   lhModelFault f;

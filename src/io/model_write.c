@@ -101,18 +101,18 @@ static int amp_in_degrees(double amp, char* out, size_t outlen) {
 /* the row's per-item values: one number when all items agree bitwise, else an array */
 static void put_items(Buf* b, lhModel* m, int row) {
   const lhKeyRow* k = &lh_key_table[row];
-  const int n = lh_key_items(m, k->on);
   int all = 1;
-  const double v0 = *lh_key_slot(m, row, lh_key_item_index(m, k->on, 0));
-  for (int i = 1; i < n; i++) all &= same(*lh_key_slot(m, row, lh_key_item_index(m, k->on, i)), v0);
+  const double v0 = *lh_key_slot(m, row, lh_key_next(m, k->on, -1));
+  for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
+    all &= same(*lh_key_slot(m, row, j), v0);
   if (all) {
     put_num(b, v0);
     return;
   }
   put(b, "[");
-  for (int i = 0; i < n; i++) {
+  for (int j = lh_key_next(m, k->on, -1), i = 0; j >= 0; j = lh_key_next(m, k->on, j), i++) {
     if (i) put(b, ", ");
-    put_num(b, *lh_key_slot(m, row, lh_key_item_index(m, k->on, i)));
+    put_num(b, *lh_key_slot(m, row, j));
   }
   put(b, "]");
 }
@@ -176,8 +176,7 @@ static void put_row(Buf* b, lhModel* m, int row) {
   case KT_VEC3: /* segment.centre_of_buoyancy: each segment's (the centre of mass without one) */
   case KT_AXIS: /* joint.axis: each joint's */
     put(b, "[");
-    for (int i = 0, n = lh_key_items(m, k->on); i < n; i++) {
-      const int j = lh_key_item_index(m, k->on, i);
+    for (int j = lh_key_next(m, k->on, -1), i = 0; j >= 0; j = lh_key_next(m, k->on, j), i++) {
       put(b, "%s[", i ? ", " : "");
       for (int c = 0; c < 3; c++) {
         double v = m->jnt_axis[j][c];
