@@ -203,6 +203,21 @@ static void test_setters(void) {
                    strstr(err, "segment.mass[2]") && !memcmp(o, o0, sizeof(*o)) &&
                    !memcmp(m, c, sizeof(*m)),
                "refused set_values: in and out untouched (%s)", err);
+    /* faults named by the file's key: one value, an item of the joints, an item of a group
+     * written once for all */
+    static const struct {
+      const char* key;
+      double v;
+      const char* named;
+    } faults[] = {{"fluid.density", -1, "fluid.density: "},
+                  {"joint.offset[3]", -1, "joint.offset[3]: "},
+                  {"motor.kp", -1, "motor.kp: "},
+                  {"spring.ke[2]", -1, "spring.ke[2]: "}};
+    for (size_t k = 0; k < sizeof(faults) / sizeof(faults[0]); k++) {
+      int st = lh_model_set_values(m, 1, &faults[k].key, &faults[k].v, o, err, sizeof(err));
+      CHECK_TRUE(st == LH_ERR_MODEL && !strncmp(err, faults[k].named, strlen(faults[k].named)),
+                 "%s = %g: %d %s", faults[k].key, faults[k].v, st, err);
+    }
     free(o);
     free(o0);
   }
