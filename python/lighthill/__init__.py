@@ -23,6 +23,19 @@ from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult
                    thrust_cycle)
 
 del _numpy
+
+
+def __getattr__(name):
+    """lighthill.envs and its SwimEnv and VectorSwimEnv, imported on first use (docs/envs.md):
+    `import lighthill` stays as fast as it was, and Gymnasium, when it is installed, is imported
+    (and the environment ids registered) only with the environments."""
+    if name in ("envs", "SwimEnv", "VectorSwimEnv"):
+        import importlib
+        envs = importlib.import_module(".envs", __name__)
+        return envs if name == "envs" else getattr(envs, name)
+    raise AttributeError("module 'lighthill' has no attribute %r" % name)
+
+
 __version__ = _lib.VERSION
 LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
@@ -30,4 +43,4 @@ __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError"
            "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
            "SweepResult", "SwimResult", "LateralResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
            "record", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
-           "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D"]
+           "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D", "SwimEnv", "VectorSwimEnv"]
