@@ -730,9 +730,15 @@ class _Core:
         clipped = np.any((a < self.act_low) | (a > self.act_high), axis=1)
         a = np.clip(a, self.act_low, self.act_high)
         phys = self._physical(a)
-        self.last_norm[active] = self._to_norm(phys)[active]
+        full = bool(active.all())  # every robot steps (a single environment always)
+
+        def sel(new, old):  # new where active, else old
+            return new if full else np.where(active.reshape((-1,) + (1,) * (np.ndim(new) - 1)),
+                                             new, old)
+
+        self.last_norm = sel(a if self.normalize else self._to_norm(phys), self.last_norm)
         R = self.robots
-        idx = self._all if active.all() else np.flatnonzero(active)
+        idx = self._all if full else np.flatnonzero(active)
         if self.action == "gait":
             f = phys[:, 0]
             amp = np.radians(phys[:, 1])
@@ -743,17 +749,17 @@ class _Core:
                 # the law (21) is a function of nu t: the clock is set so that the phase goes on
                 # where it was (a new frequency does not jump the wave)
                 R.set_time(i, float(self.phase[i] / f[i]))
-            self.freq[active] = f[active]
+            self.freq = sel(f, self.freq)
         else:
             for i in idx:
                 R.set_ctrl(i, phys[i])
         t0 = R.time()
         bad = R.step(self.dt, self.frame_skip, idx)
         t1 = R.time()
-        elapsed = np.where(active, t1 - t0, 0.0)
+        elapsed = sel(t1 - t0, 0.0)
         if self.action == "gait":
             ph = self.freq * t1
-            self.phase = np.where(active, ph - np.floor(ph), self.phase)
+            self.phase = sel(ph - np.floor(ph), self.phase)
         self.t += elapsed
         self.steps += active
         self._read()
@@ -762,7 +768,7 @@ class _Core:
         power = np.where(power_ok, power, 0.0)
         dts = np.where(elapsed > 0, elapsed, self.control_dt)
         dp = self.pos - self.p_prev
-        self.p_prev = np.where(active[:, None], self.pos, self.p_prev)
+        self.p_prev = sel(self.pos, self.p_prev)
         w = self.weights
         terms = {}
         term = np.zeros(self.n, dtype=bool)
@@ -784,7 +790,7 @@ class _Core:
             terms["progress"] = w["progress"] * (self.dist_prev - dist) / dts
             reached = dist < self.tolerance
             terms["reach"] = np.where(reached, w["reach"], 0.0)
-            self.dist_prev = np.where(active, dist, self.dist_prev)
+            self.dist_prev = sel(dist, self.dist_prev)
             term |= reached
             success |= reached
             reason[reached] = "reached"
@@ -797,7 +803,7 @@ class _Core:
             off &= ~finished
             terms["finish"] = np.where(finished, w["finish"], 0.0)
             terms["off_path"] = np.where(off, -w["off_path"], 0.0)
-            self.s_prev = np.where(active, s, self.s_prev)
+            self.s_prev = sel(s, self.s_prev)
             term |= finished | off
             success |= finished
             reason[finished] = "finished"
@@ -820,7 +826,7 @@ class _Core:
             success[i] = False
         term |= div
         for k in terms:
-            terms[k] = np.where(active, terms[k], 0.0)
+            terms[k] = sel(terms[k], 0.0)
         reward = sum(terms.values())
         trunc = (self.steps >= self.episode_steps) & ~term
         reason[trunc] = "time_limit"
@@ -959,7 +965,7 @@ class _Core:
         (hx, hy), = tp(x[0], y[0])
         dr.ellipse([hx - bw, hy - bw, hx + bw, hy + bw], fill=(200, 80, 0))
         if self.is3d:  # the side view: x horizontal, z up, the same scale
-            dr.line([(0, top_h), (W, top_h)], fill=(150, 150, 150))
+            dr.line([(0, top_h), (W, top_h)], fill=(60, 60, 60), width=2)
             side_h = H - top_h
             cz = z.mean()
 
@@ -970,7 +976,7 @@ class _Core:
             dz = -self.depth_target[i]
             dr.line(sp([c[0] - 2 * half[0], c[0] + 2 * half[0]], [dz, dz]), fill=(200, 40, 40))
             dr.line(sp([c[0] - 2 * half[0], c[0] + 2 * half[0]], [0.0, 0.0]),
-                    fill=(150, 150, 150))
+                    fill=(70, 110, 200))  # the starting depth
             if len(trail) > 1:
                 dr.line(sp(trail[:, 0], trail[:, 2]), fill=(70, 110, 200), width=1)
             dr.line(sp(x, z), fill=(30, 30, 30), width=bw)

@@ -37,3 +37,14 @@ def test_gait_search():
     pytest.importorskip("scipy")
     out = run("gait_search.py")
     assert "best within the servo limit" in out
+
+
+def test_steer_path(tmp_path):
+    """The path-following example on lighthill.envs finishes its path and writes a PNG."""
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "path.png"
+    out = run("steer_path.py", str(png))
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
+    first = out.strip().splitlines()[0]
+    assert first.startswith("finished after"), out
+    assert float(first.split("max ")[1].split()[0]) < 0.5  # never far from the path

@@ -175,7 +175,7 @@ def test_namespace_and_docstrings():
     assert not hasattr(lh, "numpy")
     for name in dir(lh):
         if not name.startswith("_"):
-            assert name in lh.__all__ or name in ("animate", "fitplot"), name  # submodules
+            assert name in lh.__all__ or name in ("animate", "fitplot", "envs"), name  # submodules
     missing = []
     for name in lh.__all__:
         obj = getattr(lh, name)
