@@ -3,7 +3,9 @@
 """Steps per second of lighthill.envs (docs/envs.md, Speed): SwimEnv and VectorSwimEnv with
 n robots, AmphiBot III, task cruise, gait actions (and torque actions), dt = 5e-4 s and
 frame_skip = 40 (one env step = 20 ms of swimming), random actions; against the simulator
-stepped bare (Simulation.step(dt, 40)). Best of --repeats runs of --steps env steps.
+stepped bare (Simulation.step(dt, 40)). Best of --repeats runs of --steps env steps, timed in
+the process's CPU time (time.process_time: on a shared machine the wall-clock time varies with
+the others' load; --wall for wall-clock time).
 
     PYTHONPATH=python python3 bench/env_speed.py
     PYTHONPATH=python python3 bench/env_speed.py --n 1 16 --steps 300
@@ -20,12 +22,15 @@ import lighthill as lh  # noqa: E402
 from lighthill.envs import SwimEnv, VectorSwimEnv  # noqa: E402
 
 
+CLOCK = time.process_time
+
+
 def best(f, repeats):
     out = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         f()
-        out.append(time.perf_counter() - t0)
+        out.append(CLOCK() - t0)
     return min(out)
 
 
@@ -35,7 +40,11 @@ def main():
     ap.add_argument("--steps", type=int, default=500, help="env steps a run")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--frame-skip", type=int, default=40)
+    ap.add_argument("--wall", action="store_true", help="wall-clock time instead of CPU time")
     a = ap.parse_args()
+    global CLOCK
+    if a.wall:
+        CLOCK = time.perf_counter
     fs, dt, steps = a.frame_skip, 5e-4, a.steps
     sim = lh.Simulation(lh.Model.amphibot3())
     t = best(lambda: sim.step(dt, fs * steps), a.repeats)

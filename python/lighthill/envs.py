@@ -500,6 +500,7 @@ class _Core:
         self.s_prev = np.zeros(n)
         m = (self.path.shape[0] if self.path is not None else self.path_segments + 1)
         self.paths = np.zeros((n, m, 2))
+        self._geom = None
         self.trails = [[] for _ in range(n)]
         self._read()
 
@@ -512,7 +513,7 @@ class _Core:
         if self.is3d:
             w, x, y, z = pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6]
             self.yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-            self.pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+            self.pitch = np.arcsin(np.minimum(np.maximum(2 * (w * y - z * x), -1.0), 1.0))
             self.roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
             self.pos = pose[:, :3].copy()
             # earth-frame head velocity: R(q) V
@@ -550,7 +551,7 @@ class _Core:
         if not isinstance(opts, dict):
             raise TypeError("options: expected a dict or None, got %s" % type(opts).__name__)
         known = {"cruise": ("heading",), "goto": ("target",), "path": ("path",),
-                 "depth": ("depth",)}[self.task] + ("reset_mask",)
+                 "depth": ("depth",)}[self.task]
         for k in opts:
             if k not in known:
                 raise ValueError("options: %r is not a reset option of task %r (its options: "
@@ -630,27 +631,32 @@ class _Core:
         new = np.repeat(old[:, -1:, :], mm, axis=1)
         new[:, :old.shape[1]] = old
         self.paths = new
+        self._geom = None
 
     def _set_path(self, i, p):
         if p.shape[0] > self.paths.shape[1]:
             self._grow_paths(p.shape[0])
         self.paths[i] = p[-1]
         self.paths[i, :p.shape[0]] = p
+        self._geom = None
 
     def _path_geometry(self):
-        A, B = self.paths[:, :-1], self.paths[:, 1:]
-        seg = B - A
-        ln = np.hypot(seg[..., 0], seg[..., 1])
-        cum = np.concatenate([np.zeros((self.n, 1)), np.cumsum(ln, axis=1)], axis=1)
-        return A, seg, ln, cum
+        """Each robot's path as segments: start points, vectors, lengths, the arc length at
+        each vertex; computed again only when a path changes."""
+        if self._geom is None:
+            A, B = self.paths[:, :-1], self.paths[:, 1:]
+            seg = B - A
+            ln = np.hypot(seg[..., 0], seg[..., 1])
+            cum = np.concatenate([np.zeros((self.n, 1)), np.cumsum(ln, axis=1)], axis=1)
+            self._geom = (A, seg, ln, cum, np.where(ln > 0, ln, 1.0))
+        return self._geom
 
     def _project(self, p, s_prev, window=True):
         """The head's projection on each robot's path, within the arc-length window
         [s_prev - 0.5 m, s_prev + 1 m] (a crossing further along is not a shortcut): arc length
         s (m), signed cross-track distance (m, > 0: the path is on the robot's right, the head
         left of it), the path's direction there (rad), the path's length (m)."""
-        A, seg, ln, cum = self._path_geometry()
-        safe = np.where(ln > 0, ln, 1.0)
+        A, seg, ln, cum, safe = self._path_geometry()
         rel = p[:, None, :] - A
         t = (rel[..., 0] * seg[..., 0] + rel[..., 1] * seg[..., 1]) / (safe * safe)
         lo = np.zeros_like(t)
@@ -659,7 +665,7 @@ class _Core:
             lo = np.maximum(lo, (s_prev[:, None] - 0.5 - cum[:, :-1]) / safe)
             hi = np.minimum(hi, (s_prev[:, None] + 1.0 - cum[:, :-1]) / safe)
         ok = (lo <= hi) & (ln > 0)
-        t = np.clip(t, lo, np.maximum(lo, hi))
+        t = np.minimum(np.maximum(t, lo), np.maximum(lo, hi))
         Q = A + t[..., None] * seg
         d = np.hypot(p[:, None, 0] - Q[..., 0], p[:, None, 1] - Q[..., 1])
         d = np.where(ok, d, np.inf)
@@ -679,12 +685,12 @@ class _Core:
 
     def _path_point(self, s):
         """The point at arc length s (clamped to the path) of each robot's path."""
-        A, seg, ln, cum = self._path_geometry()
-        s = np.clip(s, 0.0, cum[:, -1])
-        j = np.clip(np.sum(cum[:, 1:-1] <= s[:, None], axis=1), 0, ln.shape[1] - 1)
+        A, seg, ln, cum, _ = self._path_geometry()
+        s = np.minimum(np.maximum(s, 0.0), cum[:, -1])
+        j = np.minimum((cum[:, 1:-1] <= s[:, None]).sum(axis=1), ln.shape[1] - 1)
         rows = np.arange(self.n)
         safe = np.where(ln[rows, j] > 0, ln[rows, j], 1.0)
-        t = np.clip((s - cum[rows, j]) / safe, 0.0, 1.0)
+        t = np.minimum(np.maximum((s - cum[rows, j]) / safe, 0.0), 1.0)
         return A[rows, j] + t[:, None] * seg[rows, j]
 
     # -- actions --------------------------------------------------------------------------------
@@ -727,8 +733,9 @@ class _Core:
         """One step of the environment for the robots where active, with actions a (n, nact)
         in the space's units (checked). Returns (obs, rewards, terminated, truncated, step_info,
         state_info), arrays over the robots."""
-        clipped = np.any((a < self.act_low) | (a > self.act_high), axis=1)
-        a = np.clip(a, self.act_low, self.act_high)
+        lo, hi = self.act_low, self.act_high
+        clipped = ((a < lo) | (a > hi)).any(axis=1)
+        a = np.minimum(np.maximum(a, lo), hi)
         phys = self._physical(a)
         full = bool(active.all())  # every robot steps (a single environment always)
 
