@@ -275,6 +275,13 @@ def test_tasks_do_what_they_say():
     for _ in range(100):
         obs, rew, term, trunc, info = env.step(np.array([0, 0.5, 0, 0, 1.0]))  # +3 deg
     assert info["depth_m"] > 0.05 and obs[env.observation_names.index("depth_m")] > 0.05
+    hp = env.simulation.head_pose()  # the info's angles are lh_head_pose's (Z-Y-X)
+    assert info["z"] == hp.pos[2] and abs(info["pitch"]) > 1e-3
+    for k in ("yaw", "pitch", "roll"):
+        assert info[k] == pytest.approx(hp[k], abs=1e-12)
+    names = env.observation_names
+    assert obs[names.index("pitch_rad")] == info["pitch"]
+    assert obs[names.index("heading_cos")] == pytest.approx(np.cos(hp.yaw + np.pi), abs=1e-12)
 
 
 def test_options_and_task_observations():
@@ -533,3 +540,26 @@ def test_lazy_import():
                        env=dict(os.environ), timeout=60)
     assert p.returncode == 0 and p.stdout.split() == ["False", "True"], p.stdout + p.stderr
     assert lh.SwimEnv is SwimEnv and lh.VectorSwimEnv is VectorSwimEnv
+
+
+def test_velocities_are_the_positions_rates():
+    """The observed earth-frame rates (the head frame's twist rotated by the head's attitude)
+    are the derivatives of the observed positions: depth_rate_mps of depth_m (3-D, the
+    quaternion's rotation), speed_along_mps of x (planar, heading 0), central differences."""
+    for task, a, rate, pos, sign in (("depth", [0, 0.5, 0, 0, 1.0], "depth_rate_mps",
+                                      "depth_m", 1.0),
+                                     ("cruise", [0, 0.5, 0, 0], "speed_along_mps", "x", 1.0)):
+        env = SwimEnv(task, frame_skip=1, episode_steps=2000, heading=0.0) if task == "cruise" \
+            else SwimEnv(task, frame_skip=1, episode_steps=2000)
+        env.reset(seed=0)
+        names = env.observation_names
+        v, p = [], []
+        for k in range(1200):
+            obs, _, _, _, info = env.step(a)
+            v.append(obs[names.index(rate)])
+            p.append(obs[names.index(pos)] if pos in names else info[pos])
+        v, p = np.array(v), np.array(p)
+        fd = (p[2:] - p[:-2]) / (2 * env.control_dt)
+        scale = np.max(np.abs(v))
+        err = np.abs(fd - sign * v[1:-1])[100:]  # after the start's jerk (no ramp)
+        assert scale > 0.05 and np.max(err) < 2e-3 * scale, (task, np.max(err), scale)
