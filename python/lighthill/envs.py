@@ -33,7 +33,8 @@ try:  # optional: the environments work without it
 except ImportError:  # pragma: no cover (depends on the machine)
     _gym = None
 
-__all__ = ["SwimEnv", "VectorSwimEnv", "Box", "TASKS", "ACTIONS", "ENV_IDS", "HAVE_GYMNASIUM"]
+__all__ = ["SwimEnv", "VectorSwimEnv", "Box", "TASKS", "ACTIONS", "ENV_IDS", "HAVE_GYMNASIUM",
+           "make", "make_vec"]
 
 HAVE_GYMNASIUM = _gym is not None
 TASKS = ("cruise", "goto", "path", "depth")
@@ -1336,6 +1337,23 @@ def _vinfo(info, mask):
                               np.zeros((), dtype=v.dtype) if v.dtype != object else "")
             out["_" + k] = mask.copy()
     return out
+
+
+def _id_kwargs(env_id, kwargs):
+    if env_id not in ENV_IDS:
+        raise ValueError("env_id: %r is not one of %s" % (env_id, ", ".join(ENV_IDS)))
+    return dict(ENV_IDS[env_id], **kwargs)
+
+
+def make(env_id, **kwargs):
+    """The SwimEnv of a registered id (ENV_IDS), more arguments added, without Gymnasium:
+    make("lighthill/AmphiBotGoto-v0", action="torque") is SwimEnv("goto", action="torque")."""
+    return SwimEnv(**_id_kwargs(env_id, kwargs))
+
+
+def make_vec(env_id, num_envs, **kwargs):
+    """The VectorSwimEnv of num_envs robots of a registered id (ENV_IDS), without Gymnasium."""
+    return VectorSwimEnv(num_envs, **_id_kwargs(env_id, kwargs))
 
 
 # ---- Gymnasium's registry ---------------------------------------------------------------------

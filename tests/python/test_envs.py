@@ -531,6 +531,15 @@ def test_with_gymnasium_installed(tmp_path):
                        rng="Generator")
 
 
+def test_make_by_id():
+    e = envs.make("lighthill/EelDepth-v0", action="torque", **FAST)
+    assert e.task == "depth" and e.action_mode == "torque" and e.model.is_3d
+    v = envs.make_vec("lighthill/AmphiBotPath-v0", 2, **FAST)
+    assert v.task == "path" and v.num_envs == 2
+    with pytest.raises(ValueError, match="env_id"):
+        envs.make("lighthill/Swimmer-v5")
+
+
 def test_lazy_import():
     """import lighthill does not import lighthill.envs (nor Gymnasium); lighthill.SwimEnv
     does."""
