@@ -1078,6 +1078,10 @@ class SwimEnv(_Env):
     after the end of an episode, before reset, or after close is a RuntimeError.
     """
 
+    # the class's (gymnasium.make reads the render modes here); each environment's has its own
+    # render_fps, 1 / control_dt
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50.0}
+
     def __init__(self, task="cruise", action="gait", model=None, dt=5e-4, frame_skip=40,
                  episode_steps=None, normalize=True, reward_weights=None, reset_noise=0.01,
                  render_mode=None, render_size=(480, 480), **task_options):
@@ -1211,6 +1215,8 @@ class VectorSwimEnv(_VecBase):
     seeds each); robot i's episode is then bitwise that of SwimEnv reset with seed s + i.
     reset(options={"reset_mask": mask, ...}) resets only the robots of mask.
     """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50.0, "autoreset_mode": _NEXT_STEP}
 
     def __init__(self, num_envs, task="cruise", action="gait", model=None, dt=5e-4,
                  frame_skip=40, episode_steps=None, normalize=True, reward_weights=None,
