@@ -430,6 +430,10 @@ class _Core:
         # the space's bounds as the space holds them (float32), for clipping
         self.act_low = self.act_low.astype(np.float32).astype(np.float64)
         self.act_high = self.act_high.astype(np.float32).astype(np.float64)
+        try:  # dt against the model's stiffest joint (every mode; gait: also the fastest wave)
+            _run_check(model, self._gait_base._c(), self.dt)
+        except LighthillError as e:
+            raise ValueError(str(e) if str(e).startswith("dt") else "dt: %s" % e) from None
         ctl = {"gait": "gait", "setpoints": "setpoint", "torque": "torque"}[action]
         self.robots = _Robots(model, n, ctl, self._gait_base)
         self._make_obs_names()

@@ -172,6 +172,7 @@ def test_bad_input(model, tmp_path):
                          (dict(dt=-1e-3), ValueError, "dt"),
                          (dict(dt=float("nan")), ValueError, "dt"),
                          (dict(dt=1e-2), ValueError, "dt"),  # beyond the stable step
+                         (dict(dt=1e-2, action="torque"), ValueError, "dt"),
                          (dict(episode_steps=0), ValueError, "episode_steps"),
                          (dict(reward_weights={"speeed": 1}), ValueError, "speeed.*speed"),
                          (dict(reward_weights={"speed": float("nan")}), ValueError, "speed"),
