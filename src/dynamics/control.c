@@ -4,16 +4,15 @@
  * rdot_j). */
 #include "internal.h"
 #include "dynamics/trig.h"
+#include "dynamics/control.h"
+#include "dynamics/lanes_scalar.h"
 
 #include <math.h>
 #include <string.h>
 
-/* Smooth start (docs/conventions.md, Fluid density and the smooth start): (1 - cos(pi t / T_r)) / 2
- * for t < T_r, else 1. */
+/* Smooth start (docs/conventions.md, Fluid density and the smooth start): lh_ramp_factor. */
 static double ramp(const lhGait* g, double t) {
-  if (g->ramp <= 0 || t >= g->ramp) return 1.0;
-  if (t <= 0) return 0.0;
-  return 0.5 * (1 - lh_cos(M_PI * t / g->ramp));
+  return lh_ramp_factor(g->ramp, t);
 }
 
 /* The ideal servo's smooth start (docs/conventions.md, Ideal servo): the quintic smoothstep
@@ -38,34 +37,22 @@ void lh_law_phases(int M, double waves, double cs[][2]) {
   for (int i = 1; i <= M; i++) lh_sincos(2 * M_PI * (i * waves / M), &cs[i][1], &cs[i][0]);
 }
 
-/* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries). */
+/* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries), oscillator by
+ * oscillator (src/dynamics/control.h, shared with the batch). */
 static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, double* cpg_dot) {
   const int M = m->nmotor;
   const double* phi = q + lh_q_cpg(m);
   const double* th = phi + 2 * M;
   const double* thd = th + 2 * M;
-  /* D^l = A (1 + alpha)/2, D^r = A (1 - alpha)/2 so that r_d = x^l - x^r converges to
-   * A (cos phi + alpha), the sign of (21) (docs/conventions.md, CPG (23)) */
-  const double Dl = g->amp * (1 + g->turn) / 2, Dr = g->amp * (1 - g->turn) / 2;
-  const double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
+  const double lag = lh_cpg_lag(M, g->waves);
   for (int o = 0; o < 2 * M; o++) {
-    int i = o / 2, side = o % 2;
-    /* eq. (23): phi_dot = 2 pi nu + sum_j theta_j w sin(phi_j - phi_i - psi_ij) */
-    double dphi = 2 * M_PI * g->freq;
-    int p = 2 * i + (1 - side); /* the pair's other oscillator, psi = pi */
-    dphi += th[p] * g->cpg_w * lh_sin(phi[p] - phi[o] - M_PI);
-    if (i > 0) { /* towards the head: psi = +2 pi k / M */
-      int u = o - 2;
-      dphi += th[u] * g->cpg_w * lh_sin(phi[u] - phi[o] - lag);
-    }
-    if (i < M - 1) { /* towards the tail: psi = -2 pi k / M */
-      int v = o + 2;
-      dphi += th[v] * g->cpg_w * lh_sin(phi[v] - phi[o] + lag);
-    }
-    double D = side ? Dr : Dl;
-    cpg_dot[o] = dphi;
-    cpg_dot[2 * M + o] = thd[o];
-    cpg_dot[4 * M + o] = g->cpg_a * (g->cpg_a / 4 * (D - th[o]) - thd[o]);
+    const int i = o / 2;
+    double a[3], sn[3] = {0, 0, 0};
+    lh_cpg_args(phi, 1, o, M, lag, a);
+    sn[0] = lh_sin(a[0]);
+    if (i > 0) sn[1] = lh_sin(a[1]);
+    if (i < M - 1) sn[2] = lh_sin(a[2]);
+    lh_cpg_rates(th, thd, 1, o, M, g->freq, g->cpg_w, g->cpg_a, g->amp, g->turn, sn, cpg_dot);
   }
 }
 
@@ -156,15 +143,14 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
     double s0, c0;
     lh_sincos(2 * M_PI * (g->freq * t), &s0, &c0);
     for (int i = 1; i <= M; i++)
-      d->rd[i] = s * g->amp * ((c0 * d->law_cs[i][0] + s0 * d->law_cs[i][1]) + g->turn);
+      d->rd[i] = lk_law(s, g->amp, c0, s0, d->law_cs[i][0], d->law_cs[i][1], g->turn);
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;
     if (cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
     for (int i = 1; i <= M; i++) {
-      int l = 2 * (i - 1), rr = l + 1;
-      double xl = th[l] * (1 + lh_cos(phi[l])), xr = th[rr] * (1 + lh_cos(phi[rr]));
-      d->rd[i] = s * (xl - xr);
+      const int l = 2 * (i - 1), rr = l + 1;
+      d->rd[i] = lk_cpg_out(s, th[l], lh_cos(phi[l]), th[rr], lh_cos(phi[rr]));
     }
   }
   /* eq. (22) on the motors (cut by the servo's limits with m->saturate), the passive law on the
@@ -177,9 +163,9 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
       d->tau[j] = d->ctrl[m->jnt_motor[j]];
     else if (m->jnt_kind[j] == LH_JOINT_MOTOR)
       d->tau[j] = lh_servo_torque(
-          m, m->jnt_kp[j] * (d->rd[m->jnt_motor[j]] - r[j - 1]) - m->jnt_kd[j] * rdot[j - 1],
+          m, lk_pd(m->jnt_kp[j], m->jnt_kd[j], d->rd[m->jnt_motor[j]], r[j - 1], rdot[j - 1]),
           rdot[j - 1], &d->saturated);
     else
-      d->tau[j] = -m->jnt_ke[j] * r[j - 1] - m->jnt_de[j] * rdot[j - 1];
+      d->tau[j] = lk_spring(m->jnt_ke[j], m->jnt_de[j], r[j - 1], rdot[j - 1]);
   }
 }

@@ -23,6 +23,10 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 typedef double lhv __attribute__((vector_size(8 * W)));
 typedef long long lhvl __attribute__((vector_size(8 * W)));
+/* A lane vector as stored in a struct (the kernel's scratch, src/dynamics/planar_lanes.h): 8-byte
+ * aligned, so that any allocation holds it and the baseline and AVX clones agree on the layout
+ * (GCC aligns a 32-byte vector to 16 bytes for the baseline ISA, to 32 under AVX) */
+typedef double lhvm __attribute__((vector_size(8 * W), aligned(8)));
 LH_INLINE lhv vld(const double* p) {
   lhv v;
   memcpy(&v, p, sizeof v);
@@ -39,6 +43,18 @@ LH_INLINE void vst(double* p, lhv v) {
 LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
   return (lhv)((lhvl)x & 0x7fffffffffffffffLL);
 }
+/* The vector instance of the planar pipeline's formulas (src/dynamics/planar_lanes.h):
+ * lkv_NAME on lhv lanes. */
+#define LK_T lhv
+#define LK_M lhvm
+#define LK(name) lkv_##name
+#define LK_ABS(x) vabs(x)
+#include "dynamics/planar_lanes.h"
+#undef LK_T
+#undef LK_M
+#undef LK
+#undef LK_ABS
+
 /* 1 in the lanes where !(H > 0) || !isfinite(H) (H > 0 and finite: 0 < H <= DBL_MAX) */
 LH_INLINE lhvl vbad_pivot(lhv H) {
   return ~((H > 0) & (H <= DBL_MAX));

@@ -3,6 +3,7 @@
  * 6x6 matrices are row-major double[36]. Pure functions, output first (lhu_ prefix). */
 #ifndef LH_SPATIAL_H
 #define LH_SPATIAL_H
+#include "dynamics/lanes_scalar.h"
 
 /* a x b */
 static inline void lhu_cross(double out[3], const double a[3], const double b[3]) {
@@ -85,22 +86,10 @@ static inline void lhu_adT_K_ad_act(double out[36], const double K[36], double c
 /* Solve the symmetric positive 3x3 system A x = b (A row-major, not changed). Returns 0 or -1. */
 int lhu_solve3(double x[3], const double A[9], const double b[3]);
 /* The Cramer solve behind lhu_solve3, without its check: x = A^-1 b; returns det A (the caller
- * refuses a zero or non-finite one). Inline and branch-free, so that batched lanes vectorise. */
+ * refuses a zero or non-finite one): the scalar instance of the planar kernel's Cramer solve
+ * (src/dynamics/planar_lanes.h, lk_cramer3), so that the head's solve (20) has one source. */
 static inline double lhu_cramer3(double x[3], const double A[9], const double b[3]) {
-  double c00 = A[4] * A[8] - A[5] * A[7];
-  double c01 = A[5] * A[6] - A[3] * A[8];
-  double c02 = A[3] * A[7] - A[4] * A[6];
-  double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
-  double c10 = A[2] * A[7] - A[1] * A[8];
-  double c11 = A[0] * A[8] - A[2] * A[6];
-  double c12 = A[1] * A[6] - A[0] * A[7];
-  double c20 = A[1] * A[5] - A[2] * A[4];
-  double c21 = A[2] * A[3] - A[0] * A[5];
-  double c22 = A[0] * A[4] - A[1] * A[3];
-  x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det;
-  x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det;
-  x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det;
-  return det;
+  return lk_cramer3(A, b, x);
 }
 
 #endif

@@ -15,6 +15,7 @@
 #include "dynamics/spatial.h"
 #include "dynamics/trig.h"
 #include "dynamics/simd.h"
+#include "dynamics/control.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -23,9 +24,6 @@
 
 #define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
-
-/* Row-major 6x6 indices of the in-plane entries. */
-enum { P00 = 0, P01 = 1, P05 = 5, P10 = 6, P11 = 7, P15 = 11, P50 = 30, P51 = 31, P55 = 35 };
 
 typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
@@ -37,10 +35,9 @@ typedef struct lhBatch {
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
   double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
   double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
-  double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
-  double bs[LH_MAXBODY][3][W], fw[LH_MAXBODY][4][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
+  lkv_Scratch S;   /* the planar kernel's scratch (src/dynamics/planar_kernel.h), one per lane */
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
   /* observables the metrics read */
@@ -55,21 +52,38 @@ typedef struct lhBatch {
   long steps[W];
 } lhBatch;
 
-/* ---- the pipeline at (t, q) for every lane (lh_forward) -------------------------------------- */
+/* The planar recursion (src/dynamics/planar_kernel.h) on the lanes: lkv_recursion. */
+#define LK_T lhv
+#define LK(name) lkv_##name
+#define LK_SCALAR 0
+#define LK_CTX lhBatch
+#define LK_SPLAT(v) vsplat(v)
+#define LK_LD(p) vld(p)
+#define LK_ST(p, v) vst(p, v)
+#define LK_CS(j, k) (x->cs[j][k])
+#define LK_ZETA(j, k) (x->zeta[j][k])
+#define LK_TAU(j) (x->tau[j])
+#define LK_RDD(j) (x->rdd[j])
+#define LK_ED(j, k) (x->ed[j][k])
+#define LK_SINGULAR_BEGIN() lhvl bad = {0}
+#define LK_PIVOT(H) (bad |= vbad_pivot(H))
+#define LK_DET(det)                                                                                \
+  do { /* lhu_solve3's refusal: !(|det| > 0) || !isfinite(det) */                                  \
+    const lhv ad = vabs(det);                                                                      \
+    const lhvl ok = (ad > 0) & (ad <= DBL_MAX);                                                    \
+    LANES if (!ok[w]) x->singular[w] = 1;                                                          \
+  } while (0)
+#define LK_SINGULAR_END() LANES if (bad[w]) x->singular[w] = 1
+#include "dynamics/planar_kernel.h"
 
-/* Smooth start (docs/conventions.md, Fluid density and the smooth start), as control.c's. */
-LH_INLINE double ramp_factor(double ramp, double t) {
-  if (ramp <= 0 || t >= ramp) return 1.0;
-  if (t <= 0) return 0.0;
-  return 0.5 * (1 - lh_cos(M_PI * t / ramp));
-}
+/* ---- the pipeline at (t, q) for every lane (lh_forward) -------------------------------------- */
 
 /* lh_control: set points (21) or the CPG (23), then PD (22) and the springs. */
 LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q)[W],
                        double (*qdot)[W]) {
   const int n = m->njnt, M = m->nmotor, qr = LH_Q_R, qrd = lh_q_rdot(m), qc = lh_q_cpg(m);
   double s[W];
-  LANES s[w] = ramp_factor(B->ramp[w], t[w]);
+  LANES s[w] = lh_ramp_factor(B->ramp[w], t[w]); /* (src/dynamics/control.h) */
   LANES B->nsat[w] = 0;
   if (!B->cpg) {
     double arg[W], s0[W], c0[W];
@@ -77,37 +91,28 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     vsincos(arg, s0, c0);
     const lhv S0 = vld(s0), C0 = vld(c0);
     for (int i = 1; i <= M; i++)
-      vst(B->rd[i], vld(s) * vld(B->amp) *
-                        ((C0 * vld(B->law_cs[i][0]) + S0 * vld(B->law_cs[i][1])) + vld(B->turn)));
+      vst(B->rd[i], lkv_law(vld(s), vld(B->amp), C0, S0, vld(B->law_cs[i][0]), vld(B->law_cs[i][1]),
+                            vld(B->turn)));
     /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
     (void)qc;
   } else {
     double(*phi)[W] = q + qc;
     double(*th)[W] = phi + 2 * M;
     double(*thd)[W] = th + 2 * M;
+    /* eq. (23) oscillator by oscillator (src/dynamics/control.h), the sines of every lane at once
+     */
     for (int o = 0; o < 2 * M; o++) {
-      const int i = o / 2, side = o % 2;
-      const int p = 2 * i + (1 - side);
-      double a0[W], a1[W], a2[W], s0[W], s1[W], s2[W], cdummy[W];
+      double a[3][W], sn[3][W], cdummy[W];
       LANES {
-        const double lag = M > 0 ? 2 * M_PI * B->waves[w] / M : 0;
-        a0[w] = phi[p][w] - phi[o][w] - M_PI;
-        a1[w] = i > 0 ? phi[o - 2][w] - phi[o][w] - lag : 0;
-        a2[w] = i < M - 1 ? phi[o + 2][w] - phi[o][w] + lag : 0;
+        double aw[3];
+        lh_cpg_args(&phi[0][w], W, o, M, lh_cpg_lag(M, B->waves[w]), aw);
+        a[0][w] = aw[0], a[1][w] = aw[1], a[2][w] = aw[2];
       }
-      vsincos(a0, s0, cdummy);
-      vsincos(a1, s1, cdummy);
-      vsincos(a2, s2, cdummy);
+      for (int k = 0; k < 3; k++) vsincos(a[k], sn[k], cdummy);
       LANES {
-        const double Dl = B->amp[w] * (1 + B->turn[w]) / 2, Dr = B->amp[w] * (1 - B->turn[w]) / 2;
-        double dphi = 2 * M_PI * B->freq[w];
-        dphi += th[p][w] * B->cpg_w[w] * s0[w];
-        if (i > 0) dphi += th[o - 2][w] * B->cpg_w[w] * s1[w];
-        if (i < M - 1) dphi += th[o + 2][w] * B->cpg_w[w] * s2[w];
-        double D = side ? Dr : Dl;
-        qdot[qc + o][w] = dphi;
-        qdot[qc + 2 * M + o][w] = thd[o][w];
-        qdot[qc + 4 * M + o][w] = B->cpg_a[w] * (B->cpg_a[w] / 4 * (D - th[o][w]) - thd[o][w]);
+        const double snw[3] = {sn[0][w], sn[1][w], sn[2][w]};
+        lh_cpg_rates(&th[0][w], &thd[0][w], W, o, M, B->freq[w], B->cpg_w[w], B->cpg_a[w],
+                     B->amp[w], B->turn[w], snw, &qdot[qc][w]);
       }
     }
     for (int i = 1; i <= M; i++) {
@@ -115,10 +120,7 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
       double sl[W], cl[W], sr[W], cr[W];
       vsincos(phi[l], sl, cl);
       vsincos(phi[rr], sr, cr);
-      LANES {
-        double xl = th[l][w] * (1 + cl[w]), xr = th[rr][w] * (1 + cr[w]);
-        B->rd[i][w] = s[w] * (xl - xr);
-      }
+      vst(B->rd[i], lkv_cpg_out(vld(s), vld(th[l]), vld(cl), vld(th[rr]), vld(cr)));
     }
   }
   for (int j = 1; j <= n; j++) {
@@ -127,21 +129,21 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
       const double* rd = B->rd[m->jnt_motor[j]];
-      vst(B->tau[j], kp * (vld(rd) - vld(r)) - kd * vld(rdot));
+      vst(B->tau[j], lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
       if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
     } else {
       const double ke = m->jnt_ke[j], de = m->jnt_de[j];
-      vst(B->tau[j], -ke * vld(r) - de * vld(rdot));
+      vst(B->tau[j], lkv_spring(ke, de, vld(r), vld(rdot)));
     }
   }
 }
 
-/* One pass over the bodies (kinematics_planar, lh_hydro, the start of recursion_planar, fused:
- * each body's quantities stay in registers from one stage to the next):
- * eta_j (2), zeta_j (5), the Kirchhoff bias beta_j (7, 12) (kirchhoff_planar), the resistive
- * forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial one no y
- * or z: neither code subtracts those zeros); then the caudal force (15) and beta*_n -= F_caudal.
- * eta as (V_x, V_y, Omega_z). */
+/* One pass over the bodies (kinematics_planar, lh_hydro, the start of the recursion, fused:
+ * each body's quantities stay in registers from one stage to the next), on the formulas of
+ * src/dynamics/planar_lanes.h: eta_j (2), zeta_j (5), the Kirchhoff bias beta_j (7, 12), the
+ * resistive forces (16) and beta*_j = beta_j - F_res (the lateral force has no x entry, the axial
+ * one no y or z: neither code subtracts those zeros); then the caudal force (15) and beta*_n -=
+ * F_caudal. eta as (V_x, V_y, Omega_z). */
 LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], const int obs,
                                 const int ng) {
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
@@ -150,34 +152,28 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
   for (int j = 0; j <= n; j++) {
     if (j > 0) {
-      const double dj = m->jnt_offset[j];
       double sn[W], cn[W];
       vsincos(q[qr + j - 1], sn, cn);
-      const lhv c = vld(cn), s = vld(sn), rd = vld(q[qrd + j - 1]);
+      const lhv c = vld(cn), s = vld(sn);
       vst(B->cs[j][0], c);
       vst(B->cs[j][1], s);
-      lhv n0 = (c * e0 + s * e1) + (s * dj) * e2;
-      lhv n1 = (c * e1 - s * e0) + (c * dj) * e2;
-      lhv n2 = e2 + rd;
-      e0 = n0, e1 = n1, e2 = n2;
-      vst(B->zeta[j][0], e1 * rd);
-      vst(B->zeta[j][1], -e0 * rd);
+      lhv z0, z1;
+      lkv_twist(c, s, m->jnt_offset[j], vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
+      vst(B->zeta[j][0], z0);
+      vst(B->zeta[j][1], z1);
     }
     if (obs) { /* (what only observe() reads is stored only for it) */
       vst(B->eta[j][0], e0);
       vst(B->eta[j][1], e1);
       vst(B->eta[j][2], e2);
     }
-    /* Kirchhoff bias */
-    const double* M = m->body_Mtot[j];
-    const lhv px = M[P00] * e0; /* (M_01 = M_05 = 0: kirchhoff_planar) */
-    const lhv py = M[P11] * e1 + M[P15] * e2;
-    const lhv b0 = -e2 * py, b1 = e2 * px, b2 = e0 * py - e1 * px;
+    lhv b0, b1, b2;
+    lkv_kirchhoff(m->body_Mtot[j], e0, e1, e2, &b0, &b1, &b2);
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
     if (resistive && m->body_segment[j]) {
-      const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
-      fax = -0.5 * C1 * vabs(e0) * e0 * l;
+      const double l = m->body_length[j], C2 = m->seg_C2[j];
+      fax = lkv_drag_axial(m->seg_C1[j], l, e0);
       if (m->quadrature == LH_QUAD_EXACT) {
         LANES {
           double I0, I1;
@@ -186,14 +182,7 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
           cz[w] = -0.5 * C2 * I1;
         }
       } else {
-        const double *gX = B->gX[j], *gW = B->gW[j]; /* l x_k, l w_k */
-        for (int k = 0; k < ng; k++) {
-          const double X = gX[k], wk = gW[k];
-          lhv VY = e1 + e2 * X;
-          lhv f = -0.5 * C2 * vabs(VY) * VY * wk;
-          fn += f;
-          cz += X * f;
-        }
+        lkv_drag_lateral(e1, e2, vsplat(l), vsplat(C2), m->gauss_x, m->gauss_w, ng, 0, &fn, &cz);
       }
     }
     if (obs) {
@@ -201,110 +190,20 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       vst(B->Flat[j][0], fn);
       vst(B->Flat[j][1], cz);
     }
-    vst(B->bs[j][0], b0 - fax);
-    vst(B->bs[j][1], b1 - fn);
-    vst(B->bs[j][2], b2 - cz);
+    B->S.bs[j][0] = b0 - fax;
+    B->S.bs[j][1] = b1 - fn;
+    B->S.bs[j][2] = b2 - cz;
   }
   /* (e0, e1, e2 are the tail's eta_n here) */
   lhv c0 = zero, c1 = zero, c2 = zero;
-  if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
-    const double l = m->body_length[n], mu = m->seg_ma[n];
-    const lhv VX = e0, wv = e1 + e2 * l;
-    c0 = -0.5 * mu * wv * wv;
-    c1 = mu * VX * wv;
-    c2 = l * mu * VX * wv;
-  }
+  if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n])
+    lkv_caudal(m->body_length[n], m->seg_ma[n], e0, e1, e2, &c0, &c1, &c2);
   vst(B->Fc[0], c0);
   vst(B->Fc[1], c1);
   vst(B->Fc[2], c2);
-  vst(B->bs[n][0], vld(B->bs[n][0]) - c0);
-  vst(B->bs[n][1], vld(B->bs[n][1]) - c1);
-  vst(B->bs[n][2], vld(B->bs[n][2]) - c2);
-}
-
-/* recursion_planar: backward (4.2), head (20), forward (4.3). */
-LH_INLINE void recursion(const lhModel* m, lhBatch* B, const int obs) {
-  const int n = m->njnt;
-  /* M*_j and beta*_j carried in registers from joint to joint, into the head's solve */
-  const double* Mn = m->body_Mtot[n];
-  lhv p00 = vsplat(Mn[P00]), p01 = vsplat(Mn[P01]), p05 = vsplat(Mn[P05]);
-  lhv p11 = vsplat(Mn[P11]), p15 = vsplat(Mn[P15]), p55 = vsplat(Mn[P55]);
-  /* (beta*_j starts as kinematics_hydro left it) */
-  lhv b0 = vld(B->bs[n][0]), b1 = vld(B->bs[n][1]), b2 = vld(B->bs[n][2]);
-  lhvl bad = {0};
-  for (int j = n; j >= 1; j--) {
-    const double dj = m->jnt_offset[j];
-    const double* M = m->body_Mtot[j - 1];
-    const lhv H = p55;
-    bad |= vbad_pivot(H);
-    /* recursion_planar's regrouped algebra, operation for operation */
-    const lhv wH = 1.0 / H;
-    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
-    const lhv z0 = vld(B->zeta[j][0]), z1 = vld(B->zeta[j][1]);
-    const lhv g0 = c * p05 - s * p15, g1 = s * p05 + c * p15;
-    const lhv dg1 = dj * g1;
-    const lhv cc = c * c, ss = s * s, sc = s * c, sc2 = sc + sc, cms = cc - ss;
-    const lhv R00 = (cc * p00 - sc2 * p01) + ss * p11;
-    const lhv R11 = (ss * p00 + sc2 * p01) + cc * p11;
-    const lhv R01 = sc * (p00 - p11) + cms * p01;
-    const lhv tau = vld(B->tau[j]);
-    const lhv t = ((tau - (p05 * z0 + p15 * z1)) - b2) * wH;
-    const lhv v0 = (p00 * z0 + p01 * z1) + b0;
-    const lhv v1 = (p01 * z0 + p11 * z1) + b1;
-    const lhv Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
-    b0 = vld(B->bs[j - 1][0]) + (Fx + g0 * t);
-    b1 = vld(B->bs[j - 1][1]) + (Fy + g1 * t);
-    b2 = (vld(B->bs[j - 1][2]) + tau) + (dj * Fy + dg1 * t);
-    p00 = (M[P00] + R00) - (g0 * g0) * wH;
-    p01 = R01 - (g0 * g1) * wH;
-    p11 = (M[P11] + R11) - (g1 * g1) * wH;
-    p05 = dj * R01 - (dg1 * g0) * wH;
-    p15 = (M[P15] + dj * R11) - (dg1 * g1) * wH;
-    p55 = (M[P55] + (dj * dj) * R11) - (dg1 * dg1) * wH;
-    const lhv h1 = g1 * wH;
-    vst(B->fw[j][0], t);
-    vst(B->fw[j][1], g0 * wH);
-    vst(B->fw[j][2], h1);
-    vst(B->fw[j][3], dj * h1);
-  }
-  LANES if (bad[w]) B->singular[w] = 1;
-  /* eq. (20) on (V_x, V_y, Omega_z) with M*_0 and beta*_0 as the loop left them: lhu_solve3's
-   * Cramer solve (lhu_cramer3, src/dynamics/spatial.h) on the lanes' vectors, operation for
-   * operation, with A = [p00 p01 p05; p01 p11 p15; p05 p15 p55] and b = -beta*_0 */
-  lhv e0, e1, e2;
-  {
-    const lhv A0 = p00, A1 = p01, A2 = p05, A3 = p01, A4 = p11, A5 = p15, A6 = p05, A7 = p15;
-    const lhv A8 = p55, r0 = -b0, r1 = -b1, r2 = -b2;
-    const lhv c00 = A4 * A8 - A5 * A7, c01 = A5 * A6 - A3 * A8, c02 = A3 * A7 - A4 * A6;
-    const lhv det = A0 * c00 + A1 * c01 + A2 * c02;
-    const lhv c10 = A2 * A7 - A1 * A8, c11 = A0 * A8 - A2 * A6, c12 = A1 * A6 - A0 * A7;
-    const lhv c20 = A1 * A5 - A2 * A4, c21 = A2 * A3 - A0 * A5, c22 = A0 * A4 - A1 * A3;
-    e0 = (c00 * r0 + c10 * r1 + c20 * r2) / det;
-    e1 = (c01 * r0 + c11 * r1 + c21 * r2) / det;
-    e2 = (c02 * r0 + c12 * r1 + c22 * r2) / det;
-    /* lhu_solve3's refusal: !(|det| > 0) || !isfinite(det) */
-    const lhv ad = vabs(det);
-    const lhvl ok = (ad > 0) & (ad <= DBL_MAX);
-    LANES if (!ok[w]) B->singular[w] = 1;
-    vst(B->ed[0][0], e0);
-    vst(B->ed[0][1], e1);
-    vst(B->ed[0][2], e2);
-  }
-  for (int j = 1; j <= n; j++) {
-    const double dj = m->jnt_offset[j];
-    const lhv c = vld(B->cs[j][0]), s = vld(B->cs[j][1]);
-    lhv a0 = (c * e0 + s * e1) + ((s * dj) * e2 + vld(B->zeta[j][0]));
-    lhv a1 = (c * e1 - s * e0) + ((c * dj) * e2 + vld(B->zeta[j][1]));
-    const lhv e2n = (vld(B->fw[j][0]) - (vld(B->fw[j][1]) * e0 + vld(B->fw[j][2]) * e1)) -
-                    vld(B->fw[j][3]) * e2;
-    vst(B->rdd[j], e2n - e2);
-    e0 = a0, e1 = a1, e2 = e2n;
-    if (obs) { /* (eta_dot_j: only observe() reads it) */
-      vst(B->ed[j][0], e0);
-      vst(B->ed[j][1], e1);
-      vst(B->ed[j][2], e2);
-    }
-  }
+  B->S.bs[n][0] -= c0;
+  B->S.bs[n][1] -= c1;
+  B->S.bs[n][2] -= c2;
 }
 
 /* lh_forward for every lane: qdot at (t, q). */
@@ -316,7 +215,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     kinematics_hydro(m, B, q, obs, 6);
   else
     kinematics_hydro(m, B, q, obs, m->ngauss);
-  recursion(m, B, obs);
+  lkv_recursion(m, B, &B->S, NULL, 0, obs); /* backward (4.2), head (20), forward (4.3) */
   double sy[W], cy[W];
   vsincos(q[2], sy, cy);
   LANES {
@@ -562,11 +461,6 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   B->cpg = gaits[0].cpg;
   B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
   const int nqs = B->nqs;
-  for (int j = 0; j <= m->njnt; j++)
-    for (int k = 0; k < m->ngauss; k++) {
-      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
-      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
-    }
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];

@@ -1,0 +1,136 @@
+/* SPDX-License-Identifier: MIT */
+/* The planar pipeline's formulas, each written once over a lane type LK_T: double for the scalar
+ * pipeline (src/dynamics/kernel.h defines that instance: lk_NAME) and the GCC vector lhv of
+ * src/dynamics/simd.h for the batched one and the scalar pipeline's grouped sums (lkv_NAME). With
+ * GCC/Clang vector extensions + - * / act element by element and a double operand is broadcast,
+ * so one source gives the same IEEE operations, in the same order, in every lane: bitwise the
+ * same result per lane (-ffp-contract=off holds for vectors too).
+ *
+ * Included once per lane type, with defined:
+ *   LK_T         the lane type
+ *   LK_M         the lane type as stored in a struct (any alignment of a double)
+ *   LK(name)     the instance's name of a function
+ *   LK_ABS(x)    |x| (fabs, or the sign bit cleared)
+ * No include guard: this file is a template. */
+#ifndef LK_T
+#error "define LK_T, LK(name) and LK_ABS before including planar_lanes.h"
+#endif
+
+#define LK_FN static inline __attribute__((always_inline, unused))
+
+/* The planar recursion's scratch for one robot (one per lane; src/dynamics/planar_kernel.h): every
+ * array of the kernel is here, the rest are the caller's lhData (or the batch's lanes). */
+typedef struct {
+  LK_M bs[LH_MAXBODY][3]; /* beta*_j on (V_x, V_y, Omega_z): its start beta_j + beta_ext,j
+                           * (docs/conventions.md, Start of the backward recursion), filled by the
+                           * caller; an imposed joint's final value */
+  LK_M fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
+  LK_M Ps[LH_MAXBODY][6]; /* M*_j (00, 01, 05, 11, 15, 55) at an imposed joint (scalar only) */
+} LK(Scratch);
+
+/* eq. (2) across joint j (cos c and sin s of r_j, offset dj, rate rd): V_j = E (V_{j-1} +
+ * Omega_{j-1} d e_y), grouped as a sum of three products (the chain from eta_{j-1} to eta_j is one
+ * product and two sums), Omega_j = Omega_{j-1} + rdot_j; then eq. (5): zeta_j = (V_y rdot_j, -V_x
+ * rdot_j) on the new twist. e = (V_x, V_y, Omega_z), updated in place. */
+LK_FN void LK(twist)(LK_T c, LK_T s, double dj, LK_T rd, LK_T* e0, LK_T* e1, LK_T* e5, LK_T* z0,
+                     LK_T* z1) {
+  const LK_T n0 = (c * *e0 + s * *e1) + (s * dj) * *e5;
+  const LK_T n1 = (c * *e1 - s * *e0) + (c * dj) * *e5;
+  *e0 = n0, *e1 = n1, *e5 = *e5 + rd;
+  *z0 = *e1 * rd;
+  *z1 = -*e0 * rd;
+}
+
+/* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)) on the plane: p = M eta, beta = (-W
+ * p_y, W p_x, V x p) with M the body's 6x6 row-major inertia (M_01 = M_05 = 0: the planar
+ * kernel's bodies have their first moments on their x axes; lh_model_finalize sends any other
+ * model elsewhere, so p_x = M_00 V_x). */
+LK_FN void LK(kirchhoff)(const double* M, LK_T e0, LK_T e1, LK_T e5, LK_T* b0, LK_T* b1, LK_T* b2) {
+  const LK_T px = M[0] * e0;
+  const LK_T py = M[7] * e1 + M[11] * e5;
+  *b0 = -e5 * py;
+  *b1 = e5 * px;
+  *b2 = e0 * py - e1 * px;
+}
+
+/* eq. (16), the axial friction of a segment of length l: -1/2 C_1 |V_x| V_x l (V_X = V_x along the
+ * segment; the fluid acts with -F_res, docs/conventions.md, Sign of the resistive force). */
+LK_FN LK_T LK(drag_axial)(double C1, double l, LK_T vx) {
+  return -0.5 * C1 * LK_ABS(vx) * vx * l;
+}
+
+/* eq. (16), the lateral drag of a segment by Gauss-Legendre on [0, l] (the ng nodes x, weights wt
+ * of [0, 1]): with the normal velocity V(X) = a + b X at X_k = l x_k and weights l w_k,
+ * f_k = -1/2 C |V| V l w_k; F = sum f_k and Mz = sum X_k f_k (minus that sum with neg, the
+ * binormal moment of the 3-D path), both in k order from +0. */
+LK_FN void LK(drag_lateral)(LK_T a, LK_T b, LK_T l, LK_T C, const double* x, const double* wt,
+                            const int ng, const int neg, LK_T* F, LK_T* Mz) {
+  const LK_T h = -0.5 * C;
+  LK_T fn = (LK_T){0}, cz = (LK_T){0};
+  for (int k = 0; k < ng; k++) {
+    const LK_T X = l * x[k], wk = l * wt[k];
+    const LK_T V = a + b * X;
+    const LK_T f = h * LK_ABS(V) * V * wk;
+    fn += f;
+    if (neg)
+      cz -= X * f;
+    else
+      cz += X * f;
+  }
+  *F = fn;
+  *Mz = cz;
+}
+
+/* eq. (15) with the corrected sign (docs/conventions.md, Sign of the caudal term), the planar
+ * caudal force on the tail segment (length l, added mass mu): at the trailing edge V_X = V_x and
+ * w = V_y + Omega_z l; F = (-1/2 mu w^2, mu V_X w, l mu V_X w). */
+LK_FN void LK(caudal)(double l, double mu, LK_T e0, LK_T e1, LK_T e5, LK_T* F0, LK_T* F1,
+                      LK_T* F2) {
+  const LK_T VX = e0, w = e1 + e5 * l;
+  *F0 = -0.5 * mu * w * w;
+  *F1 = mu * VX * w;
+  *F2 = l * mu * VX * w;
+}
+
+/* The gait law (21) at one motor: s A ((cos theta cos phi_i + sin theta sin phi_i) + alpha) with
+ * the start factor s, theta = 2 pi nu t (cos c0, sin s0) and the phase's (cos, sin) (lh_law_phases)
+ */
+LK_FN LK_T LK(law)(LK_T s, LK_T amp, LK_T c0, LK_T s0, LK_T cphi, LK_T sphi, LK_T turn) {
+  return s * amp * ((c0 * cphi + s0 * sphi) + turn);
+}
+
+/* The CPG's output (docs/conventions.md, CPG (23)): s (x^l - x^r), x = theta (1 + cos phi). */
+LK_FN LK_T LK(cpg_out)(LK_T s, LK_T thl, LK_T cl, LK_T thr, LK_T cr) {
+  const LK_T xl = thl * (1.0 + cl), xr = thr * (1.0 + cr);
+  return s * (xl - xr);
+}
+
+/* eq. (22), the PD law on a motor (before the servo's limits): K_p (r_d - r) - K_d rdot. */
+LK_FN LK_T LK(pd)(double kp, double kd, LK_T rd, LK_T r, LK_T rdot) {
+  return kp * (rd - r) - kd * rdot;
+}
+
+/* The passive joints' law: Gamma = -K_e r - D_e rdot. */
+LK_FN LK_T LK(spring)(double ke, double de, LK_T r, LK_T rdot) {
+  return -ke * r - de * rdot;
+}
+
+/* Cramer's rule on the symmetric 3x3 system of eq. (20) (the head's in-plane block A =
+ * [p00 p01 p05; p01 p11 p15; p05 p15 p55], right side r): x and the determinant, whose test the
+ * caller makes (!(|det| > 0) || !isfinite(det): singular). lhu_cramer3 of src/dynamics/spatial.h
+ * is the scalar instance on a general 3x3 A. */
+LK_FN LK_T LK(cramer3)(const LK_T A[9], const LK_T r[3], LK_T x[3]) {
+  const LK_T c00 = A[4] * A[8] - A[5] * A[7], c01 = A[5] * A[6] - A[3] * A[8];
+  const LK_T c02 = A[3] * A[7] - A[4] * A[6];
+  const LK_T det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+  const LK_T c10 = A[2] * A[7] - A[1] * A[8], c11 = A[0] * A[8] - A[2] * A[6];
+  const LK_T c12 = A[1] * A[6] - A[0] * A[7];
+  const LK_T c20 = A[1] * A[5] - A[2] * A[4], c21 = A[2] * A[3] - A[0] * A[5];
+  const LK_T c22 = A[0] * A[4] - A[1] * A[3];
+  x[0] = (c00 * r[0] + c10 * r[1] + c20 * r[2]) / det;
+  x[1] = (c01 * r[0] + c11 * r[1] + c21 * r[2]) / det;
+  x[2] = (c02 * r[0] + c12 * r[1] + c22 * r[2]) / det;
+  return det;
+}
+
+#undef LK_FN
