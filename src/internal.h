@@ -115,6 +115,11 @@ int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int ful
  * state before it reads d's outputs, so every stage is an inner one (lh_recursion_inner); without,
  * the last stage's outputs are left in d, as lh_step documents. */
 int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
+/* Classical RK4's Butcher tableau, the one of the planar (lh_step_k0), 3-D (lh_step3d) and batched
+ * (lh_run_batch) steps: c = (0, 1/2, 1/2, 1), a_{i,i-1} = c_i, b = (1, 2, 2, 1)/6; the stage and
+ * update sums are lk_rk4_stage and lk_rk4_update (src/dynamics/planar_lanes.h). */
+static const double lh_rk4_c[4] = {0, 0.5, 0.5, 1};
+static const double lh_rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
 
 /* ---- Dormand-Prince 5(4) (src/run/integrate.c, docs/integrators.md) ---- */
 #define LH_DP_HMIN 1e-12        /* a step below this fails the run (LH_ERR_DIVERGED), s */

@@ -187,7 +187,7 @@ static void hydro3d(const lhModel* m, lhData* d) {
       if (!m->body_segment[j]) continue;
       const double* e = d->eta[j];
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j], C2b = m->seg_C2b[j];
-      d->F_res_ax[j][0] = -0.5 * C1 * fabs(e[0]) * e[0] * l;
+      d->F_res_ax[j][0] = lk_drag_axial(C1, l, e[0]);
       double fn = 0, cz = 0, fb = 0, cy = 0;
       if (m->quadrature == LH_QUAD_EXACT) {
         double I0, I1;
@@ -198,15 +198,10 @@ static void hydro3d(const lhModel* m, lhData* d) {
         fb = -0.5 * C2b * I0;
         cy = 0.5 * C2b * I1;
       } else {
-        for (int k = 0; k < m->ngauss; k++) {
-          double X = l * m->gauss_x[k], wq = l * m->gauss_w[k];
-          double Vn = e[1] + e[5] * X, Vb = e[2] - e[4] * X;
-          double f = -0.5 * C2 * fabs(Vn) * Vn * wq, g = -0.5 * C2b * fabs(Vb) * Vb * wq;
-          fn += f;
-          cz += X * f;
-          fb += g;
-          cy -= X * g;
-        }
+        /* the planar Gauss sums (src/dynamics/planar_lanes.h) in each plane: V_n = V_y + Omega_z X
+         * and V_b = V_z + (-Omega_y) X, whose moment X (-f_b) is the sum's with neg */
+        lk_drag_lateral(e[1], e[5], l, C2, m->gauss_x, m->gauss_w, m->ngauss, 0, &fn, &cz);
+        lk_drag_lateral(e[2], -e[4], l, C2b, m->gauss_x, m->gauss_w, m->ngauss, 1, &fb, &cy);
       }
       d->F_res_lat[j][1] = fn;
       d->F_res_lat[j][2] = fb;
@@ -393,8 +388,7 @@ static void dexpinv(double out[3], const double u[3], const double W[3]) {
 }
 
 int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
-  static const double c[4] = {0, 0.5, 0.5, 1};
-  static const double b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+  const double *c = lh_rk4_c, *b = lh_rk4_b; /* (src/internal.h) */
   const int nq = d->nq;
   const double t = d->time;
   double k[4][LH_MAXSTATE], ku[4][3], qs[LH_MAXSTATE], u[3] = {0, 0, 0};
@@ -405,7 +399,7 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
     if (s == 0) {
       memcpy(qs, q0, nq * sizeof(double));
     } else {
-      for (int i = 0; i < nq; i++) qs[i] = q0[i] + c[s] * dt * k[s - 1][i];
+      for (int i = 0; i < nq; i++) qs[i] = lk_rk4_stage(q0[i], c[s], dt, k[s - 1][i]);
       for (int i = 0; i < 3; i++) u[i] = c[s] * dt * ku[s - 1][i];
       quat_mul_exp(qs + 3, q0 + 3, u);
     }
@@ -424,7 +418,7 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   }
   double qn[LH_MAXSTATE];
   for (int i = 0; i < nq; i++)
-    qn[i] = q0[i] + dt * (b[0] * k[0][i] + b[1] * k[1][i] + b[2] * k[2][i] + b[3] * k[3][i]);
+    qn[i] = lk_rk4_update(q0[i], dt, b, k[0][i], k[1][i], k[2][i], k[3][i]);
   for (int i = 0; i < 3; i++)
     u[i] = dt * (b[0] * ku[0][i] + b[1] * ku[1][i] + b[2] * ku[2][i] + b[3] * ku[3][i]);
   quat_mul_exp(qn + 3, q0 + 3, u);

@@ -4,6 +4,7 @@
  * body_Mtot and the Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)). Everything here is
  * the force OF the fluid ON the body, in the body frame, at O_j. */
 #include "internal.h"
+#include "dynamics/lanes_scalar.h"
 
 #include <math.h>
 #include <string.h>
@@ -55,7 +56,7 @@ LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
       if (!m->body_segment[j]) continue;
       const double* eta = d->eta[j];
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
-      d->F_res_ax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
+      d->F_res_ax[j][0] = lk_drag_axial(C1, l, eta[0]);
       if (m->quadrature == LH_QUAD_EXACT) {
         double I0, I1;
         lh_absq_moments(eta[1], eta[5], l, &I0, &I1);
@@ -74,11 +75,7 @@ LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
      * +beta^+_react,n. At the trailing edge X = l_n, V_X = V.s and w = V(l_n).n; with M_bar = mu n
      * n^T: f = mu V_X w n - 1/2 mu w^2 s, moment l_n s x f = l_n mu V_X w a. */
     const double* eta = d->eta[n];
-    const double l = m->body_length[n], mu = m->seg_ma[n];
-    double VX = eta[0];
-    double w = eta[1] + eta[5] * l; /* (V + Omega x l s) . n */
-    d->F_caudal[0] = -0.5 * mu * w * w;
-    d->F_caudal[1] = mu * VX * w;
-    d->F_caudal[5] = l * mu * VX * w;
+    lk_caudal(m->body_length[n], m->seg_ma[n], eta[0], eta[1], eta[5], &d->F_caudal[0],
+              &d->F_caudal[1], &d->F_caudal[5]); /* (w = (V + Omega x l s) . n) */
   }
 }

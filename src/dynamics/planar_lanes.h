@@ -115,6 +115,16 @@ LK_FN LK_T LK(spring)(double ke, double de, LK_T r, LK_T rdot) {
   return -ke * r - de * rdot;
 }
 
+/* RK4's stage state q + c dt k_{s-1} and its update q + dt (b_1 k_1 + b_2 k_2 + b_3 k_3 + b_4 k_4)
+ * (the tableau lh_rk4_c, lh_rk4_b of src/internal.h), entry by entry. */
+LK_FN LK_T LK(rk4_stage)(LK_T q, double c, double dt, LK_T k) {
+  return q + c * dt * k;
+}
+LK_FN LK_T LK(rk4_update)(LK_T q, double dt, const double b[4], LK_T k0, LK_T k1, LK_T k2,
+                          LK_T k3) {
+  return q + dt * (b[0] * k0 + b[1] * k1 + b[2] * k2 + b[3] * k3);
+}
+
 /* Cramer's rule on the symmetric 3x3 system of eq. (20) (the head's in-plane block A =
  * [p00 p01 p05; p01 p11 p15; p05 p15 p55], right side r): x and the determinant, whose test the
  * caller makes (!(|det| > 0) || !isfinite(det): singular). lhu_cramer3 of src/dynamics/spatial.h

@@ -40,15 +40,8 @@ static inline __attribute__((always_inline)) void lateral_gauss(const lhModel* m
       const int j = seg[i + w];
       e1[w] = d->eta[j][1], e5[w] = d->eta[j][5], l[w] = m->body_length[j], c2[w] = m->seg_C2[j];
     }
-    const lhv ve1 = vld(e1), ve5 = vld(e5), vl = vld(l), h = -0.5 * vld(c2);
-    lhv fn = {0}, cz = {0};
-    for (int k = 0; k < ng; k++) {
-      const lhv X = vl * m->gauss_x[k], wk = vl * m->gauss_w[k];
-      const lhv VY = ve1 + ve5 * X;
-      const lhv f = h * vabs(VY) * VY * wk;
-      fn += f;
-      cz += X * f;
-    }
+    lhv fn, cz; /* (planar_lanes.h's Gauss sums, the lanes being segments here) */
+    lkv_drag_lateral(vld(e1), vld(e5), vld(l), vld(c2), m->gauss_x, m->gauss_w, ng, 0, &fn, &cz);
     for (int w = 0; w < nl; w++) {
       const int j = seg[i + w];
       d->F_res_lat[j][1] = fn[w];

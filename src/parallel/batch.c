@@ -327,16 +327,15 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   vst(B->p_spring, psp);
 }
 
-static const double rk4_c[4] = {0, 0.5, 0.5, 1};
-static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
-
-/* One RK4 step of every lane from (t, q) with k[0] already known (lh_step_k0). */
+/* One RK4 step of every lane from (t, q) with k[0] already known (lh_step_k0; the tableau of
+ * src/internal.h). */
 LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
   const int nq = B->nqs;
   for (int s = 1; s < 4; s++) {
     double ts[W];
-    LANES ts[w] = t[w] + rk4_c[s] * dt;
-    for (int i = 0; i < nq; i++) vst(B->qs[i], vld(B->q[i]) + rk4_c[s] * dt * vld(B->k[s - 1][i]));
+    LANES ts[w] = t[w] + lh_rk4_c[s] * dt;
+    for (int i = 0; i < nq; i++)
+      vst(B->qs[i], lkv_rk4_stage(vld(B->q[i]), lh_rk4_c[s], dt, vld(B->k[s - 1][i])));
     forward(m, B, ts, B->qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
@@ -346,8 +345,8 @@ LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
     }
   }
   for (int i = 0; i < nq; i++)
-    vst(B->qs[i], vld(B->q[i]) + dt * (rk4_b[0] * vld(B->k[0][i]) + rk4_b[1] * vld(B->k[1][i]) +
-                                       rk4_b[2] * vld(B->k[2][i]) + rk4_b[3] * vld(B->k[3][i])));
+    vst(B->qs[i], lkv_rk4_update(vld(B->q[i]), dt, lh_rk4_b, vld(B->k[0][i]), vld(B->k[1][i]),
+                                 vld(B->k[2][i]), vld(B->k[3][i])));
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */

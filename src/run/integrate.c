@@ -5,6 +5,7 @@
  * (docs/integrators.md). */
 #include "internal.h"
 #include "dynamics/trig.h"
+#include "dynamics/lanes_scalar.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -82,9 +83,7 @@ int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* q
   return forward(m, d, t, q, qdot, 1, 0);
 }
 
-/* Classical RK4: c = (0, 1/2, 1/2, 1), a_{i,i-1} = c_i, b = (1, 2, 2, 1)/6. */
-static const double rk4_c[4] = {0, 0.5, 0.5, 1};
-static const double rk4_b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+/* Classical RK4: lh_rk4_c, lh_rk4_b (src/internal.h). */
 
 /* Name the first offending entry of a state vector. */
 static void where(const lhModel* m, int k, char* buf, size_t len) {
@@ -206,12 +205,12 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
   for (int s = k0 ? 1 : 0; s < 4; s++) {
     const double* qs = d->q;
     if (s > 0) {
-      for (int i = 0; i < nq; i++) qtmp[i] = d->q[i] + rk4_c[s] * dt * k[s - 1][i];
+      for (int i = 0; i < nq; i++) qtmp[i] = lk_rk4_stage(d->q[i], lh_rk4_c[s], dt, k[s - 1][i]);
       qs = qtmp;
     }
     /* (lh_step's last stage is a full evaluation: after a step, d's outputs are those of its last
      * stage, docs/api.md; with k0, lh_run evaluates the new state next, so no stage needs them) */
-    int st = forward(m, d, t + rk4_c[s] * dt, qs, k[s], 0, s < 3 || k0 != NULL);
+    int st = forward(m, d, t + lh_rk4_c[s] * dt, qs, k[s], 0, s < 3 || k0 != NULL);
     if (st) {
       snprintf(d->msg, sizeof(d->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,
@@ -220,8 +219,7 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
     }
   }
   for (int i = 0; i < nq; i++)
-    qtmp[i] = d->q[i] + dt * (rk4_b[0] * k[0][i] + rk4_b[1] * k[1][i] + rk4_b[2] * k[2][i] +
-                              rk4_b[3] * k[3][i]);
+    qtmp[i] = lk_rk4_update(d->q[i], dt, lh_rk4_b, k[0][i], k[1][i], k[2][i], k[3][i]);
   if (lh_state_check(m, &d->gait, qtmp, nq, t + dt, dt, d->msg, sizeof(d->msg)))
     return LH_ERR_DIVERGED;
   memcpy(d->q, qtmp, nq * sizeof(double));
