@@ -20,13 +20,14 @@ add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FI
 # Cross-checks of lh_accel: a non-recursive (composite mass matrix) formulation, and MuJoCo for the
 # rigid part (only where MuJoCo's C library and header are installed, e.g. Debian libmujoco-dev).
 add_executable(test_crba test_crba.c)
+target_include_directories(test_crba PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_crba PRIVATE lighthill_static m)
 add_test(NAME crba COMMAND test_crba)
 find_path(LH_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
 find_library(LH_MUJOCO_LIBRARY mujoco)
 if(LH_MUJOCO_INCLUDE_DIR AND LH_MUJOCO_LIBRARY)
   add_executable(test_mujoco test_mujoco.c)
-  target_include_directories(test_mujoco PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
+  target_include_directories(test_mujoco PRIVATE ${LH_MUJOCO_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_mujoco PRIVATE lighthill_static ${LH_MUJOCO_LIBRARY} m)
   add_test(NAME mujoco COMMAND test_mujoco)
   add_executable(test_mujoco3d test_mujoco3d.c)

@@ -29,6 +29,7 @@
 #include "check.h"
 #include "chain_model.h"
 #include "lighthill/lighthill.h"
+#include "ref_general.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -356,8 +357,8 @@ static void check_inertias(const lhModel* m, const Inertias* in, const char* nam
 
 static double max_rel_all, max_rel_head_all, max_exact_dev;
 
-/* general: run the library's general 6x6 path (all six twist coordinates active) instead of the
- * planar kernel it picks for these planar models; both must give the same accelerations. */
+/* general: run the tests' general 6x6 formulation (tests/ref_general.h: all six twist coordinates
+ * active) instead of the library's planar kernel; both must give the same accelerations. */
 static void compare_model(lhModel* m, const char* name, int flags, int nstates, int general) {
   char err[LH_ERRLEN];
   int st = lh_model_set_hydro(m, flags, err, sizeof(err));
@@ -365,10 +366,6 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
   if (st) return;
   CHECK_TRUE(m->nact == 3, "%s: a planar model should have 3 active coordinates, has %d", name,
              m->nact);
-  if (general) {
-    m->nact = 6;
-    for (int a = 0; a < 6; a++) m->act[a] = a;
-  }
   static Inertias in;
   build_inertias(m, &in);
   check_inertias(m, &in, name);
@@ -378,7 +375,7 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
     double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
     check_random_state(&rng_state, n, r, rdot, tau, eta0);
     double e0d[6], rdd[LH_MAXJNT], x_lh[NQ_MAX], x[NQ_MAX], xe[NQ_MAX], diff[NQ_MAX];
-    st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
+    st = (general ? ref_accel : lh_accel)(m, &data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);
     /* the reference integrates the resistive force as the model says */
     const int exact = m->quadrature == LH_QUAD_EXACT;

@@ -22,6 +22,7 @@
  * Vdot = R^T a_world - Omega x V. */
 #include "check.h"
 #include "lighthill/lighthill.h"
+#include "ref_general.h"
 
 #include <mujoco/mujoco.h>
 
@@ -109,17 +110,13 @@ static mjModel* load_mjcf(const char* xml, int len) {
 static lhData data; /* large: keep it off the stack */
 static double max_rel_all;
 
-/* general: run the library's general 6x6 path (all six twist coordinates active) instead of the
- * planar kernel it picks for these planar models. */
+/* general: run the tests' general 6x6 formulation (tests/ref_general.h: all six twist coordinates
+ * active) instead of the library's planar kernel. */
 static void compare_model(lhModel* m, const char* name, int nstates, int general) {
   char err[LH_ERRLEN];
   int st = lh_model_set_hydro(m, 0, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "%s: lh_model_set_hydro(0): %s", name, err);
   if (st) return;
-  if (general) {
-    m->nact = 6;
-    for (int a = 0; a < 6; a++) m->act[a] = a;
-  }
   static char xml[1 << 16];
   int len = build_mjcf(m, xml, sizeof(xml));
   CHECK_TRUE(len > 0, "%s: MJCF buffer too small", name);
@@ -141,7 +138,7 @@ static void compare_model(lhModel* m, const char* name, int nstates, int general
     check_random_state(&rng_state, n, r, rdot, tau, eta0);
     double px = urand(-2, 2), py = urand(-2, 2), yaw = urand(-M_PI, M_PI);
     double e0d[6], rdd[LH_MAXJNT];
-    st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
+    st = (general ? ref_accel : lh_accel)(m, &data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);
     if (st) continue;
 

@@ -1,17 +1,19 @@
 /* SPDX-License-Identifier: MIT */
 /* Physics of the whole pipeline: conservation in an ideal fluid, the power balance, symmetry,
  * invariance, the order of RK4, a closed-form glide, head-first swimming, another m, the planar
- * kernel against the general 6x6 path, and the CPG converging to the gait law. */
+ * kernel against the general 6x6 formulation (tests/ref_general.h), and the CPG converging to the
+ * gait law. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
 #include "chain_model.h"
+#include "ref_general.h"
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "lighthill/io.h"
 
-static lhModel m, m2;
+static lhModel m;
 static lhData d, d2;
 
 static double rnd(double a) {
@@ -468,7 +470,8 @@ static void test_head_first(int nmod) {
          res.x, res.thrust[0], res.thrust[1], res.thrust[2], res.thrust[3]);
 }
 
-/* The planar kernel against the general 6x6 path at random states, all hydrodynamics on. */
+/* The planar kernel against the general 6x6 formulation (tests/ref_general.h) at random states, all
+ * hydrodynamics on. */
 static void test_planar_vs_general(void) {
   for (int nmod = 2; nmod <= 12; nmod += 5) { /* 2 and 7 AmphiBot-like modules, then the chain
                                                   of chain_model.h */
@@ -478,9 +481,6 @@ static void test_planar_vs_general(void) {
     } else
       lh_model_amphibot_like(&m, nmod, err, sizeof(err));
     CHECK_TRUE(m.nact == 3, "the AmphiBot-like models and the chain are planar");
-    m2 = m;
-    m2.nact = 6;
-    for (int k = 0; k < 6; k++) m2.act[k] = k;
     srand(3);
     for (int t = 0; t < 50; t++) {
       double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT],
@@ -488,7 +488,7 @@ static void test_planar_vs_general(void) {
       for (int j = 0; j < m.njnt; j++) r[j] = rnd(0.6), rd[j] = rnd(3), tau[j] = rnd(0.5);
       double a1[6], a2[6], q1[LH_MAXJNT], q2[LH_MAXJNT];
       CHECK_TRUE(lh_accel(&m, &d, r, rd, e0, tau, a1, q1) == LH_OK, "planar accel");
-      CHECK_TRUE(lh_accel(&m2, &d2, r, rd, e0, tau, a2, q2) == LH_OK, "general accel");
+      CHECK_TRUE(ref_accel(&m, &d2, r, rd, e0, tau, a2, q2) == LH_OK, "general accel");
       /* 1e-12 relative to each vector's scale (the largest entry; ~5e-14 is seen) */
       double sa = 0, sq = 0;
       for (int k = 0; k < 6; k++) sa = fmax(sa, fabs(a2[k]));
@@ -510,9 +510,6 @@ static void test_hybrid(void) {
   for (int nmod = 2; nmod <= 7; nmod += 5) {
     char err[LH_ERRLEN];
     lh_model_amphibot_like(&m, nmod, err, sizeof(err));
-    m2 = m;
-    m2.nact = 6;
-    for (int k = 0; k < 6; k++) m2.act[k] = k;
     unsigned long long seed = 11 + (unsigned long long)nmod;
     for (int t = 0; t < 50; t++) {
       double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT], e0[6];
@@ -530,15 +527,17 @@ static void test_hybrid(void) {
       }
       double tau_pl[LH_MAXJNT], rdd_pl[LH_MAXJNT];
       for (int g = 0; g < 2; g++) {
-        const lhModel* mm = g ? &m2 : &m;
-        lhData* dd = g ? &d2 : &d;
+        lhData* dd = g ? &d2 : &d; /* g: the reference (tests/ref_general.h) */
         double T[LH_MAXJNT], Q[LH_MAXJNT], a[6], a_fwd[6], q_fwd[LH_MAXJNT];
         for (int j = 0; j < m.njnt; j++) {
           T[j] = imp[j] ? NAN : tau[j]; /* what is not given must not be read */
           Q[j] = imp[j] ? rdd_in[j] : NAN;
         }
-        CHECK_TRUE(lh_accel_hybrid(mm, dd, r, rd, e0, imp, T, Q, a) == LH_OK, "hybrid accel");
-        CHECK_TRUE(lh_accel(mm, dd, r, rd, e0, T, a_fwd, q_fwd) == LH_OK, "forward accel");
+        CHECK_TRUE((g ? ref_accel_hybrid : lh_accel_hybrid)(&m, dd, r, rd, e0, imp, T, Q, a) ==
+                       LH_OK,
+                   "hybrid accel");
+        CHECK_TRUE((g ? ref_accel : lh_accel)(&m, dd, r, rd, e0, T, a_fwd, q_fwd) == LH_OK,
+                   "forward accel");
         /* the scale of the joint-space solve: the sum of |rddot| over the joints (the forward
          * pass's roundoff grows with the chain: ~1e-11 absolute on 15 joints) */
         double S = 1;

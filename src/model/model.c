@@ -592,7 +592,8 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
    * an invariant subspace when no inertia couples them to the out-of-plane ones (always so for the
    * planar bodies above); the recursion then runs its 6x6 algebra on those three rows and columns,
    * which is exact. The planar kernel also uses M_01 = M_05 = 0 (each body's first moment on its
-   * x axis, again always so above): a model without it takes the general path. */
+   * x axis, again always so above), so every planar model gets nact = 3 (the general 6x6 path that
+   * any other would need is the tests' reference, tests/ref_general.h, not the library's). */
   {
     static const int inplane[6] = {1, 1, 0, 0, 0, 1};
     int planar = 1;
