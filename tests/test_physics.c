@@ -13,7 +13,7 @@
 #include "lighthill/experiments.h"
 #include "lighthill/io.h"
 
-static lhModel m;
+static lhModel m, m2;
 static lhData d, d2;
 
 static double rnd(double a) {
@@ -497,6 +497,15 @@ static void test_planar_vs_general(void) {
         CHECK_NEAR(a1[k], a2[k], 1e-12 * sa, 1e-12, "eta0_dot planar = 6x6");
       for (int j = 0; j < m.njnt; j++)
         CHECK_NEAR(q1[j], q2[j], 1e-12 * sq, 1e-12, "rddot planar = 6x6");
+    }
+    { /* a planar model whose derived nact was edited is refused, not run on the planar kernel */
+      double r[LH_MAXJNT] = {0}, rd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0}, e0[6] = {0};
+      double a[6], q[LH_MAXJNT];
+      m2 = m;
+      m2.nact = 6;
+      CHECK_TRUE(lh_accel(&m2, &d2, r, rd, e0, tau, a, q) == LH_ERR_ARG &&
+                     strstr(d2.msg, "nact = 6") != NULL,
+                 "edited nact refused: %s", d2.msg);
     }
   }
 }
