@@ -1,8 +1,9 @@
 /* SPDX-License-Identifier: MIT */
-/* Floating-base recursive Newton-Euler forward dynamics (paper section 4), with the corrections
- * of docs/conventions.md: the start of the backward recursion, H_j^{-1} in the forward recursion
- * and the head acceleration (20) on the in-plane coordinates.
- * The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
+/* Floating-base recursive Newton-Euler forward dynamics (paper section 4) of a planar model for
+ * one robot, with the corrections of docs/conventions.md: the start of the backward recursion,
+ * H_j^{-1} in the forward recursion and the head acceleration (20) on the in-plane coordinates.
+ * The recursion is src/dynamics/planar_kernel.h's on doubles (the batch's lanes share it), the
+ * kinematics planar_lanes.h's formulas; lh_accel and lh_accel_hybrid. */
 #include "internal.h"
 #include "dynamics/trig.h"
 #include "dynamics/spatial.h"

@@ -1,15 +1,15 @@
 /* SPDX-License-Identifier: MIT */
 /* Batched runs: LH_BATCH_WIDTH robots of one planar model, each with its own gait, advanced in
  * lockstep in a structure-of-arrays layout (every quantity q[k][w], lane w innermost) so that the
- * compiler vectorises the lanes. Each lane performs exactly the operations of the scalar pipeline
- * (lh_forward: control, kinematics_planar, lh_hydro, recursion_planar; RK4; lh_observe's thrust
- * and peak torque; the run metrics), in the same order and without contraction
- * (-ffp-contract=off), and calls the same libm functions per lane, so every lane's result is
- * bitwise the scalar run's (tests/test_batch.c checks whole sweeps). The ISA is chosen at run
- * time (batch_kernels: AVX-512, AVX2 or the baseline), never by -march=native.
- *
- * The equations and their numbers are those of src/dynamics/control.c, src/dynamics/dynamics.c,
- * src/dynamics/hydro.c and src/run/observe.c; this file only re-lays them out over lanes. */
+ * compiler vectorises the lanes. This file is the lockstep driver: the planar kernel itself has
+ * one source with the scalar pipeline, the recursion of src/dynamics/planar_kernel.h (included
+ * below on the lanes: lkv_recursion) and the formulas of src/dynamics/planar_lanes.h (lkv_*) and
+ * src/dynamics/control.h, so every lane performs exactly the operations of the scalar pipeline
+ * (lh_forward: control, kinematics, lh_hydro, the recursion; RK4; lh_observe's thrust and peak
+ * torque; the run metrics), in the same order and without contraction (-ffp-contract=off), and
+ * calls the same libm functions per lane: every lane's result is bitwise the scalar run's
+ * (tests/test_batch.c checks whole sweeps). The ISA is chosen at run time (batch_kernels: AVX-512,
+ * AVX2 or the baseline), never by -march=native. */
 #include "internal.h"
 #include "lighthill/experiments.h"
 #include "dynamics/spatial.h"
