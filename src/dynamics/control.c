@@ -38,21 +38,25 @@ void lh_law_phases(int M, double waves, double cs[][2]) {
 }
 
 /* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries), oscillator by
- * oscillator (src/dynamics/control.h, shared with the batch). */
+ * oscillator (src/dynamics/planar_lanes.h's formulas, shared with the batch). */
 static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, double* cpg_dot) {
   const int M = m->nmotor;
   const double* phi = q + lh_q_cpg(m);
   const double* th = phi + 2 * M;
   const double* thd = th + 2 * M;
-  const double lag = lh_cpg_lag(M, g->waves);
+  const double lag = lh_cpg_lag(M, g->waves), mlag = -lag;
+  const double Dl = lk_cpg_target(g->amp, g->turn, 0), Dr = lk_cpg_target(g->amp, g->turn, 1);
   for (int o = 0; o < 2 * M; o++) {
-    const int i = o / 2;
-    double a[3], sn[3] = {0, 0, 0};
-    lh_cpg_args(phi, 1, o, M, lag, a);
-    sn[0] = lh_sin(a[0]);
-    if (i > 0) sn[1] = lh_sin(a[1]);
-    if (i < M - 1) sn[2] = lh_sin(a[2]);
-    lh_cpg_rates(th, thd, 1, o, M, g->freq, g->cpg_w, g->cpg_a, g->amp, g->turn, sn, cpg_dot);
+    const int i = o / 2, side = o % 2, p = 2 * i + (1 - side);
+    double dphi =
+        lk_cpg_phase_rate(g->freq, g->cpg_w, th[p], lh_sin(lk_cpg_arg(phi[p], phi[o], M_PI)));
+    if (i > 0) /* towards the head */
+      dphi = lk_cpg_couple(dphi, g->cpg_w, th[o - 2], lh_sin(lk_cpg_arg(phi[o - 2], phi[o], lag)));
+    if (i < M - 1) /* towards the tail */
+      dphi = lk_cpg_couple(dphi, g->cpg_w, th[o + 2], lh_sin(lk_cpg_arg(phi[o + 2], phi[o], mlag)));
+    cpg_dot[o] = dphi;
+    cpg_dot[2 * M + o] = thd[o];
+    cpg_dot[4 * M + o] = lk_cpg_amp_accel(g->cpg_a, side ? Dr : Dl, th[o], thd[o]);
   }
 }
 

@@ -114,9 +114,9 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     const double* M = m->body_Mtot[j - 1];
     const double dj = m->jnt_offset[j];
     const LK_T c = LK_LD(LK_CS(j, 0)), s = LK_LD(LK_CS(j, 1));
-    const LK_T z0 = LK_LD(LK_ZETA(j, 0)), z1 = LK_LD(LK_ZETA(j, 1));
 #if LK_SCALAR
     if (hybrid && imp[j]) {
+      const double z0 = LK_LD(LK_ZETA(j, 0)), z1 = LK_LD(LK_ZETA(j, 1));
       /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
        * + rddot_j A) + beta*_j */
       x->H[j] = H;
@@ -156,6 +156,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     const LK_T R11 = (ss * p00 + sc2 * p01) + cc * p11;
     const LK_T R01 = sc * (p00 - p11) + cms * p01;
     /* beta*_{j-1} += Ad^T alpha */
+    const LK_T z0 = LK_LD(LK_ZETA(j, 0)), z1 = LK_LD(LK_ZETA(j, 1));
     const LK_T tau = LK_LD(LK_TAU(j));
     const LK_T t = ((tau - (p05 * z0 + p15 * z1)) - b2) * w;
     const LK_T v0 = (p00 * z0 + p01 * z1) + b0;

@@ -60,7 +60,9 @@ LK_FN LK_T LK(drag_axial)(double C1, double l, LK_T vx) {
 }
 
 /* eq. (16), the lateral drag of a segment by Gauss-Legendre on [0, l] (the ng nodes x, weights wt
- * of [0, 1]): with the normal velocity V(X) = a + b X at X_k = l x_k and weights l w_k,
+ * of [0, 1]; or l = 1 with nodes and weights already scaled by the length, as the batch keeps
+ * them: a product by 1 is exact, and the compiler drops it): with the normal velocity
+ * V(X) = a + b X at X_k = l x_k and weights l w_k,
  * f_k = -1/2 C |V| V l w_k; F = sum f_k and Mz = sum X_k f_k (minus that sum with neg, the
  * binormal moment of the 3-D path), both in k order from +0. */
 LK_FN void LK(drag_lateral)(LK_T a, LK_T b, LK_T l, LK_T C, const double* x, const double* wt,
@@ -103,6 +105,40 @@ LK_FN LK_T LK(law)(LK_T s, LK_T amp, LK_T c0, LK_T s0, LK_T cphi, LK_T sphi, LK_
 LK_FN LK_T LK(cpg_out)(LK_T s, LK_T thl, LK_T cl, LK_T thr, LK_T cr) {
   const LK_T xl = thl * (1.0 + cl), xr = thr * (1.0 + cr);
   return s * (xl - xr);
+}
+
+/* eq. (23), oscillator by oscillator (CPG layout per motor i, 0-based: oscillators 2i, left, and
+ * 2i+1, right; the state [phi (2M) | theta (2M) | theta_dot (2M)] with M motors). Oscillator o is
+ * coupled to its pair p (psi = pi), towards the head to o - 2 (psi = +2 pi k / M, i > 0) and
+ * towards the tail to o + 2 (psi = -2 pi k / M, i < M - 1); the callers index the state and take
+ * the sines. The argument of a coupling's sine: phi_j - phi_o - psi_oj (the tail's with psi =
+ * -lag: x - (-lag) is x + lag exactly). */
+LK_FN LK_T LK(cpg_arg)(LK_T phi_j, LK_T phi_o, LK_T psi) {
+  return phi_j - phi_o - psi;
+}
+
+/* phi_dot_o = 2 pi nu + sum_j theta_j w sin(phi_j - phi_o - psi_oj): its start with the pair's
+ * term (theta_p, sine s0), then lk_cpg_couple adds the head's and the tail's neighbours where
+ * present, in that order. */
+LK_FN LK_T LK(cpg_phase_rate)(LK_T freq, LK_T cw, LK_T thp, LK_T s0) {
+  LK_T dphi = 2 * M_PI * freq;
+  dphi += thp * cw * s0;
+  return dphi;
+}
+LK_FN LK_T LK(cpg_couple)(LK_T dphi, LK_T cw, LK_T thj, LK_T sj) {
+  return dphi + thj * cw * sj;
+}
+
+/* The amplitude's set point: D^l = A (1 + alpha)/2 (side 0), D^r = A (1 - alpha)/2 (side 1), so
+ * that r_d = x^l - x^r converges to A (cos phi + alpha), the sign of (21) (docs/conventions.md,
+ * CPG (23)). */
+LK_FN LK_T LK(cpg_target)(LK_T amp, LK_T turn, int side) {
+  return side ? amp * (1.0 - turn) / 2.0 : amp * (1.0 + turn) / 2.0;
+}
+
+/* theta_ddot = a (a/4 (D - theta) - theta_dot). */
+LK_FN LK_T LK(cpg_amp_accel)(LK_T a, LK_T D, LK_T th, LK_T thd) {
+  return a * (a / 4.0 * (D - th) - thd);
 }
 
 /* eq. (22), the PD law on a motor (before the servo's limits): K_p (r_d - r) - K_d rdot. */

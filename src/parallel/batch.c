@@ -35,6 +35,7 @@ typedef struct lhBatch {
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
   double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
   double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
+  double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
   double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
   double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
   lkv_Scratch S;   /* the planar kernel's scratch (src/dynamics/planar_kernel.h), one per lane */
@@ -99,21 +100,28 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     double(*phi)[W] = q + qc;
     double(*th)[W] = phi + 2 * M;
     double(*thd)[W] = th + 2 * M;
-    /* eq. (23) oscillator by oscillator (src/dynamics/control.h), the sines of every lane at once
-     */
-    for (int o = 0; o < 2 * M; o++) {
-      double a[3][W], sn[3][W], cdummy[W];
-      LANES {
-        double aw[3];
-        lh_cpg_args(&phi[0][w], W, o, M, lh_cpg_lag(M, B->waves[w]), aw);
-        a[0][w] = aw[0], a[1][w] = aw[1], a[2][w] = aw[2];
-      }
-      for (int k = 0; k < 3; k++) vsincos(a[k], sn[k], cdummy);
-      LANES {
-        const double snw[3] = {sn[0][w], sn[1][w], sn[2][w]};
-        lh_cpg_rates(&th[0][w], &thd[0][w], W, o, M, B->freq[w], B->cpg_w[w], B->cpg_a[w],
-                     B->amp[w], B->turn[w], snw, &qdot[qc][w]);
-      }
+    const lhv zero = {0};
+    lhv lag; /* (per lane) */
+    LANES lag[w] = lh_cpg_lag(M, B->waves[w]);
+    const lhv mlag = -lag, cw = vld(B->cpg_w), ca = vld(B->cpg_a);
+    const lhv Dl = lkv_cpg_target(vld(B->amp), vld(B->turn), 0);
+    const lhv Dr = lkv_cpg_target(vld(B->amp), vld(B->turn), 1);
+    for (int o = 0; o < 2 * M; o++) { /* eq. (23) (src/dynamics/planar_lanes.h) */
+      const int i = o / 2, side = o % 2, p = 2 * i + (1 - side);
+      double a0[W], a1[W], a2[W], s0[W], s1[W], s2[W], cdummy[W];
+      const lhv po = vld(phi[o]);
+      vst(a0, lkv_cpg_arg(vld(phi[p]), po, vsplat(M_PI)));
+      vst(a1, i > 0 ? lkv_cpg_arg(vld(phi[o - 2]), po, lag) : zero);
+      vst(a2, i < M - 1 ? lkv_cpg_arg(vld(phi[o + 2]), po, mlag) : zero);
+      vsincos(a0, s0, cdummy);
+      vsincos(a1, s1, cdummy);
+      vsincos(a2, s2, cdummy);
+      lhv dphi = lkv_cpg_phase_rate(vld(B->freq), cw, vld(th[p]), vld(s0));
+      if (i > 0) dphi = lkv_cpg_couple(dphi, cw, vld(th[o - 2]), vld(s1));
+      if (i < M - 1) dphi = lkv_cpg_couple(dphi, cw, vld(th[o + 2]), vld(s2));
+      vst(qdot[qc + o], dphi);
+      vst(qdot[qc + 2 * M + o], vld(thd[o]));
+      vst(qdot[qc + 4 * M + o], lkv_cpg_amp_accel(ca, side ? Dr : Dl, vld(th[o]), vld(thd[o])));
     }
     for (int i = 1; i <= M; i++) {
       const int l = 2 * (i - 1), rr = l + 1;
@@ -182,7 +190,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
           cz[w] = -0.5 * C2 * I1;
         }
       } else {
-        lkv_drag_lateral(e1, e2, vsplat(l), vsplat(C2), m->gauss_x, m->gauss_w, ng, 0, &fn, &cz);
+        /* (the nodes l x_k and weights l w_k kept per body: l = 1) */
+        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), B->gX[j], B->gW[j], ng, 0, &fn, &cz);
       }
     }
     if (obs) {
@@ -460,6 +469,11 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   B->cpg = gaits[0].cpg;
   B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
   const int nqs = B->nqs;
+  for (int j = 0; j <= m->njnt; j++)
+    for (int k = 0; k < m->ngauss; k++) {
+      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
+      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
+    }
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];
