@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* The planar pipeline's formulas, each written once over a lane type LK_T: double for the scalar
- * pipeline (src/dynamics/kernel.h defines that instance: lk_NAME) and the GCC vector lhv of
+ * pipeline (src/dynamics/lanes_scalar.h defines that instance: lk_NAME) and the GCC vector lhv of
  * src/dynamics/simd.h for the batched one and the scalar pipeline's grouped sums (lkv_NAME). With
  * GCC/Clang vector extensions + - * / act element by element and a double operand is broadcast,
  * so one source gives the same IEEE operations, in the same order, in every lane: bitwise the
