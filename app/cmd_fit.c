@@ -9,6 +9,9 @@
 
 #include "cli.h"
 #include "lighthill/fit.h"
+#ifdef LH_HAVE_MPI
+#include "lighthill/mpi.h"
+#endif
 
 static void fit_help(void) {
   printf(
@@ -59,6 +62,8 @@ static void fit_help(void) {
       "                    matplotlib: the interpreter as lighthill animate's)\n"
       "  --quiet           no progress on stderr\n"
       "  --help            this text\n\n"
+      "Under mpirun or srun (a build with MPI) every evaluation's runs are shared by the ranks;\n"
+      "the result is that of one process, bit for bit (docs/mpi.md).\n"
       "Exit status: 0 converged and identifiable; 1 the fit did not converge, the values are\n"
       "not identifiable from these data (the result is still printed), a run failed, or this\n"
       "lighthill was built without cminpack; 2 bad usage or input (the CSV's line and column).\n",
@@ -313,15 +318,14 @@ static int fit_progress(void* user, long sims, double chi2) {
   return 0;
 }
 
-int cmd_fit(int argc, char** argv) {
+/* The MPI job (docs/mpi.md): one rank, or rank 0 of size ranks. */
+typedef struct {
+  int size;
+  int served; /* rank 0 called lh_fit_mpi (else the other ranks are released at the end) */
+} fitMpi;
+
+static int fit_main(int argc, char** argv, fitMpi* mp) {
   const char* cmd = "fit";
-  if (cli_mpi_launched() > 1) { /* every rank would run the whole fit and write its outputs */
-    cli_error(cmd,
-              "started as one of %ld MPI ranks: fit does not share its runs over MPI ranks; "
-              "run it without mpirun (it uses every core of one machine)",
-              cli_mpi_launched());
-    return CLI_EXIT_USAGE;
-  }
   cliSim s;
   cli_sim_init(&s);
   lhFitProblem p = lh_fit_problem_default();
@@ -515,7 +519,14 @@ int cmd_fit(int argc, char** argv) {
   fitProgress pg = {!quiet && cli_progress_enabled(), now_s(), now_s(),
                     max_sims ? max_sims : 100L * (p.npar + 1) * D.nrow};
   lhFitResult res;
-  const int st = lh_fit(m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
+  int st;
+#ifdef LH_HAVE_MPI
+  if (mp->size > 1) {
+    mp->served = 1;
+    st = lh_fit_mpi(MPI_COMM_WORLD, m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
+  } else
+#endif
+    st = lh_fit(m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
   if (pg.progress) fprintf(stderr, "\r%78s\r", "");
   const double wall = now_s() - pg.t0;
   if (st) {
@@ -628,8 +639,10 @@ int cmd_fit(int argc, char** argv) {
   }
   if (!json) {
     printf("lighthill fit: %d value%s to %ld measurements of %ld rows; %ld simulations "
-           "(%d evaluations, %d Jacobians) in %.2f s\n",
+           "(%d evaluations, %d Jacobians) in %.2f s",
            n, n > 1 ? "s" : "", res.nres, D.nrow, res.sims, res.evaluations, res.jacobians, wall);
+    if (mp->size > 1) printf(" on %d MPI ranks", mp->size);
+    printf("\n");
     printf("  %s\n", res.info_text);
     for (int k = 0; k < n; k++)
       printf("  %-24s = %-14.9g +- %-10.3g (start %.6g, bounds %g:%g)%s\n", p.par[k].key, res.x[k],
@@ -673,4 +686,43 @@ done:
   free(text);
   free(m);
   return rc;
+}
+
+int cmd_fit(int argc, char** argv) {
+  fitMpi mp = {1, 0};
+  const long launched = cli_mpi_launched();
+#ifdef LH_HAVE_MPI
+  if (launched) {
+    int provided, rank = 0;
+    int inited; /* (by main, when started as one of several ranks) */
+    MPI_Initialized(&inited);
+    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    int rc;
+    if (mp.size > 1 && rank > 0) { /* a worker: the problem comes from rank 0, which prints */
+      char err[LH_ERRLEN];
+      int st = lh_fit_mpi(MPI_COMM_WORLD, NULL, NULL, NULL, NULL, NULL, NULL, err, sizeof(err));
+      if (st == LH_ERR_NOMEM) fprintf(stderr, "lighthill fit: %s\n", err);
+      /* (LH_ERR_STOPPED, LH_ERR_ARG: rank 0 had nothing to run, or says why; a failed run:
+       * rank 0 says which) */
+      rc = st == LH_ERR_NOMEM ? CLI_EXIT_FAIL : 0;
+    } else {
+      rc = fit_main(argc, argv, &mp);
+      if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
+    }
+    if (!inited) MPI_Finalize();
+    return rc;
+  }
+#else
+  if (launched > 1) { /* every rank would run the whole fit and write its outputs */
+    cli_error("fit",
+              "started as one of %ld MPI ranks, but this lighthill was built without MPI (every "
+              "rank would run the whole fit): run it without mpirun, or rebuild it with MPI "
+              "(docs/mpi.md)",
+              launched);
+    return CLI_EXIT_USAGE;
+  }
+#endif
+  return fit_main(argc, argv, &mp);
 }

@@ -194,6 +194,16 @@ if(LH_HAVE_MPI AND MPIEXEC_EXECUTABLE AND NLopt_FOUND)
   endif()
 endif()
 
+# lighthill fit over MPI ranks: the files of one process
+if(LH_HAVE_MPI AND MPIEXEC_EXECUTABLE AND CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
+  add_test(NAME fit_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_mpi.sh
+    $<TARGET_FILE:lighthill_cli> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(fit_mpi PROPERTIES TIMEOUT 300)
+  if(LH_SANITIZE)
+    set_tests_properties(fit_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+endif()
+
 # ---- lighthill view (the page in headless Chromium) and lighthill animate (ffprobe on the MP4
 # and GIF): tools found here, passed to the scripts; without them those checks are skipped, unless
 # LH_REQUIRE_VIEW_TESTS (./build.sh test) makes their absence a configuration error.

@@ -63,8 +63,7 @@ else
   expect 2 "fluid.nothing" "$LH" fit --data "$T/good.csv" --param fluid.nothing=1:2
   expect 2 "\-\-freq" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --freq 1
   expect 2 "\-\-max-sims" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --max-sims 0
-  # (Open MPI's own allocations are not freed: no leak check there, as for tests/test_mpi.sh)
-  expect 2 "MPI ranks" env OMPI_COMM_WORLD_SIZE=2 ASAN_OPTIONS=detect_leaks=0 "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2
+  # (fit under mpirun: tests/test_fit_mpi.sh)
 
   # ---- a fit: 4 gaits of 2 s measured by sweep at the model's C_d = 1.75, fitted from 3
   "$LH" sweep --freq 0.8,1.2 --amp 25,40 --waves 0.5 --duration 2 --quiet --out "$T/sw.csv" ||

@@ -144,6 +144,37 @@ int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errl
 int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user, lhFitResult* out,
            double* fitted, char* err, size_t errlen);
 
+/* ---- runs shared by cooperating processes (lh_fit_mpi in liblighthill_mpi, docs/mpi.md) ----
+ *
+ * Every process runs the same Levenberg-Marquardt search (lh_fit_shared with the same m and p)
+ * and each runs only its share of every evaluation's simulations: the tasks (a fitted point and
+ * up to LH_BATCH_WIDTH rows of one duration and controller, the same tasks as lh_fit's) are dealt
+ * to the processes by a rule that depends only on p and share->size; gather then gives every
+ * process the others' results, so that every process sees the same bytes and takes the same
+ * steps: the result is lh_fit's, bit for bit, whatever the number of processes and threads. */
+
+/* Collective over the processes, called by each at the same points of the fit (with the same
+ * counts and elem): status is this process's LH_OK or failure. When every process passed LH_OK
+ * and counts is not NULL, all receives the concatenation in rank order of every process's mine
+ * (counts[r] elements of elem bytes from process r; mine holds counts[rank] of them), and gather
+ * returns LH_OK; otherwise it returns the lowest (most negative) status over the processes,
+ * exchanging nothing. The same return on every process. */
+typedef int (*lhFitGatherFn)(void* user, int status, const void* mine, void* all,
+                             const long* counts, size_t elem);
+
+typedef struct lhFitShare {
+  int rank, size;       /* this process, 0..size-1, of size >= 1 */
+  lhFitGatherFn gather; /* the exchange (not called when size is 1) */
+  void* user;
+} lhFitShare;
+
+/* lh_fit with the runs shared (share NULL or share->size 1: lh_fit). Every process passes the
+ * same m (the same model file: lh_model_to_json's text) and p (rows included; p->threads may
+ * differ) and gets the same out and fitted. on_eval is called on every process at the same
+ * points: its return must be the same on every process (lh_fit_mpi's is rank 0's, broadcast). */
+int lh_fit_shared(const lhModel* m, const lhFitProblem* p, const lhFitShare* share, lhFitFn on_eval,
+                  void* user, lhFitResult* out, double* fitted, char* err, size_t errlen);
+
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility pop
 #endif

@@ -19,6 +19,7 @@
 #include <mpi.h>
 
 #include "lighthill/experiments.h"
+#include "lighthill/fit.h"
 #include "lighthill/optimize.h"
 
 #ifdef __cplusplus
@@ -67,6 +68,20 @@ int lh_sweep_mpi_cancel(MPI_Comm comm);
  * LH_ERR_NOMEM. */
 int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
                     void* user, lhOptResult* out, char* err, size_t errlen);
+
+/* Collective over comm: lh_fit with its runs shared by the ranks (docs/fit.md, docs/mpi.md).
+ * Rank 0 gives the model and the problem (the other ranks' m, p, on_eval, user and fitted are
+ * ignored, may be NULL): the model travels as its file's text (lh_model_to_json), the problem and
+ * its rows as bytes. Every rank runs the same Levenberg-Marquardt search (lh_fit_shared) and its
+ * share of each evaluation's runs on its threads (p->threads of rank 0 when > 0, else each
+ * rank's cores); the results go to every rank after each evaluation (MPI_Iallgatherv). out (may
+ * be NULL) and rank 0's fitted are lh_fit's bit for bit whatever the number of ranks and
+ * threads; on_eval (rank 0) gets the progress after each evaluation and its non-zero return
+ * stops every rank. Returns as lh_fit on rank 0; on the other ranks the same status (LH_OK,
+ * LH_ERR_STOPPED also after rank 0 called lh_sweep_mpi_cancel, LH_ERR_ARG when rank 0 refused
+ * the problem or the builds differ, LH_ERR_NOMEM, a run's failure). */
+int lh_fit_mpi(MPI_Comm comm, const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
+               lhFitResult* out, double* fitted, char* err, size_t errlen);
 
 #if defined(__GNUC__) || defined(__clang__)
 #pragma GCC visibility pop

@@ -238,7 +238,42 @@ typedef struct {
   size_t errlen;
   double chi2_start;
   int start_done; /* the start was evaluated (later failed trial points are rejected steps) */
+  double* col;    /* [nres] a Jacobian column's residuals */
+  /* runs shared by processes (lh_fit_shared): NULL or size 1 alone */
+  const lhFitShare* share;
+  long* corder;       /* [nchunk] the chunks by decreasing cost (the deal's order) */
+  int* owner;         /* [(npar + 1) nchunk] the process of each task of an evaluation */
+  long* mine;         /* [(npar + 1) nchunk] this process's tasks, increasing */
+  long* counts;       /* [size] tasks per process */
+  long* pos;          /* [size] */
+  lhExpResult* tpack; /* [(npar + 1) nchunk LH_BATCH_WIDTH] this process's tasks' results */
+  lhExpResult* tall;  /* the same, every process's, in rank order */
+  double* ubuf;       /* [size 2 LH_FIT_MAXPAR] every process's start (u, then x) */
 } fitCtx;
+
+static int shared(const fitCtx* c) {
+  return c->share && c->share->size > 1;
+}
+
+/* The processes of the ntask = nm nchunk tasks of an evaluation of nm points: the tasks in the
+ * order of their chunks' cost (decreasing; a chunk's points together), dealt round robin. A rule
+ * of the problem and the number of processes only, the same on every process. Fills c->owner,
+ * c->counts and c->mine; returns this process's task count. */
+static long deal(fitCtx* c, int nm) {
+  const int size = c->share->size, rank = c->share->rank;
+  for (int r = 0; r < size; r++) c->counts[r] = 0;
+  long j = 0;
+  for (long ci = 0; ci < c->nchunk; ci++)
+    for (int k = 0; k < nm; k++, j++) {
+      const int r = (int)(j % size);
+      c->owner[(long)k * c->nchunk + c->corder[ci]] = r;
+      c->counts[r]++;
+    }
+  long n = 0;
+  for (long t = 0; t < (long)nm * c->nchunk; t++)
+    if (c->owner[t] == rank) c->mine[n++] = t;
+  return n;
+}
 
 static void to_x(const lhFitProblem* p, const double* u, double* x) {
   for (int k = 0; k < p->npar; k++) {
@@ -265,10 +300,13 @@ static int eval_points(fitCtx* c, int nm, const double* X) {
   }
   const long ntask = (long)nm * c->nchunk;
   const long nrow = p->nrow;
+  const int share = shared(c);
+  const long nrun = share ? deal(c, nm) : ntask; /* the tasks this process runs */
 #ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 1) num_threads(c->nth)
 #endif
-  for (long t = 0; t < ntask; t++) {
+  for (long j = 0; j < nrun; j++) {
+    const long t = share ? c->mine[j] : j;
 #ifdef _OPENMP
     const int tid = omp_get_thread_num();
 #else
@@ -288,8 +326,34 @@ static int eval_points(fitCtx* c, int nm, const double* X) {
       for (int l = 0; l < ch->n; l++)
         lh_run_experiment(mk, c->work[tid], &g[l], &o, NULL, NULL, &res[l]);
     }
-    for (int l = 0; l < ch->n; l++)
-      c->results[(size_t)k * (size_t)nrow + (size_t)c->order[ch->start + l]] = res[l];
+    for (int l = 0; l < ch->n; l++) {
+      if (share)
+        c->tpack[(size_t)j * LH_BATCH_WIDTH + (size_t)l] = res[l];
+      else
+        c->results[(size_t)k * (size_t)nrow + (size_t)c->order[ch->start + l]] = res[l];
+    }
+  }
+  if (share) { /* every process's results, to every process */
+    const lhFitShare* sh = c->share;
+    const int st = sh->gather(sh->user, LH_OK, c->tpack, c->tall, c->counts,
+                              sizeof(lhExpResult) * LH_BATCH_WIDTH);
+    if (st) {
+      if (c->err && c->errlen)
+        snprintf(c->err, c->errlen, "fit: another process failed (%s)", lh_status_str(st));
+      return st;
+    }
+    long off = 0;
+    for (int r = 0; r < sh->size; r++) {
+      c->pos[r] = off;
+      off += c->counts[r];
+    }
+    for (long t = 0; t < ntask; t++) {
+      const int k = (int)(t / c->nchunk);
+      const fitChunk* ch = &c->chunk[t % c->nchunk];
+      const lhExpResult* src = &c->tall[(size_t)c->pos[c->owner[t]]++ * LH_BATCH_WIDTH];
+      for (int l = 0; l < ch->n; l++)
+        c->results[(size_t)k * (size_t)nrow + (size_t)c->order[ch->start + l]] = src[l];
+    }
   }
   c->sims += (long)nm * nrow;
   return LH_OK;
@@ -345,17 +409,12 @@ static int jacobian_x(fitCtx* c, const double* x, const double* f) {
   }
   int st = eval_points(c, n, c->fx);
   if (st) return st;
-  double* col = malloc(sizeof(double) * (size_t)c->nres);
-  if (!col) return LH_ERR_NOMEM;
+  double* col = c->col;
   for (int j = 0; j < n; j++) {
-    if (residuals(c, j, col, 1)) {
-      free(col);
-      return LH_ERR_DIVERGED;
-    }
+    if (residuals(c, j, col, 1)) return LH_ERR_DIVERGED;
     for (long i = 0; i < c->nres; i++)
       c->jx[(size_t)j * (size_t)c->nres + (size_t)i] = (col[i] - f[i]) / h[j];
   }
-  free(col);
   memcpy(c->jx_at, x, sizeof(double) * (size_t)n);
   c->have_jx = 1;
   c->njac++;
@@ -584,12 +643,22 @@ static int fit_statistics(fitCtx* c, const double* x, lhFitResult* out) {
 
 int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user, lhFitResult* out,
            double* fitted, char* err, size_t errlen) {
+  return lh_fit_shared(m, p, NULL, on_eval, user, out, fitted, err, errlen);
+}
+
+int lh_fit_shared(const lhModel* m, const lhFitProblem* p, const lhFitShare* share, lhFitFn on_eval,
+                  void* user, lhFitResult* out, double* fitted, char* err, size_t errlen) {
   if (err && errlen) err[0] = 0;
+  if (share && (share->size < 1 || share->rank < 0 || share->rank >= share->size ||
+                (share->size > 1 && !share->gather)))
+    FIT_ERR("fit: a share of rank %d of %d processes%s", share->rank, share->size,
+            share->gather ? "" : " without a gather");
   if (!out) FIT_ERR("fit: no result");
   memset(out, 0, sizeof(*out));
 #ifndef LH_HAVE_CMINPACK
   (void)m;
   (void)p;
+  (void)share;
   (void)on_eval;
   (void)user;
   (void)fitted;
@@ -605,6 +674,7 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   memset(&c, 0, sizeof(c));
   c.m = m;
   c.p = p;
+  c.share = share;
   c.err = err;
   c.errlen = errlen;
   c.on_eval = on_eval;
@@ -640,10 +710,24 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   double* fvec = malloc(sizeof(double) * (size_t)c.nres);
   double* fjac = malloc(sizeof(double) * (size_t)c.nres * (size_t)n);
   double* wa4 = malloc(sizeof(double) * (size_t)c.nres);
+  c.col = malloc(sizeof(double) * (size_t)c.nres);
   st = c.res_row && c.res_q && c.res_w && c.order && c.chunk && c.work && c.bw && c.models &&
-               c.results && c.fx && c.jx && fvec && fjac && wa4
+               c.results && c.fx && c.jx && fvec && fjac && wa4 && c.col
            ? LH_OK
            : LH_ERR_NOMEM;
+  if (shared(&c)) {
+    const size_t nt = (size_t)(n + 1) * (size_t)nrow; /* at least the tasks of an evaluation */
+    c.corder = malloc(sizeof(long) * (size_t)nrow);
+    c.owner = malloc(sizeof(int) * nt);
+    c.mine = malloc(sizeof(long) * nt);
+    c.counts = malloc(sizeof(long) * (size_t)share->size);
+    c.pos = malloc(sizeof(long) * (size_t)share->size);
+    c.tpack = calloc(nt * LH_BATCH_WIDTH, sizeof(lhExpResult));
+    c.tall = calloc(nt * LH_BATCH_WIDTH, sizeof(lhExpResult));
+    c.ubuf = calloc((size_t)share->size * 2 * LH_FIT_MAXPAR, sizeof(double));
+    if (!(c.corder && c.owner && c.mine && c.counts && c.pos && c.tpack && c.tall && c.ubuf))
+      st = LH_ERR_NOMEM;
+  }
   c.nalloc = c.work && c.bw ? c.nth : 0;
   for (int t = 0; st == LH_OK && t < c.nalloc; t++) {
     if (!(c.work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
@@ -687,6 +771,29 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
       i += w;
     }
     if (c.nth > (int)(c.nchunk * (n + 1))) c.nth = (int)(c.nchunk * (n + 1));
+    if (shared(&c)) {
+      /* the deal's order: the chunks by decreasing cost (a run's steps; a batch of robots in
+       * lockstep costs about one run), ties by index */
+      const int batched = lh_batch_supported(m, &p->run);
+      for (long i = 0; i < c.nchunk; i++) {
+        const double ci = row_opts(p, &p->rows[c.order[c.chunk[i].start]]).duration *
+                          (batched ? 1 : c.chunk[i].n);
+        long j = i;
+        while (j > 0) {
+          const fitChunk* cj = &c.chunk[c.corder[j - 1]];
+          const double cjc =
+              row_opts(p, &p->rows[c.order[cj->start]]).duration * (batched ? 1 : cj->n);
+          if (cjc >= ci) break;
+          c.corder[j] = c.corder[j - 1];
+          j--;
+        }
+        c.corder[j] = i;
+      }
+    }
+  }
+  if (shared(&c)) /* every process could allocate its work space */
+    st = share->gather(share->user, st, NULL, NULL, NULL, 0);
+  if (st == LH_OK) {
     /* the start: given, or the model's value, kept off the bounds by 1e-3 of the range (where
      * dx/du vanishes) */
     double u[LH_FIT_MAXPAR];
@@ -700,6 +807,16 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
       out->x0[j] = x0;
       double s = 2 * (x0 - v->lo) / (v->hi - v->lo) - 1;
       u[j] = asin(s < -1 ? -1 : s > 1 ? 1 : s);
+    }
+    if (shared(&c)) { /* rank 0's start on every process (each read the model's values) */
+      double um[2 * LH_FIT_MAXPAR] = {0};
+      memcpy(um, u, sizeof(double) * (size_t)n);
+      memcpy(um + LH_FIT_MAXPAR, out->x0, sizeof(double) * (size_t)n);
+      for (int r = 0; r < share->size; r++) c.counts[r] = 1;
+      if (share->gather(share->user, LH_OK, um, c.ubuf, c.counts, sizeof(um)) == LH_OK) {
+        memcpy(u, c.ubuf, sizeof(double) * (size_t)n);
+        memcpy(out->x0, c.ubuf + LH_FIT_MAXPAR, sizeof(double) * (size_t)n);
+      }
     }
     const double ftol = p->ftol > 0 ? p->ftol : 1e-10, xtol = p->xtol > 0 ? p->xtol : 1e-10;
     double diag[LH_FIT_MAXPAR], qtf[LH_FIT_MAXPAR], wa1[LH_FIT_MAXPAR], wa2[LH_FIT_MAXPAR],
@@ -769,6 +886,15 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   free(fvec);
   free(fjac);
   free(wa4);
+  free(c.col);
+  free(c.corder);
+  free(c.owner);
+  free(c.mine);
+  free(c.counts);
+  free(c.pos);
+  free(c.tpack);
+  free(c.tall);
+  free(c.ubuf);
   return st;
 #endif
 }

@@ -11,6 +11,7 @@
  * Rank 0 answers every TAG_RESULT with one TAG_WORK or TAG_STOP, so each worker has at most one
  * batch at a time and finishes after its STOP. */
 #include "lighthill/mpi.h"
+#include "lighthill/io.h"
 
 #include <stdint.h>
 #include <stdio.h>
@@ -740,6 +741,185 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   free(u0);
   free(mm);
   free(pp);
+  MPI_Comm_free(&c);
+  return st;
+}
+
+/* ---- lh_fit_mpi: every rank runs the same search, each its share of every evaluation's runs --
+ *
+ * Protocol (every collective nonblocking, waited for without spinning): rank 0 -> all the header
+ * (go/cancel/bad, version, struct sizes; open_comm, so that lh_sweep_mpi_cancel releases these
+ * ranks too), then the model as its file's text (lh_model_to_json: the fit reaches the model only
+ * through that text, lh_model_set_values), the problem and its rows; every rank checks them
+ * (lh_fit_check) and all agree; then every rank runs lh_fit_shared, whose gather is an
+ * MPI_Iallreduce of the statuses and an MPI_Iallgatherv of the runs' results, and whose on_eval
+ * is rank 0's answer, broadcast. */
+
+/* lh_fit_mpi's header: lhFitProblem, lhFitRow, lhExpResult, lhFitResult, lhRunOpts travel */
+static void fit_header_fill(mpiHeader* h, int go, int threads) {
+  const int64_t size[5] = {(int64_t)sizeof(lhFitProblem), (int64_t)sizeof(lhFitRow),
+                           (int64_t)sizeof(lhExpResult), (int64_t)sizeof(lhFitResult),
+                           (int64_t)sizeof(lhRunOpts)};
+  header_set(h, go, threads, size);
+}
+
+typedef struct {
+  MPI_Comm c;
+  int rank, size;
+  int *cnt, *dsp; /* [size] */
+  lhFitFn on_eval;
+  void* user;
+} fitMpiCtx;
+
+static int fit_mpi_gather(void* user, int status, const void* mine, void* all, const long* counts,
+                          size_t elem) {
+  fitMpiCtx* x = (fitMpiCtx*)user;
+  int st = status;
+  MPI_Request rq;
+  MPI_Iallreduce(MPI_IN_PLACE, &st, 1, MPI_INT, MPI_MIN, x->c, &rq);
+  lazy_wait(&rq);
+  if (st != LH_OK || !counts) return st;
+  /* (counts are at most (LH_FIT_MAXPAR + 1) LH_FIT_MAXROWS tasks, elem a few kB: ints) */
+  long off = 0;
+  for (int r = 0; r < x->size; r++) {
+    x->cnt[r] = (int)counts[r];
+    x->dsp[r] = (int)off;
+    off += counts[r];
+  }
+  MPI_Datatype t;
+  MPI_Type_contiguous((int)elem, MPI_BYTE, &t);
+  MPI_Type_commit(&t);
+  MPI_Iallgatherv(mine, x->cnt[x->rank], t, all, x->cnt, x->dsp, t, x->c, &rq);
+  lazy_wait(&rq);
+  MPI_Type_free(&t);
+  return LH_OK;
+}
+
+static int fit_mpi_on_eval(void* user, long sims, double chi2) {
+  fitMpiCtx* x = (fitMpiCtx*)user;
+  int stop = 0;
+  if (x->rank == 0 && x->on_eval) stop = x->on_eval(x->user, sims, chi2) != 0;
+  MPI_Request rq;
+  MPI_Ibcast(&stop, 1, MPI_INT, 0, x->c, &rq);
+  lazy_wait(&rq);
+  return stop;
+}
+
+/* v's MPI_MIN over the ranks, waiting without spinning */
+static int fit_agree(int v, MPI_Comm c) {
+  opt_allreduce_min(&v, c);
+  return v;
+}
+
+int lh_fit_mpi(MPI_Comm comm, const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
+               lhFitResult* out, double* fitted, char* err, size_t errlen) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  if (size == 1) return lh_fit(m, p, on_eval, user, out, fitted, err, errlen);
+  lhFitResult dummy;
+  if (!out) out = &dummy;
+  memset(out, 0, sizeof(*out));
+  if (err && errlen) err[0] = 0;
+  int st = LH_OK;
+  if (rank == 0) {
+    if (!lh_fit_available())
+      st = LH_ERR_ARG, set_err(err, errlen, "fit: built without cminpack (rank %d)", 0);
+    else
+      st = lh_fit_check(m, p, err, errlen);
+  }
+  MPI_Comm c;
+  mpiHeader h, mine;
+  fit_header_fill(&h, st == LH_OK ? HDR_GO : HDR_BAD, p && rank == 0 ? p->threads : 0);
+  fit_header_fill(&mine, HDR_GO, 0);
+  open_comm(comm, &c, &h); /* (as lh_sweep_mpi_cancel: the header matches it) */
+  if (h.go != HDR_GO) {
+    if (rank > 0) {
+      set_err(err, errlen,
+              h.go == HDR_CANCEL ? "fit: cancelled by rank %d" : "fit: refused by rank %d", 0);
+      st = h.go == HDR_CANCEL ? LH_ERR_STOPPED : LH_ERR_ARG;
+    }
+    MPI_Comm_free(&c);
+    return st;
+  }
+  const int differs = memcmp(h.size, mine.size, sizeof(h.size)) || strcmp(h.version, mine.version);
+  const int first = fit_agree(differs ? rank : size, c);
+  if (first < size) {
+    set_err(err, errlen,
+            "fit: rank %d runs another lighthill build than rank 0 (version or struct sizes "
+            "differ); every rank must run the same build",
+            first);
+    MPI_Comm_free(&c);
+    return LH_ERR_ARG;
+  }
+  /* the model, as its file's text */
+  MPI_Request rq;
+  char* text = rank == 0 ? lh_model_to_json(m) : NULL;
+  int64_t len = rank == 0 ? (text ? (int64_t)strlen(text) : -1) : 0;
+  MPI_Ibcast(&len, 1, MPI_INT64_T, 0, c, &rq);
+  lazy_wait(&rq);
+  lhModel* mm = NULL;
+  lhFitProblem* pp = malloc(sizeof(lhFitProblem));
+  lhFitRow* rows = NULL;
+  int* cnt = malloc(sizeof(int) * (size_t)size);
+  int* dsp = malloc(sizeof(int) * (size_t)size);
+  if (len >= 0 && len < 0x7fffffff && rank > 0) {
+    text = malloc((size_t)len + 1);
+    mm = malloc(sizeof(lhModel));
+  }
+  st = len >= 0 && len < 0x7fffffff && text && pp && cnt && dsp && (rank == 0 || mm) ? LH_OK
+                                                                                     : LH_ERR_NOMEM;
+  if ((st = fit_agree(st, c)) == LH_OK) {
+    MPI_Ibcast(text, (int)len, MPI_BYTE, 0, c, &rq);
+    lazy_wait(&rq);
+    text[len] = 0;
+    if (rank == 0) *pp = *p;
+    MPI_Ibcast(pp, (int)sizeof(lhFitProblem), MPI_BYTE, 0, c, &rq);
+    lazy_wait(&rq);
+    /* (nrow <= LH_FIT_MAXROWS: lh_fit_check on rank 0) */
+    rows = malloc(sizeof(lhFitRow) * (size_t)(pp->nrow > 0 ? pp->nrow : 1));
+    if (rows && rank == 0) memcpy(rows, p->rows, sizeof(lhFitRow) * (size_t)pp->nrow);
+    st = fit_agree(rows ? LH_OK : LH_ERR_NOMEM, c);
+  }
+  if (st == LH_OK) {
+    MPI_Ibcast(rows, (int)(sizeof(lhFitRow) * (size_t)pp->nrow), MPI_BYTE, 0, c, &rq);
+    lazy_wait(&rq);
+    pp->rows = rows;
+    pp->run.user = NULL;
+    pp->run.on_sample = NULL;
+    pp->run.on_period = NULL;
+    /* the other ranks: rank 0's model loaded from its text, which must give that text back */
+    if (rank > 0) {
+      char why[LH_ERRLEN];
+      st = lh_model_load_json(mm, text, (size_t)len, "<rank 0's model>", why, sizeof(why));
+      char* back = st == LH_OK ? lh_model_to_json(mm) : NULL;
+      if (st == LH_OK && !back) st = LH_ERR_NOMEM;
+      if (st == LH_OK && strcmp(back, text)) st = LH_ERR_MODEL;
+      if (st == LH_OK) st = lh_fit_check(mm, pp, why, sizeof(why));
+      if (st && st != LH_ERR_NOMEM && err && errlen)
+        snprintf(err, errlen, "fit: rank %d: rank 0's model or problem: %s", rank,
+                 st == LH_ERR_MODEL && back ? "does not load back to the same file" : why);
+      free(back);
+    }
+    const int agreed = fit_agree(st, c);
+    if (agreed != LH_OK && st == LH_OK && rank == 0)
+      snprintf(err, errlen, "fit: another rank could not take rank 0's model and problem (%s)",
+               lh_status_str(agreed));
+    st = agreed;
+  }
+  if (st == LH_OK) {
+    fitMpiCtx x = {c, rank, size, cnt, dsp, rank == 0 ? on_eval : NULL, user};
+    const lhFitShare sh = {rank, size, fit_mpi_gather, &x};
+    st = lh_fit_shared(rank == 0 ? m : mm, pp, &sh, fit_mpi_on_eval, &x, out, fitted, err, errlen);
+  } else if (st == LH_ERR_NOMEM && err && errlen && !err[0]) {
+    snprintf(err, errlen, "fit: out of memory (rank %d or another)", rank);
+  }
+  free(text);
+  free(mm);
+  free(pp);
+  free(rows);
+  free(cnt);
+  free(dsp);
   MPI_Comm_free(&c);
   return st;
 }
