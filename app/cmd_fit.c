@@ -25,6 +25,11 @@ static void fit_help(void) {
       "  --data FILE.csv   one row per measured run; a header line names the columns:\n"
       "                    freq_hz (Hz), amp_deg (degrees), waves, turn (the gait, required),\n"
       "                    duration_s (s, optional: the run's length, default --duration),\n"
+      "                    a 3-D model's pitch and roll laws (optional; docs/3d.md, Gaits):\n"
+      "                      pitch_amp_deg, pitch_offset_deg, pitch_phase_deg, roll_amp_deg,\n"
+      "                      roll_offset_deg, roll_phase_deg (degrees), pitch_waves,\n"
+      "                      roll_waves (waves), as --pitch-amp ... --roll-phase; refused for\n"
+      "                      a model without pitch (roll) motors\n"
       "                    one or more measured columns named as sweep's outputs:\n"
       "                      speed_mps (m/s), max_motor_torque_nm (N m), radius_m (m, a\n"
       "                      turning gait), power_motor_w (W), cost_of_transport (-)\n"
@@ -36,7 +41,9 @@ static void fit_help(void) {
       "                    (group.key or group.key[i], docs/model-format.md) in its SI unit,\n"
       "                    searched within [LO, HI] from the model's value, or from START\n"
       "                    with KEY=LO:HI@START; e.g. fluid.cd=0.5:4 (dimensionless);\n"
-      "                    repeatable (at most %d)\n\n"
+      "                    repeatable (at most %d)\n\n",
+      LH_FIT_MAXPAR);
+  printf(
       "run (every row's run; the gait's other values are the model's):\n"
       "  --model FILE      robot model file (default: the built-in AmphiBot III)\n"
       "  --duration S      simulated time of a row without duration_s, s (default 10)\n"
@@ -67,13 +74,37 @@ static void fit_help(void) {
       "Exit status: 0 converged and identifiable; 1 the fit did not converge, the values are\n"
       "not identifiable from these data (the result is still printed), a run failed, or this\n"
       "lighthill was built without cminpack; 2 bad usage or input (the CSV's line and column).\n",
-      LH_FIT_MAXPAR, LH_FIT_MAXSIMS);
+      LH_FIT_MAXSIMS);
 }
 
 /* ---- the CSV ------------------------------------------------------------------------------ */
 
-enum { COL_FREQ = 0, COL_AMP, COL_WAVES, COL_TURN, COL_DURATION, NGAITCOL };
-static const char* const GAITCOL[NGAITCOL] = {"freq_hz", "amp_deg", "waves", "turn", "duration_s"};
+/* the gait's columns: the planar law's, the run's length, and a 3-D model's pitch and roll laws
+ * (docs/3d.md, Gaits), named as swim --json's gait and the Python Gait's fields */
+enum {
+  COL_FREQ = 0,
+  COL_AMP,
+  COL_WAVES,
+  COL_TURN,
+  COL_DURATION,
+  COL_LAW0,
+  NGAITCOL = COL_LAW0 + 8
+};
+static const char* const GAITCOL[NGAITCOL] = {
+    "freq_hz",         "amp_deg",       "waves",       "turn",
+    "duration_s",      "pitch_amp_deg", "pitch_waves", "pitch_offset_deg",
+    "pitch_phase_deg", "roll_amp_deg",  "roll_waves",  "roll_offset_deg",
+    "roll_phase_deg"};
+#define LAWCOLS                                                                                    \
+  "pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg, roll_amp_deg, roll_waves, "      \
+  "roll_offset_deg, roll_phase_deg"
+
+/* The gait field of law column k (COL_LAW0..): pitch_amp, ..., roll_phase. */
+static double* law_field(lhGait* g, int k) {
+  double* f[8] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase,
+                  &g->roll_amp,  &g->roll_waves,  &g->roll_offset,  &g->roll_phase};
+  return f[k - COL_LAW0];
+}
 
 typedef struct {
   int ncol;
@@ -84,6 +115,7 @@ typedef struct {
   long nrow;
   int measured[LH_FIT_NQ]; /* the quantity has a column */
   int has_sigma[LH_FIT_NQ];
+  int has_gait[NGAITCOL]; /* the gait column is given */
 } fitData;
 
 /* The next field of line s (up to ',' or the end), blanks trimmed: its text in f[0..*n). */
@@ -109,8 +141,8 @@ static int parse_number(const char* f, size_t n, double* v) {
 }
 
 /* Parse text (the file path for messages). 0 ok; CLI_EXIT_USAGE with the message printed. */
-static int parse_csv(const char* cmd, const char* path, char* text, const lhGait* base,
-                     fitData* D) {
+static int parse_csv(const char* cmd, const char* path, char* text, const lhModel* m,
+                     const lhGait* base, fitData* D) {
   memset(D, 0, sizeof(*D));
   long lineno = 0;
   int have_header = 0;
@@ -163,8 +195,9 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
         if (!found) {
           cli_error(cmd,
                     "%s: line %ld: column %d '%s': unknown column (gait: freq_hz, amp_deg, waves, "
-                    "turn, duration_s; measured: speed_mps, max_motor_torque_nm, radius_m, "
-                    "power_motor_w, cost_of_transport; sigma_<measured>)",
+                    "turn, duration_s; a 3-D model's: " LAWCOLS "; measured: speed_mps, "
+                    "max_motor_torque_nm, radius_m, power_motor_w, cost_of_transport; "
+                    "sigma_<measured>)",
                     path, lineno, c + 1, name);
           return CLI_EXIT_USAGE;
         }
@@ -172,6 +205,24 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
           cli_error(cmd, "%s: line %ld: column %d '%s' is given twice", path, lineno, c + 1, name);
           return CLI_EXIT_USAGE;
         }
+        if (D->kind[c] == 0 && D->which[c] >= COL_LAW0) {
+          /* a pitch or roll law: only for a model with such motors (lh_gait_model_check) */
+          lhGait probe = *base;
+          for (int k = COL_LAW0; k < NGAITCOL; k++) *law_field(&probe, k) = 0;
+          *law_field(&probe, D->which[c]) = 1;
+          char why[LH_ERRLEN];
+          if (lh_gait_model_check(m, &probe, why, sizeof(why))) {
+            const int pitch = D->which[c] < COL_LAW0 + 4;
+            cli_error(cmd,
+                      "%s: line %ld: column %d '%s': a %s law, but the model %s has no %s motor "
+                      "(no joint axis along %s; docs/3d.md): the column is for a 3-D model such "
+                      "as models/eel3d.json",
+                      path, lineno, c + 1, name, pitch ? "pitch" : "roll", m->name,
+                      pitch ? "pitch" : "roll", pitch ? "y" : "x");
+            return CLI_EXIT_USAGE;
+          }
+        }
+        if (D->kind[c] == 0) D->has_gait[D->which[c]] = 1;
         D->ncol++;
         if (!q) break;
       }
@@ -248,13 +299,17 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
         case COL_TURN:
           r->gait.turn = v;
           break;
-        default:
+        case COL_DURATION:
           if (!(v > 0)) {
             cli_error(cmd, "%s: line %ld: column %d (duration_s): %g s must be > 0", path, lineno,
                       c + 1, v);
             return CLI_EXIT_USAGE;
           }
           r->duration = v;
+          break;
+        default: /* a pitch or roll law: degrees but for the number of waves, as --pitch-amp */
+          *law_field(&r->gait, D->which[c]) =
+              (D->which[c] - COL_LAW0) % 4 == 1 ? v : v * M_PI / 180.0;
         }
       } else if (D->kind[c] == 1) {
         r->value[D->which[c]] = v;
@@ -488,7 +543,7 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
-  if ((rc = parse_csv(cmd, data, text, &base, &D))) goto done;
+  if ((rc = parse_csv(cmd, data, text, m, &base, &D))) goto done;
   p.nrow = D.nrow;
   p.rows = D.rows;
   p.run = cli_run_opts(&s);
@@ -539,6 +594,8 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
     cliOut fo;
     if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
     fprintf(fo.f, "line,freq_hz,amp_deg,waves,turn,duration_s");
+    for (int k = COL_LAW0; k < NGAITCOL; k++)
+      if (D.has_gait[k]) fprintf(fo.f, ",%s", GAITCOL[k]);
     for (int q = 0; q < LH_FIT_NQ; q++)
       if (D.measured[q]) {
         const char* qn = lh_fit_quantity_name(q);
@@ -550,6 +607,14 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
       fprintf(fo.f, "%ld,%.17g,%.17g,%.17g,%.17g,%.17g", D.line[i], r->gait.freq,
               r->gait.amp * 180.0 / M_PI, r->gait.waves, r->gait.turn,
               r->duration > 0 ? r->duration : p.run.duration);
+      for (int k = COL_LAW0; k < NGAITCOL; k++)
+        if (D.has_gait[k]) {
+          const double v = *law_field((lhGait*)&r->gait, k);
+          if ((k - COL_LAW0) % 4 == 1)
+            fprintf(fo.f, ",%.17g", v);
+          else /* degrees as given (15, not 14.999999999999998), as swim --json's */
+            fprintf(fo.f, ",%.15g", v * 180.0 / M_PI);
+        }
       for (int q = 0; q < LH_FIT_NQ; q++)
         if (D.measured[q]) {
           const double sg = res.weighted ? r->sigma[q] : 1.0;

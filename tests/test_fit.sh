@@ -130,6 +130,48 @@ assert e['sigma'] == 1, e" "$T/out" && ok || bad "the JSON residuals' sigma"
   expect 1 "budget ran out" "$LH" fit --data "$T/data.csv" --param fluid.cd=0.5:5@3 --max-sims 8
   grep -q "; 8 simulations (1 evaluations, 1 Jacobians)" "$T/out" && ok || bad "budget: $(head -2 "$T/out")"
 
+  # ---- a 3-D model (models/eel3d.json, yaw and pitch motors): each row its own pitch law,
+  # measured by sweep at C_d = 1.75 (3 rows of 2 s), fitted back from 3; the law columns in --out
+  M3="$(dirname "$0")/../models/eel3d.json"
+  H3="freq_hz,amp_deg,waves,turn,duration_s,pitch_amp_deg,pitch_waves,pitch_phase_deg,pitch_offset_deg,speed_mps"
+  echo "$H3" >"$T/data3.csv"
+  for spec in "1 20 1 10 1 90 0" "1.5 20 1 15 0.5 0 0" "1.2 25 0.5 0 0 0 5"; do
+    set -- $spec
+    rm -f "$T/sw3.csv" "$T/sw3.csv.json" # (a sweep resumes its file)
+    "$LH" sweep --model "$M3" --freq $1 --amp $2 --waves $3 --pitch-amp $4 --pitch-waves $5 \
+      --pitch-phase $6 --pitch-offset $7 --duration 2 --stop-distance 0 --quiet --out "$T/sw3.csv" ||
+      bad "3-D sweep for the data"
+    awk -F, -v s="$1,$2,$3,0,2,$4,$5,$6,$7" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+      { print s "," $c["speed_mps"] }' "$T/sw3.csv" >>"$T/data3.csv"
+  done
+  expect 0 "" "$LH" fit --model "$M3" --data "$T/data3.csv" --param fluid.cd=0.5:5@3 --json \
+    --out "$T/res3.csv"
+  $PY - "$T/out" "$T/res3.csv" <<'EOF' && ok || bad "3-D fit JSON/CSV"
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+v = j["values"][0]
+assert abs(v["value"] - 1.75) < 1e-6 * 1.75 and j["converged"] and j["chi2"] < 1e-20, j
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert [float(r["pitch_amp_deg"]) for r in rows] == [10, 15, 0], rows
+assert [float(r["pitch_offset_deg"]) for r in rows] == [0, 0, 5], rows
+assert "roll_amp_deg" not in rows[0], rows[0]
+EOF
+  # the same rows without their pitch laws do not fit C_d = 1.75 (the laws reach the runs)
+  cut -d, -f1-5,10 "$T/data3.csv" >"$T/data3p.csv"
+  expect 0 "" "$LH" fit --model "$M3" --data "$T/data3p.csv" --param fluid.cd=0.5:5@3 --json
+  $PY -c "
+import json, sys
+v = json.load(open(sys.argv[1]))['values'][0]['value']
+assert abs(v - 1.75) > 1e-3, v" "$T/out" && ok || bad "3-D fit without the pitch columns"
+  # a planar model (no pitch motor), a model without roll motors: exit 2 naming the column
+  expect 2 "line 1: column 6 'pitch_amp_deg': a pitch law, but the model amphibot3 has no pitch motor" \
+    "$LH" fit --data "$T/data3.csv" --param fluid.cd=0.5:5
+  printf 'freq_hz,amp_deg,waves,turn,roll_waves,speed_mps\n1,20,1,0,0,0.3\n' >"$T/roll.csv"
+  expect 2 "line 1: column 5 'roll_waves': a roll law, but the model eel3d has no roll motor" \
+    "$LH" fit --model "$M3" --data "$T/roll.csv" --param fluid.cd=0.5:5
+  printf 'freq_hz,amp_deg,waves,turn,pitch_amp_deg,speed_mps\n1,20,1,0,200,0.3\n' >"$T/pbig.csv"
+  expect 2 "line 2: .*pitch" "$LH" fit --model "$M3" --data "$T/pbig.csv" --param fluid.cd=0.5:5
+
   # ---- C_f and the perimeter enter only through C_1 = C_f rho_f P: flagged, exit 1
   expect 1 "not identifiable.*fluid.cf.*segment.perimeter" "$LH" fit --data "$T/data.csv" \
     --param fluid.cf=0.001:0.03@0.008 --param segment.perimeter=0.05:0.5

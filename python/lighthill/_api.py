@@ -1279,10 +1279,14 @@ class FitResult(Result):
     identifiability (the warning in words, None when identifiable), weakest_combination, and
     residuals: a dict of numpy columns,
     one entry per row, as `lighthill fit --out`'s CSV (line, freq_hz, amp_deg, waves, turn,
-    duration_s, then per measured quantity <name>, sigma_<name>, fitted_<name>, residual_<name>)."""
+    duration_s, the data's pitch and roll law columns, then per measured quantity <name>,
+    sigma_<name>, fitted_<name>, residual_<name>)."""
 
 
 _FIT_GAIT = ("freq_hz", "amp_deg", "waves", "turn", "duration_s")
+# a 3-D model's pitch and roll laws (docs/3d.md, Gaits): the Gait's fields of the same names
+_FIT_LAWS = ("pitch_amp_deg", "pitch_waves", "pitch_offset_deg", "pitch_phase_deg",
+             "roll_amp_deg", "roll_waves", "roll_offset_deg", "roll_phase_deg")
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 
 
@@ -1292,8 +1296,8 @@ def _fit_quantities():
 
 def _fit_columns_known():
     q = _fit_quantities()
-    return ("unknown column (gait: freq_hz, amp_deg, waves, turn, duration_s; measured: %s; "
-            "sigma_<measured>)" % ", ".join(q))
+    return ("unknown column (gait: freq_hz, amp_deg, waves, turn, duration_s; a 3-D model's: %s; "
+            "measured: %s; sigma_<measured>)" % (", ".join(_FIT_LAWS), ", ".join(q)))
 
 
 def _fit_csv(path):
@@ -1344,7 +1348,8 @@ def _fit_csv(path):
 
 def _fit_column_ok(h):
     q = _fit_quantities()
-    return h in _FIT_GAIT or h in q or (h.startswith("sigma_") and h[6:] in q)
+    return (h in _FIT_GAIT or h in _FIT_LAWS or h in q
+            or (h.startswith("sigma_") and h[6:] in q))
 
 
 def _fit_data(data):
@@ -1398,7 +1403,10 @@ def fit(model, data, params, gait=None, duration=10.0, dt=5e-4, stop_distance=0.
 
     data: the path of a CSV as `lighthill fit --data` reads, or columns of the same names (a dict
     of 1-D arrays, a structured array, a pandas DataFrame): freq_hz, amp_deg, waves, turn
-    (required), duration_s (optional, else `duration`), one or more measured quantities
+    (required), duration_s (optional, else `duration`), a 3-D model's pitch and roll laws
+    (optional: pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg, roll_amp_deg,
+    roll_waves, roll_offset_deg, roll_phase_deg, as Gait's fields; refused, naming the column,
+    for a model without pitch or roll motors), one or more measured quantities
     (speed_mps, max_motor_torque_nm, radius_m, power_motor_w, cost_of_transport) and optional
     sigma_<name> (all measured or none). params: {"fluid.cd": (lo, hi), "fluid.cm": (lo, hi,
     start), ...}, model-file keys in their SI units; without a start, the model's value. gait:
@@ -1460,6 +1468,20 @@ def fit(model, data, params, gait=None, duration=10.0, dt=5e-4, stop_distance=0.
     if n > L.LH_FIT_MAXROWS:
         raise ValueError("data: %s%d rows: at most %d" % (prefix, n, L.LH_FIT_MAXROWS))
     base = _gait_arg(model, gait)._c()
+    for k in _FIT_LAWS:  # a pitch (roll) law only for a model with such motors, as the CLI
+        if k in cols:
+            probe = L.lhGait.from_buffer_copy(base)
+            for f in _FIT_LAWS:
+                setattr(probe, f.replace("_deg", ""), 0.0)
+            setattr(probe, k.replace("_deg", ""), 1.0)
+            if L.lh_gait_model_check(model._p, byref(probe), None, 0):
+                law = k.split("_")[0]
+                col = "column %d" % (list(cols).index(k) + 1) if lines else "column"
+                raise ValueError("data: %s%s '%s': a %s law, but the model %s has no %s motor "
+                                 "(no joint axis along %s; docs/3d.md): the column is for a 3-D "
+                                 "model such as models/eel3d.json"
+                                 % (hprefix, col, k, law, model.name, law,
+                                    "y" if law == "pitch" else "x"))
     rows = (L.lhFitRow * n)()
     nan = float("nan")
     for i in range(n):
@@ -1469,6 +1491,10 @@ def fit(model, data, params, gait=None, duration=10.0, dt=5e-4, stop_distance=0.
         g.amp = cols["amp_deg"][i] * math.pi / 180.0  # as the CLI converts amp_deg
         g.waves = cols["waves"][i]
         g.turn = cols["turn"][i]
+        for k in _FIT_LAWS:  # degrees but for the waves, as the CLI converts them
+            if k in cols:
+                v = cols[k][i]
+                setattr(g, k.replace("_deg", ""), v if k.endswith("waves") else v * math.pi / 180.0)
         r.gait = g
         if "duration_s" in cols:
             d = cols["duration_s"][i]
@@ -1525,6 +1551,9 @@ def fit(model, data, params, gait=None, duration=10.0, dt=5e-4, stop_distance=0.
                    waves=cols["waves"].copy(), turn=cols["turn"].copy(),
                    duration_s=np.array([rows[i].duration if rows[i].duration > 0
                                         else p.run.duration for i in range(n)]))
+    for law in _FIT_LAWS:  # the law columns the data have, as --out's
+        if law in cols:
+            resid[law] = cols[law].copy()
     for q in measured:
         nm = names[q]
         m = cols[nm].copy()

@@ -196,3 +196,24 @@ def test_fitplot_png(model, data, tmp_path):
     assert Image.open(out).size == (500, 300)
     with pytest.raises(ValueError, match="not a fit result"):
         fitplot.plot({"values": []}, out)
+
+
+def test_fit_3d_columns_equal_cli(root, cli, tmp_path):
+    """eel3d's pitch laws as data columns: the CLI's --json to the last digit, the columns in the
+    residuals; a planar model refuses the column, naming it (docs/fit.md)."""
+    m3 = root + "/models/eel3d.json"
+    head = "freq_hz,amp_deg,waves,turn,duration_s,pitch_amp_deg,pitch_waves,pitch_offset_deg"
+    p = tmp_path / "d3.csv"
+    p.write_text(head + ",speed_mps\n1,20,1,0,2,10,1,0,0.28\n1.5,20,1,0,2,15,0.5,5,0.6\n")
+    js = json.loads(cli("fit", "--model", m3, "--data", p, "--param", "fluid.cd=0.5:5@3",
+                        "--json", "--quiet"))
+    r = lh.fit(lh.Model.load(m3), str(p), {"fluid.cd": (0.5, 5.0, 3.0)})
+    _equals_cli(r, js)
+    assert r.residuals["pitch_amp_deg"].tolist() == [10, 15]
+    assert list(r.residuals)[6:8] == ["pitch_amp_deg", "pitch_waves"]
+    with pytest.raises(ValueError, match="d3.csv: line 1: column 6 'pitch_amp_deg': a pitch law, "
+                                         "but the model amphibot3 has no pitch motor"):
+        lh.fit(lh.Model.amphibot3(), str(p), {"fluid.cd": (0.5, 5.0)})
+    with pytest.raises(ValueError, match="column 'roll_waves': a roll law, but the model eel3d"):
+        lh.fit(lh.Model.load(m3), {"freq_hz": [1], "amp_deg": [20], "waves": [1], "turn": [0],
+                                   "roll_waves": [0], "speed_mps": [0.3]}, {"fluid.cd": (0.5, 5)})
