@@ -4,7 +4,8 @@
 # unknown measured name, empty, wrong field count) and bad options are refused with exit 2 naming
 # the line and column or the option; data made by lighthill sweep at the model's C_d are fitted
 # back from another start (exit 0, JSON and the residuals CSV); two values that enter only
-# through their product are flagged (exit 1, both named). Short runs (2 s, 4 gaits).
+# through their product are flagged (exit 1, both named). Short runs (2 s, 4 gaits); a 3-D model's
+# pitch law columns; the fit of docs/reproduction.md to the paper's Fig. 7 (two 10 s runs a point).
 LH="$1"
 [ -x "$LH" ] || { echo "usage: test_fit.sh path/to/lighthill"; exit 2; }
 . "$(dirname "$0")/harness.sh"
@@ -171,6 +172,28 @@ assert abs(v - 1.75) > 1e-3, v" "$T/out" && ok || bad "3-D fit without the pitch
     "$LH" fit --model "$M3" --data "$T/roll.csv" --param fluid.cd=0.5:5
   printf 'freq_hz,amp_deg,waves,turn,pitch_amp_deg,speed_mps\n1,20,1,0,200,0.3\n' >"$T/pbig.csv"
   expect 2 "line 2: .*pitch" "$LH" fit --model "$M3" --data "$T/pbig.csv" --param fluid.cd=0.5:5
+
+  # ---- docs/reproduction.md, "Fitting the fluid coefficients to the paper's speed map": the two
+  # speeds printed for Fig. 7; the three coefficients refused, C_d and C_m to the printed digits
+  F7="$(dirname "$0")/../docs/data/fig7_speeds.csv"
+  expect 2 "2 measurements for 3 values: the data cannot determine more values" "$LH" fit \
+    --data "$F7" --param fluid.cf=0.001:0.03 --param fluid.cd=0.3:5 --param fluid.cm=0.01:2 \
+    --stop-distance 5
+  expect 0 "" "$LH" fit --data "$F7" --param fluid.cd=0.3:5 --param fluid.cm=0.01:2 \
+    --stop-distance 5 --json --quiet
+  $PY - "$T/out" <<'EOF' && ok || bad "the Fig. 7 fit differs from docs/reproduction.md"
+import json, sys
+j = json.load(open(sys.argv[1]))
+(cd, cm) = j["values"]
+assert cd["key"] == "fluid.cd" and abs(cd["value"] - 0.7025) < 5e-5, cd
+assert cm["key"] == "fluid.cm" and abs(cm["value"] - 0.0979) < 5e-5, cm
+assert abs(cd["se"] - 0.066) < 5e-4 and abs(cm["se"] - 0.025) < 5e-4, (cd, cm)
+assert abs(j["correlation"][0][1] + 0.89) < 5e-3, j["correlation"]
+assert j["converged"] and j["identifiable"] and j["chi2"] < 1e-20 and j["dof"] == 0, j
+assert j["chi2_start"] > 600 and j["chi2_start"] < 700, j["chi2_start"]
+r = [e["speed_mps"] for e in j["residuals"]]
+assert [e["measured"] for e in r] == [0.55, 0.07] and all(abs(e["residual"]) < 1e-9 for e in r), r
+EOF
 
   # ---- C_f and the perimeter enter only through C_1 = C_f rho_f P: flagged, exit 1
   expect 1 "not identifiable.*fluid.cf.*segment.perimeter" "$LH" fit --data "$T/data.csv" \

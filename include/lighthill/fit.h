@@ -133,7 +133,8 @@ typedef struct lhFitResult {
 /* 1 when the library was built with cminpack. */
 int lh_fit_available(void);
 /* Check p against m (keys load at the bounds, rows' gaits pass lh_run_check, measurements
- * finite, sigmas > 0 and all-or-none, radius only for turning gaits): LH_OK, or LH_ERR_ARG with
+ * finite, sigmas > 0 and all-or-none, radius only for turning gaits, at least npar measurements
+ * in all): LH_OK, or LH_ERR_ARG with
  * a message naming the value or the row ("row 3: ..."). */
 int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errlen);
 /* Fit p's values to p's rows for the model m. fitted (may be NULL; nrow LH_FIT_NQ entries,

@@ -155,6 +155,10 @@ int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errl
     }
     if (!any) FIT_ERR("row %ld: no measured value", i + 1);
   }
+  if (nmeas < p->npar)
+    FIT_ERR("fit: %d measurement%s for %d values: the data cannot determine more values than "
+            "they have measurements (fit at most %d of them, or give more rows)",
+            nmeas, nmeas == 1 ? "" : "s", p->npar, nmeas);
   if (nsig && nsig != nmeas)
     FIT_ERR("fit: %d of the %d measurements have a sigma: give every one a sigma, or none (equal "
             "weights)",
