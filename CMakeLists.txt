@@ -194,6 +194,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
   DEPENDS ${CMAKE_SOURCE_DIR}/app/viewer.html ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding app/viewer.html")
 add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cmd_swim.c app/cmd_accel.c
+  app/cli_param.c
   app/cmd_bench.c app/cmd_model.c app/cmd_sweep.c app/sweep_store.c app/exp_common.c
   app/cmd_midlines.c app/cmd_lateral.c app/cmd_thrust.c app/cmd_transient.c app/cmd_optimize.c app/accel_input.c app/sweep_rows.c
   app/cmd_view.c app/cmd_fit.c ${CMAKE_BINARY_DIR}/viewer_html.c)

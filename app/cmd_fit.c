@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "cli_param.h"
 #include "lighthill/fit.h"
 #ifdef LH_HAVE_MPI
 #include "lighthill/mpi.h"
@@ -393,29 +394,22 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
     if (!strcmp(a, "--param")) { /* repeatable */
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v) return CLI_EXIT_USAGE;
-      const char* eq = strchr(v, '=');
-      if (!eq || eq == v || (size_t)(eq - v) >= LH_FIT_KEYLEN) {
-        cli_error(cmd, "--param: '%s' is not KEY=LO:HI (a model-file key, e.g. fluid.cd=0.5:4)", v);
+      lhFitParam* pv = &p.par[p.npar < LH_FIT_MAXPAR ? p.npar : 0];
+      const char* range;
+      if (cli_param_key(cmd, v, "fluid.cd=0.5:4", p.npar, LH_FIT_MAXPAR, "values", pv->key,
+                        sizeof(pv->key), &range))
         return CLI_EXIT_USAGE;
-      }
-      if (p.npar == LH_FIT_MAXPAR) {
-        cli_error(cmd, "--param: at most %d values", LH_FIT_MAXPAR);
-        return CLI_EXIT_USAGE;
-      }
-      lhFitParam* pv = &p.par[p.npar];
-      memset(pv->key, 0, sizeof(pv->key));
-      memcpy(pv->key, v, (size_t)(eq - v));
       pv->x0 = NAN;
       char rng[160], lo[64], hi[64], opt[LH_FIT_KEYLEN + 16];
       snprintf(opt, sizeof(opt), "--param %s", pv->key);
-      snprintf(rng, sizeof(rng), "%s", eq + 1);
+      snprintf(rng, sizeof(rng), "%s", range);
       char* at = strchr(rng, '@'); /* LO:HI@START */
       if (at) *at = 0;
       const char* colon = strchr(rng, ':');
-      if (strlen(eq + 1) >= sizeof(rng) || !colon || colon == rng || !colon[1] ||
+      if (strlen(range) >= sizeof(rng) || !colon || colon == rng || !colon[1] ||
           strchr(colon + 1, ':') || (size_t)(colon - rng) >= sizeof(lo) ||
           strlen(colon + 1) >= sizeof(hi) || (at && !at[1])) {
-        cli_error(cmd, "%s: '%s' is not a range LO:HI or LO:HI@START", opt, eq + 1);
+        cli_error(cmd, "%s: '%s' is not a range LO:HI or LO:HI@START", opt, range);
         return CLI_EXIT_USAGE;
       }
       snprintf(lo, sizeof(lo), "%.*s", (int)(colon - rng), rng);
@@ -424,18 +418,15 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
           (at && !cli_double(cmd, opt, at + 1, &pv->x0)))
         return CLI_EXIT_USAGE;
       if (!(pv->lo < pv->hi)) {
-        cli_error(cmd, "%s: the range %s needs LO < HI", opt, eq + 1);
+        cli_error(cmd, "%s: the range %s needs LO < HI", opt, range);
         return CLI_EXIT_USAGE;
       }
       if (at && !(pv->x0 >= pv->lo && pv->x0 <= pv->hi)) {
         cli_error(cmd, "%s: the start %g is outside [%g, %g]", opt, pv->x0, pv->lo, pv->hi);
         return CLI_EXIT_USAGE;
       }
-      for (int k = 0; k < p.npar; k++)
-        if (!strcmp(p.par[k].key, pv->key)) {
-          cli_error(cmd, "--param: %s is given twice", pv->key);
-          return CLI_EXIT_USAGE;
-        }
+      if (cli_param_twice(cmd, pv->key, p.par[0].key, sizeof(p.par[0]), p.npar))
+        return CLI_EXIT_USAGE;
       p.npar++;
       continue;
     }

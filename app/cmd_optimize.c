@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "cli_param.h"
 #include "lighthill/optimize.h"
 #ifdef LH_HAVE_MPI
 #include "lighthill/mpi.h"
@@ -270,38 +271,27 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     if (!strcmp(a, "--param")) { /* repeatable */
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v) return CLI_EXIT_USAGE;
-      const char* eq = strchr(v, '=');
-      if (!eq || eq == v || (size_t)(eq - v) >= LH_OPT_KEYLEN) {
-        cli_error(cmd,
-                  "--param: '%s' is not KEY=LO:HI (a model-file key, e.g. "
-                  "segment.length[7]=0.1:0.3)",
-                  v);
+      lhOptVar* pv = &pvars[npv < LH_OPT_MAXVAR ? npv : 0];
+      lhOptVar nv;
+      memset(&nv, 0, sizeof(nv));
+      const char* range;
+      if (cli_param_key(cmd, v, "segment.length[7]=0.1:0.3", npv, LH_OPT_MAXVAR, "variables",
+                        nv.key, sizeof(nv.key), &range))
         return CLI_EXIT_USAGE;
-      }
-      if (npv == LH_OPT_MAXVAR) {
-        cli_error(cmd, "--param: at most %d variables", LH_OPT_MAXVAR);
-        return CLI_EXIT_USAGE;
-      }
-      lhOptVar* pv = &pvars[npv];
-      memset(pv, 0, sizeof(*pv));
+      *pv = nv;
       pv->kind = LH_OPT_MODEL;
-      memcpy(pv->key, v, (size_t)(eq - v));
       char opt[LH_OPT_KEYLEN + 16];
       snprintf(opt, sizeof(opt), "--param %s", pv->key);
-      int r = range_or_value(cmd, opt, eq + 1, &pv->lo, &pv->hi);
+      int r = range_or_value(cmd, opt, range, &pv->lo, &pv->hi);
       if (r < 0) return CLI_EXIT_USAGE;
       if (r == 0) {
         cli_error(cmd,
                   "%s: '%s' is not a range LO:HI (a fixed model value belongs in the "
                   "model file)",
-                  opt, eq + 1);
+                  opt, range);
         return CLI_EXIT_USAGE;
       }
-      for (int k = 0; k < npv; k++)
-        if (!strcmp(pvars[k].key, pv->key)) {
-          cli_error(cmd, "--param: %s is given twice", pv->key);
-          return CLI_EXIT_USAGE;
-        }
+      if (cli_param_twice(cmd, pv->key, pvars[0].key, sizeof(pvars[0]), npv)) return CLI_EXIT_USAGE;
       npv++;
       continue;
     }

@@ -61,6 +61,10 @@ else
   expect 2 "\-\-param fluid.cd" "$LH" fit --data "$T/good.csv" --param fluid.cd=1
   expect 2 "\-\-param fluid.cd" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2@3
   expect 2 "given twice" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --param fluid.cd=1:3
+  MANY=""
+  for i in 0 1 2 3 4 5 6 7; do MANY="$MANY --param segment.length[$i]=0.01:0.3 --param segment.mass[$i]=0.1:0.3"; done
+  expect 2 "\-\-param: at most 16 values" "$LH" fit --data "$T/good.csv" $MANY --param fluid.cd=1:2
+  expect 2 "\-\-param: '=1:2' is not KEY=LO:HI (a model-file key, e.g. fluid.cd=0.5:4)" "$LH" fit --data "$T/good.csv" --param =1:2
   expect 2 "fluid.nothing" "$LH" fit --data "$T/good.csv" --param fluid.nothing=1:2
   expect 2 "\-\-freq" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --freq 1
   expect 2 "\-\-max-sims" "$LH" fit --data "$T/good.csv" --param fluid.cd=1:2 --max-sims 0

@@ -37,6 +37,9 @@ expect 2 "nope.x" "$LH" optimize --param "nope.x=0:1"
 expect 2 "segment.length\[9\]" "$LH" optimize --param "segment.length[9]=0.1:0.2"
 expect 2 "gait" "$LH" optimize --param "gait.freq=0.5:1"
 expect 2 "twice" "$LH" optimize --param "fluid.cd=1:2" --param "fluid.cd=1:3"
+MANY=""
+for i in 0 1 2 3 4 5 6 7; do MANY="$MANY --param segment.length[$i]=0.01:0.3 --param segment.mass[$i]=0.1:0.3"; done
+expect 2 "\-\-param: at most 16 variables" "$LH" optimize $MANY --param fluid.cd=1:2
 # a key of the file that the model leaves at its default (eel3d's fluid.gravity, 9.81) is a
 # variable as the others; a key that is not numbers says so
 EEL="$(dirname "$0")/../models/eel3d.json"
