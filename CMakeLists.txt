@@ -195,7 +195,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/viewer_html.c
     -DOUT=${CMAKE_BINARY_DIR}/viewer_html.c -DNAME=lh_viewer_html -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/app/viewer.html ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding app/viewer.html")
-add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cli_out.c app/cmd_swim.c app/cmd_accel.c
+add_executable(lighthill_cli app/lighthill.c app/cli.c app/cli_files.c app/cli_out.c app/cli_param.c app/cmd_swim.c app/cmd_accel.c
   app/cmd_bench.c app/cmd_model.c app/cmd_sweep.c app/sweep_lists.c app/exp_common.c
   app/cmd_midlines.c app/cmd_lateral.c app/cmd_thrust.c app/cmd_transient.c app/cmd_optimize.c app/accel_input.c
   app/cmd_view.c app/cmd_fit.c ${CMAKE_BINARY_DIR}/viewer_html.c)

@@ -8,7 +8,11 @@
 #include <time.h>
 
 #include "cli.h"
+#include "cli_param.h"
 #include "lighthill/fit.h"
+#ifdef LH_HAVE_MPI
+#include "lighthill/mpi.h"
+#endif
 
 static void fit_help(void) {
   printf(
@@ -22,6 +26,11 @@ static void fit_help(void) {
       "  --data FILE.csv   one row per measured run; a header line names the columns:\n"
       "                    freq_hz (Hz), amp_deg (degrees), waves, turn (the gait, required),\n"
       "                    duration_s (s, optional: the run's length, default --duration),\n"
+      "                    a 3-D model's pitch and roll laws (optional; docs/3d.md, Gaits):\n"
+      "                      pitch_amp_deg, pitch_offset_deg, pitch_phase_deg, roll_amp_deg,\n"
+      "                      roll_offset_deg, roll_phase_deg (degrees), pitch_waves,\n"
+      "                      roll_waves (waves), as --pitch-amp ... --roll-phase; refused for\n"
+      "                      a model without pitch (roll) motors\n"
       "                    one or more measured columns named as sweep's outputs:\n"
       "                      speed_mps (m/s), max_motor_torque_nm (N m), radius_m (m, a\n"
       "                      turning gait), power_motor_w (W), cost_of_transport (-)\n"
@@ -33,7 +42,9 @@ static void fit_help(void) {
       "                    (group.key or group.key[i], docs/model-format.md) in its SI unit,\n"
       "                    searched within [LO, HI] from the model's value, or from START\n"
       "                    with KEY=LO:HI@START; e.g. fluid.cd=0.5:4 (dimensionless);\n"
-      "                    repeatable (at most %d)\n\n"
+      "                    repeatable (at most %d)\n\n",
+      LH_FIT_MAXPAR);
+  printf(
       "run (every row's run; the gait's other values are the model's):\n"
       "  --model FILE      robot model file (default: the built-in AmphiBot III)\n"
       "  --duration S      simulated time of a row without duration_s, s (default 10)\n"
@@ -59,16 +70,42 @@ static void fit_help(void) {
       "                    matplotlib: the interpreter as lighthill animate's)\n"
       "  --quiet           no progress on stderr\n"
       "  --help            this text\n\n"
+      "Under mpirun or srun (a build with MPI) every evaluation's runs are shared by the ranks;\n"
+      "the result is that of one process, bit for bit (docs/mpi.md).\n"
       "Exit status: 0 converged and identifiable; 1 the fit did not converge, the values are\n"
       "not identifiable from these data (the result is still printed), a run failed, or this\n"
       "lighthill was built without cminpack; 2 bad usage or input (the CSV's line and column).\n",
-      LH_FIT_MAXPAR, LH_FIT_MAXSIMS);
+      LH_FIT_MAXSIMS);
 }
 
 /* ---- the CSV ------------------------------------------------------------------------------ */
 
-enum { COL_FREQ = 0, COL_AMP, COL_WAVES, COL_TURN, COL_DURATION, NGAITCOL };
-static const char* const GAITCOL[NGAITCOL] = {"freq_hz", "amp_deg", "waves", "turn", "duration_s"};
+/* the gait's columns: the planar law's, the run's length, and a 3-D model's pitch and roll laws
+ * (docs/3d.md, Gaits), named as swim --json's gait and the Python Gait's fields */
+enum {
+  COL_FREQ = 0,
+  COL_AMP,
+  COL_WAVES,
+  COL_TURN,
+  COL_DURATION,
+  COL_LAW0,
+  NGAITCOL = COL_LAW0 + 8
+};
+static const char* const GAITCOL[NGAITCOL] = {
+    "freq_hz",         "amp_deg",       "waves",       "turn",
+    "duration_s",      "pitch_amp_deg", "pitch_waves", "pitch_offset_deg",
+    "pitch_phase_deg", "roll_amp_deg",  "roll_waves",  "roll_offset_deg",
+    "roll_phase_deg"};
+#define LAWCOLS                                                                                    \
+  "pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg, roll_amp_deg, roll_waves, "      \
+  "roll_offset_deg, roll_phase_deg"
+
+/* The gait field of law column k (COL_LAW0..): pitch_amp, ..., roll_phase. */
+static double* law_field(lhGait* g, int k) {
+  double* f[8] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase,
+                  &g->roll_amp,  &g->roll_waves,  &g->roll_offset,  &g->roll_phase};
+  return f[k - COL_LAW0];
+}
 
 typedef struct {
   int ncol;
@@ -79,6 +116,7 @@ typedef struct {
   long nrow;
   int measured[LH_FIT_NQ]; /* the quantity has a column */
   int has_sigma[LH_FIT_NQ];
+  int has_gait[NGAITCOL]; /* the gait column is given */
 } fitData;
 
 /* The next field of line s (up to ',' or the end), blanks trimmed: its text in f[0..*n). */
@@ -104,8 +142,8 @@ static int parse_number(const char* f, size_t n, double* v) {
 }
 
 /* Parse text (the file path for messages). 0 ok; CLI_EXIT_USAGE with the message printed. */
-static int parse_csv(const char* cmd, const char* path, char* text, const lhGait* base,
-                     fitData* D) {
+static int parse_csv(const char* cmd, const char* path, char* text, const lhModel* m,
+                     const lhGait* base, fitData* D) {
   memset(D, 0, sizeof(*D));
   long lineno = 0;
   int have_header = 0;
@@ -158,8 +196,9 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
         if (!found) {
           cli_error(cmd,
                     "%s: line %ld: column %d '%s': unknown column (gait: freq_hz, amp_deg, waves, "
-                    "turn, duration_s; measured: speed_mps, max_motor_torque_nm, radius_m, "
-                    "power_motor_w, cost_of_transport; sigma_<measured>)",
+                    "turn, duration_s; a 3-D model's: " LAWCOLS "; measured: speed_mps, "
+                    "max_motor_torque_nm, radius_m, power_motor_w, cost_of_transport; "
+                    "sigma_<measured>)",
                     path, lineno, c + 1, name);
           return CLI_EXIT_USAGE;
         }
@@ -167,6 +206,24 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
           cli_error(cmd, "%s: line %ld: column %d '%s' is given twice", path, lineno, c + 1, name);
           return CLI_EXIT_USAGE;
         }
+        if (D->kind[c] == 0 && D->which[c] >= COL_LAW0) {
+          /* a pitch or roll law: only for a model with such motors (lh_gait_model_check) */
+          lhGait probe = *base;
+          for (int k = COL_LAW0; k < NGAITCOL; k++) *law_field(&probe, k) = 0;
+          *law_field(&probe, D->which[c]) = 1;
+          char why[LH_ERRLEN];
+          if (lh_gait_model_check(m, &probe, why, sizeof(why))) {
+            const int pitch = D->which[c] < COL_LAW0 + 4;
+            cli_error(cmd,
+                      "%s: line %ld: column %d '%s': a %s law, but the model %s has no %s motor "
+                      "(no joint axis along %s; docs/3d.md): the column is for a 3-D model such "
+                      "as models/eel3d.json",
+                      path, lineno, c + 1, name, pitch ? "pitch" : "roll", m->name,
+                      pitch ? "pitch" : "roll", pitch ? "y" : "x");
+            return CLI_EXIT_USAGE;
+          }
+        }
+        if (D->kind[c] == 0) D->has_gait[D->which[c]] = 1;
         D->ncol++;
         if (!q) break;
       }
@@ -243,13 +300,17 @@ static int parse_csv(const char* cmd, const char* path, char* text, const lhGait
         case COL_TURN:
           r->gait.turn = v;
           break;
-        default:
+        case COL_DURATION:
           if (!(v > 0)) {
             cli_error(cmd, "%s: line %ld: column %d (duration_s): %g s must be > 0", path, lineno,
                       c + 1, v);
             return CLI_EXIT_USAGE;
           }
           r->duration = v;
+          break;
+        default: /* a pitch or roll law: degrees but for the number of waves, as --pitch-amp */
+          *law_field(&r->gait, D->which[c]) =
+              (D->which[c] - COL_LAW0) % 4 == 1 ? v : v * M_PI / 180.0;
         }
       } else if (D->kind[c] == 1) {
         r->value[D->which[c]] = v;
@@ -313,15 +374,14 @@ static int fit_progress(void* user, long sims, double chi2) {
   return 0;
 }
 
-int cmd_fit(int argc, char** argv) {
+/* The MPI job (docs/mpi.md): one rank, or rank 0 of size ranks. */
+typedef struct {
+  int size;
+  int served; /* rank 0 called lh_fit_mpi (else the other ranks are released at the end) */
+} fitMpi;
+
+static int fit_main(int argc, char** argv, fitMpi* mp) {
   const char* cmd = "fit";
-  if (cli_mpi_launched() > 1) { /* every rank would run the whole fit and write its outputs */
-    cli_error(cmd,
-              "started as one of %ld MPI ranks: fit does not share its runs over MPI ranks; "
-              "run it without mpirun (it uses every core of one machine)",
-              cli_mpi_launched());
-    return CLI_EXIT_USAGE;
-  }
   cliSim s;
   cli_sim_init(&s);
   lhFitProblem p = lh_fit_problem_default();
@@ -334,29 +394,22 @@ int cmd_fit(int argc, char** argv) {
     if (!strcmp(a, "--param")) { /* repeatable */
       const char* v = cli_value(cmd, argc, argv, &i);
       if (!v) return CLI_EXIT_USAGE;
-      const char* eq = strchr(v, '=');
-      if (!eq || eq == v || (size_t)(eq - v) >= LH_FIT_KEYLEN) {
-        cli_error(cmd, "--param: '%s' is not KEY=LO:HI (a model-file key, e.g. fluid.cd=0.5:4)", v);
+      lhFitParam* pv = &p.par[p.npar < LH_FIT_MAXPAR ? p.npar : 0];
+      const char* range;
+      if (cli_param_key(cmd, v, "fluid.cd=0.5:4", p.npar, LH_FIT_MAXPAR, "values", pv->key,
+                        sizeof(pv->key), &range))
         return CLI_EXIT_USAGE;
-      }
-      if (p.npar == LH_FIT_MAXPAR) {
-        cli_error(cmd, "--param: at most %d values", LH_FIT_MAXPAR);
-        return CLI_EXIT_USAGE;
-      }
-      lhFitParam* pv = &p.par[p.npar];
-      memset(pv->key, 0, sizeof(pv->key));
-      memcpy(pv->key, v, (size_t)(eq - v));
       pv->x0 = NAN;
       char rng[160], lo[64], hi[64], opt[LH_FIT_KEYLEN + 16];
       snprintf(opt, sizeof(opt), "--param %s", pv->key);
-      snprintf(rng, sizeof(rng), "%s", eq + 1);
+      snprintf(rng, sizeof(rng), "%s", range);
       char* at = strchr(rng, '@'); /* LO:HI@START */
       if (at) *at = 0;
       const char* colon = strchr(rng, ':');
-      if (strlen(eq + 1) >= sizeof(rng) || !colon || colon == rng || !colon[1] ||
+      if (strlen(range) >= sizeof(rng) || !colon || colon == rng || !colon[1] ||
           strchr(colon + 1, ':') || (size_t)(colon - rng) >= sizeof(lo) ||
           strlen(colon + 1) >= sizeof(hi) || (at && !at[1])) {
-        cli_error(cmd, "%s: '%s' is not a range LO:HI or LO:HI@START", opt, eq + 1);
+        cli_error(cmd, "%s: '%s' is not a range LO:HI or LO:HI@START", opt, range);
         return CLI_EXIT_USAGE;
       }
       snprintf(lo, sizeof(lo), "%.*s", (int)(colon - rng), rng);
@@ -365,18 +418,15 @@ int cmd_fit(int argc, char** argv) {
           (at && !cli_double(cmd, opt, at + 1, &pv->x0)))
         return CLI_EXIT_USAGE;
       if (!(pv->lo < pv->hi)) {
-        cli_error(cmd, "%s: the range %s needs LO < HI", opt, eq + 1);
+        cli_error(cmd, "%s: the range %s needs LO < HI", opt, range);
         return CLI_EXIT_USAGE;
       }
       if (at && !(pv->x0 >= pv->lo && pv->x0 <= pv->hi)) {
         cli_error(cmd, "%s: the start %g is outside [%g, %g]", opt, pv->x0, pv->lo, pv->hi);
         return CLI_EXIT_USAGE;
       }
-      for (int k = 0; k < p.npar; k++)
-        if (!strcmp(p.par[k].key, pv->key)) {
-          cli_error(cmd, "--param: %s is given twice", pv->key);
-          return CLI_EXIT_USAGE;
-        }
+      if (cli_param_twice(cmd, pv->key, p.par[0].key, sizeof(p.par[0]), p.npar))
+        return CLI_EXIT_USAGE;
       p.npar++;
       continue;
     }
@@ -484,7 +534,7 @@ int cmd_fit(int argc, char** argv) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
-  if ((rc = parse_csv(cmd, data, text, &base, &D))) goto done;
+  if ((rc = parse_csv(cmd, data, text, m, &base, &D))) goto done;
   p.nrow = D.nrow;
   p.rows = D.rows;
   p.run = cli_run_opts(&s);
@@ -515,7 +565,14 @@ int cmd_fit(int argc, char** argv) {
   fitProgress pg = {!quiet && cli_progress_enabled(), now_s(), now_s(),
                     max_sims ? max_sims : 100L * (p.npar + 1) * D.nrow};
   lhFitResult res;
-  const int st = lh_fit(m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
+  int st;
+#ifdef LH_HAVE_MPI
+  if (mp->size > 1) {
+    mp->served = 1;
+    st = lh_fit_mpi(MPI_COMM_WORLD, m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
+  } else
+#endif
+    st = lh_fit(m, &p, fit_progress, &pg, &res, fitted, err, sizeof(err));
   if (pg.progress) fprintf(stderr, "\r%78s\r", "");
   const double wall = now_s() - pg.t0;
   if (st) {
@@ -528,6 +585,8 @@ int cmd_fit(int argc, char** argv) {
     cliOut fo;
     if ((rc = cli_out_open(cmd, &fo, out_res))) goto done;
     fprintf(fo.f, "line,freq_hz,amp_deg,waves,turn,duration_s");
+    for (int k = COL_LAW0; k < NGAITCOL; k++)
+      if (D.has_gait[k]) fprintf(fo.f, ",%s", GAITCOL[k]);
     for (int q = 0; q < LH_FIT_NQ; q++)
       if (D.measured[q]) {
         const char* qn = lh_fit_quantity_name(q);
@@ -539,6 +598,14 @@ int cmd_fit(int argc, char** argv) {
       fprintf(fo.f, "%ld,%.17g,%.17g,%.17g,%.17g,%.17g", D.line[i], r->gait.freq,
               r->gait.amp * 180.0 / M_PI, r->gait.waves, r->gait.turn,
               r->duration > 0 ? r->duration : p.run.duration);
+      for (int k = COL_LAW0; k < NGAITCOL; k++)
+        if (D.has_gait[k]) {
+          const double v = *law_field((lhGait*)&r->gait, k);
+          if ((k - COL_LAW0) % 4 == 1)
+            fprintf(fo.f, ",%.17g", v);
+          else /* degrees as given (15, not 14.999999999999998), as swim --json's */
+            fprintf(fo.f, ",%.15g", v * 180.0 / M_PI);
+        }
       for (int q = 0; q < LH_FIT_NQ; q++)
         if (D.measured[q]) {
           const double sg = res.weighted ? r->sigma[q] : 1.0;
@@ -628,8 +695,10 @@ int cmd_fit(int argc, char** argv) {
   }
   if (!json) {
     printf("lighthill fit: %d value%s to %ld measurements of %ld rows; %ld simulations "
-           "(%d evaluations, %d Jacobians) in %.2f s\n",
+           "(%d evaluations, %d Jacobians) in %.2f s",
            n, n > 1 ? "s" : "", res.nres, D.nrow, res.sims, res.evaluations, res.jacobians, wall);
+    if (mp->size > 1) printf(" on %d MPI ranks", mp->size);
+    printf("\n");
     printf("  %s\n", res.info_text);
     for (int k = 0; k < n; k++)
       printf("  %-24s = %-14.9g +- %-10.3g (start %.6g, bounds %g:%g)%s\n", p.par[k].key, res.x[k],
@@ -673,4 +742,43 @@ done:
   free(text);
   free(m);
   return rc;
+}
+
+int cmd_fit(int argc, char** argv) {
+  fitMpi mp = {1, 0};
+  const long launched = cli_mpi_launched();
+#ifdef LH_HAVE_MPI
+  if (launched) {
+    int provided, rank = 0;
+    int inited; /* (by main, when started as one of several ranks) */
+    MPI_Initialized(&inited);
+    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    int rc;
+    if (mp.size > 1 && rank > 0) { /* a worker: the problem comes from rank 0, which prints */
+      char err[LH_ERRLEN];
+      int st = lh_fit_mpi(MPI_COMM_WORLD, NULL, NULL, NULL, NULL, NULL, NULL, err, sizeof(err));
+      if (st == LH_ERR_NOMEM) fprintf(stderr, "lighthill fit: %s\n", err);
+      /* (LH_ERR_STOPPED, LH_ERR_ARG: rank 0 had nothing to run, or says why; a failed run:
+       * rank 0 says which) */
+      rc = st == LH_ERR_NOMEM ? CLI_EXIT_FAIL : 0;
+    } else {
+      rc = fit_main(argc, argv, &mp);
+      if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
+    }
+    if (!inited) MPI_Finalize();
+    return rc;
+  }
+#else
+  if (launched > 1) { /* every rank would run the whole fit and write its outputs */
+    cli_error("fit",
+              "started as one of %ld MPI ranks, but this lighthill was built without MPI (every "
+              "rank would run the whole fit): run it without mpirun, or rebuild it with MPI "
+              "(docs/mpi.md)",
+              launched);
+    return CLI_EXIT_USAGE;
+  }
+#endif
+  return fit_main(argc, argv, &mp);
 }
