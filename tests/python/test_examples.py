@@ -48,3 +48,19 @@ def test_steer_path(tmp_path):
     first = out.strip().splitlines()[0]
     assert first.startswith("finished after"), out
     assert float(first.split("max ")[1].split()[0]) < 0.5  # never far from the path
+
+
+def test_learn_goto(tmp_path):
+    """The evolution strategy on the vector environment improves theta's return on its fixed
+    targets over the first generation, and writes the learning curve and the animation."""
+    pytest.importorskip("matplotlib")
+    Image = pytest.importorskip("PIL.Image")
+    png, gif = tmp_path / "curve.png", tmp_path / "goto.gif"
+    out = run("learn_goto.py", str(png), str(gif))
+    line = [s for s in out.splitlines() if s.startswith("first generation")][0]
+    first = float(line.split("return ")[1].split(";")[0])
+    last = float(line.split(": ")[-1].split()[0])
+    assert last > first + 1.0, out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
+    im = Image.open(gif)
+    assert im.format == "GIF" and im.n_frames > 10
