@@ -21,6 +21,7 @@ from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult
                    LateralResult, Model, OptimizeResult, Result, Simulation, SweepResult,
                    SwimResult, accel, accel3d, fit, lateral, optimize, record, swim, sweep,
                    thrust_cycle)
+from ._recording import RecordingResult, load_recording
 
 del _numpy
 
@@ -42,5 +43,5 @@ LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
            "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
            "SweepResult", "SwimResult", "LateralResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
-           "record", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
+           "record", "RecordingResult", "load_recording", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
            "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D", "SwimEnv", "VectorSwimEnv"]

@@ -1836,13 +1836,14 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
            atol=None):
     """Swim from rest (as swim) and record the midline and the thrust components fps times a
     simulated second, and every completed period (lh_record): frame k is the sample nearest
-    t = k / fps. Returns a Result with the fields of the recording JSON that `lighthill view`
-    embeds (docs/file-formats.md, Recordings), arrays as numpy: t (n,) s; x, y (n, vertices) m,
+    t = k / fps. Returns a RecordingResult (a Result) with the fields of the recording JSON
+    that `lighthill view` embeds (docs/file-formats.md, Recordings), arrays as numpy: t (n,) s; x, y (n, vertices) m,
     the midline head to tail tip, earth frame; thrust (n, 4, 2) N, the earth-frame reactive body,
     caudal, lateral drag and axial drag forces; periods, a list of {k, t_end, speed}; speed (m/s,
     NaN without a full period), model, body_length (m), gait (a dict as in the JSON), dt,
     duration, t_end, interval (s), fps, frames, vertices, status. lighthill.animate.render draws
-    it. GaitError for a bad gait, dt or fps (1 / fps must be >= dt); DivergedError."""
+    it; its save(path) writes the recording JSON (lighthill.load_recording reads it back).
+    GaitError for a bad gait, dt or fps (1 / fps must be >= dt); DivergedError."""
     model = _model_arg(model)
     gait = _gait_arg(model, gait)
     o = _run_opts(duration, dt, 0.0, integrator, rtol, atol)
@@ -1879,7 +1880,8 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
     res = r.res
     full = res.periods >= 1 and math.isfinite(res.speed)
     kept = min(rec.nperiods, pcap)
-    return Result(
+    from ._recording import RecordingResult
+    return RecordingResult(
         format="lighthill recording", version=1, model=model.name,
         body_length=float(model.total_length),
         gait={"freq_hz": g.freq, "amp_deg": g.amp * 180.0 / math.pi, "waves": g.waves,
