@@ -34,6 +34,17 @@ if(LH_MUJOCO_INCLUDE_DIR AND LH_MUJOCO_LIBRARY)
   target_include_directories(test_mujoco3d PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
   target_link_libraries(test_mujoco3d PRIVATE lighthill_static ${LH_MUJOCO_LIBRARY} m)
   add_test(NAME mujoco3d COMMAND test_mujoco3d)
+  # MuJoCo's side of bench/swimmer_vs_mujoco.py (docs/envs.md): a program, not a test; the test
+  # runs it once briefly (the swimmer swims, nothing diverges)
+  add_executable(bench_mujoco_swimmer ${CMAKE_SOURCE_DIR}/bench/mujoco_swimmer.c)
+  target_include_directories(bench_mujoco_swimmer PRIVATE ${LH_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(bench_mujoco_swimmer PRIVATE ${LH_MUJOCO_LIBRARY} m)
+  set_target_properties(bench_mujoco_swimmer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+    ${CMAKE_BINARY_DIR})
+  add_test(NAME bench_mujoco_swimmer COMMAND bench_mujoco_swimmer
+    ${CMAKE_SOURCE_DIR}/bench/mujoco_swimmer3.xml --duration 5 --repeat 1)
+  set_tests_properties(bench_mujoco_swimmer PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"mujoco\": \"2[.].*\"steps\": 500,")
 elseif(LH_REQUIRE_MUJOCO)
   message(FATAL_ERROR "MuJoCo (Debian libmujoco-dev) not found: it is the independent check of the "
     "rigid-body dynamics. Install it, or configure with -DLH_REQUIRE_MUJOCO=OFF to skip that test.")
