@@ -12,7 +12,9 @@ pairs theta +- sigma eps) on the same `--episodes` random targets (common random
 seeds depend on the generation and the episode, not on the candidate), ranks their returns
 (centred ranks), and moves theta with Adam along the estimated gradient. The same batch also
 runs the current theta on `--eval` fixed targets (seeds 10000...): the curve's "theta" line, the
-return the test compares with its first generation.
+return the test compares with its first generation. The robots are split over `--workers`
+processes (default 2: two cores), each with its own VectorSwimEnv; the result does not depend
+on the split.
 
     python3 examples/python/learn_goto.py                  # learn_goto.png, learn_goto.gif
     python3 examples/python/learn_goto.py --quick OUT.png OUT.gif
@@ -75,11 +77,54 @@ def make_env(n, a):
                          episode_steps=int(round(a.episode_s / (a.frame_skip * 5e-4))))
 
 
+_WORKER = {}
+
+
+def _worker_init(n, a):
+    _WORKER["env"] = make_env(n, a)
+
+
+def _worker_run(job):
+    return episodes(_WORKER["env"], *job)
+
+
+class Runner:
+    """The robots of a generation in one vector environment, or split over `workers` processes
+    (each its own VectorSwimEnv of a share of the robots; each robot's episode is the same
+    wherever it runs)."""
+
+    def __init__(self, n, a):
+        self.n, self.workers = n, max(1, min(a.workers, n))
+        if self.workers == 1:
+            self.env = make_env(n, a)
+            return
+        import multiprocessing as mp
+        self.cuts = np.linspace(0, n, self.workers + 1).astype(int)
+        sizes = np.diff(self.cuts)
+        assert len(set(sizes)) <= 2
+        # one pool per share size (shares differ by at most one robot)
+        self.pools = [mp.get_context("fork").Pool(1, _worker_init, (int(k), a)) for k in sizes]
+
+    def __call__(self, thetas, seeds):
+        if self.workers == 1:
+            return episodes(self.env, thetas, seeds)
+        c = self.cuts
+        jobs = [p.apply_async(_worker_run, ((thetas[c[i]:c[i + 1]], seeds[c[i]:c[i + 1]]),))
+                for i, p in enumerate(self.pools)]
+        parts = [j.get() for j in jobs]
+        return (np.concatenate([r for r, _ in parts]), np.concatenate([s for _, s in parts]))
+
+    def close(self):
+        for p in getattr(self, "pools", []):
+            p.close()
+            p.join()
+
+
 def train(a):
     rng = np.random.default_rng(a.seed)
     half = a.pop // 2
     n = a.pop * a.episodes + a.eval
-    env = make_env(n, a)
+    run = Runner(n, a)
     theta = np.zeros(NFEAT * NACT)  # the middle of every gait range, no turn
     m, v = np.zeros_like(theta), np.zeros_like(theta)  # Adam's moments
     curve = []
@@ -92,14 +137,14 @@ def train(a):
                                  np.tile(theta, (a.eval, 1))])
         ep_seeds = [a.seed * 1000003 + gen * a.episodes + k for k in range(a.episodes)]
         seeds = ep_seeds * a.pop + [EVAL_SEED + k for k in range(a.eval)]
-        ret, reached = episodes(env, thetas, seeds)
+        ret, reached = run(thetas, seeds)
         fit = ret[:a.pop * a.episodes].reshape(a.pop, a.episodes).mean(axis=1)
         ev = ret[a.pop * a.episodes:]
         curve.append((gen, fit.mean(), fit.max(), ev.mean(),
                       reached[a.pop * a.episodes:].mean()))
         print("gen %3d  population mean %7.3f  best %7.3f  theta %7.3f  reached %3.0f%%  "
-              "(%.0f s CPU)" % (gen, fit.mean(), fit.max(), ev.mean(), 100 * curve[-1][4],
-                               time.process_time() - t0), flush=True)
+              "(%.0f s)" % (gen, fit.mean(), fit.max(), ev.mean(), 100 * curve[-1][4],
+                               time.time() - w0), flush=True)
         rk = centred_ranks(fit)
         g = (rk[:half] - rk[half:]) @ eps / (a.pop * a.sigma)  # ascent direction
         b1, b2 = 0.9, 0.999
@@ -107,12 +152,15 @@ def train(a):
         v = b2 * v + (1 - b2) * g * g
         mh, vh = m / (1 - b1 ** (gen + 1)), v / (1 - b2 ** (gen + 1))
         theta = theta + a.lr * mh / (np.sqrt(vh) + 1e-8)
+    run.close()
     # the final theta on the fixed targets
     env_ev = make_env(a.eval, a)
     ev, reached = episodes(env_ev, np.tile(theta, (a.eval, 1)),
                            [EVAL_SEED + k for k in range(a.eval)])
     curve.append((a.generations, np.nan, np.nan, ev.mean(), reached.mean()))
     cpu, wall = time.process_time() - t0, time.time() - w0
+    if a.workers > 1:  # the workers' CPU time too (they have ended: children's times)
+        cpu += sum(os.times()[2:4])
     return theta, np.array(curve), cpu, wall
 
 
@@ -173,6 +221,8 @@ def main():
                     help="RK4 steps of 5e-4 s per action (200: 10 actions a second)")
     ap.add_argument("--episode-s", type=float, default=8.0, help="episode length, s")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2,
+                    help="processes stepping the robots (default 2: two cores)")
     ap.add_argument("--quick", action="store_true",
                     help="a few generations of a small population (the test, ~10 s)")
     a = ap.parse_args()
@@ -180,6 +230,8 @@ def main():
         a.generations, a.pop, a.episodes, a.eval, a.episode_s = 4, 8, 1, 2, 6.0
     if a.pop < 2 or a.pop % 2:
         ap.error("--pop: an even number >= 2")
+    if a.workers < 1:
+        ap.error("--workers: at least 1")
     theta, curve, cpu, wall = train(a)
     print("first generation: theta's return %.3f; after %d generations: %.3f (reached %.0f%%)"
           % (curve[0, 3], a.generations, curve[-1, 3], 100 * curve[-1, 4]))
