@@ -7,8 +7,6 @@ import json
 import math
 import os
 
-import numpy as np
-
 from ._api import Result
 
 # the keys of lighthill.record's result (z: a 3-D model only), their kinds

@@ -25,7 +25,8 @@ def test_swimmer_vs_mujoco_quick():
     assert p.returncode == 0, p.stdout + p.stderr
     rows = [ln.split("|")[1:-1] for ln in p.stdout.splitlines() if ln.startswith("| ")]
     names = [r[0].strip() for r in rows[1:]]
-    want = ["lighthill swimmer3, bare Simulation.step(0.0005, 40)", "lighthill AmphiBot III dt 5e-3, VectorSwimEnv(4)", "lighthill swimmer3, SwimEnv",
+    want = ["lighthill swimmer3, bare Simulation.step(0.0005, 40)",
+            "lighthill AmphiBot III dt 5e-3, VectorSwimEnv(4)", "lighthill swimmer3, SwimEnv",
             "lighthill swimmer3, VectorSwimEnv(1)", "lighthill swimmer3, VectorSwimEnv(4)",
             "lighthill AmphiBot III, VectorSwimEnv(4)"]
     assert all(w in names for w in want), names
