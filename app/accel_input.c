@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "lighthill/io.h"
@@ -62,6 +63,11 @@ static int get_array_or_null(const cJSON* obj, const char* key, int len, double*
   return 0;
 }
 
+void accel_input_free(accelInput* in) {
+  free(in->mem);
+  in->mem = NULL;
+}
+
 int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accelInput* in,
                 char* err, size_t errlen) {
   return accel_parse3(text, len, njnt, hydro_default, 0, in, err, errlen);
@@ -73,7 +79,15 @@ int accel_parse3(const char* text, size_t len, int njnt, int hydro_default, int 
   in->quat0[0] = 1;
   in->hydro = hydro_default;
   if (err && errlen) err[0] = 0;
-  if (njnt < 1 || njnt > LH_MAXJNT) return bad(err, errlen, "bad joint count %d", njnt);
+  if (njnt < 1) return bad(err, errlen, "bad joint count %d", njnt);
+  {
+    const size_t n = (size_t)njnt;
+    char* p = calloc(1, 4 * n * sizeof(double) + 2 * n * sizeof(int));
+    if (!p) return bad(err, errlen, "out of memory (%d joints)", njnt);
+    in->mem = p;
+    in->r = (double*)p, in->rdot = in->r + n, in->tau = in->rdot + n, in->rddot = in->tau + n;
+    in->imposed = (int*)(in->rddot + n), in->tau_given = in->imposed + n;
+  }
   if (len > ACCEL_MAXBYTES)
     return bad(err, errlen, "%zu bytes is larger than the limit of %zu bytes (64 MiB)", len,
                ACCEL_MAXBYTES);
@@ -114,7 +128,7 @@ int accel_parse3(const char* text, size_t len, int njnt, int hydro_default, int 
   if (!has_rddot) { /* forward dynamics: every torque a number */
     if (get_array(root, "tau", njnt, in->tau, err, errlen)) goto done;
   } else {
-    int tg[LH_MAXJNT];
+    int* tg = in->tau_given;
     if (get_array_or_null(root, "tau", njnt, in->tau, tg, err, errlen) ||
         get_array_or_null(root, "rddot", njnt, in->rddot, in->imposed, err, errlen))
       goto done;

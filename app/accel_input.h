@@ -11,9 +11,12 @@
 #define ACCEL_MAXBYTES ((size_t)64 << 20) /* the largest input: exactly 64 MiB */
 
 typedef struct {
-  double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
-  double rddot[LH_MAXJNT]; /* the imposed accelerations (where imposed) */
-  int imposed[LH_MAXJNT];  /* 1: joint j's rddot given ("rddot"[j] a number, "tau"[j] null) */
+  /* [njnt] each, in one allocation made by accel_parse (accel_input_free) */
+  double *r, *rdot, *tau, eta0[6];
+  double* rddot;  /* the imposed accelerations (where imposed) */
+  int* imposed;   /* 1: joint j's rddot given ("rddot"[j] a number, "tau"[j] null) */
+  int* tau_given; /* scratch: "tau"[j] a number */
+  void* mem;
   double quat0[4]; /* head orientation (w, x, y, z), 3-D models; (1, 0, 0, 0) if not given */
   int hydro_given; /* the "hydro" key was there */
   int hydro;       /* LH_HYDRO_* flags: hydro_default with "hydro" applied */
@@ -32,5 +35,8 @@ int accel_parse(const char* text, size_t len, int njnt, int hydro_default, accel
  * orientation, which sets the direction of gravity; a planar model refuses quat0. */
 int accel_parse3(const char* text, size_t len, int njnt, int hydro_default, int dim3,
                  accelInput* in, char* err, size_t errlen);
+
+/* Release what accel_parse allocated in in (after a failed parse too; in zeroed is fine). */
+void accel_input_free(accelInput* in);
 
 #endif

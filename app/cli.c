@@ -99,16 +99,20 @@ int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, con
   return 1;
 }
 
-int cli_load_model(const char* cmd, const char* path, lhModel* m) {
+int cli_load_model(const char* cmd, const char* path, lhModel** m) {
+  *m = NULL;
   if (!path) {
-    lh_model_amphibot3(m);
+    if (!(*m = lh_model_amphibot3())) {
+      cli_error(cmd, "out of memory");
+      return -1;
+    }
     return 0;
   }
   char err[LH_ERRLEN], file[CLI_PATHMAX];
   /* a name of a shipped model, or a file; no output may overwrite it */
   if (cli_model_find(cmd, path, file, sizeof(file)) || cli_input_add(cmd, "--model", file))
     return -1;
-  int st = lh_model_load_file(m, file, err, sizeof(err));
+  int st = lh_model_load_file(file, m, err, sizeof(err));
   if (st) {
     cli_error(cmd, "--model: %s", err);
     return -1;
@@ -692,8 +696,9 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   return 0;
 }
 
-int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g) {
-  if (cli_load_model(cmd, s->model_path, m)) return -1;
+int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
+  if (cli_load_model(cmd, s->model_path, mp)) return -1;
+  lhModel* m = *mp;
   char err[LH_ERRLEN];
   if (s->hydro_off && lh_model_set_hydro(m, m->hydro & ~s->hydro_off, err, sizeof(err))) {
     cli_error(cmd, "%s", err);

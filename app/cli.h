@@ -32,8 +32,9 @@ const char* cli_value(const char* cmd, int argc, char** argv, int* i);
  * message); prints the error and returns 0 otherwise. */
 int cli_value_min(const char* cmd, int argc, char** argv, int* i, double lo, const char* unit,
                   double* out);
-/* Load path (or the built-in AmphiBot III when path is NULL); prints the error. 0 on success. */
-int cli_load_model(const char* cmd, const char* path, lhModel* m);
+/* Load path (or the built-in AmphiBot III when path is NULL) into a new *m (the caller
+ * lh_model_free's it, also on failure); prints the error. 0 on success. */
+int cli_load_model(const char* cmd, const char* path, lhModel** m);
 
 /* Longest output path accepted (bytes, with the NUL). */
 #define CLI_PATHMAX 4096
@@ -173,8 +174,9 @@ int cli_lib_check(const char* cmd, int st, const char* err);
 void cli_sim_init(cliSim* s);
 /* If argv[*i] is a shared option, consume it (and its value): 1; not one: 0; bad value: -1. */
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s);
-/* Load the model, apply the hydro switches, build the gait, check dt/duration. 0 ok. */
-int cli_sim_finish(const char* cmd, cliSim* s, lhModel* m, lhGait* g);
+/* Load the model into a new *m (the caller frees it, also on failure), apply the hydro switches,
+ * build the gait, check dt/duration. 0 ok. */
+int cli_sim_finish(const char* cmd, cliSim* s, lhModel** m, lhGait* g);
 /* The run options of s: duration, dt, integrator and tolerances (no callbacks). */
 lhRunOpts cli_run_opts(const cliSim* s);
 /* The help text of the shared options. */

@@ -82,16 +82,19 @@ int cmd_accel(int argc, char** argv) {
       return CLI_EXIT_USAGE;
     }
   }
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
+  lhModel* m = NULL;
+  lhData* d = NULL;
   char* text = NULL;
+  double* outs = NULL; /* rddot and tau, n each */
+  accelInput in;
+  memset(&in, 0, sizeof(in));
   int rc = CLI_EXIT_USAGE;
-  if (!m || !d) {
+  if (cli_load_model(cmd, model_path, &m)) goto done;
+  if (!(d = lh_data_new(m))) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  if (cli_load_model(cmd, model_path, m)) goto done;
   size_t len = 0;
   struct stat sb; /* a directory is bad input (exit 2), not a failed read */
   if (fstat(fileno(stdin), &sb) == 0 && S_ISDIR(sb.st_mode)) {
@@ -110,7 +113,6 @@ int cmd_accel(int argc, char** argv) {
   }
   const int n = m->njnt;
   char err[LH_ERRLEN];
-  accelInput in;
   const int dim3 = lh_model_is_3d(m);
   if (accel_parse3(text, len, n, m->hydro, dim3, &in, err, sizeof(err))) {
     cli_error(cmd, "%s", err);
@@ -120,7 +122,12 @@ int cmd_accel(int argc, char** argv) {
     cli_error(cmd, "%s", err);
     goto done;
   }
-  double eta0_dot[6], rddot[LH_MAXJNT], tau[LH_MAXJNT];
+  if (!(outs = malloc(2 * sizeof(double) * (size_t)n))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  double eta0_dot[6], *rddot = outs, *tau = outs + n;
   for (int k = 0; k < n; k++) tau[k] = in.tau[k], rddot[k] = in.rddot[k];
   int any_imposed = 0;
   for (int k = 0; k < n; k++) any_imposed |= in.imposed[k];
@@ -157,7 +164,9 @@ int cmd_accel(int argc, char** argv) {
   rc = 0;
 done:
   free(text);
-  free(m);
-  free(d);
+  free(outs);
+  accel_input_free(&in);
+  lh_model_free(m);
+  lh_data_free(d);
   return rc;
 }

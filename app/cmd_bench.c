@@ -233,14 +233,20 @@ int cmd_bench(int argc, char** argv) {
     cli_error(cmd, "--servo ideal: the benchmark times the PD pipeline (the paper's) only");
     return CLI_EXIT_USAGE;
   }
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  if (!m || !d) return CLI_EXIT_FAIL;
+  lhModel* m = NULL;
   lhGait g;
-  if (cli_sim_finish(cmd, &s, m, &g)) {
-    free(m);
-    free(d);
+  if (cli_sim_finish(cmd, &s, &m, &g)) {
+    lh_model_free(m);
     return CLI_EXIT_USAGE;
+  }
+  lhData* d = lh_data_new(m);
+  double* qbuf = malloc(2 * sizeof(double) * (size_t)lh_state_size(m));
+  if (!d || !qbuf) {
+    cli_error(cmd, "out of memory");
+    lh_model_free(m);
+    lh_data_free(d);
+    free(qbuf);
+    return CLI_EXIT_FAIL;
   }
   const long nsteps = (long)floor(s.duration / s.dt + 1e-9);
   double best_step = INFINITY, best_run = INFINITY, best_eval = INFINITY;
@@ -250,8 +256,8 @@ int cmd_bench(int argc, char** argv) {
     /* right-hand side evaluations at a state along a run */
     lh_data_reset(m, d, &g);
     for (int k = 0; k < 200; k++) lh_step(m, d, s.dt);
-    double qdot[LH_MAXSTATE], q[LH_MAXSTATE];
-    memcpy(q, d->q, sizeof(q));
+    double *qdot = qbuf, *q = qbuf + lh_state_size(m);
+    memcpy(q, d->q, sizeof(double) * (size_t)lh_state_size(m));
     double t0 = now();
     for (long k = 0; k < nevals; k++) lh_forward(m, d, d->time, q, qdot);
     best_eval = fmin(best_eval, now() - t0);
@@ -351,8 +357,9 @@ int cmd_bench(int argc, char** argv) {
   if (rtf_mj > 0) mjwhy[0] = 0;
   if (mjxml && bad_model) { /* the file given could not be used: bad input */
     cli_error(cmd, "--mujoco-model: %s", mjwhy);
-    free(m);
-    free(d);
+    lh_model_free(m);
+    lh_data_free(d);
+    free(qbuf);
     return CLI_EXIT_USAGE;
   }
 
@@ -423,7 +430,8 @@ int cmd_bench(int argc, char** argv) {
     else
       printf("  MuJoCo                 not measured: %s\n", mjwhy);
   }
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
+  free(qbuf);
   return rc;
 }

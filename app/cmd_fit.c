@@ -455,19 +455,15 @@ int cmd_fit(int argc, char** argv) {
     }
   }
   if (cli_input_add(cmd, "--data", data)) return CLI_EXIT_USAGE;
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   double* fitted = NULL;
   char* text = NULL;
   cJSON* root = NULL;
   fitData D;
   memset(&D, 0, sizeof(D));
   int rc = 0;
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
   lhGait base;
-  if (cli_sim_finish(cmd, &s, m, &base)) {
+  if (cli_sim_finish(cmd, &s, &m, &base)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -671,6 +667,6 @@ done:
   free(D.line);
   free(fitted);
   free(text);
-  free(m);
+  lh_model_free(m);
   return rc;
 }

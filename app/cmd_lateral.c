@@ -33,25 +33,35 @@ int cmd_lateral(int argc, char** argv) {
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE, &e, lateral_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
+  lhModel* m = NULL;
+  lhData* d = NULL;
+  double* lat_mem = NULL; /* lhLateral's five arrays */
   int rc = 0;
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m || !d) {
+  double dur;
+  if ((rc = exp_setup(cmd, &e, &m, &g, &c, 0, e.cycle, &dur))) goto done;
+  if (!(d = lh_data_new(m))) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  double dur;
-  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
   char cerr[LH_ERRLEN];
   if (cli_lib_check(cmd, lh_cycle_check(m, &g, e.s.dt, e.cycle, cerr, sizeof(cerr)), cerr)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
   lhLateral lat;
+  memset(&lat, 0, sizeof(lat));
+  lat.cap = lh_midline_size(m);
+  if (!(lat_mem = malloc(5 * sizeof(double) * (size_t)lat.cap))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
+    goto done;
+  }
+  lat.arc = lat_mem, lat.lat_max = lat_mem + lat.cap, lat.lat_half_range = lat_mem + 2 * lat.cap;
+  lat.vert_max = lat_mem + 3 * lat.cap, lat.vert_half_range = lat_mem + 4 * lat.cap;
   int st = lh_lateral(m, d, &g, e.s.dt, e.cycle, &lat);
   if (st) {
     cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
@@ -81,7 +91,9 @@ int cmd_lateral(int argc, char** argv) {
   }
   if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
 done:
-  free(m);
-  free(d);
+  exp_ctx_free(&c);
+  lh_model_free(m);
+  lh_data_free(d);
+  free(lat_mem);
   return rc;
 }

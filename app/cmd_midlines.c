@@ -25,20 +25,21 @@ int cmd_midlines(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_SNAP, &e, midlines_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   long* steps = malloc((size_t)e.snapshots * sizeof(long));
   int rc = 0;
   cliOut o;
   memset(&o, 0, sizeof(o));
   lhGait g;
   expCtx c;
-  if (!m || !steps) {
+  memset(&c, 0, sizeof(c));
+  if (!steps) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
   double dur;
-  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
+  if ((rc = exp_setup(cmd, &e, &m, &g, &c, 0, e.cycle, &dur))) goto done;
   if ((rc = snap_check(cmd, "--snapshots", e.snapshots, c.T, e.s.dt))) goto done;
   for (long i = 0; i < e.snapshots; i++)
     steps[i] = lround(((double)c.K * c.T + (double)i * c.T / (double)e.snapshots) / e.s.dt);
@@ -54,7 +55,8 @@ int cmd_midlines(int argc, char** argv) {
   }
   if (cli_out_commit(cmd, &o)) rc = CLI_EXIT_FAIL;
 done:
-  free(m);
+  exp_ctx_free(&c);
+  lh_model_free(m);
   free(steps);
   return rc;
 }

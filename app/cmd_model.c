@@ -58,17 +58,13 @@ static int show(int argc, char** argv) {
       return CLI_EXIT_USAGE;
     }
   }
-  lhModel* m = malloc(sizeof(*m));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
-  if (cli_load_model(cmd, path, m)) {
-    free(m);
-    return CLI_EXIT_USAGE;
+  lhModel* m = NULL;
+  if (cli_load_model(cmd, path, &m)) {
+    lh_model_free(m);
+    return m || !path ? CLI_EXIT_FAIL : CLI_EXIT_USAGE; /* (out of memory: no model) */
   }
   char* s = lh_model_to_json(m);
-  free(m);
+  lh_model_free(m);
   if (!s) {
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
@@ -116,21 +112,14 @@ static int check(int argc, char** argv) {
     cli_error(cmd, "check: needs a FILE (see 'lighthill model check --help')");
     return CLI_EXIT_USAGE;
   }
-  lhModel* m = malloc(sizeof(*m));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   char err[LH_ERRLEN], file[CLI_PATHMAX];
-  if (cli_model_find(cmd, path, file, sizeof(file))) { /* a file, or a shipped model's name */
-    free(m);
+  if (cli_model_find(cmd, path, file, sizeof(file))) /* a file, or a shipped model's name */
     return CLI_EXIT_USAGE;
-  }
-  int st = lh_model_load_file(m, file, err, sizeof(err));
+  int st = lh_model_load_file(file, &m, err, sizeof(err));
   if (st) {
     cli_error(cmd, "%s", err);
-    free(m);
-    return CLI_EXIT_USAGE;
+    return st == LH_ERR_NOMEM ? CLI_EXIT_FAIL : CLI_EXIT_USAGE;
   }
   int nsea = 0, nmot = 0, npas = 0, nseg = 0;
   for (int i = 0; i < m->nmod; i++) {
@@ -162,7 +151,7 @@ static int check(int argc, char** argv) {
     per_segment(m, "added mass across b mu_b:", m->seg_mb, "kg/m");
     printf("%-28s %.8g N (weight - buoyancy, g = %g m/s^2)\n", "net weight:", net, m->gravity);
   }
-  free(m);
+  lh_model_free(m);
   return 0; /* a failed write is reported once, by main (cli_stdout_finish) */
 }
 

@@ -396,17 +396,13 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     cli_error(cmd, "--out %s and --json: both would go to standard output; give --out a file", out);
     return CLI_EXIT_USAGE;
   }
-  lhModel* m = malloc(sizeof(lhModel));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   int rc = 0;
   optCtx c;
   memset(&c, 0, sizeof(c));
   long* ord = NULL;
   cJSON* root = NULL;
-  if (cli_sim_finish(cmd, &s, m, &p.base)) {
+  if (cli_sim_finish(cmd, &s, &m, &p.base)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -598,7 +594,7 @@ done:
   free(c.start);
   free(c.k);
   free(ord);
-  free(m);
+  lh_model_free(m);
   return rc;
 }
 

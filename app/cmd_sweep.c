@@ -235,11 +235,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   char** rows = NULL;
   long* todo = NULL;
   char *meta = NULL, *old_meta = NULL, *csv = NULL;
-  lhModel* m = malloc(sizeof(lhModel));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   for (int k = 0; k < 4; k++) {
     const char* txt = lists[k] ? lists[k] : (is_turning ? turning : forward)[k];
     if (list_parse(cmd, lopt[k], txt, &G.ax[k])) {
@@ -258,7 +254,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   }
   G.ncell = (long)cells;
   lhGait base;
-  if (cli_sim_finish(cmd, &s, m, &base)) {
+  if (cli_sim_finish(cmd, &s, &m, &base)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -570,7 +566,7 @@ done:
   free(old_meta);
   free(csv);
   grid_free(&G);
-  free(m);
+  lh_model_free(m);
   return rc;
 }
 

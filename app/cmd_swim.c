@@ -148,18 +148,19 @@ int cmd_swim(int argc, char** argv) {
       return CLI_EXIT_USAGE;
     }
   }
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  if (!m || !d) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
+  lhData* d = NULL;
   lhGait g;
   int rc = 0;
   cliOut o;
   memset(&o, 0, sizeof(o));
-  if (cli_sim_finish(cmd, &s, m, &g)) {
+  if (cli_sim_finish(cmd, &s, &m, &g)) {
     rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (!(d = lh_data_new(m))) {
+    cli_error(cmd, "out of memory");
+    rc = CLI_EXIT_FAIL;
     goto done;
   }
   if (out) { /* the time series' size, before the run */
@@ -385,7 +386,7 @@ int cmd_swim(int argc, char** argv) {
     if (out) printf("  time series         %s\n", csv_stdout ? "standard output" : out);
   }
 done:
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
   return rc;
 }

@@ -31,20 +31,20 @@ int cmd_thrust(int argc, char** argv) {
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY | OPT_QUIET, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
   if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
+  lhModel* m = NULL;
+  lhData* d = NULL;
   double *tt = NULL, *thr = NULL, *thz = NULL;
   int rc = 0;
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m || !d) {
+  double dur;
+  if ((rc = exp_setup(cmd, &e, &m, &g, &c, 0, e.cycle, &dur))) goto done;
+  if (!(d = lh_data_new(m))) {
     cli_error(cmd, "out of memory");
     rc = CLI_EXIT_FAIL;
     goto done;
   }
-  double dur;
-  if ((rc = exp_setup(cmd, &e, m, &g, &c, 0, e.cycle, &dur))) goto done;
   char cerr[LH_ERRLEN];
   if (cli_lib_check(cmd, lh_cycle_check(m, &g, e.s.dt, e.cycle, cerr, sizeof(cerr)), cerr)) {
     rc = CLI_EXIT_USAGE;
@@ -131,7 +131,8 @@ done:
   free(tt);
   free(thr);
   free(thz);
-  free(m);
-  free(d);
+  exp_ctx_free(&c);
+  lh_model_free(m);
+  lh_data_free(d);
   return rc;
 }

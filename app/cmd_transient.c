@@ -28,7 +28,7 @@ int cmd_transient(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_PERIODS, &e, transient_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   const long nsnap = e.periods * e.per_period + 1; /* <= 1e10 + 1: fits a 64-bit long */
   long* steps = NULL;
   int rc = 0;
@@ -38,13 +38,8 @@ int cmd_transient(int argc, char** argv) {
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
   double dur;
-  if ((rc = exp_setup(cmd, &e, m, &g, &c, 1, -1, &dur))) goto done;
+  if ((rc = exp_setup(cmd, &e, &m, &g, &c, 1, -1, &dur))) goto done;
   if ((rc = snap_check(cmd, "--per-period", e.per_period, c.T, e.s.dt))) goto done;
   if (e.out && (double)nsnap * midline_points(m) > EXP_MAXROWS) {
     cli_error(cmd,
@@ -100,7 +95,8 @@ done:
   if (o.f) cli_out_abort(&o);
   if (so.f) cli_out_abort(&so);
   free(c.per);
-  free(m);
+  exp_ctx_free(&c);
+  lh_model_free(m);
   free(steps);
   return rc;
 }

@@ -154,16 +154,17 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
   rec->cap = n;
   rec->pcap = np;
   rec->t = malloc((size_t)n * sizeof(double));
-  rec->x = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
-  rec->y = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
+  rec->stride = lh_midline_size(m);
+  rec->x = malloc((size_t)n * (size_t)rec->stride * sizeof(double));
+  rec->y = malloc((size_t)n * (size_t)rec->stride * sizeof(double));
   rec->thrust = malloc((size_t)n * 8 * sizeof(double));
   rec->periods = malloc((size_t)np * sizeof(lhPeriodStat));
   /* a 3-D model: the heights too (the side view) */
-  if (lh_model_is_3d(m)) rec->z = malloc((size_t)n * LH_MIDLINE_MAX * sizeof(double));
-  lhData* d = malloc(sizeof(lhData));
+  if (lh_model_is_3d(m)) rec->z = malloc((size_t)n * (size_t)rec->stride * sizeof(double));
+  lhData* d = lh_data_new(m);
   if (!rec->t || !rec->x || !rec->y || !rec->thrust || !rec->periods || !d ||
       (lh_model_is_3d(m) && !rec->z)) {
-    free(d);
+    lh_data_free(d);
     cli_error(cmd, "out of memory (%ld frames)", n);
     return CLI_EXIT_FAIL;
   }
@@ -179,7 +180,7 @@ static int record(const char* cmd, const cliSim* s, const lhModel* m, const lhGa
     cli_error(cmd, "%s%s", who, d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
   }
-  free(d);
+  lh_data_free(d);
   return rc;
 }
 
@@ -220,9 +221,9 @@ static cJSON* recording_json(const lhModel* m, const lhGait* g, const cliSim* s,
     cJSON* yk = cJSON_CreateArray();
     cJSON* zk = z ? cJSON_CreateArray() : NULL;
     for (int p = 0; p < rec->np; p++) {
-      cJSON_AddItemToArray(xk, cli_jnumf("%.6g", rec->x[k * LH_MIDLINE_MAX + p]));
-      cJSON_AddItemToArray(yk, cli_jnumf("%.6g", rec->y[k * LH_MIDLINE_MAX + p]));
-      if (zk) cJSON_AddItemToArray(zk, cli_jnumf("%.6g", rec->z[k * LH_MIDLINE_MAX + p]));
+      cJSON_AddItemToArray(xk, cli_jnumf("%.6g", rec->x[k * rec->stride + p]));
+      cJSON_AddItemToArray(yk, cli_jnumf("%.6g", rec->y[k * rec->stride + p]));
+      if (zk) cJSON_AddItemToArray(zk, cli_jnumf("%.6g", rec->z[k * rec->stride + p]));
     }
     cJSON_AddItemToArray(x, xk);
     cJSON_AddItemToArray(y, yk);
@@ -372,7 +373,7 @@ static int parse(const char* cmd, int argc, char** argv, int animate, cliSim* s,
 }
 
 /* Model, gait, output path; 0 or the exit status (printed). */
-static int prepare(const char* cmd, cliSim* s, const viewOpts* v, lhModel* m, lhGait* g, char* res,
+static int prepare(const char* cmd, cliSim* s, const viewOpts* v, lhModel** m, lhGait* g, char* res,
                    size_t rn) {
   if (cli_sim_finish(cmd, s, m, g)) return CLI_EXIT_USAGE;
   return cli_out_resolve(cmd, "--out", v->out, res, rn);
@@ -462,18 +463,14 @@ int cmd_view(int argc, char** argv) {
   viewOpts v;
   int rc = parse(cmd, argc, argv, 0, &s, &v);
   if (rc) return rc < 0 ? 0 : rc;
-  lhModel* m = malloc(sizeof(lhModel));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   lhGait g[1 + VIEW_MAX_ALSO];
   viewRun r[1 + VIEW_MAX_ALSO];
   memset(r, 0, sizeof(r));
   const int nrun = 1 + v.nalso;
   cJSON* root = NULL;
   char* text = NULL;
-  if (cli_sim_finish(cmd, &s, m, &g[0])) {
+  if (cli_sim_finish(cmd, &s, &m, &g[0])) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -545,7 +542,7 @@ done:
   free(text);
   cJSON_Delete(root);
   for (int k = 0; k < nrun; k++) run_free(&r[k]);
-  free(m);
+  lh_model_free(m);
   return rc;
 }
 
@@ -728,18 +725,14 @@ int cmd_animate(int argc, char** argv) {
               v.width, v.height);
     return CLI_EXIT_USAGE;
   }
-  lhModel* m = malloc(sizeof(lhModel));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   lhGait g;
   viewRun r;
   memset(&r, 0, sizeof(r));
   char res[CLI_PATHMAX];
   cJSON* root = NULL;
   char* text = NULL;
-  if ((rc = prepare(cmd, &s, &v, m, &g, res, sizeof(res)))) goto done;
+  if ((rc = prepare(cmd, &s, &v, &m, &g, res, sizeof(res)))) goto done;
   const double length = v.length > 0 ? v.length : s.duration;
   const double nf = floor(v.fps * length + 0.5);
   if (!(nf >= 1) || nf > VIEW_MAX_FRAMES) {
@@ -783,6 +776,6 @@ done:
   free(text);
   cJSON_Delete(root);
   run_free(&r);
-  free(m);
+  lh_model_free(m);
   return rc;
 }

@@ -182,7 +182,8 @@ static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lh
   expCtx* c = (expCtx*)user;
   const long call = c->call++;
   while (c->isnap < c->nsnap && c->snap_step[c->isnap] == call) { /* a midline snapshot */
-    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+    const int np_max = lh_midline_size(m);
+    double *x = c->mid, *y = x + np_max, *z = y + np_max, *arc = z + np_max;
     const int dim3 = lh_model_is_3d(m);
     int np = dim3 ? lh_midline3d(m, d, x, y, z, arc) : lh_midline(m, d, x, y, arc);
     for (int p = 0; p < np; p++) {
@@ -198,7 +199,7 @@ static int exp_on_sample(void* user, const lhModel* m, const lhData* d, const lh
 
 int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cliSim* s, double duration,
             expCtx* c, lhExpResult* r) {
-  lhData* d = malloc(sizeof(lhData));
+  lhData* d = lh_data_new(m);
   if (!d) {
     cli_error(cmd, "out of memory");
     return CLI_EXIT_FAIL;
@@ -214,7 +215,7 @@ int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cliSim* s,
     cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;
   }
-  free(d);
+  lh_data_free(d);
   return rc;
 }
 
@@ -232,11 +233,16 @@ static void ctx_init(expCtx* c, const lhModel* m, const lhGait* g, const cliSim*
  * for cycle K (K < 0: the first e->periods periods) and the run length *dur, which reaches the
  * end of the last cycle with a step to spare. 0 ok; else the exit status (the error is printed).
  */
-int exp_setup(const char* cmd, expOpts* e, lhModel* m, lhGait* g, expCtx* c, int force_cpg, long K,
-              double* dur) {
+int exp_setup(const char* cmd, expOpts* e, lhModel** mp, lhGait* g, expCtx* c, int force_cpg,
+              long K, double* dur) {
   if (force_cpg && e->s.cpg < 0) e->s.cpg = 1;
-  if (cli_sim_finish(cmd, &e->s, m, g)) return CLI_EXIT_USAGE;
+  if (cli_sim_finish(cmd, &e->s, mp, g)) return CLI_EXIT_USAGE;
+  const lhModel* m = *mp;
   ctx_init(c, m, g, &e->s, K);
+  if (!(c->mid = malloc(sizeof(double) * 4 * (size_t)lh_midline_size(m)))) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
   if (K < 0) c->stop_after = e->periods;
   *dur = (double)(K < 0 ? e->periods : K + 1) * c->T + 2 * e->s.dt;
   if (*dur / e->s.dt > 1e9) {
@@ -245,6 +251,11 @@ int exp_setup(const char* cmd, expOpts* e, lhModel* m, lhGait* g, expCtx* c, int
     return CLI_EXIT_USAGE;
   }
   return 0;
+}
+
+void exp_ctx_free(expCtx* c) {
+  free(c->mid);
+  c->mid = NULL;
 }
 
 /* N snapshots a period T must fall on distinct steps of dt: 0, or the exit status (printed). */

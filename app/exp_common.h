@@ -49,6 +49,7 @@ typedef struct {
   /* per-period statistics (transient --speeds) */
   lhPeriodStat* per;
   long nper, capper;
+  double* mid; /* the midline snapshots' x, y, z, arc: 4 lh_midline_size(m) (exp_setup) */
 } expCtx;
 
 /* The options common to the single-gait commands (allowed: OPT_* bits) in their --help. */
@@ -63,12 +64,15 @@ void midline_header(FILE* f, const lhModel* m);
  * exit status (the error is printed). */
 int exp_run(const char* cmd, const lhModel* m, const lhGait* g, const cliSim* s, double duration,
             expCtx* c, lhExpResult* r);
-/* Load the model and gait (the CPG forced on when force_cpg and no --law), set up the context
- * for cycle K (K < 0: the first e->periods periods) and the run length *dur, which reaches the
- * end of the last cycle with a step to spare. 0 ok; else the exit status (the error is printed).
+/* Load the model (into a new *m the caller frees, also on failure) and gait (the CPG forced on when
+ * force_cpg and no --law), set up the context for cycle K (K < 0: the first e->periods periods) and
+ * the run length *dur, which reaches the end of the last cycle with a step to spare. 0 ok; else the
+ * exit status (the error is printed).
  */
-int exp_setup(const char* cmd, expOpts* e, lhModel* m, lhGait* g, expCtx* c, int force_cpg, long K,
+int exp_setup(const char* cmd, expOpts* e, lhModel** m, lhGait* g, expCtx* c, int force_cpg, long K,
               double* dur);
+/* What exp_setup allocated in c (c zeroed or set up; may be called twice). */
+void exp_ctx_free(expCtx* c);
 /* N snapshots a period T must fall on distinct steps of dt: 0, or the exit status (printed). */
 int snap_check(const char* cmd, const char* opt, long N, double T, double dt);
 /* What the one-cycle measurements (lateral, thrust) can run: RK4 (they sample every step) and the

@@ -29,9 +29,9 @@ static double timed(const lhModel* m, lhData* d, const lhRunOpts* o, lhResult* r
 }
 
 int main(void) {
-  lhModel* m = malloc(sizeof *m);
-  lhData* d = malloc(sizeof *d);
-  lh_model_amphibot3(m);
+  lhModel* m = lh_model_amphibot3();
+  lhData* d = m ? lh_data_new(m) : NULL;
+  if (!d) return 1;
   lhRunOpts o = lh_run_opts_default();
   lhResult r;
   int st;
@@ -60,7 +60,7 @@ int main(void) {
            r.rhs_evals, (double)r.rhs_evals / ref_evals, r.steps, r.rejected,
            fabs(r.speed - ref) / ref, t);
   }
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
   return 0;
 }

@@ -6,6 +6,54 @@
 
 #include <math.h>
 
+/* The pipeline's scratch, in the allocation of its lhData (lh_data_new, src/run/data.c): every
+ * array a step, an observation or a measurement needs beyond lhData's public ones, sized to the
+ * model the data was made for (B: nbody_cap entries, Q: nq_cap, M: nmotor_cap), so that nothing
+ * allocates in a step and nothing is sized by a compile-time cap. Each array belongs to one
+ * function (named), so that no two users of one array are ever live at once. */
+typedef struct lhWork {
+  /* the planar kernel (src/dynamics/dynamics.c, simd.c) */
+  double *sn, *cn;           /* [B] kinematics_planar: every joint's sin, cos */
+  double (*Ps)[6], (*bs)[3]; /* [B] recursion_planar: M*_j, beta*_j on the plane */
+  double (*fw)[4];           /* [B] recursion_planar: forward-pass coefficients */
+  int* acc_imp;              /* [B] lh_accel_hybrid: imposed flags by joint */
+  double* acc_tau;           /* [B] lh_accel: its copy of tau */
+  int* seg;                  /* [B + LH_VW] lh_hydro_lateral_gauss: the segments */
+  /* the 3-D path (src/dynamics/dynamics3d.c) */
+  double (*R3)[9], (*Fg3)[6];      /* [B] lh_dynamics3d: joint rotations, gravity and buoyancy */
+  double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
+  /* the controller (src/dynamics/control.c) */
+  double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
+  /* the integrators (src/run/integrate.c) */
+  int* fwd_imp;                    /* [B] forward (LH_CTRL_IDEAL): imposed flags */
+  double *rk_k[4], *rk_tmp;        /* [Q] lh_step_k0: RK4 stages and stage state */
+  double *dp_y0, *dp_y1, *dp_k[7]; /* [Q] lhDp54's arrays (lh_dp54_bind) */
+  double *dp_ys, *ih_ys, *ih_f1;   /* [Q] lh_dp54_attempt's stage state; lh_dp54_initial_h's */
+  /* observation and runs (src/run/observe.c, observe3d.c, run.c) */
+  double* obs_qdot;                    /* [Q] lh_observe */
+  double (*obs_rot)[2];                /* [B] lh_observe_outputs */
+  double (*mid_pos)[3], (*mid_rot)[9]; /* [B] lh_midline3d */
+  double* run_qdot;                    /* [Q] lh_run (RK4 and DP54) */
+  /* experiments (src/experiments/experiments.c, src/run/record.c): midlines of B + 1 vertices */
+  double (*ml_pose)[3], (*ml_rot)[2];          /* [B] lh_midline */
+  double *lx, *ly, *lz, *la;                   /* [B + 1] lh_lateral's and lh_record's midline */
+  double *lmax, *llo, *lhi, *vmax, *vlo, *vhi; /* [B + 1] lh_lateral's envelope */
+} lhWork;
+
+/* 1 when d was sized for at least m (lh_data_fits); the entry points check it. */
+static inline int lh_fits(const lhModel* m, const lhData* d) {
+  return d->work && m->nbody <= d->nbody_cap && m->nmotor <= d->nmotor_cap &&
+         13 + 2 * m->njnt + 6 * m->nmotor <= d->nq_cap;
+}
+
+/* lh_data_reset's clearing (src/run/data.c): every value of d 0, its capacities and arrays kept. */
+void lh_data_clear(lhData* d);
+
+/* Size a batch's lane arrays to m (lh_run_batch calls it when a run starts; lh_sweep when it makes
+ * its workers): LH_OK, or LH_ERR_NOMEM (B keeps its old arrays). */
+struct lhBatch;
+int lh_batch_reserve(struct lhBatch* B, const lhModel* m);
+
 /* State offsets. */
 #define LH_Q_R 6
 static inline int lh_q_rdot(const lhModel* m) {
@@ -120,18 +168,21 @@ int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k0);
 #define LH_DP_HMIN 1e-12        /* a step below this fails the run (LH_ERR_DIVERGED), s */
 #define LH_DP_MAXREJECT 1000000 /* more rejected steps than this fail the run */
 
-/* One DP54 step and what its dense output needs; lives on the caller's stack (~23 KB). */
+/* One DP54 step and what its dense output needs; the struct on the caller's stack, its arrays
+ * (nq entries each) in the data's scratch (lh_dp54_bind). */
 typedef struct lhDp54 {
   int nq;
   double t0, t1, h;            /* the step [t0, t1], h = t1 - t0 (the last attempt) */
-  double y0[LH_MAXSTATE];      /* state at t0 */
-  double y1[LH_MAXSTATE];      /* 5th-order state at t0 + h */
-  double k[7][LH_MAXSTATE];    /* stages; k[0] = f(t0, y0) on entry, k[6] = f(t0 + h, y1) */
+  double* y0;                  /* state at t0 */
+  double* y1;                  /* 5th-order state at t0 + h */
+  double* k[7];                /* stages; k[0] = f(t0, y0) on entry, k[6] = f(t0 + h, y1) */
   double err;                  /* error norm of the last attempt (<= 1: accepted) */
   int worst;                   /* state entry with the largest scaled error */
   long evals, steps, rejected; /* right-hand-side evaluations, accepted and rejected steps */
 } lhDp54;
 
+/* Point w's arrays into d's scratch. */
+void lh_dp54_bind(lhDp54* w, lhData* d);
 /* One attempt of the step from (w->t0, w->y0) to t1 with w->k[0] set: the stages, w->y1 and
  * w->err (6 evaluations; the last, k[6], at (t1, y1) exactly). LH_ERR_SINGULAR with d->msg. */
 int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rtol, double atol);
@@ -287,7 +338,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
  * its state q (1). */
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
 /* H_j = a_j^T M*_j a_j of a 3-D model's straight body at rest (lh_stable_dt). */
-void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]);
+void lh_rest_inertias3d(const lhModel* m, double* H);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

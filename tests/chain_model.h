@@ -7,13 +7,14 @@
 #define LH_CHAIN_MODEL_H
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <stdio.h>
 #include <string.h>
 
-/* Loads the chain into m with gauss_points Gauss points per segment; LH_OK or the loader's status
- * with err filled. */
-static inline int check_chain_model(lhModel* m, int gauss_points, char* err, size_t errlen) {
+/* Loads the chain into a new *m (the old one freed) with gauss_points Gauss points per segment;
+ * LH_OK or the loader's status with err filled. */
+static inline int check_chain_model(lhModel** m, int gauss_points, char* err, size_t errlen) {
   char json[1024];
   int k = snprintf(
       json, sizeof(json),
@@ -31,6 +32,6 @@ static inline int check_chain_model(lhModel* m, int gauss_points, char* err, siz
     snprintf(err, errlen, "chain model: JSON buffer too small");
     return LH_ERR_ARG;
   }
-  return lh_model_load_json(m, json, strlen(json), "chain", err, errlen);
+  return tm_load_json(m, json, strlen(json), "chain", err, errlen);
 }
 #endif

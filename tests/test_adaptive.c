@@ -9,26 +9,28 @@
 
 #include "check.h"
 #include "internal.h"
+#include "model_util.h"
 
-static lhModel m;
-static lhData d, d2;
+static lhModel* m;
+static lhData *d, *d2;
 
 /* Fixed steps of the DP5 solution (no control), from reset, to time T. */
 static void dp5_fixed(const lhModel* mm, lhData* dd, const lhGait* g, double T, double h) {
   static lhDp54 w;
+  lh_dp54_bind(&w, dd);
   lh_data_reset(mm, dd, g);
   const long N = (long)floor(T / h + 0.5);
   w.nq = dd->nq;
   w.t0 = 0;
-  memcpy(w.y0, dd->q, sizeof(w.y0));
+  memcpy(w.y0, dd->q, sizeof(double) * (size_t)w.nq);
   lh_forward(mm, dd, 0, w.y0, w.k[0]);
   for (long k = 0; k < N; k++) {
     lh_dp54_attempt(mm, dd, &w, (double)(k + 1) * h, 1e-6, 1e-8);
     w.t0 = w.t1;
-    memcpy(w.y0, w.y1, sizeof(w.y0));
-    memcpy(w.k[0], w.k[6], sizeof(w.y0));
+    memcpy(w.y0, w.y1, sizeof(double) * (size_t)w.nq);
+    memcpy(w.k[0], w.k[6], sizeof(double) * (size_t)w.nq);
   }
-  memcpy(dd->q, w.y0, sizeof(w.y0));
+  memcpy(dd->q, w.y0, sizeof(double) * (size_t)w.nq);
   dd->time = w.t0;
 }
 
@@ -40,8 +42,8 @@ static double maxdiff(const double* a, const double* b, int n) {
 
 /* The smooth model of test_rk4_order: drag off (its |v| v is not smooth), a ramped start. */
 static lhGait smooth_model(void) {
-  lh_model_amphibot3(&m);
-  lh_model_set_hydro(&m, LH_HYDRO_REACTIVE | LH_HYDRO_CAUDAL, NULL, 0);
+  tm_amphibot3(&m);
+  lh_model_set_hydro(m, LH_HYDRO_REACTIVE | LH_HYDRO_CAUDAL, NULL, 0);
   lhGait g = lh_gait_default();
   g.ramp = 0.5;
   return g;
@@ -52,13 +54,13 @@ static lhGait smooth_model(void) {
 static void test_order(void) {
   lhGait g = smooth_model();
   const double T = 1.0;
-  dp5_fixed(&m, &d2, &g, T, 1.25e-4);
-  double ref[LH_MAXSTATE], err[3];
-  memcpy(ref, d2.q, sizeof(ref));
+  dp5_fixed(m, d2, &g, T, 1.25e-4);
+  double ref[TM_MAXSTATE], err[3];
+  memcpy(ref, d2->q, sizeof(ref));
   const double hs[3] = {2e-3, 1e-3, 5e-4};
   for (int i = 0; i < 3; i++) {
-    dp5_fixed(&m, &d, &g, T, hs[i]);
-    err[i] = maxdiff(d.q, ref, d.nq);
+    dp5_fixed(m, d, &g, T, hs[i]);
+    err[i] = maxdiff(d->q, ref, d->nq);
   }
   double p1 = log2(err[0] / err[1]), p2 = log2(err[1] / err[2]);
   printf("  DP5 fixed-step errors %.3g %.3g %.3g, observed orders %.2f %.2f\n", err[0], err[1],
@@ -67,14 +69,15 @@ static void test_order(void) {
   CHECK_TRUE(p2 > 4.5 && p2 < 5.6, "DP5 observed order %.2f (h 1e-3 -> 5e-4)", p2);
   /* local error estimate of one step from a moving state (t = 0.7 s) */
   static lhDp54 w;
-  dp5_fixed(&m, &d, &g, 0.7, 1e-3);
+  dp5_fixed(m, d, &g, 0.7, 1e-3);
+  lh_dp54_bind(&w, d);
   double est[3];
   for (int i = 0; i < 3; i++) {
-    w.nq = d.nq;
-    w.t0 = d.time;
-    memcpy(w.y0, d.q, sizeof(w.y0));
-    lh_forward(&m, &d, w.t0, w.y0, w.k[0]);
-    lh_dp54_attempt(&m, &d, &w, w.t0 + hs[i], 1,
+    w.nq = d->nq;
+    w.t0 = d->time;
+    memcpy(w.y0, d->q, sizeof(double) * (size_t)w.nq);
+    lh_forward(m, d, w.t0, w.y0, w.k[0]);
+    lh_dp54_attempt(m, d, &w, w.t0 + hs[i], 1,
                     1); /* rtol = atol = 1: err = RMS |err_i| / (1 + |y|) */
     est[i] = w.err;
   }
@@ -108,13 +111,13 @@ static void test_dense_and_tolerance(void) {
   lhRunOpts o = lh_run_opts_default();
   o.duration = 2;
   lhResult res, rref;
-  CHECK_TRUE(lh_run(&m, &d, &g, &o, &rref) == LH_OK, "RK4 run");
+  CHECK_TRUE(lh_run(m, d, &g, &o, &rref) == LH_OK, "RK4 run");
   /* the reference samples: RK4 at dt / 4 (error ~1e-8), every 4th step */
   o.on_sample = on_rec;
   o.user = &r_rk4;
   o.dt = 1.25e-4, o.every = 4;
   r_rk4.n = 0;
-  CHECK_TRUE(lh_run(&m, &d, &g, &o, &res) == LH_OK, "RK4 reference run");
+  CHECK_TRUE(lh_run(m, d, &g, &o, &res) == LH_OK, "RK4 reference run");
   o.dt = 5e-4, o.every = 1;
   o.integrator = LH_INT_DP54;
   double errs[3];
@@ -123,9 +126,9 @@ static void test_dense_and_tolerance(void) {
     o.rtol = rt[i], o.atol = 1e-2 * rt[i];
     o.user = &r_dp;
     r_dp.n = 0;
-    CHECK_TRUE(lh_run(&m, &d, &g, &o, &res) == LH_OK, "DP54 run: %s", d.msg);
+    CHECK_TRUE(lh_run(m, d, &g, &o, &res) == LH_OK, "DP54 run: %s", d->msg);
     CHECK_TRUE(r_dp.n == r_rk4.n, "same samples (%ld, %ld)", r_dp.n, r_rk4.n);
-    CHECK_NEAR(d.time, 2.0, 0, 0, "ends at t = 2 s exactly");
+    CHECK_NEAR(d->time, 2.0, 0, 0, "ends at t = 2 s exactly");
     double e = 0;
     for (long k = 0; k < r_dp.n && k < r_rk4.n; k++)
       for (int c = 0; c < 3; c++) e = fmax(e, fabs(r_dp.v[k][c] - r_rk4.v[k][c]));
@@ -145,32 +148,32 @@ static void test_dense_and_tolerance(void) {
  * drift over 5 s of lh_step_adaptive stay below 20 rtol. */
 static double conservation(double rtol, long* evals) {
   char err[LH_ERRLEN];
-  lh_model_amphibot3(&m);
-  lh_model_set_hydro(&m, LH_HYDRO_REACTIVE, err, sizeof(err));
-  lh_data_reset(&m, &d, NULL);
-  d.ctrl_mode = LH_CTRL_TORQUE;
+  tm_amphibot3(&m);
+  lh_model_set_hydro(m, LH_HYDRO_REACTIVE, err, sizeof(err));
+  lh_data_reset(m, d, NULL);
+  d->ctrl_mode = LH_CTRL_TORQUE;
   unsigned long long s = 7;
-  d.q[3] = -0.3, d.q[4] = 0.05, d.q[5] = 0.4;
-  for (int j = 0; j < m.njnt; j++)
-    d.q[6 + j] = check_urand(&s, -0.3, 0.3), d.q[6 + m.njnt + j] = check_urand(&s, -2, 2);
+  d->q[3] = -0.3, d->q[4] = 0.05, d->q[5] = 0.4;
+  for (int j = 0; j < m->njnt; j++)
+    d->q[6 + j] = check_urand(&s, -0.3, 0.3), d->q[6 + m->njnt + j] = check_urand(&s, -2, 2);
   lhObs o0, o;
-  lh_observe(&m, &d, &o0);
+  lh_observe(m, d, &o0);
   const double E0 = o0.kinetic + o0.spring, P0 = hypot(o0.impulse[0], o0.impulse[1]);
   lhAdaptive a = lh_adaptive_default();
   a.rtol = rtol, a.atol = 1e-2 * rtol;
   double drift = 0;
   int st = LH_OK;
-  while (st == LH_OK && d.time < 5) {
-    a.h_max = 5 - d.time;
-    st = lh_step_adaptive(&m, &d, &a);
-    lh_observe(&m, &d, &o);
+  while (st == LH_OK && d->time < 5) {
+    a.h_max = 5 - d->time;
+    st = lh_step_adaptive(m, d, &a);
+    lh_observe(m, d, &o);
     drift = fmax(drift, fabs(o.kinetic + o.spring - E0) / E0);
     drift = fmax(drift, hypot(o.impulse[0] - o0.impulse[0], o.impulse[1] - o0.impulse[1]) / P0);
     drift = fmax(drift, fabs(o.impulse[2] - o0.impulse[2]) / fabs(o0.impulse[2]));
   }
-  CHECK_TRUE(st == LH_OK, "ideal fluid run: %s", d.msg);
-  CHECK_NEAR(d.time, 5.0, 0, 0, "lands on 5 s exactly");
-  CHECK_TRUE(hypot(d.q[0], d.q[1]) > 0.1, "the robot moved (%g m)", hypot(d.q[0], d.q[1]));
+  CHECK_TRUE(st == LH_OK, "ideal fluid run: %s", d->msg);
+  CHECK_NEAR(d->time, 5.0, 0, 0, "lands on 5 s exactly");
+  CHECK_TRUE(hypot(d->q[0], d->q[1]) > 0.1, "the robot moved (%g m)", hypot(d->q[0], d->q[1]));
   *evals = a.rhs_evals;
   printf("  ideal fluid, rtol %.0e: drift %.3g (%ld steps, %ld rejected, %ld evaluations)\n", rtol,
          drift, a.steps, a.rejected, a.rhs_evals);
@@ -189,15 +192,15 @@ static void test_conservation(void) {
  * a third of its evaluations (rtol 1e-2, atol 1e-3); at the default tolerances within 1e-6. RK4
  * counts 1 + 4 per step. */
 static void test_target(void) {
-  lh_model_amphibot3(&m);
+  tm_amphibot3(&m);
   lhRunOpts o = lh_run_opts_default();
   lhResult rk, dp;
-  CHECK_TRUE(lh_run(&m, &d, NULL, &o, &rk) == LH_OK, "RK4 run");
+  CHECK_TRUE(lh_run(m, d, NULL, &o, &rk) == LH_OK, "RK4 run");
   CHECK_TRUE(rk.rhs_evals == 80001 && rk.steps == 20000 && rk.rejected == 0,
              "RK4: %ld evaluations, %ld steps", rk.rhs_evals, rk.steps);
   o.integrator = LH_INT_DP54;
   o.rtol = 1e-2, o.atol = 1e-3;
-  CHECK_TRUE(lh_run(&m, &d2, NULL, &o, &dp) == LH_OK, "DP54 run: %s", d2.msg);
+  CHECK_TRUE(lh_run(m, d2, NULL, &o, &dp) == LH_OK, "DP54 run: %s", d2->msg);
   double rel = fabs(dp.speed - rk.speed) / rk.speed;
   printf("  target: RK4 %.10f m/s, %ld evaluations; DP54 (1e-2, 1e-3) %.10f m/s, %ld evaluations "
          "(%.3f), %ld steps, %ld rejected, relative difference %.3g\n",
@@ -206,10 +209,10 @@ static void test_target(void) {
   CHECK_TRUE(rel < 1e-4, "DP54 speed within 1e-4 of RK4: %.3g", rel);
   CHECK_TRUE(3 * dp.rhs_evals <= rk.rhs_evals, "DP54 evaluations %ld <= RK4's / 3 (%ld)",
              dp.rhs_evals, rk.rhs_evals / 3);
-  CHECK_TRUE(dp.periods == rk.periods && d2.time == d.time, "same periods and end time");
+  CHECK_TRUE(dp.periods == rk.periods && d2->time == d->time, "same periods and end time");
   o = lh_run_opts_default();
   o.integrator = LH_INT_DP54;
-  CHECK_TRUE(lh_run(&m, &d2, NULL, &o, &dp) == LH_OK, "DP54 run at the defaults: %s", d2.msg);
+  CHECK_TRUE(lh_run(m, d2, NULL, &o, &dp) == LH_OK, "DP54 run at the defaults: %s", d2->msg);
   rel = fabs(dp.speed - rk.speed) / rk.speed;
   printf("  defaults (rtol %g, atol %g): %ld evaluations (%.3f of RK4), relative difference %.3g\n",
          o.rtol, o.atol, dp.rhs_evals, (double)dp.rhs_evals / rk.rhs_evals, rel);
@@ -220,58 +223,59 @@ static void test_target(void) {
  * cannot succeed fails with a message instead of hanging. */
 static void test_checks(void) {
   char err[LH_ERRLEN];
-  lh_model_amphibot3(&m);
-  for (int k = 1; k <= m.njnt; k++)
-    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e4;
-  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  tm_amphibot3(&m);
+  for (int k = 1; k <= m->njnt; k++)
+    if (m->jnt_kind[k] == LH_JOINT_MOTOR) m->jnt_kp[k] = 1e4;
+  CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
   lhGait g = lh_gait_default();
   lhRunOpts o = lh_run_opts_default();
   o.duration = 0.2;
-  CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_ERR_ARG, "RK4 refused: %s", err);
+  CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_ERR_ARG, "RK4 refused: %s", err);
   o.integrator = LH_INT_DP54;
-  CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_OK, "DP54 accepted: %s", err);
+  CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_OK, "DP54 accepted: %s", err);
   lhResult res;
-  CHECK_TRUE(lh_run(&m, &d, &g, &o, &res) == LH_OK, "K_p = 1e4 runs with DP54: %s", d.msg);
+  CHECK_TRUE(lh_run(m, d, &g, &o, &res) == LH_OK, "K_p = 1e4 runs with DP54: %s", d->msg);
   printf("  K_p = 1e4, 0.2 s: %ld steps, %ld rejected\n", res.steps, res.rejected);
   const double bad[][2] = {{0, 1e-8}, {NAN, 1e-8}, {1, 1e-8},       {1e-13, 1e-8},
                            {1e-6, 0}, {1e-6, -1},  {1e-6, INFINITY}};
   for (int i = 0; i < 7; i++) {
     o.rtol = bad[i][0], o.atol = bad[i][1];
-    CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_ERR_ARG &&
+    CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_ERR_ARG &&
                    strstr(err, i < 4 ? "rtol" : "atol"),
                "rtol %g atol %g refused: %s", o.rtol, o.atol, err);
-    CHECK_TRUE(lh_run(&m, &d, &g, &o, &res) == LH_ERR_ARG, "lh_run refuses it");
+    CHECK_TRUE(lh_run(m, d, &g, &o, &res) == LH_ERR_ARG, "lh_run refuses it");
   }
   o = lh_run_opts_default();
   o.integrator = 7;
-  CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_ERR_ARG &&
+  CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_ERR_ARG &&
                  strstr(err, "integrator"),
              "integrator 7 refused: %s", err);
   o.integrator = LH_INT_DP54;
   g.freq = 100; /* T = 0.01 s: 20 samples of 5e-4 s */
-  CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_OK, "100 Hz: %s", err);
+  CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_OK, "100 Hz: %s", err);
   g.freq = 1000;
-  CHECK_TRUE(lh_run_check_opts(&m, &g, &o, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "freq"),
+  CHECK_TRUE(lh_run_check_opts(m, &g, &o, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "freq"),
              "1 kHz refused: %s", err);
   /* a NaN in the state where the pipeline does not look (a CPG phase, CPG off): every error
    * estimate is NaN, every attempt rejected, the step shrinks below 1e-12 s */
-  lh_model_amphibot3(&m);
-  lh_data_reset(&m, &d, NULL);
-  d.q[6 + 2 * m.njnt + 3] = NAN;
-  memcpy(&d2, &d, sizeof(d));
+  tm_amphibot3(&m);
+  lh_data_reset(m, d, NULL);
+  d->q[6 + 2 * m->njnt + 3] = NAN;
+  tm_dcopy(&d2, d);
   lhAdaptive a = lh_adaptive_default();
   a.h = 1e-3;
-  int st = lh_step_adaptive(&m, &d, &a);
-  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "diverged at t =") && strstr(d.msg, "1e-12"),
-             "NaN state: status %d, %s", st, d.msg);
-  CHECK_TRUE(strstr(d.msg, "CPG oscillator 3") != NULL, "names the entry: %s", d.msg);
-  CHECK_TRUE(strstr(d.msg, "after rejected steps") && strstr(d.msg, "below the minimum of 1e-12 s"),
-             "says the step shrank by rejections: %s", d.msg);
-  CHECK_TRUE(d.time == 0 && a.rejected > 10, "no step taken, %ld rejected", a.rejected);
+  int st = lh_step_adaptive(m, d, &a);
+  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d->msg, "diverged at t =") && strstr(d->msg, "1e-12"),
+             "NaN state: status %d, %s", st, d->msg);
+  CHECK_TRUE(strstr(d->msg, "CPG oscillator 3") != NULL, "names the entry: %s", d->msg);
+  CHECK_TRUE(strstr(d->msg, "after rejected steps") &&
+                 strstr(d->msg, "below the minimum of 1e-12 s"),
+             "says the step shrank by rejections: %s", d->msg);
+  CHECK_TRUE(d->time == 0 && a.rejected > 10, "no step taken, %ld rejected", a.rejected);
   a = lh_adaptive_default();
   a.rtol = 0;
-  CHECK_TRUE(lh_step_adaptive(&m, &d, &a) == LH_ERR_ARG && strstr(d.msg, "rtol"),
-             "lh_step_adaptive refuses rtol 0: %s", d.msg);
+  CHECK_TRUE(lh_step_adaptive(m, d, &a) == LH_ERR_ARG && strstr(d->msg, "rtol"),
+             "lh_step_adaptive refuses rtol 0: %s", d->msg);
 }
 
 /* A stiff model (K_p = 1e8 N m/rad) whose gait jumps at t = 0: the first step size is below the
@@ -280,41 +284,43 @@ static void test_checks(void) {
  * below the minimum after an accepted step is told as such. */
 static void test_stiff_messages(void) {
   char err[LH_ERRLEN];
-  lh_model_amphibot3(&m);
-  for (int k = 1; k <= m.njnt; k++)
-    if (m.jnt_kind[k] == LH_JOINT_MOTOR) m.jnt_kp[k] = 1e8;
-  CHECK_TRUE(lh_model_finalize(&m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
+  tm_amphibot3(&m);
+  for (int k = 1; k <= m->njnt; k++)
+    if (m->jnt_kind[k] == LH_JOINT_MOTOR) m->jnt_kp[k] = 1e8;
+  CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "finalize: %s", err);
   lhGait g = lh_gait_default();
   g.ramp = 0;
   lhRunOpts o = lh_run_opts_default();
   o.integrator = LH_INT_DP54;
   o.duration = 0.02;
   lhResult res;
-  int st = lh_run(&m, &d, &g, &o, &res);
-  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d.msg, "diverged at t = 0 s") &&
-                 strstr(d.msg, "the DP54 step size at the start is") &&
-                 strstr(d.msg, "below the minimum of 1e-12 s, before any attempt") &&
-                 strstr(d.msg, "gait.ramp") && !strstr(d.msg, "times the tolerance"),
-             "K_p = 1e8, no ramp: %d %s", st, d.msg);
+  int st = lh_run(m, d, &g, &o, &res);
+  CHECK_TRUE(st == LH_ERR_DIVERGED && strstr(d->msg, "diverged at t = 0 s") &&
+                 strstr(d->msg, "the DP54 step size at the start is") &&
+                 strstr(d->msg, "below the minimum of 1e-12 s, before any attempt") &&
+                 strstr(d->msg, "gait.ramp") && !strstr(d->msg, "times the tolerance"),
+             "K_p = 1e8, no ramp: %d %s", st, d->msg);
   g.ramp = 1;
-  st = lh_run(&m, &d, &g, &o, &res);
-  CHECK_TRUE(st == LH_OK, "K_p = 1e8 with a ramp: %d %s", st, d.msg);
+  st = lh_run(m, d, &g, &o, &res);
+  CHECK_TRUE(st == LH_OK, "K_p = 1e8 with a ramp: %d %s", st, d->msg);
   /* lh_step_adaptive: an accepted step, then a proposal below the minimum */
-  lh_model_amphibot3(&m);
-  lh_data_reset(&m, &d, NULL);
+  tm_amphibot3(&m);
+  lh_data_reset(m, d, NULL);
   lhAdaptive a = lh_adaptive_default();
   a.h = 1e-4;
-  st = lh_step_adaptive(&m, &d, &a);
-  CHECK_TRUE(st == LH_OK, "a first step: %s", d.msg);
+  st = lh_step_adaptive(m, d, &a);
+  CHECK_TRUE(st == LH_OK, "a first step: %s", d->msg);
   a.h = 1e-13;
-  st = lh_step_adaptive(&m, &d, &a);
+  st = lh_step_adaptive(m, d, &a);
   CHECK_TRUE(st == LH_ERR_DIVERGED &&
-                 strstr(d.msg, "proposed after the last accepted step is 1e-13 s") &&
-                 !strstr(d.msg, "times the tolerance"),
-             "a proposal of 1e-13 s: %d %s", st, d.msg);
+                 strstr(d->msg, "proposed after the last accepted step is 1e-13 s") &&
+                 !strstr(d->msg, "times the tolerance"),
+             "a proposal of 1e-13 s: %d %s", st, d->msg);
 }
 
 int main(void) {
+  d = tm_data_big();
+  d2 = tm_data_big();
   test_order();
   test_dense_and_tolerance();
   test_conservation();

@@ -9,6 +9,7 @@
 #include "lighthill/experiments.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -78,9 +79,9 @@ static void test_gaits(const lhModel* m, const char* name) {
 }
 
 static void test_divergence(void) {
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   char err[LH_ERRLEN];
-  lh_model_amphibot3(m);
+  tm_amphibot3(&m);
   m->cd = 100; /* stiff drag: 5 ms steps blow up, at times that depend on the gait */
   CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
   lhRunOpts o = lh_run_opts_default();
@@ -89,7 +90,7 @@ static void test_divergence(void) {
   lhGait g[4] = {gait(1, 25, 0.5, 0), gait(2, 10, 1, 0), gait(0.5, 45, 1.5, 0.3),
                  gait(1.5, 5, 0.5, 0)};
   compare(m, g, 4, &o, "divergence");
-  free(m);
+  lh_model_free(m);
 }
 
 /* A sweep (lh_sweep runs batches) equals scalar runs, for 1 and 2 threads. */
@@ -114,11 +115,11 @@ static void test_sweep(const lhModel* m) {
 }
 
 int main(int argc, char** argv) {
-  d = malloc(sizeof(lhData));
+  d = tm_data_big();
   B = lh_batch_new();
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
+  tm_amphibot3(&m);
   if (!d || !B || !m) return 1;
-  lh_model_amphibot3(m);
   lhRunOpts o = lh_run_opts_default();
   CHECK_TRUE(lh_batch_supported(m, &o), "AmphiBot III is batched");
   o.integrator = LH_INT_DP54;
@@ -132,7 +133,7 @@ int main(int argc, char** argv) {
   m->speed_limit = 3.0;
   CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
   test_gaits(m, "amphibot3, saturated with a speed limit");
-  lh_model_amphibot3(m);
+  tm_amphibot3(&m);
   m->quadrature = LH_QUAD_EXACT;
   CHECK_TRUE(lh_model_finalize(m, err, sizeof(err)) == LH_OK, "%s", err);
   test_gaits(m, "amphibot3, exact drag");
@@ -140,21 +141,21 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 2; k++) {
     char path[4096];
     snprintf(path, sizeof(path), "%s/%s", argc > 1 ? argv[1] : ".", files[k]);
-    int st = lh_model_load_file(m, path, err, sizeof(err));
+    int st = tm_load_file(&m, path, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "%s: %s", path, err);
     if (st == LH_OK) test_gaits(m, files[k]);
   }
   /* chain_model.h's chain of massive segments (every term of the recursion live), with 4 Gauss
    * points (the general loop, not the unrolled 6-point one) */
   {
-    int st = check_chain_model(m, 4, err, sizeof(err));
+    int st = check_chain_model(&m, 4, err, sizeof(err));
     CHECK_TRUE(st == LH_OK && m->ngauss == 4, "chain model: %s", err);
     if (st == LH_OK) test_gaits(m, "chain of segments, 4 Gauss points");
   }
   test_divergence();
   printf("test_batch: %ld lanes compared with scalar runs\n", lanes);
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
   lh_batch_free(B);
   return check_summary("test_batch");
 }

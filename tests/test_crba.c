@@ -29,12 +29,13 @@
 #include "check.h"
 #include "chain_model.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#define NQ_MAX (3 + LH_MAXJNT)
+#define NQ_MAX (3 + TM_MAXJNT)
 
 /* ---- small dense helpers (row-major) ---------------------------------------------------- */
 
@@ -142,9 +143,9 @@ static double norm(const double* x, int n) {
 /* ---- the model's inertias and coefficients, rebuilt from the raw parameters -------------- */
 
 typedef struct {
-  double Mtot[LH_MAXBODY][36]; /* rigid + added inertia, as the flags say */
-  double mu[LH_MAXBODY];       /* added mass per length */
-  double C1[LH_MAXBODY], C2[LH_MAXBODY];
+  double Mtot[TM_MAXBODY][36]; /* rigid + added inertia, as the flags say */
+  double mu[TM_MAXBODY];       /* added mass per length */
+  double C1[TM_MAXBODY], C2[TM_MAXBODY];
 } Inertias;
 
 static void build_inertias(const lhModel* m, Inertias* in) {
@@ -242,14 +243,14 @@ static void fluid_force(const lhModel* m, const Inertias* in, int j, const doubl
 
 /* ---- the non-recursive forward dynamics --------------------------------------------------- */
 
-static double Jb[LH_MAXBODY][6 * NQ_MAX]; /* body Jacobians */
+static double Jb[TM_MAXBODY][6 * NQ_MAX]; /* body Jacobians */
 
 /* qdd = (eta0_dot_x, eta0_dot_y, eta0_dot_z(Omega), rddot_1..n). Returns 0 or -1 (singular). */
 static int crba_accel(const lhModel* m, const Inertias* in, const double* r, const double* rdot,
                       const double* eta0, const double* tau, int exact, double* qdd) {
   const int n = m->njnt, N = 3 + n;
   /* poses of all frames in the head frame: x_0 = R0[j] x_j + P0[j] */
-  static double R0[LH_MAXBODY][9], P0[LH_MAXBODY][3];
+  static double R0[TM_MAXBODY][9], P0[TM_MAXBODY][3];
   memset(R0[0], 0, sizeof(R0[0]));
   R0[0][0] = R0[0][4] = R0[0][8] = 1;
   memset(P0[0], 0, sizeof(P0[0]));
@@ -263,7 +264,7 @@ static int crba_accel(const lhModel* m, const Inertias* in, const double* r, con
     for (int i = 0; i < 3; i++) P0[j][i] = P0[j - 1][i] + t[i];
   }
   /* Ad_{j<-k} from the pose of frame j in frame k: R = R0k^T R0j, P = R0k^T (P0j - P0k) */
-  static double Ad[LH_MAXBODY][LH_MAXBODY][36];
+  static double Ad[TM_MAXBODY][TM_MAXBODY][36];
   for (int j = 0; j <= n; j++)
     for (int k = 0; k <= j; k++) {
       double RkT[9], R[9], P[3], dp[3];
@@ -281,7 +282,7 @@ static int crba_accel(const lhModel* m, const Inertias* in, const double* r, con
   u[1] = eta0[1];
   u[2] = eta0[5];
   for (int k = 0; k < n; k++) u[3 + k] = rdot[k];
-  static double eta[LH_MAXBODY][6], zeta[LH_MAXBODY][6], acc[LH_MAXBODY][6];
+  static double eta[TM_MAXBODY][6], zeta[TM_MAXBODY][6], acc[TM_MAXBODY][6];
   for (int j = 0; j <= n; j++) {
     double* J = Jb[j];
     memset(J, 0, sizeof(Jb[j]));
@@ -334,7 +335,7 @@ static int crba_accel(const lhModel* m, const Inertias* in, const double* r, con
 
 static unsigned long long rng_state = 0x9E3779B97F4A7C15ull;
 
-static lhData data; /* large: keep it off the stack */
+static lhData* data; /* large: keep it off the stack */
 
 /* Checks the model's derived inertias and coefficients against the rebuilt ones. */
 static void check_inertias(const lhModel* m, const Inertias* in, const char* name) {
@@ -375,10 +376,10 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
   const int n = m->njnt, N = 3 + n;
   double max_rel = 0, max_rel_head = 0, max_exact = 0;
   for (int s = 0; s < nstates; s++) {
-    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+    double r[TM_MAXJNT], rdot[TM_MAXJNT], tau[TM_MAXJNT], eta0[6];
     check_random_state(&rng_state, n, r, rdot, tau, eta0);
-    double e0d[6], rdd[LH_MAXJNT], x_lh[NQ_MAX], x[NQ_MAX], xe[NQ_MAX], diff[NQ_MAX];
-    st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
+    double e0d[6], rdd[TM_MAXJNT], x_lh[NQ_MAX], x[NQ_MAX], xe[NQ_MAX], diff[NQ_MAX];
+    st = lh_accel(m, data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);
     /* the reference integrates the resistive force as the model says */
     const int exact = m->quadrature == LH_QUAD_EXACT;
@@ -426,43 +427,44 @@ static void compare_model(lhModel* m, const char* name, int flags, int nstates, 
 
 /* The fluid formulas of this file against closed forms (AmphiBot III values). */
 static void check_fluid_closed_forms(void) {
-  static lhModel m;
+  static lhModel* m;
   static Inertias in;
-  lh_model_amphibot3(&m);
-  build_inertias(&m, &in);
+  tm_amphibot3(&m);
+  build_inertias(m, &in);
   double F[6];
-  const int n = m.njnt;
+  const int n = m->njnt;
   { /* caudal only: tail (l = 0.2), (V_X, V_Y, Omega_Z) = (-0.3, 0.1, 0.5) */
     char err[LH_ERRLEN];
-    lh_model_set_hydro(&m, LH_HYDRO_CAUDAL, err, sizeof(err));
+    lh_model_set_hydro(m, LH_HYDRO_CAUDAL, err, sizeof(err));
     const double eta[6] = {-0.3, 0.1, 0, 0, 0, 0.5};
-    fluid_force(&m, &in, n, eta, 0, F);
+    fluid_force(m, &in, n, eta, 0, F);
     CHECK_NEAR(F[0], -2.5517586e-2, 0, 1e-7, "caudal f_s");
     CHECK_NEAR(F[1], -7.6552759e-2, 0, 1e-7, "caudal f_n");
     CHECK_NEAR(F[5], -1.5310552e-2, 0, 1e-7, "caudal moment");
     const double heave[6] = {0, 0.1, 0, 0, 0, 0};
-    fluid_force(&m, &in, n, heave, 0, F);
+    fluid_force(m, &in, n, heave, 0, F);
     CHECK_NEAR(F[0], -6.3793966e-3, 0, 1e-7, "heave f_s");
     CHECK_NEAR(F[1], 0, 1e-15, 0, "heave f_n");
   }
   { /* resistive only: segment (l = 0.097), (-0.4, 0.1, 0.5), 6-point Gauss */
     char err[LH_ERRLEN];
-    lh_model_set_hydro(&m, LH_HYDRO_RESISTIVE, err, sizeof(err));
+    lh_model_set_hydro(m, LH_HYDRO_RESISTIVE, err, sizeof(err));
     const double eta[6] = {-0.4, 0.1, 0, 0, 0, 0.5};
-    fluid_force(&m, &in, 2, eta, 0, F);
+    fluid_force(m, &in, 2, eta, 0, F);
     CHECK_NEAR(F[0], 9.03264e-3, 0, 1e-5, "resistive f_s");
     CHECK_NEAR(F[1], -7.563574e-2, 0, 1e-6, "resistive f_n");
     CHECK_NEAR(F[5], -4.139651e-3, 0, 1e-6, "resistive moment");
     /* V_Y does not change sign here, so the exact integral agrees closely with Gauss */
     double Fe[6];
-    fluid_force(&m, &in, 2, eta, 1, Fe);
+    fluid_force(m, &in, 2, eta, 1, Fe);
     CHECK_NEAR(Fe[1], F[1], 0, 1e-12, "resistive f_n exact vs Gauss");
     CHECK_NEAR(Fe[5], F[5], 0, 1e-12, "resistive moment exact vs Gauss");
   }
 }
 
 int main(void) {
-  static lhModel m;
+  data = tm_data_big();
+  static lhModel* m;
   char err[LH_ERRLEN];
   const int flags[5] = {LH_HYDRO_ALL, 0, LH_HYDRO_REACTIVE, LH_HYDRO_CAUDAL, LH_HYDRO_RESISTIVE};
   const int nstates = 25;
@@ -471,44 +473,44 @@ int main(void) {
 
   for (int general = 0; general <= 1; general++) {
     for (int f = 0; f < 5; f++) {
-      lh_model_amphibot3(&m);
-      compare_model(&m, "amphibot3", flags[f], nstates, general);
+      tm_amphibot3(&m);
+      compare_model(m, "amphibot3", flags[f], nstates, general);
     }
     for (int f = 0; f < 5; f++) {
-      int st = lh_model_amphibot_like(&m, 3, err, sizeof(err));
+      int st = tm_amphibot_like(&m, 3, err, sizeof(err));
       CHECK_TRUE(st == LH_OK, "amphibot_like(3): %s", err);
       if (st) break;
-      compare_model(&m, "amphibot_like-3", flags[f], nstates, general);
+      compare_model(m, "amphibot_like-3", flags[f], nstates, general);
     }
   }
   { /* a single module and a longer robot, all hydro on */
-    int st = lh_model_amphibot_like(&m, 1, err, sizeof(err));
+    int st = tm_amphibot_like(&m, 1, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(1): %s", err);
-    if (!st) compare_model(&m, "amphibot_like-1", LH_HYDRO_ALL, nstates, 0);
-    st = lh_model_amphibot_like(&m, 12, err, sizeof(err));
+    if (!st) compare_model(m, "amphibot_like-1", LH_HYDRO_ALL, nstates, 0);
+    st = tm_amphibot_like(&m, 12, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(12): %s", err);
-    if (!st) compare_model(&m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
+    if (!st) compare_model(m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
   }
   /* the exact closed form (LH_QUAD_EXACT): the recursion against the reference with the exact
    * integrals of this file, every hydrodynamic source and the resistive force alone */
   for (int general = 0; general <= 1; general++) {
     const int fl[2] = {LH_HYDRO_ALL, LH_HYDRO_RESISTIVE};
     for (int f = 0; f < 2; f++) {
-      lh_model_amphibot3(&m);
-      m.quadrature = LH_QUAD_EXACT;
-      compare_model(&m, "amphibot3", fl[f], nstates, general);
-      int st = lh_model_amphibot_like(&m, 3, err, sizeof(err));
+      tm_amphibot3(&m);
+      m->quadrature = LH_QUAD_EXACT;
+      compare_model(m, "amphibot3", fl[f], nstates, general);
+      int st = tm_amphibot_like(&m, 3, err, sizeof(err));
       CHECK_TRUE(st == LH_OK, "amphibot_like(3): %s", err);
       if (st) break;
-      m.quadrature = LH_QUAD_EXACT;
-      compare_model(&m, "amphibot_like-3", fl[f], nstates, general);
+      m->quadrature = LH_QUAD_EXACT;
+      compare_model(m, "amphibot_like-3", fl[f], nstates, general);
     }
   }
   {
-    int st = lh_model_amphibot_like(&m, 12, err, sizeof(err));
+    int st = tm_amphibot_like(&m, 12, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(12): %s", err);
-    m.quadrature = LH_QUAD_EXACT;
-    if (!st) compare_model(&m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
+    m->quadrature = LH_QUAD_EXACT;
+    if (!st) compare_model(m, "amphibot_like-12", LH_HYDRO_ALL, nstates, 0);
   }
   { /* the chain of massive segments (tests/chain_model.h): no zero-length shaft zeroes a coupling
      * term of the recursion, as the AmphiBot layout does at its spring joints */
@@ -516,7 +518,7 @@ int main(void) {
     CHECK_TRUE(st == LH_OK, "chain model: %s", err);
     for (int general = 0; general <= 1 && !st; general++) {
       check_chain_model(&m, 6, err, sizeof(err));
-      compare_model(&m, "chain", LH_HYDRO_ALL, nstates, general);
+      compare_model(m, "chain", LH_HYDRO_ALL, nstates, general);
     }
   }
   printf("overall max relative error %.3g (head block %.3g); exact-vs-Gauss resistive effect "

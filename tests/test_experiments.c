@@ -14,6 +14,7 @@
 #include "check.h"
 #include "lighthill/experiments.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -114,14 +115,14 @@ static void test_circle_fit(void) {
 /* ---- the midline ----------------------------------------------------------------------- */
 
 static void test_midline(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  lhData* d = tm_data_big();
+  tm_amphibot3(&m);
   lhGait g = lh_gait_default();
   lh_data_reset(m, d, &g);
   lhObs o;
   lh_observe(m, d, &o);
-  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], arc[LH_MIDLINE_MAX];
+  double x[(TM_MAXBODY + 1)], y[(TM_MAXBODY + 1)], arc[(TM_MAXBODY + 1)];
   int np = lh_midline(m, d, x, y, arc);
   CHECK_TRUE(np == m->nmod + 2, "AmphiBot III midline has %d vertices, want 8 segments + tip", np);
   /* at rest: straight along +x from the nose at the origin */
@@ -135,7 +136,7 @@ static void test_midline(void) {
   /* swimming: the vertices stay a rigid chain (segment lengths kept) */
   for (int i = 0; i < 1500; i++) lh_step(m, d, 5e-4);
   /* the midline reads the state only: right after lh_step it is the one after lh_observe */
-  double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX];
+  double xs[(TM_MAXBODY + 1)], ys[(TM_MAXBODY + 1)];
   lh_midline(m, d, xs, ys, NULL);
   lh_observe(m, d, &o);
   np = lh_midline(m, d, x, y, arc);
@@ -157,8 +158,8 @@ static void test_midline(void) {
   /* the tip is O_n + l_n s_n */
   CHECK_NEAR(x[np - 1], d->pose[m->njnt][0] + 0.2 * cos(d->pose[m->njnt][2]), 1e-15, 0, "tip x");
   CHECK_NEAR(y[np - 1], d->pose[m->njnt][1] + 0.2 * sin(d->pose[m->njnt][2]), 1e-15, 0, "tip y");
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
 }
 
 /* ---- lh_run_experiment ------------------------------------------------------------------ */
@@ -195,9 +196,9 @@ static int count_calls(void* user, const lhModel* m, const lhData* d, const lhOb
 }
 
 static void test_run_experiment(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  lhData* d = tm_data_big();
+  tm_amphibot3(&m);
   lhGait g = lh_gait_default(); /* 1 Hz: period boundaries fall on steps */
   g.amp = 30 * M_PI / 180;
   g.waves = 0.75;
@@ -253,8 +254,8 @@ static void test_run_experiment(void) {
   ro.duration = 0.5;
   lh_run_experiment(m, d, &g, &ro, NULL, NULL, &r);
   CHECK_TRUE(r.last.k == -1 && isnan(r.last.speed) && isnan(r.res.speed), "short run");
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
 }
 
 /* lh_sweep: every cell is bitwise lh_run_experiment of its gait, for 1 and 2 threads; a gait the
@@ -277,9 +278,9 @@ static void sweep_period_cb(void* user, const lhPeriodStat* st) {
 }
 
 static void test_sweep(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  lhData* d = tm_data_big();
+  tm_amphibot3(&m);
   lhGait g[6];
   for (int i = 0; i < 6; i++) {
     g[i] = lh_gait_default();
@@ -320,8 +321,8 @@ static void test_sweep(void) {
   ro.on_period = sweep_period_cb;
   CHECK_TRUE(lh_sweep(m, g, 1, &ro, 1, r1, NULL, NULL, err, sizeof(err)) == LH_ERR_ARG,
              "per-run callbacks refused");
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
 }
 
 /* ---- lh_record: frames at a frame rate, the nearest samples of the same run ------------------ */
@@ -339,13 +340,13 @@ typedef struct {
 static int log_all(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
   allLog* a = (allLog*)user;
   if (a->n < a->cap) {
-    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX];
+    double x[(TM_MAXBODY + 1)], y[(TM_MAXBODY + 1)];
     const int np = lh_midline(m, d, x, y, NULL);
     a->np = np;
     a->t[a->n] = d->time;
     for (int p = 0; p < np; p++) {
-      a->x[a->n * LH_MIDLINE_MAX + p] = x[p];
-      a->y[a->n * LH_MIDLINE_MAX + p] = y[p];
+      a->x[a->n * (TM_MAXBODY + 1) + p] = x[p];
+      a->y[a->n * (TM_MAXBODY + 1) + p] = y[p];
     }
     for (int c = 0; c < 4; c++) {
       a->th[8 * a->n + 2 * c] = o->thrust[c][0];
@@ -365,8 +366,8 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
               nsamp,
               0,
               malloc(nsamp * sizeof(double)),
-              malloc(nsamp * LH_MIDLINE_MAX * sizeof(double)),
-              malloc(nsamp * LH_MIDLINE_MAX * sizeof(double)),
+              malloc(nsamp * (TM_MAXBODY + 1) * sizeof(double)),
+              malloc(nsamp * (TM_MAXBODY + 1) * sizeof(double)),
               malloc(nsamp * 8 * sizeof(double))};
   lhRunOpts ra = *ro;
   ra.on_sample = log_all;
@@ -382,15 +383,16 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
   lhRecording rec = {interval,
                      cap,
                      malloc(cap * sizeof(double)),
-                     malloc(cap * LH_MIDLINE_MAX * sizeof(double)),
-                     malloc(cap * LH_MIDLINE_MAX * sizeof(double)),
+                     malloc(cap * (TM_MAXBODY + 1) * sizeof(double)),
+                     malloc(cap * (TM_MAXBODY + 1) * sizeof(double)),
                      malloc(cap * 8 * sizeof(double)),
                      16,
                      per,
                      0,
                      0,
                      0,
-                     NULL};
+                     NULL,
+                     TM_MAXBODY + 1};
   st = lh_record(m, d, g, ro, &rec, &r);
   CHECK_TRUE(st == LH_OK, "%s: lh_record: %s", what, d->msg);
   CHECK_TRUE(rec.n == cap && cap == (long)floor(ro->duration / interval + 1e-9) + 1,
@@ -415,8 +417,8 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
     if (fabs(a.t[i] - tk) > worst_dt) worst_dt = fabs(a.t[i] - tk);
     int same = rec.t[k] == a.t[i];
     for (int p = 0; p < rec.np; p++)
-      same &= rec.x[k * LH_MIDLINE_MAX + p] == a.x[i * LH_MIDLINE_MAX + p] &&
-              rec.y[k * LH_MIDLINE_MAX + p] == a.y[i * LH_MIDLINE_MAX + p];
+      same &= rec.x[k * (TM_MAXBODY + 1) + p] == a.x[i * (TM_MAXBODY + 1) + p] &&
+              rec.y[k * (TM_MAXBODY + 1) + p] == a.y[i * (TM_MAXBODY + 1) + p];
     for (int c = 0; c < 8; c++) same &= rec.thrust[8 * k + c] == a.th[8 * i + c];
     bad += !same;
   }
@@ -424,7 +426,7 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
   CHECK_TRUE(worst_dt <= 0.5 * ro->dt * (1 + 1e-9), "%s: a frame %.3g s from its time", what,
              worst_dt);
   /* the body moved between the first and the last frame (the animation shows something) */
-  const long L = (rec.n - 1) * LH_MIDLINE_MAX;
+  const long L = (rec.n - 1) * (TM_MAXBODY + 1);
   CHECK_TRUE(hypot(rec.x[L] - rec.x[0], rec.y[L] - rec.y[0]) > 0.1, "%s: the head did not move",
              what);
   /* a smaller capacity keeps the first frames, the same */
@@ -442,9 +444,9 @@ static void check_record(const lhModel* m, lhData* d, const lhGait* g, const lhR
 }
 
 static void test_record(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  lhData* d = tm_data_big();
+  tm_amphibot3(&m);
   lhGait g = lh_gait_default();
   lhRunOpts ro = lh_run_opts_default();
   ro.duration = 3;
@@ -457,8 +459,8 @@ static void test_record(void) {
   ro.dt = 0.01;
   check_record(m, d, &g, &ro, 0.04, "DP54, 25 frames/s");
   /* refusals: an interval under dt, no arrays */
-  double t[4], x[4 * LH_MIDLINE_MAX], y[4 * LH_MIDLINE_MAX];
-  lhRecording rec = {0.005, 4, t, x, y, NULL, 0, NULL, 0, 0, 0, NULL};
+  double t[4], x[4 * (TM_MAXBODY + 1)], y[4 * (TM_MAXBODY + 1)];
+  lhRecording rec = {0.005, 4, t, x, y, NULL, 0, NULL, 0, 0, 0, NULL, TM_MAXBODY + 1};
   lhExpResult r;
   CHECK_TRUE(lh_record(m, d, &g, &ro, &rec, &r) == LH_ERR_ARG && strstr(d->msg, "interval"),
              "an interval under dt refused: %s", d->msg);
@@ -475,17 +477,18 @@ static void test_record(void) {
                  lh_record_frames(NAN, 1) == 0 && lh_record_frames(1e308, 1e-308) == 0 &&
                  lh_record_frames(-1, 1) == 0,
              "lh_record_frames");
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
 }
 
 /* The 3-D fields of the measurements on a planar model (docs/3d.md, Outputs): lh_thrust_cycle3d
  * gives lh_thrust_cycle's thrust bitwise, thrust_z 0 and u3 = (u, 0); lh_lateral's vertical
  * envelope is 0 and dir3 = (dir, 0); a period's vz and pitch are 0, dir3 = (dir, 0). */
 static void test_planar_3d_fields(void) {
-  static lhModel m;
-  static lhData d;
-  lh_model_amphibot3(&m);
+  static lhModel* m;
+  static lhData* d;
+  if (!d) d = tm_data_big();
+  tm_amphibot3(&m);
   lhGait g = lh_gait_default();
   const double dt = 1e-3;
   const long cap = lh_cycle_samples(&g, dt);
@@ -495,9 +498,9 @@ static void test_planar_3d_fields(void) {
   double* fz = malloc((size_t)cap * 4 * sizeof(double));
   long n1 = 0, n2 = 0;
   double u[2], u3[3];
-  CHECK_TRUE(lh_thrust_cycle(&m, &d, &g, dt, 3, cap, t1, f1, &n1, u) == LH_OK, "thrust cycle");
+  CHECK_TRUE(lh_thrust_cycle(m, d, &g, dt, 3, cap, t1, f1, &n1, u) == LH_OK, "thrust cycle");
   for (long k = 0; k < 4 * cap; k++) fz[k] = NAN;
-  CHECK_TRUE(lh_thrust_cycle3d(&m, &d, &g, dt, 3, cap, t2, f2, fz, &n2, u3) == LH_OK, "3d");
+  CHECK_TRUE(lh_thrust_cycle3d(m, d, &g, dt, 3, cap, t2, f2, fz, &n2, u3) == LH_OK, "3d");
   CHECK_TRUE(n1 == n2 && n1 > 100, "the same samples (%ld, %ld)", n1, n2);
   CHECK_TRUE(!memcmp(f1, f2, (size_t)n1 * 4 * sizeof(double)) &&
                  !memcmp(t1, t2, (size_t)n1 * sizeof(double)),
@@ -507,7 +510,9 @@ static void test_planar_3d_fields(void) {
   CHECK_TRUE(zero, "a planar model has no vertical thrust");
   CHECK_TRUE(u3[0] == u[0] && u3[1] == u[1] && u3[2] == 0, "u3 = (u, 0)");
   lhLateral lat;
-  CHECK_TRUE(lh_lateral(&m, &d, &g, dt, 3, &lat) == LH_OK, "lateral");
+  static tmLatBuf latb;
+  tm_lateral_init(&lat, &latb);
+  CHECK_TRUE(lh_lateral(m, d, &g, dt, 3, &lat) == LH_OK, "lateral");
   double vmax = 0;
   for (int p = 0; p < lat.np; p++) vmax = fmax(vmax, fmax(lat.vert_max[p], lat.vert_half_range[p]));
   CHECK_TRUE(vmax == 0 && lat.head_mean_z == 0 && lat.lat_max[lat.np - 1] > 0.01,
@@ -516,7 +521,7 @@ static void test_planar_3d_fields(void) {
   lhRunOpts o = lh_run_opts_default();
   o.duration = 3;
   lhExpResult r;
-  CHECK_TRUE(lh_run_experiment(&m, &d, &g, &o, NULL, NULL, &r) == LH_OK, "run");
+  CHECK_TRUE(lh_run_experiment(m, d, &g, &o, NULL, NULL, &r) == LH_OK, "run");
   CHECK_TRUE(r.last.vz == 0 && r.last.pitch == 0 && r.last.dir3[0] == r.last.dir[0] &&
                  r.last.dir3[1] == r.last.dir[1] && r.last.dir3[2] == 0,
              "a planar period: vz = pitch = 0, dir3 = (dir, 0)");
@@ -526,9 +531,9 @@ static void test_planar_3d_fields(void) {
 /* The warnings of a run (experiments.h, LH_WARN_*; docs/file-formats.md, Warnings), the batched
  * runs' the same as the scalar ones'. */
 static void test_warnings(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  lhData* d = tm_data_big();
+  tm_amphibot3(&m);
   lhRunOpts ro = lh_run_opts_default();
   ro.duration = 4;
   lhGait g[4] = {lh_gait_default(), lh_gait_default(), lh_gait_default(), lh_gait_default()};
@@ -559,8 +564,8 @@ static void test_warnings(void) {
     CHECK_TRUE(b[i].warnings == r[i].warnings && b[i].weight_power == r[i].weight_power,
                "batch lane %d: warnings %d, scalar %d", i, b[i].warnings, r[i].warnings);
   lh_batch_free(B);
-  free(m);
-  free(d);
+  lh_model_free(m);
+  lh_data_free(d);
 }
 
 /* The limits every front end shares (lh_run_limits_check, lh_cycle_check, lh_sweep_size_check,
@@ -568,10 +573,11 @@ static void test_warnings(void) {
  * message that starts with the field; lh_lateral, lh_thrust_cycle and lh_sweep refuse what the
  * checks refuse, before running. */
 static void test_front_end_limits(void) {
-  static lhModel m;
-  static lhData d;
+  static lhModel* m;
+  static lhData* d;
+  if (!d) d = tm_data_big();
   char err[LH_ERRLEN];
-  lh_model_amphibot3(&m);
+  tm_amphibot3(&m);
   lhRunOpts o = lh_run_opts_default();
   CHECK_TRUE(lh_run_limits_check(&o, err, sizeof(err)) == LH_OK, "the default run: %s", err);
   const struct {
@@ -600,21 +606,21 @@ static void test_front_end_limits(void) {
                  "run %zu refused naming %s: %s", k, runs[k].field, err);
   }
   lhGait g = lh_gait_default();
-  CHECK_TRUE(lh_cycle_check(&m, &g, 5e-4, 3, err, sizeof(err)) == LH_OK, "cycle 3: %s", err);
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-3, LH_MAX_CYCLE, err, sizeof(err)) == LH_OK,
+  CHECK_TRUE(lh_cycle_check(m, &g, 5e-4, 3, err, sizeof(err)) == LH_OK, "cycle 3: %s", err);
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-3, LH_MAX_CYCLE, err, sizeof(err)) == LH_OK,
              "cycle 100000 at dt 1e-3: %s", err);
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-3, LH_MAX_CYCLE + 1, err, sizeof(err)) == LH_ERR_ARG &&
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-3, LH_MAX_CYCLE + 1, err, sizeof(err)) == LH_ERR_ARG &&
                  !strncmp(err, "cycle:", 6),
              "cycle 100001: %s", err);
-  CHECK_TRUE(lh_cycle_check(&m, &g, 5e-4, -1, err, sizeof(err)) == LH_ERR_ARG, "cycle -1");
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-7, 0, err, sizeof(err)) == LH_OK, "1e7 steps a cycle: %s",
+  CHECK_TRUE(lh_cycle_check(m, &g, 5e-4, -1, err, sizeof(err)) == LH_ERR_ARG, "cycle -1");
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-7, 0, err, sizeof(err)) == LH_OK, "1e7 steps a cycle: %s",
              err);
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-8, 0, err, sizeof(err)) == LH_ERR_ARG &&
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-8, 0, err, sizeof(err)) == LH_ERR_ARG &&
                  !strncmp(err, "dt:", 3) && strstr(err, "use dt >= 1e-07 s"),
              "1e8 steps a cycle: %s", err);
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-2, 0, err, sizeof(err)) == LH_ERR_ARG,
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-2, 0, err, sizeof(err)) == LH_ERR_ARG,
              "lh_run_check's refusal (20 steps a period)");
-  CHECK_TRUE(lh_cycle_check(&m, &g, 1e-5, 20000, err, sizeof(err)) == LH_ERR_ARG &&
+  CHECK_TRUE(lh_cycle_check(m, &g, 1e-5, 20000, err, sizeof(err)) == LH_ERR_ARG &&
                  !strncmp(err, "cycle:", 6) && strstr(err, "steps"),
              "a run of 2e9 steps: %s", err);
   /* the measurements refuse at once what lh_cycle_check refuses (no 1e8-step run, no 2**31 cycles)
@@ -623,12 +629,14 @@ static void test_front_end_limits(void) {
   long ns = -1;
   double u[2];
   lhLateral lat;
-  CHECK_TRUE(lh_thrust_cycle(&m, &d, &g, 1e-8, 0, 8, t, th, &ns, u) == LH_ERR_ARG &&
-                 strstr(d.msg, "steps a cycle"),
-             "lh_thrust_cycle, dt 1e-8: %s", d.msg);
-  CHECK_TRUE(lh_lateral(&m, &d, &g, 5e-4, 2147483647L, &lat) == LH_ERR_ARG &&
-                 strstr(d.msg, "cycle:"),
-             "lh_lateral, cycle 2^31 - 1: %s", d.msg);
+  static tmLatBuf latb;
+  tm_lateral_init(&lat, &latb);
+  CHECK_TRUE(lh_thrust_cycle(m, d, &g, 1e-8, 0, 8, t, th, &ns, u) == LH_ERR_ARG &&
+                 strstr(d->msg, "steps a cycle"),
+             "lh_thrust_cycle, dt 1e-8: %s", d->msg);
+  CHECK_TRUE(lh_lateral(m, d, &g, 5e-4, 2147483647L, &lat) == LH_ERR_ARG &&
+                 strstr(d->msg, "cycle:"),
+             "lh_lateral, cycle 2^31 - 1: %s", d->msg);
 
   CHECK_TRUE(lh_sweep_size_check((double)LH_MAX_SWEEP, err, sizeof(err)) == LH_OK, "1e7 gaits");
   CHECK_TRUE(lh_sweep_size_check(LH_MAX_SWEEP + 1.0, err, sizeof(err)) == LH_ERR_ARG &&
@@ -636,22 +644,22 @@ static void test_front_end_limits(void) {
              "1e7 + 1 gaits: %s", err);
   CHECK_TRUE(lh_sweep_size_check(1e300, err, sizeof(err)) == LH_ERR_ARG, "1e300 gaits");
   o = lh_run_opts_default();
-  CHECK_TRUE(lh_sweep(&m, &g, LH_MAX_SWEEP + 1, &o, 1, NULL, NULL, NULL, err, sizeof(err)) ==
+  CHECK_TRUE(lh_sweep(m, &g, LH_MAX_SWEEP + 1, &o, 1, NULL, NULL, NULL, err, sizeof(err)) ==
                      LH_ERR_ARG &&
                  strstr(err, "too many"),
              "lh_sweep refuses 1e7 + 1 gaits before reading them: %s", err);
 
-  double e0[6] = {0, 0, 0, 0, 0, 0}, rdd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0};
-  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, tau, err, sizeof(err)) == LH_OK, "finite");
+  double e0[6] = {0, 0, 0, 0, 0, 0}, rdd[TM_MAXJNT] = {0}, tau[TM_MAXJNT] = {0};
+  CHECK_TRUE(lh_accel_output_check(m, e0, rdd, tau, err, sizeof(err)) == LH_OK, "finite");
   rdd[2] = INFINITY;
-  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, NULL, err, sizeof(err)) == LH_ERR_DIVERGED &&
+  CHECK_TRUE(lh_accel_output_check(m, e0, rdd, NULL, err, sizeof(err)) == LH_ERR_DIVERGED &&
                  strstr(err, "the output rddot[2] is not finite"),
              "rddot[2] = inf: %s", err);
   rdd[2] = 0;
-  tau[m.njnt - 1] = NAN;
-  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, NULL, err, sizeof(err)) == LH_OK,
+  tau[m->njnt - 1] = NAN;
+  CHECK_TRUE(lh_accel_output_check(m, e0, rdd, NULL, err, sizeof(err)) == LH_OK,
              "tau NULL: not looked at");
-  CHECK_TRUE(lh_accel_output_check(&m, e0, rdd, tau, err, sizeof(err)) == LH_ERR_DIVERGED &&
+  CHECK_TRUE(lh_accel_output_check(m, e0, rdd, tau, err, sizeof(err)) == LH_ERR_DIVERGED &&
                  strstr(err, "tau[13]"),
              "tau[13] = nan: %s", err);
 }

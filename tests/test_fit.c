@@ -11,6 +11,7 @@
 #include "check.h"
 #include "lighthill/fit.h"
 #include "lighthill/io.h"
+#include "model_util.h"
 
 #define NROW 20
 #define DURATION 3.0
@@ -118,7 +119,7 @@ static void check_covariance(const lhModel* m, const lhFitProblem* p, const lhFi
   o.duration = DURATION;
   const int qs[2] = {LH_FIT_SPEED, LH_FIT_TORQUE};
   double J[2 * NROW][3];
-  lhModel* mm = malloc(sizeof(lhModel));
+  lhModel* mm = lh_model_copy(m);
   const char* keys[3] = {p->par[0].key, p->par[1].key, p->par[2].key};
   for (int j = 0; j < 3; j++) {
     double f[2][2 * NROW];
@@ -137,7 +138,7 @@ static void check_covariance(const lhModel* m, const lhFitProblem* p, const lhFi
     }
     for (int i = 0; i < 2 * NROW; i++) J[i][j] = (f[1][i] - f[0][i]) / (2 * h);
   }
-  free(mm);
+  lh_model_free(mm);
   double A[3][3] = {{0}};
   for (int i = 0; i < 2 * NROW; i++)
     for (int a = 0; a < 3; a++)
@@ -248,9 +249,9 @@ static void test_check(const lhModel* m, lhFitRow* rows) {
 }
 
 int main(void) {
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   lhFitRow* rows = malloc(sizeof(lhFitRow) * NROW);
-  lh_model_amphibot3(m);
+  tm_amphibot3(&m);
   if (!lh_fit_available()) {
     char err[LH_ERRLEN];
     lhFitResult r;
@@ -265,6 +266,6 @@ int main(void) {
     test_product(m, rows);
   }
   free(rows);
-  free(m);
+  lh_model_free(m);
   return check_summary("fit");
 }

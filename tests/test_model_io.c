@@ -7,6 +7,7 @@
 #include "cli.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <dirent.h>
 #include <stddef.h>
@@ -30,49 +31,42 @@ static const char* in_src(const char* rel) {
 
 /* ---- comparing models ---------------------------------------------------------------------- */
 
-#define F(x)                                                                                       \
-  { #x, offsetof(lhModel, x), sizeof(((lhModel*)0)->x) }
-static const struct {
-  const char* name;
-  size_t off, size;
-} fields[] = {
-    F(nmod),         F(mod_kind), F(njnt),         F(nbody),       F(nmotor),
-    F(body_segment), F(jnt_kind), F(jnt_motor),    F(jnt_module),  F(body_length),
-    F(body_mass),    F(body_ms),  F(body_inertia), F(body_height), F(body_perimeter),
-    F(jnt_offset),   F(jnt_kp),   F(jnt_kd),       F(jnt_ke),      F(jnt_de),
-    F(rho_f),        F(cm),       F(cf),           F(cd),          F(ngauss),
-    F(quadrature),   F(hydro),    F(torque_limit), F(gait),        F(name),
-    F(finalized),    F(body_M),   F(body_Mreact),  F(body_Mtot),   F(seg_ma),
-    F(seg_C1),       F(seg_C2),   F(gauss_x),      F(gauss_w),     F(total_mass),
-    F(total_length), F(nact),     F(act),
-};
-#undef F
-
-/* name of the first field where a and b differ bitwise, or NULL when the structs are equal
- * (the name's bytes after its terminating NUL are compared too: both are zeroed by the layout) */
+/* name of the first field where a and b differ bitwise (the arrays entry by entry), or NULL when
+ * the models are equal (lh_model_equal: every field, array and padding byte) */
 static const char* model_diff(const lhModel* a, const lhModel* b) {
-  for (size_t i = 0; i < sizeof(fields) / sizeof(fields[0]); i++)
-    if (memcmp((const char*)a + fields[i].off, (const char*)b + fields[i].off, fields[i].size))
-      return fields[i].name;
-  if (memcmp(a, b, sizeof(*a))) return "(padding)";
+#define S(x)                                                                                       \
+  if (memcmp(&a->x, &b->x, sizeof(a->x))) return #x;
+#define A(x, n)                                                                                    \
+  if (memcmp(a->x, b->x, sizeof(*a->x) * (size_t)(n))) return #x;
+  S(nmod) S(njnt) S(nbody) S(nmotor) S(nbytes);
+  const int M = a->nmod, B = a->nbody;
+  A(mod_kind, M) A(body_segment, B) A(jnt_kind, B) A(jnt_motor, B) A(jnt_module, B);
+  A(body_length, B) A(body_mass, B) A(body_ms, B) A(body_inertia, B) A(body_height, B);
+  A(body_perimeter, B) A(jnt_offset, B) A(jnt_kp, B) A(jnt_kd, B) A(jnt_ke, B) A(jnt_de, B);
+  S(rho_f) S(cm) S(cf) S(cd) S(ngauss) S(quadrature) S(hydro) S(torque_limit) S(gait) S(name);
+  S(finalized) A(body_M, B) A(body_Mreact, B) A(body_Mtot, B) A(seg_ma, B) A(seg_C1, B);
+  A(seg_C2, B) S(gauss_x) S(gauss_w) S(total_mass) S(total_length) S(nact) S(act);
+#undef S
+#undef A
+  if (!lh_model_equal(a, b)) return "(another field, or padding)";
   return NULL;
 }
 
 static int round_trip(const lhModel* m, const char* what) {
-  static lhModel back, again;
+  static lhModel *back, *again;
   char err[LH_ERRLEN];
   char* s = lh_model_to_json(m);
   CHECK_TRUE(s != NULL, "%s: lh_model_to_json failed", what);
   if (!s) return 0;
-  int st = lh_model_load_json(&back, s, strlen(s), what, err, sizeof(err));
+  int st = tm_load_json(&back, s, strlen(s), what, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "%s: its own JSON does not load: %s\n%s", what, err, s);
-  const char* d = st ? "(not loaded)" : model_diff(m, &back);
+  const char* d = st ? "(not loaded)" : model_diff(m, back);
   CHECK_TRUE(d == NULL, "%s: JSON round trip differs in %s", what, d);
-  char* s2 = st ? NULL : lh_model_to_json(&back);
+  char* s2 = st ? NULL : lh_model_to_json(back);
   CHECK_TRUE(s2 && !strcmp(s, s2), "%s: the second JSON differs from the first", what);
   if (s2) {
-    st = lh_model_load_json(&again, s2, strlen(s2), what, err, sizeof(err));
-    CHECK_TRUE(st == LH_OK && !model_diff(m, &again), "%s: second round trip", what);
+    st = tm_load_json(&again, s2, strlen(s2), what, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK && !model_diff(m, again), "%s: second round trip", what);
   }
   free(s);
   free(s2);
@@ -173,12 +167,12 @@ static const struct {
     {"gait_turn_past_half_turn", LH_ERR_MODEL, "gait.turn: the set points reach |A| (1 + |alpha|)",
      17},
     /* modules */
-    {"too_many_modules", LH_ERR_MODEL, "modules.count: 33: too many modules", 5},
+    {"too_many_modules", LH_ERR_MODEL, "modules.count: 100001: too many modules (at most 100000)",
+     5},
     {"too_few_modules", LH_ERR_MODEL, "modules.count: 0: too few modules", 5},
     {"count_not_integer", LH_ERR_MODEL, "modules.count: 3.5 is not an integer", 5},
     {"kind_unknown", LH_ERR_MODEL, "modules.kind[1]: unknown kind", 5},
     {"kind_wrong_length", LH_ERR_MODEL, "modules.kind: array of 2 kinds, expected 3", 5},
-    {"kind_array_too_long", LH_ERR_MODEL, "modules.kind: 33 entries: too many modules", 5},
     /* arrays of the wrong length */
     {"array_too_short", LH_ERR_MODEL, "segment.inertia: array of 3 numbers, expected 4", 10},
     {"array_too_long", LH_ERR_MODEL, "segment.length: array of 5 numbers, expected 4", 7},
@@ -213,25 +207,25 @@ static const char* base_model = "{\n"
                                 "}\n";
 
 static void test_bad_files(void) {
-  static lhModel m;
+  static lhModel* m;
   char err[LH_ERRLEN];
-  int st = lh_model_load_json(&m, base_model, strlen(base_model), "base", err, sizeof(err));
+  int st = tm_load_json(&m, base_model, strlen(base_model), "base", err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "the base of the bad files must load: %s", err);
   {
-    static lhModel ref;
-    lh_model_amphibot_like(&ref, 3, NULL, 0);
-    memset(ref.name, 0, sizeof(ref.name)); /* bytes after the NUL are compared too */
-    snprintf(ref.name, sizeof(ref.name), "bad");
-    ref.torque_limit = 0; /* the base gives no torque_limit */
-    CHECK_TRUE(st == LH_OK && !model_diff(&m, &ref), "base == amphibot_like(3): %s",
-               model_diff(&m, &ref));
+    static lhModel* ref;
+    tm_amphibot_like(&ref, 3, NULL, 0);
+    memset(ref->name, 0, sizeof(ref->name)); /* bytes after the NUL are compared too */
+    snprintf(ref->name, sizeof(ref->name), "bad");
+    ref->torque_limit = 0; /* the base gives no torque_limit */
+    CHECK_TRUE(st == LH_OK && !model_diff(m, ref), "base == amphibot_like(3): %s",
+               model_diff(m, ref));
   }
   for (int i = 0; i < NBAD; i++) {
     char rel[256], line[32];
     snprintf(rel, sizeof(rel), "tests/bad_models/%s.json", bad[i].file);
     const char* path = in_src(rel);
     err[0] = 0;
-    st = lh_model_load_file(&m, path, err, sizeof(err));
+    st = tm_load_file(&m, path, err, sizeof(err));
     CHECK_TRUE(st == bad[i].status, "%s: status %d (%s), want %d: %s", bad[i].file, st,
                lh_status_str(st), bad[i].status, err);
     CHECK_TRUE(strstr(err, path) == err, "%s: message does not start with the file: %s",
@@ -243,7 +237,7 @@ static void test_bad_files(void) {
       CHECK_TRUE(strstr(err, line) != NULL, "%s: message lacks line '%s': %s", bad[i].file, line,
                  err);
     }
-    CHECK_TRUE(!m.finalized, "%s: a failed load must not leave a finalized model", bad[i].file);
+    CHECK_TRUE(!m, "%s: a failed load must leave no model", bad[i].file);
   }
   /* every file in the directory has a row above */
   DIR* d = opendir(in_src("tests/bad_models"));
@@ -265,7 +259,7 @@ static void test_bad_files(void) {
 /* Every numeric key, broken past its bound in the base model, is named in the message (with its
  * item and line): the loader's map from lh_model_validate's fields back to keys is complete. */
 static void test_every_key(void) {
-  static lhModel m;
+  static lhModel* m;
   const struct {
     const char* old; /* in base_model */
     const char* repl;
@@ -336,7 +330,7 @@ static void test_every_key(void) {
     size_t pre = (size_t)(at - base_model);
     snprintf(text, sizeof(text), "%.*s%s%s", (int)pre, base_model, cases[i].repl,
              at + strlen(cases[i].old));
-    int st = lh_model_load_json(&m, text, strlen(text), "k.json", err, sizeof(err));
+    int st = tm_load_json(&m, text, strlen(text), "k.json", err, sizeof(err));
     CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, cases[i].want), "case %zu: %d, want '%s': %s", i,
                st, cases[i].want, err);
   }
@@ -345,13 +339,13 @@ static void test_every_key(void) {
 /* ---- other errors -------------------------------------------------------------------------- */
 
 static void test_other_errors(void) {
-  static lhModel m;
+  static lhModel* m;
   char err[LH_ERRLEN];
   /* cannot open */
-  int st = lh_model_load_file(&m, "/nonexistent/dir/robot.json", err, sizeof(err));
+  int st = tm_load_file(&m, "/nonexistent/dir/robot.json", err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_IO && strstr(err, "/nonexistent/dir/robot.json"), "missing file: %s",
              err);
-  st = lh_model_load_file(&m, in_src("tests"), err, sizeof(err));
+  st = tm_load_file(&m, in_src("tests"), err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_IO && strstr(err, "is a directory, not a regular file"),
              "a directory: %d %s", st, err);
   /* too large: text and file */
@@ -360,7 +354,7 @@ static void test_other_errors(void) {
   CHECK_TRUE(s != NULL, "malloc");
   if (s) {
     memset(s, ' ', big);
-    st = lh_model_load_json(&m, s, big, "big.json", err, sizeof(err));
+    st = tm_load_json(&m, s, big, "big.json", err, sizeof(err));
     CHECK_TRUE(st == LH_ERR_PARSE && strstr(err, "big.json") && strstr(err, "16 MiB"),
                "16 MiB + 1 of text: %d %s", st, err);
     free(s);
@@ -371,23 +365,23 @@ static void test_other_errors(void) {
   if (fd >= 0) {
     CHECK_TRUE(ftruncate(fd, (off_t)big) == 0, "ftruncate");
     close(fd);
-    st = lh_model_load_file(&m, tmp, err, sizeof(err));
+    st = tm_load_file(&m, tmp, err, sizeof(err));
     CHECK_TRUE(st == LH_ERR_PARSE && strstr(err, tmp) && strstr(err, "16 MiB"),
                "16 MiB + 1 file: %d %s", st, err);
     remove(tmp);
   }
   /* no message buffer, a tiny one, a NULL text, a very long file name */
-  st = lh_model_load_json(&m, "{", 1, "x.json", NULL, 0);
+  st = tm_load_json(&m, "{", 1, "x.json", NULL, 0);
   CHECK_TRUE(st == LH_ERR_PARSE, "no buffer: %d", st);
   char tiny[8];
-  st = lh_model_load_json(&m, "[]", 2, "x.json", tiny, sizeof(tiny));
+  st = tm_load_json(&m, "[]", 2, "x.json", tiny, sizeof(tiny));
   CHECK_TRUE(st == LH_ERR_MODEL && strlen(tiny) == sizeof(tiny) - 1, "tiny buffer: '%s'", tiny);
-  st = lh_model_load_json(&m, NULL, 0, NULL, err, sizeof(err));
+  st = tm_load_json(&m, NULL, 0, NULL, err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_PARSE && strstr(err, "<model>"), "NULL text: %d %s", st, err);
   char longname[3000];
   memset(longname, 'd', sizeof(longname) - 1);
   longname[sizeof(longname) - 1] = 0;
-  st = lh_model_load_json(&m, "{}", 2, longname, err, sizeof(err));
+  st = tm_load_json(&m, "{}", 2, longname, err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "...ddd") && strstr(err, "format"), "long name: %s",
              err);
   /* a BOM is allowed; JSON null, true and deep nesting are errors, not crashes */
@@ -405,14 +399,14 @@ static void test_other_errors(void) {
       {"{\"a\": \"\\u00e9\\n\"}", "unknown key"},
   };
   for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
-    st = lh_model_load_json(&m, cases[i][0], strlen(cases[i][0]), "c.json", err, sizeof(err));
+    st = tm_load_json(&m, cases[i][0], strlen(cases[i][0]), "c.json", err, sizeof(err));
     CHECK_TRUE(st != LH_OK && strstr(err, cases[i][1]), "case %zu: %d %s", i, st, err);
   }
   size_t deep = 5000;
   s = malloc(2 * deep);
   if (s) {
     for (size_t i = 0; i < deep; i++) s[i] = '[', s[2 * deep - 1 - i] = ']';
-    st = lh_model_load_json(&m, s, 2 * deep, "deep.json", err, sizeof(err));
+    st = tm_load_json(&m, s, 2 * deep, "deep.json", err, sizeof(err));
     CHECK_TRUE(st == LH_ERR_PARSE, "deep nesting: %d %s", st, err);
     free(s);
   }
@@ -424,7 +418,7 @@ static void test_other_errors(void) {
  * symbolic links to each and a dangling one are refused with LH_ERR_IO and a message; a symbolic
  * link to a good model loads. */
 static void test_special_files(void) {
-  static lhModel m;
+  static lhModel* m;
   char err[LH_ERRLEN], dir[] = "/tmp/lh_special_XXXXXX", good[4096];
   CHECK_TRUE(mkdtemp(dir) != NULL, "mkdtemp");
   char fifo[64], sock[64], l_fifo[64], l_dir[64], l_dev[64], l_sock[64], l_good[64], l_none[64];
@@ -465,13 +459,13 @@ static void test_special_files(void) {
   alarm(20); /* a blocking open or read would hang here */
   for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
     err[0] = 0;
-    int st = lh_model_load_file(&m, cases[i].path, err, sizeof(err));
+    int st = tm_load_file(&m, cases[i].path, err, sizeof(err));
     CHECK_TRUE(st == LH_ERR_IO && strstr(err, cases[i].path) == err && strstr(err, cases[i].what),
                "%s: status %d, want LH_ERR_IO and '%s': %s", cases[i].path, st, cases[i].what, err);
-    CHECK_TRUE(!m.finalized, "%s: not finalized", cases[i].path);
+    CHECK_TRUE(!m, "%s: no model", cases[i].path);
   }
   alarm(0);
-  int st = lh_model_load_file(&m, l_good, err, sizeof(err));
+  int st = tm_load_file(&m, l_good, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "a symbolic link to models/amphibot3.json: %s", err);
   if (sfd >= 0) close(sfd);
   const char* all[] = {fifo, sock, l_fifo, l_dir, l_dev, l_sock, l_good, l_none};
@@ -482,7 +476,7 @@ static void test_special_files(void) {
 /* ---- defaults and kinds -------------------------------------------------------------------- */
 
 static void test_defaults(void) {
-  static lhModel m;
+  static lhModel* m;
   char err[LH_ERRLEN];
   const char* t = "{\"format\": \"lighthill-model\", \"version\": 1,\n"
                   " \"modules\": {\"kind\": [\"motor\", \"sea\", \"passive\", \"motor\"]},\n"
@@ -491,47 +485,47 @@ static void test_defaults(void) {
                   " \"shaft\": {\"inertia\": 0.002},\n"
                   " \"motor\": {\"kp\": [10, 20, 30], \"kd\": 0.1},\n"
                   " \"spring\": {\"ke\": [1, 2]}}";
-  int st = lh_model_load_json(&m, t, strlen(t), "defaults.json", err, sizeof(err));
+  int st = tm_load_json(&m, t, strlen(t), "defaults.json", err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "defaults model: %s", err);
   if (st) return;
-  CHECK_TRUE(m.nmod == 4 && m.njnt == 5 && m.nbody == 6 && m.nmotor == 3, "layout %d %d %d %d",
-             m.nmod, m.njnt, m.nbody, m.nmotor);
-  CHECK_TRUE(!strcmp(m.name, "unnamed"), "default name '%s'", m.name);
+  CHECK_TRUE(m->nmod == 4 && m->njnt == 5 && m->nbody == 6 && m->nmotor == 3, "layout %d %d %d %d",
+             m->nmod, m->njnt, m->nbody, m->nmotor);
+  CHECK_TRUE(!strcmp(m->name, "unnamed"), "default name '%s'", m->name);
   /* bodies: seg, seg, shaft, seg, seg, seg; joints: motor, motor, spring, spring, motor */
   static const int seg[6] = {1, 1, 0, 1, 1, 1}, kind[6] = {0, 0, 0, 1, 1, 0};
   for (int j = 0; j < 6; j++) {
-    CHECK_TRUE(m.body_segment[j] == seg[j], "body %d segment", j);
-    if (j) CHECK_TRUE(m.jnt_kind[j] == kind[j], "joint %d kind", j);
+    CHECK_TRUE(m->body_segment[j] == seg[j], "body %d segment", j);
+    if (j) CHECK_TRUE(m->jnt_kind[j] == kind[j], "joint %d kind", j);
     if (seg[j]) {
-      CHECK_TRUE(m.body_ms[j] == 0.2 * 0.1 / 2, "default first moment m l/2");
-      CHECK_TRUE(m.body_inertia[j] == 0.2 * 0.1 * 0.1 / 3, "default inertia m l^2/3");
+      CHECK_TRUE(m->body_ms[j] == 0.2 * 0.1 / 2, "default first moment m l/2");
+      CHECK_TRUE(m->body_inertia[j] == 0.2 * 0.1 * 0.1 / 3, "default inertia m l^2/3");
     } else {
-      CHECK_TRUE(m.body_mass[j] == 0 && m.body_ms[j] == 0 && m.body_length[j] == 0 &&
-                     m.body_inertia[j] == 0.002,
+      CHECK_TRUE(m->body_mass[j] == 0 && m->body_ms[j] == 0 && m->body_length[j] == 0 &&
+                     m->body_inertia[j] == 0.002,
                  "shaft defaults");
     }
-    if (j) CHECK_TRUE(m.jnt_offset[j] == m.body_length[j - 1], "default offset of joint %d", j);
+    if (j) CHECK_TRUE(m->jnt_offset[j] == m->body_length[j - 1], "default offset of joint %d", j);
   }
-  CHECK_TRUE(m.jnt_kp[1] == 10 && m.jnt_kp[2] == 20 && m.jnt_kp[5] == 30, "kp per motor");
-  CHECK_TRUE(m.jnt_ke[3] == 1 && m.jnt_ke[4] == 2 && m.jnt_de[3] == 0, "ke per spring, de = 0");
+  CHECK_TRUE(m->jnt_kp[1] == 10 && m->jnt_kp[2] == 20 && m->jnt_kp[5] == 30, "kp per motor");
+  CHECK_TRUE(m->jnt_ke[3] == 1 && m->jnt_ke[4] == 2 && m->jnt_de[3] == 0, "ke per spring, de = 0");
   lhGait g = lh_gait_default();
-  CHECK_TRUE(!memcmp(&m.gait, &g, sizeof(g)), "default gait");
-  CHECK_TRUE(m.rho_f == 1000 && m.cm == 0.5 && m.cf == 0.006 && m.cd == 1.75 && m.ngauss == 6 &&
-                 m.hydro == LH_HYDRO_ALL && m.torque_limit == 0,
+  CHECK_TRUE(!memcmp(&m->gait, &g, sizeof(g)), "default gait");
+  CHECK_TRUE(m->rho_f == 1000 && m->cm == 0.5 && m->cf == 0.006 && m->cd == 1.75 &&
+                 m->ngauss == 6 && m->hydro == LH_HYDRO_ALL && m->torque_limit == 0,
              "fluid and numerics defaults");
-  round_trip(&m, "defaults model");
+  round_trip(m, "defaults model");
   /* amplitude in degrees converts as the built-in does; terms select the hydro flags */
   const char* t2 = "{\"format\": \"lighthill-model\", \"version\": 1, \"modules\": {\"count\": 1},"
                    " \"segment\": {\"length\": 0.1, \"mass\": 0.2, \"height\": 0.05, "
                    "\"perimeter\": 0.18}, \"shaft\": {\"inertia\": 0.002}, \"motor\": {\"kp\": 1,"
                    " \"kd\": 0}, \"spring\": {\"ke\": 1}, \"fluid\": {\"terms\": [\"caudal\"]},"
                    " \"gait\": {\"amplitude_deg\": 30, \"controller\": \"cpg\", \"ramp\": 2}}";
-  st = lh_model_load_json(&m, t2, strlen(t2), "t2.json", err, sizeof(err));
+  st = tm_load_json(&m, t2, strlen(t2), "t2.json", err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "t2: %s", err);
-  CHECK_TRUE(m.gait.amp == 30.0 * M_PI / 180.0 && m.gait.cpg == 1 && m.gait.ramp == 2 &&
-                 m.hydro == LH_HYDRO_CAUDAL,
+  CHECK_TRUE(m->gait.amp == 30.0 * M_PI / 180.0 && m->gait.cpg == 1 && m->gait.ramp == 2 &&
+                 m->hydro == LH_HYDRO_CAUDAL,
              "gait and terms");
-  round_trip(&m, "t2");
+  round_trip(m, "t2");
 }
 
 /* ---- round trips --------------------------------------------------------------------------- */
@@ -549,70 +543,70 @@ static double wild(double scale) {
 }
 
 static void test_round_trips(void) {
-  static lhModel m, f;
+  static lhModel *m, *f;
   char err[LH_ERRLEN];
-  lh_model_amphibot3(&m);
-  round_trip(&m, "built-in AmphiBot III");
-  int st = lh_model_load_file(&f, in_src("models/amphibot3.json"), err, sizeof(err));
+  tm_amphibot3(&m);
+  round_trip(m, "built-in AmphiBot III");
+  int st = tm_load_file(&f, in_src("models/amphibot3.json"), err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "models/amphibot3.json: %s", err);
-  const char* d = st ? "(not loaded)" : model_diff(&m, &f);
+  const char* d = st ? "(not loaded)" : model_diff(m, f);
   CHECK_TRUE(d == NULL, "models/amphibot3.json differs from the built-in in %s", d);
-  for (int n = 1; n <= LH_MAXMOD; n++) {
+  for (int n = 1; n <= TM_MAXMOD; n++) {
     char what[64];
     snprintf(what, sizeof(what), "amphibot_like(%d)", n);
-    st = lh_model_amphibot_like(&m, n, err, sizeof(err));
+    st = tm_amphibot_like(&m, n, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "%s: %s", what, err);
-    round_trip(&m, what);
+    round_trip(m, what);
   }
   /* random models: kinds, values with arbitrary mantissas, gaits, hydro flags */
   int tried = 0, done = 0;
   for (int r = 0; r < 300; r++) {
-    int nmod = 1 + (int)(urand() * LH_MAXMOD), kinds[LH_MAXMOD];
+    int nmod = 1 + (int)(urand() * TM_MAXMOD), kinds[TM_MAXMOD];
     for (int i = 0; i < nmod; i++) kinds[i] = (int)(urand() * 3);
-    if (lh_model_layout(&m, nmod, kinds, err, sizeof(err))) continue;
-    for (int j = 0; j < m.nbody; j++) {
-      if (m.body_segment[j]) {
-        m.body_length[j] = wild(0.1);
-        m.body_mass[j] = wild(0.2);
-        m.body_ms[j] = m.body_mass[j] * m.body_length[j] * urand();
-        m.body_inertia[j] = m.body_ms[j] * m.body_ms[j] / m.body_mass[j] * (1 + urand());
-        m.body_height[j] = wild(0.05);
-        m.body_perimeter[j] = wild(0.2);
+    if (tm_layout(&m, nmod, kinds, err, sizeof(err))) continue;
+    for (int j = 0; j < m->nbody; j++) {
+      if (m->body_segment[j]) {
+        m->body_length[j] = wild(0.1);
+        m->body_mass[j] = wild(0.2);
+        m->body_ms[j] = m->body_mass[j] * m->body_length[j] * urand();
+        m->body_inertia[j] = m->body_ms[j] * m->body_ms[j] / m->body_mass[j] * (1 + urand());
+        m->body_height[j] = wild(0.05);
+        m->body_perimeter[j] = wild(0.2);
       } else {
-        m.body_inertia[j] = wild(1e-3);
-        if (urand() < 0.5) m.body_mass[j] = wild(0.01), m.body_inertia[j] += 1;
-        m.body_length[j] = urand() < 0.5 ? 0 : wild(0.01);
+        m->body_inertia[j] = wild(1e-3);
+        if (urand() < 0.5) m->body_mass[j] = wild(0.01), m->body_inertia[j] += 1;
+        m->body_length[j] = urand() < 0.5 ? 0 : wild(0.01);
       }
       if (j) {
-        m.jnt_offset[j] = urand() < 0.5 ? m.body_length[j - 1] : wild(0.1);
-        if (m.jnt_kind[j] == LH_JOINT_MOTOR)
-          m.jnt_kp[j] = wild(50), m.jnt_kd[j] = wild(0.2);
+        m->jnt_offset[j] = urand() < 0.5 ? m->body_length[j - 1] : wild(0.1);
+        if (m->jnt_kind[j] == LH_JOINT_MOTOR)
+          m->jnt_kp[j] = wild(50), m->jnt_kd[j] = wild(0.2);
         else
-          m.jnt_ke[j] = wild(1.5), m.jnt_de[j] = urand() < 0.5 ? 0 : wild(0.01);
+          m->jnt_ke[j] = wild(1.5), m->jnt_de[j] = urand() < 0.5 ? 0 : wild(0.01);
       }
     }
-    m.rho_f = wild(1000);
-    m.cm = wild(0.5);
-    m.cf = wild(0.006);
-    m.cd = wild(1.75);
-    m.ngauss = 1 + (int)(urand() * LH_MAXGAUSS);
-    m.quadrature = urand() < 0.5 ? LH_QUAD_GAUSS : LH_QUAD_EXACT;
-    m.hydro = (int)(urand() * 8);
-    m.torque_limit = urand() < 0.3 ? 0 : wild(0.5);
-    m.gait.freq = wild(1);
-    m.gait.amp = (urand() - 0.5) * 2; /* arbitrary radians: degrees rarely convert back exactly */
-    m.gait.waves = urand() * 2;
-    m.gait.turn = urand() - 0.5;
-    m.gait.ramp = urand() < 0.5 ? 0 : wild(1);
-    m.gait.cpg = urand() < 0.5;
-    m.gait.cpg_w = wild(10);
-    m.gait.cpg_a = wild(20);
-    snprintf(m.name, sizeof(m.name), "random \"%d\" \\ ok", r);
+    m->rho_f = wild(1000);
+    m->cm = wild(0.5);
+    m->cf = wild(0.006);
+    m->cd = wild(1.75);
+    m->ngauss = 1 + (int)(urand() * LH_MAXGAUSS);
+    m->quadrature = urand() < 0.5 ? LH_QUAD_GAUSS : LH_QUAD_EXACT;
+    m->hydro = (int)(urand() * 8);
+    m->torque_limit = urand() < 0.3 ? 0 : wild(0.5);
+    m->gait.freq = wild(1);
+    m->gait.amp = (urand() - 0.5) * 2; /* arbitrary radians: degrees rarely convert back exactly */
+    m->gait.waves = urand() * 2;
+    m->gait.turn = urand() - 0.5;
+    m->gait.ramp = urand() < 0.5 ? 0 : wild(1);
+    m->gait.cpg = urand() < 0.5;
+    m->gait.cpg_w = wild(10);
+    m->gait.cpg_a = wild(20);
+    snprintf(m->name, sizeof(m->name), "random \"%d\" \\ ok", r);
     tried++;
-    if (lh_model_finalize(&m, err, sizeof(err))) continue;
+    if (lh_model_finalize(m, err, sizeof(err))) continue;
     char what[64];
     snprintf(what, sizeof(what), "random model %d", r);
-    done += round_trip(&m, what);
+    done += round_trip(m, what);
   }
   CHECK_TRUE(done > 250, "random round trips: %d of %d", done, tried);
 }
@@ -620,19 +614,20 @@ static void test_round_trips(void) {
 /* ---- shipped models swim head first -------------------------------------------------------- */
 
 static void test_swim(void) {
-  static lhModel m;
-  static lhData d;
+  static lhModel* m;
+  static lhData* d;
+  if (!d) d = tm_data_big();
   const char* models[] = {"models/amphibot3.json", "models/eel12.json", "models/tapered.json"};
   for (size_t i = 0; i < sizeof(models) / sizeof(models[0]); i++) {
     char err[LH_ERRLEN];
-    int st = lh_model_load_file(&m, in_src(models[i]), err, sizeof(err));
+    int st = tm_load_file(&m, in_src(models[i]), err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "%s: %s", models[i], err);
     if (st) continue;
-    round_trip(&m, models[i]);
+    round_trip(m, models[i]);
     lhRunOpts o = lh_run_opts_default(); /* 10 s, dt = 5e-4 s */
     lhResult res;
-    st = lh_run(&m, &d, &m.gait, &o, &res);
-    CHECK_TRUE(st == LH_OK, "%s: run failed: %s", models[i], d.msg);
+    st = lh_run(m, d, &m->gait, &o, &res);
+    CHECK_TRUE(st == LH_OK, "%s: run failed: %s", models[i], d->msg);
     CHECK_TRUE(res.x < -0.1, "%s: head x = %g m after 10 s, want < -0.1 (head first)", models[i],
                res.x);
     CHECK_TRUE(res.speed > 0, "%s: speed %g m/s", models[i], res.speed);
@@ -677,7 +672,7 @@ static int run_cmd(char** argv, int argc, char* out, size_t outlen, char* errtxt
 
 static void test_cli(void) {
   static char out[1 << 16], errtxt[4096];
-  static lhModel m, ref;
+  static lhModel *m, *ref;
   char a0[] = "model", show[] = "show", check[] = "check", help[] = "--help", opt[] = "--model";
   char p_amph[4096], p_bad[4096], p_tap[4096];
   snprintf(p_amph, sizeof(p_amph), "%s", in_src("models/amphibot3.json"));
@@ -688,16 +683,16 @@ static void test_cli(void) {
   char* v1[] = {a0, show};
   int rc = run_cmd(v1, 2, out, sizeof(out), errtxt, sizeof(errtxt));
   CHECK_TRUE(rc == 0, "model show: %d %s", rc, errtxt);
-  lh_model_amphibot3(&ref);
-  int st = lh_model_load_json(&m, out, strlen(out), "show output", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && !model_diff(&m, &ref), "model show output loads as the built-in: %s",
-             st ? err : model_diff(&m, &ref));
+  tm_amphibot3(&ref);
+  int st = tm_load_json(&m, out, strlen(out), "show output", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && !model_diff(m, ref), "model show output loads as the built-in: %s",
+             st ? err : model_diff(m, ref));
 
   char* v2[] = {a0, show, opt, p_tap};
   rc = run_cmd(v2, 4, out, sizeof(out), errtxt, sizeof(errtxt));
-  lh_model_load_file(&ref, p_tap, err, sizeof(err));
-  st = lh_model_load_json(&m, out, strlen(out), "show output", err, sizeof(err));
-  CHECK_TRUE(rc == 0 && st == LH_OK && !model_diff(&m, &ref), "model show --model tapered");
+  tm_load_file(&ref, p_tap, err, sizeof(err));
+  st = tm_load_json(&m, out, strlen(out), "show output", err, sizeof(err));
+  CHECK_TRUE(rc == 0 && st == LH_OK && !model_diff(m, ref), "model show --model tapered");
 
   char* v3[] = {a0, check, p_amph};
   rc = run_cmd(v3, 3, out, sizeof(out), errtxt, sizeof(errtxt));
@@ -756,43 +751,65 @@ static void test_cli(void) {
 /* ---- "quadrature": "gauss" | "exact" ------------------------------------------------------- */
 
 static void test_quadrature_key(void) {
-  static lhModel g, e, e12;
+  static lhModel *g, *e, *e12;
   char err[LH_ERRLEN], text[4096];
   const char* at = strrchr(base_model, '}');
   size_t pre = (size_t)(at - base_model) - 1; /* before the last "\n}" */
-  int st = lh_model_load_json(&g, base_model, strlen(base_model), "base", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && g.quadrature == LH_QUAD_GAUSS, "no quadrature key: gauss (%s)", err);
+  int st = tm_load_json(&g, base_model, strlen(base_model), "base", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && g->quadrature == LH_QUAD_GAUSS, "no quadrature key: gauss (%s)", err);
   snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"gauss\"\n}\n", (int)pre, base_model);
-  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && !model_diff(&g, &e), "\"gauss\" is the default: %s", err);
+  st = tm_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && !model_diff(g, e), "\"gauss\" is the default: %s", err);
   snprintf(text, sizeof(text), "%.*s,\n  \"quadrature\": \"exact\"\n}\n", (int)pre, base_model);
-  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && e.quadrature == LH_QUAD_EXACT, "\"exact\" loads: %s", err);
-  e.quadrature = LH_QUAD_GAUSS;
-  CHECK_TRUE(!model_diff(&g, &e), "\"exact\" changes nothing but the quadrature");
+  st = tm_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && e->quadrature == LH_QUAD_EXACT, "\"exact\" loads: %s", err);
+  e->quadrature = LH_QUAD_GAUSS;
+  CHECK_TRUE(!model_diff(g, e), "\"exact\" changes nothing but the quadrature");
   /* gauss_points is still allowed (and kept) with "exact" */
   snprintf(text, sizeof(text), "%.*s,\n  \"gauss_points\": 12, \"quadrature\": \"exact\"\n}\n",
            (int)pre, base_model);
-  st = lh_model_load_json(&e12, text, strlen(text), "q.json", err, sizeof(err));
-  CHECK_TRUE(st == LH_OK && e12.quadrature == LH_QUAD_EXACT && e12.ngauss == 12,
+  st = tm_load_json(&e12, text, strlen(text), "q.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_OK && e12->quadrature == LH_QUAD_EXACT && e12->ngauss == 12,
              "gauss_points with exact: %s", err);
-  if (st == LH_OK) round_trip(&e12, "exact with 12 Gauss points");
-  char* js = lh_model_to_json(&e12);
+  if (st == LH_OK) round_trip(e12, "exact with 12 Gauss points");
+  char* js = lh_model_to_json(e12);
   CHECK_TRUE(js && strstr(js, "\"gauss_points\": 12, \"quadrature\": \"exact\""),
              "written as \"quadrature\": \"exact\"");
   free(js);
-  lh_model_amphibot3(&g);
-  js = lh_model_to_json(&g);
+  tm_amphibot3(&g);
+  js = lh_model_to_json(g);
   CHECK_TRUE(js && strstr(js, "\"quadrature\": \"gauss\""), "the built-in writes \"gauss\"");
   free(js);
   /* keys are case-sensitive, values too */
   snprintf(text, sizeof(text), "%.*s,\n  \"Quadrature\": \"exact\"\n}\n", (int)pre, base_model);
-  st = lh_model_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
+  st = tm_load_json(&e, text, strlen(text), "q.json", err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "q.json:17: Quadrature: unknown key"),
              "\"Quadrature\" is refused: %s", err);
 }
 
+/* The loader's bound against unbounded allocation (LH_FILE_MAXMOD): a "kind" array of one entry
+ * more is refused, naming the key, before anything is allocated for it. */
+static void test_kind_array_too_long(void) {
+  const int n = LH_FILE_MAXMOD + 1;
+  char* t = malloc((size_t)n * 8 + 256);
+  CHECK_TRUE(t != NULL, "out of memory");
+  if (!t) return;
+  size_t k = (size_t)sprintf(t, "{\"format\": \"lighthill-model\", \"version\": 1,\n"
+                                "\"modules\": {\"kind\": [");
+  for (int i = 0; i < n; i++) k += (size_t)sprintf(t + k, "%s\"sea\"", i ? ", " : "");
+  k += (size_t)sprintf(t + k, "]}}\n");
+  static lhModel* m;
+  char err[LH_ERRLEN];
+  int st = tm_load_json(&m, t, k, "long.json", err, sizeof(err));
+  CHECK_TRUE(st == LH_ERR_MODEL && !m &&
+                 strstr(err, "long.json:2: modules.kind: 100001 entries: too many modules (at "
+                             "most 100000)"),
+             "kind array too long: %d '%s'", st, err);
+  free(t);
+}
+
 int main(int argc, char** argv) {
+  test_kind_array_too_long();
   snprintf(src, sizeof(src), "%s", argc > 1 ? argv[1] : ".");
   test_bad_files();
   test_every_key();

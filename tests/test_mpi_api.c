@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "model_util.h"
 
 #define NG 23 /* not a multiple of LH_BATCH_WIDTH */
 
@@ -53,11 +54,11 @@ int main(int argc, char** argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   Got* ref = calloc(1, sizeof(Got));
   Got* got = calloc(1, sizeof(Got));
+  tm_amphibot3(&m);
   if (!m || !ref || !got) MPI_Abort(MPI_COMM_WORLD, 1);
-  lh_model_amphibot3(m);
   lhGait g[NG];
   for (int i = 0; i < NG; i++) {
     g[i] = lh_gait_default();
@@ -123,7 +124,7 @@ int main(int argc, char** argv) {
   CHECK_TRUE(st == LH_OK && got->ncalls == 0, "rank %d, no gaits: %d, %ld calls", rank, st,
              got->ncalls);
 
-  free(m);
+  lh_model_free(m);
   free(ref);
   free(got);
   char name[32];

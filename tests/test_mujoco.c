@@ -22,6 +22,7 @@
  * Vdot = R^T a_world - Omega x V. */
 #include "check.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <mujoco/mujoco.h>
 
@@ -30,7 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NQ_MAX (3 + LH_MAXJNT)
+#define NQ_MAX (3 + TM_MAXJNT)
 
 static unsigned long long rng_state = 0xD1B54A32D192ED03ull;
 static double urand(double lo, double hi) {
@@ -106,7 +107,7 @@ static mjModel* load_mjcf(const char* xml, int len) {
   return mm;
 }
 
-static lhData data; /* large: keep it off the stack */
+static lhData* data; /* large: keep it off the stack */
 static double max_rel_all;
 
 /* general: run the library's general 6x6 path (all six twist coordinates active) instead of the
@@ -137,11 +138,11 @@ static void compare_model(lhModel* m, const char* name, int nstates, int general
   mjData* md = mj_makeData(mm);
   double max_rel = 0;
   for (int s = 0; s < nstates; s++) {
-    double r[LH_MAXJNT], rdot[LH_MAXJNT], tau[LH_MAXJNT], eta0[6];
+    double r[TM_MAXJNT], rdot[TM_MAXJNT], tau[TM_MAXJNT], eta0[6];
     check_random_state(&rng_state, n, r, rdot, tau, eta0);
     double px = urand(-2, 2), py = urand(-2, 2), yaw = urand(-M_PI, M_PI);
-    double e0d[6], rdd[LH_MAXJNT];
-    st = lh_accel(m, &data, r, rdot, eta0, tau, e0d, rdd);
+    double e0d[6], rdd[TM_MAXJNT];
+    st = lh_accel(m, data, r, rdot, eta0, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "%s: lh_accel returned %d", name, st);
     if (st) continue;
 
@@ -201,19 +202,20 @@ static void compare_model(lhModel* m, const char* name, int nstates, int general
 }
 
 int main(void) {
-  static lhModel m;
+  data = tm_data_big();
+  static lhModel* m;
   char err[LH_ERRLEN];
   const int nstates = 25;
   printf("MuJoCo %d (header %d)\n", mj_version(), mjVERSION_HEADER);
   for (int general = 0; general <= 1; general++) {
-    lh_model_amphibot3(&m);
-    compare_model(&m, "amphibot3", nstates, general);
-    int st = lh_model_amphibot_like(&m, 3, err, sizeof(err));
+    tm_amphibot3(&m);
+    compare_model(m, "amphibot3", nstates, general);
+    int st = tm_amphibot_like(&m, 3, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(3): %s", err);
-    if (!st) compare_model(&m, "amphibot_like-3", nstates, general);
-    st = lh_model_amphibot_like(&m, 1, err, sizeof(err));
+    if (!st) compare_model(m, "amphibot_like-3", nstates, general);
+    st = tm_amphibot_like(&m, 1, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "amphibot_like(1): %s", err);
-    if (!st) compare_model(&m, "amphibot_like-1", nstates, general);
+    if (!st) compare_model(m, "amphibot_like-1", nstates, general);
   }
   printf("overall max relative error %.3g\n", max_rel_all);
   return check_summary("test_mujoco");

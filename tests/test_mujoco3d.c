@@ -13,6 +13,7 @@
  * -z of the world in both. */
 #include "check.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <mujoco/mujoco.h>
 
@@ -82,11 +83,12 @@ static mjModel* load_mjcf(const char* xml, int len) {
 }
 
 /* nmod motor modules of uneven segments; axes cycle through yaw, pitch, roll and an oblique one */
-static void chain(lhModel* m, int nmod, int gravity) {
-  int kinds[LH_MAXMOD];
+static void chain(lhModel** mp, int nmod, int gravity) {
+  int kinds[TM_MAXMOD];
   for (int i = 0; i < nmod; i++) kinds[i] = LH_MODULE_MOTOR;
   char err[LH_ERRLEN];
-  lh_model_layout(m, nmod, kinds, err, sizeof(err));
+  tm_layout(mp, nmod, kinds, err, sizeof(err));
+  lhModel* m = *mp;
   static const double ax[4][3] = {{0, 0, 1}, {0, 1, 0}, {1, 0, 0}, {0.3, -0.6, 0.74}};
   for (int j = 0; j <= m->njnt; j++) {
     const double l = 0.08 + 0.02 * (j % 3), mass = 0.15 + 0.05 * (j % 2);
@@ -112,12 +114,12 @@ static void chain(lhModel* m, int nmod, int gravity) {
   CHECK_TRUE(st == LH_OK, "chain3d: %s", err);
 }
 
-static lhModel model;
-static lhData data;
+static lhModel* model;
+static lhData* data;
 
 static void compare(int nmod, int gravity, int nstates) {
   chain(&model, nmod, gravity);
-  const lhModel* m = &model;
+  const lhModel* m = model;
   static char xml[1 << 16];
   int len = build_mjcf(m, gravity ? m->gravity : 0, xml, sizeof(xml));
   mjModel* mm = len > 0 ? load_mjcf(xml, len) : NULL;
@@ -128,14 +130,14 @@ static void compare(int nmod, int gravity, int nstates) {
   mjData* md = mj_makeData(mm);
   double worst = 0;
   for (int s = 0; s < nstates; s++) {
-    double r[LH_MAXJNT], rd[LH_MAXJNT], tau[LH_MAXJNT], eta0[6], qt[4], e0d[6], rdd[LH_MAXJNT];
+    double r[TM_MAXJNT], rd[TM_MAXJNT], tau[TM_MAXJNT], eta0[6], qt[4], e0d[6], rdd[TM_MAXJNT];
     for (int k = 0; k < n; k++)
       r[k] = urand(-0.8, 0.8), rd[k] = urand(-3, 3), tau[k] = urand(-0.3, 0.3);
     for (int k = 0; k < 3; k++) eta0[k] = urand(-0.5, 0.5), eta0[3 + k] = urand(-1.5, 1.5);
     double nq = 0;
     for (int k = 0; k < 4; k++) qt[k] = urand(-1, 1), nq += qt[k] * qt[k];
     for (int k = 0; k < 4; k++) qt[k] /= sqrt(nq);
-    int st = lh_accel3d(m, &data, r, rd, eta0, qt, tau, e0d, rdd);
+    int st = lh_accel3d(m, data, r, rd, eta0, qt, tau, e0d, rdd);
     CHECK_TRUE(st == LH_OK, "lh_accel3d: %d", st);
     /* MuJoCo at the same state */
     mj_resetData(mm, md);
@@ -153,7 +155,7 @@ static void compare(int nmod, int gravity, int nstates) {
       md->qfrc_applied[6 + k] = tau[k];
     }
     mj_forward(mm, md);
-    double xm[6 + LH_MAXJNT], xl[6 + LH_MAXJNT];
+    double xm[6 + TM_MAXJNT], xl[6 + TM_MAXJNT];
     const double* a = md->qacc;
     const double* V = eta0;
     const double* W = eta0 + 3;
@@ -180,6 +182,7 @@ static void compare(int nmod, int gravity, int nstates) {
 }
 
 int main(void) {
+  data = tm_data_big();
   printf("MuJoCo %d\n", mj_version());
   for (int g = 0; g <= 1; g++) {
     compare(1, g, 20);

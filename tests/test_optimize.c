@@ -9,6 +9,7 @@
 #include "check.h"
 #include "lighthill/io.h"
 #include "lighthill/optimize.h"
+#include "model_util.h"
 
 /* every evaluation, to compare runs */
 typedef struct {
@@ -87,7 +88,7 @@ static void test_constraint(const lhModel* m) {
   }
   /* a scan at 0.5 deg over the same range: the optimiser does at least as well as its best
    * feasible point */
-  lhData* d = malloc(sizeof(lhData));
+  lhData* d = tm_data_big();
   double scan_best = 0;
   for (int a = 0; a <= 60; a++) {
     lhGait g = p.base;
@@ -97,7 +98,7 @@ static void test_constraint(const lhModel* m) {
     if (er.res.status == LH_OK && er.res.max_motor_torque <= lim && er.res.speed > scan_best)
       scan_best = er.res.speed;
   }
-  free(d);
+  lh_data_free(d);
   CHECK_TRUE(scan_best > 0, "the scan has feasible points");
   CHECK_TRUE(r1.best.objective >= scan_best, "optimum %.9g >= best scanned %.9g", r1.best.objective,
              scan_best);
@@ -213,8 +214,8 @@ static void test_model_variable(const lhModel* m) {
   int st = lh_optimize(m, &p, log_eval, &L, &r, err, sizeof(err));
   CHECK_TRUE(st == LH_OK && r.found, "fin length: %d %s", st, err);
   /* each evaluation ran its own fin: rerun two of them by hand */
-  lhModel* mm = malloc(sizeof(lhModel));
-  lhData* d = malloc(sizeof(lhData));
+  lhModel* mm = lh_model_copy(m);
+  lhData* d = tm_data_big();
   for (int i = 0; i < 2 && i < L.n; i++) {
     const char* key = "segment.length[7]";
     st = lh_model_set_values(m, 1, &key, &L.e[i].x[0], mm, err, sizeof(err));
@@ -226,12 +227,12 @@ static void test_model_variable(const lhModel* m) {
                L.e[i].r.res.speed);
   }
   CHECK_TRUE(L.n >= 2 && L.e[0].r.res.speed != L.e[1].r.res.speed, "the fin changes the speed");
-  free(mm);
-  free(d);
+  lh_model_free(mm);
+  lh_data_free(d);
 }
 
 static void test_set_values(const lhModel* m) {
-  lhModel* a = malloc(sizeof(lhModel));
+  lhModel* a = lh_model_copy(m);
   char err[LH_ERRLEN];
   const char* k1[] = {"segment.length[7]", "fluid.cd", "motor.kp"};
   const double v1[] = {0.25, 2.0, 40.0};
@@ -295,8 +296,7 @@ static void test_set_values(const lhModel* m) {
    * when they read back within an ulp: 52 of these 1000 values, and 0.1 + 0.2, came back 1 ulp
    * off) */
   {
-    lhModel* m2 = malloc(sizeof(lhModel));
-    *m2 = *m;
+    lhModel* m2 = lh_model_copy(m);
     m2->cf = 0.1 + 0.2; /* 0.30000000000000004 */
     m2->body_mass[0] = 0.218 * 1.1;
     int same = 1, n_set = 0;
@@ -309,7 +309,7 @@ static void test_set_values(const lhModel* m) {
     }
     CHECK_TRUE(same && n_set == 1000, "values set exactly: %d of 1000, kept: %d (%s)", n_set, same,
                err);
-    free(m2);
+    lh_model_free(m2);
   }
   /* refusals, naming the key */
   const char* bad[] = {"segment.length[8]",  "segment.nothing",    "fluid", "gait.freq",
@@ -326,7 +326,7 @@ static void test_set_values(const lhModel* m) {
   const double vnan = NAN;
   st = lh_model_set_values(m, 1, neg, &vnan, a, err, sizeof(err));
   CHECK_TRUE(st == LH_ERR_ARG, "NaN refused: %s", err);
-  free(a);
+  lh_model_free(a);
 }
 
 static void test_check(const lhModel* m) {
@@ -394,23 +394,22 @@ static void test_check(const lhModel* m) {
                    strstr(err, "amplitude is 0 at every point"),
                "amp 0 everywhere (objective %d): %s", obj, err);
   }
-  lhModel* z = malloc(sizeof(lhModel));
-  *z = *m;
+  lhModel* z = lh_model_copy(m);
   z->torque_limit = 0;
   CHECK_TRUE(lh_opt_check(z, &p, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "torque_limit"),
              "a constraint without a limit: %s", err);
-  free(z);
+  lh_model_free(z);
 }
 
 int main(void) {
-  lhModel* m = malloc(sizeof(lhModel));
-  lh_model_amphibot3(m);
+  lhModel* m = NULL;
+  tm_amphibot3(&m);
   test_set_values(m);
   test_check(m);
   test_constraint(m);
   test_model_variable(m);
   test_cot(m);
   test_pieces(m);
-  free(m);
+  lh_model_free(m);
   return check_summary("optimize");
 }

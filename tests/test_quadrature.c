@@ -15,6 +15,7 @@
 
 #include "check.h"
 #include "internal.h"
+#include "model_util.h"
 
 static unsigned long long rng = 0x243F6A8885A308D3ull;
 
@@ -211,14 +212,14 @@ static void test_closed_form(void) {
 /* ---- 2. Gauss-Legendre converges to the closed form -------------------------------------- */
 
 static void test_gauss_convergence(void) {
-  static lhModel g;
-  lh_model_amphibot3(&g);
+  static lhModel* g;
+  tm_amphibot3(&g);
   const int nsample = 400;
   double err[LH_MAXGAUSS + 1], noroot[LH_MAXGAUSS + 1];
   for (int N = 1; N <= LH_MAXGAUSS; N++) {
-    g.ngauss = N;
+    g->ngauss = N;
     char e[LH_ERRLEN];
-    CHECK_TRUE(lh_model_finalize(&g, e, sizeof(e)) == LH_OK, "finalize N = %d", N);
+    CHECK_TRUE(lh_model_finalize(g, e, sizeof(e)) == LH_OK, "finalize N = %d", N);
     unsigned long long st = 0x9E3779B97F4A7C15ull; /* the same samples for every N */
     err[N] = noroot[N] = 0;
     for (int s = 0; s < nsample; s++) {
@@ -232,7 +233,7 @@ static void test_gauss_convergence(void) {
         lh_absq_moments(a, bb, l, &I0, &I1);
         scales(a, bb, l, &S0, &S1);
         for (int k = 0; k < N; k++) {
-          double X = l * g.gauss_x[k], w = l * g.gauss_w[k], u = a + bb * X;
+          double X = l * g->gauss_x[k], w = l * g->gauss_w[k], u = a + bb * X;
           G0 += w * fabs(u) * u;
           G1 += w * X * fabs(u) * u;
         }
@@ -267,36 +268,36 @@ static void test_gauss_convergence(void) {
 
 /* ---- 3. the exact model ------------------------------------------------------------------- */
 
-static lhModel me, mg;
-static lhData d;
+static lhModel *me, *mg;
+static lhData* d;
 
 static void test_exact_model(void) {
-  lh_model_amphibot3(&mg);
-  me = mg;
-  me.quadrature = LH_QUAD_EXACT;
+  tm_amphibot3(&mg);
+  tm_copy(&me, mg);
+  me->quadrature = LH_QUAD_EXACT;
   char err[LH_ERRLEN];
-  CHECK_TRUE(lh_model_finalize(&me, err, sizeof(err)) == LH_OK, "exact model: %s", err);
+  CHECK_TRUE(lh_model_finalize(me, err, sizeof(err)) == LH_OK, "exact model: %s", err);
   /* lh_hydro uses the closed form; the drag power is <= 0 */
   unsigned long long st = 0xD1B54A32D192ED03ull;
   double pmax = -INFINITY;
   for (int s = 0; s < 2000; s++) {
-    memset(&d, 0, sizeof(d));
-    for (int j = 0; j <= me.njnt; j++) {
-      d.eta[j][0] = check_urand(&st, -0.6, 0.6);
-      d.eta[j][1] = check_urand(&st, -0.6, 0.6);
-      d.eta[j][5] = s % 3 ? check_urand(&st, -15, 15) : 0;
+    tm_data_zero(d);
+    for (int j = 0; j <= me->njnt; j++) {
+      d->eta[j][0] = check_urand(&st, -0.6, 0.6);
+      d->eta[j][1] = check_urand(&st, -0.6, 0.6);
+      d->eta[j][5] = s % 3 ? check_urand(&st, -15, 15) : 0;
     }
-    lh_hydro(&me, &d);
-    for (int j = 0; j <= me.njnt; j++) {
-      if (!me.body_segment[j]) continue;
-      double I0, I1, l = me.body_length[j];
-      lh_absq_moments(d.eta[j][1], d.eta[j][5], l, &I0, &I1);
+    lh_hydro(me, d);
+    for (int j = 0; j <= me->njnt; j++) {
+      if (!me->body_segment[j]) continue;
+      double I0, I1, l = me->body_length[j];
+      lh_absq_moments(d->eta[j][1], d->eta[j][5], l, &I0, &I1);
       if (s < 50) {
-        CHECK_TRUE(d.F_res_lat[j][1] == -0.5 * me.seg_C2[j] * I0, "lh_hydro f_n = closed form");
-        CHECK_TRUE(d.F_res_lat[j][5] == -0.5 * me.seg_C2[j] * I1, "lh_hydro c_z = closed form");
+        CHECK_TRUE(d->F_res_lat[j][1] == -0.5 * me->seg_C2[j] * I0, "lh_hydro f_n = closed form");
+        CHECK_TRUE(d->F_res_lat[j][5] == -0.5 * me->seg_C2[j] * I1, "lh_hydro c_z = closed form");
       }
       double p = 0;
-      for (int k = 0; k < 6; k++) p += (d.F_res_ax[j][k] + d.F_res_lat[j][k]) * d.eta[j][k];
+      for (int k = 0; k < 6; k++) p += (d->F_res_ax[j][k] + d->F_res_lat[j][k]) * d->eta[j][k];
       pmax = fmax(pmax, p);
       CHECK_TRUE(p <= 0, "exact drag power %g > 0 (body %d)", p, j);
     }
@@ -306,17 +307,17 @@ static void test_exact_model(void) {
 
   /* power balance along a swim (as test_power_balance in test_physics.c, exact quadrature) */
   lhGait g = lh_gait_default();
-  lh_data_reset(&me, &d, &g);
+  lh_data_reset(me, d, &g);
   const double dt = 1e-4;
   lhObs o;
-  lh_observe(&me, &d, &o);
+  lh_observe(me, d, &o);
   double E0 = o.kinetic + o.spring, P_prev = o.p_motor + o.p_drag + o.p_caudal, W = 0, Wabs = 0;
   double Pm[3], Ep[3], maxerr = 0, pdrag_max = -INFINITY;
   for (int k = 0; k < 20000; k += 2) {
     Pm[0] = P_prev;
     for (int s = 1; s <= 2; s++) {
-      lh_step(&me, &d, dt);
-      lh_observe(&me, &d, &o);
+      lh_step(me, d, dt);
+      lh_observe(me, d, &o);
       Pm[s] = o.p_motor + o.p_drag + o.p_caudal;
       Ep[s] = o.kinetic + o.spring;
       pdrag_max = fmax(pdrag_max, o.p_drag);
@@ -335,13 +336,13 @@ static void test_exact_model(void) {
   /* a whole swim: exact against Gauss-6 (the paper's) and Gauss-16 */
   lhRunOpts ro = lh_run_opts_default(); /* 10 s, dt = 5e-4 s */
   lhResult rg, re, r16;
-  static lhModel m16;
-  m16 = mg;
-  m16.ngauss = 16;
-  lh_model_finalize(&m16, err, sizeof(err));
-  CHECK_TRUE(lh_run(&mg, &d, &mg.gait, &ro, &rg) == LH_OK, "Gauss-6 swim: %s", d.msg);
-  CHECK_TRUE(lh_run(&me, &d, &me.gait, &ro, &re) == LH_OK, "exact swim: %s", d.msg);
-  CHECK_TRUE(lh_run(&m16, &d, &m16.gait, &ro, &r16) == LH_OK, "Gauss-16 swim: %s", d.msg);
+  static lhModel* m16;
+  tm_copy(&m16, mg);
+  m16->ngauss = 16;
+  lh_model_finalize(m16, err, sizeof(err));
+  CHECK_TRUE(lh_run(mg, d, &mg->gait, &ro, &rg) == LH_OK, "Gauss-6 swim: %s", d->msg);
+  CHECK_TRUE(lh_run(me, d, &me->gait, &ro, &re) == LH_OK, "exact swim: %s", d->msg);
+  CHECK_TRUE(lh_run(m16, d, &m16->gait, &ro, &r16) == LH_OK, "Gauss-16 swim: %s", d->msg);
   double dpos6 = hypot(re.x - rg.x, re.y - rg.y), dpos16 = hypot(re.x - r16.x, re.y - r16.y);
   double dv6 = fabs(re.speed - rg.speed) / re.speed, dv16 = fabs(re.speed - r16.speed) / re.speed;
   printf("10 s AmphiBot III swim (default gait, dt = 5e-4 s): speed exact %.9f, Gauss-6 %.9f, "
@@ -356,6 +357,7 @@ static void test_exact_model(void) {
 }
 
 int main(void) {
+  d = tm_data_big();
   gauss16();
   test_closed_form();
   test_gauss_convergence();

@@ -7,6 +7,7 @@
 #include "check.h"
 #include "lighthill/lighthill.h"
 #include "dynamics/spatial.h"
+#include "model_util.h"
 
 static double rnd(double a) {
   return a * (2.0 * rand() / RAND_MAX - 1.0);
@@ -122,10 +123,10 @@ int main(void) {
   /* (11) (docs/conventions.md, Added inertia (11)): M_react = int_0^l Ad_X^T diag(Mbar, 0) Ad_X dX,
    * symmetric */
   {
-    static lhModel m;
-    lh_model_amphibot3(&m);
-    for (int j = 0; j <= m.njnt; j += 2) {
-      const double l = m.body_length[j], mu = m.seg_ma[j];
+    static lhModel* m;
+    tm_amphibot3(&m);
+    for (int j = 0; j <= m->njnt; j += 2) {
+      const double l = m->body_length[j], mu = m->seg_ma[j];
       double ref[36] = {0};
       /* exact integral by 3-point Gauss (the integrand is quadratic in X) */
       const double gx[3] = {0.5 - sqrt(0.15), 0.5, 0.5 + sqrt(0.15)},
@@ -141,14 +142,14 @@ int main(void) {
         lhu_mat6_tmul(R, AdX, T);
         for (int k = 0; k < 36; k++) ref[k] += l * gw[g] * R[k];
       }
-      for (int k = 0; k < 36; k++) CHECK_NEAR(m.body_Mreact[j][k], ref[k], 1e-15, 1e-12, "(11)");
+      for (int k = 0; k < 36; k++) CHECK_NEAR(m->body_Mreact[j][k], ref[k], 1e-15, 1e-12, "(11)");
       for (int a = 0; a < 6; a++)
         for (int b = 0; b < 6; b++)
-          CHECK_NEAR(m.body_Mreact[j][6 * a + b], m.body_Mreact[j][6 * b + a], 0, 0,
+          CHECK_NEAR(m->body_Mreact[j][6 * a + b], m->body_Mreact[j][6 * b + a], 0, 0,
                      "M_react symmetric (added inertia (11))");
-      CHECK_NEAR(m.body_Mreact[j][7], l * mu, 1e-15, 1e-14, "M_f = l mu");
-      CHECK_NEAR(m.body_Mreact[j][6 * 1 + 5], l * l / 2 * mu, 1e-15, 1e-14, "l^2/2 Mbar hat(s)^T");
-      CHECK_NEAR(m.body_Mreact[j][35], l * l * l / 3 * mu, 1e-15, 1e-14, "l^3/3 s^T Mbar s");
+      CHECK_NEAR(m->body_Mreact[j][7], l * mu, 1e-15, 1e-14, "M_f = l mu");
+      CHECK_NEAR(m->body_Mreact[j][6 * 1 + 5], l * l / 2 * mu, 1e-15, 1e-14, "l^2/2 Mbar hat(s)^T");
+      CHECK_NEAR(m->body_Mreact[j][35], l * l * l / 3 * mu, 1e-15, 1e-14, "l^3/3 s^T Mbar s");
     }
   }
   /* solve3 */

@@ -8,6 +8,7 @@
 #include "check.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "model_util.h"
 
 #include <dirent.h>
 #include <limits.h>
@@ -17,7 +18,7 @@
 #include <string.h>
 
 static char src[2048];
-static lhModel base;
+static lhModel* base;
 
 #define D(f) offsetof(lhModel, f), 0
 #define I(f) offsetof(lhModel, f), 1
@@ -36,7 +37,7 @@ static const struct Case {
   const char* key;    /* in the loader's message for the written model (NULL: not written) */
 } cases[] = {
     /* layout */
-    {I(nmod), 0, 0, "nmod", -1, -1, -1, "nmod: 0 is out of range 1..32", NULL},
+    {I(nmod), 0, 0, "nmod", -1, -1, -1, "nmod: 0 is out of range 1..10000000", NULL},
     {I(mod_kind), 2, 7, "mod_kind", -1, -1, 2, "mod_kind[2]: unknown kind 7", NULL},
     {I(njnt), 0, 5, "njnt", -1, -1, -1, "layout: inconsistent", NULL},
     {I(nmotor), 0, 6, "nmotor", -1, -1, -1, "layout: inconsistent", NULL},
@@ -174,8 +175,24 @@ static const struct Case {
      "gait.cpg_a: 2e+06"},
 };
 
+/* The array fields of lhModel (pointers into its allocation): set() writes through them. */
+static int is_array_field(size_t off) {
+#define OFF(f) offsetof(lhModel, f),
+  static const size_t arrays[] = {
+      OFF(mod_kind) OFF(body_segment) OFF(jnt_kind) OFF(jnt_motor) OFF(jnt_module) OFF(body_length)
+          OFF(body_mass) OFF(body_ms) OFF(body_inertia) OFF(body_height) OFF(body_perimeter)
+              OFF(jnt_offset) OFF(jnt_kp) OFF(jnt_kd) OFF(jnt_ke) OFF(jnt_de) OFF(jnt_axis)
+                  OFF(body_width) OFF(body_inertia_x) OFF(body_inertia_y) OFF(body_buoy)
+                      OFF(body_volume) OFF(body_cob)};
+#undef OFF
+  for (size_t k = 0; k < sizeof(arrays) / sizeof(arrays[0]); k++)
+    if (arrays[k] == off) return 1;
+  return 0;
+}
+
 static void set(lhModel* m, const struct Case* c) {
   char* p = (char*)m + c->off;
+  if (is_array_field(c->off)) memcpy(&p, p, sizeof(p)); /* the array the field points to */
   if (c->is_int)
     ((int*)(void*)p)[c->idx] = (int)c->v;
   else
@@ -183,15 +200,15 @@ static void set(lhModel* m, const struct Case* c) {
 }
 
 static void test_rules(void) {
-  static lhModel m, back;
+  static lhModel *m, *back;
   int ncase = (int)(sizeof(cases) / sizeof(cases[0]));
   for (int i = 0; i < ncase; i++) {
     const struct Case* c = &cases[i];
-    m = base;
-    set(&m, c);
+    tm_copy(&m, base);
+    set(m, c);
     lhModelFault f;
     memset(&f, 0x55, sizeof(f));
-    int st = lh_model_validate(&m, &f);
+    int st = lh_model_validate(m, &f);
     CHECK_TRUE(st == LH_ERR_MODEL, "case %d (%s): status %d", i, c->in_msg, st);
     CHECK_TRUE(!strcmp(f.field, c->field), "case %d: field '%s', want '%s' (%s)", i, f.field,
                c->field, f.msg);
@@ -204,23 +221,23 @@ static void test_rules(void) {
     size_t lm = strlen(f.msg), lr = strlen(f.rule);
     CHECK_TRUE(lr > 0 && lr < lm && !strcmp(f.msg + lm - lr, f.rule),
                "case %d: the rule '%s' must end the message '%s'", i, f.rule, f.msg);
-    CHECK_TRUE(lh_model_validate(&m, NULL) == LH_ERR_MODEL, "case %d: NULL fault", i);
+    CHECK_TRUE(lh_model_validate(m, NULL) == LH_ERR_MODEL, "case %d: NULL fault", i);
     /* finalize says the same and leaves the model unfinalized */
     char err[LH_ERRLEN];
-    st = lh_model_finalize(&m, err, sizeof(err));
-    CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(err, f.msg) && !m.finalized,
+    st = lh_model_finalize(m, err, sizeof(err));
+    CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(err, f.msg) && !m->finalized,
                "case %d: lh_model_finalize: %d '%s', want '%s'", i, st, err, f.msg);
     if (!strncmp(c->field, "gait.", 5)) {
-      st = lh_gait_check(&m.gait, err, sizeof(err));
+      st = lh_gait_check(&m->gait, err, sizeof(err));
       CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(err, f.msg), "case %d: lh_gait_check: %d '%s'", i,
                  st, err);
     }
     /* the loader names the file's key for it */
     if (c->key) {
-      char* s = lh_model_to_json(&m);
+      char* s = lh_model_to_json(m);
       CHECK_TRUE(s != NULL, "case %d: lh_model_to_json", i);
       if (!s) continue;
-      st = lh_model_load_json(&back, s, strlen(s), "w.json", err, sizeof(err));
+      st = tm_load_json(&back, s, strlen(s), "w.json", err, sizeof(err));
       CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "w.json:") == err && strstr(err, c->key),
                  "case %d: the loader: %d '%s', want '%s'", i, st, err, c->key);
       free(s);
@@ -232,27 +249,27 @@ static void test_rules(void) {
     static const double short_axes[][3] = {
         {1e-300, 0, 0}, {0, -1e-300, 0}, {5e-324, 0, 0}, {1e-160, 1e-160, 1e-160}, {1e-10, 0, 0}};
     for (size_t i = 0; i < sizeof(short_axes) / sizeof(short_axes[0]); i++) {
-      m = base;
-      memcpy(m.jnt_axis[5], short_axes[i], sizeof(short_axes[i]));
+      tm_copy(&m, base);
+      memcpy(m->jnt_axis[5], short_axes[i], sizeof(short_axes[i]));
       lhModelFault f;
-      int st = lh_model_validate(&m, &f);
+      int st = lh_model_validate(m, &f);
       CHECK_TRUE(st == LH_ERR_MODEL && !strcmp(f.field, "jnt_axis") && f.joint == 5 &&
                      strstr(f.msg, "too short to give a direction"),
                  "axis %zu (%g, %g, %g): %d '%s'", i, short_axes[i][0], short_axes[i][1],
                  short_axes[i][2], st, f.msg);
-      char* s = lh_model_to_json(&m);
+      char* s = lh_model_to_json(m);
       char err[LH_ERRLEN] = "";
-      st = s ? lh_model_load_json(&back, s, strlen(s), "w.json", err, sizeof(err)) : -99;
+      st = s ? tm_load_json(&back, s, strlen(s), "w.json", err, sizeof(err)) : -99;
       CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, "joint.axis[4]: ") && strstr(err, "too short"),
                  "axis %zu, loaded: %d '%s'", i, st, err);
       free(s);
     }
     static const double good_axes[][3] = {{1e-9, 0, 0}, {0, 0, 0}, {1e6, -1e6, 1e6}, {0, 3, 4}};
     for (size_t i = 0; i < sizeof(good_axes) / sizeof(good_axes[0]); i++) {
-      m = base;
-      memcpy(m.jnt_axis[5], good_axes[i], sizeof(good_axes[i]));
+      tm_copy(&m, base);
+      memcpy(m->jnt_axis[5], good_axes[i], sizeof(good_axes[i]));
       lhModelFault f;
-      CHECK_TRUE(lh_model_validate(&m, &f) == LH_OK, "axis (%g, %g, %g): %s", good_axes[i][0],
+      CHECK_TRUE(lh_model_validate(m, &f) == LH_OK, "axis (%g, %g, %g): %s", good_axes[i][0],
                  good_axes[i][1], good_axes[i][2], f.msg);
     }
   }
@@ -260,15 +277,15 @@ static void test_rules(void) {
   lhModelFault f;
   CHECK_TRUE(lh_model_validate(NULL, &f) == LH_ERR_MODEL && strstr(f.msg, "NULL"), "NULL model");
   /* a name not terminated within its bytes */
-  m = base;
-  memset(m.name, 'x', sizeof(m.name));
-  CHECK_TRUE(lh_model_validate(&m, &f) == LH_ERR_MODEL && !strcmp(f.field, "name"), "name: %s",
+  tm_copy(&m, base);
+  memset(m->name, 'x', sizeof(m->name));
+  CHECK_TRUE(lh_model_validate(m, &f) == LH_ERR_MODEL && !strcmp(f.field, "name"), "name: %s",
              f.msg);
 }
 
 /* the values at the bounds themselves pass */
 static void test_edges(void) {
-  static lhModel m;
+  static lhModel* m;
   lhModelFault f;
   const struct Case edges[] = {
       {D(body_mass), 2, 1e6, NULL, 0, 0, 0, NULL, NULL},
@@ -290,52 +307,53 @@ static void test_edges(void) {
       {D(gait.cpg_a), 0, 1e6, NULL, 0, 0, 0, NULL, NULL},
   };
   for (size_t i = 0; i < sizeof(edges) / sizeof(edges[0]); i++) {
-    m = base;
-    set(&m, &edges[i]);
-    int st = lh_model_validate(&m, &f);
+    tm_copy(&m, base);
+    set(m, &edges[i]);
+    int st = lh_model_validate(m, &f);
     CHECK_TRUE(st == LH_OK, "edge %zu: %s", i, f.msg);
   }
   /* the derived constants of a model at its bounds are finite */
-  m = base;
-  for (int j = 0; j < m.nbody; j++) {
-    m.body_length[j] = m.body_segment[j] ? 100 : 0;
-    m.body_mass[j] = 1e6;
-    m.body_ms[j] = 1e4;
-    m.body_inertia[j] = 1e6;
-    if (m.body_segment[j]) m.body_height[j] = m.body_perimeter[j] = 100;
+  tm_copy(&m, base);
+  for (int j = 0; j < m->nbody; j++) {
+    m->body_length[j] = m->body_segment[j] ? 100 : 0;
+    m->body_mass[j] = 1e6;
+    m->body_ms[j] = 1e4;
+    m->body_inertia[j] = 1e6;
+    if (m->body_segment[j]) m->body_height[j] = m->body_perimeter[j] = 100;
   }
-  m.rho_f = 1e5;
-  m.cm = m.cf = m.cd = 1e3;
+  m->rho_f = 1e5;
+  m->cm = m->cf = m->cd = 1e3;
   char err[LH_ERRLEN];
-  int st = lh_model_finalize(&m, err, sizeof(err));
+  int st = lh_model_finalize(m, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "a model at its bounds: %s", err);
   int finite = 1;
-  for (int j = 0; j < m.nbody; j++)
-    for (int k = 0; k < 36; k++) finite &= isfinite(m.body_Mtot[j][k]) != 0;
-  CHECK_TRUE(finite && isfinite(m.total_mass) && isfinite(m.total_length),
+  for (int j = 0; j < m->nbody; j++)
+    for (int k = 0; k < 36; k++) finite &= isfinite(m->body_Mtot[j][k]) != 0;
+  CHECK_TRUE(finite && isfinite(m->total_mass) && isfinite(m->total_length),
              "derived inertias at the bounds are finite");
 }
 
 /* everything shipped passes */
 static void test_shipped(void) {
-  static lhModel m;
+  static lhModel* m;
   lhModelFault f;
   char err[LH_ERRLEN];
-  CHECK_TRUE(lh_model_validate(&base, &f) == LH_OK, "built-in AmphiBot III: %s", f.msg);
-  for (int n = 1; n <= LH_MAXMOD; n++) {
-    int st = lh_model_amphibot_like(&m, n, err, sizeof(err));
-    CHECK_TRUE(st == LH_OK && lh_model_validate(&m, &f) == LH_OK, "amphibot_like(%d): %s", n, err);
+  CHECK_TRUE(lh_model_validate(base, &f) == LH_OK, "built-in AmphiBot III: %s", f.msg);
+  for (int n = 1; n <= TM_MAXMOD; n++) {
+    int st = tm_amphibot_like(&m, n, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK && lh_model_validate(m, &f) == LH_OK, "amphibot_like(%d): %s", n, err);
   }
   /* a count out of range: the message gives the count and the range it must be in */
   {
-    static const int counts[] = {0, -1, LH_MAXMOD + 1, 1661992960, INT_MIN, INT_MAX};
+    static const int counts[] = {0, -1, LH_MODEL_MAXMOD + 1, 1661992960, INT_MIN, INT_MAX};
     for (size_t i = 0; i < sizeof(counts) / sizeof(counts[0]); i++) {
       char want[64];
-      snprintf(want, sizeof(want), "%d modules is out of range (allowed: 1..32", counts[i]);
-      int st = lh_model_amphibot_like(&m, counts[i], err, sizeof(err));
+      snprintf(want, sizeof(want), "%d modules is out of range (allowed: 1..%d", counts[i],
+               LH_MODEL_MAXMOD);
+      int st = tm_amphibot_like(&m, counts[i], err, sizeof(err));
       CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "amphibot_like(%d): %d '%s'", counts[i],
                  st, err);
-      st = lh_model_layout(&m, counts[i], NULL, err, sizeof(err));
+      st = tm_layout(&m, counts[i], NULL, err, sizeof(err));
       CHECK_TRUE(st == LH_ERR_MODEL && strstr(err, want), "layout(%d): %d '%s'", counts[i], st,
                  err);
     }
@@ -350,9 +368,9 @@ static void test_shipped(void) {
     if (n < 6 || strcmp(e->d_name + n - 5, ".json")) continue;
     char path[8192];
     snprintf(path, sizeof(path), "%s/%s", dir, e->d_name);
-    int st = lh_model_load_file(&m, path, err, sizeof(err));
-    CHECK_TRUE(st == LH_OK && m.finalized, "%s: %s", path, err);
-    CHECK_TRUE(lh_model_validate(&m, &f) == LH_OK, "%s: %s", path, f.msg);
+    int st = tm_load_file(&m, path, err, sizeof(err));
+    CHECK_TRUE(st == LH_OK && m->finalized, "%s: %s", path, err);
+    CHECK_TRUE(lh_model_validate(m, &f) == LH_OK, "%s: %s", path, f.msg);
     nmodels++;
   }
   if (d) closedir(d);
@@ -421,10 +439,10 @@ static void test_status_str(void) {
 
 /* A refused lh_model_set_* leaves the model bitwise as it was (memcmp of the lhModel), with a
  * message naming the field; an accepted one finalizes. */
-static lhModel set_before, set_m;
+static lhModel *set_before, *set_m;
 static void check_refused(const char* what, int st, const char* err, const char* in_msg) {
   CHECK_TRUE(st != LH_OK, "%s: accepted", what);
-  CHECK_TRUE(memcmp(&set_before, &set_m, sizeof(lhModel)) == 0, "%s: the model changed", what);
+  CHECK_TRUE(lh_model_equal(set_before, set_m), "%s: the model changed", what);
   CHECK_TRUE(strstr(err, in_msg) != NULL, "%s: message \"%s\" lacks \"%s\"", what, err, in_msg);
 }
 
@@ -450,35 +468,35 @@ static void test_setters(void) {
       {2, 1, NAN, 1, 0, "body_mass"},
   };
   for (size_t c = 0; c < sizeof(sc) / sizeof(sc[0]); c++) {
-    set_m = base;
+    tm_copy(&set_m, base);
     if (sc[c].no_torque) {
-      set_m.torque_limit = 0;
-      CHECK_TRUE(lh_model_finalize(&set_m, err, sizeof(err)) == LH_OK, "no torque limit: %s", err);
+      set_m->torque_limit = 0;
+      CHECK_TRUE(lh_model_finalize(set_m, err, sizeof(err)) == LH_OK, "no torque limit: %s", err);
     }
-    if (sc[c].break_model) set_m.body_mass[2] = -1;
-    memcpy(&set_before, &set_m, sizeof(lhModel));
+    if (sc[c].break_model) set_m->body_mass[2] = -1;
+    tm_copy(&set_before, set_m);
     err[0] = 0;
-    int st = sc[c].which == 0 ? lh_model_set_hydro(&set_m, sc[c].v, err, sizeof(err))
+    int st = sc[c].which == 0 ? lh_model_set_hydro(set_m, sc[c].v, err, sizeof(err))
              : sc[c].which == 1
-                 ? lh_model_set_quadrature(&set_m, sc[c].v, err, sizeof(err))
-                 : lh_model_set_saturation(&set_m, sc[c].v, sc[c].w, err, sizeof(err));
+                 ? lh_model_set_quadrature(set_m, sc[c].v, err, sizeof(err))
+                 : lh_model_set_saturation(set_m, sc[c].v, sc[c].w, err, sizeof(err));
     char what[64];
     snprintf(what, sizeof(what), "setter case %zu", c);
     check_refused(what, st, err, sc[c].in_msg);
   }
   /* accepted: the field set and the model finalized as lh_model_finalize would */
-  set_m = base;
-  CHECK_TRUE(lh_model_set_hydro(&set_m, LH_HYDRO_REACTIVE, err, sizeof(err)) == LH_OK &&
-                 set_m.hydro == LH_HYDRO_REACTIVE && set_m.finalized,
+  tm_copy(&set_m, base);
+  CHECK_TRUE(lh_model_set_hydro(set_m, LH_HYDRO_REACTIVE, err, sizeof(err)) == LH_OK &&
+                 set_m->hydro == LH_HYDRO_REACTIVE && set_m->finalized,
              "set_hydro accepted: %s", err);
-  set_before = base;
-  set_before.hydro = LH_HYDRO_REACTIVE;
-  CHECK_TRUE(lh_model_finalize(&set_before, err, sizeof(err)) == LH_OK &&
-                 memcmp(&set_before, &set_m, sizeof(lhModel)) == 0,
+  tm_copy(&set_before, base);
+  set_before->hydro = LH_HYDRO_REACTIVE;
+  CHECK_TRUE(lh_model_finalize(set_before, err, sizeof(err)) == LH_OK &&
+                 lh_model_equal(set_before, set_m),
              "set_hydro = set the field and finalize");
-  set_m = base;
-  CHECK_TRUE(lh_model_set_quadrature(&set_m, LH_QUAD_EXACT, err, sizeof(err)) == LH_OK &&
-                 set_m.quadrature == LH_QUAD_EXACT && set_m.finalized,
+  tm_copy(&set_m, base);
+  CHECK_TRUE(lh_model_set_quadrature(set_m, LH_QUAD_EXACT, err, sizeof(err)) == LH_OK &&
+                 set_m->quadrature == LH_QUAD_EXACT && set_m->finalized,
              "set_quadrature accepted: %s", err);
   CHECK_TRUE(lh_model_set_hydro(NULL, 0, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "NULL"),
              "set_hydro(NULL): %s", err);
@@ -492,51 +510,54 @@ static void test_setters(void) {
 
 /* lh_accel, lh_accel_hybrid and lh_accel3d say why in d->msg: a singular inertia (a state that is
  * not finite), an unfinalized model, a NULL argument, an imposed motion on a 3-D model. */
-static lhData acc_d;
+static lhData* acc_d;
 static void test_accel_msg(void) {
-  static lhModel m;
-  m = base;
-  const int n = m.njnt;
-  double r[LH_MAXJNT] = {0}, rd[LH_MAXJNT] = {0}, tau[LH_MAXJNT] = {0}, rdd[LH_MAXJNT];
+  static lhModel* m;
+  tm_copy(&m, base);
+  const int n = m->njnt;
+  double r[TM_MAXJNT] = {0}, rd[TM_MAXJNT] = {0}, tau[TM_MAXJNT] = {0}, rdd[TM_MAXJNT];
   double e0[6] = {0.1, 0, 0, 0, 0, 0}, e0d[6];
-  int imp[LH_MAXJNT] = {0};
+  int imp[TM_MAXJNT] = {0};
   for (int k = 0; k < n; k++) r[k] = NAN;
-  int st = lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd);
-  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
-             "lh_accel at r = NaN: %d \"%s\"", st, acc_d.msg);
-  acc_d.msg[0] = 0;
-  st = lh_accel_hybrid(&m, &acc_d, r, rd, e0, imp, tau, rdd, e0d);
-  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
-             "lh_accel_hybrid at r = NaN: %d \"%s\"", st, acc_d.msg);
-  acc_d.msg[0] = 0;
-  st = lh_accel3d(&m, &acc_d, r, rd, e0, NULL, tau, e0d, rdd);
-  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d.msg, "singular inertia"),
-             "lh_accel3d at r = NaN: %d \"%s\"", st, acc_d.msg);
+  int st = lh_accel(m, acc_d, r, rd, e0, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d->msg, "singular inertia"),
+             "lh_accel at r = NaN: %d \"%s\"", st, acc_d->msg);
+  acc_d->msg[0] = 0;
+  st = lh_accel_hybrid(m, acc_d, r, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d->msg, "singular inertia"),
+             "lh_accel_hybrid at r = NaN: %d \"%s\"", st, acc_d->msg);
+  acc_d->msg[0] = 0;
+  st = lh_accel3d(m, acc_d, r, rd, e0, NULL, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_SINGULAR && strstr(acc_d->msg, "singular inertia"),
+             "lh_accel3d at r = NaN: %d \"%s\"", st, acc_d->msg);
   for (int k = 0; k < n; k++) r[k] = 0;
-  CHECK_TRUE(lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd) == LH_OK && !acc_d.msg[0],
-             "lh_accel at rest: ok, no message (\"%s\")", acc_d.msg);
-  st = lh_accel(&m, &acc_d, r, rd, e0, NULL, e0d, rdd);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "tau is NULL"), "tau NULL: \"%s\"", acc_d.msg);
-  st = lh_accel_hybrid(&m, &acc_d, NULL, rd, e0, imp, tau, rdd, e0d);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "r is NULL"), "r NULL: \"%s\"", acc_d.msg);
-  st = lh_accel3d(&m, &acc_d, r, rd, NULL, NULL, tau, e0d, rdd);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "eta0 is NULL"), "eta0 NULL: \"%s\"", acc_d.msg);
-  m.finalized = 0;
-  st = lh_accel(&m, &acc_d, r, rd, e0, tau, e0d, rdd);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "not finalized"), "unfinalized: \"%s\"",
-             acc_d.msg);
+  CHECK_TRUE(lh_accel(m, acc_d, r, rd, e0, tau, e0d, rdd) == LH_OK && !acc_d->msg[0],
+             "lh_accel at rest: ok, no message (\"%s\")", acc_d->msg);
+  st = lh_accel(m, acc_d, r, rd, e0, NULL, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "tau is NULL"), "tau NULL: \"%s\"", acc_d->msg);
+  st = lh_accel_hybrid(m, acc_d, NULL, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "r is NULL"), "r NULL: \"%s\"", acc_d->msg);
+  st = lh_accel3d(m, acc_d, r, rd, NULL, NULL, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "eta0 is NULL"), "eta0 NULL: \"%s\"",
+             acc_d->msg);
+  m->finalized = 0;
+  st = lh_accel(m, acc_d, r, rd, e0, tau, e0d, rdd);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "not finalized"), "unfinalized: \"%s\"",
+             acc_d->msg);
   /* a 3-D model refuses imposed motions, naming the joint */
   char err[LH_ERRLEN], path[4096];
   snprintf(path, sizeof(path), "%s/models/eel3d.json", src);
-  CHECK_TRUE(lh_model_load_file(&m, path, err, sizeof(err)) == LH_OK, "%s: %s", path, err);
+  CHECK_TRUE(tm_load_file(&m, path, err, sizeof(err)) == LH_OK, "%s: %s", path, err);
   imp[1] = 1;
-  st = lh_accel_hybrid(&m, &acc_d, r, rd, e0, imp, tau, rdd, e0d);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d.msg, "imposed[1]"), "3-D imposed: \"%s\"", acc_d.msg);
+  st = lh_accel_hybrid(m, acc_d, r, rd, e0, imp, tau, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "imposed[1]"), "3-D imposed: \"%s\"",
+             acc_d->msg);
 }
 
 int main(int argc, char** argv) {
+  acc_d = tm_data_big();
   snprintf(src, sizeof(src), "%s", argc > 1 ? argv[1] : ".");
-  lh_model_amphibot3(&base);
+  tm_amphibot3(&base);
   test_rules();
   test_edges();
   test_shipped();

@@ -31,10 +31,9 @@ int main(int argc, char** argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = lh_model_amphibot3(); /* every rank's own; lh_sweep_mpi runs rank 0's */
   lhGait g[12];
   if (!m) MPI_Abort(MPI_COMM_WORLD, 1);
-  lh_model_amphibot3(m);
   for (int i = 0; i < 12; i++) { /* nu = 0.5, 1, 1.5 Hz x k = 0.5, 0.75, 1, 1.25 */
     g[i] = lh_gait_default();
     g[i].freq = 0.5 * (1 + i / 4);
@@ -49,7 +48,7 @@ int main(int argc, char** argv) {
   if (st == LH_OK && rank == 0)
     printf("%ld gaits on %d ranks: the fastest, nu = %g Hz, k = %g, swims at %.4f m/s\n", b.done,
            size, g[b.best].freq, g[b.best].waves, b.speed);
-  free(m);
+  lh_model_free(m);
   MPI_Finalize();
   return st == LH_OK ? 0 : 1;
 }

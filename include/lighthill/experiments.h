@@ -24,14 +24,14 @@ extern "C" {
 #pragma GCC visibility push(default)
 #endif
 
-/* Most midline vertices: one per body and the tail tip. */
-#define LH_MIDLINE_MAX (LH_MAXBODY + 1)
+/* Most midline vertices of model m: one per body and the tail tip (nbody + 1). */
+int lh_midline_size(const lhModel* m);
 
 /* The midline at the state d->q (valid after lh_data_reset, lh_step or lh_observe), head to
  * tail: the earth positions (x, y) of the frame origins O_j of the segments (bodies j with
  * m->body_segment[j], in order; O_0 is the nose), then the tail tip O_n + l_n s_n. arc (may be
  * NULL) gets each vertex's distance from the nose along the straight body, m (the tail tip's is
- * m->total_length for a chain of segments). Arrays hold LH_MIDLINE_MAX entries. Returns the
+ * m->total_length for a chain of segments). Arrays hold lh_midline_size(m) entries. Returns the
  * number of vertices. */
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc);
 /* The same with the heights z (m, earth frame, z up) of the vertices: a 3-D model's midline
@@ -104,9 +104,11 @@ int lh_sweep_size_check(double n, char* err, size_t errlen);
 /* ---- batched runs: several gaits of one model in lockstep, vectorised across robots ---------- */
 
 #define LH_BATCH_WIDTH 4        /* robots advanced together (the lanes of one AVX2 register) */
-typedef struct lhBatch lhBatch; /* work space of lh_run_batch (under 1 MB), opaque */
+typedef struct lhBatch lhBatch; /* work space of lh_run_batch, opaque */
 
-/* A batch's work space (calloc'd; NULL when out of memory) and its release. */
+/* A batch's work space (NULL when out of memory) and its release. Its lane arrays are sized to
+ * the model by lh_run_batch when a run starts (grown for a larger model than the last, kept
+ * otherwise; never in a step). */
 lhBatch* lh_batch_new(void);
 void lh_batch_free(lhBatch* B);
 /* 1 when lh_run_batch can run this model with these options: a planar model (every shipped one),
@@ -117,34 +119,38 @@ int lh_batch_supported(const lhModel* m, const lhRunOpts* o);
  * the same order per robot; the processor's vector width is chosen at run time). Each gait
  * stops as lh_run would (end, stop distance, divergence); lh_batch_lane(B, i) is then its lhData
  * with time, pose and msg (the rest of lhData is not kept). Returns LH_OK, or LH_ERR_ARG when
- * lh_batch_supported says no or an argument is bad. */
+ * lh_batch_supported says no or an argument is bad, LH_ERR_NOMEM when the lanes cannot be sized
+ * to m. */
 int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int n, const lhRunOpts* o,
                  lhExpResult* res);
 const lhData* lh_batch_lane(const lhBatch* B, int i);
 
 /* The lateral envelope over the cycle [K T, (K+1) T] (Fig. 9). */
 typedef struct lhLateral {
-  long cycle;                            /* K */
-  int np;                                /* midline vertices (lh_midline) */
-  long samples;                          /* steps sampled in the cycle */
-  double dir[2];                         /* u: unit head displacement over the cycle */
-  double head_mean[2];                   /* mean head position over the cycle, m */
-  double arc[LH_MIDLINE_MAX];            /* each vertex's distance from the nose, straight, m */
-  double lat_max[LH_MIDLINE_MAX];        /* max |y| over the cycle, m */
-  double lat_half_range[LH_MIDLINE_MAX]; /* (max y - min y) / 2 over the cycle, m */
+  long cycle;          /* K */
+  int np;              /* midline vertices (lh_midline) */
+  long samples;        /* steps sampled in the cycle */
+  double dir[2];       /* u: unit head displacement over the cycle */
+  double head_mean[2]; /* mean head position over the cycle, m */
+  /* the caller's arrays of cap >= lh_midline_size(m) entries each (lh_lateral allocates nothing):
+   */
+  int cap;
+  double* arc;            /* each vertex's distance from the nose, straight, m */
+  double* lat_max;        /* max |y| over the cycle, m */
+  double* lat_half_range; /* (max y - min y) / 2 over the cycle, m */
   /* in 3-D (docs/3d.md, Outputs); a planar model: dir3 = (dir, 0), the rest 0 */
-  double dir3[3];                         /* u3: unit 3-D head displacement over the cycle */
-  double head_mean_z;                     /* mean head height over the cycle, m */
-  double vert_max[LH_MIDLINE_MAX];        /* max |v| over the cycle, m */
-  double vert_half_range[LH_MIDLINE_MAX]; /* (max v - min v) / 2 over the cycle, m */
+  double dir3[3];          /* u3: unit 3-D head displacement over the cycle */
+  double head_mean_z;      /* mean head height over the cycle, m */
+  double* vert_max;        /* [cap] max |v| over the cycle, m */
+  double* vert_half_range; /* [cap] (max v - min v) / 2 over the cycle, m */
 } lhLateral;
 
 /* Swim from rest with gait g and step dt and measure, for each midline vertex, the lateral
  * displacement y = (p - h) . n from the mean swimming line (through h, the mean head position
  * over the cycle, along u, n = u rotated by +90 deg) at every step of cycle K. Runs the cycle
- * twice (once for u and h) and keeps nothing per step. d is the work space. Returns LH_OK, an
- * lh_run status (d->msg), or LH_ERR_ARG when the cycle was not completed or the head did not
- * move. */
+ * twice (once for u and h) and keeps nothing per step. d is the work space. out's arrays and cap
+ * are the caller's (set them first). Returns LH_OK, an lh_run status (d->msg), or LH_ERR_ARG when
+ * out's arrays are missing or too short, the cycle was not completed or the head did not move. */
 int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle, lhLateral* out);
 /* On a 3-D model lh_lateral also measures the vertical displacement v = (p - h3) . w of each
  * vertex p (lh_midline3d) from the 3-D mean swimming line: through h3 = (head_mean, head_mean_z),
@@ -189,9 +195,9 @@ typedef struct lhRecording {
   double interval;       /* seconds between frames, finite, >= the run's dt */
   long cap;              /* frames the arrays hold (lh_record_frames); later frames are dropped */
   double* t;             /* [cap] time of frame k, s */
-  double* x;             /* [cap LH_MIDLINE_MAX] midline vertex p of frame k at k LH_MIDLINE_MAX + p
+  double* x;             /* [cap stride] midline vertex p of frame k at k stride + p
                             (lh_midline, head to tail; NaN past np), earth frame, m */
-  double* y;             /* [cap LH_MIDLINE_MAX] the same for y, m */
+  double* y;             /* [cap stride] the same for y, m */
   double* thrust;        /* [8 cap] or NULL: lhObs.thrust of frame k at 8 k + 2 c + (0: x, 1: y),
                             c = LH_THRUST_REACTIVE..LH_THRUST_AXIAL, earth frame, N */
   long pcap;             /* periods the array holds (0: none kept) */
@@ -199,8 +205,9 @@ typedef struct lhRecording {
   int np;                /* out: midline vertices of each frame */
   long n;                /* out: frames recorded */
   long nperiods;         /* out: periods completed (those past pcap are counted, not kept) */
-  double* z;             /* [cap LH_MIDLINE_MAX] or NULL: the heights of the vertices
+  double* z;             /* [cap stride] or NULL: the heights of the vertices
                             (lh_midline3d; 0 for a planar model), earth frame, z up, m */
+  int stride;            /* entries per frame in x, y and z, >= lh_midline_size(m) */
 } lhRecording;
 
 /* Frames of a run of `duration` seconds at one frame every `interval` seconds, the one at t = 0

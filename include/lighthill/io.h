@@ -12,15 +12,20 @@
 extern "C" {
 #endif
 
+/* Most modules a model file may have ("modules.count", or entries of "modules.kind"): a bound
+ * against unbounded allocation, far above any robot (docs/model-format.md). */
+#define LH_FILE_MAXMOD 100000
 /* Parse a model from JSON text of len bytes; filename is only used in messages (may be NULL).
- * On failure m is unspecified, and err names the file, the key (line where possible) and the
- * rule broken. Returns LH_OK, LH_ERR_PARSE or LH_ERR_MODEL. Never exits, never crashes. */
-int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
+ * *out gets a new model sized to the file's modules, finalized (lh_model_free it), or NULL on
+ * failure, when err names the file, the key (line where possible) and the rule broken. Returns
+ * LH_OK, LH_ERR_PARSE, LH_ERR_MODEL, LH_ERR_NOMEM or LH_ERR_ARG (out NULL). Never exits, never
+ * crashes. */
+int lh_model_load_json(const char* text, size_t len, const char* filename, lhModel** out, char* err,
                        size_t errlen);
 /* Read and parse a model file: a regular file (symbolic links followed) of at most 16 MiB.
  * LH_ERR_IO if it cannot be opened or read, or is a directory, FIFO, device or socket (refused
  * before any read, without blocking); LH_ERR_PARSE if larger (refused without reading it). */
-int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen);
+int lh_model_load_file(const char* path, lhModel** out, char* err, size_t errlen);
 /* The model as a JSON model file (every value written so that loading it back is bitwise
  * identical). Returns a malloc'd string the caller frees, or NULL when out of memory. */
 char* lh_model_to_json(const lhModel* m);
@@ -36,7 +41,8 @@ char* lh_model_to_json(const lhModel* m);
  * for a key the file format does not have, one that is not numbers (joint.axis,
  * segment.centre_of_buoyancy, motor.saturate, fluid.terms), the gait's and the modules' keys
  * (which are not model values), and a group the model has no items for; LH_ERR_NOMEM. in and
- * out may be the same model. */
+ * out may be the same model; out must have in's layout (lh_model_copy(in) has; LH_ERR_ARG
+ * otherwise). Refused: out bitwise unchanged. */
 int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const double* values,
                         lhModel* out, char* err, size_t errlen);
 

@@ -29,13 +29,14 @@ extern "C" {
 /* The version of the library linked at run time, e.g. "1.0.0" (LH_VERSION: compiled against). */
 const char* lh_version(void);
 
-#define LH_MAXMOD 32                                     /* most modules in a model */
-#define LH_MAXJNT (2 * LH_MAXMOD)                        /* most joints */
-#define LH_MAXBODY (LH_MAXJNT + 1)                       /* most bodies */
-#define LH_MAXGAUSS 16                                   /* most Gauss points per segment */
-#define LH_MAXSTATE (13 + 2 * LH_MAXJNT + 6 * LH_MAXMOD) /* longest state vector (3-D) */
-#define LH_ERRLEN 512                                    /* size of message buffers */
-#define LH_GRAVITY 9.81                                  /* default g, m/s^2 */
+/* No cap on modules, joints, bodies or state: lh_model_new and lh_data_new size a model and its
+ * data to the robot (docs/api.md, Ownership). */
+#define LH_MAXGAUSS 16  /* most Gauss points per segment */
+#define LH_ERRLEN 512   /* size of message buffers */
+#define LH_GRAVITY 9.81 /* default g, m/s^2 */
+#define LH_MODEL_MAXMOD                                                                            \
+  10000000 /* lh_model_new's bound against unbounded allocation; the model                         \
+              file loader refuses more than LH_FILE_MAXMOD (io.h) */
 
 /* Status codes. */
 enum {
@@ -99,34 +100,38 @@ typedef struct lhGait {
   double roll_phase;   /* rad */
 } lhGait;
 
-/* The model: built once, validated by lh_model_finalize, never changed by a step.
- * Fill the layout with lh_model_layout, then the per-body/per-joint values, then finalize. */
+/* The model: built once, validated by lh_model_finalize, never changed by a step. lh_model_new
+ * allocates it sized to the robot (one allocation, the struct and its arrays, freed by
+ * lh_model_free); fill the per-body/per-joint values, then finalize. The array fields point into
+ * that allocation: per-body and per-joint arrays have nbody entries (joint j at [j], [0] unused),
+ * mod_kind nmod. Copy a model with lh_model_copy, never by assignment (the copy would share the
+ * arrays). docs/api.md, Ownership. */
 typedef struct lhModel {
-  /* layout (lh_model_layout) */
-  int nmod;                     /* m, number of modules, 1..LH_MAXMOD */
-  int mod_kind[LH_MAXMOD];      /* lhModuleKind of each module (head to tail) */
-  int njnt;                     /* n, number of joints */
-  int nbody;                    /* n + 1 bodies */
-  int nmotor;                   /* number of motor joints */
-  int body_segment[LH_MAXBODY]; /* 1: segment in the fluid; 0: shaft (no fluid) */
-  int jnt_kind[LH_MAXBODY];     /* lhJointKind of joint j (1..n; [0] unused) */
-  int jnt_motor[LH_MAXBODY];    /* motor number i (1..nmotor) of joint j, or 0 */
-  int jnt_module[LH_MAXBODY];   /* module (0..nmod-1) joint j belongs to */
+  /* layout (lh_model_new) */
+  int nmod;          /* m, number of modules, >= 1 */
+  int* mod_kind;     /* lhModuleKind of each module (head to tail) */
+  int njnt;          /* n, number of joints */
+  int nbody;         /* n + 1 bodies */
+  int nmotor;        /* number of motor joints */
+  int* body_segment; /* 1: segment in the fluid; 0: shaft (no fluid) */
+  int* jnt_kind;     /* lhJointKind of joint j (1..n; [0] unused) */
+  int* jnt_motor;    /* motor number i (1..nmotor) of joint j, or 0 */
+  int* jnt_module;   /* module (0..nmod-1) joint j belongs to */
 
   /* bodies (nbody) */
-  double body_length[LH_MAXBODY];    /* l_j, m (0 for shafts) */
-  double body_mass[LH_MAXBODY];      /* m_j, kg */
-  double body_ms[LH_MAXBODY];        /* ms_j = m_j c_j, first moment about O_j along s_j, kg m */
-  double body_inertia[LH_MAXBODY];   /* I_j, angular inertia about a_j through O_j, kg m^2 */
-  double body_height[LH_MAXBODY];    /* h, immersed cross-section height (segments), m */
-  double body_perimeter[LH_MAXBODY]; /* P, cross-section perimeter (segments), m */
+  double* body_length;    /* l_j, m (0 for shafts) */
+  double* body_mass;      /* m_j, kg */
+  double* body_ms;        /* ms_j = m_j c_j, first moment about O_j along s_j, kg m */
+  double* body_inertia;   /* I_j, angular inertia about a_j through O_j, kg m^2 */
+  double* body_height;    /* h, immersed cross-section height (segments), m */
+  double* body_perimeter; /* P, cross-section perimeter (segments), m */
 
   /* joints (1..n; [0] unused) */
-  double jnt_offset[LH_MAXBODY]; /* d_j, distance O_{j-1} O_j along s_{j-1}, m */
-  double jnt_kp[LH_MAXBODY];     /* K_p (motors), N m/rad */
-  double jnt_kd[LH_MAXBODY];     /* K_d (motors), N m s/rad */
-  double jnt_ke[LH_MAXBODY];     /* K_e (springs), N m/rad */
-  double jnt_de[LH_MAXBODY];     /* D_e (springs), viscous damping, N m s/rad (AmphiBot III: 0) */
+  double* jnt_offset; /* d_j, distance O_{j-1} O_j along s_{j-1}, m */
+  double* jnt_kp;     /* K_p (motors), N m/rad */
+  double* jnt_kd;     /* K_d (motors), N m s/rad */
+  double* jnt_ke;     /* K_e (springs), N m/rad */
+  double* jnt_de;     /* D_e (springs), viscous damping, N m s/rad (AmphiBot III: 0) */
 
   /* fluid */
   double rho_f;        /* fluid density, kg/m^3 */
@@ -144,49 +149,52 @@ typedef struct lhModel {
   lhGait gait;         /* default gait of this robot */
   char name[64];       /* model name */
 
-  /* 3-D (docs/3d.md; all 0 after lh_model_layout except the axes and gravity: the planar model) */
-  double jnt_axis[LH_MAXBODY][3]; /* a_j, joint axis in frame j (any non-zero vector, normalised by
-                                     lh_model_finalize; (0, 0, 0) = z, yaw); 1..n */
-  double body_width[LH_MAXBODY];  /* 2 a_n, cross-section width along n (segments), m; 0: the
-                                     height (a circle); body_height is 2 a_b, along b */
-  double body_inertia_x[LH_MAXBODY]; /* segments: I_xx about s through O_j, kg m^2; 0: the elliptic
+  /* 3-D (docs/3d.md; all 0 after lh_model_new except the axes and gravity: the planar model) */
+  double (*jnt_axis)[3];  /* a_j, joint axis in frame j (any non-zero vector, normalised by
+                                      lh_model_finalize; (0, 0, 0) = z, yaw); 1..n */
+  double* body_width;     /* 2 a_n, cross-section width along n (segments), m; 0: the
+                                         height (a circle); body_height is 2 a_b, along b */
+  double* body_inertia_x; /* segments: I_xx about s through O_j, kg m^2; 0: the elliptic
                                         cylinder's m (a_n^2 + a_b^2)/4 */
-  double body_inertia_y[LH_MAXBODY]; /* segments: I_yy about n through O_j, kg m^2; 0: body_inertia
+  double* body_inertia_y; /* segments: I_yy about n through O_j, kg m^2; 0: body_inertia
                                         (which for segments is I_zz about b) */
-  int body_buoy[LH_MAXBODY];         /* 0: neutrally buoyant (volume m_j / rho_f, centre of buoyancy
-                                        at the centre of mass); 1: body_volume and body_cob as given */
-  double body_volume[LH_MAXBODY];    /* V_j, displaced volume, m^3 (body_buoy = 1) */
-  double body_cob[LH_MAXBODY][3];    /* centre of buoyancy in frame j, m (body_buoy = 1) */
-  double gravity;                    /* g, m/s^2 along -z of the earth (lh_model_layout: 9.81) */
-  int force3d;                       /* 1: run the model through the 3-D path even if planar */
+  int* body_buoy;         /* 0: neutrally buoyant (volume m_j / rho_f, centre of buoyancy
+                                                at the centre of mass); 1: body_volume and body_cob as given
+                           */
+  double* body_volume;    /* V_j, displaced volume, m^3 (body_buoy = 1) */
+  double (*body_cob)[3];  /* centre of buoyancy in frame j, m (body_buoy = 1) */
+  double gravity;         /* g, m/s^2 along -z of the earth (lh_model_new: 9.81) */
+  int force3d;            /* 1: run the model through the 3-D path even if planar */
 
   /* derived by lh_model_finalize */
-  int finalized;                      /* 1 once finalized */
-  double body_M[LH_MAXBODY][36];      /* rigid spatial inertia about O_j, row-major 6x6 */
-  double body_Mreact[LH_MAXBODY][36]; /* added inertia M_react,j (11); 0 if off */
-  double body_Mtot[LH_MAXBODY][36];   /* M_j + M_react,j */
-  double seg_ma[LH_MAXBODY];          /* mu = C_m rho_f pi h^2/4, added mass per length, kg/m */
-  double seg_C1[LH_MAXBODY];          /* C_1 = C_f rho_f P, kg/m^2 */
-  double seg_C2[LH_MAXBODY];          /* C_2 = C_d rho_f h, kg/m^2 */
-  double gauss_x[LH_MAXGAUSS];        /* Gauss-Legendre nodes on [0, 1] */
-  double gauss_w[LH_MAXGAUSS];        /* weights on [0, 1] (sum 1) */
-  double total_mass;                  /* kg */
-  double total_length;                /* nose to tail tip, straight, m */
-  int nact;                           /* number of active twist coordinates: 3 (planar) or 6 */
-  int act[6];                         /* their indices: planar (V_x, V_y, Omega_z) = {0, 1, 5} */
+  int finalized;               /* 1 once finalized */
+  double (*body_M)[36];        /* rigid spatial inertia about O_j, row-major 6x6 */
+  double (*body_Mreact)[36];   /* added inertia M_react,j (11); 0 if off */
+  double (*body_Mtot)[36];     /* M_j + M_react,j */
+  double* seg_ma;              /* mu = C_m rho_f pi h^2/4, added mass per length, kg/m */
+  double* seg_C1;              /* C_1 = C_f rho_f P, kg/m^2 */
+  double* seg_C2;              /* C_2 = C_d rho_f h, kg/m^2 */
+  double gauss_x[LH_MAXGAUSS]; /* Gauss-Legendre nodes on [0, 1] */
+  double gauss_w[LH_MAXGAUSS]; /* weights on [0, 1] (sum 1) */
+  double total_mass;           /* kg */
+  double total_length;         /* nose to tail tip, straight, m */
+  int nact;                    /* number of active twist coordinates: 3 (planar) or 6 */
+  int act[6];                  /* their indices: planar (V_x, V_y, Omega_z) = {0, 1, 5} */
   /* derived for the 3-D path (docs/3d.md) */
-  int dim3;                            /* 1: the 3-D path runs this model (a joint axis not z, a
-                                          buoyancy given, or force3d); 0: the planar kernel */
-  double jnt_a[LH_MAXBODY][3];         /* unit joint axes a_j */
-  double body_M3[LH_MAXBODY][36];      /* rigid spatial inertia with the 3-D rotational inertia */
-  double body_Mreact3[LH_MAXBODY][36]; /* M_react,j (11) with M_bar = mu_n n n^T + mu_b b b^T and
+  int dim3;                   /* 1: the 3-D path runs this model (a joint axis not z, a
+                                 buoyancy given, or force3d); 0: the planar kernel */
+  double (*jnt_a)[3];         /* unit joint axes a_j */
+  double (*body_M3)[36];      /* rigid spatial inertia with the 3-D rotational inertia */
+  double (*body_Mreact3)[36]; /* M_react,j (11) with M_bar = mu_n n n^T + mu_b b b^T and
                                           the added inertia about s */
-  double body_Mtot3[LH_MAXBODY][36];   /* body_M3 + body_Mreact3 */
-  double seg_mb[LH_MAXBODY];           /* mu_b = C_m rho_f pi a_n^2, kg/m */
-  double seg_C2b[LH_MAXBODY];          /* C_d rho_f 2 a_n, kg/m^2 */
-  double grav_f[LH_MAXBODY];           /* (m_j - rho_f V_j) g: the net weight, N (0: neutral) */
-  double grav_m[LH_MAXBODY][3];        /* g (m_j c_j - rho_f V_j b_j): the first moment of the net
-                                          weight about O_j, N m (frame j) */
+  double (*body_Mtot3)[36];   /* body_M3 + body_Mreact3 */
+  double* seg_mb;             /* mu_b = C_m rho_f pi a_n^2, kg/m */
+  double* seg_C2b;            /* C_d rho_f 2 a_n, kg/m^2 */
+  double* grav_f;             /* (m_j - rho_f V_j) g: the net weight, N (0: neutral) */
+  double (*grav_m)[3];        /* g (m_j c_j - rho_f V_j b_j): the first moment of the net
+                                                 weight about O_j, N m (frame j) */
+  size_t nbytes; /* size of the one allocation that holds the model and its arrays (lh_model_new;
+                    read-only) */
 } lhModel;
 
 /* How the motors are driven (lhData.ctrl_mode). */
@@ -206,50 +214,58 @@ enum {
 };
 
 /* Everything a simulation writes: the state and the outputs of the last evaluation of the
- * pipeline. A plain struct with no pointers: one per thread, a snapshot is a copy (memcpy).
+ * pipeline, and the scratch the pipeline needs (so that a step never allocates). lh_data_new
+ * allocates it sized to a model (one allocation, freed by lh_data_free); it serves any model of
+ * at most that many bodies, motors and state entries. One per thread; a snapshot is lh_data_copy
+ * (never an assignment: the array fields point into the data's own allocation).
  * Indices: bodies j = 0..n (0 the head); joint j = 1..n is the joint that carries body j (as in
  * the paper and Featherstone's algorithm, so the recursion reads like eqs. (1)-(20)); motors
  * i = 1..M head to tail (the index of (21)). Per-joint arrays are indexed by j and per-motor
  * arrays by i, entry 0 unused. In the state q and in the arrays of lh_accel, joint j is entry
  * j - 1 (lh_state_layout). */
 typedef struct lhData {
-  double time;                /* t, s */
-  int nq;                     /* length of the state */
-  double q[LH_MAXSTATE];      /* state: [x y yaw | Vx Vy Wz | r_1..r_n | rdot_1..rdot_n | CPG] */
-  lhGait gait;                /* the gait in force (LH_CTRL_GAIT) */
-  int ctrl_mode;              /* lhCtrlMode, LH_CTRL_GAIT after lh_data_reset */
-  double ctrl[LH_MAXMOD + 1]; /* motor i = 1..M: set point (rad) or torque (N m), by ctrl_mode;
-                                 held constant over a step */
+  double time;   /* t, s */
+  int nq;        /* length of the state */
+  double* q;     /* state: [x y yaw | Vx Vy Wz | r_1..r_n | rdot_1..rdot_n | CPG] */
+  lhGait gait;   /* the gait in force (LH_CTRL_GAIT) */
+  int ctrl_mode; /* lhCtrlMode, LH_CTRL_GAIT after lh_data_reset */
+  double* ctrl;  /* motor i = 1..M: set point (rad) or torque (N m), by ctrl_mode;
+                                  held constant over a step */
 
   /* outputs of the last evaluation of the pipeline (lh_forward). After lh_step they belong to
    * its last RK4 stage, not to the new state: call lh_forward or lh_observe to refresh them. */
-  double rd[LH_MAXMOD + 1];        /* r_d,i set point of motor i (1..nmotor), rad */
-  double tau[LH_MAXBODY];          /* Gamma_j, torque on joint j (1..n), N m */
-  double cs[LH_MAXBODY][2];        /* cos r_j, sin r_j */
-  double pose[LH_MAXBODY][3];      /* earth pose of frame j: x, y (m), angle (rad) (lh_observe) */
-  double eta[LH_MAXBODY][6];       /* eta_j, twist of body j in its frame (2) */
-  double zeta[LH_MAXBODY][6];      /* zeta_j (5) */
-  double beta[LH_MAXBODY][6];      /* Kirchhoff bias of M_j + M_react,j (7, 12) */
-  double F_caudal[6];              /* force of the fluid on the tail, tail frame (15) */
-  double F_res_ax[LH_MAXBODY][6];  /* axial (C_1) resistive force of the fluid on body j (16) */
-  double F_res_lat[LH_MAXBODY][6]; /* lateral (C_2) resistive force of the fluid on body j (16) */
-  double Mstar[LH_MAXBODY][36];    /* M*_j (4.2); planar models: only the (0,1,5) block */
-  double beta_star[LH_MAXBODY][6]; /* beta*_j */
-  double H[LH_MAXBODY];            /* H_j = A^T M*_j A */
-  double eta_dot[LH_MAXBODY][6];   /* d eta_j / dt (4) */
-  double rddot[LH_MAXBODY];        /* rddot_j */
-  int saturated;                   /* motors whose torque the servo's limits cut (lh_control) */
-  double rd_dot[LH_MAXMOD + 1];    /* rdot_d,i: set point rates (LH_CTRL_IDEAL), rad/s */
-  double rd_ddot[LH_MAXMOD + 1];   /* rddot_d,i: set point accelerations (LH_CTRL_IDEAL), rad/s^2 */
+  double* rd;             /* r_d,i set point of motor i (1..nmotor), rad */
+  double* tau;            /* Gamma_j, torque on joint j (1..n), N m */
+  double (*cs)[2];        /* cos r_j, sin r_j */
+  double (*pose)[3];      /* earth pose of frame j: x, y (m), angle (rad) (lh_observe) */
+  double (*eta)[6];       /* eta_j, twist of body j in its frame (2) */
+  double (*zeta)[6];      /* zeta_j (5) */
+  double (*beta)[6];      /* Kirchhoff bias of M_j + M_react,j (7, 12) */
+  double F_caudal[6];     /* force of the fluid on the tail, tail frame (15) */
+  double (*F_res_ax)[6];  /* axial (C_1) resistive force of the fluid on body j (16) */
+  double (*F_res_lat)[6]; /* lateral (C_2) resistive force of the fluid on body j (16) */
+  double (*Mstar)[36];    /* M*_j (4.2); planar models: only the (0,1,5) block */
+  double (*beta_star)[6]; /* beta*_j */
+  double* H;              /* H_j = A^T M*_j A */
+  double (*eta_dot)[6];   /* d eta_j / dt (4) */
+  double* rddot;          /* rddot_j */
+  int saturated;          /* motors whose torque the servo's limits cut (lh_control) */
+  double* rd_dot;         /* rdot_d,i: set point rates (LH_CTRL_IDEAL), rad/s */
+  double* rd_ddot;        /* rddot_d,i: set point accelerations (LH_CTRL_IDEAL), rad/s^2 */
   /* lh_control's cache of the law (21)'s phase terms (cos, sin)(2 pi i k / M), i = 1..M, for the
    * k = law_waves and M = law_m it was made for (law_m = 0: none yet) */
-  double law_cs[LH_MAXMOD + 1][2];
+  double (*law_cs)[2];
   double law_waves;
   int law_m;
   char msg[LH_ERRLEN]; /* last error (divergence: time and body or joint) */
   /* 3-D models (lh_forward and lh_observe fill them; planar models: lh_observe only) */
-  double pos3[LH_MAXBODY][3]; /* earth position of O_j, m */
-  double rot3[LH_MAXBODY][9]; /* earth orientation of frame j, row-major rotation matrix */
+  double (*pos3)[3]; /* earth position of O_j, m */
+  double (*rot3)[9]; /* earth orientation of frame j, row-major rotation matrix */
+  /* sizes lh_data_new gave the arrays (read-only): per-body arrays nbody_cap entries, per-motor
+   * arrays nmotor_cap + 1, q nq_cap */
+  int nbody_cap, nmotor_cap, nq_cap;
+  size_t nbytes;       /* size of the one allocation */
+  struct lhWork* work; /* the pipeline's scratch (internal) */
 } lhData;
 
 /* Instantaneous observables (lh_observe). Earth frame unless said. */
@@ -275,12 +291,26 @@ enum { LH_THRUST_REACTIVE = 0, LH_THRUST_CAUDAL = 1, LH_THRUST_LATERAL = 2, LH_T
 
 /* ---- model ---------------------------------------------------------------------------- */
 
-/* Set the layout of m modules of the given kinds (NULL: all SEA) and clear all values. */
-int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t errlen);
-/* Fill m with AmphiBot III exactly as Table 1 and section 5.2.2, finalized. */
-void lh_model_amphibot3(lhModel* m);
-/* Fill m with an AmphiBot-III-like robot of nmod SEA modules (same module values), finalized. */
-int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen);
+/* A new model of nmod modules of the given kinds (NULL: all SEA), its arrays sized to them and
+ * every value cleared as the file format's defaults start (rho_f 1000, 6 Gauss points, all fluid
+ * terms, gravity 9.81, yaw axes, the default gait); not finalized. *out gets it (NULL on
+ * failure). LH_ERR_MODEL for nmod outside 1..LH_MODEL_MAXMOD or an unknown kind, LH_ERR_NOMEM,
+ * LH_ERR_ARG for out NULL. */
+int lh_model_new(int nmod, const int* kinds, lhModel** out, char* err, size_t errlen);
+/* The models of the library, all of them: a copy (one allocation, as lh_model_new; NULL when out
+ * of memory or m is NULL), and its release (NULL is fine). */
+lhModel* lh_model_copy(const lhModel* m);
+void lh_model_free(lhModel* m);
+/* 1 when a and b hold bitwise the same model: the same layout, every field and array entry the
+ * same bits (the pointers aside); 0 otherwise. */
+int lh_model_equal(const lhModel* a, const lhModel* b);
+/* Overwrite dst with src's values (a and b with the same layout: nmod and module kinds), the
+ * arrays copied into dst's own; LH_ERR_ARG when they differ (dst untouched). */
+int lh_model_assign(lhModel* dst, const lhModel* src);
+/* AmphiBot III exactly as Table 1 and section 5.2.2, finalized; NULL only when out of memory. */
+lhModel* lh_model_amphibot3(void);
+/* An AmphiBot-III-like robot of nmod SEA modules (same module values), finalized, in *out. */
+int lh_model_amphibot_like(int nmod, lhModel** out, char* err, size_t errlen);
 /* Where a model breaks a rule: the item (each -1 when the rule is not about one) and the lhModel
  * field, so that a caller (the file loader) can name its own key for it. */
 typedef struct lhModelFault {
@@ -335,7 +365,9 @@ typedef struct lhModelInfo {
 } lhModelInfo;
 lhModelInfo lh_model_info(const lhModel* m);
 
-/* Byte offsets of lhData's fields, for bindings that view them as arrays without copying. */
+/* Byte offsets of lhData's fields, for bindings that view them as arrays without copying: time,
+ * nq, gait, ctrl_mode and msg are the values themselves; q, ctrl, rd, tau, pose, eta, H and
+ * rddot are the pointer fields (the arrays they point to are sized as lhData says). */
 typedef struct lhDataOffsets {
   size_t time, nq, q, gait, ctrl_mode, ctrl, rd, tau, pose, eta, H, rddot, msg;
 } lhDataOffsets;
@@ -356,8 +388,19 @@ lhGait lh_gait_default(void);
 int lh_gait_check(const lhGait* g, char* err, size_t errlen);
 /* The same with the field ("gait.freq", "gait.amp", ...) and the rule apart (f may be NULL). */
 int lh_gait_validate(const lhGait* g, lhModelFault* f);
+/* Data sized to model m (lh_data_reset'ed with m's default gait; NULL when out of memory or m is
+ * NULL or not finalized), and its release (NULL is fine). The data serves m and any model with
+ * no more bodies, motors and state entries (lh_data_fits); no step allocates. */
+lhData* lh_data_new(const lhModel* m);
+void lh_data_free(lhData* d);
+/* A snapshot: dst gets every value of src (state, gait, controls, outputs); LH_ERR_ARG when dst
+ * was sized for another model (its capacities differ from src's). */
+int lh_data_copy(const lhData* src, lhData* dst);
+/* 1 when d's arrays are large enough for model m, else 0. Every function that takes (m, d)
+ * refuses data that does not fit (LH_ERR_ARG, d->msg). */
+int lh_data_fits(const lhModel* m, const lhData* d);
 /* Reset d to rest: head at the origin with s_0 along +x, r = rdot = 0, CPG at its start
- * (docs/conventions.md, CPG (23)).
+ * (docs/conventions.md, CPG (23)). LH_ERR_ARG (d->msg) when d does not fit m.
  */
 int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g);
 
@@ -534,7 +577,7 @@ int lh_run_limits_check(const lhRunOpts* o, char* err, size_t errlen);
  * per period of an oscillating mode, or a step no longer than the time constant of a decaying
  * one, and inside RK4's stability region (|z| <= 2.78 in the left half plane) with a margin of
  * 2.8. *joint (may be NULL) gets the joint that sets it. +Inf when no joint is stiff. */
-double lh_stable_dt(const lhModel* m, int* joint);
+double lh_stable_dt(const lhModel* m, int* joint); /* NaN when out of memory (over 128 bodies) */
 /* DP54 tolerances: rtol in [1e-12, 0.1], atol in (0, 1]; LH_ERR_ARG with a message naming the bad
  * one (lh_run_check_opts uses it). */
 int lh_tol_check(double rtol, double atol, char* err, size_t errlen);

@@ -165,9 +165,36 @@ def _ptr(a):
     return c_void_p(a.ctypes.data)
 
 
-def _aligned(nbytes):
-    """An 8-byte aligned, zeroed buffer of at least nbytes (numpy float64 storage)."""
-    return np.zeros((nbytes + 7) // 8, dtype=np.float64)
+class _Data:
+    """An lhData of the library's (lh_data_new), sized to a model, freed with this object."""
+
+    __slots__ = ("_p", "__weakref__")
+
+    def __init__(self, model):
+        p = L.lh_data_new(model._p)
+        if not p:
+            raise MemoryError("lh_data_new: out of memory (%d bodies)" % model.nbody)
+        self._p = c_void_p(p)
+
+    def __del__(self):
+        p, self._p = getattr(self, "_p", None), None
+        if p is not None and L is not None and L.lh_data_free is not None:
+            L.lh_data_free(p)
+
+    def addr(self, offset):
+        """The address of the field at offset."""
+        return self._p.value + offset
+
+    def array(self, offset, count, ctype=None):
+        """A numpy view of count entries of the array the pointer field at offset points to; the
+        view keeps this lhData alive."""
+        base = c_void_p.from_address(self._p.value + offset).value
+        return self.view(base, count, ctype)
+
+    def view(self, address, count, ctype=None):
+        a = ((ctype or ctypes.c_double) * max(count, 1)).from_address(address)
+        a._owner = self  # (numpy's view holds a, a holds the lhData)
+        return np.ctypeslib.as_array(a)[:count]
 
 
 def _nan_if_not_finite(v):
@@ -322,21 +349,38 @@ def _gait_arg(model, gait):
 
 # ---- model ----------------------------------------------------------------------------------------
 class Model:
-    """A robot model (lhModel, an opaque buffer of lh_sizeof(0) bytes). Constant once built: build
-    one with Model.amphibot3(), Model.load(path), Model.from_json(text) or model.with_hydro()."""
+    """A robot model (an lhModel of the library's, sized to the robot, freed with this object).
+    Constant once built: build one with Model.amphibot3(), Model.load(path), Model.from_json(text)
+    or model.with_hydro()."""
 
-    __slots__ = ("_buf", "_p", "_info", "_layout", "_json", "__weakref__")
+    __slots__ = ("_p", "_info", "_layout", "_json", "__weakref__")
 
     def __init__(self):
         raise TypeError("use Model.amphibot3(), Model.load(path) or Model.from_json(text)")
 
     @classmethod
-    def _new(cls):
+    def _new(cls, p=None):
+        """A Model owning the lhModel p (an address; None: none yet, set _p before _done)."""
         self = object.__new__(cls)
-        self._buf = _aligned(L.SIZEOF_MODEL)
-        self._p = _ptr(self._buf)
+        self._p = None if p is None else c_void_p(p)
         self._json = None
         return self
+
+    def __del__(self):
+        p, self._p = getattr(self, "_p", None), None
+        if p is not None and L is not None and L.lh_model_free is not None:
+            L.lh_model_free(p)
+
+    @classmethod
+    def _made(cls, st, out, err):
+        """The Model of a constructor's *out (raising the constructor's error)."""
+        if st:
+            if out.value:
+                L.lh_model_free(out)
+            _raise(st, _text(err), arg_error=ModelError)
+        if not out.value:
+            raise MemoryError("lighthill: out of memory")
+        return cls._new(out.value)._done()
 
     def _done(self):
         self._info = L.lh_model_info(self._p)
@@ -346,20 +390,18 @@ class Model:
     @classmethod
     def amphibot3(cls):
         """AmphiBot III exactly as Table 1 and section 5.2.2 of the paper."""
-        self = cls._new()
-        L.lh_model_amphibot3(self._p)
-        return self._done()
+        p = L.lh_model_amphibot3()
+        if not p:
+            raise MemoryError("lh_model_amphibot3: out of memory")
+        return cls._new(p)._done()
 
     @classmethod
     def amphibot_like(cls, nmod):
         """An AmphiBot-III-like robot of nmod SEA modules."""
-        nmod = _integer("nmod", nmod, 1, L.LH_MAXMOD)
-        self = cls._new()
-        err = _errbuf()
-        st = L.lh_model_amphibot_like(self._p, nmod, err, len(err))
-        if st:
-            _raise(st, _text(err), arg_error=ModelError)
-        return self._done()
+        nmod = _integer("nmod", nmod, 1, L.LH_MODEL_MAXMOD)
+        err, out = _errbuf(), c_void_p()
+        st = L.lh_model_amphibot_like(nmod, byref(out), err, len(err))
+        return cls._made(st, out, err)
 
     @classmethod
     def load(cls, path):
@@ -367,12 +409,9 @@ class Model:
         if not isinstance(path, (str, bytes, os.PathLike)):
             raise TypeError("path: expected a str or os.PathLike, got %s" % type(path).__name__)
         path = _cstr("path", os.fspath(path))
-        self = cls._new()
-        err = _errbuf()
-        st = L.lh_model_load_file(self._p, path, err, len(err))
-        if st:
-            _raise(st, _text(err), arg_error=ModelError)
-        return self._done()
+        err, out = _errbuf(), c_void_p()
+        st = L.lh_model_load_file(path, byref(out), err, len(err))
+        return cls._made(st, out, err)
 
     @classmethod
     def from_json(cls, text, filename=None):
@@ -384,13 +423,10 @@ class Model:
         text = bytes(text)
         if b"\0" in text:
             raise ModelError("%s: the text has a NUL byte" % (filename or "<json>"))
-        self = cls._new()
-        err = _errbuf()
+        err, out = _errbuf(), c_void_p()
         fn = None if filename is None else _cstr("filename", os.fspath(filename))
-        st = L.lh_model_load_json(self._p, text, len(text), fn, err, len(err))
-        if st:
-            _raise(st, _text(err), arg_error=ModelError)
-        return self._done()
+        st = L.lh_model_load_json(text, len(text), fn, byref(out), err, len(err))
+        return cls._made(st, out, err)
 
     def to_json(self):
         """The model as a model file (loading it back gives a bitwise identical model)."""
@@ -406,9 +442,10 @@ class Model:
 
     def copy(self):
         """An independent copy of the model (the same bytes: it runs bitwise the same)."""
-        m = Model._new()
-        m._buf[:] = self._buf
-        return m._done()
+        p = L.lh_model_copy(self._p)
+        if not p:
+            raise MemoryError("lh_model_copy: out of memory")
+        return Model._new(p)._done()
 
     def with_hydro(self, reactive=None, caudal=None, resistive=None):
         """A new model with hydrodynamic sources switched on (True) or off (False); None keeps
@@ -621,9 +658,9 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     gait = _gait_arg(model, gait)
     g = gait._c()
     _run_check_opts(model, g, o)
-    d = _aligned(L.SIZEOF_DATA)
+    d = _Data(model)
     r = L.lhExpResult()
-    st = L.lh_run_experiment(model._p, _ptr(d), byref(g), byref(o), None, None, byref(r))
+    st = L.lh_run_experiment(model._p, d._p, byref(g), byref(o), None, None, byref(r))
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     res = r.res
@@ -657,12 +694,11 @@ def _warning_names(bits):
 
 
 def _data_msg(d):
-    off = L.DATA_OFFSETS.msg
-    return _text(d.view(np.uint8)[off:off + L.LH_ERRLEN].tobytes())
+    return _text(ctypes.string_at(d.addr(L.DATA_OFFSETS.msg), L.LH_ERRLEN))
 
 
 def _data_time(d):
-    return float(np.ndarray((), np.float64, d, L.DATA_OFFSETS.time))
+    return float(ctypes.c_double.from_address(d.addr(L.DATA_OFFSETS.time)).value)
 
 
 # ---- forward dynamics -----------------------------------------------------------------------------
@@ -688,12 +724,12 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
     eta0 = _array("eta0", eta0, 6)
     if eta0[2] != 0 or eta0[3] != 0 or eta0[4] != 0:
         raise ValueError("eta0[2..4] (V_z, W_x, W_y) must be 0: the model swims in a plane")
-    d = _aligned(L.SIZEOF_DATA)
+    d = _Data(model)
     eta0_dot = np.zeros(6)
     if rddot is None:
         tau = _array("tau", tau, n)
         out = np.zeros(n)
-        st = L.lh_accel(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
+        st = L.lh_accel(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(tau),
                         _ptr(eta0_dot), _ptr(out))
         if st:
             _raise(st, _data_msg(d))
@@ -717,7 +753,7 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
         raise ValueError("joint %d: give exactly one of tau and rddot (the other None)"
                          % (bad[0] + 1))
     imposed = np.ascontiguousarray(imp.astype(np.intc))
-    st = L.lh_accel_hybrid(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
+    st = L.lh_accel_hybrid(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
                            _ptr(t), _ptr(q), _ptr(eta0_dot))
     if st:
         _raise(st, _data_msg(d))
@@ -754,9 +790,9 @@ def accel3d(model, r, rdot, eta0, tau, quat0=None):
         q = _array("quat0", quat0, 4)
         if not np.any(q):  # (the library scales q: 1e-300 or 1e308 entries are fine)
             raise ValueError("quat0: a zero quaternion is no orientation")
-    d = _aligned(L.SIZEOF_DATA)
+    d = _Data(model)
     eta0_dot, out = np.zeros(6), np.zeros(n)
-    st = L.lh_accel3d(model._p, _ptr(d), _ptr(r), _ptr(rdot), _ptr(eta0),
+    st = L.lh_accel3d(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0),
                       None if q is None else _ptr(q), _ptr(tau), _ptr(eta0_dot), _ptr(out))
     if st:
         _raise(st, _data_msg(d), arg_error=lambda msg, st: ValueError(msg))
@@ -771,7 +807,7 @@ _CTRL_NAME = {v: k for k, v in _CTRL.items()}
 
 
 class Simulation:
-    """A simulation (an lhData, an opaque buffer of lh_sizeof(1) bytes) stepped from Python.
+    """A simulation (an lhData of the library's, sized to the model) stepped from Python.
 
     The array attributes (q, r, rdot, pose, twist, cpg, ctrl, tau, rd) are numpy views of the C
     state, not copies: they follow every step, writing q, r, ... changes the state, and they stay
@@ -789,14 +825,14 @@ class Simulation:
 
     def __init__(self, model, gait=None):
         self._model = _model_arg(model)
-        self._d = _aligned(L.SIZEOF_DATA)
-        self._dp = _ptr(self._d)
-        self._mp = model._p
-        off, lay = L.DATA_OFFSETS, model._layout
-        n, M, d = model.njnt, model.nmotor, self._d
+        self._d = _Data(self._model)
+        self._dp = self._d._p
+        self._mp = self._model._p
+        off, lay = L.DATA_OFFSETS, self._model._layout
+        n, M, d = self._model.njnt, self._model.nmotor, self._d
 
-        def view(offset, count, writable=True):
-            a = np.ndarray((count,), np.float64, d, offset)
+        def view(offset, count, writable=True, skip=0):  # the array a pointer field points to
+            a = d.array(offset, skip + count)[skip:]
             a.flags.writeable = writable
             return a
 
@@ -808,11 +844,11 @@ class Simulation:
         self._pose = self._q[lay.pose:lay.pose + (7 if is3d else 3)]
         self._twist = self._q[lay.twist:lay.twist + (6 if is3d else 3)]
         self._cpg = self._q[lay.cpg:lay.cpg + lay.ncpg]
-        self._ctrl = view(off.ctrl + 8, M)  # ctrl[1..M]
-        self._tau = view(off.tau + 8, n, False)  # tau[1..n]
-        self._rd = view(off.rd + 8, M, False)  # rd[1..M]
-        self._time = np.ndarray((), np.float64, d, off.time)
-        self._mode = np.ndarray((), np.int32, d, off.ctrl_mode)
+        self._ctrl = view(off.ctrl, M, skip=1)  # ctrl[1..M]
+        self._tau = view(off.tau, n, False, skip=1)  # tau[1..n]
+        self._rd = view(off.rd, M, False, skip=1)  # rd[1..M]
+        self._time = d.view(d.addr(off.time), 1)  # time: one double in the struct
+        self._mode = d.view(d.addr(off.ctrl_mode), 1, ctypes.c_int32)
         self._checked = None  # (dt, gait bytes) that passed lh_run_check
         self._lock = threading.Lock()  # the library calls on this lhData, one at a time
         self.reset(gait)
@@ -856,7 +892,7 @@ class Simulation:
                     _raise(st, self.message, self.time)
 
     def _gait_c(self):
-        return L.lhGait.from_buffer(self._d, L.DATA_OFFSETS.gait)
+        return L.lhGait.from_address(self._d.addr(L.DATA_OFFSETS.gait))
 
     @property
     def gait(self):
@@ -869,7 +905,7 @@ class Simulation:
         if not isinstance(g, Gait):
             raise TypeError("gait: expected a lighthill.Gait, got %s" % type(g).__name__)
         _gait_model_check(self.model, g._g)
-        ctypes.memmove(self._d.ctypes.data + L.DATA_OFFSETS.gait, ctypes.addressof(g._g),
+        ctypes.memmove(self._d.addr(L.DATA_OFFSETS.gait), ctypes.addressof(g._g),
                        ctypes.sizeof(L.lhGait))
         self._checked = None
 
@@ -881,7 +917,7 @@ class Simulation:
         their torques solved for; start them on the set points, as swim(servo="ideal") does;
         planar models only: a 3-D model refuses it with OptionError, lh_ctrl_check, as swim and
         the CLI refuse servo ideal)."""
-        return _CTRL_NAME.get(int(self._mode), "unknown (%d)" % int(self._mode))
+        return _CTRL_NAME.get(int(self._mode[0]), "unknown (%d)" % int(self._mode[0]))
 
     @control.setter
     def control(self, mode):
@@ -892,7 +928,7 @@ class Simulation:
                               % mode)
         err = _errbuf()
         _check(L.lh_ctrl_check(self._mp, _CTRL[mode], err, len(err)), err, OptionError)
-        self._mode[()] = _CTRL[mode]
+        self._mode[0] = _CTRL[mode]
 
     @property
     def ctrl(self):
@@ -913,11 +949,11 @@ class Simulation:
     @property
     def time(self):
         """t, s."""
-        return float(self._time)
+        return float(self._time[0])
 
     @time.setter
     def time(self, t):
-        self._time[()] = _finite("time", t)
+        self._time[0] = _finite("time", t)
 
     def _state(name, doc):  # a settable view of the state: sim.r = values is sim.r[:] = values
         def setter(s, values):
@@ -1000,7 +1036,7 @@ class Simulation:
         """The midline at the current state (lh_midline): (x, y) earth positions (m) of the
         segments' frame origins head to tail and the tail tip; with arc=True also each vertex's
         distance from the nose along the straight body, m."""
-        x, y, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(3))
+        x, y, a = (np.zeros(L.lh_midline_size(self._mp)) for _ in range(3))
         with self._lock:
             k = L.lh_midline(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(a))
         return (x[:k], y[:k], a[:k]) if arc else (x[:k], y[:k])
@@ -1008,7 +1044,7 @@ class Simulation:
     def midline3d(self, arc=False):
         """The 3-D midline (lh_midline3d): (x, y, z) earth positions (m, z up) of the vertices of
         midline(); z = 0 for a planar model; with arc=True also the arc lengths, m."""
-        x, y, z, a = (np.zeros(L.LH_MIDLINE_MAX) for _ in range(4))
+        x, y, z, a = (np.zeros(L.lh_midline_size(self._mp)) for _ in range(4))
         with self._lock:
             k = L.lh_midline3d(self._mp, self._dp, _ptr(x), _ptr(y), _ptr(z), _ptr(a))
         return (x[:k], y[:k], z[:k], a[:k]) if arc else (x[:k], y[:k], z[:k])
@@ -1583,20 +1619,23 @@ def lateral(model, gait=None, dt=5e-4, cycle=3):
     (lh_cycle_check): GaitError for a gait or dt lh_run_check refuses or a cycle of more than
     1e7 steps, OptionError for a cycle beyond 100000 or a run of more than 1e9 steps."""
     model, g, dt, cycle = _cycle_args(model, gait, dt, cycle)
-    d = _aligned(L.SIZEOF_DATA)
-    out = L.lhLateral()
-    st = L.lh_lateral(model._p, _ptr(d), byref(g), dt, cycle, byref(out))
+    d = _Data(model)
+    cap = L.lh_midline_size(model._p)
+    arr = np.zeros((5, cap))  # arc, lat_max, lat_half_range, vert_max, vert_half_range
+    out = L.lhLateral(cap=cap, arc=_ptr(arr[0]), lat_max=_ptr(arr[1]),
+                      lat_half_range=_ptr(arr[2]), vert_max=_ptr(arr[3]),
+                      vert_half_range=_ptr(arr[4]))
+    st = L.lh_lateral(model._p, d._p, byref(g), dt, cycle, byref(out))
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     k = out.np
     r = Result(cycle=int(out.cycle), samples=int(out.samples),
                dir=np.array(out.dir[:]), head_mean=np.array(out.head_mean[:]),
-               arc=np.array(out.arc[:k]), lat_max=np.array(out.lat_max[:k]),
-               lat_half_range=np.array(out.lat_half_range[:k]))
+               arc=arr[0, :k].copy(), lat_max=arr[1, :k].copy(),
+               lat_half_range=arr[2, :k].copy())
     if model.is_3d:
         r.update(dir3=np.array(out.dir3[:]), head_mean_z=float(out.head_mean_z),
-                 vert_max=np.array(out.vert_max[:k]),
-                 vert_half_range=np.array(out.vert_half_range[:k]))
+                 vert_max=arr[3, :k].copy(), vert_half_range=arr[4, :k].copy())
     return r
 
 
@@ -1614,15 +1653,15 @@ def thrust_cycle(model, gait=None, dt=5e-4, cycle=3):
     t = np.zeros(cap)
     thr = np.zeros((cap, 4))
     ns = c_long(0)
-    d = _aligned(L.SIZEOF_DATA)
+    d = _Data(model)
     dim3 = model.is_3d
     u = np.zeros(3 if dim3 else 2)
     thz = np.zeros((cap if dim3 else 0, 4))
     if dim3:
-        st = L.lh_thrust_cycle3d(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
+        st = L.lh_thrust_cycle3d(model._p, d._p, byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
                                  _ptr(thz), byref(ns), _ptr(u))
     else:
-        st = L.lh_thrust_cycle(model._p, _ptr(d), byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
+        st = L.lh_thrust_cycle(model._p, d._p, byref(g), dt, cycle, cap, _ptr(t), _ptr(thr),
                                byref(ns), _ptr(u))
     if st:
         _raise(st, _data_msg(d), _data_time(d))
@@ -1664,7 +1703,7 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
     n = L.lh_record_frames(o.duration, interval)
     if not 1 <= n <= 1000000:
         raise GaitError("duration * fps: %d frames (at most 1e6)" % n)
-    npmax = L.LH_MIDLINE_MAX
+    npmax = L.lh_midline_size(model._p)
     t = np.zeros(n)
     x = np.full((n, npmax), np.nan)
     y = np.full((n, npmax), np.nan)
@@ -1675,10 +1714,10 @@ def record(model, gait=None, duration=10.0, dt=5e-4, fps=25.0, integrator="rk4",
     rec = L.lhRecording(interval=interval, cap=n, t=_ptr(t), x=_ptr(x), y=_ptr(y),
                         thrust=_ptr(th), pcap=pcap,
                         periods=ctypes.cast(per, ctypes.c_void_p),
-                        z=_ptr(z) if z is not None else None)
-    d = _aligned(L.SIZEOF_DATA)
+                        z=_ptr(z) if z is not None else None, stride=npmax)
+    d = _Data(model)
     r = L.lhExpResult()
-    st = L.lh_record(model._p, _ptr(d), byref(g), byref(o), byref(rec), byref(r))
+    st = L.lh_record(model._p, d._p, byref(g), byref(o), byref(rec), byref(r))
     if st:
         _raise(st, _data_msg(d), _data_time(d))
     k, nv = rec.n, rec.np

@@ -9,14 +9,11 @@ import os
 from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_int, c_long, c_size_t,
                     c_void_p)
 
-# Constants of include/lighthill/lighthill.h and experiments.h (checked below through the sizes
-# and offsets the library reports).
-LH_MAXMOD = 32
-LH_MAXJNT = 2 * LH_MAXMOD
-LH_MAXBODY = LH_MAXJNT + 1
-LH_MAXSTATE = 13 + 2 * LH_MAXJNT + 6 * LH_MAXMOD
+# Constants of include/lighthill/lighthill.h and io.h (checked below through the sizes and
+# offsets the library reports). No cap on modules: models and data are the library's, sized to
+# the robot (lh_model_new, lh_data_new; docs/api.md, Ownership).
 LH_ERRLEN = 512
-LH_MIDLINE_MAX = LH_MAXBODY + 1
+LH_MODEL_MAXMOD = 10000000  # lh_model_new's bound against unbounded allocation
 
 LH_OK = 0
 LH_ERR_ARG = -1
@@ -96,13 +93,12 @@ class lhStateLayout(Structure):
     _fields_ = [(k, c_int) for k in ("pose", "twist", "r", "rdot", "cpg", "ncpg", "nq")]
 
 
-class lhLateral(Structure):
+class lhLateral(Structure):  # the arrays are the caller's (cap entries each)
     _fields_ = [("cycle", c_long), ("np", c_int), ("samples", c_long), ("dir", c_double * 2),
-                ("head_mean", c_double * 2), ("arc", c_double * LH_MIDLINE_MAX),
-                ("lat_max", c_double * LH_MIDLINE_MAX),
-                ("lat_half_range", c_double * LH_MIDLINE_MAX), ("dir3", c_double * 3),
-                ("head_mean_z", c_double), ("vert_max", c_double * LH_MIDLINE_MAX),
-                ("vert_half_range", c_double * LH_MIDLINE_MAX)]
+                ("head_mean", c_double * 2), ("cap", c_int), ("arc", c_void_p),
+                ("lat_max", c_void_p), ("lat_half_range", c_void_p), ("dir3", c_double * 3),
+                ("head_mean_z", c_double), ("vert_max", c_void_p),
+                ("vert_half_range", c_void_p)]
 
 
 class lhModelFault(Structure):
@@ -118,7 +114,8 @@ class lhDataOffsets(Structure):
 class lhRecording(Structure):
     _fields_ = [("interval", c_double), ("cap", c_long), ("t", c_void_p), ("x", c_void_p),
                 ("y", c_void_p), ("thrust", c_void_p), ("pcap", c_long), ("periods", c_void_p),
-                ("np", c_int), ("n", c_long), ("nperiods", c_long), ("z", c_void_p)]
+                ("np", c_int), ("n", c_long), ("nperiods", c_long), ("z", c_void_p),
+                ("stride", c_int)]
 
 
 LH_OPT_MAXVAR = 16
@@ -259,17 +256,24 @@ lh_version = _proto("lh_version", c_char_p)
 lh_sizeof = _proto("lh_sizeof", c_size_t, c_int)
 lh_status_str = _proto("lh_status_str", c_char_p, c_int)
 lh_free = _proto("lh_free", None, c_void_p)
-lh_model_amphibot3 = _proto("lh_model_amphibot3", None, P)
-lh_model_amphibot_like = _proto("lh_model_amphibot_like", c_int, P, c_int, c_char_p, c_size_t)
+PP = POINTER(c_void_p)  # lhModel** out
+lh_model_amphibot3 = _proto("lh_model_amphibot3", c_void_p)
+lh_model_amphibot_like = _proto("lh_model_amphibot_like", c_int, c_int, PP, c_char_p, c_size_t)
+lh_model_copy = _proto("lh_model_copy", c_void_p, P)
+lh_model_free = _proto("lh_model_free", None, P)
+lh_model_equal = _proto("lh_model_equal", c_int, P, P)
+lh_data_new = _proto("lh_data_new", c_void_p, P)
+lh_data_free = _proto("lh_data_free", None, P)
+lh_midline_size = _proto("lh_midline_size", c_int, P)
 lh_model_set_hydro = _proto("lh_model_set_hydro", c_int, P, c_int, c_char_p, c_size_t)
 lh_model_set_saturation = _proto("lh_model_set_saturation", c_int, P, c_int, c_double, c_char_p,
                                  c_size_t)
 lh_model_info = _proto("lh_model_info", lhModelInfo, P)
 lh_state_layout = _proto("lh_state_layout", lhStateLayout, P)
 lh_data_offsets = _proto("lh_data_offsets", lhDataOffsets)
-lh_model_load_json = _proto("lh_model_load_json", c_int, P, c_char_p, c_size_t, c_char_p,
+lh_model_load_json = _proto("lh_model_load_json", c_int, c_char_p, c_size_t, c_char_p, PP,
                             c_char_p, c_size_t)
-lh_model_load_file = _proto("lh_model_load_file", c_int, P, c_char_p, c_char_p, c_size_t)
+lh_model_load_file = _proto("lh_model_load_file", c_int, c_char_p, PP, c_char_p, c_size_t)
 lh_model_to_json = _proto("lh_model_to_json", c_void_p, P)  # c_void_p: freed with lh_free
 lh_gait_default = _proto("lh_gait_default", lhGait)
 lh_gait_check = _proto("lh_gait_check", c_int, POINTER(lhGait), c_char_p, c_size_t)
@@ -350,16 +354,14 @@ def _check_layout():
             raise ImportError("lighthill: struct %s is %d bytes in %s but %d in the Python "
                               "binding: the library and the package do not match (rebuild both "
                               "from one source tree)" % (S.__name__, want, LIBRARY_PATH, have))
-    off = lh_data_offsets()
-    per_motor = (LH_MAXMOD + 1) * 8
-    if (off.rd - off.ctrl != per_motor or off.tau - off.rd != per_motor
-            or off.gait - off.q < LH_MAXSTATE * 8 or lh_sizeof(1) < off.msg + LH_ERRLEN
-            or any(getattr(off, k) % 8 for k in ("time", "q", "gait", "ctrl", "rd", "tau"))):
+    off = lh_data_offsets()  # q, ctrl, rd, tau, pose, eta, H, rddot: pointer fields
+    ptrs = ("q", "ctrl", "rd", "tau", "pose", "eta", "H", "rddot")
+    if (lh_sizeof(1) < off.msg + LH_ERRLEN
+            or any(getattr(off, k) % 8 for k in ("time", "gait") + ptrs)
+            or any(getattr(off, k) + ctypes.sizeof(c_void_p) > lh_sizeof(1) for k in ptrs)):
         raise ImportError("lighthill: the lhData layout of %s is not the one this binding "
-                          "expects (LH_MAXMOD = %d)" % (LIBRARY_PATH, LH_MAXMOD))
+                          "expects" % LIBRARY_PATH)
     return off
 
 
 DATA_OFFSETS = _check_layout()
-SIZEOF_MODEL = lh_sizeof(0)
-SIZEOF_DATA = lh_sizeof(1)

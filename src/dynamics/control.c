@@ -90,8 +90,7 @@ static void ideal_setpoints(const lhModel* m, lhData* d, const lhGait* g, double
     }
     return;
   }
-  double buf[6 * LH_MAXMOD];
-  double* qd = cpg_dot ? cpg_dot : buf;
+  double* qd = cpg_dot ? cpg_dot : d->work->cpg_buf;
   cpg_derivatives(m, g, q, qd);
   const double* phi = q + lh_q_cpg(m);
   const double* th = phi + 2 * M;

@@ -189,7 +189,7 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
   d->cs[0][0] = 1;
   d->cs[0][1] = 0;
   kirchhoff_planar(d->beta[0], m->body_Mtot[0], d->eta[0]);
-  double sn[LH_MAXJNT], cn[LH_MAXJNT]; /* every joint's sin and cos in one call */
+  double *sn = d->work->sn, *cn = d->work->cn; /* every joint's sin and cos in one call */
   lh_sincos_n(r, sn, cn, n);
   double e0 = eta0[0], e1 = eta0[1], e5 = eta0[5]; /* eta_{j-1}, carried in registers */
   for (int j = 1; j <= n; j++) {
@@ -259,8 +259,9 @@ static inline __attribute__((always_inline)) int recursion_planar_impl(const lhM
   const int n = m->njnt;
   /* M*_j and beta*_j on the plane, kept compact for the forward pass (M* is symmetric bitwise:
    * every update adds the same product to both of a pair) */
-  double Ps[LH_MAXBODY][6], bs[LH_MAXBODY][3];
-  double fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
+  double(*Ps)[6] = d->work->Ps, (*bs)[3] = d->work->bs;
+  double(*fw)[4] =
+      d->work->fw; /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
   /* the start of the backward recursion (docs/conventions.md): M*_n = M_n + M_react,n and
    * beta*_j = beta_j + beta_ext,j, beta_ext = -(F_caudal + F_res) */
   /* (the axial force has only an x entry, the lateral one only y and z: lh_hydro leaves the others
@@ -442,7 +443,9 @@ int lh_accel_arg_fault(lhData* d, const char* fn, const lhModel* m, const double
                      : !tau      ? "tau is NULL"
                      : !eta0_dot ? "eta0_dot is NULL"
                      : !rddot    ? "rddot is NULL"
-                                 : "the model is not finalized (lh_model_finalize)";
+                     : !m->finalized
+                         ? "the model is not finalized (lh_model_finalize)"
+                         : "the data was made for a smaller model (lh_data_new(m) sizes it)";
   snprintf(d->msg, sizeof(d->msg), "%s: %s", fn, what);
   return LH_ERR_ARG;
 }
@@ -463,15 +466,17 @@ int lh_accel(const lhModel* m, lhData* d, const double* r, const double* rdot, c
     if (d) snprintf(d->msg, sizeof(d->msg), "lh_accel: %s is NULL", !tau ? "tau" : "rddot");
     return LH_ERR_ARG;
   }
-  double t[LH_MAXJNT];
-  if (m && m->finalized && m->njnt >= 1 && m->njnt <= LH_MAXJNT)
-    memcpy(t, tau, (size_t)m->njnt * sizeof(double));
+  if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
+  if (!m || !m->finalized || !lh_fits(m, d))
+    return lh_accel_hybrid(m, d, r, rdot, eta0, NULL, (double*)tau, rddot, eta0_dot); /* refused */
+  double* t = d->work->acc_tau;
+  memcpy(t, tau, (size_t)m->njnt * sizeof(double));
   return lh_accel_hybrid(m, d, r, rdot, eta0, NULL, t, rddot, eta0_dot);
 }
 
 int lh_accel_output_check(const lhModel* m, const double eta0_dot[6], const double* rddot,
                           const double* tau, char* err, size_t errlen) {
-  if (!m || !eta0_dot || !rddot || m->njnt < 0 || m->njnt > LH_MAXJNT) return LH_ERR_ARG;
+  if (!m || !eta0_dot || !rddot || m->njnt < 0) return LH_ERR_ARG;
   const int n = m->njnt;
   for (int k = 0; k < 6 + 2 * n; k++) {
     if (k >= 6 + n && !tau) break;
@@ -499,7 +504,7 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
                     double eta0_dot[6]) {
   if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
   d->msg[0] = 0;
-  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized || !lh_fits(m, d))
     return lh_accel_arg_fault(d, "lh_accel_hybrid", m, r, rdot, eta0, tau, eta0_dot, rddot);
   if (m->dim3) { /* the 3-D recursion: torques given only (docs/3d.md) */
     for (int j = 0; imposed && j < m->njnt; j++)
@@ -512,7 +517,7 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
       }
     return lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
   }
-  int imp[LH_MAXBODY];
+  int* imp = d->work->acc_imp;
   imp[0] = 0;
   for (int j = 1; j <= m->njnt; j++) {
     imp[j] = imposed && imposed[j - 1] ? 1 : 0;
@@ -523,12 +528,13 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
   }
   /* d may be any work space: clear what the planar kernel and lh_hydro leave untouched (the
    * off-plane entries) */
-  memset(d->eta, 0, sizeof(d->eta));
-  memset(d->zeta, 0, sizeof(d->zeta));
-  memset(d->beta, 0, sizeof(d->beta));
-  memset(d->eta_dot, 0, sizeof(d->eta_dot));
-  memset(d->F_res_ax, 0, sizeof(d->F_res_ax));
-  memset(d->F_res_lat, 0, sizeof(d->F_res_lat));
+  const size_t nb = (size_t)m->nbody;
+  memset(d->eta, 0, sizeof(d->eta[0]) * nb);
+  memset(d->zeta, 0, sizeof(d->zeta[0]) * nb);
+  memset(d->beta, 0, sizeof(d->beta[0]) * nb);
+  memset(d->eta_dot, 0, sizeof(d->eta_dot[0]) * nb);
+  memset(d->F_res_ax, 0, sizeof(d->F_res_ax[0]) * nb);
+  memset(d->F_res_lat, 0, sizeof(d->F_res_lat[0]) * nb);
   memset(d->F_caudal, 0, sizeof(d->F_caudal));
   lh_kinematics(m, d, r, rdot, eta0);
   lh_hydro(m, d);

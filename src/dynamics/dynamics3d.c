@@ -140,8 +140,8 @@ static int solve6(double x[6], const double Ain[36], const double bin[6]) {
 
 /* The joint rotations of one evaluation (frame j-1 from frame j), on the caller's stack. */
 typedef struct Work3 {
-  double R[LH_MAXBODY][9];
-  double Fg[LH_MAXBODY][6]; /* gravity and buoyancy on body j, frame j */
+  double (*R)[9];
+  double (*Fg)[6]; /* gravity and buoyancy on body j, frame j */
 } Work3;
 
 /* Section 4.1 in 3-D: eta_j (2), zeta_j (5), the Kirchhoff biases (7, 12) and the earth poses. */
@@ -302,7 +302,7 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
 
 int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
                   const double eta0[6], const double R0[9]) {
-  Work3 w;
+  Work3 w = {d->work->R3, d->work->Fg3}; /* d's scratch */
   kinematics3d(m, d, &w, r, rdot, eta0, R0);
   hydro3d(m, d);
   gravity3d(m, d, &w);
@@ -352,12 +352,14 @@ static int axis_law(const double a[3]) {
 }
 
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd) {
-  int count[3] = {0, 0, 0}, law[LH_MAXMOD + 1];
+  int count[3] = {0, 0, 0};
   for (int j = 1; j <= m->njnt; j++)
-    if (m->jnt_motor[j]) count[law[m->jnt_motor[j]] = axis_law(m->jnt_a[j])]++;
+    if (m->jnt_motor[j]) count[axis_law(m->jnt_a[j])]++;
   int idx[3] = {0, 0, 0};
-  for (int i = 1; i <= m->nmotor; i++) {
-    const int L = law[i], k = ++idx[L], Mc = count[L];
+  for (int j = 1; j <= m->njnt; j++) { /* motors i = jnt_motor[j] head to tail: i in order */
+    const int i = m->jnt_motor[j];
+    if (!i) continue;
+    const int L = axis_law(m->jnt_a[j]), k = ++idx[L], Mc = count[L];
     if (L == 0) /* (21) on the yaw motors, numbered among themselves */
       rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - k * g->waves / Mc)) + g->turn);
     else {
@@ -397,7 +399,7 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   static const double b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
   const int nq = d->nq;
   const double t = d->time;
-  double k[4][LH_MAXSTATE], ku[4][3], qs[LH_MAXSTATE], u[3] = {0, 0, 0};
+  double **k = d->work->s3_k, ku[4][3], *qs = d->work->s3_qs, u[3] = {0, 0, 0}; /* d's scratch */
   const double* q0 = d->q;
   for (int s = 0; s < 4; s++) {
     /* stage state: q0 + c dt k_{s-1} on the vector entries, q0 (x) exp(c dt ku_{s-1}) on the
@@ -422,7 +424,7 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
     }
     dexpinv(ku[s], u, qs + LH_Q3_TWIST + 3);
   }
-  double qn[LH_MAXSTATE];
+  double* qn = d->work->s3_qn;
   for (int i = 0; i < nq; i++)
     qn[i] = q0[i] + dt * (b[0] * k[0][i] + b[1] * k[1][i] + b[2] * k[2][i] + b[3] * k[3][i]);
   for (int i = 0; i < 3; i++)
@@ -450,7 +452,7 @@ void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[]
   }
 }
 
-void lh_rest_inertias3d(const lhModel* m, double H[LH_MAXBODY]) {
+void lh_rest_inertias3d(const lhModel* m, double* H) {
   /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j */
   static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   double Ms[36], K[36], T[36];

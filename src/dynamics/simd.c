@@ -30,7 +30,7 @@ LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
 static inline __attribute__((always_inline)) void lateral_gauss(const lhModel* m, lhData* d,
                                                                 const int ng) {
   const int n = m->njnt;
-  int seg[LH_MAXBODY + LH_VW], ns = 0;
+  int *seg = d->work->seg, ns = 0;
   for (int j = 0; j <= n; j++)
     if (m->body_segment[j]) seg[ns++] = j;
   for (int i = 0; i < ns; i += LH_VW) {

@@ -15,9 +15,31 @@
 #include <omp.h>
 #endif
 
+int lh_midline_size(const lhModel* m) {
+  return m ? m->nbody + 1 : 0;
+}
+
+/* lh_midline's arc lengths alone (the same sums): the straight body's, from the model. */
+static int midline_arc(const lhModel* m, double* arc) {
+  int np = 0, last = -1;
+  double s = 0;
+  for (int j = 0; j <= m->njnt; j++) {
+    if (j > 0) s += m->jnt_offset[j];
+    if (!m->body_segment[j]) continue;
+    arc[np++] = s;
+    last = j;
+  }
+  if (last >= 0) {
+    double sl = 0;
+    for (int j = 1; j <= last; j++) sl += m->jnt_offset[j];
+    arc[np++] = sl + m->body_length[last];
+  }
+  return np;
+}
+
 int lh_midline(const lhModel* m, const lhData* d, double* x, double* y, double* arc) {
-  if (m->dim3) return lh_midline3d(m, d, x, y, NULL, arc); /* its horizontal projection */
-  double pose[LH_MAXBODY][3], rot[LH_MAXBODY][2];
+  if (m->dim3) return lh_midline3d(m, d, x, y, NULL, arc);          /* its horizontal projection */
+  double(*pose)[3] = d->work->ml_pose, (*rot)[2] = d->work->ml_rot; /* d's scratch */
   lh_poses(m, d->q, NULL, pose, rot);
   int np = 0, last = -1;
   double s = 0; /* distance of O_j from the nose along the straight body */
@@ -171,8 +193,8 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
   lhBatch** bw = calloc((size_t)nth, sizeof(lhBatch*));
   int st = work && bw ? LH_OK : LH_ERR_NOMEM;
   for (int t = 0; st == LH_OK && t < nth; t++) {
-    if (!(work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
-    if (batched && !(bw[t] = lh_batch_new())) st = LH_ERR_NOMEM;
+    if (!(work[t] = lh_data_new(m))) st = LH_ERR_NOMEM;
+    if (batched && (!(bw[t] = lh_batch_new()) || lh_batch_reserve(bw[t], m))) st = LH_ERR_NOMEM;
   }
   int stop = 0;
 #ifdef _OPENMP
@@ -235,7 +257,7 @@ int lh_sweep(const lhModel* m, const lhGait* gaits, long n, const lhRunOpts* o, 
     for (int t = 0; t < nth; t++) lh_batch_free(bw[t]);
   free(bw);
   if (work)
-    for (int t = 0; t < nth; t++) free(work[t]);
+    for (int t = 0; t < nth; t++) lh_data_free(work[t]);
   free(work);
   if (st == LH_ERR_NOMEM && err && errlen) snprintf(err, errlen, "sweep: out of memory");
   if (st == LH_OK && stop) {
@@ -260,8 +282,7 @@ typedef struct cycleRun {
   double hsum[3];     /* pass 1: sum of the head positions */
   double h[3], u[2];  /* pass 2: mean head position, horizontal direction */
   double u3[3], w[3]; /* 3-D: the direction, the vertical normal (lh_lateral) */
-  double lmax[LH_MIDLINE_MAX], lo[LH_MIDLINE_MAX], hi[LH_MIDLINE_MAX];
-  double vmax[LH_MIDLINE_MAX], vlo[LH_MIDLINE_MAX], vhi[LH_MIDLINE_MAX];
+  double *lmax, *lo, *hi, *vmax, *vlo, *vhi; /* [nbody + 1] (lh_lateral: d's scratch) */
   long cap;
   int along3; /* lh_thrust_cycle3d on a 3-D model: project on u3 */
   double *t, *thrust, *thrust_z;
@@ -347,7 +368,7 @@ static void sample_head(cycleRun* c, const lhModel* m, const lhData* d, const lh
 
 static void sample_lateral(cycleRun* c, const lhModel* m, const lhData* d, const lhObs* o) {
   (void)o;
-  double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX];
+  double *x = d->work->lx, *y = d->work->ly, *z = d->work->lz; /* d's scratch */
   const int np = m->dim3 ? lh_midline3d(m, d, x, y, z, NULL) : lh_midline(m, d, x, y, NULL);
   const double nx = -c->u[1], ny = c->u[0];
   for (int p = 0; p < np; p++) {
@@ -405,12 +426,23 @@ static int cycle_direction(const lhModel* m, lhData* d, const lhGait* g, double 
 
 int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cycle,
                lhLateral* out) {
-  if (!out) return LH_ERR_ARG;
+  if (!out || !m || !d) return LH_ERR_ARG;
+  if (!out->arc || !out->lat_max || !out->lat_half_range || !out->vert_max ||
+      !out->vert_half_range || out->cap < lh_midline_size(m)) {
+    snprintf(d->msg, sizeof(d->msg),
+             "lh_lateral: out needs its arrays of cap >= %d entries (lh_midline_size)",
+             lh_midline_size(m));
+    return LH_ERR_ARG;
+  }
+  if (!lh_fits(m, d)) return lh_data_reset(m, d, g); /* its refusal, d->msg */
   cycleRun c;
   int st = cycle_direction(m, d, g, dt, cycle, &c);
   if (st) return st;
   const long ns1 = c.ns;
-  for (int p = 0; p < LH_MIDLINE_MAX; p++) {
+  lhWork* wk = d->work;
+  c.lmax = wk->lmax, c.lo = wk->llo, c.hi = wk->lhi, c.vmax = wk->vmax, c.vlo = wk->vlo;
+  c.vhi = wk->vhi;
+  for (int p = 0; p < lh_midline_size(m); p++) {
     c.lmax[p] = c.vmax[p] = 0;
     c.lo[p] = c.vlo[p] = INFINITY;
     c.hi[p] = c.vhi[p] = -INFINITY;
@@ -421,12 +453,17 @@ int lh_lateral(const lhModel* m, lhData* d, const lhGait* g, double dt, long cyc
     snprintf(d->msg, sizeof(d->msg), "lateral: the two passes over cycle %ld differ", cycle);
     return LH_ERR_ARG;
   }
-  memset(out, 0, sizeof(*out));
-  lhData d0; /* the straight robot at rest, for the arc lengths */
-  memset(&d0, 0, sizeof(d0));
-  if (m->dim3) d0.q[3] = 1; /* level: the unit quaternion */
-  double xs[LH_MIDLINE_MAX], ys[LH_MIDLINE_MAX];
-  out->np = lh_midline(m, &d0, xs, ys, out->arc);
+  { /* every value 0, the caller's arrays kept */
+    lhLateral keep = *out;
+    memset(out, 0, sizeof(*out));
+    out->cap = keep.cap;
+    out->arc = keep.arc, out->lat_max = keep.lat_max, out->lat_half_range = keep.lat_half_range;
+    out->vert_max = keep.vert_max, out->vert_half_range = keep.vert_half_range;
+    const size_t nb = sizeof(double) * (size_t)keep.cap;
+    memset(out->arc, 0, nb), memset(out->lat_max, 0, nb), memset(out->lat_half_range, 0, nb);
+    memset(out->vert_max, 0, nb), memset(out->vert_half_range, 0, nb);
+  }
+  out->np = midline_arc(m, out->arc); /* the straight robot at rest */
   out->cycle = cycle;
   out->samples = c.ns;
   out->dir[0] = c.u[0];

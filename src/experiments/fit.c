@@ -9,6 +9,7 @@
  * optimum. */
 #include "lighthill/fit.h"
 #include "lighthill/io.h"
+#include "internal.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -114,12 +115,12 @@ int lh_fit_check(const lhModel* m, const lhFitProblem* p, char* err, size_t errl
     hi[k] = v->hi;
   }
   /* the keys exist and their bounds load (both corners of the box) */
-  lhModel* mm = malloc(sizeof(lhModel));
+  lhModel* mm = lh_model_copy(m);
   if (!mm) FIT_ERR("fit: out of memory");
   char why[LH_ERRLEN];
   int st = lh_model_set_values(m, p->npar, keys, lo, mm, why, sizeof(why));
   if (!st) st = lh_model_set_values(m, p->npar, keys, hi, mm, why, sizeof(why));
-  free(mm);
+  lh_model_free(mm);
   if (st) FIT_ERR("fit: at the bounds: %s", why);
   /* the rows */
   int nsig = 0, nmeas = 0;
@@ -221,7 +222,7 @@ typedef struct {
   int nth, nalloc; /* workers; work spaces allocated */
   lhData** work;
   lhBatch** bw;
-  lhModel* models;      /* [npar + 1] */
+  lhModel** models;     /* [npar + 1], each lh_model_copy of m */
   lhExpResult* results; /* [(npar + 1) nrow] */
   double* fx;           /* [npar + 1] x of each model */
   double* jx;           /* [nres npar] the last Jacobian in x, column-major */
@@ -256,8 +257,8 @@ static int eval_points(fitCtx* c, int nm, const double* X) {
   for (int k = 0; k < p->npar; k++) keys[k] = p->par[k].key;
   for (int k = 0; k < nm; k++) {
     char why[LH_ERRLEN];
-    int st = lh_model_set_values(c->m, p->npar, keys, X + (size_t)k * (size_t)p->npar,
-                                 &c->models[k], why, sizeof(why));
+    int st = lh_model_set_values(c->m, p->npar, keys, X + (size_t)k * (size_t)p->npar, c->models[k],
+                                 why, sizeof(why));
     if (st) {
       if (c->err && c->errlen) snprintf(c->err, c->errlen, "fit: %s", why);
       return st;
@@ -276,7 +277,7 @@ static int eval_points(fitCtx* c, int nm, const double* X) {
 #endif
     const int k = (int)(t / c->nchunk);
     const fitChunk* ch = &c->chunk[t % c->nchunk];
-    const lhModel* mk = &c->models[k];
+    const lhModel* mk = c->models[k];
     const lhFitRow* r0 = &p->rows[c->order[ch->start]];
     const lhRunOpts o = row_opts(p, r0);
     lhGait g[LH_BATCH_WIDTH];
@@ -633,7 +634,9 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   c.chunk = malloc(sizeof(fitChunk) * (size_t)nrow);
   c.work = calloc((size_t)c.nth, sizeof(lhData*));
   c.bw = calloc((size_t)c.nth, sizeof(lhBatch*));
-  c.models = malloc(sizeof(lhModel) * (size_t)(n + 1));
+  c.models = calloc((size_t)(n + 1), sizeof(lhModel*));
+  for (int k = 0; c.models && k <= n; k++)
+    if (!(c.models[k] = lh_model_copy(m))) st = LH_ERR_NOMEM;
   c.results = malloc(sizeof(lhExpResult) * (size_t)(n + 1) * (size_t)nrow);
   c.fx = malloc(sizeof(double) * (size_t)(n + 1) * (size_t)n);
   c.jx = malloc(sizeof(double) * (size_t)c.nres * (size_t)n);
@@ -642,12 +645,12 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   double* wa4 = malloc(sizeof(double) * (size_t)c.nres);
   st = c.res_row && c.res_q && c.res_w && c.order && c.chunk && c.work && c.bw && c.models &&
                c.results && c.fx && c.jx && fvec && fjac && wa4
-           ? LH_OK
+           ? st
            : LH_ERR_NOMEM;
   c.nalloc = c.work && c.bw ? c.nth : 0;
   for (int t = 0; st == LH_OK && t < c.nalloc; t++) {
-    if (!(c.work[t] = malloc(sizeof(lhData)))) st = LH_ERR_NOMEM;
-    if (!(c.bw[t] = lh_batch_new())) st = LH_ERR_NOMEM;
+    if (!(c.work[t] = lh_data_new(m))) st = LH_ERR_NOMEM;
+    if (!(c.bw[t] = lh_batch_new()) || lh_batch_reserve(c.bw[t], m)) st = LH_ERR_NOMEM;
   }
   if (st == LH_OK) {
     long k = 0;
@@ -753,7 +756,7 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   if (st == LH_ERR_NOMEM && err && errlen) snprintf(err, errlen, "fit: out of memory");
   for (int t = 0; t < c.nalloc; t++) {
     lh_batch_free(c.bw[t]);
-    free(c.work[t]);
+    lh_data_free(c.work[t]);
   }
   free(c.bw);
   free(c.work);
@@ -762,6 +765,7 @@ int lh_fit(const lhModel* m, const lhFitProblem* p, lhFitFn on_eval, void* user,
   free(c.res_w);
   free(c.order);
   free(c.chunk);
+  for (int k = 0; c.models && k <= n; k++) lh_model_free(c.models[k]);
   free(c.models);
   free(c.results);
   free(c.fx);

@@ -181,7 +181,7 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
             p->objective == LH_OBJ_SPEED ? "speed" : "cost of transport",
             p->objective == LH_OBJ_SPEED ? "0 everywhere" : "undefined everywhere");
   /* every corner of the box: the gait passes the library's checks, the model values load */
-  lhModel* mm = has_model_vars(p) ? malloc(sizeof(lhModel)) : NULL;
+  lhModel* mm = has_model_vars(p) ? lh_model_copy(m) : NULL;
   if (has_model_vars(p) && !mm) OPT_ERR("optimize: out of memory");
   const long corners = 1L << (p->nvar < 12 ? p->nvar : 12);
   int st = LH_OK;
@@ -209,7 +209,7 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
       st = LH_ERR_ARG;
     }
   }
-  free(mm);
+  lh_model_free(mm);
   return st == LH_ERR_NOMEM ? LH_ERR_NOMEM : st ? LH_ERR_ARG : LH_OK;
 #undef OPT_ERR
 }
@@ -334,8 +334,8 @@ static int workers_new(const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
   if (!*W) return LH_ERR_NOMEM;
   for (int t = 0; t < nth; t++) {
     (*W)[t].S = S;
-    if (!((*W)[t].d = malloc(sizeof(lhData)))) return LH_ERR_NOMEM;
-    if (has_model_vars(p) && !((*W)[t].mm = malloc(sizeof(lhModel)))) return LH_ERR_NOMEM;
+    if (!((*W)[t].d = lh_data_new(m))) return LH_ERR_NOMEM;
+    if (has_model_vars(p) && !((*W)[t].mm = lh_model_copy(m))) return LH_ERR_NOMEM;
   }
 #ifdef _OPENMP
   omp_init_lock(&S->lock);
@@ -345,8 +345,8 @@ static int workers_new(const lhModel* m, const lhOptProblem* p, lhOptFn on_eval,
 
 static void workers_free(optShared* S, optWorker* W, int nth, int inited) {
   for (int t = 0; W && t < nth; t++) {
-    free(W[t].d);
-    free(W[t].mm);
+    lh_data_free(W[t].d);
+    lh_model_free(W[t].mm);
   }
   free(W);
 #ifdef _OPENMP

@@ -3,7 +3,7 @@
  *
  * Loading goes: size and NUL checks, cJSON parse (syntax errors get a line and column from the
  * parse end), then a walk over a fixed schema that rejects unknown and duplicate keys, wrong
- * types and arrays of the wrong length (the rules about the file itself), then lh_model_layout
+ * types and arrays of the wrong length (the rules about the file itself), then lh_model_new
  * and the fill, then lh_model_validate: the library's one set of model rules (values, ranges,
  * bounds). Its fault names an lhModel field and a body or joint; keymap[] below turns that back
  * into the file's key and item (the inverse of the fill), so that every message is
@@ -62,7 +62,29 @@ typedef struct Ctx {
     int given; /* GIVEN_SCALAR or GIVEN_ARRAY */
   } given[48]; /* the numeric keys the file gives, and how (for messages) */
   int ngiven;
+  void** allocs; /* what the load allocated (sized to the model), freed when it ends */
+  int nallocs, capallocs;
 } Ctx;
+
+/* n zeroed bytes that live until the load ends (ctx_free), or NULL when out of memory */
+static void* ctx_alloc(Ctx* c, size_t n) {
+  if (c->nallocs == c->capallocs) {
+    int cap = c->capallocs ? 2 * c->capallocs : 16;
+    void** a = realloc(c->allocs, sizeof(void*) * (size_t)cap);
+    if (!a) return NULL;
+    c->allocs = a;
+    c->capallocs = cap;
+  }
+  void* p = calloc(1, n ? n : 1);
+  if (p) c->allocs[c->nallocs++] = p;
+  return p;
+}
+static void ctx_free(Ctx* c) {
+  for (int i = 0; i < c->nallocs; i++) free(c->allocs[i]);
+  free(c->allocs);
+  c->allocs = NULL;
+  c->nallocs = c->capallocs = 0;
+}
 
 enum { GIVEN_NONE = 0, GIVEN_SCALAR = 1, GIVEN_ARRAY = 2 };
 
@@ -347,14 +369,18 @@ static int how_given(const Ctx* c, const char* group, const char* key) {
 
 /* One value per item of a group of n items: a number for all, or an array of exactly n. */
 typedef struct PerItem {
-  double v[LH_MAXBODY];
+  double* v; /* [n] (ctx_alloc) */
   int given;
 } PerItem;
+
+static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...);
 
 static int get_per(Ctx* c, const cJSON* obj, const char* key, int n, const char* items,
                    int required, PerItem* out) {
   const cJSON* v = member(obj, key);
   out->given = GIVEN_NONE;
+  if (!(out->v = ctx_alloc(c, sizeof(double) * (size_t)n)))
+    return plain_fail(c, LH_ERR_NOMEM, 0, "%s: out of memory", key);
   if (!v) {
     if (required && n > 0) return fail_key(c, key, 0, "required key missing");
     return LH_OK;
@@ -425,14 +451,35 @@ static int get_obj(Ctx* c, const cJSON* root, const char* key, int required, con
 /* Which body / joint each item of a group is. */
 typedef struct Layout {
   int nseg, nshaft, nmotor, nspring, njnt;
-  int seg[LH_MAXBODY], shaft[LH_MAXBODY], motor[LH_MAXBODY], spring[LH_MAXBODY];
-  int item_of_body[LH_MAXBODY]; /* index within segment or shaft */
-  int item_of_jnt[LH_MAXBODY];  /* index within motor or spring */
+  int *seg, *shaft, *motor, *spring; /* [nbody] each, in one allocation (free_layout) */
+  int* item_of_body;                 /* index within segment or shaft */
+  int* item_of_jnt;                  /* index within motor or spring */
+  int* jidx;                         /* [nbody] scratch of lh_model_to_json */
+  double* vol;                       /* [nbody] scratch of lh_model_to_json */
 } Layout;
 
-static void make_layout(const lhModel* m, Layout* L) {
+static void free_layout(Layout* L) {
+  free(L->seg);
+  free(L->vol);
+  L->seg = NULL;
+  L->vol = NULL;
+}
+
+/* LH_OK, or LH_ERR_NOMEM (L then holds nothing to free) */
+static int make_layout(const lhModel* m, Layout* L) {
   memset(L, 0, sizeof(*L));
-  for (int j = 0; j < m->nbody && j < LH_MAXBODY; j++) {
+  const size_t nb = (size_t)(m->nbody > 0 ? m->nbody : 1);
+  int* p = calloc(7 * nb, sizeof(int));
+  double* v = calloc(nb, sizeof(double));
+  if (!p || !v) {
+    free(p);
+    free(v);
+    return LH_ERR_NOMEM;
+  }
+  L->seg = p, L->shaft = p + nb, L->motor = p + 2 * nb, L->spring = p + 3 * nb;
+  L->item_of_body = p + 4 * nb, L->item_of_jnt = p + 5 * nb, L->jidx = p + 6 * nb;
+  L->vol = v;
+  for (int j = 0; j < m->nbody; j++) {
     if (m->body_segment[j]) {
       L->item_of_body[j] = L->nseg;
       L->seg[L->nseg++] = j;
@@ -441,7 +488,7 @@ static void make_layout(const lhModel* m, Layout* L) {
       L->shaft[L->nshaft++] = j;
     }
   }
-  for (int j = 1; j <= m->njnt && j < LH_MAXBODY; j++) {
+  for (int j = 1; j <= m->njnt && j < m->nbody; j++) {
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       L->item_of_jnt[j] = L->nmotor;
       L->motor[L->nmotor++] = j;
@@ -451,11 +498,15 @@ static void make_layout(const lhModel* m, Layout* L) {
     }
   }
   L->njnt = m->njnt;
+  return LH_OK;
 }
 
 static const char* kind_names[3] = {"sea", "motor", "passive"};
 
-static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXMOD]) {
+/* *nmod and *kinds (ctx_alloc'd, NULL: all SEA) of the file's "modules" */
+static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int** kindsp) {
+  int* kinds = NULL;
+  *kindsp = NULL;
   static const char* const keys[] = {"count", "kind", "axis", NULL};
   const cJSON* mo;
   int st = get_obj(c, root, "modules", 1, &mo);
@@ -472,8 +523,8 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
     if (!isfinite(x)) return fail_key(c, "count", 0, "not a finite number");
     if (x != floor(x)) return fail_key(c, "count", 0, "%.17g is not an integer", x);
     if (x < 1) return fail_key(c, "count", 0, "%.17g: too few modules (at least 1)", x);
-    if (x > LH_MAXMOD)
-      return fail_key(c, "count", 0, "%.17g: too many modules (at most %d)", x, LH_MAXMOD);
+    if (x > LH_FILE_MAXMOD)
+      return fail_key(c, "count", 0, "%.17g: too many modules (at most %d)", x, LH_FILE_MAXMOD);
     n = (int)x;
   }
   if (kind && cJSON_IsArray(kind)) {
@@ -481,13 +532,16 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
     for (const cJSON* e = kind->child; e; e = e->next) len++;
     if (!count) {
       if (len < 1) return fail_key(c, "kind", 0, "too few modules (empty array)");
-      if (len > LH_MAXMOD)
-        return fail_key(c, "kind", 0, "%d entries: too many modules (at most %d)", len, LH_MAXMOD);
+      if (len > LH_FILE_MAXMOD)
+        return fail_key(c, "kind", 0, "%d entries: too many modules (at most %d)", len,
+                        LH_FILE_MAXMOD);
       n = len;
     } else if (len != n) {
       return fail_key(c, "kind", 0,
                       "array of %d kinds, expected %d (one per module, as count says)", len, n);
     }
+    if (!(kinds = ctx_alloc(c, sizeof(int) * (size_t)n)))
+      return plain_fail(c, LH_ERR_NOMEM, 0, "modules: out of memory");
     int i = 0;
     for (const cJSON* e = kind->child; e; e = e->next, i++) {
       if (!cJSON_IsString(e))
@@ -511,10 +565,13 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
         if (!strcmp(kind->valuestring, kind_names[q])) k = q;
       if (k < 0) return fail_key(c, "kind", 0, "unknown kind (allowed: sea, motor, passive)");
     }
+    if (!(kinds = ctx_alloc(c, sizeof(int) * (size_t)n)))
+      return plain_fail(c, LH_ERR_NOMEM, 0, "modules: out of memory");
     for (int i = 0; i < n; i++) kinds[i] = k;
   }
   pop(c);
   *nmod = n;
+  *kindsp = kinds;
   return LH_OK;
 }
 
@@ -678,7 +735,8 @@ static int parse_segments(Ctx* c, const cJSON* root, lhModel* m, const Layout* L
   if ((st = get_per(c, g, "inertia_x", L->nseg, it, 0, &ix))) return st;
   if ((st = get_per(c, g, "inertia_y", L->nseg, it, 0, &iy))) return st;
   if ((st = get_per(c, g, "volume", L->nseg, it, 0, &vol))) return st;
-  double cob[LH_MAXBODY][3];
+  double(*cob)[3] = ctx_alloc(c, sizeof(double[3]) * (size_t)L->nseg);
+  if (!cob) return plain_fail(c, LH_ERR_NOMEM, 0, "segment: out of memory");
   int gcob;
   if ((st = get_vec3_per(c, g, "centre_of_buoyancy", L->nseg, it, cob, &gcob))) return st;
   for (int i = 0; i < L->nseg; i++) {
@@ -737,7 +795,10 @@ static int parse_joints(Ctx* c, const cJSON* root, lhModel* m, const Layout* L) 
   if (st) return st;
   PerItem off;
   off.given = GIVEN_NONE;
-  double ax[LH_MAXBODY][3];
+  /* the axes of the joints or of the modules, whichever the file gives */
+  double(*ax)[3] =
+      ctx_alloc(c, sizeof(double[3]) * (size_t)(m->nbody > m->nmod ? m->nbody : m->nmod));
+  if (!ax) return plain_fail(c, LH_ERR_NOMEM, 0, "joint: out of memory");
   int gax = 0, gmax = 0;
   if (g) {
     push(c, "joint");
@@ -1129,7 +1190,11 @@ static int gait_laws_rule(Ctx* c, const cJSON* root, const lhModel* m) {
   return LH_OK;
 }
 
-static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
+static int parse_model(Ctx* c, const cJSON* root, lhModel* m, const Layout* Lp);
+
+/* The model of the file: *out gets it as soon as it is allocated (the caller frees it if this
+ * fails). */
+static int parse_root(Ctx* c, const cJSON* root, lhModel** out) {
   static const char* const keys[] = {"format",  "version",      "name",       "comment", "modules",
                                      "segment", "shaft",        "joint",      "motor",   "spring",
                                      "fluid",   "gauss_points", "quadrature", "gait",    NULL};
@@ -1155,13 +1220,24 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
                     IO_VERSION);
   if (!member(root, "version")) return fail_key(c, "version", 0, "required key missing");
 
-  int nmod = 0, kinds[LH_MAXMOD];
-  if ((st = parse_modules(c, root, &nmod, kinds))) return st;
+  int nmod = 0, *kinds = NULL;
+  if ((st = parse_modules(c, root, &nmod, &kinds))) return st;
   char lerr[LH_ERRLEN];
-  if ((st = lh_model_layout(m, nmod, kinds, lerr, sizeof(lerr))))
-    return fail_key(c, "modules", 0, "%s", lerr);
+  if ((st = lh_model_new(nmod, kinds, out, lerr, sizeof(lerr))))
+    return st == LH_ERR_NOMEM ? plain_fail(c, st, 0, "%s", lerr)
+                              : fail_key(c, "modules", 0, "%s", lerr);
+  lhModel* m = *out; /* (the caller frees it on failure) */
   Layout L;
-  make_layout(m, &L);
+  if (make_layout(m, &L)) return plain_fail(c, LH_ERR_NOMEM, 0, "out of memory");
+  st = parse_model(c, root, m, &L);
+  free_layout(&L);
+  return st;
+}
+
+/* parse_root's part after the layout: the values of m, validated and finalized. */
+static int parse_model(Ctx* c, const cJSON* root, lhModel* m, const Layout* Lp) {
+  const Layout L = *Lp;
+  int st;
 
   const cJSON* nm = member(root, "name");
   snprintf(m->name, sizeof(m->name), "unnamed");
@@ -1197,7 +1273,8 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
    * volume takes the neutral volume mass / density, computed once the rules passed with 0 there
    * (so that a density of 0 is blamed, not the infinite volume it would give) */
   lhModelFault fault;
-  int neutral[LH_MAXBODY] = {0}, any_neutral = 0;
+  int *neutral = ctx_alloc(c, sizeof(int) * (size_t)m->nbody), any_neutral = 0;
+  if (!neutral) return plain_fail(c, LH_ERR_NOMEM, 0, "out of memory");
   for (int j = 0; j <= m->njnt; j++)
     if (m->body_buoy[j] && isnan(m->body_volume[j]))
       m->body_volume[j] = 0, neutral[j] = any_neutral = 1;
@@ -1241,12 +1318,12 @@ static int plain_fail(Ctx* c, int code, long line, const char* fmt, ...) {
   return code;
 }
 
-int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
+int lh_model_load_json(const char* text, size_t len, const char* filename, lhModel** out, char* err,
                        size_t errlen) {
+  if (out) *out = NULL;
   { /* strict JSON first (lh_json_check): cJSON alone accepts 022, 5., raw control bytes */
     char jerr[LH_ERRLEN];
     if (text && len <= IO_MAXBYTES && lh_json_check(text, len, jerr, sizeof(jerr)) != LH_OK) {
-      if (m) m->finalized = 0;
       if (err && errlen) snprintf(err, errlen, "%s:%s", filename ? filename : "<model>", jerr);
       return LH_ERR_PARSE;
     }
@@ -1257,8 +1334,7 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
   c.errlen = errlen;
   if (err && errlen) err[0] = 0;
   set_file(&c, filename);
-  if (!m || (!text && len)) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no text");
-  m->finalized = 0; /* a failed load never leaves a usable-looking model */
+  if (!out || (!text && len)) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no text");
   if (len > IO_MAXBYTES)
     return plain_fail(&c, LH_ERR_PARSE, 0,
                       "%zu bytes is larger than the limit of %zu bytes (16 MiB)", len, IO_MAXBYTES);
@@ -1300,10 +1376,16 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
     return plain_fail(&c, LH_ERR_PARSE, line_of(text, len, rest),
                       "text after the end of the top-level value");
   }
-  int st = parse_root(&c, root, m);
+  lhModel* m = NULL;
+  int st = parse_root(&c, root, &m);
   cJSON_Delete(root);
-  if (st) m->finalized = 0;
-  return st;
+  ctx_free(&c);
+  if (st) { /* a failed load leaves no model */
+    lh_model_free(m);
+    return st;
+  }
+  *out = m;
+  return LH_OK;
 }
 
 static const char* file_kind(mode_t mode) {
@@ -1319,14 +1401,14 @@ static const char* file_kind(mode_t mode) {
  * device or socket is refused before any read (the open never blocks: O_NONBLOCK, then fstat), a
  * larger file before reading it (and a file that grows past the limit while read, after
  * IO_MAXBYTES + 1 bytes). */
-int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
+int lh_model_load_file(const char* path, lhModel** out, char* err, size_t errlen) {
+  if (out) *out = NULL;
   Ctx c;
   memset(&c, 0, sizeof(c));
   c.err = err;
   c.errlen = errlen;
   set_file(&c, path);
-  if (!m || !path) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
-  m->finalized = 0;
+  if (!out || !path) return plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
   struct stat sb;
   if (stat(path, &sb) != 0) return plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
   if (!S_ISREG(sb.st_mode))
@@ -1371,7 +1453,7 @@ int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
     }
   }
   close(fd);
-  if (st == LH_OK) st = lh_model_load_json(m, buf, n, path, err, errlen);
+  if (st == LH_OK) st = lh_model_load_json(buf, n, path, out, err, errlen);
   free(buf);
   return st;
 }
@@ -1488,11 +1570,14 @@ static int amp_in_degrees(double amp, char* out, size_t outlen) {
 }
 
 char* lh_model_to_json(const lhModel* m) {
-  if (!m || m->nmod < 1 || m->nmod > LH_MAXMOD || m->njnt < 1 || m->njnt > LH_MAXJNT) return NULL;
-  Buf b = {malloc(4096), 0, 4096, 0};
-  if (!b.p) return NULL;
+  if (!m || m->nmod < 1 || m->njnt < 1 || m->nbody != m->njnt + 1) return NULL;
   Layout L;
-  make_layout(m, &L);
+  if (make_layout(m, &L)) return NULL;
+  Buf b = {malloc(4096), 0, 4096, 0};
+  if (!b.p) {
+    free_layout(&L);
+    return NULL;
+  }
   put(&b, "{\n  \"format\": \"" IO_FORMAT "\",\n  \"version\": %d,\n  \"name\": ", IO_VERSION);
   put_string(&b, m->name, sizeof(m->name));
   put(&b, ",\n  \"modules\": {\"count\": %d, \"kind\": ", m->nmod);
@@ -1524,7 +1609,7 @@ char* lh_model_to_json(const lhModel* m) {
     if (iy) put_per(&b, "inertia_y", m->body_inertia_y, L.seg, L.nseg, !buoy);
     if (buoy) { /* volume and centre of every segment (a neutral one as m / rho_f at the centre
                    of mass) */
-      double vol[LH_MAXBODY];
+      double* vol = L.vol;
       for (int i = 0; i < L.nseg; i++) {
         const int j = L.seg[i];
         vol[j] = m->body_buoy[j] ? m->body_volume[j] : m->body_mass[j] / m->rho_f;
@@ -1556,7 +1641,7 @@ char* lh_model_to_json(const lhModel* m) {
     put(&b, "  },\n");
   }
   {
-    int jidx[LH_MAXBODY] = {0};
+    int* jidx = L.jidx;
     for (int j = 1; j <= m->njnt; j++) jidx[j - 1] = j;
     int ax = 0;
     for (int j = 1; j <= m->njnt; j++)
@@ -1657,6 +1742,7 @@ char* lh_model_to_json(const lhModel* m) {
     }
   }
   put(&b, "}\n}\n");
+  free_layout(&L);
   if (b.oom) {
     free(b.p);
     return NULL;
@@ -1896,10 +1982,15 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
     return LH_ERR_NOMEM;
   }
   Layout L;
-  make_layout(in, &L);
+  if (make_layout(in, &L)) {
+    cJSON_Delete(root);
+    msgf(err, errlen, "out of memory");
+    return LH_ERR_NOMEM;
+  }
   int st = LH_OK;
   for (int k = 0; k < n && st == LH_OK; k++)
     st = set_key(root, &L, in, keys[k], values[k], err, errlen);
+  free_layout(&L);
   if (st == LH_OK && exact_numbers(root)) st = LH_ERR_NOMEM;
   char* edited = st == LH_OK ? cJSON_PrintUnformatted(root) : NULL;
   cJSON_Delete(root);
@@ -1909,8 +2000,19 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
     return LH_ERR_NOMEM;
   }
   char lerr[LH_ERRLEN];
-  st = lh_model_load_json(out, edited, strlen(edited), "<model>", lerr, sizeof(lerr));
+  lhModel* m = NULL;
+  st = lh_model_load_json(edited, strlen(edited), "<model>", &m, lerr, sizeof(lerr));
   cJSON_free(edited);
+  if (st == LH_ERR_NOMEM) {
+    msgf(err, errlen, "out of memory");
+    return st;
+  }
+  if (st == LH_OK && lh_model_assign(out, m) != LH_OK) { /* out: another layout */
+    lh_model_free(m);
+    msgf(err, errlen, "lh_model_set_values: out has another layout than in (lh_model_copy(in))");
+    return LH_ERR_ARG;
+  }
+  lh_model_free(m);
   if (st != LH_OK) {
     /* the loader names the key and the rule; drop its "<model>:LINE: " prefix */
     const char* p = lerr;

@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
@@ -21,19 +22,87 @@ static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
   return code;
 }
 
-int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t errlen) {
-  if (nmod < 1 || nmod > LH_MAXMOD)
+/* The array fields of lhModel, with the count of entries each holds (B: nbody, M: nmod). The one
+ * allocation of a model is the struct followed by these arrays in this order, each on a 64-byte
+ * boundary (lh_model_new, model_bind). */
+/* clang-format off */
+#define LH_MODEL_ARRAYS(X) \
+  X(mod_kind, M) X(body_segment, B) X(jnt_kind, B) X(jnt_motor, B) \
+  X(jnt_module, B) X(body_length, B) X(body_mass, B) X(body_ms, B) \
+  X(body_inertia, B) X(body_height, B) X(body_perimeter, B) X(jnt_offset, B) \
+  X(jnt_kp, B) X(jnt_kd, B) X(jnt_ke, B) X(jnt_de, B) \
+  X(jnt_axis, B) X(body_width, B) X(body_inertia_x, B) X(body_inertia_y, B) \
+  X(body_buoy, B) X(body_volume, B) X(body_cob, B) X(body_M, B) \
+  X(body_Mreact, B) X(body_Mtot, B) X(seg_ma, B) X(seg_C1, B) \
+  X(seg_C2, B) X(jnt_a, B) X(body_M3, B) X(body_Mreact3, B) \
+  X(body_Mtot3, B) X(seg_mb, B) X(seg_C2b, B) X(grav_f, B) \
+  X(grav_m, B)
+/* clang-format on */
+
+static size_t pad64(size_t n) {
+  return (n + 63) & ~(size_t)63;
+}
+
+/* Point m's arrays into base (the bytes after the struct), laid out as LH_MODEL_ARRAYS says for
+ * m->nmod and m->nbody; returns the bytes they take. base NULL: only the size. */
+static size_t model_bind(lhModel* m, char* base) {
+  size_t at = 0;
+  const size_t B = (size_t)m->nbody, M = (size_t)m->nmod;
+#define LH_BIND(f, n)                                                                              \
+  if (base) m->f = (void*)(base + at);                                                             \
+  at += pad64(n * sizeof(*m->f));
+  LH_MODEL_ARRAYS(LH_BIND)
+#undef LH_BIND
+  return at;
+}
+
+static size_t model_head(void) {
+  return pad64(sizeof(lhModel));
+}
+
+/* The joints of nmod modules of these kinds: LH_OK with *njnt and *nmotor, or the fault. */
+static int count_layout(int nmod, const int* kinds, int* njnt, int* nmotor, char* err,
+                        size_t errlen) {
+  if (nmod < 1 || nmod > LH_MODEL_MAXMOD)
     return fail(err, errlen, LH_ERR_MODEL,
                 "modules: a count of %d modules is out of range (allowed: 1..%d, an int)", nmod,
-                LH_MAXMOD);
-  memset(m, 0, sizeof(*m));
-  m->nmod = nmod;
+                LH_MODEL_MAXMOD);
   int j = 0, motor = 0;
-  m->body_segment[0] = 1;
   for (int i = 0; i < nmod; i++) {
     int k = kinds ? kinds[i] : LH_MODULE_SEA;
     if (k != LH_MODULE_SEA && k != LH_MODULE_MOTOR && k != LH_MODULE_PASSIVE)
       return fail(err, errlen, LH_ERR_MODEL, "modules[%d].kind: unknown kind %d", i, k);
+    j += k == LH_MODULE_SEA ? 2 : 1;
+    motor += k != LH_MODULE_PASSIVE;
+  }
+  *njnt = j;
+  *nmotor = motor;
+  return LH_OK;
+}
+
+int lh_model_new(int nmod, const int* kinds, lhModel** out, char* err, size_t errlen) {
+  if (!out) return fail(err, errlen, LH_ERR_ARG, "lh_model_new: out is NULL");
+  *out = NULL;
+  int njnt = 0, nmotor = 0;
+  int st = count_layout(nmod, kinds, &njnt, &nmotor, err, errlen);
+  if (st) return st;
+  lhModel probe;
+  memset(&probe, 0, sizeof(probe));
+  probe.nmod = nmod;
+  probe.nbody = njnt + 1;
+  const size_t bytes = model_head() + model_bind(&probe, NULL);
+  lhModel* m = calloc(1, bytes);
+  if (!m)
+    return fail(err, errlen, LH_ERR_NOMEM, "modules: out of memory for a model of %d modules",
+                nmod);
+  m->nmod = nmod;
+  m->nbody = njnt + 1;
+  m->nbytes = bytes;
+  model_bind(m, (char*)m + model_head());
+  int j = 0, motor = 0;
+  m->body_segment[0] = 1;
+  for (int i = 0; i < nmod; i++) {
+    int k = kinds ? kinds[i] : LH_MODULE_SEA;
     m->mod_kind[i] = k;
     if (k == LH_MODULE_SEA) {
       j++; /* motor joint, then the shaft */
@@ -54,7 +123,6 @@ int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t er
     }
   }
   m->njnt = j;
-  m->nbody = j + 1;
   m->nmotor = motor;
   for (int k = 1; k <= j; k++) m->jnt_axis[k][2] = 1; /* yaw: the planar model */
   m->gravity = LH_GRAVITY;
@@ -62,7 +130,48 @@ int lh_model_layout(lhModel* m, int nmod, const int* kinds, char* err, size_t er
   m->ngauss = 6;
   m->hydro = LH_HYDRO_ALL;
   m->gait = lh_gait_default();
+  *out = m;
   return LH_OK;
+}
+
+void lh_model_free(lhModel* m) {
+  free(m);
+}
+
+lhModel* lh_model_copy(const lhModel* m) {
+  if (!m || m->nbytes < model_head()) return NULL;
+  lhModel* c = malloc(m->nbytes);
+  if (!c) return NULL;
+  memcpy(c, m, m->nbytes);
+  model_bind(c, (char*)c + model_head());
+  return c;
+}
+
+/* Same layout: the same counts and module kinds (then the same nbytes and array offsets). */
+static int same_layout(const lhModel* a, const lhModel* b) {
+  if (a->nmod != b->nmod || a->nbody != b->nbody || a->nbytes != b->nbytes) return 0;
+  return !memcmp(a->mod_kind, b->mod_kind, sizeof(int) * (size_t)a->nmod);
+}
+
+int lh_model_assign(lhModel* dst, const lhModel* src) {
+  if (!dst || !src || !same_layout(dst, src)) return LH_ERR_ARG;
+  if (dst == src) return LH_OK;
+  memcpy(dst, src, src->nbytes);
+  model_bind(dst, (char*)dst + model_head());
+  return LH_OK;
+}
+
+int lh_model_equal(const lhModel* a, const lhModel* b) {
+  if (!a || !b) return a == b;
+  if (!same_layout(a, b)) return 0;
+  lhModel ta, tb; /* the structs with the same pointers, then bitwise */
+  memcpy(&ta, a, sizeof(ta));
+  memcpy(&tb, b, sizeof(tb));
+  model_bind(&ta, (char*)a + model_head());
+  model_bind(&tb, (char*)a + model_head());
+  return !memcmp(&ta, &tb, sizeof(lhModel)) &&
+         !memcmp((const char*)a + model_head(), (const char*)b + model_head(),
+                 a->nbytes - model_head());
 }
 
 /* Fill one SEA-module robot with AmphiBot III's per-module values (Table 1). */
@@ -100,16 +209,26 @@ static void fill_amphibot(lhModel* m) {
   m->gait = lh_gait_default();
 }
 
-int lh_model_amphibot_like(lhModel* m, int nmod, char* err, size_t errlen) {
-  int st = lh_model_layout(m, nmod, NULL, err, errlen);
+int lh_model_amphibot_like(int nmod, lhModel** out, char* err, size_t errlen) {
+  if (!out) return fail(err, errlen, LH_ERR_ARG, "lh_model_amphibot_like: out is NULL");
+  lhModel* m = NULL;
+  int st = lh_model_new(nmod, NULL, &m, err, errlen);
   if (st) return st;
   fill_amphibot(m);
   snprintf(m->name, sizeof(m->name), nmod == 7 ? "amphibot3" : "amphibot-like-%d", nmod);
-  return lh_model_finalize(m, err, errlen);
+  st = lh_model_finalize(m, err, errlen);
+  if (st) {
+    lh_model_free(m);
+    return st;
+  }
+  *out = m;
+  return LH_OK;
 }
 
-void lh_model_amphibot3(lhModel* m) {
-  (void)lh_model_amphibot_like(m, 7, NULL, 0);
+lhModel* lh_model_amphibot3(void) {
+  lhModel* m = NULL;
+  (void)lh_model_amphibot_like(7, &m, NULL, 0);
+  return m;
 }
 
 /* P_N(z) and its derivative, by the three-term recurrence. */
@@ -337,12 +456,22 @@ static int gait_rules(const lhGait* g, lhModelFault* f) {
   return LH_OK;
 }
 
-/* The layout must be what lh_model_layout makes of mod_kind (the recursion and the controller
- * index by it). */
+/* The layout must be what lh_model_new makes of mod_kind (the recursion and the controller
+ * index by it), in the allocation lh_model_new made for it. */
 static int layout_rules(const lhModel* m, lhModelFault* f) {
   const Item* no = &no_item;
-  if (m->nmod < 1 || m->nmod > LH_MAXMOD)
-    return fault(f, no, "nmod", "%d is out of range 1..%d (modules)", m->nmod, LH_MAXMOD);
+  if (m->nmod < 1 || m->nmod > LH_MODEL_MAXMOD)
+    return fault(f, no, "nmod", "%d is out of range 1..%d (modules)", m->nmod, LH_MODEL_MAXMOD);
+  {
+    lhModel probe;
+    memset(&probe, 0, sizeof(probe));
+    probe.nmod = m->nmod;
+    probe.nbody = m->nbody;
+    if (m->nbody < 2 || m->nbytes != model_head() + model_bind(&probe, NULL))
+      return fault(f, no, m->nbody < 2 ? "nbody" : "nbytes",
+                   "layout: not the allocation lh_model_new made for %d modules and %d bodies",
+                   m->nmod, m->nbody);
+  }
   int j = 0, motor = 0;
   for (int i = 0; i < m->nmod; i++) {
     Item it = {-1, -1, i, ""};
@@ -358,7 +487,7 @@ static int layout_rules(const lhModel* m, lhModelFault* f) {
                  m->njnt != j        ? "njnt"
                  : m->nbody != j + 1 ? "nbody"
                                      : "nmotor",
-                 "layout: inconsistent (call lh_model_layout first)");
+                 "layout: inconsistent (lh_model_new sets it)");
   if (!m->body_segment[0] || !m->body_segment[m->njnt])
     return fault(f, no, "body_segment", "layout: head and tail must be segments");
   j = 0;
@@ -381,7 +510,7 @@ static int layout_rules(const lhModel* m, lhModelFault* f) {
         Item it = {-1, j, i, ""};
         snprintf(it.name, sizeof(it.name), "[%d]", j);
         return fault(f, &it, bad,
-                     "layout: inconsistent with the modules (call lh_model_layout "
+                     "layout: inconsistent with the modules (lh_model_new sets it; "
                      "first)");
       }
     }

@@ -31,16 +31,21 @@ typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
   /* per-lane gait */
   double freq[W], amp[W], waves[W], turn[W], ramp[W], cpg_w[W], cpg_a[W];
-  double law_cs[LH_MAXMOD + 1][2][W]; /* lh_law_phases of each lane's gait */
+  /* The lane arrays below (all but the fixed-size ones) point into one block sized to a model
+   * (lh_batch_reserve: when a run starts, never in a step): per body nbody_cap entries, per motor
+   * nmotor_cap + 1, per state entry nq_cap. */
+  int nbody_cap, nmotor_cap, nq_cap;
+  void* block;
+  double (*law_cs)[2][W]; /* lh_law_phases of each lane's gait */
   /* state and RK4 stages */
-  double q[LH_MAXSTATE][W], qs[LH_MAXSTATE][W], k[4][LH_MAXSTATE][W];
+  double (*q)[W], (*qs)[W], (*k[4])[W];
   /* outputs of the last evaluation (the in-plane entries of lhData's) */
-  double rd[LH_MAXMOD + 1][W], tau[LH_MAXBODY][W], cs[LH_MAXBODY][2][W];
-  double eta[LH_MAXBODY][3][W], zeta[LH_MAXBODY][2][W];
-  double gX[LH_MAXBODY][LH_MAXGAUSS], gW[LH_MAXBODY][LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
-  double Fax[LH_MAXBODY][W], Flat[LH_MAXBODY][2][W], Fc[3][W];
-  double bs[LH_MAXBODY][3][W], fw[LH_MAXBODY][4][W];
-  double ed[LH_MAXBODY][3][W], rdd[LH_MAXBODY][W];
+  double (*rd)[W], (*tau)[W], (*cs)[2][W];
+  double (*eta)[3][W], (*zeta)[2][W];
+  double (*gX)[LH_MAXGAUSS], (*gW)[LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
+  double (*Fax)[W], (*Flat)[2][W], Fc[3][W];
+  double (*bs)[3][W], (*fw)[4][W];
+  double (*ed)[3][W], (*rdd)[W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
   /* observables the metrics read */
@@ -48,7 +53,7 @@ typedef struct lhBatch {
   double p_motor[W], p_motor_pos[W], p_spring[W], p_drag[W], p_caudal[W];
   int saturated[W];
   /* per lane: the run's bookkeeping, as lh_run keeps it */
-  lhData lane[W]; /* only time, q[0..5], gait and msg are used */
+  lhData* lane[W]; /* only time, q[0..5], gait and msg are used (and their scratch) */
   lhMetrics mt[W];
   lhPeriodStat last[W];
   int status[W], live[W];
@@ -440,7 +445,7 @@ LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
     for (int i = 0; i < nq; i++) vst(B->qs[i], vld(B->q[i]) + rk4_c[s] * dt * vld(B->k[s - 1][i]));
     forward(m, B, ts, B->qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
-      snprintf(B->lane[w].msg, sizeof(B->lane[w].msg),
+      snprintf(B->lane[w]->msg, sizeof(B->lane[w]->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
                t[w], s + 1, dt);
       B->status[w] = LH_ERR_SINGULAR;
@@ -534,7 +539,7 @@ static void lane_obs(const lhBatch* B, int w, lhObs* o) {
 }
 
 static void lane_sync(lhBatch* B, int w, double t) {
-  lhData* d = &B->lane[w];
+  lhData* d = B->lane[w];
   d->time = t;
   for (int i = 0; i < B->nq; i++) d->q[i] = B->q[i][w];
 }
@@ -548,8 +553,72 @@ lhBatch* lh_batch_new(void) {
   return (lhBatch*)calloc(1, sizeof(lhBatch));
 }
 
+static void batch_release(lhBatch* B) {
+  free(B->block);
+  B->block = NULL;
+  LANES {
+    lh_data_free(B->lane[w]);
+    B->lane[w] = NULL;
+  }
+  B->nbody_cap = B->nmotor_cap = B->nq_cap = 0;
+}
+
 void lh_batch_free(lhBatch* B) {
+  if (!B) return;
+  batch_release(B);
   free(B);
+}
+
+static size_t pad64(size_t n) {
+  return (n + 63) & ~(size_t)63;
+}
+
+/* The lane arrays of lhBatch and their counts (Bn: bodies, M1: motors + 1, Q: state entries). */
+/* clang-format off */
+#define LH_LANE_ARRAYS(X) \
+  X(law_cs, M1) X(q, Q) X(qs, Q) X(k[0], Q) \
+  X(k[1], Q) X(k[2], Q) X(k[3], Q) X(rd, M1) \
+  X(tau, Bn) X(cs, Bn) X(eta, Bn) X(zeta, Bn) \
+  X(gX, Bn) X(gW, Bn) X(Fax, Bn) X(Flat, Bn) \
+  X(bs, Bn) X(fw, Bn) X(ed, Bn) X(rdd, Bn)
+/* clang-format on */
+
+int lh_batch_reserve(lhBatch* B, const lhModel* m) {
+  if (!B || !m || !m->finalized) return LH_ERR_ARG;
+  const int nq = 13 + 2 * m->njnt + 6 * m->nmotor; /* as lh_data_new's */
+  if (B->block && m->nbody <= B->nbody_cap && m->nmotor <= B->nmotor_cap && nq <= B->nq_cap)
+    return LH_OK;
+  const size_t Bn = (size_t)m->nbody, M1 = (size_t)m->nmotor + 1, Q = (size_t)nq;
+  lhBatch b; /* the pointers, laid out on a probe first for the size */
+  memset(&b, 0, sizeof(b));
+  char* base = NULL;
+  size_t at = 0;
+#define LH_LANE(f, n)                                                                              \
+  if (base) b.f = (void*)(base + at);                                                              \
+  at += pad64((n) * sizeof(*b.f));
+  LH_LANE_ARRAYS(LH_LANE)
+  base = calloc(1, at);
+  lhData* lane[W];
+  int ok = base != NULL;
+  LANES ok &= (lane[w] = lh_data_new(m)) != NULL;
+  if (!ok) {
+    free(base);
+    LANES lh_data_free(lane[w]);
+    return LH_ERR_NOMEM;
+  }
+  at = 0;
+  LH_LANE_ARRAYS(LH_LANE)
+#undef LH_LANE
+  batch_release(B);
+  B->block = base;
+#define LH_MOVE(f, n) B->f = b.f;
+  LH_LANE_ARRAYS(LH_MOVE)
+#undef LH_MOVE
+  LANES B->lane[w] = lane[w];
+  B->nbody_cap = m->nbody;
+  B->nmotor_cap = m->nmotor;
+  B->nq_cap = nq;
+  return LH_OK;
 }
 
 int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, const lhRunOpts* o,
@@ -557,6 +626,8 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   if (!lh_batch_supported(m, o) || !B || !gaits || nl < 1 || nl > W || !res) return LH_ERR_ARG;
   for (int i = 1; i < nl; i++)
     if (gaits[i].cpg != gaits[0].cpg) return LH_ERR_ARG;
+  if (lh_batch_reserve(B, m))
+    return LH_ERR_NOMEM; /* the lanes sized to m (a no-op once they are) */
   const int nq = lh_state_size(m);
   B->nq = nq;
   B->cpg = gaits[0].cpg;
@@ -570,11 +641,11 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];
-    lhData* d = &B->lane[w];
+    lhData* d = B->lane[w];
     B->freq[w] = g->freq, B->amp[w] = g->amp, B->waves[w] = g->waves, B->turn[w] = g->turn;
     B->ramp[w] = g->ramp, B->cpg_w[w] = g->cpg_w, B->cpg_a[w] = g->cpg_a;
     {
-      double cs[LH_MAXMOD + 1][2];
+      double(*cs)[2] = d->law_cs; /* (the lane's; lh_data_reset clears it below) */
       lh_law_phases(m->nmotor, g->waves, cs);
       for (int i = 1; i <= m->nmotor; i++)
         B->law_cs[i][0][w] = cs[i][0], B->law_cs[i][1][w] = cs[i][1];
@@ -628,10 +699,10 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
         continue;
       }
       if (!inside[w]) { /* lh_state_check names what blew up (and confirms it) */
-        double qn[LH_MAXSTATE];
+        double* qn = B->lane[w]->work->rk_tmp; /* the lane's scratch */
         for (int k = 0; k < nqs; k++) qn[k] = B->qs[k][w];
-        if (lh_state_check(m, &B->lane[w].gait, qn, nqs, t[w] + o->dt, o->dt, B->lane[w].msg,
-                           sizeof(B->lane[w].msg))) {
+        if (lh_state_check(m, &B->lane[w]->gait, qn, nqs, t[w] + o->dt, o->dt, B->lane[w]->msg,
+                           sizeof(B->lane[w]->msg))) {
           retire(B, w, LH_ERR_DIVERGED);
           continue;
         }
@@ -647,7 +718,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
     nlive = 0;
     LANES {
       if (!B->live[w]) continue;
-      lhData* d = &B->lane[w];
+      lhData* d = B->lane[w];
       d->time = t[w];
       if (B->singular[w]) { /* the observation failed: lh_run stops there, msg untouched */
         retire(B, w, LH_ERR_SINGULAR);
@@ -668,7 +739,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   /* the results, as lh_run_experiment gives them */
   for (int w = 0; w < nl; w++) {
     if (B->status[w] != LH_ERR_ARG) { /* (refused before the start: lh_run filled it above) */
-      lhData* d = &B->lane[w];
+      lhData* d = B->lane[w];
       lane_sync(B, w, d->time);
       lh_metrics_result(&B->mt[w], d, &res[w].res);
       res[w].res.status = B->status[w];
@@ -683,5 +754,5 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
 }
 
 const lhData* lh_batch_lane(const lhBatch* B, int w) {
-  return B && w >= 0 && w < W ? &B->lane[w] : NULL;
+  return B && w >= 0 && w < W ? B->lane[w] : NULL;
 }

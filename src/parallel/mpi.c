@@ -143,6 +143,27 @@ static void lazy_wait(MPI_Request* rq) {
   }
 }
 
+/* Rank 0's model m to every rank: its size, then the bytes of its one allocation in chunks (a rank
+ * that cannot allocate still takes part, into a scratch chunk), rebuilt by lh_model_copy (which
+ * reads only those bytes). *out: the rank's copy (rank 0's too), NULL when out of memory. Every
+ * rank runs the same build (the header's check), so the byte image is the same layout. */
+static void bcast_model(MPI_Comm c, int rank, const lhModel* m, lhModel** out) {
+  int64_t nb = rank == 0 ? (int64_t)m->nbytes : 0;
+  MPI_Request rq;
+  MPI_Ibcast(&nb, 1, MPI_INT64_T, 0, c, &rq);
+  lazy_wait(&rq);
+  char* img = rank == 0 ? (char*)m : nb >= (int64_t)sizeof(lhModel) ? malloc((size_t)nb) : NULL;
+  enum { CHUNK = 1 << 16 };
+  static _Thread_local char sink[CHUNK]; /* (a rank without the memory receives into it) */
+  for (int64_t off = 0; off < nb; off += CHUNK) {
+    const int len = (int)(nb - off < CHUNK ? nb - off : CHUNK);
+    MPI_Ibcast(img ? img + off : sink, len, MPI_BYTE, 0, c, &rq);
+    lazy_wait(&rq);
+  }
+  *out = img ? lh_model_copy((const lhModel*)img) : NULL;
+  if (rank != 0) free(img);
+}
+
 /* The start of every call, on every rank: our own duplicate of comm (fatal errors) and rank 0's
  * header, both without spinning (nonblocking collectives, so that they match on every rank). */
 static void open_comm(MPI_Comm comm, MPI_Comm* c, mpiHeader* h) {
@@ -183,16 +204,15 @@ static int worker_run(MPI_Comm c, int rank, const mpiHeader* h, int threads, cha
                       size_t errlen) {
   const int nth = local_threads(threads > 0 ? threads : (int)h->threads);
   const long cap = (long)LH_BATCH_WIDTH * nth;
-  lhModel model; /* (65 kB: on the stack, so that the broadcast always has its room) */
-  lhModel* m = &model;
+  lhModel* m = NULL;
   lhRunOpts o;
   lhGait* gaits = malloc((size_t)cap * sizeof(lhGait));
   char* buf = malloc(sizeof(mpiReply) + (size_t)cap * sizeof(mpiResult));
   /* the model and the options arrive whether or not this rank could allocate its buffers */
-  MPI_Bcast(m, (int)sizeof(lhModel), MPI_BYTE, 0, c);
+  bcast_model(c, rank, NULL, &m);
   MPI_Bcast(&o, (int)sizeof(o), MPI_BYTE, 0, c);
   o.user = NULL;
-  int st = gaits && buf ? LH_OK : LH_ERR_NOMEM;
+  int st = gaits && buf && m ? LH_OK : LH_ERR_NOMEM;
   mpiReply rep = {st, 0, nth, 0};
   for (;;) {
     if (buf) {
@@ -234,6 +254,7 @@ static int worker_run(MPI_Comm c, int rank, const mpiHeader* h, int threads, cha
   }
   free(gaits);
   free(buf);
+  lh_model_free(m);
   if (st == LH_ERR_NOMEM) set_err(err, errlen, "sweep: out of memory (rank %d)", rank);
   return st;
 }
@@ -398,7 +419,11 @@ static void coord_loop(coordState* S, MPI_Comm c, int nworkers) {
 static int coord_run(MPI_Comm c, int size, const lhModel* m, const lhGait* gaits, long n,
                      const lhRunOpts* o, int threads, lhSweepFn on_done, void* user, char* err,
                      size_t errlen) {
-  MPI_Bcast((void*)m, (int)sizeof(lhModel), MPI_BYTE, 0, c);
+  {
+    lhModel* mine = NULL; /* (rank 0's own copy is not needed: it runs m) */
+    bcast_model(c, 0, m, &mine);
+    lh_model_free(mine);
+  }
   MPI_Bcast((void*)o, (int)sizeof(lhRunOpts), MPI_BYTE, 0, c);
   coordState S;
   memset(&S, 0, sizeof(S));
@@ -415,11 +440,11 @@ static int coord_run(MPI_Comm c, int size, const lhModel* m, const lhGait* gaits
   (void)threads;
   lhData** work = calloc((size_t)nth + 1, sizeof(lhData*));
   lhBatch** bw = calloc((size_t)nth + 1, sizeof(lhBatch*));
-  S.stand = calloc(1, sizeof(lhData));
+  S.stand = lh_data_new(m);
   const int batched = lh_batch_supported(m, o);
   int nomem = !work || !bw || !S.stand;
   for (int t = 0; !nomem && t < nth; t++) {
-    if (!(work[t] = malloc(sizeof(lhData)))) nomem = 1;
+    if (!(work[t] = lh_data_new(m))) nomem = 1;
     if (batched && !(bw[t] = lh_batch_new())) nomem = 1;
   }
   if (nomem) { /* the workers still need their TAG_STOP: answer them with nothing to do */
@@ -444,10 +469,10 @@ static int coord_run(MPI_Comm c, int size, const lhModel* m, const lhGait* gaits
   if (bw)
     for (int t = 0; t < nth; t++) lh_batch_free(bw[t]);
   if (work)
-    for (int t = 0; t < nth; t++) free(work[t]);
+    for (int t = 0; t < nth; t++) lh_data_free(work[t]);
   free(bw);
   free(work);
-  free(S.stand);
+  lh_data_free(S.stand);
   if (S.fail == LH_ERR_NOMEM) {
     set_err(err, errlen, "sweep: out of memory (rank %d)", S.fail_rank);
     return LH_ERR_NOMEM;
@@ -623,26 +648,22 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
     MPI_Comm_free(&c);
     return LH_ERR_ARG;
   }
-  /* the model and the problem, rank 0's (on the heap: a model is 65 kB) */
-  lhModel* mm = malloc(sizeof(lhModel));
+  /* the model and the problem, rank 0's */
+  lhModel* mm = NULL;
+  bcast_model(c, rank, m, &mm);
   lhOptProblem* pp = malloc(sizeof(lhOptProblem));
   long n0 = 0;
   int ns = 0;
-  if (rank == 0 && mm && pp) {
-    *mm = *m;
-    *pp = *p;
-  }
+  if (rank == 0 && pp) *pp = *p;
   int ok = mm && pp;
   opt_allreduce_min(&ok, c);
   if (!ok) {
-    free(mm);
+    lh_model_free(mm);
     free(pp);
     set_err(err, errlen, "optimize: out of memory (rank %d)", rank);
     MPI_Comm_free(&c);
     return LH_ERR_NOMEM;
   }
-  MPI_Ibcast(mm, (int)sizeof(lhModel), MPI_BYTE, 0, c, &rq);
-  lazy_wait(&rq);
   MPI_Ibcast(pp, (int)sizeof(lhOptProblem), MPI_BYTE, 0, c, &rq);
   lazy_wait(&rq);
   pp->run.user = NULL;
@@ -738,7 +759,7 @@ int lh_optimize_mpi(MPI_Comm comm, const lhModel* m, const lhOptProblem* p, lhOp
   free(counts);
   free(displs);
   free(u0);
-  free(mm);
+  lh_model_free(mm);
   free(pp);
   MPI_Comm_free(&c);
   return st;

@@ -12,10 +12,17 @@
 
 int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   if (!m || !d || !m->finalized) return LH_ERR_ARG;
+  if (!lh_fits(m, d)) {
+    snprintf(d->msg, sizeof(d->msg),
+             "lh_data_reset: the data was made for a smaller model (%d bodies, %d motors; this "
+             "one has %d and %d): lh_data_new(m)",
+             d->nbody_cap, d->nmotor_cap, m->nbody, m->nmotor);
+    return LH_ERR_ARG;
+  }
   const lhGait* gg = g ? g : &m->gait;
   int st = lh_gait_check(gg, d->msg, sizeof(d->msg));
   if (st) return st;
-  memset(d, 0, sizeof(*d)); /* every output too: entries a model never writes stay 0 */
+  lh_data_clear(d); /* every output too: entries a model never writes stay 0 */
   d->nq = lh_state_size(m);
   d->gait = *gg;
   d->ctrl_mode = LH_CTRL_GAIT;
@@ -48,7 +55,7 @@ static inline __attribute__((always_inline)) int forward(const lhModel* m, lhDat
   lh_hydro(m, d);
   int st;
   if (d->ctrl_mode == LH_CTRL_IDEAL) { /* the motors' accelerations imposed (hybrid dynamics) */
-    int imp[LH_MAXBODY];
+    int* imp = d->work->fwd_imp;
     imp[0] = 0;
     for (int j = 1; j <= n; j++) {
       imp[j] = m->jnt_kind[j] == LH_JOINT_MOTOR;
@@ -75,7 +82,17 @@ static inline __attribute__((always_inline)) int forward(const lhModel* m, lhDat
   return LH_OK;
 }
 
+/* LH_ERR_ARG with d->msg when d was made for a smaller model than m. */
+static int data_refused(const lhModel* m, lhData* d, const char* fn) {
+  snprintf(d->msg, sizeof(d->msg),
+           "%s: the data was made for a smaller model (%d bodies, %d motors; this one has %d and "
+           "%d): lh_data_new(m)",
+           fn, d->nbody_cap, d->nmotor_cap, m->nbody, m->nmotor);
+  return LH_ERR_ARG;
+}
+
 int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
+  if (!lh_fits(m, d)) return data_refused(m, d, "lh_forward");
   if (d->ctrl_mode != LH_CTRL_GAIT && lh_ctrl_check(m, d->ctrl_mode, d->msg, sizeof(d->msg)))
     return LH_ERR_ARG;
   if (m->dim3) return lh_forward3d(m, d, t, q, qdot);
@@ -112,7 +129,7 @@ static void where(const lhModel* m, int k, char* buf, size_t len) {
 /* The bound of entry k of the state beyond which it is taken as blown up. */
 static double bound(const lhModel* m, int k) {
   int edge[6];
-  lh_state_blocks(m, LH_MAXSTATE, edge);
+  lh_state_blocks(m, k + 1, edge); /* (the last edge, nq, is not compared) */
   int b = 0;
   while (b < 4 && k >= edge[b + 1]) b++;
   return lh_state_bound[b];
@@ -201,7 +218,7 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
    * rather than added 0 (docs/conventions.md, State) */
   const int nq = d->gait.cpg ? d->nq : lh_q_cpg(m);
   const double t = d->time;
-  double k[4][LH_MAXSTATE], qtmp[LH_MAXSTATE]; /* on the stack: no allocation, no state */
+  double **k = d->work->rk_k, *qtmp = d->work->rk_tmp; /* d's scratch: no allocation */
   if (k0) memcpy(k[0], k0, nq * sizeof(double));
   for (int s = k0 ? 1 : 0; s < 4; s++) {
     const double* qs = d->q;
@@ -230,6 +247,7 @@ LH_CLONES int lh_step_k0(const lhModel* m, lhData* d, double dt, const double* k
 }
 
 int lh_step(const lhModel* m, lhData* d, double dt) {
+  if (!lh_fits(m, d)) return data_refused(m, d, "lh_step");
   if (d->ctrl_mode != LH_CTRL_GAIT && lh_ctrl_check(m, d->ctrl_mode, d->msg, sizeof(d->msg)))
     return LH_ERR_ARG;
   return lh_step_k0(m, d, dt, NULL);
@@ -257,9 +275,15 @@ static const double dp_d[7] = {-12715105075.0 / 11282082432.0,  0,
                                701980252875.0 / 199316789632.0, -1453857185.0 / 822651844.0,
                                69997945.0 / 29380423.0};
 
+void lh_dp54_bind(lhDp54* w, lhData* d) {
+  w->y0 = d->work->dp_y0;
+  w->y1 = d->work->dp_y1;
+  for (int s = 0; s < 7; s++) w->k[s] = d->work->dp_k[s];
+}
+
 int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rtol, double atol) {
   const int nq = w->nq;
-  double ys[LH_MAXSTATE];
+  double* ys = d->work->dp_ys;
   const double h = t1 - w->t0;
   w->h = h;
   w->t1 = t1;
@@ -323,7 +347,8 @@ void lh_dp54_dense(const lhDp54* w, double theta, double* y) {
 double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, double atol,
                          double hmax) {
   const int nq = w->nq;
-  double d0 = 0, d1 = 0, ys[LH_MAXSTATE] = {0}, f1[LH_MAXSTATE];
+  double d0 = 0, d1 = 0, *ys = d->work->ih_ys, *f1 = d->work->ih_f1;
+  memset(ys, 0, sizeof(double) * (size_t)d->nq_cap);
   for (int i = 0; i < nq; i++) {
     const double sc = atol + rtol * fabs(w->y0[i]);
     d0 += (w->y0[i] / sc) * (w->y0[i] / sc);
@@ -462,13 +487,15 @@ int lh_tol_check(double rtol, double atol, char* err, size_t errlen) {
 
 int lh_step_adaptive(const lhModel* m, lhData* d, lhAdaptive* a) {
   if (!m || !d || !a) return LH_ERR_ARG;
+  if (!lh_fits(m, d)) return data_refused(m, d, "lh_step_adaptive");
   if (m->dim3) {
     snprintf(d->msg, sizeof(d->msg), "a 3-D model steps with RK4 only (lh_step; docs/3d.md)");
     return LH_ERR_ARG;
   }
   int st = lh_tol_check(a->rtol, a->atol, d->msg, sizeof(d->msg));
   if (st) return st;
-  lhDp54 w; /* on the stack: no allocation */
+  lhDp54 w; /* on the stack, its arrays in d's scratch: no allocation */
+  lh_dp54_bind(&w, d);
   w.nq = d->nq;
   w.t0 = d->time;
   w.evals = w.steps = 0;

@@ -33,8 +33,9 @@ void lh_poses(const lhModel* m, const double* q, const double (*cs)[2], double p
 }
 
 int lh_observe(const lhModel* m, lhData* d, lhObs* o) {
-  double qdot[LH_MAXSTATE];
-  return lh_observe_qdot(m, d, o, qdot, 1);
+  if (!m || !d || !o) return LH_ERR_ARG;
+  if (!lh_fits(m, d)) return lh_forward(m, d, d->time, d->q, NULL); /* its refusal, d->msg */
+  return lh_observe_qdot(m, d, o, d->work->obs_qdot, 1);
 }
 
 int lh_observe_qdot(const lhModel* m, lhData* d, lhObs* o, double* qdot, int full) {
@@ -53,7 +54,7 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
   memset(o, 0, sizeof(*o));
   const double* r = q + LH_Q_R;
   const double* rdot = q + lh_q_rdot(m);
-  double rot[LH_MAXBODY][2];
+  double(*rot)[2] = d->work->obs_rot;
   lh_poses(m, q, q == d->q ? (const double(*)[2])d->cs : NULL, d->pose, rot);
 
   for (int j = 0; j <= n; j++) {

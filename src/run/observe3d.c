@@ -140,7 +140,7 @@ int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot) {
   if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
   d->msg[0] = 0;
-  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized)
+  if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized || !lh_fits(m, d))
     return lh_accel_arg_fault(d, "lh_accel3d", m, r, rdot, eta0, tau, eta0_dot, rddot);
   double qt[4] = {1, 0, 0, 0}, R0[9];
   if (quat0) { /* scaled by its largest entry: any finite non-zero q, 1e-300 or 1e308, is one */
@@ -171,7 +171,7 @@ int lh_midline3d(const lhModel* m, const lhData* d, double* x, double* y, double
       for (int p = 0; p < np; p++) z[p] = 0;
     return np;
   }
-  double pos[LH_MAXBODY][3], rot[LH_MAXBODY][9];
+  double(*pos)[3] = d->work->mid_pos, (*rot)[9] = d->work->mid_rot; /* d's scratch */
   lh_poses3d(m, d->q, pos, rot);
   int np = 0, last = -1;
   double s = 0; /* distance of O_j from the nose along the straight body */

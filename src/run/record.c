@@ -2,6 +2,7 @@
 /* Recordings: the midline (and the thrust components) at a fixed frame interval of a run, and
  * the statistics of every completed period: what animations and the viewer draw. */
 #include "lighthill/experiments.h"
+#include "internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -24,15 +25,16 @@ static int rec_sample(void* user, const lhModel* m, const lhData* d, const lhObs
   recCtx* c = (recCtx*)user;
   lhRecording* r = c->rec;
   if (r->n < r->cap && d->time >= (double)r->n * r->interval - c->tol) {
-    double x[LH_MIDLINE_MAX], y[LH_MIDLINE_MAX], z[LH_MIDLINE_MAX];
+    double *x = d->work->lx, *y = d->work->ly, *z = d->work->lz; /* d's scratch */
     const int np = r->z ? lh_midline3d(m, d, x, y, z, NULL) : lh_midline(m, d, x, y, NULL);
     const long k = r->n;
     r->np = np;
     r->t[k] = d->time;
-    for (int p = 0; p < LH_MIDLINE_MAX; p++) {
-      r->x[k * LH_MIDLINE_MAX + p] = p < np ? x[p] : NAN;
-      r->y[k * LH_MIDLINE_MAX + p] = p < np ? y[p] : NAN;
-      if (r->z) r->z[k * LH_MIDLINE_MAX + p] = p < np ? z[p] : NAN;
+    const long S = r->stride;
+    for (int p = 0; p < r->stride; p++) {
+      r->x[k * S + p] = p < np ? x[p] : NAN;
+      r->y[k * S + p] = p < np ? y[p] : NAN;
+      if (r->z) r->z[k * S + p] = p < np ? z[p] : NAN;
     }
     if (r->thrust)
       for (int s = 0; s < 4; s++) {
@@ -65,6 +67,14 @@ int lh_record(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, 
              "record: the frame interval (%g s) must be finite and >= dt (%g s), and the "
              "recording needs arrays for at least one frame",
              rec->interval, o->dt);
+    memset(r, 0, sizeof(*r));
+    r->res.status = LH_ERR_ARG;
+    return LH_ERR_ARG;
+  }
+  if (rec->stride < lh_midline_size(m) || !lh_fits(m, d)) {
+    snprintf(d->msg, sizeof(d->msg), "%s",
+             !lh_fits(m, d) ? "record: the data was made for a smaller model (lh_data_new(m))"
+                            : "record: the recording's stride must be at least lh_midline_size(m)");
     memset(r, 0, sizeof(*r));
     r->res.status = LH_ERR_ARG;
     return LH_ERR_ARG;

@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 lhRunOpts lh_run_opts_default(void) {
@@ -212,7 +213,7 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
 
 /* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
  * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
-static void rest_inertias(const lhModel* m, double H[LH_MAXBODY]) {
+static void rest_inertias(const lhModel* m, double* H) {
   if (m->dim3) { /* joint axes and the 3-D inertias (docs/3d.md) */
     lh_rest_inertias3d(m, H);
     return;
@@ -230,7 +231,14 @@ static void rest_inertias(const lhModel* m, double H[LH_MAXBODY]) {
 }
 
 double lh_stable_dt(const lhModel* m, int* joint) {
-  double H[LH_MAXBODY], best = INFINITY;
+  /* H_j on the stack for up to 128 bodies, else on the heap (lh_stable_dt is no step); NaN when
+   * out of memory */
+  double Hs[128], best = INFINITY;
+  double* H = m->nbody <= 128 ? Hs : malloc(sizeof(double) * (size_t)m->nbody);
+  if (!H) {
+    if (joint) *joint = 0;
+    return NAN;
+  }
   int jb = 0;
   rest_inertias(m, H);
   for (int j = 1; j <= m->njnt; j++) {
@@ -244,6 +252,7 @@ double lh_stable_dt(const lhModel* m, int* joint) {
     if (h < best) best = h, jb = j;
   }
   if (joint) *joint = jb;
+  if (H != Hs) free(H);
   return best;
 }
 
@@ -414,9 +423,10 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
  * ends. The integrator's own state (y0, stages) lives in a stack struct; d->q holds the sample. */
 static int run_dp54(const lhModel* m, lhData* d, const lhRunOpts* o, lhMetrics* mt, long* evals,
                     long* steps, long* rejected) {
-  lhDp54 w;
+  lhDp54 w; /* its arrays in d's scratch */
+  lh_dp54_bind(&w, d);
   lhObs ob, ob_end;
-  double qdot[LH_MAXSTATE];
+  double* qdot = d->work->run_qdot;
   const int full = o->on_sample != NULL; /* energies and impulse only for a callback */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   const double t_end = (double)nsteps * o->dt;
@@ -532,7 +542,7 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
   long steps = 0;
   lhObs ob;
   const int full = o->on_sample != NULL; /* energies and impulse only for a callback */
-  double qdot[LH_MAXSTATE]; /* the observation's qdot is the next step's first RK4 stage */
+  double* qdot = d->work->run_qdot; /* the observation's qdot is the next step's first RK4 stage */
   const long nsteps = (long)floor(o->duration / o->dt + 1e-9);
   const int every = o->every > 0 ? o->every : 1;
   st = lh_observe_qdot(m, d, &ob, qdot, full);

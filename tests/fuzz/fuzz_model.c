@@ -7,6 +7,7 @@
  * replay test. */
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "../model_util.h"
 
 #include <stdint.h>
 #include <stdio.h>
@@ -21,31 +22,33 @@ static void die(const char* what, const char* detail) {
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static lhModel m, back;
-  static lhData d;
+  static lhModel *m, *back;
   char err[LH_ERRLEN];
   memset(err, 0x55, sizeof(err)); /* not NUL-terminated unless the loader writes a message */
   err[sizeof(err) - 1] = 0;
-  int st = lh_model_load_json(&m, (const char*)data, size, "fuzz.json", err, sizeof(err));
+  int st = tm_load_json(&m, (const char*)data, size, "fuzz.json", err, sizeof(err));
   if (st != LH_OK) {
     if (st != LH_ERR_PARSE && st != LH_ERR_MODEL) die("unexpected status", lh_status_str(st));
     if (strncmp(err, "fuzz.json", 9)) die("message does not name the file", err);
-    if (m.finalized) die("failed load left a finalized model", err);
+    if (m) die("a failed load left a model", err);
     return 0;
   }
-  if (!m.finalized) die("loaded model is not finalized", NULL);
-  char* s = lh_model_to_json(&m);
+  if (!m->finalized) die("loaded model is not finalized", NULL);
+  char* s = lh_model_to_json(m);
   if (!s) die("lh_model_to_json failed", NULL);
-  st = lh_model_load_json(&back, s, strlen(s), "round-trip.json", err, sizeof(err));
+  st = tm_load_json(&back, s, strlen(s), "round-trip.json", err, sizeof(err));
   if (st != LH_OK) die("the writer's output does not load", err);
-  if (memcmp(&m, &back, sizeof(m))) die("round trip is not bitwise identical", s);
+  if (!lh_model_equal(m, back)) die("round trip is not bitwise identical", s);
   free(s);
   /* a few steps: divergence or a singular inertia are statuses, not crashes */
-  if (lh_data_reset(&m, &d, &m.gait) == LH_OK) {
+  lhData* d = lh_data_new(m); /* (sized to the model: any length) */
+  if (!d) die("lh_data_new failed", NULL);
+  if (lh_data_reset(m, d, &m->gait) == LH_OK) {
     for (int i = 0; i < 4; i++)
-      if (lh_step(&m, &d, 5e-4) != LH_OK) break;
+      if (lh_step(m, d, 5e-4) != LH_OK) break;
     lhObs o;
-    (void)lh_observe(&m, &d, &o);
+    (void)lh_observe(m, d, &o);
   }
+  lh_data_free(d);
   return 0;
 }

@@ -154,11 +154,11 @@ def test_no_nul_and_no_wrapped_ints(tmp_path, model):
         lh.Model.from_json(model.to_json(), filename="a\0b")
     with pytest.raises(ValueError, match="NUL"):
         model.with_values({"fluid.cd\0x": 2.0})
-    with pytest.raises(ValueError, match="nmod: 100000000000000000000 must be <= 32"):
+    with pytest.raises(ValueError, match="nmod: 100000000000000000000 must be <= 10000000"):
         lh.Model.amphibot_like(10 ** 20)
-    with pytest.raises(ValueError, match="nmod: 33 must be <= 32"):
-        lh.Model.amphibot_like(33)
-    assert lh.Model.amphibot_like(32).nmod == 32
+    with pytest.raises(ValueError, match="nmod: 10000001 must be <= 10000000"):
+        lh.Model.amphibot_like(10 ** 7 + 1)
+    assert lh.Model.amphibot_like(33).nmod == 33  # no cap (the library sizes models to them)
     with pytest.raises(ValueError, match="cycle: .* out of range"):
         lh.lateral(model, cycle=2 ** 70)
     with pytest.raises(ValueError, match="threads"):
@@ -191,3 +191,21 @@ def test_namespace_and_docstrings():
                 if (callable(f) or isinstance(f, property)) and not (f.__doc__ or "").strip():
                     missing.append("%s.%s" % (name, k))
     assert not missing, "no docstring: %s" % ", ".join(missing)
+
+
+def test_any_length():
+    """No module cap (docs/api.md, Ownership): a 200-module AmphiBot-like chain swims, in a run
+    and stepped through a Simulation whose views are sized to it."""
+    m = lh.Model.amphibot_like(200)
+    assert (m.nmod, m.njnt, m.nbody) == (200, 400, 401)
+    r = lh.swim(m, duration=1.2, dt=5e-4)
+    assert r.status == "ok" and r.periods >= 1
+    assert np.isfinite(r.speed) and 0.01 < r.speed < 2, r.speed
+    sim = lh.Simulation(m)
+    assert sim.r.shape == (400,) and sim.q.shape == (m.nq,) and sim.tau.shape == (400,)
+    sim.step(5e-4, 20)
+    assert np.all(np.isfinite(sim.q)) and sim.time == pytest.approx(0.01)
+    x, y = sim.midline()
+    assert x.shape == (202,)  # 201 segments and the tail tip
+    c = m.copy()
+    assert c.to_json() == m.to_json()
