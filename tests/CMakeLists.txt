@@ -13,6 +13,12 @@ target_include_directories(test_3d PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_3d PRIVATE lighthill_static m)
 add_test(NAME 3d COMMAND test_3d ${CMAKE_SOURCE_DIR})
 
+# Models of any length: a 200-module chain loads, swims, batches, takes the 3-D path; no step
+# allocates (docs/api.md, Ownership).
+add_executable(test_long test_long.c)
+target_link_libraries(test_long PRIVATE lighthill_static m)
+add_test(NAME long COMMAND test_long)
+
 # The command line: options, errors, exit codes, atomic outputs, JSON.
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:lighthill_cli>)
 
