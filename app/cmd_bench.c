@@ -176,11 +176,121 @@ static int forward_grid(const lhModel* m, lhGait* g) {
   return n;
 }
 
+/* ---- --scaling: the cost of a step against the length of the chain ------------------------ */
+
+/* Wall time of one RK4 step of m, s: the mean of nsteps steps from rest after a warm-up; NaN
+ * when a step fails (d->msg). */
+static double step_time(const lhModel* m, lhData* d, double dt, long nsteps) {
+  if (lh_data_reset(m, d, &m->gait)) return NAN;
+  for (int k = 0; k < 20; k++)
+    if (lh_step(m, d, dt)) return NAN;
+  const double t0 = now();
+  for (long k = 0; k < nsteps; k++)
+    if (lh_step(m, d, dt)) return NAN;
+  return (now() - t0) / (double)nsteps;
+}
+
+/* lighthill bench --scaling: microseconds per RK4 step, and per module per step, of
+ * AmphiBot-like chains of 1 to 200 modules on the planar kernel and on the 3-D path (the same
+ * chains with force3d), as a table or one JSON object (docs/performance.md, Scaling). The
+ * repetitions go round all the chains in turn (a burst of load on a shared machine then hits
+ * one repetition of each, not every repetition of one), the best of each kept. */
+static int bench_scaling(const char* cmd, double dt, long repeat, int json) {
+  static const int sizes[] = {1, 2, 5, 10, 20, 50, 100, 200};
+  enum { NS = (int)(sizeof(sizes) / sizeof(sizes[0])) };
+  double us[2][NS];
+  int bodies[NS];
+  lhModel* mods[2][NS] = {{NULL}};
+  lhData* data[2][NS] = {{NULL}};
+  int rc = 0;
+  for (int k = 0; k < NS && !rc; k++) {
+    char err[LH_ERRLEN];
+    if (lh_model_amphibot_like(sizes[k], &mods[0][k], err, sizeof(err))) {
+      cli_error(cmd, "--scaling: %s", err);
+      rc = CLI_EXIT_FAIL;
+      break;
+    }
+    bodies[k] = mods[0][k]->nbody;
+    if ((mods[1][k] = lh_model_copy(mods[0][k]))) {
+      mods[1][k]->force3d = 1; /* the same chain through the 3-D path (docs/3d.md) */
+      if (lh_model_finalize(mods[1][k], err, sizeof(err))) {
+        cli_error(cmd, "--scaling: %s", err);
+        rc = CLI_EXIT_FAIL;
+        break;
+      }
+    }
+    for (int p = 0; p < 2; p++)
+      if (!mods[p][k] || !(data[p][k] = lh_data_new(mods[p][k]))) {
+        cli_error(cmd, "out of memory");
+        rc = CLI_EXIT_FAIL;
+      }
+    us[0][k] = us[1][k] = INFINITY;
+  }
+  for (long rep = 0; rep < repeat && !rc; rep++)
+    for (int k = 0; k < NS && !rc; k++)
+      for (int p = 0; p < 2 && !rc; p++) {
+        /* about 0.05 s a measurement: the steps in inverse proportion to the cost */
+        const long nsteps = (p ? 8000 : 40000) / sizes[k] + 100;
+        const double t = step_time(mods[p][k], data[p][k], dt, nsteps);
+        if (!isfinite(t)) {
+          cli_error(cmd, "--scaling: the %d-module chain failed (%s path): %s", sizes[k],
+                    p ? "3-D" : "planar", data[p][k]->msg);
+          rc = CLI_EXIT_FAIL;
+        }
+        us[p][k] = fmin(us[p][k], 1e6 * t);
+      }
+  for (int k = 0; k < NS; k++)
+    for (int p = 0; p < 2; p++) {
+      lh_data_free(data[p][k]);
+      lh_model_free(mods[p][k]);
+    }
+  if (rc) return rc;
+  const int i20 = 4, i200 = NS - 1; /* the per-module cost from 20 to 200 modules */
+  double ratio[2];
+  for (int p = 0; p < 2; p++) ratio[p] = (us[p][i200] / 200) / (us[p][i20] / 20);
+  if (json) {
+    cJSON* o = cJSON_CreateObject();
+    cJSON* a = cJSON_CreateArray();
+    for (int k = 0; k < NS; k++) {
+      cJSON* e = cJSON_CreateObject();
+      cJSON_AddItemToObject(e, "modules", cJSON_CreateNumber(sizes[k]));
+      cJSON_AddItemToObject(e, "bodies", cJSON_CreateNumber(bodies[k]));
+      cJSON_AddItemToObject(e, "planar_us_per_step", cli_jnum(us[0][k]));
+      cJSON_AddItemToObject(e, "planar_us_per_module_step", cli_jnum(us[0][k] / sizes[k]));
+      cJSON_AddItemToObject(e, "3d_us_per_step", cli_jnum(us[1][k]));
+      cJSON_AddItemToObject(e, "3d_us_per_module_step", cli_jnum(us[1][k] / sizes[k]));
+      cJSON_AddItemToArray(a, e);
+    }
+    cJSON_AddItemToObject(o, "scaling", a);
+    cJSON* r = cJSON_CreateObject();
+    cJSON_AddItemToObject(r, "planar", cli_jnum(ratio[0]));
+    cJSON_AddItemToObject(r, "3d", cli_jnum(ratio[1]));
+    cJSON_AddItemToObject(o, "per_module_200_over_20", r);
+    cJSON_AddItemToObject(o, "dt", cli_jnum(dt));
+    cJSON_AddItemToObject(o, "repeat", cJSON_CreateNumber((double)repeat));
+    cJSON_AddItemToObject(o, "version", cJSON_CreateString(lh_version()));
+    cli_json_print(stdout, o, 0);
+    cJSON_Delete(o);
+    return 0;
+  }
+  printf("lighthill bench --scaling: one RK4 step (dt = %g s, default gait) of AmphiBot-like "
+         "chains, best of %ld\n\n",
+         dt, repeat);
+  printf("modules  bodies   planar us/step  us/module/step      3-D us/step  us/module/step\n");
+  for (int k = 0; k < NS; k++)
+    printf("%7d  %6d  %15.3f  %14.4f  %15.3f  %14.4f\n", sizes[k], bodies[k], us[0][k],
+           us[0][k] / sizes[k], us[1][k], us[1][k] / sizes[k]);
+  printf("\nper module per step, 200 modules against 20: planar %.3fx, 3-D %.3fx "
+         "(O(n): within 1 +- 0.25)\n",
+         ratio[0], ratio[1]);
+  return 0;
+}
+
 int cmd_bench(int argc, char** argv) {
   const char* cmd = "bench";
   cliSim s;
   cli_sim_init(&s);
-  int json = 0, do_sweep = 1, do_mujoco = 1;
+  int json = 0, do_sweep = 1, do_mujoco = 1, scaling = 0;
   long repeat = 3, threads = 0;
   const char* mjxml = NULL;
   for (int i = 1; i < argc; i++) {
@@ -203,10 +313,16 @@ int cmd_bench(int argc, char** argv) {
              "                    it must be the model's chain (bodies, a planar root, one hinge\n"
              "                    a joint, one actuator a motor), else exit 2\n"
              "  --threads N       threads of the sweep (default: all cores)\n"
+             "  --scaling         instead: microseconds per step, and per module per step, of\n"
+             "                    AmphiBot-like chains of 1 to 200 modules on the planar and\n"
+             "                    the 3-D path (docs/performance.md, Scaling); takes --dt,\n"
+             "                    --repeat and --json\n"
              "  --json            one JSON object on stdout\n");
       return 0;
     } else if (!strcmp(argv[i], "--json")) {
       json = 1;
+    } else if (!strcmp(argv[i], "--scaling")) {
+      scaling = 1;
     } else if (!strcmp(argv[i], "--no-sweep")) {
       do_sweep = 0;
     } else if (!strcmp(argv[i], "--no-mujoco")) {
@@ -232,6 +348,13 @@ int cmd_bench(int argc, char** argv) {
   if (s.servo != LH_SERVO_PD) {
     cli_error(cmd, "--servo ideal: the benchmark times the PD pipeline (the paper's) only");
     return CLI_EXIT_USAGE;
+  }
+  if (scaling) {
+    if (s.model_path) {
+      cli_error(cmd, "--scaling: times its own AmphiBot-like chains; drop --model");
+      return CLI_EXIT_USAGE;
+    }
+    return bench_scaling(cmd, s.dt, repeat, json);
   }
   lhModel* m = NULL;
   lhGait g;

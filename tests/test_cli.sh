@@ -154,6 +154,23 @@ assert o["rk4_rhs_evals"] == 1 + 4 * 1000 and o["sweep_wall_s"] is None, o
 assert o["mujoco_realtime_factor"] is None or o["step_over_mujoco"] > 0, o
 PY
 expect 2 "\-\-threads" "$LH" bench --threads 0
+# bench --scaling: chains of 1 to 200 modules (no cap), planar and 3-D, every cost positive
+expect 0 "" "$LH" bench --scaling --repeat 1 --json
+python3 - "$T/out" <<'PY' && ok || bad "bench --scaling --json"
+import json, sys
+o = json.load(open(sys.argv[1]))
+rows = o["scaling"]
+assert [r["modules"] for r in rows] == [1, 2, 5, 10, 20, 50, 100, 200], rows
+assert rows[-1]["bodies"] == 401, rows[-1]
+for r in rows:
+    for k in ("planar", "3d"):
+        assert r[k + "_us_per_step"] > 0, (k, r)
+        assert abs(r[k + "_us_per_module_step"] * r["modules"] - r[k + "_us_per_step"]) < 1e-9 * r[k + "_us_per_step"], r
+assert o["per_module_200_over_20"]["planar"] > 0 and o["per_module_200_over_20"]["3d"] > 0, o
+PY
+expect 0 "" "$LH" bench --scaling --repeat 1
+grep -q "per module per step, 200 modules against 20: planar" "$T/out" && ok || bad "bench --scaling table: $(cat "$T/out")"
+expect 2 "\-\-scaling: times its own" "$LH" bench --scaling --model eel12
 expect 2 "\-\-mujoco-model" "$LH" bench --mujoco-model /dev/zero --duration 0.1 --no-sweep
 echo '<mujoco><broken' >"$T/bad.xml"
 if "$LH" bench --duration 0.1 --repeat 1 --no-sweep --json | grep -q '"mujoco_realtime_factor": null'; then
@@ -220,7 +237,7 @@ grep -q '"exceeds_torque_limit": true, "torque_limited": true' "$T/out" && ok ||
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 optval() { # the value given with option $1 ("" for a flag, "?" when this table lacks it)
   case $1 in
-  --3d | --cpg | --law | --json | --quiet | --saturate | --thrust | --no-*) echo "" ;;
+  --3d | --cpg | --law | --json | --quiet | --saturate | --scaling | --thrust | --no-*) echo "" ;;
   --also) echo "freq=1" ;; --amp) echo 25 ;; --atol) echo 1e-6 ;; --rtol) echo 1e-4 ;;
   --cycle) echo 3 ;; --design) echo 10 ;; --dt) echo 0.0005 ;; --duration) echo 10 ;;
   --evals) echo 20 ;; --every) echo 10 ;; --fps) echo 25 ;; --freq) echo 1 ;;
