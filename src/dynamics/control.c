@@ -154,8 +154,11 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
     }
     double s0, c0;
     lh_sincos(2 * M_PI * (g->freq * t), &s0, &c0);
-    for (int i = 1; i <= M; i++)
-      d->rd[i] = s * g->amp * ((c0 * d->law_cs[i][0] + s0 * d->law_cs[i][1]) + g->turn);
+    /* (the gait's values and the arrays in locals: d->rd may be anywhere for the compiler) */
+    const double amp = g->amp, turn = g->turn;
+    double(*cs)[2] = d->law_cs;
+    double* rd = d->rd;
+    for (int i = 1; i <= M; i++) rd[i] = s * amp * ((c0 * cs[i][0] + s0 * cs[i][1]) + turn);
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;
@@ -168,17 +171,21 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
   }
   /* eq. (22) on the motors (cut by the servo's limits with m->saturate), the passive law on the
    * springs */
-  d->saturated = 0;
+  int nsat = 0;
+  const int mode = d->ctrl_mode;
+  const int* kind = m->jnt_kind;
+  double *tau = d->tau, *rdp = d->rd;
   for (int j = 1; j <= n; j++) {
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_IDEAL)
-      d->tau[j] = 0; /* solved for by the recursion (lh_forward) */
-    else if (m->jnt_kind[j] == LH_JOINT_MOTOR && d->ctrl_mode == LH_CTRL_TORQUE)
-      d->tau[j] = d->ctrl[m->jnt_motor[j]];
-    else if (m->jnt_kind[j] == LH_JOINT_MOTOR)
-      d->tau[j] = lh_servo_torque(
-          m, m->jnt_kp[j] * (d->rd[m->jnt_motor[j]] - r[j - 1]) - m->jnt_kd[j] * rdot[j - 1],
-          rdot[j - 1], &d->saturated);
+    if (kind[j] == LH_JOINT_MOTOR && mode == LH_CTRL_IDEAL)
+      tau[j] = 0; /* solved for by the recursion (lh_forward) */
+    else if (kind[j] == LH_JOINT_MOTOR && mode == LH_CTRL_TORQUE)
+      tau[j] = d->ctrl[m->jnt_motor[j]];
+    else if (kind[j] == LH_JOINT_MOTOR)
+      tau[j] = lh_servo_torque(
+          m, m->jnt_kp[j] * (rdp[m->jnt_motor[j]] - r[j - 1]) - m->jnt_kd[j] * rdot[j - 1],
+          rdot[j - 1], &nsat);
     else
-      d->tau[j] = -m->jnt_ke[j] * r[j - 1] - m->jnt_de[j] * rdot[j - 1];
+      tau[j] = -m->jnt_ke[j] * r[j - 1] - m->jnt_de[j] * rdot[j - 1];
   }
+  d->saturated = nsat;
 }
