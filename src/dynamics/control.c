@@ -156,8 +156,8 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
     lh_sincos(2 * M_PI * (g->freq * t), &s0, &c0);
     /* (the gait's values and the arrays in locals: d->rd may be anywhere for the compiler) */
     const double amp = g->amp, turn = g->turn;
-    double(*cs)[2] = d->law_cs;
-    double* rd = d->rd;
+    const double(*restrict cs)[2] = (const double(*)[2])d->law_cs;
+    double* restrict rd = d->rd;
     for (int i = 1; i <= M; i++) rd[i] = s * amp * ((c0 * cs[i][0] + s0 * cs[i][1]) + turn);
   } else {
     const double* phi = q + lh_q_cpg(m);

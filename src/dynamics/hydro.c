@@ -38,12 +38,16 @@ void lh_absq_moments(double a, double b, double l, double* I0, double* I1) {
 
 LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
   const int n = m->njnt;
+  /* (the arrays in restrict locals: they are disjoint, as when they were lhData's own members) */
+  double(*restrict Fax)[6] = d->F_res_ax, (*restrict Flat)[6] = d->F_res_lat;
+  const double(*restrict etas)[6] = (const double(*)[6])d->eta;
+  const int* restrict seg = m->body_segment;
   /* the fluid forces have only in-plane entries (axial: x; lateral: y and the moment z; caudal:
    * x, y, z): those are written at every evaluation, the others are 0 since lh_data_reset (and
    * lh_accel) cleared them */
   for (int j = 0; j <= n; j++)
-    if (!(m->body_segment[j] && (m->hydro & LH_HYDRO_RESISTIVE))) /* (else written below) */
-      d->F_res_ax[j][0] = d->F_res_lat[j][1] = d->F_res_lat[j][5] = 0;
+    if (!(seg[j] && (m->hydro & LH_HYDRO_RESISTIVE))) /* (else written below) */
+      Fax[j][0] = Flat[j][1] = Flat[j][5] = 0;
   d->F_caudal[0] = d->F_caudal[1] = d->F_caudal[5] = 0;
 
   if (m->hydro & LH_HYDRO_RESISTIVE) {
@@ -52,15 +56,15 @@ LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
      * X s, so V_X = V_x along the segment and V_Y(X) = V_y + Omega_z X; the moment of the lateral
      * force about O_j is X s x f = X f_n a. C_3 = C_4 = 0 (section 5.2.2). */
     for (int j = 0; j <= n; j++) {
-      if (!m->body_segment[j]) continue;
-      const double* eta = d->eta[j];
+      if (!seg[j]) continue;
+      const double* eta = etas[j];
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
-      d->F_res_ax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
+      Fax[j][0] = -0.5 * C1 * fabs(eta[0]) * eta[0] * l;
       if (m->quadrature == LH_QUAD_EXACT) {
         double I0, I1;
         lh_absq_moments(eta[1], eta[5], l, &I0, &I1);
-        d->F_res_lat[j][1] = -0.5 * C2 * I0;
-        d->F_res_lat[j][5] = -0.5 * C2 * I1;
+        Flat[j][1] = -0.5 * C2 * I0;
+        Flat[j][5] = -0.5 * C2 * I1;
       }
     }
     /* Gauss-Legendre: at X_k = l x_k with weights l w_k, f_k = -1/2 C_2 |V_Y| V_Y l w_k,
