@@ -23,10 +23,12 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 typedef double lhv __attribute__((vector_size(8 * W)));
 typedef long long lhvl __attribute__((vector_size(8 * W)));
+/* Unaligned loads and stores as double-vector accesses (GCC: a vector aliases its element type,
+ * and nothing else), not memcpy (which may alias anything, so that every store would make the
+ * compiler reload the lane arrays' pointers from the lhBatch): the same loads and stores. */
+typedef double lhvu __attribute__((vector_size(8 * W), aligned(8)));
 LH_INLINE lhv vld(const double* p) {
-  lhv v;
-  memcpy(&v, p, sizeof v);
-  return v;
+  return *(const lhvu*)p;
 }
 LH_INLINE lhv vsplat(double x) { /* every lane x, bit for bit (a -0 stays -0) */
   lhv v;
@@ -34,7 +36,7 @@ LH_INLINE lhv vsplat(double x) { /* every lane x, bit for bit (a -0 stays -0) */
   return v;
 }
 LH_INLINE void vst(double* p, lhv v) {
-  memcpy(p, &v, sizeof v);
+  *(lhvu*)p = v;
 }
 LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
   return (lhv)((lhvl)x & 0x7fffffffffffffffLL);
