@@ -67,8 +67,8 @@ int main(void) {
   if (!mkdtemp(dir)) return 1;
   snprintf(a, sizeof(a), "%s/a.csv", dir);
   snprintf(b, sizeof(b), "%s/b.csv", dir);
-  lhModel* m = malloc(sizeof(lhModel));
-  lh_model_amphibot3(m);
+  lhModel* m = lh_model_amphibot3();
+  if (!m) return 1;
   lhSweepSpec sp = spec_of(m, 2.0);
   long ran = -1, na, nb;
 
@@ -130,7 +130,7 @@ int main(void) {
 
   free(full);
   free(meta);
-  free(m);
+  lh_model_free(m);
   char cmd[400];
   snprintf(cmd, sizeof(cmd), "rm -rf '%s'", dir);
   if (system(cmd)) fprintf(stderr, "could not remove %s\n", dir);

@@ -130,10 +130,10 @@ def recording_json(runs):
     with the keys of docs/file-formats.md, Recordings: lighthill.record's result or
     animate.from_json's); several give the {"format", "version", "runs"} form."""
     keep, infos = [], (lhRecordingInfo * len(runs))()
-    mx = L.LH_MIDLINE_MAX
     for i, d in enumerate(runs):
         try:
             n, nv = len(d["t"]), int(d["vertices"])
+            mx = max(nv, 1, np.shape(d["x"])[1] if np.ndim(d["x"]) == 2 else 0)  # stride
             g = d["gait"]
             t = _arr(d["t"], (max(n, 1),))
             x, y = _arr(d["x"], (max(n, 1), mx)), _arr(d["y"], (max(n, 1), mx))
@@ -149,7 +149,7 @@ def recording_json(runs):
                                 x=x.ctypes.data, y=y.ctypes.data, thrust=th.ctypes.data,
                                 pcap=len(d["periods"]), periods=ctypes.addressof(per), np=nv,
                                 n=n, nperiods=len(d["periods"]),
-                                z=z.ctypes.data if z is not None else None)
+                                z=z.ctypes.data if z is not None else None, stride=mx)
             infos[i] = lhRecordingInfo(
                 model=str(d["model"]).encode("utf-8"), body_length=f(d["body_length"]),
                 freq_hz=f(g["freq_hz"]), amp_deg=f(g["amp_deg"]), waves=f(g["waves"]),

@@ -27,10 +27,12 @@ typedef long long lhvl __attribute__((vector_size(8 * W)));
  * aligned, so that any allocation holds it and the baseline and AVX clones agree on the layout
  * (GCC aligns a 32-byte vector to 16 bytes for the baseline ISA, to 32 under AVX) */
 typedef double lhvm __attribute__((vector_size(8 * W), aligned(8)));
+/* Unaligned loads and stores as double-vector accesses (GCC: a vector aliases its element type,
+ * and nothing else), not memcpy (which may alias anything, so that every store would make the
+ * compiler reload the lane arrays' pointers from the lhBatch): the same loads and stores. */
+typedef double lhvu __attribute__((vector_size(8 * W), aligned(8)));
 LH_INLINE lhv vld(const double* p) {
-  lhv v;
-  memcpy(&v, p, sizeof v);
-  return v;
+  return *(const lhvu*)p;
 }
 LH_INLINE lhv vsplat(double x) { /* every lane x, bit for bit (a -0 stays -0) */
   lhv v;
@@ -38,7 +40,7 @@ LH_INLINE lhv vsplat(double x) { /* every lane x, bit for bit (a -0 stays -0) */
   return v;
 }
 LH_INLINE void vst(double* p, lhv v) {
-  memcpy(p, &v, sizeof v);
+  *(lhvu*)p = v;
 }
 LH_INLINE lhv vabs(lhv x) { /* fabs: the sign bit cleared */
   return (lhv)((lhvl)x & 0x7fffffffffffffffLL);

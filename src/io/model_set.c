@@ -75,12 +75,11 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
            keys[k] ? keys[k] : "(null)");
       return LH_ERR_ARG;
     }
-  lhModel* t = malloc(sizeof(*t)); /* the copy edited; in (and out) untouched on failure */
+  lhModel* t = lh_model_copy(in); /* the copy edited; in (and out) untouched on failure */
   if (!t) {
     msgf(err, errlen, "out of memory");
     return LH_ERR_NOMEM;
   }
-  *t = *in;
   /* the spec: what was given, and what differs from its rule (a model built or edited in code) */
   lh_spec_effective(in, t->given);
   for (int k = 0; k < n; k++) {
@@ -88,14 +87,14 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
     if (!strncmp(key, "gait.", 5) || !strncmp(key, "modules.", 8)) {
       msgf(err, errlen, "model key '%s': the gait and the module layout are not model values%s",
            key, !strncmp(key, "gait.", 5) ? " (use the gait's own variables)" : "");
-      free(t);
+      lh_model_free(t);
       return LH_ERR_ARG;
     }
     int row;
     long index;
     int st = lh_key_parse(t, key, &row, &index, err, errlen);
     if (st) {
-      free(t);
+      lh_model_free(t);
       return st;
     }
     const lhKeyRow* r = &lh_key_table[row];
@@ -115,10 +114,14 @@ int lh_model_set_values(const lhModel* in, int n, const char* const* keys, const
   lhModelFault f;
   if (lh_spec_compile(t, &f)) {
     name_fault(t, &f, err, errlen);
-    free(t);
+    lh_model_free(t);
     return LH_ERR_MODEL;
   }
-  *out = *t;
-  free(t);
+  if (lh_model_assign(out, t) != LH_OK) { /* out: another layout (untouched) */
+    lh_model_free(t);
+    msgf(err, errlen, "lh_model_set_values: out has another layout than in (lh_model_copy(in))");
+    return LH_ERR_ARG;
+  }
+  lh_model_free(t);
   return LH_OK;
 }

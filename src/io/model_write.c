@@ -207,8 +207,7 @@ static int written(const lhModel* m, const unsigned char* eff, int row) {
 }
 
 char* lh_model_to_json(const lhModel* m0) {
-  if (!m0 || m0->nmod < 1 || m0->nmod > LH_MAXMOD || m0->njnt < 1 || m0->njnt > LH_MAXJNT)
-    return NULL;
+  if (!m0 || m0->nmod < 1 || m0->njnt < 1 || m0->nbody != m0->njnt + 1) return NULL;
   lhModel* m = (lhModel*)m0; /* lh_key_slot's pointers are only read here */
   unsigned char eff[16];
   lh_spec_effective(m, eff);
