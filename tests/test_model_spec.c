@@ -227,6 +227,18 @@ static void test_setters(void) {
     lh_model_free(o);
     lh_model_free(o0);
   }
+  { /* an out of another layout (lh_model_copy(in) has in's): LH_ERR_ARG, out untouched */
+    lhModel *o = NULL, *o0 = NULL;
+    tm_amphibot_like(&o, 3, NULL, 0);
+    tm_copy(&o0, o);
+    const char* key = "fluid.cd";
+    const double v = 2.0;
+    CHECK_TRUE(lh_model_set_values(m, 1, &key, &v, o, err, sizeof(err)) == LH_ERR_ARG &&
+                   strstr(err, "layout") && lh_model_equal(o, o0) && lh_model_equal(m, c),
+               "set_values into another layout refused, out untouched: %s", err);
+    lh_model_free(o);
+    lh_model_free(o0);
+  }
   CHECK_TRUE(lh_model_set_force3d(m, 2, err, sizeof(err)) == LH_ERR_ARG && lh_model_equal(m, c),
              "force3d 2 refused, model unchanged: %s", err);
   CHECK_TRUE(lh_model_set_force3d(m, 1, err, sizeof(err)) == LH_OK && m->force3d && m->dim3 &&
