@@ -225,11 +225,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   memset(L, 0, sizeof(L));
   lhSweepStore* S = NULL;
   char err[3 * CLI_PATHMAX + 1024]; /* the store's messages name up to two paths and a line */
-  lhModel* m = malloc(sizeof(lhModel));
-  if (!m) {
-    cli_error(cmd, "out of memory");
-    return CLI_EXIT_FAIL;
-  }
+  lhModel* m = NULL;
   for (int k = 0; k < 4; k++) {
     const char* txt = lists[k] ? lists[k] : (is_turning ? turning : forward)[k];
     if (list_parse(cmd, lopt[k], txt, &L[k])) {
@@ -247,7 +243,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   }
   lhSweepSpec spec;
   memset(&spec, 0, sizeof(spec));
-  if (cli_sim_finish(cmd, &s, m, &spec.base)) {
+  if (cli_sim_finish(cmd, &s, &m, &spec.base)) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
@@ -367,7 +363,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
 done:
   lh_sweep_store_close(S); /* releases the lock; the file stays */
   for (int k = 0; k < 4; k++) free(L[k].v);
-  free(m);
+  lh_model_free(m);
   return rc;
 }
 

@@ -17,6 +17,7 @@
 #include "dynamics/spatial.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* The joint axis is A_j = (0,0,0, 0,0,1) in frame j, so A^T x = x[5] and M A = column 5. */
@@ -167,8 +168,9 @@ static __attribute__((unused)) int ref_accel_hybrid(const lhModel* m, lhData* d,
                                                     const int* imposed, double* tau, double* rddot,
                                                     double eta0_dot[6]) {
   static const int act[6] = {0, 1, 2, 3, 4, 5};
-  if (!m || !d || !m->finalized || m->dim3) return LH_ERR_ARG;
-  int imp[LH_MAXBODY];
+  if (!m || !d || !m->finalized || m->dim3 || !lh_fits(m, d)) return LH_ERR_ARG;
+  int* imp = malloc(sizeof(int) * (size_t)m->nbody);
+  if (!imp) return LH_ERR_NOMEM;
   imp[0] = 0;
   for (int j = 1; j <= m->njnt; j++) {
     imp[j] = imposed && imposed[j - 1] ? 1 : 0;
@@ -177,16 +179,18 @@ static __attribute__((unused)) int ref_accel_hybrid(const lhModel* m, lhData* d,
     else
       d->tau[j] = tau[j - 1];
   }
-  memset(d->eta, 0, sizeof(d->eta));
-  memset(d->zeta, 0, sizeof(d->zeta));
-  memset(d->beta, 0, sizeof(d->beta));
-  memset(d->eta_dot, 0, sizeof(d->eta_dot));
-  memset(d->F_res_ax, 0, sizeof(d->F_res_ax));
-  memset(d->F_res_lat, 0, sizeof(d->F_res_lat));
+  const size_t nb = (size_t)m->nbody;
+  memset(d->eta, 0, sizeof(d->eta[0]) * nb);
+  memset(d->zeta, 0, sizeof(d->zeta[0]) * nb);
+  memset(d->beta, 0, sizeof(d->beta[0]) * nb);
+  memset(d->eta_dot, 0, sizeof(d->eta_dot[0]) * nb);
+  memset(d->F_res_ax, 0, sizeof(d->F_res_ax[0]) * nb);
+  memset(d->F_res_lat, 0, sizeof(d->F_res_lat[0]) * nb);
   memset(d->F_caudal, 0, sizeof(d->F_caudal));
   ref_kinematics(m, d, r, rdot, eta0, act, 6);
   lh_hydro(m, d);
   int st = ref_recursion(m, d, act, 6, imp);
+  free(imp);
   if (st) return st;
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
   for (int j = 1; j <= m->njnt; j++) {
@@ -200,10 +204,13 @@ static __attribute__((unused)) int ref_accel_hybrid(const lhModel* m, lhData* d,
 static __attribute__((unused)) int ref_accel(const lhModel* m, lhData* d, const double* r,
                                              const double* rdot, const double* eta0,
                                              const double* tau, double eta0_dot[6], double* rddot) {
-  double t[LH_MAXJNT];
-  if (!m || m->njnt < 1 || m->njnt > LH_MAXJNT) return LH_ERR_ARG;
+  if (!m || m->njnt < 1) return LH_ERR_ARG;
+  double* t = malloc(sizeof(double) * (size_t)m->njnt);
+  if (!t) return LH_ERR_NOMEM;
   memcpy(t, tau, (size_t)m->njnt * sizeof(double));
-  return ref_accel_hybrid(m, d, r, rdot, eta0, NULL, t, rddot, eta0_dot);
+  const int st = ref_accel_hybrid(m, d, r, rdot, eta0, NULL, t, rddot, eta0_dot);
+  free(t);
+  return st;
 }
 
 #endif

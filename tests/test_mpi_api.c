@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "model_util.h"
 
 #define NG 23 /* not a multiple of LH_BATCH_WIDTH */
 
@@ -58,11 +59,11 @@ int main(int argc, char** argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  lhModel* m = malloc(sizeof(lhModel));
+  lhModel* m = NULL;
   Got* ref = calloc(1, sizeof(Got));
   Got* got = calloc(1, sizeof(Got));
+  tm_amphibot3(&m);
   if (!m || !ref || !got) MPI_Abort(MPI_COMM_WORLD, 1);
-  lh_model_amphibot3(m);
   lhGait g[NG];
   for (int i = 0; i < NG; i++) {
     g[i] = lh_gait_default();
@@ -180,7 +181,7 @@ int main(int argc, char** argv) {
     free(text[1]);
   }
 
-  free(m);
+  lh_model_free(m);
   free(ref);
   free(got);
   char name[32];

@@ -19,13 +19,17 @@
 #define LK_FN static inline __attribute__((always_inline, unused))
 
 /* The planar recursion's scratch for one robot (one per lane; src/dynamics/planar_kernel.h): every
- * array of the kernel is here, the rest are the caller's lhData (or the batch's lanes). */
+ * array of the kernel beyond the caller's lhData (or the batch's lanes), nbody entries each, in
+ * storage sized to the model: the data's scratch (lhWork) for one robot, the batch's lane block
+ * for the lanes. */
 typedef struct {
-  LK_M bs[LH_MAXBODY][3]; /* beta*_j on (V_x, V_y, Omega_z): its start beta_j + beta_ext,j
-                           * (docs/conventions.md, Start of the backward recursion), filled by the
-                           * caller; an imposed joint's final value */
-  LK_M fw[LH_MAXBODY][4]; /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
-  LK_M Ps[LH_MAXBODY][6]; /* M*_j (00, 01, 05, 11, 15, 55) at an imposed joint (scalar only) */
+  /* beta*_j on (V_x, V_y, Omega_z): its start beta_j + beta_ext,j (docs/conventions.md, Start of
+   * the backward recursion), filled by the caller; an imposed joint's final value */
+  LK_M (*bs)[3];
+  /* each torque joint's forward-pass coefficients (t, h0, h1, d h1) */
+  LK_M (*fw)[4];
+  /* M*_j (00, 01, 05, 11, 15, 55) at an imposed joint (scalar only; the batch: NULL) */
+  LK_M (*Ps)[6];
 } LK(Scratch);
 
 /* eq. (2) across joint j (cos c and sin s of r_j, offset dj, rate rd): V_j = E (V_{j-1} +

@@ -4,11 +4,12 @@
  * Loading goes: size and NUL checks, strict JSON (lh_json_check), cJSON parse (syntax errors get a
  * line and column from the parse end), then a walk over the key table (model_keys.c) that rejects
  * unknown and duplicate keys, wrong types and arrays of the wrong length (the rules about the file
- * itself), lh_model_layout and the fill of what the file gives (each key's bit of lhModel.given
- * set), then lh_spec_compile: the default rules for what it leaves out, lh_model_validate (the
- * library's one set of model rules: values, ranges, bounds) and lh_model_finalize. A fault names
- * an lhModel field and a body or joint; the table turns that back into the file's key and item, so
- * that every message is "FILE:LINE: KEY: rule" (model_parse.c finds the line). */
+ * itself), lh_model_new (sized to the file's modules) and the fill of what the file gives (each
+ * key's bit of lhModel.given set), then lh_spec_compile: the default rules for what it leaves out,
+ * lh_model_validate (the library's one set of model rules: values, ranges, bounds) and
+ * lh_model_finalize. A fault names an lhModel field and a body or joint; the table turns that back
+ * into the file's key and item, so that every message is "FILE:LINE: KEY: rule" (model_parse.c
+ * finds the line). */
 #include "lighthill/io.h"
 #include "model_keys.h"
 #include "model_parse.h"
@@ -31,13 +32,16 @@
 
 static const char* kind_names[3] = {"sea", "motor", "passive"};
 
-static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXMOD]) {
+/* *nmod and *kindsp (malloc'd, the caller frees it; NULL on failure) of the file's "modules" */
+static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int** kindsp) {
+  *kindsp = NULL;
   static const char* const keys[] = {"count", "kind", "axis", NULL};
   const cJSON* mo;
   int st = jp_get_obj(c, root, "modules", 1, &mo);
   if (st) return st;
   jp_push(c, "modules");
   if ((st = jp_check_keys(c, mo, keys))) return st;
+  int* kinds = NULL;
   const cJSON* kind = jp_member(mo, "kind");
   const cJSON* count = jp_member(mo, "count");
   int n = 0;
@@ -48,8 +52,8 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
     if (!isfinite(x)) return jp_fail_key(c, "count", 0, "not a finite number");
     if (x != floor(x)) return jp_fail_key(c, "count", 0, "%.17g is not an integer", x);
     if (x < 1) return jp_fail_key(c, "count", 0, "%.17g: too few modules (at least 1)", x);
-    if (x > LH_MAXMOD)
-      return jp_fail_key(c, "count", 0, "%.17g: too many modules (at most %d)", x, LH_MAXMOD);
+    if (x > LH_FILE_MAXMOD)
+      return jp_fail_key(c, "count", 0, "%.17g: too many modules (at most %d)", x, LH_FILE_MAXMOD);
     n = (int)x;
   }
   if (kind && cJSON_IsArray(kind)) {
@@ -57,14 +61,17 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
     for (const cJSON* e = kind->child; e; e = e->next) len++;
     if (!count) {
       if (len < 1) return jp_fail_key(c, "kind", 0, "too few modules (empty array)");
-      if (len > LH_MAXMOD)
+      if (len > LH_FILE_MAXMOD)
         return jp_fail_key(c, "kind", 0, "%d entries: too many modules (at most %d)", len,
-                           LH_MAXMOD);
+                           LH_FILE_MAXMOD);
       n = len;
     } else if (len != n) {
       return jp_fail_key(c, "kind", 0,
                          "array of %d kinds, expected %d (one per module, as count says)", len, n);
     }
+    if (!(kinds = malloc(sizeof(int) * (size_t)n)))
+      return jp_plain_fail(c, LH_ERR_NOMEM, 0, "modules: out of memory");
+    *kindsp = kinds;
     int i = 0;
     for (const cJSON* e = kind->child; e; e = e->next, i++) {
       if (!cJSON_IsString(e))
@@ -89,6 +96,9 @@ static int parse_modules(Ctx* c, const cJSON* root, int* nmod, int kinds[LH_MAXM
         if (!strcmp(kind->valuestring, kind_names[q])) k = q;
       if (k < 0) return jp_fail_key(c, "kind", 0, "unknown kind (allowed: sea, motor, passive)");
     }
+    if (!(kinds = malloc(sizeof(int) * (size_t)n)))
+      return jp_plain_fail(c, LH_ERR_NOMEM, 0, "modules: out of memory");
+    *kindsp = kinds;
     for (int i = 0; i < n; i++) kinds[i] = k;
   }
   jp_pop(c);
@@ -411,7 +421,9 @@ static int gait_laws_rule(Ctx* c, const cJSON* root, const lhModel* m) {
     }
   return LH_OK;
 }
-static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
+/* The model of the file: *out gets it as soon as it is allocated (the caller frees it if this
+ * fails). */
+static int parse_root(Ctx* c, const cJSON* root, lhModel** out) {
   const char* keys[64];
   keys_of(NULL, keys);
   int st;
@@ -436,11 +448,19 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
                        IO_VERSION);
   if (!jp_member(root, "version")) return jp_fail_key(c, "version", 0, "required key missing");
 
-  int nmod = 0, kinds[LH_MAXMOD];
-  if ((st = parse_modules(c, root, &nmod, kinds))) return st;
+  int nmod = 0, *kinds = NULL;
+  st = parse_modules(c, root, &nmod, &kinds);
+  if (st) {
+    free(kinds);
+    return st;
+  }
   char lerr[LH_ERRLEN];
-  if ((st = lh_model_layout(m, nmod, kinds, lerr, sizeof(lerr)))) /* clears the spec */
-    return jp_fail_key(c, "modules", 0, "%s", lerr);
+  st = lh_model_new(nmod, kinds, out, lerr, sizeof(lerr)); /* a clear spec */
+  free(kinds);
+  if (st)
+    return st == LH_ERR_NOMEM ? jp_plain_fail(c, st, 0, "%s", lerr)
+                              : jp_fail_key(c, "modules", 0, "%s", lerr);
+  lhModel* m = *out; /* (the caller frees it on failure) */
 
   const cJSON* nm = jp_member(root, "name");
   if (nm) {
@@ -485,12 +505,12 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel* m) {
   return LH_OK;
 }
 
-int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* filename, char* err,
+int lh_model_load_json(const char* text, size_t len, const char* filename, lhModel** out, char* err,
                        size_t errlen) {
+  if (out) *out = NULL;
   { /* strict JSON first (lh_json_check): cJSON alone accepts 022, 5., raw control bytes */
     char jerr[LH_ERRLEN];
     if (text && len <= IO_MAXBYTES && lh_json_check(text, len, jerr, sizeof(jerr)) != LH_OK) {
-      if (m) m->finalized = 0;
       if (err && errlen) snprintf(err, errlen, "%s:%s", filename ? filename : "<model>", jerr);
       return LH_ERR_PARSE;
     }
@@ -501,8 +521,7 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
   c.errlen = errlen;
   if (err && errlen) err[0] = 0;
   jp_set_file(&c, filename);
-  if (!m || (!text && len)) return jp_plain_fail(&c, LH_ERR_ARG, 0, "no model or no text");
-  m->finalized = 0; /* a failed load never leaves a usable-looking model */
+  if (!out || (!text && len)) return jp_plain_fail(&c, LH_ERR_ARG, 0, "no model or no text");
   if (len > IO_MAXBYTES)
     return jp_plain_fail(&c, LH_ERR_PARSE, 0,
                          "%zu bytes is larger than the limit of %zu bytes (16 MiB)", len,
@@ -546,10 +565,15 @@ int lh_model_load_json(lhModel* m, const char* text, size_t len, const char* fil
     return jp_plain_fail(&c, LH_ERR_PARSE, jp_line_of(text, len, rest),
                          "text after the end of the top-level value");
   }
-  int st = parse_root(&c, root, m);
+  lhModel* m = NULL;
+  int st = parse_root(&c, root, &m);
   cJSON_Delete(root);
-  if (st) m->finalized = 0;
-  return st;
+  if (st) { /* a failed load leaves no model */
+    lh_model_free(m);
+    return st;
+  }
+  *out = m;
+  return LH_OK;
 }
 
 static const char* file_kind(mode_t mode) {
@@ -565,14 +589,14 @@ static const char* file_kind(mode_t mode) {
  * device or socket is refused before any read (the open never blocks: O_NONBLOCK, then fstat), a
  * larger file before reading it (and a file that grows past the limit while read, after
  * IO_MAXBYTES + 1 bytes). */
-int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
+int lh_model_load_file(const char* path, lhModel** out, char* err, size_t errlen) {
+  if (out) *out = NULL;
   Ctx c;
   memset(&c, 0, sizeof(c));
   c.err = err;
   c.errlen = errlen;
   jp_set_file(&c, path);
-  if (!m || !path) return jp_plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
-  m->finalized = 0;
+  if (!out || !path) return jp_plain_fail(&c, LH_ERR_ARG, 0, "no model or no path");
   struct stat sb;
   if (stat(path, &sb) != 0)
     return jp_plain_fail(&c, LH_ERR_IO, 0, "cannot open: %s", strerror(errno));
@@ -618,7 +642,7 @@ int lh_model_load_file(lhModel* m, const char* path, char* err, size_t errlen) {
     }
   }
   close(fd);
-  if (st == LH_OK) st = lh_model_load_json(m, buf, n, path, err, errlen);
+  if (st == LH_OK) st = lh_model_load_json(buf, n, path, out, err, errlen);
   free(buf);
   return st;
 }

@@ -51,9 +51,9 @@ static cJSON* one_run(const lhRecordingInfo* in, int exact) {
     cJSON* yk = cJSON_CreateArray();
     cJSON* zk = z ? cJSON_CreateArray() : NULL;
     for (int p = 0; p < rec->np; p++) {
-      cJSON_AddItemToArray(xk, num(exact, "%.6g", rec->x[k * LH_MIDLINE_MAX + p]));
-      cJSON_AddItemToArray(yk, num(exact, "%.6g", rec->y[k * LH_MIDLINE_MAX + p]));
-      if (zk) cJSON_AddItemToArray(zk, num(exact, "%.6g", rec->z[k * LH_MIDLINE_MAX + p]));
+      cJSON_AddItemToArray(xk, num(exact, "%.6g", rec->x[k * rec->stride + p]));
+      cJSON_AddItemToArray(yk, num(exact, "%.6g", rec->y[k * rec->stride + p]));
+      if (zk) cJSON_AddItemToArray(zk, num(exact, "%.6g", rec->z[k * rec->stride + p]));
     }
     cJSON_AddItemToArray(x, xk);
     cJSON_AddItemToArray(y, yk);
@@ -112,8 +112,9 @@ static char* script_safe_text(const cJSON* root, size_t* len) {
 char* lh_recording_json(const lhRecordingInfo* runs, int n, int exact, size_t* len) {
   if (!runs || n < 1) return NULL;
   for (int k = 0; k < n; k++)
-    if (!runs[k].rec ||
-        (runs[k].rec->n > 0 && (!runs[k].rec->t || !runs[k].rec->x || !runs[k].rec->y)))
+    if (!runs[k].rec || runs[k].rec->np < 0 ||
+        (runs[k].rec->n > 0 && (!runs[k].rec->t || !runs[k].rec->x || !runs[k].rec->y ||
+                                runs[k].rec->stride < runs[k].rec->np)))
       return NULL;
   cJSON* root;
   if (n == 1) {

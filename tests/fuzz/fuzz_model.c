@@ -7,6 +7,7 @@
  * fuzz_main.c as a corpus replay test. */
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
+#include "../model_util.h"
 
 #include <stdint.h>
 #include <stdio.h>
@@ -21,42 +22,44 @@ static void die(const char* what, const char* detail) {
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static lhModel m, back;
-  static lhData d;
+  static lhModel *m, *back;
   char err[LH_ERRLEN];
   memset(err, 0x55, sizeof(err)); /* not NUL-terminated unless the loader writes a message */
   err[sizeof(err) - 1] = 0;
-  int st = lh_model_load_json(&m, (const char*)data, size, "fuzz.json", err, sizeof(err));
+  int st = tm_load_json(&m, (const char*)data, size, "fuzz.json", err, sizeof(err));
   if (st != LH_OK) {
     if (st != LH_ERR_PARSE && st != LH_ERR_MODEL) die("unexpected status", lh_status_str(st));
     if (strncmp(err, "fuzz.json", 9)) die("message does not name the file", err);
-    if (m.finalized) die("failed load left a finalized model", err);
+    if (m) die("a failed load left a model", err);
     return 0;
   }
-  if (!m.finalized) die("loaded model is not finalized", NULL);
-  char* s = lh_model_to_json(&m);
+  if (!m->finalized) die("loaded model is not finalized", NULL);
+  char* s = lh_model_to_json(m);
   if (!s) die("lh_model_to_json failed", NULL);
-  st = lh_model_load_json(&back, s, strlen(s), "round-trip.json", err, sizeof(err));
+  st = tm_load_json(&back, s, strlen(s), "round-trip.json", err, sizeof(err));
   if (st != LH_OK) die("the writer's output does not load", err);
-  if (memcmp(&m, &back, sizeof(m))) die("round trip is not bitwise identical", s);
+  if (!lh_model_equal(m, back)) die("round trip is not bitwise identical", s);
   /* an edit that sets nothing, or a value to itself, compiles the spec again to the same model
    * (the default rules of lh_model_set_values are the loader's; docs/api.md) */
   const char* key = "segment.length[0]";
   double v;
-  if (lh_model_get_value(&m, key, &v, err, sizeof(err)) != LH_OK) die("get_value", err);
-  if (lh_model_set_values(&m, 0, NULL, NULL, &back, err, sizeof(err)) != LH_OK ||
-      memcmp(&m, &back, sizeof(m)))
+  if (lh_model_get_value(m, key, &v, err, sizeof(err)) != LH_OK) die("get_value", err);
+  if (lh_model_set_values(m, 0, NULL, NULL, back, err, sizeof(err)) != LH_OK ||
+      !lh_model_equal(m, back))
     die("an empty lh_model_set_values changed the model", s);
-  if (lh_model_set_values(&m, 1, &key, &v, &back, err, sizeof(err)) != LH_OK ||
-      memcmp(&m, &back, sizeof(m)))
+  if (lh_model_set_values(m, 1, &key, &v, back, err, sizeof(err)) != LH_OK ||
+      !lh_model_equal(m, back))
     die("lh_model_set_values of a value to itself changed the model", s);
   free(s);
   /* a few steps: divergence or a singular inertia are statuses, not crashes */
-  if (lh_data_reset(&m, &d, &m.gait) == LH_OK) {
+  lhData* d = lh_data_new(m); /* (sized to the model: any length) */
+  if (!d) die("lh_data_new failed", NULL);
+  if (lh_data_reset(m, d, &m->gait) == LH_OK) {
     for (int i = 0; i < 4; i++)
-      if (lh_step(&m, &d, 5e-4) != LH_OK) break;
+      if (lh_step(m, d, 5e-4) != LH_OK) break;
     lhObs o;
-    (void)lh_observe(&m, &d, &o);
+    (void)lh_observe(m, d, &o);
   }
+  lh_data_free(d);
   return 0;
 }
