@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.18)
-project(lighthill VERSION 1.0.0 LANGUAGES C
+project(lighthill VERSION 2.0.0 LANGUAGES C
   DESCRIPTION "Swimming-robot simulator after Porez, Boyer & Ijspeert (Lighthill's elongated-body theory)")
 
 set(CMAKE_C_STANDARD 11)

@@ -13,11 +13,11 @@ bld=$2
 want="AmphiBot III swims at 0.6678 m/s"
 
 cmake --install "$bld" --prefix "$T/p" >"$T/install.log" 2>&1 && ok || { bad "cmake --install: $(tail -5 "$T/install.log")"; }
-lib=$(ls "$T"/p/lib*/liblighthill.so.1 2>/dev/null | head -1)
-[ -n "$lib" ] && ok || bad "no liblighthill.so.1 installed"
+lib=$(ls "$T"/p/lib*/liblighthill.so.2 2>/dev/null | head -1)
+[ -n "$lib" ] && ok || bad "no liblighthill.so.2 installed"
 libdir=$(dirname "$lib")
 [ -f "$libdir/liblighthill.a" ] && ok || bad "the static library liblighthill.a is not installed"
-for f in include/lighthill/lighthill.h include/lighthill/version.h include/lighthill/io.h \
+for f in include/lighthill/lighthill.h include/lighthill/types.h include/lighthill/version.h include/lighthill/io.h \
   include/lighthill/experiments.h bin/lighthill share/lighthill/models/amphibot3.json; do
   [ -e "$T/p/$f" ] && ok || bad "not installed: $f"
 done
@@ -28,7 +28,7 @@ grep -q "^MIT License" "$T"/p/share/doc/lighthill/LICENSE 2>/dev/null && ok || b
 extra=$(nm -D --defined-only "$lib" | awk '{print $3}' | grep -v '^lh_' | grep -v '^_' )
 [ -z "$extra" ] && ok || bad "exported symbols without the lh_ prefix: $extra"
 nm -D --defined-only "$lib" | grep -q ' lhu_\| lh_recursion$\| lh_kinematics$' && bad "internal symbols exported" || ok
-readelf -d "$lib" | grep -q 'SONAME.*liblighthill.so.1' && ok || bad "SONAME is not liblighthill.so.1"
+readelf -d "$lib" | grep -q 'SONAME.*liblighthill.so.2' && ok || bad "SONAME is not liblighthill.so.2"
 
 # pkg-config
 pcdir=$(dirname "$(ls "$T"/p/lib*/pkgconfig/lighthill.pc)")
@@ -75,9 +75,9 @@ echo "$out" | grep -q "$want" && ok || bad "installed example prints '$out'"
 
 # liblighthill_mpi (only in a build with MPI): lh_* symbols only, pkg-config lighthill-mpi and
 # the CMake component mpi build examples/c/sweep_mpi.c, which runs on 2 ranks
-mlib=$(ls "$T"/p/lib*/liblighthill_mpi.so.1 2>"$T/ls.err" | head -1)
+mlib=$(ls "$T"/p/lib*/liblighthill_mpi.so.2 2>"$T/ls.err" | head -1)
 if [ -e "$bld/lighthill-mpi.pc" ]; then # (configured only in a build with MPI)
-  [ -n "$mlib" ] && ok || bad "no liblighthill_mpi.so.1 installed"
+  [ -n "$mlib" ] && ok || bad "no liblighthill_mpi.so.2 installed"
   [ -e "$T/p/include/lighthill/mpi.h" ] && ok || bad "not installed: include/lighthill/mpi.h"
   extra=$(nm -D --defined-only "$mlib" | awk '{print $3}' | grep -v '^lh_' | grep -v '^_')
   [ -z "$extra" ] && ok || bad "liblighthill_mpi exports symbols without the lh_ prefix: $extra"
@@ -108,7 +108,7 @@ fi
 
 # the installed CLI finds its library (RUNPATH $ORIGIN/../lib), and runs the main job
 readelf -d "$T/p/bin/lighthill" | grep -q 'R.*PATH.*\$ORIGIN/\.\./lib' && ok || bad "the installed CLI's RUNPATH is not \$ORIGIN/../lib: $(readelf -d "$T/p/bin/lighthill" | grep PATH)"
-env -u LD_LIBRARY_PATH "$T/p/bin/lighthill" --version | grep -q "lighthill 1\." && ok || bad "installed CLI --version"
+env -u LD_LIBRARY_PATH "$T/p/bin/lighthill" --version | grep -q "lighthill 2\." && ok || bad "installed CLI --version"
 "$T/p/bin/lighthill" swim --duration 2 --quiet >/dev/null && ok || bad "installed CLI swim"
 
 # the installed CLI writes a page, and renders a GIF with the installed renderer (where the system
@@ -145,8 +145,8 @@ for c in python3 /usr/bin/python3; do
 done
 if [ -d "$py/lighthill" ] && [ -n "$interp" ]; then
   (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$py" "$interp" -c "import lighthill; print(lighthill.__version__); print(lighthill.LIBRARY)") >"$T/py.log" 2>&1 && ok || bad "installed python package: $(cat "$T/py.log")"
-  grep -q "^1\." "$T/py.log" && ok || bad "installed python package reports version $(cat "$T/py.log")"
-  grep -q "^$T/p/.*liblighthill\.so\.1$" "$T/py.log" && ok || bad "installed python package loaded $(tail -1 "$T/py.log")"
+  grep -q "^2\." "$T/py.log" && ok || bad "installed python package reports version $(cat "$T/py.log")"
+  grep -q "^$T/p/.*liblighthill\.so\.2$" "$T/py.log" && ok || bad "installed python package loaded $(tail -1 "$T/py.log")"
 elif [ -d "$src/python/lighthill" ]; then
   echo "test_install: no python3 with numpy: the installed Python package is not checked"
 fi
@@ -185,10 +185,10 @@ if [ -f "$src/python/pyproject.toml" ] && [ -n "$pip_py" ]; then
   grep -q "^version = \"$cmake_ver\"" "$src/python/pyproject.toml" && ok || bad "python/pyproject.toml's version is not the library's $cmake_ver"
   # 1. into a directory (--target: pip does not see the interpreter's numpy there, hence
   #    --no-deps), the library copied into the package first: found beside the package's modules
-  cp -R "$src/python" "$T/pysrc" && rm -rf "$T/pysrc/build" "$T/pysrc"/*.egg-info && cp "$lib" "$T/pysrc/lighthill/liblighthill.so.1" && ok || bad "copy python/"
+  cp -R "$src/python" "$T/pysrc" && rm -rf "$T/pysrc/build" "$T/pysrc"/*.egg-info && cp "$lib" "$T/pysrc/lighthill/liblighthill.so.2" && ok || bad "copy python/"
   (cd "$T" && "$pip_py" -m pip install --no-build-isolation --no-index --no-deps --target "$T/pt" "$T/pysrc") >"$T/pip.log" 2>&1 && ok || bad "pip install --target: $(tail -5 "$T/pip.log")"
   (cd "$T" && env -u LIGHTHILL_LIBRARY PYTHONPATH="$T/pt" "$pip_py" -c "import lighthill; print(lighthill.__version__); print(lighthill.LIBRARY)") >"$T/py.log" 2>&1 && ok || bad "pip --target package: $(cat "$T/py.log")"
-  [ "$(cat "$T/py.log")" = "$(printf '%s\n%s' "$cmake_ver" "$T/pt/lighthill/liblighthill.so.1")" ] && ok || bad "pip --target package: $(cat "$T/py.log")"
+  [ "$(cat "$T/py.log")" = "$(printf '%s\n%s' "$cmake_ver" "$T/pt/lighthill/liblighthill.so.2")" ] && ok || bad "pip --target package: $(cat "$T/py.log")"
   # 2. into a venv that sees the system's packages (numpy), the library named by LIGHTHILL_LIBRARY
   if "$pip_py" -m venv --system-site-packages "$T/venv" >"$T/venv.log" 2>&1; then
     rm -rf "$T/pysrc" && cp -R "$src/python" "$T/pysrc" && rm -rf "$T/pysrc/build" "$T/pysrc"/*.egg-info "$T/pysrc/lighthill"/liblighthill.so*

@@ -395,12 +395,12 @@ static void test_shipped(void) {
   CHECK_TRUE(bad == 0, "%d of the sweep presets' gaits refused: %s", bad, err);
 }
 
-/* lh_status_str names every status that include/lighthill/lighthill.h declares (the header
+/* lh_status_str names every status that include/lighthill/types.h declares (the header
  * parsed here, so that a new LH_ERR_* without a name fails this test): each a distinct string,
  * none the fallback of an unknown code (docs/api.md, Errors). */
 static void test_status_str(void) {
   char path[4096];
-  snprintf(path, sizeof(path), "%s/include/lighthill/lighthill.h", src);
+  snprintf(path, sizeof(path), "%s/include/lighthill/types.h", src);
   FILE* fp = fopen(path, "r");
   CHECK_TRUE(fp != NULL, "cannot open %s", path);
   if (!fp) return;
@@ -426,7 +426,7 @@ static void test_status_str(void) {
     codes[ncode] = (int)v;
     names[ncode++] = p;
   }
-  CHECK_TRUE(ncode >= 10, "found %d statuses in %s (LH_OK and 9 LH_ERR_*, or more)", ncode, path);
+  CHECK_TRUE(ncode >= 9, "found %d statuses in %s (LH_OK and 8 LH_ERR_*, or more)", ncode, path);
   for (int i = 0; i < ncode; i++) {
     const char* si = lh_status_str(codes[i]);
     CHECK_TRUE(si && *si && strcmp(si, unknown) != 0, "%.20s (%d): no name of its own (\"%s\")",

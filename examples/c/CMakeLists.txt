@@ -4,7 +4,7 @@
 # (sweep_mpi too when lighthill was built with MPI and MPI is found: the component mpi)
 cmake_minimum_required(VERSION 3.18)
 project(lighthill_example C)
-find_package(lighthill 1 REQUIRED OPTIONAL_COMPONENTS mpi)
+find_package(lighthill 2 REQUIRED OPTIONAL_COMPONENTS mpi)
 # the build tree's programs find liblighthill through the RUNPATH CMake writes; installed ones
 # (cmake --install) keep it with this, where lighthill is not in the system's library path
 # (docs/api.md, Build, install, link)

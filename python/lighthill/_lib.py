@@ -198,7 +198,7 @@ def _candidates():
     yield "the source tree's build", os.path.normpath(
         os.path.join(here, "..", "..", "build", "liblighthill.so"))
     # beside the package's modules: a copy shipped in the package (`pip install ./python`)
-    yield "the package's own copy", os.path.join(here, "liblighthill.so.1")
+    yield "the package's own copy", os.path.join(here, "liblighthill.so.2")
     try:
         from ._install import LIBRARY  # written by `cmake --install`
         yield "the installed library (lighthill/_install.py)", LIBRARY
@@ -351,8 +351,8 @@ VERSION = lh_version().decode()
 
 
 def _check_layout():
-    if not VERSION.startswith("1."):
-        raise ImportError("lighthill: %s is version %s; this package needs the v1 API (1.x)"
+    if not VERSION.startswith("2."):
+        raise ImportError("lighthill: %s is version %s; this package needs the v2 API (2.x)"
                           % (LIBRARY_PATH, VERSION))
     for which, S in _SIZEOF.items():
         want, have = lh_sizeof(which), ctypes.sizeof(S)

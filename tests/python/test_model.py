@@ -11,7 +11,7 @@ import lighthill as lh
 
 
 def test_version_and_library():
-    assert lh.__version__.startswith("1.")
+    assert lh.__version__.startswith("2.")
     assert os.path.exists(lh.LIBRARY)
     assert issubclass(lh.ModelError, lh.LighthillError) and issubclass(lh.ModelError, ValueError)
     assert issubclass(lh.GaitError, ValueError) and issubclass(lh.LighthillError, RuntimeError)
