@@ -104,6 +104,13 @@ int cli_seen(const cliSeen* seen, const char* opt);
 /* The number of ranks a launcher (mpirun, mpiexec, srun) says this process belongs to, from
  * its environment; 0 when it was not started by one. */
 long cli_mpi_launched(void);
+#ifdef LH_HAVE_MPI
+/* Join the MPI world a launcher started this process in: MPI_Init_thread (MPI_THREAD_FUNNELED:
+ * only the calling thread makes MPI calls) unless main did it already, then *size and *rank of
+ * MPI_COMM_WORLD. Returns 1 when it initialised MPI (the caller ends with MPI_Finalize), 0 when
+ * MPI was initialised before. */
+int cli_mpi_join(int* argc, char*** argv, int* size, int* rank);
+#endif
 
 /* 1 when stderr is a terminal (show progress). */
 int cli_progress_enabled(void);

@@ -594,12 +594,8 @@ int cmd_optimize(int argc, char** argv) {
   const long launched = cli_mpi_launched();
 #ifdef LH_HAVE_MPI
   if (launched) {
-    int provided, rank = 0;
-    int inited; /* (by main, when started as one of several ranks) */
-    MPI_Initialized(&inited);
-    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    int rank = 0;
+    const int own = cli_mpi_join(&argc, &argv, &mp.size, &rank);
     int rc;
     if (mp.size > 1 && rank > 0) { /* a worker: the problem comes from rank 0 */
       char err[LH_ERRLEN];
@@ -611,7 +607,7 @@ int cmd_optimize(int argc, char** argv) {
       rc = optimize_main(argc, argv, &mp);
       if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
     }
-    if (!inited) MPI_Finalize();
+    if (own) MPI_Finalize();
     return rc;
   }
 #else

@@ -378,17 +378,23 @@ long cli_mpi_launched(void) {
   return getenv("PMIX_RANK") || getenv("PMI_RANK") ? 1 : 0;
 }
 
+#ifdef LH_HAVE_MPI
+int cli_mpi_join(int* argc, char*** argv, int* size, int* rank) {
+  int inited, provided; /* (inited by main, when started as one of several ranks) */
+  MPI_Initialized(&inited);
+  if (!inited) MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Comm_size(MPI_COMM_WORLD, size);
+  MPI_Comm_rank(MPI_COMM_WORLD, rank);
+  return !inited;
+}
+#endif
+
 int cmd_sweep(int argc, char** argv) {
   sweepMpi mp = {1, 0, 0};
   const long launched = cli_mpi_launched();
 #ifdef LH_HAVE_MPI
   if (launched) {
-    int provided;
-    int inited; /* (by main, when started as one of several ranks) */
-    MPI_Initialized(&inited);
-    if (!inited) MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-    MPI_Comm_size(MPI_COMM_WORLD, &mp.size);
-    MPI_Comm_rank(MPI_COMM_WORLD, &mp.rank);
+    const int own = cli_mpi_join(&argc, &argv, &mp.size, &mp.rank);
     int rc;
     if (mp.size > 1 && mp.rank > 0) { /* a worker: everything comes from rank 0 */
       char err[LH_ERRLEN];
@@ -400,7 +406,7 @@ int cmd_sweep(int argc, char** argv) {
       rc = sweep_main(argc, argv, &mp);
       if (mp.size > 1 && !mp.served) lh_sweep_mpi_cancel(MPI_COMM_WORLD);
     }
-    if (!inited) MPI_Finalize();
+    if (own) MPI_Finalize();
     return rc;
   }
 #else
