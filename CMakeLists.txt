@@ -112,7 +112,7 @@ set(LH_SOURCES src/api.c
   src/run/data.c src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c
   src/run/run.c
   src/experiments/experiments.c src/experiments/optimize.c src/experiments/fit.c
-  src/parallel/batch.c)
+  src/parallel/batch.c src/parallel/batch_step.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
 set_source_files_properties(src/parallel/batch.c PROPERTIES COMPILE_OPTIONS "-O3")

@@ -53,6 +53,13 @@ void lh_data_clear(lhData* d);
  * its workers): LH_OK, or LH_ERR_NOMEM (B keeps its old arrays). */
 struct lhBatch;
 int lh_batch_reserve(struct lhBatch* B, const lhModel* m);
+/* nsteps RK4 steps of dt of the robots d[0..nl), 1 <= nl <= LH_BATCH_WIDTH, in lockstep on the
+ * lanes (src/parallel/batch.c): each robot's state, time, gait (all law or all CPG) and outputs
+ * as lh_step leaves them, bitwise, for robots in LH_CTRL_GAIT of a model lh_batch_supported runs.
+ * A robot stops at its first failure, status[i] its lhStatus and d[i]->msg lh_step's message;
+ * the others go on. LH_ERR_NOMEM when the lanes cannot be sized to m (nothing stepped). */
+int lh_batch_step_lanes(const lhModel* m, struct lhBatch* B, lhData* const* d, int nl, double dt,
+                        long nsteps, int* status);
 
 /* State offsets. */
 #define LH_Q_R 6

@@ -169,6 +169,11 @@ endif()
 add_executable(test_batch test_batch.c)
 target_link_libraries(test_batch PRIVATE lighthill_static m)
 add_test(NAME batch COMMAND test_batch ${CMAKE_SOURCE_DIR})
+# robots stepped in lockstep (lhBatchSim): every robot bitwise lh_step alone, every control mode,
+# threads, lanes on and off, divergence frozen per robot, resets, refusals
+add_executable(test_batch_step test_batch_step.c)
+target_link_libraries(test_batch_step PRIVATE lighthill_static m)
+add_test(NAME batch_step COMMAND test_batch_step ${CMAKE_SOURCE_DIR})
 add_test(NAME no_fma COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_no_fma.sh $<TARGET_FILE:lighthill>)
 
 # ---- the sweep over MPI ranks (liblighthill_mpi): the same bytes on 1, 2, 3 ranks, kills, resume --

@@ -125,6 +125,67 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int n, const
                  lhExpResult* res);
 const lhData* lh_batch_lane(const lhBatch* B, int i);
 
+/* ---- robots stepped from a controller: n robots of one model in lockstep (docs/api.md) ------- */
+
+/* n robots of one model, each with its own state, clock, gait, control mode and inputs, stepped
+ * together by lh_batchsim_step: on the lanes of lh_run_batch (LH_BATCH_WIDTH robots a time, law
+ * and CPG robots apart) where the model and the robot's mode allow it (lh_batch_supported, mode
+ * LH_CTRL_GAIT), else by lh_step one robot after the other; on threads (OpenMP). Every robot's
+ * state is bitwise what lh_step gives it alone, whatever the threads, the lanes and the other
+ * robots. The caller reads and writes the arrays of lhBatchSimArrays between calls. */
+typedef struct lhBatchSim lhBatchSim; /* opaque */
+
+/* The batch's arrays, row i robot i (row-major, contiguous), owned by the batch: valid until
+ * lh_batchsim_free. Inputs are read when a step or an observation starts. */
+typedef struct lhBatchSimArrays {
+  int n, nq, nmotor, njnt; /* robots, state entries (lh_state_size), motors, joints */
+  double* q;               /* [n][nq] the states (lhData.q's layout) */
+  double* time;            /* [n] the clocks, s */
+  double* ctrl;            /* [n][nmotor] set points of motors 1..M, rad (LH_CTRL_SETPOINT) */
+  double* tau;             /* [n][nmotor] torques of motors 1..M, N m (LH_CTRL_TORQUE) */
+  int* mode;               /* [n] lhCtrlMode of each robot */
+  lhGait* gait;            /* [n] each robot's gait (LH_CTRL_GAIT, LH_CTRL_IDEAL) */
+  const int* status;       /* [n] LH_OK, or the lhStatus that froze the robot (read-only) */
+} lhBatchSimArrays;
+
+/* n >= 1 robots of a copy of m (finalized), all at rest with gait g (NULL: the model's), mode
+ * LH_CTRL_GAIT, inputs 0; threads workers (0: OpenMP's default; 1 without OpenMP). *out gets it
+ * (NULL on failure: LH_ERR_ARG, LH_ERR_MODEL for a gait the model refuses, LH_ERR_NOMEM; err
+ * says which). */
+int lh_batchsim_new(const lhModel* m, int n, const lhGait* g, int threads, lhBatchSim** out,
+                    char* err, size_t errlen);
+void lh_batchsim_free(lhBatchSim* B); /* NULL is fine */
+lhBatchSimArrays lh_batchsim_arrays(lhBatchSim* B);
+/* The model the batch runs (its copy). */
+const lhModel* lh_batchsim_model(const lhBatchSim* B);
+/* Workers (0: OpenMP's default) and whether the lanes are used (1, the default) or every robot
+ * goes through lh_step (0: the same bits, slower; for tests). Allocates the workers' lanes (not in
+ * a step). LH_ERR_ARG, LH_ERR_NOMEM (B unchanged). */
+int lh_batchsim_configure(lhBatchSim* B, int threads, int lanes, char* err, size_t errlen);
+/* nsteps >= 0 RK4 steps of dt seconds of every robot whose status is LH_OK, in lockstep. First
+ * every such robot's mode (lh_ctrl_check) and, when its gait or dt changed since its last check,
+ * its gait with dt (lh_run_check) are checked: a refusal returns LH_ERR_ARG, err naming the robot
+ * and why, and steps none. A robot that fails a step (LH_ERR_DIVERGED: non-finite or blown-up
+ * state; LH_ERR_SINGULAR) keeps its last good state and time, is frozen (status[i], its message
+ * lh_batchsim_message), and the others go on. Returns LH_OK (whatever the robots did), LH_ERR_ARG
+ * (dt not finite > 0, nsteps outside 0..LH_MAX_STEPS, a refusal) or LH_ERR_NOMEM. No
+ * allocation. */
+int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, char* err, size_t errlen);
+/* Robots i with mask[i] != 0 (mask NULL: all) back to rest (lh_data_reset) with gait g (NULL:
+ * each keeps its own), time 0, ctrl and tau rows 0, status LH_OK and no message; modes kept.
+ * LH_ERR_ARG (err names the gait's field; nothing reset) for a gait the model refuses. */
+int lh_batchsim_reset(lhBatchSim* B, const unsigned char* mask, const lhGait* g, char* err,
+                      size_t errlen);
+/* lh_observe of every robot at its state (out: n entries); a robot whose observation fails gets
+ * NaN in every field (saturated -1). */
+int lh_batchsim_observe(lhBatchSim* B, lhObs* out);
+/* Robot i's lhData with the arrays' values for it (state, time, gait, mode, inputs) and the
+ * outputs of its last evaluation; for reading (lh_midline, lh_head_pose, ...): the arrays stay
+ * the batch's inputs. NULL for i out of range. */
+lhData* lh_batchsim_robot(lhBatchSim* B, int i);
+/* The message that froze robot i ("" while its status is LH_OK; NULL for i out of range). */
+const char* lh_batchsim_message(const lhBatchSim* B, int i);
+
 /* The lateral envelope over the cycle [K T, (K+1) T] (Fig. 9). */
 typedef struct lhLateral {
   long cycle;          /* K */

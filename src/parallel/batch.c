@@ -664,3 +664,84 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
 const lhData* lh_batch_lane(const lhBatch* B, int w) {
   return B && w >= 0 && w < W ? B->lane[w] : NULL;
 }
+
+/* ---- a caller's robots in lockstep (lh_batchsim_step, src/parallel/batch_step.c) ----------- */
+
+int lh_batch_step_lanes(const lhModel* m, lhBatch* B, lhData* const* d, int nl, double dt,
+                        long nsteps, int* status) {
+  if (nl < 1 || nl > W || lh_batch_reserve(B, m)) return LH_ERR_NOMEM;
+  const int nq = lh_state_size(m), n = m->njnt, M = m->nmotor;
+  B->nq = nq;
+  B->cpg = d[0]->gait.cpg;
+  B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
+  const int nqs = B->nqs;
+  for (int j = 0; j <= n; j++)
+    for (int k = 0; k < m->ngauss; k++) {
+      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
+      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
+    }
+  double t[W];
+  LANES { /* the lanes past nl run a copy of the first robot and are never read */
+    const lhData* s = d[w < nl ? w : 0];
+    const lhGait* g = &s->gait;
+    B->freq[w] = g->freq, B->amp[w] = g->amp, B->waves[w] = g->waves, B->turn[w] = g->turn;
+    B->ramp[w] = g->ramp, B->cpg_w[w] = g->cpg_w, B->cpg_a[w] = g->cpg_a;
+    double(*cs)[2] = B->lane[w]->law_cs; /* (the lane's own scratch) */
+    lh_law_phases(M, g->waves, cs);
+    for (int i = 1; i <= M; i++) B->law_cs[i][0][w] = cs[i][0], B->law_cs[i][1][w] = cs[i][1];
+    for (int i = 0; i < nq; i++) B->q[i][w] = s->q[i];
+    t[w] = s->time;
+    B->status[w] = LH_OK;
+    B->live[w] = w < nl;
+    B->singular[w] = 0;
+  }
+  if (!B->cpg) /* the law's CPG derivatives are 0 (control() leaves them alone) */
+    for (int s = 0; s < 4; s++)
+      for (int k = 0; k < 6 * M; k++) LANES B->k[s][lh_q_cpg(m) + k][w] = 0;
+  const lhBatchKernels* K = batch_kernels();
+  int nlive = nl;
+  for (long i = 0; nlive > 0 && i < nsteps; i++) {
+    LANES B->singular[w] = 0;
+    K->evaluate(m, B, t); /* lh_step's first stage, at (t, q) */
+    LANES if (B->singular[w] && B->live[w]) {
+      snprintf(d[w]->msg, sizeof(d[w]->msg),
+               "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
+               t[w], 1, dt);
+      retire(B, w, LH_ERR_SINGULAR);
+    }
+    K->step(m, B, t, dt);
+    int inside[W];
+    K->bounds_check(m, B, inside);
+    nlive = 0;
+    LANES {
+      if (!B->live[w]) continue;
+      if (B->status[w]) { /* singular in a stage (step() wrote the lane's message) */
+        memcpy(d[w]->msg, B->lane[w]->msg, sizeof(d[w]->msg));
+        retire(B, w, B->status[w]);
+        continue;
+      }
+      if (!inside[w]) { /* lh_state_check names what blew up (and confirms it) */
+        double* qn = B->lane[w]->work->rk_tmp; /* the lane's scratch */
+        for (int k = 0; k < nqs; k++) qn[k] = B->qs[k][w];
+        if (lh_state_check(m, &d[w]->gait, qn, nqs, t[w] + dt, dt, d[w]->msg, sizeof(d[w]->msg))) {
+          retire(B, w, LH_ERR_DIVERGED);
+          continue;
+        }
+      }
+      nlive++;
+    }
+    for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    LANES if (B->live[w]) t[w] = t[w] + dt; /* (lh_step_k0's clock) */
+  }
+  /* the state, and the last stage's outputs as lh_step leaves them */
+  for (int w = 0; w < nl; w++) {
+    lhData* s = d[w];
+    s->time = t[w];
+    for (int i = 0; i < nq; i++) s->q[i] = B->q[i][w];
+    for (int j = 1; j <= n; j++) s->tau[j] = B->tau[j][w];
+    for (int i = 1; i <= M; i++) s->rd[i] = B->rd[i][w];
+    s->saturated = B->nsat[w];
+    status[w] = B->status[w];
+  }
+  return LH_OK;
+}
