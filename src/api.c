@@ -99,6 +99,7 @@ size_t lh_sizeof(int which) {
   static const size_t files[] = {sizeof(lhSweepSpec), sizeof(lhSweepStoreInfo),
                                  sizeof(lhRecordingInfo)};
   if (which >= 23 && which < 26) return files[which - 23];
+  if (which == 26) return sizeof(lhBatchSimArrays); /* (experiments.h) */
   return which >= 0 && which < (int)(sizeof(size) / sizeof(size[0])) ? size[which] : 0;
 }
 

@@ -101,7 +101,8 @@ lhDataOffsets lh_data_offsets(void);
  * 9 lhStateLayout, 10 lhLateral, 11 lhModelFault, 12 lhDataOffsets, 13 lhAdaptive, 14 lhRecording,
  * 15 lhOptVar, 16 lhOptProblem, 17 lhOptEval, 18 lhOptResult (optimize.h), 19 lhFitParam,
  * 20 lhFitRow, 21 lhFitProblem, 22 lhFitResult (fit.h), 23 lhSweepSpec, 24 lhSweepStoreInfo
- * (sweep_store.h), 25 lhRecordingInfo (io.h); 0 for an unknown one. */
+ * (sweep_store.h), 25 lhRecordingInfo (io.h), 26 lhBatchSimArrays (experiments.h); 0 for an
+ * unknown one. */
 size_t lh_sizeof(int which);
 
 /* ---- simulation ----------------------------------------------------------------------- */

@@ -22,6 +22,7 @@ from ._api import (SWEEP_COLUMNS, SWEEP_COLUMNS_3D, THRUST_COMPONENTS, FitResult
                    SwimResult, accel, accel3d, fit, lateral, optimize, record, swim, sweep,
                    thrust_cycle)
 from ._recording import RecordingResult, load_recording
+from ._batch import Batch
 
 del _numpy
 
@@ -41,7 +42,7 @@ __version__ = _lib.VERSION
 LIBRARY = _lib.LIBRARY_PATH  # the path of the liblighthill that was loaded
 
 __all__ = ["__version__", "LIBRARY", "LighthillError", "ModelError", "GaitError",
-           "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Result",
+           "OptionError", "DivergedError", "Model", "Gait", "Simulation", "Batch", "Result",
            "SweepResult", "SwimResult", "LateralResult", "swim", "accel", "accel3d", "sweep", "lateral", "thrust_cycle",
            "record", "RecordingResult", "load_recording", "optimize", "OptimizeResult", "fit", "FitResult", "THRUST_COMPONENTS",
            "SWEEP_COLUMNS", "SWEEP_COLUMNS_3D", "SwimEnv", "VectorSwimEnv"]

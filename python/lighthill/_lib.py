@@ -347,6 +347,27 @@ lh_fit_check = _proto("lh_fit_check", c_int, P, POINTER(lhFitProblem), c_char_p,
 lh_fit = _proto("lh_fit", c_int, P, POINTER(lhFitProblem), FIT_FN, c_void_p, POINTER(lhFitResult),
                 P, c_char_p, c_size_t)
 
+# robots stepped in lockstep (lhBatchSim, experiments.h)
+class lhBatchSimArrays(Structure):
+    _fields_ = [("n", c_int), ("nq", c_int), ("nmotor", c_int), ("njnt", c_int),
+                ("q", c_void_p), ("time", c_void_p), ("ctrl", c_void_p), ("tau", c_void_p),
+                ("mode", c_void_p), ("gait", c_void_p), ("status", c_void_p)]
+
+
+_SIZEOF[26] = lhBatchSimArrays
+lh_batchsim_new = _proto("lh_batchsim_new", c_int, P, c_int, POINTER(lhGait), c_int, PP,
+                         c_char_p, c_size_t)
+lh_batchsim_free = _proto("lh_batchsim_free", None, P)
+lh_batchsim_arrays = _proto("lh_batchsim_arrays", lhBatchSimArrays, P)
+lh_batchsim_configure = _proto("lh_batchsim_configure", c_int, P, c_int, c_int, c_char_p,
+                               c_size_t)
+lh_batchsim_step = _proto("lh_batchsim_step", c_int, P, c_double, c_long, c_char_p, c_size_t)
+lh_batchsim_reset = _proto("lh_batchsim_reset", c_int, P, c_void_p, POINTER(lhGait), c_char_p,
+                           c_size_t)
+lh_batchsim_observe = _proto("lh_batchsim_observe", c_int, P, c_void_p)
+lh_batchsim_robot = _proto("lh_batchsim_robot", c_void_p, P, c_int)
+lh_batchsim_message = _proto("lh_batchsim_message", c_char_p, P, c_int)
+
 VERSION = lh_version().decode()
 
 
