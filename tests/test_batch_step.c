@@ -84,7 +84,7 @@ static void run(const lhModel* m, int threads, int lanes, int poison, Snap* out,
       for (int k = 0; k < M; k++) a.tau[8 * M + k] = d[8]->ctrl[k + 1] = 1e9;
     }
     const long k = 150 + 37 * c;
-    st = lh_batchsim_step(B, dt, k, err, sizeof(err));
+    st = lh_batchsim_step(B, dt, k, NULL, err, sizeof(err));
     CHECK_TRUE(st == LH_OK, "lh_batchsim_step: %s", err);
     for (int i = 0; i < N; i++) {
       if (ref->st[i]) continue; /* frozen */
@@ -166,21 +166,26 @@ static void test_refusals(const lhModel* m) {
              "a bad gait refused: %s", err);
   CHECK_TRUE(lh_batchsim_new(m, 3, NULL, 1, &B, err, sizeof(err)) == LH_OK, "%s", err);
   lhBatchSimArrays a = lh_batchsim_arrays(B);
-  CHECK_TRUE(lh_batchsim_step(B, NAN, 1, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "dt"),
+  CHECK_TRUE(lh_batchsim_step(B, NAN, 1, NULL, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "dt"),
              "NaN dt refused: %s", err);
-  CHECK_TRUE(lh_batchsim_step(B, 5e-4, -1, err, sizeof(err)) == LH_ERR_ARG, "nsteps < 0");
+  CHECK_TRUE(lh_batchsim_step(B, 5e-4, -1, NULL, err, sizeof(err)) == LH_ERR_ARG, "nsteps < 0");
   a.gait[1].freq = 1000; /* 2 steps a period */
-  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 1, err, sizeof(err)) == LH_ERR_ARG &&
+  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 1, NULL, err, sizeof(err)) == LH_ERR_ARG &&
                  strstr(err, "robot 1: gait freq"),
              "robot 1's gait refused: %s", err);
   CHECK_TRUE(a.time[0] == 0, "nothing stepped on a refusal");
   a.gait[1] = lh_gait_default();
   a.mode[2] = 17;
-  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 1, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "robot 2"),
+  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 1, NULL, err, sizeof(err)) == LH_ERR_ARG &&
+                 strstr(err, "robot 2"),
              "robot 2's mode refused: %s", err);
   a.mode[2] = LH_CTRL_GAIT;
-  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 3, err, sizeof(err)) == LH_OK, "%s", err);
+  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 3, NULL, err, sizeof(err)) == LH_OK, "%s", err);
   CHECK_TRUE(a.time[2] == 3 * 5e-4 || fabs(a.time[2] - 1.5e-3) < 1e-15, "stepped: %g", a.time[2]);
+  const unsigned char active[3] = {1, 0, 1}; /* robot 1 left alone */
+  const double t1 = a.time[1];
+  CHECK_TRUE(lh_batchsim_step(B, 5e-4, 2, active, err, sizeof(err)) == LH_OK, "%s", err);
+  CHECK_TRUE(a.time[1] == t1 && a.time[0] > t1, "only the active robots stepped");
   unsigned char mask[3] = {0, 1, 0};
   CHECK_TRUE(lh_batchsim_reset(B, mask, NULL, err, sizeof(err)) == LH_OK, "%s", err);
   CHECK_TRUE(a.time[1] == 0 && a.time[0] > 0, "reset of robot 1 only");

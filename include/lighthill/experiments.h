@@ -162,7 +162,8 @@ const lhModel* lh_batchsim_model(const lhBatchSim* B);
  * goes through lh_step (0: the same bits, slower; for tests). Allocates the workers' lanes (not in
  * a step). LH_ERR_ARG, LH_ERR_NOMEM (B unchanged). */
 int lh_batchsim_configure(lhBatchSim* B, int threads, int lanes, char* err, size_t errlen);
-/* nsteps >= 0 RK4 steps of dt seconds of every robot whose status is LH_OK, in lockstep. First
+/* nsteps >= 0 RK4 steps of dt seconds of every robot whose status is LH_OK and active[i] != 0
+ * (active NULL: all), in lockstep; the others are left as they are. First
  * every such robot's mode (lh_ctrl_check) and, when its gait or dt changed since its last check,
  * its gait with dt (lh_run_check) are checked: a refusal returns LH_ERR_ARG, err naming the robot
  * and why, and steps none. A robot that fails a step (LH_ERR_DIVERGED: non-finite or blown-up
@@ -170,7 +171,8 @@ int lh_batchsim_configure(lhBatchSim* B, int threads, int lanes, char* err, size
  * lh_batchsim_message), and the others go on. Returns LH_OK (whatever the robots did), LH_ERR_ARG
  * (dt not finite > 0, nsteps outside 0..LH_MAX_STEPS, a refusal) or LH_ERR_NOMEM. No
  * allocation. */
-int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, char* err, size_t errlen);
+int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, const unsigned char* active, char* err,
+                     size_t errlen);
 /* Robots i with mask[i] != 0 (mask NULL: all) back to rest (lh_data_reset) with gait g (NULL:
  * each keeps its own), time 0, ctrl and tau rows 0, status LH_OK and no message; modes kept.
  * LH_ERR_ARG (err names the gait's field; nothing reset) for a gait the model refuses. */

@@ -196,6 +196,20 @@ class _Data:
         return np.ctypeslib.as_array(a)[:count]
 
 
+class _Borrowed(_Data):
+    """An lhData that another object owns (a Batch's robot): kept alive by it, never freed
+    here."""
+
+    __slots__ = ("_owner",)
+
+    def __init__(self, address, owner):
+        self._p = c_void_p(address)
+        self._owner = owner
+
+    def __del__(self):
+        pass
+
+
 def _nan_if_not_finite(v):
     return v if math.isfinite(v) else float("nan")
 
@@ -947,7 +961,19 @@ class Simulation:
 
     def __init__(self, model, gait=None):
         self._model = _model_arg(model)
-        self._d = _Data(self._model)
+        self._bind(_Data(self._model))
+        self.reset(gait)
+
+    @classmethod
+    def _borrow(cls, model, address, owner):
+        """A Simulation on an lhData that owner holds (a Batch's robot), not reset."""
+        s = cls.__new__(cls)
+        s._model = model
+        s._bind(_Borrowed(address, owner))
+        return s
+
+    def _bind(self, d):
+        self._d = d
         self._dp = self._d._p
         self._mp = self._model._p
         off, lay = L.DATA_OFFSETS, self._model._layout
@@ -973,7 +999,6 @@ class Simulation:
         self._mode = d.view(d.addr(off.ctrl_mode), 1, ctypes.c_int32)
         self._checked = None  # (dt, gait bytes) that passed lh_run_check
         self._lock = threading.Lock()  # the library calls on this lhData, one at a time
-        self.reset(gait)
 
     model = property(lambda s: s._model, doc="the Model (fixed for the simulation's life)")
 

@@ -307,12 +307,14 @@ class Batch:
 
     # -- running ----------------------------------------------------------------------------------
 
-    def step(self, dt=5e-4, n=1):
-        """n RK4 steps of dt seconds of every running robot (lh_batchsim_step). A gait the model
+    def step(self, dt=5e-4, n=1, mask=None):
+        """n RK4 steps of dt seconds of every running robot (lh_batchsim_step), or of those of
+        mask (a bool array (n,) or indices; the others are left as they are). A gait the model
         or dt refuses (lh_run_check, checked when a robot's gait or dt changes) raises GaitError
         naming the robot, before any step. A robot that diverges is frozen (status, messages);
         the call does not raise for it."""
         p = self._live()
+        act = None if mask is None else np.ascontiguousarray(self._mask(mask), dtype=np.uint8)
         if type(dt) is not float:
             dt = _finite("dt", dt, GaitError)
         elif not math.isfinite(dt):
@@ -320,9 +322,9 @@ class Batch:
         if type(n) is not int or n < 0 or n > _MAX_STEPS:
             n = _integer("n", n, 0, _MAX_STEPS)
         if self._rec:
-            return self._step_recording(dt, n)
+            return self._step_recording(dt, n, act)
         err = _errbuf()
-        st = L.lh_batchsim_step(p, dt, n, err, len(err))
+        st = L.lh_batchsim_step(p, dt, n, None if act is None else _ptr(act), err, len(err))
         if st:
             _raise(st, _text(err))
 
@@ -416,9 +418,21 @@ class Batch:
                       twist=tw, r=self._r.copy(), rdot=self._rdot.copy(), vel=vel,
                       speed=np.hypot.reduce(vel, axis=1) if vel.shape[1] else vel, yaw=yaw)
 
+    def _observed(self, name):
+        """One field of lh_batchsim_observe's, (n, ...) (a copy): observe() without the rest."""
+        L.lh_batchsim_observe(self._live(), ctypes.addressof(self._obs))
+        return self._obs_view[name].copy()
+
     def _robot(self, i):
         """Robot i's lhData (the arrays' values for it), for the library's readers."""
         return L.lh_batchsim_robot(self._live(), i)
+
+    def _simulation(self, i):
+        """A Simulation on robot i's lhData (the arrays' values for it now; a step updates it),
+        for reading: the batch's arrays stay its inputs (what the Simulation writes is not seen
+        by the batch)."""
+        from ._api import Simulation
+        return Simulation._borrow(self._model, self._robot(self._index(i)), self._own)
 
     def midline(self, i):
         """Robot i's midline (lh_midline): (x, y) earth positions (m) head to tail tip."""
@@ -471,7 +485,7 @@ class Batch:
         rec["thrust"].append(th)
         rec["k"] += 1
 
-    def _step_recording(self, dt, n):
+    def _step_recording(self, dt, n, act):
         err = _errbuf()
         left = n
         for rec in self._rec.values():
@@ -479,16 +493,18 @@ class Batch:
         while left > 0:
             k = left  # steps to the next frame of any recorded running robot
             for i, rec in self._rec.items():
-                if self._status[i] == 0:
+                if self._status[i] == 0 and (act is None or act[i]):
                     t_next = rec["t0"] + rec["k"] * rec["interval"]
                     k = min(k, max(1, int(math.ceil((t_next - self._time[i]) / dt - 1e-9))))
-            st = L.lh_batchsim_step(self._live(), dt, k, err, len(err))
+            st = L.lh_batchsim_step(self._live(), dt, k, None if act is None else _ptr(act),
+                                    err, len(err))
             if st:
                 _raise(st, _text(err))
             left -= k
             for i, rec in self._rec.items():
                 t_next = rec["t0"] + rec["k"] * rec["interval"]
-                if self._status[i] == 0 and self._time[i] >= t_next - 1e-9 * dt:
+                if (self._status[i] == 0 and (act is None or act[i])
+                        and self._time[i] >= t_next - 1e-9 * dt):
                     self._frame(i)
 
     def recording(self, i, stop=False):

@@ -361,7 +361,8 @@ lh_batchsim_free = _proto("lh_batchsim_free", None, P)
 lh_batchsim_arrays = _proto("lh_batchsim_arrays", lhBatchSimArrays, P)
 lh_batchsim_configure = _proto("lh_batchsim_configure", c_int, P, c_int, c_int, c_char_p,
                                c_size_t)
-lh_batchsim_step = _proto("lh_batchsim_step", c_int, P, c_double, c_long, c_char_p, c_size_t)
+lh_batchsim_step = _proto("lh_batchsim_step", c_int, P, c_double, c_long, c_void_p, c_char_p,
+                          c_size_t)
 lh_batchsim_reset = _proto("lh_batchsim_reset", c_int, P, c_void_p, POINTER(lhGait), c_char_p,
                            c_size_t)
 lh_batchsim_observe = _proto("lh_batchsim_observe", c_int, P, c_void_p)

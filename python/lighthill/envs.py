@@ -26,7 +26,8 @@ import os
 
 import numpy as np
 
-from ._api import DivergedError, Gait, LighthillError, Model, Simulation, _run_check
+from ._api import Gait, LighthillError, Model, _run_check
+from ._batch import Batch
 
 try:  # optional: the environments work without it
     import gymnasium as _gym
@@ -164,8 +165,8 @@ def _space(low, high, dtype):
 class _Robots:
     """n robots of one model stepped in lockstep, their state read and their inputs written as
     numpy arrays of shape (n, ...). The only class of lighthill.envs that calls the simulator:
-    n Simulation objects now; a batch of robots stepped in C can take its place behind the same
-    methods (reset, set_gait, set_ctrl, time, set_time, step, state, power, midline3d).
+    a lighthill.Batch (the library's lhBatchSim, one worker thread), each robot bitwise the
+    Simulation that would run it alone.
 
     control: "gait" (the law (21), its fields written each step of the environment), "setpoint"
     or "torque" (ctrl, held over each step)."""
@@ -173,80 +174,70 @@ class _Robots:
     def __init__(self, model, n, control, gait):
         self.model, self.n, self.control = model, n, control
         self._gait = gait  # the base gait (law (21), no ramp): reset puts it in force
-        self.sims = [Simulation(model, gait) for _ in range(n)]
-        for s in self.sims:
-            s.control = control
+        self.batch = Batch(model, n, gait, threads=1, control=control)
         self.is3d = bool(model.is_3d)
-        lay = model.layout
         self.nq, self.njnt, self.nmotor = model.nq, model.njnt, model.nmotor
-        self._npose = 7 if self.is3d else 3
-        self._ntwist = 6 if self.is3d else 3
-        self._pose, self._twist = lay["pose"], lay["twist"]
-        self._r, self._rdot = lay["r"], lay["rdot"]
+        self._sim0 = None
 
     def reset(self, i, pose, r, rdot):
         """Robot i back to rest with the base gait (lh_data_reset), then the given head pose
         and joint angles and rates."""
-        s = self.sims[i]
-        s.reset(self._gait)
-        s.control = self.control
-        s.pose = pose
-        s.r = r
-        s.rdot = rdot
+        b = self.batch
+        b.reset([i], gait=self._gait)
+        b.pose[i] = pose
+        b.r[i] = r
+        b.rdot[i] = rdot
 
-    def set_gait(self, i, freq, amp, waves, turn, pitch_offset=0.0):
-        """Robot i's gait fields (Hz, rad, 1, 1, rad), in force from its next step. The values
-        are within bounds that SwimEnv checked once with lh_gait_check and lh_run_check, so they
-        are written into the lhGait of the state directly."""
-        g = self.sims[i]._gait_c()
-        g.freq, g.amp, g.waves, g.turn = freq, amp, waves, turn
-        if self.is3d:
-            g.pitch_offset = pitch_offset
+    def set_gaits(self, idx, freq, amp, waves, turn, pitch_offset=None):
+        """The gait fields (Hz, rad, 1, 1, rad; arrays over idx) of robots idx, in force from
+        their next step. The values are within bounds that SwimEnv checked once with
+        lh_gait_check and lh_run_check (the batch checks a changed gait again)."""
+        g = self.batch._gaits
+        g["freq"][idx], g["amp"][idx], g["waves"][idx], g["turn"][idx] = freq, amp, waves, turn
+        if self.is3d and pitch_offset is not None:
+            g["pitch_offset"][idx] = pitch_offset
 
-    def set_ctrl(self, i, values):
-        """Robot i's ctrl (set points, rad, or torques, N m), held over each step."""
-        self.sims[i].ctrl[:] = values
+    def set_ctrls(self, idx, values):
+        """The ctrl of robots idx (set points, rad, or torques, N m; (len(idx), nmotor)), held
+        over each step."""
+        (self.batch._tau if self.control == "torque" else self.batch._ctrl)[idx] = values
 
     def time(self):
         """Each robot's time, s (n,)."""
-        return np.array([s.time for s in self.sims])
+        return self.batch._time.copy()
 
-    def set_time(self, i, t):
-        """Robot i's time (the gait law's clock)."""
-        self.sims[i].time = t
+    def set_times(self, idx, t):
+        """The time (the gait law's clock) of robots idx."""
+        self.batch._time[idx] = t
 
     def step(self, dt, k, active):
         """k RK4 steps of dt for each robot of active (indices): returns {i: message} of the robots
         that diverged (their state is the last good one; the others have gone on)."""
-        bad = {}
-        for i in active:
-            try:
-                self.sims[i].step(dt, k)
-            except DivergedError as e:
-                bad[int(i)] = str(e)
-        return bad
+        b = self.batch
+        mask = np.zeros(self.n, dtype=bool)
+        mask[active] = True
+        before = b._status == 0
+        b.step(dt, k, mask=mask)
+        bad = np.flatnonzero(mask & before & (b._status != 0))
+        return {int(i): b.message(int(i)) for i in bad}
 
     def state(self):
         """(pose, twist, r, rdot) copies, shapes (n, 3|7), (n, 3|6), (n, njnt), (n, njnt)."""
-        q = np.stack([s.q for s in self.sims])
-        p, t, r, rd = self._pose, self._twist, self._r, self._rdot
-        return (q[:, p:p + self._npose], q[:, t:t + self._ntwist], q[:, r:r + self.njnt],
-                q[:, rd:rd + self.njnt])
+        b = self.batch
+        return b.pose.copy(), b.twist.copy(), b.r.copy(), b.rdot.copy()
 
     def power(self):
         """Each robot's motor power now (the sum of max(Gamma_j rdot_j, 0), W; lh_observe's
         p_motor_positive); NaN where the library refuses the state."""
-        out = np.empty(self.n)
-        for i, s in enumerate(self.sims):
-            try:
-                out[i] = s.observe()["p_motor_positive"]
-            except LighthillError:
-                out[i] = np.nan
-        return out
+        return self.batch._observed("p_motor_positive")
 
     def midline3d(self, i):
         """Robot i's midline, (x, y, z) m (z = 0 for a planar model)."""
-        return self.sims[i].midline3d()
+        return self.batch.midline3d(i)
+
+    def simulation(self, i):
+        """A Simulation on robot i's data, for reading (Batch._simulation)."""
+        return self.batch._simulation(i)
 
 
 # ---- the core: n robots and one task, vectorised ---------------------------------------------
@@ -755,16 +746,13 @@ class _Core:
             f = phys[:, 0]
             amp = np.radians(phys[:, 1])
             po = np.radians(phys[:, 4]) if self.is3d else np.zeros(self.n)
-            for i in idx:
-                R.set_gait(i, float(f[i]), float(amp[i]), float(phys[i, 2]), float(phys[i, 3]),
-                           float(po[i]))
-                # the law (21) is a function of nu t: the clock is set so that the phase goes on
-                # where it was (a new frequency does not jump the wave)
-                R.set_time(i, float(self.phase[i] / f[i]))
+            R.set_gaits(idx, f[idx], amp[idx], phys[idx, 2], phys[idx, 3], po[idx])
+            # the law (21) is a function of nu t: the clock is set so that the phase goes on
+            # where it was (a new frequency does not jump the wave)
+            R.set_times(idx, self.phase[idx] / f[idx])
             self.freq = sel(f, self.freq)
         else:
-            for i in idx:
-                R.set_ctrl(i, phys[i])
+            R.set_ctrls(idx, phys[idx])
         t0 = R.time()
         bad = R.step(self.dt, self.frame_skip, idx)
         t1 = R.time()
@@ -1120,8 +1108,9 @@ class SwimEnv(_Env):
                             "entry of an action")
     action_bounds = property(lambda s: (s._core.phys_low.copy(), s._core.phys_high.copy()),
                              doc="(low, high): the physical bounds the action space maps onto")
-    simulation = property(lambda s: s._core.robots.sims[0], doc="the lighthill.Simulation the "
-                          "environment steps (read it; writing it changes the episode)")
+    simulation = property(lambda s: s._core.robots.simulation(0), doc="a lighthill.Simulation "
+                          "on the data of the robot the environment steps, for reading (it "
+                          "follows the steps; what it writes the environment does not see)")
 
     def reset(self, *, seed=None, options=None):
         """Start an episode: (obs, info). seed (an integer >= 0) seeds np_random, which draws

@@ -250,13 +250,13 @@ static int on_lanes(const lhBatchSim* B, int i) {
 
 /* The work items of a step: the live lane robots LH_BATCH_WIDTH at a time (law, then CPG), then
  * every other live robot alone. */
-static void plan(lhBatchSim* B) {
+static void plan(lhBatchSim* B, const unsigned char* active) {
   int k = 0;
   B->nitem = 0;
   for (int kind = 0; kind < 3; kind++) {
     int in_item = 0;
     for (int i = 0; i < B->n; i++) {
-      if (B->status[i] != LH_OK) continue;
+      if (B->status[i] != LH_OK || (active && !active[i])) continue;
       const int lane = on_lanes(B, i);
       const int want = kind < 2 ? lane && (B->gait[i].cpg != 0) == (kind == 1) : !lane;
       if (!want) continue;
@@ -275,7 +275,7 @@ static void plan(lhBatchSim* B) {
 static void run_item(lhBatchSim* B, int it, int tid, double dt, long nsteps) {
   const int* idx = B->order + B->item[it];
   const int nl = B->len[it];
-  if (on_lanes(B, idx[0])) {
+  if (nl >= 2 && on_lanes(B, idx[0])) { /* (one robot alone: lh_step is cheaper than 4 lanes) */
     lhData* d[W] = {NULL};
     int st[W] = {0};
     for (int w = 0; w < nl; w++) d[w] = sync_in(B, idx[w]);
@@ -298,7 +298,8 @@ static void run_item(lhBatchSim* B, int it, int tid, double dt, long nsteps) {
   sync_out(B, i);
 }
 
-int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, char* err, size_t errlen) {
+int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, const unsigned char* active, char* err,
+                     size_t errlen) {
   if (!B) return LH_ERR_ARG;
   if (!(dt > 0) || !isfinite(dt) || nsteps < 0 || (double)nsteps > LH_MAX_STEPS) {
     if (err && errlen)
@@ -307,9 +308,10 @@ int lh_batchsim_step(lhBatchSim* B, double dt, long nsteps, char* err, size_t er
     return LH_ERR_ARG;
   }
   for (int i = 0; i < B->n; i++)
-    if (B->status[i] == LH_OK && check_robot(B, i, dt, err, errlen)) return LH_ERR_ARG;
+    if (B->status[i] == LH_OK && (!active || active[i]) && check_robot(B, i, dt, err, errlen))
+      return LH_ERR_ARG;
   if (nsteps == 0) return LH_OK;
-  plan(B);
+  plan(B, active);
   const int nitem = B->nitem;
   const int nth = B->nth < nitem ? B->nth : nitem;
   if (nth <= 1) {
