@@ -536,7 +536,7 @@ class Batch:
             out["z"] = np.array(rec["z"])
         return out
 
-    # -- the end ------------------------------------------------------------------------------------
+    # -- the end ----------------------------------------------------------------------------------
 
     def close(self):
         """Release the batch (its memory goes with the last view of its arrays); any later call

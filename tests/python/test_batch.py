@@ -238,3 +238,18 @@ def test_3d_model_scalar_path(root):
     o = b.observe()
     assert o["pose"].shape == (3, 7) and o["vel"].shape == (3, 3)
     assert np.all(np.isfinite(o["speed"])) and math.isfinite(float(o["kinetic"][0]))
+
+
+def test_step_mask(model):
+    """step(mask=...) steps only those robots; the others keep their bits and clocks."""
+    b = lh.Batch(model, 5, gait=[lh.Gait(freq=0.6 + 0.1 * i) for i in range(5)], threads=2)
+    ref = lh.Batch(model, 5, gait=[lh.Gait(freq=0.6 + 0.1 * i) for i in range(5)], threads=1)
+    q0 = b.q.copy()
+    b.step(DT, 40, mask=[0, 2, 3])
+    ref.step(DT, 40)
+    assert np.array_equal(b.q[[1, 4]], q0[[1, 4]]) and np.all(b.time[[1, 4]] == 0)
+    assert np.array_equal(b.q[[0, 2, 3]], ref.q[[0, 2, 3]])
+    b.step(DT, 40, mask=np.array([False, True, False, False, True]))
+    assert np.array_equal(b.q, ref.q) and np.array_equal(b.time, ref.time)
+    with pytest.raises(ValueError, match="mask"):
+        b.step(DT, 1, mask=[7])
