@@ -112,6 +112,7 @@ set(LH_SOURCES src/api.c
   src/run/data.c src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c
   src/run/run.c
   src/experiments/experiments.c src/experiments/optimize.c src/experiments/fit.c
+  src/experiments/fit_solve.c src/experiments/fit_stats.c
   src/parallel/batch.c)
 add_library(lighthill_objects OBJECT ${LH_SOURCES})
 # the batched kernel: -O3 so that GCC vectorises its lanes (no reassociation: results unchanged)
@@ -140,7 +141,8 @@ if(NLopt_FOUND)
 endif()
 
 if(CMINPACK_INCLUDE_DIR AND CMINPACK_LIBRARY)
-  set_source_files_properties(src/experiments/fit.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_CMINPACK)
+  set_source_files_properties(src/experiments/fit.c src/experiments/fit_solve.c
+    src/experiments/fit_stats.c PROPERTIES COMPILE_DEFINITIONS LH_HAVE_CMINPACK)
   target_include_directories(lighthill_objects PRIVATE ${CMINPACK_INCLUDE_DIR})
 endif()
 
@@ -179,11 +181,13 @@ endif()
 # the MPI sweep: a library of its own over liblighthill's public API, so that only those who want
 # MPI link it
 if(LH_HAVE_MPI)
-  add_library(lighthill_mpi SHARED src/parallel/mpi.c)
+  add_library(lighthill_mpi SHARED src/parallel/mpi.c src/parallel/mpi_sweep.c
+    src/parallel/mpi_search.c)
   add_library(lighthill::lighthill_mpi ALIAS lighthill_mpi)
   set_target_properties(lighthill_mpi PROPERTIES VERSION ${PROJECT_VERSION}
     SOVERSION ${PROJECT_VERSION_MAJOR} C_VISIBILITY_PRESET hidden
     INSTALL_RPATH "$ORIGIN")
+  target_include_directories(lighthill_mpi PRIVATE src)
   target_link_libraries(lighthill_mpi PUBLIC lighthill MPI::MPI_C)
   if(OpenMP_C_FOUND)
     target_link_libraries(lighthill_mpi PRIVATE OpenMP::OpenMP_C)

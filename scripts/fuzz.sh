@@ -39,8 +39,8 @@ for t in $targets; do
   fuzz_sweep_rows) srcs="$root/tests/fuzz/fuzz_sweep_rows.c" ;;
   fuzz_accel) srcs="$root/tests/fuzz/fuzz_accel.c $root/app/accel_input.c" ;;
   esac
-  # the core library's sources (src/parallel/mpi.c is liblighthill_mpi's, built only with MPI)
-  lib=$(ls "$root"/src/*.c "$root"/src/*/*.c | grep -v '/mpi\.c$')
+  # the core library's sources (src/parallel/mpi*.c are liblighthill_mpi's, built only with MPI)
+  lib=$(ls "$root"/src/*.c "$root"/src/*/*.c | grep -v '/parallel/mpi[a-z_]*\.c$')
   # shellcheck disable=SC2086
   $cc $flags -I"$root/include" -I"$out/include" -I"$root/src" -I"$root/app" $lib $srcs \
     -lcjson -lm \
