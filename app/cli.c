@@ -123,17 +123,10 @@ int cli_load_model(const char* cmd, const char* path, lhModel** m) {
 
 /* ---- JSON output ---------------------------------------------------------------------------- */
 
-void cli_fmt_exact(char* b, size_t n, double v) {
-  for (int p = 15; p <= 17; p++) {
-    snprintf(b, n, "%.*g", p, v);
-    if (strtod(b, NULL) == v) return;
-  }
-}
-
 cJSON* cli_jnum(double v) {
   char b[40];
   if (!isfinite(v)) return cJSON_CreateNull();
-  cli_fmt_exact(b, sizeof(b), v); /* the shortest text that reads back as v */
+  lh_format_exact(v, b, sizeof(b)); /* the shortest text that reads back as v */
   return cJSON_CreateRaw(b);
 }
 
@@ -149,58 +142,6 @@ cJSON* cli_jnumf(const char* fmt, double v) {
   if (!isfinite(v)) return cJSON_CreateNull();
   snprintf(b, sizeof(b), fmt, v);
   return cJSON_CreateRaw(b);
-}
-
-static void json_string(FILE* f, const char* s) {
-  cJSON* t = cJSON_CreateString(s ? s : "");
-  char* p = t ? cJSON_PrintUnformatted(t) : NULL;
-  fputs(p ? p : "\"\"", f);
-  free(p);
-  cJSON_Delete(t);
-}
-
-static void json_item(FILE* f, const cJSON* it, int depth, int lines) {
-  if (cJSON_IsRaw(it)) {
-    fputs(it->valuestring, f);
-  } else if (cJSON_IsNumber(it)) {
-    char b[40];
-    cli_fmt_exact(b, sizeof(b), it->valuedouble);
-    if (isfinite(it->valuedouble))
-      fputs(b, f);
-    else
-      fputs("null", f);
-  } else if (cJSON_IsString(it)) {
-    json_string(f, it->valuestring);
-  } else if (cJSON_IsTrue(it)) {
-    fputs("true", f);
-  } else if (cJSON_IsFalse(it)) {
-    fputs("false", f);
-  } else if (cJSON_IsArray(it) || cJSON_IsObject(it)) {
-    const int obj = cJSON_IsObject(it), nl = lines && depth == 0 && obj;
-    fputc(obj ? '{' : '[', f);
-    if (nl) fputs("\n  ", f);
-    int first = 1;
-    for (const cJSON* c = it->child; c; c = c->next) {
-      if (!first) fputs(nl ? ",\n  " : ", ", f);
-      first = 0;
-      if (obj) {
-        json_string(f, c->string);
-        fputs(": ", f);
-      }
-      json_item(f, c, depth + 1, lines);
-    }
-    if (nl) fputs("\n", f);
-    fputc(obj ? '}' : ']', f);
-  } else {
-    fputs("null", f);
-  }
-}
-
-int cli_json_print(FILE* f, const cJSON* root, int lines) {
-  if (!root) return -1;
-  json_item(f, root, 0, lines);
-  fputc('\n', f);
-  return ferror(f) ? -1 : 0;
 }
 
 int cli_progress_enabled(void) {

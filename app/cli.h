@@ -52,38 +52,34 @@ int cli_same_file(const char* a, const char* b);
  * file. 0 ok, else CLI_EXIT_USAGE (printed). */
 int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const char* const* paths);
 
-/* Atomic output: write into "<resolved path>.tmp.<pid>" ("<the name cut short>~<k>.tmp.<pid>"
- * where that would be too long a name; created O_EXCL, removed on SIGTERM, SIGINT, SIGHUP,
- * SIGXFSZ, SIGPIPE), then rename over the resolved path on success. */
+/* Atomic output: the library's (lh_output_open, lighthill/io.h): written into "<resolved
+ * path>.tmp.<pid>" ("<the name cut short>~<k>.tmp.<pid>" where that would be too long a name;
+ * created O_EXCL, removed on SIGTERM, SIGINT, SIGHUP, SIGXFSZ, SIGPIPE), then renamed over the
+ * resolved path on success; standard output ("-") written as it comes. */
 typedef struct cliOut {
   FILE* f;
   char path[CLI_PATHMAX];
-  char tmp[CLI_PATHMAX + 64];
+  const char* tmp; /* the temporary file ("" for stdout, once ended or before) */
+  lhOutput* out;   /* the library's output (NULL for stdout) */
 } cliOut;
 /* 0 ok; CLI_EXIT_USAGE for a bad path, CLI_EXIT_FAIL when the file cannot be created (printed) */
 int cli_out_open(const char* cmd, cliOut* o, const char* path);
 int cli_out_commit(const char* cmd, cliOut* o); /* fflush + fclose + rename; 0 or CLI_EXIT_FAIL */
 void cli_out_abort(cliOut* o);                  /* fclose + remove the tmp */
-/* Install the signal handlers that remove the temporary files, then re-raise. */
-/* A temporary file the handlers remove (the library's, lhSweepSpec.on_temp), and its end. */
+/* A temporary file the handlers remove (the library's: lh_output_open's, lhSweepSpec.on_temp),
+ * and its end; cli_on_temp is the lhTempFn that calls them. */
 void cli_tmp_register(const char* path);
 void cli_tmp_unregister(const char* path);
+void cli_on_temp(void* user, const char* tmp, int live);
+/* Install the signal handlers that remove the temporary files, then re-raise. */
 void cli_signals_install(void);
 
-/* Read a whole regular file (after following symlinks) of at most limit bytes, never blocking
- * (O_NONBLOCK). 0 ok (*buf malloc'd, NUL-terminated); 1 it does not exist; -1 an I/O error; -2 it
- * is not a regular file or is too large. why gets the reason. */
-int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char* why, size_t wn);
-
-/* JSON output: build a cJSON tree, print it with cli_json_print (strings escaped by cJSON).
- * Numbers: cli_jnum (the shortest text that reads back as exactly v: 0.0005, not
- * 0.00050000000000000001) or cli_jnumf (a printf format), null when not finite. */
+/* JSON output: build a cJSON tree, print it with lh_json_print (lighthill/io.h: strings escaped
+ * by cJSON). Numbers: cli_jnum (lh_format_exact's text, the shortest that reads back as exactly
+ * v: 0.0005, not 0.00050000000000000001) or cli_jnumf (a printf format), null when not finite.
+ * Files are read by lh_text_read. */
 cJSON* cli_jnum(double v);
-/* The shortest %.Ng (N = 15..17) that reads back as exactly v: exact and readable. */
-void cli_fmt_exact(char* b, size_t n, double v);
 cJSON* cli_jnumf(const char* fmt, double v);
-/* Print root and a newline as `{"a": 1, "b": [1, 2]}`; lines: one top-level member a line. 0 ok. */
-int cli_json_print(FILE* f, const cJSON* root, int lines);
 
 /* Reopen closed descriptors 0-2 on /dev/null (read-only, so writes to a closed stdout fail). */
 void cli_std_fds(void);
@@ -210,7 +206,7 @@ int cli_model_find(const char* cmd, const char* name, char* path, size_t n);
 /* lighthill model list: the shipped models, their one-line descriptions and where they are. */
 int cli_model_list(const char* cmd);
 /* A number's text (as %.17g wrote it) as a JSON number in its shortest exact form
- * (cli_fmt_exact), null when not finite; the text itself when it is not a number. */
+ * (lh_format_exact), null when not finite; the text itself when it is not a number. */
 cJSON* cli_jnum_text(const char* s);
 
 #endif

@@ -223,7 +223,7 @@ static void model_comment(const char* file, char* b, size_t n) {
   b[0] = 0;
   char *text = NULL, why[200];
   size_t len;
-  if (cli_read_file(file, 1 << 24, &text, &len, why, sizeof(why))) return;
+  if (lh_text_read(file, 1 << 24, &text, &len, why, sizeof(why))) return;
   cJSON* j = cJSON_Parse(text);
   free(text);
   const cJSON* c = j ? cJSON_GetObjectItemCaseSensitive(j, "comment") : NULL;

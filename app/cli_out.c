@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
-/* The lighthill command-line tool's files (see cli.h): outputs resolved and written to a
- * temporary file renamed over the target (removed on a fatal signal), whole-file reads that never
- * block, and standard output's end. */
+/* The lighthill command-line tool's files (see cli.h): outputs resolved, then written by the
+ * library (lh_output_open: a temporary file renamed over the target, removed here on a fatal
+ * signal), and standard output's end. */
 #include "cli.h"
 
 #include <errno.h>
@@ -53,15 +53,6 @@ void cli_signals_install(void) {
 
 /* ---- outputs -------------------------------------------------------------------------------- */
 
-static const char* file_kind(mode_t m) {
-  if (S_ISDIR(m)) return "a directory";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a FIFO";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
-
 int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* res, size_t n) {
   const char* o = opt ? opt : "output";
   if (!path || !path[0]) {
@@ -91,7 +82,7 @@ int cli_out_resolve(const char* cmd, const char* opt, const char* path, char* re
       cli_error(cmd,
                 "%s: '%s' is %s: outputs are written to a temporary file and renamed over the "
                 "target, so only a regular file (or a new name) can be one",
-                o, path, file_kind(sb.st_mode));
+                o, path, lh_file_kind((unsigned)sb.st_mode));
       return CLI_EXIT_USAGE;
     }
     if (!realpath(path, buf)) {
@@ -175,59 +166,34 @@ int cli_outs_distinct(const char* cmd, int n, const char* const* opts, const cha
   return 0;
 }
 
-/* The temporary file of the resolved output path, in its directory: "<path>.tmp.<pid>", or,
- * when that name would exceed the directory's name limit (NAME_MAX, or the path PATH_MAX),
- * "<the name cut short>~<k>.tmp.<pid>" (k counts this process's short names), so that every
- * name legal for the output is legal for its temporary file too. */
-static void tmp_name(char* b, size_t n, const char* path) {
-  static unsigned seq;
-  const char* slash = strrchr(path, '/'); /* resolved: absolute */
-  const size_t dl = slash ? (size_t)(slash - path) + 1 : 0;
-  char dir[CLI_PATHMAX], suf[64];
-  if (dl)
-    snprintf(dir, sizeof(dir), "%.*s", dl > 1 ? (int)dl - 1 : 1, path);
+/* The library's temporary files (lh_output_open, the sweep store's): removed on a fatal signal. */
+void cli_on_temp(void* user, const char* tmp, int live) {
+  (void)user;
+  if (live)
+    cli_tmp_register(tmp);
   else
-    snprintf(dir, sizeof(dir), ".");
-  long name_max = pathconf(dir, _PC_NAME_MAX);
-  if (name_max <= 0) name_max = 255;
-  const long avail = name_max < CLI_PATHMAX - 1 - (long)dl ? name_max : CLI_PATHMAX - 1 - (long)dl;
-  const char* base = path + dl;
-  snprintf(suf, sizeof(suf), ".tmp.%ld", (long)getpid());
-  if ((long)(strlen(base) + strlen(suf)) <= avail) {
-    snprintf(b, n, "%s%s", path, suf);
-    return;
-  }
-  snprintf(suf, sizeof(suf), "~%u.tmp.%ld", ++seq, (long)getpid());
-  long keep = avail - (long)strlen(suf);
-  if (keep < 0) keep = 0;
-  while (keep > 0 && ((unsigned char)base[keep] & 0xC0) == 0x80) keep--; /* whole UTF-8 chars */
-  snprintf(b, n, "%.*s%.*s%s", (int)dl, path, (int)keep, base, suf);
+    cli_tmp_unregister(tmp);
 }
+
+/* (room for the library's messages: two paths and the reason) */
+#define CLI_ERRMAX (2 * CLI_PATHMAX + 512)
 
 int cli_out_open(const char* cmd, cliOut* o, const char* path) {
   memset(o, 0, sizeof(*o));
+  o->tmp = "";
   int rc = cli_out_resolve(cmd, NULL, path, o->path, sizeof(o->path));
   if (rc) return rc;
   if (!strcmp(o->path, "-")) { /* standard output: written as it comes, no temporary file */
     o->f = stdout;
     return 0;
   }
-  tmp_name(o->tmp, sizeof(o->tmp), o->path);
-  cli_tmp_register(o->tmp);
-  int fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-  if (fd < 0 && errno == EEXIST) { /* left by a killed run of the same pid: ours to replace */
-    struct stat sb;
-    if (lstat(o->tmp, &sb) == 0 && S_ISREG(sb.st_mode) && unlink(o->tmp) == 0)
-      fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-  }
-  if (fd < 0 || !(o->f = fdopen(fd, "w"))) {
-    int e = errno;
-    if (fd >= 0) close(fd), unlink(o->tmp);
-    cli_tmp_unregister(o->tmp);
-    cli_error(cmd, "cannot write '%s': %s", o->tmp, strerror(e));
-    o->tmp[0] = 0;
+  char err[CLI_ERRMAX];
+  if (lh_output_open(o->path, cli_on_temp, NULL, &o->out, err, sizeof(err)) != LH_OK) {
+    cli_error(cmd, "%s", err);
     return CLI_EXIT_FAIL;
   }
+  o->f = lh_output_stream(o->out);
+  o->tmp = lh_output_temp(o->out);
   return 0;
 }
 
@@ -246,93 +212,24 @@ int cli_out_commit(const char* cmd, cliOut* o) {
     }
     return 0;
   }
-  int bad = ferror(o->f), e = 0;
-  if (fflush(o->f) != 0) bad = 1, e = errno;
-  if (fclose(o->f) != 0) bad = 1, e = e ? e : errno;
+  lhOutput* out = o->out; /* (ended and freed by the commit, whatever its result) */
+  o->out = NULL;
   o->f = NULL;
-  if (bad) {
-    cli_error(cmd, "error writing '%s'%s%s", o->path, e ? ": " : "", e ? strerror(e) : "");
-    cli_out_abort(o);
+  o->tmp = "";
+  char err[CLI_ERRMAX];
+  if (lh_output_commit(out, err, sizeof(err)) != LH_OK) {
+    cli_error(cmd, "%s", err);
     return CLI_EXIT_FAIL;
   }
-  struct stat sb; /* never rename over anything but a regular file (it may have changed) */
-  if (lstat(o->path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
-    cli_error(cmd, "'%s' became %s during the run: not replaced", o->path, file_kind(sb.st_mode));
-    cli_out_abort(o);
-    return CLI_EXIT_FAIL;
-  }
-  if (rename(o->tmp, o->path) != 0) {
-    cli_error(cmd, "cannot rename '%s' to '%s': %s", o->tmp, o->path, strerror(errno));
-    cli_out_abort(o);
-    return CLI_EXIT_FAIL;
-  }
-  cli_tmp_unregister(o->tmp);
-  o->tmp[0] = 0;
   return 0;
 }
 
 void cli_out_abort(cliOut* o) {
-  if (o->f == stdout) o->f = NULL; /* (what was written to stdout stays written) */
-  if (o->f) fclose(o->f);
+  /* (what was written to stdout stays written) */
+  lh_output_abort(o->out);
+  o->out = NULL;
   o->f = NULL;
-  if (o->tmp[0]) {
-    remove(o->tmp);
-    cli_tmp_unregister(o->tmp);
-    o->tmp[0] = 0;
-  }
-}
-
-/* ---- inputs --------------------------------------------------------------------------------- */
-
-int cli_read_file(const char* path, size_t limit, char** buf, size_t* len, char* why, size_t wn) {
-  *buf = NULL;
-  *len = 0;
-  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC); /* never blocks on a FIFO */
-  if (fd < 0) {
-    snprintf(why, wn, "%s", strerror(errno));
-    return errno == ENOENT ? 1 : -1;
-  }
-  struct stat sb;
-  if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
-    snprintf(why, wn, "it is %s", fstat(fd, &sb) == 0 ? file_kind(sb.st_mode) : strerror(errno));
-    close(fd);
-    return -2;
-  }
-  if ((unsigned long long)sb.st_size > limit) {
-    snprintf(why, wn, "it is larger than the limit of %zu bytes (%zu MiB)", limit, limit >> 20);
-    close(fd);
-    return -2;
-  }
-  size_t cap = (size_t)sb.st_size + 1, n = 0;
-  char* b = malloc(cap + 1);
-  if (!b) {
-    snprintf(why, wn, "out of memory");
-    close(fd);
-    return -1;
-  }
-  for (;;) { /* read one byte more than the size: the file may have grown */
-    if (n == cap) {
-      snprintf(why, wn, "it grew while being read");
-      free(b);
-      close(fd);
-      return -1;
-    }
-    ssize_t r = read(fd, b + n, cap - n);
-    if (r < 0 && errno == EINTR) continue;
-    if (r < 0) {
-      snprintf(why, wn, "%s", strerror(errno));
-      free(b);
-      close(fd);
-      return -1;
-    }
-    if (r == 0) break;
-    n += (size_t)r;
-  }
-  close(fd);
-  b[n] = 0;
-  *buf = b;
-  *len = n;
-  return 0;
+  o->tmp = "";
 }
 
 /* ---- stdout --------------------------------------------------------------------------------- */

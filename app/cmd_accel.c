@@ -159,7 +159,7 @@ int cmd_accel(int argc, char** argv) {
   cJSON* a3 = cJSON_CreateArray();
   for (int k = 0; k < n; k++) cJSON_AddItemToArray(a3, cli_jnum(tau[k]));
   cJSON_AddItemToObject(out, "tau", a3);
-  cli_json_print(stdout, out, 0);
+  lh_json_print(stdout, out, 0);
   cJSON_Delete(out);
   rc = 0;
 done:

@@ -269,7 +269,7 @@ static int bench_scaling(const char* cmd, double dt, long repeat, int json) {
     cJSON_AddItemToObject(o, "dt", cli_jnum(dt));
     cJSON_AddItemToObject(o, "repeat", cJSON_CreateNumber((double)repeat));
     cJSON_AddItemToObject(o, "version", cJSON_CreateString(lh_version()));
-    cli_json_print(stdout, o, 0);
+    lh_json_print(stdout, o, 0);
     cJSON_Delete(o);
     return 0;
   }
@@ -516,7 +516,7 @@ int cmd_bench(int argc, char** argv) {
     cJSON_AddItemToObject(o, "step_over_mujoco",
                           cli_jnumf("%.4g", rtf_mj > 0 ? rtf_step / rtf_mj : NAN));
     cJSON_AddItemToObject(o, "mujoco", cJSON_CreateString(rtf_mj > 0 ? mjused : mjwhy));
-    if (cli_json_print(stdout, o, 0)) rc = CLI_EXIT_FAIL;
+    if (lh_json_print(stdout, o, 0)) rc = CLI_EXIT_FAIL;
     cJSON_Delete(o);
   } else {
     char quad[40];

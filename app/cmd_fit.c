@@ -519,7 +519,7 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
   }
   size_t len;
   char why[256];
-  const int fr = cli_read_file(data, (size_t)64 << 20, &text, &len, why, sizeof(why));
+  const int fr = lh_text_read(data, (size_t)64 << 20, &text, &len, why, sizeof(why));
   if (fr) {
     cli_error(cmd, "--data %s: %s", data, why);
     rc = CLI_EXIT_USAGE;
@@ -687,7 +687,7 @@ static int fit_main(int argc, char** argv, fitMpi* mp) {
     }
     cJSON_AddItemToObject(root, "residuals", rows);
     cJSON_AddItemToObject(root, "wall_s", cli_jnumf("%.3f", wall));
-    if (json && cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
+    if (json && lh_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
   }
   if (!json) {
     printf("lighthill fit: %d value%s to %ld measurements of %ld rows; %ld simulations "

@@ -117,12 +117,12 @@ static double now_s(void) {
 static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e) {
   char gv[4][40];
   const double g[4] = {e->gait.freq, e->gait.amp * 180.0 / M_PI, e->gait.waves, e->gait.turn};
-  for (int a = 0; a < 4; a++) cli_fmt_exact(gv[a], sizeof(gv[a]), g[a]);
+  for (int a = 0; a < 4; a++) lh_format_exact(g[a], gv[a], sizeof(gv[a]));
   size_t o = (size_t)snprintf(b, n, "%d,%s,%s,%s,%s", e->start, gv[0], gv[1], gv[2], gv[3]);
   for (int k = 0; k < p->nvar && o < n; k++)
     if (p->var[k].kind == LH_OPT_MODEL) {
       char v[40];
-      cli_fmt_exact(v, sizeof(v), e->x[k]);
+      lh_format_exact(e->x[k], v, sizeof(v));
       o += (size_t)snprintf(b + o, n - o, ",%s", v);
     }
   char res[1024], obj[40] = "";
@@ -514,7 +514,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     }
     cJSON_AddItemToObject(root, "variables", vars);
     cJSON_AddItemToObject(root, "wall_s", cli_jnumf("%.3f", wall));
-    if (cli_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
+    if (lh_json_print(stdout, root, 1)) rc = CLI_EXIT_FAIL;
   } else {
     const lhOptEval* b = &res.best;
     printf("lighthill optimize: %ld evaluations (%ld design, %d local runs) in %.2f s",

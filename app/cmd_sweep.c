@@ -112,15 +112,6 @@ static int sweep_done(void* user, long i, const lhExpResult* r, const lhData* d)
   return 0;
 }
 
-/* Temporary files of the store, removed on a fatal signal (cli.c). */
-static void sweep_temp(void* user, const char* tmp, int live) {
-  (void)user;
-  if (live)
-    cli_tmp_register(tmp);
-  else
-    cli_tmp_unregister(tmp);
-}
-
 /* A library status as the exit status: bad input 2, the rest (I/O, memory) 1. */
 static int sweep_exit(int st) {
   return st == LH_ERR_ARG || st == LH_ERR_PARSE ? CLI_EXIT_USAGE : CLI_EXIT_FAIL;
@@ -256,7 +247,7 @@ static int sweep_main(int argc, char** argv, sweepMpi* mp) {
   spec.head_speed = head;
   spec.name = out;
   spec.option = "--out";
-  spec.on_temp = sweep_temp;
+  spec.on_temp = cli_on_temp;
   int st = lh_sweep_store_new(m, &spec, &S, err, sizeof(err));
   if (st) {
     cli_error(cmd, "%s", err);

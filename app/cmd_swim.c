@@ -333,7 +333,7 @@ int cmd_swim(int argc, char** argv) {
       if (er.warnings & w) cJSON_AddItemToArray(wl, cJSON_CreateString(lh_warning_name(w)));
     cJSON_AddItemToObject(root, "warnings", wl);
     cJSON_AddItemToObject(root, "status", cJSON_CreateString(lh_sweep_status(&er)));
-    if (cli_json_print(stdout, root, 0)) rc = CLI_EXIT_FAIL;
+    if (lh_json_print(stdout, root, 0)) rc = CLI_EXIT_FAIL;
     cJSON_Delete(root);
   } else {
     printf("lighthill swim: %s (%d modules, %d bodies, %d joints), %s gait\n", m->name, m->nmod,

@@ -30,7 +30,6 @@ int cmd_thrust(int argc, char** argv) {
   expOpts e;
   int pr = exp_parse(cmd, argc, argv, OPT_CYCLE | OPT_EVERY | OPT_QUIET, &e, thrust_help);
   if (pr) return pr > 0 ? 0 : CLI_EXIT_USAGE;
-  if (cycle_check(cmd, &e.s)) return CLI_EXIT_USAGE;
   lhModel* m = NULL;
   lhData* d = NULL;
   double *tt = NULL, *thr = NULL, *thz = NULL;
@@ -38,18 +37,7 @@ int cmd_thrust(int argc, char** argv) {
   lhGait g;
   expCtx c;
   memset(&c, 0, sizeof(c));
-  double dur;
-  if ((rc = exp_setup(cmd, &e, &m, &g, &c, 0, e.cycle, &dur))) goto done;
-  if (!(d = lh_data_new(m))) {
-    cli_error(cmd, "out of memory");
-    rc = CLI_EXIT_FAIL;
-    goto done;
-  }
-  char cerr[LH_ERRLEN];
-  if (cli_lib_check(cmd, lh_cycle_check(m, &g, e.s.dt, e.cycle, cerr, sizeof(cerr)), cerr)) {
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
+  if ((rc = exp_cycle_setup(cmd, &e, &m, &g, &c, &d))) goto done;
   const long cap = lh_cycle_samples(&g, e.s.dt);
   tt = malloc((size_t)cap * sizeof(double));
   thr = malloc((size_t)cap * 4 * sizeof(double));

@@ -249,7 +249,7 @@ int snap_check(const char* cmd, const char* opt, long N, double T, double dt) {
 
 /* What the one-cycle measurements (lateral, thrust) can run: RK4 (they sample every step) and the
  * PD servo. 0 ok, -1 with the message printed. */
-int cycle_check(const char* cmd, const cliSim* s) {
+static int cycle_check(const char* cmd, const cliSim* s) {
   if (s->integrator != LH_INT_RK4) {
     cli_error(cmd, "--integrator: the cycle measurements sample every step: RK4 only");
     return -1;
@@ -259,5 +259,21 @@ int cycle_check(const char* cmd, const cliSim* s) {
                    "midlines and transient take --servo ideal)");
     return -1;
   }
+  return 0;
+}
+
+int exp_cycle_setup(const char* cmd, expOpts* e, lhModel** mp, lhGait* g, expCtx* c, lhData** d) {
+  *d = NULL;
+  if (cycle_check(cmd, &e->s)) return CLI_EXIT_USAGE;
+  double dur;
+  int rc = exp_setup(cmd, e, mp, g, c, 0, e->cycle, &dur);
+  if (rc) return rc;
+  if (!(*d = lh_data_new(*mp))) {
+    cli_error(cmd, "out of memory");
+    return CLI_EXIT_FAIL;
+  }
+  char cerr[LH_ERRLEN];
+  if (cli_lib_check(cmd, lh_cycle_check(*mp, g, e->s.dt, e->cycle, cerr, sizeof(cerr)), cerr))
+    return CLI_EXIT_USAGE;
   return 0;
 }

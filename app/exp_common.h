@@ -71,8 +71,10 @@ int exp_setup(const char* cmd, expOpts* e, lhModel** m, lhGait* g, expCtx* c, in
 void exp_ctx_free(expCtx* c);
 /* N snapshots a period T must fall on distinct steps of dt: 0, or the exit status (printed). */
 int snap_check(const char* cmd, const char* opt, long N, double T, double dt);
-/* What the one-cycle measurements (lateral, thrust) can run: RK4 (they sample every step) and the
- * PD servo. 0 ok, -1 with the message printed. */
-int cycle_check(const char* cmd, const cliSim* s);
+/* The setup of the one-cycle measurements (lateral, thrust): what they can run (RK4, as they
+ * sample every step, and the PD servo), exp_setup of cycle e->cycle, a new *d for the model (the
+ * caller frees it, also on failure) and the cycle checked by the library's rules (lh_cycle_check:
+ * --cycle, --dt). 0 ok; else the exit status (the error is printed). */
+int exp_cycle_setup(const char* cmd, expOpts* e, lhModel** m, lhGait* g, expCtx* c, lhData** d);
 
 #endif

@@ -162,7 +162,7 @@ int sweep_summary_json(const char* out, const char* meta, const lhSweepStore* S,
   cJSON_AddItemToObject(root, "fastest",
                         best >= 0 ? sweep_row_json(header, lh_sweep_store_row(S, best))
                                   : cJSON_CreateNull());
-  const int bad = cli_json_print(stdout, root, 1);
+  const int bad = lh_json_print(stdout, root, 1);
   cJSON_Delete(root);
   return bad;
 }

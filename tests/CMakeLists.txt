@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Unit and physics tests (each prints "N passed, N failed" and exits non-zero on a failure).
-foreach(t spatial hydro physics json_check quadrature adaptive trig sweep_store)
+foreach(t spatial hydro physics json_check quadrature adaptive trig sweep_store text_io)
   add_executable(test_${t} test_${t}.c)
   target_include_directories(test_${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(test_${t} PRIVATE lighthill_static m)

@@ -4,6 +4,8 @@
 #ifndef LIGHTHILL_IO_H
 #define LIGHTHILL_IO_H
 
+#include <stdio.h>
+
 #include "lighthill/experiments.h"
 #include "lighthill/lighthill.h"
 #if defined(__GNUC__) || defined(__clang__)
@@ -92,6 +94,68 @@ typedef struct lhRecordingInfo {
  * that reads back the same. A malloc'd text (*len its length, len may be NULL) the caller frees,
  * or NULL (out of memory, or a run without its recording's arrays or with a stride below np). */
 char* lh_recording_json(const lhRecordingInfo* runs, int n, int exact, size_t* len);
+
+/* ---- text files: how lighthill writes and reads them (the CLI's outputs, the sweep store's) ----
+ * docs/api.md, Text files. */
+
+/* An output being written: a temporary file in the target's directory, "<path>.tmp.<pid>"
+ * ("<the name cut short>~<k>.tmp.<pid>" where that would be too long a name, so that every name
+ * legal for the target is legal for it; created O_EXCL, never through a symbolic link), renamed
+ * over path by lh_output_commit: the target is its old self or the whole new file, never a part.
+ * path should be resolved (absolute, symbolic links followed: realpath). */
+typedef struct lhOutput lhOutput;
+/* on_temp (may be NULL) hears of the temporary file (user, its name, live): live 1 before it is
+ * created, 0 once it is gone (renamed or removed); a program that removes it on a fatal signal
+ * keeps the name from there (the CLI does). */
+typedef void (*lhTempFn)(void* user, const char* tmp, int live);
+/* Create the temporary file of path: *out the output to write (lh_output_stream), which
+ * lh_output_commit or lh_output_abort ends and frees. LH_OK; LH_ERR_IO, "cannot write 'TMP':
+ * why", when it cannot be created; LH_ERR_NOMEM; LH_ERR_ARG (path or out NULL, path of 4096
+ * bytes or more). *out NULL on failure. */
+int lh_output_open(const char* path, lhTempFn on_temp, void* user, lhOutput** out, char* err,
+                   size_t errlen);
+/* The stream to write the output to, and the temporary file's name (another program may write
+ * that file instead: lighthill animate's renderer). */
+FILE* lh_output_stream(const lhOutput* o);
+const char* lh_output_temp(const lhOutput* o);
+/* Flush, close and rename the temporary file over the target, and free o (whatever the result).
+ * LH_OK; LH_ERR_IO, the temporary file removed, when a write failed ("error writing 'PATH':
+ * why": a full disk, a file too large), the target became something other than a regular file
+ * during the run ("'PATH' became a directory during the run: not replaced") or the rename
+ * failed. */
+int lh_output_commit(lhOutput* o, char* err, size_t errlen);
+/* Close and remove the temporary file, the target untouched, and free o (NULL: nothing). */
+void lh_output_abort(lhOutput* o);
+/* The whole output at once: len bytes of text written to path through its temporary file
+ * (lh_output_open, lh_output_commit; their statuses and messages). */
+int lh_output_write(const char* path, const char* text, size_t len, lhTempFn on_temp, void* user,
+                    char* err, size_t errlen);
+
+/* Read a whole regular file (symbolic links followed) of at most limit bytes, never blocking (a
+ * FIFO is refused without waiting for a writer): *text a malloc'd copy with a NUL after its *len
+ * bytes, which the caller frees (lh_free). LH_OK; LH_ERR_IO when it does not exist or cannot be
+ * read, LH_ERR_ARG when it is not a regular file or is larger than limit, LH_ERR_NOMEM; err gets
+ * the reason alone ("No such file or directory", "it is a directory", "it is larger than the
+ * limit of N bytes (M MiB)"), for a message that names the file as its caller calls it. *text
+ * NULL and *len 0 on failure. */
+int lh_text_read(const char* path, size_t limit, char** text, size_t* len, char* err,
+                 size_t errlen);
+/* What a file that is not a regular one is, for messages: "a directory", "a character device",
+ * "a block device", "a FIFO", "a socket", else "not a regular file" (mode: stat's st_mode). */
+const char* lh_file_kind(unsigned mode);
+
+/* v as the shortest %.Ng (N = 15, 16, 17) that reads back as exactly v (0.0005, not
+ * 0.00050000000000000001): the text of every exact number lighthill writes. buf of n >= 32
+ * bytes. */
+void lh_format_exact(double v, char* buf, size_t n);
+
+/* Print a cJSON tree and a newline as lighthill prints JSON: `{"a": 1, "b": [1, 2]}` (", " and
+ * ": " between items), one top-level member a line when lines is 1; numbers as lh_format_exact
+ * writes them (null when not finite), raw items (cJSON_CreateRaw) as their text, strings escaped
+ * by cJSON. For programs that build their JSON with cJSON: the libcjson this library links (the
+ * tree is read through cJSON's struct). 0, or -1 when root is NULL or a write failed. */
+struct cJSON;
+int lh_json_print(FILE* f, const struct cJSON* root, int lines);
 
 #ifdef __cplusplus
 }

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* The library's file and JSON-text helpers (files.h): what the sweep store and the recording
- * writer share. The CLI's outputs (app/cli.c) follow the same rules. */
+ * writer share, and through lighthill/io.h (Text files) the CLI's outputs, inputs and JSON. */
 #include "io/files.h"
 
 #include <errno.h>
@@ -48,7 +48,7 @@ int lh_file_read(const char* path, size_t limit, char** buf, size_t* len, char* 
   if (!b) {
     snprintf(why, wn, "out of memory");
     close(fd);
-    return -1;
+    return -3;
   }
   for (;;) { /* read one byte more than the size: the file may have grown */
     if (n == cap) {
@@ -185,7 +185,7 @@ void lh_atomic_abort(lhAtomicOut* o) {
 
 /* ---- JSON text ------------------------------------------------------------------------------ */
 
-void lh_fmt_exact(char* b, size_t n, double v) {
+void lh_format_exact(double v, char* b, size_t n) {
   for (int p = 15; p <= 17; p++) {
     snprintf(b, n, "%.*g", p, v);
     if (strtod(b, NULL) == v) return;
@@ -195,7 +195,7 @@ void lh_fmt_exact(char* b, size_t n, double v) {
 cJSON* lh_json_exact(double v) {
   char b[40];
   if (!isfinite(v)) return cJSON_CreateNull();
-  lh_fmt_exact(b, sizeof(b), v); /* the shortest text that reads back as v */
+  lh_format_exact(v, b, sizeof(b)); /* the shortest text that reads back as v */
   return cJSON_CreateRaw(b);
 }
 
@@ -219,7 +219,7 @@ static void json_item(FILE* f, const cJSON* it, int depth, int lines) {
     fputs(it->valuestring, f);
   } else if (cJSON_IsNumber(it)) {
     char b[40];
-    lh_fmt_exact(b, sizeof(b), it->valuedouble);
+    lh_format_exact(it->valuedouble, b, sizeof(b));
     fputs(isfinite(it->valuedouble) ? b : "null", f);
   } else if (cJSON_IsString(it)) {
     json_string(f, it->valuestring);
@@ -267,4 +267,85 @@ char* lh_json_text(const cJSON* root, int lines, size_t* len) {
   }
   if (len) *len = n;
   return text;
+}
+
+/* ---- the public face (lighthill/io.h, Text files) ------------------------------------------- */
+
+int lh_text_read(const char* path, size_t limit, char** text, size_t* len, char* err,
+                 size_t errlen) {
+  char why[512] = "";
+  if (text) *text = NULL;
+  if (len) *len = 0;
+  if (!path || !text || !len) {
+    if (err && errlen) snprintf(err, errlen, "read: no path or no place for the text");
+    return LH_ERR_ARG;
+  }
+  const int r = lh_file_read(path, limit, text, len, why, sizeof(why));
+  if (r && err && errlen) snprintf(err, errlen, "%s", why);
+  return r == 0 ? LH_OK : r == -2 ? LH_ERR_ARG : r == -3 ? LH_ERR_NOMEM : LH_ERR_IO;
+}
+
+int lh_output_open(const char* path, lhTempFn on_temp, void* user, lhOutput** out, char* err,
+                   size_t errlen) {
+  if (out) *out = NULL;
+  if (!path || !out || strlen(path) >= LH_PATHMAX) {
+    if (err && errlen)
+      snprintf(err, errlen, "output: %s",
+               !path || !out ? "no path or no place for the output"
+                             : "the path is too long (4096 bytes or more)");
+    return LH_ERR_ARG;
+  }
+  lhOutput* o = malloc(sizeof(*o));
+  if (!o) {
+    if (err && errlen) snprintf(err, errlen, "cannot write '%s': out of memory", path);
+    return LH_ERR_NOMEM;
+  }
+  char msg[2 * LH_PATHMAX + 256];
+  const int st = lh_atomic_open(o, path, on_temp, user, msg, sizeof(msg));
+  if (st) {
+    if (err && errlen) snprintf(err, errlen, "%s", msg);
+    free(o);
+    return st;
+  }
+  *out = o;
+  return LH_OK;
+}
+
+FILE* lh_output_stream(const lhOutput* o) {
+  return o ? o->f : NULL;
+}
+
+const char* lh_output_temp(const lhOutput* o) {
+  return o ? o->tmp : NULL;
+}
+
+int lh_output_commit(lhOutput* o, char* err, size_t errlen) {
+  if (!o) {
+    if (err && errlen) snprintf(err, errlen, "output: none to commit");
+    return LH_ERR_ARG;
+  }
+  char msg[2 * LH_PATHMAX + 256];
+  const int st = lh_atomic_commit(o, msg, sizeof(msg));
+  if (st && err && errlen) snprintf(err, errlen, "%s", msg);
+  free(o);
+  return st;
+}
+
+void lh_output_abort(lhOutput* o) {
+  if (!o) return;
+  lh_atomic_abort(o);
+  free(o);
+}
+
+int lh_output_write(const char* path, const char* text, size_t len, lhTempFn on_temp, void* user,
+                    char* err, size_t errlen) {
+  if (!text && len) {
+    if (err && errlen) snprintf(err, errlen, "output: no text");
+    return LH_ERR_ARG;
+  }
+  lhOutput* o;
+  const int st = lh_output_open(path, on_temp, user, &o, err, errlen);
+  if (st) return st;
+  if (len) fwrite(text, 1, len, o->f); /* (a failed write is seen by the commit: ferror) */
+  return lh_output_commit(o, err, errlen);
 }

@@ -285,7 +285,7 @@ int lh_sweep_store_new(const lhModel* m, const lhSweepSpec* spec, lhSweepStore**
     for (int i = 0; i < S->n[a]; i++) {
       char b[40];
       S->ax[a][i] = spec->values[a][i];
-      lh_fmt_exact(b, sizeof(b), S->ax[a][i]);
+      lh_format_exact(S->ax[a][i], b, sizeof(b));
       if (!(S->txt[a][i] = strdup(b))) goto oom;
     }
   }
@@ -370,11 +370,7 @@ static char* path_with(const char* path, const char* suffix) {
 /* Write text to path through a temporary file. */
 static int write_whole(const lhSweepStore* S, const char* path, const char* text, char* err,
                        size_t errlen) {
-  lhAtomicOut o;
-  int st = lh_atomic_open(&o, path, S->on_temp, S->temp_user, err, errlen);
-  if (st) return st;
-  fputs(text, o.f);
-  return lh_atomic_commit(&o, err, errlen);
+  return lh_output_write(path, text, strlen(text), S->on_temp, S->temp_user, err, errlen);
 }
 
 /* Resume the existing CSV: every complete row checked (before anything is changed), kept. */
