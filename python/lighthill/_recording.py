@@ -7,7 +7,7 @@ import json
 import math
 import os
 
-from ._api import Result
+from ._results import Result
 
 # the keys of lighthill.record's result (z: a 3-D model only), their kinds
 _STR = ("format", "model", "status")
