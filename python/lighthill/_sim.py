@@ -10,8 +10,8 @@ import numpy as np
 
 from . import _lib as L
 from ._errors import GaitError, OptionError
-from ._common import (THRUST_COMPONENTS, _C_LONG, _Borrowed, _Data, _MAX_STEPS, _array, _check, _errbuf,
-                      _finite, _integer, _ptr, _raise, _status_text, _text, _warning_names)
+from ._common import (THRUST_COMPONENTS, _C_LONG, _Borrowed, _Data, _MAX_STEPS, _array, _check,
+                      _errbuf, _finite, _integer, _ptr, _raise, _status_text, _text, _warning_names)
 from ._results import LateralResult, Result, SwimResult, _POWERS, _nan_if_not_finite
 from ._model import (Gait, _gait_arg, _gait_model_check, _model_arg, _run_check, _run_check_opts,
                      _run_opts, _saturated, _servo_check)
