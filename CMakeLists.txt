@@ -108,7 +108,7 @@ set(LH_SOURCES src/api.c
   src/io/model_set.c src/io/json_check.c src/io/files.c src/io/sweep_rows.c src/io/sweep_store.c
   src/io/recording.c
   src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
-  src/dynamics/simd.c src/dynamics/spatial.c
+  src/dynamics/simd.c src/dynamics/spatial.c src/dynamics/current.c
   src/run/data.c src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c
   src/run/run.c
   src/experiments/experiments.c src/experiments/optimize.c src/experiments/fit.c
@@ -119,7 +119,8 @@ set_source_files_properties(src/parallel/batch.c PROPERTIES COMPILE_OPTIONS "-O3
 # the scalar pipeline too (-O3 only lets GCC keep values in registers and pair independent
 # operations; the operations and their order are the source's: results unchanged)
 set_source_files_properties(src/dynamics/dynamics.c src/dynamics/hydro.c src/dynamics/control.c
-  src/dynamics/simd.c src/dynamics/dynamics3d.c src/dynamics/spatial.c src/run/integrate.c
+  src/dynamics/simd.c src/dynamics/dynamics3d.c src/dynamics/spatial.c src/dynamics/current.c
+  src/run/integrate.c
   src/run/observe.c src/run/observe3d.c PROPERTIES COMPILE_OPTIONS "-O3")
 # (the planar recursion: GCC's pairing of its scalar operations into 2-wide vectors costs more
 # shuffles than it saves)

@@ -22,6 +22,11 @@ typedef struct lhWork {
   /* the 3-D path (src/dynamics/dynamics3d.c) */
   double (*R3)[9], (*Fg3)[6];      /* [B] lh_dynamics3d: joint rotations, gravity and buoyancy */
   double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
+  /* currents (src/dynamics/current.c): lh_data_set_current_fn's callback (kept by lh_data_reset,
+   * which clears lhData only) and lh_current3d's relative twists eta_r,j and R_j^T du/dt */
+  lhCurrentFn cur_fn;
+  void* cur_user;
+  double (*cur_eta)[6], (*cur_a)[3]; /* [B] */
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
   /* the integrators (src/run/integrate.c) */
@@ -344,6 +349,27 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
 /* H_j = a_j^T M*_j a_j of a 3-D model's straight body at rest (lh_stable_dt). */
 void lh_rest_inertias3d(const lhModel* m, double* H);
+
+/* ---- currents (src/dynamics/current.c; docs/conventions.md, Currents) ---- */
+/* 1 when m has a non-zero constant current */
+int lh_model_has_current(const lhModel* m);
+/* 1 when the 3-D pipeline of m on d feels a current (the model's or d's callback) */
+int lh_current_active(const lhModel* m, const lhData* d);
+/* After kinematics3d: the water's velocity c_j = R_j^T u and rate R_j^T du/dt at each body (the
+ * callback at time t and the bodies' mid-points from the head position p0; p0 NULL: the model's
+ * constant current), the relative twists eta_r,j (d->work->cur_eta) and the Kirchhoff biases of
+ * the relative motion (d->beta). */
+void lh_current3d(const lhModel* m, lhData* d, double t, const double p0[3]);
+/* The Froude-Krylov force rho V_j R_j^T du/dt at the centre of buoyancy, added to Fg. */
+void lh_current_fk3d(const lhModel* m, const lhData* d, double (*Fg)[6]);
+/* The water's velocity c = R_0^T u in the head frame at the state q (3-D layout) and time t (the
+ * callback at the head's mid-point), and, cdot not NULL, its rate R_0^T du/dt - Omega_0 x c */
+void lh_current_head(const lhModel* m, const lhData* d, double t, const double* q, double c[3],
+                     double cdot[3]);
+/* lh_data_reset: the head's twist at rest relative to the water (unless m->start_ground) */
+void lh_current_start(const lhModel* m, lhData* d);
+/* lh_model_validate's rules of the current (f filled, field "current") */
+int lh_current_rules(const lhModel* m, lhModelFault* f);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

@@ -233,6 +233,26 @@ void lh_impulse6(const lhModel* m, const lhData* d, double P[6]);
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot);
 
+/* Currents (docs/conventions.md, Currents): a uniform current u (m/s, earth frame; each
+ * component finite and within +-LH_MAX_CURRENT m/s) that is constant in time. Set it and
+ * re-finalize (a non-zero current runs the 3-D path); refused (LH_ERR_MODEL, err names
+ * environment.current; LH_ERR_ARG for a NULL argument): m bitwise unchanged. */
+int lh_model_set_current(lhModel* m, const double u[3], char* err, size_t errlen);
+/* The model's constant current, m/s ((0, 0, 0) for still water or m NULL). */
+void lh_model_get_current(const lhModel* m, double u[3]);
+/* Where a run in a current starts (lhModel.start_ground; file key environment.start): 0, at rest
+ * relative to the water (the default: drifting with it); 1, at rest over ground. Re-finalizes;
+ * refused (LH_ERR_ARG: not 0 or 1, m NULL): m unchanged. */
+int lh_model_set_start_ground(lhModel* m, int ground, char* err, size_t errlen);
+/* A current that varies in time (and space) for the runs of d: fn (NULL: none, the model's
+ * constant current again) replaces the model's current in every fluid force and adds the
+ * Froude-Krylov force; fn is evaluated at each body's mid-point (docs/conventions.md, Currents,
+ * for what that leaves out). It acts on the 3-D path only: lh_run refuses it for a model on the
+ * planar kernel (set lh_model_set_force3d). Kept by lh_data_reset and lh_data_copy; the run's
+ * initial state (at rest relative to the water) takes it at t = 0, so set it before lh_data_reset
+ * or lh_run. LH_ERR_ARG for d NULL. */
+int lh_data_set_current_fn(lhData* d, lhCurrentFn fn, void* user);
+
 /* ---- small helpers for tools ---------------------------------------------------------- */
 const char* lh_status_str(int status);
 /* Free memory the library returned (lh_model_to_json): free() of the library's C runtime. */

@@ -20,6 +20,8 @@ extern "C" {
 #define LH_MAXGAUSS 16  /* most Gauss points per segment */
 #define LH_ERRLEN 512   /* size of message buffers */
 #define LH_GRAVITY 9.81 /* default g, m/s^2 */
+/* the bound of each component of a current, m/s (lhModel.current) */
+#define LH_MAX_CURRENT 100.0
 #define LH_MODEL_MAXMOD                                                                            \
   10000000 /* lh_model_new's bound against unbounded allocation; the model                         \
               file loader refuses more than LH_FILE_MAXMOD (io.h) */
@@ -85,6 +87,12 @@ typedef struct lhGait {
   double roll_offset;  /* rad */
   double roll_phase;   /* rad */
 } lhGait;
+
+/* A current that varies in time and space (lh_data_set_current_fn; docs/conventions.md,
+ * Currents): the water's velocity u (m/s) and its rate du/dt (m/s^2) at time t (s) and the earth
+ * point x (m), both in the earth frame; called at each body's mid-point at every evaluation of the
+ * 3-D pipeline. */
+typedef void (*lhCurrentFn)(double t, const double x[3], double u[3], double dudt[3], void* user);
 
 /* The model: built once, validated by lh_model_finalize, never changed by a step.
  * Every field is an output of compilation (docs/api.md, Spec and compiled model): read it, do not
@@ -155,6 +163,11 @@ typedef struct lhModel {
   double (*body_cob)[3];  /* centre of buoyancy in frame j, m (body_buoy = 1) */
   double gravity;         /* g, m/s^2 along -z of the earth (lh_model_new: 9.81) */
   int force3d;            /* 1: run the model through the 3-D path even if planar */
+  double current[3];      /* u, the water's velocity, earth frame, m/s (docs/conventions.md,
+                             Currents; file key environment.current); any component non-zero
+                             runs the 3-D path; (0, 0, 0) (lh_model_new): still water */
+  int start_ground;       /* 1: a run in a current starts at rest over ground; 0 (default): at
+                             rest relative to the water (file key environment.start) */
   /* the spec (docs/api.md, Spec and compiled model): bit k is set when key k of the model file
    * format (the key table, src/io/model_keys.c) was given, by a file, lh_model_set_values or the
    * built-in model, rather than derived by its default rule. Internal; cleared by lh_model_new,

@@ -174,8 +174,9 @@ static void kinematics3d(const lhModel* m, lhData* d, Work3* w, const double* r,
 }
 
 /* The fluid forces of section 3.3 in 3-D (docs/3d.md): resistive (16) across n and b, caudal
- * (15) with M_bar = mu_n n n^T + mu_b b b^T. Of the fluid on the body, frame j, at O_j. */
-static void hydro3d(const lhModel* m, lhData* d) {
+ * (15) with M_bar = mu_n n n^T + mu_b b b^T. Of the fluid on the body, frame j, at O_j; eta: the
+ * twists relative to the water (d->eta in still water; docs/conventions.md, Currents). */
+static void hydro3d(const lhModel* m, lhData* d, const double (*eta)[6]) {
   const int n = m->njnt;
   memset(d->F_res_ax, 0, sizeof(d->F_res_ax[0]) * (n + 1));
   memset(d->F_res_lat, 0, sizeof(d->F_res_lat[0]) * (n + 1));
@@ -185,7 +186,7 @@ static void hydro3d(const lhModel* m, lhData* d) {
      * of a force f at X s is X s x f = X (0, -f_b, f_n) */
     for (int j = 0; j <= n; j++) {
       if (!m->body_segment[j]) continue;
-      const double* e = d->eta[j];
+      const double* e = eta[j];
       const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j], C2b = m->seg_C2b[j];
       d->F_res_ax[j][0] = lk_drag_axial(C1, l, e[0]);
       double fn = 0, cz = 0, fb = 0, cy = 0;
@@ -212,7 +213,7 @@ static void hydro3d(const lhModel* m, lhData* d) {
   if ((m->hydro & LH_HYDRO_CAUDAL) && m->body_segment[n]) {
     /* eq. (15), corrected sign: V at the trailing edge, V_X = V.s, w = V - V_X s; f = V_X M_bar w
      * - 1/2 (w^T M_bar w) s, moment l_n s x f */
-    const double* e = d->eta[n];
+    const double* e = eta[n];
     const double l = m->body_length[n], mun = m->seg_ma[n], mub = m->seg_mb[n];
     const double VX = e[0], wn = e[1] + e[5] * l, wb = e[2] - e[4] * l;
     d->F_caudal[0] = -0.5 * (mun * wn * wn + mub * wb * wb);
@@ -295,13 +296,22 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
   return LH_OK;
 }
 
-int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
-                  const double eta0[6], const double R0[9]) {
+/* at time t with the head at p0 (NULL: the model's constant current only) */
+static int dynamics3d(const lhModel* m, lhData* d, double t, const double p0[3], const double* r,
+                      const double* rdot, const double eta0[6], const double R0[9]) {
   Work3 w = {d->work->R3, d->work->Fg3}; /* d's scratch */
   kinematics3d(m, d, &w, r, rdot, eta0, R0);
-  hydro3d(m, d);
+  const int cur = lh_current_active(m, d); /* docs/conventions.md, Currents */
+  if (cur) lh_current3d(m, d, t, p0);
+  hydro3d(m, d, cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta);
   gravity3d(m, d, &w);
+  if (cur) lh_current_fk3d(m, d, w.Fg);
   return recursion3d(m, d, &w);
+}
+
+int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                  const double eta0[6], const double R0[9]) {
+  return dynamics3d(m, d, d->time, NULL, r, rdot, eta0, R0);
 }
 
 int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
@@ -314,7 +324,7 @@ int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double*
   double R0[9];
   lh_quat_to_rot(q + 3, R0);
   const double* eta0 = q + LH_Q3_TWIST;
-  int st = lh_dynamics3d(m, d, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0);
+  int st = dynamics3d(m, d, t, q, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0);
   if (st) return st;
   /* head pose: d/dt p = R0 V, d/dt q = 1/2 q (0, Omega) (quaternion product) */
   mat3_vec(qdot, R0, eta0);
@@ -395,6 +405,12 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   const double t = d->time;
   double **k = d->work->s3_k, ku[4][3], *qs = d->work->s3_qs, u[3] = {0, 0, 0}; /* d's scratch */
   const double* q0 = d->q;
+  /* in a current the stages integrate the head's velocity relative to the water, V_r = V - c_0,
+   * so that a swim in a constant uniform current is the still swim displaced by u t to rounding
+   * (docs/conventions.md, Currents) */
+  const int cur = lh_current_active(m, d);
+  double c0[3] = {0, 0, 0}, cs[3], cd[3];
+  if (cur) lh_current_head(m, d, t, q0, c0, NULL);
   for (int s = 0; s < 4; s++) {
     /* stage state: q0 + c dt k_{s-1} on the vector entries, q0 (x) exp(c dt ku_{s-1}) on the
      * orientation */
@@ -404,9 +420,20 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
       for (int i = 0; i < nq; i++) qs[i] = lk_rk4_stage(q0[i], c[s], dt, k[s - 1][i]);
       for (int i = 0; i < 3; i++) u[i] = c[s] * dt * ku[s - 1][i];
       quat_mul_exp(qs + 3, q0 + 3, u);
+      if (cur) {
+        lh_current_head(m, d, t + c[s] * dt, qs, cs, NULL);
+        for (int i = 0; i < 3; i++)
+          qs[LH_Q3_TWIST + i] =
+              lk_rk4_stage(q0[LH_Q3_TWIST + i] - c0[i], c[s], dt, k[s - 1][LH_Q3_TWIST + i]) +
+              cs[i];
+      }
     }
     if (s == 0 && k0) {
       memcpy(k[0], k0, nq * sizeof(double));
+      if (cur) {
+        lh_current_head(m, d, t, qs, cs, cd);
+        for (int i = 0; i < 3; i++) k[0][LH_Q3_TWIST + i] -= cd[i];
+      }
     } else {
       int st = lh_forward3d(m, d, t + c[s] * dt, qs, k[s]);
       if (st) {
@@ -414,6 +441,10 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
                  "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)", t,
                  s + 1, dt);
         return st;
+      }
+      if (cur) { /* d V_r / dt = d V / dt - cdot_0 */
+        lh_current_head(m, d, t + c[s] * dt, qs, cs, cd);
+        for (int i = 0; i < 3; i++) k[s][LH_Q3_TWIST + i] -= cd[i];
       }
     }
     dexpinv(ku[s], u, qs + LH_Q3_TWIST + 3);
@@ -426,6 +457,14 @@ int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0) {
   quat_mul_exp(qn + 3, q0 + 3, u);
   const double nrm = sqrt(qn[3] * qn[3] + qn[4] * qn[4] + qn[5] * qn[5] + qn[6] * qn[6]);
   for (int i = 3; i < 7; i++) qn[i] /= nrm; /* against the drift of rounding */
+  if (cur) {
+    lh_current_head(m, d, t + dt, qn, cs, NULL);
+    for (int i = 0; i < 3; i++)
+      qn[LH_Q3_TWIST + i] =
+          lk_rk4_update(q0[LH_Q3_TWIST + i] - c0[i], dt, b, k[0][LH_Q3_TWIST + i],
+                        k[1][LH_Q3_TWIST + i], k[2][LH_Q3_TWIST + i], k[3][LH_Q3_TWIST + i]) +
+          cs[i];
+  }
   if (lh_state_check(m, &d->gait, qn, nq, t + dt, dt, d->msg, sizeof(d->msg)))
     return LH_ERR_DIVERGED;
   memcpy(d->q, qn, nq * sizeof(double));

@@ -74,6 +74,8 @@ enum {
   K_ROLL_WAVES,
   K_ROLL_OFFSET,
   K_ROLL_PHASE,
+  K_CURRENT,
+  K_START,
   K_COUNT
 };
 
@@ -159,6 +161,8 @@ const lhKeyRow lh_key_table[K_COUNT] = {
                        "deg", N_},
     [K_ROLL_PHASE] = {"gait", "roll_phase_deg", "gait.roll_phase", ON_NONE, KT_DEG, R_GAIT, 0,
                       "deg", N_},
+    [K_CURRENT] = {"environment", "current", "current", ON_XYZ, KT_NUMBER, R_ZERO, 0, "m/s", N_},
+    [K_START] = {"environment", "start", "start_ground", ON_NONE, KT_CHOICE, R_CONST, 0, "-", N_},
 };
 #undef N_
 const int lh_key_count = K_COUNT;
@@ -199,6 +203,7 @@ static int is_item(const lhModel* m, int on, int j) { /* body j (segments, shaft
 
 int lh_key_items(const lhModel* m, int on) {
   if (on == ON_NONE) return 1;
+  if (on == ON_XYZ) return 3;
   if (on == ON_MODULE) return m->nmod;
   int n = 0;
   for (int j = 0; j <= m->njnt; j++) n += is_item(m, on, j);
@@ -206,13 +211,14 @@ int lh_key_items(const lhModel* m, int on) {
 }
 
 int lh_key_item_index(const lhModel* m, int on, int i) {
-  if (on == ON_MODULE || on == ON_NONE) return i;
+  if (on == ON_MODULE || on == ON_NONE || on == ON_XYZ) return i;
   for (int j = 0, k = 0; j <= m->njnt; j++)
     if (is_item(m, on, j) && k++ == i) return j;
   return -1;
 }
 
 int lh_key_next(const lhModel* m, int on, int j) {
+  if (on == ON_XYZ) return j + 1 < 3 ? j + 1 : -1;
   for (j++; j <= m->njnt; j++)
     if (is_item(m, on, j)) return j;
   return -1;
@@ -322,6 +328,8 @@ double* lh_key_slot(lhModel* m, int row, int j) {
     return &m->cd;
   case K_GRAVITY:
     return &m->gravity;
+  case K_CURRENT:
+    return &m->current[j];
   default:
     return gait_slot(&m->gait, row);
   }
@@ -379,6 +387,8 @@ int lh_key_differs(const lhModel* m, int row) {
     return m->hydro != LH_HYDRO_ALL;
   case K_CONTROLLER:
     return m->gait.cpg != 0;
+  case K_START:
+    return m->start_ground != 0;
   case K_JNT_AXIS:
     for (int j = 1; j <= m->njnt; j++)
       if (!same(m->jnt_axis[j][0], 0) || !same(m->jnt_axis[j][1], 0) || !same(m->jnt_axis[j][2], 1))
@@ -457,6 +467,9 @@ void lh_spec_derive(lhModel* m, const unsigned char* given, int* neutral) {
       continue;
     case K_CONTROLLER:
       m->gait.cpg = 0;
+      continue;
+    case K_START:
+      m->start_ground = 0;
       continue;
     case K_JNT_AXIS:
       for (int j = 1; j <= m->njnt; j++)

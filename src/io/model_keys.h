@@ -10,7 +10,9 @@
 #include <stddef.h>
 
 /* Which items a key has one value for (a per-item key), or ON_NONE (one value). */
-enum { ON_NONE, ON_SEGMENT, ON_SHAFT, ON_JOINT, ON_MOTOR, ON_SPRING, ON_MODULE };
+enum { ON_NONE, ON_SEGMENT, ON_SHAFT, ON_JOINT, ON_MOTOR, ON_SPRING, ON_MODULE, ON_XYZ };
+/* (ON_XYZ: the three components x, y, z of one earth-frame vector, environment.current, always
+ * written as an array) */
 
 /* What the file's value is. */
 enum {
@@ -19,7 +21,7 @@ enum {
   KT_INT,    /* an integer (gauss_points) */
   KT_BOOL,   /* true / false (motor.saturate) */
   KT_STRING, /* name, comment */
-  KT_CHOICE, /* one of a few names (quadrature, gait.controller, modules.kind) */
+  KT_CHOICE, /* one of a few names (quadrature, gait.controller, modules.kind, environment.start) */
   KT_TERMS,  /* fluid.terms: an array of names */
   KT_VEC3,   /* [x, y, z] per item (segment.centre_of_buoyancy) */
   KT_AXIS,   /* an axis name or [x, y, z] per item (joint.axis, modules.axis) */

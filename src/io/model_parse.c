@@ -302,6 +302,9 @@ int jp_get_per(Ctx* c, const cJSON* obj, lhModel* m, int row, int required, cons
     return LH_OK;
   }
   if (n == 0) return jp_fail_key(c, key, 0, "this model has no %s", items);
+  if (k->on == ON_XYZ && !cJSON_IsArray(v)) /* environment.current: [u_x, u_y, u_z] */
+    return jp_fail_key(c, key, 0, "expected an array of 3 numbers (one per %s), got %s", items,
+                       jp_type_name(v));
   if (cJSON_IsNumber(v)) {
     for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
       *lh_key_slot(m, row, j) = v->valuedouble;

@@ -121,6 +121,8 @@ static const char* items_of(int on) {
     return "motor joint: \"sea\" and \"motor\" modules";
   case ON_SPRING:
     return "spring joint: \"sea\" and \"passive\" modules";
+  case ON_XYZ:
+    return "component x, y, z, m/s";
   default:
     return "module, head to tail";
   }
@@ -265,9 +267,22 @@ static int read_rows(Ctx* c, const cJSON* g, lhModel* m, const char* group) {
       lh_given_set(m->given, r);
       break;
     }
-    case KT_CHOICE: { /* gait.controller */
+    case KT_CHOICE: { /* gait.controller, environment.start */
       const cJSON* v = jp_member(g, k->key);
       if (!v) break;
+      if (!strcmp(k->key, "start")) { /* docs/conventions.md, Currents */
+        if (!cJSON_IsString(v))
+          return jp_fail_key(c, k->key, 0, "expected \"water\" or \"ground\", got %s",
+                             jp_type_name(v));
+        if (!strcmp(v->valuestring, "water"))
+          m->start_ground = 0;
+        else if (!strcmp(v->valuestring, "ground"))
+          m->start_ground = 1;
+        else
+          return jp_fail_key(c, k->key, 0, "unknown start (allowed: water, ground)");
+        lh_given_set(m->given, r);
+        break;
+      }
       if (!cJSON_IsString(v))
         return jp_fail_key(c, k->key, 0, "expected \"law\" or \"cpg\", got %s", jp_type_name(v));
       if (!strcmp(v->valuestring, "law"))
@@ -360,7 +375,7 @@ static int fault_fail(Ctx* c, const lhModel* m, const lhModelFault* f) {
     int k = row->on, idx = item;
     if (k == ON_JOINT && jnt >= 0)
       idx = jitem;
-    else if (k != on)
+    else if (k != on && k != ON_XYZ)
       continue;
     const char *group = row->group, *key = row->key;
     if (!strcmp(f->field, "gait.amp") && jp_how_given(c, group, "amplitude_rad"))
@@ -368,7 +383,7 @@ static int fault_fail(Ctx* c, const lhModel* m, const lhModelFault* f) {
     int how = jp_how_given(c, group, key);
     const char* dflt = how == GIVEN_NONE ? " (key not given: the default)" : "";
     if (group) jp_push(c, group);
-    if (k != ON_NONE && how != GIVEN_SCALAR)
+    if (k != ON_NONE && k != ON_XYZ && how != GIVEN_SCALAR)
       return jp_fail_elem(c, key, idx, "%s%s", f->rule, dflt);
     return jp_fail_key(c, key, 0, "%s%s", f->rule, dflt);
   }
@@ -493,6 +508,7 @@ static int parse_root(Ctx* c, const cJSON* root, lhModel** out) {
   if (jp_member(root, "gauss_points")) lh_given_set(m->given, lh_key_find(NULL, "gauss_points"));
   if ((st = parse_quadrature(c, root, m))) return st;
   if ((st = parse_group(c, root, m, "gait"))) return st;
+  if ((st = parse_group(c, root, m, "environment"))) return st;
 
   /* what the file leaves out by the default rules, then the values: the library's rules, named
    * by the file's keys (lh_spec_compile: derive, validate, finalize) */

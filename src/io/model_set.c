@@ -42,12 +42,12 @@ static void name_fault(const lhModel* m, const lhModelFault* f, char* err, size_
     int idx = item;
     if (k->on == ON_JOINT && jitem >= 0)
       idx = jitem;
-    else if (k->on != on)
+    else if (k->on != on && k->on != ON_XYZ)
       continue;
     char key[96];
     snprintf(key, sizeof(key), "%s%s%s", k->group ? k->group : "", k->group ? "." : "", k->key);
     int all = 1;
-    if (k->on != ON_NONE && (k->type == KT_NUMBER || k->type == KT_DEG)) {
+    if (k->on != ON_NONE && k->on != ON_XYZ && (k->type == KT_NUMBER || k->type == KT_DEG)) {
       lhModel* mm = (lhModel*)m; /* read only */
       const double v0 = *lh_key_slot(mm, r, lh_key_next(m, k->on, -1));
       for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))

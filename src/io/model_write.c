@@ -105,7 +105,7 @@ static void put_items(Buf* b, lhModel* m, int row) {
   const double v0 = *lh_key_slot(m, row, lh_key_next(m, k->on, -1));
   for (int j = lh_key_next(m, k->on, -1); j >= 0; j = lh_key_next(m, k->on, j))
     all &= same(*lh_key_slot(m, row, j), v0);
-  if (all) {
+  if (all && k->on != ON_XYZ) {
     put_num(b, v0);
     return;
   }
@@ -161,6 +161,8 @@ static void put_row(Buf* b, lhModel* m, int row) {
   case KT_CHOICE:
     if (!strcmp(k->key, "quadrature"))
       put(b, "\"%s\"", m->quadrature == LH_QUAD_EXACT ? "exact" : "gauss");
+    else if (!strcmp(k->key, "start"))
+      put(b, "\"%s\"", m->start_ground ? "ground" : "water");
     else
       put(b, "\"%s\"", m->gait.cpg ? "cpg" : "law");
     return;

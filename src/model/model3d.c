@@ -80,5 +80,6 @@ void lh_model_finalize3d(lhModel* m) {
       dim3 = 1;
     }
   }
+  if (lh_model_has_current(m)) dim3 = 1; /* docs/conventions.md, Currents */
   m->dim3 = dim3;
 }

@@ -31,6 +31,8 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
    * wave's phases phi^l_i = -2 pi i k / M, so that the CPG's steady output is (21) itself */
   const int M = m->nmotor;
   if (m->dim3) d->q[3] = 1; /* 3-D: the head's unit quaternion, (1, 0, 0, 0) */
+  /* docs/conventions.md, Currents: at rest relative to the water */
+  if (m->dim3) lh_current_start(m, d);
   double* phi = d->q + lh_q_cpg(m) + (m->dim3 ? LH_Q3_SHIFT : 0);
   for (int i = 1; i <= M; i++) {
     phi[2 * (i - 1)] = -2 * M_PI * i * gg->waves / M;

@@ -502,6 +502,12 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     st = LH_ERR_ARG;
   }
   if (!st) st = lh_run_check_opts(m, gg, o, d->msg, sizeof(d->msg));
+  if (!st && d->work && d->work->cur_fn && !m->dim3) {
+    snprintf(d->msg, sizeof(d->msg),
+             "current callback: the model runs on the planar kernel, which has no currents "
+             "(lh_model_set_force3d: the 3-D path)");
+    st = LH_ERR_ARG;
+  }
   if (!st) st = lh_data_reset(m, d, gg);
   if (!st && o->servo == LH_SERVO_IDEAL) {
     /* docs/conventions.md, Ideal servo: the motors start on their set points (at rest when the
