@@ -281,12 +281,12 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq",         "--amp",         "--waves",      "--turn",        "--ramp",
-      "--duration",     "--dt",          "--model",      "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature",  "--saturate",   "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--roll-amp",   "--roll-waves",  "--roll-offset",
-      "--roll-phase",   "--3d",          "--integrator", "--rtol",        "--atol",
-      "--servo"};
+      "--freq",         "--amp",         "--waves",       "--turn",        "--ramp",
+      "--duration",     "--dt",          "--model",       "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature",  "--saturate",    "--pitch-amp",   "--pitch-waves",
+      "--pitch-offset", "--pitch-phase", "--roll-amp",    "--roll-waves",  "--roll-offset",
+      "--roll-phase",   "--3d",          "--integrator",  "--rtol",        "--atol",
+      "--servo",        "--current",     "--start-ground"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -339,6 +339,33 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
     return (s->servo = cli_choice(cmd, argc, argv, i, "a servo", names, 2)) < 0 ? -1 : 1;
   }
   if (!strcmp(a, "--3d")) return s->force3d = 1, 1;
+  if (!strcmp(a, "--start-ground")) return s->start_ground = 1, 1;
+  if (!strcmp(a, "--current")) { /* UX,UY[,UZ], m/s (docs/conventions.md, Currents) */
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v) return -1;
+    char buf[3][64];
+    int nc = 0;
+    for (const char* p = v;; nc++) {
+      const char* e = strchr(p, ',');
+      const size_t len = e ? (size_t)(e - p) : strlen(p);
+      if (nc >= 3 || len >= sizeof(buf[0])) {
+        cli_error(cmd, "--current: '%s' is not UX,UY or UX,UY,UZ (m/s)", v);
+        return -1;
+      }
+      memcpy(buf[nc], p, len);
+      buf[nc][len] = 0;
+      if (!e) break;
+      p = e + 1;
+    }
+    if (++nc < 2) {
+      cli_error(cmd, "--current: '%s' is not UX,UY or UX,UY,UZ (m/s)", v);
+      return -1;
+    }
+    s->current[2] = 0;
+    for (int k = 0; k < nc; k++)
+      if (!cli_double(cmd, "--current", buf[k], &s->current[k])) return -1;
+    return s->has_current = 1, 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -374,6 +401,25 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
   if (s->force3d && !m->force3d && lh_model_set_force3d(m, 1, err, sizeof(err))) {
     cli_error(cmd, "--3d: %s", err);
     return -1;
+  }
+  if (s->has_current && lh_model_set_current(m, s->current, err, sizeof(err))) {
+    cli_error(cmd, "--current: %s", strncmp(err, "current: ", 9) ? err : err + 9);
+    return -1;
+  }
+  if (s->start_ground) {
+    double u[3];
+    lh_model_get_current(m, u);
+    if (u[0] == 0 && u[1] == 0 && u[2] == 0) {
+      cli_error(cmd,
+                "--start-ground: the model %s has no current (give --current UX,UY[,UZ] or "
+                "the model file's environment.current)",
+                m->name);
+      return -1;
+    }
+    if (lh_model_set_start_ground(m, 1, err, sizeof(err))) {
+      cli_error(cmd, "--start-ground: %s", err);
+      return -1;
+    }
   }
   *g = m->gait;
   {
@@ -531,7 +577,12 @@ void cli_sim_help(FILE* f) {
       "  --roll-amp DEG, --roll-waves K, --roll-offset DEG, --roll-phase DEG\n"
       "                    the same for the roll motors (joints about x): the roll wave\n"
       "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
-      "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
+      "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n"
+      "  --current UX,UY[,UZ]  a uniform current, m/s, earth frame (z up; UZ default 0; each\n"
+      "                    |u_i| <= 100): every fluid force of the body relative to the water\n"
+      "                    (3-D path; docs/conventions.md, Currents); model key\n"
+      "                    environment.current. The run starts drifting with the water\n"
+      "  --start-ground    with a current: start at rest over ground (environment.start)\n");
 }
 
 /* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,

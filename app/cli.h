@@ -157,10 +157,13 @@ typedef struct cliSim {
   double pitch_offset_deg, pitch_phase_deg;
   double roll_amp_deg, roll_waves; /* the roll wave (docs/3d.md); NaN = the model's */
   double roll_offset_deg, roll_phase_deg;
-  int force3d;  /* --3d: the planar model through the 3-D path */
-  cliSeen seen; /* options given (repeats are refused) */
-  int grid;     /* sweep: every gait run comes from the grid and is checked by the caller, so
-                 * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
+  int force3d;       /* --3d: the planar model through the 3-D path */
+  int has_current;   /* --current given */
+  double current[3]; /* --current UX,UY[,UZ]: the water's velocity, m/s (earth frame) */
+  int start_ground;  /* --start-ground: a run in a current starts at rest over ground */
+  cliSeen seen;      /* options given (repeats are refused) */
+  int grid;          /* sweep: every gait run comes from the grid and is checked by the caller, so
+                      * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
 } cliSim;
 
 /* Upper limits of the shared options (larger values are refused, exit 2). */

@@ -118,6 +118,17 @@ static void print_value(const char* fmt, double v, const lhExpResult* r) {
 /* Key old and key name (docs/file-formats.md, The names of one quantity across outputs): the
  * unit-suffixed name of the sweep's columns beside the name swim --json had first, the same
  * value under both (the old one kept through 2.x, since scripts read it). */
+/* the speed through the water over the last full period: |p((k+1)T) - p(kT) - u T| / T = |speed
+ * dir3 - u| for a constant current u (docs/conventions.md, Currents) */
+static double speed_water(const lhPeriodStat* ps, const double u[3]) {
+  double s2 = 0;
+  for (int k = 0; k < 3; k++) {
+    const double w = ps->speed * ps->dir3[k] - u[k];
+    s2 += w * w;
+  }
+  return sqrt(s2);
+}
+
 static void add_named(cJSON* o, const char* old, const char* name, cJSON* v) {
   cJSON_AddItemToObject(o, old, v);
   cJSON_AddItemToObject(o, name, cJSON_Duplicate(v, 1));
@@ -251,6 +262,10 @@ int cmd_swim(int argc, char** argv) {
         root, "speed_metric",
         cJSON_CreateString("earth-frame head displacement over the last full period / T"));
     add_named(root, "speed_head", "speed_head_mps", cli_jnum(full ? res.speed_head : NAN));
+    double u[3];
+    lh_model_get_current(m, u);
+    if (u[0] != 0 || u[1] != 0 || u[2] != 0) /* docs/file-formats.md, speed_water_mps */
+      cJSON_AddItemToObject(root, "speed_water_mps", cli_jnum(full ? speed_water(ps, u) : NAN));
     cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
     cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
     cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));
@@ -361,6 +376,16 @@ int cmd_swim(int argc, char** argv) {
       printf("  no full period      the run (%g s) is shorter than one period T = %g s plus\n"
              "                      its start: no speed, thrust or peak torque\n",
              res.t_end, 1.0 / g.freq);
+    }
+    double u[3];
+    lh_model_get_current(m, u);
+    if (u[0] != 0 || u[1] != 0 || u[2] != 0) {
+      printf("  current             (%g, %g, %g) m/s, earth frame; the run started %s\n", u[0],
+             u[1], u[2], m->start_ground ? "at rest over ground" : "drifting with the water");
+      if (full)
+        printf(
+            "  speed through water %.4f m/s  (the same displacement less the water's, u T, / T)\n",
+            speed_water(ps, u));
     }
     printf("  final head pose     x = %.4f m, y = %.4f m, yaw = %.4f rad\n", res.x, res.y, res.yaw);
     if (lh_model_is_3d(m)) {

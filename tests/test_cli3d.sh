@@ -402,4 +402,41 @@ expect 0 "" "$LH" sweep --model "$T/heavy.json" --freq 1 --amp 0,20 --waves 1 --
 check "drift rows resume" cmp -s "$T/drift.csv" "$T/drift0.csv"
 # optimize does not maximise a sinking speed: no objective, never feasible, exit 1 saying why
 expect 1 "runs drift" "$LH" optimize --model "$T/heavy.json" --evals 4 --duration 2 --quiet
+
+# currents (docs/conventions.md, Currents): --current UX,UY[,UZ] m/s, --start-ground
+for v in abc 0.1 0.1,0.2,0.3,0.4 0.1,nan 200,0 0,-101,0 0,0,inf ""; do
+  expect 2 "\-\-current" "$LH" swim --current "$v" --duration 1
+done
+expect 2 "\-\-current: component 0 (x): 200 m/s exceeds the bound of +-100 m/s" "$LH" swim --current 200,0 --duration 1
+expect 2 "given twice" "$LH" swim --current 0.1,0 --current 0.2,0
+expect 2 "\-\-start-ground: the model amphibot3 has no current" "$LH" swim --start-ground --duration 1
+expect 2 "\-\-current" "$LH" sweep --current 0.1 --duration 1 --out "$T/cs.csv"
+# the model file's key, named with its line; the option sets it (the same run, bitwise)
+"$LH" model show | sed 's/^}$/, "environment": {"current": [0.12, -0.07, 300]}}/' >"$T/cur_bad.json"
+expect 2 "cur_bad.json:[0-9]*: environment.current: component 2 (z): 300 m/s exceeds" "$LH" swim --model "$T/cur_bad.json" --duration 1
+"$LH" model show | sed 's/^}$/, "environment": {"current": [0.12, -0.07, 0.03]}}/' >"$T/cur.json"
+expect 0 "" "$LH" swim --model "$T/cur.json" --duration 3 --json
+cp "$T/out" "$T/cur_file.json"
+expect 0 "" "$LH" swim --current 0.12,-0.07,0.03 --duration 3 --json
+check "--current = environment.current" cmp -s "$T/out" "$T/cur_file.json"
+# a zero current is still water: the planar run, bitwise
+expect 0 "" "$LH" swim --current 0,0 --duration 3 --json
+cp "$T/out" "$T/cur0.json"
+expect 0 "" "$LH" swim --duration 3 --json
+check "--current 0,0 = still water" cmp -s "$T/out" "$T/cur0.json"
+# Galilean: the speed through the water in a constant current is the still swim's speed (--3d),
+# the speed over ground is not; at rest over ground the run differs
+expect 0 "" "$LH" swim --3d --duration 3 --json
+cp "$T/out" "$T/still3d.json"
+expect 0 "" "$LH" swim --current 0.12,-0.07,0.03 --start-ground --duration 3 --json
+cp "$T/out" "$T/cur_ground.json"
+/usr/bin/python3 - "$T/still3d.json" "$T/cur_file.json" "$T/cur_ground.json" <<'PY' && ok || bad "speed_water_mps"
+import json, sys
+s, c, g = (json.load(open(p)) for p in sys.argv[1:4])
+assert "speed_water_mps" not in s, s
+assert abs(c["speed_water_mps"] - s["speed_mps"]) < 1e-12 * s["speed_mps"], (c, s)
+assert abs(c["speed_mps"] - s["speed_mps"]) > 1e-3, (c["speed_mps"], s["speed_mps"])
+assert abs(c["z"] - 0.03 * 3) < 1e-12, c["z"]  # drifts up with the water's u_z
+assert abs(g["speed_water_mps"] - s["speed_mps"]) > 1e-6 and g["z"] != c["z"], g
+PY
 finish test_cli3d
