@@ -591,6 +591,39 @@ class Model:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
 
+    def with_current(self, current, start="water"):
+        """A new model in a uniform current (m/s, earth frame, z up: [u_x, u_y] or [u_x, u_y,
+        u_z], each within +-100 m/s; [0, 0, 0] is still water): every fluid force of the body
+        relative to the water, on the 3-D path (docs/conventions.md, Currents). start: "water"
+        (a run starts at rest relative to the water, drifting with it) or "ground" (at rest over
+        ground). The CLI's --current and --start-ground, model keys environment.current and
+        environment.start. ModelError names a refused value."""
+        u = [_finite("current", v, ModelError) for v in current]
+        if len(u) == 2:
+            u.append(0.0)
+        if len(u) != 3:
+            raise ModelError("current: expected [u_x, u_y] or [u_x, u_y, u_z] (m/s), got %d "
+                             "values" % len(u))
+        if start not in ("water", "ground"):
+            raise ValueError("start: %r is not 'water' or 'ground'" % (start,))
+        m = self.copy()
+        err = _errbuf()
+        cu = (ctypes.c_double * 3)(*u)
+        st = L.lh_model_set_current(m._p, cu, err, len(err))
+        if not st:
+            st = L.lh_model_set_start_ground(m._p, int(start == "ground"), err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
+    @property
+    def current(self):
+        """The model's uniform current, m/s (earth frame), as an array of 3; zeros: still
+        water."""
+        u = np.zeros(3)
+        L.lh_model_get_current(self._p, _ptr(u))
+        return u
+
     def with_values(self, values):
         """A new model with numeric values of its model file set by key (lh_model_set_values):
         {"segment.length[7]": 0.25, "fluid.cd": 2.0, "motor.kp": 40}; group.key sets the value or
@@ -795,6 +828,10 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
         pos, quat, ypr = np.zeros(3), np.zeros(4), np.zeros(3)
         L.lh_head_pose(model._p, d._p, _ptr(pos), _ptr(quat), _ptr(ypr))
         out.update(z=float(pos[2]), pitch=float(ypr[1]), roll=float(ypr[2]), quat=quat)
+    u = model.current
+    if np.any(u != 0):  # as swim --json: the last period's displacement less u T, over T
+        w = [res.speed * r.last.dir3[k] - u[k] for k in range(3)]
+        out["speed_water_mps"] = f(math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))
     out["direction"] = np.array([f(res.dir[0]), f(res.dir[1])])
     out.update(("thrust_%s_n" % k, f(res.thrust[i])) for i, k in enumerate(THRUST_COMPONENTS))
     out.update(max_motor_torque_nm=f(res.max_motor_torque),

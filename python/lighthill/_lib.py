@@ -295,6 +295,10 @@ lh_run_check = _proto("lh_run_check", c_int, P, POINTER(lhGait), c_double, c_cha
 lh_run_check_opts = _proto("lh_run_check_opts", c_int, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_char_p, c_size_t)
 lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_char_p, c_size_t)
+lh_model_set_current = _proto("lh_model_set_current", c_int, P, P, c_char_p, c_size_t)
+lh_model_get_current = _proto("lh_model_get_current", None, P, P)
+lh_model_set_start_ground = _proto("lh_model_set_start_ground", c_int, P, c_int, c_char_p,
+                                   c_size_t)
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)
