@@ -76,6 +76,34 @@ static void galilean(const char* what, const lhModel* still, double duration, do
   CHECK_TRUE(travel > 0.05, "%s: the robot swims (%g m)", what, travel);
   CHECK_TRUE(ep < 1e-9, "%s: head position %.3g m from the displaced still swim", what, ep);
   CHECK_TRUE(eq < 1e-12, "%s: head quaternion %.3g from the still swim", what, eq);
+  /* what the fluid does is the same: the thrust split along the swimming direction (the 3-D
+   * speed differs, not the forces), the powers, the kinetic energy of the bodies relative to
+   * the water being the still swim's */
+  lhExpResult x1, x2;
+  o.on_sample = NULL;
+  CHECK_TRUE(lh_run_experiment(still, d, NULL, &o, NULL, NULL, &x1) == LH_OK, "%s exp", what);
+  CHECK_TRUE(lh_run_experiment(m2, d2, NULL, &o, NULL, NULL, &x2) == LH_OK, "%s exp", what);
+  const lhPeriodStat *a = &x1.last, *b = &x2.last;
+  const double pw = fabs(a->power_motor_positive);
+  CHECK_NEAR(b->power_motor, a->power_motor, 1e-9 * pw, 0, "motor power");
+  CHECK_NEAR(b->power_drag, a->power_drag, 1e-9 * pw, 0, "drag power (relative to the water)");
+  CHECK_NEAR(b->power_caudal, a->power_caudal, 1e-9 * pw, 0, "caudal power");
+  CHECK_TRUE(a->power_drag < 0 && b->power_drag < 0, "drag dissipates");
+  lhObs o1, o2; /* the final states' forces (earth frame) and energies */
+  CHECK_TRUE(lh_observe(still, d, &o1) == LH_OK && lh_observe(m2, d2, &o2) == LH_OK, "observe");
+  double ef = 0, fs = 0;
+  for (int c = 0; c < 4; c++) {
+    for (int k = 0; k < 2; k++) ef = fmax(ef, fabs(o2.thrust[c][k] - o1.thrust[c][k]));
+    ef = fmax(ef, fabs(o2.thrust_z[c] - o1.thrust_z[c]));
+    fs = fmax(fs, fmax(fabs(o1.thrust[c][0]), fabs(o1.thrust[c][1])));
+  }
+  CHECK_TRUE(ef < 1e-9 * fs && fs > 0, "%s: fluid forces %.3g N apart (scale %.3g N)", what, ef,
+             fs);
+  CHECK_NEAR(o2.p_drag, o1.p_drag, 1e-9 * pw, 0, "drag power at the end");
+  CHECK_NEAR(o2.p_caudal, o1.p_caudal, 1e-9 * pw, 0, "caudal power at the end");
+  printf("  powers: motor %.6g / %.6g W, drag %.6g / %.6g W, caudal %.6g / %.6g W\n",
+         a->power_motor, b->power_motor, a->power_drag, b->power_drag, a->power_caudal,
+         b->power_caudal);
 }
 
 static void test_galilean(const char* dir) {

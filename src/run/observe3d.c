@@ -90,15 +90,25 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   const double* r = q + LH_Q3_R;
   const double* rdot = r + n;
   memset(o, 0, sizeof(*o));
+  /* in a current the fluid's terms are those of the motion relative to the water (docs/
+   * conventions.md, Currents): eta_r,j of the last evaluation */
+  const int cur = lh_current_active(m, d);
   for (int j = 0; j <= n; j++) {
     const double* R = d->rot3[j];
     double ypr[3];
     zyx(R, ypr);
     d->pose[j][0] = d->pos3[j][0], d->pose[j][1] = d->pos3[j][1], d->pose[j][2] = ypr[0];
     const double* eta = d->eta[j];
+    const double* er = cur ? d->work->cur_eta[j] : eta;
     if (full) { /* energy and impulse: not what the run metrics need */
       double p[6], Pj[6];
       lhu_mat6_vec(p, m->body_Mtot3[j], eta);
+      if (cur) { /* the bodies' over ground, the added fluid's relative to the water */
+        double pr[6];
+        lhu_mat6_vec(p, m->body_M3[j], eta);
+        lhu_mat6_vec(pr, m->body_Mreact3[j], er);
+        o->kinetic += 0.5 * dot6(er, pr);
+      }
       o->kinetic += 0.5 * dot6(eta, p);
       body_impulse(m, d, j, Pj);
       o->impulse[0] += Pj[0], o->impulse[1] += Pj[1], o->impulse[2] += Pj[5];
@@ -106,14 +116,23 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
     if (m->body_segment[j]) { /* the resistive forces' power (the run metrics read it) */
       double Fres[6];
       for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
-      o->p_drag += dot6(Fres, eta);
+      o->p_drag += dot6(Fres, er);
     }
     if (m->body_segment[j]) {
       /* earth-frame horizontal components of the reactive body force -(M_react eta_dot +
        * beta_react) and of the resistive forces */
       double Fr[6], b[6], f[3], e[3];
-      lhu_mat6_vec(Fr, m->body_Mreact3[j], d->eta_dot[j]);
-      lhu_kirchhoff(b, m->body_Mreact3[j], eta);
+      if (cur) { /* -(M_react (eta_dot - cdot) + beta_react(eta_r)) */
+        double oc[3], c[3], a[6] = {0, 0, 0, 0, 0, 0};
+        for (int k = 0; k < 3; k++) c[k] = eta[k] - er[k];
+        lhu_cross(oc, eta + 3, c);
+        for (int k = 0; k < 6; k++)
+          a[k] = d->eta_dot[j][k] - (k < 3 ? d->work->cur_a[j][k] - oc[k] : 0);
+        lhu_mat6_vec(Fr, m->body_Mreact3[j], a);
+      } else {
+        lhu_mat6_vec(Fr, m->body_Mreact3[j], d->eta_dot[j]);
+      }
+      lhu_kirchhoff(b, m->body_Mreact3[j], er);
       for (int k = 0; k < 3; k++) f[k] = -(Fr[k] + b[k]);
       rot_vec(e, R, f);
       o->thrust[LH_THRUST_REACTIVE][0] += e[0], o->thrust[LH_THRUST_REACTIVE][1] += e[1];
@@ -128,7 +147,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   }
   {
     double e[3];
-    o->p_caudal = dot6(d->F_caudal, d->eta[n]);
+    o->p_caudal = dot6(d->F_caudal, cur ? d->work->cur_eta[n] : d->eta[n]);
     rot_vec(e, d->rot3[n], d->F_caudal);
     o->thrust[LH_THRUST_CAUDAL][0] = e[0], o->thrust[LH_THRUST_CAUDAL][1] = e[1];
     o->thrust_z[LH_THRUST_CAUDAL] = e[2];
