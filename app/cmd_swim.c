@@ -118,17 +118,6 @@ static void print_value(const char* fmt, double v, const lhExpResult* r) {
 /* Key old and key name (docs/file-formats.md, The names of one quantity across outputs): the
  * unit-suffixed name of the sweep's columns beside the name swim --json had first, the same
  * value under both (the old one kept through 2.x, since scripts read it). */
-/* the speed through the water over the last full period: |p((k+1)T) - p(kT) - u T| / T = |speed
- * dir3 - u| for a constant current u (docs/conventions.md, Currents) */
-static double speed_water(const lhPeriodStat* ps, const double u[3]) {
-  double s2 = 0;
-  for (int k = 0; k < 3; k++) {
-    const double w = ps->speed * ps->dir3[k] - u[k];
-    s2 += w * w;
-  }
-  return sqrt(s2);
-}
-
 static void add_named(cJSON* o, const char* old, const char* name, cJSON* v) {
   cJSON_AddItemToObject(o, old, v);
   cJSON_AddItemToObject(o, name, cJSON_Duplicate(v, 1));
@@ -265,7 +254,7 @@ int cmd_swim(int argc, char** argv) {
     double u[3];
     lh_model_get_current(m, u);
     if (u[0] != 0 || u[1] != 0 || u[2] != 0) /* docs/file-formats.md, speed_water_mps */
-      cJSON_AddItemToObject(root, "speed_water_mps", cli_jnum(full ? speed_water(ps, u) : NAN));
+      cJSON_AddItemToObject(root, "speed_water_mps", cli_jnum(full ? ps->speed_water : NAN));
     cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
     cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
     cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));
@@ -385,7 +374,7 @@ int cmd_swim(int argc, char** argv) {
       if (full)
         printf(
             "  speed through water %.4f m/s  (the same displacement less the water's, u T, / T)\n",
-            speed_water(ps, u));
+            ps->speed_water);
     }
     printf("  final head pose     x = %.4f m, y = %.4f m, yaw = %.4f rad\n", res.x, res.y, res.yaw);
     if (lh_model_is_3d(m)) {

@@ -303,6 +303,12 @@ typedef struct lhMetrics {
   double zk, zk_prev, zprev; /* z at the last two period boundaries and the previous sample */
   double vsumz;              /* current period: sum of V_z dt (head frame), m */
   double pitch_sum;          /* current period: sum of the head's pitch dt (3-D), rad s */
+  /* the water's displacement at the head (docs/conventions.md, Currents): water 0 (still), 1
+   * (the model's constant current wu) or 2 (d's callback, at the head's mid-point, wl = l_0/2) */
+  int water;
+  double wu[3], wl;
+  double wnow[3], wprev[3], uprev[3]; /* W at this and the previous sample; u at the previous */
+  double wk[3], wk_prev[3];           /* W at the last two period boundaries */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d);
@@ -366,6 +372,12 @@ void lh_current_fk3d(const lhModel* m, const lhData* d, double (*Fg)[6]);
  * callback at the head's mid-point), and, cdot not NULL, its rate R_0^T du/dt - Omega_0 x c */
 void lh_current_head(const lhModel* m, const lhData* d, double t, const double* q, double c[3],
                      double cdot[3]);
+/* d's callback at the point h along the head's s from the head of the state q (3-D layout) */
+void lh_current_water(const lhData* d, double t, const double* q, double h, double u[3],
+                      double a[3]);
+/* lh_metrics_init's and lh_metrics_update's water displacement (lhMetrics.water) */
+void lh_metrics_water_init(lhMetrics* mt, const lhModel* m, const lhData* d);
+void lh_metrics_water(lhMetrics* mt, const lhData* d);
 /* lh_data_reset: the head's twist at rest relative to the water (unless m->start_ground) */
 void lh_current_start(const lhModel* m, lhData* d);
 /* lh_model_validate's rules of the current (f filled, field "current") */

@@ -41,6 +41,19 @@ static int on_sample(void* user, const lhModel* mm, const lhData* dd, const lhOb
 }
 
 static Track tr1, tr2;
+static lhPeriodStat lastp; /* the last period of a run (on_period) */
+
+static void on_period(void* user, const lhPeriodStat* s) {
+  (void)user;
+  lastp = *s;
+}
+
+/* a constant current through the callback */
+static void const_fn(double t, const double x[3], double u[3], double dudt[3], void* user) {
+  (void)t, (void)x;
+  const double* c = user;
+  for (int k = 0; k < 3; k++) u[k] = c[k], dudt[k] = 0;
+}
 
 /* the swim of m in still water and of m in the current u: head pose displaced by u t */
 static void galilean(const char* what, const lhModel* still, double duration, double dt) {
@@ -84,6 +97,17 @@ static void galilean(const char* what, const lhModel* still, double duration, do
   CHECK_TRUE(lh_run_experiment(still, d, NULL, &o, NULL, NULL, &x1) == LH_OK, "%s exp", what);
   CHECK_TRUE(lh_run_experiment(m2, d2, NULL, &o, NULL, NULL, &x2) == LH_OK, "%s exp", what);
   const lhPeriodStat *a = &x1.last, *b = &x2.last;
+  /* the speed through the water is the still swim's speed; over ground it is not */
+  CHECK_NEAR(b->speed_water, a->speed, 0, 1e-12, "speed through the water");
+  CHECK_TRUE(a->speed_water == a->speed, "still water: speed_water = speed");
+  CHECK_TRUE(fabs(b->speed - a->speed) > 1e-3, "the speed over ground differs");
+  /* the same current through a callback: the same run, the water's displacement integrated */
+  lhExpResult x3;
+  lh_data_set_current_fn(d2, const_fn, (void*)u);
+  CHECK_TRUE(lh_run_experiment(m2, d2, NULL, &o, NULL, NULL, &x3) == LH_OK, "%s cb", what);
+  lh_data_set_current_fn(d2, NULL, NULL);
+  CHECK_NEAR(x3.last.speed_water, a->speed, 0, 1e-12, "speed through the water (callback)");
+  CHECK_NEAR(x3.res.x, x2.res.x, 1e-12, 0, "callback = model current: x");
   const double pw = fabs(a->power_motor_positive);
   CHECK_NEAR(b->power_motor, a->power_motor, 1e-9 * pw, 0, "motor power");
   CHECK_NEAR(b->power_drag, a->power_drag, 1e-9 * pw, 0, "drag power (relative to the water)");
@@ -167,7 +191,7 @@ static void rigid_chain(lhModel** mp) {
 static void test_carried(void) {
   rigid_chain(&m);
   CHECK_TRUE(lh_model_is_3d(m) && m->hydro == LH_HYDRO_ALL, "pitch joints: 3-D, all terms");
-  Wave wv = {0.3, 2 * M_PI * 0.7, {0.8, 0.5, -0.3}, 0};
+  Wave wv = {0.3, 2 * M_PI * 0.45, {0.8, 0.5, -0.3}, 0};
   const double ne = sqrt(0.8 * 0.8 + 0.5 * 0.5 + 0.3 * 0.3);
   for (int k = 0; k < 3; k++) wv.e[k] /= ne;
   CHECK_TRUE(lh_data_set_current_fn(d, wave_fn, &wv) == LH_OK, "set the callback");
@@ -176,10 +200,17 @@ static void test_carried(void) {
   o.dt = 5e-4;
   o.on_sample = on_sample;
   o.every = 25;
+  o.on_period = on_period;
   memset(&tr1, 0, sizeof(tr1));
   o.user = &tr1;
   lhResult r;
   CHECK_TRUE(lh_run(m, d, NULL, &o, &r) == LH_OK, "carried: %s", d->msg);
+  /* carried: no motion through the water (the trapezoid rule's O(dt^2) of the callback) */
+  printf("  last period: speed over ground %.4g m/s, through the water %.3g m/s\n", lastp.speed,
+         lastp.speed_water);
+  CHECK_TRUE(lastp.speed > 0.01 && lastp.speed_water < 1e-6, "carried: speed %g, water %g",
+             lastp.speed, lastp.speed_water);
+  o.on_period = NULL;
   CHECK_TRUE(wv.calls > 0, "the callback was called");
   double ev = 0, ej = 0;
   for (int i = 0; i < tr1.n; i++) {

@@ -401,6 +401,11 @@ typedef struct lhPeriodStat {
   double pitch;   /* period mean of the head's pitch (Z-Y-X, as lh_head_pose), one sample per step
                      as the powers; rad */
   double dir3[3]; /* the 3-D head displacement over the period as a unit vector (NaN if zero) */
+  double speed_water; /* docs/conventions.md, Currents: the speed through the water, |p((k+1)T) -
+                         p(kT) - W| / T, W the water's displacement at the head over the period
+                         (u T for the model's constant current; a callback's u at the head's
+                         mid-point integrated by the trapezoid rule between the steps, the
+                         boundaries interpolated as p); = speed in still water; m/s */
 } lhPeriodStat;
 
 #define LH_STANDARD_GRAVITY                                                                        \

@@ -830,8 +830,7 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
         out.update(z=float(pos[2]), pitch=float(ypr[1]), roll=float(ypr[2]), quat=quat)
     u = model.current
     if np.any(u != 0):  # as swim --json: the last period's displacement less u T, over T
-        w = [res.speed * r.last.dir3[k] - u[k] for k in range(3)]
-        out["speed_water_mps"] = f(math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))
+        out["speed_water_mps"] = f(r.last.speed_water)
     out["direction"] = np.array([f(res.dir[0]), f(res.dir[1])])
     out.update(("thrust_%s_n" % k, f(res.thrust[i])) for i, k in enumerate(THRUST_COMPONENTS))
     out.update(max_motor_torque_nm=f(res.max_motor_torque),

@@ -59,7 +59,8 @@ class lhPeriodStat(Structure):
                 ("power_drag", c_double), ("power_caudal", c_double), ("power_spring", c_double),
                 ("cost_of_transport", c_double), ("energy_per_m", c_double),
                 ("efficiency", c_double), ("saturated_fraction", c_double),
-                ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3)]
+                ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3),
+                ("speed_water", c_double)]
 
 
 class lhResult(Structure):

@@ -81,6 +81,14 @@ void lh_current_fk3d(const lhModel* m, const lhData* d, double (*Fg)[6]) {
   }
 }
 
+void lh_current_water(const lhData* d, double t, const double* q, double h, double u[3],
+                      double a[3]) {
+  double R[9];
+  lh_quat_to_rot(q + 3, R);
+  const double xm[3] = {q[0] + h * R[0], q[1] + h * R[3], q[2] + h * R[6]};
+  d->work->cur_fn(t, xm, u, a, d->work->cur_user);
+}
+
 void lh_current_head(const lhModel* m, const lhData* d, double t, const double* q, double c[3],
                      double cdot[3]) {
   double R[9];
@@ -96,6 +104,38 @@ void lh_current_head(const lhModel* m, const lhData* d, double t, const double* 
   double oc[3];
   lhu_cross(oc, q + LH_Q3_TWIST + 3, c);
   for (int k = 0; k < 3; k++) cdot[k] = R[k] * a[0] + R[3 + k] * a[1] + R[6 + k] * a[2] - oc[k];
+}
+
+void lh_metrics_water_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
+  mt->water = d->work->cur_fn ? 2 : 1;
+  for (int k = 0; k < 3; k++) mt->wu[k] = m->current[k];
+  mt->wl = 0.5 * m->body_length[0];
+  memset(mt->wnow, 0, sizeof(mt->wnow));
+  memset(mt->wk, 0, sizeof(mt->wk));
+  memset(mt->wk_prev, 0, sizeof(mt->wk_prev));
+  if (mt->water == 2) { /* u at the head's mid-point at the start */
+    double c[3];
+    lh_current_water(d, d->time, d->q, mt->wl, mt->uprev, c);
+  }
+  const double t0 = d->time;
+  for (int k = 0; k < 3; k++) mt->wnow[k] = mt->water == 1 ? mt->wu[k] * t0 : 0;
+  memcpy(mt->wprev, mt->wnow, sizeof(mt->wnow));
+  memcpy(mt->wk, mt->wnow, sizeof(mt->wnow));
+}
+
+void lh_metrics_water(lhMetrics* mt, const lhData* d) {
+  const double t = d->time;
+  memcpy(mt->wprev, mt->wnow, sizeof(mt->wnow));
+  if (mt->water == 1) { /* u t: exact at every sample */
+    for (int k = 0; k < 3; k++) mt->wnow[k] = mt->wu[k] * t;
+    return;
+  }
+  double u[3], a[3];
+  lh_current_water(d, t, d->q, mt->wl, u, a);
+  for (int k = 0; k < 3; k++) {
+    mt->wnow[k] += 0.5 * (mt->uprev[k] + u[k]) * (t - mt->tprev);
+    mt->uprev[k] = u[k];
+  }
 }
 
 void lh_current_start(const lhModel* m, lhData* d) {

@@ -31,6 +31,7 @@ void lh_period_stat_none(lhPeriodStat* s) {
   s->saturated_fraction = NAN;
   s->vz = s->pitch = NAN;
   s->dir3[0] = s->dir3[1] = s->dir3[2] = NAN;
+  s->speed_water = NAN;
 }
 
 /* The head's pitch (Z-Y-X, as lh_head_pose: asin of minus the earth z component of s_0) from the
@@ -60,6 +61,7 @@ void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d) {
   mt->vq = 3;
   mt->zq = -1;
   lh_period_stat_none(&mt->last);
+  if (m->dim3 && lh_current_active(m, d)) lh_metrics_water_init(mt, m, d);
 }
 
 static void fit_push(lhMetrics* mt, double x, double y) {
@@ -99,6 +101,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   mt->esum[4] += o->p_spring * dt;
   if (o->saturated) mt->sat_sum += dt;
   mt->dur_sum += dt;
+  if (mt->water) lh_metrics_water(mt, d);
   double tb = (mt->kdone + 1) * T; /* next period boundary */
   if (t >= tb - 1e-9 * T) {
     /* head position at the boundary, linear between the two samples around it */
@@ -140,6 +143,18 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
       s->pitch = mt->pitch_sum / T;
       for (int k = 0; k < 3; k++) s->dir3[k] = L3 > 0 ? (k == 0 ? dx : k == 1 ? dy : dz) / L3 : NAN;
       mt->vsumz = mt->pitch_sum = 0;
+    }
+    s->speed_water = s->speed;
+    if (mt->water) { /* docs/conventions.md, Currents: through the water */
+      const double dz = mt->zk - mt->zk_prev, dp[3] = {dx, dy, dz};
+      double s2 = 0;
+      for (int k = 0; k < 3; k++) {
+        mt->wk_prev[k] = mt->wk[k];
+        mt->wk[k] = mt->wprev[k] + w * (mt->wnow[k] - mt->wprev[k]);
+        const double e = dp[k] - (mt->wk[k] - mt->wk_prev[k]);
+        s2 += e * e;
+      }
+      s->speed_water = sqrt(s2) / T;
     }
     s->max_motor_torque = mt->tmax_cur;
     /* docs/conventions.md, Power and energy */
