@@ -22,6 +22,11 @@ typedef struct lhWork {
   /* the 3-D path (src/dynamics/dynamics3d.c) */
   double (*R3)[9], (*Fg3)[6];      /* [B] lh_dynamics3d: joint rotations, gravity and buoyancy */
   double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
+  /* currents (src/dynamics/current.c): lh_data_set_current_fn's callback (kept by lh_data_reset,
+   * which clears lhData only) and lh_current3d's relative twists eta_r,j and R_j^T du/dt */
+  lhCurrentFn cur_fn;
+  void* cur_user;
+  double (*cur_eta)[6], (*cur_a)[3]; /* [B] */
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
   /* the integrators (src/run/integrate.c) */
@@ -305,6 +310,12 @@ typedef struct lhMetrics {
   double zk, zk_prev, zprev; /* z at the last two period boundaries and the previous sample */
   double vsumz;              /* current period: sum of V_z dt (head frame), m */
   double pitch_sum;          /* current period: sum of the head's pitch dt (3-D), rad s */
+  /* the water's displacement at the head (docs/conventions.md, Currents): water 0 (still), 1
+   * (the model's constant current wu) or 2 (d's callback, at the head's mid-point, wl = l_0/2) */
+  int water;
+  double wu[3], wl;
+  double wnow[3], wprev[3], uprev[3]; /* W at this and the previous sample; u at the previous */
+  double wk[3], wk_prev[3];           /* W at the last two period boundaries */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d);
@@ -351,6 +362,33 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
 /* H_j = a_j^T M*_j a_j of a 3-D model's straight body at rest (lh_stable_dt). */
 void lh_rest_inertias3d(const lhModel* m, double* H);
+
+/* ---- currents (src/dynamics/current.c; docs/conventions.md, Currents) ---- */
+/* 1 when m has a non-zero constant current */
+int lh_model_has_current(const lhModel* m);
+/* 1 when the 3-D pipeline of m on d feels a current (the model's or d's callback) */
+int lh_current_active(const lhModel* m, const lhData* d);
+/* After kinematics3d: the water's velocity c_j = R_j^T u and rate R_j^T du/dt at each body (the
+ * callback at time t and the bodies' mid-points from the head position p0; p0 NULL: the model's
+ * constant current), the relative twists eta_r,j (d->work->cur_eta) and the Kirchhoff biases of
+ * the relative motion (d->beta). */
+void lh_current3d(const lhModel* m, lhData* d, double t, const double p0[3]);
+/* The Froude-Krylov force rho V_j R_j^T du/dt at the centre of buoyancy, added to Fg. */
+void lh_current_fk3d(const lhModel* m, const lhData* d, double (*Fg)[6]);
+/* The water's velocity c = R_0^T u in the head frame at the state q (3-D layout) and time t (the
+ * callback at the head's mid-point), and, cdot not NULL, its rate R_0^T du/dt - Omega_0 x c */
+void lh_current_head(const lhModel* m, const lhData* d, double t, const double* q, double c[3],
+                     double cdot[3]);
+/* d's callback at the point h along the head's s from the head of the state q (3-D layout) */
+void lh_current_water(const lhData* d, double t, const double* q, double h, double u[3],
+                      double a[3]);
+/* lh_metrics_init's and lh_metrics_update's water displacement (lhMetrics.water) */
+void lh_metrics_water_init(lhMetrics* mt, const lhModel* m, const lhData* d);
+void lh_metrics_water(lhMetrics* mt, const lhData* d);
+/* lh_data_reset: the head's twist at rest relative to the water (unless m->start_ground) */
+void lh_current_start(const lhModel* m, lhData* d);
+/* lh_model_validate's rules of the current (f filled, field "current") */
+int lh_current_rules(const lhModel* m, lhModelFault* f);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

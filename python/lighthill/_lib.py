@@ -59,7 +59,8 @@ class lhPeriodStat(Structure):
                 ("power_drag", c_double), ("power_caudal", c_double), ("power_spring", c_double),
                 ("cost_of_transport", c_double), ("energy_per_m", c_double),
                 ("efficiency", c_double), ("saturated_fraction", c_double),
-                ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3)]
+                ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3),
+                ("speed_water", c_double)]
 
 
 class lhResult(Structure):
@@ -295,6 +296,10 @@ lh_run_check = _proto("lh_run_check", c_int, P, POINTER(lhGait), c_double, c_cha
 lh_run_check_opts = _proto("lh_run_check_opts", c_int, P, POINTER(lhGait), POINTER(lhRunOpts),
                            c_char_p, c_size_t)
 lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_char_p, c_size_t)
+lh_model_set_current = _proto("lh_model_set_current", c_int, P, P, c_char_p, c_size_t)
+lh_model_get_current = _proto("lh_model_get_current", None, P, P)
+lh_model_set_start_ground = _proto("lh_model_set_start_ground", c_int, P, c_int, c_char_p,
+                                   c_size_t)
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))
 lh_run_opts_default = _proto("lh_run_opts_default", lhRunOpts)
 lh_midline = _proto("lh_midline", c_int, P, P, P, P, P)

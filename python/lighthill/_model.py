@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _lib as L
 from ._errors import GaitError, ModelError, OptionError
-from ._common import _check, _cstr, _errbuf, _finite, _integer, _raise, _real, _status_text, _text
+from ._common import _check, _cstr, _errbuf, _finite, _integer, _ptr, _raise, _real, _status_text, _text
 
 
 # ---- gait -----------------------------------------------------------------------------------------
@@ -319,6 +319,39 @@ class Model:
         if st:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
+
+    def with_current(self, current, start="water"):
+        """A new model in a uniform current (m/s, earth frame, z up: [u_x, u_y] or [u_x, u_y,
+        u_z], each within +-100 m/s; [0, 0, 0] is still water): every fluid force of the body
+        relative to the water, on the 3-D path (docs/conventions.md, Currents). start: "water"
+        (a run starts at rest relative to the water, drifting with it) or "ground" (at rest over
+        ground). The CLI's --current and --start-ground, model keys environment.current and
+        environment.start. ModelError names a refused value."""
+        u = [_finite("current", v, ModelError) for v in current]
+        if len(u) == 2:
+            u.append(0.0)
+        if len(u) != 3:
+            raise ModelError("current: expected [u_x, u_y] or [u_x, u_y, u_z] (m/s), got %d "
+                             "values" % len(u))
+        if start not in ("water", "ground"):
+            raise ValueError("start: %r is not 'water' or 'ground'" % (start,))
+        m = self.copy()
+        err = _errbuf()
+        cu = (ctypes.c_double * 3)(*u)
+        st = L.lh_model_set_current(m._p, cu, err, len(err))
+        if not st:
+            st = L.lh_model_set_start_ground(m._p, int(start == "ground"), err, len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
+    @property
+    def current(self):
+        """The model's uniform current, m/s (earth frame), as an array of 3; zeros: still
+        water."""
+        u = np.zeros(3)
+        L.lh_model_get_current(self._p, _ptr(u))
+        return u
 
     def with_values(self, values):
         """A new model with numeric values of its model file set by key (lh_model_set_values):
