@@ -11,7 +11,8 @@ import numpy as np
 
 from . import _lib as L
 from ._errors import GaitError, ModelError, OptionError
-from ._common import _check, _cstr, _errbuf, _finite, _integer, _ptr, _raise, _real, _status_text, _text
+from ._common import (_check, _cstr, _errbuf, _finite, _integer, _ptr, _raise, _real, _status_text,
+                      _text)
 
 
 # ---- gait -----------------------------------------------------------------------------------------
