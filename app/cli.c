@@ -440,11 +440,9 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
       return -1;
     }
   }
-  if (lh_model_is_3d(m) && (s->servo == LH_SERVO_IDEAL || s->integrator == LH_INT_DP54)) {
+  if (lh_model_is_3d(m) && s->integrator == LH_INT_DP54) {
     /* (named by their options, not as a --freq/--dt problem) */
-    cli_error(cmd, "%s: a 3-D model runs with %s only (docs/3d.md)",
-              s->servo == LH_SERVO_IDEAL ? "--servo ideal" : "--integrator dp54",
-              s->servo == LH_SERVO_IDEAL ? "--servo pd" : "--integrator rk4");
+    cli_error(cmd, "--integrator dp54: a 3-D model runs with --integrator rk4 only (docs/3d.md)");
     return -1;
   }
   if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) {

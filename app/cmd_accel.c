@@ -24,7 +24,7 @@ static void help(void) {
       "is a number, without tau every rddot; hydro optional, all on.\n"
       "3-D models (docs/3d.md): all six entries of eta0, and an optional \"quat0\": [w, x, y,\n"
       "z], the head's unit quaternion in the earth frame (z up; default [1, 0, 0, 0]), which\n"
-      "sets the direction of gravity and buoyancy; rddot (imposed motions) is planar only.\n"
+      "sets the direction of gravity and buoyancy; rddot (imposed motions) as in the plane.\n"
       "Prints {\"eta0_dot\": [6], \"rddot\": [n], \"tau\": [n]} (m/s^2, rad/s^2, N m; head\n"
       "frame): every joint's acceleration and torque, given or solved for.\n\n"
       "The input must be strict JSON (RFC 8259: no duplicate key, nothing after the object,\n"
@@ -131,14 +131,10 @@ int cmd_accel(int argc, char** argv) {
   for (int k = 0; k < n; k++) tau[k] = in.tau[k], rddot[k] = in.rddot[k];
   int any_imposed = 0;
   for (int k = 0; k < n; k++) any_imposed |= in.imposed[k];
-  if (dim3 && any_imposed) {
-    cli_error(cmd, "stdin: \"rddot\": imposed joint motions are for planar models only (a 3-D "
-                   "model takes every \"tau\"; docs/3d.md)");
-    rc = CLI_EXIT_USAGE;
-    goto done;
-  }
-  int st = dim3 ? lh_accel3d(m, d, in.r, in.rdot, in.eta0, in.quat0, in.tau, eta0_dot, rddot)
-                : lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
+  int st = dim3 && any_imposed ? lh_accel3d_hybrid(m, d, in.r, in.rdot, in.eta0, in.quat0,
+                                                   in.imposed, tau, rddot, eta0_dot)
+           : dim3 ? lh_accel3d(m, d, in.r, in.rdot, in.eta0, in.quat0, in.tau, eta0_dot, rddot)
+                  : lh_accel_hybrid(m, d, in.r, in.rdot, in.eta0, in.imposed, tau, rddot, eta0_dot);
   if (st) { /* d->msg: the one message of lh_accel_hybrid and lh_accel3d (docs/api.md, Errors) */
     cli_error(cmd, "%s", d->msg[0] ? d->msg : lh_status_str(st));
     rc = CLI_EXIT_FAIL;

@@ -334,6 +334,15 @@ int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rd
 /* The set points of the gait law (21) on the yaw motors and the pitch and roll laws of a 3-D model
  * (docs/3d.md, Gaits), s the smooth-start factor; rd[1..M]. */
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd);
+/* The same laws for the ideal servo, with their first two time derivatives: s[0..2] the C^2
+ * smooth start and its derivatives (docs/conventions.md, Ideal servo); rd, rd_dot, rd_ddot[1..M].
+ */
+void lh_setpoints3d_c2(const lhModel* m, const lhGait* g, double t, const double s[3], double* rd,
+                       double* rd_dot, double* rd_ddot);
+/* lh_dynamics3d with the joints flagged in imp[1..n] (imp[0] unused) imposed: their d->rddot[j]
+ * given, their torque returned in d->tau[j] (docs/conventions.md, Imposed motions). */
+int lh_dynamics3d_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                         const double eta0[6], const double R0[9], const int* imp);
 /* lh_step_k0 for a 3-D model: RK4 of Munthe-Kaas on the head orientation (the quaternion moved
  * by exponentials of body rotation vectors), classical RK4 on everything else. */
 int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0);

@@ -491,21 +491,14 @@ static void test_front_end_checks(void) {
              "a roll law without a roll motor: %s", err);
   g = lh_gait_default();
 
-  /* the ideal servo: planar only, refused by lh_ctrl_check and by lh_step (the state unchanged) */
-  CHECK_TRUE(lh_ctrl_check(m, LH_CTRL_IDEAL, err, sizeof(err)) == LH_ERR_ARG &&
-                 strstr(err, "planar only"),
-             "3-D model, LH_CTRL_IDEAL: %s", err);
+  /* every control mode, the ideal servo too, drives a 3-D model (tests/test_3d_hybrid.c) */
   CHECK_TRUE(lh_ctrl_check(m, 7, err, sizeof(err)) == LH_ERR_ARG, "an unknown mode");
-  for (int k = LH_CTRL_GAIT; k <= LH_CTRL_TORQUE; k++)
+  for (int k = LH_CTRL_GAIT; k <= LH_CTRL_IDEAL; k++)
     CHECK_TRUE(lh_ctrl_check(m, k, err, sizeof(err)) == LH_OK, "mode %d on a 3-D model", k);
   lh_data_reset(m, d, &g);
   d->ctrl_mode = LH_CTRL_IDEAL;
-  double q0[TM_MAXSTATE], qd[TM_MAXSTATE];
-  memcpy(q0, d->q, sizeof(q0));
-  CHECK_TRUE(lh_step(m, d, 5e-4) == LH_ERR_ARG && strstr(d->msg, "ideal") && d->time == 0 &&
-                 !memcmp(q0, d->q, sizeof(q0)),
-             "lh_step refuses the ideal servo on a 3-D model: %s", d->msg);
-  CHECK_TRUE(lh_forward(m, d, 0, d->q, qd) == LH_ERR_ARG, "lh_forward refuses it too");
+  CHECK_TRUE(lh_step(m, d, 5e-4) == LH_OK && d->time == 5e-4, "lh_step, ideal servo, 3-D: %s",
+             d->msg);
   tm_amphibot3(&m2);
   CHECK_TRUE(lh_ctrl_check(m2, LH_CTRL_IDEAL, err, sizeof(err)) == LH_OK, "planar: ideal ok");
 

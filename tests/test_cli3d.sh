@@ -23,7 +23,27 @@ expect 0 "" grep -q pitch_amplitude_deg "$T/pitch2d.json"
 expect 2 "pitch2d.json:[0-9]*: gait.pitch_amplitude_deg: the model has no pitch motor" "$LH" swim --model "$T/pitch2d.json" --duration 1
 expect 2 "no pitch motor" "$LH" lateral --model "$T/pitch2d.json" --out "$T/lat2d.csv"
 expect 2 "\-\-integrator dp54: a 3-D model runs with \-\-integrator rk4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
-expect 2 "\-\-servo ideal: a 3-D model runs with \-\-servo pd only" "$LH" swim --model "$EEL" --servo ideal --duration 1
+# the ideal servo on a 3-D model: the motors follow the yaw and pitch laws exactly; the torques
+# they take reported as in the plane (peak torque, powers)
+expect 0 "" "$LH" swim --model "$EEL" --servo ideal --pitch-offset 1 --duration 3 --json
+/usr/bin/python3 - "$T/out" <<'PY' && ok || bad "swim --servo ideal on a 3-D model"
+import json, math, sys
+o = json.load(open(sys.argv[1]))
+assert o["status"] == "ok" and o["z"] < -0.05, o
+assert math.isfinite(o["max_motor_torque"]) and o["max_motor_torque"] > 0.1, o
+assert o["power"]["motor_positive"] > 0, o["power"]
+PY
+expect 2 "\-\-servo" "$LH" swim --model "$EEL" --servo ideall --duration 1
+# the planar AmphiBot III with the ideal servo through the 3-D path (--3d): the planar run's speed,
+# peak torque and powers
+"$LH" swim --servo ideal --duration 4 --json >"$T/ip.json" && "$LH" swim --servo ideal --3d --duration 4 --json >"$T/i3.json" &&
+/usr/bin/python3 - "$T/ip.json" "$T/i3.json" <<'PY' && ok || bad "swim --servo ideal --3d = the planar ideal servo"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+pairs = [(a["speed"], b["speed"]), (a["max_motor_torque"], b["max_motor_torque"])]
+pairs += [(a["power"][k], b["power"][k]) for k in ("motor", "motor_positive", "drag", "caudal")]
+assert all(abs(x - y) <= 1e-9 * abs(x) for x, y in pairs), pairs
+PY
 
 # the roll wave's options (docs/3d.md, Gaits): eel3d with its pitch joints turned into roll joints
 sed 's/"pitch"/"roll"/g' "$EEL" >"$T/roll.json"
@@ -143,6 +163,28 @@ printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,1,0,0]}' "$Z1
 expect 2 "unit quaternion" sh -c "'$LH' accel --model '$EEL' <'$T/a2.json'"
 printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,"x",0]}' "$Z12" "$Z12" "$Z12" >"$T/a3.json"
 expect 2 "quat0" sh -c "'$LH' accel --model '$EEL' <'$T/a3.json'"
+# imposed motions in 3-D: "rddot" with "tau" null where imposed (every other joint, rolled and
+# pitched head); forward dynamics with the returned torques gives back the imposed accelerations
+printf '{"r":[0.1,-0.2,0.3,0.05,-0.1,0.2,0.15,-0.3,0.1,0.2,-0.1,0.05],"rdot":[1,-0.5,0.3,0.2,-1,0.4,0.1,0.6,-0.2,0.3,0.5,-0.4],"eta0":[0.3,0.05,-0.04,0.2,-0.3,0.5],"quat0":[0.9,0.3,-0.3,0.1],"tau":[null,0.1,null,-0.05,null,0.02,null,0,null,0.03,null,-0.01],"rddot":[5,null,-3,null,2,null,-8,null,4,null,1,null]}' >"$T/h.json"
+expect 0 "" sh -c "'$LH' accel --model '$EEL' <'$T/h.json'"
+cp "$T/out" "$T/h_out.json"
+/usr/bin/python3 - "$T/h.json" "$T/h_out.json" "$T/f.json" <<'PY' && ok || bad "accel rddot 3-D: the input of the round trip"
+import json, sys
+i, o = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert all(isinstance(v, (int, float)) for v in o["tau"]) and o["rddot"][0] == 5 and o["tau"][1] == 0.1, o
+f = dict(i, tau=o["tau"]); del f["rddot"]
+json.dump(f, open(sys.argv[3], "w"))
+PY
+expect 0 "" sh -c "'$LH' accel --model '$EEL' <'$T/f.json'"
+/usr/bin/python3 - "$T/h_out.json" "$T/out" <<'PY' && ok || bad "accel rddot 3-D: forward with the returned torques"
+import json, sys
+h, f = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+sc = sum(abs(v) for v in h["rddot"] + h["eta0_dot"])
+err = max(abs(a - b) for a, b in zip(h["rddot"] + h["eta0_dot"], f["rddot"] + f["eta0_dot"]))
+assert err <= 1e-12 * sc, (err, sc)
+PY
+printf '{"r":%s,"rdot":%s,"eta0":[0,0,0,0,0,0],"tau":[1,0,0,0,0,0,0,0,0,0,0,0],"rddot":[1,null,null,null,null,null,null,null,null,null,null,null]}' "$Z12" "$Z12" >"$T/h2.json"
+expect 2 "joint 1" sh -c "'$LH' accel --model '$EEL' <'$T/h2.json'"
 Z14='[0,0,0,0,0,0,0,0,0,0,0,0,0,0]'
 printf '{"r":%s,"rdot":%s,"tau":%s,"eta0":[0,0,0,0,0,0],"quat0":[1,0,0,0]}' "$Z14" "$Z14" "$Z14" >"$T/a4.json"
 expect 2 "for 3-D models" sh -c "'$LH' accel <'$T/a4.json'"

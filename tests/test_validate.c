@@ -544,14 +544,16 @@ static void test_accel_msg(void) {
   st = lh_accel(m, acc_d, r, rd, e0, tau, e0d, rdd);
   CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "not finalized"), "unfinalized: \"%s\"",
              acc_d->msg);
-  /* a 3-D model refuses imposed motions, naming the joint */
+  /* a 3-D model takes imposed motions (docs/3d.md); its NULL arguments are named as in the plane */
   char err[LH_ERRLEN], path[4096];
   snprintf(path, sizeof(path), "%s/models/eel3d.json", src);
   CHECK_TRUE(tm_load_file(&m, path, err, sizeof(err)) == LH_OK, "%s: %s", path, err);
   imp[1] = 1;
   st = lh_accel_hybrid(m, acc_d, r, rd, e0, imp, tau, rdd, e0d);
-  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "imposed[1]"), "3-D imposed: \"%s\"",
-             acc_d->msg);
+  CHECK_TRUE(st == LH_OK, "3-D imposed: \"%s\"", acc_d->msg);
+  st = lh_accel3d_hybrid(m, acc_d, r, rd, e0, NULL, imp, NULL, rdd, e0d);
+  CHECK_TRUE(st == LH_ERR_ARG && strstr(acc_d->msg, "lh_accel3d_hybrid: tau is NULL"),
+             "3-D hybrid, tau NULL: \"%s\"", acc_d->msg);
 }
 
 int main(int argc, char** argv) {

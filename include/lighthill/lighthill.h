@@ -156,8 +156,7 @@ int lh_forward(const lhModel* m, lhData* d, double t, const double* q, double* q
  * LH_ERR_ARG (d->msg) when lh_ctrl_check refuses d->ctrl_mode. lh_forward refuses the same. */
 int lh_step(const lhModel* m, lhData* d, double dt);
 /* Can model m be driven in control mode `mode` (lhCtrlMode, d->ctrl_mode)? LH_ERR_ARG with a
- * message for a mode that is none of lhCtrlMode and for LH_CTRL_IDEAL on a 3-D model (the ideal
- * servo is planar only for now, as lh_run_check_opts says of LH_SERVO_IDEAL; docs/3d.md). */
+ * message for a mode that is none of lhCtrlMode. (Every mode drives planar and 3-D models.) */
 int lh_ctrl_check(const lhModel* m, int mode, char* err, size_t errlen);
 
 /* rtol = LH_DP54_RTOL, atol = LH_DP54_ATOL, everything else 0. */
@@ -232,6 +231,15 @@ void lh_impulse6(const lhModel* m, const lhData* d, double P[6]);
  * or a model not finalized; LH_ERR_SINGULAR (d->msg). */
 int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
                const double quat0[4], const double* tau, double eta0_dot[6], double* rddot);
+/* Hybrid dynamics in 3-D (lh_accel_hybrid with the head orientation quat0, as lh_accel3d; any
+ * model, through the 3-D path): imposed[j-1] != 0: rddot[j-1] given, tau[j-1] (the total torque
+ * the motion takes) returned; imposed[j-1] = 0: tau[j-1] given, rddot[j-1] returned; imposed
+ * NULL: every torque given (lh_accel3d). eta0_dot gets the head's 6-D acceleration. LH_OK,
+ * LH_ERR_ARG or LH_ERR_SINGULAR (d->msg), as lh_accel3d. (lh_accel_hybrid on a 3-D model is this
+ * with the head level, quat0 = (1, 0, 0, 0).) */
+int lh_accel3d_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                      const double* eta0, const double quat0[4], const int* imposed, double* tau,
+                      double* rddot, double eta0_dot[6]);
 
 /* ---- small helpers for tools ---------------------------------------------------------- */
 const char* lh_status_str(int status);

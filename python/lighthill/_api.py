@@ -858,6 +858,17 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
         _accel_output_check(model, eta0_dot, out, tau)
         return eta0_dot, out
 
+    t, q, imposed = _hybrid_args(n, tau, rddot)
+    st = L.lh_accel_hybrid(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
+                           _ptr(t), _ptr(q), _ptr(eta0_dot))
+    if st:
+        _raise(st, _data_msg(d))
+    _accel_output_check(model, eta0_dot, q, t)
+    return eta0_dot, q, t
+
+
+def _hybrid_args(n, tau, rddot):
+    """(tau, rddot, imposed) of hybrid dynamics: None or NaN where the other is given."""
     def given(name, v):
         a = np.full(n, np.nan) if v is None else np.array(
             [np.nan if x is None else x for x in v], dtype=float)
@@ -874,13 +885,7 @@ def accel(model, r, rdot, eta0, tau=None, rddot=None):
     if bad.size:
         raise ValueError("joint %d: give exactly one of tau and rddot (the other None)"
                          % (bad[0] + 1))
-    imposed = np.ascontiguousarray(imp.astype(np.intc))
-    st = L.lh_accel_hybrid(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0), _ptr(imposed),
-                           _ptr(t), _ptr(q), _ptr(eta0_dot))
-    if st:
-        _raise(st, _data_msg(d))
-    _accel_output_check(model, eta0_dot, q, t)
-    return eta0_dot, q, t
+    return t, q, np.ascontiguousarray(imp.astype(np.intc))
 
 
 def _accel_output_check(model, eta0_dot, rddot, tau):
@@ -891,7 +896,7 @@ def _accel_output_check(model, eta0_dot, rddot, tau):
         _raise(st, _text(err))
 
 
-def accel3d(model, r, rdot, eta0, tau, quat0=None):
+def accel3d(model, r, rdot, eta0, tau=None, quat0=None, rddot=None):
     """Forward dynamics in 3-D with the head's orientation (lh_accel3d, docs/3d.md): any model,
     through the 3-D path, as `lighthill accel` on a 3-D model. r (n,) rad, rdot (n,) rad/s, eta0
     (6,) the head twist (V_x, V_y, V_z m/s, Omega_x, Omega_y, Omega_z rad/s) in the head frame,
@@ -900,13 +905,21 @@ def accel3d(model, r, rdot, eta0, tau, quat0=None):
     one, however small or large its entries): it sets the direction
     of gravity in the head frame (normalised here; a zero or non-finite one is refused). Returns
     (eta0_dot (6,) m/s^2, rad/s^2 in the head frame, rddot (n,) rad/s^2). DivergedError when an
-    output is not finite (lh_accel_output_check, as `lighthill accel` exits 1)."""
+    output is not finite (lh_accel_output_check, as `lighthill accel` exits 1).
+
+    With rddot (n,) (rad/s^2; None or NaN where the torque is given, tau None or NaN where the
+    acceleration is imposed; exactly one of the two per joint): hybrid dynamics in 3-D
+    (lh_accel3d_hybrid), returning (eta0_dot, rddot, tau) for all joints, as accel(rddot=) in
+    the plane (docs/conventions.md, Imposed motions)."""
     model = _model_arg(model)
     n = model.njnt
     r = _array("r", r, n)
     rdot = _array("rdot", rdot, n)
     eta0 = _array("eta0", eta0, 6)
-    tau = _array("tau", tau, n)
+    if rddot is not None:
+        tau, rddot, imposed = _hybrid_args(n, tau, rddot)
+    else:
+        tau = _array("tau", tau, n)
     q = None
     if quat0 is not None:
         q = _array("quat0", quat0, 4)
@@ -914,6 +927,14 @@ def accel3d(model, r, rdot, eta0, tau, quat0=None):
             raise ValueError("quat0: a zero quaternion is no orientation")
     d = _Data(model)
     eta0_dot, out = np.zeros(6), np.zeros(n)
+    if rddot is not None:
+        st = L.lh_accel3d_hybrid(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0),
+                                 None if q is None else _ptr(q), _ptr(imposed), _ptr(tau),
+                                 _ptr(rddot), _ptr(eta0_dot))
+        if st:
+            _raise(st, _data_msg(d), arg_error=lambda msg, st: ValueError(msg))
+        _accel_output_check(model, eta0_dot, rddot, tau)
+        return eta0_dot, rddot, tau
     st = L.lh_accel3d(model._p, d._p, _ptr(r), _ptr(rdot), _ptr(eta0),
                       None if q is None else _ptr(q), _ptr(tau), _ptr(eta0_dot), _ptr(out))
     if st:
@@ -1037,8 +1058,7 @@ class Simulation:
         "setpoint" (set points sim.ctrl, rad, then PD), "torque" (motor torques sim.ctrl, N m;
         the springs stay passive) or "ideal" (the motors follow the gait's set points exactly,
         their torques solved for; start them on the set points, as swim(servo="ideal") does;
-        planar models only: a 3-D model refuses it with OptionError, lh_ctrl_check, as swim and
-        the CLI refuse servo ideal)."""
+        planar and 3-D models)."""
         return _CTRL_NAME.get(int(self._mode[0]), "unknown (%d)" % int(self._mode[0]))
 
     @control.setter

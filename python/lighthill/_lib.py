@@ -318,6 +318,7 @@ lh_thrust_cycle3d = _proto("lh_thrust_cycle3d", c_int, P, P, POINTER(lhGait), c_
                            c_long, P, P, P, POINTER(c_long), P)
 lh_impulse6 = _proto("lh_impulse6", None, P, P, P)
 lh_accel3d = _proto("lh_accel3d", c_int, P, P, P, P, P, P, P, P, P)
+lh_accel3d_hybrid = _proto("lh_accel3d_hybrid", c_int, P, P, P, P, P, P, P, P, P, P)
 lh_midline3d = _proto("lh_midline3d", c_int, P, P, P, P, P, P)
 
 # the checks every front end shares (include/lighthill/lighthill.h, experiments.h)

@@ -69,6 +69,10 @@ static void ideal_setpoints(const lhModel* m, lhData* d, const lhGait* g, double
   const int M = m->nmotor;
   double s[3];
   ramp_c2(g, t, s);
+  if (!g->cpg && m->dim3) { /* (21) on the yaw motors, the pitch and roll laws (docs/3d.md) */
+    lh_setpoints3d_c2(m, g, t, s, d->rd, d->rd_dot, d->rd_ddot);
+    return;
+  }
   if (!g->cpg) {
     const double w = 2 * M_PI * g->freq;
     for (int i = 1; i <= M; i++) {

@@ -198,17 +198,9 @@ int lh_accel_hybrid(const lhModel* m, lhData* d, const double* r, const double* 
   d->msg[0] = 0;
   if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized || !lh_fits(m, d))
     return lh_accel_arg_fault(d, "lh_accel_hybrid", m, r, rdot, eta0, tau, eta0_dot, rddot);
-  if (m->dim3) { /* the 3-D recursion: torques given only (docs/3d.md) */
-    for (int j = 0; imposed && j < m->njnt; j++)
-      if (imposed[j]) {
-        snprintf(d->msg, sizeof(d->msg),
-                 "imposed[%d]: imposed joint motions are for planar models only (a 3-D model "
-                 "takes every tau; docs/3d.md)",
-                 j);
-        return LH_ERR_ARG;
-      }
-    return lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
-  }
+  if (m->dim3) /* the 3-D recursion, the head level (docs/3d.md) */
+    return imposed ? lh_accel3d_hybrid(m, d, r, rdot, eta0, NULL, imposed, tau, rddot, eta0_dot)
+                   : lh_accel3d(m, d, r, rdot, eta0, NULL, tau, eta0_dot, rddot);
   if (m->nact != 3) { /* (lh_model_finalize's: only an edit of the derived fields gives another) */
     snprintf(d->msg, sizeof(d->msg),
              "lh_accel_hybrid: the model's derived fields are stale (nact = %d, not the planar "

@@ -235,8 +235,11 @@ static void gravity3d(const lhModel* m, const lhData* d, Work3* w) {
   }
 }
 
-/* Sections 4.2-4.3 in full 6x6 form with A_j = (0, a_j). */
-static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
+/* Sections 4.2-4.3 in full 6x6 form with A_j = (0, a_j). imp (NULL: none) flags the joints
+ * whose acceleration d->rddot[j] is imposed (docs/conventions.md, Imposed motions): K_j = M*_j,
+ * alpha_j = M*_j (zeta_j + rddot_j A_j) + beta*_j, and the torque Gamma_j = A^T (M*_j eta_dot_j
+ * + beta*_j) into d->tau[j]. */
+static int recursion3d(const lhModel* m, lhData* d, const Work3* w, const int* imp) {
   const int n = m->njnt;
   /* start of the backward recursion (docs/conventions.md): beta*_j = beta_j - F_ext,j */
   for (int j = n; j >= 0; j--)
@@ -252,15 +255,24 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
     const double H = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2]; /* H_j = A^T M*_j A */
-    if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
     d->H[j] = H;
-    /* K_j = M* - M* A H^-1 A^T M*; alpha_j = K_j zeta_j + M* A H^-1 (Gamma_j - A^T beta*_j) +
-     * beta*_j */
-    for (int r = 0; r < 6; r++) /* (symmetric: the upper triangle, mirrored) */
-      for (int c = r; c < 6; c++) K[6 * r + c] = K[6 * c + r] = Ms[6 * r + c] - MA[r] * MA[c] / H;
-    const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
-    lhu_mat6_vec(alpha, K, d->zeta[j]);
-    for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
+    if (imp && imp[j]) { /* rigid for the articulated inertia: K_j = M*_j */
+      double z[6];
+      memcpy(K, Ms, sizeof(K));
+      memcpy(z, d->zeta[j], sizeof(z));
+      for (int k = 0; k < 3; k++) z[3 + k] += d->rddot[j] * a[k];
+      lhu_mat6_vec(alpha, K, z);
+      for (int k = 0; k < 6; k++) alpha[k] += bs[k];
+    } else {
+      if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
+      /* K_j = M* - M* A H^-1 A^T M*; alpha_j = K_j zeta_j + M* A H^-1 (Gamma_j - A^T beta*_j) +
+       * beta*_j */
+      for (int r = 0; r < 6; r++) /* (symmetric: the upper triangle, mirrored) */
+        for (int c = r; c < 6; c++) K[6 * r + c] = K[6 * c + r] = Ms[6 * r + c] - MA[r] * MA[c] / H;
+      const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
+      lhu_mat6_vec(alpha, K, d->zeta[j]);
+      for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
+    }
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
     adT_K_ad(T, K, w->R[j], m->jnt_offset[j]);
     double* Mp = d->Mstar[j - 1];
@@ -287,6 +299,15 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     double AMa = 0;
     for (int k = 0; k < 6; k++)
       AMa += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
+    if (imp && imp[j]) {
+      for (int k = 0; k < 3; k++) acc[3 + k] += d->rddot[j] * a[k];
+      double Me = 0; /* Gamma_j = A^T (M*_j eta_dot_j + beta*_j) */
+      for (int k = 0; k < 6; k++)
+        Me += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
+      d->tau[j] = Me + (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]);
+      memcpy(d->eta_dot[j], acc, sizeof(acc));
+      continue;
+    }
     const double rdd = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / d->H[j];
     d->rddot[j] = rdd;
     for (int k = 0; k < 3; k++) acc[3 + k] += rdd * a[k];
@@ -301,7 +322,16 @@ int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rd
   kinematics3d(m, d, &w, r, rdot, eta0, R0);
   hydro3d(m, d);
   gravity3d(m, d, &w);
-  return recursion3d(m, d, &w);
+  return recursion3d(m, d, &w, NULL);
+}
+
+int lh_dynamics3d_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                         const double eta0[6], const double R0[9], const int* imp) {
+  Work3 w = {d->work->R3, d->work->Fg3}; /* d's scratch */
+  kinematics3d(m, d, &w, r, rdot, eta0, R0);
+  hydro3d(m, d);
+  gravity3d(m, d, &w);
+  return recursion3d(m, d, &w, imp);
 }
 
 int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double* qdot) {
@@ -314,7 +344,18 @@ int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double*
   double R0[9];
   lh_quat_to_rot(q + 3, R0);
   const double* eta0 = q + LH_Q3_TWIST;
-  int st = lh_dynamics3d(m, d, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0);
+  int st;
+  if (d->ctrl_mode == LH_CTRL_IDEAL) { /* the motors' accelerations imposed (hybrid dynamics) */
+    int* imp = d->work->fwd_imp;
+    imp[0] = 0;
+    for (int j = 1; j <= n; j++) {
+      imp[j] = m->jnt_kind[j] == LH_JOINT_MOTOR;
+      if (imp[j]) d->rddot[j] = d->rd_ddot[m->jnt_motor[j]];
+    }
+    st = lh_dynamics3d_hybrid(m, d, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0, imp);
+  } else {
+    st = lh_dynamics3d(m, d, qs + LH_Q_R, qs + lh_q_rdot(m), eta0, R0);
+  }
   if (st) return st;
   /* head pose: d/dt p = R0 V, d/dt q = 1/2 q (0, Omega) (quaternion product) */
   mat3_vec(qdot, R0, eta0);
@@ -364,6 +405,36 @@ void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, doubl
       const double off = L == 1 ? g->pitch_offset : g->roll_offset;
       rd[i] = s * (A * lh_cos(2 * M_PI * (g->freq * t - k * kw / Mc) + ph) + off);
     }
+  }
+}
+
+void lh_setpoints3d_c2(const lhModel* m, const lhGait* g, double t, const double s[3], double* rd,
+                       double* rd_dot, double* rd_ddot) {
+  int count[3] = {0, 0, 0};
+  for (int j = 1; j <= m->njnt; j++)
+    if (m->jnt_motor[j]) count[axis_law(m->jnt_a[j])]++;
+  int idx[3] = {0, 0, 0};
+  const double w = 2 * M_PI * g->freq;
+  for (int j = 1; j <= m->njnt; j++) {
+    const int i = m->jnt_motor[j];
+    if (!i) continue;
+    const int L = axis_law(m->jnt_a[j]), k = ++idx[L], Mc = count[L];
+    /* X(t) = A (cos(theta_k(t) + phase) + c), theta_k = 2 pi (nu t - k K / M_c), and its two
+     * derivatives in closed form: (21) on the yaw motors (c = alpha), the pitch and roll laws
+     * (c = offset / A; written A cos + offset) */
+    double A, kw, ph, off;
+    if (L == 0)
+      A = g->amp, kw = g->waves, ph = 0, off = g->amp * g->turn;
+    else if (L == 1)
+      A = g->pitch_amp, kw = g->pitch_waves, ph = g->pitch_phase, off = g->pitch_offset;
+    else
+      A = g->roll_amp, kw = g->roll_waves, ph = g->roll_phase, off = g->roll_offset;
+    double sn, cn;
+    lh_sincos(2 * M_PI * (g->freq * t - k * kw / Mc) + ph, &sn, &cn);
+    const double X = A * cn + off, Xd = -A * w * sn, Xdd = -A * w * w * cn;
+    rd[i] = s[0] * X;
+    rd_dot[i] = s[1] * X + s[0] * Xd;
+    rd_ddot[i] = s[2] * X + 2 * s[1] * Xd + s[0] * Xdd;
   }
 }
 

@@ -136,12 +136,14 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   lh_observe_joints(m, d, r, rdot, o);
 }
 
-int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
-               const double quat0[4], const double* tau, double eta0_dot[6], double* rddot) {
+/* lh_accel3d (tau_out NULL: every torque given, tau is read only) and lh_accel3d_hybrid. */
+static int accel3d(const lhModel* m, lhData* d, const char* fn, const double* r, const double* rdot,
+                   const double* eta0, const double quat0[4], const int* imposed, const double* tau,
+                   double* tau_out, double* rddot, double eta0_dot[6]) {
   if (!d) return LH_ERR_ARG; /* (no message buffer: docs/api.md, Errors) */
   d->msg[0] = 0;
   if (!m || !r || !rdot || !eta0 || !tau || !eta0_dot || !rddot || !m->finalized || !lh_fits(m, d))
-    return lh_accel_arg_fault(d, "lh_accel3d", m, r, rdot, eta0, tau, eta0_dot, rddot);
+    return lh_accel_arg_fault(d, fn, m, r, rdot, eta0, tau, eta0_dot, rddot);
   double qt[4] = {1, 0, 0, 0}, R0[9];
   if (quat0) { /* scaled by its largest entry: any finite non-zero q, 1e-300 or 1e308, is one */
     double big = 0;
@@ -156,12 +158,40 @@ int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot,
     for (int k = 0; k < 4; k++) qt[k] = quat0[k] / sc;
   }
   lh_quat_to_rot(qt, R0);
-  for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
-  int st = lh_dynamics3d(m, d, r, rdot, eta0, R0);
+  int st;
+  if (imposed) { /* docs/conventions.md, Imposed motions */
+    int* imp = d->work->acc_imp;
+    imp[0] = 0;
+    for (int j = 1; j <= m->njnt; j++) {
+      imp[j] = imposed[j - 1] ? 1 : 0;
+      if (imp[j])
+        d->rddot[j] = rddot[j - 1];
+      else
+        d->tau[j] = tau[j - 1];
+    }
+    st = lh_dynamics3d_hybrid(m, d, r, rdot, eta0, R0, imp);
+  } else {
+    for (int j = 1; j <= m->njnt; j++) d->tau[j] = tau[j - 1];
+    st = lh_dynamics3d(m, d, r, rdot, eta0, R0);
+  }
   if (st) return lh_accel_singular(d, st);
   memcpy(eta0_dot, d->eta_dot[0], 6 * sizeof(double));
   for (int j = 1; j <= m->njnt; j++) rddot[j - 1] = d->rddot[j];
+  if (tau_out)
+    for (int j = 1; j <= m->njnt; j++) tau_out[j - 1] = d->tau[j];
   return LH_OK;
+}
+
+int lh_accel3d(const lhModel* m, lhData* d, const double* r, const double* rdot, const double* eta0,
+               const double quat0[4], const double* tau, double eta0_dot[6], double* rddot) {
+  return accel3d(m, d, "lh_accel3d", r, rdot, eta0, quat0, NULL, tau, NULL, rddot, eta0_dot);
+}
+
+int lh_accel3d_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                      const double* eta0, const double quat0[4], const int* imposed, double* tau,
+                      double* rddot, double eta0_dot[6]) {
+  return accel3d(m, d, "lh_accel3d_hybrid", r, rdot, eta0, quat0, imposed, tau, tau, rddot,
+                 eta0_dot);
 }
 
 int lh_midline3d(const lhModel* m, const lhData* d, double* x, double* y, double* z, double* arc) {

@@ -319,14 +319,6 @@ int lh_ctrl_check(const lhModel* m, int mode, char* err, size_t errlen) {
                "control mode: %d is none of gait (0), setpoint (1), torque (2), ideal (3)", mode);
     return LH_ERR_ARG;
   }
-  if (m->dim3 && mode == LH_CTRL_IDEAL) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "control mode: the ideal servo (imposed motions) is planar only for now; the "
-               "3-D model %s is driven by gait, setpoint or torque (docs/3d.md)",
-               m->name);
-    return LH_ERR_ARG;
-  }
   return LH_OK;
 }
 
@@ -371,13 +363,6 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
     if (err && errlen)
       snprintf(err, errlen, "servo: %d is neither LH_SERVO_PD (0) nor LH_SERVO_IDEAL (1)",
                o->servo);
-    return LH_ERR_ARG;
-  }
-  if (m->dim3 && o->servo == LH_SERVO_IDEAL) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "servo: the ideal servo ('ideal', imposed motions) is planar only for now; "
-               "a 3-D model runs with the PD servo ('pd'; docs/3d.md)");
     return LH_ERR_ARG;
   }
   if (m->dim3 && o->integrator != LH_INT_RK4) {
@@ -507,11 +492,12 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     /* docs/conventions.md, Ideal servo: the motors start on their set points (at rest when the
      * gait has a ramp) */
     d->ctrl_mode = LH_CTRL_IDEAL;
-    lh_control(m, d, 0, d->q, NULL);
+    double* qs = d->q + (m->dim3 ? LH_Q3_SHIFT : 0); /* the joint and CPG blocks */
+    lh_control(m, d, 0, qs, NULL);
     for (int j = 1; j <= m->njnt; j++)
       if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-        d->q[LH_Q_R + j - 1] = d->rd[m->jnt_motor[j]];
-        d->q[lh_q_rdot(m) + j - 1] = d->rd_dot[m->jnt_motor[j]];
+        qs[LH_Q_R + j - 1] = d->rd[m->jnt_motor[j]];
+        qs[lh_q_rdot(m) + j - 1] = d->rd_dot[m->jnt_motor[j]];
       }
   }
   if (st) { /* refused before the start: no period, no pose, and the status */

@@ -97,6 +97,49 @@ def test_accel3d_equals_cli(root, cli):
     assert e.tolist() == j["eta0_dot"] and rdd.tolist() == j["rddot"]
 
 
+def test_accel3d_rddot(root, cli):
+    """Imposed motions in 3-D (accel3d(rddot=), lh_accel3d_hybrid): forward dynamics with the
+    returned torques gives back the imposed accelerations and the head's, to 1e-12 of their
+    scale, at a random rolled and pitched state; the CLI's accel gives the same bits; planar
+    models level through accel3d = accel(rddot=) to 1e-12."""
+    import pytest
+    path = root + "/models/eel3d.json"
+    m = lh.Model.load(path)
+    rng = np.random.default_rng(11)
+    n = m.njnt
+    for trial in range(5):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        r, rdot = rng.uniform(-0.4, 0.4, n), rng.uniform(-2, 2, n)
+        eta0 = rng.uniform(-0.3, 0.3, 6)
+        imp = rng.uniform(size=n) < 0.5
+        tau = [None if i else float(x) for i, x in zip(imp, rng.uniform(-0.3, 0.3, n))]
+        rdd = [float(x) if i else None for i, x in zip(imp, rng.uniform(-10, 10, n))]
+        e, rdd_out, tau_out = lh.accel3d(m, r, rdot, eta0, tau, q, rddot=rdd)
+        assert all(rdd_out[k] == rdd[k] for k in range(n) if imp[k])
+        assert all(tau_out[k] == tau[k] for k in range(n) if not imp[k])
+        e2, rdd2 = lh.accel3d(m, r, rdot, eta0, tau_out, q)
+        scale = np.abs(rdd_out).sum() + np.abs(e).sum()
+        assert np.abs(rdd2 - rdd_out).max() <= 1e-12 * scale
+        assert np.abs(e2 - e).max() <= 1e-12 * scale
+    s = dict(r=r.tolist(), rdot=rdot.tolist(), eta0=eta0.tolist(), quat0=q.tolist(), tau=tau,
+             rddot=rdd)
+    j = json.loads(cli("accel", "--model", path, input=json.dumps(s)))
+    assert e.tolist() == j["eta0_dot"] and rdd_out.tolist() == j["rddot"]
+    assert tau_out.tolist() == j["tau"]
+    with pytest.raises(ValueError, match="joint 1"):
+        lh.accel3d(m, r, rdot, eta0, [0.0] * n, q, rddot=[1.0] + [None] * (n - 1))
+    a = lh.Model.amphibot3()
+    n = a.njnt
+    eta = [0.2, 0.05, 0, 0, 0, 0.3]
+    rdd = [2.0 if a.njnt and k % 2 == 0 else None for k in range(n)]
+    tau = [None if k % 2 == 0 else 0.01 for k in range(n)]
+    p = lh.accel(a, [0.1] * n, [0.2] * n, eta, tau, rddot=rdd)
+    t = lh.accel3d(a, [0.1] * n, [0.2] * n, eta, tau, rddot=rdd)
+    for x, y in zip(p, t):
+        assert np.allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(x).max())
+
+
 def test_accel3d_gravity(root):
     """At rest and straight, gravity and buoyancy alone: eel3d's centres of buoyancy 5 mm above
     its centres of mass give a restoring roll moment rho V g h sin(phi), so the roll
@@ -156,8 +199,8 @@ def test_3d_option_errors_name_the_option(root):
         with pytest.raises(lh.OptionError, match=r"RK4 \('rk4'\) only .*not DP54 \('dp54'\)") as e:
             run()
         assert not isinstance(e.value, lh.GaitError) and "LH_INT" not in str(e.value)
-    with pytest.raises(lh.OptionError, match="'pd'"):
-        lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0, servo="ideal")
+    sw = lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=2.0, servo="ideal")
+    assert sw.status[0] == "ok"  # the ideal servo drives a 3-D model
 
 
 def test_3d_drift_as_cli(root, cli, tmp_path):

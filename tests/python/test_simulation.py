@@ -179,16 +179,15 @@ def test_observe_every_lhobs_field(model):
     assert 0 <= o.saturated <= model.nmotor
 
 
-def test_ideal_control_refused_in_3d(root, model):
-    """control = "ideal" on a 3-D model is refused (lh_ctrl_check), as swim and the CLI refuse
-    the ideal servo; a planar model takes it."""
+def test_ideal_control_in_3d(root, model):
+    """control = "ideal" drives a 3-D model as a planar one: the motors on the gait's set points
+    (started there); swim(servo="ideal") runs it."""
     m3 = lh.Model.load(root + "/models/eel3d.json")
     sim = lh.Simulation(m3)
-    with pytest.raises(lh.OptionError, match="planar only"):
-        sim.control = "ideal"
-    assert sim.control == "gait"
-    with pytest.raises(lh.OptionError, match=r"servo: .* runs with the PD servo \('pd'"):
-        lh.swim(m3, servo="ideal", duration=1.0)
+    sim.control = "ideal"
+    assert sim.control == "ideal"
+    r = lh.swim(m3, servo="ideal", duration=2.0)
+    assert r.status == "ok" and r.max_motor_torque_nm > 0
     with pytest.raises(lh.OptionError) as e:
         lh.swim(m3, integrator="dp54", duration=1.0)
     assert str(e.value) == ("integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), "
