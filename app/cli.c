@@ -440,11 +440,6 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
       return -1;
     }
   }
-  if (lh_model_is_3d(m) && s->integrator == LH_INT_DP54) {
-    /* (named by their options, not as a --freq/--dt problem) */
-    cli_error(cmd, "--integrator dp54: a 3-D model runs with --integrator rk4 only (docs/3d.md)");
-    return -1;
-  }
   if (lh_run_check_opts(m, g, &ro, err, sizeof(err))) {
     /* the period (gait freq and dt) or the stiffest joint (dt): named by the options given, or
      * as the defaults used, said to be defaults */

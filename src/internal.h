@@ -184,6 +184,10 @@ typedef struct lhDp54 {
   double err;                  /* error norm of the last attempt (<= 1: accepted) */
   int worst;                   /* state entry with the largest scaled error */
   long evals, steps, rejected; /* right-hand-side evaluations, accepted and rejected steps */
+  /* a 3-D model (set by lh_dp54_attempt): the orientation's stages on the Lie group (docs/3d.md,
+   * State and integrator): ku[s] the rates of the body rotation vector at stage s, u1 the step's */
+  int dim3;
+  double ku[7][3], u1[3];
 } lhDp54;
 
 /* Point w's arrays into d's scratch. */
@@ -346,6 +350,8 @@ int lh_dynamics3d_hybrid(const lhModel* m, lhData* d, const double* r, const dou
 /* lh_step_k0 for a 3-D model: RK4 of Munthe-Kaas on the head orientation (the quaternion moved
  * by exponentials of body rotation vectors), classical RK4 on everything else. */
 int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0);
+/* out = q (x) exp(u): the unit quaternion q moved by the body rotation vector u (lh_step3d's). */
+void lh_quat_mul_exp(double out[4], const double q[4], const double u[3]);
 /* The observables of a 3-D model at the state q just evaluated (lh_observe_outputs for 3-D). */
 void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
 /* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at

@@ -16,6 +16,10 @@ add_executable(test_3d_hybrid test_3d_hybrid.c)
 target_include_directories(test_3d_hybrid PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_3d_hybrid PRIVATE lighthill_static m)
 add_test(NAME 3d_hybrid COMMAND test_3d_hybrid ${CMAKE_SOURCE_DIR})
+add_executable(test_3d_adaptive test_3d_adaptive.c)
+target_include_directories(test_3d_adaptive PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_3d_adaptive PRIVATE lighthill_static m)
+add_test(NAME 3d_adaptive COMMAND test_3d_adaptive ${CMAKE_SOURCE_DIR})
 
 # Models of any length: a 200-module chain loads, swims, batches, takes the 3-D path; no step
 # allocates (docs/api.md, Ownership).

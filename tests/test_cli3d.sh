@@ -22,7 +22,20 @@ expect 2 "no pitch motor" "$LH" swim --pitch-amp 10 --duration 1
 expect 0 "" grep -q pitch_amplitude_deg "$T/pitch2d.json"
 expect 2 "pitch2d.json:[0-9]*: gait.pitch_amplitude_deg: the model has no pitch motor" "$LH" swim --model "$T/pitch2d.json" --duration 1
 expect 2 "no pitch motor" "$LH" lateral --model "$T/pitch2d.json" --out "$T/lat2d.csv"
-expect 2 "\-\-integrator dp54: a 3-D model runs with \-\-integrator rk4 only" "$LH" swim --model "$EEL" --integrator dp54 --duration 1
+# DP54 on a 3-D model (docs/3d.md, State and integrator): the RK4 swim to its tolerance
+"$LH" swim --model "$EEL" --pitch-offset 1 --duration 4 --json >"$T/rk.json" &&
+  "$LH" swim --model "$EEL" --pitch-offset 1 --duration 4 --integrator dp54 --rtol 1e-6 --atol 1e-8 --json >"$T/dp.json" &&
+/usr/bin/python3 - "$T/rk.json" "$T/dp.json" <<'PY' && ok || bad "swim --integrator dp54 on a 3-D model"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert b["rhs_evals"] < a["rhs_evals"] and b["z"] < -0.05, (a["rhs_evals"], b["rhs_evals"])
+for k in ("x", "y", "z", "yaw", "pitch", "roll", "speed"):
+    assert abs(a[k] - b[k]) < 1e-7, (k, a[k], b[k])
+PY
+for v in 0 1 nan abc; do
+  expect 2 "\-\-rtol" "$LH" swim --model "$EEL" --integrator dp54 --rtol "$v" --duration 1
+  expect 2 "\-\-atol" "$LH" swim --model "$EEL" --integrator dp54 --atol "$v$v" --duration 1
+done
 # the ideal servo on a 3-D model: the motors follow the yaw and pitch laws exactly; the torques
 # they take reported as in the plane (peak torque, powers)
 expect 0 "" "$LH" swim --model "$EEL" --servo ideal --pitch-offset 1 --duration 3 --json

@@ -535,3 +535,7 @@ void lh_rest_inertias3d(const lhModel* m, double* H) {
     for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot3[j - 1][k] + T[k];
   }
 }
+
+void lh_quat_mul_exp(double out[4], const double q[4], const double u[3]) {
+  quat_mul_exp(out, q, u);
+}

@@ -273,6 +273,36 @@ static const double dp_d[7] = {-12715105075.0 / 11282082432.0,  0,
                                701980252875.0 / 199316789632.0, -1453857185.0 / 822651844.0,
                                69997945.0 / 29380423.0};
 
+/* ---- on the Lie group: the orientation of a 3-D model (docs/3d.md, State and integrator) ---- */
+
+/* u' = dexp^-1_{-u}(Omega) = Omega + 1/2 u x Omega + c(theta) u x (u x Omega), theta = |u|, with
+ * c = (1 - (theta/2) cot(theta/2)) / theta^2 = 1/12 + theta^2/720 + theta^4/30240 + ... in full:
+ * the rate of the rotation vector u of R = R_0 exp(hat(u)) whose body angular velocity is Omega.
+ * (RK4's truncation after 1/12 leaves an O(h^5) local error, too much for a 5th-order step.)
+ * Planar (u parallel to Omega): u' = Omega exactly. */
+static void dexpinv_full(double out[3], const double u[3], const double W[3]) {
+  const double th2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+  double c;
+  if (th2 < 1e-4) {
+    c = 1.0 / 12 + th2 * (1.0 / 720 + th2 / 30240);
+  } else {
+    const double half = 0.5 * sqrt(th2);
+    c = (1 - half * cos(half) / sin(half)) / th2;
+  }
+  const double a[3] = {u[1] * W[2] - u[2] * W[1], u[2] * W[0] - u[0] * W[2],
+                       u[0] * W[1] - u[1] * W[0]};
+  const double b[3] = {u[1] * a[2] - u[2] * a[1], u[2] * a[0] - u[0] * a[2],
+                       u[0] * a[1] - u[1] * a[0]};
+  for (int k = 0; k < 3; k++) out[k] = W[k] + 0.5 * a[k] + c * b[k];
+}
+
+/* The quaternion q0 (x) exp(u), renormalised against rounding, into q. */
+static void quat_step(double q[4], const double q0[4], const double u[3]) {
+  lh_quat_mul_exp(q, q0, u);
+  const double nrm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int i = 0; i < 4; i++) q[i] /= nrm;
+}
+
 void lh_dp54_bind(lhDp54* w, lhData* d) {
   w->y0 = d->work->dp_y0;
   w->y1 = d->work->dp_y1;
@@ -285,12 +315,27 @@ int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rt
   const double h = t1 - w->t0;
   w->h = h;
   w->t1 = t1;
+  /* 3-D: Munthe-Kaas, the vector entries as they are, the orientation q0 (x) exp(u_s) with
+   * u_s = h sum_j a_sj ku_j, ku_j = dexp^-1_{-u_j}(Omega_j) (u_0 = 0: ku_0 = Omega at y0) */
+  w->dim3 = m->dim3;
+  if (w->dim3)
+    for (int c = 0; c < 3; c++) w->ku[0][c] = w->y0[LH_Q3_TWIST + 3 + c];
   for (int s = 1; s < 7; s++) {
     double* y = s == 6 ? w->y1 : ys;
     for (int i = 0; i < nq; i++) {
       double acc = 0;
       for (int j = 0; j < s; j++) acc += dp_a[s][j] * w->k[j][i];
       y[i] = w->y0[i] + h * acc;
+    }
+    double u[3];
+    if (w->dim3) {
+      for (int c = 0; c < 3; c++) {
+        double acc = 0;
+        for (int j = 0; j < s; j++) acc += dp_a[s][j] * w->ku[j][c];
+        u[c] = h * acc;
+      }
+      quat_step(y + 3, w->y0 + 3, u);
+      if (s == 6) memcpy(w->u1, u, sizeof(u));
     }
     /* the stages at c = 1 at t1 itself, so that k[6] is f at the sample time t1 exactly */
     const double ts = dp_c[s] == 1 ? t1 : w->t0 + dp_c[s] * h;
@@ -301,12 +346,24 @@ int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rt
       w->evals += s;
       return LH_ERR_SINGULAR;
     }
+    if (w->dim3) dexpinv_full(w->ku[s], u, y + LH_Q3_TWIST + 3);
   }
   w->evals += 6;
-  /* error norm: RMS over the state of err_i / (atol + rtol max(|y0_i|, |y1_i|)) */
+  /* error norm: RMS over the state of err_i / (atol + rtol max(|y0_i|, |y1_i|)); 3-D: the
+   * quaternion's four entries replaced by the rotation increment's three, each against
+   * atol + rtol (rad; the rotation's natural size) */
   double sum = 0, worst = -1;
   w->worst = 0;
+  if (w->dim3)
+    for (int c = 0; c < 3; c++) {
+      double e = 0;
+      for (int j = 0; j < 7; j++) e += dp_e[j] * w->ku[j][c];
+      const double r = h * e / (atol + rtol), ar = isfinite(r) ? fabs(r) : INFINITY;
+      sum += r * r;
+      if (ar > worst) worst = ar, w->worst = 4 + c; /* named as q_x, q_y, q_z */
+    }
   for (int i = 0; i < nq; i++) {
+    if (w->dim3 && i >= 3 && i < 7) continue;
     double e = 0;
     for (int j = 0; j < 7; j++) e += dp_e[j] * w->k[j][i];
     e *= h;
@@ -315,7 +372,7 @@ int lh_dp54_attempt(const lhModel* m, lhData* d, lhDp54* w, double t1, double rt
     sum += r * r;
     if (ar > worst) worst = ar, w->worst = i;
   }
-  w->err = sqrt(sum / nq);
+  w->err = sqrt(sum / (w->dim3 ? nq - 1 : nq));
   if (!isfinite(w->err)) w->err = INFINITY;
   return LH_OK;
 }
@@ -330,6 +387,18 @@ void lh_dp54_dense(const lhDp54* w, double theta, double* y) {
     for (int j = 0; j < 7; j++) r5 += dp_d[j] * w->k[j][i];
     r5 *= h;
     y[i] = y0 + theta * (dy + t1 * (bspl + theta * (r4 + t1 * r5)));
+  }
+  if (w->dim3) { /* the same continuous extension of u (u(0) = 0, u(1) = u1), then q0 (x) exp(u) */
+    double u[3];
+    for (int c = 0; c < 3; c++) {
+      const double dy = w->u1[c], bspl = h * w->ku[0][c] - dy;
+      const double r4 = dy - h * w->ku[6][c] - bspl;
+      double r5 = 0;
+      for (int j = 0; j < 7; j++) r5 += dp_d[j] * w->ku[j][c];
+      r5 *= h;
+      u[c] = theta * (dy + t1 * (bspl + theta * (r4 + t1 * r5)));
+    }
+    quat_step(y + 3, w->y0 + 3, u);
   }
 }
 
@@ -356,6 +425,11 @@ double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, do
   double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   if (hmax > 0 && h0 > hmax) h0 = hmax;
   for (int i = 0; i < nq; i++) ys[i] = w->y0[i] + h0 * w->k[0][i];
+  if (m->dim3) { /* the orientation moved on the group, q0 (x) exp(h0 Omega) */
+    double u[3];
+    for (int c = 0; c < 3; c++) u[c] = h0 * w->y0[LH_Q3_TWIST + 3 + c];
+    quat_step(ys + 3, w->y0 + 3, u);
+  }
   w->evals++;
   if (lh_forward(m, d, w->t0 + h0, ys, f1)) return h0;
   double d2 = 0;
@@ -486,10 +560,6 @@ int lh_tol_check(double rtol, double atol, char* err, size_t errlen) {
 int lh_step_adaptive(const lhModel* m, lhData* d, lhAdaptive* a) {
   if (!m || !d || !a) return LH_ERR_ARG;
   if (!lh_fits(m, d)) return data_refused(m, d, "lh_step_adaptive");
-  if (m->dim3) {
-    snprintf(d->msg, sizeof(d->msg), "a 3-D model steps with RK4 only (lh_step; docs/3d.md)");
-    return LH_ERR_ARG;
-  }
   int st = lh_tol_check(a->rtol, a->atol, d->msg, sizeof(d->msg));
   if (st) return st;
   lhDp54 w; /* on the stack, its arrays in d's scratch: no allocation */

@@ -365,13 +365,6 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
                o->servo);
     return LH_ERR_ARG;
   }
-  if (m->dim3 && o->integrator != LH_INT_RK4) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), not %s",
-               o->integrator == LH_INT_DP54 ? "DP54 ('dp54')" : "an unknown integrator");
-    return LH_ERR_ARG;
-  }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
   char buf[LH_ERRLEN];
   int st = LH_OK;
@@ -519,6 +512,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);
     lh_metrics_result(&mt, d, res);
+    if (m->dim3) { /* the head's yaw (Z-Y-X) from its quaternion */
+      double R[9];
+      lh_quat_to_rot(d->q + 3, R);
+      res->yaw = atan2(R[3], R[0]);
+    }
     res->status = st;
     res->rhs_evals = evals;
     res->steps = steps;

@@ -187,18 +187,18 @@ def test_3d_lateral_thrust_sweep(root):
     assert tuple(sw2) == lh.SWEEP_COLUMNS
 
 
-def test_3d_option_errors_name_the_option(root):
-    """A 3-D model with dp54 or the ideal servo: OptionError in the package's terms ('rk4',
-    'dp54', 'pd'), not a GaitError with enum numbers; the same from sweep."""
-    import pytest
+def test_3d_dp54_and_ideal(root):
+    """A 3-D model runs with dp54 (the Lie-group DP54, docs/3d.md) and the ideal servo, from
+    swim, sweep and record; dp54 follows RK4 to its tolerance."""
     m = lh.Model.load(root + "/models/eel3d.json")
-    for run in (lambda: lh.swim(m, integrator="dp54", duration=1.0),
-                lambda: lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0,
-                                 integrator="dp54"),
-                lambda: lh.record(m, integrator="dp54", duration=1.0)):
-        with pytest.raises(lh.OptionError, match=r"RK4 \('rk4'\) only .*not DP54 \('dp54'\)") as e:
-            run()
-        assert not isinstance(e.value, lh.GaitError) and "LH_INT" not in str(e.value)
+    g = m.default_gait().replace(pitch_offset_deg=1.0)
+    rk = lh.swim(m, gait=g, duration=3.0)
+    dp = lh.swim(m, gait=g, duration=3.0, integrator="dp54", rtol=1e-6, atol=1e-8)
+    assert dp.status == "ok" and dp.rhs_evals < rk.rhs_evals
+    assert abs(dp.speed_mps - rk.speed_mps) < 1e-7 * rk.speed_mps
+    sw = lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=2.0, integrator="dp54")
+    assert sw.status[0] == "ok"
+    assert len(lh.record(m, integrator="dp54", duration=1.0).t) > 1
     sw = lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=2.0, servo="ideal")
     assert sw.status[0] == "ok"  # the ideal servo drives a 3-D model
 

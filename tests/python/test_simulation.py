@@ -188,10 +188,7 @@ def test_ideal_control_in_3d(root, model):
     assert sim.control == "ideal"
     r = lh.swim(m3, servo="ideal", duration=2.0)
     assert r.status == "ok" and r.max_motor_torque_nm > 0
-    with pytest.raises(lh.OptionError) as e:
-        lh.swim(m3, integrator="dp54", duration=1.0)
-    assert str(e.value) == ("integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), "
-                            "not DP54 ('dp54')")
+    assert lh.swim(m3, integrator="dp54", duration=1.0).status == "ok"
     p = lh.Simulation(model)
     p.control = "ideal"
     assert p.control == "ideal"
