@@ -216,6 +216,7 @@ void cli_sim_init(cliSim* s) {
   s->rtol = s->atol = NAN;
   s->pitch_amp_deg = s->pitch_waves = s->pitch_offset_deg = s->pitch_phase_deg = NAN;
   s->roll_amp_deg = s->roll_waves = s->roll_offset_deg = s->roll_phase_deg = NAN;
+  for (int k = 0; k < 6; k++) s->cpg_axis_deg[k] = NAN;
   s->duration = 10.0;
   s->dt = 5e-4;
 }
@@ -268,7 +269,13 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
                                  {"gait.roll_amp", "--roll-amp"},
                                  {"gait.roll_waves", "--roll-waves"},
                                  {"gait.roll_offset", "--roll-offset"},
-                                 {"gait.roll_phase", "--roll-phase"}};
+                                 {"gait.roll_phase", "--roll-phase"},
+                                 {"gait.cpg_pitch_amp", "--cpg-pitch-amp"},
+                                 {"gait.cpg_pitch_lag", "--cpg-pitch-lag"},
+                                 {"gait.cpg_pitch_offset", "--cpg-pitch-offset"},
+                                 {"gait.cpg_roll_amp", "--cpg-roll-amp"},
+                                 {"gait.cpg_roll_lag", "--cpg-roll-lag"},
+                                 {"gait.cpg_roll_offset", "--cpg-roll-offset"}};
   for (size_t k = 0; k < sizeof(opt) / sizeof(opt[0]); k++)
     if (!strcmp(f.field, opt[k][0])) { /* name the option that set the field */
       cli_error(cmd, "%s: %s", opt[k][1], f.rule);
@@ -280,13 +287,38 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
-  static const char* const shared[] = {
-      "--freq",         "--amp",         "--waves",      "--turn",        "--ramp",
-      "--duration",     "--dt",          "--model",      "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature",  "--saturate",   "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--roll-amp",   "--roll-waves",  "--roll-offset",
-      "--roll-phase",   "--3d",          "--integrator", "--rtol",        "--atol",
-      "--servo"};
+  static const char* const shared[] = {"--freq",
+                                       "--amp",
+                                       "--waves",
+                                       "--turn",
+                                       "--ramp",
+                                       "--duration",
+                                       "--dt",
+                                       "--model",
+                                       "--no-reactive",
+                                       "--no-caudal",
+                                       "--no-resistive",
+                                       "--quadrature",
+                                       "--saturate",
+                                       "--pitch-amp",
+                                       "--pitch-waves",
+                                       "--pitch-offset",
+                                       "--pitch-phase",
+                                       "--roll-amp",
+                                       "--roll-waves",
+                                       "--roll-offset",
+                                       "--roll-phase",
+                                       "--3d",
+                                       "--integrator",
+                                       "--rtol",
+                                       "--atol",
+                                       "--servo",
+                                       "--cpg-pitch-amp",
+                                       "--cpg-pitch-lag",
+                                       "--cpg-pitch-offset",
+                                       "--cpg-roll-amp",
+                                       "--cpg-roll-lag",
+                                       "--cpg-roll-offset"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -312,7 +344,13 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
              {"--roll-amp", offsetof(cliSim, roll_amp_deg)},
              {"--roll-waves", offsetof(cliSim, roll_waves)},
              {"--roll-offset", offsetof(cliSim, roll_offset_deg)},
-             {"--roll-phase", offsetof(cliSim, roll_phase_deg)}};
+             {"--roll-phase", offsetof(cliSim, roll_phase_deg)},
+             {"--cpg-pitch-amp", offsetof(cliSim, cpg_axis_deg[0])},
+             {"--cpg-pitch-lag", offsetof(cliSim, cpg_axis_deg[1])},
+             {"--cpg-pitch-offset", offsetof(cliSim, cpg_axis_deg[2])},
+             {"--cpg-roll-amp", offsetof(cliSim, cpg_axis_deg[3])},
+             {"--cpg-roll-lag", offsetof(cliSim, cpg_axis_deg[4])},
+             {"--cpg-roll-offset", offsetof(cliSim, cpg_axis_deg[5])}};
   for (size_t k = 0; k < sizeof(num) / sizeof(num[0]); k++)
     if (!strcmp(a, num[k].opt)) {
       const char* v = cli_value(cmd, argc, argv, i);
@@ -408,6 +446,34 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
   if (!isnan(s->turn)) g->turn = s->turn;
   if (!isnan(s->ramp)) g->ramp = s->ramp;
   if (s->cpg >= 0) g->cpg = s->cpg;
+  {
+    /* the per-axis CPG (docs/3d.md, CPG for every motor): any option turns it on (the other
+     * values the model's, 0 by default); it drives the motors only under the CPG */
+    static const char* const cn[6] = {"--cpg-pitch-amp", "--cpg-pitch-lag", "--cpg-pitch-offset",
+                                      "--cpg-roll-amp",  "--cpg-roll-lag",  "--cpg-roll-offset"};
+    double* cv[6] = {&g->cpg_pitch_amp, &g->cpg_pitch_lag, &g->cpg_pitch_offset,
+                     &g->cpg_roll_amp,  &g->cpg_roll_lag,  &g->cpg_roll_offset};
+    int nlaw[2] = {0, 0}; /* pitch motors, roll motors */
+    for (int j = 1; j <= m->njnt; j++) {
+      const double x = fabs(m->jnt_a[j][0]), y = fabs(m->jnt_a[j][1]), z = fabs(m->jnt_a[j][2]);
+      nlaw[0] += m->jnt_motor[j] && y > z && y >= x;
+      nlaw[1] += m->jnt_motor[j] && x > z && x > y;
+    }
+    for (int k = 0; k < 6; k++) {
+      if (isnan(s->cpg_axis_deg[k])) continue;
+      if (!nlaw[k / 3]) {
+        cli_error(cmd, "%s: the model %s has no %s motor (no joint axis along %s; docs/3d.md)",
+                  cn[k], m->name, k < 3 ? "pitch" : "roll", k < 3 ? "y" : "x");
+        return -1;
+      }
+      if (!g->cpg) {
+        cli_error(cmd, "%s: drives the motors through the CPG only: add --cpg (docs/3d.md)", cn[k]);
+        return -1;
+      }
+      *cv[k] = s->cpg_axis_deg[k] * M_PI / 180.0;
+      g->cpg_axes = 1;
+    }
+  }
   if (!(g->freq > 0)) {
     cli_error(cmd, "--freq: %g Hz must be > 0", g->freq);
     return -1;
@@ -524,6 +590,13 @@ void cli_sim_help(FILE* f) {
       "  --roll-amp DEG, --roll-waves K, --roll-offset DEG, --roll-phase DEG\n"
       "                    the same for the roll motors (joints about x): the roll wave\n"
       "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
+      "  --cpg-pitch-amp DEG, --cpg-pitch-lag DEG, --cpg-pitch-offset DEG (with --cpg)\n"
+      "                    the CPG (23) for the pitch motors, a chain of its own: amplitude\n"
+      "                    A_p, phase lag between neighbouring pitch motors, offset (degrees;\n"
+      "                    output A_p cos phi + offset_p; |A_p| + |offset| < 180, |lag| <= 360)\n"
+      "  --cpg-roll-amp DEG, --cpg-roll-lag DEG, --cpg-roll-offset DEG  the same for the roll\n"
+      "                    motors; any of these gives each axis its own chain (the yaw motors'\n"
+      "                    with --amp, --turn and the lag 2 pi k / M_y; docs/3d.md)\n"
       "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n");
 }
 

@@ -157,10 +157,11 @@ typedef struct cliSim {
   double pitch_offset_deg, pitch_phase_deg;
   double roll_amp_deg, roll_waves; /* the roll wave (docs/3d.md); NaN = the model's */
   double roll_offset_deg, roll_phase_deg;
-  int force3d;  /* --3d: the planar model through the 3-D path */
-  cliSeen seen; /* options given (repeats are refused) */
-  int grid;     /* sweep: every gait run comes from the grid and is checked by the caller, so
-                 * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
+  double cpg_axis_deg[6]; /* --cpg-pitch-amp, -lag, -offset, --cpg-roll-*; NaN = the model's */
+  int force3d;            /* --3d: the planar model through the 3-D path */
+  cliSeen seen;           /* options given (repeats are refused) */
+  int grid; /* sweep: every gait run comes from the grid and is checked by the caller, so
+             * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
 } cliSim;
 
 /* Upper limits of the shared options (larger values are refused, exit 2). */

@@ -282,6 +282,15 @@ int cmd_swim(int argc, char** argv) {
         cJSON_AddItemToObject(gj, "roll_phase_deg",
                               cli_jnumf("%.15g", g.roll_phase * 180.0 / M_PI));
       }
+      if (g.cpg_axes) { /* the per-axis CPG (docs/3d.md, CPG for every motor) */
+        const char* cn[6] = {"cpg_pitch_amp_deg", "cpg_pitch_lag_deg", "cpg_pitch_offset_deg",
+                             "cpg_roll_amp_deg",  "cpg_roll_lag_deg",  "cpg_roll_offset_deg"};
+        const double cv[6] = {g.cpg_pitch_amp, g.cpg_pitch_lag, g.cpg_pitch_offset,
+                              g.cpg_roll_amp,  g.cpg_roll_lag,  g.cpg_roll_offset};
+        for (int k = 0; k < 6; k++)
+          if (k < 3 || nroll)
+            cJSON_AddItemToObject(gj, cn[k], cli_jnumf("%.15g", cv[k] * 180.0 / M_PI));
+      }
     }
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[0] : NAN));
     cJSON_AddItemToArray(dir, cli_jnum(full ? res.dir[1] : NAN));

@@ -24,6 +24,7 @@ typedef struct lhWork {
   double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
+  int* cpg_nb;     /* [6 M] lh_control, lh_data_reset: the per-axis CPG's chains (lh_cpg_axes) */
   /* the integrators (src/run/integrate.c) */
   int* fwd_imp;                    /* [B] forward (LH_CTRL_IDEAL): imposed flags */
   double *rk_k[4], *rk_tmp;        /* [Q] lh_step_k0: RK4 stages and stage state */
@@ -338,6 +339,17 @@ int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rd
 /* The set points of the gait law (21) on the yaw motors and the pitch and roll laws of a 3-D model
  * (docs/3d.md, Gaits), s the smooth-start factor; rd[1..M]. */
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd);
+/* docs/3d.md, Gaits: which law drives a motor on the unit joint axis a, by its largest component
+ * (0: yaw, z; 1: pitch, y; 2: roll, x; ties go to yaw, then pitch). */
+static inline int lh_axis_law(const double a[3]) {
+  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
+  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
+}
+/* The per-axis CPG (lhGait.cpg_axes; docs/3d.md, CPG for every motor): for motor i (0-based),
+ * nb[3 i] its axis law, nb[3 i + 1] and nb[3 i + 2] the motors of that law next to it towards the
+ * head and the tail (-1: none); lag[L] the phase lag psi_L between neighbours, D[L][side] the
+ * amplitude set points of law L (side 0: left). */
+void lh_cpg_axes(const lhModel* m, const lhGait* g, int* nb, double lag[3], double D[3][2]);
 /* The same laws for the ideal servo, with their first two time derivatives: s[0..2] the C^2
  * smooth start and its derivatives (docs/conventions.md, Ideal servo); rd, rd_dot, rd_ddot[1..M].
  */

@@ -20,6 +20,10 @@ add_executable(test_3d_adaptive test_3d_adaptive.c)
 target_include_directories(test_3d_adaptive PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_3d_adaptive PRIVATE lighthill_static m)
 add_test(NAME 3d_adaptive COMMAND test_3d_adaptive ${CMAKE_SOURCE_DIR})
+add_executable(test_3d_cpg test_3d_cpg.c)
+target_include_directories(test_3d_cpg PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_3d_cpg PRIVATE lighthill_static m)
+add_test(NAME 3d_cpg COMMAND test_3d_cpg ${CMAKE_SOURCE_DIR})
 
 # Models of any length: a 200-module chain loads, swims, batches, takes the 3-D path; no step
 # allocates (docs/api.md, Ownership).

@@ -244,7 +244,7 @@ optval() { # the value given with option $1 ("" for a flag, "?" when this table 
   --integrator) echo rk4 ;; --length) echo 5 ;; --model) echo m.json ;;
   --mujoco-model) echo "$SRC/bench/mujoco_amphibot_planar_rk4.xml" ;;
   --objective) echo speed ;; --out) echo "$T/o.csv" ;; --param) echo "segment.length[7]=0.1:0.3" ;;
-  --per-period) echo 1 ;; --periods) echo 3 ;; --pitch-* | --roll-*) echo 5 ;;
+  --per-period) echo 1 ;; --periods) echo 3 ;; --pitch-* | --roll-* | --cpg-pitch-* | --cpg-roll-*) echo 5 ;;
   --preset) echo forward ;; --quadrature) echo gauss ;; --ramp) echo 1 ;; --repeat) echo 1 ;;
   --recording) echo "$T/r.json" ;;
   --seed) echo 1 ;; --servo) echo pd ;; --size) echo 640x360 ;; --snapshots) echo 10 ;;

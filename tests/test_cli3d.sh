@@ -58,6 +58,36 @@ pairs += [(a["power"][k], b["power"][k]) for k in ("motor", "motor_positive", "d
 assert all(abs(x - y) <= 1e-9 * abs(x) for x, y in pairs), pairs
 PY
 
+# the CPG for every motor (docs/3d.md): --cpg-pitch-* and --cpg-roll-*, degrees; bad values exit 2
+# naming the option; they need --cpg and motors of their axis
+for o in amp lag offset; do
+  for v in abc nan inf 1e308 -1e308 ""; do
+    expect 2 "\-\-cpg-pitch-$o" "$LH" swim --model "$EEL" --cpg --cpg-pitch-$o "$v" --duration 1
+  done
+  expect 2 "\-\-cpg-pitch-$o.*given twice\|given twice.*\-\-cpg-pitch-$o" "$LH" swim --model "$EEL" --cpg --cpg-pitch-$o 1 --cpg-pitch-$o 2
+  expect 2 "\-\-cpg-pitch-$o: .*add \-\-cpg" "$LH" swim --model "$EEL" --cpg-pitch-$o 1 --duration 1
+  expect 2 "\-\-cpg-pitch-$o: the model amphibot3 has no pitch motor" "$LH" swim --cpg --cpg-pitch-$o 1 --duration 1
+  expect 2 "\-\-cpg-roll-$o: the model eel3d has no roll motor" "$LH" swim --model "$EEL" --cpg --cpg-roll-$o 1 --duration 1
+done
+expect 2 "\-\-cpg-pitch-offset: the set points reach" "$LH" swim --model "$EEL" --cpg --cpg-pitch-amp 100 --cpg-pitch-offset 90 --duration 1
+expect 2 "\-\-cpg-pitch-lag: .*bound" "$LH" swim --model "$EEL" --cpg --cpg-pitch-lag 400 --duration 1
+# a CPG pitch offset dives as the law's does, the mirror image climbs; offset 0 stays level; the
+# model file's key gives the same run bit for bit
+for c in "1 dive" "-1 climb" "0 level"; do
+  set -- $c
+  expect 0 "" "$LH" swim --model "$EEL" --cpg --cpg-pitch-offset "$1" --duration 6 --json
+  cp "$T/out" "$T/cpg_$2.json"
+done
+"$LH" model show --model "$EEL" | sed 's/"gait": {/"gait": {"cpg_pitch_offset_deg": 1, "controller": "cpg", /' | sed 's/"controller": "law",//' >"$T/cpgdive.json"
+expect 0 "" "$LH" swim --model "$T/cpgdive.json" --duration 6 --json
+/usr/bin/python3 - "$T/cpg_dive.json" "$T/cpg_climb.json" "$T/cpg_level.json" "$T/out" <<'PY' && ok || bad "per-axis CPG: dive, climb, level, file key"
+import json, sys
+d, c, l, f = (json.load(open(p)) for p in sys.argv[1:5])
+assert d["z"] < -0.2 and abs(c["z"] + d["z"]) < 1e-9 and abs(l["z"]) < 1e-9, (d["z"], c["z"], l["z"])
+assert d["gait"]["cpg_pitch_offset_deg"] == 1 and "cpg_roll_amp_deg" not in d["gait"], d["gait"]
+assert {k: v for k, v in f.items() if k != "wall_s"} == {k: v for k, v in d.items() if k != "wall_s"}
+PY
+
 # the roll wave's options (docs/3d.md, Gaits): eel3d with its pitch joints turned into roll joints
 sed 's/"pitch"/"roll"/g' "$EEL" >"$T/roll.json"
 for o in amp waves offset phase; do

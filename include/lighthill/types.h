@@ -84,6 +84,20 @@ typedef struct lhGait {
   double roll_waves;   /* number of roll waves */
   double roll_offset;  /* rad */
   double roll_phase;   /* rad */
+  /* The CPG (23) for every motor (docs/3d.md, CPG for every motor): cpg_axes = 1 gives each axis
+   * law (yaw, pitch, roll motors, numbered among themselves) its own chain of oscillators, the
+   * yaw chain with amp, turn and the lag 2 pi k / M_y, the pitch chain with the amplitude set
+   * points D^l,r = (A_p +- offset_p) / 2 (its output converges to A_p cos phi + offset_p) and the
+   * phase lag psi_p between neighbouring pitch motors; the roll chain likewise. cpg_axes = 0 (the
+   * default): one chain over all the motors with amp, turn, waves, as in the plane; the cpg_pitch_*
+   * and cpg_roll_* values are then unused and must be 0. */
+  int cpg_axes;
+  double cpg_pitch_amp;    /* A_p of the pitch chain, rad */
+  double cpg_pitch_lag;    /* psi_p, phase lag between neighbouring pitch motors, rad */
+  double cpg_pitch_offset; /* offset_p, rad (with pitch axes +y: > 0 dives) */
+  double cpg_roll_amp;     /* rad */
+  double cpg_roll_lag;     /* rad */
+  double cpg_roll_offset;  /* rad */
 } lhGait;
 
 /* The model: built once, validated by lh_model_finalize, never changed by a step.

@@ -302,6 +302,10 @@ class Gait:
     (docs/3d.md): the pitch wave of the pitch motors, pitch_amp_deg, pitch_waves,
     pitch_offset_deg, pitch_phase_deg, and the roll wave, roll_* likewise (degrees; 0 by
     default; a run refuses a non-zero one the model has no motor for, lh_gait_model_check).
+    The CPG for every motor (docs/3d.md): cpg_pitch_amp_deg, cpg_pitch_lag_deg,
+    cpg_pitch_offset_deg and cpg_roll_* likewise (degrees; None: not given); any of them given
+    gives each axis its own CPG chain (cpg_axes, lhGait.cpg_axes; the others 0), as the CLI's
+    --cpg-pitch-amp etc.; they drive the motors under the CPG (cpg=True).
     Checked by lh_gait_check (GaitError); a Gait never changes once built: g.replace(turn=0.2)
     gives another one.
     """
@@ -310,11 +314,15 @@ class Gait:
     _FIELDS = ("freq", "amp_deg", "waves", "turn", "cpg", "ramp", "cpg_w", "cpg_a")
     _FIELDS3 = ("pitch_amp_deg", "pitch_waves", "pitch_offset_deg", "pitch_phase_deg",
                 "roll_amp_deg", "roll_waves", "roll_offset_deg", "roll_phase_deg")
+    _FIELDS_CPG = ("cpg_pitch_amp_deg", "cpg_pitch_lag_deg", "cpg_pitch_offset_deg",
+                   "cpg_roll_amp_deg", "cpg_roll_lag_deg", "cpg_roll_offset_deg")
 
     def __init__(self, freq=1.0, amp_deg=None, waves=0.5, turn=0.0, cpg=False, ramp=0.0,
                  cpg_w=10.0, cpg_a=20.0, *, amp=None, pitch_amp_deg=0.0, pitch_waves=0.0,
                  pitch_offset_deg=0.0, pitch_phase_deg=0.0, roll_amp_deg=0.0, roll_waves=0.0,
-                 roll_offset_deg=0.0, roll_phase_deg=0.0):
+                 roll_offset_deg=0.0, roll_phase_deg=0.0, cpg_pitch_amp_deg=None,
+                 cpg_pitch_lag_deg=None, cpg_pitch_offset_deg=None, cpg_roll_amp_deg=None,
+                 cpg_roll_lag_deg=None, cpg_roll_offset_deg=None):
         g = L.lhGait()
         g.freq = _real("freq", freq)
         if amp is not None and amp_deg is not None:
@@ -341,6 +349,12 @@ class Gait:
                 key = "%s_%s" % (law, name) + ("" if name == "waves" else "_deg")
                 x = _real(key, v)
                 setattr(g, "%s_%s" % (law, name), x if name == "waves" else x * math.pi / 180.0)
+        cv = (cpg_pitch_amp_deg, cpg_pitch_lag_deg, cpg_pitch_offset_deg, cpg_roll_amp_deg,
+              cpg_roll_lag_deg, cpg_roll_offset_deg)
+        for key, v in zip(self._FIELDS_CPG, cv):
+            if v is not None:
+                setattr(g, key[:-4], _real(key, v) * math.pi / 180.0)
+                g.cpg_axes = 1
         _check_gait(g)
         self._g = g
 
@@ -378,9 +392,26 @@ class Gait:
     roll_phase_deg = property(lambda s: s._g.roll_phase * 180.0 / math.pi,
                               doc="phase of the roll wave, degrees")
 
+    cpg_axes = property(lambda s: bool(s._g.cpg_axes),
+                        doc="each axis its own CPG chain (a cpg_pitch_*/cpg_roll_* given)")
+    cpg_pitch_amp_deg = property(lambda s: s._g.cpg_pitch_amp * 180.0 / math.pi,
+                                 doc="A_p of the pitch CPG chain, degrees")
+    cpg_pitch_lag_deg = property(lambda s: s._g.cpg_pitch_lag * 180.0 / math.pi,
+                                 doc="phase lag between neighbouring pitch motors, degrees")
+    cpg_pitch_offset_deg = property(lambda s: s._g.cpg_pitch_offset * 180.0 / math.pi,
+                                    doc="offset of the pitch CPG chain, degrees")
+    cpg_roll_amp_deg = property(lambda s: s._g.cpg_roll_amp * 180.0 / math.pi,
+                                doc="amplitude of the roll CPG chain, degrees")
+    cpg_roll_lag_deg = property(lambda s: s._g.cpg_roll_lag * 180.0 / math.pi,
+                                doc="phase lag between neighbouring roll motors, degrees")
+    cpg_roll_offset_deg = property(lambda s: s._g.cpg_roll_offset * 180.0 / math.pi,
+                                   doc="offset of the roll CPG chain, degrees")
+
     def replace(self, **kw):
         """A copy with some fields changed (amp_deg or amp, not both)."""
         d = {k: getattr(self, k) for k in self._FIELDS + self._FIELDS3 if k != "amp_deg"}
+        if self._g.cpg_axes:
+            d.update({k: getattr(self, k) for k in self._FIELDS_CPG})
         if "amp_deg" not in kw:
             d["amp"] = kw.pop("amp", self.amp)
         d.update(kw)
@@ -396,7 +427,8 @@ class Gait:
         g = self._g
         return (g.freq, g.amp, g.waves, g.turn, g.ramp, g.cpg, g.cpg_w, g.cpg_a, g.pitch_amp,
                 g.pitch_waves, g.pitch_offset, g.pitch_phase, g.roll_amp, g.roll_waves,
-                g.roll_offset, g.roll_phase)
+                g.roll_offset, g.roll_phase, g.cpg_axes, g.cpg_pitch_amp, g.cpg_pitch_lag,
+                g.cpg_pitch_offset, g.cpg_roll_amp, g.cpg_roll_lag, g.cpg_roll_offset)
 
     def __eq__(self, other):  # the C struct's values (amp in rad), not how they were given
         return isinstance(other, Gait) and self._key() == other._key()

@@ -41,7 +41,10 @@ class lhGait(Structure):
                 ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double),
                 ("pitch_amp", c_double), ("pitch_waves", c_double), ("pitch_offset", c_double),
                 ("pitch_phase", c_double), ("roll_amp", c_double), ("roll_waves", c_double),
-                ("roll_offset", c_double), ("roll_phase", c_double)]
+                ("roll_offset", c_double), ("roll_phase", c_double), ("cpg_axes", c_int),
+                ("cpg_pitch_amp", c_double), ("cpg_pitch_lag", c_double),
+                ("cpg_pitch_offset", c_double), ("cpg_roll_amp", c_double),
+                ("cpg_roll_lag", c_double), ("cpg_roll_offset", c_double)]
 
 
 class lhObs(Structure):

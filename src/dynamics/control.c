@@ -37,9 +37,17 @@ void lh_law_phases(int M, double waves, double cs[][2]) {
   for (int i = 1; i <= M; i++) lh_sincos(2 * M_PI * (i * waves / M), &cs[i][1], &cs[i][0]);
 }
 
+static void cpg_derivatives_axes(const lhModel* m, lhData* d, const lhGait* g, const double* q,
+                                 double* cpg_dot);
+
 /* eq. (23): the CPG's derivatives at the state q into cpg_dot (6 M entries), oscillator by
  * oscillator (src/dynamics/planar_lanes.h's formulas, shared with the batch). */
-static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, double* cpg_dot) {
+static void cpg_derivatives(const lhModel* m, lhData* d, const lhGait* g, const double* q,
+                            double* cpg_dot) {
+  if (g->cpg_axes) {
+    cpg_derivatives_axes(m, d, g, q, cpg_dot);
+    return;
+  }
   const int M = m->nmotor;
   const double* phi = q + lh_q_cpg(m);
   const double* th = phi + 2 * M;
@@ -57,6 +65,57 @@ static void cpg_derivatives(const lhModel* m, const lhGait* g, const double* q, 
     cpg_dot[o] = dphi;
     cpg_dot[2 * M + o] = thd[o];
     cpg_dot[4 * M + o] = lk_cpg_amp_accel(g->cpg_a, side ? Dr : Dl, th[o], thd[o]);
+  }
+}
+
+void lh_cpg_axes(const lhModel* m, const lhGait* g, int* nb, double lag[3], double D[3][2]) {
+  int last[3] = {-1, -1, -1}, count[3] = {0, 0, 0};
+  for (int j = 1; j <= m->njnt; j++) { /* motors i = jnt_motor[j] head to tail */
+    if (!m->jnt_motor[j]) continue;
+    const int o = m->jnt_motor[j] - 1, L = lh_axis_law(m->jnt_a[j]);
+    nb[3 * o] = L, nb[3 * o + 1] = last[L], nb[3 * o + 2] = -1;
+    if (last[L] >= 0) nb[3 * last[L] + 2] = o;
+    last[L] = o;
+    count[L]++;
+  }
+  lag[0] = lh_cpg_lag(count[0], g->waves); /* the yaw motors numbered among themselves */
+  lag[1] = g->cpg_pitch_lag, lag[2] = g->cpg_roll_lag;
+  for (int side = 0; side < 2; side++) {
+    D[0][side] = lk_cpg_target(g->amp, g->turn, side);
+    const double sg = side ? -1.0 : 1.0; /* D^l,r = (A +- offset) / 2 */
+    D[1][side] = (g->cpg_pitch_amp + sg * g->cpg_pitch_offset) / 2;
+    D[2][side] = (g->cpg_roll_amp + sg * g->cpg_roll_offset) / 2;
+  }
+}
+
+/* eq. (23) with a chain per axis law (lhGait.cpg_axes): oscillator o of motor i is coupled to its
+ * pair (psi = pi) and to the same side of the neighbours of its law, towards the head with
+ * psi = +psi_L and towards the tail with -psi_L; its amplitude set point that of its law. */
+static void cpg_derivatives_axes(const lhModel* m, lhData* d, const lhGait* g, const double* q,
+                                 double* cpg_dot) {
+  const int M = m->nmotor;
+  int* nb = d->work->cpg_nb;
+  double lag[3], D[3][2];
+  lh_cpg_axes(m, g, nb, lag, D);
+  const double* phi = q + lh_q_cpg(m);
+  const double* th = phi + 2 * M;
+  const double* thd = th + 2 * M;
+  for (int o = 0; o < 2 * M; o++) {
+    const int i = o / 2, side = o % 2, p = 2 * i + (1 - side), L = nb[3 * i];
+    const int head = nb[3 * i + 1], tail = nb[3 * i + 2];
+    double dphi =
+        lk_cpg_phase_rate(g->freq, g->cpg_w, th[p], lh_sin(lk_cpg_arg(phi[p], phi[o], M_PI)));
+    if (head >= 0) {
+      const int h = 2 * head + side;
+      dphi = lk_cpg_couple(dphi, g->cpg_w, th[h], lh_sin(lk_cpg_arg(phi[h], phi[o], lag[L])));
+    }
+    if (tail >= 0) {
+      const int t = 2 * tail + side;
+      dphi = lk_cpg_couple(dphi, g->cpg_w, th[t], lh_sin(lk_cpg_arg(phi[t], phi[o], -lag[L])));
+    }
+    cpg_dot[o] = dphi;
+    cpg_dot[2 * M + o] = thd[o];
+    cpg_dot[4 * M + o] = lk_cpg_amp_accel(g->cpg_a, D[L][side], th[o], thd[o]);
   }
 }
 
@@ -86,20 +145,29 @@ static void ideal_setpoints(const lhModel* m, lhData* d, const lhGait* g, double
     return;
   }
   double* qd = cpg_dot ? cpg_dot : d->work->cpg_buf;
-  cpg_derivatives(m, g, q, qd);
+  cpg_derivatives(m, d, g, q, qd);
   const double* phi = q + lh_q_cpg(m);
   const double* th = phi + 2 * M;
   const double* thd = th + 2 * M;
   const double* phid = qd;         /* phi_dot */
   const double* thdd = qd + 4 * M; /* theta_ddot */
-  const double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
+  double lag = M > 0 ? 2 * M_PI * g->waves / M : 0;
+  double lags[3], D[3][2];
+  const int* ax = d->work->cpg_nb; /* the per-axis chains (cpg_derivatives filled them) */
+  if (g->cpg_axes) lh_cpg_axes(m, g, d->work->cpg_nb, lags, D);
   double X[2], Xd[2], Xdd[2];
   for (int i = 1; i <= M; i++) {
     for (int side = 0; side < 2; side++) {
       const int o = 2 * (i - 1) + side;
       /* phi_ddot: d/dt of (23)'s couplings theta_p w sin(phi_p - phi_o - psi) */
       double phidd = 0;
-      const int nb[3] = {2 * (i - 1) + (1 - side), i > 1 ? o - 2 : -1, i < M ? o + 2 : -1};
+      int nb[3] = {2 * (i - 1) + (1 - side), i > 1 ? o - 2 : -1, i < M ? o + 2 : -1};
+      if (g->cpg_axes) {
+        const int* a = ax + 3 * (i - 1);
+        nb[1] = a[1] >= 0 ? 2 * a[1] + side : -1;
+        nb[2] = a[2] >= 0 ? 2 * a[2] + side : -1;
+        lag = lags[a[0]];
+      }
       const double psi[3] = {M_PI, lag, -lag};
       for (int k = 0; k < 3; k++) {
         const int p = nb[k];
@@ -135,7 +203,7 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
   } else if (d->ctrl_mode != LH_CTRL_GAIT) {
     /* set points (or torques) from the caller, held over the step; CPG states still advance */
     for (int i = 1; i <= M; i++) d->rd[i] = d->ctrl_mode == LH_CTRL_SETPOINT ? d->ctrl[i] : 0;
-    if (g->cpg && cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
+    if (g->cpg && cpg_dot) cpg_derivatives(m, d, g, q, cpg_dot);
   } else if (!g->cpg && m->dim3) {
     lh_setpoints3d(m, g, t, s, d->rd); /* (21) on the yaw motors, the pitch and roll laws */
   } else if (!g->cpg) {
@@ -157,7 +225,7 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
   } else {
     const double* phi = q + lh_q_cpg(m);
     const double* th = phi + 2 * M;
-    if (cpg_dot) cpg_derivatives(m, g, q, cpg_dot);
+    if (cpg_dot) cpg_derivatives(m, d, g, q, cpg_dot);
     for (int i = 1; i <= M; i++) {
       const int l = 2 * (i - 1), rr = l + 1;
       d->rd[i] = lk_cpg_out(s, th[l], lh_cos(phi[l]), th[rr], lh_cos(phi[rr]));

@@ -74,6 +74,12 @@ enum {
   K_ROLL_WAVES,
   K_ROLL_OFFSET,
   K_ROLL_PHASE,
+  K_CPG_PITCH_AMP,
+  K_CPG_PITCH_LAG,
+  K_CPG_PITCH_OFFSET,
+  K_CPG_ROLL_AMP,
+  K_CPG_ROLL_LAG,
+  K_CPG_ROLL_OFFSET,
   K_COUNT
 };
 
@@ -159,6 +165,19 @@ const lhKeyRow lh_key_table[K_COUNT] = {
                        "deg", N_},
     [K_ROLL_PHASE] = {"gait", "roll_phase_deg", "gait.roll_phase", ON_NONE, KT_DEG, R_GAIT, 0,
                       "deg", N_},
+    /* the per-axis CPG (docs/3d.md, CPG for every motor): any of them given sets gait.cpg_axes */
+    [K_CPG_PITCH_AMP] = {"gait", "cpg_pitch_amplitude_deg", "gait.cpg_pitch_amp", ON_NONE, KT_DEG,
+                         R_GAIT, 0, "deg", N_},
+    [K_CPG_PITCH_LAG] = {"gait", "cpg_pitch_lag_deg", "gait.cpg_pitch_lag", ON_NONE, KT_DEG, R_GAIT,
+                         0, "deg", N_},
+    [K_CPG_PITCH_OFFSET] = {"gait", "cpg_pitch_offset_deg", "gait.cpg_pitch_offset", ON_NONE,
+                            KT_DEG, R_GAIT, 0, "deg", N_},
+    [K_CPG_ROLL_AMP] = {"gait", "cpg_roll_amplitude_deg", "gait.cpg_roll_amp", ON_NONE, KT_DEG,
+                        R_GAIT, 0, "deg", N_},
+    [K_CPG_ROLL_LAG] = {"gait", "cpg_roll_lag_deg", "gait.cpg_roll_lag", ON_NONE, KT_DEG, R_GAIT, 0,
+                        "deg", N_},
+    [K_CPG_ROLL_OFFSET] = {"gait", "cpg_roll_offset_deg", "gait.cpg_roll_offset", ON_NONE, KT_DEG,
+                           R_GAIT, 0, "deg", N_},
 };
 #undef N_
 const int lh_key_count = K_COUNT;
@@ -267,6 +286,18 @@ static double* gait_slot(lhGait* g, int row) {
     return &g->roll_offset;
   case K_ROLL_PHASE:
     return &g->roll_phase;
+  case K_CPG_PITCH_AMP:
+    return &g->cpg_pitch_amp;
+  case K_CPG_PITCH_LAG:
+    return &g->cpg_pitch_lag;
+  case K_CPG_PITCH_OFFSET:
+    return &g->cpg_pitch_offset;
+  case K_CPG_ROLL_AMP:
+    return &g->cpg_roll_amp;
+  case K_CPG_ROLL_LAG:
+    return &g->cpg_roll_lag;
+  case K_CPG_ROLL_OFFSET:
+    return &g->cpg_roll_offset;
   default:
     return NULL;
   }
@@ -379,6 +410,18 @@ int lh_key_differs(const lhModel* m, int row) {
     return m->hydro != LH_HYDRO_ALL;
   case K_CONTROLLER:
     return m->gait.cpg != 0;
+  case K_CPG_PITCH_AMP: /* the per-axis CPG: the keys of the laws the model has motors for */
+  case K_CPG_PITCH_LAG: /* written, so that the file keeps it */
+  case K_CPG_PITCH_OFFSET:
+  case K_CPG_ROLL_AMP:
+  case K_CPG_ROLL_LAG:
+  case K_CPG_ROLL_OFFSET: {
+    if (!m->gait.cpg_axes) return 0;
+    const int law = r >= K_CPG_ROLL_AMP ? 2 : 1;
+    for (int j = 1; j <= m->njnt; j++)
+      if (m->jnt_motor[j] && lh_axis_law(m->jnt_a[j]) == law) return 1;
+    return 0;
+  }
   case K_JNT_AXIS:
     for (int j = 1; j <= m->njnt; j++)
       if (!same(m->jnt_axis[j][0], 0) || !same(m->jnt_axis[j][1], 0) || !same(m->jnt_axis[j][2], 1))
@@ -435,6 +478,9 @@ void lh_spec_give(lhModel* m, const char* group, const char* key) {
 
 void lh_spec_derive(lhModel* m, const unsigned char* given, int* neutral) {
   *neutral = 0;
+  m->gait.cpg_axes = 0; /* the per-axis CPG: on when any of its keys is given */
+  for (int r = K_CPG_PITCH_AMP; r <= K_CPG_ROLL_OFFSET; r++)
+    if (lh_given_get(given, r)) m->gait.cpg_axes = 1;
   for (int r = 0; r < K_COUNT; r++) {
     const lhKeyRow* k = &lh_key_table[r];
     if (k->alias >= 0 || lh_given_get(given, r)) continue;

@@ -399,9 +399,20 @@ static int parse_quadrature(Ctx* c, const cJSON* root, lhModel* m) {
  * y: pitch, x: roll; ties to yaw, then pitch; docs/3d.md, Gaits), so on a model without one the
  * values would be ignored. After lh_model_finalize (the unit axes). */
 static int gait_laws_rule(Ctx* c, const cJSON* root, const lhModel* m) {
-  static const char* k3[8] = {"pitch_amplitude_deg", "pitch_waves",        "pitch_offset_deg",
-                              "pitch_phase_deg",     "roll_amplitude_deg", "roll_waves",
-                              "roll_offset_deg",     "roll_phase_deg"};
+  static const char* k3[14] = {"pitch_amplitude_deg",
+                               "pitch_waves",
+                               "pitch_offset_deg",
+                               "pitch_phase_deg",
+                               "cpg_pitch_amplitude_deg",
+                               "cpg_pitch_lag_deg",
+                               "cpg_pitch_offset_deg",
+                               "roll_amplitude_deg",
+                               "roll_waves",
+                               "roll_offset_deg",
+                               "roll_phase_deg",
+                               "cpg_roll_amplitude_deg",
+                               "cpg_roll_lag_deg",
+                               "cpg_roll_offset_deg"};
   const cJSON* g = jp_member(root, "gait");
   if (!g) return LH_OK;
   int nlaw[2] = {0, 0}; /* pitch motors, roll motors */
@@ -410,14 +421,14 @@ static int gait_laws_rule(Ctx* c, const cJSON* root, const lhModel* m) {
     nlaw[0] += m->jnt_motor[j] && y > z && y >= x;
     nlaw[1] += m->jnt_motor[j] && x > z && x > y;
   }
-  for (int k = 0; k < 8; k++)
-    if (!nlaw[k / 4] && jp_member(g, k3[k])) {
+  for (int k = 0; k < 14; k++)
+    if (!nlaw[k / 7] && jp_member(g, k3[k])) {
       c->depth = 0;
       jp_push(c, "gait");
       return jp_fail_key(c, k3[k], 0,
                          "the model has no %s motor (no motor joint's axis is mostly along %s; "
                          "docs/3d.md, Gaits): remove the key",
-                         k < 4 ? "pitch" : "roll", k < 4 ? "y" : "x");
+                         k < 7 ? "pitch" : "roll", k < 7 ? "y" : "x");
     }
   return LH_OK;
 }

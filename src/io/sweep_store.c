@@ -166,6 +166,14 @@ static char* sweep_metadata(const lhModel* m, const lhSweepStore* S, const lhRun
     cJSON_AddItemToObject(r, "roll_waves", lh_json_exact(base->roll_waves));
     cJSON_AddItemToObject(r, "roll_offset_rad", lh_json_exact(base->roll_offset));
     cJSON_AddItemToObject(r, "roll_phase_rad", lh_json_exact(base->roll_phase));
+    if (base->cpg_axes) { /* the per-axis CPG (docs/3d.md, CPG for every motor) */
+      cJSON_AddItemToObject(r, "cpg_pitch_amp_rad", lh_json_exact(base->cpg_pitch_amp));
+      cJSON_AddItemToObject(r, "cpg_pitch_lag_rad", lh_json_exact(base->cpg_pitch_lag));
+      cJSON_AddItemToObject(r, "cpg_pitch_offset_rad", lh_json_exact(base->cpg_pitch_offset));
+      cJSON_AddItemToObject(r, "cpg_roll_amp_rad", lh_json_exact(base->cpg_roll_amp));
+      cJSON_AddItemToObject(r, "cpg_roll_lag_rad", lh_json_exact(base->cpg_roll_lag));
+      cJSON_AddItemToObject(r, "cpg_roll_offset_rad", lh_json_exact(base->cpg_roll_offset));
+    }
   }
   cJSON_AddItemToObject(r, "torque_limit_nm", lh_json_exact(m->torque_limit));
   if (o->servo == LH_SERVO_IDEAL) /* (absent for the PD servo: older files read the same) */

@@ -474,6 +474,29 @@ static int gait_rules(const lhGait* g, lhModelFault* f) {
                      fabs(v[k]) + fabs(v[k + 1]), (fabs(v[k]) + fabs(v[k + 1])) * 180 / M_PI);
   }
   if (g->cpg != 0 && g->cpg != 1) return fault(f, no, "gait.cpg", "%d must be 0 or 1", g->cpg);
+  {
+    /* the per-axis CPG (docs/3d.md, CPG for every motor): amplitude and offset below a half turn
+     * together, the lag within a turn; all 0 unless cpg_axes */
+    const char* nm[6] = {"gait.cpg_pitch_amp", "gait.cpg_pitch_offset", "gait.cpg_pitch_lag",
+                         "gait.cpg_roll_amp",  "gait.cpg_roll_offset",  "gait.cpg_roll_lag"};
+    const double v[6] = {g->cpg_pitch_amp, g->cpg_pitch_offset, g->cpg_pitch_lag,
+                         g->cpg_roll_amp,  g->cpg_roll_offset,  g->cpg_roll_lag};
+    if (g->cpg_axes != 0 && g->cpg_axes != 1)
+      return fault(f, no, "gait.cpg_axes", "%d must be 0 or 1", g->cpg_axes);
+    for (int k = 0; k < 6; k++) {
+      if (!isfinite(v[k])) return fault(f, no, nm[k], "not a finite number");
+      if (!(fabs(v[k]) <= 2 * M_PI))
+        return fault(f, no, nm[k], "%g rad exceeds the bound of +-%g rad", v[k], 2 * M_PI);
+      if (v[k] != 0 && !g->cpg_axes)
+        return fault(f, no, nm[k], "%g rad without the per-axis CPG (gait.cpg_axes = 0)", v[k]);
+    }
+    for (int k = 0; k < 6; k += 3)
+      if (!(fabs(v[k]) + fabs(v[k + 1]) < M_PI))
+        return fault(f, no, nm[k + 1],
+                     "the set points reach |A| + |offset| = %g rad (%g deg): must be below pi "
+                     "rad (180 deg)",
+                     fabs(v[k]) + fabs(v[k + 1]), (fabs(v[k]) + fabs(v[k + 1])) * 180 / M_PI);
+  }
   if ((st = value_rule(f, no, B_CPGW, g->cpg_w, V_NONNEG))) return st;
   if ((st = value_rule(f, no, B_CPGA, g->cpg_a, V_POS))) return st;
   return LH_OK;

@@ -32,6 +32,18 @@ int lh_data_reset(const lhModel* m, lhData* d, const lhGait* g) {
   const int M = m->nmotor;
   if (m->dim3) d->q[3] = 1; /* 3-D: the head's unit quaternion, (1, 0, 0, 0) */
   double* phi = d->q + lh_q_cpg(m) + (m->dim3 ? LH_Q3_SHIFT : 0);
+  if (gg->cpg_axes) { /* a chain per axis law: phi^l = -k psi_L, k = 1..M_L (docs/3d.md) */
+    int* nb = d->work->cpg_nb;
+    double lag[3], D[3][2];
+    lh_cpg_axes(m, gg, nb, lag, D);
+    for (int i = 0; i < M; i++) {
+      int k = 1;
+      for (int h = nb[3 * i + 1]; h >= 0; h = nb[3 * h + 1]) k++;
+      phi[2 * i] = -k * lag[nb[3 * i]];
+      phi[2 * i + 1] = phi[2 * i] + M_PI;
+    }
+    return LH_OK;
+  }
   for (int i = 1; i <= M; i++) {
     phi[2 * (i - 1)] = -2 * M_PI * i * gg->waves / M;
     phi[2 * (i - 1) + 1] = phi[2 * (i - 1)] + M_PI;

@@ -270,6 +270,21 @@ int lh_gait_model_check(const lhModel* m, const lhGait* g, char* err, size_t err
                        g->roll_amp,  g->roll_waves,  g->roll_offset,  g->roll_phase};
   static const char* const name[8] = {"pitch_amp", "pitch_waves", "pitch_offset", "pitch_phase",
                                       "roll_amp",  "roll_waves",  "roll_offset",  "roll_phase"};
+  if (g->cpg_axes) { /* the per-axis CPG: a pitch (roll) chain needs pitch (roll) motors */
+    const double c[6] = {g->cpg_pitch_amp, g->cpg_pitch_lag, g->cpg_pitch_offset,
+                         g->cpg_roll_amp,  g->cpg_roll_lag,  g->cpg_roll_offset};
+    static const char* const cn[6] = {"cpg_pitch_amp", "cpg_pitch_lag", "cpg_pitch_offset",
+                                      "cpg_roll_amp",  "cpg_roll_lag",  "cpg_roll_offset"};
+    for (int k = 0; k < 6; k++)
+      if (c[k] != 0 && !nlaw[k / 3]) {
+        if (err && errlen)
+          snprintf(err, errlen,
+                   "gait %s: %g deg, but the model %s has no %s motor (no joint axis along %s; "
+                   "docs/3d.md): the CPG chain would be empty",
+                   cn[k], c[k] * 180 / M_PI, m->name, k < 3 ? "pitch" : "roll", k < 3 ? "y" : "x");
+        return LH_ERR_ARG;
+      }
+  }
   for (int k = 0; k < 8; k++)
     if (v[k] != 0 && !nlaw[k / 4]) {
       if (err && errlen)

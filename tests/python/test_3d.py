@@ -216,3 +216,33 @@ def test_3d_drift_as_cli(root, cli, tmp_path):
     assert r.status == j["status"] == "drift" and r.warnings == j["warnings"] == ["drift"]
     assert r.speed_mps == j["speed"] and np.isfinite(r.speed_mps)
     assert r.exceeds_torque_limit is j["exceeds_torque_limit"]
+
+
+def test_cpg_every_motor(root, cli):
+    """The CPG for every motor (docs/3d.md): Gait's cpg_pitch_* fields set cpg_axes; swim() gives
+    the CLI's --cpg-pitch-offset run; replace() keeps them; a planar gait is as before; changing
+    only the pitch chain's offset of a running Simulation turns level swimming into a dive."""
+    import pytest
+    path = root + "/models/eel3d.json"
+    m = lh.Model.load(path)
+    g0 = m.default_gait().replace(cpg=True)
+    assert not g0.cpg_axes and g0.cpg_pitch_offset_deg == 0
+    g = g0.replace(cpg_pitch_offset_deg=1.0)
+    assert g.cpg_axes and g.cpg_pitch_offset_deg == 1.0 and g != g0
+    assert g.replace(turn=0.0).cpg_axes  # replace keeps the per-axis CPG
+    r = lh.swim(m, gait=g, duration=4.0)
+    j = json.loads(cli("swim", "--model", path, "--cpg", "--cpg-pitch-offset", 1, "--duration", 4,
+                       "--json"))
+    assert r.speed_mps == j["speed"] and r.x == j["x"]
+    with pytest.raises(lh.GaitError, match="cpg_pitch_offset"):
+        lh.Gait(cpg=True, cpg_pitch_amp_deg=100, cpg_pitch_offset_deg=90)
+    with pytest.raises(lh.GaitError, match="no pitch motor"):
+        lh.swim(lh.Model.amphibot3(), gait=lh.Gait(cpg=True, cpg_pitch_offset_deg=1.0),
+                duration=1.0)
+    sim = lh.Simulation(m, g0.replace(cpg_pitch_offset_deg=0.0))
+    sim.step(5e-4, 6000)
+    z0 = sim.head_pose().pos[2]
+    sim.gait = sim.gait.replace(cpg_pitch_offset_deg=1.0)  # the one command
+    sim.step(5e-4, 12000)
+    z1 = sim.head_pose().pos[2]
+    assert abs(z0) < 1e-9 and z1 < -0.1, (z0, z1)

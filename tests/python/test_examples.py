@@ -64,3 +64,8 @@ def test_learn_goto(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
     im = Image.open(gif)
     assert im.format == "GIF" and im.n_frames > 10
+
+
+def test_cpg_dive():
+    out = run("cpg_dive.py")
+    assert "after the command" in out  # the example itself exits 1 unless the eel dives
