@@ -152,6 +152,9 @@ static void test_file(void) {
   tm_amphibot3(&m);
   CHECK_TRUE(lh_gait_model_check(m, &g, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "pitch"),
              "a pitch chain without pitch motors: %s", err);
+  g.cpg_pitch_offset = 0; /* cpg_axes with every value 0 on a planar model: one chain only */
+  CHECK_TRUE(lh_gait_model_check(m, &g, err, sizeof(err)) == LH_ERR_ARG && strstr(err, "cpg_axes"),
+             "cpg_axes on a model without pitch or roll motors: %s", err);
   load_eel();
   char* js = lh_model_to_json(m);
   CHECK_TRUE(js && !strstr(js, "cpg_pitch"), "eel3d written without the per-axis keys");

@@ -285,6 +285,14 @@ int lh_gait_model_check(const lhModel* m, const lhGait* g, char* err, size_t err
         return LH_ERR_ARG;
       }
   }
+  if (g->cpg_axes && !nlaw[0] && !nlaw[1]) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "gait cpg_axes: the model %s has no pitch or roll motor: its CPG is one chain "
+               "(cpg_axes = 0; docs/3d.md, CPG for every motor)",
+               m->name);
+    return LH_ERR_ARG;
+  }
   for (int k = 0; k < 8; k++)
     if (v[k] != 0 && !nlaw[k / 4]) {
       if (err && errlen)
