@@ -29,6 +29,7 @@ typedef struct lhWork {
   double (*cur_eta)[6], (*cur_a)[3]; /* [B] */
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
+  int* cpg_nb;     /* [6 M] lh_control, lh_data_reset: the per-axis CPG's chains (lh_cpg_axes) */
   /* the integrators (src/run/integrate.c) */
   int* fwd_imp;                    /* [B] forward (LH_CTRL_IDEAL): imposed flags */
   double *rk_k[4], *rk_tmp;        /* [Q] lh_step_k0: RK4 stages and stage state */
@@ -196,6 +197,10 @@ typedef struct lhDp54 {
   double err;                  /* error norm of the last attempt (<= 1: accepted) */
   int worst;                   /* state entry with the largest scaled error */
   long evals, steps, rejected; /* right-hand-side evaluations, accepted and rejected steps */
+  /* a 3-D model (set by lh_dp54_attempt): the orientation's stages on the Lie group (docs/3d.md,
+   * State and integrator): ku[s] the rates of the body rotation vector at stage s, u1 the step's */
+  int dim3;
+  double ku[7][3], u1[3];
 } lhDp54;
 
 /* Point w's arrays into d's scratch. */
@@ -352,9 +357,31 @@ int lh_dynamics3d(const lhModel* m, lhData* d, const double* r, const double* rd
 /* The set points of the gait law (21) on the yaw motors and the pitch and roll laws of a 3-D model
  * (docs/3d.md, Gaits), s the smooth-start factor; rd[1..M]. */
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd);
+/* docs/3d.md, Gaits: which law drives a motor on the unit joint axis a, by its largest component
+ * (0: yaw, z; 1: pitch, y; 2: roll, x; ties go to yaw, then pitch). */
+static inline int lh_axis_law(const double a[3]) {
+  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
+  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
+}
+/* The per-axis CPG (lhGait.cpg_axes; docs/3d.md, CPG for every motor): for motor i (0-based),
+ * nb[3 i] its axis law, nb[3 i + 1] and nb[3 i + 2] the motors of that law next to it towards the
+ * head and the tail (-1: none); lag[L] the phase lag psi_L between neighbours, D[L][side] the
+ * amplitude set points of law L (side 0: left). */
+void lh_cpg_axes(const lhModel* m, const lhGait* g, int* nb, double lag[3], double D[3][2]);
+/* The same laws for the ideal servo, with their first two time derivatives: s[0..2] the C^2
+ * smooth start and its derivatives (docs/conventions.md, Ideal servo); rd, rd_dot, rd_ddot[1..M].
+ */
+void lh_setpoints3d_c2(const lhModel* m, const lhGait* g, double t, const double s[3], double* rd,
+                       double* rd_dot, double* rd_ddot);
+/* lh_dynamics3d with the joints flagged in imp[1..n] (imp[0] unused) imposed: their d->rddot[j]
+ * given, their torque returned in d->tau[j] (docs/conventions.md, Imposed motions). */
+int lh_dynamics3d_hybrid(const lhModel* m, lhData* d, const double* r, const double* rdot,
+                         const double eta0[6], const double R0[9], const int* imp);
 /* lh_step_k0 for a 3-D model: RK4 of Munthe-Kaas on the head orientation (the quaternion moved
  * by exponentials of body rotation vectors), classical RK4 on everything else. */
 int lh_step3d(const lhModel* m, lhData* d, double dt, const double* k0);
+/* out = q (x) exp(u): the unit quaternion q moved by the body rotation vector u (lh_step3d's). */
+void lh_quat_mul_exp(double out[4], const double q[4], const double u[3]);
 /* The observables of a 3-D model at the state q just evaluated (lh_observe_outputs for 3-D). */
 void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o, int full);
 /* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at

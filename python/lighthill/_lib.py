@@ -41,7 +41,10 @@ class lhGait(Structure):
                 ("ramp", c_double), ("cpg", c_int), ("cpg_w", c_double), ("cpg_a", c_double),
                 ("pitch_amp", c_double), ("pitch_waves", c_double), ("pitch_offset", c_double),
                 ("pitch_phase", c_double), ("roll_amp", c_double), ("roll_waves", c_double),
-                ("roll_offset", c_double), ("roll_phase", c_double)]
+                ("roll_offset", c_double), ("roll_phase", c_double), ("cpg_axes", c_int),
+                ("cpg_pitch_amp", c_double), ("cpg_pitch_lag", c_double),
+                ("cpg_pitch_offset", c_double), ("cpg_roll_amp", c_double),
+                ("cpg_roll_lag", c_double), ("cpg_roll_offset", c_double)]
 
 
 class lhObs(Structure):
@@ -323,6 +326,7 @@ lh_thrust_cycle3d = _proto("lh_thrust_cycle3d", c_int, P, P, POINTER(lhGait), c_
                            c_long, P, P, P, POINTER(c_long), P)
 lh_impulse6 = _proto("lh_impulse6", None, P, P, P)
 lh_accel3d = _proto("lh_accel3d", c_int, P, P, P, P, P, P, P, P, P)
+lh_accel3d_hybrid = _proto("lh_accel3d_hybrid", c_int, P, P, P, P, P, P, P, P, P, P)
 lh_midline3d = _proto("lh_midline3d", c_int, P, P, P, P, P, P)
 
 # the checks every front end shares (include/lighthill/lighthill.h, experiments.h)

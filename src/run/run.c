@@ -285,6 +285,29 @@ int lh_gait_model_check(const lhModel* m, const lhGait* g, char* err, size_t err
                        g->roll_amp,  g->roll_waves,  g->roll_offset,  g->roll_phase};
   static const char* const name[8] = {"pitch_amp", "pitch_waves", "pitch_offset", "pitch_phase",
                                       "roll_amp",  "roll_waves",  "roll_offset",  "roll_phase"};
+  if (g->cpg_axes) { /* the per-axis CPG: a pitch (roll) chain needs pitch (roll) motors */
+    const double c[6] = {g->cpg_pitch_amp, g->cpg_pitch_lag, g->cpg_pitch_offset,
+                         g->cpg_roll_amp,  g->cpg_roll_lag,  g->cpg_roll_offset};
+    static const char* const cn[6] = {"cpg_pitch_amp", "cpg_pitch_lag", "cpg_pitch_offset",
+                                      "cpg_roll_amp",  "cpg_roll_lag",  "cpg_roll_offset"};
+    for (int k = 0; k < 6; k++)
+      if (c[k] != 0 && !nlaw[k / 3]) {
+        if (err && errlen)
+          snprintf(err, errlen,
+                   "gait %s: %g deg, but the model %s has no %s motor (no joint axis along %s; "
+                   "docs/3d.md): the CPG chain would be empty",
+                   cn[k], c[k] * 180 / M_PI, m->name, k < 3 ? "pitch" : "roll", k < 3 ? "y" : "x");
+        return LH_ERR_ARG;
+      }
+  }
+  if (g->cpg_axes && !nlaw[0] && !nlaw[1]) {
+    if (err && errlen)
+      snprintf(err, errlen,
+               "gait cpg_axes: the model %s has no pitch or roll motor: its CPG is one chain "
+               "(cpg_axes = 0; docs/3d.md, CPG for every motor)",
+               m->name);
+    return LH_ERR_ARG;
+  }
   for (int k = 0; k < 8; k++)
     if (v[k] != 0 && !nlaw[k / 4]) {
       if (err && errlen)
@@ -334,14 +357,6 @@ int lh_ctrl_check(const lhModel* m, int mode, char* err, size_t errlen) {
                "control mode: %d is none of gait (0), setpoint (1), torque (2), ideal (3)", mode);
     return LH_ERR_ARG;
   }
-  if (m->dim3 && mode == LH_CTRL_IDEAL) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "control mode: the ideal servo (imposed motions) is planar only for now; the "
-               "3-D model %s is driven by gait, setpoint or torque (docs/3d.md)",
-               m->name);
-    return LH_ERR_ARG;
-  }
   return LH_OK;
 }
 
@@ -386,20 +401,6 @@ int lh_run_check_opts(const lhModel* m, const lhGait* g, const lhRunOpts* o, cha
     if (err && errlen)
       snprintf(err, errlen, "servo: %d is neither LH_SERVO_PD (0) nor LH_SERVO_IDEAL (1)",
                o->servo);
-    return LH_ERR_ARG;
-  }
-  if (m->dim3 && o->servo == LH_SERVO_IDEAL) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "servo: the ideal servo ('ideal', imposed motions) is planar only for now; "
-               "a 3-D model runs with the PD servo ('pd'; docs/3d.md)");
-    return LH_ERR_ARG;
-  }
-  if (m->dim3 && o->integrator != LH_INT_RK4) {
-    if (err && errlen)
-      snprintf(err, errlen,
-               "integrator: a 3-D model runs with RK4 ('rk4') only (docs/3d.md), not %s",
-               o->integrator == LH_INT_DP54 ? "DP54 ('dp54')" : "an unknown integrator");
     return LH_ERR_ARG;
   }
   if (o->integrator == LH_INT_RK4) return lh_run_check(m, g, o->dt, err, errlen);
@@ -528,11 +529,12 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     /* docs/conventions.md, Ideal servo: the motors start on their set points (at rest when the
      * gait has a ramp) */
     d->ctrl_mode = LH_CTRL_IDEAL;
-    lh_control(m, d, 0, d->q, NULL);
+    double* qs = d->q + (m->dim3 ? LH_Q3_SHIFT : 0); /* the joint and CPG blocks */
+    lh_control(m, d, 0, qs, NULL);
     for (int j = 1; j <= m->njnt; j++)
       if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-        d->q[LH_Q_R + j - 1] = d->rd[m->jnt_motor[j]];
-        d->q[lh_q_rdot(m) + j - 1] = d->rd_dot[m->jnt_motor[j]];
+        qs[LH_Q_R + j - 1] = d->rd[m->jnt_motor[j]];
+        qs[lh_q_rdot(m) + j - 1] = d->rd_dot[m->jnt_motor[j]];
       }
   }
   if (st) { /* refused before the start: no period, no pose, and the status */
@@ -554,6 +556,11 @@ int lh_run(const lhModel* m, lhData* d, const lhGait* g, const lhRunOpts* o, lhR
     long evals, steps, rejected;
     st = run_dp54(m, d, o, &mt, &evals, &steps, &rejected);
     lh_metrics_result(&mt, d, res);
+    if (m->dim3) { /* the head's yaw (Z-Y-X) from its quaternion */
+      double R[9];
+      lh_quat_to_rot(d->q + 3, R);
+      res->yaw = atan2(R[3], R[0]);
+    }
     res->status = st;
     res->rhs_evals = evals;
     res->steps = steps;

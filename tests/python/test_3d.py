@@ -97,6 +97,49 @@ def test_accel3d_equals_cli(root, cli):
     assert e.tolist() == j["eta0_dot"] and rdd.tolist() == j["rddot"]
 
 
+def test_accel3d_rddot(root, cli):
+    """Imposed motions in 3-D (accel3d(rddot=), lh_accel3d_hybrid): forward dynamics with the
+    returned torques gives back the imposed accelerations and the head's, to 1e-12 of their
+    scale, at a random rolled and pitched state; the CLI's accel gives the same bits; planar
+    models level through accel3d = accel(rddot=) to 1e-12."""
+    import pytest
+    path = root + "/models/eel3d.json"
+    m = lh.Model.load(path)
+    rng = np.random.default_rng(11)
+    n = m.njnt
+    for trial in range(5):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        r, rdot = rng.uniform(-0.4, 0.4, n), rng.uniform(-2, 2, n)
+        eta0 = rng.uniform(-0.3, 0.3, 6)
+        imp = rng.uniform(size=n) < 0.5
+        tau = [None if i else float(x) for i, x in zip(imp, rng.uniform(-0.3, 0.3, n))]
+        rdd = [float(x) if i else None for i, x in zip(imp, rng.uniform(-10, 10, n))]
+        e, rdd_out, tau_out = lh.accel3d(m, r, rdot, eta0, tau, q, rddot=rdd)
+        assert all(rdd_out[k] == rdd[k] for k in range(n) if imp[k])
+        assert all(tau_out[k] == tau[k] for k in range(n) if not imp[k])
+        e2, rdd2 = lh.accel3d(m, r, rdot, eta0, tau_out, q)
+        scale = np.abs(rdd_out).sum() + np.abs(e).sum()
+        assert np.abs(rdd2 - rdd_out).max() <= 1e-12 * scale
+        assert np.abs(e2 - e).max() <= 1e-12 * scale
+    s = dict(r=r.tolist(), rdot=rdot.tolist(), eta0=eta0.tolist(), quat0=q.tolist(), tau=tau,
+             rddot=rdd)
+    j = json.loads(cli("accel", "--model", path, input=json.dumps(s)))
+    assert e.tolist() == j["eta0_dot"] and rdd_out.tolist() == j["rddot"]
+    assert tau_out.tolist() == j["tau"]
+    with pytest.raises(ValueError, match="joint 1"):
+        lh.accel3d(m, r, rdot, eta0, [0.0] * n, q, rddot=[1.0] + [None] * (n - 1))
+    a = lh.Model.amphibot3()
+    n = a.njnt
+    eta = [0.2, 0.05, 0, 0, 0, 0.3]
+    rdd = [2.0 if a.njnt and k % 2 == 0 else None for k in range(n)]
+    tau = [None if k % 2 == 0 else 0.01 for k in range(n)]
+    p = lh.accel(a, [0.1] * n, [0.2] * n, eta, tau, rddot=rdd)
+    t = lh.accel3d(a, [0.1] * n, [0.2] * n, eta, tau, rddot=rdd)
+    for x, y in zip(p, t):
+        assert np.allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(x).max())
+
+
 def test_accel3d_gravity(root):
     """At rest and straight, gravity and buoyancy alone: eel3d's centres of buoyancy 5 mm above
     its centres of mass give a restoring roll moment rho V g h sin(phi), so the roll
@@ -144,20 +187,20 @@ def test_3d_lateral_thrust_sweep(root):
     assert tuple(sw2) == lh.SWEEP_COLUMNS
 
 
-def test_3d_option_errors_name_the_option(root):
-    """A 3-D model with dp54 or the ideal servo: OptionError in the package's terms ('rk4',
-    'dp54', 'pd'), not a GaitError with enum numbers; the same from sweep."""
-    import pytest
+def test_3d_dp54_and_ideal(root):
+    """A 3-D model runs with dp54 (the Lie-group DP54, docs/3d.md) and the ideal servo, from
+    swim, sweep and record; dp54 follows RK4 to its tolerance."""
     m = lh.Model.load(root + "/models/eel3d.json")
-    for run in (lambda: lh.swim(m, integrator="dp54", duration=1.0),
-                lambda: lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0,
-                                 integrator="dp54"),
-                lambda: lh.record(m, integrator="dp54", duration=1.0)):
-        with pytest.raises(lh.OptionError, match=r"RK4 \('rk4'\) only .*not DP54 \('dp54'\)") as e:
-            run()
-        assert not isinstance(e.value, lh.GaitError) and "LH_INT" not in str(e.value)
-    with pytest.raises(lh.OptionError, match="'pd'"):
-        lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=1.0, servo="ideal")
+    g = m.default_gait().replace(pitch_offset_deg=1.0)
+    rk = lh.swim(m, gait=g, duration=3.0)
+    dp = lh.swim(m, gait=g, duration=3.0, integrator="dp54", rtol=1e-6, atol=1e-8)
+    assert dp.status == "ok" and dp.rhs_evals < rk.rhs_evals
+    assert abs(dp.speed_mps - rk.speed_mps) < 1e-7 * rk.speed_mps
+    sw = lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=2.0, integrator="dp54")
+    assert sw.status[0] == "ok"
+    assert len(lh.record(m, integrator="dp54", duration=1.0).t) > 1
+    sw = lh.sweep(m, freq=1.0, amp_deg=20, waves=1.0, duration=2.0, servo="ideal")
+    assert sw.status[0] == "ok"  # the ideal servo drives a 3-D model
 
 
 def test_3d_drift_as_cli(root, cli, tmp_path):
@@ -173,3 +216,33 @@ def test_3d_drift_as_cli(root, cli, tmp_path):
     assert r.status == j["status"] == "drift" and r.warnings == j["warnings"] == ["drift"]
     assert r.speed_mps == j["speed"] and np.isfinite(r.speed_mps)
     assert r.exceeds_torque_limit is j["exceeds_torque_limit"]
+
+
+def test_cpg_every_motor(root, cli):
+    """The CPG for every motor (docs/3d.md): Gait's cpg_pitch_* fields set cpg_axes; swim() gives
+    the CLI's --cpg-pitch-offset run; replace() keeps them; a planar gait is as before; changing
+    only the pitch chain's offset of a running Simulation turns level swimming into a dive."""
+    import pytest
+    path = root + "/models/eel3d.json"
+    m = lh.Model.load(path)
+    g0 = m.default_gait().replace(cpg=True)
+    assert not g0.cpg_axes and g0.cpg_pitch_offset_deg == 0
+    g = g0.replace(cpg_pitch_offset_deg=1.0)
+    assert g.cpg_axes and g.cpg_pitch_offset_deg == 1.0 and g != g0
+    assert g.replace(turn=0.0).cpg_axes  # replace keeps the per-axis CPG
+    r = lh.swim(m, gait=g, duration=4.0)
+    j = json.loads(cli("swim", "--model", path, "--cpg", "--cpg-pitch-offset", 1, "--duration", 4,
+                       "--json"))
+    assert r.speed_mps == j["speed"] and r.x == j["x"]
+    with pytest.raises(lh.GaitError, match="cpg_pitch_offset"):
+        lh.Gait(cpg=True, cpg_pitch_amp_deg=100, cpg_pitch_offset_deg=90)
+    with pytest.raises(lh.GaitError, match="no pitch motor"):
+        lh.swim(lh.Model.amphibot3(), gait=lh.Gait(cpg=True, cpg_pitch_offset_deg=1.0),
+                duration=1.0)
+    sim = lh.Simulation(m, g0.replace(cpg_pitch_offset_deg=0.0))
+    sim.step(5e-4, 6000)
+    z0 = sim.head_pose().pos[2]
+    sim.gait = sim.gait.replace(cpg_pitch_offset_deg=1.0)  # the one command
+    sim.step(5e-4, 12000)
+    z1 = sim.head_pose().pos[2]
+    assert abs(z0) < 1e-9 and z1 < -0.1, (z0, z1)
