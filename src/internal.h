@@ -40,6 +40,12 @@ typedef struct lhWork {
   double *lmax, *llo, *lhi, *vmax, *vlo, *vhi; /* [B + 1] lh_lateral's envelope */
 } lhWork;
 
+/* The columns of lhModel.planar_body (lh_model_finalize): body j's M_j + M_react,j entries (0,0),
+ * (1,1), (1,5), (5,5) (row-major 6x6 indices 0, 7, 11, 35), d_j (joint j's offset; 0 for the
+ * head), l_j, C_1 and C_2, bitwise the values of body_Mtot, jnt_offset, body_length, seg_C1,
+ * seg_C2. */
+enum { LH_PB_M00, LH_PB_M11, LH_PB_M15, LH_PB_M55, LH_PB_D, LH_PB_L, LH_PB_C1, LH_PB_C2 };
+
 /* 1 when d was sized for at least m (lh_data_fits); the entry points check it. */
 static inline int lh_fits(const lhModel* m, const lhData* d) {
   return d->work && m->nbody <= d->nbody_cap && m->nmotor <= d->nmotor_cap &&

@@ -24,11 +24,16 @@
 #define LK_SPLAT(v) (v)
 #define LK_LD(p) (*(p))
 #define LK_ST(p, v) (*(p) = (v))
-#define LK_CS(j, k) (&x->cs[j][k])
-#define LK_ZETA(j, k) (&x->zeta[j][k])
-#define LK_TAU(j) (&x->tau[j])
-#define LK_RDD(j) (&x->rddot[j])
-#define LK_ED(j, k) (&x->eta_dot[j][(k) == 2 ? 5 : (k)])
+#define LK_VIEW()                                                                                  \
+  const double(*restrict v_cs)[2] = (const double(*)[2])x->cs;                                     \
+  const double(*restrict v_zeta)[6] = (const double(*)[6])x->zeta;                                 \
+  double* restrict v_tau = x->tau, * restrict v_rdd = x->rddot;                                    \
+  double(*restrict v_ed)[6] = x->eta_dot
+#define LK_CS(j, k) (&v_cs[j][k])
+#define LK_ZETA(j, k) (&v_zeta[j][k])
+#define LK_TAU(j) (&v_tau[j])
+#define LK_RDD(j) (&v_rdd[j])
+#define LK_ED(j, k) (&v_ed[j][(k) == 2 ? 5 : (k)])
 #define LK_SINGULAR_BEGIN() (void)0
 #define LK_PIVOT(H)                                                                                \
   if (!((H) > 0) || !isfinite(H)) return LH_ERR_SINGULAR
@@ -40,25 +45,31 @@
 LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const double* r,
                                         const double* rdot, const double eta0[6]) {
   const int n = m->njnt;
-  memcpy(d->eta[0], eta0, 6 * sizeof(double));
-  memset(d->zeta[0], 0, 6 * sizeof(double));
-  d->cs[0][0] = 1;
-  d->cs[0][1] = 0;
+  /* (the arrays in restrict locals: they are disjoint, as when they were lhData's own members;
+   * the model's constants in one row per body, lhModel.planar_body) */
+  double(*restrict cs)[2] = d->cs, (*restrict eta)[6] = d->eta;
+  double(*restrict zeta)[6] = d->zeta, (*restrict beta)[6] = d->beta;
+  const double(*restrict pb)[8] = (const double(*)[8])m->planar_body;
+  memcpy(eta[0], eta0, 6 * sizeof(double));
+  memset(zeta[0], 0, 6 * sizeof(double));
+  cs[0][0] = 1;
+  cs[0][1] = 0;
   /* (the off-plane zeros of eta_j, zeta_j and beta_j are lh_data_reset's: the planar kernel writes
    * only their in-plane entries) */
-  lk_kirchhoff(m->body_Mtot[0], eta0[0], eta0[1], eta0[5], &d->beta[0][0], &d->beta[0][1],
-               &d->beta[0][5]);
-  double *sn = d->work->sn, *cn = d->work->cn; /* every joint's sin and cos in one call */
+  lk_kirchhoff(pb[0][LH_PB_M00], pb[0][LH_PB_M11], pb[0][LH_PB_M15], eta0[0], eta0[1], eta0[5],
+               &beta[0][0], &beta[0][1], &beta[0][5]);
+  double* restrict sn = d->work->sn, * restrict cn = d->work->cn; /* every joint's sin and cos */
   lh_sincos_n(r, sn, cn, n);
   double e0 = eta0[0], e1 = eta0[1], e5 = eta0[5]; /* eta_{j-1}, carried in registers */
   for (int j = 1; j <= n; j++) {
     const double c = cn[j - 1], s = sn[j - 1];
-    d->cs[j][0] = c;
-    d->cs[j][1] = s;
-    lk_twist(c, s, m->jnt_offset[j], rdot[j - 1], &e0, &e1, &e5, &d->zeta[j][0], &d->zeta[j][1]);
-    double* eta = d->eta[j];
-    eta[0] = e0, eta[1] = e1, eta[5] = e5;
-    lk_kirchhoff(m->body_Mtot[j], e0, e1, e5, &d->beta[j][0], &d->beta[j][1], &d->beta[j][5]);
+    const double* p = pb[j];
+    cs[j][0] = c;
+    cs[j][1] = s;
+    lk_twist(c, s, p[LH_PB_D], rdot[j - 1], &e0, &e1, &e5, &zeta[j][0], &zeta[j][1]);
+    eta[j][0] = e0, eta[j][1] = e1, eta[j][5] = e5;
+    lk_kirchhoff(p[LH_PB_M00], p[LH_PB_M11], p[LH_PB_M15], e0, e1, e5, &beta[j][0], &beta[j][1],
+                 &beta[j][5]);
   }
 }
 
@@ -69,15 +80,19 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
 static inline __attribute__((always_inline)) void
 recursion_start_planar(const lhModel* m, const lhData* d, lk_Scratch* S) {
   const int n = m->njnt;
+  double(*restrict bs)[3] = S->bs;
+  const double(*restrict beta)[6] = (const double(*)[6])d->beta;
+  const double(*restrict Fax)[6] = (const double(*)[6])d->F_res_ax;
+  const double(*restrict Flat)[6] = (const double(*)[6])d->F_res_lat;
   for (int j = n; j >= 0; j--) {
-    const double *b = d->beta[j], *fa = d->F_res_ax[j], *fl = d->F_res_lat[j];
-    S->bs[j][0] = b[0] - fa[0];
-    S->bs[j][1] = b[1] - fl[1];
-    S->bs[j][2] = b[5] - fl[5];
+    const double *b = beta[j], *fa = Fax[j], *fl = Flat[j];
+    bs[j][0] = b[0] - fa[0];
+    bs[j][1] = b[1] - fl[1];
+    bs[j][2] = b[5] - fl[5];
   }
-  S->bs[n][0] -= d->F_caudal[0];
-  S->bs[n][1] -= d->F_caudal[1];
-  S->bs[n][2] -= d->F_caudal[5];
+  bs[n][0] -= d->F_caudal[0];
+  bs[n][1] -= d->F_caudal[1];
+  bs[n][2] -= d->F_caudal[5];
 }
 
 /* hybrid = 0 (a constant at each call: the compiler drops the imposed-motion branches, so the

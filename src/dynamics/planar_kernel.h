@@ -18,9 +18,12 @@
  *   LK_CTX              the type holding the lane data (lhData, lhBatch)
  *   LK_SPLAT(x)         a double in every lane
  *   LK_LD(p), LK_ST(p, v)  load and store a lane value at the double* p
+ *   LK_VIEW()           declarations of the restrict locals through which the kernel reaches x's
+ *                       arrays (the LK_CTX* x), made once at the start of a call: the arrays are
+ *                       disjoint, and the compiler may keep their bases and values in registers
  *   LK_CS(j, k), LK_ZETA(j, k), LK_TAU(j), LK_RDD(j), LK_ED(j, k)  double* of cos/sin r_j (k = 0,
  *                       1), zeta_j (k = 0, 1: V_x, V_y), Gamma_j, rddot_j and eta_dot_j (k = 0, 1,
- *                       2: V_x, V_y, Omega_z) in x (the LK_CTX*)
+ *                       2: V_x, V_y, Omega_z), through LK_VIEW's locals
  *   LK_PIVOT(H)         the test of a pivot H_j: singular unless 0 < H <= DBL_MAX (the scalar
  *                       instance returns LH_ERR_SINGULAR, the batch marks the lanes)
  *   LK_DET(det)         the same test of the head's determinant (!(|det| > 0) || !isfinite(det))
@@ -92,13 +95,18 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
                                                                const int hybrid, const int pub) {
   const int n = m->njnt;
   (void)imp, (void)hybrid;
+  LK_VIEW();
+  /* the model's constants (lhModel.planar_body) and the scratch through restrict locals too */
+  const double(*restrict pb)[8] = (const double(*)[8])m->planar_body;
+  __typeof__(S->bs) restrict bs = S->bs;
+  __typeof__(S->fw) restrict fw = S->fw;
   LK_SINGULAR_BEGIN();
   /* M*_j and beta*_j carried in registers from one joint to the next (M* is symmetric bitwise:
    * every update adds the same product to both of a pair), from M*_n = M_n + M_react,n */
   const double* Mn = m->body_Mtot[n];
   LK_T p00 = LK_SPLAT(Mn[LK_P00]), p01 = LK_SPLAT(Mn[LK_P01]), p05 = LK_SPLAT(Mn[LK_P05]);
   LK_T p11 = LK_SPLAT(Mn[LK_P11]), p15 = LK_SPLAT(Mn[LK_P15]), p55 = LK_SPLAT(Mn[LK_P55]);
-  LK_T b0 = S->bs[n][0], b1 = S->bs[n][1], b2 = S->bs[n][2];
+  LK_T b0 = bs[n][0], b1 = bs[n][1], b2 = bs[n][2];
   for (int j = n; j >= 1; j--) {
     const LK_T H = p55; /* H_j = A^T M*_j A */
 #if LK_SCALAR
@@ -106,33 +114,34 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
       const double P[6] = {p00, p01, p05, p11, p15, p55}, bj[3] = {b0, b1, b2};
       if (hybrid) { /* (the forward pass reads them at an imposed joint) */
         for (int k = 0; k < 6; k++) S->Ps[j][k] = P[k];
-        for (int k = 0; k < 3; k++) S->bs[j][k] = bj[k];
+        for (int k = 0; k < 3; k++) bs[j][k] = bj[k];
       }
       if (pub) LK(public_copies)(x, j, P, bj); /* M*_j and beta*_j are final here */
     }
 #endif
-    const double* M = m->body_Mtot[j - 1];
-    const double dj = m->jnt_offset[j];
+    const double* M = pb[j - 1]; /* M_{j-1} (M_00, M_11, M_15, M_55) */
+    const double dj = pb[j][LH_PB_D];
     const LK_T c = LK_LD(LK_CS(j, 0)), s = LK_LD(LK_CS(j, 1));
 #if LK_SCALAR
     if (hybrid && imp[j]) {
+      const double* Mf = m->body_Mtot[j - 1]; /* (the full in-plane block) */
       const double z0 = LK_LD(LK_ZETA(j, 0)), z1 = LK_LD(LK_ZETA(j, 1));
       /* imposed motion (docs/conventions.md, Imposed motions): K_j = M*_j, alpha_j = M*_j (zeta_j
        * + rddot_j A) + beta*_j */
       x->H[j] = H;
       const double P[6] = {p00, p01, p05, p11, p15, p55};
-      const double rdd = x->rddot[j];
+      const double rdd = *LK_RDD(j);
       double ax = p00 * z0 + p01 * z1 + p05 * rdd + b0;
       double ay = p01 * z0 + p11 * z1 + p15 * rdd + b1;
       double aw = p05 * z0 + p15 * z1 + p55 * rdd + b2;
-      double Pp[6] = {M[LK_P00], M[LK_P01], M[LK_P05], M[LK_P11], M[LK_P15], M[LK_P55]};
+      double Pp[6] = {Mf[LK_P00], Mf[LK_P01], Mf[LK_P05], Mf[LK_P11], Mf[LK_P15], Mf[LK_P55]};
       LK(add_adT_K_ad_full)(Pp, P, c, s, dj);
       p00 = Pp[LK_S00], p01 = Pp[LK_S01], p05 = Pp[LK_S05];
       p11 = Pp[LK_S11], p15 = Pp[LK_S15], p55 = Pp[LK_S55];
       double fx = c * ax - s * ay, fy = s * ax + c * ay;
-      b0 = S->bs[j - 1][0] + fx;
-      b1 = S->bs[j - 1][1] + fy;
-      b2 = S->bs[j - 1][2] + (aw + dj * fy);
+      b0 = bs[j - 1][0] + fx;
+      b1 = bs[j - 1][1] + fy;
+      b2 = bs[j - 1][2] + (aw + dj * fy);
       continue;
     }
 #endif
@@ -162,24 +171,24 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     const LK_T v0 = (p00 * z0 + p01 * z1) + b0;
     const LK_T v1 = (p01 * z0 + p11 * z1) + b1;
     const LK_T Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
-    b0 = S->bs[j - 1][0] + (Fx + g0 * t);
-    b1 = S->bs[j - 1][1] + (Fy + g1 * t);
-    b2 = (S->bs[j - 1][2] + tau) + (dj * Fy + dg1 * t);
+    b0 = bs[j - 1][0] + (Fx + g0 * t);
+    b1 = bs[j - 1][1] + (Fy + g1 * t);
+    b2 = (bs[j - 1][2] + tau) + (dj * Fy + dg1 * t);
     /* (M_01 = M_05 = 0, see kirchhoff in planar_lanes.h) */
-    p00 = (M[LK_P00] + R00) - (g0 * g0) * w;
+    p00 = (M[LH_PB_M00] + R00) - (g0 * g0) * w;
     p01 = R01 - (g0 * g1) * w;
-    p11 = (M[LK_P11] + R11) - (g1 * g1) * w;
+    p11 = (M[LH_PB_M11] + R11) - (g1 * g1) * w;
     p05 = dj * R01 - (dg1 * g0) * w;
-    p15 = (M[LK_P15] + dj * R11) - (dg1 * g1) * w;
-    p55 = (M[LK_P55] + (dj * dj) * R11) - (dg1 * dg1) * w;
+    p15 = (M[LH_PB_M15] + dj * R11) - (dg1 * g1) * w;
+    p55 = (M[LH_PB_M55] + (dj * dj) * R11) - (dg1 * dg1) * w;
     /* the forward pass's Omega_dot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y}) - d h1
      * eta_dot_{j-1,Omega} and rddot_j = Omega_dot_j - eta_dot_{j-1,Omega} (4.3 with a_j = Ad
      * eta_dot_{j-1} + zeta_j substituted) */
     const LK_T h1 = g1 * w;
-    S->fw[j][0] = t;
-    S->fw[j][1] = g0 * w;
-    S->fw[j][2] = h1;
-    S->fw[j][3] = dj * h1;
+    fw[j][0] = t;
+    fw[j][1] = g0 * w;
+    fw[j][2] = h1;
+    fw[j][3] = dj * h1;
   }
   LK_SINGULAR_END();
 #if LK_SCALAR
@@ -205,7 +214,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
   /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion), eta_dot_{j-1} kept in
    * registers (e0, e1, e5) */
   for (int j = 1; j <= n; j++) {
-    const double dj = m->jnt_offset[j];
+    const double dj = pb[j][LH_PB_D];
     const LK_T c = LK_LD(LK_CS(j, 0)), s = LK_LD(LK_CS(j, 1));
     /* a_j = Ad eta_dot_{j-1} + zeta_j, grouped as the twist's (2) */
     const LK_T a0 = (c * e0 + s * e1) + ((s * dj) * e5 + LK_LD(LK_ZETA(j, 0)));
@@ -214,13 +223,13 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
 #if LK_SCALAR
     if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
       const double* P = S->Ps[j];
-      const double rdd = x->rddot[j];
-      x->tau[j] = P[LK_S05] * a0 + P[LK_S15] * a1 + P[LK_S55] * (e5 + rdd) + S->bs[j][2];
+      const double rdd = *LK_RDD(j);
+      *LK_TAU(j) = P[LK_S05] * a0 + P[LK_S15] * a1 + P[LK_S55] * (e5 + rdd) + bs[j][2];
       e5n = e5 + rdd;
     } else
 #endif
     { /* Omega_dot_j first (it alone carries the chain to the next joint), then rddot_j */
-      e5n = (S->fw[j][0] - (S->fw[j][1] * e0 + S->fw[j][2] * e1)) - S->fw[j][3] * e5;
+      e5n = (fw[j][0] - (fw[j][1] * e0 + fw[j][2] * e1)) - fw[j][3] * e5;
       LK_ST(LK_RDD(j), e5n - e5);
     }
     e0 = a0, e1 = a1, e5 = e5n;
@@ -249,6 +258,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
 #undef LK_SPLAT
 #undef LK_LD
 #undef LK_ST
+#undef LK_VIEW
 #undef LK_CS
 #undef LK_ZETA
 #undef LK_TAU

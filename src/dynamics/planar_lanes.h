@@ -46,12 +46,13 @@ LK_FN void LK(twist)(LK_T c, LK_T s, double dj, LK_T rd, LK_T* e0, LK_T* e1, LK_
 }
 
 /* Kirchhoff bias (docs/conventions.md, Kirchhoff bias (12)) on the plane: p = M eta, beta = (-W
- * p_y, W p_x, V x p) with M the body's 6x6 row-major inertia (M_01 = M_05 = 0: the planar
- * kernel's bodies have their first moments on their x axes; lh_model_finalize sends any other
- * model elsewhere, so p_x = M_00 V_x). */
-LK_FN void LK(kirchhoff)(const double* M, LK_T e0, LK_T e1, LK_T e5, LK_T* b0, LK_T* b1, LK_T* b2) {
-  const LK_T px = M[0] * e0;
-  const LK_T py = M[7] * e1 + M[11] * e5;
+ * p_y, W p_x, V x p) with M the body's 6x6 inertia, of which m00 = M_00, m11 = M_11, m15 = M_15
+ * (M_01 = M_05 = 0: the planar kernel's bodies have their first moments on their x axes;
+ * lh_model_finalize sends any other model elsewhere, so p_x = M_00 V_x). */
+LK_FN void LK(kirchhoff)(double m00, double m11, double m15, LK_T e0, LK_T e1, LK_T e5, LK_T* b0,
+                         LK_T* b1, LK_T* b2) {
+  const LK_T px = m00 * e0;
+  const LK_T py = m11 * e1 + m15 * e5;
   *b0 = -e5 * py;
   *b1 = e5 * px;
   *b2 = e0 * py - e1 * px;

@@ -67,11 +67,16 @@ typedef struct lhBatch {
 #define LK_SPLAT(v) vsplat(v)
 #define LK_LD(p) vld(p)
 #define LK_ST(p, v) vst(p, v)
-#define LK_CS(j, k) (x->cs[j][k])
-#define LK_ZETA(j, k) (x->zeta[j][k])
-#define LK_TAU(j) (x->tau[j])
-#define LK_RDD(j) (x->rdd[j])
-#define LK_ED(j, k) (x->ed[j][k])
+#define LK_VIEW()                                                                                  \
+  const double(*restrict v_cs)[2][W] = (const double(*)[2][W])x->cs;                               \
+  const double(*restrict v_zeta)[2][W] = (const double(*)[2][W])x->zeta;                           \
+  double(*restrict v_tau)[W] = x->tau, (*restrict v_rdd)[W] = x->rdd;                              \
+  double(*restrict v_ed)[3][W] = x->ed
+#define LK_CS(j, k) (v_cs[j][k])
+#define LK_ZETA(j, k) (v_zeta[j][k])
+#define LK_TAU(j) (v_tau[j])
+#define LK_RDD(j) (v_rdd[j])
+#define LK_ED(j, k) (v_ed[j][k])
 #define LK_SINGULAR_BEGIN() lhvl bad = {0}
 #define LK_PIVOT(H) (bad |= vbad_pivot(H))
 #define LK_DET(det)                                                                                \
@@ -182,7 +187,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       vst(B->eta[j][2], e2);
     }
     lhv b0, b1, b2;
-    lkv_kirchhoff(m->body_Mtot[j], e0, e1, e2, &b0, &b1, &b2);
+    const double* pb = m->planar_body[j];
+    lkv_kirchhoff(pb[LH_PB_M00], pb[LH_PB_M11], pb[LH_PB_M15], e0, e1, e2, &b0, &b1, &b2);
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
     if (resistive && m->body_segment[j]) {
