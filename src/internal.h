@@ -18,7 +18,6 @@ typedef struct lhWork {
   double (*fw)[4];           /* [B] recursion_planar: forward-pass coefficients */
   int* acc_imp;              /* [B] lh_accel_hybrid: imposed flags by joint */
   double* acc_tau;           /* [B] lh_accel: its copy of tau */
-  int* seg;                  /* [B + LH_VW] lh_hydro_lateral_gauss: the segments */
   /* the 3-D path (src/dynamics/dynamics3d.c) */
   double (*R3)[9], (*Fg3)[6];      /* [B] lh_dynamics3d: joint rotations, gravity and buoyancy */
   double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
@@ -40,11 +39,15 @@ typedef struct lhWork {
   double *lmax, *llo, *lhi, *vmax, *vlo, *vhi; /* [B + 1] lh_lateral's envelope */
 } lhWork;
 
-/* The columns of lhModel.planar_body (lh_model_finalize): body j's M_j + M_react,j entries (0,0),
- * (1,1), (1,5), (5,5) (row-major 6x6 indices 0, 7, 11, 35), d_j (joint j's offset; 0 for the
- * head), l_j, C_1 and C_2, bitwise the values of body_Mtot, jnt_offset, body_length, seg_C1,
- * seg_C2. */
-enum { LH_PB_M00, LH_PB_M11, LH_PB_M15, LH_PB_M55, LH_PB_D, LH_PB_L, LH_PB_C1, LH_PB_C2 };
+/* lhModel.planar_body[j] (lh_model_finalize): body j's values that the planar pipeline's loops
+ * over the bodies read, bitwise copies of body_Mtot (its entries (0,0), (1,1), (1,5), (5,5):
+ * row-major 6x6 indices 0, 7, 11, 35), jnt_offset (0 for the head), body_length, seg_C1 and seg_C2,
+ * in one record of 64 bytes per body: one base pointer in the loops instead of one per array. */
+typedef struct lhPlanarBody {
+  double M00, M11, M15, M55; /* M_j + M_react,j */
+  double d;                  /* d_j */
+  double l, C1, C2;          /* l_j, C_1, C_2 */
+} lhPlanarBody;
 
 /* 1 when d was sized for at least m (lh_data_fits); the entry points check it. */
 static inline int lh_fits(const lhModel* m, const lhData* d) {

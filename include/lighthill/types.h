@@ -188,11 +188,13 @@ typedef struct lhModel {
   double* grav_f;             /* (m_j - rho_f V_j) g: the net weight, N (0: neutral) */
   double (*grav_m)[3];        /* g (m_j c_j - rho_f V_j b_j): the first moment of the net
                                                  weight about O_j, N m (frame j) */
-  /* derived (internal): the planar pipeline's constants of body j packed in one row of 8, so that
-   * its loops reach them through one pointer (src/internal.h, LH_PB_*) */
-  double (*planar_body)[8];
-  size_t nbytes; /* size of the one allocation that holds the model and its arrays (lh_model_new;
-                    read-only) */
+  /* derived (internal): the planar pipeline's constants of body j and joint j packed in one record,
+   * so that its loops reach them through one pointer (src/internal.h, lhPlanarBody) */
+  struct lhPlanarBody* planar_body;
+  int* planar_seg; /* derived (internal): the bodies j with body_segment[j], in increasing j */
+  int planar_nseg; /* their number */
+  size_t nbytes;   /* size of the one allocation that holds the model and its arrays (lh_model_new;
+                      read-only) */
 } lhModel;
 
 /* How the motors are driven (lhData.ctrl_mode). */

@@ -163,19 +163,24 @@ LH_CLONES void lh_control(const lhModel* m, lhData* d, double t, const double* q
    * springs */
   int nsat = 0;
   const int mode = d->ctrl_mode;
-  const int* kind = m->jnt_kind;
-  double *tau = d->tau, *rdp = d->rd;
+  /* (the arrays in restrict locals: disjoint, as when they were the model's and lhData's own
+   * members; the servo's test made once) */
+  const int* restrict kind = m->jnt_kind, * restrict motor = m->jnt_motor;
+  const double* restrict kp = m->jnt_kp, * restrict kd = m->jnt_kd;
+  const double* restrict ke = m->jnt_ke, * restrict de = m->jnt_de;
+  const double* restrict rj = r, * restrict rdj = rdot, * restrict rdp = d->rd;
+  double* restrict tau = d->tau;
+  const int sat = m->saturate && m->torque_limit > 0;
   for (int j = 1; j <= n; j++) {
     if (kind[j] == LH_JOINT_MOTOR && mode == LH_CTRL_IDEAL)
       tau[j] = 0; /* solved for by the recursion (lh_forward) */
     else if (kind[j] == LH_JOINT_MOTOR && mode == LH_CTRL_TORQUE)
-      tau[j] = d->ctrl[m->jnt_motor[j]];
-    else if (kind[j] == LH_JOINT_MOTOR)
-      tau[j] = lh_servo_torque(
-          m, lk_pd(m->jnt_kp[j], m->jnt_kd[j], rdp[m->jnt_motor[j]], r[j - 1], rdot[j - 1]),
-          rdot[j - 1], &nsat);
-    else
-      tau[j] = lk_spring(m->jnt_ke[j], m->jnt_de[j], r[j - 1], rdot[j - 1]);
+      tau[j] = d->ctrl[motor[j]];
+    else if (kind[j] == LH_JOINT_MOTOR) {
+      const double pd = lk_pd(kp[j], kd[j], rdp[motor[j]], rj[j - 1], rdj[j - 1]);
+      tau[j] = sat ? lh_servo_torque(m, pd, rdj[j - 1], &nsat) : pd;
+    } else
+      tau[j] = lk_spring(ke[j], de[j], rj[j - 1], rdj[j - 1]);
   }
   d->saturated = nsat;
 }

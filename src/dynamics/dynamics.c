@@ -49,27 +49,26 @@ LH_CLONES static void kinematics_planar(const lhModel* m, lhData* d, const doubl
    * the model's constants in one row per body, lhModel.planar_body) */
   double(*restrict cs)[2] = d->cs, (*restrict eta)[6] = d->eta;
   double(*restrict zeta)[6] = d->zeta, (*restrict beta)[6] = d->beta;
-  const double(*restrict pb)[8] = (const double(*)[8])m->planar_body;
+  const lhPlanarBody* restrict pb = m->planar_body;
   memcpy(eta[0], eta0, 6 * sizeof(double));
   memset(zeta[0], 0, 6 * sizeof(double));
   cs[0][0] = 1;
   cs[0][1] = 0;
   /* (the off-plane zeros of eta_j, zeta_j and beta_j are lh_data_reset's: the planar kernel writes
    * only their in-plane entries) */
-  lk_kirchhoff(pb[0][LH_PB_M00], pb[0][LH_PB_M11], pb[0][LH_PB_M15], eta0[0], eta0[1], eta0[5],
-               &beta[0][0], &beta[0][1], &beta[0][5]);
+  lk_kirchhoff(pb[0].M00, pb[0].M11, pb[0].M15, eta0[0], eta0[1], eta0[5], &beta[0][0], &beta[0][1],
+               &beta[0][5]);
   double* restrict sn = d->work->sn, * restrict cn = d->work->cn; /* every joint's sin and cos */
   lh_sincos_n(r, sn, cn, n);
   double e0 = eta0[0], e1 = eta0[1], e5 = eta0[5]; /* eta_{j-1}, carried in registers */
   for (int j = 1; j <= n; j++) {
     const double c = cn[j - 1], s = sn[j - 1];
-    const double* p = pb[j];
+    const lhPlanarBody* p = &pb[j];
     cs[j][0] = c;
     cs[j][1] = s;
-    lk_twist(c, s, p[LH_PB_D], rdot[j - 1], &e0, &e1, &e5, &zeta[j][0], &zeta[j][1]);
+    lk_twist(c, s, p->d, rdot[j - 1], &e0, &e1, &e5, &zeta[j][0], &zeta[j][1]);
     eta[j][0] = e0, eta[j][1] = e1, eta[j][5] = e5;
-    lk_kirchhoff(p[LH_PB_M00], p[LH_PB_M11], p[LH_PB_M15], e0, e1, e5, &beta[j][0], &beta[j][1],
-                 &beta[j][5]);
+    lk_kirchhoff(p->M00, p->M11, p->M15, e0, e1, e5, &beta[j][0], &beta[j][1], &beta[j][5]);
   }
 }
 

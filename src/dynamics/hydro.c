@@ -56,10 +56,12 @@ LH_CLONES void lh_hydro(const lhModel* m, lhData* d) {
      * fluid acts with -F_res (docs/conventions.md, Sign of the resistive force). V(X) = V + Omega x
      * X s, so V_X = V_x along the segment and V_Y(X) = V_y + Omega_z X; the moment of the lateral
      * force about O_j is X s x f = X f_n a. C_3 = C_4 = 0 (section 5.2.2). */
-    for (int j = 0; j <= n; j++) {
-      if (!seg[j]) continue;
+    const int* restrict segs = m->planar_seg; /* (the segments, in increasing j) */
+    const lhPlanarBody* restrict pb = m->planar_body;
+    for (int i = 0; i < m->planar_nseg; i++) {
+      const int j = segs[i];
       const double* eta = etas[j];
-      const double l = m->body_length[j], C1 = m->seg_C1[j], C2 = m->seg_C2[j];
+      const double l = pb[j].l, C1 = pb[j].C1, C2 = pb[j].C2;
       Fax[j][0] = lk_drag_axial(C1, l, eta[0]);
       if (m->quadrature == LH_QUAD_EXACT) {
         double I0, I1;

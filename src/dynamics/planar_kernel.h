@@ -97,7 +97,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
   (void)imp, (void)hybrid;
   LK_VIEW();
   /* the model's constants (lhModel.planar_body) and the scratch through restrict locals too */
-  const double(*restrict pb)[8] = (const double(*)[8])m->planar_body;
+  const lhPlanarBody* restrict pb = m->planar_body;
   __typeof__(S->bs) restrict bs = S->bs;
   __typeof__(S->fw) restrict fw = S->fw;
   LK_SINGULAR_BEGIN();
@@ -119,8 +119,8 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
       if (pub) LK(public_copies)(x, j, P, bj); /* M*_j and beta*_j are final here */
     }
 #endif
-    const double* M = pb[j - 1]; /* M_{j-1} (M_00, M_11, M_15, M_55) */
-    const double dj = pb[j][LH_PB_D];
+    const lhPlanarBody* M = &pb[j - 1]; /* M_{j-1} */
+    const double dj = pb[j].d;
     const LK_T c = LK_LD(LK_CS(j, 0)), s = LK_LD(LK_CS(j, 1));
 #if LK_SCALAR
     if (hybrid && imp[j]) {
@@ -175,12 +175,12 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     b1 = bs[j - 1][1] + (Fy + g1 * t);
     b2 = (bs[j - 1][2] + tau) + (dj * Fy + dg1 * t);
     /* (M_01 = M_05 = 0, see kirchhoff in planar_lanes.h) */
-    p00 = (M[LH_PB_M00] + R00) - (g0 * g0) * w;
+    p00 = (M->M00 + R00) - (g0 * g0) * w;
     p01 = R01 - (g0 * g1) * w;
-    p11 = (M[LH_PB_M11] + R11) - (g1 * g1) * w;
+    p11 = (M->M11 + R11) - (g1 * g1) * w;
     p05 = dj * R01 - (dg1 * g0) * w;
-    p15 = (M[LH_PB_M15] + dj * R11) - (dg1 * g1) * w;
-    p55 = (M[LH_PB_M55] + (dj * dj) * R11) - (dg1 * dg1) * w;
+    p15 = (M->M15 + dj * R11) - (dg1 * g1) * w;
+    p55 = (M->M55 + (dj * dj) * R11) - (dg1 * dg1) * w;
     /* the forward pass's Omega_dot_j = t - (h0 eta_dot_{j-1,x} + h1 eta_dot_{j-1,y}) - d h1
      * eta_dot_{j-1,Omega} and rddot_j = Omega_dot_j - eta_dot_{j-1,Omega} (4.3 with a_j = Ad
      * eta_dot_{j-1} + zeta_j substituted) */
@@ -214,7 +214,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
   /* section 4.3 (docs/conventions.md, H_j^{-1} in the forward recursion), eta_dot_{j-1} kept in
    * registers (e0, e1, e5) */
   for (int j = 1; j <= n; j++) {
-    const double dj = pb[j][LH_PB_D];
+    const double dj = pb[j].d;
     const LK_T c = LK_LD(LK_CS(j, 0)), s = LK_LD(LK_CS(j, 1));
     /* a_j = Ad eta_dot_{j-1} + zeta_j, grouped as the twist's (2) */
     const LK_T a0 = (c * e0 + s * e1) + ((s * dj) * e5 + LK_LD(LK_ZETA(j, 0)));

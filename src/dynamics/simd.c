@@ -29,23 +29,25 @@ LH_CLONES void lh_sincos_n(const double* x, double* s, double* c, int n) {
  * with the nodes in registers). */
 static inline __attribute__((always_inline)) void lateral_gauss(const lhModel* m, lhData* d,
                                                                 const int ng) {
-  const int n = m->njnt;
-  int *seg = d->work->seg, ns = 0;
-  for (int j = 0; j <= n; j++)
-    if (m->body_segment[j]) seg[ns++] = j;
+  /* the segments (lhModel.planar_seg) and the arrays through restrict locals */
+  const int* restrict seg = m->planar_seg;
+  const int ns = m->planar_nseg;
+  const lhPlanarBody* restrict pb = m->planar_body;
+  const double(*restrict eta)[6] = (const double(*)[6])d->eta;
+  double(*restrict Flat)[6] = d->F_res_lat;
   for (int i = 0; i < ns; i += LH_VW) {
     double e1[LH_VW] = {0}, e5[LH_VW] = {0}, l[LH_VW] = {0}, c2[LH_VW] = {0};
     const int nl = ns - i < LH_VW ? ns - i : LH_VW;
     for (int w = 0; w < nl; w++) {
       const int j = seg[i + w];
-      e1[w] = d->eta[j][1], e5[w] = d->eta[j][5], l[w] = m->body_length[j], c2[w] = m->seg_C2[j];
+      e1[w] = eta[j][1], e5[w] = eta[j][5], l[w] = pb[j].l, c2[w] = pb[j].C2;
     }
     lhv fn, cz; /* (planar_lanes.h's Gauss sums, the lanes being segments here) */
     lkv_drag_lateral(vld(e1), vld(e5), vld(l), vld(c2), m->gauss_x, m->gauss_w, ng, 0, &fn, &cz);
     for (int w = 0; w < nl; w++) {
       const int j = seg[i + w];
-      d->F_res_lat[j][1] = fn[w];
-      d->F_res_lat[j][5] = cz[w];
+      Flat[j][1] = fn[w];
+      Flat[j][5] = cz[w];
     }
   }
 }

@@ -36,7 +36,7 @@ static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
   X(body_Mreact, B) X(body_Mtot, B) X(seg_ma, B) X(seg_C1, B) \
   X(seg_C2, B) X(jnt_a, B) X(body_M3, B) X(body_Mreact3, B) \
   X(body_Mtot3, B) X(seg_mb, B) X(seg_C2b, B) X(grav_f, B) \
-  X(grav_m, B) X(planar_body, B)
+  X(grav_m, B) X(planar_body, B) X(planar_seg, B)
 /* clang-format on */
 
 static size_t pad64(size_t n) {
@@ -740,16 +740,20 @@ int lh_model_finalize(lhModel* m, char* err, size_t errlen) {
   }
   m->total_length += m->body_length[m->njnt];
   for (int j = 0; j <= m->njnt; j++) { /* copies: the planar pipeline reads these bits */
-    double* pb = m->planar_body[j];
-    pb[LH_PB_M00] = m->body_Mtot[j][0];
-    pb[LH_PB_M11] = m->body_Mtot[j][7];
-    pb[LH_PB_M15] = m->body_Mtot[j][11];
-    pb[LH_PB_M55] = m->body_Mtot[j][35];
-    pb[LH_PB_D] = j >= 1 ? m->jnt_offset[j] : 0;
-    pb[LH_PB_L] = m->body_length[j];
-    pb[LH_PB_C1] = m->seg_C1[j];
-    pb[LH_PB_C2] = m->seg_C2[j];
+    lhPlanarBody* pb = &m->planar_body[j];
+    memset(pb, 0, sizeof(*pb));
+    pb->M00 = m->body_Mtot[j][0];
+    pb->M11 = m->body_Mtot[j][7];
+    pb->M15 = m->body_Mtot[j][11];
+    pb->M55 = m->body_Mtot[j][35];
+    pb->l = m->body_length[j];
+    pb->C1 = m->seg_C1[j];
+    pb->C2 = m->seg_C2[j];
+    if (j >= 1) pb->d = m->jnt_offset[j];
   }
+  m->planar_nseg = 0;
+  for (int j = 0; j <= m->njnt; j++)
+    if (m->body_segment[j]) m->planar_seg[m->planar_nseg++] = j;
   lh_model_finalize3d(m);
   /* docs/conventions.md, Head acceleration (20): the in-plane coordinates (V_x, V_y, Omega_z) span
    * an invariant subspace when no inertia couples them to the out-of-plane ones (always so for the

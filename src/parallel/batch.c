@@ -187,8 +187,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       vst(B->eta[j][2], e2);
     }
     lhv b0, b1, b2;
-    const double* pb = m->planar_body[j];
-    lkv_kirchhoff(pb[LH_PB_M00], pb[LH_PB_M11], pb[LH_PB_M15], e0, e1, e2, &b0, &b1, &b2);
+    const lhPlanarBody* pb = &m->planar_body[j];
+    lkv_kirchhoff(pb->M00, pb->M11, pb->M15, e0, e1, e2, &b0, &b1, &b2);
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
     if (resistive && m->body_segment[j]) {

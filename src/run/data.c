@@ -9,7 +9,7 @@
 #include <string.h>
 
 /* The public arrays of lhData, then lhWork's, with their counts (B: nbody_cap, M1: nmotor_cap + 1,
- * Q: nq_cap, M6: 6 nmotor_cap, B1: nbody_cap + 1, BV: nbody_cap + LH_VW), each on a 64-byte
+ * Q: nq_cap, M6: 6 nmotor_cap, B1: nbody_cap + 1), each on a 64-byte
  * boundary. lh_data_reset clears the public ones (they come first: one region). */
 /* clang-format off */
 #define LH_DATA_ARRAYS(X) \
@@ -23,7 +23,7 @@
 /* clang-format off */
 #define LH_WORK_ARRAYS(X) \
   X(w->sn, B) X(w->cn, B) X(w->Ps, B) X(w->bs, B) \
-  X(w->fw, B) X(w->acc_imp, B) X(w->acc_tau, B) X(w->seg, BV) \
+  X(w->fw, B) X(w->acc_imp, B) X(w->acc_tau, B) \
   X(w->R3, B) X(w->Fg3, B) X(w->s3_k[0], Q) X(w->s3_k[1], Q) \
   X(w->s3_k[2], Q) X(w->s3_k[3], Q) X(w->s3_qs, Q) X(w->s3_qn, Q) \
   X(w->cpg_buf, M6) X(w->fwd_imp, B) X(w->rk_k[0], Q) X(w->rk_k[1], Q) \
@@ -49,7 +49,7 @@ static size_t head_bytes(void) {
  * only the sizes. */
 static size_t data_bind(lhData* d, lhWork* w, char* base, size_t* pub) {
   const size_t B = (size_t)d->nbody_cap, M1 = (size_t)d->nmotor_cap + 1, Q = (size_t)d->nq_cap;
-  const size_t M6 = 6 * (size_t)d->nmotor_cap, B1 = B + 1, BV = B + LH_VW;
+  const size_t M6 = 6 * (size_t)d->nmotor_cap, B1 = B + 1;
   size_t at = 0;
 #define LH_BIND(f, n)                                                                              \
   if (base) f = (void*)(base + at);                                                                \

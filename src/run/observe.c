@@ -57,46 +57,64 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
   double(*rot)[2] = d->work->obs_rot;
   lh_poses(m, q, q == d->q ? (const double(*)[2])d->cs : NULL, d->pose, rot);
 
+  /* the arrays through restrict locals (disjoint, as when they were lhData's and the model's own
+   * members) and the sums in locals, each from +0 as o's memset left them, in the same order */
+  const double(*restrict eta_)[6] = (const double(*)[6])d->eta;
+  const double(*restrict ed_)[6] = (const double(*)[6])d->eta_dot;
+  const double(*restrict Fax)[6] = (const double(*)[6])d->F_res_ax;
+  const double(*restrict Flat)[6] = (const double(*)[6])d->F_res_lat;
+  const double(*restrict pose)[3] = (const double(*)[3])d->pose;
+  const double(*restrict Mreact)[36] = (const double(*)[36])m->body_Mreact;
+  const int* restrict seg = m->body_segment;
+  const double(*restrict rot_)[2] = (const double(*)[2])rot;
+  double p_drag = 0, kinetic = 0, imp0 = 0, imp1 = 0, imp2 = 0;
+  double tr0 = 0, tr1 = 0, tl0 = 0, tl1 = 0, ta0 = 0, ta1 = 0;
   for (int j = 0; j <= n; j++) {
-    const double* eta = d->eta[j];
-    const double c = rot[j][0], s = rot[j][1];
-    if (m->body_segment[j]) {
+    const double* eta = eta_[j];
+    const double c = rot_[j][0], s = rot_[j][1];
+    if (seg[j]) {
       /* power of the resistive forces on segment j (the run metrics read it; shafts have none) */
       double Fres[6];
-      for (int k = 0; k < 6; k++) Fres[k] = d->F_res_ax[j][k] + d->F_res_lat[j][k];
-      o->p_drag += lh_dot6(Fres, eta);
+      for (int k = 0; k < 6; k++) Fres[k] = Fax[j][k] + Flat[j][k];
+      p_drag += lh_dot6(Fres, eta);
     }
     if (full) { /* energy and impulse: not what the run metrics need */
       double p[6];
       lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
-      o->kinetic += 0.5 * lh_dot6(eta, p);
+      kinetic += 0.5 * lh_dot6(eta, p);
       double Px = c * p[0] - s * p[1], Py = s * p[0] + c * p[1];
-      o->impulse[0] += Px;
-      o->impulse[1] += Py;
-      o->impulse[2] += p[5] + d->pose[j][0] * Py - d->pose[j][1] * Px;
+      imp0 += Px;
+      imp1 += Py;
+      imp2 += p[5] + pose[j][0] * Py - pose[j][1] * Px;
     }
-    if (m->body_segment[j]) {
+    if (seg[j]) {
       /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
       double fx, fy;
       if (m->nact == 3) {
-        lh_reactive_planar(m->body_Mreact[j], eta, d->eta_dot[j], &fx, &fy);
+        lh_reactive_planar(Mreact[j], eta, ed_[j], &fx, &fy);
       } else {
         double Fr[6], b[6];
-        lhu_mat6_vec(Fr, m->body_Mreact[j], d->eta_dot[j]);
-        lhu_kirchhoff(b, m->body_Mreact[j], eta);
+        lhu_mat6_vec(Fr, Mreact[j], ed_[j]);
+        lhu_kirchhoff(b, Mreact[j], eta);
         fx = -(Fr[0] + b[0]);
         fy = -(Fr[1] + b[1]);
       }
-      o->thrust[LH_THRUST_REACTIVE][0] += c * fx - s * fy;
-      o->thrust[LH_THRUST_REACTIVE][1] += s * fx + c * fy;
-      const double* fl = d->F_res_lat[j];
-      const double* fa = d->F_res_ax[j];
-      o->thrust[LH_THRUST_LATERAL][0] += c * fl[0] - s * fl[1];
-      o->thrust[LH_THRUST_LATERAL][1] += s * fl[0] + c * fl[1];
-      o->thrust[LH_THRUST_AXIAL][0] += c * fa[0] - s * fa[1];
-      o->thrust[LH_THRUST_AXIAL][1] += s * fa[0] + c * fa[1];
+      tr0 += c * fx - s * fy;
+      tr1 += s * fx + c * fy;
+      const double* fl = Flat[j];
+      const double* fa = Fax[j];
+      tl0 += c * fl[0] - s * fl[1];
+      tl1 += s * fl[0] + c * fl[1];
+      ta0 += c * fa[0] - s * fa[1];
+      ta1 += s * fa[0] + c * fa[1];
     }
   }
+  o->p_drag = p_drag;
+  o->kinetic = kinetic;
+  o->impulse[0] = imp0, o->impulse[1] = imp1, o->impulse[2] = imp2;
+  o->thrust[LH_THRUST_REACTIVE][0] = tr0, o->thrust[LH_THRUST_REACTIVE][1] = tr1;
+  o->thrust[LH_THRUST_LATERAL][0] = tl0, o->thrust[LH_THRUST_LATERAL][1] = tl1;
+  o->thrust[LH_THRUST_AXIAL][0] = ta0, o->thrust[LH_THRUST_AXIAL][1] = ta1;
   {
     const double c = rot[n][0], s = rot[n][1];
     o->p_caudal = lh_dot6(d->F_caudal, d->eta[n]);
