@@ -142,17 +142,24 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
       vst(B->rd[i], lkv_cpg_out(vld(s), vld(th[l]), vld(cl), vld(th[rr]), vld(cr)));
     }
   }
+  /* (the arrays through restrict locals: disjoint) */
+  const int* restrict kind = m->jnt_kind, * restrict motor = m->jnt_motor;
+  const double* restrict kps = m->jnt_kp, * restrict kds = m->jnt_kd;
+  const double* restrict kes = m->jnt_ke, * restrict des = m->jnt_de;
+  const double(*restrict rds)[W] = (const double(*)[W])B->rd;
+  double(*restrict tau)[W] = B->tau;
+  const int sat = m->saturate;
   for (int j = 1; j <= n; j++) {
     const double* r = q[qr + j - 1];
     const double* rdot = q[qrd + j - 1];
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
-      const double* rd = B->rd[m->jnt_motor[j]];
-      vst(B->tau[j], lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
-      if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
+    if (kind[j] == LH_JOINT_MOTOR) {
+      const double kp = kps[j], kd = kds[j];
+      const double* rd = rds[motor[j]];
+      vst(tau[j], lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
+      if (sat) LANES tau[j][w] = lh_servo_torque(m, tau[j][w], rdot[w], &B->nsat[w]);
     } else {
-      const double ke = m->jnt_ke[j], de = m->jnt_de[j];
-      vst(B->tau[j], lkv_spring(ke, de, vld(r), vld(rdot)));
+      const double ke = kes[j], de = des[j];
+      vst(tau[j], lkv_spring(ke, de, vld(r), vld(rdot)));
     }
   }
 }
@@ -168,32 +175,39 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
   const lhv zero = {0};
+  /* the lane arrays and the model's records through restrict locals (disjoint) */
+  double(*restrict cs)[2][W] = B->cs, (*restrict zeta)[2][W] = B->zeta;
+  double(*restrict eta)[3][W] = B->eta, (*restrict Fax)[W] = B->Fax;
+  double(*restrict Flat)[2][W] = B->Flat;
+  __typeof__(B->S.bs) restrict bs = B->S.bs;
+  const lhPlanarBody* restrict pbs = m->planar_body;
+  const int* restrict segs = m->body_segment;
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
   for (int j = 0; j <= n; j++) {
+    const lhPlanarBody* pb = &pbs[j];
     if (j > 0) {
       double sn[W], cn[W];
       vsincos(q[qr + j - 1], sn, cn);
       const lhv c = vld(cn), s = vld(sn);
-      vst(B->cs[j][0], c);
-      vst(B->cs[j][1], s);
+      vst(cs[j][0], c);
+      vst(cs[j][1], s);
       lhv z0, z1;
-      lkv_twist(c, s, m->jnt_offset[j], vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
-      vst(B->zeta[j][0], z0);
-      vst(B->zeta[j][1], z1);
+      lkv_twist(c, s, pb->d, vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
+      vst(zeta[j][0], z0);
+      vst(zeta[j][1], z1);
     }
     if (obs) { /* (what only observe() reads is stored only for it) */
-      vst(B->eta[j][0], e0);
-      vst(B->eta[j][1], e1);
-      vst(B->eta[j][2], e2);
+      vst(eta[j][0], e0);
+      vst(eta[j][1], e1);
+      vst(eta[j][2], e2);
     }
     lhv b0, b1, b2;
-    const lhPlanarBody* pb = &m->planar_body[j];
     lkv_kirchhoff(pb->M00, pb->M11, pb->M15, e0, e1, e2, &b0, &b1, &b2);
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
-    if (resistive && m->body_segment[j]) {
-      const double l = m->body_length[j], C2 = m->seg_C2[j];
-      fax = lkv_drag_axial(m->seg_C1[j], l, e0);
+    if (resistive && segs[j]) {
+      const double l = pb->l, C2 = pb->C2;
+      fax = lkv_drag_axial(pb->C1, l, e0);
       if (m->quadrature == LH_QUAD_EXACT) {
         LANES {
           double I0, I1;
@@ -207,13 +221,13 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
       }
     }
     if (obs) {
-      vst(B->Fax[j], fax);
-      vst(B->Flat[j][0], fn);
-      vst(B->Flat[j][1], cz);
+      vst(Fax[j], fax);
+      vst(Flat[j][0], fn);
+      vst(Flat[j][1], cz);
     }
-    B->S.bs[j][0] = b0 - fax;
-    B->S.bs[j][1] = b1 - fn;
-    B->S.bs[j][2] = b2 - cz;
+    bs[j][0] = b0 - fax;
+    bs[j][1] = b1 - fn;
+    bs[j][2] = b2 - cz;
   }
   /* (e0, e1, e2 are the tail's eta_n here) */
   lhv c0 = zero, c1 = zero, c2 = zero;
@@ -222,9 +236,9 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   vst(B->Fc[0], c0);
   vst(B->Fc[1], c1);
   vst(B->Fc[2], c2);
-  B->S.bs[n][0] -= c0;
-  B->S.bs[n][1] -= c1;
-  B->S.bs[n][2] -= c2;
+  bs[n][0] -= c0;
+  bs[n][1] -= c1;
+  bs[n][2] -= c2;
 }
 
 /* lh_forward for every lane: qdot at (t, q). */
@@ -248,10 +262,15 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     qdot[4][w] = B->ed[0][1][w];
     qdot[5][w] = B->ed[0][2][w];
   }
-  for (int j = 1; j <= n; j++) LANES {
-      qdot[qr + j - 1][w] = q[qrd + j - 1][w];
-      qdot[qrd + j - 1][w] = B->rdd[j][w];
+  {
+    double(*restrict qd)[W] = qdot; /* (disjoint from q and the lanes' arrays) */
+    const double(*restrict qq)[W] = (const double(*)[W])q;
+    const double(*restrict rdd)[W] = (const double(*)[W])B->rdd;
+    for (int j = 1; j <= n; j++) {
+      vst(qd[qr + j - 1], vld(qq[qrd + j - 1]));
+      vst(qd[qrd + j - 1], vld(rdd[j]));
     }
+  }
 }
 
 /* lh_observe's thrust split and peak motor torque at the state of the last forward(). */
@@ -352,12 +371,13 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
  * src/internal.h). */
 LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
   const int nq = B->nqs;
+  double(*restrict q)[W] = B->q, (*restrict qs)[W] = B->qs;
   for (int s = 1; s < 4; s++) {
     double ts[W];
     LANES ts[w] = t[w] + lh_rk4_c[s] * dt;
-    for (int i = 0; i < nq; i++)
-      vst(B->qs[i], lkv_rk4_stage(vld(B->q[i]), lh_rk4_c[s], dt, vld(B->k[s - 1][i])));
-    forward(m, B, ts, B->qs, B->k[s], 0);
+    const double(*restrict kp)[W] = (const double(*)[W])B->k[s - 1];
+    for (int i = 0; i < nq; i++) vst(qs[i], lkv_rk4_stage(vld(q[i]), lh_rk4_c[s], dt, vld(kp[i])));
+    forward(m, B, ts, qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w]->msg, sizeof(B->lane[w]->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
@@ -365,9 +385,13 @@ LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
       B->status[w] = LH_ERR_SINGULAR;
     }
   }
+  const double(*restrict k0)[W] = (const double(*)[W])B->k[0];
+  const double(*restrict k1)[W] = (const double(*)[W])B->k[1];
+  const double(*restrict k2)[W] = (const double(*)[W])B->k[2];
+  const double(*restrict k3)[W] = (const double(*)[W])B->k[3];
   for (int i = 0; i < nq; i++)
-    vst(B->qs[i], lkv_rk4_update(vld(B->q[i]), dt, lh_rk4_b, vld(B->k[0][i]), vld(B->k[1][i]),
-                                 vld(B->k[2][i]), vld(B->k[3][i])));
+    vst(qs[i],
+        lkv_rk4_update(vld(q[i]), dt, lh_rk4_b, vld(k0[i]), vld(k1[i]), vld(k2[i]), vld(k3[i])));
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
@@ -625,7 +649,13 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       nlive++;
     }
     /* the new states: live lanes advance, the others keep a valid state to carry along */
-    for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    {
+      int live[W]; /* (the lanes' flags and arrays in locals: the copy is then vectorised) */
+      LANES live[w] = B->live[w];
+      double(*restrict qd)[W] = B->q;
+      const double(*restrict qn)[W] = (const double(*)[W])B->qs;
+      for (int k = 0; k < nqs; k++) LANES if (live[w]) qd[k][w] = qn[k][w];
+    }
     LANES t[w] = (double)(i + 1) * o->dt; /* no drift of the clock */
     LANES B->singular[w] = 0;
     K->evaluate(m, B, t);
