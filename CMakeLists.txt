@@ -103,7 +103,7 @@ configure_file(include/lighthill/version.h.in ${CMAKE_BINARY_DIR}/include/lighth
 # export what they declare), then linked as the shared library users get and as a static library
 # the tests use to reach internal functions.
 set(LH_SOURCES src/api.c
-  src/model/model.c src/model/model3d.c
+  src/model/model.c src/model/model3d.c src/model/validate.c
   src/io/model_keys.c src/io/model_parse.c src/io/model_read.c src/io/model_write.c
   src/io/model_set.c src/io/json_check.c src/io/files.c src/io/sweep_rows.c src/io/sweep_store.c
   src/io/recording.c

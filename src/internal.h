@@ -49,6 +49,11 @@ typedef struct lhPlanarBody {
   double l, C1, C2;          /* l_j, C_1, C_2 */
 } lhPlanarBody;
 
+/* The bytes of the one allocation lh_model_new makes for nmod modules and nbody bodies (the
+ * struct and its arrays; src/model/model.c), which lh_model_validate checks lhModel.nbytes
+ * against. */
+size_t lh_model_layout_bytes(int nmod, int nbody);
+
 /* 1 when d was sized for at least m (lh_data_fits); the entry points check it. */
 static inline int lh_fits(const lhModel* m, const lhData* d) {
   return d->work && m->nbody <= d->nbody_cap && m->nmotor <= d->nmotor_cap &&

@@ -2,7 +2,7 @@
 /* The key table of the model file format (docs/model-format.md, Keys) and what reads it: the
  * default rules, the spec bits (lhModel.given: docs/api.md, Spec and compiled model), the
  * compilation of a spec into a model, and lh_model_get_value. The bounds and sign rules of the
- * values are lh_model_validate's (src/model/model.c, bounds[]); a row names the lhModel field
+ * values are lh_model_validate's (src/model/validate.c, bounds[]); a row names the lhModel field
  * they are stated for. */
 #include "model_keys.h"
 
