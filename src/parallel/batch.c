@@ -102,9 +102,13 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     vst(arg, 2 * M_PI * (vld(B->freq) * vld(t)));
     vsincos(arg, s0, c0);
     const lhv S0 = vld(s0), C0 = vld(c0);
+    /* (the lanes' gait in registers and the arrays through restrict locals: the stores to rd
+     * cannot then touch them) */
+    const lhv S = vld(s), amp = vld(B->amp), turn = vld(B->turn);
+    const double(*restrict lcs)[2][W] = (const double(*)[2][W])B->law_cs;
+    double(*restrict rd)[W] = B->rd;
     for (int i = 1; i <= M; i++)
-      vst(B->rd[i], lkv_law(vld(s), vld(B->amp), C0, S0, vld(B->law_cs[i][0]), vld(B->law_cs[i][1]),
-                            vld(B->turn)));
+      vst(rd[i], lkv_law(S, amp, C0, S0, vld(lcs[i][0]), vld(lcs[i][1]), turn));
     /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
     (void)qc;
   } else {
@@ -180,6 +184,8 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   double(*restrict eta)[3][W] = B->eta, (*restrict Fax)[W] = B->Fax;
   double(*restrict Flat)[2][W] = B->Flat;
   __typeof__(B->S.bs) restrict bs = B->S.bs;
+  const double(*restrict gX)[LH_MAXGAUSS] = (const double(*)[LH_MAXGAUSS])B->gX;
+  const double(*restrict gW)[LH_MAXGAUSS] = (const double(*)[LH_MAXGAUSS])B->gW;
   const lhPlanarBody* restrict pbs = m->planar_body;
   const int* restrict segs = m->body_segment;
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
@@ -217,7 +223,7 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
         }
       } else {
         /* (the nodes l x_k and weights l w_k kept per body: l = 1) */
-        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), B->gX[j], B->gW[j], ng, 0, &fn, &cz);
+        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), gX[j], gW[j], ng, 0, &fn, &cz);
       }
     }
     if (obs) {
