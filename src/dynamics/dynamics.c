@@ -28,7 +28,10 @@
   const double(*restrict v_cs)[2] = (const double(*)[2])x->cs;                                     \
   const double(*restrict v_zeta)[6] = (const double(*)[6])x->zeta;                                 \
   double* restrict v_tau = x->tau, * restrict v_rdd = x->rddot;                                    \
-  double(*restrict v_ed)[6] = x->eta_dot
+  double(*restrict v_ed)[6] = x->eta_dot;                                                          \
+  double(*restrict v_bs)[3] = S->bs, (*restrict v_fw)[4] = S->fw
+#define LK_BS(j, k) (v_bs[j][k])
+#define LK_FW(j, k) (v_fw[j][k])
 #define LK_CS(j, k) (&v_cs[j][k])
 #define LK_ZETA(j, k) (&v_zeta[j][k])
 #define LK_TAU(j) (&v_tau[j])

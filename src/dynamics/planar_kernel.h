@@ -21,6 +21,9 @@
  *   LK_VIEW()           declarations of the restrict locals through which the kernel reaches x's
  *                       arrays (the LK_CTX* x), made once at the start of a call: the arrays are
  *                       disjoint, and the compiler may keep their bases and values in registers
+ *   LK_BS(j, k), LK_FW(j, k)  the lane values (lvalues) of beta*_j on (V_x, V_y, Omega_z) (k = 0,
+ *                       1, 2) and of the forward-pass coefficients (k = 0..3): the scratch S's
+ *                       (scalar) or the lane block's (batch), through LK_VIEW's locals
  *   LK_CS(j, k), LK_ZETA(j, k), LK_TAU(j), LK_RDD(j), LK_ED(j, k)  double* of cos/sin r_j (k = 0,
  *                       1), zeta_j (k = 0, 1: V_x, V_y), Gamma_j, rddot_j and eta_dot_j (k = 0, 1,
  *                       2: V_x, V_y, Omega_z), through LK_VIEW's locals
@@ -29,8 +32,9 @@
  *   LK_DET(det)         the same test of the head's determinant (!(|det| > 0) || !isfinite(det))
  *   LK_SINGULAR_BEGIN(), LK_SINGULAR_END()  before and after the backward pass (the batch's
  *                       per-lane flags)
- * The recursion's scratch for one robot (one per lane) is LK(Scratch) (src/dynamics/planar_lanes.h,
- * the one block of the kernel's arrays per lane type). */
+ * The scalar recursion's scratch is LK(Scratch) (src/dynamics/planar_lanes.h), S; the batch keeps
+ * the same values in its per-body lane records (lhLaneBody, src/parallel/batch.c) and passes no S.
+ * The instance reaches either through LK_BS and LK_FW. */
 #ifndef LK_CTX
 #error "define the kernel's instance macros before including planar_kernel.h"
 #endif
@@ -94,19 +98,17 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
                                                                LK(Scratch) * S, const int* imp,
                                                                const int hybrid, const int pub) {
   const int n = m->njnt;
-  (void)imp, (void)hybrid;
+  (void)imp, (void)hybrid, (void)S;
   LK_VIEW();
-  /* the model's constants (lhModel.planar_body) and the scratch through restrict locals too */
+  /* the model's constants (lhModel.planar_body) through a restrict local too */
   const lhPlanarBody* restrict pb = m->planar_body;
-  __typeof__(S->bs) restrict bs = S->bs;
-  __typeof__(S->fw) restrict fw = S->fw;
   LK_SINGULAR_BEGIN();
   /* M*_j and beta*_j carried in registers from one joint to the next (M* is symmetric bitwise:
    * every update adds the same product to both of a pair), from M*_n = M_n + M_react,n */
   const double* Mn = m->body_Mtot[n];
   LK_T p00 = LK_SPLAT(Mn[LK_P00]), p01 = LK_SPLAT(Mn[LK_P01]), p05 = LK_SPLAT(Mn[LK_P05]);
   LK_T p11 = LK_SPLAT(Mn[LK_P11]), p15 = LK_SPLAT(Mn[LK_P15]), p55 = LK_SPLAT(Mn[LK_P55]);
-  LK_T b0 = bs[n][0], b1 = bs[n][1], b2 = bs[n][2];
+  LK_T b0 = LK_BS(n, 0), b1 = LK_BS(n, 1), b2 = LK_BS(n, 2);
   for (int j = n; j >= 1; j--) {
     const LK_T H = p55; /* H_j = A^T M*_j A */
 #if LK_SCALAR
@@ -114,7 +116,7 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
       const double P[6] = {p00, p01, p05, p11, p15, p55}, bj[3] = {b0, b1, b2};
       if (hybrid) { /* (the forward pass reads them at an imposed joint) */
         for (int k = 0; k < 6; k++) S->Ps[j][k] = P[k];
-        for (int k = 0; k < 3; k++) bs[j][k] = bj[k];
+        for (int k = 0; k < 3; k++) LK_BS(j, k) = bj[k];
       }
       if (pub) LK(public_copies)(x, j, P, bj); /* M*_j and beta*_j are final here */
     }
@@ -139,9 +141,9 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
       p00 = Pp[LK_S00], p01 = Pp[LK_S01], p05 = Pp[LK_S05];
       p11 = Pp[LK_S11], p15 = Pp[LK_S15], p55 = Pp[LK_S55];
       double fx = c * ax - s * ay, fy = s * ax + c * ay;
-      b0 = bs[j - 1][0] + fx;
-      b1 = bs[j - 1][1] + fy;
-      b2 = bs[j - 1][2] + (aw + dj * fy);
+      b0 = LK_BS(j - 1, 0) + fx;
+      b1 = LK_BS(j - 1, 1) + fy;
+      b2 = LK_BS(j - 1, 2) + (aw + dj * fy);
       continue;
     }
 #endif
@@ -171,9 +173,9 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     const LK_T v0 = (p00 * z0 + p01 * z1) + b0;
     const LK_T v1 = (p01 * z0 + p11 * z1) + b1;
     const LK_T Fx = c * v0 - s * v1, Fy = s * v0 + c * v1;
-    b0 = bs[j - 1][0] + (Fx + g0 * t);
-    b1 = bs[j - 1][1] + (Fy + g1 * t);
-    b2 = (bs[j - 1][2] + tau) + (dj * Fy + dg1 * t);
+    b0 = LK_BS(j - 1, 0) + (Fx + g0 * t);
+    b1 = LK_BS(j - 1, 1) + (Fy + g1 * t);
+    b2 = (LK_BS(j - 1, 2) + tau) + (dj * Fy + dg1 * t);
     /* (M_01 = M_05 = 0, see kirchhoff in planar_lanes.h) */
     p00 = (M->M00 + R00) - (g0 * g0) * w;
     p01 = R01 - (g0 * g1) * w;
@@ -185,10 +187,10 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
      * eta_dot_{j-1,Omega} and rddot_j = Omega_dot_j - eta_dot_{j-1,Omega} (4.3 with a_j = Ad
      * eta_dot_{j-1} + zeta_j substituted) */
     const LK_T h1 = g1 * w;
-    fw[j][0] = t;
-    fw[j][1] = g0 * w;
-    fw[j][2] = h1;
-    fw[j][3] = dj * h1;
+    LK_FW(j, 0) = t;
+    LK_FW(j, 1) = g0 * w;
+    LK_FW(j, 2) = h1;
+    LK_FW(j, 3) = dj * h1;
   }
   LK_SINGULAR_END();
 #if LK_SCALAR
@@ -224,12 +226,12 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
     if (hybrid && imp[j]) { /* the torque of the imposed motion: A^T (M*_j eta_dot_j + beta*_j) */
       const double* P = S->Ps[j];
       const double rdd = *LK_RDD(j);
-      *LK_TAU(j) = P[LK_S05] * a0 + P[LK_S15] * a1 + P[LK_S55] * (e5 + rdd) + bs[j][2];
+      *LK_TAU(j) = P[LK_S05] * a0 + P[LK_S15] * a1 + P[LK_S55] * (e5 + rdd) + LK_BS(j, 2);
       e5n = e5 + rdd;
     } else
 #endif
     { /* Omega_dot_j first (it alone carries the chain to the next joint), then rddot_j */
-      e5n = (fw[j][0] - (fw[j][1] * e0 + fw[j][2] * e1)) - fw[j][3] * e5;
+      e5n = (LK_FW(j, 0) - (LK_FW(j, 1) * e0 + LK_FW(j, 2) * e1)) - LK_FW(j, 3) * e5;
       LK_ST(LK_RDD(j), e5n - e5);
     }
     e0 = a0, e1 = a1, e5 = e5n;
@@ -259,6 +261,8 @@ static inline __attribute__((always_inline)) int LK(recursion)(const lhModel* m,
 #undef LK_LD
 #undef LK_ST
 #undef LK_VIEW
+#undef LK_BS
+#undef LK_FW
 #undef LK_CS
 #undef LK_ZETA
 #undef LK_TAU

@@ -18,10 +18,10 @@
 
 #define LK_FN static inline __attribute__((always_inline, unused))
 
-/* The planar recursion's scratch for one robot (one per lane; src/dynamics/planar_kernel.h): every
- * array of the kernel beyond the caller's lhData (or the batch's lanes), nbody entries each, in
- * storage sized to the model: the data's scratch (lhWork) for one robot, the batch's lane block
- * for the lanes. */
+/* The planar recursion's scratch for one robot (src/dynamics/planar_kernel.h): every array of the
+ * kernel beyond the caller's lhData, nbody entries each, in the data's scratch (lhWork), sized to
+ * the model. (The batch keeps the same values per body in its lane records, lhLaneBody of
+ * src/parallel/batch.c, where one base pointer reaches every quantity of a body.) */
 typedef struct {
   /* beta*_j on (V_x, V_y, Omega_z): its start beta_j + beta_ext,j (docs/conventions.md, Start of
    * the backward recursion), filled by the caller; an imposed joint's final value */

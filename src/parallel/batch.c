@@ -25,6 +25,20 @@
 #define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
 
+/* One body's lane values (lane w innermost): every per-body quantity of the lockstep pipeline in
+ * one record, so that its loops over the bodies reach them all through one base pointer. */
+typedef struct lhLaneBody {
+  double cs[2][W];                         /* cos r_j, sin r_j */
+  double zeta[2][W];                       /* zeta_j (V_x, V_y) */
+  double bs[3][W];                         /* the kernel's beta*_j (src/dynamics/planar_kernel.h) */
+  double fw[4][W];                         /* the kernel's forward-pass coefficients */
+  double tau[W], rdd[W];                   /* Gamma_j, rddot_j */
+  double ed[3][W];                         /* eta_dot_j (V_x, V_y, Omega_z) */
+  double eta[3][W];                        /* eta_j (observe() reads it) */
+  double Fax[W], Flat[2][W];               /* resistive forces: axial x; lateral y and moment z */
+  double gX[LH_MAXGAUSS], gW[LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
+} lhLaneBody;
+
 typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
   /* per-lane gait */
@@ -37,14 +51,12 @@ typedef struct lhBatch {
   double (*law_cs)[2][W]; /* lh_law_phases of each lane's gait */
   /* state and RK4 stages */
   double (*q)[W], (*qs)[W], (*k[4])[W];
-  /* outputs of the last evaluation (the in-plane entries of lhData's) */
-  double (*rd)[W], (*tau)[W], (*cs)[2][W];
-  double (*eta)[3][W], (*zeta)[2][W];
-  double (*gX)[LH_MAXGAUSS], (*gW)[LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
-  double (*Fax)[W], (*Flat)[2][W], Fc[3][W];
-  double (*ed)[3][W], (*rdd)[W];
-  lkv_Scratch S;   /* the planar kernel's scratch (src/dynamics/planar_kernel.h), one per lane: its
-                      bs and fw in the block, no Ps (the batch imposes no motion) */
+  /* outputs of the last evaluation (the in-plane entries of lhData's) and the planar kernel's
+   * scratch (src/dynamics/planar_kernel.h; no Ps: the batch imposes no motion): the motors' set
+   * points, the bodies' records, the caudal force */
+  double (*rd)[W];
+  lhLaneBody* body;
+  double Fc[3][W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
   /* observables the metrics read */
@@ -67,16 +79,14 @@ typedef struct lhBatch {
 #define LK_SPLAT(v) vsplat(v)
 #define LK_LD(p) vld(p)
 #define LK_ST(p, v) vst(p, v)
-#define LK_VIEW()                                                                                  \
-  const double(*restrict v_cs)[2][W] = (const double(*)[2][W])x->cs;                               \
-  const double(*restrict v_zeta)[2][W] = (const double(*)[2][W])x->zeta;                           \
-  double(*restrict v_tau)[W] = x->tau, (*restrict v_rdd)[W] = x->rdd;                              \
-  double(*restrict v_ed)[3][W] = x->ed
-#define LK_CS(j, k) (v_cs[j][k])
-#define LK_ZETA(j, k) (v_zeta[j][k])
-#define LK_TAU(j) (v_tau[j])
-#define LK_RDD(j) (v_rdd[j])
-#define LK_ED(j, k) (v_ed[j][k])
+#define LK_VIEW() lhLaneBody* restrict v_b = x->body
+#define LK_BS(j, k) (*(lhvm*)v_b[j].bs[k])
+#define LK_FW(j, k) (*(lhvm*)v_b[j].fw[k])
+#define LK_CS(j, k) (v_b[j].cs[k])
+#define LK_ZETA(j, k) (v_b[j].zeta[k])
+#define LK_TAU(j) (v_b[j].tau)
+#define LK_RDD(j) (v_b[j].rdd)
+#define LK_ED(j, k) (v_b[j].ed[k])
 #define LK_SINGULAR_BEGIN() lhvl bad = {0}
 #define LK_PIVOT(H) (bad |= vbad_pivot(H))
 #define LK_DET(det)                                                                                \
@@ -151,7 +161,7 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
   const double* restrict kps = m->jnt_kp, * restrict kds = m->jnt_kd;
   const double* restrict kes = m->jnt_ke, * restrict des = m->jnt_de;
   const double(*restrict rds)[W] = (const double(*)[W])B->rd;
-  double(*restrict tau)[W] = B->tau;
+  lhLaneBody* restrict bd = B->body;
   const int sat = m->saturate;
   for (int j = 1; j <= n; j++) {
     const double* r = q[qr + j - 1];
@@ -159,11 +169,11 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     if (kind[j] == LH_JOINT_MOTOR) {
       const double kp = kps[j], kd = kds[j];
       const double* rd = rds[motor[j]];
-      vst(tau[j], lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
-      if (sat) LANES tau[j][w] = lh_servo_torque(m, tau[j][w], rdot[w], &B->nsat[w]);
+      vst(bd[j].tau, lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
+      if (sat) LANES bd[j].tau[w] = lh_servo_torque(m, bd[j].tau[w], rdot[w], &B->nsat[w]);
     } else {
       const double ke = kes[j], de = des[j];
-      vst(tau[j], lkv_spring(ke, de, vld(r), vld(rdot)));
+      vst(bd[j].tau, lkv_spring(ke, de, vld(r), vld(rdot)));
     }
   }
 }
@@ -180,32 +190,28 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
   const lhv zero = {0};
   /* the lane arrays and the model's records through restrict locals (disjoint) */
-  double(*restrict cs)[2][W] = B->cs, (*restrict zeta)[2][W] = B->zeta;
-  double(*restrict eta)[3][W] = B->eta, (*restrict Fax)[W] = B->Fax;
-  double(*restrict Flat)[2][W] = B->Flat;
-  __typeof__(B->S.bs) restrict bs = B->S.bs;
-  const double(*restrict gX)[LH_MAXGAUSS] = (const double(*)[LH_MAXGAUSS])B->gX;
-  const double(*restrict gW)[LH_MAXGAUSS] = (const double(*)[LH_MAXGAUSS])B->gW;
+  lhLaneBody* restrict bd = B->body;
   const lhPlanarBody* restrict pbs = m->planar_body;
   const int* restrict segs = m->body_segment;
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
   for (int j = 0; j <= n; j++) {
     const lhPlanarBody* pb = &pbs[j];
+    lhLaneBody* L = &bd[j];
     if (j > 0) {
       double sn[W], cn[W];
       vsincos(q[qr + j - 1], sn, cn);
       const lhv c = vld(cn), s = vld(sn);
-      vst(cs[j][0], c);
-      vst(cs[j][1], s);
+      vst(L->cs[0], c);
+      vst(L->cs[1], s);
       lhv z0, z1;
       lkv_twist(c, s, pb->d, vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
-      vst(zeta[j][0], z0);
-      vst(zeta[j][1], z1);
+      vst(L->zeta[0], z0);
+      vst(L->zeta[1], z1);
     }
     if (obs) { /* (what only observe() reads is stored only for it) */
-      vst(eta[j][0], e0);
-      vst(eta[j][1], e1);
-      vst(eta[j][2], e2);
+      vst(L->eta[0], e0);
+      vst(L->eta[1], e1);
+      vst(L->eta[2], e2);
     }
     lhv b0, b1, b2;
     lkv_kirchhoff(pb->M00, pb->M11, pb->M15, e0, e1, e2, &b0, &b1, &b2);
@@ -223,17 +229,17 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
         }
       } else {
         /* (the nodes l x_k and weights l w_k kept per body: l = 1) */
-        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), gX[j], gW[j], ng, 0, &fn, &cz);
+        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), L->gX, L->gW, ng, 0, &fn, &cz);
       }
     }
     if (obs) {
-      vst(Fax[j], fax);
-      vst(Flat[j][0], fn);
-      vst(Flat[j][1], cz);
+      vst(L->Fax, fax);
+      vst(L->Flat[0], fn);
+      vst(L->Flat[1], cz);
     }
-    bs[j][0] = b0 - fax;
-    bs[j][1] = b1 - fn;
-    bs[j][2] = b2 - cz;
+    vst(L->bs[0], b0 - fax);
+    vst(L->bs[1], b1 - fn);
+    vst(L->bs[2], b2 - cz);
   }
   /* (e0, e1, e2 are the tail's eta_n here) */
   lhv c0 = zero, c1 = zero, c2 = zero;
@@ -242,9 +248,9 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   vst(B->Fc[0], c0);
   vst(B->Fc[1], c1);
   vst(B->Fc[2], c2);
-  bs[n][0] -= c0;
-  bs[n][1] -= c1;
-  bs[n][2] -= c2;
+  vst(bd[n].bs[0], vld(bd[n].bs[0]) - c0);
+  vst(bd[n].bs[1], vld(bd[n].bs[1]) - c1);
+  vst(bd[n].bs[2], vld(bd[n].bs[2]) - c2);
 }
 
 /* lh_forward for every lane: qdot at (t, q). */
@@ -256,7 +262,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     kinematics_hydro(m, B, q, obs, 6);
   else
     kinematics_hydro(m, B, q, obs, m->ngauss);
-  lkv_recursion(m, B, &B->S, NULL, 0, obs); /* backward (4.2), head (20), forward (4.3) */
+  lkv_recursion(m, B, NULL, NULL, 0, obs); /* backward (4.2), head (20), forward (4.3) */
   double sy[W], cy[W];
   vsincos(q[2], sy, cy);
   LANES {
@@ -264,17 +270,17 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     qdot[0][w] = c * q[3][w] - s * q[4][w];
     qdot[1][w] = s * q[3][w] + c * q[4][w];
     qdot[2][w] = q[5][w];
-    qdot[3][w] = B->ed[0][0][w];
-    qdot[4][w] = B->ed[0][1][w];
-    qdot[5][w] = B->ed[0][2][w];
+    qdot[3][w] = B->body[0].ed[0][w];
+    qdot[4][w] = B->body[0].ed[1][w];
+    qdot[5][w] = B->body[0].ed[2][w];
   }
   {
     double(*restrict qd)[W] = qdot; /* (disjoint from q and the lanes' arrays) */
     const double(*restrict qq)[W] = (const double(*)[W])q;
-    const double(*restrict rdd)[W] = (const double(*)[W])B->rdd;
+    const lhLaneBody* restrict bd = B->body;
     for (int j = 1; j <= n; j++) {
       vst(qd[qr + j - 1], vld(qq[qrd + j - 1]));
-      vst(qd[qrd + j - 1], vld(rdd[j]));
+      vst(qd[qrd + j - 1], vld(bd[j].rdd));
     }
   }
 }
@@ -289,15 +295,15 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   lhv rc = vld(rc_), rs = vld(rs_);
   for (int j = 0; j <= n; j++) {
     if (j > 0) {
-      const lhv ca = rc, sa = rs, cr = vld(B->cs[j][0]), sr = vld(B->cs[j][1]);
+      const lhv ca = rc, sa = rs, cr = vld(B->body[j].cs[0]), sr = vld(B->body[j].cs[1]);
       rc = ca * cr - sa * sr;
       rs = sa * cr + ca * sr;
     }
     if (!m->body_segment[j]) continue;
     const double* Mr = m->body_Mreact[j];
     /* -(M_react eta_dot + beta_react), as lh_reactive_planar (its "0.0 +" and "- 0.0" too) */
-    const lhv e0 = vld(B->eta[j][0]), e1 = vld(B->eta[j][1]), e5 = vld(B->eta[j][2]);
-    const lhv d0 = vld(B->ed[j][0]), d1 = vld(B->ed[j][1]), d5 = vld(B->ed[j][2]);
+    const lhv e0 = vld(B->body[j].eta[0]), e1 = vld(B->body[j].eta[1]), e5 = vld(B->body[j].eta[2]);
+    const lhv d0 = vld(B->body[j].ed[0]), d1 = vld(B->body[j].ed[1]), d5 = vld(B->body[j].ed[2]);
     const lhv Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
     const lhv Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
     const lhv ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
@@ -308,7 +314,7 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
     tr0 += c * fx - s * fy;
     tr1 += s * fx + c * fy;
     const double fl0 = 0, fa1 = 0;
-    const lhv fl1 = vld(B->Flat[j][0]), fa0 = vld(B->Fax[j]);
+    const lhv fl1 = vld(B->body[j].Flat[0]), fa0 = vld(B->body[j].Fax);
     tl0 += c * fl0 - s * fl1;
     tl1 += s * fl0 + c * fl1;
     ta0 += c * fa0 - s * fa1;
@@ -330,33 +336,33 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   lhv pd = zero;
   for (int j = 0; j <= n; j++) {
     if (!m->body_segment[j]) continue;
-    const lhv F0 = vld(B->Fax[j]) + 0.0, F1 = 0.0 + vld(B->Flat[j][0]),
-              F5 = 0.0 + vld(B->Flat[j][1]);
+    const lhv F0 = vld(B->body[j].Fax) + 0.0, F1 = 0.0 + vld(B->body[j].Flat[0]),
+              F5 = 0.0 + vld(B->body[j].Flat[1]);
     const double z2 = (0.0 + 0.0) * 0;
-    lhv dot = 0.0 + F0 * vld(B->eta[j][0]);
-    dot = dot + F1 * vld(B->eta[j][1]);
+    lhv dot = 0.0 + F0 * vld(B->body[j].eta[0]);
+    dot = dot + F1 * vld(B->body[j].eta[1]);
     dot = dot + z2;
     dot = dot + z2;
     dot = dot + z2;
-    dot = dot + F5 * vld(B->eta[j][2]);
+    dot = dot + F5 * vld(B->body[j].eta[2]);
     pd += dot;
   }
   vst(B->p_drag, pd);
   {
     const double z2 = 0.0 * 0;
-    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->eta[n][0]);
-    dot = dot + vld(B->Fc[1]) * vld(B->eta[n][1]);
+    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->body[n].eta[0]);
+    dot = dot + vld(B->Fc[1]) * vld(B->body[n].eta[1]);
     dot = dot + z2;
     dot = dot + z2;
     dot = dot + z2;
-    dot = dot + vld(B->Fc[2]) * vld(B->eta[n][2]);
+    dot = dot + vld(B->Fc[2]) * vld(B->body[n].eta[2]);
     vst(B->p_caudal, dot);
   }
   LANES B->saturated[w] = B->nsat[w];
   const int qrd = lh_q_rdot(m);
   lhv tmax = zero, pm = zero, pp = zero, psp = zero;
   for (int j = 1; j <= n; j++) {
-    const lhv tau = vld(B->tau[j]), pw = tau * vld(q[qrd + j - 1]);
+    const lhv tau = vld(B->body[j].tau), pw = tau * vld(q[qrd + j - 1]);
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       const lhv a = vabs(tau);
       const lhvl more = a > tmax, pos = pw > 0;
@@ -522,9 +528,7 @@ static size_t pad64(size_t n) {
 #define LH_LANE_ARRAYS(X) \
   X(law_cs, M1) X(q, Q) X(qs, Q) X(k[0], Q) \
   X(k[1], Q) X(k[2], Q) X(k[3], Q) X(rd, M1) \
-  X(tau, Bn) X(cs, Bn) X(eta, Bn) X(zeta, Bn) \
-  X(gX, Bn) X(gW, Bn) X(Fax, Bn) X(Flat, Bn) \
-  X(S.bs, Bn) X(S.fw, Bn) X(ed, Bn) X(rdd, Bn)
+  X(body, Bn)
 /* clang-format on */
 
 int lh_batch_reserve(lhBatch* B, const lhModel* m) {
@@ -579,8 +583,8 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   const int nqs = B->nqs;
   for (int j = 0; j <= m->njnt; j++)
     for (int k = 0; k < m->ngauss; k++) {
-      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
-      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
+      B->body[j].gX[k] = m->body_length[j] * m->gauss_x[k];
+      B->body[j].gW[k] = m->body_length[j] * m->gauss_w[k];
     }
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
