@@ -356,8 +356,8 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 /* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at
  * its state q (1). */
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
-/* H_j = a_j^T M*_j a_j of a 3-D model's straight body at rest (lh_stable_dt). */
-void lh_rest_inertias3d(const lhModel* m, double* H);
+/* H_j = a_j^T M*_j a_j of the straight body at rest, planar or 3-D (lh_stable_dt). */
+void lh_rest_inertias(const lhModel* m, double* H);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

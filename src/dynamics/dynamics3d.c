@@ -446,13 +446,15 @@ void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[]
   }
 }
 
-void lh_rest_inertias3d(const lhModel* m, double* H) {
-  /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j */
-  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+void lh_rest_inertias(const lhModel* m, double* H) {
+  /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j, on the 3-D
+   * path's inertias and axes, or the planar kernel's (body_Mtot, every axis z) */
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, z[3] = {0, 0, 1};
+  const double(*Mt)[36] = (const double(*)[36])(m->dim3 ? m->body_Mtot3 : m->body_Mtot);
   double Ms[36], K[36], T[36];
-  memcpy(Ms, m->body_Mtot3[m->njnt], sizeof(Ms));
+  memcpy(Ms, Mt[m->njnt], sizeof(Ms));
   for (int j = m->njnt; j >= 1; j--) {
-    const double* a = m->jnt_a[j];
+    const double* a = m->dim3 ? m->jnt_a[j] : z;
     double MA[6];
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
@@ -461,6 +463,6 @@ void lh_rest_inertias3d(const lhModel* m, double* H) {
       for (int c = 0; c < 6; c++)
         K[6 * r + c] = Ms[6 * r + c] - (H[j] > 0 ? MA[r] * MA[c] / H[j] : 0);
     adT_K_ad(T, K, I3, m->jnt_offset[j]);
-    for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot3[j - 1][k] + T[k];
+    for (int k = 0; k < 36; k++) Ms[k] = Mt[j - 1][k] + T[k];
   }
 }

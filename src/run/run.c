@@ -213,23 +213,6 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
 
 /* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
  * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
-static void rest_inertias(const lhModel* m, double* H) {
-  if (m->dim3) { /* joint axes and the 3-D inertias (docs/3d.md) */
-    lh_rest_inertias3d(m, H);
-    return;
-  }
-  double Ms[36], K[36], P[36];
-  memcpy(Ms, m->body_Mtot[m->njnt], sizeof(Ms));
-  for (int j = m->njnt; j >= 1; j--) {
-    H[j] = Ms[35];
-    for (int a = 0; a < 6; a++)
-      for (int b = 0; b < 6; b++)
-        K[6 * a + b] = Ms[6 * a + b] - (H[j] > 0 ? Ms[6 * a + 5] * Ms[30 + b] / H[j] : 0);
-    lhu_adT_K_ad(P, K, 1, 0, m->jnt_offset[j]);
-    for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot[j - 1][k] + P[k];
-  }
-}
-
 double lh_stable_dt(const lhModel* m, int* joint) {
   /* H_j on the stack for up to 128 bodies, else on the heap (lh_stable_dt is no step); NaN when
    * out of memory */
@@ -240,7 +223,7 @@ double lh_stable_dt(const lhModel* m, int* joint) {
     return NAN;
   }
   int jb = 0;
-  rest_inertias(m, H);
+  lh_rest_inertias(m, H);
   for (int j = 1; j <= m->njnt; j++) {
     const int motor = m->jnt_kind[j] == LH_JOINT_MOTOR;
     const double k = motor ? m->jnt_kp[j] : m->jnt_ke[j], c = motor ? m->jnt_kd[j] : m->jnt_de[j];
