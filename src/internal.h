@@ -221,24 +221,6 @@ double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, do
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 
-/* The in-plane force of the reactive body terms on a segment, -(M_react eta_dot + beta_react)
- * (x, y), for a planar model: the 6x6 products lh_observe makes (lhu_mat6_vec, lhu_kirchhoff)
- * with their off-plane terms left out. Those terms are products with exact zeros (the off-plane
- * entries of eta and eta_dot are +0, and M_react couples nothing to them), and they come after
- * the first two terms of each sum, which can no longer be -0: adding them changes no bit, so
- * this is bitwise the full product (the "0.0 +" and "- 0.0" keep the signs of zero the same). */
-static inline void lh_reactive_planar(const double* Mr, const double* e, const double* ed,
-                                      double* fx, double* fy) {
-  const double Fr0 = ((0.0 + Mr[0] * ed[0]) + Mr[1] * ed[1]) + Mr[5] * ed[5];
-  const double Fr1 = ((0.0 + Mr[6] * ed[0]) + Mr[7] * ed[1]) + Mr[11] * ed[5];
-  const double ps0 = ((0.0 + Mr[0] * e[0]) + Mr[1] * e[1]) + Mr[5] * e[5];
-  const double ps1 = ((0.0 + Mr[6] * e[0]) + Mr[7] * e[1]) + Mr[11] * e[5];
-  const double b0 = 0.0 - e[5] * ps1; /* Omega_y p_z - Omega_z p_y, p_z = Omega_y = +0 */
-  const double b1 = e[5] * ps0 - 0.0; /* Omega_z p_x - Omega_x p_z */
-  *fx = -(Fr0 + b0);
-  *fy = -(Fr1 + b1);
-}
-
 /* The divergence check's bounds by block of the state: head position (m) and yaw (rad), head
  * twist (m/s, rad/s), joint angles (rad), joint rates (rad/s), CPG. Block b spans
  * [edge[b], edge[b+1]) of the state (lh_state_blocks). */

@@ -156,6 +156,56 @@ LK_FN LK_T LK(spring)(double ke, double de, LK_T r, LK_T rdot) {
   return -ke * r - de * rdot;
 }
 
+/* The observables of a planar model (lh_observe; the batch's observe) per segment, on the in-plane
+ * entries (V_x, V_y, Omega_z) of its 6-D vectors. The off-plane terms of the 6-D products are
+ * products with exact zeros (the off-plane entries of eta, eta_dot and the fluid forces are +0,
+ * and M_react couples nothing to them): those that come after the first two terms of a sum, which
+ * can no longer be -0, change no bit and are left out; the "0.0 +", "- 0.0" and "+ z" keep the
+ * signs of zero and the order of the 6-D sums, so that these are bitwise the full products. */
+
+/* The reactive body force on a segment, -(M_react eta_dot + beta_react) (10, 12), its (x, y), with
+ * Mr = M_react,j (row-major 6x6), eta e and eta_dot d. */
+LK_FN void LK(reactive)(const double* Mr, LK_T e0, LK_T e1, LK_T e5, LK_T d0, LK_T d1, LK_T d5,
+                        LK_T* fx, LK_T* fy) {
+  const LK_T Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
+  const LK_T Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
+  const LK_T ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
+  const LK_T ps1 = ((0.0 + Mr[6] * e0) + Mr[7] * e1) + Mr[11] * e5;
+  const LK_T b0 = 0.0 - e5 * ps1; /* Omega_y p_z - Omega_z p_y, p_z = Omega_y = +0 */
+  const LK_T b1 = e5 * ps0 - 0.0; /* Omega_z p_x - Omega_x p_z */
+  *fx = -(Fr0 + b0);
+  *fy = -(Fr1 + b1);
+}
+
+/* A body-frame force (fx, fy) of frame angle (cos c, sin s) in the earth frame (X, Y), or added to
+ * the earth-frame sum (X, Y) (Fig. 10's thrust split). */
+LK_FN void LK(thrust)(LK_T c, LK_T s, LK_T fx, LK_T fy, LK_T* X, LK_T* Y) {
+  *X = c * fx - s * fy;
+  *Y = s * fx + c * fy;
+}
+LK_FN void LK(thrust_add)(LK_T c, LK_T s, LK_T fx, LK_T fy, LK_T* X, LK_T* Y) {
+  *X += c * fx - s * fy;
+  *Y += s * fx + c * fy;
+}
+
+/* The power F . eta of a fluid force on a body, lh_dot6's sum in its order: F0, F1, F5 and eta's
+ * e0, e1, e5 the in-plane entries (docs/conventions.md, Power and energy). */
+LK_FN LK_T LK(power)(LK_T F0, LK_T F1, LK_T F5, LK_T e0, LK_T e1, LK_T e5) {
+  const double z = 0.0 * 0; /* an off-plane term, +0 * +0 */
+  LK_T dot = 0.0 + F0 * e0;
+  dot = dot + F1 * e1;
+  dot = dot + z;
+  dot = dot + z;
+  dot = dot + z;
+  return dot + F5 * e5;
+}
+
+/* The resistive forces' power on a segment: lh_observe's F_res_ax + F_res_lat (the axial force
+ * fax on x, the lateral one fly on y and its moment flz; the other entries +0) dotted with eta. */
+LK_FN LK_T LK(drag_power)(LK_T fax, LK_T fly, LK_T flz, LK_T e0, LK_T e1, LK_T e5) {
+  return LK(power)(fax + 0.0, 0.0 + fly, 0.0 + flz, e0, e1, e5);
+}
+
 /* RK4's stage state q + c dt k_{s-1} and its update q + dt (b_1 k_1 + b_2 k_2 + b_3 k_3 + b_4 k_4)
  * (the tableau lh_rk4_c, lh_rk4_b of src/internal.h), entry by entry. */
 LK_FN LK_T LK(rk4_stage)(LK_T q, double c, double dt, LK_T k) {

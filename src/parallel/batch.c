@@ -289,7 +289,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
 LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const int n = m->njnt;
   const lhv zero = {0};
-  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero;
+  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero, pd = zero;
   double rc_[W], rs_[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
   vsincos(q[2], rs_, rc_);
   lhv rc = vld(rc_), rs = vld(rs_);
@@ -300,25 +300,16 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
       rs = sa * cr + ca * sr;
     }
     if (!m->body_segment[j]) continue;
-    const double* Mr = m->body_Mreact[j];
-    /* -(M_react eta_dot + beta_react), as lh_reactive_planar (its "0.0 +" and "- 0.0" too) */
-    const lhv e0 = vld(B->body[j].eta[0]), e1 = vld(B->body[j].eta[1]), e5 = vld(B->body[j].eta[2]);
-    const lhv d0 = vld(B->body[j].ed[0]), d1 = vld(B->body[j].ed[1]), d5 = vld(B->body[j].ed[2]);
-    const lhv Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
-    const lhv Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
-    const lhv ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
-    const lhv ps1 = ((0.0 + Mr[6] * e0) + Mr[7] * e1) + Mr[11] * e5;
-    const lhv b0 = 0.0 - e5 * ps1, b1 = e5 * ps0 - 0.0;
-    const lhv fx = -(Fr0 + b0), fy = -(Fr1 + b1);
-    const lhv c = rc, s = rs;
-    tr0 += c * fx - s * fy;
-    tr1 += s * fx + c * fy;
-    const double fl0 = 0, fa1 = 0;
-    const lhv fl1 = vld(B->body[j].Flat[0]), fa0 = vld(B->body[j].Fax);
-    tl0 += c * fl0 - s * fl1;
-    tl1 += s * fl0 + c * fl1;
-    ta0 += c * fa0 - s * fa1;
-    ta1 += s * fa0 + c * fa1;
+    const lhLaneBody* L = &B->body[j];
+    const lhv e0 = vld(L->eta[0]), e1 = vld(L->eta[1]), e5 = vld(L->eta[2]);
+    lhv fx, fy; /* (the formulas of src/dynamics/planar_lanes.h, lh_observe's) */
+    lkv_reactive(m->body_Mreact[j], e0, e1, e5, vld(L->ed[0]), vld(L->ed[1]), vld(L->ed[2]), &fx,
+                 &fy);
+    lkv_thrust_add(rc, rs, fx, fy, &tr0, &tr1);
+    const lhv fl1 = vld(L->Flat[0]), fa0 = vld(L->Fax);
+    lkv_thrust_add(rc, rs, zero, fl1, &tl0, &tl1); /* (the lateral force's x and the axial one's */
+    lkv_thrust_add(rc, rs, fa0, zero, &ta0, &ta1); /* y: lh_observe's +0 entries) */
+    pd += lkv_drag_power(fa0, fl1, vld(L->Flat[1]), e0, e1, e5);
   }
   vst(B->thrust[LH_THRUST_REACTIVE][0], tr0);
   vst(B->thrust[LH_THRUST_REACTIVE][1], tr1);
@@ -327,37 +318,14 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   vst(B->thrust[LH_THRUST_AXIAL][0], ta0);
   vst(B->thrust[LH_THRUST_AXIAL][1], ta1);
   {
-    const lhv Fc0 = vld(B->Fc[0]), Fc1 = vld(B->Fc[1]);
-    vst(B->thrust[LH_THRUST_CAUDAL][0], rc * Fc0 - rs * Fc1);
-    vst(B->thrust[LH_THRUST_CAUDAL][1], rs * Fc0 + rc * Fc1);
-  }
-  /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
-   * the scalar path's zeros: each of those three terms is +0 * +0) */
-  lhv pd = zero;
-  for (int j = 0; j <= n; j++) {
-    if (!m->body_segment[j]) continue;
-    const lhv F0 = vld(B->body[j].Fax) + 0.0, F1 = 0.0 + vld(B->body[j].Flat[0]),
-              F5 = 0.0 + vld(B->body[j].Flat[1]);
-    const double z2 = (0.0 + 0.0) * 0;
-    lhv dot = 0.0 + F0 * vld(B->body[j].eta[0]);
-    dot = dot + F1 * vld(B->body[j].eta[1]);
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + F5 * vld(B->body[j].eta[2]);
-    pd += dot;
+    lhv X, Y;
+    lkv_thrust(rc, rs, vld(B->Fc[0]), vld(B->Fc[1]), &X, &Y);
+    vst(B->thrust[LH_THRUST_CAUDAL][0], X);
+    vst(B->thrust[LH_THRUST_CAUDAL][1], Y);
   }
   vst(B->p_drag, pd);
-  {
-    const double z2 = 0.0 * 0;
-    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->body[n].eta[0]);
-    dot = dot + vld(B->Fc[1]) * vld(B->body[n].eta[1]);
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + vld(B->Fc[2]) * vld(B->body[n].eta[2]);
-    vst(B->p_caudal, dot);
-  }
+  vst(B->p_caudal, lkv_power(vld(B->Fc[0]), vld(B->Fc[1]), vld(B->Fc[2]), vld(B->body[n].eta[0]),
+                             vld(B->body[n].eta[1]), vld(B->body[n].eta[2])));
   LANES B->saturated[w] = B->nsat[w];
   const int qrd = lh_q_rdot(m);
   lhv tmax = zero, pm = zero, pp = zero, psp = zero;

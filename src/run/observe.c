@@ -3,6 +3,7 @@
 #include "internal.h"
 #include "dynamics/trig.h"
 #include "dynamics/spatial.h"
+#include "dynamics/lanes_scalar.h"
 
 #include <math.h>
 #include <string.h>
@@ -72,12 +73,8 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
   for (int j = 0; j <= n; j++) {
     const double* eta = eta_[j];
     const double c = rot_[j][0], s = rot_[j][1];
-    if (seg[j]) {
-      /* power of the resistive forces on segment j (the run metrics read it; shafts have none) */
-      double Fres[6];
-      for (int k = 0; k < 6; k++) Fres[k] = Fax[j][k] + Flat[j][k];
-      p_drag += lh_dot6(Fres, eta);
-    }
+    if (seg[j]) /* power of the resistive forces on segment j (the run metrics read it) */
+      p_drag += lk_drag_power(Fax[j][0], Flat[j][1], Flat[j][5], eta[0], eta[1], eta[5]);
     if (full) { /* energy and impulse: not what the run metrics need */
       double p[6];
       lhu_mat6_vec(p, m->body_Mtot[j], eta); /* (p, sigma) = (M_j + M_react,j) eta_j */
@@ -91,7 +88,8 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
       /* reactive body force on segment j: -(M_react eta_dot + beta_react) (10, 12) */
       double fx, fy;
       if (m->nact == 3) {
-        lh_reactive_planar(Mreact[j], eta, ed_[j], &fx, &fy);
+        const double* ed = ed_[j];
+        lk_reactive(Mreact[j], eta[0], eta[1], eta[5], ed[0], ed[1], ed[5], &fx, &fy);
       } else {
         double Fr[6], b[6];
         lhu_mat6_vec(Fr, Mreact[j], ed_[j]);
@@ -99,14 +97,9 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
         fx = -(Fr[0] + b[0]);
         fy = -(Fr[1] + b[1]);
       }
-      tr0 += c * fx - s * fy;
-      tr1 += s * fx + c * fy;
-      const double* fl = Flat[j];
-      const double* fa = Fax[j];
-      tl0 += c * fl[0] - s * fl[1];
-      tl1 += s * fl[0] + c * fl[1];
-      ta0 += c * fa[0] - s * fa[1];
-      ta1 += s * fa[0] + c * fa[1];
+      lk_thrust_add(c, s, fx, fy, &tr0, &tr1);
+      lk_thrust_add(c, s, Flat[j][0], Flat[j][1], &tl0, &tl1);
+      lk_thrust_add(c, s, Fax[j][0], Fax[j][1], &ta0, &ta1);
     }
   }
   o->p_drag = p_drag;
@@ -117,9 +110,9 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
   o->thrust[LH_THRUST_AXIAL][0] = ta0, o->thrust[LH_THRUST_AXIAL][1] = ta1;
   {
     const double c = rot[n][0], s = rot[n][1];
-    o->p_caudal = lh_dot6(d->F_caudal, d->eta[n]);
-    o->thrust[LH_THRUST_CAUDAL][0] = c * d->F_caudal[0] - s * d->F_caudal[1];
-    o->thrust[LH_THRUST_CAUDAL][1] = s * d->F_caudal[0] + c * d->F_caudal[1];
+    const double *F = d->F_caudal, *e = d->eta[n];
+    o->p_caudal = lk_power(F[0], F[1], F[5], e[0], e[1], e[5]);
+    lk_thrust(c, s, F[0], F[1], &o->thrust[LH_THRUST_CAUDAL][0], &o->thrust[LH_THRUST_CAUDAL][1]);
   }
   lh_observe_joints(m, d, r, rdot, o);
 }
