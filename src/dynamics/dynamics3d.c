@@ -238,59 +238,73 @@ static void gravity3d(const lhModel* m, const lhData* d, Work3* w) {
 /* Sections 4.2-4.3 in full 6x6 form with A_j = (0, a_j). */
 static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
   const int n = m->njnt;
+  /* (the arrays in restrict locals: disjoint, as when they were lhData's and the model's own
+   * members, so that a store to M*_j or beta*_j reloads nothing) */
+  double(*restrict Mstar)[36] = d->Mstar, (*restrict bstar)[6] = d->beta_star;
+  double(*restrict etad)[6] = d->eta_dot;
+  double* restrict Hs = d->H, * restrict rddot = d->rddot;
+  const double* restrict tau = d->tau;
+  const double(*restrict beta)[6] = (const double(*)[6])d->beta;
+  const double(*restrict Fax)[6] = (const double(*)[6])d->F_res_ax;
+  const double(*restrict Flat)[6] = (const double(*)[6])d->F_res_lat;
+  const double(*restrict zeta)[6] = (const double(*)[6])d->zeta;
+  const double(*restrict Fg)[6] = (const double(*)[6])w->Fg;
+  const double(*restrict Rj)[9] = (const double(*)[9])w->R;
+  const double(*restrict Mt)[36] = (const double(*)[36])m->body_Mtot3;
+  const double(*restrict ax)[3] = (const double(*)[3])m->jnt_a;
+  const double* restrict off = m->jnt_offset;
   /* start of the backward recursion (docs/conventions.md): beta*_j = beta_j - F_ext,j */
   for (int j = n; j >= 0; j--)
     for (int k = 0; k < 6; k++)
-      d->beta_star[j][k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k] - w->Fg[j][k] -
-                           (j == n ? d->F_caudal[k] : 0);
-  memcpy(d->Mstar[n], m->body_Mtot3[n], sizeof(d->Mstar[n]));
+      bstar[j][k] = beta[j][k] - Fax[j][k] - Flat[j][k] - Fg[j][k] - (j == n ? d->F_caudal[k] : 0);
+  memcpy(Mstar[n], Mt[n], sizeof(Mstar[n]));
   for (int j = n; j >= 1; j--) {
-    const double* Ms = d->Mstar[j];
-    const double* bs = d->beta_star[j];
-    const double* a = m->jnt_a[j];
+    const double* Ms = Mstar[j];
+    const double* bs = bstar[j];
+    const double* a = ax[j];
     double MA[6], K[36], alpha[6], T[36];
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
     const double H = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2]; /* H_j = A^T M*_j A */
     if (!(H > 0) || !isfinite(H)) return LH_ERR_SINGULAR;
-    d->H[j] = H;
+    Hs[j] = H;
     /* K_j = M* - M* A H^-1 A^T M*; alpha_j = K_j zeta_j + M* A H^-1 (Gamma_j - A^T beta*_j) +
      * beta*_j */
     for (int r = 0; r < 6; r++) /* (symmetric: the upper triangle, mirrored) */
       for (int c = r; c < 6; c++) K[6 * r + c] = K[6 * c + r] = Ms[6 * r + c] - MA[r] * MA[c] / H;
-    const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
-    lhu_mat6_vec(alpha, K, d->zeta[j]);
+    const double u = (tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
+    lhu_mat6_vec(alpha, K, zeta[j]);
     for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
-    adT_K_ad(T, K, w->R[j], m->jnt_offset[j]);
-    double* Mp = d->Mstar[j - 1];
-    for (int k = 0; k < 36; k++) Mp[k] = m->body_Mtot3[j - 1][k] + T[k];
+    adT_K_ad(T, K, Rj[j], off[j]);
+    double* Mp = Mstar[j - 1];
+    for (int k = 0; k < 36; k++) Mp[k] = Mt[j - 1][k] + T[k];
     double t[6];
-    adT_apply(t, w->R[j], m->jnt_offset[j], alpha);
-    for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
+    adT_apply(t, Rj[j], off[j], alpha);
+    for (int k = 0; k < 6; k++) bstar[j - 1][k] += t[k];
   }
   /* eq. (20): eta0_dot = -(M*_0)^-1 beta*_0, all six coordinates */
   {
     double b[6];
-    for (int k = 0; k < 6; k++) b[k] = -d->beta_star[0][k];
-    if (solve6(d->eta_dot[0], d->Mstar[0], b)) return LH_ERR_SINGULAR;
+    for (int k = 0; k < 6; k++) b[k] = -bstar[0][k];
+    if (solve6(etad[0], Mstar[0], b)) return LH_ERR_SINGULAR;
   }
   /* section 4.3: rddot_j = H_j^-1 (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1} + zeta_j));
    * eta_dot_j = Ad eta_dot_{j-1} + zeta_j + rddot_j A_j (4) */
   for (int j = 1; j <= n; j++) {
-    const double* a = m->jnt_a[j];
-    const double* Ms = d->Mstar[j];
-    const double* bs = d->beta_star[j];
+    const double* a = ax[j];
+    const double* Ms = Mstar[j];
+    const double* bs = bstar[j];
     double acc[6];
-    ad_apply(acc, w->R[j], m->jnt_offset[j], d->eta_dot[j - 1]);
-    for (int k = 0; k < 6; k++) acc[k] += d->zeta[j][k];
+    ad_apply(acc, Rj[j], off[j], etad[j - 1]);
+    for (int k = 0; k < 6; k++) acc[k] += zeta[j][k];
     double AMa = 0;
     for (int k = 0; k < 6; k++)
       AMa += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
-    const double rdd = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / d->H[j];
-    d->rddot[j] = rdd;
+    const double rdd = (tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / Hs[j];
+    rddot[j] = rdd;
     for (int k = 0; k < 3; k++) acc[3 + k] += rdd * a[k];
-    memcpy(d->eta_dot[j], acc, sizeof(acc));
+    memcpy(etad[j], acc, sizeof(acc));
   }
   return LH_OK;
 }
