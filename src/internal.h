@@ -338,6 +338,13 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 /* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at
  * its state q (1). */
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
+/* docs/3d.md, Gaits: which law drives a motor, by the largest component of its joint axis (z:
+ * yaw 0, y: pitch 1, x: roll 2; ties go to yaw, then pitch). */
+static inline int lh_axis_law(const double a[3]) {
+  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
+  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
+}
+
 /* H_j = a_j^T M*_j a_j of the straight body at rest, planar or 3-D (lh_stable_dt). */
 void lh_rest_inertias(const lhModel* m, double* H);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */

@@ -193,8 +193,13 @@ typedef struct lhModel {
   struct lhPlanarBody* planar_body;
   int* planar_seg; /* derived (internal): the bodies j with body_segment[j], in increasing j */
   int planar_nseg; /* their number */
-  size_t nbytes;   /* size of the one allocation that holds the model and its arrays (lh_model_new;
-                      read-only) */
+  /* derived (internal): the law of motor joint j (0 yaw, 1 pitch, 2 roll: the largest component
+   * of its axis, docs/3d.md, Gaits; -1 for a spring), its number among the motors of that law
+   * (1..law3_count[law]) and the motors of each law */
+  int *jnt_law3, *jnt_law3_k;
+  int law3_count[3];
+  size_t nbytes; /* size of the one allocation that holds the model and its arrays (lh_model_new;
+                    read-only) */
 } lhModel;
 
 /* How the motors are driven (lhData.ctrl_mode). */

@@ -353,22 +353,12 @@ int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double*
   return LH_OK;
 }
 
-/* docs/3d.md, Gaits: which law drives a motor, by the largest component of its joint axis (z:
- * yaw, y: pitch, x: roll; ties go to yaw, then pitch). */
-static int axis_law(const double a[3]) {
-  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
-  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
-}
-
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd) {
-  int count[3] = {0, 0, 0};
-  for (int j = 1; j <= m->njnt; j++)
-    if (m->jnt_motor[j]) count[axis_law(m->jnt_a[j])]++;
-  int idx[3] = {0, 0, 0};
+  /* (each motor's law and its number k among the Mc motors of that law: lh_model_finalize's) */
   for (int j = 1; j <= m->njnt; j++) { /* motors i = jnt_motor[j] head to tail: i in order */
     const int i = m->jnt_motor[j];
     if (!i) continue;
-    const int L = axis_law(m->jnt_a[j]), k = ++idx[L], Mc = count[L];
+    const int L = m->jnt_law3[j], k = m->jnt_law3_k[j], Mc = m->law3_count[L];
     if (L == 0) /* (21) on the yaw motors, numbered among themselves */
       rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - k * g->waves / Mc)) + g->turn);
     else {

@@ -36,7 +36,7 @@ static int fail(char* err, size_t errlen, int code, const char* fmt, ...) {
   X(body_Mreact, B) X(body_Mtot, B) X(seg_ma, B) X(seg_C1, B) \
   X(seg_C2, B) X(jnt_a, B) X(body_M3, B) X(body_Mreact3, B) \
   X(body_Mtot3, B) X(seg_mb, B) X(seg_C2b, B) X(grav_f, B) \
-  X(grav_m, B) X(planar_body, B) X(planar_seg, B)
+  X(grav_m, B) X(planar_body, B) X(planar_seg, B) X(jnt_law3, B) X(jnt_law3_k, B)
 /* clang-format on */
 
 static size_t pad64(size_t n) {

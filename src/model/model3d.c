@@ -22,6 +22,14 @@ void lh_model_finalize3d(lhModel* m) {
     if (m->jnt_a[j][0] != 0 || m->jnt_a[j][1] != 0 || m->jnt_a[j][2] != 1) dim3 = 1;
   }
   m->jnt_a[0][0] = m->jnt_a[0][1] = 0, m->jnt_a[0][2] = 1;
+  /* each motor's law and its number among that law's motors, head to tail (lh_setpoints3d) */
+  m->law3_count[0] = m->law3_count[1] = m->law3_count[2] = 0;
+  m->jnt_law3[0] = -1, m->jnt_law3_k[0] = 0;
+  for (int j = 1; j <= n; j++) {
+    const int L = m->jnt_motor[j] ? lh_axis_law(m->jnt_a[j]) : -1;
+    m->jnt_law3[j] = L;
+    m->jnt_law3_k[j] = L >= 0 ? ++m->law3_count[L] : 0;
+  }
   for (int j = 0; j <= n; j++) {
     const double mass = m->body_mass[j], l = m->body_length[j];
     const double ms[3] = {m->body_ms[j], 0, 0};
