@@ -236,7 +236,8 @@ static void gravity3d(const lhModel* m, const lhData* d, Work3* w) {
 }
 
 /* Sections 4.2-4.3 in full 6x6 form with A_j = (0, a_j). */
-static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
+static inline __attribute__((always_inline)) int recursion3d(const lhModel* m, lhData* d,
+                                                             const Work3* w) {
   const int n = m->njnt;
   /* (the arrays in restrict locals: disjoint, as when they were lhData's and the model's own
    * members, so that a store to M*_j or beta*_j reloads nothing) */
