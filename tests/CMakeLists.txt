@@ -314,3 +314,8 @@ add_executable(test_model_spec test_model_spec.c)
 target_include_directories(test_model_spec PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_model_spec PRIVATE lighthill_static m)
 add_test(NAME model_spec COMMAND test_model_spec ${CMAKE_SOURCE_DIR})
+
+add_executable(test_derived test_derived.c)
+target_include_directories(test_derived PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_derived PRIVATE lighthill_static m)
+add_test(NAME derived COMMAND test_derived ${CMAKE_SOURCE_DIR})
