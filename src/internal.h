@@ -18,7 +18,6 @@ typedef struct lhWork {
   double (*fw)[4];           /* [B] recursion_planar: forward-pass coefficients */
   int* acc_imp;              /* [B] lh_accel_hybrid: imposed flags by joint */
   double* acc_tau;           /* [B] lh_accel: its copy of tau */
-  int* seg;                  /* [B + LH_VW] lh_hydro_lateral_gauss: the segments */
   /* the 3-D path (src/dynamics/dynamics3d.c) */
   double (*R3)[9], (*Fg3)[6];      /* [B] lh_dynamics3d: joint rotations, gravity and buoyancy */
   double *s3_k[4], *s3_qs, *s3_qn; /* [Q] lh_step3d: RK4 stages, stage state, new state */
@@ -45,6 +44,21 @@ typedef struct lhWork {
   double *lx, *ly, *lz, *la;                   /* [B + 1] lh_lateral's and lh_record's midline */
   double *lmax, *llo, *lhi, *vmax, *vlo, *vhi; /* [B + 1] lh_lateral's envelope */
 } lhWork;
+
+/* lhModel.planar_body[j] (lh_model_finalize): body j's values that the planar pipeline's loops
+ * over the bodies read, bitwise copies of body_Mtot (its entries (0,0), (1,1), (1,5), (5,5):
+ * row-major 6x6 indices 0, 7, 11, 35), jnt_offset (0 for the head), body_length, seg_C1 and seg_C2,
+ * in one record of 64 bytes per body: one base pointer in the loops instead of one per array. */
+typedef struct lhPlanarBody {
+  double M00, M11, M15, M55; /* M_j + M_react,j */
+  double d;                  /* d_j */
+  double l, C1, C2;          /* l_j, C_1, C_2 */
+} lhPlanarBody;
+
+/* The bytes of the one allocation lh_model_new makes for nmod modules and nbody bodies (the
+ * struct and its arrays; src/model/model.c), which lh_model_validate checks lhModel.nbytes
+ * against. */
+size_t lh_model_layout_bytes(int nmod, int nbody);
 
 /* 1 when d was sized for at least m (lh_data_fits); the entry points check it. */
 static inline int lh_fits(const lhModel* m, const lhData* d) {
@@ -224,24 +238,6 @@ double lh_dp54_initial_h(const lhModel* m, lhData* d, lhDp54* w, double rtol, do
 
 #define LH_FITMAX 4096 /* head samples kept for the circle fit */
 
-/* The in-plane force of the reactive body terms on a segment, -(M_react eta_dot + beta_react)
- * (x, y), for a planar model: the 6x6 products lh_observe makes (lhu_mat6_vec, lhu_kirchhoff)
- * with their off-plane terms left out. Those terms are products with exact zeros (the off-plane
- * entries of eta and eta_dot are +0, and M_react couples nothing to them), and they come after
- * the first two terms of each sum, which can no longer be -0: adding them changes no bit, so
- * this is bitwise the full product (the "0.0 +" and "- 0.0" keep the signs of zero the same). */
-static inline void lh_reactive_planar(const double* Mr, const double* e, const double* ed,
-                                      double* fx, double* fy) {
-  const double Fr0 = ((0.0 + Mr[0] * ed[0]) + Mr[1] * ed[1]) + Mr[5] * ed[5];
-  const double Fr1 = ((0.0 + Mr[6] * ed[0]) + Mr[7] * ed[1]) + Mr[11] * ed[5];
-  const double ps0 = ((0.0 + Mr[0] * e[0]) + Mr[1] * e[1]) + Mr[5] * e[5];
-  const double ps1 = ((0.0 + Mr[6] * e[0]) + Mr[7] * e[1]) + Mr[11] * e[5];
-  const double b0 = 0.0 - e[5] * ps1; /* Omega_y p_z - Omega_z p_y, p_z = Omega_y = +0 */
-  const double b1 = e[5] * ps0 - 0.0; /* Omega_z p_x - Omega_x p_z */
-  *fx = -(Fr0 + b0);
-  *fy = -(Fr1 + b1);
-}
-
 /* The divergence check's bounds by block of the state: head position (m) and yaw (rad), head
  * twist (m/s, rad/s), joint angles (rad), joint rates (rad/s), CPG. Block b spans
  * [edge[b], edge[b+1]) of the state (lh_state_blocks). */
@@ -387,8 +383,8 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
 /* Earth positions and orientations (row-major, earth from body) of the frames of a 3-D model at
  * its state q (1). */
 void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[][9]);
-/* H_j = a_j^T M*_j a_j of a 3-D model's straight body at rest (lh_stable_dt). */
-void lh_rest_inertias3d(const lhModel* m, double* H);
+/* H_j = a_j^T M*_j a_j of the straight body at rest, planar or 3-D (lh_stable_dt). */
+void lh_rest_inertias(const lhModel* m, double* H);
 
 /* ---- currents (src/dynamics/current.c; docs/conventions.md, Currents) ---- */
 /* 1 when m has a non-zero constant current */

@@ -215,6 +215,16 @@ typedef struct lhModel {
   double* grav_f;             /* (m_j - rho_f V_j) g: the net weight, N (0: neutral) */
   double (*grav_m)[3];        /* g (m_j c_j - rho_f V_j b_j): the first moment of the net
                                                  weight about O_j, N m (frame j) */
+  /* derived (internal): the planar pipeline's constants of body j and joint j packed in one record,
+   * so that its loops reach them through one pointer (src/internal.h, lhPlanarBody) */
+  struct lhPlanarBody* planar_body;
+  int* planar_seg; /* derived (internal): the bodies j with body_segment[j], in increasing j */
+  int planar_nseg; /* their number */
+  /* derived (internal): the law of motor joint j (0 yaw, 1 pitch, 2 roll: the largest component
+   * of its axis, docs/3d.md, Gaits; -1 for a spring), its number among the motors of that law
+   * (1..law3_count[law]) and the motors of each law */
+  int *jnt_law3, *jnt_law3_k;
+  int law3_count[3];
   size_t nbytes; /* size of the one allocation that holds the model and its arrays (lh_model_new;
                     read-only) */
 } lhModel;

@@ -240,28 +240,43 @@ static void gravity3d(const lhModel* m, const lhData* d, Work3* w) {
  * whose acceleration d->rddot[j] is imposed (docs/conventions.md, Imposed motions): K_j = M*_j,
  * alpha_j = M*_j (zeta_j + rddot_j A_j) + beta*_j, and the torque Gamma_j = A^T (M*_j eta_dot_j
  * + beta*_j) into d->tau[j]. */
-static int recursion3d(const lhModel* m, lhData* d, const Work3* w, const int* imp) {
+static inline __attribute__((always_inline)) int recursion3d(const lhModel* m, lhData* d,
+                                                             const Work3* w, const int* imp) {
   const int n = m->njnt;
+  /* (the arrays in restrict locals: disjoint, as when they were lhData's and the model's own
+   * members, so that a store to M*_j or beta*_j reloads nothing) */
+  double(*restrict Mstar)[36] = d->Mstar, (*restrict bstar)[6] = d->beta_star;
+  double(*restrict etad)[6] = d->eta_dot;
+  double* restrict Hs = d->H, * restrict rddot = d->rddot;
+  double* restrict tau = d->tau; /* (written where a joint's motion is imposed) */
+  const double(*restrict beta)[6] = (const double(*)[6])d->beta;
+  const double(*restrict Fax)[6] = (const double(*)[6])d->F_res_ax;
+  const double(*restrict Flat)[6] = (const double(*)[6])d->F_res_lat;
+  const double(*restrict zeta)[6] = (const double(*)[6])d->zeta;
+  const double(*restrict Fg)[6] = (const double(*)[6])w->Fg;
+  const double(*restrict Rj)[9] = (const double(*)[9])w->R;
+  const double(*restrict Mt)[36] = (const double(*)[36])m->body_Mtot3;
+  const double(*restrict ax)[3] = (const double(*)[3])m->jnt_a;
+  const double* restrict off = m->jnt_offset;
   /* start of the backward recursion (docs/conventions.md): beta*_j = beta_j - F_ext,j */
   for (int j = n; j >= 0; j--)
     for (int k = 0; k < 6; k++)
-      d->beta_star[j][k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k] - w->Fg[j][k] -
-                           (j == n ? d->F_caudal[k] : 0);
-  memcpy(d->Mstar[n], m->body_Mtot3[n], sizeof(d->Mstar[n]));
+      bstar[j][k] = beta[j][k] - Fax[j][k] - Flat[j][k] - Fg[j][k] - (j == n ? d->F_caudal[k] : 0);
+  memcpy(Mstar[n], Mt[n], sizeof(Mstar[n]));
   for (int j = n; j >= 1; j--) {
-    const double* Ms = d->Mstar[j];
-    const double* bs = d->beta_star[j];
-    const double* a = m->jnt_a[j];
+    const double* Ms = Mstar[j];
+    const double* bs = bstar[j];
+    const double* a = ax[j];
     double MA[6], K[36], alpha[6], T[36];
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
     const double H = MA[3] * a[0] + MA[4] * a[1] + MA[5] * a[2]; /* H_j = A^T M*_j A */
-    d->H[j] = H;
+    Hs[j] = H;
     if (imp && imp[j]) { /* rigid for the articulated inertia: K_j = M*_j */
       double z[6];
       memcpy(K, Ms, sizeof(K));
-      memcpy(z, d->zeta[j], sizeof(z));
-      for (int k = 0; k < 3; k++) z[3 + k] += d->rddot[j] * a[k];
+      memcpy(z, zeta[j], sizeof(z));
+      for (int k = 0; k < 3; k++) z[3 + k] += rddot[j] * a[k];
       lhu_mat6_vec(alpha, K, z);
       for (int k = 0; k < 6; k++) alpha[k] += bs[k];
     } else {
@@ -270,49 +285,49 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w, const int* i
        * beta*_j */
       for (int r = 0; r < 6; r++) /* (symmetric: the upper triangle, mirrored) */
         for (int c = r; c < 6; c++) K[6 * r + c] = K[6 * c + r] = Ms[6 * r + c] - MA[r] * MA[c] / H;
-      const double u = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
-      lhu_mat6_vec(alpha, K, d->zeta[j]);
+      const double u = (tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5])) / H;
+      lhu_mat6_vec(alpha, K, zeta[j]);
       for (int k = 0; k < 6; k++) alpha[k] += MA[k] * u + bs[k];
     }
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
-    adT_K_ad(T, K, w->R[j], m->jnt_offset[j]);
-    double* Mp = d->Mstar[j - 1];
-    for (int k = 0; k < 36; k++) Mp[k] = m->body_Mtot3[j - 1][k] + T[k];
+    adT_K_ad(T, K, Rj[j], off[j]);
+    double* Mp = Mstar[j - 1];
+    for (int k = 0; k < 36; k++) Mp[k] = Mt[j - 1][k] + T[k];
     double t[6];
-    adT_apply(t, w->R[j], m->jnt_offset[j], alpha);
-    for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
+    adT_apply(t, Rj[j], off[j], alpha);
+    for (int k = 0; k < 6; k++) bstar[j - 1][k] += t[k];
   }
   /* eq. (20): eta0_dot = -(M*_0)^-1 beta*_0, all six coordinates */
   {
     double b[6];
-    for (int k = 0; k < 6; k++) b[k] = -d->beta_star[0][k];
-    if (solve6(d->eta_dot[0], d->Mstar[0], b)) return LH_ERR_SINGULAR;
+    for (int k = 0; k < 6; k++) b[k] = -bstar[0][k];
+    if (solve6(etad[0], Mstar[0], b)) return LH_ERR_SINGULAR;
   }
   /* section 4.3: rddot_j = H_j^-1 (Gamma_j - A^T beta*_j - A^T M*_j (Ad eta_dot_{j-1} + zeta_j));
    * eta_dot_j = Ad eta_dot_{j-1} + zeta_j + rddot_j A_j (4) */
   for (int j = 1; j <= n; j++) {
-    const double* a = m->jnt_a[j];
-    const double* Ms = d->Mstar[j];
-    const double* bs = d->beta_star[j];
+    const double* a = ax[j];
+    const double* Ms = Mstar[j];
+    const double* bs = bstar[j];
     double acc[6];
-    ad_apply(acc, w->R[j], m->jnt_offset[j], d->eta_dot[j - 1]);
-    for (int k = 0; k < 6; k++) acc[k] += d->zeta[j][k];
+    ad_apply(acc, Rj[j], off[j], etad[j - 1]);
+    for (int k = 0; k < 6; k++) acc[k] += zeta[j][k];
     double AMa = 0;
     for (int k = 0; k < 6; k++)
       AMa += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
     if (imp && imp[j]) {
-      for (int k = 0; k < 3; k++) acc[3 + k] += d->rddot[j] * a[k];
+      for (int k = 0; k < 3; k++) acc[3 + k] += rddot[j] * a[k];
       double Me = 0; /* Gamma_j = A^T (M*_j eta_dot_j + beta*_j) */
       for (int k = 0; k < 6; k++)
         Me += (Ms[6 * 3 + k] * a[0] + Ms[6 * 4 + k] * a[1] + Ms[6 * 5 + k] * a[2]) * acc[k];
-      d->tau[j] = Me + (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]);
-      memcpy(d->eta_dot[j], acc, sizeof(acc));
+      tau[j] = Me + (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]);
+      memcpy(etad[j], acc, sizeof(acc));
       continue;
     }
-    const double rdd = (d->tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / d->H[j];
-    d->rddot[j] = rdd;
+    const double rdd = (tau[j] - (a[0] * bs[3] + a[1] * bs[4] + a[2] * bs[5]) - AMa) / Hs[j];
+    rddot[j] = rdd;
     for (int k = 0; k < 3; k++) acc[3 + k] += rdd * a[k];
-    memcpy(d->eta_dot[j], acc, sizeof(acc));
+    memcpy(etad[j], acc, sizeof(acc));
   }
   return LH_OK;
 }
@@ -388,22 +403,12 @@ int lh_forward3d(const lhModel* m, lhData* d, double t, const double* q, double*
   return LH_OK;
 }
 
-/* docs/3d.md, Gaits: which law drives a motor, by the largest component of its joint axis (z:
- * yaw, y: pitch, x: roll; ties go to yaw, then pitch). */
-static int axis_law(const double a[3]) {
-  const double x = fabs(a[0]), y = fabs(a[1]), z = fabs(a[2]);
-  return z >= x && z >= y ? 0 : y >= x ? 1 : 2;
-}
-
 void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, double* rd) {
-  int count[3] = {0, 0, 0};
-  for (int j = 1; j <= m->njnt; j++)
-    if (m->jnt_motor[j]) count[axis_law(m->jnt_a[j])]++;
-  int idx[3] = {0, 0, 0};
+  /* (each motor's law and its number k among the Mc motors of that law: lh_model_finalize's) */
   for (int j = 1; j <= m->njnt; j++) { /* motors i = jnt_motor[j] head to tail: i in order */
     const int i = m->jnt_motor[j];
     if (!i) continue;
-    const int L = axis_law(m->jnt_a[j]), k = ++idx[L], Mc = count[L];
+    const int L = m->jnt_law3[j], k = m->jnt_law3_k[j], Mc = m->law3_count[L];
     if (L == 0) /* (21) on the yaw motors, numbered among themselves */
       rd[i] = s * g->amp * (lh_cos(2 * M_PI * (g->freq * t - k * g->waves / Mc)) + g->turn);
     else {
@@ -418,15 +423,11 @@ void lh_setpoints3d(const lhModel* m, const lhGait* g, double t, double s, doubl
 
 void lh_setpoints3d_c2(const lhModel* m, const lhGait* g, double t, const double s[3], double* rd,
                        double* rd_dot, double* rd_ddot) {
-  int count[3] = {0, 0, 0};
-  for (int j = 1; j <= m->njnt; j++)
-    if (m->jnt_motor[j]) count[axis_law(m->jnt_a[j])]++;
-  int idx[3] = {0, 0, 0};
   const double w = 2 * M_PI * g->freq;
-  for (int j = 1; j <= m->njnt; j++) {
+  for (int j = 1; j <= m->njnt; j++) { /* (each motor's law and number: lh_model_finalize's) */
     const int i = m->jnt_motor[j];
     if (!i) continue;
-    const int L = axis_law(m->jnt_a[j]), k = ++idx[L], Mc = count[L];
+    const int L = m->jnt_law3[j], k = m->jnt_law3_k[j], Mc = m->law3_count[L];
     /* X(t) = A (cos(theta_k(t) + phase) + c), theta_k = 2 pi (nu t - k K / M_c), and its two
      * derivatives in closed form: (21) on the yaw motors (c = alpha), the pitch and roll laws
      * (c = offset / A; written A cos + offset) */
@@ -554,13 +555,15 @@ void lh_poses3d(const lhModel* m, const double* q, double pos[][3], double rot[]
   }
 }
 
-void lh_rest_inertias3d(const lhModel* m, double* H) {
-  /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j */
-  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+void lh_rest_inertias(const lhModel* m, double* H) {
+  /* the backward recursion of M*_j at rest (r = 0: R_j = 1): H_j = a_j^T M*_j a_j, on the 3-D
+   * path's inertias and axes, or the planar kernel's (body_Mtot, every axis z) */
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, z[3] = {0, 0, 1};
+  const double(*Mt)[36] = (const double(*)[36])(m->dim3 ? m->body_Mtot3 : m->body_Mtot);
   double Ms[36], K[36], T[36];
-  memcpy(Ms, m->body_Mtot3[m->njnt], sizeof(Ms));
+  memcpy(Ms, Mt[m->njnt], sizeof(Ms));
   for (int j = m->njnt; j >= 1; j--) {
-    const double* a = m->jnt_a[j];
+    const double* a = m->dim3 ? m->jnt_a[j] : z;
     double MA[6];
     for (int k = 0; k < 6; k++)
       MA[k] = Ms[6 * k + 3] * a[0] + Ms[6 * k + 4] * a[1] + Ms[6 * k + 5] * a[2];
@@ -569,7 +572,7 @@ void lh_rest_inertias3d(const lhModel* m, double* H) {
       for (int c = 0; c < 6; c++)
         K[6 * r + c] = Ms[6 * r + c] - (H[j] > 0 ? MA[r] * MA[c] / H[j] : 0);
     adT_K_ad(T, K, I3, m->jnt_offset[j]);
-    for (int k = 0; k < 36; k++) Ms[k] = m->body_Mtot3[j - 1][k] + T[k];
+    for (int k = 0; k < 36; k++) Ms[k] = Mt[j - 1][k] + T[k];
   }
 }
 

@@ -25,6 +25,20 @@
 #define W LH_VW
 #define LANES for (int w = 0; w < W; w++)
 
+/* One body's lane values (lane w innermost): every per-body quantity of the lockstep pipeline in
+ * one record, so that its loops over the bodies reach them all through one base pointer. */
+typedef struct lhLaneBody {
+  double cs[2][W];                         /* cos r_j, sin r_j */
+  double zeta[2][W];                       /* zeta_j (V_x, V_y) */
+  double bs[3][W];                         /* the kernel's beta*_j (src/dynamics/planar_kernel.h) */
+  double fw[4][W];                         /* the kernel's forward-pass coefficients */
+  double tau[W], rdd[W];                   /* Gamma_j, rddot_j */
+  double ed[3][W];                         /* eta_dot_j (V_x, V_y, Omega_z) */
+  double eta[3][W];                        /* eta_j (observe() reads it) */
+  double Fax[W], Flat[2][W];               /* resistive forces: axial x; lateral y and moment z */
+  double gX[LH_MAXGAUSS], gW[LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
+} lhLaneBody;
+
 typedef struct lhBatch {
   int nq, nqs, cpg; /* state size, the part a step changes, the CPG's set points */
   /* per-lane gait */
@@ -37,14 +51,12 @@ typedef struct lhBatch {
   double (*law_cs)[2][W]; /* lh_law_phases of each lane's gait */
   /* state and RK4 stages */
   double (*q)[W], (*qs)[W], (*k[4])[W];
-  /* outputs of the last evaluation (the in-plane entries of lhData's) */
-  double (*rd)[W], (*tau)[W], (*cs)[2][W];
-  double (*eta)[3][W], (*zeta)[2][W];
-  double (*gX)[LH_MAXGAUSS], (*gW)[LH_MAXGAUSS]; /* l_j x_k, l_j w_k */
-  double (*Fax)[W], (*Flat)[2][W], Fc[3][W];
-  double (*ed)[3][W], (*rdd)[W];
-  lkv_Scratch S;   /* the planar kernel's scratch (src/dynamics/planar_kernel.h), one per lane: its
-                      bs and fw in the block, no Ps (the batch imposes no motion) */
+  /* outputs of the last evaluation (the in-plane entries of lhData's) and the planar kernel's
+   * scratch (src/dynamics/planar_kernel.h; no Ps: the batch imposes no motion): the motors' set
+   * points, the bodies' records, the caudal force */
+  double (*rd)[W];
+  lhLaneBody* body;
+  double Fc[3][W];
   int singular[W]; /* the evaluation met a singular inertia in this lane */
   int nsat[W];     /* motors the servo's limits cut (lh_control's d->saturated) */
   /* observables the metrics read */
@@ -67,11 +79,14 @@ typedef struct lhBatch {
 #define LK_SPLAT(v) vsplat(v)
 #define LK_LD(p) vld(p)
 #define LK_ST(p, v) vst(p, v)
-#define LK_CS(j, k) (x->cs[j][k])
-#define LK_ZETA(j, k) (x->zeta[j][k])
-#define LK_TAU(j) (x->tau[j])
-#define LK_RDD(j) (x->rdd[j])
-#define LK_ED(j, k) (x->ed[j][k])
+#define LK_VIEW() lhLaneBody* restrict v_b = x->body
+#define LK_BS(j, k) (*(lhvm*)v_b[j].bs[k])
+#define LK_FW(j, k) (*(lhvm*)v_b[j].fw[k])
+#define LK_CS(j, k) (v_b[j].cs[k])
+#define LK_ZETA(j, k) (v_b[j].zeta[k])
+#define LK_TAU(j) (v_b[j].tau)
+#define LK_RDD(j) (v_b[j].rdd)
+#define LK_ED(j, k) (v_b[j].ed[k])
 #define LK_SINGULAR_BEGIN() lhvl bad = {0}
 #define LK_PIVOT(H) (bad |= vbad_pivot(H))
 #define LK_DET(det)                                                                                \
@@ -97,9 +112,13 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
     vst(arg, 2 * M_PI * (vld(B->freq) * vld(t)));
     vsincos(arg, s0, c0);
     const lhv S0 = vld(s0), C0 = vld(c0);
+    /* (the lanes' gait in registers and the arrays through restrict locals: the stores to rd
+     * cannot then touch them) */
+    const lhv S = vld(s), amp = vld(B->amp), turn = vld(B->turn);
+    const double(*restrict lcs)[2][W] = (const double(*)[2][W])B->law_cs;
+    double(*restrict rd)[W] = B->rd;
     for (int i = 1; i <= M; i++)
-      vst(B->rd[i], lkv_law(vld(s), vld(B->amp), C0, S0, vld(B->law_cs[i][0]), vld(B->law_cs[i][1]),
-                            vld(B->turn)));
+      vst(rd[i], lkv_law(S, amp, C0, S0, vld(lcs[i][0]), vld(lcs[i][1]), turn));
     /* (the CPG's derivatives qdot[qc .. qc + 6 M) stay 0: lh_run_batch clears them once) */
     (void)qc;
   } else {
@@ -137,17 +156,24 @@ LH_INLINE void control(const lhModel* m, lhBatch* B, const double* t, double (*q
       vst(B->rd[i], lkv_cpg_out(vld(s), vld(th[l]), vld(cl), vld(th[rr]), vld(cr)));
     }
   }
+  /* (the arrays through restrict locals: disjoint) */
+  const int* restrict kind = m->jnt_kind, * restrict motor = m->jnt_motor;
+  const double* restrict kps = m->jnt_kp, * restrict kds = m->jnt_kd;
+  const double* restrict kes = m->jnt_ke, * restrict des = m->jnt_de;
+  const double(*restrict rds)[W] = (const double(*)[W])B->rd;
+  lhLaneBody* restrict bd = B->body;
+  const int sat = m->saturate;
   for (int j = 1; j <= n; j++) {
     const double* r = q[qr + j - 1];
     const double* rdot = q[qrd + j - 1];
-    if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
-      const double kp = m->jnt_kp[j], kd = m->jnt_kd[j];
-      const double* rd = B->rd[m->jnt_motor[j]];
-      vst(B->tau[j], lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
-      if (m->saturate) LANES B->tau[j][w] = lh_servo_torque(m, B->tau[j][w], rdot[w], &B->nsat[w]);
+    if (kind[j] == LH_JOINT_MOTOR) {
+      const double kp = kps[j], kd = kds[j];
+      const double* rd = rds[motor[j]];
+      vst(bd[j].tau, lkv_pd(kp, kd, vld(rd), vld(r), vld(rdot)));
+      if (sat) LANES bd[j].tau[w] = lh_servo_torque(m, bd[j].tau[w], rdot[w], &B->nsat[w]);
     } else {
-      const double ke = m->jnt_ke[j], de = m->jnt_de[j];
-      vst(B->tau[j], lkv_spring(ke, de, vld(r), vld(rdot)));
+      const double ke = kes[j], de = des[j];
+      vst(bd[j].tau, lkv_spring(ke, de, vld(r), vld(rdot)));
     }
   }
 }
@@ -163,31 +189,37 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   const int n = m->njnt, qr = LH_Q_R, qrd = lh_q_rdot(m);
   const int resistive = (m->hydro & LH_HYDRO_RESISTIVE) != 0;
   const lhv zero = {0};
+  /* the lane arrays and the model's records through restrict locals (disjoint) */
+  lhLaneBody* restrict bd = B->body;
+  const lhPlanarBody* restrict pbs = m->planar_body;
+  const int* restrict segs = m->body_segment;
   lhv e0 = vld(q[3]), e1 = vld(q[4]), e2 = vld(q[5]);
   for (int j = 0; j <= n; j++) {
+    const lhPlanarBody* pb = &pbs[j];
+    lhLaneBody* L = &bd[j];
     if (j > 0) {
       double sn[W], cn[W];
       vsincos(q[qr + j - 1], sn, cn);
       const lhv c = vld(cn), s = vld(sn);
-      vst(B->cs[j][0], c);
-      vst(B->cs[j][1], s);
+      vst(L->cs[0], c);
+      vst(L->cs[1], s);
       lhv z0, z1;
-      lkv_twist(c, s, m->jnt_offset[j], vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
-      vst(B->zeta[j][0], z0);
-      vst(B->zeta[j][1], z1);
+      lkv_twist(c, s, pb->d, vld(q[qrd + j - 1]), &e0, &e1, &e2, &z0, &z1);
+      vst(L->zeta[0], z0);
+      vst(L->zeta[1], z1);
     }
     if (obs) { /* (what only observe() reads is stored only for it) */
-      vst(B->eta[j][0], e0);
-      vst(B->eta[j][1], e1);
-      vst(B->eta[j][2], e2);
+      vst(L->eta[0], e0);
+      vst(L->eta[1], e1);
+      vst(L->eta[2], e2);
     }
     lhv b0, b1, b2;
-    lkv_kirchhoff(m->body_Mtot[j], e0, e1, e2, &b0, &b1, &b2);
+    lkv_kirchhoff(pb->M00, pb->M11, pb->M15, e0, e1, e2, &b0, &b1, &b2);
     /* lh_hydro's resistive forces (0 off the segments) */
     lhv fax = zero, fn = zero, cz = zero;
-    if (resistive && m->body_segment[j]) {
-      const double l = m->body_length[j], C2 = m->seg_C2[j];
-      fax = lkv_drag_axial(m->seg_C1[j], l, e0);
+    if (resistive && segs[j]) {
+      const double l = pb->l, C2 = pb->C2;
+      fax = lkv_drag_axial(pb->C1, l, e0);
       if (m->quadrature == LH_QUAD_EXACT) {
         LANES {
           double I0, I1;
@@ -197,17 +229,17 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
         }
       } else {
         /* (the nodes l x_k and weights l w_k kept per body: l = 1) */
-        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), B->gX[j], B->gW[j], ng, 0, &fn, &cz);
+        lkv_drag_lateral(e1, e2, vsplat(1.0), vsplat(C2), L->gX, L->gW, ng, 0, &fn, &cz);
       }
     }
     if (obs) {
-      vst(B->Fax[j], fax);
-      vst(B->Flat[j][0], fn);
-      vst(B->Flat[j][1], cz);
+      vst(L->Fax, fax);
+      vst(L->Flat[0], fn);
+      vst(L->Flat[1], cz);
     }
-    B->S.bs[j][0] = b0 - fax;
-    B->S.bs[j][1] = b1 - fn;
-    B->S.bs[j][2] = b2 - cz;
+    vst(L->bs[0], b0 - fax);
+    vst(L->bs[1], b1 - fn);
+    vst(L->bs[2], b2 - cz);
   }
   /* (e0, e1, e2 are the tail's eta_n here) */
   lhv c0 = zero, c1 = zero, c2 = zero;
@@ -216,9 +248,9 @@ LH_INLINE void kinematics_hydro(const lhModel* m, lhBatch* B, double (*q)[W], co
   vst(B->Fc[0], c0);
   vst(B->Fc[1], c1);
   vst(B->Fc[2], c2);
-  B->S.bs[n][0] -= c0;
-  B->S.bs[n][1] -= c1;
-  B->S.bs[n][2] -= c2;
+  vst(bd[n].bs[0], vld(bd[n].bs[0]) - c0);
+  vst(bd[n].bs[1], vld(bd[n].bs[1]) - c1);
+  vst(bd[n].bs[2], vld(bd[n].bs[2]) - c2);
 }
 
 /* lh_forward for every lane: qdot at (t, q). */
@@ -230,7 +262,7 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     kinematics_hydro(m, B, q, obs, 6);
   else
     kinematics_hydro(m, B, q, obs, m->ngauss);
-  lkv_recursion(m, B, &B->S, NULL, 0, obs); /* backward (4.2), head (20), forward (4.3) */
+  lkv_recursion(m, B, NULL, NULL, 0, obs); /* backward (4.2), head (20), forward (4.3) */
   double sy[W], cy[W];
   vsincos(q[2], sy, cy);
   LANES {
@@ -238,50 +270,46 @@ LH_INLINE void forward(const lhModel* m, lhBatch* B, const double* t, double (*q
     qdot[0][w] = c * q[3][w] - s * q[4][w];
     qdot[1][w] = s * q[3][w] + c * q[4][w];
     qdot[2][w] = q[5][w];
-    qdot[3][w] = B->ed[0][0][w];
-    qdot[4][w] = B->ed[0][1][w];
-    qdot[5][w] = B->ed[0][2][w];
+    qdot[3][w] = B->body[0].ed[0][w];
+    qdot[4][w] = B->body[0].ed[1][w];
+    qdot[5][w] = B->body[0].ed[2][w];
   }
-  for (int j = 1; j <= n; j++) LANES {
-      qdot[qr + j - 1][w] = q[qrd + j - 1][w];
-      qdot[qrd + j - 1][w] = B->rdd[j][w];
+  {
+    double(*restrict qd)[W] = qdot; /* (disjoint from q and the lanes' arrays) */
+    const double(*restrict qq)[W] = (const double(*)[W])q;
+    const lhLaneBody* restrict bd = B->body;
+    for (int j = 1; j <= n; j++) {
+      vst(qd[qr + j - 1], vld(qq[qrd + j - 1]));
+      vst(qd[qrd + j - 1], vld(bd[j].rdd));
     }
+  }
 }
 
 /* lh_observe's thrust split and peak motor torque at the state of the last forward(). */
 LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   const int n = m->njnt;
   const lhv zero = {0};
-  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero;
+  lhv tr0 = zero, tr1 = zero, tl0 = zero, tl1 = zero, ta0 = zero, ta1 = zero, pd = zero;
   double rc_[W], rs_[W]; /* (cos, sin) of the frame angle, composed as lh_poses does */
   vsincos(q[2], rs_, rc_);
   lhv rc = vld(rc_), rs = vld(rs_);
   for (int j = 0; j <= n; j++) {
     if (j > 0) {
-      const lhv ca = rc, sa = rs, cr = vld(B->cs[j][0]), sr = vld(B->cs[j][1]);
+      const lhv ca = rc, sa = rs, cr = vld(B->body[j].cs[0]), sr = vld(B->body[j].cs[1]);
       rc = ca * cr - sa * sr;
       rs = sa * cr + ca * sr;
     }
     if (!m->body_segment[j]) continue;
-    const double* Mr = m->body_Mreact[j];
-    /* -(M_react eta_dot + beta_react), as lh_reactive_planar (its "0.0 +" and "- 0.0" too) */
-    const lhv e0 = vld(B->eta[j][0]), e1 = vld(B->eta[j][1]), e5 = vld(B->eta[j][2]);
-    const lhv d0 = vld(B->ed[j][0]), d1 = vld(B->ed[j][1]), d5 = vld(B->ed[j][2]);
-    const lhv Fr0 = ((0.0 + Mr[0] * d0) + Mr[1] * d1) + Mr[5] * d5;
-    const lhv Fr1 = ((0.0 + Mr[6] * d0) + Mr[7] * d1) + Mr[11] * d5;
-    const lhv ps0 = ((0.0 + Mr[0] * e0) + Mr[1] * e1) + Mr[5] * e5;
-    const lhv ps1 = ((0.0 + Mr[6] * e0) + Mr[7] * e1) + Mr[11] * e5;
-    const lhv b0 = 0.0 - e5 * ps1, b1 = e5 * ps0 - 0.0;
-    const lhv fx = -(Fr0 + b0), fy = -(Fr1 + b1);
-    const lhv c = rc, s = rs;
-    tr0 += c * fx - s * fy;
-    tr1 += s * fx + c * fy;
-    const double fl0 = 0, fa1 = 0;
-    const lhv fl1 = vld(B->Flat[j][0]), fa0 = vld(B->Fax[j]);
-    tl0 += c * fl0 - s * fl1;
-    tl1 += s * fl0 + c * fl1;
-    ta0 += c * fa0 - s * fa1;
-    ta1 += s * fa0 + c * fa1;
+    const lhLaneBody* L = &B->body[j];
+    const lhv e0 = vld(L->eta[0]), e1 = vld(L->eta[1]), e5 = vld(L->eta[2]);
+    lhv fx, fy; /* (the formulas of src/dynamics/planar_lanes.h, lh_observe's) */
+    lkv_reactive(m->body_Mreact[j], e0, e1, e5, vld(L->ed[0]), vld(L->ed[1]), vld(L->ed[2]), &fx,
+                 &fy);
+    lkv_thrust_add(rc, rs, fx, fy, &tr0, &tr1);
+    const lhv fl1 = vld(L->Flat[0]), fa0 = vld(L->Fax);
+    lkv_thrust_add(rc, rs, zero, fl1, &tl0, &tl1); /* (the lateral force's x and the axial one's */
+    lkv_thrust_add(rc, rs, fa0, zero, &ta0, &ta1); /* y: lh_observe's +0 entries) */
+    pd += lkv_drag_power(fa0, fl1, vld(L->Flat[1]), e0, e1, e5);
   }
   vst(B->thrust[LH_THRUST_REACTIVE][0], tr0);
   vst(B->thrust[LH_THRUST_REACTIVE][1], tr1);
@@ -290,42 +318,19 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
   vst(B->thrust[LH_THRUST_AXIAL][0], ta0);
   vst(B->thrust[LH_THRUST_AXIAL][1], ta1);
   {
-    const lhv Fc0 = vld(B->Fc[0]), Fc1 = vld(B->Fc[1]);
-    vst(B->thrust[LH_THRUST_CAUDAL][0], rc * Fc0 - rs * Fc1);
-    vst(B->thrust[LH_THRUST_CAUDAL][1], rs * Fc0 + rc * Fc1);
-  }
-  /* the powers, as lh_observe sums them (lh_dot6 on the 6-D vectors whose off-plane entries are
-   * the scalar path's zeros: each of those three terms is +0 * +0) */
-  lhv pd = zero;
-  for (int j = 0; j <= n; j++) {
-    if (!m->body_segment[j]) continue;
-    const lhv F0 = vld(B->Fax[j]) + 0.0, F1 = 0.0 + vld(B->Flat[j][0]),
-              F5 = 0.0 + vld(B->Flat[j][1]);
-    const double z2 = (0.0 + 0.0) * 0;
-    lhv dot = 0.0 + F0 * vld(B->eta[j][0]);
-    dot = dot + F1 * vld(B->eta[j][1]);
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + F5 * vld(B->eta[j][2]);
-    pd += dot;
+    lhv X, Y;
+    lkv_thrust(rc, rs, vld(B->Fc[0]), vld(B->Fc[1]), &X, &Y);
+    vst(B->thrust[LH_THRUST_CAUDAL][0], X);
+    vst(B->thrust[LH_THRUST_CAUDAL][1], Y);
   }
   vst(B->p_drag, pd);
-  {
-    const double z2 = 0.0 * 0;
-    lhv dot = 0.0 + vld(B->Fc[0]) * vld(B->eta[n][0]);
-    dot = dot + vld(B->Fc[1]) * vld(B->eta[n][1]);
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + z2;
-    dot = dot + vld(B->Fc[2]) * vld(B->eta[n][2]);
-    vst(B->p_caudal, dot);
-  }
+  vst(B->p_caudal, lkv_power(vld(B->Fc[0]), vld(B->Fc[1]), vld(B->Fc[2]), vld(B->body[n].eta[0]),
+                             vld(B->body[n].eta[1]), vld(B->body[n].eta[2])));
   LANES B->saturated[w] = B->nsat[w];
   const int qrd = lh_q_rdot(m);
   lhv tmax = zero, pm = zero, pp = zero, psp = zero;
   for (int j = 1; j <= n; j++) {
-    const lhv tau = vld(B->tau[j]), pw = tau * vld(q[qrd + j - 1]);
+    const lhv tau = vld(B->body[j].tau), pw = tau * vld(q[qrd + j - 1]);
     if (m->jnt_kind[j] == LH_JOINT_MOTOR) {
       const lhv a = vabs(tau);
       const lhvl more = a > tmax, pos = pw > 0;
@@ -346,12 +351,13 @@ LH_INLINE void observe(const lhModel* m, lhBatch* B, double (*q)[W]) {
  * src/internal.h). */
 LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
   const int nq = B->nqs;
+  double(*restrict q)[W] = B->q, (*restrict qs)[W] = B->qs;
   for (int s = 1; s < 4; s++) {
     double ts[W];
     LANES ts[w] = t[w] + lh_rk4_c[s] * dt;
-    for (int i = 0; i < nq; i++)
-      vst(B->qs[i], lkv_rk4_stage(vld(B->q[i]), lh_rk4_c[s], dt, vld(B->k[s - 1][i])));
-    forward(m, B, ts, B->qs, B->k[s], 0);
+    const double(*restrict kp)[W] = (const double(*)[W])B->k[s - 1];
+    for (int i = 0; i < nq; i++) vst(qs[i], lkv_rk4_stage(vld(q[i]), lh_rk4_c[s], dt, vld(kp[i])));
+    forward(m, B, ts, qs, B->k[s], 0);
     LANES if (B->singular[w] && B->live[w] && B->status[w] == LH_OK) {
       snprintf(B->lane[w]->msg, sizeof(B->lane[w]->msg),
                "singular articulated inertia at t = %.6g s (RK4 stage %d of the step of %g s)",
@@ -359,9 +365,13 @@ LH_INLINE void step(const lhModel* m, lhBatch* B, const double* t, double dt) {
       B->status[w] = LH_ERR_SINGULAR;
     }
   }
+  const double(*restrict k0)[W] = (const double(*)[W])B->k[0];
+  const double(*restrict k1)[W] = (const double(*)[W])B->k[1];
+  const double(*restrict k2)[W] = (const double(*)[W])B->k[2];
+  const double(*restrict k3)[W] = (const double(*)[W])B->k[3];
   for (int i = 0; i < nq; i++)
-    vst(B->qs[i], lkv_rk4_update(vld(B->q[i]), dt, lh_rk4_b, vld(B->k[0][i]), vld(B->k[1][i]),
-                                 vld(B->k[2][i]), vld(B->k[3][i])));
+    vst(qs[i],
+        lkv_rk4_update(vld(q[i]), dt, lh_rk4_b, vld(k0[i]), vld(k1[i]), vld(k2[i]), vld(k3[i])));
 }
 
 /* forward() at the lanes' current states, into k[0], and the observables. */
@@ -486,9 +496,7 @@ static size_t pad64(size_t n) {
 #define LH_LANE_ARRAYS(X) \
   X(law_cs, M1) X(q, Q) X(qs, Q) X(k[0], Q) \
   X(k[1], Q) X(k[2], Q) X(k[3], Q) X(rd, M1) \
-  X(tau, Bn) X(cs, Bn) X(eta, Bn) X(zeta, Bn) \
-  X(gX, Bn) X(gW, Bn) X(Fax, Bn) X(Flat, Bn) \
-  X(S.bs, Bn) X(S.fw, Bn) X(ed, Bn) X(rdd, Bn)
+  X(body, Bn)
 /* clang-format on */
 
 int lh_batch_reserve(lhBatch* B, const lhModel* m) {
@@ -529,6 +537,26 @@ int lh_batch_reserve(lhBatch* B, const lhModel* m) {
   return LH_OK;
 }
 
+/* The Gauss nodes and weights of each body scaled by its length, l_j x_k and l_j w_k (the lanes'
+ * lateral drag, planar_lanes.h's lkv_drag_lateral with l = 1). */
+static void lanes_gauss(const lhModel* m, lhBatch* B) {
+  for (int j = 0; j <= m->njnt; j++)
+    for (int k = 0; k < m->ngauss; k++) {
+      B->body[j].gX[k] = m->body_length[j] * m->gauss_x[k];
+      B->body[j].gW[k] = m->body_length[j] * m->gauss_w[k];
+    }
+}
+
+/* The new states after a step: the live lanes take the step's, the others keep a valid state to
+ * carry along. (The lanes' flags and arrays in locals: the copy is then vectorised.) */
+static void lanes_advance(lhBatch* B, int nqs) {
+  int live[W];
+  LANES live[w] = B->live[w];
+  double(*restrict qd)[W] = B->q;
+  const double(*restrict qn)[W] = (const double(*)[W])B->qs;
+  for (int k = 0; k < nqs; k++) LANES if (live[w]) qd[k][w] = qn[k][w];
+}
+
 int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, const lhRunOpts* o,
                  lhExpResult* res) {
   if (!lh_batch_supported(m, o) || !B || !gaits || nl < 1 || nl > W || !res) return LH_ERR_ARG;
@@ -541,11 +569,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
   B->cpg = gaits[0].cpg;
   B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
   const int nqs = B->nqs;
-  for (int j = 0; j <= m->njnt; j++)
-    for (int k = 0; k < m->ngauss; k++) {
-      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
-      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
-    }
+  lanes_gauss(m, B);
   /* the lanes past nl run a copy of the first gait and are never read */
   LANES {
     const lhGait* g = &gaits[w < nl ? w : 0];
@@ -618,8 +642,7 @@ int lh_run_batch(const lhModel* m, lhBatch* B, const lhGait* gaits, int nl, cons
       B->steps[w]++;
       nlive++;
     }
-    /* the new states: live lanes advance, the others keep a valid state to carry along */
-    for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    lanes_advance(B, nqs);
     LANES t[w] = (double)(i + 1) * o->dt; /* no drift of the clock */
     LANES B->singular[w] = 0;
     K->evaluate(m, B, t);
@@ -675,11 +698,7 @@ int lh_batch_step_lanes(const lhModel* m, lhBatch* B, lhData* const* d, int nl, 
   B->cpg = d[0]->gait.cpg;
   B->nqs = B->cpg ? nq : lh_q_cpg(m); /* what a step changes (lh_step_k0) */
   const int nqs = B->nqs;
-  for (int j = 0; j <= n; j++)
-    for (int k = 0; k < m->ngauss; k++) {
-      B->gX[j][k] = m->body_length[j] * m->gauss_x[k];
-      B->gW[j][k] = m->body_length[j] * m->gauss_w[k];
-    }
+  lanes_gauss(m, B);
   double t[W];
   LANES { /* the lanes past nl run a copy of the first robot and are never read */
     const lhData* s = d[w < nl ? w : 0];
@@ -730,7 +749,7 @@ int lh_batch_step_lanes(const lhModel* m, lhBatch* B, lhData* const* d, int nl, 
       }
       nlive++;
     }
-    for (int k = 0; k < nqs; k++) LANES if (B->live[w]) B->q[k][w] = B->qs[k][w];
+    lanes_advance(B, nqs);
     LANES if (B->live[w]) t[w] = t[w] + dt; /* (lh_step_k0's clock) */
   }
   /* the state, and the last stage's outputs as lh_step leaves them */
@@ -738,7 +757,7 @@ int lh_batch_step_lanes(const lhModel* m, lhBatch* B, lhData* const* d, int nl, 
     lhData* s = d[w];
     s->time = t[w];
     for (int i = 0; i < nq; i++) s->q[i] = B->q[i][w];
-    for (int j = 1; j <= n; j++) s->tau[j] = B->tau[j][w];
+    for (int j = 1; j <= n; j++) s->tau[j] = B->body[j].tau[w];
     for (int i = 1; i <= M; i++) s->rd[i] = B->rd[i][w];
     s->saturated = B->nsat[w];
     status[w] = B->status[w];
