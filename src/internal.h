@@ -27,6 +27,9 @@ typedef struct lhWork {
   lhCurrentFn cur_fn;
   void* cur_user;
   double (*cur_eta)[6], (*cur_a)[3]; /* [B] */
+  /* the free surface (src/dynamics/surface.c): lh_surface3d's added inertias of the recursion
+   * (M_RB + phi_j M_a), immersed fractions phi_j and their rates' gradients G_j */
+  double (*sf_Mt)[36], *sf_phi, (*sf_G)[6]; /* [B] */
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
   /* the integrators (src/run/integrate.c) */
@@ -389,6 +392,28 @@ void lh_metrics_water(lhMetrics* mt, const lhData* d);
 void lh_current_start(const lhModel* m, lhData* d);
 /* lh_model_validate's rules of the current (f filled, field "current") */
 int lh_current_rules(const lhModel* m, lhModelFault* f);
+/* ---- the free surface (src/dynamics/surface.c; docs/conventions.md, Free surface) ---- */
+/* 1 when m has a free surface (lhModel.surface_z not NaN) */
+int lh_model_has_surface(const lhModel* m);
+/* lh_model_validate's rule of the surface (f filled, field "surface_z") */
+int lh_surface_rules(const lhModel* m, lhModelFault* f);
+/* The immersed fraction of an elliptic section (semi-axes an along n, ab along b) whose centre is
+ * dep below the surface, nz and bz the earth-z components of n and b; *ubar (may be NULL) the
+ * mean depth of the section's immersed part times the fraction (the potential per area / rho g)
+ * and *tc (may be NULL) the immersed centroid's coordinate along the section's upward unit
+ * direction in units of the extent h_v, hv the extent sqrt((an nz)^2 + (ab bz)^2). */
+double lh_surface_fraction(double dep, double an, double ab, double nz, double bz, double* hv,
+                           double* ubar, double* tc);
+/* After hydro3d and in place of gravity3d: the weight, the buoyancy of the immersed volume at its
+ * centroid, the drag, caudal and reactive terms scaled by the immersion, and the added inertias
+ * of the recursion (d->work->sf_Mt) and biases (d->beta) of the immersed added mass. eta: the
+ * twists relative to the water (the drag's). */
+void lh_surface3d(const lhModel* m, lhData* d, const double p0[3], const double (*eta)[6],
+                  double (*Fg)[6]);
+/* The mechanical energy of a 3-D model with a surface at the state q that lh_forward3d has just
+ * evaluated (d->eta, d->pos3, d->rot3, d->work->sf_phi): kinetic (rigid and immersed added mass,
+ * still water) plus the potentials of gravity and buoyancy, J. */
+double lh_surface_energy(const lhModel* m, const lhData* d);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

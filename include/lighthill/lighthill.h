@@ -254,6 +254,14 @@ int lh_model_set_start_ground(lhModel* m, int ground, char* err, size_t errlen);
  * or lh_run. LH_ERR_ARG for d NULL. */
 int lh_data_set_current_fn(lhData* d, lhCurrentFn fn, void* user);
 
+/* A free surface (docs/conventions.md, Free surface): has 1, the water's surface is the plane
+ * z = z (m, earth frame, z up; finite, |z| <= LH_MAX_SURFACE_Z) and the model runs the 3-D path;
+ * has 0, none (all water; z ignored). Re-finalizes; refused (LH_ERR_MODEL, err names
+ * environment.surface_z; LH_ERR_ARG for m NULL or has not 0 or 1): m bitwise unchanged. */
+int lh_model_set_surface(lhModel* m, int has, double z, char* err, size_t errlen);
+/* 1 and *z the surface's height (m) when m has a free surface; else 0 (*z NaN). z may be NULL. */
+int lh_model_get_surface(const lhModel* m, double* z);
+
 /* ---- small helpers for tools ---------------------------------------------------------- */
 const char* lh_status_str(int status);
 /* Free memory the library returned (lh_model_to_json): free() of the library's C runtime. */

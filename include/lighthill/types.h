@@ -22,6 +22,8 @@ extern "C" {
 #define LH_GRAVITY 9.81 /* default g, m/s^2 */
 /* the bound of each component of a current, m/s (lhModel.current) */
 #define LH_MAX_CURRENT 100.0
+/* the bound of |surface_z|, m (lhModel.surface_z) */
+#define LH_MAX_SURFACE_Z 1e4
 #define LH_MODEL_MAXMOD                                                                            \
   10000000 /* lh_model_new's bound against unbounded allocation; the model                         \
               file loader refuses more than LH_FILE_MAXMOD (io.h) */
@@ -168,6 +170,10 @@ typedef struct lhModel {
                              runs the 3-D path; (0, 0, 0) (lh_model_new): still water */
   int start_ground;       /* 1: a run in a current starts at rest over ground; 0 (default): at
                              rest relative to the water (file key environment.start) */
+  double surface_z;       /* the water's free surface, the plane z = surface_z of the earth
+                             frame, m (docs/conventions.md, Free surface; file key
+                             environment.surface_z); NaN (lh_model_new): none, all water; a
+                             surface runs the 3-D path */
   /* the spec (docs/api.md, Spec and compiled model): bit k is set when key k of the model file
    * format (the key table, src/io/model_keys.c) was given, by a file, lh_model_set_values or the
    * built-in model, rather than derived by its default rule. Internal; cleared by lh_model_new,

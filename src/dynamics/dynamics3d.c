@@ -142,6 +142,8 @@ static int solve6(double x[6], const double Ain[36], const double bin[6]) {
 typedef struct Work3 {
   double (*R)[9];
   double (*Fg)[6]; /* gravity and buoyancy on body j, frame j */
+  /* M_j + M_react,j (body_Mtot3; with a free surface, the immersed) */
+  const double (*Mt)[36];
 } Work3;
 
 /* Section 4.1 in 3-D: eta_j (2), zeta_j (5), the Kirchhoff biases (7, 12) and the earth poses. */
@@ -244,7 +246,7 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     for (int k = 0; k < 6; k++)
       d->beta_star[j][k] = d->beta[j][k] - d->F_res_ax[j][k] - d->F_res_lat[j][k] - w->Fg[j][k] -
                            (j == n ? d->F_caudal[k] : 0);
-  memcpy(d->Mstar[n], m->body_Mtot3[n], sizeof(d->Mstar[n]));
+  memcpy(d->Mstar[n], w->Mt[n], sizeof(d->Mstar[n]));
   for (int j = n; j >= 1; j--) {
     const double* Ms = d->Mstar[j];
     const double* bs = d->beta_star[j];
@@ -265,7 +267,7 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
     /* M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T K_j Ad; beta*_{j-1} += Ad^T alpha_j */
     adT_K_ad(T, K, w->R[j], m->jnt_offset[j]);
     double* Mp = d->Mstar[j - 1];
-    for (int k = 0; k < 36; k++) Mp[k] = m->body_Mtot3[j - 1][k] + T[k];
+    for (int k = 0; k < 36; k++) Mp[k] = w->Mt[j - 1][k] + T[k];
     double t[6];
     adT_apply(t, w->R[j], m->jnt_offset[j], alpha);
     for (int k = 0; k < 6; k++) d->beta_star[j - 1][k] += t[k];
@@ -299,12 +301,16 @@ static int recursion3d(const lhModel* m, lhData* d, const Work3* w) {
 /* at time t with the head at p0 (NULL: the model's constant current only) */
 static int dynamics3d(const lhModel* m, lhData* d, double t, const double p0[3], const double* r,
                       const double* rdot, const double eta0[6], const double R0[9]) {
-  Work3 w = {d->work->R3, d->work->Fg3}; /* d's scratch */
+  Work3 w = {d->work->R3, d->work->Fg3, (const double(*)[36])m->body_Mtot3}; /* d's scratch */
   kinematics3d(m, d, &w, r, rdot, eta0, R0);
   const int cur = lh_current_active(m, d); /* docs/conventions.md, Currents */
   if (cur) lh_current3d(m, d, t, p0);
-  hydro3d(m, d, cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta);
-  gravity3d(m, d, &w);
+  const double(*eta)[6] = cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta;
+  hydro3d(m, d, eta);
+  if (lh_model_has_surface(m)) /* docs/conventions.md, Free surface */
+    lh_surface3d(m, d, p0, eta, w.Fg), w.Mt = (const double(*)[36])d->work->sf_Mt;
+  else
+    gravity3d(m, d, &w);
   if (cur) lh_current_fk3d(m, d, w.Fg);
   return recursion3d(m, d, &w);
 }

@@ -76,6 +76,7 @@ enum {
   K_ROLL_PHASE,
   K_CURRENT,
   K_START,
+  K_SURFACE_Z,
   K_COUNT
 };
 
@@ -163,6 +164,9 @@ const lhKeyRow lh_key_table[K_COUNT] = {
                       "deg", N_},
     [K_CURRENT] = {"environment", "current", "current", ON_XYZ, KT_NUMBER, R_ZERO, 0, "m/s", N_},
     [K_START] = {"environment", "start", "start_ground", ON_NONE, KT_CHOICE, R_CONST, 0, "-", N_},
+    /* default NaN: no surface (docs/conventions.md, Free surface) */
+    [K_SURFACE_Z] = {"environment", "surface_z", "surface_z", ON_NONE, KT_NUMBER, R_CONST, NAN, "m",
+                     N_},
 };
 #undef N_
 const int lh_key_count = K_COUNT;
@@ -330,6 +334,8 @@ double* lh_key_slot(lhModel* m, int row, int j) {
     return &m->gravity;
   case K_CURRENT:
     return &m->current[j];
+  case K_SURFACE_Z:
+    return &m->surface_z;
   default:
     return gait_slot(&m->gait, row);
   }

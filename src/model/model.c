@@ -126,6 +126,7 @@ int lh_model_new(int nmod, const int* kinds, lhModel** out, char* err, size_t er
   m->nmotor = motor;
   for (int k = 1; k <= j; k++) m->jnt_axis[k][2] = 1; /* yaw: the planar model */
   m->gravity = LH_GRAVITY;
+  m->surface_z = NAN; /* no free surface: all water */
   m->rho_f = 1000.0;
   m->ngauss = 6;
   m->hydro = LH_HYDRO_ALL;
@@ -653,6 +654,7 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
   if (m->force3d != 0 && m->force3d != 1)
     return fault(f, no, "force3d", "%d must be 0 or 1", m->force3d);
   if ((st = lh_current_rules(m, f))) return st;
+  if ((st = lh_surface_rules(m, f))) return st;
   if ((st = value_rule(f, no, B_RHO, m->rho_f, V_POS))) return st;
   if ((st = value_rule(f, no, B_CM, m->cm, V_NONNEG))) return st;
   if ((st = value_rule(f, no, B_CF, m->cf, V_NONNEG))) return st;

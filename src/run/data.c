@@ -26,7 +26,7 @@
   X(w->fw, B) X(w->acc_imp, B) X(w->acc_tau, B) X(w->seg, BV) \
   X(w->R3, B) X(w->Fg3, B) X(w->s3_k[0], Q) X(w->s3_k[1], Q) \
   X(w->s3_k[2], Q) X(w->s3_k[3], Q) X(w->s3_qs, Q) X(w->s3_qn, Q) \
-  X(w->cur_eta, B) X(w->cur_a, B) \
+  X(w->cur_eta, B) X(w->cur_a, B) X(w->sf_Mt, B) X(w->sf_phi, B) X(w->sf_G, B) \
   X(w->cpg_buf, M6) X(w->fwd_imp, B) X(w->rk_k[0], Q) X(w->rk_k[1], Q) \
   X(w->rk_k[2], Q) X(w->rk_k[3], Q) X(w->rk_tmp, Q) X(w->dp_y0, Q) \
   X(w->dp_y1, Q) X(w->dp_k[0], Q) X(w->dp_k[1], Q) X(w->dp_k[2], Q) \
