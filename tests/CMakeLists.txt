@@ -318,3 +318,8 @@ add_executable(test_model_spec test_model_spec.c)
 target_include_directories(test_model_spec PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_model_spec PRIVATE lighthill_static m)
 add_test(NAME model_spec COMMAND test_model_spec ${CMAKE_SOURCE_DIR})
+
+add_executable(test_surface test_surface.c)
+target_include_directories(test_surface PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_surface PRIVATE lighthill_static m)
+add_test(NAME surface COMMAND test_surface ${CMAKE_SOURCE_DIR})

@@ -17,6 +17,7 @@
  *   - no waves, no surface suction, no air drag. */
 #include "internal.h"
 #include "dynamics/spatial.h"
+#include "io/model_keys.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -55,6 +56,10 @@ int lh_model_set_surface(lhModel* m, int has, double z, char* err, size_t errlen
     m->surface_z = z0;
     if (err && errlen) snprintf(err, errlen, "%s", f.msg);
     return LH_ERR_MODEL;
+  }
+  if (!has) { /* no longer given: not written */
+    const int b = lh_key_bit(lh_key_find("environment", "surface_z"));
+    m->given[b / 8] = (unsigned char)(m->given[b / 8] & ~(1u << (b % 8)));
   }
   return lh_model_finalize(m, err, errlen); /* validated: cannot fail */
 }
