@@ -222,12 +222,12 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
   static const char* const shared[] = {
-      "--freq",         "--amp",         "--waves",       "--turn",        "--ramp",
-      "--duration",     "--dt",          "--model",       "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature",  "--saturate",    "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--roll-amp",    "--roll-waves",  "--roll-offset",
-      "--roll-phase",   "--3d",          "--integrator",  "--rtol",        "--atol",
-      "--servo",        "--current",     "--start-ground"};
+      "--freq",         "--amp",         "--waves",        "--turn",        "--ramp",
+      "--duration",     "--dt",          "--model",        "--no-reactive", "--no-caudal",
+      "--no-resistive", "--quadrature",  "--saturate",     "--pitch-amp",   "--pitch-waves",
+      "--pitch-offset", "--pitch-phase", "--roll-amp",     "--roll-waves",  "--roll-offset",
+      "--roll-phase",   "--3d",          "--integrator",   "--rtol",        "--atol",
+      "--servo",        "--current",     "--start-ground", "--surface"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -307,6 +307,11 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
       if (!cli_double(cmd, "--current", buf[k], &s->current[k])) return -1;
     return s->has_current = 1, 1;
   }
+  if (!strcmp(a, "--surface")) { /* Z, m (docs/conventions.md, Free surface) */
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v || !cli_double(cmd, "--surface", v, &s->surface_z)) return -1;
+    return s->has_surface = 1, 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -345,6 +350,10 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
   }
   if (s->has_current && lh_model_set_current(m, s->current, err, sizeof(err))) {
     cli_error(cmd, "--current: %s", strncmp(err, "current: ", 9) ? err : err + 9);
+    return -1;
+  }
+  if (s->has_surface && lh_model_set_surface(m, 1, s->surface_z, err, sizeof(err))) {
+    cli_error(cmd, "--surface: %s", strncmp(err, "surface_z: ", 11) ? err : err + 11);
     return -1;
   }
   if (s->start_ground) {
@@ -523,7 +532,11 @@ void cli_sim_help(FILE* f) {
       "                    |u_i| <= 100): every fluid force of the body relative to the water\n"
       "                    (3-D path; docs/conventions.md, Currents); model key\n"
       "                    environment.current. The run starts drifting with the water\n"
-      "  --start-ground    with a current: start at rest over ground (environment.start)\n");
+      "  --start-ground    with a current: start at rest over ground (environment.start)\n"
+      "  --surface Z       a free surface, the plane z = Z of the earth frame, m (z up; |Z| <=\n"
+      "                    1e4): water below, air above; buoyancy, drag and added mass of the\n"
+      "                    immersed part (3-D path; docs/conventions.md, Free surface); model\n"
+      "                    key environment.surface_z\n");
 }
 
 /* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,

@@ -157,6 +157,8 @@ typedef struct cliSim {
   int has_current;   /* --current given */
   double current[3]; /* --current UX,UY[,UZ]: the water's velocity, m/s (earth frame) */
   int start_ground;  /* --start-ground: a run in a current starts at rest over ground */
+  int has_surface;   /* --surface given */
+  double surface_z;  /* --surface Z: the water's free surface z = Z, m (earth frame) */
   cliSeen seen;      /* options given (repeats are refused) */
   int grid;          /* sweep: every gait run comes from the grid and is checked by the caller, so
                       * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */

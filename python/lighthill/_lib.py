@@ -298,6 +298,9 @@ lh_run_check_opts = _proto("lh_run_check_opts", c_int, P, POINTER(lhGait), POINT
 lh_model_set_quadrature = _proto("lh_model_set_quadrature", c_int, P, c_int, c_char_p, c_size_t)
 lh_model_set_current = _proto("lh_model_set_current", c_int, P, P, c_char_p, c_size_t)
 lh_model_get_current = _proto("lh_model_get_current", None, P, P)
+lh_model_set_surface = _proto("lh_model_set_surface", c_int, P, c_int, c_double, c_char_p,
+                              c_size_t)
+lh_model_get_surface = _proto("lh_model_get_surface", c_int, P, P)
 lh_model_set_start_ground = _proto("lh_model_set_start_ground", c_int, P, c_int, c_char_p,
                                    c_size_t)
 lh_stable_dt = _proto("lh_stable_dt", c_double, P, POINTER(c_int))

@@ -354,6 +354,28 @@ class Model:
         L.lh_model_get_current(self._p, _ptr(u))
         return u
 
+    def with_surface(self, z):
+        """A new model with a free surface, the plane z = z (m, earth frame, z up; |z| <= 1e4),
+        water below and air above (docs/conventions.md, Free surface), on the 3-D path; None:
+        no surface (all water). The CLI's --surface, model key environment.surface_z.
+        ModelError names a refused value."""
+        m = self.copy()
+        err = _errbuf()
+        if z is None:
+            st = L.lh_model_set_surface(m._p, 0, 0.0, err, len(err))
+        else:
+            st = L.lh_model_set_surface(m._p, 1, _finite("surface_z", z, ModelError), err,
+                                        len(err))
+        if st:
+            _raise(st, _text(err), arg_error=ModelError)
+        return m._done()
+
+    @property
+    def surface(self):
+        """The free surface's height z, m (earth frame), or None: all water."""
+        z = ctypes.c_double()
+        return z.value if L.lh_model_get_surface(self._p, ctypes.byref(z)) else None
+
     def with_values(self, values):
         """A new model with numeric values of its model file set by key (lh_model_set_values):
         {"segment.length[7]": 0.25, "fluid.cd": 2.0, "motor.kp": 40}; group.key sets the value or
