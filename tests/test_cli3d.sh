@@ -439,4 +439,16 @@ assert abs(c["speed_mps"] - s["speed_mps"]) > 1e-3, (c["speed_mps"], s["speed_mp
 assert abs(c["z"] - 0.03 * 3) < 1e-12, c["z"]  # drifts up with the water's u_z
 assert abs(g["speed_water_mps"] - s["speed_mps"]) > 1e-6 and g["z"] != c["z"], g
 PY
+# the free surface (docs/conventions.md, Free surface): --surface Z m = environment.surface_z
+expect 2 "\-\-surface: 20000 m is not a finite height within +-10000 m" "$LH" swim --surface 2e4 --duration 1
+expect 2 "\-\-surface" "$LH" swim --surface abc --duration 1
+"$LH" model show | sed 's/^}$/, "environment": {"surface_z": 1e5}}/' >"$T/sf_bad.json"
+expect 2 "sf_bad.json:[0-9]*: environment.surface_z: 100000 m is not a finite height" "$LH" swim --model "$T/sf_bad.json" --duration 1
+"$LH" model show | sed 's/^}$/, "environment": {"surface_z": 0.01}}/' >"$T/sf.json"
+expect 0 "" "$LH" swim --model "$T/sf.json" --duration 2 --json
+cp "$T/out" "$T/sf_file.json"
+expect 0 "" "$LH" swim --surface 0.01 --duration 2 --json
+check "--surface = environment.surface_z" cmp -s "$T/out" "$T/sf_file.json"
+expect 0 "" "$LH" swim --3d --duration 2 --json
+if cmp -s "$T/out" "$T/sf_file.json"; then bad "a surface changes the run"; else ok; fi
 finish test_cli3d
