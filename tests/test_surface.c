@@ -173,6 +173,32 @@ static void test_sink(void) {
   for (int i = 0; i < 1000; i++) lh_step(m, d, 1e-3);
   printf("sinking under a surface: z(1 s) = %.12g m, closed form %.12g m\n", head_z(), -0.5 * a);
   CHECK_NEAR(head_z(), -0.5 * a, 0, 1e-9, "submerged: sinks as without a surface");
+  /* released astride the surface (centre 1 cm below it): once its top is under, it accelerates
+   * at a again */
+  CHECK_TRUE(lh_model_set_surface(m, 1, 0.01, err, sizeof(err)) == LH_OK, "%s", err);
+  lh_data_reset(m, d, NULL);
+  d->ctrl_mode = LH_CTRL_TORQUE;
+  double t1 = -1, v1 = 0, t2 = -1, v2 = 0, a0 = 0;
+  for (int i = 1; i <= 3000 && t2 < 0; i++) {
+    lh_step(m, d, 1e-3);
+    double R[9];
+    lh_quat_to_rot(d->q + 3, R);
+    const double* V = d->q + LH_Q3_TWIST;
+    const double vz = R[6] * V[0] + R[7] * V[1] + R[8] * V[2];
+    if (i == 50) a0 = vz / 0.05;
+    if (t1 < 0 && head_z() < 0.01 - 0.02 - 0.005)
+      t1 = d->time, v1 = vz;
+    else if (t1 >= 0 && d->time >= t1 + 0.3)
+      t2 = d->time, v2 = vz;
+  }
+  const double a12 = (v2 - v1) / (t2 - t1);
+  printf("sinking from the surface: mean acceleration %.4g m/s^2 in the first 0.05 s, %.12g m/s^2 "
+         "submerged (closed form %.12g)\n",
+         a0, a12, -a);
+  CHECK_TRUE(t2 > 0, "it goes under");
+  /* (there 80 % immersed: less buoyancy, less added mass) */
+  CHECK_TRUE(-a0 > 1.2 * a, "astride the surface it sinks faster (%.3g m/s^2)", a0);
+  CHECK_NEAR(a12, -a, 0, 1e-9, "under the surface: the sinking without one");
 }
 
 /* a passive chain (free joints) released tilted and rolling across the surface: E = kinetic

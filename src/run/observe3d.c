@@ -92,7 +92,7 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   memset(o, 0, sizeof(*o));
   /* in a current the fluid's terms are those of the motion relative to the water (docs/
    * conventions.md, Currents): eta_r,j of the last evaluation */
-  const int cur = lh_current_active(m, d);
+  const int cur = lh_current_active(m, d), sf = lh_model_has_surface(m);
   for (int j = 0; j <= n; j++) {
     const double* R = d->rot3[j];
     double ypr[3];
@@ -110,6 +110,11 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
         o->kinetic += 0.5 * dot6(er, pr);
       }
       o->kinetic += 0.5 * dot6(eta, p);
+      if (sf && m->body_segment[j]) { /* the immersed added mass phi_j M_a (Free surface) */
+        double pa[6];
+        lhu_mat6_vec(pa, m->body_Mreact3[j], er);
+        o->kinetic -= (1 - d->work->sf_phi[j]) * 0.5 * dot6(er, pa);
+      }
       body_impulse(m, d, j, Pj);
       o->impulse[0] += Pj[0], o->impulse[1] += Pj[1], o->impulse[2] += Pj[5];
     }
@@ -134,6 +139,8 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
       }
       lhu_kirchhoff(b, m->body_Mreact3[j], er);
       for (int k = 0; k < 3; k++) f[k] = -(Fr[k] + b[k]);
+      if (sf) /* of the immersed added mass (docs/conventions.md, Free surface) */
+        for (int k = 0; k < 3; k++) f[k] *= d->work->sf_phi[j];
       rot_vec(e, R, f);
       o->thrust[LH_THRUST_REACTIVE][0] += e[0], o->thrust[LH_THRUST_REACTIVE][1] += e[1];
       o->thrust_z[LH_THRUST_REACTIVE] += e[2];
