@@ -129,12 +129,13 @@ static void test_float(void) {
   lh_data_reset(m, d, NULL);
   d->ctrl_mode = LH_CTRL_TORQUE;
   const double dt = 1e-3;
-  double zmin = 1, amp[3] = {0, 0, 0}, zmean = 0;
+  double zmin = 1, amp[3] = {0, 0, 0}, zmean = 0, zfall = 0;
   int nmean = 0;
   for (int i = 1; i <= 30000; i++) {
     CHECK_TRUE(lh_step(m, d, dt) == LH_OK, "step: %s", d->msg);
     const double z = head_z(), t = i * dt;
     zmin = fmin(zmin, z);
+    if (i == 50) zfall = z; /* 0.05 s: still in the air (the bottom reaches the water at 0.078 s) */
     const int w = t <= 2 ? 0 : t > 10 && t <= 12 ? 1 : t > 28 ? 2 : -1;
     if (w >= 0) amp[w] = fmax(amp[w], fabs(z - zeq));
     if (t > 28) zmean += z, nmean++;
@@ -144,6 +145,9 @@ static void test_float(void) {
          "mean height %.7g m, Archimedes %.7g m\n",
          zmin, zs, amp[0], amp[1], amp[2], zmean, zeq);
   CHECK_TRUE(zmin < zs, "it falls into the water (lowest %.4g m)", zmin);
+  printf("in the air: z(0.05 s) = %.15g m, free fall %.15g m\n", zfall,
+         -0.5 * m->gravity * 0.05 * 0.05);
+  CHECK_NEAR(zfall, -0.5 * m->gravity * 0.05 * 0.05, 1e-14, 1e-12, "above water only gravity");
   CHECK_TRUE(amp[1] < 0.5 * amp[0] && amp[2] < 0.5 * amp[1], "heave decays: %.3g %.3g %.3g", amp[0],
              amp[1], amp[2]);
   CHECK_NEAR(zmean, zeq, 1e-3 * 2 * ab, 0, "floats at Archimedes' draft (1e-3 of the height)");
