@@ -376,6 +376,9 @@ int cmd_swim(int argc, char** argv) {
             "  speed through water %.4f m/s  (the same displacement less the water's, u T, / T)\n",
             ps->speed_water);
     }
+    double zs;
+    if (lh_model_get_surface(m, &zs))
+      printf("  free surface        z = %g m, earth frame (water below, air above)\n", zs);
     printf("  final head pose     x = %.4f m, y = %.4f m, yaw = %.4f rad\n", res.x, res.y, res.yaw);
     if (lh_model_is_3d(m)) {
       double pos[3], ypr[3];
