@@ -227,6 +227,9 @@ static double energy_run(int hydro, double dt, double* worst_up, double* E0, dou
   CHECK_TRUE(lh_forward(m, d, 0, d->q, qd) == LH_OK, "forward");
   double E = lh_surface_energy(m, d);
   *E0 = E, *worst_up = 0, *K0 = E - Erest;
+  lhObs o; /* the observation's kinetic energy is the immersed one */
+  CHECK_TRUE(lh_observe(m, d, &o) == LH_OK, "observe");
+  CHECK_NEAR(o.kinetic, *K0, 1e-12, 1e-9, "lh_observe's kinetic energy with a surface");
   for (int i = 0; i < (int)(2 / dt + 0.5); i++) {
     CHECK_TRUE(lh_step(m, d, dt) == LH_OK, "step: %s", d->msg);
     lh_forward(m, d, d->time, d->q, qd);
