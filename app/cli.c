@@ -256,6 +256,7 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
                                        "--servo",
                                        "--current",
                                        "--start-ground",
+                                       "--surface",
                                        "--cpg-pitch-amp",
                                        "--cpg-pitch-lag",
                                        "--cpg-pitch-offset",
@@ -347,6 +348,11 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
       if (!cli_double(cmd, "--current", buf[k], &s->current[k])) return -1;
     return s->has_current = 1, 1;
   }
+  if (!strcmp(a, "--surface")) { /* Z, m (docs/conventions.md, Free surface) */
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v || !cli_double(cmd, "--surface", v, &s->surface_z)) return -1;
+    return s->has_surface = 1, 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -385,6 +391,10 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
   }
   if (s->has_current && lh_model_set_current(m, s->current, err, sizeof(err))) {
     cli_error(cmd, "--current: %s", strncmp(err, "current: ", 9) ? err : err + 9);
+    return -1;
+  }
+  if (s->has_surface && lh_model_set_surface(m, 1, s->surface_z, err, sizeof(err))) {
+    cli_error(cmd, "--surface: %s", strncmp(err, "surface_z: ", 11) ? err : err + 11);
     return -1;
   }
   if (s->start_ground) {
@@ -568,30 +578,36 @@ void cli_sim_help(FILE* f) {
       "                    Ideal servo)\n"
       "  --saturate        cut the PD torque to the model's torque_limit (N m; AmphiBot III\n"
       "                    0.57) and, if it has one, its speed_limit (rad/s) torque-speed line\n"
-      "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n"
-      "  3-D models (joints about y or x, docs/3d.md); the pitch wave of the pitch motors,\n"
-      "  r_d = A_p cos(2 pi (nu t - i k_p / M_p) + phi_p) + offset_p (default: the model's):\n"
-      "  --pitch-amp DEG   pitch wave amplitude A_p, degrees (|A_p| + |offset| < 180)\n"
-      "  --pitch-waves K   number of pitch waves along the pitch motors k_p\n"
-      "  --pitch-offset DEG  constant pitch set point, degrees (bends the body: with pitch axes\n"
-      "                    +y, as models/eel3d.json, > 0 dives and < 0 climbs)\n"
-      "  --pitch-phase DEG   phase phi_p of the pitch wave, degrees (|phi_p| <= 360)\n"
-      "  --roll-amp DEG, --roll-waves K, --roll-offset DEG, --roll-phase DEG\n"
-      "                    the same for the roll motors (joints about x): the roll wave\n"
-      "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
-      "  --cpg-pitch-amp DEG, --cpg-pitch-lag DEG, --cpg-pitch-offset DEG (with --cpg)\n"
-      "                    the CPG (23) for the pitch motors, a chain of its own: amplitude\n"
-      "                    A_p, phase lag between neighbouring pitch motors, offset (degrees;\n"
-      "                    output A_p cos phi + offset_p; |A_p| + |offset| < 180, |lag| <= 360)\n"
-      "  --cpg-roll-amp DEG, --cpg-roll-lag DEG, --cpg-roll-offset DEG  the same for the roll\n"
-      "                    motors; any of these gives each axis its own chain (the yaw motors'\n"
-      "                    with --amp, --turn and the lag 2 pi k / M_y; docs/3d.md)\n"
-      "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n"
-      "  --current UX,UY[,UZ]  a uniform current, m/s, earth frame (z up; UZ default 0; each\n"
-      "                    |u_i| <= 100): every fluid force of the body relative to the water\n"
-      "                    (3-D path; docs/conventions.md, Currents); model key\n"
-      "                    environment.current. The run starts drifting with the water\n"
-      "  --start-ground    with a current: start at rest over ground (environment.start)\n");
+      "                    (docs/conventions.md, Servo saturation); model key motor.saturate\n");
+  fputs(/* (two strings: C99's limit on a literal's length) */
+        "  3-D models (joints about y or x, docs/3d.md); the pitch wave of the pitch motors,\n"
+        "  r_d = A_p cos(2 pi (nu t - i k_p / M_p) + phi_p) + offset_p (default: the model's):\n"
+        "  --pitch-amp DEG   pitch wave amplitude A_p, degrees (|A_p| + |offset| < 180)\n"
+        "  --pitch-waves K   number of pitch waves along the pitch motors k_p\n"
+        "  --pitch-offset DEG  constant pitch set point, degrees (bends the body: with pitch axes\n"
+        "                    +y, as models/eel3d.json, > 0 dives and < 0 climbs)\n"
+        "  --pitch-phase DEG   phase phi_p of the pitch wave, degrees (|phi_p| <= 360)\n"
+        "  --roll-amp DEG, --roll-waves K, --roll-offset DEG, --roll-phase DEG\n"
+        "                    the same for the roll motors (joints about x): the roll wave\n"
+        "                    r_d = A_r cos(2 pi (nu t - i k_r / M_r) + phi_r) + offset_r\n"
+        "  --cpg-pitch-amp DEG, --cpg-pitch-lag DEG, --cpg-pitch-offset DEG (with --cpg)\n"
+        "                    the CPG (23) for the pitch motors, a chain of its own: amplitude\n"
+        "                    A_p, phase lag between neighbouring pitch motors, offset (degrees;\n"
+        "                    output A_p cos phi + offset_p; |A_p| + |offset| < 180, |lag| <= 360)\n"
+        "  --cpg-roll-amp DEG, --cpg-roll-lag DEG, --cpg-roll-offset DEG  the same for the roll\n"
+        "                    motors; any of these gives each axis its own chain (the yaw motors'\n"
+        "                    with --amp, --turn and the lag 2 pi k / M_y; docs/3d.md)\n"
+        "  --3d              run a planar model through the 3-D path (same results to ~1e-10)\n"
+        "  --current UX,UY[,UZ]  a uniform current, m/s, earth frame (z up; UZ default 0; each\n"
+        "                    |u_i| <= 100): every fluid force of the body relative to the water\n"
+        "                    (3-D path; docs/conventions.md, Currents); model key\n"
+        "                    environment.current. The run starts drifting with the water\n"
+        "  --start-ground    with a current: start at rest over ground (environment.start)\n"
+        "  --surface Z       a free surface, the plane z = Z of the earth frame, m (z up; |Z| <=\n"
+        "                    1e4): water below, air above; buoyancy, drag and added mass of the\n"
+        "                    immersed part (3-D path; docs/conventions.md, Free surface); model\n"
+        "                    key environment.surface_z\n",
+        f);
 }
 
 /* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,

@@ -142,6 +142,8 @@ static int solve6(double x[6], const double Ain[36], const double bin[6]) {
 typedef struct Work3 {
   double (*R)[9];
   double (*Fg)[6]; /* gravity and buoyancy on body j, frame j */
+  /* M_j + M_react,j (body_Mtot3; with a free surface, the immersed) */
+  const double (*Mt)[36];
 } Work3;
 
 /* Section 4.1 in 3-D: eta_j (2), zeta_j (5), the Kirchhoff biases (7, 12) and the earth poses. */
@@ -255,7 +257,7 @@ static inline __attribute__((always_inline)) int recursion3d(const lhModel* m, l
   const double(*restrict zeta)[6] = (const double(*)[6])d->zeta;
   const double(*restrict Fg)[6] = (const double(*)[6])w->Fg;
   const double(*restrict Rj)[9] = (const double(*)[9])w->R;
-  const double(*restrict Mt)[36] = (const double(*)[36])m->body_Mtot3;
+  const double(*restrict Mt)[36] = w->Mt; /* body_Mtot3, or the immersed inertias */
   const double(*restrict ax)[3] = (const double(*)[3])m->jnt_a;
   const double* restrict off = m->jnt_offset;
   /* start of the backward recursion (docs/conventions.md): beta*_j = beta_j - F_ext,j */
@@ -337,12 +339,16 @@ static inline __attribute__((always_inline)) int recursion3d(const lhModel* m, l
 static int dynamics3d(const lhModel* m, lhData* d, double t, const double p0[3], const double* r,
                       const double* rdot, const double eta0[6], const double R0[9],
                       const int* imp) {
-  Work3 w = {d->work->R3, d->work->Fg3}; /* d's scratch */
+  Work3 w = {d->work->R3, d->work->Fg3, (const double(*)[36])m->body_Mtot3}; /* d's scratch */
   kinematics3d(m, d, &w, r, rdot, eta0, R0);
   const int cur = lh_current_active(m, d); /* docs/conventions.md, Currents */
   if (cur) lh_current3d(m, d, t, p0);
-  hydro3d(m, d, cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta);
-  gravity3d(m, d, &w);
+  const double(*eta)[6] = cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta;
+  hydro3d(m, d, eta);
+  if (lh_model_has_surface(m)) /* docs/conventions.md, Free surface */
+    lh_surface3d(m, d, p0, eta, w.Fg), w.Mt = (const double(*)[36])d->work->sf_Mt;
+  else
+    gravity3d(m, d, &w);
   if (cur) lh_current_fk3d(m, d, w.Fg);
   return recursion3d(m, d, &w, imp);
 }

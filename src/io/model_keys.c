@@ -82,6 +82,7 @@ enum {
   K_CPG_ROLL_OFFSET,
   K_CURRENT,
   K_START,
+  K_SURFACE_Z,
   K_COUNT
 };
 
@@ -182,6 +183,9 @@ const lhKeyRow lh_key_table[K_COUNT] = {
                            R_GAIT, 0, "deg", N_},
     [K_CURRENT] = {"environment", "current", "current", ON_XYZ, KT_NUMBER, R_ZERO, 0, "m/s", N_},
     [K_START] = {"environment", "start", "start_ground", ON_NONE, KT_CHOICE, R_CONST, 0, "-", N_},
+    /* default NaN: no surface (docs/conventions.md, Free surface) */
+    [K_SURFACE_Z] = {"environment", "surface_z", "surface_z", ON_NONE, KT_NUMBER, R_CONST, NAN, "m",
+                     N_},
 };
 #undef N_
 const int lh_key_count = K_COUNT;
@@ -361,6 +365,8 @@ double* lh_key_slot(lhModel* m, int row, int j) {
     return &m->gravity;
   case K_CURRENT:
     return &m->current[j];
+  case K_SURFACE_Z:
+    return &m->surface_z;
   default:
     return gait_slot(&m->gait, row);
   }

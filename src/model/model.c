@@ -134,6 +134,7 @@ int lh_model_new(int nmod, const int* kinds, lhModel** out, char* err, size_t er
   m->nmotor = motor;
   for (int k = 1; k <= j; k++) m->jnt_axis[k][2] = 1; /* yaw: the planar model */
   m->gravity = LH_GRAVITY;
+  m->surface_z = NAN; /* no free surface: all water */
   m->rho_f = 1000.0;
   m->ngauss = 6;
   m->hydro = LH_HYDRO_ALL;
