@@ -34,11 +34,23 @@ static void optimize_help(void) {
       "                    group.key[i] (docs/model-format.md), in its SI unit; e.g.\n"
       "                    segment.length[7]=0.1:0.3 (AmphiBot III's tail fin, m); repeatable\n"
       "                    (at most %d variables in all)\n"
-      "  When none of --freq/--amp/--waves/--turn is a range, the search is over --freq\n"
-      "  0.4:1.2 --amp 10:50 --waves 0.25:2 (those not fixed by a single number).\n\n"
+      "  --pitch-amp LO:HI, --pitch-offset LO:HI, --pitch-phase LO:HI  (degrees),\n"
+      "  --pitch-waves LO:HI (number of pitch waves), and --roll-amp, --roll-offset,\n"
+      "  --roll-phase (degrees), --roll-waves: the pitch and roll laws of a 3-D model\n"
+      "                    (docs/3d.md, Gaits; refused on a model with no motor of that axis);\n"
+      "                    a single number fixes the value, as in swim\n"
+      "  When none of these is a range, the search is over --freq 0.4:1.2 --amp 10:50\n"
+      "  --waves 0.25:2 (those not fixed by a single number).\n\n"
       "objective and constraint:\n"
       "  --objective W     speed (default): maximise the cruising speed, m/s; cot: minimise\n"
-      "                    the cost of transport of the last full period (dimensionless)\n"
+      "                    the cost of transport of the last full period (dimensionless);\n"
+      "                    3-D models only (docs/3d.md, Optimisation in 3-D), of the last\n"
+      "                    full period: depth_rate: minimise the depth rate vz, m/s (earth z\n"
+      "                    up: the fastest dive); climb_rate: maximise it (the fastest climb);\n"
+      "                    level: minimise |vz| + W |mean head roll| (m/s) subject to speed >=\n"
+      "                    --min-speed (the straightest level swim)\n"
+      "  --min-speed V     level: the least cruising speed, m/s (required, > 0)\n"
+      "  --roll-weight W   level: W, m/s per rad of mean roll (default 1, >= 0)\n"
       "  --no-constraint   drop the torque constraint (default: peak motor torque of the last\n"
       "                    full period <= the model's torque_limit, when it has one)\n\n"
       "search:\n"
@@ -58,7 +70,9 @@ static void optimize_help(void) {
          "output:\n"
          "  --out FILE.csv    one row per evaluation, in the order (start, k): evaluation,\n"
          "                    start (0 = the design, s = local run s), the sweep's columns\n"
-         "                    (docs/reproduction.md) with the model variables after turn, then\n"
+         "                    (docs/reproduction.md) with the pitch and roll variables (deg;\n"
+         "                    waves) and the model variables after turn, with a 3-D objective\n"
+         "                    vz_mps, pitch_mean_rad, roll_mean_rad (the last period's), then\n"
          "                    objective and feasible (1: a result within the constraint);\n"
          "                    -: on stdout (the summary then goes to stderr)\n"
          "  --json            print the result as JSON on stdout: {\"best\": {the CSV's columns},\n"
@@ -112,6 +126,25 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The pitch and roll variables: their column names and the factor from the library's unit. */
+static const char* const opt_law_opt[8] = {"--pitch-amp",   "--pitch-waves", "--pitch-offset",
+                                           "--pitch-phase", "--roll-amp",    "--roll-waves",
+                                           "--roll-offset", "--roll-phase"};
+static const char* const opt_law_col[8] = {"pitch_amp_deg",   "pitch_waves",   "pitch_offset_deg",
+                                           "pitch_phase_deg", "roll_amp_deg",  "roll_waves",
+                                           "roll_offset_deg", "roll_phase_deg"};
+static double opt_law_scale(int kind) { /* rad -> deg but for the waves */
+  return kind == LH_OPT_PITCH_WAVES || kind == LH_OPT_ROLL_WAVES ? 1.0 : 180.0 / M_PI;
+}
+static int opt_obj3d(int objective) {
+  return objective == LH_OBJ_DEPTH_RATE || objective == LH_OBJ_CLIMB_RATE ||
+         objective == LH_OBJ_LEVEL;
+}
+/* The objective's name (--objective) and what the summary calls it. */
+static const char* const opt_obj_names[5] = {"speed", "cot", "depth_rate", "climb_rate", "level"};
+static const char* const opt_obj_words[5] = {"speed", "cost of transport", "depth rate",
+                                             "climb rate", "level-swim measure"};
+
 /* The row of e without its evaluation number: start, gait and model columns, the sweep's
  * result columns, objective, feasible. */
 static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e) {
@@ -119,6 +152,12 @@ static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e
   const double g[4] = {e->gait.freq, e->gait.amp * 180.0 / M_PI, e->gait.waves, e->gait.turn};
   for (int a = 0; a < 4; a++) lh_format_exact(g[a], gv[a], sizeof(gv[a]));
   size_t o = (size_t)snprintf(b, n, "%d,%s,%s,%s,%s", e->start, gv[0], gv[1], gv[2], gv[3]);
+  for (int k = 0; k < p->nvar && o < n; k++)
+    if (p->var[k].kind > LH_OPT_MODEL) { /* a pitch or roll law: deg, or waves */
+      char v[40];
+      lh_format_exact(e->x[k] * opt_law_scale(p->var[k].kind), v, sizeof(v));
+      o += (size_t)snprintf(b + o, n - o, ",%s", v);
+    }
   for (int k = 0; k < p->nvar && o < n; k++)
     if (p->var[k].kind == LH_OPT_MODEL) {
       char v[40];
@@ -128,7 +167,16 @@ static void opt_row(char* b, size_t n, const lhOptProblem* p, const lhOptEval* e
   char res[1024], obj[40] = "";
   lh_sweep_result_text(&e->r, 0, e->gait.turn != 0, 0, res, sizeof(res));
   if (!isnan(e->objective)) snprintf(obj, sizeof(obj), "%.17g", e->objective);
-  if (o < n) snprintf(b + o, n - o, ",%s,%s,%d", res, obj, e->feasible);
+  if (o < n) o += (size_t)snprintf(b + o, n - o, ",%s", res);
+  if (opt_obj3d(p->objective) && o < n) { /* the last period's 3-D means (docs/3d.md) */
+    const double m3[3] = {e->r.last.vz, e->r.last.pitch, e->r.last.roll};
+    for (int a = 0; a < 3 && o < n; a++) {
+      char v[40] = "";
+      if (isfinite(m3[a])) snprintf(v, sizeof(v), "%.17g", m3[a]);
+      o += (size_t)snprintf(b + o, n - o, ",%s", v);
+    }
+  }
+  if (o < n) snprintf(b + o, n - o, ",%s,%d", obj, e->feasible);
 }
 
 static int opt_on_eval(void* user, const lhOptEval* e, const lhData* d) {
@@ -154,7 +202,7 @@ static int opt_on_eval(void* user, const lhOptEval* e, const lhData* d) {
   c->nobjective += isfinite(e->objective);
   c->ndrift += (e->r.warnings & LH_WARN_DRIFT) != 0;
   if (e->feasible) {
-    const int speed = c->objective == LH_OBJ_SPEED;
+    const int speed = c->objective == LH_OBJ_SPEED || c->objective == LH_OBJ_CLIMB_RATE;
     if (!c->have_best || (speed ? e->objective > c->best : e->objective < c->best))
       c->best = e->objective;
     c->have_best = 1;
@@ -163,8 +211,8 @@ static int opt_on_eval(void* user, const lhOptEval* e, const lhData* d) {
   if (c->progress && (t - c->last > 0.2 || c->n == c->budget)) {
     if (c->have_best)
       fprintf(stderr, "\r  %ld/%ld evaluations, %.1f s, best %s %.6g%s   ", c->n, c->budget,
-              t - c->t0, c->objective == LH_OBJ_SPEED ? "speed" : "cost of transport", c->best,
-              c->objective == LH_OBJ_SPEED ? " m/s" : "");
+              t - c->t0, opt_obj_words[c->objective], c->best,
+              c->objective == LH_OBJ_COT ? "" : " m/s");
     else
       fprintf(stderr, "\r  %ld/%ld evaluations, %.1f s, nothing feasible yet   ", c->n, c->budget,
               t - c->t0);
@@ -194,8 +242,14 @@ static long* opt_order(const optCtx* c) {
 static void opt_header(char* b, size_t n, const lhOptProblem* p) {
   size_t o = (size_t)snprintf(b, n, "evaluation,start,freq_hz,amp_deg,waves,turn");
   for (int k = 0; k < p->nvar && o < n; k++)
+    if (p->var[k].kind > LH_OPT_MODEL)
+      o += (size_t)snprintf(b + o, n - o, ",%s", opt_law_col[p->var[k].kind - LH_OPT_PITCH_AMP]);
+  for (int k = 0; k < p->nvar && o < n; k++)
     if (p->var[k].kind == LH_OPT_MODEL) o += (size_t)snprintf(b + o, n - o, ",%s", p->var[k].key);
-  if (o < n) snprintf(b + o, n - o, ",%s,objective,feasible", lh_sweep_result_header());
+  if (o < n) o += (size_t)snprintf(b + o, n - o, ",%s", lh_sweep_result_header());
+  if (opt_obj3d(p->objective) && o < n)
+    o += (size_t)snprintf(b + o, n - o, ",vz_mps,pitch_mean_rad,roll_mean_rad");
+  if (o < n) snprintf(b + o, n - o, ",objective,feasible");
 }
 
 /* A library message without its "optimize: " (the CLI's "lighthill optimize: " names it). */
@@ -243,6 +297,9 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
   static const char* gopt[4] = {"--freq", "--amp", "--waves", "--turn"};
   double glo[4], ghi[4];
   int granged[4] = {0, 0, 0, 0}, gfixed[4] = {0, 0, 0, 0};
+  double llo[8], lhi[8]; /* the pitch and roll law ranges, in the CLI's units */
+  int lranged[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double min_speed = NAN, roll_weight = NAN;
   const char* out = NULL;
   int json = 0, quiet = 0, no_constraint = 0, objective = LH_OBJ_SPEED;
   long evals = 200, design = 0, starts = 0, seed = 1, threads = 0;
@@ -267,6 +324,16 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
         double* f[4] = {&s.freq, &s.amp_deg, &s.waves, &s.turn};
         *f[gi] = glo[gi];
       }
+      continue;
+    }
+    int li = -1; /* a pitch or roll law with a range (a single number: swim's option) */
+    for (int k = 0; k < 8; k++)
+      if (!strcmp(a, opt_law_opt[k]) && i + 1 < argc && strchr(argv[i + 1], ':')) li = k;
+    if (li >= 0) {
+      if (cli_once(cmd, &s.seen, a)) return CLI_EXIT_USAGE;
+      const char* v = cli_value(cmd, argc, argv, &i);
+      if (!v || range_or_value(cmd, a, v, &llo[li], &lhi[li]) != 1) return CLI_EXIT_USAGE;
+      lranged[li] = 1;
       continue;
     }
     if (!strcmp(a, "--param")) { /* repeatable */
@@ -310,8 +377,13 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     } else if (!strcmp(a, "--no-constraint")) {
       no_constraint = 1;
     } else if (!strcmp(a, "--objective")) {
-      static const char* const names[] = {"speed", "cot"}; /* LH_OBJ_SPEED, LH_OBJ_COT */
-      if ((objective = cli_choice(cmd, argc, argv, &i, "an objective", names, 2)) < 0)
+      /* lhObjective's order */
+      if ((objective = cli_choice(cmd, argc, argv, &i, "an objective", opt_obj_names, 5)) < 0)
+        return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--min-speed")) {
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "m/s", &min_speed)) return CLI_EXIT_USAGE;
+    } else if (!strcmp(a, "--roll-weight")) {
+      if (!cli_value_min(cmd, argc, argv, &i, 0, "m/s per rad", &roll_weight))
         return CLI_EXIT_USAGE;
     } else if (!strcmp(a, "--out")) {
       if (!(out = cli_value(cmd, argc, argv, &i))) return CLI_EXIT_USAGE;
@@ -355,6 +427,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
   /* the variables: the ranges given, or the default search over those not fixed */
   const double dlo[4] = {0.4, 10, 0.25, 0}, dhi[4] = {1.2, 50, 2, 0};
   int any_range = granged[0] || granged[1] || granged[2] || granged[3];
+  for (int k = 0; k < 8; k++) any_range |= lranged[k];
   for (int k = 0; k < 4; k++) {
     const int use = any_range ? granged[k] : (k < 3 && !gfixed[k]);
     if (!use) continue;
@@ -367,6 +440,14 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
       v->lo *= M_PI / 180.0;
       v->hi *= M_PI / 180.0;
     }
+  }
+  for (int k = 0; k < 8; k++) {
+    if (!lranged[k] || p.nvar >= LH_OPT_MAXVAR) continue;
+    lhOptVar* v = &p.var[p.nvar++];
+    memset(v, 0, sizeof(*v));
+    v->kind = LH_OPT_PITCH_AMP + k;
+    v->lo = llo[k] / opt_law_scale(v->kind); /* degrees -> rad */
+    v->hi = lhi[k] / opt_law_scale(v->kind);
   }
   if (p.nvar + npv > LH_OPT_MAXVAR) {
     cli_error(cmd, "at most %d variables (%d given)", LH_OPT_MAXVAR, p.nvar + npv);
@@ -397,7 +478,34 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     rc = CLI_EXIT_USAGE;
     goto done;
   }
+  if (opt_obj3d(objective) && !lh_model_is_3d(m)) {
+    cli_error(cmd,
+              "--objective %s: the model %s is planar (no pitch, roll or oblique joint, no "
+              "buoyancy), so its depth rate and roll are 0 at every gait; the 3-D objectives are "
+              "for 3-D models (docs/3d.md, Optimisation in 3-D)",
+              opt_obj_names[objective], m->name);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (objective == LH_OBJ_LEVEL && !(min_speed > 0)) {
+    cli_error(cmd,
+              "--objective level needs --min-speed V (m/s, > 0): a robot that does not swim "
+              "is level%s",
+              isnan(min_speed) ? "" : " (got 0)");
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
+  if (objective != LH_OBJ_LEVEL && (!isnan(min_speed) || !isnan(roll_weight))) {
+    cli_error(cmd, "%s is for --objective level (the objective is %s)",
+              !isnan(min_speed) ? "--min-speed" : "--roll-weight", opt_obj_names[objective]);
+    rc = CLI_EXIT_USAGE;
+    goto done;
+  }
   p.objective = objective;
+  if (objective == LH_OBJ_LEVEL) {
+    p.min_speed = min_speed;
+    if (!isnan(roll_weight)) p.roll_weight = roll_weight;
+  }
   p.run = cli_run_opts(&s);
   p.run.stop_distance = stop;
   p.torque_constraint = !no_constraint && m->torque_limit > 0;
@@ -465,7 +573,7 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     }
     if (cli_is_stdout(out) && (rc = cli_stdout_to_stderr(cmd))) goto done; /* the summary */
   }
-  const char* objname = objective == LH_OBJ_SPEED ? "speed" : "cot";
+  const char* objname = opt_obj_names[objective];
   if (json) {
     root = cJSON_CreateObject();
     if (best_i >= 0) {
@@ -495,6 +603,10 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
                           p.torque_constraint ? cJSON_CreateString("max_motor_torque_nm <= "
                                                                    "torque_limit_nm")
                                               : cJSON_CreateNull());
+    if (objective == LH_OBJ_LEVEL) { /* (only then: the other objectives' JSON as before) */
+      cJSON_AddItemToObject(root, "min_speed_mps", cli_jnum(p.min_speed));
+      cJSON_AddItemToObject(root, "roll_weight_mps_per_rad", cli_jnum(p.roll_weight));
+    }
     cJSON_AddItemToObject(root, "torque_limit_nm", cli_jnum(m->torque_limit));
     cJSON_AddItemToObject(root, "method",
                           cJSON_CreateString("Latin-hypercube design, then NLopt COBYLA local "
@@ -504,10 +616,15 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     static const char* const vn[] = {"freq_hz", "amp_deg", "waves", "turn"};
     for (int k = 0; k < p.nvar; k++) {
       const lhOptVar* v = &p.var[k];
-      const double f = v->kind == LH_OPT_AMP ? 180.0 / M_PI : 1.0;
+      const double f = v->kind == LH_OPT_AMP    ? 180.0 / M_PI
+                       : v->kind > LH_OPT_MODEL ? opt_law_scale(v->kind)
+                                                : 1.0;
       cJSON* o = cJSON_CreateObject();
       cJSON_AddItemToObject(o, "name",
-                            cJSON_CreateString(v->kind == LH_OPT_MODEL ? v->key : vn[v->kind]));
+                            cJSON_CreateString(v->kind == LH_OPT_MODEL ? v->key
+                                               : v->kind > LH_OPT_MODEL
+                                                   ? opt_law_col[v->kind - LH_OPT_PITCH_AMP]
+                                                   : vn[v->kind]));
       cJSON_AddItemToObject(o, "lo", cli_jnum(v->lo * f));
       cJSON_AddItemToObject(o, "hi", cli_jnum(v->hi * f));
       cJSON_AddItemToArray(vars, o);
@@ -526,10 +643,19 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
              res.found ? "best" : "least infeasible", b->gait.freq, b->gait.amp * 180 / M_PI,
              b->gait.waves, b->gait.turn);
       for (int k = 0; k < p.nvar; k++)
+        if (p.var[k].kind > LH_OPT_MODEL)
+          printf(", %s = %.6g", opt_law_col[p.var[k].kind - LH_OPT_PITCH_AMP],
+                 b->x[k] * opt_law_scale(p.var[k].kind));
+      for (int k = 0; k < p.nvar; k++)
         if (p.var[k].kind == LH_OPT_MODEL) printf(", %s = %.6g", p.var[k].key, b->x[k]);
       printf("\n  speed %.6g m/s, peak motor torque %.4g N m", b->r.res.speed,
              b->r.res.max_motor_torque);
       if (m->torque_limit > 0) printf(" (limit %g N m)", m->torque_limit);
+      if (opt_obj3d(objective))
+        printf(", depth rate %.6g m/s, mean pitch %.6g deg, mean roll %.6g deg", b->r.last.vz,
+               b->r.last.pitch * 180 / M_PI, b->r.last.roll * 180 / M_PI);
+      if (objective == LH_OBJ_LEVEL && isfinite(b->objective))
+        printf(", |vz| + %g |roll| = %.6g m/s", p.roll_weight, b->objective);
       if (objective == LH_OBJ_COT && isfinite(b->objective))
         printf(", cost of transport %.6g", b->objective);
       else if (objective == LH_OBJ_COT)
@@ -559,7 +685,9 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     else
       snprintf(rows_hint, sizeof(rows_hint), " (see the rows' status in %s)",
                cli_is_stdout(out) ? "standard output" : out);
-    const char* what = objective == LH_OBJ_SPEED ? "a speed" : "a cost of transport";
+    const char* what = objective == LH_OBJ_SPEED ? "a speed"
+                       : objective == LH_OBJ_COT ? "a cost of transport"
+                                                 : "a depth rate";
     if (c.nobjective == 0 && c.ndrift > 0)
       cli_error(cmd,
                 "no evaluated gait gave %s: %ld of the %ld runs drift (the net weight does more "
@@ -575,7 +703,12 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
                 rows_hint);
     else
       cli_error(cmd, "no evaluated gait %s within the bounds%s",
-                p.torque_constraint ? "kept the torque limit" : "gave a result", rows_hint);
+                objective == LH_OBJ_LEVEL
+                    ? (p.torque_constraint ? "reached --min-speed and kept the torque limit"
+                                           : "reached --min-speed")
+                : p.torque_constraint ? "kept the torque limit"
+                                      : "gave a result",
+                rows_hint);
     if (!rc) rc = CLI_EXIT_FAIL;
   }
 done:

@@ -315,6 +315,7 @@ typedef struct lhMetrics {
   double zk, zk_prev, zprev; /* z at the last two period boundaries and the previous sample */
   double vsumz;              /* current period: sum of V_z dt (head frame), m */
   double pitch_sum;          /* current period: sum of the head's pitch dt (3-D), rad s */
+  double roll_sum;           /* and of its roll dt, rad s */
   /* the water's displacement at the head (docs/conventions.md, Currents): water 0 (still), 1
    * (the model's constant current wu) or 2 (d's callback, at the head's mid-point, wl = l_0/2) */
   int water;

@@ -32,13 +32,28 @@ typedef enum {
   LH_OPT_AMP,      /* gait A, rad */
   LH_OPT_WAVES,    /* gait k */
   LH_OPT_TURN,     /* gait alpha */
-  LH_OPT_MODEL     /* a numeric value of the model file, named by its key (lh_model_set_values) */
+  LH_OPT_MODEL,    /* a numeric value of the model file, named by its key (lh_model_set_values) */
+  /* the pitch and roll laws of a 3-D gait (docs/3d.md, Gaits; lhGait.pitch_* and roll_*): a
+   * model with no motor of that axis refuses them (lh_gait_model_check) */
+  LH_OPT_PITCH_AMP,    /* A_p, rad */
+  LH_OPT_PITCH_WAVES,  /* k_p */
+  LH_OPT_PITCH_OFFSET, /* rad (pitch axes +y: > 0 dives) */
+  LH_OPT_PITCH_PHASE,  /* phi_p, rad */
+  LH_OPT_ROLL_AMP,     /* rad */
+  LH_OPT_ROLL_WAVES,
+  LH_OPT_ROLL_OFFSET, /* rad */
+  LH_OPT_ROLL_PHASE   /* rad */
 } lhOptVarKind;
 
 /* What is optimised. */
 typedef enum {
   LH_OBJ_SPEED = 0, /* maximise the cruising speed (lhResult.speed), m/s */
-  LH_OBJ_COT        /* minimise the cost of transport of the last period (lhPeriodStat) */
+  LH_OBJ_COT,       /* minimise the cost of transport of the last period (lhPeriodStat) */
+  /* 3-D models only (lh_model_is_3d; docs/3d.md, Optimisation in 3-D), of the last full period: */
+  LH_OBJ_DEPTH_RATE, /* minimise the depth rate lhPeriodStat.vz (earth z up): the fastest dive */
+  LH_OBJ_CLIMB_RATE, /* maximise it: the fastest climb */
+  LH_OBJ_LEVEL       /* minimise |vz| + roll_weight |roll| (the mean head roll, lhPeriodStat.roll):
+                        the straightest level swim, subject to speed >= min_speed (> 0) */
 } lhObjective;
 
 typedef struct lhOptVar {
@@ -63,6 +78,10 @@ typedef struct lhOptProblem {
                               xtol of its range; 0: 1e-4 */
   unsigned long long seed; /* the design's random draw */
   int threads;             /* worker threads, <= 0: all cores */
+  double min_speed;        /* LH_OBJ_LEVEL only: a second constraint, the cruising speed
+                              (lhResult.speed) >= min_speed, m/s (must be > 0 there) */
+  double roll_weight;      /* LH_OBJ_LEVEL only: the weight of |mean roll| against |vz|, m/s per
+                              rad (>= 0; lh_opt_problem_default: 1) */
 } lhOptProblem;
 
 /* Maximise speed over (freq, amp, waves) in the bounds of the CLI's default, with the model's
@@ -77,10 +96,12 @@ typedef struct lhOptEval {
   double x[LH_OPT_MAXVAR]; /* the variables' values (units of lhOptVar) */
   lhGait gait;             /* the gait it ran */
   lhExpResult r;           /* what the run gave */
-  double objective;        /* the speed (m/s) or the cost of transport; NaN when the run
-                              failed or gave no full period */
+  double objective;        /* the speed (m/s), the cost of transport, the depth rate vz (m/s,
+                              LH_OBJ_DEPTH_RATE and LH_OBJ_CLIMB_RATE) or |vz| + roll_weight
+                              |roll| (m/s); NaN when the run failed or gave no full period */
   double torque_margin;    /* max_motor_torque - torque_limit, N m; NaN without limit */
-  int feasible;            /* the run gave an objective and kept the constraint */
+  int feasible;            /* the run gave an objective and kept the constraint (LH_OBJ_LEVEL:
+                              and speed >= min_speed) */
 } lhOptEval;
 
 /* Called for every evaluation as it finishes (calls are serialised; in completion order: sort by

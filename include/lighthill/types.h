@@ -420,6 +420,8 @@ typedef struct lhPeriodStat {
                          (u T for the model's constant current; a callback's u at the head's
                          mid-point integrated by the trapezoid rule between the steps, the
                          boundaries interpolated as p); = speed in still water; m/s */
+  double roll; /* period mean of the head's roll (Z-Y-X, as lh_head_pose), one sample per step as
+                  pitch; rad; 0 on a planar model */
 } lhPeriodStat;
 
 #define LH_STANDARD_GRAVITY                                                                        \

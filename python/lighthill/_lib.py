@@ -63,7 +63,7 @@ class lhPeriodStat(Structure):
                 ("cost_of_transport", c_double), ("energy_per_m", c_double),
                 ("efficiency", c_double), ("saturated_fraction", c_double),
                 ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3),
-                ("speed_water", c_double)]
+                ("speed_water", c_double), ("roll", c_double)]
 
 
 class lhResult(Structure):
@@ -135,7 +135,8 @@ class lhOptProblem(Structure):
     _fields_ = [("objective", c_int), ("nvar", c_int), ("var", lhOptVar * LH_OPT_MAXVAR),
                 ("base", lhGait), ("run", lhRunOpts), ("torque_constraint", c_int),
                 ("max_evals", c_long), ("design", c_long), ("starts", c_int), ("xtol", c_double),
-                ("seed", ctypes.c_ulonglong), ("threads", c_int)]
+                ("seed", ctypes.c_ulonglong), ("threads", c_int), ("min_speed", c_double),
+                ("roll_weight", c_double)]
 
 
 class lhOptEval(Structure):

@@ -25,6 +25,7 @@
 #define OPT_FAIL_SPEED 0.0  /* what a failed run counts as for COBYLA: no speed, */
 #define OPT_FAIL_COT 1e3    /* or a cost of transport far above any swimming gait's, */
 #define OPT_FAIL_MARGIN 1.0 /* and a constraint broken by the whole limit */
+#define OPT_FAIL_RATE 10.0  /* a 3-D objective (m/s): far worse than any swimming gait's */
 
 int lh_optimize_available(void) {
 #ifdef LH_HAVE_NLOPT
@@ -50,12 +51,32 @@ lhOptProblem lh_opt_problem_default(void) {
   p.torque_constraint = 1;
   p.max_evals = 200;
   p.seed = 1;
+  p.roll_weight = 1.0;
   return p;
 }
 
 static const char* var_name(const lhOptVar* v) {
-  static const char* const names[] = {"freq", "amp", "waves", "turn"};
-  return v->kind >= 0 && v->kind < LH_OPT_MODEL ? names[v->kind] : v->key;
+  static const char* const names[] = {
+      "freq",       "amp",         "waves",        "turn",        "",
+      "pitch_amp",  "pitch_waves", "pitch_offset", "pitch_phase", "roll_amp",
+      "roll_waves", "roll_offset", "roll_phase"};
+  return v->kind >= 0 && v->kind <= LH_OPT_ROLL_PHASE && v->kind != LH_OPT_MODEL ? names[v->kind]
+                                                                                 : v->key;
+}
+
+/* The objectives of a 3-D model (docs/3d.md, Optimisation in 3-D). */
+static int obj_3d(int objective) {
+  return objective == LH_OBJ_DEPTH_RATE || objective == LH_OBJ_CLIMB_RATE ||
+         objective == LH_OBJ_LEVEL;
+}
+/* 1 when the objective is maximised (speed, climb rate), 0 when minimised. */
+static int obj_max(int objective) {
+  return objective == LH_OBJ_SPEED || objective == LH_OBJ_CLIMB_RATE;
+}
+static const char* obj_name(int objective) {
+  static const char* const names[] = {"speed", "cost of transport", "depth rate", "climb rate",
+                                      "level swim"};
+  return names[objective];
 }
 
 /* The budget's split: design points and local runs. */
@@ -91,6 +112,30 @@ static void opt_point(const lhOptProblem* p, const double* u, double* x, lhGait*
       break;
     case LH_OPT_TURN:
       g->turn = x[k];
+      break;
+    case LH_OPT_PITCH_AMP:
+      g->pitch_amp = x[k];
+      break;
+    case LH_OPT_PITCH_WAVES:
+      g->pitch_waves = x[k];
+      break;
+    case LH_OPT_PITCH_OFFSET:
+      g->pitch_offset = x[k];
+      break;
+    case LH_OPT_PITCH_PHASE:
+      g->pitch_phase = x[k];
+      break;
+    case LH_OPT_ROLL_AMP:
+      g->roll_amp = x[k];
+      break;
+    case LH_OPT_ROLL_WAVES:
+      g->roll_waves = x[k];
+      break;
+    case LH_OPT_ROLL_OFFSET:
+      g->roll_offset = x[k];
+      break;
+    case LH_OPT_ROLL_PHASE:
+      g->roll_phase = x[k];
       break;
     default:
       break;
@@ -136,8 +181,20 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
     return LH_ERR_ARG;                                                                             \
   } while (0)
   if (!m || !m->finalized || !p) OPT_ERR("optimize: need a finalized model and a problem");
-  if (p->objective != LH_OBJ_SPEED && p->objective != LH_OBJ_COT)
-    OPT_ERR("optimize: objective %d is not speed or cot", p->objective);
+  if (p->objective < LH_OBJ_SPEED || p->objective > LH_OBJ_LEVEL)
+    OPT_ERR("optimize: objective %d is not speed, cot, depth_rate, climb_rate or level",
+            p->objective);
+  if (obj_3d(p->objective) && !m->dim3)
+    OPT_ERR("optimize: the objective %s is of a 3-D model, and the model %s runs in the plane "
+            "(no pitch, roll or oblique joint, no buoyancy; force the 3-D path to measure its "
+            "zero depth rate; docs/3d.md)",
+            obj_name(p->objective), m->name);
+  if (p->objective == LH_OBJ_LEVEL && !(isfinite(p->min_speed) && p->min_speed > 0))
+    OPT_ERR("optimize: the level objective needs a minimum speed min_speed > 0 m/s (got %g): "
+            "a robot that does not swim is level",
+            p->min_speed);
+  if (p->objective == LH_OBJ_LEVEL && !(isfinite(p->roll_weight) && p->roll_weight >= 0))
+    OPT_ERR("optimize: roll_weight %g (need a finite weight >= 0, m/s per rad)", p->roll_weight);
   if (p->nvar < 1 || p->nvar > LH_OPT_MAXVAR)
     OPT_ERR("optimize: %d variables (need 1..%d)", p->nvar, LH_OPT_MAXVAR);
   if (p->max_evals < 2 || p->max_evals > LH_OPT_MAXEVAL)
@@ -151,8 +208,18 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
     OPT_ERR("optimize: the torque constraint needs the model's motor.torque_limit > 0");
   for (int k = 0; k < p->nvar; k++) {
     const lhOptVar* v = &p->var[k];
-    if (v->kind < LH_OPT_FREQ || v->kind > LH_OPT_MODEL)
+    if (v->kind < LH_OPT_FREQ || v->kind > LH_OPT_ROLL_PHASE)
       OPT_ERR("optimize: variable %d has kind %d", k, v->kind);
+    if (v->kind > LH_OPT_MODEL) { /* a pitch or roll law: the model needs motors of that axis */
+      const int want = v->kind <= LH_OPT_PITCH_PHASE ? LH_LAW_PITCH : LH_LAW_ROLL;
+      int n = 0;
+      for (int i = 1; i <= m->nmotor; i++) n += lh_model_motor_law(m, i) == want;
+      if (!n)
+        OPT_ERR("optimize: variable %s: the model %s has no %s motor (a joint whose axis is "
+                "largest along %s; docs/3d.md, Gaits), so the law would move nothing",
+                var_name(v), m->name, want == LH_LAW_PITCH ? "pitch" : "roll",
+                want == LH_LAW_PITCH ? "y" : "x");
+    }
     if (v->kind == LH_OPT_MODEL && !memchr(v->key, 0, sizeof(v->key)))
       OPT_ERR("optimize: variable %d: the key is not terminated", k);
     if (v->kind == LH_OPT_MODEL &&
@@ -173,12 +240,14 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
   /* a gait with no wave at any point (A = 0 and not a variable, no pitch or roll wave) does not
    * swim: its speed is 0 everywhere and its cost of transport undefined */
   int amp_var = 0;
-  for (int k = 0; k < p->nvar; k++) amp_var |= p->var[k].kind == LH_OPT_AMP;
+  for (int k = 0; k < p->nvar; k++)
+    amp_var |= p->var[k].kind == LH_OPT_AMP || p->var[k].kind == LH_OPT_PITCH_AMP ||
+               p->var[k].kind == LH_OPT_ROLL_AMP;
   if (!amp_var && p->base.amp == 0 && p->base.pitch_amp == 0 && p->base.roll_amp == 0)
     OPT_ERR("optimize: the wave amplitude is 0 at every point (amp fixed at 0, no pitch or roll "
             "wave): the motors make no wave, so no gait swims and the objective (%s) is %s; "
             "search the amplitude over a range or fix it at a non-zero value",
-            p->objective == LH_OBJ_SPEED ? "speed" : "cost of transport",
+            obj_name(p->objective),
             p->objective == LH_OBJ_SPEED ? "0 everywhere" : "undefined everywhere");
   /* every corner of the box: the gait passes the library's checks, the model values load */
   lhModel* mm = has_model_vars(p) ? lh_model_copy(m) : NULL;
@@ -238,7 +307,7 @@ typedef struct {
   /* the last point run, for COBYLA's constraint call at the same point */
   double u_last[LH_OPT_MAXVAR];
   int have_last;
-  double f_last, c_last;
+  double f_last, c_last, s_last; /* objective, torque and speed constraints */
 #ifdef LH_HAVE_NLOPT
   nlopt_opt opt; /* the local run in progress */
 #endif
@@ -248,8 +317,7 @@ int lh_opt_better(const lhOptProblem* p, const lhOptEval* a, const lhOptEval* b)
   if (a->feasible != b->feasible) return a->feasible;
   if (a->feasible) {
     if (a->objective != b->objective)
-      return p->objective == LH_OBJ_SPEED ? a->objective > b->objective
-                                          : a->objective < b->objective;
+      return obj_max(p->objective) ? a->objective > b->objective : a->objective < b->objective;
   } else {
     const double ma = isnan(a->torque_margin) ? INFINITY : a->torque_margin;
     const double mb = isnan(b->torque_margin) ? INFINITY : b->torque_margin;
@@ -284,12 +352,26 @@ static void evaluate(optWorker* w, const double* u, lhOptEval* e) {
   const int ok = e->r.res.status == LH_OK && e->r.res.periods >= 1 && isfinite(e->r.res.speed) &&
                  !(e->r.warnings & LH_WARN_DRIFT);
   e->objective = NAN;
-  if (ok)
-    e->objective = p->objective == LH_OBJ_SPEED ? e->r.res.speed : e->r.last.cost_of_transport;
+  if (ok) switch (p->objective) {
+    case LH_OBJ_SPEED:
+      e->objective = e->r.res.speed;
+      break;
+    case LH_OBJ_COT:
+      e->objective = e->r.last.cost_of_transport;
+      break;
+    case LH_OBJ_DEPTH_RATE: /* docs/3d.md, Optimisation in 3-D: the last period's vz */
+    case LH_OBJ_CLIMB_RATE:
+      e->objective = e->r.last.vz;
+      break;
+    default: /* LH_OBJ_LEVEL */
+      e->objective = fabs(e->r.last.vz) + p->roll_weight * fabs(e->r.last.roll);
+      break;
+    }
   e->torque_margin = NAN;
   if (m->torque_limit > 0 && isfinite(e->r.res.max_motor_torque))
     e->torque_margin = e->r.res.max_motor_torque - m->torque_limit;
   e->feasible = isfinite(e->objective) && (!p->torque_constraint || e->torque_margin <= 0);
+  if (p->objective == LH_OBJ_LEVEL) e->feasible = e->feasible && e->r.res.speed >= p->min_speed;
 }
 
 /* Report e (serialised) to the caller; 1 when the phase must stop. */
@@ -536,9 +618,14 @@ static void local_eval(optWorker* w, const double* u) {
   memcpy(w->u_last, u, sizeof(double) * (size_t)p->nvar);
   w->have_last = 1;
   if (isfinite(e.objective))
-    w->f_last = p->objective == LH_OBJ_SPEED ? -e.objective : e.objective;
+    w->f_last = obj_max(p->objective) ? -e.objective : e.objective;
   else
-    w->f_last = p->objective == LH_OBJ_SPEED ? -OPT_FAIL_SPEED : OPT_FAIL_COT;
+    w->f_last = p->objective == LH_OBJ_SPEED ? -OPT_FAIL_SPEED
+                : p->objective == LH_OBJ_COT ? OPT_FAIL_COT
+                                             : OPT_FAIL_RATE;
+  /* LH_OBJ_LEVEL: the speed constraint relative to the minimum, 1 - speed / min_speed <= 0 */
+  w->s_last =
+      isfinite(e.objective) ? 1 - e.r.res.speed / fmax(p->min_speed, 1e-300) : OPT_FAIL_MARGIN;
   /* the constraint, relative to the limit: peak torque / limit - 1 <= 0 */
   w->c_last = isfinite(e.torque_margin) && isfinite(e.objective)
                   ? e.torque_margin / w->S->m->torque_limit
@@ -561,6 +648,14 @@ static double local_constraint(unsigned n, const double* u, double* grad, void* 
   return w->c_last;
 }
 
+static double local_speed_constraint(unsigned n, const double* u, double* grad, void* data) {
+  (void)n;
+  (void)grad;
+  optWorker* w = (optWorker*)data;
+  local_eval(w, u);
+  return w->s_last;
+}
+
 static int local_run(optWorker* w, const double* u0, long budget, double xtol) {
   const lhOptProblem* p = w->S->p;
   const unsigned n = (unsigned)p->nvar;
@@ -579,6 +674,8 @@ static int local_run(optWorker* w, const double* u0, long budget, double xtol) {
   nlopt_set_upper_bounds(o, ub);
   nlopt_set_min_objective(o, local_objective, w);
   if (p->torque_constraint) nlopt_add_inequality_constraint(o, local_constraint, w, 0.0);
+  if (p->objective == LH_OBJ_LEVEL)
+    nlopt_add_inequality_constraint(o, local_speed_constraint, w, 0.0);
   nlopt_set_initial_step(o, dx);
   nlopt_set_xtol_abs(o, xa);
   nlopt_set_maxeval(o, (int)budget);

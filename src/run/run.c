@@ -32,6 +32,7 @@ void lh_period_stat_none(lhPeriodStat* s) {
   s->vz = s->pitch = NAN;
   s->dir3[0] = s->dir3[1] = s->dir3[2] = NAN;
   s->speed_water = NAN;
+  s->roll = NAN;
 }
 
 /* The head's pitch (Z-Y-X, as lh_head_pose: asin of minus the earth z component of s_0) from the
@@ -40,6 +41,13 @@ static double quat_pitch(const double* q) {
   const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
   const double sp = n2 > 0 ? 2 * (q[0] * q[2] - q[1] * q[3]) / n2 : 0;
   return asin(sp > 1 ? 1 : sp < -1 ? -1 : sp);
+}
+
+/* The head's roll (Z-Y-X, as lh_head_pose: atan2(2 (w x + y z), 1 - 2 (x^2 + y^2))) from q. */
+static double quat_roll(const double* q) {
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (!(n2 > 0)) return 0;
+  return atan2(2 * (q[0] * q[1] + q[2] * q[3]), n2 - 2 * (q[1] * q[1] + q[2] * q[2]));
 }
 
 int lh_motor_power_defined(const lhPeriodStat* s) {
@@ -92,6 +100,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   if (mt->zq >= 0) {
     mt->vsumz += d->q[mt->vq + 2] * dt;
     mt->pitch_sum += quat_pitch(d->q + 3) * dt;
+    mt->roll_sum += quat_roll(d->q + 3) * dt;
   }
   if (o->max_motor_torque > mt->tmax_cur) mt->tmax_cur = o->max_motor_torque;
   mt->esum[0] += o->p_motor * dt;
@@ -132,7 +141,7 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     s->dir[1] = L > 0 ? dy / L : NAN;
     double vx = mt->vsum[0] / T, vy = mt->vsum[1] / T;
     s->speed_head = sqrt(vx * vx + vy * vy);
-    s->vz = s->pitch = 0; /* a planar model stays at z = 0, level */
+    s->vz = s->pitch = s->roll = 0; /* a planar model stays at z = 0, level */
     s->dir3[0] = s->dir[0], s->dir3[1] = s->dir[1], s->dir3[2] = 0;
     if (mt->zq >= 0) { /* a 3-D model: the 3-D displacement and head velocity (docs/3d.md) */
       const double dz = mt->zk - mt->zk_prev, vz = mt->vsumz / T;
@@ -141,8 +150,9 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
       s->speed_head = sqrt(vx * vx + vy * vy + vz * vz);
       s->vz = dz / T;
       s->pitch = mt->pitch_sum / T;
+      s->roll = mt->roll_sum / T;
       for (int k = 0; k < 3; k++) s->dir3[k] = L3 > 0 ? (k == 0 ? dx : k == 1 ? dy : dz) / L3 : NAN;
-      mt->vsumz = mt->pitch_sum = 0;
+      mt->vsumz = mt->pitch_sum = mt->roll_sum = 0;
     }
     s->speed_water = s->speed;
     if (mt->water) { /* docs/conventions.md, Currents: through the water */
