@@ -174,4 +174,39 @@ b = json.load(open(sys.argv[1]))["best"]
 assert b["torque_limited"] is False and b["exceeds_torque_limit"] is False and b["feasible"] is True, b
 assert b["warnings"] == [], b
 PY
+# ---- 3-D (docs/3d.md, Optimisation in 3-D): the pitch and roll laws as variables, the 3-D objectives ----
+for o in depth_rate climb_rate level; do
+  expect 2 "\-\-objective $o: the model amphibot3 is planar" "$LH" optimize --objective $o --min-speed 0.1 --evals 4 --quiet
+done
+expect 2 "\-\-objective: 'dive' is not an objective" "$LH" optimize --model "$EEL" --objective dive
+expect 2 "\-\-min-speed" "$LH" optimize --model "$EEL" --objective level --pitch-offset -3:3 --evals 4 --quiet
+expect 2 "\-\-min-speed is for \-\-objective level" "$LH" optimize --model "$EEL" --objective depth_rate --min-speed 0.1 --pitch-offset -3:3 --evals 4 --quiet
+expect 2 "\-\-pitch-offset" "$LH" optimize --model "$EEL" --pitch-offset 3:-3 --evals 4 --quiet
+expect 2 "roll_offset: the model eel3d has no roll motor" "$LH" optimize --model "$EEL" --roll-offset -3:3 --evals 4 --quiet
+expect 2 "pitch_amp: the model amphibot3 has no pitch motor" "$LH" optimize --pitch-amp 0:5 --evals 4 --quiet
+OPT3="--model $EEL --pitch-offset -3:3 --duration 3 --dt 2e-3 --stop-distance 0 --evals 8 --design 4 --starts 1 --quiet"
+expect 0 "" "$LH" optimize $OPT3 --objective depth_rate --json --out "$T/dive.csv"
+$PY - "$T/out" "$T/dive.csv" <<'PYEOF' && ok || bad "optimize --objective depth_rate on eel3d"
+import csv, json, sys
+res = json.load(open(sys.argv[1]))
+b = res["best"]
+assert res["objective"] == "depth_rate" and res["variables"][0]["name"] == "pitch_offset_deg", res
+assert res["variables"][0]["lo"] == -3 and res["variables"][0]["hi"] == 3, res["variables"]
+assert b["pitch_offset_deg"] == 3 and b["objective"] == b["vz_mps"] < -0.05, b  # +3 deg dives
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == 8 and "roll_mean_rad" in rows[0] and "objective" in rows[0]
+for r in rows:
+    if r["objective"]:
+        assert float(r["objective"]) == float(r["vz_mps"]), r
+assert min(float(r["objective"]) for r in rows if r["feasible"] == "1") == b["objective"]
+PYEOF
+expect 0 "" "$LH" optimize $OPT3 --objective level --min-speed 0.1 --roll-weight 2 --no-constraint --json
+$PY - "$T/out" <<'PYEOF' && ok || bad "optimize --objective level on eel3d"
+import json, sys
+res = json.load(open(sys.argv[1]))
+b = res["best"]
+assert res["min_speed_mps"] == 0.1 and res["roll_weight_mps_per_rad"] == 2, res
+assert b["objective"] == abs(b["vz_mps"]) + 2 * abs(b["roll_mean_rad"]), b
+assert b["speed_mps"] >= 0.1 and abs(b["pitch_offset_deg"]) < 3, b
+PYEOF
 finish optimize_cli
