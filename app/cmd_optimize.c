@@ -446,8 +446,9 @@ static int optimize_main(int argc, char** argv, optMpi* mp) {
     lhOptVar* v = &p.var[p.nvar++];
     memset(v, 0, sizeof(*v));
     v->kind = LH_OPT_PITCH_AMP + k;
-    v->lo = llo[k] / opt_law_scale(v->kind); /* degrees -> rad */
-    v->hi = lhi[k] / opt_law_scale(v->kind);
+    const double f = opt_law_scale(v->kind) == 1.0 ? 1.0 : M_PI / 180.0; /* degrees -> rad, */
+    v->lo = llo[k] * f;                                                  /* as --amp */
+    v->hi = lhi[k] * f;
   }
   if (p.nvar + npv > LH_OPT_MAXVAR) {
     cli_error(cmd, "at most %d variables (%d given)", LH_OPT_MAXVAR, p.nvar + npv);

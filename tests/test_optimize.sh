@@ -191,8 +191,8 @@ import csv, json, sys
 res = json.load(open(sys.argv[1]))
 b = res["best"]
 assert res["objective"] == "depth_rate" and res["variables"][0]["name"] == "pitch_offset_deg", res
-assert res["variables"][0]["lo"] == -3 and res["variables"][0]["hi"] == 3, res["variables"]
-assert b["pitch_offset_deg"] == 3 and b["objective"] == b["vz_mps"] < -0.05, b  # +3 deg dives
+assert abs(res["variables"][0]["lo"] + 3) < 1e-12 and abs(res["variables"][0]["hi"] - 3) < 1e-12, res["variables"]
+assert abs(b["pitch_offset_deg"] - 3) < 1e-12 and b["objective"] == b["vz_mps"] < -0.05, b  # +3 deg dives
 rows = list(csv.DictReader(open(sys.argv[2])))
 assert len(rows) == 8 and "roll_mean_rad" in rows[0] and "objective" in rows[0]
 for r in rows:

@@ -27,6 +27,12 @@ assert a == b, (a, b)
 assert a["found"] and a["evaluations"] <= 24
 PYEOF
 done
+# a 3-D objective over a pitch law (docs/3d.md, Optimisation in 3-D): the ranks give one process's CSV
+EEL="$(dirname "$0")/../models/eel3d.json"
+OPT3="--model $EEL --pitch-offset -3:3 --objective depth_rate --duration 3 --dt 2e-3 --stop-distance 0 --evals 10 --design 4 --starts 2 --quiet"
+expect 0 "" "$L" optimize $OPT3 --out "$T/d1.csv"
+expect 0 "" $MPIRUN -np 2 "$L" optimize $OPT3 --threads 1 --out "$T/d2.csv"
+cmp -s "$T/d1.csv" "$T/d2.csv" && ok || bad "2 ranks, depth_rate: the CSV differs from one process's"
 # the summary says how many ranks
 expect 0 "" $MPIRUN -np 2 "$L" optimize --freq 1 --waves 0.5 --amp 10:20 --duration 3 \
   --stop-distance 0 --evals 6 --design 3 --starts 1

@@ -26,12 +26,19 @@ class OptimizeResult(Result):
 _OPT_GAIT = (("freq", 0, 1.0), ("amp_deg", 1, math.pi / 180.0), ("waves", 2, 1.0),
              ("turn", 3, 1.0))
 _OPT_MODEL = 4
+# the pitch and roll laws of a 3-D gait (docs/3d.md, Optimisation in 3-D): name (the CSV column),
+# lhOptVarKind, the factor to the library's unit
+_OPT_LAWS = tuple((name, 5 + i, 1.0 if name.endswith("waves") else math.pi / 180.0)
+                  for i, name in enumerate(("pitch_amp_deg", "pitch_waves", "pitch_offset_deg",
+                                            "pitch_phase_deg", "roll_amp_deg", "roll_waves",
+                                            "roll_offset_deg", "roll_phase_deg")))
+_OBJECTIVES = ("speed", "cot", "depth_rate", "climb_rate", "level")  # lhObjective's order
 
 
 def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn=None,
              params=None, gait=None, constraint=True, evals=200, design=0, starts=0, xtol=0.0,
              seed=1, threads=None, duration=10.0, dt=5e-4, stop_distance=5.0, integrator="rk4",
-             rtol=None, atol=None):
+             rtol=None, atol=None, laws=None, min_speed=None, roll_weight=None):
     """The fastest (objective="speed") or cheapest ("cot": cost of transport) gait within bounds
     under the model's servo torque limit (lh_optimize, as `lighthill optimize`; docs/optimize.md).
 
@@ -42,13 +49,24 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
     constraint (a model without a limit has none). The runs: duration, dt, stop_distance (5 m, as
     the forward sweep), integrator. Deterministic in seed, whatever threads is.
 
+    3-D models (docs/3d.md, Optimisation in 3-D): laws={"pitch_offset_deg": (lo, hi), ...} searches
+    the pitch and roll laws (pitch_amp_deg, pitch_waves, pitch_offset_deg, pitch_phase_deg and
+    roll_*; fixed values go in `gait`); objective="depth_rate" minimises the last period's depth
+    rate vz (the fastest dive), "climb_rate" maximises it, "level" minimises |vz| + roll_weight
+    |mean roll| (roll_weight m/s per rad, default 1) subject to speed >= min_speed (m/s, needed).
+    The history then has vz_mps, pitch_mean_rad and roll_mean_rad.
+
     Returns an OptimizeResult; GaitError or ModelError for a bad problem (the library's message),
     RuntimeError when the library was built without NLopt."""
     model = _model_arg(model)
     if not L.lh_optimize_available():
         raise RuntimeError("lighthill: this liblighthill was built without NLopt (libnlopt-dev)")
-    if objective not in ("speed", "cot"):
-        raise ValueError("objective: %r is not 'speed' or 'cot'" % (objective,))
+    if objective not in _OBJECTIVES:
+        raise ValueError("objective: %r is not one of %s" % (objective, ", ".join(_OBJECTIVES)))
+    if objective != "level" and (min_speed is not None or roll_weight is not None):
+        raise ValueError("min_speed and roll_weight are for objective='level'")
+    if objective == "level" and min_speed is None:
+        raise ValueError("objective='level' needs min_speed (m/s, > 0)")
     base = _gait_arg(model, gait)
     fixed = {}
     ranges = []
@@ -62,6 +80,13 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
             ranges.append((name, kind, lo * scale, hi * scale))
     if fixed:
         base = base.replace(**fixed)
+    law_names = dict((n, (k, f)) for n, k, f in _OPT_LAWS)
+    for name, v in (laws or {}).items():
+        if name not in law_names:
+            raise ValueError("laws: %r is not one of %s" % (name, ", ".join(law_names)))
+        lo, hi = (_finite(name, x, GaitError) for x in v)
+        kind, scale = law_names[name]
+        ranges.append((name, kind, lo * scale, hi * scale))
     if not ranges:
         default = {"freq": (0.4, 1.2), "amp_deg": (10.0, 50.0), "waves": (0.25, 2.0)}
         for name, kind, scale in _OPT_GAIT:
@@ -87,7 +112,11 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
         v.lo, v.hi = _finite(key, lo, ModelError), _finite(key, hi, ModelError)
         p.nvar += 1
         variables.append(str(key))
-    p.objective = 0 if objective == "speed" else 1
+    p.objective = _OBJECTIVES.index(objective)
+    if objective == "level":
+        p.min_speed = _finite("min_speed", min_speed)
+        if roll_weight is not None:
+            p.roll_weight = _finite("roll_weight", roll_weight)
     p.base = base._c()
     p.run = _run_opts(duration, dt, stop_distance, integrator, rtol, atol)
     p.torque_constraint = int(bool(constraint) and model._info.torque_limit > 0)
@@ -106,7 +135,8 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
         ex = L.lhExpResult.from_buffer_copy(ev.r)
         evals_seen.append((ev.start, ev.k, [ev.x[i] for i in range(p.nvar)],
                            (ev.gait.freq, ev.gait.amp * 180.0 / math.pi, ev.gait.waves,
-                            ev.gait.turn), ex, ev.objective, ev.feasible))
+                            ev.gait.turn), ex, ev.objective, ev.feasible,
+                           (ex.last.vz, ex.last.pitch, ex.last.roll)))
         return 0
 
     cb = L.OPT_EVAL_FN(on_eval)
@@ -118,6 +148,7 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
     evals_seen.sort(key=lambda t: (t[0], t[1]))
     n = len(evals_seen)
     keys = [k for k in variables if k not in ("freq", "amp_deg", "waves", "turn")]
+    law_keys = [k for k in keys if k in law_names]
     cols = _result_arrays(SWEEP_COLUMNS, n)
     hist = SweepResult(evaluation=np.arange(n),
                        start=np.array([t[0] for t in evals_seen], dtype=int))
@@ -125,10 +156,14 @@ def optimize(model, objective="speed", freq=None, amp_deg=None, waves=None, turn
         hist[name] = np.array([t[3][c] for t in evals_seen])
     for key in keys:
         j = variables.index(key)
-        hist[key] = np.array([t[2][j] for t in evals_seen])
+        f = 180.0 / math.pi if key in law_keys and key.endswith("_deg") else 1.0  # as the CLI
+        hist[key] = np.array([t[2][j] * f for t in evals_seen])
     status = [_result_columns(cols, i, t[4], t[3][3] != 0) for i, t in enumerate(evals_seen)]
     hist.update(cols)
     hist["status"] = np.array(status, dtype=str)
+    if p.objective >= 2:  # a 3-D objective: the last period's 3-D means, as the CLI's columns
+        for c, name in enumerate(("vz_mps", "pitch_mean_rad", "roll_mean_rad")):
+            hist[name] = np.array([t[7][c] for t in evals_seen])
     hist["objective"] = np.array([t[5] for t in evals_seen])
     hist["feasible"] = np.array([bool(t[6]) for t in evals_seen])
     best_i = next((i for i, t in enumerate(evals_seen)

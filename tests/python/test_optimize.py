@@ -4,6 +4,7 @@ variables, bad problems refused."""
 import csv
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -85,3 +86,41 @@ def test_optimize_bad_input(model):
         lh.optimize(model, freq=(0.5, float("nan")))
     with pytest.raises(ValueError):
         lh.optimize(model, evals=1)
+
+
+def test_optimize_3d_equals_cli(cli, root, tmp_path):
+    """objective="depth_rate" over laws={"pitch_offset_deg": (-3, 3)} on eel3d: the CLI's rows
+    to the last digit (with vz_mps, pitch_mean_rad, roll_mean_rad); +3 deg dives; the 3-D
+    objectives refused on a planar model, level without min_speed refused."""
+    if not lh._lib.lh_optimize_available():
+        pytest.skip("built without NLopt")
+    eel = os.path.join(root, "models", "eel3d.json")
+    out = tmp_path / "d.csv"
+    cli("optimize", "--model", eel, "--pitch-offset", "-3:3", "--objective", "depth_rate",
+        "--duration", "3", "--dt", "2e-3", "--stop-distance", "0", "--evals", "8", "--design",
+        "4", "--starts", "1", "--quiet", "--out", out)
+    m = lh.Model.load(eel)
+    r = lh.optimize(m, objective="depth_rate", laws={"pitch_offset_deg": (-3, 3)}, duration=3.0,
+                    dt=2e-3, stop_distance=0, evals=8, design=4, starts=1)
+    assert r.found and r.variables == ["pitch_offset_deg"]
+    assert abs(r.best["pitch_offset_deg"] - 3) < 1e-12  # (3 deg in rad and back)
+    assert r.best["objective"] == r.best["vz_mps"] < 0
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    h = r.history
+    assert len(rows) == len(h["status"])
+    for i, row in enumerate(rows):
+        for k, text in row.items():
+            v = h[k][i]
+            if k == "status":
+                assert v == text
+            elif k in ("feasible", "torque_limited"):
+                assert v == (text == "1"), (i, k)
+            elif text == "":
+                assert math.isnan(v), (i, k)
+            else:
+                assert v == float(text), (i, k, v, text)
+    with pytest.raises(lh.GaitError, match="plane"):
+        lh.optimize(lh.Model.amphibot3(), objective="depth_rate", evals=4)
+    with pytest.raises(ValueError, match="min_speed"):
+        lh.optimize(m, objective="level", laws={"pitch_offset_deg": (-3, 3)}, evals=4)
