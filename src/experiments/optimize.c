@@ -92,6 +92,13 @@ static void opt_sizes(const lhOptProblem* p, long* design, int* starts) {
   *starts = s;
 }
 
+/* The lhGait field a pitch or roll variable sets. */
+static double* law_field(lhGait* g, int kind) {
+  double* const f[8] = {&g->pitch_amp, &g->pitch_waves, &g->pitch_offset, &g->pitch_phase,
+                        &g->roll_amp,  &g->roll_waves,  &g->roll_offset,  &g->roll_phase};
+  return f[kind - LH_OPT_PITCH_AMP];
+}
+
 /* Gait and model of the scaled point u. */
 static void opt_point(const lhOptProblem* p, const double* u, double* x, lhGait* g) {
   *g = p->base;
@@ -113,31 +120,8 @@ static void opt_point(const lhOptProblem* p, const double* u, double* x, lhGait*
     case LH_OPT_TURN:
       g->turn = x[k];
       break;
-    case LH_OPT_PITCH_AMP:
-      g->pitch_amp = x[k];
-      break;
-    case LH_OPT_PITCH_WAVES:
-      g->pitch_waves = x[k];
-      break;
-    case LH_OPT_PITCH_OFFSET:
-      g->pitch_offset = x[k];
-      break;
-    case LH_OPT_PITCH_PHASE:
-      g->pitch_phase = x[k];
-      break;
-    case LH_OPT_ROLL_AMP:
-      g->roll_amp = x[k];
-      break;
-    case LH_OPT_ROLL_WAVES:
-      g->roll_waves = x[k];
-      break;
-    case LH_OPT_ROLL_OFFSET:
-      g->roll_offset = x[k];
-      break;
-    case LH_OPT_ROLL_PHASE:
-      g->roll_phase = x[k];
-      break;
-    default:
+    default: /* the pitch and roll laws */
+      if (v->kind > LH_OPT_MODEL) *law_field(g, v->kind) = x[k];
       break;
     }
   }
@@ -248,7 +232,7 @@ int lh_opt_check(const lhModel* m, const lhOptProblem* p, char* err, size_t errl
             "wave): the motors make no wave, so no gait swims and the objective (%s) is %s; "
             "search the amplitude over a range or fix it at a non-zero value",
             obj_name(p->objective),
-            p->objective == LH_OBJ_SPEED ? "0 everywhere" : "undefined everywhere");
+            p->objective == LH_OBJ_COT ? "undefined everywhere" : "0 everywhere");
   /* every corner of the box: the gait passes the library's checks, the model values load */
   lhModel* mm = has_model_vars(p) ? lh_model_copy(m) : NULL;
   if (has_model_vars(p) && !mm) OPT_ERR("optimize: out of memory");
