@@ -44,7 +44,7 @@ static void optimize_help(void) {
       "objective and constraint:\n"
       "  --objective W     speed (default): maximise the cruising speed, m/s; cot: minimise\n"
       "                    the cost of transport of the last full period (dimensionless);\n"
-      "                    3-D models only (docs/3d.md, Optimisation in 3-D), of the last\n"
+      "                    on 3-D models also (docs/3d.md, Optimisation in 3-D), of the last\n"
       "                    full period: depth_rate: minimise the depth rate vz, m/s (earth z\n"
       "                    up: the fastest dive); climb_rate: maximise it (the fastest climb);\n"
       "                    level: minimise |vz| + W |mean head roll| (m/s) subject to speed >=\n"

@@ -251,7 +251,7 @@ optval() { # the value given with option $1 ("" for a flag, "?" when this table 
   --seed) echo 1 ;; --servo) echo pd ;; --size) echo 640x360 ;; --snapshots) echo 10 ;;
   --speed-metric) echo earth ;; --speeds) echo "$T/s.csv" ;; --starts) echo 2 ;;
   --stop-distance) echo 1 ;; --threads) echo 1 ;; --turn) echo 0 ;; --waves) echo 0.5 ;;
-  --xtol) echo 1e-4 ;; *) echo "?" ;;
+  --xtol) echo 1e-4 ;; --min-speed) echo 0.1 ;; --roll-weight) echo 1 ;; *) echo "?" ;;
   esac
 }
 opts=$(grep -oh '"--[a-z0-9-]*"' "$SRC"/app/*.c | tr -d '"' | sort -u | grep -v '^--help$')
