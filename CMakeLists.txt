@@ -109,6 +109,7 @@ set(LH_SOURCES src/api.c
   src/io/recording.c
   src/dynamics/control.c src/dynamics/dynamics.c src/dynamics/dynamics3d.c src/dynamics/hydro.c
   src/dynamics/simd.c src/dynamics/spatial.c src/dynamics/current.c
+  src/dynamics/ground.c
   src/run/data.c src/run/integrate.c src/run/observe.c src/run/observe3d.c src/run/record.c
   src/run/run.c
   src/experiments/experiments.c src/experiments/optimize.c src/experiments/fit.c

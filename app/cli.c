@@ -219,15 +219,65 @@ int cli_gait_check(const char* cmd, const lhGait* g) {
   return -1;
 }
 
+/* v as nmin..nmax comma-separated numbers into x (what: the form, for the message); 0 or -1 */
+static int cli_list(const char* cmd, const char* opt, const char* v, int nmin, int nmax,
+                    const char* what, double* x) {
+  char buf[3][64];
+  int nc = 0;
+  for (const char* p = v;; nc++) {
+    const char* e = strchr(p, ',');
+    const size_t len = e ? (size_t)(e - p) : strlen(p);
+    if (nc >= nmax || len >= sizeof(buf[0])) {
+      cli_error(cmd, "%s: '%s' is not %s", opt, v, what);
+      return -1;
+    }
+    memcpy(buf[nc], p, len);
+    buf[nc][len] = 0;
+    if (!e) break;
+    p = e + 1;
+  }
+  if (++nc < nmin) {
+    cli_error(cmd, "%s: '%s' is not %s", opt, v, what);
+    return -1;
+  }
+  for (int k = 0; k < nc; k++)
+    if (!cli_double(cmd, opt, buf[k], &x[k])) return -1;
+  return 0;
+}
+
 int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
   const char* a = argv[*i];
-  static const char* const shared[] = {
-      "--freq",         "--amp",         "--waves",       "--turn",        "--ramp",
-      "--duration",     "--dt",          "--model",       "--no-reactive", "--no-caudal",
-      "--no-resistive", "--quadrature",  "--saturate",    "--pitch-amp",   "--pitch-waves",
-      "--pitch-offset", "--pitch-phase", "--roll-amp",    "--roll-waves",  "--roll-offset",
-      "--roll-phase",   "--3d",          "--integrator",  "--rtol",        "--atol",
-      "--servo",        "--current",     "--start-ground"};
+  static const char* const shared[] = {"--freq",
+                                       "--amp",
+                                       "--waves",
+                                       "--turn",
+                                       "--ramp",
+                                       "--duration",
+                                       "--dt",
+                                       "--model",
+                                       "--no-reactive",
+                                       "--no-caudal",
+                                       "--no-resistive",
+                                       "--quadrature",
+                                       "--saturate",
+                                       "--pitch-amp",
+                                       "--pitch-waves",
+                                       "--pitch-offset",
+                                       "--pitch-phase",
+                                       "--roll-amp",
+                                       "--roll-waves",
+                                       "--roll-offset",
+                                       "--roll-phase",
+                                       "--3d",
+                                       "--integrator",
+                                       "--rtol",
+                                       "--atol",
+                                       "--servo",
+                                       "--current",
+                                       "--start-ground",
+                                       "--ground",
+                                       "--ground-slope",
+                                       "--mu"};
   if (!strcmp(a, "--cpg") || !strcmp(a, "--law")) {
     if (cli_once(cmd, &s->seen, "--cpg/--law")) return -1;
   } else {
@@ -307,6 +357,22 @@ int cli_sim_option(const char* cmd, int argc, char** argv, int* i, cliSim* s) {
       if (!cli_double(cmd, "--current", buf[k], &s->current[k])) return -1;
     return s->has_current = 1, 1;
   }
+  if (!strcmp(a, "--ground")) { /* Z, m (docs/conventions.md, Ground contact) */
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v || !cli_double(cmd, a, v, &s->ground_z)) return -1;
+    return s->has_ground = 1, 1;
+  }
+  if (!strcmp(a, "--ground-slope")) { /* DEG[,DIR_DEG] */
+    const char* v = cli_value(cmd, argc, argv, i);
+    s->slope_deg[1] = 0;
+    if (!v || cli_list(cmd, a, v, 1, 2, "DEG or DEG,DIR_DEG (degrees)", s->slope_deg)) return -1;
+    return s->has_slope = 1, 1;
+  }
+  if (!strcmp(a, "--mu")) { /* F,B,T */
+    const char* v = cli_value(cmd, argc, argv, i);
+    if (!v || cli_list(cmd, a, v, 3, 3, "F,B,T (three friction coefficients)", s->mu)) return -1;
+    return s->has_mu = 1, 1;
+  }
   if (!strcmp(a, "--cpg")) return s->cpg = 1, 1;
   if (!strcmp(a, "--law")) return s->cpg = 0, 1;
   if (!strcmp(a, "--no-reactive")) return s->hydro_off |= LH_HYDRO_REACTIVE, 1;
@@ -359,6 +425,30 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
     }
     if (lh_model_set_start_ground(m, 1, err, sizeof(err))) {
       cli_error(cmd, "--start-ground: %s", err);
+      return -1;
+    }
+  }
+  if (s->has_ground || s->has_slope || s->has_mu) { /* docs/conventions.md, Ground contact */
+    lhGround gr;
+    lh_model_get_ground(m, &gr);
+    if (!gr.on && !s->has_ground) {
+      cli_error(cmd,
+                "%s: the model %s has no ground (give --ground Z or the model file's "
+                "environment.ground_z)",
+                s->has_slope ? "--ground-slope" : "--mu", m->name);
+      return -1;
+    }
+    gr.on = 1;
+    if (s->has_ground) gr.z = s->ground_z;
+    if (s->has_slope)
+      gr.slope = s->slope_deg[0] * M_PI / 180, gr.slope_dir = s->slope_deg[1] * M_PI / 180;
+    if (s->has_mu) gr.mu_forward = s->mu[0], gr.mu_backward = s->mu[1], gr.mu_transverse = s->mu[2];
+    if (lh_model_set_ground(m, &gr, err, sizeof(err))) {
+      const char* opt = !strncmp(err, "ground_z", 8)        ? "--ground"
+                        : !strncmp(err, "ground_slope", 12) ? "--ground-slope"
+                        : !strncmp(err, "ground_mu", 9)     ? "--mu"
+                                                            : "--ground";
+      cli_error(cmd, "%s: %s", opt, err);
       return -1;
     }
   }
@@ -523,7 +613,14 @@ void cli_sim_help(FILE* f) {
       "                    |u_i| <= 100): every fluid force of the body relative to the water\n"
       "                    (3-D path; docs/conventions.md, Currents); model key\n"
       "                    environment.current. The run starts drifting with the water\n"
-      "  --start-ground    with a current: start at rest over ground (environment.start)\n");
+      "  --start-ground    with a current: start at rest over ground (environment.start)\n"
+      "  --ground Z        a ground plane at height Z, m (z up; 3-D path; docs/conventions.md,\n"
+      "                    Ground contact): compliant contact at each segment's Gauss points,\n"
+      "                    anisotropic Coulomb friction; model key environment.ground_z\n"
+      "  --ground-slope DEG[,DIR_DEG]  the ground rises at DEG degrees (0..80) towards the\n"
+      "                    horizontal direction DIR_DEG degrees from +x (default 0)\n"
+      "  --mu F,B,T        friction coefficients (dimensionless, 0..10): sliding head-first,\n"
+      "                    tail-first and across the body (default 0.3 each)\n");
 }
 
 /* The sentence that explains warning bit w of r (lhExpResult.warnings, docs/file-formats.md,

@@ -157,9 +157,13 @@ typedef struct cliSim {
   int has_current;   /* --current given */
   double current[3]; /* --current UX,UY[,UZ]: the water's velocity, m/s (earth frame) */
   int start_ground;  /* --start-ground: a run in a current starts at rest over ground */
-  cliSeen seen;      /* options given (repeats are refused) */
-  int grid;          /* sweep: every gait run comes from the grid and is checked by the caller, so
-                      * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
+  /* the ground (docs/conventions.md, Ground contact): --ground Z (m), --ground-slope DEG[,DIR]
+   * (deg), --mu F,B,T; has_* 0: not given */
+  int has_ground, has_slope, has_mu;
+  double ground_z, slope_deg[2], mu[3];
+  cliSeen seen; /* options given (repeats are refused) */
+  int grid;     /* sweep: every gait run comes from the grid and is checked by the caller, so
+                 * cli_sim_finish does not refuse the base gait's period (lh_run_check_opts) */
 } cliSim;
 
 /* Upper limits of the shared options (larger values are refused, exit 2). */

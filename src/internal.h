@@ -27,6 +27,9 @@ typedef struct lhWork {
   lhCurrentFn cur_fn;
   void* cur_user;
   double (*cur_eta)[6], (*cur_a)[3]; /* [B] */
+  /* ground contact (src/dynamics/ground.c): lh_ground3d's totals at its last evaluation, the
+   * sum of the normal forces and of the magnitudes of the friction forces, N */
+  double gnd_normal, gnd_friction;
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
   /* the integrators (src/run/integrate.c) */
@@ -389,6 +392,18 @@ void lh_metrics_water(lhMetrics* mt, const lhData* d);
 void lh_current_start(const lhModel* m, lhData* d);
 /* lh_model_validate's rules of the current (f filled, field "current") */
 int lh_current_rules(const lhModel* m, lhModelFault* f);
+/* ---- ground contact (src/dynamics/ground.c; docs/conventions.md, Ground contact) ---- */
+/* The contact wrenches of the ground on every segment (frame j, about O_j), added to Fg, the head
+ * at p0 (NULL: the origin); the totals in d->work->gnd_normal, gnd_friction. */
+void lh_ground3d(const lhModel* m, lhData* d, const double p0[3], double (*Fg)[6]);
+/* The longest RK4 step that resolves the contact (dt |lambda| <= 1 for the normal mode of a metre
+ * of body and the regularised friction's relaxation); *body the segment that sets it. +Inf
+ * without a ground. */
+double lh_ground_dt(const lhModel* m, int* body);
+/* LH_OK, or LH_ERR_ARG with buf saying why dt is too long and what would do */
+int lh_ground_dt_check(const lhModel* m, double dt, char* buf, size_t len);
+/* lh_model_validate's rules of the ground (f filled, field "ground_*") */
+int lh_ground_rules(const lhModel* m, lhModelFault* f);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 

@@ -245,6 +245,15 @@ void lh_model_get_current(const lhModel* m, double u[3]);
  * relative to the water (the default: drifting with it); 1, at rest over ground. Re-finalizes;
  * refused (LH_ERR_ARG: not 0 or 1, m NULL): m unchanged. */
 int lh_model_set_start_ground(lhModel* m, int ground, char* err, size_t errlen);
+/* Ground contact (docs/conventions.md, Ground contact): g (NULL or g->on = 0: no ground) becomes
+ * the model's ground (angles in radians), validated and re-finalized (a ground runs the 3-D path);
+ * refused (LH_ERR_MODEL, err names the environment.ground_* key; LH_ERR_ARG for m NULL): m
+ * bitwise unchanged. lh_ground_default: on = 0, z = slope = slope_dir = 0, every mu
+ * LH_GROUND_MU, K, C and v_slip LH_GROUND_STIFFNESS, _DAMPING, _VSLIP. */
+lhGround lh_ground_default(void);
+int lh_model_set_ground(lhModel* m, const lhGround* g, char* err, size_t errlen);
+/* The model's ground (lh_ground_default for m NULL or a model without one). */
+void lh_model_get_ground(const lhModel* m, lhGround* g);
 /* A current that varies in time (and space) for the runs of d: fn (NULL: none, the model's
  * constant current again) replaces the model's current in every fluid force and adds the
  * Froude-Krylov force; fn is evaluated at each body's mid-point (docs/conventions.md, Currents,

@@ -22,6 +22,18 @@ extern "C" {
 #define LH_GRAVITY 9.81 /* default g, m/s^2 */
 /* the bound of each component of a current, m/s (lhModel.current) */
 #define LH_MAX_CURRENT 100.0
+/* the ground's defaults and bounds (lhGround; docs/conventions.md, Ground contact) */
+#define LH_GROUND_MU 0.3             /* each Coulomb coefficient, default */
+#define LH_GROUND_STIFFNESS 1e5      /* K, N/m per metre of body, default */
+#define LH_GROUND_DAMPING 200.0      /* C, N s/m per metre of body, default */
+#define LH_GROUND_VSLIP 0.01         /* v_slip, m/s, default */
+#define LH_GROUND_MAX_Z 1e6          /* |z|, m */
+#define LH_GROUND_MAX_SLOPE_DEG 80.0 /* slope, deg */
+#define LH_GROUND_MAX_MU 10.0
+#define LH_GROUND_MAX_STIFFNESS 1e9 /* N/m^2 */
+#define LH_GROUND_MAX_DAMPING 1e7   /* N s/m^2 */
+#define LH_GROUND_MIN_VSLIP 1e-6    /* m/s */
+#define LH_GROUND_MAX_VSLIP 10.0    /* m/s */
 #define LH_MODEL_MAXMOD                                                                            \
   10000000 /* lh_model_new's bound against unbounded allocation; the model                         \
               file loader refuses more than LH_FILE_MAXMOD (io.h) */
@@ -87,6 +99,25 @@ typedef struct lhGait {
   double roll_offset;  /* rad */
   double roll_phase;   /* rad */
 } lhGait;
+
+/* A ground under the robot (docs/conventions.md, Ground contact; model keys environment.ground_*,
+ * lh_model_set_ground): the plane through (0, 0, z) rising at slope towards the horizontal
+ * direction slope_dir (angle from +x towards +y), contact at each segment's Gauss points on the
+ * section's lowest point, a compliant normal law f_n = max(0, K pen + C pen_rate) per metre of
+ * body and anisotropic Coulomb friction regularised below v_slip. Angles in radians here (degrees
+ * in the file and the CLI). */
+typedef struct lhGround {
+  int on;               /* 1: the ground is there; 0: none (the other fields ignored) */
+  double z;             /* height of the plane at x = y = 0, m */
+  double slope;         /* its slope, rad, in [0, 60 deg] */
+  double slope_dir;     /* the horizontal direction it rises towards, rad, in [-360, 360] deg */
+  double mu_forward;    /* Coulomb coefficient for a contact point sliding head-first (-s) */
+  double mu_backward;   /* ... tail-first (+s) */
+  double mu_transverse; /* ... across the body, in the ground plane */
+  double stiffness;     /* K, N/m per metre of body (N/m^2), > 0 */
+  double damping;       /* C, N s/m per metre of body (N s/m^2), >= 0 */
+  double v_slip;        /* the regularisation speed, m/s, > 0 */
+} lhGround;
 
 /* A current that varies in time and space (lh_data_set_current_fn; docs/conventions.md,
  * Currents): the water's velocity u (m/s) and its rate du/dt (m/s^2) at time t (s) and the earth
@@ -168,6 +199,9 @@ typedef struct lhModel {
                              runs the 3-D path; (0, 0, 0) (lh_model_new): still water */
   int start_ground;       /* 1: a run in a current starts at rest over ground; 0 (default): at
                              rest relative to the water (file key environment.start) */
+  lhGround ground;        /* the ground plane and its contact law (docs/conventions.md, Ground
+                             contact; file keys environment.ground_*); ground.on = 0
+                             (lh_model_new): none. A ground runs the 3-D path */
   /* the spec (docs/api.md, Spec and compiled model): bit k is set when key k of the model file
    * format (the key table, src/io/model_keys.c) was given, by a file, lh_model_set_values or the
    * built-in model, rather than derived by its default rule. Internal; cleared by lh_model_new,

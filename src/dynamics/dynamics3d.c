@@ -306,6 +306,7 @@ static int dynamics3d(const lhModel* m, lhData* d, double t, const double p0[3],
   hydro3d(m, d, cur ? (const double(*)[6])d->work->cur_eta : (const double(*)[6])d->eta);
   gravity3d(m, d, &w);
   if (cur) lh_current_fk3d(m, d, w.Fg);
+  if (m->ground.on) lh_ground3d(m, d, p0, w.Fg); /* docs/conventions.md, Ground contact */
   return recursion3d(m, d, &w);
 }
 

@@ -76,6 +76,15 @@ enum {
   K_ROLL_PHASE,
   K_CURRENT,
   K_START,
+  K_GND_Z, /* the ground (docs/conventions.md, Ground contact): the first, its presence */
+  K_GND_SLOPE,
+  K_GND_DIR,
+  K_GND_MUF,
+  K_GND_MUB,
+  K_GND_MUT,
+  K_GND_K,
+  K_GND_C,
+  K_GND_VSLIP,
   K_COUNT
 };
 
@@ -163,6 +172,25 @@ const lhKeyRow lh_key_table[K_COUNT] = {
                       "deg", N_},
     [K_CURRENT] = {"environment", "current", "current", ON_XYZ, KT_NUMBER, R_ZERO, 0, "m/s", N_},
     [K_START] = {"environment", "start", "start_ground", ON_NONE, KT_CHOICE, R_CONST, 0, "-", N_},
+    /* the ground: flat keys of "environment" (the table is group.key; a key given puts a ground
+     * there, lh_spec_derive) */
+    [K_GND_Z] = {"environment", "ground_z", "ground_z", ON_NONE, KT_NUMBER, R_CONST, 0, "m", N_},
+    [K_GND_SLOPE] = {"environment", "ground_slope_deg", "ground_slope_deg", ON_NONE, KT_DEG,
+                     R_CONST, 0, "deg", N_},
+    [K_GND_DIR] = {"environment", "ground_slope_dir_deg", "ground_slope_dir_deg", ON_NONE, KT_DEG,
+                   R_CONST, 0, "deg", N_},
+    [K_GND_MUF] = {"environment", "ground_mu_forward", "ground_mu_forward", ON_NONE, KT_NUMBER,
+                   R_CONST, LH_GROUND_MU, "", N_},
+    [K_GND_MUB] = {"environment", "ground_mu_backward", "ground_mu_backward", ON_NONE, KT_NUMBER,
+                   R_CONST, LH_GROUND_MU, "", N_},
+    [K_GND_MUT] = {"environment", "ground_mu_transverse", "ground_mu_transverse", ON_NONE,
+                   KT_NUMBER, R_CONST, LH_GROUND_MU, "", N_},
+    [K_GND_K] = {"environment", "ground_stiffness", "ground_stiffness", ON_NONE, KT_NUMBER, R_CONST,
+                 LH_GROUND_STIFFNESS, "N/m^2", N_},
+    [K_GND_C] = {"environment", "ground_damping", "ground_damping", ON_NONE, KT_NUMBER, R_CONST,
+                 LH_GROUND_DAMPING, "N s/m^2", N_},
+    [K_GND_VSLIP] = {"environment", "ground_v_slip", "ground_v_slip", ON_NONE, KT_NUMBER, R_CONST,
+                     LH_GROUND_VSLIP, "m/s", N_},
 };
 #undef N_
 const int lh_key_count = K_COUNT;
@@ -330,6 +358,24 @@ double* lh_key_slot(lhModel* m, int row, int j) {
     return &m->gravity;
   case K_CURRENT:
     return &m->current[j];
+  case K_GND_Z:
+    return &m->ground.z;
+  case K_GND_SLOPE:
+    return &m->ground.slope;
+  case K_GND_DIR:
+    return &m->ground.slope_dir;
+  case K_GND_MUF:
+    return &m->ground.mu_forward;
+  case K_GND_MUB:
+    return &m->ground.mu_backward;
+  case K_GND_MUT:
+    return &m->ground.mu_transverse;
+  case K_GND_K:
+    return &m->ground.stiffness;
+  case K_GND_C:
+    return &m->ground.damping;
+  case K_GND_VSLIP:
+    return &m->ground.v_slip;
   default:
     return gait_slot(&m->gait, row);
   }
@@ -389,6 +435,18 @@ int lh_key_differs(const lhModel* m, int row) {
     return m->gait.cpg != 0;
   case K_START:
     return m->start_ground != 0;
+  case K_GND_Z: /* the ground's presence: written whenever there is one */
+    return m->ground.on != 0;
+  case K_GND_SLOPE:
+  case K_GND_DIR:
+  case K_GND_MUF:
+  case K_GND_MUB:
+  case K_GND_MUT:
+  case K_GND_K:
+  case K_GND_C:
+  case K_GND_VSLIP:
+    if (!m->ground.on) return 0; /* no ground: its values are not the model's */
+    break;
   case K_JNT_AXIS:
     for (int j = 1; j <= m->njnt; j++)
       if (!same(m->jnt_axis[j][0], 0) || !same(m->jnt_axis[j][1], 0) || !same(m->jnt_axis[j][2], 1))
@@ -501,6 +559,10 @@ void lh_spec_derive(lhModel* m, const unsigned char* given, int* neutral) {
       for (int c = 0; c < 3; c++) m->body_cob[j][c] = gv ? com_default(m, j, c) : 0;
   }
   *neutral = gc && !gv;
+  /* a ground where any of its keys is given (docs/conventions.md, Ground contact) */
+  m->ground.on = 0;
+  for (int r = K_GND_Z; r <= K_GND_VSLIP; r++)
+    if (lh_given_get(given, r)) m->ground.on = 1;
 }
 
 int lh_spec_compile(lhModel* m, lhModelFault* f) {

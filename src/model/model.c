@@ -653,6 +653,7 @@ int lh_model_validate(const lhModel* m, lhModelFault* f) {
   if (m->force3d != 0 && m->force3d != 1)
     return fault(f, no, "force3d", "%d must be 0 or 1", m->force3d);
   if ((st = lh_current_rules(m, f))) return st;
+  if ((st = lh_ground_rules(m, f))) return st;
   if ((st = value_rule(f, no, B_RHO, m->rho_f, V_POS))) return st;
   if ((st = value_rule(f, no, B_CM, m->cm, V_NONNEG))) return st;
   if ((st = value_rule(f, no, B_CF, m->cf, V_NONNEG))) return st;

@@ -81,5 +81,6 @@ void lh_model_finalize3d(lhModel* m) {
     }
   }
   if (lh_model_has_current(m)) dim3 = 1; /* docs/conventions.md, Currents */
+  if (m->ground.on) dim3 = 1;            /* docs/conventions.md, Ground contact */
   m->dim3 = dim3;
 }

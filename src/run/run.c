@@ -375,6 +375,7 @@ int lh_run_check(const lhModel* m, const lhGait* g, double dt, char* err, size_t
       st = LH_ERR_ARG;
     }
   }
+  if (!st) st = lh_ground_dt_check(m, dt, buf, sizeof(buf));
   if (st && err && errlen) snprintf(err, errlen, "%s", buf);
   return st ? LH_ERR_ARG : LH_OK;
 }
