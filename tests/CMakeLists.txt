@@ -16,6 +16,10 @@ add_executable(test_current test_current.c)
 target_include_directories(test_current PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_current PRIVATE lighthill_static m)
 add_test(NAME current COMMAND test_current ${CMAKE_SOURCE_DIR})
+add_executable(test_ground test_ground.c)
+target_include_directories(test_ground PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_ground PRIVATE lighthill_static m)
+add_test(NAME ground COMMAND test_ground)
 
 # Models of any length: a 200-module chain loads, swims, batches, takes the 3-D path; no step
 # allocates (docs/api.md, Ownership).
