@@ -146,6 +146,45 @@ static void test_rest(void) {
   CHECK_TRUE(d->q[2] < 0 && d->q[2] > -1e-3, "penetration %g m", d->q[2]);
 }
 
+/* the length-weighted mean height of the segments' mid-points above the plane z = -AB: with
+ * every Gauss point in contact, sum f_n = K sum w_i l_j pen_i = m g fixes the mean penetration */
+static double mean_height(void) {
+  static double pos[TM_MAXBODY][3], rot[TM_MAXBODY][9];
+  lh_poses3d(m, d->q, pos, rot);
+  double s = 0, L = 0;
+  for (int j = 0; j <= m->njnt; j++) {
+    if (!m->body_segment[j]) continue;
+    const double l = m->body_length[j];
+    s += l * (pos[j][2] + 0.5 * l * rot[j][6] + AB);
+    L += l;
+  }
+  return s / L;
+}
+
+/* the contact is on the section's lowest point: rolled onto its side (90 deg about s), the body
+ * rests on its half width a_n, not its half height a_b (its mean height a_b - a_n lower than the
+ * level body's); launched upwards, the contact pushes or lets go, never pulls (its damping
+ * would) */
+static void test_side_and_lift(void) {
+  reset_still();
+  if (steps(3000, 5e-4)) return;
+  const double h0 = mean_height();
+  reset_still();
+  d->q[3] = cos(M_PI / 4), d->q[4] = sin(M_PI / 4), d->q[5] = d->q[6] = 0;
+  if (steps(3000, 5e-4)) return;
+  const double h1 = mean_height();
+  printf("side: mean height %.9f m, level %.9f m: difference %.9f (a_n - a_b = -0.0085)\n", h1, h0,
+         h1 - h0);
+  CHECK_NEAR(h1 - h0, 0.020 - AB, 1e-5, 0,
+             "on its side: on a_n"); /* (the sag tilts the segments: a_n cos phi) */
+  reset_still();
+  if (steps(3000, 5e-4)) return;
+  d->q[LH_Q3_TWIST + 2] = 1; /* 1 m/s up: C pen_rate = -200 N/m^2 against K pen = 29 N/m^2 */
+  lhObs o;
+  CHECK_TRUE(lh_observe(m, d, &o) == LH_OK, "%s", d->msg);
+  CHECK_TRUE(d->work->gnd_normal >= 0, "never pulling: sum f_n = %g N", d->work->gnd_normal);
+}
+
 /* settled at rest, then launched along its axis at speed v0 (< 0: head-first, along -s) */
 static double slide_decel(double v0) {
   reset_still();
@@ -215,9 +254,9 @@ static void centroid(double c[3], double chord[3]) {
   for (int k = 0; k < 3; k++) chord[k] = pos[0][k] - pos[m->njnt][k];
 }
 
-/* lateral undulation on land (the gait (21), 1 Hz, 25 deg, one wave k = 1, a 1 s ramp; mu_f = mu_b = 0.2): the centroid's
- * mean velocity over periods 4 to 6, its component head-first (along the chord tail to head, the
- * mean of the window's ends) in *along and its magnitude returned */
+/* lateral undulation on land (the gait (21), 1 Hz, 25 deg, one wave k = 1, a 1 s ramp; mu_f = mu_b
+ * = 0.2): the centroid's mean velocity over periods 4 to 6, its component head-first (along the
+ * chord tail to head, the mean of the window's ends) in *along and its magnitude returned */
 static double crawl(double ratio, double* along) {
   lhGround g;
   lh_model_get_ground(m, &g);
@@ -265,6 +304,7 @@ int main(void) {
   if (!d) return 1;
   test_dt();
   test_rest();
+  test_side_and_lift();
   test_slide();
   test_slope();
   test_crawl();
