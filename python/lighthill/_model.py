@@ -2,6 +2,7 @@
 """Model and Gait, and the checks of a run's options against a model (the library's rules:
 lh_run_check_opts, lh_gait_validate)."""
 import ctypes
+import json
 import math
 import numbers
 import os
@@ -345,6 +346,35 @@ class Model:
         if st:
             _raise(st, _text(err), arg_error=ModelError)
         return m._done()
+
+    def with_ground(self, z, slope_deg=0.0, slope_dir_deg=0.0, mu=None, stiffness=None,
+                    damping=None, v_slip=None):
+        """A new model on a ground plane (docs/conventions.md, Ground contact): the plane through
+        (0, 0, z) (m, z up) rising at slope_deg degrees (0..80) towards the horizontal direction
+        slope_dir_deg (degrees from +x towards +y); mu = (forward, backward, transverse), the
+        Coulomb coefficients of a contact point sliding head-first, tail-first and across the
+        body (0..10); stiffness K (N/m per metre of body), damping C (N s/m per metre) and v_slip
+        (m/s) of the contact law. None keeps the model's value (the defaults 0.3, 1e5, 200, 0.01
+        on a model without a ground). The model keys environment.ground_*, the CLI's --ground,
+        --ground-slope and --mu; it runs the 3-D path. ModelError names a refused key."""
+        v = {"environment.ground_z": z, "environment.ground_slope_deg": slope_deg,
+             "environment.ground_slope_dir_deg": slope_dir_deg}
+        if mu is not None:
+            mu = list(mu)
+            if len(mu) != 3:
+                raise ModelError("mu: expected (forward, backward, transverse), got %d values"
+                                 % len(mu))
+            for k, x in zip(("forward", "backward", "transverse"), mu):
+                v["environment.ground_mu_" + k] = x
+        for k, x in (("stiffness", stiffness), ("damping", damping), ("v_slip", v_slip)):
+            if x is not None:
+                v["environment.ground_" + k] = x
+        return self.with_values(v)
+
+    @property
+    def has_ground(self):
+        """True when the model has a ground plane (Model.with_ground)."""
+        return "ground_z" in json.loads(self.to_json()).get("environment", {})
 
     @property
     def current(self):
