@@ -439,4 +439,25 @@ assert abs(c["speed_mps"] - s["speed_mps"]) > 1e-3, (c["speed_mps"], s["speed_mp
 assert abs(c["z"] - 0.03 * 3) < 1e-12, c["z"]  # drifts up with the water's u_z
 assert abs(g["speed_water_mps"] - s["speed_mps"]) > 1e-6 and g["z"] != c["z"], g
 PY
+# the ground (docs/conventions.md, Ground contact): --ground Z m, --ground-slope DEG[,DIR], --mu F,B,T
+for v in abc nan 2e6 ""; do
+  expect 2 "\-\-ground" "$LH" swim --ground "$v" --duration 1
+done
+for v in abc 85 -1 10,abc 1,2,3; do
+  expect 2 "\-\-ground-slope" "$LH" swim --ground 0 --ground-slope "$v" --duration 1
+done
+for v in 0.1 0.1,0.2 -1,0.3,0.3 0.3,0.3,11 0.1,0.2,0.3,0.4; do
+  expect 2 "\-\-mu" "$LH" swim --ground 0 --mu "$v" --duration 1
+done
+expect 2 "\-\-mu: the model amphibot3 has no ground" "$LH" swim --mu 0.1,0.2,0.3 --duration 1
+expect 2 "given twice" "$LH" swim --ground 0 --ground 1
+# the dt the contact needs: refused naming the largest that does
+expect 2 "does not resolve the ground contact.*use dt <= " "$LH" swim --ground 0 --mu 0.3,0.3,5 --duration 1
+"$LH" model show | sed 's/^}$/, "environment": {"ground_z": -0.0285, "ground_mu_forward": -0.2}}/' >"$T/gnd_bad.json"
+expect 2 "gnd_bad.json:[0-9]*: environment.ground_mu_forward" "$LH" swim --model "$T/gnd_bad.json" --duration 1
+"$LH" model show | sed 's/^}$/, "environment": {"ground_z": -0.0285, "ground_slope_deg": 10, "ground_mu_transverse": 1}}/' >"$T/gnd.json"
+expect 0 "" "$LH" swim --model "$T/gnd.json" --duration 2 --json
+cp "$T/out" "$T/gnd_file.json"
+expect 0 "" "$LH" swim --ground -0.0285 --ground-slope 10 --mu 0.3,0.3,1 --duration 2 --json
+check "--ground, --ground-slope, --mu = environment.ground_*" cmp -s "$T/out" "$T/gnd_file.json"
 finish test_cli3d

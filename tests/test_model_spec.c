@@ -260,7 +260,7 @@ static void test_docs(void) {
   const char* end = keys_at ? strstr(keys_at + 1, "\n## ") : NULL;
   CHECK_TRUE(keys_at && end, "the Keys section");
   if (!keys_at || !end) return;
-  int seen[64] = {0};
+  int seen[128] = {0}; /* (lhModel.given's 128 bits bound the table) */
   char group[32] = "";
   int n_doc = 0;
   for (const char* p = keys_at; p && p < end; p = strchr(p + 1, '\n')) {
