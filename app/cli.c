@@ -444,10 +444,9 @@ int cli_sim_finish(const char* cmd, cliSim* s, lhModel** mp, lhGait* g) {
       gr.slope = s->slope_deg[0] * M_PI / 180, gr.slope_dir = s->slope_deg[1] * M_PI / 180;
     if (s->has_mu) gr.mu_forward = s->mu[0], gr.mu_backward = s->mu[1], gr.mu_transverse = s->mu[2];
     if (lh_model_set_ground(m, &gr, err, sizeof(err))) {
-      const char* opt = !strncmp(err, "ground_z", 8)        ? "--ground"
-                        : !strncmp(err, "ground_slope", 12) ? "--ground-slope"
-                        : !strncmp(err, "ground_mu", 9)     ? "--mu"
-                                                            : "--ground";
+      const char* opt = strstr(err, "ground_slope") ? "--ground-slope"
+                        : strstr(err, "ground_mu")  ? "--mu"
+                                                    : "--ground";
       cli_error(cmd, "%s: %s", opt, err);
       return -1;
     }

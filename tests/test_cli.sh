@@ -239,6 +239,7 @@ optval() { # the value given with option $1 ("" for a flag, "?" when this table 
   case $1 in
   --3d | --cpg | --law | --json | --quiet | --saturate | --scaling | --thrust | --no-* | --start-ground) echo "" ;;
   --current) echo 0.1,0 ;;
+  --ground) echo 0 ;; --ground-slope) echo 5 ;; --mu) echo 0.3,0.3,0.6 ;;
   --also) echo "freq=1" ;; --amp) echo 25 ;; --atol) echo 1e-6 ;; --rtol) echo 1e-4 ;;
   --cycle) echo 3 ;; --design) echo 10 ;; --dt) echo 0.0005 ;; --duration) echo 10 ;;
   --evals) echo 20 ;; --every) echo 10 ;; --fps) echo 25 ;; --freq) echo 1 ;;

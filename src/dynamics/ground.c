@@ -156,7 +156,7 @@ static int ground_fault(lhModelFault* f, const char* field, const char* fmt, dou
       snprintf(f->rule, sizeof(f->rule), "not a finite number");
     else
       snprintf(f->rule, sizeof(f->rule), fmt, v, lo, hi);
-    snprintf(f->msg, sizeof(f->msg), "%s: %.400s", field, f->rule);
+    snprintf(f->msg, sizeof(f->msg), "environment.%s: %.400s", field, f->rule);
   }
   return LH_ERR_MODEL;
 }
@@ -212,7 +212,7 @@ int lh_model_set_ground(lhModel* m, const lhGround* g, char* err, size_t errlen)
   if (g && g->on)
     m->ground = *g;
   else
-    memset(&m->ground, 0, sizeof(m->ground)), m->ground = lh_ground_default();
+    memset(&m->ground, 0, sizeof(m->ground)); /* none: lh_model_new's zeros */
   lhModelFault f;
   if (lh_model_validate(m, &f)) {
     m->ground = g0;

@@ -563,6 +563,7 @@ void lh_spec_derive(lhModel* m, const unsigned char* given, int* neutral) {
   m->ground.on = 0;
   for (int r = K_GND_Z; r <= K_GND_VSLIP; r++)
     if (lh_given_get(given, r)) m->ground.on = 1;
+  if (!m->ground.on) memset(&m->ground, 0, sizeof(m->ground)); /* none: lh_model_new's zeros */
 }
 
 int lh_spec_compile(lhModel* m, lhModelFault* f) {
