@@ -29,6 +29,9 @@ typedef struct lhWork {
   /* the free surface (src/dynamics/surface.c): lh_surface3d's added inertias of the recursion
    * (M_RB + phi_j M_a), immersed fractions phi_j and their rates' gradients G_j */
   double (*sf_Mt)[36], *sf_phi, (*sf_G)[6]; /* [B] */
+  /* ground contact (src/dynamics/ground.c): lh_ground3d's totals at its last evaluation, the
+   * sum of the normal forces and of the magnitudes of the friction forces, N */
+  double gnd_normal, gnd_friction;
   /* the controller (src/dynamics/control.c) */
   double* cpg_buf; /* [6 M] lh_control: the CPG derivatives when not wanted */
   int* cpg_nb;     /* [6 M] lh_control, lh_data_reset: the per-axis CPG's chains (lh_cpg_axes) */
@@ -438,6 +441,18 @@ void lh_surface3d(const lhModel* m, lhData* d, const double p0[3], const double 
  * evaluated (d->eta, d->pos3, d->rot3, d->work->sf_phi): kinetic (rigid and immersed added mass,
  * still water) plus the potentials of gravity and buoyancy, J. */
 double lh_surface_energy(const lhModel* m, const lhData* d);
+/* ---- ground contact (src/dynamics/ground.c; docs/conventions.md, Ground contact) ---- */
+/* The contact wrenches of the ground on every segment (frame j, about O_j), added to Fg, the head
+ * at p0 (NULL: the origin); the totals in d->work->gnd_normal, gnd_friction. */
+void lh_ground3d(const lhModel* m, lhData* d, const double p0[3], double (*Fg)[6]);
+/* The longest RK4 step that resolves the contact (dt |lambda| <= 1 for the normal mode of a metre
+ * of body and the regularised friction's relaxation); *body the segment that sets it. +Inf
+ * without a ground. */
+double lh_ground_dt(const lhModel* m, int* body);
+/* LH_OK, or LH_ERR_ARG with buf saying why dt is too long and what would do */
+int lh_ground_dt_check(const lhModel* m, double dt, char* buf, size_t len);
+/* lh_model_validate's rules of the ground (f filled, field "ground_*") */
+int lh_ground_rules(const lhModel* m, lhModelFault* f);
 /* Rotation matrix (row-major, earth from body) of the unit quaternion (w, x, y, z). */
 void lh_quat_to_rot(const double qt[4], double R[9]);
 
