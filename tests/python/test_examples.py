@@ -69,3 +69,10 @@ def test_learn_goto(tmp_path):
 def test_cpg_dive():
     out = run("cpg_dive.py")
     assert "after the command" in out  # the example itself exits 1 unless the eel dives
+
+
+def test_go_ashore(tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "ashore.png"
+    out = run("go_ashore.py", "--png", str(png))  # exits 1 unless the body gets out of the water
+    assert "gait switch" in out and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
