@@ -67,6 +67,9 @@ cmake --build "$T/ex" >"$T/cb.log" 2>&1 && ok || bad "build the example: $(tail 
 # (CMake writes the imported library's directory into the build tree's RUNPATH)
 out=$(env -u LD_LIBRARY_PATH "$T/ex/swim" 2>&1) && ok || bad "example (CMake) without LD_LIBRARY_PATH failed: $out"
 echo "$out" | grep -q "$want" && ok || bad "example (CMake) prints '$out'"
+# the amphibious example (docs/3d.md, Going ashore): exits 0 once the body is out of the water
+out=$(cd "$src" && env -u LD_LIBRARY_PATH "$T/ex/go_ashore" 2>&1) && ok || bad "go_ashore (CMake) failed: $out"
+echo "$out" | grep -q "gait switch" && ok || bad "go_ashore prints '$out'"
 # ... and keeps it in the installed program with CMAKE_INSTALL_RPATH_USE_LINK_PATH (docs/api.md)
 cmake --install "$T/ex" --prefix "$T/exi" >"$T/ci.log" 2>&1 && ok || bad "install the example: $(tail -5 "$T/ci.log")"
 readelf -d "$T/exi/bin/swim" 2>/dev/null | grep -q "R.*PATH.*$libdir" && ok || bad "the installed example's RUNPATH lacks $libdir"
@@ -170,7 +173,7 @@ done
 (cd / && "$TP/moved/bin/lighthill" swim --model onlyhere --duration 1 --json) 2>"$T/m.err" |
   grep -q '"model": "onlyhere"' && ok || bad "the moved prefix's own model: $(cat "$T/m.err")"
 (cd / && "$TP/p/bin/lighthill" swim --model onlyhere --duration 1) >/dev/null 2>"$T/m.err"
-[ $? -eq 2 ] && grep -q "shipped models: amphibot3, amphibot3_3d, eel12, eel3d, tapered" "$T/m.err" &&
+[ $? -eq 2 ] && grep -q "shipped models: amphibot3, amphibot3_3d, amphibot3_amphibious, eel12, eel3d, tapered" "$T/m.err" &&
   ok || bad "installed swim --model onlyhere (not shipped): $(cat "$T/m.err")"
 
 # `pip install ./python` (python/pyproject.toml), offline and from a copy (pip builds in the tree):

@@ -194,11 +194,11 @@ check "... the eel12 model" grep -q '"model": "eel12"' e.json
 check "eel12 = eel12.json = the file" cmp e.json e2.json
 "$L" swim --model "$SRC/models/eel12.json" --duration 1 --json >e3.json
 check "... = the file by its path" cmp e.json e3.json
-expect 2 "shipped models: amphibot3, amphibot3_3d, eel12, eel3d, tapered" "$L" swim --model eel13
+expect 2 "shipped models: amphibot3, amphibot3_3d, amphibot3_amphibious, eel12, eel3d, tapered" "$L" swim --model eel13
 expect 2 "lighthill model list" "$L" swim --model eel13.json
 expect 2 "does not exist" "$L" swim --model ./eel12.json
 expect 0 "" "$L" model list
-for n in amphibot3 amphibot3_3d eel12 eel3d tapered; do
+for n in amphibot3 amphibot3_3d amphibot3_amphibious eel12 eel3d tapered; do
   grep -q "^  $n  *[A-Z]" "$T/out" && ok || bad "model list lacks $n: $(cat "$T/out")"
 done
 grep -q "^in $SRC/models:" "$T/out" && ok || bad "model list does not say where: $(cat "$T/out")"
