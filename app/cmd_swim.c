@@ -50,6 +50,12 @@ typedef struct {
   clock_t last;
 } swimCtx;
 
+/* a surface or a ground: the environment's outputs (docs/file-formats.md) */
+static int has_env(const lhModel* m) {
+  double zs;
+  return lh_model_get_surface(m, &zs) || m->ground.on;
+}
+
 static void csv_header(FILE* f, const lhModel* m) {
   if (lh_model_is_3d(m)) /* docs/file-formats.md: the 3-D head pose and twist */
     fprintf(f, "t,x,y,z,yaw,pitch,roll,q_w,q_x,q_y,q_z,v_x,v_y,v_z,omega_x,omega_y,omega_z");
@@ -61,7 +67,9 @@ static void csv_header(FILE* f, const lhModel* m) {
   for (int j = 1; j <= m->njnt; j++) fprintf(f, ",tau_%d", j);
   fprintf(f, ",kinetic,spring,energy,impulse_x,impulse_y,impulse_z,p_motor,p_spring,p_drag,"
              "p_caudal,thrust_reactive_x,thrust_reactive_y,thrust_caudal_x,thrust_caudal_y,"
-             "thrust_lateral_x,thrust_lateral_y,thrust_axial_x,thrust_axial_y,max_motor_torque\n");
+             "thrust_lateral_x,thrust_lateral_y,thrust_axial_x,thrust_axial_y,max_motor_torque");
+  if (has_env(m)) fprintf(f, ",immersed_fraction,ground_normal_n,ground_friction_n");
+  fprintf(f, "\n");
 }
 
 static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs* o) {
@@ -88,7 +96,10 @@ static int on_sample(void* user, const lhModel* m, const lhData* d, const lhObs*
             o->spring, o->kinetic + o->spring, o->impulse[0], o->impulse[1], o->impulse[2],
             o->p_motor, o->p_spring, o->p_drag, o->p_caudal);
     for (int s = 0; s < 4; s++) fprintf(f, ",%.10g,%.10g", o->thrust[s][0], o->thrust[s][1]);
-    fprintf(f, ",%.10g\n", o->max_motor_torque);
+    fprintf(f, ",%.10g", o->max_motor_torque);
+    if (has_env(m))
+      fprintf(f, ",%.10g,%.10g,%.10g", o->immersed_fraction, o->ground_normal, o->ground_friction);
+    fprintf(f, "\n");
   }
   if (c->progress && c->step % 2000 == 0) {
     clock_t now = clock();
@@ -173,7 +184,8 @@ int cmd_swim(int argc, char** argv) {
   }
   if (out) { /* the time series' size, before the run */
     const double steps = floor(s.duration / s.dt + 1e-9), rows = floor(steps / (double)every) + 1;
-    const int n = m->njnt, ncol = (lh_model_is_3d(m) ? 17 : 7) + 3 * n + m->nmotor + 19;
+    const int n = m->njnt,
+              ncol = (lh_model_is_3d(m) ? 17 : 7) + 3 * n + m->nmotor + 19 + (has_env(m) ? 3 : 0);
     if (rows > SWIM_MAXROWS) {
       const double bytes = rows * ncol * 13.5; /* %.10g values and commas */
       cli_error(cmd,
@@ -255,6 +267,13 @@ int cmd_swim(int argc, char** argv) {
     lh_model_get_current(m, u);
     if (u[0] != 0 || u[1] != 0 || u[2] != 0) /* docs/file-formats.md, speed_water_mps */
       cJSON_AddItemToObject(root, "speed_water_mps", cli_jnum(full ? ps->speed_water : NAN));
+    if (has_env(m)) { /* docs/file-formats.md: the final immersion, the last period's contact */
+      lhObs fo;
+      const int ok = lh_observe(m, d, &fo) == LH_OK;
+      cJSON_AddItemToObject(root, "immersed_fraction", cli_jnum(ok ? fo.immersed_fraction : NAN));
+      cJSON_AddItemToObject(root, "ground_normal_n", cli_jnum(full ? ps->ground_normal : NAN));
+      cJSON_AddItemToObject(root, "ground_friction_n", cli_jnum(full ? ps->ground_friction : NAN));
+    }
     cJSON_AddItemToObject(root, "x", cli_jnum(res.x));
     cJSON_AddItemToObject(root, "y", cli_jnum(res.y));
     cJSON_AddItemToObject(root, "yaw", cli_jnum(res.yaw));

@@ -324,6 +324,7 @@ typedef struct lhMetrics {
   double wu[3], wl;
   double wnow[3], wprev[3], uprev[3]; /* W at this and the previous sample; u at the previous */
   double wk[3], wk_prev[3];           /* W at the last two period boundaries */
+  double gsum[2]; /* current period: sums of the ground's normal and friction totals dt, N s */
 } lhMetrics;
 
 void lh_metrics_init(lhMetrics* mt, const lhModel* m, const lhData* d);
@@ -441,6 +442,10 @@ void lh_surface3d(const lhModel* m, lhData* d, const double p0[3], const double 
  * evaluated (d->eta, d->pos3, d->rot3, d->work->sf_phi): kinetic (rigid and immersed added mass,
  * still water) plus the potentials of gravity and buoyancy, J. */
 double lh_surface_energy(const lhModel* m, const lhData* d);
+/* The immersed fraction of the robot's displaced volume, sum_j V_j phi_j / sum_j V_j, phi_j the
+ * buoyancy's (its slices, shifted to the centre of buoyancy; a shaft all in or out) at the poses
+ * lh_forward3d has just evaluated (d->rot3), the head's height z0; NaN when sum_j V_j = 0. */
+double lh_surface_immersed(const lhModel* m, const lhData* d, double z0);
 /* ---- ground contact (src/dynamics/ground.c; docs/conventions.md, Ground contact) ---- */
 /* The contact wrenches of the ground on every segment (frame j, about O_j), added to Fg, the head
  * at p0 (NULL: the origin); the totals in d->work->gnd_normal, gnd_friction. */

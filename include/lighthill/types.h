@@ -357,6 +357,13 @@ typedef struct lhObs {
                               lhModel.saturate) */
   double thrust_z[4];      /* the vertical (earth z, up) components of the four thrust forces, N; 0
                               for a planar model (docs/3d.md) */
+  /* the environment (docs/conventions.md, Free surface and Ground contact): */
+  double immersed_fraction; /* the immersed part of the robot's displaced volume, sum_j V_j
+                               phi_j / sum_j V_j (phi_j of the buoyancy's slices); 1 without a
+                               surface, NaN with one and no volume; dimensionless */
+  double ground_normal;     /* sum of the ground's normal forces on the contact points, N; 0
+                               without a ground */
+  double ground_friction;   /* sum of the magnitudes of its friction forces, N; 0 without one */
 } lhObs;
 
 enum { LH_THRUST_REACTIVE = 0, LH_THRUST_CAUDAL = 1, LH_THRUST_LATERAL = 2, LH_THRUST_AXIAL = 3 };
@@ -472,6 +479,9 @@ typedef struct lhPeriodStat {
                          boundaries interpolated as p); = speed in still water; m/s */
   double roll; /* period mean of the head's roll (Z-Y-X, as lh_head_pose), one sample per step as
                   pitch; rad; 0 on a planar model */
+  double ground_normal;   /* period mean of lhObs.ground_normal, one sample per step as the
+                             powers; N; 0 without a ground */
+  double ground_friction; /* period mean of lhObs.ground_friction, as ground_normal; N */
 } lhPeriodStat;
 
 #define LH_STANDARD_GRAVITY                                                                        \

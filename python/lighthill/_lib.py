@@ -52,7 +52,9 @@ class lhObs(Structure):
                 ("p_motor", c_double), ("p_spring", c_double), ("p_drag", c_double),
                 ("p_caudal", c_double), ("thrust", (c_double * 2) * 4),
                 ("max_motor_torque", c_double), ("p_motor_positive", c_double),
-                ("saturated", c_int), ("thrust_z", c_double * 4)]
+                ("saturated", c_int), ("thrust_z", c_double * 4),
+                ("immersed_fraction", c_double), ("ground_normal", c_double),
+                ("ground_friction", c_double)]
 
 
 class lhPeriodStat(Structure):
@@ -63,7 +65,8 @@ class lhPeriodStat(Structure):
                 ("cost_of_transport", c_double), ("energy_per_m", c_double),
                 ("efficiency", c_double), ("saturated_fraction", c_double),
                 ("vz", c_double), ("pitch", c_double), ("dir3", c_double * 3),
-                ("speed_water", c_double), ("roll", c_double)]
+                ("speed_water", c_double), ("roll", c_double),
+                ("ground_normal", c_double), ("ground_friction", c_double)]
 
 
 class lhResult(Structure):

@@ -73,6 +73,12 @@ def swim(model, gait=None, duration=10.0, dt=5e-4, stop_distance=0.0, integrator
     u = model.current
     if np.any(u != 0):  # as swim --json: the last period's displacement less u T, over T
         out["speed_water_mps"] = f(r.last.speed_water)
+    if model.surface is not None or model.has_ground:  # as swim --json: the environment's
+        ob = L.lhObs()  # the final immersion (lh_observe), the last period's contact means
+        ok = L.lh_observe(model._p, d._p, byref(ob)) == 0
+        out.update(immersed_fraction=g(ob.immersed_fraction) if ok else float("nan"),
+                   ground_normal_n=f(r.last.ground_normal),
+                   ground_friction_n=f(r.last.ground_friction))
     out["direction"] = np.array([f(res.dir[0]), f(res.dir[1])])
     out.update(("thrust_%s_n" % k, f(res.thrust[i])) for i, k in enumerate(THRUST_COMPONENTS))
     out.update(max_motor_torque_nm=f(res.max_motor_torque),

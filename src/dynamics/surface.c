@@ -116,8 +116,10 @@ static double origin_z(const lhModel* m, const lhData* d, int j, double zprev) {
   return j == 0 ? zprev : zprev + m->jnt_offset[j] * d->rot3[j - 1][6];
 }
 
-/* The buoyancy of body j (frame j, at O_j) into F, and its potential / (rho g) as return. */
-static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, double F[6]) {
+/* The buoyancy of body j (frame j, at O_j) into F, and its potential / (rho g) as return; *vin
+ * (may be NULL) its immersed volume, sum_i V_j w_i f_i, m^3. */
+static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, double F[6],
+                       double* vin) {
   const double* R = d->rot3[j];
   const double up[3] = {R[6], R[7], R[8]}; /* R^T (0, 0, 1): the earth's z in frame j */
   double b[3];
@@ -126,6 +128,7 @@ static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, doub
   if (!m->body_segment[j]) { /* a shaft: all in or all out at b_j */
     const double dep = m->surface_z - (zj + up[0] * b[0] + up[1] * b[1] + up[2] * b[2]);
     const double f = dep > 0 ? 1 : dep < 0 ? 0 : 0.5;
+    if (vin) *vin = V * f;
     for (int k = 0; k < 3; k++) F[k] = rg * V * f * up[k];
     lhu_cross(F + 3, b, F);
     return V * (dep > 0 ? dep : 0);
@@ -135,7 +138,7 @@ static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, doub
   const double ab = 0.5 * m->body_height[j];
   double xbar = 0;
   for (int i = 0; i < m->ngauss; i++) xbar += m->gauss_w[i] * m->gauss_x[i] * l;
-  double U = 0;
+  double U = 0, vi = 0;
   for (int i = 0; i < m->ngauss; i++) {
     /* slice i's centre: the Gauss point shifted by b_j - (xbar, 0, 0) */
     const double c[3] = {m->gauss_x[i] * l + (b[0] - xbar), b[1], b[2]};
@@ -143,6 +146,7 @@ static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, doub
     double hv, ub, tc;
     const double f = lh_surface_fraction(dep, an, ab, up[1], up[2], &hv, &ub, &tc);
     U += V * m->gauss_w[i] * ub;
+    vi += V * m->gauss_w[i] * f;
     if (!(f > 0)) continue;
     /* the immersed centroid of the slice: t_c (a_n^2 n_z, a_b^2 b_z) / h_v across it */
     const double p[3] = {c[0], c[1] + (hv > 0 ? tc * an * an * up[1] / hv : 0),
@@ -152,6 +156,7 @@ static double buoyancy(const lhModel* m, const lhData* d, int j, double zj, doub
     lhu_cross(mi, p, fi);
     for (int k = 0; k < 3; k++) F[k] += fi[k], F[3 + k] += mi[k];
   }
+  if (vin) *vin = vi;
   return U;
 }
 
@@ -206,7 +211,7 @@ void lh_surface3d(const lhModel* m, lhData* d, const double p0[3], const double 
     const double e[3] = {-R[6], -R[7], -R[8]}; /* R^T (0, 0, -1) */
     /* the weight m_j g at the centre of mass, and the buoyancy of the immersed part */
     double B[6];
-    buoyancy(m, d, j, zj, B);
+    buoyancy(m, d, j, zj, B, NULL);
     const double ms[3] = {m->body_ms[j], 0, 0};
     for (int k = 0; k < 3; k++) Fg[j][k] = m->body_mass[j] * g * e[k] + B[k];
     lhu_cross(Fg[j] + 3, ms, e);
@@ -270,7 +275,19 @@ double lh_surface_energy(const lhModel* m, const lhData* d) {
     for (int k = 0; k < 6; k++) T += d->eta[j][k] * Mv[k];
     /* weight: m g z_c = g (m_j z_j + ms_j s_z); buoyancy: rho g V <depth> */
     E += 0.5 * T + m->gravity * (m->body_mass[j] * zj + m->body_ms[j] * d->rot3[j][6]) +
-         rg * buoyancy(m, d, j, zj, B);
+         rg * buoyancy(m, d, j, zj, B, NULL);
   }
   return E;
+}
+
+double lh_surface_immersed(const lhModel* m, const lhData* d, double z0) {
+  double vin = 0, vol = 0, zj = z0;
+  for (int j = 0; j <= m->njnt; j++) {
+    zj = origin_z(m, d, j, zj);
+    double B[6], b[3], vj = 0;
+    vol += buoy_of(m, j, b);
+    buoyancy(m, d, j, zj, B, &vj);
+    vin += vj;
+  }
+  return vol > 0 ? vin / vol : NAN;
 }

@@ -454,6 +454,7 @@ static void lane_obs(const lhBatch* B, int w, lhObs* o) {
   o->p_drag = B->p_drag[w];
   o->p_caudal = B->p_caudal[w];
   o->saturated = B->saturated[w];
+  o->immersed_fraction = 1; /* the planar lanes: no surface, no ground */
 }
 
 static void lane_sync(lhBatch* B, int w, double t) {

@@ -341,6 +341,7 @@ int lh_batchsim_observe(lhBatchSim* B, lhObs* out) {
       out[i].saturated = -1;
       double* z = out[i].thrust_z;
       for (int k = 0; k < 4; k++) z[k] = NAN;
+      out[i].immersed_fraction = out[i].ground_normal = out[i].ground_friction = NAN;
     }
   }
   (void)nth;

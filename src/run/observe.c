@@ -53,6 +53,7 @@ LH_CLONES void lh_observe_outputs(const lhModel* m, lhData* d, const double* q, 
                                   int full) {
   const int n = m->njnt;
   memset(o, 0, sizeof(*o));
+  o->immersed_fraction = 1; /* no surface on the planar path */
   const double* r = q + LH_Q_R;
   const double* rdot = q + lh_q_rdot(m);
   double(*rot)[2] = d->work->obs_rot;

@@ -93,6 +93,12 @@ void lh_observe3d_outputs(const lhModel* m, lhData* d, const double* q, lhObs* o
   /* in a current the fluid's terms are those of the motion relative to the water (docs/
    * conventions.md, Currents): eta_r,j of the last evaluation */
   const int cur = lh_current_active(m, d), sf = lh_model_has_surface(m);
+  /* the environment (docs/conventions.md, Free surface and Ground contact) */
+  o->immersed_fraction = sf ? lh_surface_immersed(m, d, d->pos3[0][2]) : 1;
+  if (m->ground.on) {
+    o->ground_normal = d->work->gnd_normal;
+    o->ground_friction = d->work->gnd_friction;
+  }
   for (int j = 0; j <= n; j++) {
     const double* R = d->rot3[j];
     double ypr[3];

@@ -33,6 +33,7 @@ void lh_period_stat_none(lhPeriodStat* s) {
   s->dir3[0] = s->dir3[1] = s->dir3[2] = NAN;
   s->speed_water = NAN;
   s->roll = NAN;
+  s->ground_normal = s->ground_friction = NAN;
 }
 
 /* The head's pitch (Z-Y-X, as lh_head_pose: asin of minus the earth z component of s_0) from the
@@ -108,6 +109,8 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
   mt->esum[2] += o->p_drag * dt;
   mt->esum[3] += o->p_caudal * dt;
   mt->esum[4] += o->p_spring * dt;
+  mt->gsum[0] += o->ground_normal * dt; /* docs/conventions.md, Ground contact */
+  mt->gsum[1] += o->ground_friction * dt;
   if (o->saturated) mt->sat_sum += dt;
   mt->dur_sum += dt;
   if (mt->water) lh_metrics_water(mt, d);
@@ -173,6 +176,9 @@ int lh_metrics_update(lhMetrics* mt, const lhData* d, const lhObs* o, double dt)
     s->power_drag = mt->esum[2] / T;
     s->power_caudal = mt->esum[3] / T;
     s->power_spring = mt->esum[4] / T;
+    s->ground_normal = mt->gsum[0] / T;
+    s->ground_friction = mt->gsum[1] / T;
+    mt->gsum[0] = mt->gsum[1] = 0;
     s->saturated_fraction = mt->dur_sum > 0 ? mt->sat_sum / mt->dur_sum : 0;
     const double v = s->speed, P = s->power_motor_positive;
     const int moving = v > 0 && isfinite(v) && lh_motor_power_defined(s);
