@@ -557,4 +557,24 @@ expect 0 "" "$LH" swim --model "$T/gnd.json" --duration 2 --json
 cp "$T/out" "$T/gnd_file.json"
 expect 0 "" "$LH" swim --ground -0.0285 --ground-slope 10 --mu 0.3,0.3,1 --duration 2 --json
 check "--ground, --ground-slope, --mu = environment.ground_*" cmp -s "$T/out" "$T/gnd_file.json"
+# the environment's outputs (docs/file-formats.md), only with a surface or a ground: at rest on
+# the ground out of the water (the surface 1 m below) the normal forces carry the weight
+expect 0 "" "$LH" swim --surface -1 --ground -0.0285 --amp 0 --duration 3 --json --out "$T/env.csv"
+cp "$T/out" "$T/env.json"
+expect 0 "" "$LH" swim --3d --duration 1 --json --out "$T/noenv.csv"
+cp "$T/out" "$T/noenv.json"
+/usr/bin/python3 - "$T/env.json" "$T/env.csv" "$T/noenv.json" "$T/noenv.csv" "$T/sf_file.json" "$T/gnd_file.json" <<'PY' && ok || bad "immersed_fraction, ground_normal_n, ground_friction_n"
+import csv, json, sys
+e, n, sf, gn = (json.load(open(sys.argv[i])) for i in (1, 3, 5, 6))
+W = (7 * 0.218 + 0.248) * 9.81  # AmphiBot III's weight, N
+assert abs(e["ground_normal_n"] - W) < 1e-3 * W, (e["ground_normal_n"], W)
+assert 0 <= e["ground_friction_n"] < 1e-3 * W and e["immersed_fraction"] == 0, e
+keys = ("immersed_fraction", "ground_normal_n", "ground_friction_n")
+assert not any(k in n for k in keys), n
+assert sf["immersed_fraction"] > 0.99 and sf["ground_normal_n"] == 0, sf  # under the surface
+assert gn["immersed_fraction"] == 1 and gn["ground_friction_n"] >= 0, gn  # no surface: all water
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert abs(float(rows[-1]["ground_normal_n"]) - W) < 1e-3 * W and float(rows[-1]["immersed_fraction"]) == 0
+assert not any(k in open(sys.argv[4]).readline() for k in keys)
+PY
 finish test_cli3d

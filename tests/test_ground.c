@@ -7,6 +7,7 @@
  * friction. Also the keys, the setter's refusals and the dt check. */
 #include "check.h"
 #include "internal.h"
+#include "lighthill/experiments.h"
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 #include "model_util.h"
@@ -142,6 +143,23 @@ static void test_rest(void) {
   CHECK_NEAR(d->work->gnd_normal, weight(m), 0, 1e-3, "the normal forces carry the weight");
   printf("rest: sum f_n = %.6f N, weight %.6f N, head z = %.6g m\n", d->work->gnd_normal, weight(m),
          d->q[2]);
+  CHECK_NEAR(o.ground_normal, weight(m), 0, 1e-3, "lhObs.ground_normal: the weight");
+  CHECK_TRUE(o.ground_friction < 1e-6 * weight(m), "at rest: no friction (%g N)",
+             o.ground_friction);
+  CHECK_TRUE(o.immersed_fraction == 1, "no surface: immersed fraction 1");
+  /* the period means of lh_run (swim --json's ground_normal_n, ground_friction_n) */
+  lhGait g = m->gait;
+  g.amp = 0;
+  lhRunOpts ro = lh_run_opts_default();
+  ro.duration = 3, ro.dt = 5e-4;
+  lhExpResult er;
+  CHECK_TRUE(lh_run_experiment(m, d, &g, &ro, NULL, NULL, &er) == LH_OK, "run: %s", d->msg);
+  printf("rest: period means sum f_n = %.6f N, friction %.3g N (period %d)\n",
+         er.last.ground_normal, er.last.ground_friction, er.last.k);
+  CHECK_TRUE(er.last.k >= 1, "periods completed");
+  CHECK_NEAR(er.last.ground_normal, weight(m), 0, 1e-3, "period-mean normal force: the weight");
+  CHECK_TRUE(er.last.ground_friction < 1e-6 * weight(m), "period-mean friction %g N",
+             er.last.ground_friction);
   /* it sinks in by about rho g / K (uniform segments: the head's) */
   CHECK_TRUE(d->q[2] < 0 && d->q[2] > -1e-3, "penetration %g m", d->q[2]);
 }

@@ -107,6 +107,15 @@ static double head_z(void) {
   return p[2];
 }
 
+/* n steps of dt; 0 or the status */
+static int steps_of(long n, double dt) {
+  for (long i = 0; i < n; i++) {
+    const int st = lh_step(m, d, dt);
+    if (st) return st;
+  }
+  return 0;
+}
+
 /* lighter than water (rho V = m / 0.3), released 3 cm above the surface: falls in, its heave
  * decays, and it floats level at the draft where f(x) = 0.3 */
 static void test_float(void) {
@@ -129,7 +138,7 @@ static void test_float(void) {
   lh_data_reset(m, d, NULL);
   d->ctrl_mode = LH_CTRL_TORQUE;
   const double dt = 1e-3;
-  double zmin = 1, amp[3] = {0, 0, 0}, zmean = 0, zfall = 0;
+  double zmin = 1, amp[3] = {0, 0, 0}, zmean = 0, zfall = 0, fmean = 0;
   int nmean = 0;
   for (int i = 1; i <= 30000; i++) {
     CHECK_TRUE(lh_step(m, d, dt) == LH_OK, "step: %s", d->msg);
@@ -138,7 +147,11 @@ static void test_float(void) {
     if (i == 50) zfall = z; /* 0.05 s: still in the air (the bottom reaches the water at 0.078 s) */
     const int w = t <= 2 ? 0 : t > 10 && t <= 12 ? 1 : t > 28 ? 2 : -1;
     if (w >= 0) amp[w] = fmax(amp[w], fabs(z - zeq));
-    if (t > 28) zmean += z, nmean++;
+    if (t > 28) {
+      lhObs o;
+      CHECK_TRUE(lh_observe(m, d, &o) == LH_OK, "observe: %s", d->msg);
+      zmean += z, fmean += o.immersed_fraction, nmean++;
+    }
   }
   zmean /= nmean;
   printf("floating: fell to %.4g m (surface %.4g m); heave amplitude %.3g, %.3g, %.3g m; "
@@ -156,6 +169,23 @@ static void test_float(void) {
   /* (the pitch: a slow Munk-moment oscillation of the drift the caudal term's axial force starts)
    */
   CHECK_TRUE(fabs(ypr[1]) < 2e-3 && fabs(ypr[2]) < 1e-9, "level: pitch %g roll %g", ypr[1], ypr[2]);
+  /* lhObs.immersed_fraction (swim --json's): floating, the displaced part of the volume is
+   * rho_body / rho_water = frac (Archimedes); its mean over 28-30 s (the heave of 1.8e-4 m still
+   * moves it by 1.5e-3, and quadratic drag damps it slowly), and the final value of a body
+   * released at rest at the draft (5 s) */
+  fmean /= nmean;
+  lh_data_reset(m, d, NULL);
+  d->ctrl_mode = LH_CTRL_TORQUE;
+  d->q[2] = zeq;
+  CHECK_TRUE(steps_of(5000, dt) == 0, "at the draft: %s", d->msg);
+  lhObs o;
+  CHECK_TRUE(lh_observe(m, d, &o) == LH_OK, "observe: %s", d->msg);
+  printf("floating: immersed fraction %.7f (mean over 28-30 s), %.7f (released at the draft, "
+         "5 s), rho_body / rho_water %.7f\n",
+         fmean, o.immersed_fraction, frac);
+  CHECK_NEAR(fmean, frac, 1e-3, 0, "mean immersed fraction = rho_body / rho_water");
+  CHECK_NEAR(o.immersed_fraction, frac, 1e-3, 0, "immersed fraction = rho_body / rho_water");
+  CHECK_TRUE(o.ground_normal == 0 && o.ground_friction == 0, "no ground: no contact force");
 }
 
 /* heavier (rho V = 0.8 m) and deep under the surface: the sinking of test_3d in closed form,
@@ -177,6 +207,9 @@ static void test_sink(void) {
   for (int i = 0; i < 1000; i++) lh_step(m, d, 1e-3);
   printf("sinking under a surface: z(1 s) = %.12g m, closed form %.12g m\n", head_z(), -0.5 * a);
   CHECK_NEAR(head_z(), -0.5 * a, 0, 1e-9, "submerged: sinks as without a surface");
+  lhObs o;
+  CHECK_TRUE(lh_observe(m, d, &o) == LH_OK, "observe: %s", d->msg);
+  CHECK_NEAR(o.immersed_fraction, 1, 1e-12, 0, "submerged: immersed fraction 1");
   /* released astride the surface (centre 1 cm below it): once its top is under, it accelerates
    * at a again */
   CHECK_TRUE(lh_model_set_surface(m, 1, 0.01, err, sizeof(err)) == LH_OK, "%s", err);
