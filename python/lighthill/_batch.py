@@ -386,7 +386,7 @@ class Batch:
         Simulation.observe() (lh_observe: kinetic, spring, energy (J), impulse (n, 3), p_motor,
         p_spring, p_drag, p_caudal, p_motor_positive (W), thrust (n, 4, 2), thrust_z (n, 4) (N),
         max_motor_torque (N m), saturated (int; -1 and NaN elsewhere where the library refuses a
-        state)), and the state's: time (s), pose, twist, r, rdot (copies), vel (n, 2|3) the
+        state), immersed_fraction, ground_normal, ground_friction (N)), and the state's: time (s), pose, twist, r, rdot (copies), vel (n, 2|3) the
         head's earth-frame velocity (m/s), speed (n,) its norm (m/s), yaw (rad)."""
         p = self._live()
         L.lh_batchsim_observe(p, ctypes.addressof(self._obs))
@@ -414,7 +414,10 @@ class Batch:
                       thrust=o["thrust"].copy(), thrust_z=o["thrust_z"].copy(),
                       max_motor_torque=o["max_motor_torque"].copy(),
                       p_motor_positive=o["p_motor_positive"].copy(),
-                      saturated=o["saturated"].astype(int), time=self._time.copy(), pose=pose,
+                      saturated=o["saturated"].astype(int),
+                      immersed_fraction=o["immersed_fraction"].copy(),
+                      ground_normal=o["ground_normal"].copy(),
+                      ground_friction=o["ground_friction"].copy(), time=self._time.copy(), pose=pose,
                       twist=tw, r=self._r.copy(), rdot=self._rdot.copy(), vel=vel,
                       speed=np.hypot.reduce(vel, axis=1) if vel.shape[1] else vel, yaw=yaw)
 

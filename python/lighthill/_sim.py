@@ -431,7 +431,9 @@ class Simulation:
         z, up) components (N; 0 for a planar model), max_motor_torque (N m), p_motor_positive (W,
         the sum over motors of max(Gamma_j rdot_j, 0): the power the motors give), saturated
         (int: the motors whose torque the servo's limits cut at this state; 0 without
-        saturation): every field of lhObs."""
+        saturation), immersed_fraction (the immersed part of the robot's volume; 1 without a
+        surface), ground_normal and ground_friction (N, the sums of the ground's normal forces
+        and of its friction forces' magnitudes; 0 without a ground): every field of lhObs."""
         o = L.lhObs()
         with self._lock:
             st = L.lh_observe(self._mp, self._dp, byref(o))
@@ -443,7 +445,9 @@ class Simulation:
                       p_caudal=o.p_caudal,
                       thrust=np.array([o.thrust[k][:] for k in range(4)]),
                       thrust_z=np.array(o.thrust_z[:]), max_motor_torque=o.max_motor_torque,
-                      p_motor_positive=o.p_motor_positive, saturated=int(o.saturated))
+                      p_motor_positive=o.p_motor_positive, saturated=int(o.saturated),
+                      immersed_fraction=o.immersed_fraction, ground_normal=o.ground_normal,
+                      ground_friction=o.ground_friction)
 
     def impulse6(self):
         """All six components of the earth-frame impulse of bodies and added fluid at the

@@ -35,3 +35,17 @@ def test_crawl_as_cli(cli):
     j = json.loads(cli("swim", "--ground", -0.0285, "--mu", "0.2,0.2,1.0", "--duration", 2,
                        "--json"))
     assert r.x == j["x"] and r.y == j["y"] and r.z == j["z"]
+
+
+def test_environment_outputs_as_cli(cli):
+    # at rest on the ground out of the water: swim's immersed_fraction, ground_normal_n and
+    # ground_friction_n are the CLI's (lhObs, lhPeriodStat) and the normal force the weight
+    m = lh.Model.amphibot3().with_surface(-1).with_ground(-0.0285)
+    j = json.loads(cli("swim", "--surface", -1, "--ground", -0.0285, "--amp", 0, "--duration", 3,
+                       "--json"))
+    r = lh.swim(m, gait=lh.Gait(amp_deg=0), duration=3)
+    W = (7 * 0.218 + 0.248) * 9.81  # AmphiBot III's weight, N
+    assert abs(r["ground_normal_n"] - W) < 1e-3 * W and r["immersed_fraction"] == 0
+    for k in ("immersed_fraction", "ground_normal_n", "ground_friction_n", "x", "z"):
+        assert r[k] == j[k], k
+    assert "immersed_fraction" not in lh.swim(lh.Model.amphibot3(), duration=1)
