@@ -289,5 +289,6 @@ double lh_surface_immersed(const lhModel* m, const lhData* d, double z0) {
     buoyancy(m, d, j, zj, B, &vj);
     vin += vj;
   }
-  return vol > 0 ? vin / vol : NAN;
+  /* (within [0, 1]: the quadrature's weights sum to 1 only to rounding) */
+  return vol > 0 ? fmin(1, fmax(0, vin / vol)) : NAN;
 }
