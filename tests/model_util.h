@@ -36,6 +36,40 @@ static inline int tm_layout(lhModel** m, int nmod, const int* kinds, char* err, 
   *m = NULL;
   return lh_model_new(nmod, kinds, m, err, errlen);
 }
+/* The test chain of the 3-D path's tests, not finalized: nmod stiff motor modules of equal
+ * elliptic segments (0.1 m, 0.2 kg, first moment 0.01 kg m, section 6 x 4 cm, perimeter 0.16 m),
+ * joints 0.1 m apart with kp 5 N m/rad and kd 0.05 N m s/rad; pitch = 1: every second joint a
+ * pitch joint (y), the others yaw (z); fluid C_m 1, C_f 0.01, C_d 1.5 and the terms hydro. */
+static inline void tm_elliptic_chain(lhModel** m, int nmod, int pitch, int hydro) {
+  int kinds[TM_MAXMOD];
+  for (int i = 0; i < nmod; i++) kinds[i] = LH_MODULE_MOTOR;
+  char err[LH_ERRLEN];
+  if (nmod > TM_MAXMOD || tm_layout(m, nmod, kinds, err, sizeof(err))) {
+    fprintf(stderr, "tm_elliptic_chain(%d modules): %s\n", nmod,
+            nmod > TM_MAXMOD ? "too many for the test" : err);
+    exit(1);
+  }
+  lhModel* mm = *m;
+  for (int j = 0; j <= mm->njnt; j++) {
+    mm->body_length[j] = 0.1;
+    mm->body_mass[j] = 0.2;
+    mm->body_ms[j] = 0.2 * 0.05;
+    mm->body_inertia[j] = 0.2 * 0.01 / 3;
+    mm->body_height[j] = 0.04;
+    mm->body_width[j] = 0.06;
+    mm->body_perimeter[j] = 0.16;
+    if (j >= 1) {
+      mm->jnt_offset[j] = 0.1;
+      mm->jnt_kp[j] = 5;
+      mm->jnt_kd[j] = 0.05;
+      if (pitch && j % 2 == 0) mm->jnt_axis[j][1] = 1, mm->jnt_axis[j][2] = 0;
+    }
+  }
+  mm->cm = 1;
+  mm->cf = 0.01;
+  mm->cd = 1.5;
+  mm->hydro = hydro;
+}
 static inline int tm_load_json(lhModel** m, const char* text, size_t len, const char* filename,
                                char* err, size_t errlen) {
   lh_model_free(*m);

@@ -77,31 +77,10 @@ static void test_planar_swim(void) {
 /* A chain of nmod stiff motor modules of equal elliptic segments (0.1 m, 0.2 kg, 6 x 4 cm);
  * pitch = 1: every second joint a pitch joint (y), the others yaw (z). */
 static void chain(lhModel** mp, int nmod, int pitch, int hydro) {
-  int kinds[TM_MAXMOD];
-  for (int i = 0; i < nmod; i++) kinds[i] = LH_MODULE_MOTOR;
-  char err[LH_ERRLEN];
-  tm_layout(mp, nmod, kinds, err, sizeof(err));
+  tm_elliptic_chain(mp, nmod, pitch, hydro);
   lhModel* mm = *mp;
-  for (int j = 0; j <= mm->njnt; j++) {
-    mm->body_length[j] = 0.1;
-    mm->body_mass[j] = 0.2;
-    mm->body_ms[j] = 0.2 * 0.05;
-    mm->body_inertia[j] = 0.2 * 0.01 / 3;
-    mm->body_height[j] = 0.04;
-    mm->body_width[j] = 0.06;
-    mm->body_perimeter[j] = 0.16;
-    if (j >= 1) {
-      mm->jnt_offset[j] = 0.1;
-      mm->jnt_kp[j] = 5;
-      mm->jnt_kd[j] = 0.05;
-      if (pitch && j % 2 == 0) mm->jnt_axis[j][1] = 1, mm->jnt_axis[j][2] = 0;
-    }
-  }
-  mm->cm = 1;
-  mm->cf = 0.01;
-  mm->cd = 1.5;
-  mm->hydro = hydro;
   snprintf(mm->name, sizeof(mm->name), "chain");
+  char err[LH_ERRLEN];
   int st = lh_model_finalize(mm, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "chain: %s", err);
 }

@@ -160,30 +160,11 @@ static void wave_fn(double t, const double x[3], double u[3], double dudt[3], vo
 /* A chain of 4 stiff motor modules of neutrally buoyant elliptic segments (centre of buoyancy at
  * the centre of mass), pitch and yaw joints held at 0 by a zero gait amplitude. */
 static void rigid_chain(lhModel** mp) {
-  int kinds[4] = {LH_MODULE_MOTOR, LH_MODULE_MOTOR, LH_MODULE_MOTOR, LH_MODULE_MOTOR};
-  char err[LH_ERRLEN];
-  tm_layout(mp, 4, kinds, err, sizeof(err));
+  tm_elliptic_chain(mp, 4, 1, LH_HYDRO_ALL);
   lhModel* mm = *mp;
-  for (int j = 0; j <= mm->njnt; j++) {
-    mm->body_length[j] = 0.1;
-    mm->body_mass[j] = 0.2;
-    mm->body_ms[j] = 0.2 * 0.05;
-    mm->body_inertia[j] = 0.2 * 0.01 / 3;
-    mm->body_height[j] = 0.04;
-    mm->body_width[j] = 0.06;
-    mm->body_perimeter[j] = 0.16;
-    if (j >= 1) {
-      mm->jnt_offset[j] = 0.1;
-      mm->jnt_kp[j] = 5;
-      mm->jnt_kd[j] = 0.05;
-      if (j % 2 == 0) mm->jnt_axis[j][1] = 1, mm->jnt_axis[j][2] = 0;
-    }
-  }
-  mm->cm = 1;
-  mm->cf = 0.01;
-  mm->cd = 1.5;
   mm->gait.amp = 0;
   snprintf(mm->name, sizeof(mm->name), "rigid chain");
+  char err[LH_ERRLEN];
   int st = lh_model_finalize(mm, err, sizeof(err));
   CHECK_TRUE(st == LH_OK, "chain: %s", err);
 }

@@ -20,26 +20,9 @@ static lhData* d;
 /* a straight chain of nmod motor modules of identical segments (l 0.1 m, 0.2 kg, section
  * 0.06 x 0.04 m); joints free in LH_CTRL_TORQUE */
 static void chain(lhModel** mp, int nmod, int hydro) {
-  int kinds[TM_MAXMOD];
-  for (int i = 0; i < nmod; i++) kinds[i] = LH_MODULE_MOTOR;
+  tm_elliptic_chain(mp, nmod, 0, hydro);
   char err[LH_ERRLEN];
-  tm_layout(mp, nmod, kinds, err, sizeof(err));
-  lhModel* mm = *mp;
-  for (int j = 0; j <= mm->njnt; j++) {
-    mm->body_length[j] = 0.1;
-    mm->body_mass[j] = 0.2;
-    mm->body_ms[j] = 0.2 * 0.05;
-    mm->body_inertia[j] = 0.2 * 0.01 / 3;
-    mm->body_height[j] = 0.04;
-    mm->body_width[j] = 0.06;
-    mm->body_perimeter[j] = 0.16;
-    if (j >= 1) mm->jnt_offset[j] = 0.1, mm->jnt_kp[j] = 5, mm->jnt_kd[j] = 0.05;
-  }
-  mm->cm = 1;
-  mm->cf = 0.01;
-  mm->cd = 1.5;
-  mm->hydro = hydro;
-  CHECK_TRUE(lh_model_finalize(mm, err, sizeof(err)) == LH_OK, "chain: %s", err);
+  CHECK_TRUE(lh_model_finalize(*mp, err, sizeof(err)) == LH_OK, "chain: %s", err);
 }
 
 /* every segment's displaced volume rho V = mass / frac, centre of buoyancy at the centre of mass */
