@@ -9,6 +9,7 @@
 #include "lighthill/io.h"
 #include "lighthill/lighthill.h"
 #include "model_util.h"
+#include "dp54_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -16,32 +17,6 @@
 
 static lhModel* m;
 static lhData *d, *d2;
-
-/* Fixed steps of the DP5 solution (no control), from reset, to time T. */
-static void dp5_fixed(lhData* dd, const lhGait* g, double T, double h) {
-  static lhDp54 w;
-  lh_dp54_bind(&w, dd);
-  lh_data_reset(m, dd, g);
-  const long N = (long)floor(T / h + 0.5);
-  w.nq = dd->nq;
-  w.t0 = 0;
-  memcpy(w.y0, dd->q, sizeof(double) * (size_t)w.nq);
-  lh_forward(m, dd, 0, w.y0, w.k[0]);
-  for (long k = 0; k < N; k++) {
-    lh_dp54_attempt(m, dd, &w, (double)(k + 1) * h, 1e-6, 1e-8);
-    w.t0 = w.t1;
-    memcpy(w.y0, w.y1, sizeof(double) * (size_t)w.nq);
-    memcpy(w.k[0], w.k[6], sizeof(double) * (size_t)w.nq);
-  }
-  memcpy(dd->q, w.y0, sizeof(double) * (size_t)w.nq);
-  dd->time = w.t0;
-}
-
-static double maxdiff(const double* a, const double* b, int n) {
-  double e = 0;
-  for (int k = 0; k < n; k++) e = fmax(e, fabs(a[k] - b[k]));
-  return e;
-}
 
 static void load_eel(const char* src) {
   char path[1024], err[LH_ERRLEN];
@@ -65,13 +40,13 @@ static void test_order(const char* src) {
   load_eel(src);
   lhGait g = smooth_gait();
   const double T = 1.0;
-  dp5_fixed(d2, &g, T, 1.25e-4);
+  tm_dp5_fixed(m, d2, &g, T, 1.25e-4);
   double ref[TM_MAXSTATE], err[3];
   memcpy(ref, d2->q, sizeof(ref));
   const double hs[3] = {2e-3, 1e-3, 5e-4};
   for (int i = 0; i < 3; i++) {
-    dp5_fixed(d, &g, T, hs[i]);
-    err[i] = maxdiff(d->q, ref, d->nq);
+    tm_dp5_fixed(m, d, &g, T, hs[i]);
+    err[i] = tm_maxdiff(d->q, ref, d->nq);
   }
   const double p1 = log2(err[0] / err[1]), p2 = log2(err[1] / err[2]);
   printf(
@@ -103,7 +78,7 @@ static int rec_dp(void* user, const lhModel* mm, const lhData* dd, const lhObs* 
   (void)user, (void)mm, (void)o;
   if (nrec < 16001) {
     dz_max = fmax(dz_max, fabs(dd->q[2] - rk_z[nrec]));
-    dq_max = fmax(dq_max, maxdiff(dd->q + 3, rk_q[nrec], 4));
+    dq_max = fmax(dq_max, tm_maxdiff(dd->q + 3, rk_q[nrec], 4));
     const double* q = dd->q + 3;
     norm_max = fmax(norm_max, fabs(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1));
   }

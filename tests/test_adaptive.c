@@ -10,35 +10,10 @@
 #include "check.h"
 #include "internal.h"
 #include "model_util.h"
+#include "dp54_util.h"
 
 static lhModel* m;
 static lhData *d, *d2;
-
-/* Fixed steps of the DP5 solution (no control), from reset, to time T. */
-static void dp5_fixed(const lhModel* mm, lhData* dd, const lhGait* g, double T, double h) {
-  static lhDp54 w;
-  lh_dp54_bind(&w, dd);
-  lh_data_reset(mm, dd, g);
-  const long N = (long)floor(T / h + 0.5);
-  w.nq = dd->nq;
-  w.t0 = 0;
-  memcpy(w.y0, dd->q, sizeof(double) * (size_t)w.nq);
-  lh_forward(mm, dd, 0, w.y0, w.k[0]);
-  for (long k = 0; k < N; k++) {
-    lh_dp54_attempt(mm, dd, &w, (double)(k + 1) * h, 1e-6, 1e-8);
-    w.t0 = w.t1;
-    memcpy(w.y0, w.y1, sizeof(double) * (size_t)w.nq);
-    memcpy(w.k[0], w.k[6], sizeof(double) * (size_t)w.nq);
-  }
-  memcpy(dd->q, w.y0, sizeof(double) * (size_t)w.nq);
-  dd->time = w.t0;
-}
-
-static double maxdiff(const double* a, const double* b, int n) {
-  double e = 0;
-  for (int k = 0; k < n; k++) e = fmax(e, fabs(a[k] - b[k]));
-  return e;
-}
 
 /* The smooth model of test_rk4_order: drag off (its |v| v is not smooth), a ramped start. */
 static lhGait smooth_model(void) {
@@ -54,13 +29,13 @@ static lhGait smooth_model(void) {
 static void test_order(void) {
   lhGait g = smooth_model();
   const double T = 1.0;
-  dp5_fixed(m, d2, &g, T, 1.25e-4);
+  tm_dp5_fixed(m, d2, &g, T, 1.25e-4);
   double ref[TM_MAXSTATE], err[3];
   memcpy(ref, d2->q, sizeof(ref));
   const double hs[3] = {2e-3, 1e-3, 5e-4};
   for (int i = 0; i < 3; i++) {
-    dp5_fixed(m, d, &g, T, hs[i]);
-    err[i] = maxdiff(d->q, ref, d->nq);
+    tm_dp5_fixed(m, d, &g, T, hs[i]);
+    err[i] = tm_maxdiff(d->q, ref, d->nq);
   }
   double p1 = log2(err[0] / err[1]), p2 = log2(err[1] / err[2]);
   printf("  DP5 fixed-step errors %.3g %.3g %.3g, observed orders %.2f %.2f\n", err[0], err[1],
@@ -69,7 +44,7 @@ static void test_order(void) {
   CHECK_TRUE(p2 > 4.5 && p2 < 5.6, "DP5 observed order %.2f (h 1e-3 -> 5e-4)", p2);
   /* local error estimate of one step from a moving state (t = 0.7 s) */
   static lhDp54 w;
-  dp5_fixed(m, d, &g, 0.7, 1e-3);
+  tm_dp5_fixed(m, d, &g, 0.7, 1e-3);
   lh_dp54_bind(&w, d);
   double est[3];
   for (int i = 0; i < 3; i++) {
