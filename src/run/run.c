@@ -242,8 +242,9 @@ void lh_metrics_result(const lhMetrics* mt, const lhData* d, lhResult* res) {
   }
 }
 
-/* Articulated inertias H_j (section 4.2) of the straight body at rest: M*_n = M_n + M_react,n,
- * H_j = A^T M*_j A, M*_{j-1} = M_{j-1} + M_react,j-1 + Ad^T (M*_j - M*_j A A^T M*_j / H_j) Ad. */
+/* The longest stable RK4 step of the joints: 1 / |lambda| of the fastest joint mode
+ * H_j s^2 + c s + k = 0, with H_j the articulated inertias of the straight body at rest
+ * (section 4.2; lh_rest_inertias). */
 double lh_stable_dt(const lhModel* m, int* joint) {
   /* H_j on the stack for up to 128 bodies, else on the heap (lh_stable_dt is no step); NaN when
    * out of memory */
